@@ -1,0 +1,10 @@
+// SPDX-License-Identifier: MIT
+/// @file Subcommand registration: each subcommand is a thin shell over a library function.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace granshock::app {
+/// Adds `granshock md` to `app`; `run` receives the action to execute after parsing.
+void add_md_command(CLI::App& app, std::function<void()>& run);
+}  // namespace granshock::app

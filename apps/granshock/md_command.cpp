@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock md CONFIG.toml [--set k=v]... --out DIR` and `granshock md --resume DIR`.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "md/config.hpp"
+#include "md/run.hpp"
+
+namespace granshock::app {
+
+void add_md_command(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string config, out, resume;
+    std::vector<std::string> sets;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* md = app.add_subcommand("md", "Event-driven molecular dynamics of rough inelastic spheres");
+  md->add_option("config", o->config, "TOML config (see configs/ and docs/config.md)");
+  md->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)");
+  md->add_option("--out", o->out, "Output directory");
+  md->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5");
+  md->add_flag("--quiet", o->quiet, "No progress line");
+  md->callback([o, &run] {
+    run = [o] {
+      std::string cfg_path = o->config;
+      std::string out = o->out;
+      if (!o->resume.empty()) {
+        if (!cfg_path.empty())
+          throw ConfigError("--resume DIR takes the config from DIR/config.effective.toml; do not "
+                            "also give a config file");
+        cfg_path = (std::filesystem::path(o->resume) / "config.effective.toml").string();
+        if (out.empty()) out = o->resume;
+        if (std::filesystem::path(out) != std::filesystem::path(o->resume))
+          throw ConfigError("--resume DIR writes into DIR; --out must be omitted or equal to DIR");
+      }
+      if (cfg_path.empty()) throw ConfigError("md: give a config file (or --resume DIR)");
+      if (out.empty()) throw ConfigError("md: --out DIR is required");
+      Config cfg = Config::load(cfg_path, o->sets);
+      const md::MdConfig mc = md::parse_md_config(cfg);
+      md::RunOptions ro;
+      ro.out = out;
+      ro.resume = !o->resume.empty();
+      ro.quiet = o->quiet;
+      const auto s = md::run_md(mc, ro);
+      fmt::print("granshock md: {} particles, {} collisions, t = {:.6g} tau, {:.3g} collisions/s; "
+                 "T_trans = {:.6g}, Z = {:.6g} +/- {:.2g}; wrote {}/summary.json\n",
+                 s["particles"].get<std::size_t>(), s["collisions_total"].get<std::uint64_t>(),
+                 s["time_final"].get<double>(), s["collisions_per_second"].get<double>(),
+                 s["temperature_translational"].get<double>(),
+                 s["compressibility_factor"].get<double>(),
+                 s["compressibility_factor_stderr"].get<double>(), out);
+    };
+  });
+}
+
+}  // namespace granshock::app

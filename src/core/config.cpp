@@ -1,0 +1,325 @@
+// SPDX-License-Identifier: MIT
+#include "core/config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace granshock {
+namespace {
+
+std::string describe(const toml::node* n) {
+  if (!n) return "nothing";
+  std::ostringstream os;
+  switch (n->type()) {
+    case toml::node_type::string: os << "string \"" << *n->as_string() << "\""; break;
+    case toml::node_type::integer: os << "integer " << *n->as_integer(); break;
+    case toml::node_type::floating_point: os << "float " << *n->as_floating_point(); break;
+    case toml::node_type::boolean: os << "boolean " << (**n->as_boolean() ? "true" : "false"); break;
+    case toml::node_type::array: os << "array of " << n->as_array()->size(); break;
+    case toml::node_type::table: os << "table"; break;
+    default: os << "value"; break;
+  }
+  return os.str();
+}
+
+std::string fmt_num(double v) { return fmt::format("{:g}", v); }
+
+void apply_override(toml::table& root, const std::string& ov, const std::string& source) {
+  const auto eq = ov.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(fmt::format("--set '{}': expected section.key=value", ov));
+  const std::string key = ov.substr(0, eq);
+  const std::string value = ov.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  for (const auto& p : parts)
+    if (p.empty()) throw ConfigError(fmt::format("--set '{}': empty key component", ov));
+  toml::table* t = &root;
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+    toml::node* n = t->get(parts[k]);
+    if (!n) {
+      t->insert(parts[k], toml::table{});
+      n = t->get(parts[k]);
+    }
+    if (!n->is_table())
+      throw ConfigError(fmt::format("--set '{}': '{}' in {} is not a table", ov, parts[k], source));
+    t = n->as_table();
+  }
+  toml::node_view<toml::node> parsed;
+  toml::table tmp;
+  try {
+    tmp = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    tmp = toml::table{};
+    tmp.insert("v", value);  // bare word: a string
+  }
+  t->insert_or_assign(parts.back(), std::move(*tmp.get("v")));
+}
+
+}  // namespace
+
+Config Config::parse(std::string_view text, const std::string& source_name,
+                     const std::vector<std::string>& overrides) {
+  Config c;
+  c.source_ = source_name;
+  try {
+    *c.src_ = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name,
+                                  e.source().begin.line, e.source().begin.column,
+                                  e.description()));
+  }
+  for (const auto& ov : overrides) apply_override(*c.src_, ov, source_name);
+  return c;
+}
+
+Config Config::load(const std::string& path, const std::vector<std::string>& overrides) {
+  toml::table t;
+  std::ifstream in(path);
+  if (!in) throw IoError(fmt::format("config file '{}': cannot be opened", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse(ss.str(), path, overrides);
+}
+
+Section Config::section(std::string_view name) {
+  used_.insert(std::string(name));
+  const toml::table* s = nullptr;
+  if (const toml::node* n = src_->get(name)) {
+    if (!n->is_table())
+      throw ConfigError(fmt::format("{}: '{}' must be a table [{}], found {}", source_, name,
+                                    name, describe(n)));
+    s = n->as_table();
+  }
+  if (!eff_->get(name)) eff_->insert(name, toml::table{});
+  return Section(this, s, eff_->get(name)->as_table(), std::string(name));
+}
+
+std::vector<Section> Config::table_array(std::string_view name) {
+  used_.insert(std::string(name));
+  std::vector<Section> out;
+  const toml::node* n = src_->get(name);
+  if (!n) return out;
+  const toml::array* arr = n->as_array();
+  if (!arr || !arr->is_array_of_tables())
+    throw ConfigError(fmt::format("{}: '{}' must be an array of tables [[{}]], found {}",
+                                  source_, name, name, describe(n)));
+  eff_->insert_or_assign(name, toml::array{});
+  toml::array* earr = eff_->get(name)->as_array();
+  for (std::size_t i = 0; i < arr->size(); ++i) earr->push_back(toml::table{});
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    out.push_back(Section(this, arr->get(i)->as_table(), earr->get(i)->as_table(),
+                          fmt::format("{}[{}]", name, i)));
+  }
+  return out;
+}
+
+void Config::check_unknown() const {
+  std::vector<std::string> unknown;
+  auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
+    for (const auto& [k, v] : t) {
+      const std::string p = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (!used_.count(p)) {
+        unknown.push_back(p);
+        continue;
+      }
+      if (const auto* sub = v.as_table()) self(self, *sub, p);
+      if (const auto* arr = v.as_array(); arr && arr->is_array_of_tables()) {
+        for (std::size_t i = 0; i < arr->size(); ++i)
+          self(self, *arr->get(i)->as_table(), fmt::format("{}[{}]", p, i));
+      }
+    }
+  };
+  walk(walk, *src_, "");
+  if (unknown.empty()) return;
+  std::string known;
+  for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+  std::string list;
+  for (const auto& u : unknown) list += (list.empty() ? "'" : ", '") + u + "'";
+  throw ConfigError(fmt::format("{}: unknown config key(s) {}. Known keys: {}. See docs/config.md.",
+                                source_, list, known));
+}
+
+std::string Config::effective_toml() const {
+  std::ostringstream os;
+  os << "# Effective configuration: every key the run used, defaults included.\n";
+  os << "# Source: " << source_ << "\n";
+  os << "# Units of each key: see docs/config.md\n";
+  os << toml::toml_formatter(*eff_) << "\n";
+  return os.str();
+}
+
+// ---------------------------------------------------------------- Section
+
+std::string Section::path(std::string_view key) const { return prefix_ + "." + std::string(key); }
+
+void Section::fail(std::string_view key, std::string_view expected, std::string_view found) const {
+  throw ConfigError(fmt::format("{}: config key '{}': expected {}, found {}", cfg_->source_,
+                                path(key), expected, found));
+}
+
+bool Section::has(std::string_view key) const { return src_ && src_->get(key); }
+
+const toml::node* Section::lookup(std::string_view key) {
+  cfg_->used_.insert(path(key));
+  return src_ ? src_->get(key) : nullptr;
+}
+
+void Section::record(std::string_view key, toml::node&& value, std::string_view unit) {
+  eff_->insert_or_assign(key, std::move(value));
+  if (!unit.empty()) cfg_->units_[path(key)] = std::string(unit);
+}
+
+static std::string range_text(double min, double max, std::string_view unit) {
+  std::string u = unit.empty() ? "" : fmt::format(" [{}]", unit);
+  if (std::isinf(min) && std::isinf(max)) return "a number" + u;
+  if (std::isinf(max)) return fmt::format("a number >= {}{}", fmt_num(min), u);
+  if (std::isinf(min)) return fmt::format("a number <= {}{}", fmt_num(max), u);
+  return fmt::format("a number in [{}, {}]{}", fmt_num(min), fmt_num(max), u);
+}
+
+static bool as_number(const toml::node* n, double& out) {
+  if (auto v = n->as_floating_point()) { out = v->get(); return true; }
+  if (auto v = n->as_integer()) { out = static_cast<double>(v->get()); return true; }
+  return false;
+}
+
+double Section::get_double(std::string_view key, double def, std::string_view unit, double min,
+                           double max) {
+  const toml::node* n = lookup(key);
+  double v = def;
+  if (n && !as_number(n, v)) fail(key, range_text(min, max, unit), describe(n));
+  if (std::isnan(v) || v < min || v > max) fail(key, range_text(min, max, unit), fmt_num(v));
+  record(key, toml::value<double>(v), unit);
+  return v;
+}
+
+double Section::require_double(std::string_view key, std::string_view unit, double min,
+                               double max) {
+  if (!src_ || !src_->get(key)) fail(key, range_text(min, max, unit) + " (required)", "nothing");
+  return get_double(key, 0.0, unit, min, max);
+}
+
+std::int64_t Section::get_int(std::string_view key, std::int64_t def, std::int64_t min,
+                              std::int64_t max) {
+  const toml::node* n = lookup(key);
+  std::int64_t v = def;
+  const std::string expected = fmt::format("an integer in [{}, {}]", min, max);
+  if (n) {
+    if (auto iv = n->as_integer()) v = iv->get();
+    else if (auto fv = n->as_floating_point(); fv && std::floor(fv->get()) == fv->get() &&
+                                                 std::abs(fv->get()) < 9e15)
+      v = static_cast<std::int64_t>(fv->get());
+    else fail(key, expected, describe(n));
+  }
+  if (v < min || v > max) fail(key, expected, std::to_string(v));
+  record(key, toml::value<std::int64_t>(v), "");
+  return v;
+}
+
+bool Section::get_bool(std::string_view key, bool def) {
+  const toml::node* n = lookup(key);
+  bool v = def;
+  if (n) {
+    if (auto b = n->as_boolean()) v = b->get();
+    else fail(key, "true or false", describe(n));
+  }
+  record(key, toml::value<bool>(v), "");
+  return v;
+}
+
+std::string Section::get_string(std::string_view key, std::string_view def) {
+  const toml::node* n = lookup(key);
+  std::string v(def);
+  if (n) {
+    if (auto s = n->as_string()) v = s->get();
+    else fail(key, "a string", describe(n));
+  }
+  record(key, toml::value<std::string>(v), "");
+  return v;
+}
+
+std::string Section::get_choice(std::string_view key, std::string_view def,
+                                const std::vector<std::string>& choices) {
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "\"" : " | \"") + c + "\"";
+  const toml::node* n = lookup(key);
+  std::string v(def);
+  if (n) {
+    if (auto s = n->as_string()) v = s->get();
+    else fail(key, "one of " + list, describe(n));
+  }
+  bool ok = false;
+  for (const auto& c : choices) ok = ok || c == v;
+  if (!ok) fail(key, "one of " + list, "\"" + v + "\"");
+  record(key, toml::value<std::string>(v), "");
+  return v;
+}
+
+Vec3 Section::get_vec3(std::string_view key, Vec3 def, std::string_view unit) {
+  const toml::node* n = lookup(key);
+  Vec3 v = def;
+  const std::string expected =
+      fmt::format("an array of 3 numbers{}", unit.empty() ? "" : fmt::format(" [{}]", unit));
+  if (n) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(key, expected, describe(n));
+    for (int k = 0; k < 3; ++k) {
+      double x;
+      if (!as_number(a->get(k), x) || std::isnan(x)) fail(key, expected, describe(a->get(k)));
+      v[k] = x;
+    }
+  }
+  record(key, toml::array{v.x, v.y, v.z}, unit);
+  return v;
+}
+
+std::vector<bool> Section::get_bool3(std::string_view key, std::vector<bool> def) {
+  const toml::node* n = lookup(key);
+  std::vector<bool> v = def;
+  if (n) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(key, "an array of 3 booleans", describe(n));
+    for (int k = 0; k < 3; ++k) {
+      auto b = a->get(k)->as_boolean();
+      if (!b) fail(key, "an array of 3 booleans", describe(a->get(k)));
+      v[k] = b->get();
+    }
+  }
+  record(key, toml::array{bool(v[0]), bool(v[1]), bool(v[2])}, "");
+  return v;
+}
+
+std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view unit) {
+  const toml::node* n = lookup(key);
+  std::vector<Vec3> out;
+  if (!n) return out;
+  const toml::array* a = n->as_array();
+  const std::string expected = "an array of [x, y, z] arrays";
+  if (!a) fail(key, expected, describe(n));
+  toml::array rec;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::array* e = a->get(i)->as_array();
+    if (!e || e->size() != 3) fail(key, expected, fmt::format("entry {}: {}", i, describe(a->get(i))));
+    Vec3 v;
+    for (int k = 0; k < 3; ++k)
+      if (!as_number(e->get(k), v[k])) fail(key, expected, describe(e->get(k)));
+    out.push_back(v);
+    rec.push_back(toml::array{v.x, v.y, v.z});
+  }
+  record(key, std::move(rec), unit);
+  return out;
+}
+
+}  // namespace granshock

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: MIT
+/// @file TOML configuration with `--set section.key=value` overrides, typed access with
+/// defaults, unknown-key detection and the effective config (every value used, defaults
+/// included) for writing next to each output.
+///
+/// Usage: load a Config, read every key through a Section (which records it), then call
+/// `check_unknown()`. A key present in the file but never read is an error that names it.
+#pragma once
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace granshock {
+
+class Config;
+
+/// A view on one table of the config (a `[section]` or one entry of an `[[array]]`).
+class Section {
+ public:
+  double get_double(std::string_view key, double def, std::string_view unit,
+                    double min = -std::numeric_limits<double>::infinity(),
+                    double max = std::numeric_limits<double>::infinity());
+  /// Required key (no default).
+  double require_double(std::string_view key, std::string_view unit,
+                        double min = -std::numeric_limits<double>::infinity(),
+                        double max = std::numeric_limits<double>::infinity());
+  std::int64_t get_int(std::string_view key, std::int64_t def,
+                       std::int64_t min = std::numeric_limits<std::int64_t>::min(),
+                       std::int64_t max = std::numeric_limits<std::int64_t>::max());
+  bool get_bool(std::string_view key, bool def);
+  std::string get_string(std::string_view key, std::string_view def);
+  /// A string restricted to `choices`.
+  std::string get_choice(std::string_view key, std::string_view def,
+                         const std::vector<std::string>& choices);
+  Vec3 get_vec3(std::string_view key, Vec3 def, std::string_view unit);
+  std::vector<bool> get_bool3(std::string_view key, std::vector<bool> def);
+  /// A list of 3-vectors; empty if absent.
+  std::vector<Vec3> get_vec3_list(std::string_view key, std::string_view unit);
+  bool has(std::string_view key) const;
+  /// Full dotted path of `key` in this section, for messages.
+  std::string path(std::string_view key) const;
+  /// Throw a ConfigError about `key`.
+  [[noreturn]] void fail(std::string_view key, std::string_view expected,
+                         std::string_view found) const;
+
+ private:
+  friend class Config;
+  Section(Config* cfg, const toml::table* src, toml::table* eff, std::string prefix)
+      : cfg_(cfg), src_(src), eff_(eff), prefix_(std::move(prefix)) {}
+  const toml::node* lookup(std::string_view key);
+  void record(std::string_view key, toml::node&& value, std::string_view unit);
+  Config* cfg_;
+  const toml::table* src_;  // may be null when the section is absent
+  toml::table* eff_;
+  std::string prefix_;
+};
+
+class Config {
+ public:
+  /// Parse `path` and apply overrides of the form `section.key=value` (value in TOML syntax;
+  /// a bare word is taken as a string).
+  static Config load(const std::string& path, const std::vector<std::string>& overrides = {});
+  /// Parse TOML text (for tests and built-in configs).
+  static Config parse(std::string_view text, const std::string& source_name,
+                      const std::vector<std::string>& overrides = {});
+
+  Section section(std::string_view name);
+  /// Entries of an array of tables (`[[name]]`), each a Section.
+  std::vector<Section> table_array(std::string_view name);
+  /// Throws ConfigError listing every key in the file that no Section read.
+  void check_unknown() const;
+  /// The effective config as TOML text, with unit comments.
+  std::string effective_toml() const;
+  const std::string& source() const { return source_; }
+
+ private:
+  friend class Section;
+  Config() = default;
+  std::string source_;
+  std::unique_ptr<toml::table> src_ = std::make_unique<toml::table>();
+  std::unique_ptr<toml::table> eff_ = std::make_unique<toml::table>();
+  std::set<std::string> used_;
+  std::map<std::string, std::string> units_;
+};
+
+}  // namespace granshock

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: MIT
+#include "core/h5.hpp"
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace granshock::h5 {
+namespace {
+struct Silence {  // HDF5 prints its own error stack by default; we report our own messages.
+  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+const Silence silence_once;
+
+struct Handle {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  ~Handle() {
+    if (id >= 0) close(id);
+  }
+};
+}  // namespace
+
+File::File(const std::string& path, Mode mode) : path_(path) {
+  if (mode == Mode::read) {
+    if (H5Fis_hdf5(path.c_str()) <= 0)
+      throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
+    id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  } else {
+    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  }
+  if (id_ < 0) throw IoError(fmt::format("'{}': cannot open HDF5 file", path));
+}
+
+File::~File() {
+  if (id_ >= 0) H5Fclose(id_);
+}
+
+void File::create_group(const std::string& name) {
+  Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.id, 1);
+  Handle g{H5Gcreate2(id_, name.c_str(), lcpl.id, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
+  if (g.id < 0) throw IoError(fmt::format("'{}': cannot create group '{}'", path_, name));
+}
+
+template <class T>
+static void write_impl(hid_t file, const std::string& path, const std::string& name,
+                       const std::vector<T>& data, std::size_t cols, hid_t type) {
+  if (cols == 0 || data.size() % cols != 0)
+    throw IoError(fmt::format("'{}': dataset '{}' size {} is not a multiple of {}", path, name,
+                              data.size(), cols));
+  hsize_t dims[2] = {data.size() / cols, cols};
+  Handle space{H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose};
+  Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
+  H5Pset_create_intermediate_group(lcpl.id, 1);
+  Handle ds{H5Dcreate2(file, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT),
+            H5Dclose};
+  if (ds.id < 0) throw IoError(fmt::format("'{}': cannot create dataset '{}'", path, name));
+  if (!data.empty() && H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw IoError(fmt::format("'{}': cannot write dataset '{}'", path, name));
+}
+
+void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols,
+                 const std::string& unit) {
+  write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE);
+  if (!unit.empty()) attr(name, "unit", unit);
+}
+void File::write(const std::string& name, const std::vector<std::int64_t>& data) {
+  write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64);
+}
+void File::write(const std::string& name, const std::vector<std::uint64_t>& data) {
+  write_impl(id_, path_, name, data, 1, H5T_NATIVE_UINT64);
+}
+
+static hid_t open_obj(hid_t file, const std::string& path, const std::string& obj) {
+  hid_t o = H5Oopen(file, obj.c_str(), H5P_DEFAULT);
+  if (o < 0) throw IoError(fmt::format("'{}': no object '{}'", path, obj));
+  return o;
+}
+
+void File::attr(const std::string& obj, const std::string& name, const std::string& value) {
+  Handle o{open_obj(id_, path_, obj), H5Oclose};
+  Handle type{H5Tcopy(H5T_C_S1), H5Tclose};
+  H5Tset_size(type.id, value.empty() ? 1 : value.size());
+  H5Tset_strpad(type.id, H5T_STR_NULLPAD);
+  Handle space{H5Screate(H5S_SCALAR), H5Sclose};
+  if (H5Aexists(o.id, name.c_str()) > 0) H5Adelete(o.id, name.c_str());
+  Handle a{H5Acreate2(o.id, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+  const std::string v = value.empty() ? std::string(1, '\0') : value;
+  if (a.id < 0 || H5Awrite(a.id, type.id, v.data()) < 0)
+    throw IoError(fmt::format("'{}': cannot write attribute '{}' of '{}'", path_, name, obj));
+}
+
+template <class T>
+static void attr_num(hid_t file, const std::string& path, const std::string& obj,
+                     const std::string& name, T value, hid_t type) {
+  Handle o{open_obj(file, path, obj), H5Oclose};
+  Handle space{H5Screate(H5S_SCALAR), H5Sclose};
+  if (H5Aexists(o.id, name.c_str()) > 0) H5Adelete(o.id, name.c_str());
+  Handle a{H5Acreate2(o.id, name.c_str(), type, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
+  if (a.id < 0 || H5Awrite(a.id, type, &value) < 0)
+    throw IoError(fmt::format("'{}': cannot write attribute '{}' of '{}'", path, name, obj));
+}
+void File::attr(const std::string& obj, const std::string& name, double value) {
+  attr_num(id_, path_, obj, name, value, H5T_NATIVE_DOUBLE);
+}
+void File::attr(const std::string& obj, const std::string& name, std::int64_t value) {
+  attr_num(id_, path_, obj, name, value, H5T_NATIVE_INT64);
+}
+
+bool File::exists(const std::string& name) const {
+  // Check each path component so that a missing parent is not an error.
+  std::size_t pos = 0;
+  while (true) {
+    pos = name.find('/', pos + 1);
+    const std::string part = name.substr(0, pos);
+    if (H5Lexists(id_, part.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (pos == std::string::npos) return true;
+  }
+}
+
+hid_t File::open_dataset(const std::string& name, std::size_t cols, std::size_t* rows) const {
+  if (!exists(name)) throw IoError(fmt::format("'{}': missing dataset '{}'", path_, name));
+  hid_t ds = H5Dopen2(id_, name.c_str(), H5P_DEFAULT);
+  if (ds < 0) throw IoError(fmt::format("'{}': cannot open dataset '{}'", path_, name));
+  Handle space{H5Dget_space(ds), H5Sclose};
+  const int nd = H5Sget_simple_extent_ndims(space.id);
+  hsize_t dims[2] = {0, 1};
+  if (nd < 1 || nd > 2 || H5Sget_simple_extent_dims(space.id, dims, nullptr) < 0 ||
+      (nd == 1 ? 1u : dims[1]) != cols) {
+    H5Dclose(ds);
+    throw IoError(fmt::format("'{}': dataset '{}' has rank {} and {} columns, expected {} columns",
+                              path_, name, nd, nd == 2 ? dims[1] : 1, cols));
+  }
+  *rows = dims[0];
+  return ds;
+}
+
+template <class T>
+static std::vector<T> read_impl(hid_t ds, const std::string& path, const std::string& name,
+                                std::size_t n, hid_t type) {
+  Handle h{ds, H5Dclose};
+  std::vector<T> out(n);
+  if (n && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    throw IoError(fmt::format("'{}': cannot read dataset '{}' as the expected type", path, name));
+  return out;
+}
+
+std::vector<double> File::read_double(const std::string& name, std::size_t cols) const {
+  std::size_t rows = 0;
+  hid_t ds = open_dataset(name, cols, &rows);
+  return read_impl<double>(ds, path_, name, rows * cols, H5T_NATIVE_DOUBLE);
+}
+std::vector<std::int64_t> File::read_int64(const std::string& name) const {
+  std::size_t rows = 0;
+  hid_t ds = open_dataset(name, 1, &rows);
+  return read_impl<std::int64_t>(ds, path_, name, rows, H5T_NATIVE_INT64);
+}
+std::vector<std::uint64_t> File::read_uint64(const std::string& name) const {
+  std::size_t rows = 0;
+  hid_t ds = open_dataset(name, 1, &rows);
+  return read_impl<std::uint64_t>(ds, path_, name, rows, H5T_NATIVE_UINT64);
+}
+
+static hid_t open_attr(hid_t file, const std::string& path, const std::string& obj,
+                       const std::string& name, hid_t* o) {
+  *o = open_obj(file, path, obj);
+  if (H5Aexists(*o, name.c_str()) <= 0) {
+    H5Oclose(*o);
+    throw IoError(fmt::format("'{}': object '{}' has no attribute '{}'", path, obj, name));
+  }
+  return H5Aopen(*o, name.c_str(), H5P_DEFAULT);
+}
+
+std::string File::read_attr_string(const std::string& obj, const std::string& name) const {
+  hid_t o;
+  Handle a{open_attr(id_, path_, obj, name, &o), H5Aclose};
+  Handle oh{o, H5Oclose};
+  Handle type{H5Aget_type(a.id), H5Tclose};
+  if (H5Tget_class(type.id) != H5T_STRING)
+    throw IoError(fmt::format("'{}': attribute '{}' of '{}' is not a string", path_, name, obj));
+  if (H5Tis_variable_str(type.id) > 0) {
+    char* buf = nullptr;
+    Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
+    H5Tset_size(mt.id, H5T_VARIABLE);
+    H5Aread(a.id, mt.id, &buf);
+    std::string s = buf ? buf : "";
+    H5free_memory(buf);
+    return s;
+  }
+  std::string s(H5Tget_size(type.id), '\0');
+  H5Aread(a.id, type.id, s.data());
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+double File::read_attr_double(const std::string& obj, const std::string& name) const {
+  hid_t o;
+  Handle a{open_attr(id_, path_, obj, name, &o), H5Aclose};
+  Handle oh{o, H5Oclose};
+  double v = 0;
+  if (H5Aread(a.id, H5T_NATIVE_DOUBLE, &v) < 0)
+    throw IoError(fmt::format("'{}': attribute '{}' of '{}' is not a number", path_, name, obj));
+  return v;
+}
+
+std::int64_t File::read_attr_int64(const std::string& obj, const std::string& name) const {
+  hid_t o;
+  Handle a{open_attr(id_, path_, obj, name, &o), H5Aclose};
+  Handle oh{o, H5Oclose};
+  std::int64_t v = 0;
+  if (H5Aread(a.id, H5T_NATIVE_INT64, &v) < 0)
+    throw IoError(fmt::format("'{}': attribute '{}' of '{}' is not an integer", path_, name, obj));
+  return v;
+}
+
+}  // namespace granshock::h5

@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+/// @file A thin RAII wrapper over the HDF5 C API: just what granshock's snapshots, checkpoints
+/// and fields need. Every error names the file and the dataset.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace granshock::h5 {
+
+/// An open HDF5 file. Writing goes to `path` directly: use core/io.hpp's AtomicPath to write to a
+/// temporary file and rename it into place.
+class File {
+ public:
+  enum class Mode { read, truncate };
+  File(const std::string& path, Mode mode);
+  ~File();
+  File(const File&) = delete;
+  File& operator=(const File&) = delete;
+
+  /// Create a group (and parents), e.g. "particles".
+  void create_group(const std::string& name);
+  /// Write a dataset of doubles of shape rows x cols (cols = 1 writes a 1-D dataset).
+  void write(const std::string& name, const std::vector<double>& data, std::size_t cols = 1,
+             const std::string& unit = "");
+  void write(const std::string& name, const std::vector<std::int64_t>& data);
+  void write(const std::string& name, const std::vector<std::uint64_t>& data);
+  void attr(const std::string& obj, const std::string& name, const std::string& value);
+  void attr(const std::string& obj, const std::string& name, double value);
+  void attr(const std::string& obj, const std::string& name, std::int64_t value);
+
+  bool exists(const std::string& name) const;
+  /// Read a dataset; `cols` is checked against its second dimension (1 for 1-D).
+  std::vector<double> read_double(const std::string& name, std::size_t cols = 1) const;
+  std::vector<std::int64_t> read_int64(const std::string& name) const;
+  std::vector<std::uint64_t> read_uint64(const std::string& name) const;
+  std::string read_attr_string(const std::string& obj, const std::string& name) const;
+  double read_attr_double(const std::string& obj, const std::string& name) const;
+  std::int64_t read_attr_int64(const std::string& obj, const std::string& name) const;
+  const std::string& path() const { return path_; }
+
+ private:
+  hid_t open_dataset(const std::string& name, std::size_t cols, std::size_t* rows) const;
+  std::string path_;
+  hid_t id_ = -1;
+};
+
+}  // namespace granshock::h5

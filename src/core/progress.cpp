@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: MIT
+#include "core/progress.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace granshock {
+
+Progress::Progress(bool enabled, double delay_s, double period_s)
+    : enabled_(enabled), delay_(delay_s), period_(period_s),
+      start_(std::chrono::steady_clock::now()) {}
+
+double Progress::elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void Progress::update(double fraction, const std::string& text) {
+  if (!enabled_) return;
+  const double t = elapsed();
+  if (t < delay_ || t - last_ < period_) return;
+  last_ = t;
+  std::string eta = "ETA ?";
+  if (fraction > 1e-9 && fraction <= 1.0) eta = fmt::format("ETA {:.0f} s", t * (1 - fraction) / fraction);
+  const bool tty = ::isatty(2);
+  fmt::print(stderr, "{}[granshock] {:5.1f}% {} | {:.0f} s elapsed, {}{}", tty ? "\r" : "",
+             fraction >= 0 ? 100 * fraction : 0.0, text, t, eta, tty ? "  " : "\n");
+  std::fflush(stderr);
+  printed_ = true;
+}
+
+void Progress::finish() {
+  if (enabled_ && printed_ && ::isatty(2)) fmt::print(stderr, "\n");
+}
+
+}  // namespace granshock

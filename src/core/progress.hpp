@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+/// @file A progress line on stderr for long runs: starts printing only after a few seconds of
+/// wall time, then at most every `period` seconds.
+#pragma once
+#include <chrono>
+#include <string>
+
+namespace granshock {
+
+class Progress {
+ public:
+  explicit Progress(bool enabled, double delay_s = 3.0, double period_s = 2.0);
+  /// `fraction` in [0, 1] (negative if unknown); `text` describes the state.
+  void update(double fraction, const std::string& text);
+  void finish();
+  double elapsed() const;
+
+ private:
+  bool enabled_, printed_ = false;
+  double delay_, period_, last_ = -1e300;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace granshock

@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: MIT
+#include "md/config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+
+namespace granshock::md {
+
+double UnitsParams::time_unit() const {
+  return time_s > 0 ? time_s : std::sqrt(sigma_m / g_m_s2);
+}
+
+namespace {
+
+ContactLaw parse_law(Section& s, const ContactLaw& def) {
+  ContactLaw law;
+  law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
+  law.mu = s.get_double("friction", def.mu, "-", 0.0);
+  law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
+  const std::string l = s.get_choice("restitution_law", "constant", {"constant", "bizon"});
+  law.law = l == "bizon" ? RestitutionLaw::bizon : RestitutionLaw::constant;
+  law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 0.0);
+  if (law.law == RestitutionLaw::bizon && !(law.v0 > 0))
+    s.fail("bizon_v0", "a positive speed [sigma/tau] for restitution_law = \"bizon\"", "0");
+  return law;
+}
+
+}  // namespace
+
+MdConfig parse_md_config(Config& cfg) {
+  MdConfig c;
+  {
+    Section meta = cfg.section("meta");
+    c.description = meta.get_string("description", "");
+    meta.get_string("reference", "");
+  }
+  {
+    Section u = cfg.section("units");
+    c.units.sigma_m = u.get_double("sigma", c.units.sigma_m, "m", 1e-12);
+    c.units.g_m_s2 = u.get_double("g", c.units.g_m_s2, "m/s^2", 1e-12);
+    c.units.time_s = u.get_double("time", 0.0, "s", 0.0);
+    c.units.mass_kg = u.get_double("mass", c.units.mass_kg, "kg", 1e-30);
+  }
+  SystemSpec& sp = c.spec;
+  Section p = cfg.section("particles");
+  sp.diameter = p.get_double("diameter", 1.0, "sigma", 1e-9);
+  sp.mass = p.get_double("mass", 1.0, "m", 1e-300);
+  sp.inertia_factor = p.get_double("inertia_factor", 0.4, "-", 1e-9, 2.0 / 3.0);
+
+  Section init = cfg.section("initial");
+  c.initial.lattice = init.get_choice("lattice", "fcc", {"fcc", "explicit", "snapshot"});
+  c.initial.temperature = init.get_double("temperature", 1.0, "m sigma^2/tau^2", 0.0);
+  c.initial.rotational_temperature =
+      init.get_double("rotational_temperature", 0.0, "m sigma^2/tau^2", 0.0);
+  c.initial.positions = init.get_vec3_list("positions", "sigma");
+  c.initial.velocities = init.get_vec3_list("velocities", "sigma/tau");
+  c.initial.angular_velocities = init.get_vec3_list("angular_velocities", "1/tau");
+  c.initial.snapshot = init.get_string("snapshot", "");
+
+  if (c.initial.lattice == "explicit") {
+    if (c.initial.positions.empty())
+      init.fail("positions", "a non-empty list of [x, y, z] for lattice = \"explicit\"", "nothing");
+    if (c.initial.velocities.size() != c.initial.positions.size())
+      init.fail("velocities", fmt::format("{} entries (one per position)", c.initial.positions.size()),
+                fmt::format("{}", c.initial.velocities.size()));
+    if (!c.initial.angular_velocities.empty() &&
+        c.initial.angular_velocities.size() != c.initial.positions.size())
+      init.fail("angular_velocities", fmt::format("{} entries", c.initial.positions.size()),
+                fmt::format("{}", c.initial.angular_velocities.size()));
+  }
+  if (c.initial.lattice == "snapshot" && c.initial.snapshot.empty())
+    init.fail("snapshot", "an HDF5 snapshot path for lattice = \"snapshot\"", "nothing");
+
+  const std::int64_t default_count =
+      c.initial.lattice == "explicit" ? static_cast<std::int64_t>(c.initial.positions.size()) : 0;
+  c.count = p.get_int("count", default_count, 0, 100000000);
+  if (c.initial.lattice == "explicit" && c.count != default_count)
+    p.fail("count", fmt::format("{} (the number of initial.positions)", default_count),
+           std::to_string(c.count));
+  if (c.initial.lattice == "fcc" && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
+
+  Section box = cfg.section("box");
+  const bool has_size = box.has("size");
+  const bool has_phi = p.has("packing_fraction");
+  if (has_size && has_phi)
+    p.fail("packing_fraction", "either particles.packing_fraction or box.size, not both",
+           "both");
+  sp.box_lo = box.get_vec3("origin", {0, 0, 0}, "sigma");
+  Vec3 size;
+  if (has_size) {
+    size = box.get_vec3("size", {}, "sigma");
+    for (int k = 0; k < 3; ++k)
+      if (!(size[k] > 0)) box.fail("size", "three positive lengths [sigma]", fmt::format("{}", size[k]));
+    c.packing_fraction = c.count * std::numbers::pi * std::pow(sp.diameter, 3) / 6.0 /
+                         (size.x * size.y * size.z);
+  } else {
+    c.packing_fraction = p.get_double("packing_fraction", 0.1, "-", 1e-9, 0.7);
+    const double l = std::cbrt(c.count * std::numbers::pi * std::pow(sp.diameter, 3) /
+                               (6.0 * c.packing_fraction));
+    size = {l, l, l};
+  }
+  sp.box_hi = sp.box_lo + size;
+  const auto per = box.get_bool3("periodic", {true, true, true});
+  const auto rem = box.get_bool3("remove_on_exit", {false, false, false});
+  for (int k = 0; k < 3; ++k) {
+    sp.periodic[k] = per[k];
+    sp.remove_on_exit[k] = rem[k];
+  }
+
+  Section col = cfg.section("collision");
+  sp.pair_law = parse_law(col, ContactLaw{});
+  sp.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
+
+  Section grav = cfg.section("gravity");
+  sp.gravity = grav.get_vec3("g", {0, 0, 0}, "sigma/tau^2");
+
+  for (Section& w : cfg.table_array("walls")) {
+    PlaneWall pw;
+    pw.name = w.get_string("name", "wall");
+    Vec3 n = w.get_vec3("normal", {0, 0, 1}, "-");
+    if (!(norm(n) > 0)) w.fail("normal", "a non-zero vector", "zero");
+    pw.normal = n / norm(n);
+    pw.offset = w.get_double("offset", 0.0, "sigma");
+    pw.velocity = w.get_vec3("velocity", {0, 0, 0}, "sigma/tau");
+    pw.law = parse_law(w, sp.pair_law);
+    sp.obstacles.emplace_back(pw);
+  }
+
+  Section run = cfg.section("run");
+  c.run.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
+  c.run.end_time = run.get_double("end_time", kNever, "tau", 0.0);
+  c.run.collisions_per_particle = run.get_double("collisions_per_particle", kNever, "-", 0.0);
+  if (std::isinf(c.run.end_time) && std::isinf(c.run.collisions_per_particle))
+    run.fail("end_time", "a finite run.end_time or run.collisions_per_particle", "neither");
+  c.run.equilibration = run.get_double("equilibration_collisions_per_particle", 0.0, "-", 0.0);
+  c.run.thermo_interval = run.get_double("thermo_interval", 0.0, "tau", 0.0);
+  c.run.checkpoint_interval = run.get_double("checkpoint_interval", 0.0, "tau", 0.0);
+  c.run.audit_interval = run.get_double("audit_interval", 0.0, "tau", 0.0);
+  c.run.progress = run.get_bool("progress", true);
+  c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
+  if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};
+
+  cfg.check_unknown();
+  c.effective_toml = cfg.effective_toml();
+  return c;
+}
+
+}  // namespace granshock::md

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+/// @file The `granshock md` configuration: parsed once from TOML into typed values, with
+/// defaults filled in and every key documented in docs/config.md.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "md/engine.hpp"
+
+namespace granshock::md {
+
+struct UnitsParams {
+  double sigma_m = 1.2e-3;  ///< particle diameter [m]
+  double g_m_s2 = 9.8;      ///< gravitational acceleration used for the time unit [m/s^2]
+  double time_s = 0.0;      ///< reduced time unit [s]; 0: sqrt(sigma/g)
+  double mass_kg = 7.1e-6;  ///< particle mass [kg]
+  double time_unit() const;
+  double velocity_unit() const { return sigma_m / time_unit(); }
+};
+
+struct InitialParams {
+  std::string lattice = "fcc";  ///< fcc | explicit | snapshot
+  double temperature = 1.0;     ///< [m sigma^2/tau^2]
+  double rotational_temperature = 0.0;
+  std::vector<Vec3> positions, velocities, angular_velocities;
+  std::string snapshot;
+};
+
+struct RunParams {
+  std::uint64_t seed = 1;
+  double end_time = kNever;                 ///< [tau]
+  double collisions_per_particle = kNever;  ///< stop after this many (2 N_coll / N)
+  double equilibration = 0.0;  ///< collisions per particle before the virial is accumulated
+  double thermo_interval = 0.0;      ///< [tau]; 0: automatic
+  double checkpoint_interval = 0.0;  ///< [tau]; 0: none (a final checkpoint is always written)
+  double audit_interval = 0.0;       ///< [tau]; 0: with every thermo sample
+  bool progress = true;
+  std::string neighbor_search = "cells";
+};
+
+struct MdConfig {
+  std::string description;
+  SystemSpec spec;
+  std::int64_t count = 0;
+  double packing_fraction = 0.0;  ///< of the box volume (reported; drives the box size)
+  InitialParams initial;
+  RunParams run;
+  UnitsParams units;
+  std::string effective_toml;
+};
+
+/// Parse and validate; throws ConfigError naming the key. Calls cfg.check_unknown().
+MdConfig parse_md_config(Config& cfg);
+
+}  // namespace granshock::md

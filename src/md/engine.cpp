@@ -1,0 +1,547 @@
+// SPDX-License-Identifier: MIT
+#include "md/engine.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace granshock::md {
+
+Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, double time)
+    : spec_(std::move(spec)), time_(time) {
+  radius_ = 0.5 * spec_.diameter;
+  inertia_ = spec_.inertia_factor * spec_.mass * radius_ * radius_;
+  sigma2_ = spec_.diameter * spec_.diameter;
+  L_ = spec_.box_hi - spec_.box_lo;
+  const char* axis = "xyz";
+  double total_cells = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (!(L_[k] > 0))
+      throw ConfigError(fmt::format("box: extent along {} must be positive, found {}", axis[k], L_[k]));
+    if (spec_.periodic[k] && L_[k] < 2.0 * spec_.diameter)
+      throw ConfigError(fmt::format(
+          "box: periodic length along {} is {} sigma; it must be at least two diameters ({}) so "
+          "that the touching image is the nearest one. Use walls for thinner gaps.",
+          axis[k], L_[k], 2.0 * spec_.diameter));
+    int n = spec_.cells[k];
+    if (n <= 0) n = std::max(1, static_cast<int>(std::floor(L_[k] / (spec_.diameter * (1.0 + 1e-12)))));
+    if (L_[k] / n < spec_.diameter && n > 1)
+      throw ConfigError(fmt::format("cells along {}: {} cells of {} sigma are narrower than a diameter",
+                                    axis[k], n, L_[k] / n));
+    ncell_[k] = n;
+    total_cells *= n;
+  }
+  // Keep the cell array within a sane multiple of the particle count (cells may be larger than
+  // a diameter; correctness only needs edges >= diameter).
+  const double max_cells = std::max(1000.0, 8.0 * static_cast<double>(particles.size()) + 1000.0);
+  while (total_cells > max_cells) {
+    int kmax = 0;
+    for (int k = 1; k < 3; ++k) if (ncell_[k] > ncell_[kmax]) kmax = k;
+    ncell_[kmax] = std::max(1, ncell_[kmax] / 2);
+    total_cells = double(ncell_[0]) * ncell_[1] * ncell_[2];
+  }
+  for (int k = 0; k < 3; ++k) cell_size_[k] = L_[k] / ncell_[k];
+  head_.assign(static_cast<std::size_t>(ncell_[0]) * ncell_[1] * ncell_[2], -1);
+  systems_.reserve(kSys);
+  queue_.resize(kSys);
+  grow(particles.size());
+  for (const auto& p : particles) insert(p);
+}
+
+void Engine::grow(std::size_t cap) {
+  if (cap <= body_.size()) return;
+  const std::size_t old = body_.size();
+  body_.resize(cap);
+  w_.resize(cap);
+  id_.resize(cap);
+  counter_.resize(cap, 0);
+  last_coll_.resize(cap, -kNever);
+  event_.resize(cap);
+  cache_.resize(cap);
+  cidx_.resize(cap);
+  cell_.resize(cap, -1);
+  next_.resize(cap, -1);
+  prev_.resize(cap, -1);
+  active_.resize(cap, 0);
+  queue_.resize(kSys + cap);
+  for (std::size_t s = cap; s-- > old;) free_.push_back(static_cast<std::int32_t>(s));
+}
+
+double Engine::volume() const { return L_.x * L_.y * L_.z; }
+
+void Engine::add_periodic(double first, double period, Callback cb) {
+  if (systems_.size() >= static_cast<std::size_t>(kSys))
+    throw SimulationError("too many system events registered");
+  systems_.push_back({first, period, 0, std::move(cb)});
+  const auto s = static_cast<std::int32_t>(systems_.size() - 1);
+  queue_.update(s, systems_.back().next());
+}
+
+// ---------------------------------------------------------------- state access
+
+Vec3 Engine::position_at(std::int32_t s, double t) const {
+  const Body& b = body_[s];
+  const double dt = t - b.t;
+  return b.r + dt * b.v + (0.5 * dt * dt) * spec_.gravity;
+}
+Vec3 Engine::velocity_at(std::int32_t s, double t) const {
+  return body_[s].v + (t - body_[s].t) * spec_.gravity;
+}
+ParticleState Engine::state(std::int32_t s) const {
+  return {position_at(s, time_), velocity_at(s, time_), w_[s], id_[s]};
+}
+
+double Engine::particle_energy(const Vec3& r, const Vec3& v, const Vec3& w) const {
+  return 0.5 * spec_.mass * norm2(v) + 0.5 * inertia_ * norm2(w) -
+         spec_.mass * dot(spec_.gravity, r);
+}
+
+double Engine::mechanical_energy() const {
+  double e = stats_.wrap_correction;
+  for (std::size_t s = 0; s < body_.size(); ++s) {
+    if (!active_[s]) continue;
+    const auto i = static_cast<std::int32_t>(s);
+    e += particle_energy(position_at(i, time_), velocity_at(i, time_), w_[s]);
+  }
+  return e;
+}
+
+Vec3 Engine::min_image(Vec3 d) const {
+  for (int k = 0; k < 3; ++k) {
+    if (!spec_.periodic[k]) continue;
+    if (d[k] > 0.5 * L_[k]) d[k] -= L_[k];
+    else if (d[k] < -0.5 * L_[k]) d[k] += L_[k];
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------- cells
+
+std::int32_t Engine::cell_of_position(const Vec3& r, std::array<int, 3>& idx) const {
+  for (int k = 0; k < 3; ++k) {
+    int c = static_cast<int>(std::floor((r[k] - spec_.box_lo[k]) / cell_size_[k]));
+    idx[k] = std::clamp(c, 0, ncell_[k] - 1);
+  }
+  return (idx[2] * ncell_[1] + idx[1]) * ncell_[0] + idx[0];
+}
+
+void Engine::cell_insert(std::int32_t s, std::int32_t c) {
+  cell_[s] = c;
+  prev_[s] = -1;
+  next_[s] = head_[c];
+  if (head_[c] >= 0) prev_[head_[c]] = s;
+  head_[c] = s;
+}
+
+void Engine::cell_remove(std::int32_t s) {
+  const std::int32_t c = cell_[s];
+  if (prev_[s] >= 0) next_[prev_[s]] = next_[s];
+  else head_[c] = next_[s];
+  if (next_[s] >= 0) prev_[next_[s]] = prev_[s];
+  cell_[s] = -1;
+}
+
+// ---------------------------------------------------------------- insert / erase
+
+std::int32_t Engine::insert(const ParticleState& p) {
+  if (free_.empty()) grow(std::max<std::size_t>(16, body_.size() * 2));
+  const std::int32_t s = free_.back();
+  free_.pop_back();
+  Vec3 r = p.r;
+  const char* axis = "xyz";
+  for (int k = 0; k < 3; ++k) {
+    if (spec_.periodic[k]) {
+      while (r[k] < spec_.box_lo[k]) r[k] += L_[k];
+      while (r[k] >= spec_.box_hi[k]) r[k] -= L_[k];
+    } else if (r[k] < spec_.box_lo[k] || r[k] > spec_.box_hi[k]) {
+      free_.push_back(s);
+      throw ConfigError(fmt::format("particle id {}: position {} = {} lies outside the box [{}, {}]",
+                                    p.id, axis[k], r[k], spec_.box_lo[k], spec_.box_hi[k]));
+    }
+  }
+  if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w))
+    throw ConfigError(fmt::format("particle id {}: non-finite position or velocity", p.id));
+  body_[s] = {r, p.v, time_};
+  w_[s] = p.w;
+  id_[s] = p.id;
+  ++counter_[s];  // invalidates any stale event that still names this slot's previous occupant
+  last_coll_[s] = -kNever;
+  active_[s] = 1;
+  ++active_count_;
+  cidx_[s] = {};
+  std::array<int, 3> idx;
+  cell_insert(s, cell_of_position(r, idx));
+  cidx_[s] = {idx[0], idx[1], idx[2]};
+  predict_full(s);
+  return s;
+}
+
+void Engine::erase(std::int32_t s) {
+  if (!active_[s]) return;
+  advance(s, time_);
+  active_[s] = 0;
+  --active_count_;
+  ++counter_[s];
+  cell_remove(s);
+  event_[s] = Event{};
+  queue_.update(kSys + s, kNever);
+  free_.push_back(s);
+}
+
+// ---------------------------------------------------------------- prediction
+
+void Engine::advance(std::int32_t s, double t) {
+  Body& b = body_[s];
+  const double dt = t - b.t;
+  if (dt == 0.0) return;
+  b.r += dt * b.v + (0.5 * dt * dt) * spec_.gravity;
+  b.v += dt * spec_.gravity;
+  b.t = t;
+}
+
+void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi,
+                       PairCache& best) {
+  const Vec3& g = spec_.gravity;
+  for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
+    if (j == s) continue;
+    const Body& bj = body_[j];
+    const double dt = time_ - bj.t;
+    const Vec3 vj = bj.v + dt * g;
+    const Vec3 rj = bj.r + dt * bj.v + (0.5 * dt * dt) * g;
+    const Vec3 dr = bi.r - rj - shift;
+    const Vec3 dv = bi.v - vj;
+    const double b = dot(dr, dv);
+    if (b >= 0.0) continue;
+    const double t = time_ + downward_root(norm2(dr) - sigma2_, 2.0 * b, 2.0 * norm2(dv));
+    if (t < best.t) best = {t, j, counter_[j]};
+  }
+}
+
+void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir) {
+  const Body& bi = body_[s];
+  const auto& ci = cidx_[s];
+  int idx[3][3];
+  double sh[3][3];
+  int cnt[3];
+  for (int k = 0; k < 3; ++k) {
+    cnt[k] = 0;
+    const int lo = (k == only_dim) ? only_dir : -1;
+    const int hi = (k == only_dim) ? only_dir : 1;
+    for (int d = lo; d <= hi; ++d) {
+      int c = ci[k] + d;
+      double shift = 0.0;
+      if (c < 0) {
+        if (!spec_.periodic[k]) continue;
+        c += ncell_[k];
+        shift = -L_[k];
+      } else if (c >= ncell_[k]) {
+        if (!spec_.periodic[k]) continue;
+        c -= ncell_[k];
+        shift = L_[k];
+      }
+      if (!spec_.periodic[k] && ncell_[k] == 1 && d != 0) continue;
+      idx[k][cnt[k]] = c;
+      sh[k][cnt[k]] = shift;
+      ++cnt[k];
+    }
+  }
+  for (int a = 0; a < cnt[2]; ++a)
+    for (int b = 0; b < cnt[1]; ++b)
+      for (int c = 0; c < cnt[0]; ++c) {
+        const std::int32_t cell = (idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c];
+        scan_cell(s, cell, Vec3{sh[0][c], sh[1][b], sh[2][a]}, bi, best);
+      }
+}
+
+void Engine::predict_full(std::int32_t s) {
+  PairCache best;
+  scan_neighbourhood(s, best, -1, 0);
+  cache_[s] = best;
+  finish_prediction(s, best);
+}
+
+void Engine::predict_after_crossing(std::int32_t s, int dim, int dir) {
+  PairCache best = cache_[s];
+  if (best.j >= 0 && (!active_[best.j] || counter_[best.j] != best.count)) {
+    predict_full(s);  // the cached partner has changed course: its prediction is void
+    return;
+  }
+  scan_neighbourhood(s, best, dim, dir);  // only the slab of cells that just became neighbours
+  cache_[s] = best;
+  finish_prediction(s, best);
+}
+
+void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
+  Event ev;
+  if (best.j >= 0) ev = {best.t, best.j, best.count, EventKind::pair, 0};
+  const Body& b = body_[s];
+  const Vec3& g = spec_.gravity;
+  for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
+    const double dt = std::visit(
+        [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
+        spec_.obstacles[w]);
+    const double t = time_ + dt;
+    if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
+  }
+  const auto& ci = cidx_[s];
+  for (int k = 0; k < 3; ++k) {
+    // Bounded dimensions keep their boundary events too: a particle that escapes the walls is
+    // caught at the domain face (removed at an open outlet, or reported).
+    const double lo = spec_.box_lo[k] + ci[k] * cell_size_[k];
+    const double hi = (ci[k] == ncell_[k] - 1) ? spec_.box_hi[k] : lo + cell_size_[k];
+    const double x = b.r[k], v = b.v[k], a = g[k];
+    double t_up, t_dn;
+    if (a == 0.0) {
+      t_up = v > 0.0 ? std::max(0.0, (hi - x) / v) : kNever;
+      t_dn = v < 0.0 ? std::max(0.0, (lo - x) / v) : kNever;
+    } else {
+      t_up = downward_root(hi - x, -v, -a);
+      t_dn = downward_root(x - lo, v, a);
+    }
+    if (time_ + t_up < ev.t) ev = {time_ + t_up, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
+    if (time_ + t_dn < ev.t) ev = {time_ + t_dn, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
+  }
+  schedule(s, ev);
+}
+
+void Engine::check_event_time(std::int32_t s, const Event& ev) const {
+  if (std::isnan(ev.t) || ev.t < time_) {
+    static const char* kinds[] = {"none", "pair collision", "wall collision", "cell crossing"};
+    throw SimulationError(fmt::format(
+        "non-finite or past event time {} for a {} of particle slot {} (id {}) with {} {} at "
+        "simulated time {}; position ({}, {}, {}), velocity ({}, {}, {})",
+        ev.t, kinds[static_cast<int>(ev.kind)], s, id_[s],
+        ev.kind == EventKind::wall ? "obstacle" : "partner",
+        ev.kind == EventKind::wall ? static_cast<int>(ev.aux) : ev.partner, time_, body_[s].r.x,
+        body_[s].r.y, body_[s].r.z, body_[s].v.x, body_[s].v.y, body_[s].v.z));
+  }
+}
+
+void Engine::schedule(std::int32_t s, const Event& ev) {
+  check_event_time(s, ev);
+  event_[s] = ev;
+  queue_.update(kSys + s, ev.t);
+}
+
+// ---------------------------------------------------------------- event handlers
+
+void Engine::do_pair(std::int32_t i, std::int32_t j) {
+  advance(i, time_);
+  advance(j, time_);
+  Body& bi = body_[i];
+  Body& bj = body_[j];
+  const Vec3 dr = min_image(bi.r - bj.r);
+  const Vec3 n = dr / norm(dr);
+  const double gn = dot(bi.v - bj.v, n);
+  if (!(gn < 0.0)) {  // grazing: round-off says they no longer approach; nothing to do
+    ++stats_.grazing;
+    predict_full(i);
+    predict_full(j);
+    return;
+  }
+  const ContactLaw& law = spec_.pair_law;
+  double e = law.restitution(-gn);
+  if (spec_.tc_time > 0.0 &&
+      (time_ - last_coll_[i] < spec_.tc_time || time_ - last_coll_[j] < spec_.tc_time))
+    e = 1.0;
+  const double e_before = 0.5 * spec_.mass * (norm2(bi.v) + norm2(bj.v)) +
+                          0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+  const ContactResult res = collide_pair(law, e, n, bi.v, w_[i], bj.v, w_[j], spec_.mass,
+                                         spec_.mass, radius_, radius_, inertia_, inertia_);
+  const double e_after = 0.5 * spec_.mass * (norm2(bi.v) + norm2(bj.v)) +
+                         0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+  const double loss = e_before - e_after;
+  stats_.dissipated += loss;
+  ++stats_.pair_collisions;
+  if (!stats_.virial_on && stats_.pair_collisions > stats_.virial_after) {
+    stats_.virial_on = true;
+    stats_.virial_start_time = time_;
+  }
+  if (stats_.virial_on) {
+    stats_.virial_sum += dot(dr, res.impulse);
+    ++stats_.virial_collisions;
+  }
+  ++counter_[i];
+  ++counter_[j];
+  last_coll_[i] = last_coll_[j] = time_;
+  if (!observers_.empty()) {
+    const CollisionRecord rec{EventKind::pair, i, j, time_, dr, res.impulse, loss};
+    for (auto& o : observers_) o(*this, rec);
+  }
+  predict_full(i);
+  predict_full(j);
+}
+
+void Engine::do_wall(std::int32_t i, int w) {
+  advance(i, time_);
+  Body& b = body_[i];
+  const Obstacle& obs = spec_.obstacles[w];
+  const Vec3 n = std::visit([&](const auto& o) { return o.contact_normal(b.r); }, obs);
+  const Vec3 vw = std::visit([](const auto& o) { return o.velocity; }, obs);
+  const double gn = dot(b.v - vw, n);
+  if (!(gn < 0.0)) {
+    ++stats_.grazing;
+    predict_full(i);
+    return;
+  }
+  const ContactLaw& law = law_of(obs);
+  double e = law.restitution(-gn);
+  if (spec_.tc_time > 0.0 && time_ - last_coll_[i] < spec_.tc_time) e = 1.0;
+  const Vec3 u = b.v - vw;
+  const double ke_frame = 0.5 * spec_.mass * norm2(u) + 0.5 * inertia_ * norm2(w_[i]);
+  const ContactResult res = collide_wall(law, e, n, vw, b.v, w_[i], spec_.mass, radius_, inertia_);
+  const double ke_frame_after = 0.5 * spec_.mass * norm2(b.v - vw) + 0.5 * inertia_ * norm2(w_[i]);
+  const double loss = ke_frame - ke_frame_after;
+  stats_.dissipated += loss;
+  stats_.wall_work += dot(res.impulse, vw);
+  ++stats_.wall_collisions;
+  ++counter_[i];
+  last_coll_[i] = time_;
+  if (!observers_.empty()) {
+    const CollisionRecord rec{EventKind::wall, i, w, time_, radius_ * n, res.impulse, loss};
+    for (auto& o : observers_) o(*this, rec);
+  }
+  predict_full(i);
+}
+
+void Engine::do_cell(std::int32_t i, int face) {
+  advance(i, time_);
+  const int k = face / 2;
+  const int dir = (face & 1) ? 1 : -1;
+  auto& ci = cidx_[i];
+  int c = ci[k] + dir;
+  Body& b = body_[i];
+  ++stats_.cell_crossings;
+  if (c < 0 || c >= ncell_[k]) {
+    if (spec_.periodic[k]) {
+      const double shift = (c < 0) ? L_[k] : -L_[k];
+      c = (c < 0) ? ncell_[k] - 1 : 0;
+      b.r[k] += shift;
+      stats_.wrap_correction += spec_.mass * spec_.gravity[k] * shift;
+    } else if (spec_.remove_on_exit[k]) {
+      stats_.removed_energy += particle_energy(b.r, b.v, w_[i]);
+      ++stats_.removed;
+      erase(i);
+      return;
+    } else {
+      throw SimulationError(fmt::format(
+          "particle id {} left the box through the {} face of {} at time {} (position {}); add "
+          "a wall there or make the boundary periodic",
+          id_[i], dir > 0 ? "upper" : "lower", "xyz"[k], time_, b.r[k]));
+    }
+  }
+  ci[k] = c;
+  cell_remove(i);
+  cell_insert(i, (ci[2] * ncell_[1] + ci[1]) * ncell_[0] + ci[0]);
+  if (ncell_[k] < 3) predict_full(i);  // the new slab may wrap onto cells already scanned
+  else predict_after_crossing(i, k, dir);
+}
+
+// ---------------------------------------------------------------- the loop
+
+void Engine::run_until(double t_end) {
+  stop_requested_ = false;
+  while (!stop_requested_) {
+    const std::int32_t slot = queue_.top();
+    const double t = queue_.top_key();
+    if (!(t <= t_end)) break;  // also ends when nothing is scheduled (t = inf)
+    if (slot < kSys) {  // 1. system event: sampling, checkpoint, audit, action
+      time_ = t;
+      System& sys = systems_[slot];
+      ++sys.k;
+      queue_.update(slot, sys.next());
+      ++stats_.system_events;
+      sys.cb(*this);
+      continue;
+    }
+    const std::int32_t i = slot - kSys;
+    const Event& ev = event_[i];
+    if (ev.kind == EventKind::pair &&  // 2. stale: the partner changed course since prediction
+        (!active_[ev.partner] || counter_[ev.partner] != ev.partner_count)) {
+      ++stats_.stale_events;
+      advance(i, time_);
+      predict_full(i);
+      continue;
+    }
+    time_ = t;  // 3. advance the clock; particles catch up lazily
+    ++stats_.events;
+    switch (ev.kind) {  // 4. apply, notify observers, re-predict the particles involved
+      case EventKind::pair: do_pair(i, ev.partner); break;
+      case EventKind::wall: do_wall(i, ev.aux); break;
+      case EventKind::cell: do_cell(i, ev.aux); break;
+      case EventKind::none:
+        throw SimulationError(fmt::format("particle slot {} popped with no event at time {}", i, t));
+    }
+    if (stats_.pair_collisions >= collision_limit_) break;
+  }
+  if (!stop_requested_ && stats_.pair_collisions < collision_limit_ && std::isfinite(t_end) &&
+      t_end > time_)
+    time_ = t_end;
+  for (std::size_t s = 0; s < body_.size(); ++s)
+    if (active_[s]) advance(static_cast<std::int32_t>(s), time_);
+}
+
+void Engine::resync() {
+  std::fill(head_.begin(), head_.end(), -1);
+  for (std::size_t s = 0; s < body_.size(); ++s) {
+    if (!active_[s]) continue;
+    const auto i = static_cast<std::int32_t>(s);
+    advance(i, time_);
+    Body& b = body_[s];
+    for (int k = 0; k < 3; ++k) {
+      if (!spec_.periodic[k]) continue;
+      if (b.r[k] < spec_.box_lo[k]) {
+        b.r[k] += L_[k];
+        stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
+      } else if (b.r[k] >= spec_.box_hi[k]) {
+        b.r[k] -= L_[k];
+        stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
+      }
+    }
+    std::array<int, 3> idx;
+    cell_insert(i, cell_of_position(b.r, idx));
+    cidx_[s] = {idx[0], idx[1], idx[2]};
+  }
+  for (std::size_t s = 0; s < body_.size(); ++s)
+    if (active_[s]) predict_full(static_cast<std::int32_t>(s));
+}
+
+double Engine::max_overlap() const {
+  double worst = 0.0;
+  for (std::size_t s = 0; s < body_.size(); ++s) {
+    if (!active_[s]) continue;
+    const auto i = static_cast<std::int32_t>(s);
+    const Vec3 ri = position_at(i, time_);
+    for (const auto& o : spec_.obstacles) {
+      const double gap = std::visit([&](const auto& w) { return w.gap(ri, radius_, time_); }, o);
+      worst = std::max(worst, -gap);
+    }
+    const auto& ci = cidx_[s];
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int d[3] = {dx, dy, dz};
+          int c[3];
+          bool ok = true;
+          for (int k = 0; k < 3; ++k) {
+            c[k] = ci[k] + d[k];
+            if (c[k] < 0 || c[k] >= ncell_[k]) {
+              if (!spec_.periodic[k]) ok = false;
+              else c[k] = (c[k] + ncell_[k]) % ncell_[k];
+            }
+          }
+          if (!ok) continue;
+          for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = next_[j]) {
+            if (j <= i) continue;
+            const double dist = norm(min_image(ri - position_at(j, time_)));
+            worst = std::max(worst, spec_.diameter - dist);
+          }
+        }
+  }
+  return worst / spec_.diameter;
+}
+
+}  // namespace granshock::md

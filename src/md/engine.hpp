@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: MIT
+/// @file The event-driven MD engine: exact parabolic flights under uniform gravity, Walton
+/// collisions, plane walls (optionally moving), periodic boundaries, cell lists with
+/// cell-crossing events, one event per particle in an indexed heap, lazy per-particle clocks,
+/// stale-event detection by per-particle collision counters, particle insertion and removal, and
+/// system events (sampling, checkpoints, audits) in the same queue.
+///
+/// The loop is `Engine::run_until`; docs/architecture.md#md-loop describes it step by step.
+///
+/// REFERENCES
+/// - D. C. Rapaport, The Art of Molecular Dynamics Simulation (2004), ch. 14: cell lists and
+///   cell-crossing events in EDMD.
+/// - M. N. Bannerman et al., J. Comput. Chem. 32, 3329 (2011) (DynamO): delayed states, the
+///   event-loop order and its defences against non-finite times.
+/// - F. Smallenburg, arXiv:2201.01161 (2022): one event per particle, collision counters.
+/// - S. Luding & S. McNamara, Granular Matter 1, 113 (1998): the TC model.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "md/contact_law.hpp"
+#include "md/event_queue.hpp"
+#include "md/geometry.hpp"
+
+namespace granshock::md {
+
+/// What the engine simulates: geometry, particle species, laws. Immutable during a run.
+struct SystemSpec {
+  Vec3 box_lo{0, 0, 0}, box_hi{10, 10, 10};  ///< domain [sigma]
+  std::array<bool, 3> periodic{true, true, true};
+  double diameter = 1.0;        ///< [sigma]
+  double mass = 1.0;            ///< [m]
+  double inertia_factor = 0.4;  ///< I = q m R^2; 2/5 for solid spheres
+  Vec3 gravity{};               ///< [sigma/tau^2]
+  ContactLaw pair_law;          ///< particle-particle coefficients
+  double tc_time = 0.0;  ///< TC model: e = 1 when a partner collided less than this ago [tau]
+  std::vector<Obstacle> obstacles;
+  /// Cells per dimension; 0 = as many as fit (cell edge >= diameter). 1 everywhere gives the
+  /// all-pairs search over the 27 periodic images, used as a reference.
+  std::array<int, 3> cells{0, 0, 0};
+  /// Non-periodic dimensions only: a particle crossing the domain boundary is removed (an open
+  /// outlet) instead of being reported as an error.
+  std::array<bool, 3> remove_on_exit{false, false, false};
+};
+
+/// A particle's full state at a given time.
+struct ParticleState {
+  Vec3 r, v, w;
+  std::uint64_t id = 0;
+};
+
+enum class EventKind : std::uint8_t { none, pair, wall, cell };
+
+/// Passed to collision observers: everything a collisional stress or flux estimator needs.
+struct CollisionRecord {
+  EventKind kind;
+  std::int32_t i, j;  ///< j = obstacle index for walls
+  double time;
+  Vec3 r_ij;      ///< r_i - r_j (minimum image) at contact; for walls r_i - contact point
+  Vec3 impulse;   ///< impulse on i
+  double energy_loss;  ///< mechanical energy dissipated [m sigma^2/tau^2], >= 0 for e <= 1
+};
+
+/// Running totals the engine keeps; all restored exactly from a checkpoint.
+struct EngineStats {
+  std::uint64_t events = 0, pair_collisions = 0, wall_collisions = 0, cell_crossings = 0,
+                stale_events = 0, system_events = 0, grazing = 0, inserted = 0, removed = 0;
+  double dissipated = 0.0;      ///< energy lost in collisions
+  double wall_work = 0.0;       ///< work done on particles by moving walls
+  double wrap_correction = 0.0; ///< potential energy bookkeeping across periodic wraps
+  double inserted_energy = 0.0, removed_energy = 0.0;
+  // Virial accumulators (collisional part of p V), sampled only while `virial_on`.
+  bool virial_on = false;
+  std::uint64_t virial_after = 0;  ///< the virial switches on after this many pair collisions
+  double virial_sum = 0.0, virial_start_time = 0.0;
+  std::uint64_t virial_collisions = 0;
+};
+
+class Engine {
+ public:
+  using Callback = std::function<void(Engine&)>;
+  using CollisionObserver = std::function<void(const Engine&, const CollisionRecord&)>;
+
+  Engine(SystemSpec spec, const std::vector<ParticleState>& particles, double time = 0.0);
+
+  /// Run events in time order until simulated time `t_end`, or until `stop()` is called from a
+  /// callback. Afterwards every particle is brought up to the final time.
+  void run_until(double t_end);
+  /// Ask the loop to stop after the current event.
+  void stop() { stop_requested_ = true; }
+  /// Stop as soon as the pair-collision count reaches this value.
+  void set_collision_limit(std::uint64_t n) { collision_limit_ = n; }
+
+  /// A periodic system event (sampling, checkpoint, audit): first at `first`, then every
+  /// `period` (period <= 0: once). Callbacks with equal times run in the order added.
+  void add_periodic(double first, double period, Callback cb);
+  void add_collision_observer(CollisionObserver obs) { observers_.push_back(std::move(obs)); }
+
+  /// Insert a particle at the current time (scheduled actions call this). Returns its slot.
+  std::int32_t insert(const ParticleState& p);
+  /// Remove the particle in `slot` at the current time.
+  void erase(std::int32_t slot);
+
+  /// Bring every particle to the current time, rebuild the cell lists from positions and
+  /// predict every event afresh. The state afterwards depends only on the particle states, so
+  /// a run restarted from a checkpoint taken right after `resync()` continues identically.
+  void resync();
+
+  // ---- const views
+  double time() const { return time_; }
+  const SystemSpec& spec() const { return spec_; }
+  const EngineStats& stats() const { return stats_; }
+  EngineStats& mutable_stats() { return stats_; }
+  std::size_t capacity() const { return body_.size(); }
+  std::size_t count() const { return active_count_; }
+  bool active(std::int32_t s) const { return active_[s] != 0; }
+  /// State of particle `s` at the current time (without updating it).
+  ParticleState state(std::int32_t s) const;
+  Vec3 position_at(std::int32_t s, double t) const;
+  Vec3 velocity_at(std::int32_t s, double t) const;
+  std::uint32_t counter(std::int32_t s) const { return counter_[s]; }
+  double last_collision_time(std::int32_t s) const { return last_coll_[s]; }
+  void set_last_collision_time(std::int32_t s, double t) { last_coll_[s] = t; }
+  void set_counter(std::int32_t s, std::uint32_t c) { counter_[s] = c; }
+  std::array<int, 3> cell_counts() const { return ncell_; }
+  double volume() const;
+  /// Mechanical energy: kinetic + rotational + potential (-m g.r) + wrap correction.
+  double mechanical_energy() const;
+  /// Largest overlap between any two particles or a particle and a wall [sigma]; O(N).
+  double max_overlap() const;
+  double inertia() const { return inertia_; }
+  double radius() const { return radius_; }
+
+ private:
+  struct Body {
+    Vec3 r, v;
+    double t;
+  };
+  struct Event {
+    double t = kNever;
+    std::int32_t partner = -1;
+    std::uint32_t partner_count = 0;
+    EventKind kind = EventKind::none;
+    std::uint8_t aux = 0;  // obstacle index, or cell face (2*dim + (up ? 1 : 0))
+  };
+  struct PairCache {
+    double t = kNever;
+    std::int32_t j = -1;
+    std::uint32_t count = 0;
+  };
+  struct System {
+    double first, period;
+    std::uint64_t k;  // next firing is first + k * period
+    Callback cb;
+    double next() const { return period > 0 ? first + static_cast<double>(k) * period : (k ? kNever : first); }
+  };
+  static constexpr std::int32_t kSys = 16;  // queue slots [0, kSys) are system events
+
+  void advance(std::int32_t s, double t);
+  void predict_full(std::int32_t s);
+  void predict_after_crossing(std::int32_t s, int dim, int dir);
+  void scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi, PairCache& best);
+  void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
+  void finish_prediction(std::int32_t s, const PairCache& best);
+  void schedule(std::int32_t s, const Event& ev);
+  void do_pair(std::int32_t i, std::int32_t j);
+  void do_wall(std::int32_t i, int w);
+  void do_cell(std::int32_t i, int face);
+  void cell_insert(std::int32_t s, std::int32_t c);
+  void cell_remove(std::int32_t s);
+  std::int32_t cell_of_position(const Vec3& r, std::array<int, 3>& idx) const;
+  Vec3 min_image(Vec3 d) const;
+  void check_event_time(std::int32_t s, const Event& ev) const;
+  void grow(std::size_t cap);
+  double particle_energy(const Vec3& r, const Vec3& v, const Vec3& w) const;
+
+  SystemSpec spec_;
+  double time_ = 0.0, radius_, inertia_, sigma2_;
+  Vec3 L_;
+  std::array<int, 3> ncell_{};
+  Vec3 cell_size_;
+  bool stop_requested_ = false;
+  std::uint64_t collision_limit_ = UINT64_MAX;
+
+  // per particle (slot)
+  std::vector<Body> body_;
+  std::vector<Vec3> w_;
+  std::vector<std::uint64_t> id_;
+  std::vector<std::uint32_t> counter_;
+  std::vector<double> last_coll_;
+  std::vector<Event> event_;
+  std::vector<PairCache> cache_;
+  std::vector<std::array<std::int32_t, 3>> cidx_;  // cell index per dimension
+  std::vector<std::int32_t> cell_, next_, prev_;
+  std::vector<std::uint8_t> active_;
+  std::vector<std::int32_t> free_;
+  std::size_t active_count_ = 0;
+  std::vector<std::int32_t> head_;  // per cell
+
+  std::vector<System> systems_;
+  std::vector<CollisionObserver> observers_;
+  IndexedHeap queue_;  // slots [0, capacity) particles, then one per system event
+  std::size_t nsys_slots_ = 0;
+  EngineStats stats_;
+};
+
+}  // namespace granshock::md

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+#include "md/init.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace granshock::md {
+
+namespace {
+void remove_mean_and_rescale(std::vector<Vec3>& v, double target_mean_square_per_dof) {
+  const std::size_t n = v.size();
+  if (n < 2) return;
+  Vec3 mean;
+  for (const auto& x : v) mean += x;
+  mean = mean / static_cast<double>(n);
+  double s2 = 0;
+  for (auto& x : v) {
+    x -= mean;
+    s2 += norm2(x);
+  }
+  const double current = s2 / (3.0 * static_cast<double>(n));
+  const double f = current > 0 ? std::sqrt(target_mean_square_per_dof / current) : 0.0;
+  for (auto& x : v) x *= f;
+}
+}  // namespace
+
+void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass, double inertia,
+                std::uint64_t seed) {
+  Rng rv(RngPurpose::initial_velocities, seed);
+  Rng rw(RngPurpose::initial_angular_velocities, seed);
+  std::vector<Vec3> v(ps.size()), w(ps.size());
+  for (auto& x : v) x = {rv.normal(), rv.normal(), rv.normal()};
+  for (auto& x : w) x = {rw.normal(), rw.normal(), rw.normal()};
+  remove_mean_and_rescale(v, T / mass);
+  if (T_rot > 0) remove_mean_and_rescale(w, T_rot / inertia);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    ps[i].v = ps.size() < 2 ? std::sqrt(T / mass) * v[i] : v[i];
+    ps[i].w = T_rot > 0 ? (ps.size() < 2 ? std::sqrt(T_rot / inertia) * w[i] : w[i]) : Vec3{};
+  }
+}
+
+std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
+  const SystemSpec& sp = cfg.spec;
+  std::vector<ParticleState> ps;
+  if (cfg.initial.lattice == "explicit") {
+    for (std::size_t i = 0; i < cfg.initial.positions.size(); ++i) {
+      ParticleState p;
+      p.r = cfg.initial.positions[i];
+      p.v = cfg.initial.velocities[i];
+      if (!cfg.initial.angular_velocities.empty()) p.w = cfg.initial.angular_velocities[i];
+      p.id = i;
+      ps.push_back(p);
+    }
+    return ps;
+  }
+  // fcc: choose unit cells per dimension roughly proportional to the usable lengths.
+  const std::int64_t N = cfg.count;
+  Vec3 lo, len;
+  for (int k = 0; k < 3; ++k) {
+    const double margin = sp.periodic[k] ? 0.0 : 0.5 * sp.diameter * (1.0 + 1e-9);
+    lo[k] = sp.box_lo[k] + margin;
+    len[k] = (sp.box_hi[k] - sp.box_lo[k]) - 2.0 * margin;
+    if (!(len[k] > 0))
+      throw ConfigError(fmt::format("box: no room for a sphere along {} between the walls", "xyz"[k]));
+  }
+  const double vol = len.x * len.y * len.z;
+  const double scale = std::cbrt(static_cast<double>(N) / (4.0 * vol));
+  int n[3];
+  for (int k = 0; k < 3; ++k) n[k] = std::max(1, static_cast<int>(std::lround(len[k] * scale)));
+  while (4LL * n[0] * n[1] * n[2] < N) {
+    int kmin = 0;  // grow the dimension with the widest spacing
+    for (int k = 1; k < 3; ++k)
+      if (len[k] / n[k] > len[kmin] / n[kmin]) kmin = k;
+    ++n[kmin];
+  }
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int iz = 0; iz < n[2] && static_cast<std::int64_t>(ps.size()) < N; ++iz)
+    for (int iy = 0; iy < n[1] && static_cast<std::int64_t>(ps.size()) < N; ++iy)
+      for (int ix = 0; ix < n[0] && static_cast<std::int64_t>(ps.size()) < N; ++ix)
+        for (const auto& b : basis) {
+          if (static_cast<std::int64_t>(ps.size()) >= N) break;
+          ParticleState p;
+          const int cell[3] = {ix, iy, iz};
+          for (int k = 0; k < 3; ++k) {
+            const double a = len[k] / n[k];
+            // Periodic: quarter-cell offset keeps sites off the faces. Walled: sites span the
+            // usable length exactly (a single layer sits in the middle).
+            if (sp.periodic[k]) p.r[k] = lo[k] + (cell[k] + b[k] + 0.25) * a;
+            else if (n[k] == 1 && b[k] == 0.0) p.r[k] = lo[k] + 0.25 * len[k];
+            else if (n[k] == 1) p.r[k] = lo[k] + 0.75 * len[k];
+            else p.r[k] = lo[k] + (cell[k] + b[k]) * len[k] / (n[k] - 0.5);
+          }
+          p.id = ps.size();
+          ps.push_back(p);
+        }
+  // Nearest fcc neighbours sit at half a face diagonal; refuse a lattice that overlaps.
+  auto spacing = [&](int k) {
+    return sp.periodic[k] ? len[k] / n[k] : (n[k] > 1 ? len[k] / (n[k] - 0.5) : len[k]);
+  };
+  double dmin = 1e300;
+  for (int k = 0; k < 3; ++k)
+    for (int l = k + 1; l < 3; ++l)
+      dmin = std::min(dmin, 0.5 * std::hypot(spacing(k), spacing(l)));
+  if (dmin < sp.diameter * (1.0 + 1e-9) && N > 1)
+    throw ConfigError(fmt::format(
+        "initial.lattice = \"fcc\": {} particles do not fit this box without overlap (nearest "
+        "sites {:.4f} sigma apart, diameter {}); lower particles.count or enlarge the box",
+        N, dmin, sp.diameter));
+  maxwellian(ps, cfg.initial.temperature, cfg.initial.rotational_temperature, sp.mass,
+             sp.inertia_factor * sp.mass * 0.25 * sp.diameter * sp.diameter, cfg.run.seed);
+  return ps;
+}
+
+}  // namespace granshock::md

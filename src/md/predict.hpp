@@ -1,0 +1,50 @@
+// SPDX-License-Identifier: MIT
+/// @file Event-time prediction under uniform gravity: one robust quadratic root routine serves
+/// pair contacts (gravity cancels in the relative motion), plane walls and cell faces.
+#pragma once
+#include <cmath>
+#include <limits>
+
+#include "core/vec3.hpp"
+
+namespace granshock::md {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+/// Earliest tau >= 0 at which f(tau) = c + b tau + a tau^2 / 2 crosses zero going down (f' < 0),
+/// where f > 0 means "inside" (separated, inside the cell, in front of the wall). If f <= 0
+/// already and f is decreasing (or flat and accelerating down), the answer is 0: an overlap from
+/// round-off is resolved at once. Returns +inf when there is no such crossing.
+///
+/// The downward root of a quadratic is unique, tau = (-b - sqrt(D))/a with D = b^2 - 2ac; it is
+/// evaluated in the cancellation-free form 2c/(-b + sqrt(D)) when b <= 0.
+inline double downward_root(double c, double b, double a) {
+  if (c <= 0.0 && (b < 0.0 || (b == 0.0 && a < 0.0))) return 0.0;
+  if (a == 0.0) {
+    if (b >= 0.0) return kNever;
+    const double t = -c / b;
+    return t >= 0.0 ? t : kNever;
+  }
+  const double disc = b * b - 2.0 * a * c;
+  if (disc < 0.0) return kNever;
+  const double sq = std::sqrt(disc);
+  double t;
+  if (b <= 0.0) {
+    const double den = -b + sq;
+    if (den == 0.0) return kNever;  // b = 0 and a c = 0: touching at the vertex, no crossing
+    t = 2.0 * c / den;
+  } else {
+    t = (-b - sq) / a;
+  }
+  return t >= 0.0 ? t : kNever;
+}
+
+/// Time until two spheres at relative position dr, relative velocity dv touch at distance
+/// `sigma` (sum of radii), or +inf. Gravity cancels in relative motion.
+inline double pair_time(const Vec3& dr, const Vec3& dv, double sigma) {
+  const double b = dot(dr, dv);
+  if (b >= 0.0) return kNever;  // receding: fast exit, the common case
+  return downward_root(norm2(dr) - sigma * sigma, 2.0 * b, 2.0 * norm2(dv));
+}
+
+}  // namespace granshock::md

@@ -1,0 +1,478 @@
+// SPDX-License-Identifier: MIT
+#include "md/run.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
+#include "core/progress.hpp"
+#include "granshock/version.hpp"
+#include "md/engine.hpp"
+#include "md/init.hpp"
+#include "md/theory.hpp"
+
+namespace granshock::md {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kThermoHeader =
+    "time,collisions_per_particle,T_trans,T_rot,Z_interval,energy_mechanical,energy_dissipated,"
+    "energy_balance,max_overlap,virial_cumulative,virial_time";
+
+std::string thermo_csv(const std::vector<ThermoRow>& rows) {
+  std::string s = std::string("# units: time [tau], T [m sigma^2/tau^2], energies [m sigma^2/tau^2], "
+                              "overlap [sigma]\n") + kThermoHeader + "\n";
+  for (const auto& r : rows)
+    s += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                     r.time, r.cpp, r.T_trans, r.T_rot, r.Z_interval, r.energy, r.dissipated,
+                     r.balance, r.overlap, r.virial, r.virial_time);
+  return s;
+}
+
+struct Temperatures {
+  double trans = 0, rot = 0;
+  Vec3 mean_v;
+};
+
+Temperatures temperatures(const Engine& e) {
+  Temperatures t;
+  const std::size_t n = e.count();
+  if (n == 0) return t;
+  Vec3 sum;
+  for (std::size_t s = 0; s < e.capacity(); ++s)
+    if (e.active(static_cast<std::int32_t>(s))) sum += e.velocity_at(static_cast<std::int32_t>(s), e.time());
+  t.mean_v = sum / static_cast<double>(n);
+  double s2 = 0, w2 = 0;
+  for (std::size_t s = 0; s < e.capacity(); ++s) {
+    const auto i = static_cast<std::int32_t>(s);
+    if (!e.active(i)) continue;
+    s2 += norm2(e.velocity_at(i, e.time()) - t.mean_v);
+    w2 += norm2(e.state(i).w);
+  }
+  t.trans = e.spec().mass * s2 / (3.0 * static_cast<double>(n));
+  t.rot = e.inertia() * w2 / (3.0 * static_cast<double>(n));
+  return t;
+}
+
+void write_particles(h5::File& f, const Engine& e) {
+  std::vector<double> r, v, w, tl;
+  std::vector<std::int64_t> id;
+  std::vector<std::uint64_t> cnt;
+  for (std::size_t s = 0; s < e.capacity(); ++s) {
+    const auto i = static_cast<std::int32_t>(s);
+    if (!e.active(i)) continue;
+    const ParticleState p = e.state(i);
+    for (int k = 0; k < 3; ++k) {
+      r.push_back(p.r[k]);
+      v.push_back(p.v[k]);
+      w.push_back(p.w[k]);
+    }
+    id.push_back(static_cast<std::int64_t>(p.id));
+    cnt.push_back(e.counter(i));
+    tl.push_back(e.last_collision_time(i));
+  }
+  f.write("particles/position", r, 3, "sigma");
+  f.write("particles/velocity", v, 3, "sigma/tau");
+  f.write("particles/angular_velocity", w, 3, "1/tau");
+  f.write("particles/id", id);
+  f.write("particles/counter", cnt);
+  f.write("particles/last_collision_time", tl, 1, "tau");
+}
+
+void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::string& format) {
+  f.attr("/", "format", format);
+  f.attr("/", "granshock_version", std::string(kVersion) + " (" + kGitDescribe + ")");
+  f.attr("/", "time", e.time());
+  f.attr("/", "time_unit", "tau (reduced; see units.time_s)");
+  f.attr("/", "units.time_s", cfg.units.time_unit());
+  f.attr("/", "units.sigma_m", cfg.units.sigma_m);
+  f.attr("/", "particles", static_cast<std::int64_t>(e.count()));
+  f.attr("/", "diameter", e.spec().diameter);
+  f.attr("/", "config", cfg.effective_toml);
+  const Vec3 lo = e.spec().box_lo, hi = e.spec().box_hi;
+  f.write("box/lo", std::vector<double>{lo.x, lo.y, lo.z}, 1, "sigma");
+  f.write("box/hi", std::vector<double>{hi.x, hi.y, hi.z}, 1, "sigma");
+}
+
+struct Schedule {  // how many times each system event has fired (restored on resume)
+  std::int64_t thermo_k = 0, checkpoint_k = 0;
+};
+
+void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg,
+                      const std::vector<ThermoRow>& rows, const Schedule& sch) {
+  AtomicPath ap(path);
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate);
+    write_header(f, e, cfg, "granshock-checkpoint-1");
+    write_particles(f, e);
+    f.create_group("engine");
+    const EngineStats& s = e.stats();
+    auto ai = [&](const char* n, std::uint64_t v) { f.attr("engine", n, static_cast<std::int64_t>(v)); };
+    ai("events", s.events);
+    ai("pair_collisions", s.pair_collisions);
+    ai("wall_collisions", s.wall_collisions);
+    ai("cell_crossings", s.cell_crossings);
+    ai("stale_events", s.stale_events);
+    ai("system_events", s.system_events);
+    ai("grazing", s.grazing);
+    ai("inserted", s.inserted);
+    ai("removed", s.removed);
+    ai("virial_on", s.virial_on ? 1 : 0);
+    ai("virial_collisions", s.virial_collisions);
+    ai("virial_after", s.virial_after);
+    f.attr("engine", "dissipated", s.dissipated);
+    f.attr("engine", "wall_work", s.wall_work);
+    f.attr("engine", "wrap_correction", s.wrap_correction);
+    f.attr("engine", "inserted_energy", s.inserted_energy);
+    f.attr("engine", "removed_energy", s.removed_energy);
+    f.attr("engine", "virial_sum", s.virial_sum);
+    f.attr("engine", "virial_start_time", s.virial_start_time);
+    f.attr("engine", "thermo_k", sch.thermo_k);
+    f.attr("engine", "checkpoint_k", sch.checkpoint_k);
+    std::vector<double> t;
+    for (const auto& r : rows)
+      for (double x : {r.time, r.cpp, r.T_trans, r.T_rot, r.Z_interval, r.energy, r.dissipated,
+                       r.balance, r.overlap, r.virial, r.virial_time})
+        t.push_back(x);
+    f.write("thermo", t, 11);
+    f.attr("thermo", "columns", kThermoHeader);
+  }
+  ap.commit();
+}
+
+struct Loaded {
+  std::vector<ParticleState> particles;
+  std::vector<std::uint64_t> counters;
+  std::vector<double> last_coll;
+  double time = 0;
+  EngineStats stats;
+  std::vector<ThermoRow> rows;
+  Schedule sch;
+  bool full = false;  // a checkpoint (true) or a plain snapshot
+};
+
+Loaded load_state(const fs::path& path, bool need_checkpoint) {
+  h5::File f(path.string(), h5::File::Mode::read);
+  Loaded L;
+  const std::string format = f.read_attr_string("/", "format");
+  if (format.rfind("granshock-", 0) != 0)
+    throw IoError(fmt::format("'{}': attribute 'format' is '{}', expected a granshock snapshot or "
+                              "checkpoint", path.string(), format));
+  L.full = format.rfind("granshock-checkpoint", 0) == 0;
+  if (need_checkpoint && !L.full)
+    throw IoError(fmt::format("'{}': is a '{}', not a checkpoint", path.string(), format));
+  L.time = f.read_attr_double("/", "time");
+  const auto r = f.read_double("particles/position", 3);
+  const auto v = f.read_double("particles/velocity", 3);
+  const auto w = f.read_double("particles/angular_velocity", 3);
+  const auto id = f.read_int64("particles/id");
+  const std::size_t n = id.size();
+  if (r.size() != 3 * n || v.size() != 3 * n || w.size() != 3 * n)
+    throw IoError(fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
+                              "velocities, {} angular velocities)", path.string(), n, r.size() / 3,
+                              v.size() / 3, w.size() / 3));
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleState p;
+    p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
+    p.v = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    p.w = {w[3 * i], w[3 * i + 1], w[3 * i + 2]};
+    p.id = static_cast<std::uint64_t>(id[i]);
+    L.particles.push_back(p);
+  }
+  if (!L.full) return L;
+  L.counters = f.read_uint64("particles/counter");
+  L.last_coll = f.read_double("particles/last_collision_time");
+  auto gi = [&](const char* nm) { return static_cast<std::uint64_t>(f.read_attr_int64("engine", nm)); };
+  EngineStats& s = L.stats;
+  s.events = gi("events");
+  s.pair_collisions = gi("pair_collisions");
+  s.wall_collisions = gi("wall_collisions");
+  s.cell_crossings = gi("cell_crossings");
+  s.stale_events = gi("stale_events");
+  s.system_events = gi("system_events");
+  s.grazing = gi("grazing");
+  s.inserted = gi("inserted");
+  s.removed = gi("removed");
+  s.virial_on = gi("virial_on") != 0;
+  s.virial_collisions = gi("virial_collisions");
+  s.virial_after = gi("virial_after");
+  s.dissipated = f.read_attr_double("engine", "dissipated");
+  s.wall_work = f.read_attr_double("engine", "wall_work");
+  s.wrap_correction = f.read_attr_double("engine", "wrap_correction");
+  s.inserted_energy = f.read_attr_double("engine", "inserted_energy");
+  s.removed_energy = f.read_attr_double("engine", "removed_energy");
+  s.virial_sum = f.read_attr_double("engine", "virial_sum");
+  s.virial_start_time = f.read_attr_double("engine", "virial_start_time");
+  L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
+  L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
+  const auto t = f.read_double("thermo", 11);
+  for (std::size_t k = 0; k + 11 <= t.size(); k += 11)
+    L.rows.push_back({t[k], t[k + 1], t[k + 2], t[k + 3], t[k + 4], t[k + 5], t[k + 6], t[k + 7],
+                      t[k + 8], t[k + 9], t[k + 10]});
+  return L;
+}
+
+double auto_duration(const MdConfig& cfg) {
+  if (std::isfinite(cfg.run.end_time)) return cfg.run.end_time;
+  // Collision-limited: estimate the duration from the Enskog rate at the initial state.
+  const double T = std::max(cfg.initial.temperature, 1e-300);
+  const double gamma = theory::enskog_rate(cfg.packing_fraction, theory::g0_cs(cfg.packing_fraction),
+                                           T, cfg.spec.mass, cfg.spec.diameter);
+  const double d = cfg.run.collisions_per_particle / gamma;
+  return std::isfinite(d) && d > 0 ? d : 1.0;
+}
+
+}  // namespace
+
+ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n, int blocks) {
+  struct Interval { double dv, tdt; };
+  std::vector<Interval> iv;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double dt = rows[k].virial_time - rows[k - 1].virial_time;
+    if (!(dt > 0)) continue;
+    iv.push_back({rows[k].virial - rows[k - 1].virial, 0.5 * (rows[k].T_trans + rows[k - 1].T_trans) * dt});
+  }
+  ZEstimate z;
+  if (iv.empty() || n == 0) return z;
+  auto zof = [&](std::size_t a, std::size_t b) {
+    double dv = 0, tdt = 0;
+    for (std::size_t k = a; k < b; ++k) { dv += iv[k].dv; tdt += iv[k].tdt; }
+    return 1.0 + dv / (3.0 * static_cast<double>(n) * tdt);
+  };
+  z.z = zof(0, iv.size());
+  const int B = static_cast<int>(std::min<std::size_t>(blocks, iv.size()));
+  z.blocks = B;
+  if (B >= 2) {
+    std::vector<double> zb;
+    for (int b = 0; b < B; ++b) zb.push_back(zof(iv.size() * b / B, iv.size() * (b + 1) / B));
+    double m = 0, s2 = 0;
+    for (double x : zb) m += x / B;
+    for (double x : zb) s2 += (x - m) * (x - m);
+    z.stderr_ = std::sqrt(s2 / (B - 1) / B);
+  }
+  return z;
+}
+
+std::vector<ThermoRow> read_thermo(const fs::path& csv) {
+  std::istringstream in(read_text(csv));
+  std::string line;
+  std::vector<ThermoRow> rows;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') continue;
+    ThermoRow r{};
+    double* f[] = {&r.time, &r.cpp, &r.T_trans, &r.T_rot, &r.Z_interval, &r.energy, &r.dissipated,
+                   &r.balance, &r.overlap, &r.virial, &r.virial_time};
+    std::istringstream ls(line);
+    std::string cell;
+    int k = 0;
+    while (std::getline(ls, cell, ',') && k < 11) *f[k++] = std::stod(cell);
+    if (k != 11) throw IoError(fmt::format("'{}': malformed row '{}'", csv.string(), line));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void write_snapshot(const fs::path& path, const Engine& engine, const MdConfig& cfg) {
+  AtomicPath ap(path);
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate);
+    write_header(f, engine, cfg, "granshock-snapshot-1");
+    write_particles(f, engine);
+  }
+  ap.commit();
+}
+
+nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  fs::create_directories(opt.out);
+  const fs::path ckpt = opt.out / "checkpoint.h5";
+  write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
+
+  Loaded L;
+  if (opt.resume) {
+    if (!fs::exists(ckpt))
+      throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
+    L = load_state(ckpt, true);
+  } else if (cfg.initial.lattice == "snapshot") {
+    L = load_state(cfg.initial.snapshot, false);
+  } else {
+    L.particles = initial_particles(cfg);
+  }
+  Engine engine(cfg.spec, L.particles, L.time);
+  if (L.full) {
+    for (std::size_t s = 0; s < L.particles.size(); ++s) {
+      engine.set_counter(static_cast<std::int32_t>(s), static_cast<std::uint32_t>(L.counters[s]));
+      engine.set_last_collision_time(static_cast<std::int32_t>(s), L.last_coll[s]);
+    }
+    engine.mutable_stats() = L.stats;
+    engine.resync();  // counters restored: predict again exactly as after the checkpoint
+  }
+  const std::size_t N = engine.count();
+  std::vector<ThermoRow> rows = L.rows;
+  Schedule sch = L.sch;
+  const double E0 = opt.resume && !rows.empty() ? rows.front().energy : engine.mechanical_energy();
+
+  // Stop and equilibration thresholds in pair collisions (2 N_coll / N collisions per particle).
+  if (std::isfinite(cfg.run.collisions_per_particle))
+    engine.set_collision_limit(static_cast<std::uint64_t>(std::ceil(cfg.run.collisions_per_particle * N / 2.0)));
+  const auto eq_collisions = static_cast<std::uint64_t>(std::ceil(cfg.run.equilibration * N / 2.0));
+
+  const double duration = auto_duration(cfg);
+  const double thermo_dt = cfg.run.thermo_interval > 0 ? cfg.run.thermo_interval : duration / 200.0;
+  double max_overlap_seen = 0.0, max_balance_error = 0.0;
+
+  auto sample = [&](Engine& e) {
+    const EngineStats& st = e.stats();
+    const Temperatures T = temperatures(e);
+    ThermoRow r{};
+    r.time = e.time();
+    r.cpp = N ? 2.0 * st.pair_collisions / static_cast<double>(N) : 0.0;
+    r.T_trans = T.trans;
+    r.T_rot = T.rot;
+    r.virial = st.virial_sum;
+    r.virial_time = st.virial_on ? e.time() - st.virial_start_time : 0.0;
+    r.Z_interval = std::numeric_limits<double>::quiet_NaN();
+    if (!rows.empty() && r.virial_time > rows.back().virial_time && N)
+      r.Z_interval = 1.0 + (r.virial - rows.back().virial) /
+                               (3.0 * N * 0.5 * (r.T_trans + rows.back().T_trans) *
+                                (r.virial_time - rows.back().virial_time));
+    r.energy = e.mechanical_energy();
+    r.dissipated = st.dissipated;
+    r.balance = r.energy + st.dissipated - st.wall_work + st.removed_energy - st.inserted_energy;
+    r.overlap = e.max_overlap();
+    max_overlap_seen = std::max(max_overlap_seen, r.overlap);
+    const double scale = std::max(std::abs(E0), 1e-300);
+    max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / scale);
+    rows.push_back(r);
+  };
+  // The virial starts exactly at the equilibration collision (engine-side), or at once.
+  if (!opt.resume) {
+    engine.mutable_stats().virial_after = eq_collisions;
+    if (eq_collisions == 0) {
+      engine.mutable_stats().virial_on = true;
+      engine.mutable_stats().virial_start_time = engine.time();
+    }
+  }
+
+  const double t_origin = opt.resume ? 0.0 : engine.time();
+  engine.add_periodic(t_origin + sch.thermo_k * thermo_dt, thermo_dt, [&](Engine& e) {
+    ++sch.thermo_k;
+    sample(e);
+  });
+  if (cfg.run.checkpoint_interval > 0) {
+    const double cdt = cfg.run.checkpoint_interval;
+    engine.add_periodic(t_origin + (sch.checkpoint_k + 1) * cdt, cdt, [&](Engine& e) {
+      ++sch.checkpoint_k;
+      e.resync();
+      write_checkpoint(ckpt, e, cfg, rows, sch);
+      write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
+    });
+  }
+  Progress progress(!opt.quiet && cfg.run.progress);
+  const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
+                              ? cfg.run.collisions_per_particle * N / 2.0 : kNever;
+  engine.add_periodic(engine.time(), thermo_dt / 4, [&](Engine& e) {
+    double f = -1;
+    if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
+    if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);
+    const double el = std::max(progress.elapsed(), 1e-9);
+    progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
+                                   double(e.stats().pair_collisions), e.stats().events / el));
+  });
+
+  auto total_events = [](const EngineStats& x) { return x.events + x.stale_events + x.system_events; };
+  const std::uint64_t events0 = total_events(engine.stats());
+  const std::uint64_t coll0 = engine.stats().pair_collisions;
+  const auto loop_start = std::chrono::steady_clock::now();
+  engine.run_until(cfg.run.end_time);
+  const double loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  progress.finish();
+  engine.resync();
+  if (rows.empty() || rows.back().time < engine.time()) sample(engine);
+
+  write_snapshot(opt.out / "snapshot.h5", engine, cfg);
+  write_checkpoint(ckpt, engine, cfg, rows, sch);
+  write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
+
+  // ---- summary
+  const EngineStats& st = engine.stats();
+  const Temperatures T = temperatures(engine);
+  const ZEstimate z = compressibility(rows, N);
+  const double phi = cfg.packing_fraction;
+  ordered_json s;
+  s["granshock_version"] = kVersion;
+  s["git"] = kGitDescribe;
+  s["command"] = "md";
+  s["description"] = cfg.description;
+  s["seed"] = cfg.run.seed;
+  s["resumed"] = opt.resume;
+  s["particles"] = N;
+  s["packing_fraction"] = phi;
+  s["box"] = {engine.spec().box_hi.x - engine.spec().box_lo.x, engine.spec().box_hi.y - engine.spec().box_lo.y,
+              engine.spec().box_hi.z - engine.spec().box_lo.z};
+  s["cells"] = engine.cell_counts();
+  const std::uint64_t virtual_events = st.cell_crossings + st.stale_events + st.system_events + st.grazing;
+  s["events_total"] = total_events(st);
+  s["collisions_total"] = st.pair_collisions;
+  s["wall_collisions_total"] = st.wall_collisions;
+  s["virtual_events_total"] = virtual_events;
+  s["cell_crossings_total"] = st.cell_crossings;
+  s["stale_events_total"] = st.stale_events;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  s["wall_seconds"] = wall;
+  s["loop_seconds"] = loop_seconds;
+  s["events_per_second"] = double(total_events(st) - events0) / std::max(loop_seconds, 1e-12);
+  s["collisions_per_second"] = double(st.pair_collisions - coll0) / std::max(loop_seconds, 1e-12);
+  s["time_final"] = engine.time();
+  s["time_unit"] = "tau";
+  s["collisions_per_particle"] = N ? 2.0 * st.pair_collisions / double(N) : 0.0;
+  s["temperature_translational"] = T.trans;
+  s["temperature_rotational"] = T.rot;
+  s["mean_velocity"] = {T.mean_v.x, T.mean_v.y, T.mean_v.z};
+  s["compressibility_factor"] = z.z;
+  s["compressibility_factor_stderr"] = z.stderr_;
+  s["compressibility_blocks"] = z.blocks;
+  if (st.virial_on && st.virial_collisions > 0 && T.trans > 0) {
+    const double tp = engine.time() - st.virial_start_time;
+    const double gamma = 2.0 * st.virial_collisions / (N * tp);
+    s["collision_rate"] = gamma;
+    // Exact equilibrium identity (validation.md A2): Z - 1 = (sigma Gamma/6) sqrt(pi m / T).
+    s["compressibility_factor_from_rate"] =
+        1.0 + cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
+  }
+  s["energy_initial"] = E0;
+  s["energy_final"] = engine.mechanical_energy();
+  s["energy_dissipated"] = st.dissipated;
+  s["energy_wall_work"] = st.wall_work;
+  s["energy_balance_error_max"] = max_balance_error;
+  s["max_overlap"] = max_overlap_seen;
+  s["theory"] = {{"note", "homogeneous elastic hard-sphere references at this packing fraction"},
+                 {"Z_carnahan_starling", theory::z_cs(phi)},
+                 {"Z_hansen_goos", theory::z_hg(phi)},
+                 {"Z_jenkins_richman", 1.0 + 2.0 * (1.0 + cfg.spec.pair_law.e) * phi * theory::g0_cs(phi)},
+                 {"enskog_collision_rate", theory::enskog_rate(phi, theory::g0_hg(phi), T.trans, cfg.spec.mass, cfg.spec.diameter)}};
+  const double tu = cfg.units.time_unit(), vu = cfg.units.velocity_unit();
+  s["units"] = {{"sigma_m", cfg.units.sigma_m}, {"time_unit_s", tu}, {"velocity_unit_m_s", vu},
+                {"mass_kg", cfg.units.mass_kg}};
+  s["si"] = {{"time_final_s", engine.time() * tu},
+             {"temperature_translational_m2_s2", T.trans / cfg.spec.mass * vu * vu},
+             {"temperature_rotational_J", T.rot * cfg.units.mass_kg * vu * vu / cfg.spec.mass},
+             {"box_m", {s["box"][0].get<double>() * cfg.units.sigma_m, s["box"][1].get<double>() * cfg.units.sigma_m,
+                        s["box"][2].get<double>() * cfg.units.sigma_m}}};
+  s["outputs"] = {"summary.json", "thermo.csv", "config.effective.toml", "snapshot.h5", "checkpoint.h5"};
+  write_text_atomic(opt.out / "summary.json", s.dump(2) + "\n");
+  return nlohmann::json::parse(s.dump());
+}
+
+}  // namespace granshock::md
