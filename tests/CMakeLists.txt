@@ -1,1 +1,38 @@
+find_package(GTest REQUIRED)
+set(GRANSHOCK_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+function(granshock_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE granshock_md GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
+                                             GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+include(GoogleTest)
+granshock_test(unit_tests
+  unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
+  unit/theory_test.cpp)
+granshock_test(integration_tests
+  integration/reference_engine_test.cpp integration/conservation_test.cpp
+  integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
+  integration/restart_test.cpp)
+
+# The command line: bad input must give a clear error naming the key, never a crash.
+add_test(NAME cli_unknown_key
+  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
+          --set collision.restitutoin=0.9 --out ${CMAKE_BINARY_DIR}/test-out/cli)
+set_tests_properties(cli_unknown_key PROPERTIES PASS_REGULAR_EXPRESSION "unknown config key.*collision.restitutoin")
+add_test(NAME cli_bad_value
+  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
+          --set collision.restitution=1.5 --out ${CMAKE_BINARY_DIR}/test-out/cli)
+set_tests_properties(cli_bad_value PROPERTIES PASS_REGULAR_EXPRESSION "collision.restitution.*expected a number in \\[0, 1\\].*found 1.5")
+add_test(NAME cli_missing_config
+  COMMAND $<TARGET_FILE:granshock> md /nonexistent.toml --out ${CMAKE_BINARY_DIR}/test-out/cli)
+set_tests_properties(cli_missing_config PROPERTIES PASS_REGULAR_EXPRESSION "config file '/nonexistent.toml': cannot be opened")
+add_test(NAME cli_box_quick
+  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml --quiet
+          --set particles.count=500 --set run.collisions_per_particle=20
+          --set run.equilibration_collisions_per_particle=5 --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
+set_tests_properties(cli_box_quick PROPERTIES PASS_REGULAR_EXPRESSION "500 particles, 5000 collisions")

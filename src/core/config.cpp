@@ -16,7 +16,7 @@ std::string describe(const toml::node* n) {
   if (!n) return "nothing";
   std::ostringstream os;
   switch (n->type()) {
-    case toml::node_type::string: os << "string \"" << *n->as_string() << "\""; break;
+    case toml::node_type::string: os << "string \"" << n->as_string()->get() << "\""; break;
     case toml::node_type::integer: os << "integer " << *n->as_integer(); break;
     case toml::node_type::floating_point: os << "float " << *n->as_floating_point(); break;
     case toml::node_type::boolean: os << "boolean " << (**n->as_boolean() ? "true" : "false"); break;

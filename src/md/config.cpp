@@ -52,7 +52,7 @@ MdConfig parse_md_config(Config& cfg) {
   sp.inertia_factor = p.get_double("inertia_factor", 0.4, "-", 1e-9, 2.0 / 3.0);
 
   Section init = cfg.section("initial");
-  c.initial.lattice = init.get_choice("lattice", "fcc", {"fcc", "explicit", "snapshot"});
+  c.initial.lattice = init.get_choice("lattice", "fcc", {"fcc", "random", "explicit", "snapshot"});
   c.initial.temperature = init.get_double("temperature", 1.0, "m sigma^2/tau^2", 0.0);
   c.initial.rotational_temperature =
       init.get_double("rotational_temperature", 0.0, "m sigma^2/tau^2", 0.0);
@@ -81,7 +81,7 @@ MdConfig parse_md_config(Config& cfg) {
   if (c.initial.lattice == "explicit" && c.count != default_count)
     p.fail("count", fmt::format("{} (the number of initial.positions)", default_count),
            std::to_string(c.count));
-  if (c.initial.lattice == "fcc" && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
+  if ((c.initial.lattice == "fcc" || c.initial.lattice == "random") && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
 
   Section box = cfg.section("box");
   const bool has_size = box.has("size");

@@ -21,7 +21,7 @@ struct UnitsParams {
 };
 
 struct InitialParams {
-  std::string lattice = "fcc";  ///< fcc | explicit | snapshot
+  std::string lattice = "fcc";  ///< fcc | random | explicit | snapshot
   double temperature = 1.0;     ///< [m sigma^2/tau^2]
   double rotational_temperature = 0.0;
   std::vector<Vec3> positions, velocities, angular_velocities;

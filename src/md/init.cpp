@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -26,6 +27,75 @@ void remove_mean_and_rescale(std::vector<Vec3>& v, double target_mean_square_per
   const double f = current > 0 ? std::sqrt(target_mean_square_per_dof / current) : 0.0;
   for (auto& x : v) x *= f;
 }
+
+// Random sequential addition: uniform positions, rejecting overlaps (checked on a hash grid of
+// cells at least one diameter wide). At low packing its pair structure is close to the
+// equilibrium fluid's, unlike a lattice, so collision rates are right from t = 0.
+std::vector<ParticleState> random_positions(const MdConfig& cfg) {
+  const SystemSpec& sp = cfg.spec;
+  const double d = sp.diameter;
+  Rng rng(RngPurpose::initial_positions, cfg.run.seed);
+  Vec3 lo, len, L = sp.box_hi - sp.box_lo;
+  int nc[3];
+  for (int k = 0; k < 3; ++k) {
+    const double margin = sp.periodic[k] ? 0.0 : 0.5 * d * (1.0 + 1e-9);
+    lo[k] = sp.box_lo[k] + margin;
+    len[k] = L[k] - 2 * margin;
+    if (!(len[k] > 0)) throw ConfigError(fmt::format("box: no room for a sphere along {}", "xyz"[k]));
+    nc[k] = std::max(1, static_cast<int>(L[k] / d));
+    nc[k] = std::min(nc[k], 512);
+  }
+  std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nc[0]) * nc[1] * nc[2]);
+  auto cell = [&](const Vec3& r, int* c) {
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::clamp(static_cast<int>((r[k] - sp.box_lo[k]) / L[k] * nc[k]), 0, nc[k] - 1);
+  };
+  std::vector<ParticleState> ps;
+  const std::int64_t N = cfg.count;
+  const std::int64_t max_attempts = 2000 * N + 100000;
+  std::int64_t attempts = 0;
+  while (static_cast<std::int64_t>(ps.size()) < N) {
+    if (++attempts > max_attempts)
+      throw ConfigError(fmt::format(
+          "initial.lattice = \"random\": placed only {} of {} particles without overlap (packing "
+          "fraction {:.3f}); random insertion jams near 0.38, use lattice = \"fcc\" for dense states",
+          ps.size(), N, cfg.packing_fraction));
+    Vec3 r;
+    for (int k = 0; k < 3; ++k) r[k] = lo[k] + rng.uniform() * len[k];
+    int c[3];
+    cell(r, c);
+    bool ok = true;
+    for (int dz = -1; dz <= 1 && ok; ++dz)
+      for (int dy = -1; dy <= 1 && ok; ++dy)
+        for (int dx = -1; dx <= 1 && ok; ++dx) {
+          int q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+          bool in = true;
+          for (int k = 0; k < 3; ++k)
+            if (q[k] < 0 || q[k] >= nc[k]) {
+              if (sp.periodic[k]) q[k] = (q[k] + nc[k]) % nc[k];
+              else in = false;
+            }
+          if (!in) continue;
+          for (std::int32_t j : grid[(static_cast<std::size_t>(q[2]) * nc[1] + q[1]) * nc[0] + q[0]]) {
+            Vec3 dr = r - ps[j].r;
+            for (int k = 0; k < 3; ++k)
+              if (sp.periodic[k]) {
+                if (dr[k] > 0.5 * L[k]) dr[k] -= L[k];
+                else if (dr[k] < -0.5 * L[k]) dr[k] += L[k];
+              }
+            if (norm2(dr) < d * d * (1.0 + 1e-9)) { ok = false; break; }
+          }
+        }
+    if (!ok) continue;
+    grid[(static_cast<std::size_t>(c[2]) * nc[1] + c[1]) * nc[0] + c[0]].push_back(static_cast<std::int32_t>(ps.size()));
+    ParticleState p;
+    p.r = r;
+    p.id = ps.size();
+    ps.push_back(p);
+  }
+  return ps;
+}
+
 }  // namespace
 
 void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass, double inertia,
@@ -55,6 +125,12 @@ std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
       p.id = i;
       ps.push_back(p);
     }
+    return ps;
+  }
+  if (cfg.initial.lattice == "random") {
+    ps = random_positions(cfg);
+    maxwellian(ps, cfg.initial.temperature, cfg.initial.rotational_temperature, sp.mass,
+               sp.inertia_factor * sp.mass * 0.25 * sp.diameter * sp.diameter, cfg.run.seed);
     return ps;
   }
   // fcc: choose unit cells per dimension roughly proportional to the usable lengths.

@@ -309,6 +309,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     L.particles = initial_particles(cfg);
   }
   Engine engine(cfg.spec, L.particles, L.time);
+  engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) {
     for (std::size_t s = 0; s < L.particles.size(); ++s) {
       engine.set_counter(static_cast<std::int32_t>(s), static_cast<std::uint32_t>(L.counters[s]));
@@ -381,7 +382,10 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   Progress progress(!opt.quiet && cfg.run.progress);
   const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
                               ? cfg.run.collisions_per_particle * N / 2.0 : kNever;
-  engine.add_periodic(engine.time(), thermo_dt / 4, [&](Engine& e) {
+  const double progress_dt = thermo_dt / 4;
+  const double progress_first =
+      opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : engine.time();
+  engine.add_periodic(progress_first, progress_dt, [&](Engine& e) {
     double f = -1;
     if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
     if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: MIT
+// Config: unknown keys, wrong types and out-of-range values are errors naming the key; overrides
+// apply; the effective config re-parses to the same values.
+#include <gtest/gtest.h>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "md/config.hpp"
+
+using namespace granshock;
+
+namespace {
+const char* kBox = R"(
+[particles]
+count = 108
+packing_fraction = 0.1
+[collision]
+restitution = 0.9
+[run]
+end_time = 1.0
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& ov = {}) {
+  try {
+    Config c = Config::parse(text, "test.toml", ov);
+    md::parse_md_config(c);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, ParsesAndFillsDefaults) {
+  Config c = Config::parse(kBox, "test.toml");
+  const auto m = md::parse_md_config(c);
+  EXPECT_EQ(m.count, 108);
+  EXPECT_DOUBLE_EQ(m.spec.pair_law.e, 0.9);
+  EXPECT_DOUBLE_EQ(m.spec.pair_law.beta0, -1.0);
+  EXPECT_NE(m.effective_toml.find("tangential_restitution"), std::string::npos);
+}
+
+TEST(Config, UnknownKeyIsNamed) {
+  const auto msg = error_of(std::string(kBox) + "[gravity]\ng = [0,0,0]\ngg = 1\n");
+  EXPECT_NE(msg.find("unknown config key(s) 'gravity.gg'"), std::string::npos) << msg;
+  const auto msg2 = error_of(kBox, {"colision.restitution=0.5"});
+  EXPECT_NE(msg2.find("'colision'"), std::string::npos) << msg2;
+}
+
+TEST(Config, WrongTypeAndRangeAreNamed) {
+  auto msg = error_of(kBox, {"collision.restitution=\"high\""});
+  EXPECT_NE(msg.find("collision.restitution"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("found string \"high\""), std::string::npos) << msg;
+  msg = error_of(kBox, {"collision.restitution=1.2"});
+  EXPECT_NE(msg.find("expected a number in [0, 1]"), std::string::npos) << msg;
+  msg = error_of(kBox, {"particles.count=-3"});
+  EXPECT_NE(msg.find("particles.count"), std::string::npos) << msg;
+  msg = error_of(kBox, {"gravity.g=[1,2]"});
+  EXPECT_NE(msg.find("gravity.g': expected an array of 3 numbers"), std::string::npos) << msg;
+  msg = error_of(kBox, {"collision.restitution_law=bizzon"});
+  EXPECT_NE(msg.find("one of \"constant\" | \"bizon\""), std::string::npos) << msg;
+  msg = error_of("[particles]\ncount = 10\n");
+  EXPECT_NE(msg.find("run.end_time"), std::string::npos) << msg;
+  msg = error_of("[particles\ncount = 10\n");
+  EXPECT_NE(msg.find("TOML syntax error"), std::string::npos) << msg;
+}
+
+TEST(Config, OverridesAndEffectiveRoundTrip) {
+  Config c = Config::parse(kBox, "test.toml", {"collision.friction=0.15", "run.seed=99",
+                                                 "gravity.g=[0, -1, 0]"});
+  const auto m = md::parse_md_config(c);
+  EXPECT_DOUBLE_EQ(m.spec.pair_law.mu, 0.15);
+  EXPECT_EQ(m.run.seed, 99u);
+  EXPECT_DOUBLE_EQ(m.spec.gravity.y, -1.0);
+  Config c2 = Config::parse(m.effective_toml, "effective.toml");
+  const auto m2 = md::parse_md_config(c2);
+  EXPECT_EQ(m2.effective_toml.substr(m2.effective_toml.find('\n', 80)),
+            m.effective_toml.substr(m.effective_toml.find('\n', 80)));
+  EXPECT_DOUBLE_EQ(m2.spec.box_hi.x, m.spec.box_hi.x);
+}
+
+TEST(Config, WallsArray) {
+  Config c = Config::parse(std::string(kBox) +
+                               "[box]\nperiodic=[true,true,false]\n[[walls]]\nname='floor'\nnormal=[0,0,2]\n"
+                               "offset=0\nrestitution=0.5\n[[walls]]\nname='lid'\nnormal=[0,0,-1]\n"
+                               "offset=-5\nfriction=0.3\nvelocity=[0,0,-0.1]\n",
+                           "walls.toml");
+  const auto m = md::parse_md_config(c);
+  ASSERT_EQ(m.spec.obstacles.size(), 2u);
+  const auto& floor = std::get<md::PlaneWall>(m.spec.obstacles[0]);
+  EXPECT_DOUBLE_EQ(floor.normal.z, 1.0);  // normalised
+  EXPECT_DOUBLE_EQ(floor.law.e, 0.5);
+  const auto& lid = std::get<md::PlaneWall>(m.spec.obstacles[1]);
+  EXPECT_DOUBLE_EQ(lid.law.e, 0.9);  // inherits the particle-particle value unless set
+  EXPECT_DOUBLE_EQ(lid.law.mu, 0.3);
+  auto msg = error_of(std::string(kBox) + "[[walls]]\nnormal=[0,0,0]\n");
+  EXPECT_NE(msg.find("walls[0].normal"), std::string::npos) << msg;
+}
