@@ -57,13 +57,11 @@ void Engine::grow(std::size_t cap) {
   body_.resize(cap);
   w_.resize(cap);
   id_.resize(cap);
-  counter_.resize(cap, 0);
   last_coll_.resize(cap, -kNever);
   event_.resize(cap);
   cache_.resize(cap);
   cidx_.resize(cap);
   cell_.resize(cap, -1);
-  next_.resize(cap, -1);
   prev_.resize(cap, -1);
   active_.resize(cap, 0);
   queue_.resize(kSys + cap);
@@ -131,16 +129,16 @@ std::int32_t Engine::cell_of_position(const Vec3& r, std::array<int, 3>& idx) co
 void Engine::cell_insert(std::int32_t s, std::int32_t c) {
   cell_[s] = c;
   prev_[s] = -1;
-  next_[s] = head_[c];
+  body_[s].next = head_[c];
   if (head_[c] >= 0) prev_[head_[c]] = s;
   head_[c] = s;
 }
 
 void Engine::cell_remove(std::int32_t s) {
   const std::int32_t c = cell_[s];
-  if (prev_[s] >= 0) next_[prev_[s]] = next_[s];
-  else head_[c] = next_[s];
-  if (next_[s] >= 0) prev_[next_[s]] = prev_[s];
+  if (prev_[s] >= 0) body_[prev_[s]].next = body_[s].next;
+  else head_[c] = body_[s].next;
+  if (body_[s].next >= 0) prev_[body_[s].next] = prev_[s];
   cell_[s] = -1;
 }
 
@@ -164,10 +162,12 @@ std::int32_t Engine::insert(const ParticleState& p) {
   }
   if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w))
     throw ConfigError(fmt::format("particle id {}: non-finite position or velocity", p.id));
-  body_[s] = {r, p.v, time_};
+  body_[s].r = r;
+  body_[s].v = p.v;
+  body_[s].t = time_;
   w_[s] = p.w;
   id_[s] = p.id;
-  ++counter_[s];  // invalidates any stale event that still names this slot's previous occupant
+  ++body_[s].counter;  // invalidates any stale event that still names this slot's previous occupant
   last_coll_[s] = -kNever;
   active_[s] = 1;
   ++active_count_;
@@ -184,7 +184,7 @@ void Engine::erase(std::int32_t s) {
   advance(s, time_);
   active_[s] = 0;
   --active_count_;
-  ++counter_[s];
+  ++body_[s].counter;
   cell_remove(s);
   event_[s] = Event{};
   queue_.update(kSys + s, kNever);
@@ -205,7 +205,7 @@ void Engine::advance(std::int32_t s, double t) {
 void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi,
                        PairCache& best) {
   const Vec3& g = spec_.gravity;
-  for (std::int32_t j = head_[cell]; j >= 0; j = next_[j]) {
+  for (std::int32_t j = head_[cell]; j >= 0; j = body_[j].next) {
     if (j == s) continue;
     const Body& bj = body_[j];
     const double dt = time_ - bj.t;
@@ -216,7 +216,7 @@ void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, con
     const double b = dot(dr, dv);
     if (b >= 0.0) continue;
     const double t = time_ + downward_root(norm2(dr) - sigma2_, 2.0 * b, 2.0 * norm2(dv));
-    if (t < best.t) best = {t, j, counter_[j]};
+    if (t < best.t) best = {t, j, body_[j].counter};
   }
 }
 
@@ -265,7 +265,7 @@ void Engine::predict_full(std::int32_t s) {
 
 void Engine::predict_after_crossing(std::int32_t s, int dim, int dir) {
   PairCache best = cache_[s];
-  if (best.j >= 0 && (!active_[best.j] || counter_[best.j] != best.count)) {
+  if (best.j >= 0 && (!active_[best.j] || body_[best.j].counter != best.count)) {
     predict_full(s);  // the cached partner has changed course: its prediction is void
     return;
   }
@@ -364,8 +364,8 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
     stats_.virial_sum += dot(dr, res.impulse);
     ++stats_.virial_collisions;
   }
-  ++counter_[i];
-  ++counter_[j];
+  ++body_[i].counter;
+  ++body_[j].counter;
   last_coll_[i] = last_coll_[j] = time_;
   if (!observers_.empty()) {
     const CollisionRecord rec{EventKind::pair, i, j, time_, dr, res.impulse, loss};
@@ -398,7 +398,7 @@ void Engine::do_wall(std::int32_t i, int w) {
   stats_.dissipated += loss;
   stats_.wall_work += dot(res.impulse, vw);
   ++stats_.wall_collisions;
-  ++counter_[i];
+  ++body_[i].counter;
   last_coll_[i] = time_;
   if (!observers_.empty()) {
     const CollisionRecord rec{EventKind::wall, i, w, time_, radius_ * n, res.impulse, loss};
@@ -460,7 +460,7 @@ void Engine::run_until(double t_end) {
     const std::int32_t i = slot - kSys;
     const Event& ev = event_[i];
     if (ev.kind == EventKind::pair &&  // 2. stale: the partner changed course since prediction
-        (!active_[ev.partner] || counter_[ev.partner] != ev.partner_count)) {
+        (!active_[ev.partner] || body_[ev.partner].counter != ev.partner_count)) {
       ++stats_.stale_events;
       advance(i, time_);
       predict_full(i);
@@ -534,7 +534,7 @@ double Engine::max_overlap() const {
             }
           }
           if (!ok) continue;
-          for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = next_[j]) {
+          for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next) {
             if (j <= i) continue;
             const double dist = norm(min_image(ri - position_at(j, time_)));
             worst = std::max(worst, spec_.diameter - dist);

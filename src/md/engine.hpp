@@ -122,10 +122,10 @@ class Engine {
   ParticleState state(std::int32_t s) const;
   Vec3 position_at(std::int32_t s, double t) const;
   Vec3 velocity_at(std::int32_t s, double t) const;
-  std::uint32_t counter(std::int32_t s) const { return counter_[s]; }
+  std::uint32_t counter(std::int32_t s) const { return body_[s].counter; }
   double last_collision_time(std::int32_t s) const { return last_coll_[s]; }
   void set_last_collision_time(std::int32_t s, double t) { last_coll_[s] = t; }
-  void set_counter(std::int32_t s, std::uint32_t c) { counter_[s] = c; }
+  void set_counter(std::int32_t s, std::uint32_t c) { body_[s].counter = c; }
   std::array<int, 3> cell_counts() const { return ncell_; }
   double volume() const;
   /// Mechanical energy: kinetic + rotational + potential (-m g.r) + wrap correction.
@@ -136,9 +136,12 @@ class Engine {
   double radius() const { return radius_; }
 
  private:
-  struct Body {
+  /// The hot per-particle data, one cache line: everything a neighbour scan reads.
+  struct alignas(64) Body {
     Vec3 r, v;
-    double t;
+    double t = 0;
+    std::int32_t next = -1;      // next particle in the same cell
+    std::uint32_t counter = 0;   // collisions so far: invalidates predictions naming it
   };
   struct Event {
     double t = kNever;
@@ -190,12 +193,11 @@ class Engine {
   std::vector<Body> body_;
   std::vector<Vec3> w_;
   std::vector<std::uint64_t> id_;
-  std::vector<std::uint32_t> counter_;
   std::vector<double> last_coll_;
   std::vector<Event> event_;
   std::vector<PairCache> cache_;
   std::vector<std::array<std::int32_t, 3>> cidx_;  // cell index per dimension
-  std::vector<std::int32_t> cell_, next_, prev_;
+  std::vector<std::int32_t> cell_, prev_;
   std::vector<std::uint8_t> active_;
   std::vector<std::int32_t> free_;
   std::size_t active_count_ = 0;

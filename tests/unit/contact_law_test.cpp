@@ -52,7 +52,9 @@ TEST(ContactLaw, GoldenReferenceOutcomes) {
       EXPECT_NEAR(res.beta_used, c["beta_used"].get<double>(), 1e-12);
       // mu = 0 is smooth: the reference labels it "sliding" (zero Coulomb cap), the engine skips
       // the tangential step altogether; the outcome (checked above) is the same.
-      if (law.mu > 0) EXPECT_EQ(res.sliding, c["sliding"].get<bool>());
+      if (law.mu > 0) {
+        EXPECT_EQ(res.sliding, c["sliding"].get<bool>());
+      }
     }
     ++n;
   }

@@ -1,0 +1,28 @@
+# granshock: the two commands of the README are `make demo` and `make test`.
+# Each installs missing Debian packages (scripts/install-deps.sh), configures and builds.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+.PHONY: deps build demo test bench clean
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
+	@cmake --build $(BUILD) -j $(JOBS)
+
+# The main job. For now: the engine's validation run (elastic hard spheres, equation of state).
+demo: build
+	./$(BUILD)/granshock md configs/box.toml --out out/box
+	@/usr/bin/python3 python/granshock/report_box.py out/box
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	./$(BUILD)/bench/md_throughput --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+clean:
+	rm -rf $(BUILD) $(BUILD).configure.log out
