@@ -2,6 +2,7 @@
 /// @file `granshock md CONFIG.toml [--set k=v]... --out DIR` and `granshock md --resume DIR`.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -49,13 +50,17 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       ro.resume = !o->resume.empty();
       ro.quiet = o->quiet;
       const auto s = md::run_md(mc, ro);
-      fmt::print("granshock md: {} particles, {} collisions, t = {:.6g} tau, {:.3g} collisions/s; "
-                 "T_trans = {:.6g}, Z = {:.6g} +/- {:.2g}; wrote {}/summary.json\n",
+      auto num = [&](const char* k) {
+        return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
+      };
+      fmt::print("granshock md: {} particles, {} collisions, {} wall collisions, t = {:.6g} tau, "
+                 "{:.3g} collisions/s; T_trans = {:.6g}, T_rot = {:.6g}, Z = {:.6g} +/- {:.2g}; "
+                 "wrote {}/summary.json\n",
                  s["particles"].get<std::size_t>(), s["collisions_total"].get<std::uint64_t>(),
-                 s["time_final"].get<double>(), s["collisions_per_second"].get<double>(),
-                 s["temperature_translational"].get<double>(),
-                 s["compressibility_factor"].get<double>(),
-                 s["compressibility_factor_stderr"].get<double>(), out);
+                 s["wall_collisions_total"].get<std::uint64_t>(), num("time_final"),
+                 num("collisions_per_second"), num("temperature_translational"),
+                 num("temperature_rotational"), num("compressibility_factor"),
+                 num("compressibility_factor_stderr"), out);
     };
   });
 }

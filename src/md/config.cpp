@@ -139,7 +139,6 @@ MdConfig parse_md_config(Config& cfg) {
   c.run.equilibration = run.get_double("equilibration_collisions_per_particle", 0.0, "-", 0.0);
   c.run.thermo_interval = run.get_double("thermo_interval", 0.0, "tau", 0.0);
   c.run.checkpoint_interval = run.get_double("checkpoint_interval", 0.0, "tau", 0.0);
-  c.run.audit_interval = run.get_double("audit_interval", 0.0, "tau", 0.0);
   c.run.progress = run.get_bool("progress", true);
   c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
   if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};

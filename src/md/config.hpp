@@ -35,7 +35,6 @@ struct RunParams {
   double equilibration = 0.0;  ///< collisions per particle before the virial is accumulated
   double thermo_interval = 0.0;      ///< [tau]; 0: automatic
   double checkpoint_interval = 0.0;  ///< [tau]; 0: none (a final checkpoint is always written)
-  double audit_interval = 0.0;       ///< [tau]; 0: with every thermo sample
   bool progress = true;
   std::string neighbor_search = "cells";
 };

@@ -468,6 +468,7 @@ void Engine::run_until(double t_end) {
     }
     time_ = t;  // 3. advance the clock; particles catch up lazily
     ++stats_.events;
+    const std::uint64_t collisions_before = stats_.pair_collisions;
     switch (ev.kind) {  // 4. apply, notify observers, re-predict the particles involved
       case EventKind::pair: do_pair(i, ev.partner); break;
       case EventKind::wall: do_wall(i, ev.aux); break;
@@ -476,6 +477,9 @@ void Engine::run_until(double t_end) {
         throw SimulationError(fmt::format("particle slot {} popped with no event at time {}", i, t));
     }
     if (stats_.pair_collisions >= collision_limit_) break;
+    if (spec_.sort_interval && stats_.pair_collisions != collisions_before &&
+        stats_.pair_collisions % spec_.sort_interval == 0)
+      sort_and_resync();  // 5. periodic spatial sort, at fixed collision counts (deterministic)
   }
   if (!stop_requested_ && stats_.pair_collisions < collision_limit_ && std::isfinite(t_end) &&
       t_end > time_)
@@ -507,6 +511,61 @@ void Engine::resync() {
   }
   for (std::size_t s = 0; s < body_.size(); ++s)
     if (active_[s]) predict_full(static_cast<std::int32_t>(s));
+}
+
+void Engine::sort_and_resync() {
+  std::vector<std::pair<std::int32_t, std::int32_t>> order;  // (cell, old slot)
+  order.reserve(active_count_);
+  for (std::size_t s = 0; s < body_.size(); ++s) {
+    if (!active_[s]) continue;
+    const auto i = static_cast<std::int32_t>(s);
+    advance(i, time_);
+    Body& b = body_[s];
+    for (int k = 0; k < 3; ++k) {
+      if (!spec_.periodic[k]) continue;
+      if (b.r[k] < spec_.box_lo[k]) {
+        b.r[k] += L_[k];
+        stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
+      } else if (b.r[k] >= spec_.box_hi[k]) {
+        b.r[k] -= L_[k];
+        stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
+      }
+    }
+    std::array<int, 3> idx;
+    order.emplace_back(cell_of_position(b.r, idx), i);
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<Body> body(body_.size());
+  std::vector<Vec3> w(w_.size());
+  std::vector<std::uint64_t> id(id_.size());
+  std::vector<double> last(last_coll_.size(), -kNever);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto old = order[k].second;
+    body[k] = body_[old];
+    w[k] = w_[old];
+    id[k] = id_[old];
+    last[k] = last_coll_[old];
+  }
+  body_.swap(body);
+  w_.swap(w);
+  id_.swap(id);
+  last_coll_.swap(last);
+  std::fill(active_.begin(), active_.end(), 0);
+  std::fill(active_.begin(), active_.begin() + static_cast<std::ptrdiff_t>(order.size()), 1);
+  free_.clear();
+  for (std::size_t s = body_.size(); s-- > order.size();) {
+    free_.push_back(static_cast<std::int32_t>(s));
+    event_[s] = Event{};
+    queue_.update(kSys + static_cast<std::int32_t>(s), kNever);
+  }
+  resync();
+}
+
+std::size_t Engine::memory_bytes() const {
+  auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return bytes(body_) + bytes(w_) + bytes(id_) + bytes(last_coll_) + bytes(event_) +
+         bytes(cache_) + bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) +
+         bytes(free_) + bytes(head_) + queue_.memory_bytes();
 }
 
 double Engine::max_overlap() const {

@@ -45,6 +45,9 @@ struct SystemSpec {
   /// Non-periodic dimensions only: a particle crossing the domain boundary is removed (an open
   /// outlet) instead of being reported as an error.
   std::array<bool, 3> remove_on_exit{false, false, false};
+  /// Every this many pair collisions the particles are renumbered in cell order (a spatial sort,
+  /// for memory locality) and all events re-predicted; 0 = never. Slots change meaning then.
+  std::uint64_t sort_interval = 0;
 };
 
 /// A particle's full state at a given time.
@@ -109,6 +112,10 @@ class Engine {
   /// predict every event afresh. The state afterwards depends only on the particle states, so
   /// a run restarted from a checkpoint taken right after `resync()` continues identically.
   void resync();
+  /// Renumber particles in cell order, then `resync()`.
+  void sort_and_resync();
+  /// Bytes held by the engine's arrays (capacity-based; deterministic).
+  std::size_t memory_bytes() const;
 
   // ---- const views
   double time() const { return time_; }

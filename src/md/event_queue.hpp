@@ -24,6 +24,9 @@ class IndexedHeap {
   std::size_t size() const { return key_.size(); }
   double key(std::int32_t s) const { return key_[s]; }
   std::int32_t top() const { return heap_[0]; }
+  std::size_t memory_bytes() const {
+    return key_.capacity() * sizeof(double) + (pos_.capacity() + heap_.capacity()) * sizeof(std::int32_t);
+  }
   double top_key() const { return key_[heap_[0]]; }
   void update(std::int32_t s, double k) {
     const double old = key_[s];

@@ -1,0 +1,40 @@
+"""Readers for granshock run directories. The only module that parses granshock's files.
+
+    from granshock import io
+    s = io.read_summary("out/box")        # dict
+    t = io.read_thermo("out/box")         # dict of numpy arrays, one per column
+    p = io.read_snapshot("out/box/snapshot.h5")
+"""
+import json
+import os
+
+import numpy as np
+
+
+def read_summary(run_dir):
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        return json.load(f)
+
+
+def read_thermo(run_dir):
+    path = os.path.join(run_dir, "thermo.csv")
+    with open(path) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    header = lines[0].strip().split(",")
+    data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+    if data.shape[1] != len(header):
+        raise ValueError(f"{path}: {data.shape[1]} columns, header names {len(header)}")
+    return {name: data[:, k] for k, name in enumerate(header)}
+
+
+def read_snapshot(path):
+    import h5py
+    with h5py.File(path, "r") as f:
+        fmt = f.attrs.get("format", b"")
+        fmt = fmt.decode() if isinstance(fmt, bytes) else str(fmt)
+        if not fmt.startswith("granshock-"):
+            raise ValueError(f"{path}: not a granshock snapshot (format attribute {fmt!r})")
+        out = {k: f["particles"][k][()] for k in f["particles"]}
+        out["time"] = float(f.attrs["time"])
+        out["box_lo"], out["box_hi"] = f["box/lo"][()], f["box/hi"][()]
+        return out
