@@ -36,3 +36,9 @@ add_test(NAME cli_box_quick
           --set particles.count=500 --set run.collisions_per_particle=20
           --set run.equilibration_collisions_per_particle=5 --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
 set_tests_properties(cli_box_quick PROPERTIES PASS_REGULAR_EXPRESSION "500 particles, 5000 collisions")
+
+# Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
+add_test(NAME cli_kill_and_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume)
+set_tests_properties(cli_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed run identical")
