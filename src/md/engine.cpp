@@ -45,6 +45,29 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   }
   for (int k = 0; k < 3; ++k) cell_size_[k] = L_[k] / ncell_[k];
   head_.assign(static_cast<std::size_t>(ncell_[0]) * ncell_[1] * ncell_[2], -1);
+  // Local obstacles (prisms) are only tested by particles whose cell they come within a radius
+  // of: a particle's next event is at the latest its next cell crossing, so it cannot reach
+  // anything farther. Plane walls are tested by everyone.
+  near_.assign(head_.size(), 0);
+  int nlocal = 0;
+  for (const auto& o : spec_.obstacles) {
+    if (!is_local(o)) {
+      local_index_.push_back(-1);
+      continue;
+    }
+    if (nlocal >= 8) throw ConfigError("at most 8 prisms (wedges) are supported");
+    const auto [blo, bhi] = std::get<Prism2D>(o).bounds();
+    const double m = radius_ * (1.0 + 1e-9) + 1e-9;
+    for (int iy = 0; iy < ncell_[1]; ++iy)
+      for (int ix = 0; ix < ncell_[0]; ++ix) {
+        const double x0 = spec_.box_lo.x + ix * cell_size_.x, x1 = x0 + cell_size_.x;
+        const double y0 = spec_.box_lo.y + iy * cell_size_.y, y1 = y0 + cell_size_.y;
+        if (x1 + m < blo.x || x0 - m > bhi.x || y1 + m < blo.y || y0 - m > bhi.y) continue;
+        for (int iz = 0; iz < ncell_[2]; ++iz)
+          near_[(static_cast<std::size_t>(iz) * ncell_[1] + iy) * ncell_[0] + ix] |= std::uint8_t(1u << nlocal);
+      }
+    local_index_.push_back(nlocal++);
+  }
   systems_.reserve(kSys);
   queue_.resize(kSys);
   grow(particles.size());
@@ -160,8 +183,18 @@ std::int32_t Engine::insert(const ParticleState& p) {
                                     p.id, axis[k], r[k], spec_.box_lo[k], spec_.box_hi[k]));
     }
   }
-  if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w))
+  if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w)) {
+    free_.push_back(s);
     throw ConfigError(fmt::format("particle id {}: non-finite position or velocity", p.id));
+  }
+  for (const auto& o : spec_.obstacles) {
+    const double gap = std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o);
+    if (gap < -1e-9 * spec_.diameter) {
+      free_.push_back(s);
+      throw ConfigError(fmt::format("particle id {} at ({}, {}, {}) overlaps '{}' by {} sigma", p.id,
+                                    r.x, r.y, r.z, name_of(o), -gap));
+    }
+  }
   body_[s].r = r;
   body_[s].v = p.v;
   body_[s].t = time_;
@@ -279,7 +312,9 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
   if (best.j >= 0) ev = {best.t, best.j, best.count, EventKind::pair, 0};
   const Body& b = body_[s];
   const Vec3& g = spec_.gravity;
+  const std::uint8_t near = near_[cell_[s]];
   for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
+    if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
     const double dt = std::visit(
         [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
         spec_.obstacles[w]);

@@ -209,6 +209,8 @@ class Engine {
   std::vector<std::int32_t> free_;
   std::size_t active_count_ = 0;
   std::vector<std::int32_t> head_;  // per cell
+  std::vector<std::uint8_t> near_;  // per cell: bit k set if local obstacle k is within reach
+  std::vector<int> local_index_;    // per obstacle: its bit in near_, or -1 for global ones
 
   std::vector<System> systems_;
   std::vector<CollisionObserver> observers_;

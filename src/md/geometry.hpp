@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Fixed and moving geometry that spheres collide with. The set is closed: a
-/// `std::variant` of primitives, each with `time_to_contact` and `contact_normal`. A plane wall
-/// (optionally moving, like a piston) exists today; the wedge's convex polygonal prism (faces and
-/// edges) is added as another alternative of `Obstacle` without touching the engine loop.
+/// `std::variant` of primitives, each with `time_to_contact`, `contact_normal` and `gap`: plane
+/// walls (optionally moving, like a piston) and convex polygonal prisms spanning the gap (the
+/// wedge, with its faces and edges; md/prism.hpp).
 #pragma once
 #include <string>
 #include <variant>
@@ -10,6 +10,7 @@
 
 #include "md/contact_law.hpp"
 #include "md/predict.hpp"
+#include "md/prism.hpp"
 
 namespace granshock::md {
 
@@ -32,7 +33,10 @@ struct PlaneWall {
   double gap(const Vec3& r, double R, double t) const { return dot(normal, r) - position(t) - R; }
 };
 
-using Obstacle = std::variant<PlaneWall>;
+using Obstacle = std::variant<PlaneWall, Prism2D>;
+
+/// Obstacles of finite extent are only tested by particles in cells near them.
+inline bool is_local(const Obstacle& o) { return std::holds_alternative<Prism2D>(o); }
 
 inline const ContactLaw& law_of(const Obstacle& o) {
   return std::visit([](const auto& w) -> const ContactLaw& { return w.law; }, o);

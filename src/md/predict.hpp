@@ -18,8 +18,17 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 ///
 /// The downward root of a quadratic is unique, tau = (-b - sqrt(D))/a with D = b^2 - 2ac; it is
 /// evaluated in the cancellation-free form 2c/(-b + sqrt(D)) when b <= 0.
+inline double downward_crossing(double c, double b, double a);
+
 inline double downward_root(double c, double b, double a) {
   if (c <= 0.0 && (b < 0.0 || (b == 0.0 && a < 0.0))) return 0.0;
+  return downward_crossing(c, b, a);
+}
+
+/// The unique downward zero crossing of f at tau >= 0, with no shortcut for f(0) <= 0: used
+/// where f(0) < 0 means "on the far side" rather than "overlapping" (a prism face seen from
+/// behind its line).
+inline double downward_crossing(double c, double b, double a) {
   if (a == 0.0) {
     if (b >= 0.0) return kNever;
     const double t = -c / b;

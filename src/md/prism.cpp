@@ -135,8 +135,12 @@ double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, dou
     const double ex = Q.x - P.x, ey = Q.y - P.y, len = std::hypot(ex, ey);
     const double nx = ey / len, ny = -ex / len;
     // Face: n.(p(t) - P) - R, quadratic in t; valid if the contact point lies on the segment.
-    const double tf = downward_root(nx * (r.x - P.x) + ny * (r.y - P.y) - R, nx * v.x + ny * v.y,
-                                    nx * g.x + ny * g.y);
+    // A centre on the outer side of the face's line within R overlaps by round-off (resolved at
+    // once); one on the inner side (outside the polygon, e.g. beside the other face) can still
+    // fly round the apex and land on this face: then only a genuine later crossing counts.
+    const double sd = nx * (r.x - P.x) + ny * (r.y - P.y);
+    const double b = nx * v.x + ny * v.y, a = nx * g.x + ny * g.y;
+    const double tf = sd > 0.0 ? downward_root(sd - R, b, a) : downward_crossing(sd - R, b, a);
     if (tf < best) {
       const double px = r.x + v.x * tf + 0.5 * g.x * tf * tf, py = r.y + v.y * tf + 0.5 * g.y * tf * tf;
       const double lam = ((px - P.x) * ex + (py - P.y) * ey) / (len * len);

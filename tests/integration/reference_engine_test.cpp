@@ -50,8 +50,9 @@ std::vector<Ev> reference_run(const SystemSpec& sp, std::vector<ParticleState> p
               }
             }
       for (std::size_t w = 0; w < sp.obstacles.size(); ++w) {
-        const auto& wall = std::get<PlaneWall>(sp.obstacles[w]);
-        const double t = wall.time_to_contact(ps[i].r, ps[i].v, sp.gravity, R, now);
+        const double t = std::visit(
+            [&](const auto& o) { return o.time_to_contact(ps[i].r, ps[i].v, sp.gravity, R, now); },
+            sp.obstacles[w]);
         if (now + t < best.t) best = {1, int(i), int(w), now + t};
       }
     }
@@ -77,9 +78,11 @@ std::vector<Ev> reference_run(const SystemSpec& sp, std::vector<ParticleState> p
       collide_pair(sp.pair_law, sp.pair_law.restitution(-dot(pi.v - pj.v, n)), n, pi.v, pi.w, pj.v,
                    pj.w, sp.mass, sp.mass, R, R, I, I);
     } else {
-      const auto& wall = std::get<PlaneWall>(sp.obstacles[best.b]);
-      collide_wall(wall.law, wall.law.restitution(-dot(pi.v - wall.velocity, wall.normal)),
-                   wall.normal, wall.velocity, pi.v, pi.w, sp.mass, R, I);
+      const auto& obs = sp.obstacles[best.b];
+      const Vec3 n = std::visit([&](const auto& o) { return o.contact_normal(pi.r); }, obs);
+      const Vec3 vw = std::visit([](const auto& o) { return o.velocity; }, obs);
+      const ContactLaw& law = law_of(obs);
+      collide_wall(law, law.restitution(-dot(pi.v - vw, n)), n, vw, pi.v, pi.w, sp.mass, R, I);
     }
     out.push_back(best);
   }
@@ -161,6 +164,31 @@ TEST(ReferenceEngine, RoughInelasticWithGravityWallsAndPiston) {
     const auto ps = random_gas(sp, 60, seed);
     compare(reference_run(sp, ps, 250), engine_run(sp, ps, 250));
   }
+}
+
+// A gas falling past a wedge in a thin cell: faces, apex and base corners under gravity.
+TEST(ReferenceEngine, WedgeInThinCell) {
+  SystemSpec sp;
+  sp.box_lo = {-10.0, -14.0, 0.0};
+  sp.box_hi = {10.0, 6.0, 1.6};
+  sp.periodic = {true, true, false};
+  sp.gravity = {0.0, -1.0, 0.0};
+  const ContactLaw law{0.9, 0.15, 0.35, RestitutionLaw::constant, 1.0};
+  sp.pair_law = law;
+  sp.obstacles = {PlaneWall{"front", {0, 0, 1}, 0.0, {}, law}, PlaneWall{"back", {0, 0, -1}, -1.6, {}, law},
+                  make_wedge({0.0, 0.0}, 8.0, 0.3, law)};
+  auto ps = random_gas(sp, 80, 17);
+  std::vector<ParticleState> outside;
+  for (auto& p : ps) {
+    const auto& w = std::get<Prism2D>(sp.obstacles[2]);
+    if (w.signed_distance(p.r.x, p.r.y) > 0.6) outside.push_back(p);
+  }
+  for (std::size_t k = 0; k < outside.size(); ++k) outside[k].id = k;
+  const auto ref = reference_run(sp, outside, 250);
+  int wedge_hits = 0;
+  for (const auto& e : ref) wedge_hits += (e.kind == 1 && e.b == 2);
+  EXPECT_GT(wedge_hits, 5);
+  compare(ref, engine_run(sp, outside, 250));
 }
 
 // A thin gap: one cell layer across z between two plates 1.6 sigma apart (the paper's cell).
