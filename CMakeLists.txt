@@ -32,6 +32,7 @@ endif()
 configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granshock/version.hpp @ONLY)
 
 add_subdirectory(src/core)
+add_subdirectory(src/fields)
 add_subdirectory(src/md)
 add_subdirectory(apps/granshock)
 

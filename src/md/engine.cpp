@@ -72,6 +72,8 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   queue_.resize(kSys);
   grow(particles.size());
   for (const auto& p : particles) insert(p);
+  stats_.inserted = 0;  // the initial state is not an insertion
+  stats_.inserted_energy = 0.0;
 }
 
 void Engine::grow(std::size_t cap) {
@@ -96,9 +98,42 @@ double Engine::volume() const { return L_.x * L_.y * L_.z; }
 void Engine::add_periodic(double first, double period, Callback cb) {
   if (systems_.size() >= static_cast<std::size_t>(kSys))
     throw SimulationError("too many system events registered");
-  systems_.push_back({first, period, 0, std::move(cb)});
+  systems_.push_back({first, period, 0, std::move(cb), nullptr, kNever});
   const auto s = static_cast<std::int32_t>(systems_.size() - 1);
   queue_.update(s, systems_.back().next());
+}
+
+void Engine::add_event(double first, std::function<double(Engine&)> cb) {
+  if (systems_.size() >= static_cast<std::size_t>(kSys))
+    throw SimulationError("too many system events registered");
+  System sys{first, 0.0, 0, nullptr, std::move(cb), first};
+  systems_.push_back(std::move(sys));
+  queue_.update(static_cast<std::int32_t>(systems_.size() - 1), first);
+}
+
+bool Engine::can_insert(const Vec3& r) const {
+  for (const auto& o : spec_.obstacles)
+    if (std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o) < 0.0) return false;
+  std::array<int, 3> ci;
+  cell_of_position(r, ci);
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int d[3] = {dx, dy, dz};
+        int c[3];
+        bool ok = true;
+        for (int k = 0; k < 3; ++k) {
+          c[k] = ci[k] + d[k];
+          if (c[k] < 0 || c[k] >= ncell_[k]) {
+            if (!spec_.periodic[k]) ok = false;
+            else c[k] = (c[k] + ncell_[k]) % ncell_[k];
+          }
+        }
+        if (!ok) continue;
+        for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next)
+          if (norm2(min_image(r - position_at(j, time_))) < sigma2_) return false;
+      }
+  return true;
 }
 
 // ---------------------------------------------------------------- state access
@@ -208,6 +243,8 @@ std::int32_t Engine::insert(const ParticleState& p) {
   std::array<int, 3> idx;
   cell_insert(s, cell_of_position(r, idx));
   cidx_[s] = {idx[0], idx[1], idx[2]};
+  ++stats_.inserted;
+  stats_.inserted_energy += particle_energy(r, p.v, p.w);
   predict_full(s);
   return s;
 }
@@ -459,6 +496,7 @@ void Engine::do_cell(std::int32_t i, int face) {
     } else if (spec_.remove_on_exit[k]) {
       stats_.removed_energy += particle_energy(b.r, b.v, w_[i]);
       ++stats_.removed;
+      ++stats_.removed_face[face];
       erase(i);
       return;
     } else {
@@ -487,9 +525,19 @@ void Engine::run_until(double t_end) {
       time_ = t;
       System& sys = systems_[slot];
       ++sys.k;
-      queue_.update(slot, sys.next());
       ++stats_.system_events;
-      sys.cb(*this);
+      if (sys.next_cb) {
+        sys.next_time = kNever;
+        queue_.update(slot, kNever);
+        const double next = sys.next_cb(*this);
+        if (std::isnan(next) || next < time_)
+          throw SimulationError(fmt::format("system event {} asked for its next firing at {} < now {}", slot, next, time_));
+        systems_[slot].next_time = next;
+        queue_.update(slot, next);
+      } else {
+        queue_.update(slot, sys.next());
+        sys.cb(*this);
+      }
       continue;
     }
     const std::int32_t i = slot - kSys;

@@ -76,6 +76,7 @@ struct EngineStats {
   double wall_work = 0.0;       ///< work done on particles by moving walls
   double wrap_correction = 0.0; ///< potential energy bookkeeping across periodic wraps
   double inserted_energy = 0.0, removed_energy = 0.0;
+  std::uint64_t removed_face[6] = {0, 0, 0, 0, 0, 0};  ///< removals at open faces: 2*dim + (upper ? 1 : 0)
   // Virial accumulators (collisional part of p V), sampled only while `virial_on`.
   bool virial_on = false;
   std::uint64_t virial_after = 0;  ///< the virial switches on after this many pair collisions
@@ -101,6 +102,11 @@ class Engine {
   /// A periodic system event (sampling, checkpoint, audit): first at `first`, then every
   /// `period` (period <= 0: once). Callbacks with equal times run in the order added.
   void add_periodic(double first, double period, Callback cb);
+  /// A system event at `first`; the callback returns the absolute time of its next firing
+  /// (+inf: never again). For irregular schedules such as Poisson inflow.
+  void add_event(double first, std::function<double(Engine&)> cb);
+  /// True if a particle centred at r would overlap no particle and no obstacle.
+  bool can_insert(const Vec3& r) const;
   void add_collision_observer(CollisionObserver obs) { observers_.push_back(std::move(obs)); }
 
   /// Insert a particle at the current time (scheduled actions call this). Returns its slot.
@@ -166,7 +172,12 @@ class Engine {
     double first, period;
     std::uint64_t k;  // next firing is first + k * period
     Callback cb;
-    double next() const { return period > 0 ? first + static_cast<double>(k) * period : (k ? kNever : first); }
+    std::function<double(Engine&)> next_cb;  // irregular schedule, if set
+    double next_time = kNever;
+    double next() const {
+      if (next_cb) return next_time;
+      return period > 0 ? first + static_cast<double>(k) * period : (k ? kNever : first);
+    }
   };
   static constexpr std::int32_t kSys = 16;  // queue slots [0, kSys) are system events
 

@@ -1,0 +1,2 @@
+add_library(granshock_fields accumulator.cpp)
+target_link_libraries(granshock_fields PUBLIC granshock_core)

@@ -1,0 +1,217 @@
+// SPDX-License-Identifier: MIT
+#include "fields/accumulator.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
+
+namespace granshock::fields {
+
+const Field* FieldSet::find(const std::string& name) const {
+  for (const auto& f : fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+Accumulator::Accumulator(Grid2D grid, int blocks, Kernel kernel, double width)
+    : grid_(grid), blocks_(blocks), kernel_(kernel), width_(width) {
+  if (grid.nx < 1 || grid.ny < 1 || !(grid.dx > 0) || !(grid.dy > 0))
+    throw ConfigError(fmt::format("fields grid: {} x {} bins of {} x {} sigma is not a grid", grid.nx,
+                                  grid.ny, grid.dx, grid.dy));
+  if (blocks < 1) throw ConfigError("fields: at least one averaging block is needed");
+  if (kernel != Kernel::bin && !(width > 0))
+    throw ConfigError("fields: a Gaussian or Lucy kernel needs a positive width [sigma]");
+  sums_.assign(static_cast<std::size_t>(blocks) * kQuantities * grid.size(), 0.0);
+  samples_.assign(blocks, 0.0);
+  times_.assign(blocks, 0.0);
+}
+
+void Accumulator::add_sample(int block) { samples_[block] += 1.0; }
+void Accumulator::add_time(int block, double dt) { times_[block] += dt; }
+
+template <class F>
+void Accumulator::spread(double x, double y, F&& f) const {
+  const Grid2D& g = grid_;
+  if (kernel_ == Kernel::bin) {
+    const double fx = (x - g.x0) / g.dx, fy = (y - g.y0) / g.dy;
+    if (fx < 0 || fy < 0 || fx >= g.nx || fy >= g.ny) return;
+    f(static_cast<std::size_t>(static_cast<int>(fy)) * g.nx + static_cast<int>(fx), 1.0);
+    return;
+  }
+  // Normalised smooth kernels: weights sum to one over the bins they touch, so mass is conserved.
+  const double reach = kernel_ == Kernel::gaussian ? 3.0 * width_ : width_;
+  const int i0 = std::max(0, static_cast<int>(std::floor((x - reach - g.x0) / g.dx)));
+  const int i1 = std::min(g.nx - 1, static_cast<int>(std::floor((x + reach - g.x0) / g.dx)));
+  const int j0 = std::max(0, static_cast<int>(std::floor((y - reach - g.y0) / g.dy)));
+  const int j1 = std::min(g.ny - 1, static_cast<int>(std::floor((y + reach - g.y0) / g.dy)));
+  double wsum = 0;
+  auto weight = [&](int i, int j) {
+    const double r = std::hypot(g.xc(i) - x, g.yc(j) - y);
+    if (kernel_ == Kernel::gaussian) return std::exp(-0.5 * r * r / (width_ * width_));
+    if (r >= width_) return 0.0;
+    const double q = r / width_;
+    return (1 + 3 * q) * std::pow(1 - q, 3);  // Lucy
+  };
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) wsum += weight(i, j);
+  if (!(wsum > 0)) return;
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const double w = weight(i, j);
+      if (w > 0) f(static_cast<std::size_t>(j) * g.nx + i, w / wsum);
+    }
+}
+
+void Accumulator::add_particle(int block, double x, double y, const Vec3& v) {
+  double* s[7];
+  for (int q = 0; q < 7; ++q) s[q] = at(block, q);
+  spread(x, y, [&](std::size_t b, double w) {
+    s[0][b] += w;
+    s[1][b] += w * v.x;
+    s[2][b] += w * v.y;
+    s[3][b] += w * v.z;
+    s[4][b] += w * v.x * v.x;
+    s[5][b] += w * v.y * v.y;
+    s[6][b] += w * v.z * v.z;
+  });
+}
+
+void Accumulator::add_collision(int block, double x, double y, double virial) {
+  double* s = at(block, 7);
+  spread(x, y, [&](std::size_t b, double w) { s[b] += w * virial; });
+}
+
+double sound_speed_factor(double nu, double e) {
+  const double g0 = (1.0 - 0.5 * nu) / std::pow(1.0 - nu, 3);
+  const double dg0 = (2.5 - nu) / std::pow(1.0 - nu, 4);
+  const double Z = 1.0 + 2.0 * (1.0 + e) * nu * g0;
+  const double nudZ = 2.0 * (1.0 + e) * nu * (g0 + nu * dg0);
+  return std::sqrt(Z + nudZ + (2.0 / 3.0) * Z * Z);
+}
+
+FieldSet Accumulator::finalize(const FinalizeParams& p) const {
+  const std::size_t nb = grid_.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double A = grid_.dx * grid_.dy, V = A * p.gap;
+  const double vu = p.velocity_unit, vu2 = vu * vu;
+  const double sphere_v = std::numbers::pi * std::pow(p.diameter, 3) / 6.0;
+  const double sphere_a = std::numbers::pi * p.diameter * p.diameter / 4.0;
+  static const char* names[] = {"volume_fraction", "area_fraction", "ux", "uy", "uz", "T_xx", "T_yy",
+                                "T_zz", "T_inplane", "T", "pressure_kinetic", "pressure_collisional",
+                                "sound_speed", "sound_speed_ideal", "mach"};
+  static const char* units[] = {"1", "1", "m/s", "m/s", "m/s", "m^2/s^2", "m^2/s^2", "m^2/s^2",
+                                "m^2/s^2", "m^2/s^2", "Pa", "Pa", "m/s", "m/s", "1"};
+  constexpr int NF = 15;
+  // Fields from sums over a set of blocks [b0, b1).
+  auto compute = [&](int b0, int b1, std::vector<std::vector<double>>& out, std::vector<double>& count) {
+    out.assign(NF, std::vector<double>(nb, nan));
+    count.assign(nb, 0.0);
+    double K = 0, T = 0;
+    for (int b = b0; b < b1; ++b) K += samples_[b], T += times_[b];
+    for (std::size_t i = 0; i < nb; ++i) {
+      double s[kQuantities] = {};
+      for (int b = b0; b < b1; ++b)
+        for (int q = 0; q < kQuantities; ++q) s[q] += at(b, q)[i];
+      const int ix = static_cast<int>(i % grid_.nx), iy = static_cast<int>(i / grid_.nx);
+      const bool solid = p.solid && p.solid(grid_.xc(ix), grid_.yc(iy));
+      if (solid || !(s[0] > 0) || !(K > 0)) continue;
+      count[i] = s[0];
+      const double nbar = s[0] / K;
+      const double ux = s[1] / s[0], uy = s[2] / s[0], uz = s[3] / s[0];
+      const double txx = std::max(0.0, s[4] / s[0] - ux * ux), tyy = std::max(0.0, s[5] / s[0] - uy * uy),
+                   tzz = std::max(0.0, s[6] / s[0] - uz * uz);
+      const double T3 = (txx + tyy + tzz) / 3.0;
+      const double nu = nbar * sphere_v / V;
+      const double c = std::sqrt(T3 / p.mass) * sound_speed_factor(std::min(nu, 0.6), p.restitution);
+      const double v[NF] = {nu, nbar * sphere_a / A, ux * vu, uy * vu, uz * vu, txx * vu2, tyy * vu2,
+                            tzz * vu2, 0.5 * (txx + tyy) * vu2, T3 * vu2,
+                            nbar / V * p.mass * T3 * p.pressure_unit,
+                            T > 0 ? s[7] / (3.0 * V * T) * p.pressure_unit : nan, c * vu,
+                            std::sqrt(5.0 * T3 / (3.0 * p.mass)) * vu,
+                            c > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / c : nan};
+      for (int f = 0; f < NF; ++f) out[f][i] = v[f];
+    }
+  };
+  FieldSet fs;
+  fs.grid = grid_;
+  std::vector<std::vector<double>> all;
+  compute(0, blocks_, all, fs.count);
+  std::vector<std::vector<std::vector<double>>> per(blocks_);
+  std::vector<double> dummy;
+  for (int b = 0; b < blocks_; ++b) compute(b, b + 1, per[b], dummy);
+  for (int f = 0; f < NF; ++f) {
+    Field fl{names[f], units[f], all[f], std::vector<double>(nb, nan)};
+    for (std::size_t i = 0; i < nb; ++i) {
+      double m = 0, s2 = 0;
+      int n = 0;
+      for (int b = 0; b < blocks_; ++b)
+        if (!std::isnan(per[b][f][i])) m += per[b][f][i], ++n;
+      if (n < 2 || std::isnan(all[f][i])) continue;
+      m /= n;
+      for (int b = 0; b < blocks_; ++b)
+        if (!std::isnan(per[b][f][i])) s2 += (per[b][f][i] - m) * (per[b][f][i] - m);
+      fl.stderr_[i] = std::sqrt(s2 / (n - 1) / n);
+    }
+    fs.fields.push_back(std::move(fl));
+  }
+  return fs;
+}
+
+void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
+                  const std::string& source, double window_s, double samples) {
+  const Grid2D& g = fs.grid;
+  {
+    AtomicPath ap(h5_path);
+    {
+      h5::File f(ap.str(), h5::File::Mode::truncate);
+      std::vector<double> x(g.nx), y(g.ny);
+      for (int i = 0; i < g.nx; ++i) x[i] = g.xc(i);
+      for (int j = 0; j < g.ny; ++j) y[j] = g.yc(j);
+      f.write("x", x, 1, "sigma");
+      f.write("y", y, 1, "sigma");
+      f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
+      for (const auto& fl : fs.fields) {
+        f.write(fl.name, fl.value, static_cast<std::size_t>(g.nx));
+        f.attr(fl.name, "units", fl.units);
+        f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
+        f.attr(fl.name + "_stderr", "units", fl.units);
+      }
+      f.attr("/", "format", "granshock-fields-1");
+      f.attr("/", "source", source);
+      f.attr("/", "layout", "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
+      f.attr("/", "averaging_window_s", window_s);
+      f.attr("/", "samples", samples);
+      f.attr("/", "config", provenance_toml);
+    }
+    ap.commit();
+  }
+  const std::string h5name = std::filesystem::path(h5_path).filename().string();
+  std::string x = fmt::format(
+      "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"fields\" "
+      "GridType=\"Uniform\">\n   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{0} {1}\"/>\n"
+      "   <Geometry GeometryType=\"VXVY\">\n"
+      "    <DataItem Dimensions=\"{1}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{2}:/x</DataItem>\n"
+      "    <DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{2}:/y</DataItem>\n"
+      "   </Geometry>\n",
+      g.ny, g.nx, h5name);
+  auto attr = [&](const std::string& n) {
+    x += fmt::format("   <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem "
+                     "Dimensions=\"{1} {2}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}:/{0}</DataItem>\n"
+                     "   </Attribute>\n", n, g.ny, g.nx, h5name);
+  };
+  attr("count");
+  for (const auto& fl : fs.fields) attr(fl.name);
+  x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  std::filesystem::path xp(h5_path);
+  xp.replace_extension(".xdmf");
+  write_text_atomic(xp, x);
+}
+
+}  // namespace granshock::fields
