@@ -34,6 +34,7 @@ configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granshock/v
 add_subdirectory(src/core)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)
+add_subdirectory(src/wedge)
 add_subdirectory(apps/granshock)
 
 include(CTest)

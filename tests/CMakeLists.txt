@@ -3,7 +3,7 @@ set(GRANSHOCK_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 function(granshock_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE granshock_md granshock_fields GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE granshock_wedge GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
                                              GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -17,7 +17,7 @@ granshock_test(unit_tests
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
-  integration/restart_test.cpp)
+  integration/restart_test.cpp integration/wedge_test.cpp)
 
 # The command line: bad input must give a clear error naming the key, never a crash.
 add_test(NAME cli_unknown_key

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
+#include "wedge/wedge.hpp"
 
 namespace granshock::app {
 
@@ -44,6 +45,24 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       if (cfg_path.empty()) throw ConfigError("md: give a config file (or --resume DIR)");
       if (out.empty()) throw ConfigError("md: --out DIR is required");
       Config cfg = Config::load(cfg_path, o->sets);
+      if (wedge::is_wedge_config(cfg)) {
+        if (!o->resume.empty())
+          throw ConfigError("--resume is not yet available for wedge runs (issue #3)");
+        const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
+        const auto s = wedge::run_wedge(wc, {out, o->quiet});
+        auto num = [&](const char* k) {
+          return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
+        };
+        fmt::print("granshock md (wedge): {:.3g} s of flow averaged after {:.3g} s warm-up, {:.0f} "
+                   "particles in the cell; Mach {:.3g} at the inlet, {:.3g} at the tip; free-stream "
+                   "acceleration {:.4g} m/s^2; max |ux| {:.3g} m/s; in/out {:.4g}/{:.4g} per s; "
+                   "{:.3g} events/s; wrote {}/fields.h5\n",
+                   num("averaging_window_s"), num("steady_state_time_s"), num("particles_in_cell_mean"),
+                   num("mach_inlet"), num("mach_tip"), num("free_stream_acceleration_ms2"),
+                   num("max_horizontal_velocity_ms"), num("inflow_rate"), num("outflow_rate"),
+                   num("events_per_second"), out);
+        return;
+      }
       const md::MdConfig mc = md::parse_md_config(cfg);
       md::RunOptions ro;
       ro.out = out;

@@ -38,3 +38,17 @@ def read_snapshot(path):
         out["time"] = float(f.attrs["time"])
         out["box_lo"], out["box_hi"] = f["box/lo"][()], f["box/hi"][()]
         return out
+
+
+def read_fields(path):
+    """fields.h5 -> dict of numpy arrays ([iy, ix] for fields; x, y 1-D in sigma from the tip)."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        fmt = f.attrs.get("format", b"")
+        fmt = fmt.decode() if isinstance(fmt, bytes) else str(fmt)
+        if not fmt.startswith("granshock-fields"):
+            raise ValueError(f"{path}: not a granshock fields file (format attribute {fmt!r})")
+        out = {k: f[k][()] for k in f.keys()}
+        out["units"] = {k: (f[k].attrs["units"].decode() if isinstance(f[k].attrs.get("units", ""), bytes)
+                            else str(f[k].attrs.get("units", ""))) for k in f.keys()}
+        return out

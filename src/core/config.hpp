@@ -81,6 +81,11 @@ class Config {
   /// The effective config as TOML text, with unit comments.
   std::string effective_toml() const;
   const std::string& source() const { return source_; }
+  /// True if the file (after overrides) has a top-level table `name`.
+  bool has_table(std::string_view name) const {
+    const toml::node* n = src_->get(name);
+    return n && n->is_table();
+  }
 
  private:
   friend class Section;

@@ -1,0 +1,2 @@
+add_library(granshock_wedge wedge.cpp)
+target_link_libraries(granshock_wedge PUBLIC granshock_md granshock_fields)

@@ -1,0 +1,378 @@
+// SPDX-License-Identifier: MIT
+#include "wedge/wedge.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+#include "core/progress.hpp"
+#include "core/rng.hpp"
+#include "fields/accumulator.hpp"
+#include "granshock/version.hpp"
+#include "md/prism.hpp"
+
+namespace granshock::wedge {
+
+using md::ContactLaw;
+using md::kNever;
+
+bool is_wedge_config(const Config& cfg) { return cfg.has_table("cell"); }
+
+namespace {
+ContactLaw parse_law(Section& s, const ContactLaw& def) {
+  ContactLaw law;
+  law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
+  law.mu = s.get_double("friction", def.mu, "-", 0.0);
+  law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
+  const std::string def_law = def.law == md::RestitutionLaw::bizon ? "bizon" : "constant";
+  law.law = s.get_choice("restitution_law", def_law, {"constant", "bizon"}) == "bizon"
+                ? md::RestitutionLaw::bizon : md::RestitutionLaw::constant;
+  law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 1e-12);
+  return law;
+}
+}  // namespace
+
+double inflow_flux_speed(double U, double s) {
+  if (s <= 0) return U;
+  const double x = U / s;
+  const double Phi = 0.5 * std::erfc(-x / std::sqrt(2.0));
+  const double phi = std::exp(-0.5 * x * x) / std::sqrt(2.0 * std::numbers::pi);
+  return U * Phi + s * phi;
+}
+
+md::ParticleState InflowSampler::velocity(Rng& rng) const {
+  md::ParticleState p;
+  double v;
+  const double vmax = U + 8 * s;  // rejection from N(U, s^2) with acceptance v / vmax
+  for (;;) {
+    v = U + s * rng.normal();
+    if (v > 0 && rng.uniform() * vmax < v) break;
+  }
+  p.v = {s * rng.normal(), -v, std::sqrt(alpha) * s * rng.normal()};
+  p.w = {s_rot_over_R * rng.normal(), s_rot_over_R * rng.normal(), s_rot_over_R * rng.normal()};
+  return p;
+}
+
+Vec3 InflowSampler::position(Rng& rng) const {
+  return {x_lo + rng.uniform() * (x_hi - x_lo), y, z_lo + rng.uniform() * (z_hi - z_lo)};
+}
+
+WedgeConfig parse_wedge_config(Config& cfg) {
+  WedgeConfig c;
+  {
+    Section meta = cfg.section("meta");
+    c.description = meta.get_string("description", "");
+    meta.get_string("reference", "");
+  }
+  {
+    Section u = cfg.section("units");
+    c.units.sigma_m = u.get_double("sigma", 1.2e-3, "m", 1e-12);
+    c.units.g_m_s2 = u.get_double("g", 9.8, "m/s^2", 1e-12);
+    c.units.time_s = 0.0;
+    c.units.mass_kg = u.get_double("mass", 7.1e-6, "kg", 1e-30);
+  }
+  Section cell = cfg.section("cell");
+  c.width = cell.get_double("width", 160.0, "sigma", 2.0);
+  c.gap = cell.get_double("gap", 1.6, "sigma", 0.0);
+  c.inlet_height = cell.get_double("inlet_height", 42.0, "sigma", 0.0);
+  c.outlet_depth = cell.get_double("outlet_depth", 10.0, "sigma", 0.0);
+  c.top_margin = cell.get_double("top_margin", 1.0, "sigma", 0.5);
+  c.periodic_sides = cell.get_choice("sides", "periodic", {"periodic", "walls"}) == "periodic";
+  if (c.gap < 1.0 + 1e-9)
+    cell.fail("gap", "a gap of at least one diameter (1 sigma) so that spheres fit between the plates",
+              fmt::format("{}", c.gap));
+
+  Section col = cfg.section("collision");
+  ContactLaw def{0.97, 0.15, 0.35, md::RestitutionLaw::constant, 1.0};
+  c.spec.pair_law = parse_law(col, def);
+  c.spec.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
+  Section plates = cfg.section("plates");
+  const ContactLaw plate_law = parse_law(plates, c.spec.pair_law);
+  Section sides = cfg.section("side_walls");
+  const ContactLaw side_law = parse_law(sides, c.spec.pair_law);
+
+  Section w = cfg.section("wedge");
+  c.wedge_height = w.get_double("height", 100.0, "sigma", 1.0);
+  c.half_angle_deg = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
+  c.apex_x = w.get_double("apex_x", 0.0, "sigma");
+  const ContactLaw wedge_law = parse_law(w, c.spec.pair_law);
+  const double half_base = c.wedge_height * std::tan(c.half_angle_deg * std::numbers::pi / 180.0);
+  if (std::abs(c.apex_x) + half_base + 1.0 > 0.5 * c.width)
+    w.fail("half_angle_deg",
+           fmt::format("a wedge inside the cell: wedge.apex_x ({}) +/- base half-width {:.2f} (from "
+                       "wedge.height and wedge.half_angle_deg) must stay 1 sigma inside cell.width/2 = {}",
+                       c.apex_x, half_base, 0.5 * c.width),
+           "a wedge wider than the cell");
+  if (c.inlet_height < 2.0)
+    cell.fail("inlet_height", "an inlet at least 2 sigma above the wedge tip (the wedge must not cut the inlet)",
+              fmt::format("{}", c.inlet_height));
+
+  Section grav = cfg.section("gravity");
+  c.g_ms2 = grav.get_double("g", 9.8, "m/s^2", 0.0);
+
+  Section in = cfg.section("inflow");
+  c.inflow_volume_fraction = in.get_double("volume_fraction", 0.018, "-", 1e-9);
+  c.inflow_speed_ms = in.get_double("speed", 0.63, "m/s", 0.0);
+  c.inflow_temperature_m2s2 = in.get_double("temperature", 0.0045, "m^2/s^2", 0.0);
+  c.alpha = in.get_double("alpha", 0.8, "-", 0.0);
+  c.inflow_rotational_temperature = in.get_double("rotational_temperature", 0.0, "m^2/s^2", 0.0);
+  // A dilute stream is injected one particle at a time into a thin inlet layer; beyond random
+  // close packing's reach (~0.3 for sequential insertion) overlaps cannot be avoided.
+  if (c.inflow_volume_fraction > 0.25)
+    in.fail("volume_fraction", "at most 0.25: denser inflow cannot be injected without overlap",
+            fmt::format("{}", c.inflow_volume_fraction));
+
+  Section smp = cfg.section("sample");
+  c.bin = smp.get_double("bin", 1.0, "sigma", 0.05);
+  c.sample_interval_s = smp.get_double("interval", 0.001, "s", 1e-9);
+  c.window_s = smp.get_double("window", 16.0, "s", 0.0);
+  c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
+  c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
+  c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
+
+  Section run = cfg.section("run");
+  c.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
+  c.warmup_time_s = run.get_double("warmup_time", 3.0, "s", 0.0);
+  c.steady_tolerance = run.get_double("steady_tolerance", 0.03, "-", 0.0);
+  c.progress = run.get_bool("progress", true);
+  cfg.check_unknown();
+  c.effective_toml = cfg.effective_toml();
+
+  // Engine geometry, reduced units: tau = sqrt(sigma/g_units).
+  md::SystemSpec& sp = c.spec;
+  sp.box_lo = {-0.5 * c.width, -(c.wedge_height + c.outlet_depth), 0.0};
+  sp.box_hi = {0.5 * c.width, c.inlet_height + c.top_margin, c.gap};
+  sp.periodic = {c.periodic_sides, false, false};
+  sp.remove_on_exit = {false, true, false};
+  sp.gravity = {0.0, -c.g_ms2 / c.units.g_m_s2, 0.0};
+  sp.cells = {0, 0, 1};  // one layer across the gap
+  sp.obstacles.push_back(md::PlaneWall{"front plate", {0, 0, 1}, 0.0, {}, plate_law});
+  sp.obstacles.push_back(md::PlaneWall{"back plate", {0, 0, -1}, -c.gap, {}, plate_law});
+  if (!c.periodic_sides) {
+    sp.obstacles.push_back(md::PlaneWall{"left wall", {1, 0, 0}, -0.5 * c.width, {}, side_law});
+    sp.obstacles.push_back(md::PlaneWall{"right wall", {-1, 0, 0}, -0.5 * c.width, {}, side_law});
+  }
+  sp.obstacles.push_back(md::make_wedge({c.apex_x, 0.0}, c.wedge_height,
+                                        c.half_angle_deg * std::numbers::pi / 180.0, wedge_law));
+  return c;
+}
+
+nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
+  namespace fs = std::filesystem;
+  const auto wall_start = std::chrono::steady_clock::now();
+  fs::create_directories(opt.out);
+  write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
+  const md::SystemSpec& sp = c.spec;
+  const double R = 0.5;
+  const double vu = c.vel();
+  const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
+  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;  // per unit mass, in sigma/tau
+  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
+  const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
+  const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
+  const double rate = n_in * inflow_flux_speed(U, s) * c.width * c.gap;  // particles per tau
+
+  md::Engine engine(sp, {});
+  // Inflow: a Poisson stream, event k drawing from its own keyed stream (restartable from k).
+  std::uint64_t inflow_k = 0, inflow_rejected = 0;
+  const InflowSampler sampler{U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
+  auto next_arrival = [&](Rng& rng) { return -std::log(1.0 - rng.uniform()) / rate; };
+  {
+    Rng first(RngPurpose::inflow, c.seed, ~0ULL);
+    engine.add_event(next_arrival(first), [&](md::Engine& e) {
+      Rng rng(RngPurpose::inflow, c.seed, inflow_k++);
+      md::ParticleState p = sampler.velocity(rng);
+      bool placed = false;
+      for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
+        p.r = sampler.position(rng);
+        if (e.can_insert(p.r)) placed = true;
+      }
+      if (placed) {
+        p.id = e.stats().inserted;
+        e.insert(p);
+      } else {
+        ++inflow_rejected;
+      }
+      return e.time() + next_arrival(rng);
+    });
+  }
+
+  // Steady state: the particle count and the outflux settle. Checked every transit time.
+  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
+                         std::max(U, std::sqrt(2.0 * std::abs(sp.gravity.y) * (c.inlet_height + c.wedge_height)));
+  const double check_dt = std::max(transit, 1.0);
+  const double warmup_max = c.to_tau(c.warmup_time_s);
+  double steady_time = -1, last_count = -1;
+  std::uint64_t last_out = 0;
+  double last_out_rate = -1;
+  const double window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
+
+  fields::Grid2D grid;
+  grid.dx = grid.dy = c.bin;
+  grid.x0 = sp.box_lo.x;
+  grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
+  grid.y0 = sp.box_lo.y;
+  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
+  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
+                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
+  fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
+  double samples = 0, count_sum = 0;
+  std::uint64_t in0 = 0, out0 = 0, coll0 = 0;
+  auto block_of = [&](double t) {
+    return std::clamp(static_cast<int>((t - steady_time) / window * c.blocks), 0, c.blocks - 1);
+  };
+  engine.add_collision_observer([&](const md::Engine& e, const md::CollisionRecord& r) {
+    if (steady_time < 0 || r.kind != md::EventKind::pair) return;
+    const Vec3 ri = e.state(r.i).r;
+    const Vec3 mid = ri - 0.5 * r.r_ij;
+    acc.add_collision(block_of(e.time()), mid.x, mid.y, dot(r.r_ij, r.impulse));
+  });
+  Progress progress(!opt.quiet && c.progress);
+  engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
+    if (steady_time >= 0) return;
+    const double n = static_cast<double>(e.count());
+    const std::uint64_t out = e.stats().removed_face[2];
+    const double out_rate = (out - last_out) / check_dt;
+    const bool settled = last_count > 0 && std::abs(n - last_count) <= c.steady_tolerance * last_count &&
+                         last_out_rate > 0 && std::abs(out_rate - last_out_rate) <= 3 * c.steady_tolerance * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
+    last_count = n;
+    last_out = out;
+    last_out_rate = out_rate;
+    if (settled || e.time() + check_dt > warmup_max) {
+      steady_time = e.time();
+      in0 = e.stats().inserted;
+      out0 = out;
+      coll0 = e.stats().pair_collisions;
+      e.add_periodic(steady_time, dt_sample, [&](md::Engine& e2) {
+        if (e2.time() >= steady_time + window) {
+          e2.stop();
+          return;
+        }
+        const int b = block_of(e2.time());
+        acc.add_sample(b);
+        acc.add_time(b, dt_sample);
+        samples += 1;
+        count_sum += static_cast<double>(e2.count());
+        for (std::size_t k = 0; k < e2.capacity(); ++k) {
+          const auto i = static_cast<std::int32_t>(k);
+          if (!e2.active(i)) continue;
+          const Vec3 r = e2.position_at(i, e2.time());
+          acc.add_particle(b, r.x, r.y, e2.velocity_at(i, e2.time()));
+        }
+      });
+    }
+  });
+  engine.add_periodic(0.0, check_dt / 8, [&](md::Engine& e) {
+    const double f = steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
+                                     : 0.2 + 0.8 * (e.time() - steady_time) / window;
+    progress.update(f, fmt::format("t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(),
+                                   e.count(), (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
+                                   steady_time < 0 ? " (warming up)" : ""));
+  });
+  const auto loop_start = std::chrono::steady_clock::now();
+  engine.run_until(warmup_max + window + 2 * check_dt);
+  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  progress.finish();
+
+  fields::FinalizeParams fp;
+  fp.gap = c.gap;
+  fp.restitution = sp.pair_law.e;
+  fp.velocity_unit = vu;
+  fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * c.tau() * c.tau());
+  const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles.back());
+  fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
+  const fields::FieldSet fset = acc.finalize(fp);
+  fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml, "md", c.window_s, samples);
+
+  // ---- summary numbers from the fields
+  const auto& g = fset.grid;
+  auto field = [&](const char* n) { return fset.find(n)->value; };
+  const auto ux = field("ux"), uy = field("uy"), nu = field("volume_fraction"), mach = field("mach"),
+             cs = field("sound_speed");
+  // Count-weighted mean of a field over rows [ylo, yhi] and columns with |x - apex| in [xmin, xmax].
+  auto band_mean = [&](const std::vector<double>& f, double ylo, double yhi, double xmax, double xmin = 0.0) {
+    double sum = 0, w = 0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+        const double ax = std::abs(g.xc(i) - c.apex_x);
+        if (g.yc(j) < ylo || g.yc(j) > yhi || ax > xmax || ax < xmin || std::isnan(f[k])) continue;
+        sum += f[k] * fset.count[k];
+        w += fset.count[k];
+      }
+    return w > 0 ? sum / w : std::nan("");
+  };
+  // Free-stream acceleration from v^2 = v0^2 + 2 a (y0 - y) above the tip, in the outer columns
+  // (|x| > W/4): the centreline above the tip also holds grains scattered back up from the shock.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, nfit = 0;
+  for (int j = 0; j < g.ny; ++j) {
+    const double y = g.yc(j);
+    if (y < 4.0 || y > c.inlet_height - 4.0) continue;
+    const double v = band_mean(uy, y - 0.5 * g.dy, y + 0.5 * g.dy, 0.5 * c.width, 0.25 * c.width);
+    if (std::isnan(v)) continue;
+    const double ym = y * c.units.sigma_m;
+    sx += ym; sy += v * v; sxx += ym * ym; sxy += ym * v * v; nfit += 1;
+  }
+  const double slope = nfit > 2 ? (nfit * sxy - sx * sy) / (nfit * sxx - sx * sx) : std::nan("");
+  double max_ux = 0;
+  for (std::size_t k = 0; k < ux.size(); ++k)
+    if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples)) max_ux = std::max(max_ux, std::abs(ux[k]));
+  const md::EngineStats& st = engine.stats();
+  double max_overlap = engine.max_overlap();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
+  nlohmann::ordered_json out;
+  out["granshock_version"] = kVersion;
+  out["git"] = kGitDescribe;
+  out["command"] = "md (wedge)";
+  out["description"] = c.description;
+  out["seed"] = c.seed;
+  out["time_final"] = engine.time();
+  out["time_final_s"] = engine.time() * c.tau();
+  out["steady_state_time"] = steady_time;
+  out["steady_state_time_s"] = steady_time * c.tau();
+  out["averaging_window_s"] = win_done;
+  out["samples"] = samples;
+  out["particles"] = engine.count();
+  out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
+  out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
+  out["outflow_rate"] = win_done > 0 ? (st.removed_face[2] - out0) / win_done : 0.0;
+  out["inflow_rate_expected"] = rate / c.tau();
+  out["rate_units"] = "particles/s";
+  out["inserted_total"] = st.inserted;
+  out["removed_outlet_total"] = st.removed_face[2];
+  out["removed_other_total"] = st.removed - st.removed_face[2];
+  out["inflow_rejected_total"] = inflow_rejected;
+  out["events_total"] = st.events + st.stale_events + st.system_events;
+  out["collisions_total"] = st.pair_collisions;
+  out["wall_collisions_total"] = st.wall_collisions;
+  out["virtual_events_total"] = st.cell_crossings + st.stale_events + st.system_events + st.grazing;
+  out["cell_crossings_total"] = st.cell_crossings;
+  out["collisions_in_window"] = st.pair_collisions - coll0;
+  out["wall_seconds"] = wall_s;
+  out["events_per_second"] = (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
+  out["free_stream_acceleration_ms2"] = -0.5 * slope;
+  out["volume_fraction_inlet"] = band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["sound_speed_inlet_ms"] = band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is upstream).
+  out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
+  out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
+  out["max_horizontal_velocity_ms"] = max_ux;
+  out["max_overlap"] = max_overlap;
+  out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
+  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "config.effective.toml"};
+  auto clean = [](nlohmann::ordered_json& j) {  // NaN is not JSON: write null
+    for (auto& [k, v] : j.items())
+      if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;
+  };
+  clean(out);
+  write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
+  return nlohmann::json::parse(out.dump());
+}
+
+}  // namespace granshock::wedge

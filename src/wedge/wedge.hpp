@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+/// @file The paper's MD experiment (Rericha et al. 2002): grains fall under gravity between two
+/// glass plates 1.6 sigma apart and pass a wedge. Flux-weighted inflow at the inlet plane, removal
+/// at the outlet below the wedge base, steady-state detection, then time-averaged fields.
+///
+/// Coordinates: origin at the wedge tip, x across the cell, y up (against gravity), z across the
+/// gap (plates at z = 0 and z = gap). Reduced units sigma, m, tau = sqrt(sigma/g).
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "core/config.hpp"
+#include "core/rng.hpp"
+#include "md/config.hpp"
+#include "md/engine.hpp"
+
+namespace granshock::wedge {
+
+struct WedgeConfig {
+  std::string description;
+  md::UnitsParams units;
+  double width = 160, gap = 1.6, inlet_height = 42, outlet_depth = 10, top_margin = 1;
+  bool periodic_sides = true;
+  double wedge_height = 100, half_angle_deg = 15, apex_x = 0;
+  double g_ms2 = 9.8;
+  double inflow_volume_fraction = 0.018, inflow_speed_ms = 0.63, inflow_temperature_m2s2 = 0.0045,
+         alpha = 0.8, inflow_rotational_temperature = 0;
+  double bin = 1.0, sample_interval_s = 0.001, window_s = 16.0, kernel_width = 1.0;
+  std::string kernel = "bin";
+  int blocks = 10;
+  std::uint64_t seed = 1;
+  double warmup_time_s = 3.0, steady_tolerance = 0.03, checkpoint_interval_s = 0;
+  bool progress = true;
+  md::SystemSpec spec;  ///< engine geometry and laws, in reduced units
+  std::string effective_toml;
+
+  double tau() const { return units.time_unit(); }         ///< [s]
+  double vel() const { return units.velocity_unit(); }     ///< sigma/tau in m/s
+  double to_tau(double s) const { return s / tau(); }
+};
+
+/// True if the config describes a wedge run (it has a [cell] table).
+bool is_wedge_config(const Config& cfg);
+/// Parse and validate (geometry refused before the run, with the keys named).
+WedgeConfig parse_wedge_config(Config& cfg);
+
+/// Flux-weighted inflow of a drifting Maxwellian: particles cross the inlet at rate
+/// n * (U Phi(U/s) + s phi(U/s)) per unit area, speeds distributed as p(v) ~ v N(v; U, s).
+double inflow_flux_speed(double U, double s);
+
+/// Draws inflow particles: x uniform across the inlet, z uniform in the accessible gap,
+/// v_x ~ N(0, s^2), v_z ~ N(0, alpha s^2), downward speed flux-weighted p(v) ~ v N(v; U, s).
+struct InflowSampler {
+  double U, s, alpha, s_rot_over_R, x_lo, x_hi, y, z_lo, z_hi;
+  md::ParticleState velocity(Rng& rng) const;
+  Vec3 position(Rng& rng) const;
+};
+
+struct WedgeRunOptions {
+  std::filesystem::path out;
+  bool quiet = false;
+};
+nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
+
+}  // namespace granshock::wedge
