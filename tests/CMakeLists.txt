@@ -42,3 +42,9 @@ add_test(NAME cli_kill_and_resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume)
 set_tests_properties(cli_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed run identical")
+
+# The same for a wedge run: fields bit-identical after SIGKILL and --resume.
+add_test(NAME cli_wedge_kill_and_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume_wedge.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR}/configs/paper/wedge.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume_wedge)
+set_tests_properties(cli_wedge_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed wedge fields identical")

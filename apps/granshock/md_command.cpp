@@ -46,10 +46,8 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       if (out.empty()) throw ConfigError("md: --out DIR is required");
       Config cfg = Config::load(cfg_path, o->sets);
       if (wedge::is_wedge_config(cfg)) {
-        if (!o->resume.empty())
-          throw ConfigError("--resume is not yet available for wedge runs (issue #3)");
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
-        const auto s = wedge::run_wedge(wc, {out, o->quiet});
+        const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty()});
         auto num = [&](const char* k) {
           return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
         };

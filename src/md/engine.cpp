@@ -34,12 +34,15 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
     ncell_[k] = n;
     total_cells *= n;
   }
-  // Keep the cell array within a sane multiple of the particle count (cells may be larger than
-  // a diameter; correctness only needs edges >= diameter).
+  // Keep an automatically chosen cell array within a sane multiple of the particle count (cells
+  // may be larger than a diameter; correctness only needs edges >= diameter). Explicit cell
+  // counts (SystemSpec::cells) are kept as given.
   const double max_cells = std::max(1000.0, 8.0 * static_cast<double>(particles.size()) + 1000.0);
   while (total_cells > max_cells) {
-    int kmax = 0;
-    for (int k = 1; k < 3; ++k) if (ncell_[k] > ncell_[kmax]) kmax = k;
+    int kmax = -1;
+    for (int k = 0; k < 3; ++k)
+      if (spec_.cells[k] <= 0 && ncell_[k] > 1 && (kmax < 0 || ncell_[k] > ncell_[kmax])) kmax = k;
+    if (kmax < 0) break;
     ncell_[kmax] = std::max(1, ncell_[kmax] / 2);
     total_cells = double(ncell_[0]) * ncell_[1] * ncell_[2];
   }
@@ -95,10 +98,10 @@ void Engine::grow(std::size_t cap) {
 
 double Engine::volume() const { return L_.x * L_.y * L_.z; }
 
-void Engine::add_periodic(double first, double period, Callback cb) {
+void Engine::add_periodic(double first, double period, Callback cb, std::uint64_t fired) {
   if (systems_.size() >= static_cast<std::size_t>(kSys))
     throw SimulationError("too many system events registered");
-  systems_.push_back({first, period, 0, std::move(cb), nullptr, kNever});
+  systems_.push_back({first, period, fired, std::move(cb), nullptr, kNever});
   const auto s = static_cast<std::int32_t>(systems_.size() - 1);
   queue_.update(s, systems_.back().next());
 }
@@ -596,7 +599,7 @@ void Engine::resync() {
     if (active_[s]) predict_full(static_cast<std::int32_t>(s));
 }
 
-void Engine::sort_and_resync() {
+void Engine::renumber_and_resync(bool by_cell) {
   std::vector<std::pair<std::int32_t, std::int32_t>> order;  // (cell, old slot)
   order.reserve(active_count_);
   for (std::size_t s = 0; s < body_.size(); ++s) {
@@ -615,9 +618,9 @@ void Engine::sort_and_resync() {
       }
     }
     std::array<int, 3> idx;
-    order.emplace_back(cell_of_position(b.r, idx), i);
+    order.emplace_back(by_cell ? cell_of_position(b.r, idx) : 0, i);
   }
-  std::sort(order.begin(), order.end());
+  std::sort(order.begin(), order.end());  // by (cell, slot), or by slot alone
   std::vector<Body> body(body_.size());
   std::vector<Vec3> w(w_.size());
   std::vector<std::uint64_t> id(id_.size());

@@ -101,7 +101,7 @@ class Engine {
 
   /// A periodic system event (sampling, checkpoint, audit): first at `first`, then every
   /// `period` (period <= 0: once). Callbacks with equal times run in the order added.
-  void add_periodic(double first, double period, Callback cb);
+  void add_periodic(double first, double period, Callback cb, std::uint64_t fired = 0);
   /// A system event at `first`; the callback returns the absolute time of its next firing
   /// (+inf: never again). For irregular schedules such as Poisson inflow.
   void add_event(double first, std::function<double(Engine&)> cb);
@@ -119,7 +119,10 @@ class Engine {
   /// a run restarted from a checkpoint taken right after `resync()` continues identically.
   void resync();
   /// Renumber particles in cell order, then `resync()`.
-  void sort_and_resync();
+  void sort_and_resync() { renumber_and_resync(true); }
+  /// Renumber active particles 0..n-1 in slot order (the layout a restart from a checkpoint
+  /// has), then `resync()`: checkpoints call this so that a resumed run is bitwise identical.
+  void compact_and_resync() { renumber_and_resync(false); }
   /// Bytes held by the engine's arrays (capacity-based; deterministic).
   std::size_t memory_bytes() const;
 
@@ -181,6 +184,7 @@ class Engine {
   };
   static constexpr std::int32_t kSys = 16;  // queue slots [0, kSys) are system events
 
+  void renumber_and_resync(bool by_cell);
   void advance(std::int32_t s, double t);
   void predict_full(std::int32_t s);
   void predict_after_crossing(std::int32_t s, int dim, int dir);

@@ -16,6 +16,7 @@
 #include "granshock/version.hpp"
 #include "md/engine.hpp"
 #include "md/init.hpp"
+#include "md/state_io.hpp"
 #include "md/theory.hpp"
 
 namespace granshock::md {
@@ -64,31 +65,6 @@ Temperatures temperatures(const Engine& e) {
   return t;
 }
 
-void write_particles(h5::File& f, const Engine& e) {
-  std::vector<double> r, v, w, tl;
-  std::vector<std::int64_t> id;
-  std::vector<std::uint64_t> cnt;
-  for (std::size_t s = 0; s < e.capacity(); ++s) {
-    const auto i = static_cast<std::int32_t>(s);
-    if (!e.active(i)) continue;
-    const ParticleState p = e.state(i);
-    for (int k = 0; k < 3; ++k) {
-      r.push_back(p.r[k]);
-      v.push_back(p.v[k]);
-      w.push_back(p.w[k]);
-    }
-    id.push_back(static_cast<std::int64_t>(p.id));
-    cnt.push_back(e.counter(i));
-    tl.push_back(e.last_collision_time(i));
-  }
-  f.write("particles/position", r, 3, "sigma");
-  f.write("particles/velocity", v, 3, "sigma/tau");
-  f.write("particles/angular_velocity", w, 3, "1/tau");
-  f.write("particles/id", id);
-  f.write("particles/counter", cnt);
-  f.write("particles/last_collision_time", tl, 1, "tau");
-}
-
 void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::string& format) {
   f.attr("/", "format", format);
   f.attr("/", "granshock_version", std::string(kVersion) + " (" + kGitDescribe + ")");
@@ -115,28 +91,7 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
     h5::File f(ap.str(), h5::File::Mode::truncate);
     write_header(f, e, cfg, "granshock-checkpoint-1");
     write_particles(f, e);
-    f.create_group("engine");
-    const EngineStats& s = e.stats();
-    auto ai = [&](const char* n, std::uint64_t v) { f.attr("engine", n, static_cast<std::int64_t>(v)); };
-    ai("events", s.events);
-    ai("pair_collisions", s.pair_collisions);
-    ai("wall_collisions", s.wall_collisions);
-    ai("cell_crossings", s.cell_crossings);
-    ai("stale_events", s.stale_events);
-    ai("system_events", s.system_events);
-    ai("grazing", s.grazing);
-    ai("inserted", s.inserted);
-    ai("removed", s.removed);
-    ai("virial_on", s.virial_on ? 1 : 0);
-    ai("virial_collisions", s.virial_collisions);
-    ai("virial_after", s.virial_after);
-    f.attr("engine", "dissipated", s.dissipated);
-    f.attr("engine", "wall_work", s.wall_work);
-    f.attr("engine", "wrap_correction", s.wrap_correction);
-    f.attr("engine", "inserted_energy", s.inserted_energy);
-    f.attr("engine", "removed_energy", s.removed_energy);
-    f.attr("engine", "virial_sum", s.virial_sum);
-    f.attr("engine", "virial_start_time", s.virial_start_time);
+    write_engine_stats(f, e.stats());
     f.attr("engine", "thermo_k", sch.thermo_k);
     f.attr("engine", "checkpoint_k", sch.checkpoint_k);
     std::vector<double> t;
@@ -150,69 +105,16 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
   ap.commit();
 }
 
-struct Loaded {
-  std::vector<ParticleState> particles;
-  std::vector<std::uint64_t> counters;
-  std::vector<double> last_coll;
-  double time = 0;
-  EngineStats stats;
+struct Loaded : LoadedState {
   std::vector<ThermoRow> rows;
   Schedule sch;
-  bool full = false;  // a checkpoint (true) or a plain snapshot
 };
 
 Loaded load_state(const fs::path& path, bool need_checkpoint) {
   h5::File f(path.string(), h5::File::Mode::read);
   Loaded L;
-  const std::string format = f.read_attr_string("/", "format");
-  if (format.rfind("granshock-", 0) != 0)
-    throw IoError(fmt::format("'{}': attribute 'format' is '{}', expected a granshock snapshot or "
-                              "checkpoint", path.string(), format));
-  L.full = format.rfind("granshock-checkpoint", 0) == 0;
-  if (need_checkpoint && !L.full)
-    throw IoError(fmt::format("'{}': is a '{}', not a checkpoint", path.string(), format));
-  L.time = f.read_attr_double("/", "time");
-  const auto r = f.read_double("particles/position", 3);
-  const auto v = f.read_double("particles/velocity", 3);
-  const auto w = f.read_double("particles/angular_velocity", 3);
-  const auto id = f.read_int64("particles/id");
-  const std::size_t n = id.size();
-  if (r.size() != 3 * n || v.size() != 3 * n || w.size() != 3 * n)
-    throw IoError(fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
-                              "velocities, {} angular velocities)", path.string(), n, r.size() / 3,
-                              v.size() / 3, w.size() / 3));
-  for (std::size_t i = 0; i < n; ++i) {
-    ParticleState p;
-    p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
-    p.v = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-    p.w = {w[3 * i], w[3 * i + 1], w[3 * i + 2]};
-    p.id = static_cast<std::uint64_t>(id[i]);
-    L.particles.push_back(p);
-  }
+  static_cast<LoadedState&>(L) = read_state(f, need_checkpoint);
   if (!L.full) return L;
-  L.counters = f.read_uint64("particles/counter");
-  L.last_coll = f.read_double("particles/last_collision_time");
-  auto gi = [&](const char* nm) { return static_cast<std::uint64_t>(f.read_attr_int64("engine", nm)); };
-  EngineStats& s = L.stats;
-  s.events = gi("events");
-  s.pair_collisions = gi("pair_collisions");
-  s.wall_collisions = gi("wall_collisions");
-  s.cell_crossings = gi("cell_crossings");
-  s.stale_events = gi("stale_events");
-  s.system_events = gi("system_events");
-  s.grazing = gi("grazing");
-  s.inserted = gi("inserted");
-  s.removed = gi("removed");
-  s.virial_on = gi("virial_on") != 0;
-  s.virial_collisions = gi("virial_collisions");
-  s.virial_after = gi("virial_after");
-  s.dissipated = f.read_attr_double("engine", "dissipated");
-  s.wall_work = f.read_attr_double("engine", "wall_work");
-  s.wrap_correction = f.read_attr_double("engine", "wrap_correction");
-  s.inserted_energy = f.read_attr_double("engine", "inserted_energy");
-  s.removed_energy = f.read_attr_double("engine", "removed_energy");
-  s.virial_sum = f.read_attr_double("engine", "virial_sum");
-  s.virial_start_time = f.read_attr_double("engine", "virial_start_time");
   L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
   L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
   const auto t = f.read_double("thermo", 11);
@@ -310,14 +212,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   }
   Engine engine(cfg.spec, L.particles, L.time);
   engine.resync();  // predictions depend only on the particle states from here on
-  if (L.full) {
-    for (std::size_t s = 0; s < L.particles.size(); ++s) {
-      engine.set_counter(static_cast<std::int32_t>(s), static_cast<std::uint32_t>(L.counters[s]));
-      engine.set_last_collision_time(static_cast<std::int32_t>(s), L.last_coll[s]);
-    }
-    engine.mutable_stats() = L.stats;
-    engine.resync();  // counters restored: predict again exactly as after the checkpoint
-  }
+  if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
   const std::size_t N = engine.count();
   std::vector<ThermoRow> rows = L.rows;
   Schedule sch = L.sch;
@@ -374,7 +269,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     const double cdt = cfg.run.checkpoint_interval;
     engine.add_periodic(t_origin + (sch.checkpoint_k + 1) * cdt, cdt, [&](Engine& e) {
       ++sch.checkpoint_k;
-      e.resync();
+      e.compact_and_resync();
       write_checkpoint(ckpt, e, cfg, rows, sch);
       write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
     });
@@ -402,7 +297,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const double loop_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
-  engine.resync();
+  engine.compact_and_resync();
   if (rows.empty() || rows.back().time < engine.time()) sample(engine);
 
   write_snapshot(opt.out / "snapshot.h5", engine, cfg);

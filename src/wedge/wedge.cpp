@@ -8,12 +8,14 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/h5.hpp"
 #include "core/io.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "fields/accumulator.hpp"
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
+#include "md/state_io.hpp"
 
 namespace granshock::wedge {
 
@@ -82,6 +84,9 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.outlet_depth = cell.get_double("outlet_depth", 10.0, "sigma", 0.0);
   c.top_margin = cell.get_double("top_margin", 1.0, "sigma", 0.5);
   c.periodic_sides = cell.get_choice("sides", "periodic", {"periodic", "walls"}) == "periodic";
+  // In-plane edge of the neighbour-search cells. Larger than a diameter in this dilute, fast
+  // stream: fewer cell-crossing events for a few more candidate pairs (bench/RESULTS.md).
+  c.grid_cell = cell.get_double("grid_cell", 4.0, "sigma", 1.0);
   if (c.gap < 1.0 + 1e-9)
     cell.fail("gap", "a gap of at least one diameter (1 sigma) so that spheres fit between the plates",
               fmt::format("{}", c.gap));
@@ -139,6 +144,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.warmup_time_s = run.get_double("warmup_time", 3.0, "s", 0.0);
   c.steady_tolerance = run.get_double("steady_tolerance", 0.03, "-", 0.0);
   c.progress = run.get_bool("progress", true);
+  c.checkpoint_interval_s = run.get_double("checkpoint_interval", 1.0, "s", 0.0);
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
 
@@ -149,7 +155,10 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   sp.periodic = {c.periodic_sides, false, false};
   sp.remove_on_exit = {false, true, false};
   sp.gravity = {0.0, -c.g_ms2 / c.units.g_m_s2, 0.0};
-  sp.cells = {0, 0, 1};  // one layer across the gap
+  // Cells of about one diameter in the plane and one layer across the gap, fixed here (not from
+  // the particle count, which starts at zero and varies) so that a resumed run has the same grid.
+  sp.cells = {std::max(1, static_cast<int>(std::floor(c.width / c.grid_cell * (1 - 1e-12)))),
+              std::max(1, static_cast<int>(std::floor((sp.box_hi.y - sp.box_lo.y) / c.grid_cell * (1 - 1e-12)))), 1};
   sp.obstacles.push_back(md::PlaneWall{"front plate", {0, 0, 1}, 0.0, {}, plate_law});
   sp.obstacles.push_back(md::PlaneWall{"back plate", {0, 0, -1}, -c.gap, {}, plate_law});
   if (!c.periodic_sides) {
@@ -161,10 +170,71 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   return c;
 }
 
+namespace {
+// Everything the wedge driver adds to the engine state; saved in checkpoints.
+struct DriverState {
+  std::uint64_t inflow_k = 0, inflow_rejected = 0, check_k = 0, sample_k = 0, checkpoint_k = 0;
+  double inflow_next = 0, steady_time = -1, last_count = -1, last_out_rate = -1;
+  std::uint64_t last_out = 0, in0 = 0, out0 = 0, coll0 = 0;
+  double samples = 0, count_sum = 0;
+};
+
+void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
+                            const DriverState& d, const fields::Accumulator& acc) {
+  AtomicPath ap(path);
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate);
+    f.attr("/", "format", "granshock-checkpoint-1");
+    f.attr("/", "kind", "wedge");
+    f.attr("/", "time", e.time());
+    f.attr("/", "config", c.effective_toml);
+    md::write_particles(f, e);
+    md::write_engine_stats(f, e.stats());
+    f.create_group("driver");
+    auto ai = [&](const char* n, std::uint64_t v) { f.attr("driver", n, static_cast<std::int64_t>(v)); };
+    ai("inflow_k", d.inflow_k); ai("inflow_rejected", d.inflow_rejected); ai("check_k", d.check_k);
+    ai("sample_k", d.sample_k); ai("checkpoint_k", d.checkpoint_k); ai("last_out", d.last_out);
+    ai("in0", d.in0); ai("out0", d.out0); ai("coll0", d.coll0);
+    for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next}, {"steady_time", d.steady_time},
+                        {"last_count", d.last_count}, {"last_out_rate", d.last_out_rate},
+                        {"samples", d.samples}, {"count_sum", d.count_sum}})
+      f.attr("driver", n, v);
+    f.write("driver/accumulator", acc.raw());
+    f.write("driver/samples", acc.samples());
+    f.write("driver/times", acc.times());
+  }
+  ap.commit();
+}
+
+DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
+  DriverState d;
+  auto gi = [&](const char* n) { return static_cast<std::uint64_t>(f.read_attr_int64("driver", n)); };
+  auto gd = [&](const char* n) { return f.read_attr_double("driver", n); };
+  d.inflow_k = gi("inflow_k"); d.inflow_rejected = gi("inflow_rejected"); d.check_k = gi("check_k");
+  d.sample_k = gi("sample_k"); d.checkpoint_k = gi("checkpoint_k"); d.last_out = gi("last_out");
+  d.in0 = gi("in0"); d.out0 = gi("out0"); d.coll0 = gi("coll0");
+  d.inflow_next = gd("inflow_next"); d.steady_time = gd("steady_time"); d.last_count = gd("last_count");
+  d.last_out_rate = gd("last_out_rate"); d.samples = gd("samples"); d.count_sum = gd("count_sum");
+  const auto raw = f.read_double("driver/accumulator");
+  const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
+  if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size())
+    throw IoError(fmt::format("'{}': the accumulator has {} sums and {} blocks, the config asks for {} and {}"
+                              " (sample.bin, sample.blocks and the cell size must not change on --resume)",
+                              f.path(), raw.size(), smp.size(), acc.raw().size(), acc.samples().size()));
+  acc.raw() = raw;
+  for (std::size_t b = 0; b < smp.size(); ++b) {
+    acc.add_time(static_cast<int>(b), tim[b]);
+    for (double k = 0; k < smp[b]; k += 1) acc.add_sample(static_cast<int>(b));
+  }
+  return d;
+}
+}  // namespace
+
 nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
   fs::create_directories(opt.out);
+  const fs::path ckpt = opt.out / "checkpoint.h5";
   write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
   const md::SystemSpec& sp = c.spec;
   const double R = 0.5;
@@ -175,41 +245,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
   const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
   const double rate = n_in * inflow_flux_speed(U, s) * c.width * c.gap;  // particles per tau
-
-  md::Engine engine(sp, {});
-  // Inflow: a Poisson stream, event k drawing from its own keyed stream (restartable from k).
-  std::uint64_t inflow_k = 0, inflow_rejected = 0;
   const InflowSampler sampler{U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
-  auto next_arrival = [&](Rng& rng) { return -std::log(1.0 - rng.uniform()) / rate; };
-  {
-    Rng first(RngPurpose::inflow, c.seed, ~0ULL);
-    engine.add_event(next_arrival(first), [&](md::Engine& e) {
-      Rng rng(RngPurpose::inflow, c.seed, inflow_k++);
-      md::ParticleState p = sampler.velocity(rng);
-      bool placed = false;
-      for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
-        p.r = sampler.position(rng);
-        if (e.can_insert(p.r)) placed = true;
-      }
-      if (placed) {
-        p.id = e.stats().inserted;
-        e.insert(p);
-      } else {
-        ++inflow_rejected;
-      }
-      return e.time() + next_arrival(rng);
-    });
-  }
-
-  // Steady state: the particle count and the outflux settle. Checked every transit time.
-  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
-                         std::max(U, std::sqrt(2.0 * std::abs(sp.gravity.y) * (c.inlet_height + c.wedge_height)));
-  const double check_dt = std::max(transit, 1.0);
-  const double warmup_max = c.to_tau(c.warmup_time_s);
-  double steady_time = -1, last_count = -1;
-  std::uint64_t last_out = 0;
-  double last_out_rate = -1;
-  const double window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
 
   fields::Grid2D grid;
   grid.dx = grid.dy = c.bin;
@@ -220,63 +256,120 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
                               : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
   fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
-  double samples = 0, count_sum = 0;
-  std::uint64_t in0 = 0, out0 = 0, coll0 = 0;
+
+  DriverState d;
+  md::LoadedState L;
+  auto next_arrival = [&](Rng& rng) { return -std::log(1.0 - rng.uniform()) / rate; };
+  if (opt.resume) {
+    if (!fs::exists(ckpt))
+      throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
+    h5::File f(ckpt.string(), h5::File::Mode::read);
+    L = md::read_state(f, true);
+    d = read_driver(f, acc);
+  } else {
+    Rng first(RngPurpose::inflow, c.seed, ~0ULL);
+    d.inflow_next = next_arrival(first);
+  }
+  md::Engine engine(sp, L.particles, L.time);
+  if (opt.resume) md::restore_engine(engine, L);
+
+  // Inflow: a Poisson stream, event k drawing from its own keyed stream (restartable from k).
+  engine.add_event(d.inflow_next, [&](md::Engine& e) {
+    Rng rng(RngPurpose::inflow, c.seed, d.inflow_k++);
+    md::ParticleState p = sampler.velocity(rng);
+    bool placed = false;
+    for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
+      p.r = sampler.position(rng);
+      if (e.can_insert(p.r)) placed = true;
+    }
+    if (placed) {
+      p.id = e.stats().inserted;
+      e.insert(p);
+    } else {
+      ++d.inflow_rejected;
+    }
+    d.inflow_next = e.time() + next_arrival(rng);
+    return d.inflow_next;
+  });
+
+  // Steady state: the particle count and the outflux settle. Checked every transit time.
+  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
+                         std::max(U, std::sqrt(2.0 * std::abs(sp.gravity.y) * (c.inlet_height + c.wedge_height)));
+  const double check_dt = std::max(transit, 1.0);
+  const double warmup_max = c.to_tau(c.warmup_time_s);
+  const double window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
   auto block_of = [&](double t) {
-    return std::clamp(static_cast<int>((t - steady_time) / window * c.blocks), 0, c.blocks - 1);
+    return std::clamp(static_cast<int>((t - d.steady_time) / window * c.blocks), 0, c.blocks - 1);
   };
   engine.add_collision_observer([&](const md::Engine& e, const md::CollisionRecord& r) {
-    if (steady_time < 0 || r.kind != md::EventKind::pair) return;
-    const Vec3 ri = e.state(r.i).r;
-    const Vec3 mid = ri - 0.5 * r.r_ij;
+    if (d.steady_time < 0 || r.kind != md::EventKind::pair) return;
+    const Vec3 mid = e.state(r.i).r - 0.5 * r.r_ij;
     acc.add_collision(block_of(e.time()), mid.x, mid.y, dot(r.r_ij, r.impulse));
   });
+  auto sample = [&](md::Engine& e) {
+    ++d.sample_k;
+    if (e.time() >= d.steady_time + window) {
+      e.stop();
+      return;
+    }
+    const int b = block_of(e.time());
+    acc.add_sample(b);
+    acc.add_time(b, dt_sample);
+    d.samples += 1;
+    d.count_sum += static_cast<double>(e.count());
+    for (std::size_t k = 0; k < e.capacity(); ++k) {
+      const auto i = static_cast<std::int32_t>(k);
+      if (!e.active(i)) continue;
+      const Vec3 r = e.position_at(i, e.time());
+      acc.add_particle(b, r.x, r.y, e.velocity_at(i, e.time()));
+    }
+  };
   Progress progress(!opt.quiet && c.progress);
   engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
-    if (steady_time >= 0) return;
+    ++d.check_k;
+    if (d.steady_time >= 0) return;
     const double n = static_cast<double>(e.count());
     const std::uint64_t out = e.stats().removed_face[2];
-    const double out_rate = (out - last_out) / check_dt;
-    const bool settled = last_count > 0 && std::abs(n - last_count) <= c.steady_tolerance * last_count &&
-                         last_out_rate > 0 && std::abs(out_rate - last_out_rate) <= 3 * c.steady_tolerance * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
-    last_count = n;
-    last_out = out;
-    last_out_rate = out_rate;
+    const double out_rate = (out - d.last_out) / check_dt;
+    const bool settled = d.last_count > 0 && std::abs(n - d.last_count) <= c.steady_tolerance * d.last_count &&
+                         d.last_out_rate > 0 &&
+                         std::abs(out_rate - d.last_out_rate) <=
+                             3 * c.steady_tolerance * d.last_out_rate + 3 * std::sqrt(out_rate / check_dt);
+    d.last_count = n;
+    d.last_out = out;
+    d.last_out_rate = out_rate;
     if (settled || e.time() + check_dt > warmup_max) {
-      steady_time = e.time();
-      in0 = e.stats().inserted;
-      out0 = out;
-      coll0 = e.stats().pair_collisions;
-      e.add_periodic(steady_time, dt_sample, [&](md::Engine& e2) {
-        if (e2.time() >= steady_time + window) {
-          e2.stop();
-          return;
-        }
-        const int b = block_of(e2.time());
-        acc.add_sample(b);
-        acc.add_time(b, dt_sample);
-        samples += 1;
-        count_sum += static_cast<double>(e2.count());
-        for (std::size_t k = 0; k < e2.capacity(); ++k) {
-          const auto i = static_cast<std::int32_t>(k);
-          if (!e2.active(i)) continue;
-          const Vec3 r = e2.position_at(i, e2.time());
-          acc.add_particle(b, r.x, r.y, e2.velocity_at(i, e2.time()));
-        }
-      });
+      d.steady_time = e.time();
+      d.in0 = e.stats().inserted;
+      d.out0 = out;
+      d.coll0 = e.stats().pair_collisions;
+      e.add_periodic(d.steady_time, dt_sample, sample);
     }
-  });
-  engine.add_periodic(0.0, check_dt / 8, [&](md::Engine& e) {
-    const double f = steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
-                                     : 0.2 + 0.8 * (e.time() - steady_time) / window;
+  }, d.check_k);
+  const double progress_dt = check_dt / 8;
+  engine.add_periodic(opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
+                      progress_dt, [&](md::Engine& e) {
+    const double f = d.steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
+                                       : 0.2 + 0.8 * (e.time() - d.steady_time) / window;
     progress.update(f, fmt::format("t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(),
                                    e.count(), (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
-                                   steady_time < 0 ? " (warming up)" : ""));
+                                   d.steady_time < 0 ? " (warming up)" : ""));
   });
+  if (c.checkpoint_interval_s > 0) {
+    const double cdt = c.to_tau(c.checkpoint_interval_s);
+    engine.add_periodic(cdt, cdt, [&](md::Engine& e) {
+      ++d.checkpoint_k;
+      e.compact_and_resync();
+      write_wedge_checkpoint(ckpt, e, c, d, acc);
+    }, d.checkpoint_k);
+  }
+  if (opt.resume && d.steady_time >= 0) engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
   const auto loop_start = std::chrono::steady_clock::now();
   engine.run_until(warmup_max + window + 2 * check_dt);
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
+  const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
+  const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0, inflow_rejected = d.inflow_rejected;
 
   fields::FinalizeParams fp;
   fp.gap = c.gap;
@@ -338,6 +431,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["averaging_window_s"] = win_done;
   out["samples"] = samples;
   out["particles"] = engine.count();
+  out["cells"] = engine.cell_counts();
   out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
   out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
   out["outflow_rate"] = win_done > 0 ? (st.removed_face[2] - out0) / win_done : 0.0;

@@ -21,7 +21,7 @@ namespace granshock::wedge {
 struct WedgeConfig {
   std::string description;
   md::UnitsParams units;
-  double width = 160, gap = 1.6, inlet_height = 42, outlet_depth = 10, top_margin = 1;
+  double width = 160, gap = 1.6, grid_cell = 4.0, inlet_height = 42, outlet_depth = 10, top_margin = 1;
   bool periodic_sides = true;
   double wedge_height = 100, half_angle_deg = 15, apex_x = 0;
   double g_ms2 = 9.8;
@@ -61,6 +61,7 @@ struct InflowSampler {
 struct WedgeRunOptions {
   std::filesystem::path out;
   bool quiet = false;
+  bool resume = false;  ///< continue from out/checkpoint.h5
 };
 nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 

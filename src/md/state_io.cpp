@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: MIT
+#include "md/state_io.hpp"
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace granshock::md {
+
+void write_particles(h5::File& f, const Engine& e) {
+  std::vector<double> r, v, w, tl;
+  std::vector<std::int64_t> id;
+  std::vector<std::uint64_t> cnt;
+  for (std::size_t s = 0; s < e.capacity(); ++s) {
+    const auto i = static_cast<std::int32_t>(s);
+    if (!e.active(i)) continue;
+    const ParticleState p = e.state(i);
+    for (int k = 0; k < 3; ++k) {
+      r.push_back(p.r[k]);
+      v.push_back(p.v[k]);
+      w.push_back(p.w[k]);
+    }
+    id.push_back(static_cast<std::int64_t>(p.id));
+    cnt.push_back(e.counter(i));
+    tl.push_back(e.last_collision_time(i));
+  }
+  f.write("particles/position", r, 3, "sigma");
+  f.write("particles/velocity", v, 3, "sigma/tau");
+  f.write("particles/angular_velocity", w, 3, "1/tau");
+  f.write("particles/id", id);
+  f.write("particles/counter", cnt);
+  f.write("particles/last_collision_time", tl, 1, "tau");
+}
+
+void write_engine_stats(h5::File& f, const EngineStats& s) {
+  f.create_group("engine");
+  auto ai = [&](const char* n, std::uint64_t v) { f.attr("engine", n, static_cast<std::int64_t>(v)); };
+  ai("events", s.events);
+  ai("pair_collisions", s.pair_collisions);
+  ai("wall_collisions", s.wall_collisions);
+  ai("cell_crossings", s.cell_crossings);
+  ai("stale_events", s.stale_events);
+  ai("system_events", s.system_events);
+  ai("grazing", s.grazing);
+  ai("inserted", s.inserted);
+  ai("removed", s.removed);
+  ai("virial_on", s.virial_on ? 1 : 0);
+  ai("virial_collisions", s.virial_collisions);
+  ai("virial_after", s.virial_after);
+  f.attr("engine", "dissipated", s.dissipated);
+  f.attr("engine", "wall_work", s.wall_work);
+  f.attr("engine", "wrap_correction", s.wrap_correction);
+  f.attr("engine", "inserted_energy", s.inserted_energy);
+  f.attr("engine", "removed_energy", s.removed_energy);
+  f.attr("engine", "virial_sum", s.virial_sum);
+  f.attr("engine", "virial_start_time", s.virial_start_time);
+  f.write("engine/removed_face", std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
+}
+
+LoadedState read_state(const h5::File& f, bool need_checkpoint) {
+  LoadedState L;
+  const std::string format = f.read_attr_string("/", "format");
+  const std::string path = f.path();
+  if (format.rfind("granshock-", 0) != 0)
+    throw IoError(fmt::format("'{}': attribute 'format' is '{}', expected a granshock snapshot or "
+                              "checkpoint", path, format));
+  L.full = format.rfind("granshock-checkpoint", 0) == 0;
+  if (need_checkpoint && !L.full)
+    throw IoError(fmt::format("'{}': is a '{}', not a checkpoint", path, format));
+  L.time = f.read_attr_double("/", "time");
+  const auto r = f.read_double("particles/position", 3);
+  const auto v = f.read_double("particles/velocity", 3);
+  const auto w = f.read_double("particles/angular_velocity", 3);
+  const auto id = f.read_int64("particles/id");
+  const std::size_t n = id.size();
+  if (r.size() != 3 * n || v.size() != 3 * n || w.size() != 3 * n)
+    throw IoError(fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
+                              "velocities, {} angular velocities)", path, n, r.size() / 3,
+                              v.size() / 3, w.size() / 3));
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleState p;
+    p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
+    p.v = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+    p.w = {w[3 * i], w[3 * i + 1], w[3 * i + 2]};
+    p.id = static_cast<std::uint64_t>(id[i]);
+    L.particles.push_back(p);
+  }
+  if (!L.full) return L;
+  L.counters = f.read_uint64("particles/counter");
+  L.last_coll = f.read_double("particles/last_collision_time");
+  auto gi = [&](const char* nm) { return static_cast<std::uint64_t>(f.read_attr_int64("engine", nm)); };
+  EngineStats& s = L.stats;
+  s.events = gi("events");
+  s.pair_collisions = gi("pair_collisions");
+  s.wall_collisions = gi("wall_collisions");
+  s.cell_crossings = gi("cell_crossings");
+  s.stale_events = gi("stale_events");
+  s.system_events = gi("system_events");
+  s.grazing = gi("grazing");
+  s.inserted = gi("inserted");
+  s.removed = gi("removed");
+  s.virial_on = gi("virial_on") != 0;
+  s.virial_collisions = gi("virial_collisions");
+  s.virial_after = gi("virial_after");
+  s.dissipated = f.read_attr_double("engine", "dissipated");
+  s.wall_work = f.read_attr_double("engine", "wall_work");
+  s.wrap_correction = f.read_attr_double("engine", "wrap_correction");
+  s.inserted_energy = f.read_attr_double("engine", "inserted_energy");
+  s.removed_energy = f.read_attr_double("engine", "removed_energy");
+  s.virial_sum = f.read_attr_double("engine", "virial_sum");
+  s.virial_start_time = f.read_attr_double("engine", "virial_start_time");
+  const auto rf = f.read_uint64("engine/removed_face");
+  for (std::size_t k = 0; k < 6 && k < rf.size(); ++k) s.removed_face[k] = rf[k];
+  if (L.counters.size() != n || L.last_coll.size() != n)
+    throw IoError(fmt::format("'{}': {} counters and {} collision times for {} particles", path,
+                              L.counters.size(), L.last_coll.size(), n));
+  return L;
+}
+
+void restore_engine(Engine& e, const LoadedState& L) {
+  for (std::size_t s = 0; s < L.particles.size(); ++s) {
+    e.set_counter(static_cast<std::int32_t>(s), static_cast<std::uint32_t>(L.counters[s]));
+    e.set_last_collision_time(static_cast<std::int32_t>(s), L.last_coll[s]);
+  }
+  e.mutable_stats() = L.stats;
+  e.resync();  // counters restored: predict again exactly as after the checkpoint
+}
+
+}  // namespace granshock::md
