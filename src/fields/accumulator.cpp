@@ -105,10 +105,10 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   const double sphere_a = std::numbers::pi * p.diameter * p.diameter / 4.0;
   static const char* names[] = {"volume_fraction", "area_fraction", "ux", "uy", "uz", "T_xx", "T_yy",
                                 "T_zz", "T_inplane", "T", "pressure_kinetic", "pressure_collisional",
-                                "sound_speed", "sound_speed_ideal", "mach"};
+                                "sound_speed", "sound_speed_ideal", "mach", "mach_ideal"};
   static const char* units[] = {"1", "1", "m/s", "m/s", "m/s", "m^2/s^2", "m^2/s^2", "m^2/s^2",
-                                "m^2/s^2", "m^2/s^2", "Pa", "Pa", "m/s", "m/s", "1"};
-  constexpr int NF = 15;
+                                "m^2/s^2", "m^2/s^2", "Pa", "Pa", "m/s", "m/s", "1", "1"};
+  constexpr int NF = 16;
   // Fields from sums over a set of blocks [b0, b1).
   auto compute = [&](int b0, int b1, std::vector<std::vector<double>>& out, std::vector<double>& count) {
     out.assign(NF, std::vector<double>(nb, nan));
@@ -135,7 +135,8 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
                             nbar / V * p.mass * T3 * p.pressure_unit,
                             T > 0 ? s[7] / (3.0 * V * T) * p.pressure_unit : nan, c * vu,
                             std::sqrt(5.0 * T3 / (3.0 * p.mass)) * vu,
-                            c > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / c : nan};
+                            c > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / c : nan,
+                            T3 > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / std::sqrt(5.0 * T3 / (3.0 * p.mass)) : nan};
       for (int f = 0; f < NF; ++f) out[f][i] = v[f];
     }
   };

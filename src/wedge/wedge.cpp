@@ -13,6 +13,7 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "fields/accumulator.hpp"
+#include "fields/shock.hpp"
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
 #include "md/state_io.hpp"
@@ -176,7 +177,7 @@ struct DriverState {
   std::uint64_t inflow_k = 0, inflow_rejected = 0, check_k = 0, sample_k = 0, checkpoint_k = 0;
   double inflow_next = 0, steady_time = -1, last_count = -1, last_out_rate = -1;
   std::uint64_t last_out = 0, in0 = 0, out0 = 0, coll0 = 0;
-  double samples = 0, count_sum = 0;
+  double samples = 0, count_sum = 0, max_overlap = 0;
 };
 
 void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
@@ -197,7 +198,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     ai("in0", d.in0); ai("out0", d.out0); ai("coll0", d.coll0);
     for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next}, {"steady_time", d.steady_time},
                         {"last_count", d.last_count}, {"last_out_rate", d.last_out_rate},
-                        {"samples", d.samples}, {"count_sum", d.count_sum}})
+                        {"samples", d.samples}, {"count_sum", d.count_sum}, {"max_overlap", d.max_overlap}})
       f.attr("driver", n, v);
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
@@ -215,6 +216,7 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
   d.in0 = gi("in0"); d.out0 = gi("out0"); d.coll0 = gi("coll0");
   d.inflow_next = gd("inflow_next"); d.steady_time = gd("steady_time"); d.last_count = gd("last_count");
   d.last_out_rate = gd("last_out_rate"); d.samples = gd("samples"); d.count_sum = gd("count_sum");
+  d.max_overlap = gd("max_overlap");
   const auto raw = f.read_double("driver/accumulator");
   const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size())
@@ -327,6 +329,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   Progress progress(!opt.quiet && c.progress);
   engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
     ++d.check_k;
+    d.max_overlap = std::max(d.max_overlap, e.max_overlap());  // audit: particles, plates, wedge
     if (d.steady_time >= 0) return;
     const double n = static_cast<double>(e.count());
     const std::uint64_t out = e.stats().removed_face[2];
@@ -379,7 +382,9 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles.back());
   fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
   const fields::FieldSet fset = acc.finalize(fp);
-  fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml, "md", c.window_s, samples);
+  fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
+                       fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
+                       samples * c.sample_interval_s, samples);
 
   // ---- summary numbers from the fields
   const auto& g = fset.grid;
@@ -415,7 +420,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   for (std::size_t k = 0; k < ux.size(); ++k)
     if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples)) max_ux = std::max(max_ux, std::abs(ux[k]));
   const md::EngineStats& st = engine.stats();
-  double max_overlap = engine.max_overlap();
+  const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
   nlohmann::ordered_json out;
@@ -457,6 +462,19 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["max_horizontal_velocity_ms"] = max_ux;
+  // Shock angles away from the tip (rows 20..70 sigma below it), and the ideal-gas (gamma = 5/3)
+  // oblique-shock angle at the upstream Mach number measured with the ideal sound speed.
+  const double theta = c.half_angle_deg * std::numbers::pi / 180.0;
+  const double y_lo = -std::min(70.0, 0.7 * c.wedge_height), y_hi = -std::min(20.0, 0.2 * c.wedge_height);
+  const fields::ShockFit right = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, +1);
+  const fields::ShockFit left = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, -1);
+  const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
+  out["shock_angle_right_deg"] = right.angle * 180.0 / std::numbers::pi;
+  out["shock_angle_left_deg"] = left.angle * 180.0 / std::numbers::pi;
+  out["shock_fit_rows"] = right.rows + left.rows;
+  out["shock_fit_rms_sigma"] = 0.5 * (right.rms + left.rms);
+  out["shock_mach_upstream_ideal"] = m_up;
+  out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["max_overlap"] = max_overlap;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
   out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "config.effective.toml"};

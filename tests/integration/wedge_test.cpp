@@ -121,3 +121,16 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
   EXPECT_GT(mean(nu, 13, 20, -60, -40), 1.3 * mean(nu, 50, 70, -60, -40));
   EXPECT_GT(mean(T, 13, 20, -60, -40), 2.0 * mean(T, 50, 70, -60, -40));
 }
+
+// The elastic hard-sphere reference (the paper's Fig. 2d): away from the tip the shock angle is
+// within 2 degrees of the gamma = 5/3 oblique-shock relation at the measured upstream Mach number
+// (physics.md 7.1, validation.md D2; the 2-degree band is the issue's, engineering judgement).
+TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
+  const auto cfg = load("wedge_elastic.toml", {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
+  const auto s = wedge::run_wedge(cfg, {test::scratch("wedge-elastic"), true});
+  const double theory = s["shock_angle_ideal_gas_deg"];
+  EXPECT_GT(s["shock_mach_upstream_ideal"].get<double>(), 5.0);
+  EXPECT_NEAR(s["shock_angle_right_deg"].get<double>(), theory, 2.0);
+  EXPECT_NEAR(s["shock_angle_left_deg"].get<double>(), theory, 2.0);
+  EXPECT_LT(s["max_overlap"].get<double>(), 1e-9);
+}

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: MIT
+/// @file Gas-dynamics relations for the analysis (validation.md D1-D3) and a shock locator for
+/// wedge fields: along each row, the shock is where ux, coming in from the free stream, first
+/// reaches half of the row's post-shock maximum; a straight-line fit of those positions gives the
+/// shock angle to the flow direction (y).
+#pragma once
+#include <vector>
+
+#include "fields/accumulator.hpp"
+
+namespace granshock::fields {
+
+/// Weak-branch shock angle beta [rad] of an attached oblique shock on a wedge of half-angle
+/// theta [rad] at upstream Mach M, ideal gas gamma (NaN beyond detachment).
+double oblique_shock_beta(double mach, double theta, double gamma);
+/// Largest half-angle with an attached shock at Mach M [rad].
+double detachment_angle(double mach, double gamma);
+
+struct ShockFit {
+  double angle = 0;      ///< shock angle to the flow direction (vertical) [rad], >= 0
+  double intercept = 0;  ///< x of the fitted line at y = 0 relative to the apex [sigma]
+  double rms = 0;        ///< rms residual of the fitted positions [sigma]
+  int rows = 0;          ///< rows used
+  double mach_upstream = 0;  ///< mean free-stream Mach just outside the shock on those rows
+};
+
+/// Locate the shock on one side (+1 right, -1 left) of a wedge with apex at x_apex, using rows
+/// with y in [y0, y1] (below the tip, y < 0). `mach` is the field used for the upstream Mach.
+ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double x_apex, double y0,
+                      double y1, int side);
+
+}  // namespace granshock::fields

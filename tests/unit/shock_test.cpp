@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+// Oblique-shock relation against validation.md D2 (theta-beta-M, gamma = 5/3 and 1.4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fields/shock.hpp"
+
+using namespace granshock::fields;
+
+namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}
+
+TEST(Shock, WeakObliqueShockAnglesMatchTables) {
+  struct Row { double M, theta, beta; } rows[] = {
+      {7, 10, 17.535}, {7, 20, 30.261}, {7, 30, 46.283}, {7, 35, 60.737}, {8, 10, 16.707},
+      {8, 20, 29.613}, {10, 15, 21.986}, {10, 25, 36.261}, {10, 35, 56.517}, {12, 10, 15.023},
+      {12, 20, 28.396}, {12, 30, 44.249}, {7, 5, 12.297}, {12, 25, 35.845}};
+  for (const auto& r : rows)
+    EXPECT_NEAR(oblique_shock_beta(r.M, r.theta * kDeg, 5.0 / 3.0) / kDeg, r.beta, 6e-4) << r.M << " " << r.theta;
+  // gamma = 1.4 at M = 10 (validation.md D2 sanity values)
+  const double t14[] = {10, 20, 30, 35, 40}, b14[] = {14.43, 25.82, 38.52, 45.58, 53.76};
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(oblique_shock_beta(10, t14[k] * kDeg, 1.4) / kDeg, b14[k], 6e-3);
+}
+
+TEST(Shock, DetachmentAngles) {
+  const double M[] = {2, 3, 5, 7, 10, 12, 20}, th[] = {19.345, 28.140, 33.542, 35.145, 36.017, 36.276, 36.655};
+  for (int k = 0; k < 7; ++k) EXPECT_NEAR(detachment_angle(M[k], 5.0 / 3.0) / kDeg, th[k], 6e-4) << M[k];
+  EXPECT_TRUE(std::isnan(oblique_shock_beta(10, 40 * kDeg, 5.0 / 3.0)));  // detached
+}
