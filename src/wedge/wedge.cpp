@@ -386,6 +386,24 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                        fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
                        samples * c.sample_interval_s, samples);
 
+  // Profiles along horizontal cuts every 10 sigma below the tip (issue #5's default cuts), as CSV.
+  {
+    std::string csv = "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
+                      "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach\n";
+    const char* cols[] = {"volume_fraction", "ux", "uy", "T", "T_inplane", "mach"};
+    for (double ycut = 0.0; ycut >= sp.box_lo.y + 0.5 * c.bin; ycut -= 10.0) {
+      const int j = static_cast<int>(std::floor((ycut - fset.grid.y0) / fset.grid.dy));
+      if (j < 0 || j >= fset.grid.ny) continue;
+      for (int i = 0; i < fset.grid.nx; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * fset.grid.nx + i;
+        csv += fmt::format("{:.6g},{:.6g},{:.6g}", fset.grid.yc(j), fset.grid.xc(i), fset.count[k]);
+        for (const char* n : cols) csv += fmt::format(",{:.8g}", fset.find(n)->value[k]);
+        csv += "\n";
+      }
+    }
+    write_text_atomic(opt.out / "profiles.csv", csv);
+  }
+
   // ---- summary numbers from the fields
   const auto& g = fset.grid;
   auto field = [&](const char* n) { return fset.find(n)->value; };
@@ -477,7 +495,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["max_overlap"] = max_overlap;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "config.effective.toml"};
+  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "config.effective.toml", "checkpoint.h5"};
   auto clean = [](nlohmann::ordered_json& j) {  // NaN is not JSON: write null
     for (auto& [k, v] : j.items())
       if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;

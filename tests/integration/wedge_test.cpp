@@ -120,6 +120,22 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
   EXPECT_LT(std::abs(upstream), 0.02);
   EXPECT_GT(mean(nu, 13, 20, -60, -40), 1.3 * mean(nu, 50, 70, -60, -40));
   EXPECT_GT(mean(T, 13, 20, -60, -40), 2.0 * mean(T, 50, 70, -60, -40));
+  // Expansion fans at the base corners (x = +/-26.8, y = -100): below each corner the layer that
+  // ran down the face spreads out: density and temperature fall, the Mach number rises.
+  const auto mach = f.read_double("mach", nx);
+  for (int side : {1, -1}) {
+    auto box = [&](const std::vector<double>& v, double a, double b, double y0, double y1) {
+      return mean(v, std::min(side * a, side * b), std::max(side * a, side * b), y0, y1);
+    };
+    const double nu_face = box(nu, 22, 30, -95, -85), nu_fan = box(nu, 26, 36, -125, -110);
+    const double T_face = box(T, 22, 30, -95, -85), T_fan = box(T, 26, 36, -125, -110);
+    const double M_face = box(mach, 22, 30, -95, -85), M_fan = box(mach, 26, 36, -125, -110);
+    EXPECT_LT(nu_fan, 0.75 * nu_face) << "side " << side;
+    EXPECT_LT(T_fan, 0.75 * T_face) << "side " << side;
+    EXPECT_GT(M_fan, 1.3 * M_face) << "side " << side;
+    EXPECT_LT(std::abs(box(ux, 26, 36, -125, -110)), std::abs(box(ux, 22, 30, -95, -85)));
+  }
+  EXPECT_TRUE(std::filesystem::exists(out / "profiles.csv"));
 }
 
 // The elastic hard-sphere reference (the paper's Fig. 2d): away from the tip the shock angle is
