@@ -41,12 +41,52 @@ double oblique_shock_beta(double M, double theta, double g) {
   return 0.5 * (a + b);
 }
 
+NormalShock normal_shock(double M, double g) {
+  NormalShock n;
+  const double M2 = M * M;
+  n.density_ratio = (g + 1) * M2 / ((g - 1) * M2 + 2);
+  n.pressure_ratio = (2 * g * M2 - (g - 1)) / (g + 1);
+  n.temperature_ratio = n.pressure_ratio / n.density_ratio;
+  n.mach_downstream = std::sqrt(((g - 1) * M2 + 2) / (2 * g * M2 - (g - 1)));
+  return n;
+}
+
+double prandtl_meyer(double M, double g) {
+  const double a = std::sqrt((g + 1) / (g - 1)), m = std::sqrt(M * M - 1);
+  return a * std::atan(m / a) - std::atan(m);
+}
+
+double prandtl_meyer_inverse(double nu, double g) {
+  double lo = 1.0, hi = 1e6;  // nu(M) increases monotonically from 0 at M = 1
+  for (int it = 0; it < 300; ++it) {
+    const double mid = std::sqrt(lo * hi);
+    (prandtl_meyer(mid, g) < nu ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
 ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double x_apex, double y0,
                       double y1, int side) {
   const Grid2D& g = fs.grid;
   const Field* ux = fs.find("ux");
   const Field* mach = fs.find(mach_field);
-  std::vector<double> ys, xs, ms;
+  const Field* nu = fs.find("volume_fraction");
+  const Field* T = fs.find("T") ? fs.find("T") : fs.find("T_inplane");
+  const Field* uy = fs.find("uy");
+  std::vector<double> ys, xs, ms, rn, rt, rs;
+  // mean of f over bins i + side*d, d in [d0, d1], on row j
+  auto row_mean = [&](const Field* f, int j, int i, int d0, int d1) {
+    if (!f) return std::nan("");
+    double sum = 0;
+    int cnt = 0;
+    for (int d = d0; d <= d1; ++d) {
+      const int ii = i + d;
+      if (ii < 0 || ii >= g.nx) continue;
+      const double v = f->value[static_cast<std::size_t>(j) * g.nx + ii];
+      if (!std::isnan(v)) sum += v, ++cnt;
+    }
+    return cnt ? sum / cnt : std::nan("");
+  };
   for (int j = 0; j < g.ny; ++j) {
     const double y = g.yc(j);
     if (y < y0 || y > y1) continue;
@@ -80,6 +120,14 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
           if (!std::isnan(mv)) ms_sum += mv, ++n;
         }
         if (n) m_up = ms_sum / n;
+        // jumps: behind = toward the wedge (-side), ahead = outward (+side)
+        const int i0 = *it;
+        auto ahead = [&](const Field* f) { return side > 0 ? row_mean(f, j, i0, 3, 7) : row_mean(f, j, i0, -7, -3); };
+        auto behind = [&](const Field* f) { return side > 0 ? row_mean(f, j, i0, -7, -3) : row_mean(f, j, i0, 3, 7); };
+        rn.push_back(behind(nu) / ahead(nu));
+        rt.push_back(behind(T) / ahead(T));
+        const double sa = std::hypot(ahead(ux), ahead(uy)), sb = std::hypot(behind(ux), behind(uy));
+        rs.push_back(sb / sa);
         break;
       }
     }
@@ -105,6 +153,16 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
   for (int k = 0; k < f.rows; ++k) r2 += std::pow(xs[k] - (f.intercept + slope * ys[k]), 2);
   f.rms = std::sqrt(r2 / n);
   f.mach_upstream = nm ? mm / nm : std::nan("");
+  auto mean_finite = [](const std::vector<double>& v) {
+    double sum = 0;
+    int cnt = 0;
+    for (double x : v)
+      if (std::isfinite(x)) sum += x, ++cnt;
+    return cnt ? sum / cnt : std::nan("");
+  };
+  f.density_ratio = mean_finite(rn);
+  f.temperature_ratio = mean_finite(rt);
+  f.speed_ratio = mean_finite(rs);
   return f;
 }
 

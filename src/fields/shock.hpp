@@ -16,12 +16,23 @@ double oblique_shock_beta(double mach, double theta, double gamma);
 /// Largest half-angle with an attached shock at Mach M [rad].
 double detachment_angle(double mach, double gamma);
 
+/// Rankine-Hugoniot normal-shock ratios at upstream Mach M (validation.md D1).
+struct NormalShock {
+  double density_ratio, pressure_ratio, temperature_ratio, mach_downstream;
+};
+NormalShock normal_shock(double mach, double gamma);
+/// Prandtl-Meyer function nu(M) [rad] (validation.md D3) and its inverse.
+double prandtl_meyer(double mach, double gamma);
+double prandtl_meyer_inverse(double nu, double gamma);
+
 struct ShockFit {
   double angle = 0;      ///< shock angle to the flow direction (vertical) [rad], >= 0
   double intercept = 0;  ///< x of the fitted line at y = 0 relative to the apex [sigma]
   double rms = 0;        ///< rms residual of the fitted positions [sigma]
   int rows = 0;          ///< rows used
   double mach_upstream = 0;  ///< mean free-stream Mach just outside the shock on those rows
+  /// Mean ratios across the front (bins 3-7 behind over bins 3-7 ahead, along each row).
+  double density_ratio = 0, temperature_ratio = 0, speed_ratio = 0;
 };
 
 /// Locate the shock on one side (+1 right, -1 left) of a wedge with apex at x_apex, using rows

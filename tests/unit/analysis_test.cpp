@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: MIT
+// Field analysis on synthetic fields with known answers (issue #5 tests 1-4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "fields/analysis.hpp"
+#include "fields/shock.hpp"
+#include "core/error.hpp"
+#include "test_util.hpp"
+
+using namespace granshock;
+using namespace granshock::fields;
+
+namespace {
+// A FieldSet on a grid with the given fields f(x, y) and count 1 everywhere.
+FieldSet synthetic(Grid2D g, const std::vector<std::pair<std::string, std::function<double(double, double)>>>& fs) {
+  FieldSet out;
+  out.grid = g;
+  out.count.assign(g.size(), 1.0);
+  for (const auto& [name, f] : fs) {
+    Field fl{name, "1", std::vector<double>(g.size()), std::vector<double>(g.size(), 0.0)};
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) fl.value[static_cast<std::size_t>(j) * g.nx + i] = f(g.xc(i), g.yc(j));
+    out.fields.push_back(fl);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Analysis, ProfileOfBilinearFieldIsExactAfterRoundTrip) {
+  const Grid2D g{-10, -8, 0.5, 0.5, 40, 32};
+  auto fs = synthetic(g, {{"ux", [](double x, double y) { return 1.0 + 2 * x - 3 * y + 0.5 * x * y; }},
+                          {"volume_fraction", [](double x, double) { return 0.01 * x + 0.2; }}});
+  const auto dir = test::scratch("analysis-profile");
+  std::filesystem::create_directories(dir);
+  write_fields((dir / "f.h5").string(), fs, "", "synthetic", 1, 1);
+  const FieldSet back = read_fields((dir / "f.h5").string());
+  std::istringstream csv(profile_csv(back, -7.3, -5.1, 8.2, 6.6, 57));
+  std::string line;
+  int n = 0;
+  while (std::getline(csv, line)) {
+    if (line[0] == '#' || line[0] == 's') continue;
+    double s, x, y, vf, vf_se, ux;
+    char c;
+    std::istringstream ls(line);
+    ls >> s >> c >> x >> c >> y >> c >> vf >> c >> vf_se >> c >> ux;
+    EXPECT_NEAR(ux, 1.0 + 2 * x - 3 * y + 0.5 * x * y, 1e-8) << line;  // bilinear: exact
+    EXPECT_NEAR(vf, 0.01 * x + 0.2, 1e-10);
+    ++n;
+  }
+  EXPECT_EQ(n, 57);
+}
+
+TEST(Analysis, CompareSelfIsZeroAndScaledIsOnePercent) {
+  const Grid2D g{0, 0, 1, 1, 30, 20};
+  auto a = synthetic(g, {{"ux", [](double x, double y) { return std::sin(0.3 * x) + 0.1 * y - 1.0; }},
+                         {"T", [](double x, double y) { return 1.0 + 0.01 * x * y; }}});
+  const auto self = compare(a, a, nullptr);
+  for (const auto& f : self.fields) {
+    EXPECT_EQ(f.rms_relative, 0.0);
+    EXPECT_EQ(f.max_relative, 0.0);
+    EXPECT_EQ(f.bins, g.size());
+  }
+  auto b = a;
+  for (auto& f : b.fields)
+    for (auto& v : f.value) v *= 1.01;
+  const auto scaled = compare(a, b, nullptr);
+  for (const auto& f : scaled.fields) {
+    EXPECT_NEAR(f.rms_relative, 0.01, 1e-12) << f.name;
+    EXPECT_NEAR(f.max_relative, 0.01, 1e-12) << f.name;
+  }
+  // a region excludes bins; a finer second grid is interpolated onto the coarser one
+  const auto half = compare(a, b, [](double x, double) { return x < 15; });
+  EXPECT_EQ(half.fields[0].bins, g.size() / 2);
+  const Grid2D fine{0, 0, 0.5, 0.5, 60, 40};
+  auto c = synthetic(fine, {{"T", [](double x, double y) { return 1.01 * (1.0 + 0.01 * x * y); }}});
+  const auto cross = compare(a, c, [](double x, double y) { return x > 1 && x < 29 && y > 1 && y < 19; });
+  ASSERT_EQ(cross.fields.size(), 1u);
+  EXPECT_NEAR(cross.fields[0].rms_relative, 0.01, 2e-4);  // bilinear error of the xy term only
+}
+
+// A synthetic oblique shock: ux jumps from 0 to +/-U across |x| = tan(beta) |y| below the tip,
+// volume fraction from 0.01 to 0.03, T from 1 to 5. Angle within 0.5 degrees, jumps within 1 %.
+TEST(Analysis, ShockDetectionOnSyntheticFront) {
+  const double beta = 23.0 * std::acos(-1.0) / 180.0;
+  const Grid2D g{-80, -100, 1, 1, 160, 140};
+  auto inside = [&](double x, double y) { return y < 0 && std::abs(x) < std::tan(beta) * -y; };
+  auto fs = synthetic(g, {{"ux", [&](double x, double y) { return inside(x, y) ? (x > 0 ? 0.4 : -0.4) : 0.0; }},
+                          {"uy", [&](double x, double y) { return inside(x, y) ? -0.8 : -1.0; }},
+                          {"volume_fraction", [&](double x, double y) { return inside(x, y) ? 0.03 : 0.01; }},
+                          {"T", [&](double x, double y) { return inside(x, y) ? 5.0 : 1.0; }},
+                          {"mach_ideal", [&](double x, double y) { return inside(x, y) ? 2.0 : 10.0; }}});
+  for (int side : {1, -1}) {
+    const ShockFit f = locate_shock(fs, "mach_ideal", 0.0, -70, -20, side);
+    EXPECT_NEAR(f.angle * 180 / std::acos(-1.0), 23.0, 0.5) << side;
+    EXPECT_NEAR(f.density_ratio, 3.0, 0.03);
+    EXPECT_NEAR(f.temperature_ratio, 5.0, 0.05);
+    EXPECT_NEAR(f.speed_ratio, std::hypot(0.4, 0.8), 0.01 * std::hypot(0.4, 0.8));
+    EXPECT_NEAR(f.mach_upstream, 10.0, 1e-12);
+  }
+}
+
+TEST(Analysis, StreamlinesOfUniformAndRotatingFlows) {
+  const Grid2D g{-10, -10, 0.5, 0.5, 40, 40};
+  auto uni = synthetic(g, {{"ux", [](double, double) { return 0.6; }}, {"uy", [](double, double) { return -0.8; }}});
+  const auto line = streamline(uni, -5, 5, 0.1, 80);
+  ASSERT_GT(line.size(), 50u);
+  for (const auto& [x, y] : line) EXPECT_NEAR(0.8 * (x + 5) + 0.6 * (y - 5), 0.0, 1e-12);  // straight
+  auto rot = synthetic(g, {{"ux", [](double, double y) { return -y; }}, {"uy", [](double x, double) { return x; }}});
+  const auto circle = streamline(rot, 4.0, 0.0, 0.05, 600);
+  ASSERT_EQ(circle.size(), 601u);
+  for (const auto& [x, y] : circle) EXPECT_NEAR(std::hypot(x, y), 4.0, 1e-6);
+}
+
+TEST(Analysis, BadFieldsFileIsAClearError) {
+  const auto dir = test::scratch("analysis-bad");
+  std::filesystem::create_directories(dir);
+  write_text_atomic(dir / "x.h5", "not hdf5");
+  try {
+    read_fields((dir / "x.h5").string());
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an HDF5 file"), std::string::npos);
+  }
+}
