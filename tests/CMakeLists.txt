@@ -48,3 +48,9 @@ add_test(NAME cli_wedge_kill_and_resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume_wedge.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR}/configs/paper/wedge.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume_wedge)
 set_tests_properties(cli_wedge_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed wedge fields identical")
+
+# profile / compare / shock / streamlines and the wedge figure on a tiny run.
+add_test(NAME cli_analysis_commands
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_commands.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/analysis)
+set_tests_properties(cli_analysis_commands PROPERTIES PASS_REGULAR_EXPRESSION "analysis commands and figure OK")

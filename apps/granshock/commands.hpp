@@ -7,4 +7,6 @@
 namespace granshock::app {
 /// Adds `granshock md` to `app`; `run` receives the action to execute after parsing.
 void add_md_command(CLI::App& app, std::function<void()>& run);
+/// Adds `profile`, `compare`, `shock` and `streamlines`.
+void add_analysis_commands(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
                                                 granshock::kGitDescribe));
   std::function<void()> run;
   granshock::app::add_md_command(app, run);
+  granshock::app::add_analysis_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

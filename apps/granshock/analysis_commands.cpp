@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock profile`, `compare`, `shock` and `streamlines`: thin shells over
+/// src/fields/analysis.* and shock.*, reading any fields.h5 (MD, continuum or experiment).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "commands.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
+#include "fields/analysis.hpp"
+#include "fields/shock.hpp"
+#include "md/prism.hpp"
+#include "wedge/wedge.hpp"
+
+namespace granshock::app {
+
+namespace {
+
+std::pair<double, double> parse_point(const std::string& s, const char* opt) {
+  const auto comma = s.find(',');
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("no comma");
+    return {std::stod(s.substr(0, comma)), std::stod(s.substr(comma + 1))};
+  } catch (const std::exception&) {
+    throw ConfigError(fmt::format("{}: expected X,Y in sigma (e.g. -40,-20), found '{}'", opt, s));
+  }
+}
+
+// The wedge a fields file was made for, from its stored config (MD or continuum wedge runs).
+std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& path) {
+  if (config.empty()) return nullptr;
+  try {
+    Config cfg = Config::parse(config, path + ":config");
+    if (!wedge::is_wedge_config(cfg)) return nullptr;
+    const auto wc = wedge::parse_wedge_config(cfg);
+    return std::make_unique<md::Prism2D>(std::get<md::Prism2D>(wc.spec.obstacles.back()));
+  } catch (const Error&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
+  {  // profile
+    auto o = std::make_shared<std::tuple<std::string, std::string, std::string, int, std::string>>();
+    auto* c = app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
+    c->add_option("fields", std::get<0>(*o), "fields.h5")->required();
+    c->add_option("--from", std::get<1>(*o), "start X0,Y0 [sigma from the wedge tip]")->required();
+    c->add_option("--to", std::get<2>(*o), "end X1,Y1 [sigma]")->required();
+    c->add_option("--points", std::get<3>(*o), "number of points (default 200)")->default_val(200);
+    c->add_option("--out", std::get<4>(*o), "output CSV")->required();
+    c->callback([o, &run] {
+      run = [o] {
+        const auto fs = fields::read_fields(std::get<0>(*o));
+        const auto [x0, y0] = parse_point(std::get<1>(*o), "--from");
+        const auto [x1, y1] = parse_point(std::get<2>(*o), "--to");
+        write_text_atomic(std::get<4>(*o), fields::profile_csv(fs, x0, y0, x1, y1, std::get<3>(*o)));
+        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", std::get<3>(*o),
+                   x0, y0, x1, y1, std::get<4>(*o));
+      };
+    });
+  }
+  {  // compare
+    struct Opts { std::string a, b, region = "all", out; double distance = 5.0, tip = 5.0; };
+    auto o = std::make_shared<Opts>();
+    auto* c = app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
+    c->add_option("a", o->a, "reference fields.h5")->required();
+    c->add_option("b", o->b, "compared fields.h5")->required();
+    c->add_option("--region", o->region, "bulk | tip | all")->check(CLI::IsMember({"bulk", "tip", "all"}));
+    c->add_option("--distance", o->distance, "bulk: minimum distance from the wedge surface [sigma]");
+    c->add_option("--tip-radius", o->tip, "tip: radius around the tip [sigma]");
+    c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")->required();
+    c->callback([o, &run] {
+      run = [o] {
+        std::string cfg;
+        const auto a = fields::read_fields(o->a, &cfg);
+        const auto b = fields::read_fields(o->b);
+        const auto w = wedge_of(cfg, o->a);
+        if (o->region != "all" && !w)
+          throw ConfigError(fmt::format("compare --region {}: '{}' does not record a wedge geometry "
+                                        "(no wedge config in its 'config' attribute)", o->region, o->a));
+        fields::Region region;
+        if (o->region == "bulk") {
+          const double d = o->distance, tipx = w->vertices[0].x, tipy = w->vertices[0].y;
+          region = [w = *w, d, tipx, tipy](double x, double y) {
+            return w.signed_distance(x, y) > d && std::hypot(x - tipx, y - tipy) > 2 * d;
+          };
+        } else if (o->region == "tip") {
+          const double r = o->tip, tipx = w->vertices[0].x, tipy = w->vertices[0].y;
+          region = [w = *w, r, tipx, tipy](double x, double y) {
+            return w.signed_distance(x, y) > 0 && std::hypot(x - tipx, y - tipy) < r;
+          };
+        }
+        const auto cmp = fields::compare(a, b, region);
+        nlohmann::ordered_json j;
+        j["a"] = o->a;
+        j["b"] = o->b;
+        j["region"] = o->region;
+        j["definitions"] = "rms_relative = |B-A|_2 / |A|_2, max_relative = max|B-A| / max|A| over the region's bins";
+        for (const auto& f : cmp.fields)
+          j["fields"][f.name] = {{"rms_relative", f.rms_relative}, {"max_relative", f.max_relative}, {"bins", f.bins}};
+        std::filesystem::path h5p(o->out);
+        h5p.replace_extension(".h5");
+        {
+          AtomicPath ap(h5p);
+          {
+            h5::File f(ap.str(), h5::File::Mode::truncate);
+            std::vector<double> x(cmp.grid.nx), y(cmp.grid.ny);
+            for (int i = 0; i < cmp.grid.nx; ++i) x[i] = cmp.grid.xc(i);
+            for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
+            f.write("x", x, 1, "sigma");
+            f.write("y", y, 1, "sigma");
+            for (const auto& fd : cmp.fields) f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
+            f.attr("/", "format", "granshock-compare-1");
+          }
+          ap.commit();
+        }
+        j["difference_maps"] = h5p.string();
+        write_text_atomic(o->out, j.dump(2) + "\n");
+        for (const auto& f : cmp.fields)
+          if (f.name == "ux" || f.name == "volume_fraction" || f.name == "T")
+            fmt::print("{:>16}: rms {:.4f}, max {:.4f} relative over {} bins\n", f.name, f.rms_relative,
+                       f.max_relative, f.bins);
+        fmt::print("granshock compare: wrote {}\n", o->out);
+      };
+    });
+  }
+  {  // shock
+    struct Opts { std::string in, out; double y0 = -70, y1 = -20, gamma = 5.0 / 3.0; };
+    auto o = std::make_shared<Opts>();
+    auto* c = app.add_subcommand("shock", "Shock fronts, angles, jumps and expansion fans of wedge fields");
+    c->add_option("fields", o->in, "fields.h5 of a wedge run")->required();
+    c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
+    c->add_option("--out", o->out, "shock.json")->required();
+    c->callback([o, &run] {
+      run = [o] {
+        std::string cfg;
+        const auto fs = fields::read_fields(o->in, &cfg);
+        const auto w = wedge_of(cfg, o->in);
+        if (!w) throw IoError(fmt::format("'{}': no wedge geometry recorded in its 'config' attribute", o->in));
+        const double tipx = w->vertices[0].x, tipy = w->vertices[0].y;
+        const double H = tipy - w->vertices[1].y;
+        const double theta = std::atan((w->vertices[2].x - tipx) / H);
+        const double y0 = std::max(o->y0, -0.7 * H), y1 = std::min(o->y1, -0.2 * H);
+        const char* mach = fs.find("mach_ideal") ? "mach_ideal" : "mach";
+        const auto right = fields::locate_shock(fs, mach, tipx, y0, y1, +1);
+        const auto left = fields::locate_shock(fs, mach, tipx, y0, y1, -1);
+        // stand-off: along the centreline from above, where T first exceeds twice its value 15 sigma up
+        const fields::Field* T = fs.find("T") ? fs.find("T") : fs.find("T_inplane");
+        const double T_up = fields::sample(fs, *T, tipx, tipy + 15);
+        double standoff = std::nan("");
+        for (double y = tipy + 15; y > tipy; y -= 0.1)
+          if (fields::sample(fs, *T, tipx, y) > 2 * T_up) { standoff = y - tipy; break; }
+        // expansion fans: below each base corner compared with the layer on the face above it
+        auto box = [&](const char* name, double xa, double xb, double ya, double yb) {
+          const fields::Field* f = fs.find(name);
+          double s = 0; int n = 0;
+          for (int j = 0; j < fs.grid.ny; ++j)
+            for (int i = 0; i < fs.grid.nx; ++i) {
+              const double x = fs.grid.xc(i), y = fs.grid.yc(j);
+              const double v = f->value[static_cast<std::size_t>(j) * fs.grid.nx + i];
+              if (x >= xa && x <= xb && y >= ya && y <= yb && std::isfinite(v)) s += v, ++n;
+            }
+          return n ? s / n : std::nan("");
+        };
+        const double yb = tipy - H, hb = w->vertices[2].x - tipx;
+        nlohmann::ordered_json fan;
+        bool fan_found = true;
+        for (int side : {-1, 1}) {
+          auto rng = [&](double a, double b) { return std::pair{std::min(tipx + side * a, tipx + side * b), std::max(tipx + side * a, tipx + side * b)}; };
+          const auto [fa, fb] = rng(hb - 5, hb + 3);
+          const auto [ga, gb] = rng(hb, hb + 10);
+          const double nu_face = box("volume_fraction", fa, fb, yb + 5, yb + 15), nu_fan = box("volume_fraction", ga, gb, yb - 25, yb - 10);
+          const double m_face = box(mach, fa, fb, yb + 5, yb + 15), m_fan = box(mach, ga, gb, yb - 25, yb - 10);
+          const bool found = nu_fan < 0.75 * nu_face && m_fan > 1.3 * m_face;
+          fan_found = fan_found && found;
+          fan[side < 0 ? "left" : "right"] = {{"density_ratio", nu_fan / nu_face}, {"mach_ratio", m_fan / m_face},
+                                               {"found", found}};
+        }
+        const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
+        const double deg = 180.0 / std::numbers::pi;
+        nlohmann::ordered_json j;
+        j["fields"] = o->in;
+        j["wedge_half_angle_deg"] = theta * deg;
+        j["rows_sigma"] = {y0, y1};
+        j["angle_left_deg"] = left.angle * deg;
+        j["angle_right_deg"] = right.angle * deg;
+        j["fit_rms_sigma"] = {left.rms, right.rms};
+        j["standoff_sigma"] = standoff;
+        j["mach_upstream"] = m_up;
+        j["mach_definition"] = mach;
+        j["density_ratio"] = 0.5 * (left.density_ratio + right.density_ratio);
+        j["temperature_ratio"] = 0.5 * (left.temperature_ratio + right.temperature_ratio);
+        j["speed_ratio"] = 0.5 * (left.speed_ratio + right.speed_ratio);
+        j["ideal_gas_angle_deg"] = fields::oblique_shock_beta(m_up, theta, o->gamma) * deg;
+        j["ideal_gas_detachment_deg"] = fields::detachment_angle(m_up, o->gamma) * deg;
+        j["fan_found"] = fan_found;
+        j["fans"] = fan;
+        auto clean = [](auto& self, nlohmann::ordered_json& x) -> void {
+          if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
+          if (x.is_structured()) for (auto& v : x) self(self, v);
+        };
+        clean(clean, j);
+        write_text_atomic(o->out, j.dump(2) + "\n");
+        fmt::print("granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density x{:.2f}, "
+                   "T x{:.2f}, fans {}; wrote {}\n", left.angle * deg, right.angle * deg,
+                   fields::oblique_shock_beta(m_up, theta, o->gamma) * deg, m_up,
+                   j["density_ratio"].is_number() ? j["density_ratio"].get<double>() : std::nan(""),
+                   j["temperature_ratio"].is_number() ? j["temperature_ratio"].get<double>() : std::nan(""),
+                   fan_found ? "found" : "not found", o->out);
+      };
+    });
+  }
+  {  // streamlines
+    struct Opts { std::string in, out; int count = 24; double step = 0.25; };
+    auto o = std::make_shared<Opts>();
+    auto* c = app.add_subcommand("streamlines", "Streamlines (RK4) seeded across the top row, as CSV");
+    c->add_option("fields", o->in, "fields.h5")->required();
+    c->add_option("--count", o->count, "number of streamlines (default 24)");
+    c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
+    c->add_option("--out", o->out, "streamlines.csv")->required();
+    c->callback([o, &run] {
+      run = [o] {
+        const auto fs = fields::read_fields(o->in);
+        const auto& g = fs.grid;
+        std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
+        for (int k = 0; k < o->count; ++k) {
+          const double x = g.x0 + (k + 0.5) * g.nx * g.dx / o->count, y = g.yc(g.ny - 2);
+          for (const auto& [px, py] : fields::streamline(fs, x, y, o->step, 100000))
+            csv += fmt::format("{},{:.6g},{:.6g}\n", k, px, py);
+        }
+        write_text_atomic(o->out, csv);
+        fmt::print("granshock streamlines: {} lines; wrote {}\n", o->count, o->out);
+      };
+    });
+  }
+}
+
+}  // namespace granshock::app

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The analysis commands and the wedge figure on a tiny wedge run: each writes what it promises,
+# compare of a file with itself is zero, and the figure is a non-empty PNG of the expected size.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+"$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --quiet --set sample.window=0.5 \
+     --set run.warmup_time=0.5 --out "$OUT/run" > /dev/null
+F="$OUT/run/fields.h5"
+"$GS" profile "$F" --from -60,-40 --to 60,-40 --points 121 --out "$OUT/profile.csv" > /dev/null
+test "$(grep -vc '^#' "$OUT/profile.csv")" -eq 122
+"$GS" compare "$F" "$F" --region bulk --out "$OUT/compare.json" > /dev/null
+"$GS" shock "$F" --out "$OUT/shock.json" > /dev/null
+"$GS" streamlines "$F" --count 8 --out "$OUT/streamlines.csv" > /dev/null
+if "$GS" profile "$F" --from 1 --to 2,3 --out "$OUT/bad.csv" 2> "$OUT/err.txt"; then echo "FAIL: bad --from accepted"; exit 1; fi
+grep -q "expected X,Y" "$OUT/err.txt"
+/usr/bin/python3 "$SRC/python/granshock/plot_wedge.py" "$OUT/run" "$OUT/wedge.png" > /dev/null
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, struct, sys
+out = sys.argv[1]
+c = json.load(open(f"{out}/compare.json"))
+assert all(v["rms_relative"] == 0 and v["max_relative"] == 0 and v["bins"] > 0 for v in c["fields"].values()), c
+s = json.load(open(f"{out}/shock.json"))
+for k in ["angle_left_deg", "angle_right_deg", "standoff_sigma", "mach_upstream", "density_ratio",
+          "temperature_ratio", "speed_ratio", "fan_found"]:
+    assert k in s, k
+assert 10 < s["angle_left_deg"] < 40 and 10 < s["angle_right_deg"] < 40, s
+png = open(f"{out}/wedge.png", "rb").read()
+assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000, len(png)
+w, h = struct.unpack(">II", png[16:24])
+assert (w, h) == (1440, 468), (w, h)
+print("analysis commands and figure OK")
+PY
