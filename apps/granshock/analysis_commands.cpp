@@ -244,3 +244,27 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 }
 
 }  // namespace granshock::app
+
+namespace granshock::app {
+
+void add_figures_command(CLI::App& app, std::function<void()>& run) {
+  struct Opts { std::vector<std::string> runs; std::string out; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("figures", "Draw the paper's figure set from run directories (Python/matplotlib)");
+  c->add_option("runs", o->runs, "run directories with fields.h5 (the first is the main run)")->required();
+  c->add_option("--out", o->out, "figure directory")->required();
+  c->callback([o, &run] {
+    run = [o] {
+      std::string cmd = std::string("/usr/bin/python3 '") + GRANSHOCK_PYTHON_DIR + "/granshock/figures.py'";
+      for (const auto& r : o->runs) {
+        if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
+        cmd += " '" + r + "'";
+      }
+      cmd += " --out '" + o->out + "'";
+      const int rc = std::system(cmd.c_str());
+      if (rc != 0) throw IoError(fmt::format("figures: the figure script failed (exit {}): {}", rc, cmd));
+    };
+  });
+}
+
+}  // namespace granshock::app

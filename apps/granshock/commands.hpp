@@ -9,4 +9,6 @@ namespace granshock::app {
 void add_md_command(CLI::App& app, std::function<void()>& run);
 /// Adds `profile`, `compare`, `shock` and `streamlines`.
 void add_analysis_commands(CLI::App& app, std::function<void()>& run);
+/// Adds `figures` (runs python/granshock/figures.py with Debian's /usr/bin/python3).
+void add_figures_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

@@ -386,6 +386,23 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                        fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
                        samples * c.sample_interval_s, samples);
 
+  // Final particle snapshot (the Fig. 1 analogue draws it).
+  {
+    AtomicPath ap(opt.out / "snapshot.h5");
+    {
+      h5::File f(ap.str(), h5::File::Mode::truncate);
+      f.attr("/", "format", "granshock-snapshot-1");
+      f.attr("/", "time", engine.time());
+      f.attr("/", "units.time_s", c.tau());
+      f.attr("/", "units.sigma_m", c.units.sigma_m);
+      f.attr("/", "config", c.effective_toml);
+      md::write_particles(f, engine);
+      f.write("box/lo", std::vector<double>{sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, 1, "sigma");
+      f.write("box/hi", std::vector<double>{sp.box_hi.x, sp.box_hi.y, sp.box_hi.z}, 1, "sigma");
+    }
+    ap.commit();
+  }
+
   // Profiles along horizontal cuts every 10 sigma below the tip (issue #5's default cuts), as CSV.
   {
     std::string csv = "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
@@ -495,7 +512,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["max_overlap"] = max_overlap;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "config.effective.toml", "checkpoint.h5"};
+  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml", "checkpoint.h5"};
   auto clean = [](nlohmann::ordered_json& j) {  // NaN is not JSON: write null
     for (auto& [k, v] : j.items())
       if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;

@@ -15,6 +15,7 @@ test "$(grep -vc '^#' "$OUT/profile.csv")" -eq 122
 if "$GS" profile "$F" --from 1 --to 2,3 --out "$OUT/bad.csv" 2> "$OUT/err.txt"; then echo "FAIL: bad --from accepted"; exit 1; fi
 grep -q "expected X,Y" "$OUT/err.txt"
 /usr/bin/python3 "$SRC/python/granshock/plot_wedge.py" "$OUT/run" "$OUT/wedge.png" > /dev/null
+"$GS" figures "$OUT/run" "$OUT/run" --out "$OUT/figs" > /dev/null
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, struct, sys
 out = sys.argv[1]
@@ -29,5 +30,11 @@ png = open(f"{out}/wedge.png", "rb").read()
 assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000, len(png)
 w, h = struct.unpack(">II", png[16:24])
 assert (w, h) == (1440, 468), (w, h)
+for name, size in [("fig1_snapshot", (1200, 810)), ("fig2_ux", (1410, 660)), ("fig3_fan", (1200, 540)),
+                   ("fig4_profiles", (1650, 570)), ("maps", (1680, 552))]:
+    png = open(f"{out}/figs/{name}.png", "rb").read()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000, (name, len(png))
+    wh = struct.unpack(">II", png[16:24])
+    assert abs(wh[0] - size[0]) <= 60 and abs(wh[1] - size[1]) <= 60, (name, wh)
 print("analysis commands and figure OK")
 PY

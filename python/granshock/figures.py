@@ -1,0 +1,197 @@
+#!/usr/bin/python3
+"""The paper's figure set from granshock run directories (fields.h5, snapshot.h5, summary.json).
+
+usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out FIG_DIR
+
+  fig1_snapshot.png    particles near the tip with velocity arrows (Fig. 1 analogue, first run)
+  fig2_ux.png          u_x with streamlines, one panel per run, shared colour scale, 130 x 104 sigma
+  fig3_fan.png         the expansion fans below the wedge (first run), 55 sigma tall
+  fig4_profiles.png    u_x and volume fraction along the cut y = -40 sigma, runs overlaid, error bands
+  maps.png             Mach number, temperature and volume fraction of the first run
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from granshock import io  # noqa: E402
+
+import matplotlib  # noqa: E402
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+
+def wedge_polygon(summary_config):
+    """Wedge vertices (tip, left base, right base) from the effective config text."""
+    import re
+    def key(section, name, default):
+        m = re.search(r"\[%s\][^\[]*?\n%s\s*=\s*([-0-9.eE+]+)" % (section, name), summary_config)
+        return float(m.group(1)) if m else default
+    h, a, x0 = key("wedge", "height", 100.0), key("wedge", "half_angle_deg", 15.0), key("wedge", "apex_x", 0.0)
+    w = h * np.tan(np.radians(a))
+    return np.array([[x0, 0.0], [x0 - w, -h], [x0 + w, -h]]), h, a
+
+
+class Run:
+    def __init__(self, d):
+        self.dir = d
+        self.f = io.read_fields(os.path.join(d, "fields.h5"))
+        self.s = io.read_summary(d)
+        cfg = open(os.path.join(d, "config.effective.toml")).read()
+        self.wedge, self.height, self.angle = wedge_polygon(cfg)
+        self.label = self.s.get("description") or os.path.basename(d.rstrip("/"))
+        # Bins seen by fewer than 5 % of the median count are too noisy to show: masked (white).
+        c = self.f["count"]
+        floor = 0.05 * np.median(c[c > 0]) if np.any(c > 0) else 0
+        for k, v in list(self.f.items()):
+            if isinstance(v, np.ndarray) and v.shape == c.shape and k != "count":
+                self.f[k] = np.where(c >= floor, v, np.nan)
+
+    def short(self):
+        return os.path.basename(self.dir.rstrip("/"))
+
+
+def add_wedge(ax, run):
+    ax.add_patch(Polygon(run.wedge, closed=True, facecolor="0.85", edgecolor="k", lw=0.8))
+
+
+def streamlines(ax, run, xlim, ylim, density=1.2):
+    x, y = run.f["x"], run.f["y"]
+    ux, uy = np.nan_to_num(run.f["ux"]), np.nan_to_num(run.f["uy"])
+    ax.streamplot(x, y, ux, uy, color="k", linewidth=0.5, density=density, arrowsize=0.6,
+                  broken_streamlines=False, start_points=np.column_stack(
+                      [np.linspace(xlim[0] + 2, xlim[1] - 2, 14), np.full(14, ylim[1] - 1)]))
+
+
+def fig1(run, out):
+    path = os.path.join(run.dir, "snapshot.h5")
+    if not os.path.exists(path):
+        return None
+    p = io.read_snapshot(path)
+    r, v = p["position"], p["velocity"]
+    vu = run.s["units"]["velocity_unit_m_s"]
+    sel = (np.abs(r[:, 0]) < 34) & (r[:, 1] > -30) & (r[:, 1] < 15)
+    fig, ax = plt.subplots(figsize=(8, 5.4), constrained_layout=True)
+    ax.add_patch(Polygon(run.wedge, closed=True, facecolor="0.8", edgecolor="k"))
+    ax.scatter(r[sel, 0], r[sel, 1], s=12, c="0.2")
+    q = ax.quiver(r[sel, 0], r[sel, 1], v[sel, 0] * vu, v[sel, 1] * vu, np.hypot(v[sel, 0], v[sel, 1]) * vu,
+                  cmap="viridis", angles="xy", scale_units="xy", scale=0.25, width=0.002)
+    fig.colorbar(q, ax=ax, label="speed [m/s]")
+    ax.set_xlim(-34, 34); ax.set_ylim(-30, 15); ax.set_aspect("equal")
+    ax.set_xlabel("x [σ]"); ax.set_ylabel("y [σ]")
+    ax.set_title(f"Fig. 1 analogue: {run.label}\nparticles at t = {p['time'] * run.s['units']['time_unit_s']:.2f} s, "
+                 "68 σ × 45 σ around the tip, arrows: velocity (1 σ per 0.25 m/s)", fontsize=9)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def fig2(runs, out):
+    xlim, ylim = (-65, 65), (-94, 10)
+    m = max(np.nanpercentile(np.abs(r.f["ux"]), 99.5) for r in runs)
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs) + 1, 4.4), constrained_layout=True, squeeze=False)
+    for ax, run in zip(axes[0], runs):
+        im = ax.pcolormesh(run.f["x"], run.f["y"], np.ma.masked_invalid(run.f["ux"]), cmap="RdBu_r",
+                           vmin=-m, vmax=m, shading="nearest")
+        streamlines(ax, run, xlim, ylim)
+        add_wedge(ax, run)
+        ax.axhline(-40, color="k", ls="--", lw=0.8)
+        ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
+        ax.set_xlabel("x [σ]")
+        ax.set_title(f"{run.short()}\nMach {run.s.get('mach_inlet', float('nan')):.1f} at inlet, "
+                     f"g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²", fontsize=8)
+    axes[0][0].set_ylabel("y [σ]")
+    fig.colorbar(im, ax=axes[0].tolist(), label="u_x [m/s]", shrink=0.9)
+    fig.suptitle("Fig. 2 analogue: horizontal velocity with streamlines (130 σ × 104 σ); dashed: the profile cut",
+                 fontsize=10)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def fig3(run, out):
+    yb = -run.height
+    xlim, ylim = (-70, 70), (yb - 30, yb + 25)
+    fig, ax = plt.subplots(figsize=(8, 3.6), constrained_layout=True)
+    m = np.nanpercentile(np.abs(run.f["ux"]), 99.5)
+    im = ax.pcolormesh(run.f["x"], run.f["y"], np.ma.masked_invalid(run.f["ux"]), cmap="RdBu_r", vmin=-m, vmax=m,
+                       shading="nearest")
+    streamlines(ax, run, xlim, (ylim[0], ylim[1]), density=1.5)
+    add_wedge(ax, run)
+    ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
+    ax.set_xlabel("x [σ]"); ax.set_ylabel("y [σ]")
+    fig.colorbar(im, ax=ax, label="u_x [m/s]")
+    ax.set_title(f"Fig. 3 analogue: expansion fans at the base corners (55 σ tall), {run.short()}; "
+                 "white: too few particles", fontsize=9)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def fig4(runs, out, ycut=-40.0):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), constrained_layout=True)
+    for run in runs:
+        y = run.f["y"]
+        j = int(np.argmin(np.abs(y - ycut)))
+        x = run.f["x"]
+        for ax, name, unit in ((axes[0], "ux", "u_x [m/s]"), (axes[1], "volume_fraction", "volume fraction")):
+            v, e = run.f[name][j], run.f[name + "_stderr"][j]
+            line, = ax.plot(x, v, lw=1.2, label=run.short())
+            ax.fill_between(x, v - 2 * e, v + 2 * e, color=line.get_color(), alpha=0.25, lw=0)
+            ax.set_ylabel(unit)
+    for ax in axes:
+        ax.set_xlabel("x [σ]")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"Fig. 4/5 analogue: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
+def maps(run, out):
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6), constrained_layout=True)
+    for ax, (name, label, cmap, log) in zip(axes, [("mach", "Mach number (dense JR sound speed)", "cividis", False),
+                                                  ("T", "T [m²/s²]", "magma", True),
+                                                  ("volume_fraction", "volume fraction", "viridis", False)]):
+        data = np.ma.masked_invalid(run.f[name])
+        norm = matplotlib.colors.LogNorm(vmin=max(np.nanpercentile(run.f[name], 1), 1e-8),
+                                         vmax=np.nanpercentile(run.f[name], 99.9)) if log else None
+        kw = {} if log else dict(vmin=np.nanpercentile(run.f[name], 1), vmax=np.nanpercentile(run.f[name], 99.5))
+        im = ax.pcolormesh(run.f["x"], run.f["y"], data, cmap=cmap, shading="nearest", norm=norm, **kw)
+        add_wedge(ax, run)
+        ax.set_aspect("equal"); ax.set_xlabel("x [σ]")
+        fig.colorbar(im, ax=ax, label=label, shrink=0.85)
+    axes[0].set_ylabel("y [σ]")
+    fig.suptitle(f"{run.label} ({run.s.get('averaging_window_s', 0):.0f} s averaged)", fontsize=10)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    os.makedirs(a.out, exist_ok=True)
+    runs = []
+    for d in a.runs:
+        if not os.path.exists(os.path.join(d, "fields.h5")):
+            sys.exit(f"figures: '{d}' has no fields.h5 (expected a granshock wedge run directory)")
+        runs.append(Run(d))
+    made = [fig1(runs[0], os.path.join(a.out, "fig1_snapshot.png")),
+            fig2(runs, os.path.join(a.out, "fig2_ux.png")),
+            fig3(runs[0], os.path.join(a.out, "fig3_fan.png")),
+            fig4(runs, os.path.join(a.out, "fig4_profiles.png")),
+            maps(runs[0], os.path.join(a.out, "maps.png"))]
+    for m in made:
+        if m:
+            print(m)
+
+
+if __name__ == "__main__":
+    main()
