@@ -3,8 +3,11 @@
 /// src/fields/analysis.* and shock.*, reading any fields.h5 (MD, continuum or experiment).
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <tuple>
 #include <numbers>
 #include <string>
 
@@ -49,21 +52,59 @@ std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::stri
 
 void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
   {  // profile
-    auto o = std::make_shared<std::tuple<std::string, std::string, std::string, int, std::string>>();
+    struct Opts { std::string in, from, to, cut, config, out; int points = 200; };
+    auto o = std::make_shared<Opts>();
     auto* c = app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
-    c->add_option("fields", std::get<0>(*o), "fields.h5")->required();
-    c->add_option("--from", std::get<1>(*o), "start X0,Y0 [sigma from the wedge tip]")->required();
-    c->add_option("--to", std::get<2>(*o), "end X1,Y1 [sigma]")->required();
-    c->add_option("--points", std::get<3>(*o), "number of points (default 200)")->default_val(200);
-    c->add_option("--out", std::get<4>(*o), "output CSV")->required();
+    c->add_option("fields", o->in, "fields.h5")->required();
+    c->add_option("--from", o->from, "start X0,Y0 [sigma from the wedge tip]");
+    c->add_option("--to", o->to, "end X1,Y1 [sigma]");
+    c->add_option("--cut", o->cut, "a named cut instead of --from/--to: from --config [cuts], or built in "
+                                   "(row10 ... row100: horizontal, every 10 sigma below the tip; fig4a: y = -40; "
+                                   "fan: 15 sigma below the wedge base)");
+    c->add_option("--config", o->config, "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
+    c->add_option("--points", o->points, "number of points (default 200)");
+    c->add_option("--out", o->out, "output CSV")->required();
     c->callback([o, &run] {
       run = [o] {
-        const auto fs = fields::read_fields(std::get<0>(*o));
-        const auto [x0, y0] = parse_point(std::get<1>(*o), "--from");
-        const auto [x1, y1] = parse_point(std::get<2>(*o), "--to");
-        write_text_atomic(std::get<4>(*o), fields::profile_csv(fs, x0, y0, x1, y1, std::get<3>(*o)));
-        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", std::get<3>(*o),
-                   x0, y0, x1, y1, std::get<4>(*o));
+        std::string cfg_text;
+        const auto fs = fields::read_fields(o->in, &cfg_text);
+        double x0, y0, x1, y1;
+        if (!o->cut.empty()) {
+          if (!o->from.empty() || !o->to.empty()) throw ConfigError("profile: give --cut or --from/--to, not both");
+          const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
+          std::map<std::string, std::array<double, 4>> cuts;
+          for (int k = 1; k <= 10; ++k) cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
+          cuts["fig4a"] = {xl, -40, xr, -40};
+          if (const auto w = wedge_of(cfg_text, o->in)) {
+            const double yb = w->vertices[1].y;
+            cuts["fan"] = {xl, yb - 15, xr, yb - 15};
+          }
+          if (!o->config.empty()) {
+            Config cc = Config::load(o->config);
+            for (auto& name : std::vector<std::string>{o->cut}) {
+              Section s = cc.section("cuts");
+              if (s.has(name)) {
+                const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
+                if (pts.size() != 2) s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]", fmt::format("{} points", pts.size()));
+                cuts[name] = {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
+              }
+            }
+          }
+          const auto it = cuts.find(o->cut);
+          if (it == cuts.end()) {
+            std::string known;
+            for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
+            throw ConfigError(fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
+          }
+          std::tie(x0, y0, x1, y1) = std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
+        } else {
+          if (o->from.empty() || o->to.empty()) throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
+          std::tie(x0, y0) = parse_point(o->from, "--from");
+          std::tie(x1, y1) = parse_point(o->to, "--to");
+        }
+        write_text_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
+        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points, x0, y0, x1,
+                   y1, o->out);
       };
     });
   }
@@ -103,9 +144,11 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         j["a"] = o->a;
         j["b"] = o->b;
         j["region"] = o->region;
-        j["definitions"] = "rms_relative = |B-A|_2 / |A|_2, max_relative = max|B-A| / max|A| over the region's bins";
+        j["definitions"] = "rms_relative = |B-A|_2 / |A|_2, max_relative = max|B-A| / max|A| over the region's bins; "
+                           "significant_fraction: share of bins with |B-A| > 2 sqrt(se_A^2 + se_B^2)";
         for (const auto& f : cmp.fields)
-          j["fields"][f.name] = {{"rms_relative", f.rms_relative}, {"max_relative", f.max_relative}, {"bins", f.bins}};
+          j["fields"][f.name] = {{"rms_relative", f.rms_relative}, {"max_relative", f.max_relative}, {"bins", f.bins},
+                                 {"significant_fraction", std::isfinite(f.significant_fraction) ? nlohmann::json(f.significant_fraction) : nlohmann::json()}};
         std::filesystem::path h5p(o->out);
         h5p.replace_extension(".h5");
         {
@@ -181,7 +224,34 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
           const double m_face = box(mach, fa, fb, yb + 5, yb + 15), m_fan = box(mach, ga, gb, yb - 25, yb - 10);
           const bool found = nu_fan < 0.75 * nu_face && m_fan > 1.3 * m_face;
           fan_found = fan_found && found;
+          // Angular extent: ux sampled on an arc of radius 10 sigma around the corner, angle psi
+          // from the downward vertical (positive away from the wedge). The fan spans the angles
+          // where ux falls from 90 % to 10 % of its drop between the face flow and the turned flow.
+          const fields::Field* ux = fs.find("ux");
+          const double cx = tipx + side * hb, rad = 10.0;
+          std::vector<std::pair<double, double>> arc;
+          for (double psi = 60; psi >= -60; psi -= 1.0) {
+            const double a = psi * std::numbers::pi / 180.0;
+            const double v = fields::sample(fs, *ux, cx + side * rad * std::sin(a), yb - rad * std::cos(a));
+            if (std::isfinite(v)) arc.emplace_back(psi, side * v);
+          }
+          double extent = std::nan(""), psi_hi = std::nan(""), psi_lo = std::nan("");
+          if (arc.size() > 10) {
+            // start at the face layer (largest ux, behind the shock), then go inward
+            std::size_t kmax = 0;
+            for (std::size_t k = 0; k < arc.size(); ++k)
+              if (arc[k].second > arc[kmax].second) kmax = k;
+            const double u1 = arc[kmax].second;
+            double u2 = u1;
+            for (std::size_t k = kmax; k < arc.size(); ++k) u2 = std::min(u2, arc[k].second);
+            for (std::size_t k = kmax; k < arc.size(); ++k) {
+              if (std::isnan(psi_hi) && arc[k].second < u1 - 0.1 * (u1 - u2)) psi_hi = arc[k].first;
+              if (std::isnan(psi_lo) && arc[k].second < u1 - 0.9 * (u1 - u2)) psi_lo = arc[k].first;
+            }
+            extent = psi_hi - psi_lo;
+          }
           fan[side < 0 ? "left" : "right"] = {{"density_ratio", nu_fan / nu_face}, {"mach_ratio", m_fan / m_face},
+                                               {"angular_extent_deg", extent}, {"from_deg", psi_hi}, {"to_deg", psi_lo},
                                                {"found", found}};
         }
         const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
@@ -199,9 +269,13 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         j["density_ratio"] = 0.5 * (left.density_ratio + right.density_ratio);
         j["temperature_ratio"] = 0.5 * (left.temperature_ratio + right.temperature_ratio);
         j["speed_ratio"] = 0.5 * (left.speed_ratio + right.speed_ratio);
+        j["mach_ratio"] = 0.5 * (left.mach_ratio + right.mach_ratio);
         j["ideal_gas_angle_deg"] = fields::oblique_shock_beta(m_up, theta, o->gamma) * deg;
         j["ideal_gas_detachment_deg"] = fields::detachment_angle(m_up, o->gamma) * deg;
         j["fan_found"] = fan_found;
+        j["fan_definition"] = "angles from the downward vertical, positive away from the wedge, on an arc of 10 sigma "
+                              "around each base corner; starting in the face layer (largest ux), extent = where ux falls from 90 % to 10 % "
+                              "of its drop toward the wake";
         j["fans"] = fan;
         auto clean = [](auto& self, nlohmann::ordered_json& x) -> void {
           if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;

@@ -114,6 +114,8 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
     d.name = fa.name;
     d.difference.assign(g.size(), std::nan(""));
     double s2d = 0, s2a = 0, maxd = 0, maxa = 0;
+    std::size_t significant = 0, with_errors = 0;
+    Field se_a{fa.name, "", fa.stderr_, {}}, se_b{fb->name, "", fb->stderr_, {}};
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         const double x = g.xc(i), y = g.yc(j);
@@ -129,6 +131,13 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
         }
         if (!std::isfinite(va) || !std::isfinite(vb) || !(ca > 0) || !(cb > 0)) continue;
         d.difference[k] = vb - va;
+        const double ea = a_coarse ? fa.stderr_[k] : sample(a, se_a, x, y);
+        const double eb = a_coarse ? sample(b, se_b, x, y) : fb->stderr_[k];
+        const double e2 = (std::isfinite(ea) ? ea * ea : 0.0) + (std::isfinite(eb) ? eb * eb : 0.0);
+        if (std::isfinite(ea) || std::isfinite(eb)) {
+          ++with_errors;
+          if (std::abs(vb - va) > 2.0 * std::sqrt(e2)) ++significant;
+        }
         s2d += (vb - va) * (vb - va);
         s2a += va * va;
         maxd = std::max(maxd, std::abs(vb - va));
@@ -137,6 +146,7 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
       }
     d.rms_relative = s2a > 0 ? std::sqrt(s2d / s2a) : (s2d > 0 ? INFINITY : 0.0);
     d.max_relative = maxa > 0 ? maxd / maxa : (maxd > 0 ? INFINITY : 0.0);
+    d.significant_fraction = with_errors ? static_cast<double>(significant) / with_errors : std::nan("");
     c.fields.push_back(std::move(d));
   }
   return c;

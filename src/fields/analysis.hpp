@@ -30,6 +30,9 @@ struct FieldDifference {
   std::string name;
   double rms_relative = 0, max_relative = 0;
   std::size_t bins = 0;
+  /// Fraction of compared bins where |B - A| exceeds twice the combined block standard error
+  /// sqrt(se_A^2 + se_B^2) (NaN if neither file carries errors).
+  double significant_fraction = 0;
   std::vector<double> difference;  ///< B - A on the comparison grid (NaN where not compared)
 };
 struct Comparison {

@@ -73,7 +73,7 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
   const Field* nu = fs.find("volume_fraction");
   const Field* T = fs.find("T") ? fs.find("T") : fs.find("T_inplane");
   const Field* uy = fs.find("uy");
-  std::vector<double> ys, xs, ms, rn, rt, rs;
+  std::vector<double> ys, xs, ms, rn, rt, rs, rm;
   // mean of f over bins i + side*d, d in [d0, d1], on row j
   auto row_mean = [&](const Field* f, int j, int i, int d0, int d1) {
     if (!f) return std::nan("");
@@ -128,6 +128,7 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
         rt.push_back(behind(T) / ahead(T));
         const double sa = std::hypot(ahead(ux), ahead(uy)), sb = std::hypot(behind(ux), behind(uy));
         rs.push_back(sb / sa);
+        rm.push_back(behind(mach) / ahead(mach));
         break;
       }
     }
@@ -163,6 +164,7 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
   f.density_ratio = mean_finite(rn);
   f.temperature_ratio = mean_finite(rt);
   f.speed_ratio = mean_finite(rs);
+  f.mach_ratio = mean_finite(rm);
   return f;
 }
 

@@ -32,7 +32,7 @@ struct ShockFit {
   int rows = 0;          ///< rows used
   double mach_upstream = 0;  ///< mean free-stream Mach just outside the shock on those rows
   /// Mean ratios across the front (bins 3-7 behind over bins 3-7 ahead, along each row).
-  double density_ratio = 0, temperature_ratio = 0, speed_ratio = 0;
+  double density_ratio = 0, temperature_ratio = 0, speed_ratio = 0, mach_ratio = 0;
 };
 
 /// Locate the shock on one side (+1 right, -1 left) of a wedge with apex at x_apex, using rows

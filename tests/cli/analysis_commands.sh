@@ -9,6 +9,12 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 F="$OUT/run/fields.h5"
 "$GS" profile "$F" --from -60,-40 --to 60,-40 --points 121 --out "$OUT/profile.csv" > /dev/null
 test "$(grep -vc '^#' "$OUT/profile.csv")" -eq 122
+"$GS" profile "$F" --cut fan --points 50 --out "$OUT/fan.csv" > /dev/null
+printf '[cuts]\nmine = [[-50.0, -30.0, 0.0], [50.0, -60.0, 0.0]]\n' > "$OUT/cuts.toml"
+"$GS" profile "$F" --cut mine --config "$OUT/cuts.toml" --points 30 --out "$OUT/mine.csv" > /dev/null
+test "$(grep -vc '^#' "$OUT/mine.csv")" -eq 31
+if "$GS" profile "$F" --cut nosuch --out "$OUT/x.csv" 2> "$OUT/err2.txt"; then echo "FAIL: unknown cut accepted"; exit 1; fi
+grep -q "no such cut" "$OUT/err2.txt"
 "$GS" compare "$F" "$F" --region bulk --out "$OUT/compare.json" > /dev/null
 "$GS" shock "$F" --out "$OUT/shock.json" > /dev/null
 "$GS" streamlines "$F" --count 8 --out "$OUT/streamlines.csv" > /dev/null

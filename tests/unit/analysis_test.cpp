@@ -99,6 +99,7 @@ TEST(Analysis, ShockDetectionOnSyntheticFront) {
     EXPECT_NEAR(f.temperature_ratio, 5.0, 0.05);
     EXPECT_NEAR(f.speed_ratio, std::hypot(0.4, 0.8), 0.01 * std::hypot(0.4, 0.8));
     EXPECT_NEAR(f.mach_upstream, 10.0, 1e-12);
+    EXPECT_NEAR(f.mach_ratio, 0.2, 0.002);
   }
 }
 
