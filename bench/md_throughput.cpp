@@ -46,18 +46,7 @@ void BM_md(benchmark::State& state) {
     sp.obstacles = {PlaneWall{"floor", {0, 0, 1}, 0.0, {}, sp.pair_law},
                     PlaneWall{"lid", {0, 0, -1}, -L, {}, sp.pair_law}};
   }
-  std::vector<ParticleState> ps;
-  const double a = L / k;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int x = 0; x < k; ++x)
-    for (int y = 0; y < k; ++y)
-      for (int z = 0; z < k; ++z)
-        for (auto& b : basis) {
-          ParticleState p;
-          p.r = {(x + b[0] + 0.25) * a, (y + b[1] + 0.25) * a, (z + b[2] + 0.25) * a};
-          p.id = ps.size();
-          ps.push_back(p);
-        }
+  std::vector<ParticleState> ps = fcc_lattice(k, L);
   maxwellian(ps, 1.0, kind >= rough ? 1.0 : 0.0, 1.0, 0.1, 12345);
   const double rss0 = resident_bytes();
   Engine e(sp, ps);

@@ -14,22 +14,19 @@ double UnitsParams::time_unit() const {
   return time_s > 0 ? time_s : std::sqrt(sigma_m / g_m_s2);
 }
 
-namespace {
-
-ContactLaw parse_law(Section& s, const ContactLaw& def) {
+ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
   ContactLaw law;
   law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
   law.mu = s.get_double("friction", def.mu, "-", 0.0);
   law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
-  const std::string l = s.get_choice("restitution_law", "constant", {"constant", "bizon"});
-  law.law = l == "bizon" ? RestitutionLaw::bizon : RestitutionLaw::constant;
+  const std::string def_law = def.law == RestitutionLaw::bizon ? "bizon" : "constant";
+  law.law = s.get_choice("restitution_law", def_law, {"constant", "bizon"}) == "bizon"
+                ? RestitutionLaw::bizon : RestitutionLaw::constant;
   law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 0.0);
   if (law.law == RestitutionLaw::bizon && !(law.v0 > 0))
     s.fail("bizon_v0", "a positive speed [sigma/tau] for restitution_law = \"bizon\"", "0");
   return law;
 }
-
-}  // namespace
 
 MdConfig parse_md_config(Config& cfg) {
   MdConfig c;
@@ -112,7 +109,7 @@ MdConfig parse_md_config(Config& cfg) {
   }
 
   Section col = cfg.section("collision");
-  sp.pair_law = parse_law(col, ContactLaw{});
+  sp.pair_law = parse_contact_law(col, ContactLaw{});
   sp.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
 
   Section grav = cfg.section("gravity");
@@ -126,7 +123,7 @@ MdConfig parse_md_config(Config& cfg) {
     pw.normal = n / norm(n);
     pw.offset = w.get_double("offset", 0.0, "sigma");
     pw.velocity = w.get_vec3("velocity", {0, 0, 0}, "sigma/tau");
-    pw.law = parse_law(w, sp.pair_law);
+    pw.law = parse_contact_law(w, sp.pair_law);
     sp.obstacles.emplace_back(pw);
   }
 

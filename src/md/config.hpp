@@ -50,6 +50,10 @@ struct MdConfig {
   std::string effective_toml;
 };
 
+/// The Walton keys of one contact type (restitution, friction, tangential_restitution,
+/// restitution_law, bizon_v0) in `s`, with defaults from `def`.
+ContactLaw parse_contact_law(Section& s, const ContactLaw& def);
+
 /// Parse and validate; throws ConfigError naming the key. Calls cfg.check_unknown().
 MdConfig parse_md_config(Config& cfg);
 

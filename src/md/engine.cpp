@@ -114,11 +114,8 @@ void Engine::add_event(double first, std::function<double(Engine&)> cb) {
   queue_.update(static_cast<std::int32_t>(systems_.size() - 1), first);
 }
 
-bool Engine::can_insert(const Vec3& r) const {
-  for (const auto& o : spec_.obstacles)
-    if (std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o) < 0.0) return false;
-  std::array<int, 3> ci;
-  cell_of_position(r, ci);
+template <class F>
+void Engine::for_each_near(const std::array<int, 3>& ci, F&& f) const {
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -133,10 +130,20 @@ bool Engine::can_insert(const Vec3& r) const {
           }
         }
         if (!ok) continue;
-        for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next)
-          if (norm2(min_image(r - position_at(j, time_))) < sigma2_) return false;
+        for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next) f(j);
       }
-  return true;
+}
+
+bool Engine::can_insert(const Vec3& r) const {
+  for (const auto& o : spec_.obstacles)
+    if (std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o) < 0.0) return false;
+  std::array<int, 3> ci;
+  cell_of_position(r, ci);
+  bool free = true;
+  for_each_near(ci, [&](std::int32_t j) {
+    if (norm2(min_image(r - position_at(j, time_))) < sigma2_) free = false;
+  });
+  return free;
 }
 
 // ---------------------------------------------------------------- state access
@@ -574,23 +581,28 @@ void Engine::run_until(double t_end) {
     if (active_[s]) advance(static_cast<std::int32_t>(s), time_);
 }
 
+void Engine::sync_and_wrap(std::int32_t i) {
+  advance(i, time_);
+  Body& b = body_[i];
+  for (int k = 0; k < 3; ++k) {
+    if (!spec_.periodic[k]) continue;
+    if (b.r[k] < spec_.box_lo[k]) {
+      b.r[k] += L_[k];
+      stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
+    } else if (b.r[k] >= spec_.box_hi[k]) {
+      b.r[k] -= L_[k];
+      stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
+    }
+  }
+}
+
 void Engine::resync() {
   std::fill(head_.begin(), head_.end(), -1);
   for (std::size_t s = 0; s < body_.size(); ++s) {
     if (!active_[s]) continue;
     const auto i = static_cast<std::int32_t>(s);
-    advance(i, time_);
+    sync_and_wrap(i);
     Body& b = body_[s];
-    for (int k = 0; k < 3; ++k) {
-      if (!spec_.periodic[k]) continue;
-      if (b.r[k] < spec_.box_lo[k]) {
-        b.r[k] += L_[k];
-        stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
-      } else if (b.r[k] >= spec_.box_hi[k]) {
-        b.r[k] -= L_[k];
-        stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
-      }
-    }
     std::array<int, 3> idx;
     cell_insert(i, cell_of_position(b.r, idx));
     cidx_[s] = {idx[0], idx[1], idx[2]};
@@ -605,18 +617,8 @@ void Engine::renumber_and_resync(bool by_cell) {
   for (std::size_t s = 0; s < body_.size(); ++s) {
     if (!active_[s]) continue;
     const auto i = static_cast<std::int32_t>(s);
-    advance(i, time_);
+    sync_and_wrap(i);
     Body& b = body_[s];
-    for (int k = 0; k < 3; ++k) {
-      if (!spec_.periodic[k]) continue;
-      if (b.r[k] < spec_.box_lo[k]) {
-        b.r[k] += L_[k];
-        stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
-      } else if (b.r[k] >= spec_.box_hi[k]) {
-        b.r[k] -= L_[k];
-        stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
-      }
-    }
     std::array<int, 3> idx;
     order.emplace_back(by_cell ? cell_of_position(b.r, idx) : 0, i);
   }
@@ -664,27 +666,10 @@ double Engine::max_overlap() const {
       const double gap = std::visit([&](const auto& w) { return w.gap(ri, radius_, time_); }, o);
       worst = std::max(worst, -gap);
     }
-    const auto& ci = cidx_[s];
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int d[3] = {dx, dy, dz};
-          int c[3];
-          bool ok = true;
-          for (int k = 0; k < 3; ++k) {
-            c[k] = ci[k] + d[k];
-            if (c[k] < 0 || c[k] >= ncell_[k]) {
-              if (!spec_.periodic[k]) ok = false;
-              else c[k] = (c[k] + ncell_[k]) % ncell_[k];
-            }
-          }
-          if (!ok) continue;
-          for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next) {
-            if (j <= i) continue;
-            const double dist = norm(min_image(ri - position_at(j, time_)));
-            worst = std::max(worst, spec_.diameter - dist);
-          }
-        }
+    for_each_near(cidx_[s], [&](std::int32_t j) {
+      if (j <= i) return;
+      worst = std::max(worst, spec_.diameter - norm(min_image(ri - position_at(j, time_))));
+    });
   }
   return worst / spec_.diameter;
 }

@@ -185,6 +185,12 @@ class Engine {
   static constexpr std::int32_t kSys = 16;  // queue slots [0, kSys) are system events
 
   void renumber_and_resync(bool by_cell);
+  /// Bring particle i to the current time and wrap it into the periodic box (energy booked).
+  void sync_and_wrap(std::int32_t i);
+  /// Calls f(j) for every particle in the 27 cells around cell index ci (each cell once per
+  /// image offset; no minimum-image shift applied).
+  template <class F>
+  void for_each_near(const std::array<int, 3>& ci, F&& f) const;
   void advance(std::int32_t s, double t);
   void predict_full(std::int32_t s);
   void predict_after_crossing(std::int32_t s, int dim, int dir);

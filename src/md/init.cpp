@@ -98,6 +98,22 @@ std::vector<ParticleState> random_positions(const MdConfig& cfg) {
 
 }  // namespace
 
+std::vector<ParticleState> fcc_lattice(int k, double L) {
+  std::vector<ParticleState> ps;
+  const double a = L / k;
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int x = 0; x < k; ++x)
+    for (int y = 0; y < k; ++y)
+      for (int z = 0; z < k; ++z)
+        for (const auto& b : basis) {
+          ParticleState p;
+          p.r = {(x + b[0] + 0.25) * a, (y + b[1] + 0.25) * a, (z + b[2] + 0.25) * a};
+          p.id = ps.size();
+          ps.push_back(p);
+        }
+  return ps;
+}
+
 void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass, double inertia,
                 std::uint64_t seed) {
   Rng rv(RngPurpose::initial_velocities, seed);

@@ -12,6 +12,9 @@ namespace granshock::md {
 /// The initial particles described by `cfg.initial` (not for lattice = "snapshot").
 std::vector<ParticleState> initial_particles(const MdConfig& cfg);
 
+/// A cubic periodic fcc lattice of 4 k^3 sites in a box of edge L (quarter-cell offset), at rest.
+std::vector<ParticleState> fcc_lattice(int k, double L);
+
 /// Draw Maxwellian velocities (and angular velocities) at exactly temperatures T and T_rot,
 /// with zero total momentum and zero total spin (when there are at least two particles).
 void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass,

@@ -25,19 +25,6 @@ using md::kNever;
 
 bool is_wedge_config(const Config& cfg) { return cfg.has_table("cell"); }
 
-namespace {
-ContactLaw parse_law(Section& s, const ContactLaw& def) {
-  ContactLaw law;
-  law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
-  law.mu = s.get_double("friction", def.mu, "-", 0.0);
-  law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
-  const std::string def_law = def.law == md::RestitutionLaw::bizon ? "bizon" : "constant";
-  law.law = s.get_choice("restitution_law", def_law, {"constant", "bizon"}) == "bizon"
-                ? md::RestitutionLaw::bizon : md::RestitutionLaw::constant;
-  law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 1e-12);
-  return law;
-}
-}  // namespace
 
 double inflow_flux_speed(double U, double s) {
   if (s <= 0) return U;
@@ -94,18 +81,18 @@ WedgeConfig parse_wedge_config(Config& cfg) {
 
   Section col = cfg.section("collision");
   ContactLaw def{0.97, 0.15, 0.35, md::RestitutionLaw::constant, 1.0};
-  c.spec.pair_law = parse_law(col, def);
+  c.spec.pair_law = md::parse_contact_law(col, def);
   c.spec.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
   Section plates = cfg.section("plates");
-  const ContactLaw plate_law = parse_law(plates, c.spec.pair_law);
+  const ContactLaw plate_law = md::parse_contact_law(plates, c.spec.pair_law);
   Section sides = cfg.section("side_walls");
-  const ContactLaw side_law = parse_law(sides, c.spec.pair_law);
+  const ContactLaw side_law = md::parse_contact_law(sides, c.spec.pair_law);
 
   Section w = cfg.section("wedge");
   c.wedge_height = w.get_double("height", 100.0, "sigma", 1.0);
   c.half_angle_deg = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
   c.apex_x = w.get_double("apex_x", 0.0, "sigma");
-  const ContactLaw wedge_law = parse_law(w, c.spec.pair_law);
+  const ContactLaw wedge_law = md::parse_contact_law(w, c.spec.pair_law);
   const double half_base = c.wedge_height * std::tan(c.half_angle_deg * std::numbers::pi / 180.0);
   if (std::abs(c.apex_x) + half_base + 1.0 > 0.5 * c.width)
     w.fail("half_angle_deg",

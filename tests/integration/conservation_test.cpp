@@ -12,18 +12,7 @@ using namespace granshock::md;
 
 namespace {
 std::vector<ParticleState> fcc(int k, double L, double T, double Trot, std::uint64_t seed) {
-  std::vector<ParticleState> ps;
-  const double a = L / k;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int x = 0; x < k; ++x)
-    for (int y = 0; y < k; ++y)
-      for (int z = 0; z < k; ++z)
-        for (auto& b : basis) {
-          ParticleState p;
-          p.r = {(x + b[0] + 0.25) * a, (y + b[1] + 0.25) * a, (z + b[2] + 0.25) * a};
-          p.id = ps.size();
-          ps.push_back(p);
-        }
+  auto ps = fcc_lattice(k, L);
   maxwellian(ps, T, Trot, 1.0, 0.1, seed);
   return ps;
 }
