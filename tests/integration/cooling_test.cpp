@@ -15,13 +15,17 @@ using namespace granshock;
 namespace th = granshock::md::theory;
 
 namespace {
+nlohmann::json& last_summary() {
+  static nlohmann::json s;
+  return s;
+}
 std::vector<md::ThermoRow> run(const std::string& name, const std::string& toml) {
   Config cfg = Config::parse(toml, name + ".toml");
   const auto mc = md::parse_md_config(cfg);
   md::RunOptions ro;
   ro.out = test::scratch(name);
   ro.quiet = true;
-  md::run_md(mc, ro);
+  last_summary() = md::run_md(mc, ro);
   return md::read_thermo(ro.out / "thermo.csv");
 }
 
@@ -73,6 +77,10 @@ progress = false
   for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(y[k] - (a + b * t[k])) / y[k]);
   EXPECT_LT(worst, 0.01);
   EXPECT_NEAR(rows.front().T_trans, 1.0, 1e-12);
+  // B4: the inelastic virial pressure follows the Jenkins-Richman EOS Z = 1 + 2(1+e) phi g0
+  // within 2 % (validation.md B4; g0 of the cooling state differs slightly from equilibrium).
+  const double z = last_summary()["compressibility_factor"];
+  EXPECT_NEAR(z / (1 + 2 * (1 + e) * phi * th::g0_hg(phi)), 1.0, 0.02) << "Z = " << z;
 }
 
 // B2. Rough spheres with constant tangential restitution beta = 0.35 (mu huge, so every contact
