@@ -35,6 +35,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)
 add_subdirectory(src/wedge)
+add_subdirectory(src/continuum)
 add_subdirectory(apps/granshock)
 
 include(CTest)

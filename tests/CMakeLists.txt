@@ -3,7 +3,7 @@ set(GRANSHOCK_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 function(granshock_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE granshock_wedge GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE granshock_wedge granshock_continuum GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
                                              GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -13,7 +13,7 @@ endfunction()
 include(GoogleTest)
 granshock_test(unit_tests
   unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
-  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp)
+  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/closure_test.cpp)
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp

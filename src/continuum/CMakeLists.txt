@@ -1,0 +1,2 @@
+add_library(granshock_continuum closure.cpp)
+target_link_libraries(granshock_continuum PUBLIC granshock_core)

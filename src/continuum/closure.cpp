@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+#include "continuum/closure.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace granshock::continuum {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+double sqrt_pi() { return std::sqrt(kPi); }
+}  // namespace
+
+double g0(RadialDistribution rd, double nu, double nu_max) {
+  switch (rd) {
+    case RadialDistribution::carnahan_starling: return (1.0 - 0.5 * nu) / std::pow(1.0 - nu, 3);
+    case RadialDistribution::bougie: return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
+    case RadialDistribution::lun_savage: return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
+  }
+  return 1.0;
+}
+
+double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
+  switch (rd) {
+    case RadialDistribution::carnahan_starling: return (2.5 - nu) / std::pow(1.0 - nu, 4);
+    case RadialDistribution::bougie: {
+      const double a = 4.0 * nu_max / 3.0, x = std::pow(nu / nu_max, a);
+      return nu > 0 ? a * x / nu / std::pow(1.0 - x, 2) : 0.0;
+    }
+    case RadialDistribution::lun_savage:
+      return 2.5 * std::pow(1.0 - nu / nu_max, -2.5 * nu_max - 1.0);
+  }
+  return 0.0;
+}
+
+Transport transport_a(double n, double T, double e, double g0v, double m, double sigma) {
+  // physics.md 3.3; nu = n pi sigma^3 / 6, G = nu g0
+  const double nu = n * kPi * sigma * sigma * sigma / 6.0, G = nu * g0v;
+  const double s = sigma * n * std::sqrt(m * T);
+  Transport t;
+  t.pressure = n * T * (1.0 + 2.0 * (1.0 + e) * G);
+  t.shear = (5.0 * sqrt_pi() / 96.0) * s * (1.0 / G + 16.0 / 5.0 + (64.0 / 25.0) * (1.0 + 12.0 / kPi) * G);
+  t.bulk = (8.0 / (3.0 * sqrt_pi())) * s * G * (0.5 * (1.0 + e));
+  t.conductivity = (25.0 * sqrt_pi() / 128.0) * sigma * n * std::sqrt(T / m) *
+                   (1.0 / G + 24.0 / 5.0 + (144.0 / 25.0) * (1.0 + 32.0 / (9.0 * kPi)) * G);
+  t.mu_n = 0.0;
+  t.cooling = (12.0 / sqrt_pi()) * (1.0 - e * e) * n * std::pow(T, 1.5) * G / (sigma * std::sqrt(m));
+  return t;
+}
+
+double garzo_dufty_cstar(double a) {
+  return 32.0 * (1.0 - a) * (1.0 - 2.0 * a * a) / (81.0 - 17.0 * a + 30.0 * a * a * (1.0 - a));
+}
+
+Transport transport_b(double n, double T, double a, double chi, double dchi, double m, double sigma) {
+  // physics.md 3.4 (transcribed there from MFIX's gt_pde_gd); phi = nu, chi = g0, alpha = e.
+  const double phi = n * kPi * sigma * sigma * sigma / 6.0;
+  const double eta0 = (5.0 / (16.0 * sigma * sigma)) * std::sqrt(m * T / kPi);
+  const double kappa0 = 15.0 * eta0 / (4.0 * m);
+  const double nu0 = n * T / eta0;
+  const double c = garzo_dufty_cstar(a);
+  const double zeta0 = (5.0 / 12.0) * chi * (1.0 - a * a) * (1.0 + 3.0 * c / 32.0);
+  const double nu_eta = chi * (1.0 - 0.25 * (1.0 - a) * (1.0 - a)) * (1.0 - c / 64.0);
+  const double lambda_s = (128.0 / (5.0 * kPi)) * phi * phi * chi * (1.0 + a) * (1.0 - c / 32.0);
+  const double eta_k = (1.0 - 0.4 * (1.0 + a) * (1.0 - 3.0 * a) * phi * chi) / (nu_eta - 0.5 * zeta0);
+  const double eta_s = eta_k * (1.0 + 0.8 * phi * chi * (1.0 + a)) + 0.6 * lambda_s;
+  const double nu_kappa = (chi / 3.0) * (1.0 + a) * (1.0 + (33.0 / 16.0) * (1.0 - a) + ((19.0 - 3.0 * a) / 1024.0) * c);
+  const double p_s = 1.0 + 2.0 * (1.0 + a) * phi * chi;
+  const double kappa_k = (2.0 / 3.0) *
+                         (1.0 + 0.5 * (1.0 + p_s) * c +
+                          0.6 * phi * chi * (1.0 + a) * (1.0 + a) *
+                              (2.0 * a - 1.0 + (0.5 * (1.0 + a) - 5.0 / (3.0 * (1.0 + a))) * c)) /
+                         (nu_kappa - 2.0 * zeta0);
+  const double kappa_s = kappa_k * (1.0 + 1.2 * phi * chi * (1.0 + a)) +
+                         (256.0 / (25.0 * kPi)) * phi * phi * chi * (1.0 + a) * (1.0 + 7.0 * c / 32.0);
+  const double dlnchi = phi * dchi / chi;
+  const double mu_k = 2.0 *
+                      ((1.0 + dlnchi) * zeta0 * kappa_k +
+                       (p_s / 3.0 + (2.0 / 3.0) * phi * (1.0 + a) * (chi + phi * dchi)) * c -
+                       0.8 * phi * chi * (1.0 + 0.5 * phi * dchi / chi) * (1.0 + a) *
+                           (a * (1.0 - a) + 0.25 * (4.0 / 3.0 + a * (1.0 - a)) * c)) /
+                      (2.0 * nu_kappa - 3.0 * zeta0);
+  const double mu_s = mu_k * (1.0 + 1.2 * phi * chi * (1.0 + a));
+  Transport t;
+  t.pressure = n * T * p_s;
+  t.shear = eta0 * eta_s;
+  t.bulk = eta0 * lambda_s;
+  t.conductivity = kappa0 * kappa_s;
+  t.mu_n = (T * kappa0 / n) * mu_s;
+  t.cooling = 1.5 * n * T * zeta0 * nu0;
+  return t;
+}
+
+}  // namespace granshock::continuum

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+/// @file Closures of the Jenkins-Richman granular Navier-Stokes equations (issue #4): pure
+/// functions of (n, T) for smooth inelastic spheres. T is in energy units (k_B = 1).
+///
+/// REFERENCES
+/// - J. T. Jenkins & M. W. Richman, Phys. Fluids 28, 3485 (1985); C. K. K. Lun et al., JFM 140,
+///   223 (1984); Bougie et al., PRE 66, 051301 (2002): set A (physics.md 3.3).
+/// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B (physics.md 3.4).
+/// - Carnahan & Starling (1969); Torquato (1995) / Bougie et al. form; Lun & Savage (1986): g0.
+#pragma once
+
+namespace granshock::continuum {
+
+enum class RadialDistribution { carnahan_starling, bougie, lun_savage };
+
+/// Pair correlation at contact g0(nu) and its derivative.
+double g0(RadialDistribution rd, double nu, double nu_max = 0.65);
+double dg0_dnu(RadialDistribution rd, double nu, double nu_max = 0.65);
+
+/// Transport and source coefficients at one state.
+struct Transport {
+  double pressure;      ///< p = n T [1 + 2 (1+e) nu g0]
+  double shear;         ///< eta
+  double bulk;          ///< lambda
+  double conductivity;  ///< kappa, for q = -kappa grad T
+  double mu_n;          ///< coefficient of the density-gradient heat flux q = -mu_n grad n (set B)
+  double cooling;       ///< gamma, energy lost per volume per time
+};
+
+/// Set A: Jenkins-Richman elastic-limit brackets (Bougie style), inelasticity only in p and gamma.
+Transport transport_a(double n, double T, double e, double g0, double m = 1.0, double sigma = 1.0);
+/// Set B: Garzo-Dufty 1999, any e, with the density-gradient heat flux. `dg0` = d g0 / d nu.
+Transport transport_b(double n, double T, double e, double g0, double dg0, double m = 1.0,
+                      double sigma = 1.0);
+
+/// Sonine coefficient c* (= a2) of the homogeneous cooling state used by set B.
+double garzo_dufty_cstar(double e);
+
+}  // namespace granshock::continuum
