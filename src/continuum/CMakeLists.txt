@@ -1,2 +1,2 @@
-add_library(granshock_continuum closure.cpp)
+add_library(granshock_continuum closure.cpp solver.cpp)
 target_link_libraries(granshock_continuum PUBLIC granshock_core)

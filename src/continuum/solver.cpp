@@ -1,0 +1,304 @@
+// SPDX-License-Identifier: MIT
+#include "continuum/solver.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "core/error.hpp"
+
+namespace granshock::continuum {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+double minmod(double a, double b) { return a * b <= 0 ? 0.0 : (std::abs(a) < std::abs(b) ? a : b); }
+}  // namespace
+
+Solver::Solver(SolverSpec spec) : spec_(spec) {
+  if (spec_.nx < 1 || spec_.ny < 1 || !(spec_.dx > 0) || !(spec_.dy > 0))
+    throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid", spec_.nx,
+                                  spec_.ny, spec_.dx, spec_.dy));
+  const std::size_t n = static_cast<std::size_t>(spec_.nx + 4) * (spec_.ny + 4);
+  U_.assign(n, to_cons(Primitive{}));
+  U1_ = R_ = U_;
+}
+
+double Solver::pressure(double n, double T) const {
+  const double nu = n * kPi * std::pow(spec_.diameter, 3) / 6.0;
+  return n * T * (1.0 + 2.0 * (1.0 + spec_.restitution) * nu * g0(spec_.g0, nu));
+}
+
+double Solver::sound_speed(double n, double T) const {
+  // physics.md 4: c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2], Z = 1 + 2(1+e) nu g0
+  const double nu = n * kPi * std::pow(spec_.diameter, 3) / 6.0;
+  const double g = g0(spec_.g0, nu), dg = dg0_dnu(spec_.g0, nu), k = 2.0 * (1.0 + spec_.restitution);
+  const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
+  return std::sqrt(std::max(T, 0.0) / spec_.mass * (Z + nudZ + (2.0 / 3.0) * Z * Z));
+}
+
+Solver::Cons Solver::to_cons(const Primitive& p) const {
+  const double rho = spec_.mass * p.n;
+  return {rho, rho * p.u, rho * p.v, 0.5 * rho * (p.u * p.u + p.v * p.v) + 1.5 * p.n * p.T};
+}
+
+Primitive Solver::to_prim(const Cons& c) const {
+  Primitive p;
+  p.n = c[0] / spec_.mass;
+  p.u = c[1] / c[0];
+  p.v = c[2] / c[0];
+  p.T = (c[3] - 0.5 * (c[1] * c[1] + c[2] * c[2]) / c[0]) / (1.5 * p.n);
+  return p;
+}
+
+void Solver::set(int i, int j, const Primitive& p) { U_[idx(i, j)] = to_cons(p); }
+Primitive Solver::get(int i, int j) const { return to_prim(U_[idx(i, j)]); }
+
+void Solver::fill_ghosts(std::vector<Cons>& U) const {
+  const int nx = spec_.nx, ny = spec_.ny;
+  auto apply = [&](int side, int gi, int gj, int ii, int jj, int mi, int mj) {
+    // (gi, gj) ghost; (ii, jj) periodic partner; (mi, mj) mirror/nearest interior cell
+    Cons& g = U[idx(gi, gj)];
+    switch (spec_.bc[side]) {
+      case Boundary::periodic: g = U[idx(ii, jj)]; break;
+      case Boundary::outflow: g = U[idx(mi, mj)]; break;
+      case Boundary::wall:
+        g = U[idx(mi, mj)];
+        g[side < 2 ? 1 : 2] = -g[side < 2 ? 1 : 2];
+        break;
+      case Boundary::inflow: g = to_cons(spec_.inflow[side]); break;
+    }
+  };
+  for (int j = 0; j < ny; ++j)
+    for (int k = 1; k <= 2; ++k) {
+      apply(0, -k, j, nx - k, j, k - 1, j);
+      apply(1, nx - 1 + k, j, k - 1, j, nx - k, j);
+    }
+  for (int i = -2; i < nx + 2; ++i)
+    for (int k = 1; k <= 2; ++k) {
+      apply(2, i, -k, i, ny - k, i, k - 1);
+      apply(3, i, ny - 1 + k, i, k - 1, i, ny - k);
+    }
+}
+
+void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff) const {
+  const int nx = spec_.nx, ny = spec_.ny;
+  const double m = spec_.mass, e = spec_.restitution, sig = spec_.diameter;
+  max_speed = 0;
+  max_diff = 0;
+  std::vector<Primitive> P(U.size());
+  for (std::size_t k = 0; k < U.size(); ++k) P[k] = to_prim(U[k]);
+  for (auto& r : R) r = {0, 0, 0, 0};
+  auto transport = [&](const Primitive& p) {
+    const double nu = p.n * kPi * sig * sig * sig / 6.0;
+    return spec_.transport_b ? transport_b(p.n, p.T, e, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu), m, sig)
+                             : transport_a(p.n, p.T, e, g0(spec_.g0, nu), m, sig);
+  };
+  // One face between cells a (left/below) and b, direction dir (0: x, 1: y); aa and bb are the
+  // next cells outward, for the limited slopes. Returns the flux through the face.
+  auto face_flux = [&](std::size_t aa, std::size_t a, std::size_t b, std::size_t bb, int dir,
+                       std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t) {
+    auto recon = [&](const Primitive& l, const Primitive& c, const Primitive& r, double sgn) {
+      Primitive q;
+      q.n = c.n + 0.5 * sgn * minmod(c.n - l.n, r.n - c.n);
+      q.u = c.u + 0.5 * sgn * minmod(c.u - l.u, r.u - c.u);
+      q.v = c.v + 0.5 * sgn * minmod(c.v - l.v, r.v - c.v);
+      q.T = c.T + 0.5 * sgn * minmod(c.T - l.T, r.T - c.T);
+      if (!(q.n > 0) || !(q.T > 0)) q = c;  // keep the face state physical
+      return q;
+    };
+    const Primitive L = recon(P[aa], P[a], P[b], +1.0), Rr = recon(P[a], P[b], P[bb], -1.0);
+    auto phys = [&](const Primitive& q, Cons& F, double& un, double& c) {
+      const double p = pressure(q.n, q.T), rho = m * q.n;
+      un = dir == 0 ? q.u : q.v;
+      c = sound_speed(q.n, q.T);
+      const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
+      F = {rho * un, rho * q.u * un + (dir == 0 ? p : 0.0), rho * q.v * un + (dir == 1 ? p : 0.0), (E + p) * un};
+    };
+    Cons FL, FR;
+    double uL, cL, uR, cR;
+    phys(L, FL, uL, cL);
+    phys(Rr, FR, uR, cR);
+    const double sL = std::min(uL - cL, uR - cR), sR = std::max(uL + cL, uR + cR);
+    max_speed = std::max({max_speed, std::abs(sL), std::abs(sR)});
+    const Cons UL = to_cons(L), UR = to_cons(Rr);
+    Cons F;
+    for (int k = 0; k < 4; ++k) {
+      if (sL >= 0) F[k] = FL[k];
+      else if (sR <= 0) F[k] = FR[k];
+      else F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
+    }
+    if (spec_.viscous) {
+      const Primitive& pa = P[a];
+      const Primitive& pb = P[b];
+      Primitive f{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
+      const Transport t = transport(f);
+      const double hn = dir == 0 ? spec_.dx : spec_.dy;
+      // normal derivatives across the face, tangential ones averaged from both cells
+      const double dn_u = (pb.u - pa.u) / hn, dn_v = (pb.v - pa.v) / hn, dn_T = (pb.T - pa.T) / hn,
+                   dn_n = (pb.n - pa.n) / hn;
+      auto tang = [&](double Primitive::*q) {
+        return 0.25 * ((P[a_hi].*q - P[a_lo].*q) + (P[b_hi].*q - P[b_lo].*q)) / h_t;
+      };
+      double ux, uy, vx, vy;
+      if (dir == 0) { ux = dn_u; vx = dn_v; uy = tang(&Primitive::u); vy = tang(&Primitive::v); }
+      else { uy = dn_u; vy = dn_v; ux = tang(&Primitive::u); vx = tang(&Primitive::v); }
+      const double div = ux + vy;
+      const double txx = t.shear * (2 * ux - (2.0 / 3.0) * div) + t.bulk * div;
+      const double tyy = t.shear * (2 * vy - (2.0 / 3.0) * div) + t.bulk * div;
+      const double txy = t.shear * (uy + vx);
+      const double qn = -t.conductivity * dn_T - t.mu_n * dn_n;
+      if (dir == 0) {
+        F[1] -= txx; F[2] -= txy; F[3] += -(txx * f.u + txy * f.v) + qn;
+      } else {
+        F[1] -= txy; F[2] -= tyy; F[3] += -(txy * f.u + tyy * f.v) + qn;
+      }
+      const double rho = m * f.n;
+      max_diff = std::max({max_diff, ((4.0 / 3.0) * t.shear + t.bulk) / rho, t.conductivity / (1.5 * f.n)});
+    }
+    return F;
+  };
+  for (int j = 0; j < ny; ++j)
+    for (int i = -1; i < nx; ++i) {
+      const Cons F = face_flux(idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
+                               idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy);
+      for (int k = 0; k < 4; ++k) {
+        if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
+        if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
+      }
+    }
+  if (ny > 1)
+    for (int j = -1; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const Cons G = face_flux(idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j),
+                                 idx(i + 1, j), idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx);
+        for (int k = 0; k < 4; ++k) {
+          if (j >= 0) R[idx(i, j)][k] -= G[k] / spec_.dy;
+          if (j + 1 < ny) R[idx(i, j + 1)][k] += G[k] / spec_.dy;
+        }
+      }
+  if (spec_.gx != 0 || spec_.gy != 0)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const Cons& c = U[idx(i, j)];
+        Cons& r = R[idx(i, j)];
+        r[1] += c[0] * spec_.gx;
+        r[2] += c[0] * spec_.gy;
+        r[3] += c[1] * spec_.gx + c[2] * spec_.gy;
+      }
+}
+
+double Solver::step(double dt_max) {
+  fill_ghosts(U_);
+  double smax, dmax;
+  rhs(U_, R_, smax, dmax);
+  const double h = std::min(spec_.dx, spec_.ny > 1 ? spec_.dy : spec_.dx);
+  double dt = dt_max;
+  if (smax > 0) dt = std::min(dt, spec_.cfl * h / smax);
+  if (dmax > 0) dt = std::min(dt, 0.2 * h * h / dmax);
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw SimulationError(fmt::format("continuum: non-finite time step at t = {} (max wave speed {})", time_, smax));
+  const int nx = spec_.nx, ny = spec_.ny;
+  auto positive = [&](Cons& c) {
+    Primitive p = to_prim(c);
+    if (p.n > 0 && p.T > 0 && std::isfinite(p.T)) return;
+    ++fixes_;  // positivity fallback: keep mass and momentum, floor the temperature
+    p.n = std::max(p.n, 1e-12);
+    p.T = std::max(std::isfinite(p.T) ? p.T : 0.0, 1e-12);
+    c = to_cons(p);
+  };
+  U1_ = U_;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::size_t k = idx(i, j);
+      for (int q = 0; q < 4; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
+      positive(U1_[k]);
+    }
+  fill_ghosts(U1_);
+  rhs(U1_, R_, smax, dmax);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::size_t k = idx(i, j);
+      for (int q = 0; q < 4; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
+      positive(U_[k]);
+      if (spec_.cooling && spec_.restitution < 1.0) {
+        // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
+        Primitive p = to_prim(U_[k]);
+        const double nu = p.n * kPi * std::pow(spec_.diameter, 3) / 6.0;
+        const Transport t = spec_.transport_b
+                                ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
+                                : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass, spec_.diameter);
+        const double C = t.cooling / std::pow(p.T, 1.5);
+        const double s = std::sqrt(p.T) / (1.0 + C * dt * std::sqrt(p.T) / (3.0 * p.n));
+        p.T = s * s;
+        U_[k] = to_cons(p);
+      }
+    }
+  time_ += dt;
+  return dt;
+}
+
+void Solver::run_until(double t) {
+  while (time_ < t * (1 - 1e-14)) step(t - time_);
+}
+
+std::array<double, 4> Solver::totals() const {
+  std::array<double, 4> s{0, 0, 0, 0};
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i)
+      for (int q = 0; q < 4; ++q) s[q] += U_[idx(i, j)][q] * spec_.dx * spec_.dy;
+  return s;
+}
+
+std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur, double pr,
+                                    double g, double s) {
+  // Toro (2009) chapter 4: pressure function, Newton iteration for p*, then sampling.
+  const double cl = std::sqrt(g * pl / rl), cr = std::sqrt(g * pr / rr);
+  auto fk = [&](double p, double rk, double pk, double ck, double& df) {
+    if (p > pk) {
+      const double A = 2 / ((g + 1) * rk), B = (g - 1) / (g + 1) * pk, q = std::sqrt(A / (p + B));
+      df = q * (1 - (p - pk) / (2 * (B + p)));
+      return (p - pk) * q;
+    }
+    const double r = std::pow(p / pk, (g - 1) / (2 * g));
+    df = 1 / (rk * ck) * std::pow(p / pk, -(g + 1) / (2 * g));
+    return 2 * ck / (g - 1) * (r - 1);
+  };
+  double p = std::max(1e-12, 0.5 * (pl + pr));
+  for (int it = 0; it < 100; ++it) {
+    double dl, dr;
+    const double f = fk(p, rl, pl, cl, dl) + fk(p, rr, pr, cr, dr) + (ur - ul);
+    const double pn = std::max(1e-12, p - f / (dl + dr));
+    if (std::abs(pn - p) < 1e-14 * p) { p = pn; break; }
+    p = pn;
+  }
+  double dl, dr;
+  const double us = 0.5 * (ul + ur) + 0.5 * (fk(p, rr, pr, cr, dr) - fk(p, rl, pl, cl, dl));
+  const double gm = (g - 1) / (g + 1);
+  if (s <= us) {  // left of the contact
+    if (p > pl) {
+      const double sl = ul - cl * std::sqrt((g + 1) / (2 * g) * p / pl + (g - 1) / (2 * g));
+      if (s <= sl) return {rl, ul, pl};
+      return {rl * (p / pl + gm) / (gm * p / pl + 1), us, p};
+    }
+    const double csl = cl * std::pow(p / pl, (g - 1) / (2 * g));
+    if (s <= ul - cl) return {rl, ul, pl};
+    if (s >= us - csl) return {rl * std::pow(p / pl, 1 / g), us, p};
+    const double r = rl * std::pow(2 / (g + 1) + gm / cl * (ul - s), 2 / (g - 1));
+    return {r, 2 / (g + 1) * (cl + (g - 1) / 2 * ul + s), pl * std::pow(2 / (g + 1) + gm / cl * (ul - s), 2 * g / (g - 1))};
+  }
+  if (p > pr) {
+    const double sr = ur + cr * std::sqrt((g + 1) / (2 * g) * p / pr + (g - 1) / (2 * g));
+    if (s >= sr) return {rr, ur, pr};
+    return {rr * (p / pr + gm) / (gm * p / pr + 1), us, p};
+  }
+  const double csr = cr * std::pow(p / pr, (g - 1) / (2 * g));
+  if (s >= ur + cr) return {rr, ur, pr};
+  if (s <= us + csr) return {rr * std::pow(p / pr, 1 / g), us, p};
+  const double r = rr * std::pow(2 / (g + 1) - gm / cr * (ur - s), 2 / (g - 1));
+  return {r, 2 / (g + 1) * (-cr + (g - 1) / 2 * ur + s), pr * std::pow(2 / (g + 1) - gm / cr * (ur - s), 2 * g / (g - 1))};
+}
+
+}  // namespace granshock::continuum

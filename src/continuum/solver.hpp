@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: MIT
+/// @file The 2-D granular Navier-Stokes solver core (issue #4, in progress): conservative
+/// variables (mass density, momentum, total energy) of smooth inelastic spheres on a uniform
+/// Cartesian grid; MUSCL reconstruction (minmod, primitive variables) with HLLE fluxes using the
+/// granular equation-of-state sound speed; central viscous and heat fluxes; SSP-RK2; collisional
+/// cooling integrated exactly per cell (T stays positive); gravity as a source.
+///
+/// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, or inflow (fixed
+/// state). The wedge (immersed boundary) and the `continuum` command are still to come.
+///
+/// REFERENCES
+/// - A. Harten, P. Lax & B. van Leer, SIAM Rev. 25, 35 (1983); B. Einfeldt, SIAM J. Numer. Anal.
+///   25, 294 (1988): HLLE.
+/// - E. F. Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics (2009): MUSCL, SSP-RK2.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "continuum/closure.hpp"
+
+namespace granshock::continuum {
+
+enum class Boundary { periodic, outflow, wall, inflow };
+
+struct Primitive {
+  double n = 1, u = 0, v = 0, T = 1;  ///< number density, velocity, temperature (energy units)
+};
+
+struct SolverSpec {
+  int nx = 100, ny = 1;
+  double x0 = 0, y0 = 0, dx = 1, dy = 1;  ///< lower-left corner and cell size [sigma]
+  double restitution = 1.0, mass = 1.0, diameter = 1.0;
+  RadialDistribution g0 = RadialDistribution::carnahan_starling;
+  bool transport_b = false;  ///< Garzo-Dufty (set B) instead of set A
+  bool viscous = true;       ///< viscous and heat fluxes (false: granular Euler)
+  bool cooling = true;
+  double gx = 0, gy = 0;     ///< gravity [sigma/tau^2]
+  double cfl = 0.4;
+  std::array<Boundary, 4> bc{Boundary::periodic, Boundary::periodic, Boundary::periodic,
+                             Boundary::periodic};  ///< -x, +x, -y, +y
+  std::array<Primitive, 4> inflow{};                  ///< state for inflow boundaries
+};
+
+class Solver {
+ public:
+  explicit Solver(SolverSpec spec);
+  void set(int i, int j, const Primitive& p);
+  Primitive get(int i, int j) const;
+  /// Advance by one time step (CFL and diffusion limited, at most `dt_max`); returns the step.
+  double step(double dt_max);
+  /// Advance to time t.
+  void run_until(double t);
+  double time() const { return time_; }
+  /// Totals over the interior: mass, x and y momentum, total energy (per unit depth).
+  std::array<double, 4> totals() const;
+  std::uint64_t positivity_fixes() const { return fixes_; }
+  const SolverSpec& spec() const { return spec_; }
+
+ private:
+  using Cons = std::array<double, 4>;  // rho, rho u, rho v, E
+  Cons to_cons(const Primitive& p) const;
+  Primitive to_prim(const Cons& c) const;
+  double pressure(double n, double T) const;
+  double sound_speed(double n, double T) const;
+  void fill_ghosts(std::vector<Cons>& U) const;
+  void rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff) const;
+  std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2); }
+
+  SolverSpec spec_;
+  std::vector<Cons> U_, U1_, R_;
+  double time_ = 0;
+  std::uint64_t fixes_ = 0;
+};
+
+/// Exact solution of the 1-D Riemann problem for an ideal gas with ratio gamma (Toro ch. 4):
+/// density, velocity and pressure at x/t = s for left state (rl, ul, pl) and right (rr, ur, pr).
+std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur, double pr,
+                                    double gamma, double s);
+
+}  // namespace granshock::continuum

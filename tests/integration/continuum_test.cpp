@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// The continuum solver core (issue #4, in progress): homogeneous cooling (validation.md G2),
+// the dilute inviscid shock tube against the exact Riemann solution, and exact conservation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "continuum/solver.hpp"
+#include "md/theory.hpp"
+
+using namespace granshock::continuum;
+namespace th = granshock::md::theory;
+
+// G2: a uniform JR gas cools as T0/(1 + t/t0)^2 with the Haff t0 (no Sonine correction in set A),
+// to 0.5 %; the state stays uniform and at rest.
+TEST(Continuum, HomogeneousCoolingIsHaff) {
+  SolverSpec sp;
+  sp.nx = sp.ny = 4;
+  sp.restitution = 0.9;
+  Solver s(sp);
+  const double phi = 0.05, n = 6 * phi / std::numbers::pi;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) s.set(i, j, {n, 0, 0, 1.0});
+  const double t0 = th::haff_t0(0.9, th::enskog_rate(phi, th::g0_cs(phi), 1.0), false);
+  s.run_until(t0);
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_NEAR(s.get(i, j).T / 0.25, 1.0, 0.005);
+      EXPECT_NEAR(s.get(i, j).n / n, 1.0, 1e-12);
+      EXPECT_EQ(s.get(i, j).u, 0.0);
+    }
+  s.run_until(3 * t0);
+  EXPECT_NEAR(s.get(1, 2).T / (1.0 / 16.0), 1.0, 0.005);
+  EXPECT_EQ(s.positivity_fixes(), 0u);
+}
+
+// Dilute elastic inviscid limit: an ideal gamma = 5/3 gas. Sod's problem at t = 0.2: the L1
+// density error against the exact solution falls with resolution (first order at the shock and
+// contact), and is small at 400 cells.
+TEST(Continuum, DiluteShockTubeMatchesExactRiemann) {
+  auto l1 = [](int nx) {
+    SolverSpec sp;
+    sp.nx = nx;
+    sp.dx = 1.0 / nx;
+    sp.diameter = 1e-3;  // nu ~ 5e-10: Z = 1 to 1e-9, the ideal gas
+    sp.viscous = false;
+    sp.cooling = false;
+    sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::periodic, Boundary::periodic};
+    Solver s(sp);
+    for (int i = 0; i < nx; ++i) {
+      const bool left = (i + 0.5) * sp.dx < 0.5;
+      const double n = left ? 1.0 : 0.125, p = left ? 1.0 : 0.1;
+      s.set(i, 0, {n, 0, 0, p / n});
+    }
+    s.run_until(0.2);
+    double err = 0;
+    for (int i = 0; i < nx; ++i) {
+      const double x = (i + 0.5) * sp.dx;
+      const auto ex = exact_riemann(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 5.0 / 3.0, (x - 0.5) / 0.2);
+      err += std::abs(s.get(i, 0).n - ex[0]) * sp.dx;
+    }
+    return err;
+  };
+  const double e200 = l1(200), e400 = l1(400);
+  EXPECT_LT(e400, 0.006) << e400;
+  EXPECT_GT(e200 / e400, 1.3) << e200 << " " << e400;
+  // the exact solver itself: the star state of Sod's problem with gamma = 5/3 (p* = 0.2930..., u* = 0.8864...)
+  const auto star = exact_riemann(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 5.0 / 3.0, 0.8);
+  EXPECT_GT(star[2], 0.28);
+  EXPECT_LT(star[2], 0.31);
+}
+
+// Periodic, elastic, viscous and heat-conducting: mass, momentum and total energy are conserved
+// to round-off (finite-volume fluxes cancel pairwise).
+TEST(Continuum, PeriodicConservation) {
+  SolverSpec sp;
+  sp.nx = 24;
+  sp.ny = 20;
+  sp.restitution = 1.0;
+  Solver s(sp);
+  for (int j = 0; j < sp.ny; ++j)
+    for (int i = 0; i < sp.nx; ++i) {
+      const double x = 2 * std::numbers::pi * (i + 0.5) / sp.nx, y = 2 * std::numbers::pi * (j + 0.5) / sp.ny;
+      s.set(i, j, {0.1 * (1 + 0.3 * std::sin(x) * std::cos(y)), 0.5 * std::sin(y), 0.3 * std::cos(x),
+                   1.0 + 0.2 * std::cos(x + y)});
+    }
+  const auto t0 = s.totals();
+  for (int k = 0; k < 50; ++k) s.step(1.0);
+  const auto t1 = s.totals();
+  EXPECT_NEAR(t1[0] / t0[0], 1.0, 1e-13);
+  EXPECT_NEAR(t1[1], t0[1], 1e-12 * std::abs(t0[3]));
+  EXPECT_NEAR(t1[2], t0[2], 1e-12 * std::abs(t0[3]));
+  EXPECT_NEAR(t1[3] / t0[3], 1.0, 1e-13);
+  EXPECT_GT(s.time(), 0.0);
+}
