@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "continuum/solver.hpp"
@@ -93,4 +94,36 @@ TEST(Continuum, PeriodicConservation) {
   EXPECT_NEAR(t1[2], t0[2], 1e-12 * std::abs(t0[3]));
   EXPECT_NEAR(t1[3] / t0[3], 1.0, 1e-13);
   EXPECT_GT(s.time(), 0.0);
+}
+
+// A right-moving linear sound wave in the dilute inviscid limit, one period: the L1 error of the
+// density converges at second order away from extrema (minmod clips them; the order asserted
+// is 1.6; measured 1.79 between 64 and 128 cells).
+TEST(Continuum, LinearSoundWaveConvergesAtSecondOrder) {
+  auto error = [](int nx) {
+    SolverSpec sp;
+    sp.nx = nx;
+    sp.dx = 1.0 / nx;
+    sp.diameter = 1e-3;
+    sp.viscous = false;
+    sp.cooling = false;
+    Solver s(sp);
+    const double n0 = 1.0, T0 = 0.6, eps = 1e-4, c = std::sqrt(5.0 / 3.0 * T0);
+    for (int i = 0; i < nx; ++i) {
+      const double d = eps * std::sin(2 * std::numbers::pi * (i + 0.5) / nx);
+      // right-moving acoustic mode of the ideal gas: dn/n = d, du = c d, dT/T = (2/3) d
+      s.set(i, 0, {n0 * (1 + d), c * d, 0, T0 * (1 + 2.0 / 3.0 * d)});
+    }
+    s.run_until(1.0 / c);
+    double err = 0;
+    for (int i = 0; i < nx; ++i)
+      err += std::abs(s.get(i, 0).n - n0 * (1 + eps * std::sin(2 * std::numbers::pi * (i + 0.5) / nx))) / nx;
+    return err / eps;
+  };
+  const double e32 = error(32), e64 = error(64), e128 = error(128);
+  const double order = std::log2(e64 / e128);
+  EXPECT_GT(order, 1.6) << e32 << " " << e64 << " " << e128;
+  std::printf("sound wave L1 errors (relative to amplitude): %.3e %.3e %.3e, order %.2f\n", e32, e64, e128, order);
+  EXPECT_GT(std::log2(e32 / e64), 1.4);
+  EXPECT_LT(e128, 0.01);
 }
