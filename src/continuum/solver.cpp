@@ -24,6 +24,13 @@ Solver::Solver(SolverSpec spec) : spec_(spec) {
   const std::size_t n = static_cast<std::size_t>(spec_.nx + 4) * (spec_.ny + 4);
   U_.assign(n, to_cons(Primitive{}));
   U1_ = R_ = U_;
+  solid_.assign(n, 0);
+  if (spec_.solid_distance) {
+    if (!spec_.solid_normal) throw ConfigError("continuum: a solid needs its surface normal too");
+    for (int j = -2; j < spec_.ny + 2; ++j)
+      for (int i = -2; i < spec_.nx + 2; ++i)
+        solid_[idx(i, j)] = spec_.solid_distance(xc(i), yc(j)) < 0 ? 1 : 0;
+  }
 }
 
 double Solver::pressure(double n, double T) const {
@@ -109,7 +116,26 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       if (!(q.n > 0) || !(q.T > 0)) q = c;  // keep the face state physical
       return q;
     };
-    const Primitive L = recon(P[aa], P[a], P[b], +1.0), Rr = recon(P[a], P[b], P[bb], -1.0);
+    const bool sa = solid_[a] != 0, sb = solid_[b] != 0;
+    Primitive L, Rr;
+    if (sa || sb) {
+      // wall face: the fluid cell's state against its mirror across the solid's surface
+      const std::size_t f = sa ? b : a;
+      const double fx = xc(static_cast<int>(f % (spec_.nx + 4)) - 2), fy = yc(static_cast<int>(f / (spec_.nx + 4)) - 2);
+      const auto [nxs, nys] = spec_.solid_normal(fx, fy);
+      Primitive q = P[f], mq = P[f];
+      const double un = q.u * nxs + q.v * nys;
+      mq.u = q.u - 2 * un * nxs;
+      mq.v = q.v - 2 * un * nys;
+      L = sa ? mq : q;
+      Rr = sa ? q : mq;
+    } else if (solid_[aa] || solid_[bb]) {
+      L = P[a];  // first order next to a wall
+      Rr = P[b];
+    } else {
+      L = recon(P[aa], P[a], P[b], +1.0);
+      Rr = recon(P[a], P[b], P[bb], -1.0);
+    }
     auto phys = [&](const Primitive& q, Cons& F, double& un, double& c) {
       const double p = pressure(q.n, q.T), rho = m * q.n;
       un = dir == 0 ? q.u : q.v;
@@ -130,7 +156,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       else if (sR <= 0) F[k] = FR[k];
       else F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
     }
-    if (spec_.viscous) {
+    if (spec_.viscous && !sa && !sb) {
       const Primitive& pa = P[a];
       const Primitive& pb = P[b];
       Primitive f{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
@@ -162,6 +188,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   };
   for (int j = 0; j < ny; ++j)
     for (int i = -1; i < nx; ++i) {
+      if (solid_[idx(i, j)] && solid_[idx(i + 1, j)]) continue;
       const Cons F = face_flux(idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
                                idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy);
       for (int k = 0; k < 4; ++k) {
@@ -172,6 +199,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   if (ny > 1)
     for (int j = -1; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
+        if (solid_[idx(i, j)] && solid_[idx(i, j + 1)]) continue;
         const Cons G = face_flux(idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j),
                                  idx(i + 1, j), idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx);
         for (int k = 0; k < 4; ++k) {
@@ -213,6 +241,7 @@ double Solver::step(double dt_max) {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::size_t k = idx(i, j);
+      if (solid_[k]) continue;
       for (int q = 0; q < 4; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
       positive(U1_[k]);
     }
@@ -221,6 +250,7 @@ double Solver::step(double dt_max) {
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::size_t k = idx(i, j);
+      if (solid_[k]) continue;
       for (int q = 0; q < 4; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
       positive(U_[k]);
       if (spec_.cooling && spec_.restitution < 1.0) {

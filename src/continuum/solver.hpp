@@ -15,6 +15,8 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <utility>
 #include <vector>
 
 #include "continuum/closure.hpp"
@@ -40,6 +42,12 @@ struct SolverSpec {
   std::array<Boundary, 4> bc{Boundary::periodic, Boundary::periodic, Boundary::periodic,
                              Boundary::periodic};  ///< -x, +x, -y, +y
   std::array<Primitive, 4> inflow{};                  ///< state for inflow boundaries
+  /// Immersed solid (the wedge): signed distance to its surface (< 0 inside) and the outward unit
+  /// normal at a point. Cells whose centre is inside are solid; faces between fluid and solid
+  /// cells are impermeable, free-slip and adiabatic walls along the solid's true normal (the
+  /// fluid state against its mirror image). Empty: no solid.
+  std::function<double(double, double)> solid_distance;
+  std::function<std::pair<double, double>(double, double)> solid_normal;
 };
 
 class Solver {
@@ -47,6 +55,9 @@ class Solver {
   explicit Solver(SolverSpec spec);
   void set(int i, int j, const Primitive& p);
   Primitive get(int i, int j) const;
+  bool solid(int i, int j) const { return solid_[idx(i, j)] != 0; }
+  double xc(int i) const { return spec_.x0 + (i + 0.5) * spec_.dx; }
+  double yc(int j) const { return spec_.y0 + (j + 0.5) * spec_.dy; }
   /// Advance by one time step (CFL and diffusion limited, at most `dt_max`); returns the step.
   double step(double dt_max);
   /// Advance to time t.
@@ -69,6 +80,7 @@ class Solver {
 
   SolverSpec spec_;
   std::vector<Cons> U_, U1_, R_;
+  std::vector<std::uint8_t> solid_;
   double time_ = 0;
   std::uint64_t fixes_ = 0;
 };

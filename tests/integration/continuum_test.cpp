@@ -8,9 +8,12 @@
 #include <numbers>
 
 #include "continuum/solver.hpp"
+#include "fields/shock.hpp"
+#include "md/prism.hpp"
 #include "md/theory.hpp"
 
 using namespace granshock::continuum;
+using granshock::Vec3;
 namespace th = granshock::md::theory;
 
 // G2: a uniform JR gas cools as T0/(1 + t/t0)^2 with the Haff t0 (no Sonine correction in set A),
@@ -126,4 +129,100 @@ TEST(Continuum, LinearSoundWaveConvergesAtSecondOrder) {
   std::printf("sound wave L1 errors (relative to amplitude): %.3e %.3e %.3e, order %.2f\n", e32, e64, e128, order);
   EXPECT_GT(std::log2(e32 / e64), 1.4);
   EXPECT_LT(e128, 0.01);
+}
+
+// validation.md D2 in the continuum: uniform dilute elastic inviscid inflow at Mach 8 onto a 15
+// degree wedge (an immersed solid on the Cartesian grid, free-slip walls). The attached oblique
+// shock's angle, fitted 10-40 sigma below the tip, against theta-beta-M.
+TEST(Continuum, ObliqueShockOnImmersedWedge) {
+  const double theta = 15.0 * std::numbers::pi / 180.0, M = 8.0, T = 1.0;
+  const double c = std::sqrt(5.0 / 3.0 * T), U = M * c;
+  const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 60.0, theta, {});
+  SolverSpec sp;
+  sp.dx = sp.dy = 0.5;
+  sp.x0 = -40;
+  sp.y0 = -50;
+  sp.nx = 160;
+  sp.ny = 120;
+  sp.diameter = 1e-3;
+  sp.viscous = false;
+  sp.cooling = false;
+  sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
+  sp.inflow[3] = {1.0, 0.0, -U, T};
+  sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
+  sp.solid_normal = [&](double x, double y) {
+    const Vec3 n = w.contact_normal({x, y, 0.0});
+    return std::pair{n.x, n.y};
+  };
+  Solver s(sp);
+  for (int j = 0; j < sp.ny; ++j)
+    for (int i = 0; i < sp.nx; ++i) s.set(i, j, {1.0, 0.0, -U, T});
+  s.run_until(3.0 * 60.0 / U);
+  // fields for the shock locator
+  granshock::fields::FieldSet fs;
+  fs.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
+  fs.count.assign(fs.grid.size(), 1.0);
+  granshock::fields::Field ux{"ux", "", {}, {}}, uy{"uy", "", {}, {}}, nu{"volume_fraction", "", {}, {}},
+      Tf{"T", "", {}, {}}, mach{"mach_ideal", "", {}, {}};
+  for (int j = 0; j < sp.ny; ++j)
+    for (int i = 0; i < sp.nx; ++i) {
+      const auto p = s.get(i, j);
+      const bool solid = s.solid(i, j);
+      const double nan = std::nan("");
+      ux.value.push_back(solid ? nan : p.u);
+      uy.value.push_back(solid ? nan : p.v);
+      nu.value.push_back(solid ? nan : p.n);
+      Tf.value.push_back(solid ? nan : p.T);
+      mach.value.push_back(solid ? nan : std::hypot(p.u, p.v) / std::sqrt(5.0 / 3.0 * p.T));
+      if (solid) fs.count[static_cast<std::size_t>(j) * sp.nx + i] = 0;
+    }
+  fs.fields = {ux, uy, nu, Tf, mach};
+  const double beta = granshock::fields::oblique_shock_beta(M, theta, 5.0 / 3.0) * 180 / std::numbers::pi;
+  const auto n_rh = granshock::fields::normal_shock(M * std::sin(beta * std::numbers::pi / 180), 5.0 / 3.0);
+  for (int side : {1, -1}) {
+    const auto f = granshock::fields::locate_shock(fs, "mach_ideal", 0.0, -40.0, -10.0, side);
+    const double angle = f.angle * 180 / std::numbers::pi;
+    std::printf("side %d: shock angle %.3f deg (theory %.3f), density ratio %.3f (RH %.3f), rms %.2f\n", side,
+                angle, beta, f.density_ratio, n_rh.density_ratio, f.rms);
+    EXPECT_NEAR(angle, beta, 0.5);  // the band; measured 22.83 vs 22.87 degrees
+    // The jump is sampled 1.5-3.5 sigma behind a front smeared over ~3 cells, in a layer only
+    // ~8 cells wide next to the staircase wall: a 10 % band (measured -5.6 %). The exact jump is
+    // tested in 1-D below.
+    EXPECT_NEAR(f.density_ratio / n_rh.density_ratio, 1.0, 0.10);
+  }
+  EXPECT_EQ(s.positivity_fixes(), 0u);
+}
+
+// validation.md D1: a shock reflected from a wall brings gas arriving at u = (2 c1/(gamma+1))
+// (M - 1/M) to rest; the shocked state obeys Rankine-Hugoniot at Mach M within 0.5 %.
+TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
+  for (double M : {2.0, 3.0, 7.0}) {
+    const double g = 5.0 / 3.0, T1 = 1.0, c1 = std::sqrt(g * T1), u = 2 * c1 / (g + 1) * (M - 1 / M);
+    SolverSpec sp;
+    sp.nx = 400;
+    sp.dx = 0.05;
+    sp.diameter = 1e-3;
+    sp.viscous = false;
+    sp.cooling = false;
+    sp.bc = {Boundary::inflow, Boundary::wall, Boundary::periodic, Boundary::periodic};
+    sp.inflow[0] = {1.0, u, 0.0, T1};
+    Solver s(sp);
+    for (int i = 0; i < sp.nx; ++i) s.set(i, 0, {1.0, u, 0.0, T1});
+    const auto rh = granshock::fields::normal_shock(M, g);
+    const double w = c1 * M - u;  // shock speed (leftward) in the lab frame
+    const double t = 0.6 * sp.nx * sp.dx / w;
+    s.run_until(t);
+    // average over the middle of the shocked region (away from the wall and the front)
+    const double x_front = sp.nx * sp.dx - w * t;
+    double rho = 0, T = 0;
+    int n = 0;
+    for (int i = 0; i < sp.nx; ++i) {
+      const double x = (i + 0.5) * sp.dx;
+      if (x < x_front + 0.25 * (sp.nx * sp.dx - x_front) || x > sp.nx * sp.dx - 0.25 * (sp.nx * sp.dx - x_front)) continue;
+      rho += s.get(i, 0).n, T += s.get(i, 0).T, ++n;
+    }
+    rho /= n, T /= n;
+    EXPECT_NEAR(rho / rh.density_ratio, 1.0, 0.005) << "M = " << M;
+    EXPECT_NEAR(T / rh.temperature_ratio, 1.0, 0.005) << "M = " << M;
+  }
 }
