@@ -54,3 +54,9 @@ add_test(NAME cli_analysis_commands
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_commands.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/analysis)
 set_tests_properties(cli_analysis_commands PROPERTIES PASS_REGULAR_EXPRESSION "analysis commands and figure OK")
+
+# granshock continuum on the oblique-shock case, analysed by granshock shock.
+add_test(NAME cli_continuum_oblique_shock
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum)
+set_tests_properties(cli_continuum_oblique_shock PROPERTIES PASS_REGULAR_EXPRESSION "continuum oblique shock OK")

@@ -19,6 +19,7 @@
 #include "fields/analysis.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
+#include "wedge/continuum_run.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::app {
@@ -35,15 +36,18 @@ std::pair<double, double> parse_point(const std::string& s, const char* opt) {
   }
 }
 
-// The wedge a fields file was made for, from its stored config (MD or continuum wedge runs).
-std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& path) {
+// The wedge a fields file was made for, from the [wedge] table of its stored config (MD or
+// continuum runs). Only the geometry keys are read.
+std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/) {
   if (config.empty()) return nullptr;
   try {
-    Config cfg = Config::parse(config, path + ":config");
-    if (!wedge::is_wedge_config(cfg)) return nullptr;
-    const auto wc = wedge::parse_wedge_config(cfg);
-    return std::make_unique<md::Prism2D>(std::get<md::Prism2D>(wc.spec.obstacles.back()));
-  } catch (const Error&) {
+    const toml::table t = toml::parse(config);
+    const toml::table* w = t["wedge"].as_table();
+    if (!w) return nullptr;
+    const double H = (*w)["height"].value_or(100.0), a = (*w)["half_angle_deg"].value_or(15.0),
+                 x0 = (*w)["apex_x"].value_or(0.0);
+    return std::make_unique<md::Prism2D>(md::make_wedge({x0, 0.0}, H, a * std::numbers::pi / 180.0, {}));
+  } catch (const toml::parse_error&) {
     return nullptr;
   }
 }
@@ -320,6 +324,29 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 }  // namespace granshock::app
 
 namespace granshock::app {
+
+void add_continuum_command(CLI::App& app, std::function<void()>& run) {
+  struct Opts { std::string config, out; std::vector<std::string> sets; bool quiet = false; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("continuum", "Jenkins-Richman granular Navier-Stokes on the wedge, to steady state");
+  c->add_option("config", o->config, "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)")->required();
+  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)");
+  c->add_option("--out", o->out, "Output directory")->required();
+  c->add_flag("--quiet", o->quiet, "No progress line");
+  c->callback([o, &run] {
+    run = [o] {
+      Config cfg = Config::load(o->config, o->sets);
+      if (!wedge::is_continuum_config(cfg))
+        throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
+      const auto s = wedge::run_continuum(cfg, o->out, o->quiet);
+      fmt::print("granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} cell-updates/s, "
+                 "{} positivity fallbacks; wrote {}/fields.h5\n",
+                 s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
+                 s["time_final_s"].get<double>(), s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN,
+                 s["cell_updates_per_second"].get<double>(), s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
+    };
+  });
+}
 
 void add_figures_command(CLI::App& app, std::function<void()>& run) {
   struct Opts { std::vector<std::string> runs; std::string out; };

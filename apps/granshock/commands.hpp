@@ -11,4 +11,6 @@ void add_md_command(CLI::App& app, std::function<void()>& run);
 void add_analysis_commands(CLI::App& app, std::function<void()>& run);
 /// Adds `figures` (runs python/granshock/figures.py with Debian's /usr/bin/python3).
 void add_figures_command(CLI::App& app, std::function<void()>& run);
+/// Adds `continuum`.
+void add_continuum_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

@@ -118,6 +118,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     };
     const bool sa = solid_[a] != 0, sb = solid_[b] != 0;
     Primitive L, Rr;
+    double wall_heat = 0.0, wall_heat_sign = 0.0;
     if (sa || sb) {
       // wall face: the fluid cell's state against its mirror across the solid's surface
       const std::size_t f = sa ? b : a;
@@ -129,6 +130,9 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       mq.v = q.v - 2 * un * nys;
       L = sa ? mq : q;
       Rr = sa ? q : mq;
+      wall_heat = spec_.wall_heat_coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) /
+                  std::sqrt(spec_.mass) * std::abs(dir == 0 ? nxs : nys);
+      wall_heat_sign = sa ? -1.0 : 1.0;  // energy leaves the fluid through the face
     } else if (solid_[aa] || solid_[bb]) {
       L = P[a];  // first order next to a wall
       Rr = P[b];
@@ -156,6 +160,8 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       else if (sR <= 0) F[k] = FR[k];
       else F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
     }
+    // the face flux is positive toward b: heat into a solid b is +q, into a solid a is -q
+    F[3] += wall_heat_sign * wall_heat;
     if (spec_.viscous && !sa && !sb) {
       const Primitive& pa = P[a];
       const Primitive& pb = P[b];
@@ -272,6 +278,14 @@ double Solver::step(double dt_max) {
 
 void Solver::run_until(double t) {
   while (time_ < t * (1 - 1e-14)) step(t - time_);
+}
+
+std::vector<double> Solver::row_mass_flux() const {
+  std::vector<double> f(spec_.ny, 0.0);
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i)
+      if (!solid_[idx(i, j)]) f[j] += U_[idx(i, j)][2] * spec_.dx;
+  return f;
 }
 
 std::array<double, 4> Solver::totals() const {

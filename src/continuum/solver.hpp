@@ -48,6 +48,8 @@ struct SolverSpec {
   /// fluid state against its mirror image). Empty: no solid.
   std::function<double(double, double)> solid_distance;
   std::function<std::pair<double, double>(double, double)> solid_normal;
+  /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (physics.md 5.2); 0: adiabatic.
+  double wall_heat_coefficient = 0.0;
 };
 
 class Solver {
@@ -66,6 +68,8 @@ class Solver {
   /// Totals over the interior: mass, x and y momentum, total energy (per unit depth).
   std::array<double, 4> totals() const;
   std::uint64_t positivity_fixes() const { return fixes_; }
+  /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.
+  std::vector<double> row_mass_flux() const;
   const SolverSpec& spec() const { return spec_; }
 
  private:

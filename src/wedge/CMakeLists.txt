@@ -1,2 +1,2 @@
-add_library(granshock_wedge wedge.cpp)
-target_link_libraries(granshock_wedge PUBLIC granshock_md granshock_fields)
+add_library(granshock_wedge wedge.cpp continuum_run.cpp)
+target_link_libraries(granshock_wedge PUBLIC granshock_md granshock_fields granshock_continuum)

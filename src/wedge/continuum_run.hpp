@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock continuum CONFIG.toml --out DIR` (issue #4, in progress): the 2-D
+/// Jenkins-Richman solver on the paper's wedge geometry, run to a steady state (horizontally
+/// averaged mass flux constant to a tolerance, 1e-4 by default: the paper's criterion), writing
+/// fields.h5 in the MD schema, residuals.csv and summary.json.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+#include "core/config.hpp"
+
+namespace granshock::wedge {
+
+/// True if the config is a continuum config (it has a [continuum] table).
+bool is_continuum_config(const Config& cfg);
+nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet);
+
+}  // namespace granshock::wedge

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# `granshock continuum` on the oblique-shock validation case: reaches a steady state, writes the
+# MD schema, and `granshock shock` finds the theta-beta-M angle within 0.5 degrees. Bad input is
+# refused naming the key.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+"$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/run" > "$OUT/log.txt"
+grep -q "granshock continuum: steady" "$OUT/log.txt"
+"$GS" shock "$OUT/run/fields.h5" --out "$OUT/shock.json" > /dev/null
+if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set inflow.volume_fraction=0.7 --out "$OUT/bad" 2> "$OUT/err.txt"; then
+  echo "FAIL: volume fraction 0.7 accepted"; exit 1; fi
+grep -q "inflow.volume_fraction" "$OUT/err.txt"
+if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=20 --out "$OUT/bad" 2> "$OUT/err2.txt"; then
+  echo "FAIL: a grid too coarse for the wedge accepted"; exit 1; fi
+grep -q "continuum.cell" "$OUT/err2.txt"
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+s = json.load(open(f"{out}/shock.json"))
+theory = s["ideal_gas_angle_deg"]
+for side in ("angle_left_deg", "angle_right_deg"):
+    assert abs(s[side] - theory) < 0.5, (side, s[side], theory)
+summ = json.load(open(f"{out}/run/summary.json"))
+assert summ["steady"] and summ["final_residual"] < 1e-4 and summ["positivity_fallbacks"] == 0, summ
+print(f"continuum oblique shock OK: {s['angle_left_deg']:.2f}/{s['angle_right_deg']:.2f} vs {theory:.2f} deg")
+PY
