@@ -166,7 +166,11 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       const Primitive& pa = P[a];
       const Primitive& pb = P[b];
       Primitive f{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
-      const Transport t = transport(f);
+      Transport t = transport(f);
+      if (f.n < spec_.vacuum_density) {
+        const double r = f.n / spec_.vacuum_density, r2 = r * r;
+        t.shear *= r2; t.bulk *= r2; t.conductivity *= r2; t.mu_n *= r2;
+      }
       const double hn = dir == 0 ? spec_.dx : spec_.dy;
       // normal derivatives across the face, tangential ones averaged from both cells
       const double dn_u = (pb.u - pa.u) / hn, dn_v = (pb.v - pa.v) / hn, dn_T = (pb.T - pa.T) / hn,

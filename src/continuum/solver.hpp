@@ -50,6 +50,10 @@ struct SolverSpec {
   std::function<std::pair<double, double>(double, double)> solid_normal;
   /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (physics.md 5.2); 0: adiabatic.
   double wall_heat_coefficient = 0.0;
+  /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where
+  /// the mean free path exceeds the grid the continuum fluxes are meaningless, and their explicit
+  /// time-step limit (diffusivity ~ 1/n) would stall the run in the near-vacuum wake. 0: off.
+  double vacuum_density = 0.0;
 };
 
 class Solver {

@@ -38,6 +38,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const std::string g0s = cont.get_choice("g0", "carnahan_starling", {"carnahan_starling", "bougie", "lun_savage"});
   const bool viscous = cont.get_bool("viscous", true);
   const double cfl = cont.get_double("cfl", 0.4, "-", 0.01, 1.0);
+  const double vacuum = cont.get_double("vacuum_fraction", 0.2, "-", 0.0, 1.0);
 
   Section cell = cfg.section("cell");
   const double width = cell.get_double("width", 160.0, "sigma", 2.0);
@@ -143,6 +144,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     return std::pair{n.x, n.y};
   };
   sp.wall_heat_coefficient = C_w;
+  sp.vacuum_density = vacuum * n_in;
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n_in, 0.0, -U, T_in});
