@@ -149,37 +149,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n_in, 0.0, -U, T_in});
 
-  // ---- to steady state
-  Progress progress(!quiet && progress_on);
-  std::string residuals = "# time [s], residual = max over rows |F(t) - F(t - dt_check)| / mean |F|\ntime_s,residual,steps\n";
-  std::vector<double> last = s.row_mass_flux();
-  double residual = INFINITY, t_check = check_s / tau;
-  std::uint64_t steps = 0;
-  const double t_max = max_time_s / tau;
-  bool steady = false;
-  while (s.time() < t_max) {
-    s.step(t_check - s.time());
-    ++steps;
-    if (s.time() >= t_check * (1 - 1e-12)) {
-      const auto now = s.row_mass_flux();
-      double mean = 0, dmax = 0;
-      for (std::size_t j = 0; j < now.size(); ++j) mean += std::abs(now[j]) / now.size();
-      for (std::size_t j = 0; j < now.size(); ++j) dmax = std::max(dmax, std::abs(now[j] - last[j]));
-      residual = mean > 0 ? dmax / mean : INFINITY;
-      residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
-      last = now;
-      t_check += check_s / tau;
-      progress.update(s.time() / t_max, fmt::format("t = {:.3f} s, residual {:.2e}", s.time() * tau, residual));
-      if (residual < tol && s.time() > 2.0 * (inlet + H + outlet) / std::max(U, 1e-9)) {
-        steady = true;
-        break;
-      }
-    }
-  }
-  progress.finish();
-  write_text_atomic(out / "residuals.csv", residuals);
-
-  // ---- fields in the MD schema
+  // ---- fields in the MD schema (also for the last good state of a diverging run)
+  auto write_fields_of = [&](const cs::Solver& st, const std::filesystem::path& path) {
   fields::FieldSet fs;
   fs.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
   const std::size_t nb = fs.grid.size();
@@ -194,9 +165,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) {
       const std::size_t k = static_cast<std::size_t>(j) * sp.nx + i;
-      fs.fields[16].value[k] = s.solid(i, j) ? 1.0 : 0.0;
-      if (s.solid(i, j)) continue;
-      const auto p = s.get(i, j);
+      fs.fields[16].value[k] = st.solid(i, j) ? 1.0 : 0.0;
+      if (st.solid(i, j)) continue;
+      const auto p = st.get(i, j);
       fs.count[k] = 1.0;
       const double nu = p.n * std::numbers::pi / 6.0, g = cs::g0(sp.g0, nu), dg = cs::dg0_dnu(sp.g0, nu), kk = 2 * (1 + e);
       const double Z = 1 + kk * nu * g, c = std::sqrt(p.T * (Z + kk * nu * (g + nu * dg) + 2.0 / 3.0 * Z * Z));
@@ -206,9 +177,51 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                             std::sqrt(5.0 / 3.0 * p.T) * vu, speed / c, speed / std::sqrt(5.0 / 3.0 * p.T)};
       for (int f = 0; f < 16; ++f) fs.fields[f].value[k] = v[f];
     }
-  fields::write_fields((out / "fields.h5").string(), fs, effective,
+  fields::write_fields(path.string(), fs, effective,
                        fmt::format("granshock {} ({}) continuum, transport set {}", kVersion, kGitDescribe, transport),
                        0.0, 1.0);
+  };
+
+  // ---- to steady state
+  Progress progress(!quiet && progress_on);
+  std::string residuals = "# time [s], residual = max over rows |F(t) - F(t - dt_check)| / mean |F|\ntime_s,residual,steps\n";
+  std::vector<double> last = s.row_mass_flux();
+  double residual = INFINITY, t_check = check_s / tau;
+  std::uint64_t steps = 0;
+  const double t_max = max_time_s / tau;
+  bool steady = false;
+  cs::Solver last_good = s;  // the state at the last residual check, kept for a diverging run
+  while (s.time() < t_max) {
+    try {
+      s.step(t_check - s.time());
+    } catch (const SimulationError& err) {
+      write_fields_of(last_good, out / "fields.h5");
+      write_text_atomic(out / "residuals.csv", residuals);
+      throw SimulationError(fmt::format("{}; the last good state (t = {:.6g} s) is in {}", err.what(),
+                                        last_good.time() * tau, (out / "fields.h5").string()));
+    }
+    ++steps;
+    if (s.time() >= t_check * (1 - 1e-12)) {
+      const auto now = s.row_mass_flux();
+      double mean = 0, dmax = 0;
+      for (std::size_t j = 0; j < now.size(); ++j) mean += std::abs(now[j]) / now.size();
+      for (std::size_t j = 0; j < now.size(); ++j) dmax = std::max(dmax, std::abs(now[j] - last[j]));
+      residual = mean > 0 ? dmax / mean : INFINITY;
+      residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
+      last = now;
+      last_good = s;
+      t_check += check_s / tau;
+      progress.update(s.time() / t_max, fmt::format("t = {:.3f} s, residual {:.2e}", s.time() * tau, residual));
+      if (residual < tol && s.time() > 2.0 * (inlet + H + outlet) / std::max(U, 1e-9)) {
+        steady = true;
+        break;
+      }
+    }
+  }
+  progress.finish();
+  write_text_atomic(out / "residuals.csv", residuals);
+
+  write_fields_of(s, out / "fields.h5");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   nlohmann::ordered_json j;
   j["granshock_version"] = kVersion;
