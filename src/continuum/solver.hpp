@@ -72,6 +72,9 @@ class Solver {
   /// Totals over the interior: mass, x and y momentum, total energy (per unit depth).
   std::array<double, 4> totals() const;
   std::uint64_t positivity_fixes() const { return fixes_; }
+  /// The equation of state p = n T [1 + 2(1+e) nu g0] and its adiabatic sound speed (physics.md 4).
+  double pressure(double n, double T) const;
+  double sound_speed(double n, double T) const;
   /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.
   std::vector<double> row_mass_flux() const;
   const SolverSpec& spec() const { return spec_; }
@@ -80,8 +83,6 @@ class Solver {
   using Cons = std::array<double, 4>;  // rho, rho u, rho v, E
   Cons to_cons(const Primitive& p) const;
   Primitive to_prim(const Cons& c) const;
-  double pressure(double n, double T) const;
-  double sound_speed(double n, double T) const;
   void fill_ghosts(std::vector<Cons>& U) const;
   void rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff) const;
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2); }

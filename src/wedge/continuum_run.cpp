@@ -128,11 +128,10 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   sp.nx = static_cast<int>(std::round(width / h));
   sp.ny = static_cast<int>(std::round((inlet - sp.y0) / h));
   double U = U_ms / vu;
-  if (mach_in > 0) {  // speed from the Mach number with the dense sound speed of the inlet state
-    const double nu = nu_in;
-    const double g = cs::g0(sp.g0, nu), dg = cs::dg0_dnu(sp.g0, nu), k = 2 * (1 + e);
-    const double Z = 1 + k * nu * g, c = std::sqrt(T_in * (Z + k * nu * (g + nu * dg) + 2.0 / 3.0 * Z * Z));
-    U = mach_in * c;
+  if (mach_in > 0) {  // the speed from the Mach number, with the inlet's dense sound speed
+    cs::SolverSpec one = sp;
+    one.nx = one.ny = 1;
+    U = mach_in * cs::Solver(one).sound_speed(n_in, T_in);
   }
   const cs::Boundary side_bc = sides == "periodic" ? cs::Boundary::periodic : sides == "walls" ? cs::Boundary::wall : cs::Boundary::outflow;
   sp.bc = {side_bc, side_bc, cs::Boundary::outflow, cs::Boundary::inflow};
@@ -169,8 +168,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       if (st.solid(i, j)) continue;
       const auto p = st.get(i, j);
       fs.count[k] = 1.0;
-      const double nu = p.n * std::numbers::pi / 6.0, g = cs::g0(sp.g0, nu), dg = cs::dg0_dnu(sp.g0, nu), kk = 2 * (1 + e);
-      const double Z = 1 + kk * nu * g, c = std::sqrt(p.T * (Z + kk * nu * (g + nu * dg) + 2.0 / 3.0 * Z * Z));
+      const double nu = p.n * std::numbers::pi / 6.0;
+      const double c = st.sound_speed(p.n, p.T), Z = st.pressure(p.n, p.T) / (p.n * p.T);
       const double speed = std::hypot(p.u, p.v);
       const double v[16] = {nu, nu * 1.5 * gap, p.u * vu, p.v * vu, 0.0, p.T * vu * vu, p.T * vu * vu, p.T * vu * vu,
                             p.T * vu * vu, p.T * vu * vu, p.n * p.T * p_unit, p.n * p.T * (Z - 1) * p_unit, c * vu,
