@@ -2,7 +2,8 @@
 # Each installs missing Debian packages (scripts/install-deps.sh), configures and builds.
 BUILD ?= build
 JOBS ?= $(shell nproc)
-CMAKE_FLAGS ?=
+# Warnings are errors for everyone, CI included.
+CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
 .PHONY: deps build demo test bench clean
 

@@ -14,6 +14,22 @@ double UnitsParams::time_unit() const {
   return time_s > 0 ? time_s : std::sqrt(sigma_m / g_m_s2);
 }
 
+std::string parse_meta(Config& cfg) {
+  Section meta = cfg.section("meta");
+  meta.get_string("reference", "");
+  return meta.get_string("description", "");
+}
+
+UnitsParams parse_units(Config& cfg, bool with_time) {
+  UnitsParams u;
+  Section s = cfg.section("units");
+  u.sigma_m = s.get_double("sigma", u.sigma_m, "m", 1e-12);
+  u.g_m_s2 = s.get_double("g", u.g_m_s2, "m/s^2", 1e-12);
+  if (with_time) u.time_s = s.get_double("time", 0.0, "s", 0.0);
+  u.mass_kg = s.get_double("mass", u.mass_kg, "kg", 1e-30);
+  return u;
+}
+
 ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
   ContactLaw law;
   law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
@@ -30,18 +46,8 @@ ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
 
 MdConfig parse_md_config(Config& cfg) {
   MdConfig c;
-  {
-    Section meta = cfg.section("meta");
-    c.description = meta.get_string("description", "");
-    meta.get_string("reference", "");
-  }
-  {
-    Section u = cfg.section("units");
-    c.units.sigma_m = u.get_double("sigma", c.units.sigma_m, "m", 1e-12);
-    c.units.g_m_s2 = u.get_double("g", c.units.g_m_s2, "m/s^2", 1e-12);
-    c.units.time_s = u.get_double("time", 0.0, "s", 0.0);
-    c.units.mass_kg = u.get_double("mass", c.units.mass_kg, "kg", 1e-30);
-  }
+  c.description = parse_meta(cfg);
+  c.units = parse_units(cfg, true);
   SystemSpec& sp = c.spec;
   Section p = cfg.section("particles");
   sp.diameter = p.get_double("diameter", 1.0, "sigma", 1e-9);

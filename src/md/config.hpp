@@ -50,6 +50,12 @@ struct MdConfig {
   std::string effective_toml;
 };
 
+/// [meta]: returns the description (the reference is read so that it is a known key).
+std::string parse_meta(Config& cfg);
+/// [units]: sigma [m], g [m/s^2], mass [kg] and, if `with_time`, an explicit time unit [s]
+/// (homogeneous boxes); otherwise tau = sqrt(sigma/g).
+UnitsParams parse_units(Config& cfg, bool with_time);
+
 /// The Walton keys of one contact type (restitution, friction, tangential_restitution,
 /// restitution_law, bizon_v0) in `s`, with defaults from `def`.
 ContactLaw parse_contact_law(Section& s, const ContactLaw& def);

@@ -14,6 +14,7 @@
 #include "fields/accumulator.hpp"
 #include "fields/analysis.hpp"
 #include "granshock/version.hpp"
+#include "md/config.hpp"
 #include "md/prism.hpp"
 
 namespace granshock::wedge {
@@ -23,14 +24,10 @@ bool is_continuum_config(const Config& cfg) { return cfg.has_table("continuum");
 nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet) {
   namespace cs = continuum;
   const auto wall_start = std::chrono::steady_clock::now();
-  Section meta = cfg.section("meta");
-  const std::string description = meta.get_string("description", "");
-  meta.get_string("reference", "");
-  Section units = cfg.section("units");
-  const double sigma_m = units.get_double("sigma", 1.2e-3, "m", 1e-12);
-  const double g_units = units.get_double("g", 9.8, "m/s^2", 1e-12);
-  const double mass_kg = units.get_double("mass", 7.1e-6, "kg", 1e-30);
-  const double tau = std::sqrt(sigma_m / g_units), vu = sigma_m / tau;
+  const std::string description = md::parse_meta(cfg);
+  const md::UnitsParams units = md::parse_units(cfg, false);
+  const double sigma_m = units.sigma_m, g_units = units.g_m_s2, mass_kg = units.mass_kg;
+  const double tau = units.time_unit(), vu = units.velocity_unit();
 
   Section cont = cfg.section("continuum");
   const double h = cont.get_double("cell", 1.0, "sigma", 0.05);

@@ -53,18 +53,8 @@ Vec3 InflowSampler::position(Rng& rng) const {
 
 WedgeConfig parse_wedge_config(Config& cfg) {
   WedgeConfig c;
-  {
-    Section meta = cfg.section("meta");
-    c.description = meta.get_string("description", "");
-    meta.get_string("reference", "");
-  }
-  {
-    Section u = cfg.section("units");
-    c.units.sigma_m = u.get_double("sigma", 1.2e-3, "m", 1e-12);
-    c.units.g_m_s2 = u.get_double("g", 9.8, "m/s^2", 1e-12);
-    c.units.time_s = 0.0;
-    c.units.mass_kg = u.get_double("mass", 7.1e-6, "kg", 1e-30);
-  }
+  c.description = md::parse_meta(cfg);
+  c.units = md::parse_units(cfg, false);
   Section cell = cfg.section("cell");
   c.width = cell.get_double("width", 160.0, "sigma", 2.0);
   c.gap = cell.get_double("gap", 1.6, "sigma", 0.0);

@@ -84,8 +84,8 @@ progress = false
 }
 
 // B2. Rough spheres with constant tangential restitution beta = 0.35 (mu huge, so every contact
-// sticks), e = 0.9. phi = 0.02 keeps L = 42 sigma below L_c/2 (L_c ~ 83 sigma for this
-// dissipation; validation.md B), with N = 2916 (fcc 4 * 9^3).
+// sticks), e = 0.9. At phi = 0.02, N = 2916 (fcc 4 * 9^3) gives L = 42.4 sigma, about L_c/2 =
+// 41.8 sigma for this dissipation (lambda = 5.6 sigma, L_c = 14.9 lambda; validation.md B).
 TEST(Cooling, RoughSpheresAsymptoticRatioAndDecay) {
   const double phi = 0.02, e = 0.9, beta = 0.35;
   const auto c = th::rough_cooling(e, beta);
