@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps build demo test bench clean
+.PHONY: deps build paper paper-quick demo test bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -14,7 +14,17 @@ build: deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
 	@cmake --build $(BUILD) -j $(JOBS)
 
-# The main job. For now: the engine's validation run (elastic hard spheres, equation of state).
+# The main job: the paper end to end (MD series, continuum, analysis, figures, report), about
+# 3 minutes; `make paper-quick` is the under-2-minute first look.
+paper: build
+	./$(BUILD)/granshock paper --out out/paper
+	@echo "report: out/paper/report.html (and report.md, report.json)"
+
+paper-quick: build
+	./$(BUILD)/granshock paper --quick --out out/paper-quick
+	@echo "report: out/paper-quick/report.html (and report.md, report.json)"
+
+# The engine's validation run (elastic hard spheres, equation of state).
 demo: build
 	./$(BUILD)/granshock md configs/box.toml --out out/box
 	@/usr/bin/python3 python/granshock/report_box.py out/box

@@ -60,3 +60,9 @@ add_test(NAME cli_continuum_oblique_shock
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum)
 set_tests_properties(cli_continuum_oblique_shock PROPERTIES PASS_REGULAR_EXPRESSION "continuum oblique shock OK")
+
+# granshock paper --quick: the whole reproduction with its report (issue #6).
+add_test(NAME cli_paper_quick
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_quick.sh $<TARGET_FILE:granshock>
+          ${CMAKE_BINARY_DIR}/test-out/paper-quick)
+set_tests_properties(cli_paper_quick PROPERTIES PASS_REGULAR_EXPRESSION "paper --quick OK")

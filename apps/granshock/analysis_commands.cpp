@@ -19,7 +19,9 @@
 #include "fields/analysis.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
+#include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
+#include "wedge/paper.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::app {
@@ -36,20 +38,8 @@ std::pair<double, double> parse_point(const std::string& s, const char* opt) {
   }
 }
 
-// The wedge a fields file was made for, from the [wedge] table of its stored config (MD or
-// continuum runs). Only the geometry keys are read.
 std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/) {
-  if (config.empty()) return nullptr;
-  try {
-    const toml::table t = toml::parse(config);
-    const toml::table* w = t["wedge"].as_table();
-    if (!w) return nullptr;
-    const double H = (*w)["height"].value_or(100.0), a = (*w)["half_angle_deg"].value_or(15.0),
-                 x0 = (*w)["apex_x"].value_or(0.0);
-    return std::make_unique<md::Prism2D>(md::make_wedge({x0, 0.0}, H, a * std::numbers::pi / 180.0, {}));
-  } catch (const toml::parse_error&) {
-    return nullptr;
-  }
+  return wedge::wedge_of_config(config);
 }
 
 }  // namespace
@@ -131,18 +121,7 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         if (o->region != "all" && !w)
           throw ConfigError(fmt::format("compare --region {}: '{}' does not record a wedge geometry "
                                         "(no wedge config in its 'config' attribute)", o->region, o->a));
-        fields::Region region;
-        if (o->region == "bulk") {
-          const double d = o->distance, tipx = w->vertices[0].x, tipy = w->vertices[0].y;
-          region = [w = *w, d, tipx, tipy](double x, double y) {
-            return w.signed_distance(x, y) > d && std::hypot(x - tipx, y - tipy) > 2 * d;
-          };
-        } else if (o->region == "tip") {
-          const double r = o->tip, tipx = w->vertices[0].x, tipy = w->vertices[0].y;
-          region = [w = *w, r, tipx, tipy](double x, double y) {
-            return w.signed_distance(x, y) > 0 && std::hypot(x - tipx, y - tipy) < r;
-          };
-        }
+        const fields::Region region = w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
         const auto cmp = fields::compare(a, b, region);
         nlohmann::ordered_json j;
         j["a"] = o->a;
@@ -192,107 +171,15 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         const auto fs = fields::read_fields(o->in, &cfg);
         const auto w = wedge_of(cfg, o->in);
         if (!w) throw IoError(fmt::format("'{}': no wedge geometry recorded in its 'config' attribute", o->in));
-        const double tipx = w->vertices[0].x, tipy = w->vertices[0].y;
-        const double H = tipy - w->vertices[1].y;
-        const double theta = std::atan((w->vertices[2].x - tipx) / H);
-        const double y0 = std::max(o->y0, -0.7 * H), y1 = std::min(o->y1, -0.2 * H);
-        const char* mach = fs.find("mach_ideal") ? "mach_ideal" : "mach";
-        const auto right = fields::locate_shock(fs, mach, tipx, y0, y1, +1);
-        const auto left = fields::locate_shock(fs, mach, tipx, y0, y1, -1);
-        // stand-off: along the centreline from above, where T first exceeds twice its value 15 sigma up
-        const fields::Field* T = fs.find("T") ? fs.find("T") : fs.find("T_inplane");
-        const double T_up = fields::sample(fs, *T, tipx, tipy + 15);
-        double standoff = std::nan("");
-        for (double y = tipy + 15; y > tipy; y -= 0.1)
-          if (fields::sample(fs, *T, tipx, y) > 2 * T_up) { standoff = y - tipy; break; }
-        // expansion fans: below each base corner compared with the layer on the face above it
-        auto box = [&](const char* name, double xa, double xb, double ya, double yb) {
-          const fields::Field* f = fs.find(name);
-          double s = 0; int n = 0;
-          for (int j = 0; j < fs.grid.ny; ++j)
-            for (int i = 0; i < fs.grid.nx; ++i) {
-              const double x = fs.grid.xc(i), y = fs.grid.yc(j);
-              const double v = f->value[static_cast<std::size_t>(j) * fs.grid.nx + i];
-              if (x >= xa && x <= xb && y >= ya && y <= yb && std::isfinite(v)) s += v, ++n;
-            }
-          return n ? s / n : std::nan("");
-        };
-        const double yb = tipy - H, hb = w->vertices[2].x - tipx;
-        nlohmann::ordered_json fan;
-        bool fan_found = true;
-        for (int side : {-1, 1}) {
-          auto rng = [&](double a, double b) { return std::pair{std::min(tipx + side * a, tipx + side * b), std::max(tipx + side * a, tipx + side * b)}; };
-          const auto [fa, fb] = rng(hb - 5, hb + 3);
-          const auto [ga, gb] = rng(hb, hb + 10);
-          const double nu_face = box("volume_fraction", fa, fb, yb + 5, yb + 15), nu_fan = box("volume_fraction", ga, gb, yb - 25, yb - 10);
-          const double m_face = box(mach, fa, fb, yb + 5, yb + 15), m_fan = box(mach, ga, gb, yb - 25, yb - 10);
-          const bool found = nu_fan < 0.75 * nu_face && m_fan > 1.3 * m_face;
-          fan_found = fan_found && found;
-          // Angular extent: ux sampled on an arc of radius 10 sigma around the corner, angle psi
-          // from the downward vertical (positive away from the wedge). The fan spans the angles
-          // where ux falls from 90 % to 10 % of its drop between the face flow and the turned flow.
-          const fields::Field* ux = fs.find("ux");
-          const double cx = tipx + side * hb, rad = 10.0;
-          std::vector<std::pair<double, double>> arc;
-          for (double psi = 60; psi >= -60; psi -= 1.0) {
-            const double a = psi * std::numbers::pi / 180.0;
-            const double v = fields::sample(fs, *ux, cx + side * rad * std::sin(a), yb - rad * std::cos(a));
-            if (std::isfinite(v)) arc.emplace_back(psi, side * v);
-          }
-          double extent = std::nan(""), psi_hi = std::nan(""), psi_lo = std::nan("");
-          if (arc.size() > 10) {
-            // start at the face layer (largest ux, behind the shock), then go inward
-            std::size_t kmax = 0;
-            for (std::size_t k = 0; k < arc.size(); ++k)
-              if (arc[k].second > arc[kmax].second) kmax = k;
-            const double u1 = arc[kmax].second;
-            double u2 = u1;
-            for (std::size_t k = kmax; k < arc.size(); ++k) u2 = std::min(u2, arc[k].second);
-            for (std::size_t k = kmax; k < arc.size(); ++k) {
-              if (std::isnan(psi_hi) && arc[k].second < u1 - 0.1 * (u1 - u2)) psi_hi = arc[k].first;
-              if (std::isnan(psi_lo) && arc[k].second < u1 - 0.9 * (u1 - u2)) psi_lo = arc[k].first;
-            }
-            extent = psi_hi - psi_lo;
-          }
-          fan[side < 0 ? "left" : "right"] = {{"density_ratio", nu_fan / nu_face}, {"mach_ratio", m_fan / m_face},
-                                               {"angular_extent_deg", extent}, {"from_deg", psi_hi}, {"to_deg", psi_lo},
-                                               {"found", found}};
-        }
-        const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
-        const double deg = 180.0 / std::numbers::pi;
         nlohmann::ordered_json j;
         j["fields"] = o->in;
-        j["wedge_half_angle_deg"] = theta * deg;
-        j["rows_sigma"] = {y0, y1};
-        j["angle_left_deg"] = left.angle * deg;
-        j["angle_right_deg"] = right.angle * deg;
-        j["fit_rms_sigma"] = {left.rms, right.rms};
-        j["standoff_sigma"] = standoff;
-        j["mach_upstream"] = m_up;
-        j["mach_definition"] = mach;
-        j["density_ratio"] = 0.5 * (left.density_ratio + right.density_ratio);
-        j["temperature_ratio"] = 0.5 * (left.temperature_ratio + right.temperature_ratio);
-        j["speed_ratio"] = 0.5 * (left.speed_ratio + right.speed_ratio);
-        j["mach_ratio"] = 0.5 * (left.mach_ratio + right.mach_ratio);
-        j["ideal_gas_angle_deg"] = fields::oblique_shock_beta(m_up, theta, o->gamma) * deg;
-        j["ideal_gas_detachment_deg"] = fields::detachment_angle(m_up, o->gamma) * deg;
-        j["fan_found"] = fan_found;
-        j["fan_definition"] = "angles from the downward vertical, positive away from the wedge, on an arc of 10 sigma "
-                              "around each base corner; starting in the face layer (largest ux), extent = where ux falls from 90 % to 10 % "
-                              "of its drop toward the wake";
-        j["fans"] = fan;
-        auto clean = [](auto& self, nlohmann::ordered_json& x) -> void {
-          if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
-          if (x.is_structured()) for (auto& v : x) self(self, v);
-        };
-        clean(clean, j);
+        j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));
+        auto num = [&](const char* k) { return j[k].is_number() ? j[k].get<double>() : std::nan(""); };
         write_text_atomic(o->out, j.dump(2) + "\n");
         fmt::print("granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density x{:.2f}, "
-                   "T x{:.2f}, fans {}; wrote {}\n", left.angle * deg, right.angle * deg,
-                   fields::oblique_shock_beta(m_up, theta, o->gamma) * deg, m_up,
-                   j["density_ratio"].is_number() ? j["density_ratio"].get<double>() : std::nan(""),
-                   j["temperature_ratio"].is_number() ? j["temperature_ratio"].get<double>() : std::nan(""),
-                   fan_found ? "found" : "not found", o->out);
+                   "T x{:.2f}, fans {}; wrote {}\n", num("angle_left_deg"), num("angle_right_deg"),
+                   num("ideal_gas_angle_deg"), num("mach_upstream"), num("density_ratio"), num("temperature_ratio"),
+                   j["fan_found"].get<bool>() ? "found" : "not found", o->out);
       };
     });
   }
@@ -356,16 +243,21 @@ void add_figures_command(CLI::App& app, std::function<void()>& run) {
   c->add_option("--out", o->out, "figure directory")->required();
   c->callback([o, &run] {
     run = [o] {
-      std::string cmd = std::string("/usr/bin/python3 '") + GRANSHOCK_PYTHON_DIR + "/granshock/figures.py'";
-      for (const auto& r : o->runs) {
-        if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
-        cmd += " '" + r + "'";
-      }
-      cmd += " --out '" + o->out + "'";
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) throw IoError(fmt::format("figures: the figure script failed (exit {}): {}", rc, cmd));
+      wedge::run_figures(o->runs, o->out);
     };
   });
+}
+
+void add_paper_command(CLI::App& app, std::function<void()>& run) {
+  auto o = std::make_shared<wedge::PaperOptions>();
+  auto* c = app.add_subcommand("paper", "Reproduce Rericha et al. (2002) end to end: runs, analysis, figures, report");
+  c->add_option("--out", o->out, "output directory (default out/paper)");
+  c->add_flag("--quick", o->quick, "short averaging (3 s) and a coarse continuum grid (4 sigma): under 2 minutes");
+  c->add_flag("--resume", o->resume, "reuse stages already finished with the same inputs; continue a killed MD run");
+  c->add_option("--configs", o->configs, "directory holding paper/*.toml (default: the source tree's configs/)");
+  c->add_flag("--no-figures", [o](std::int64_t) { o->figures = false; }, "skip the figures (no Python needed)");
+  c->add_flag("--quiet", o->quiet, "no progress lines from the runs");
+  c->callback([o, &run] { run = [o] { wedge::run_paper(*o); }; });
 }
 
 }  // namespace granshock::app

@@ -11,6 +11,8 @@ void add_md_command(CLI::App& app, std::function<void()>& run);
 void add_analysis_commands(CLI::App& app, std::function<void()>& run);
 /// Adds `figures` (runs python/granshock/figures.py with Debian's /usr/bin/python3).
 void add_figures_command(CLI::App& app, std::function<void()>& run);
+/// Adds `paper` (the whole reproduction, src/wedge/paper.*).
+void add_paper_command(CLI::App& app, std::function<void()>& run);
 /// Adds `continuum`.
 void add_continuum_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

@@ -92,9 +92,18 @@ def fig1(run, out):
 
 def fig2(runs, out):
     xlim, ylim = (-65, 65), (-94, 10)
-    m = max(np.nanpercentile(np.abs(r.f["ux"]), 99.5) for r in runs)
-    fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs) + 1, 4.4), constrained_layout=True, squeeze=False)
-    for ax, run in zip(axes[0], runs):
+
+    def window(r):
+        x, y = np.meshgrid(r.f["x"], r.f["y"])
+        sel = (np.abs(x) <= 65) & (y >= -94) & (y <= 10)
+        return np.abs(r.f["ux"][sel])
+    m = max(np.nanpercentile(window(r), 99.5) for r in runs)
+    ncol = min(len(runs), 3)
+    nrow = (len(runs) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol + 1, 4.4 * nrow), constrained_layout=True, squeeze=False)
+    for ax in axes.flat[len(runs):]:
+        ax.set_visible(False)
+    for ax, run in zip(axes.flat, runs):
         im = ax.pcolormesh(run.f["x"], run.f["y"], np.ma.masked_invalid(run.f["ux"]), cmap="RdBu_r",
                            vmin=-m, vmax=m, shading="nearest")
         streamlines(ax, run, xlim, ylim)
@@ -102,10 +111,15 @@ def fig2(runs, out):
         ax.axhline(-40, color="k", ls="--", lw=0.8)
         ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
         ax.set_xlabel("x [σ]")
-        ax.set_title(f"{run.short()}\nMach {run.s.get('mach_inlet', float('nan')):.1f} at inlet, "
-                     f"g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²", fontsize=8)
-    axes[0][0].set_ylabel("y [σ]")
-    fig.colorbar(im, ax=axes[0].tolist(), label="u_x [m/s]", shrink=0.9)
+        if "mach_inlet" in run.s:
+            sub = (f"Mach {run.s['mach_inlet']:.1f} at inlet, "
+                   f"g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²")
+        else:
+            sub = f"continuum, g = {run.s.get('gravity_ms2', float('nan')):.2f} m/s²"
+        ax.set_title(f"{run.short()}\n{sub}", fontsize=8)
+    for row in axes:
+        row[0].set_ylabel("y [σ]")
+    fig.colorbar(im, ax=axes.ravel().tolist(), label="u_x [m/s]", shrink=0.9)
     fig.suptitle("Fig. 2 analogue: horizontal velocity with streamlines (130 σ × 104 σ); dashed: the profile cut",
                  fontsize=10)
     fig.savefig(out, dpi=150)

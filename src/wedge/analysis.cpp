@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: MIT
+/// @file Wedge-flow analysis (see analysis.hpp).
+#include "wedge/analysis.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+#include "fields/shock.hpp"
+
+namespace granshock::wedge {
+
+std::unique_ptr<md::Prism2D> wedge_of_config(const std::string& config) {
+  if (config.empty()) return nullptr;
+  try {
+    const toml::table t = toml::parse(config);
+    const toml::table* w = t["wedge"].as_table();
+    if (!w) return nullptr;
+    const double H = (*w)["height"].value_or(100.0), a = (*w)["half_angle_deg"].value_or(15.0),
+                 x0 = (*w)["apex_x"].value_or(0.0);
+    return std::make_unique<md::Prism2D>(md::make_wedge({x0, 0.0}, H, a * std::numbers::pi / 180.0, {}));
+  } catch (const toml::parse_error&) {
+    return nullptr;
+  }
+}
+
+fields::Region region(const md::Prism2D& w, const std::string& name, double d, double r) {
+  const double tipx = w.vertices[0].x, tipy = w.vertices[0].y;
+  if (name == "bulk")
+    return [w, d, tipx, tipy](double x, double y) {
+      return w.signed_distance(x, y) > d && std::hypot(x - tipx, y - tipy) > 2 * d;
+    };
+  if (name == "tip")
+    return [w, r, tipx, tipy](double x, double y) {
+      return w.signed_distance(x, y) > 0 && std::hypot(x - tipx, y - tipy) < r;
+    };
+  return {};
+}
+
+double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points) {
+  const fields::Field* ux = fs.find("ux");
+  if (!ux) return std::nan("");
+  const double xl = fs.grid.x0 + 0.5 * fs.grid.dx, xr = fs.grid.x0 + (fs.grid.nx - 0.5) * fs.grid.dx;
+  double m = std::nan("");
+  for (int k = 0; k < points; ++k) {
+    const double v = fields::sample(fs, *ux, xl + (xr - xl) * k / (points - 1), y);
+    if (std::isfinite(v) && !(std::abs(v) <= m)) m = std::abs(v);
+  }
+  return m;
+}
+
+nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism2D& w, double y0_in,
+                                     double y1_in, double gamma) {
+    const double tipx = w.vertices[0].x, tipy = w.vertices[0].y;
+    const double H = tipy - w.vertices[1].y;
+    const double theta = std::atan((w.vertices[2].x - tipx) / H);
+    const double y0 = std::max(y0_in, -0.7 * H), y1 = std::min(y1_in, -0.2 * H);
+    const char* mach = fs.find("mach_ideal") ? "mach_ideal" : "mach";
+    const auto right = fields::locate_shock(fs, mach, tipx, y0, y1, +1);
+    const auto left = fields::locate_shock(fs, mach, tipx, y0, y1, -1);
+    // stand-off: along the centreline from above, where T first exceeds twice its value 15 sigma up
+    const fields::Field* T = fs.find("T") ? fs.find("T") : fs.find("T_inplane");
+    const double T_up = fields::sample(fs, *T, tipx, tipy + 15);
+    double standoff = std::nan("");
+    for (double y = tipy + 15; y > tipy; y -= 0.1)
+      if (fields::sample(fs, *T, tipx, y) > 2 * T_up) { standoff = y - tipy; break; }
+    // expansion fans: below each base corner compared with the layer on the face above it
+    auto box = [&](const char* name, double xa, double xb, double ya, double yb) {
+      const fields::Field* f = fs.find(name);
+      double s = 0, se2 = 0; int n = 0;
+      for (int j = 0; j < fs.grid.ny; ++j)
+        for (int i = 0; i < fs.grid.nx; ++i) {
+          const double x = fs.grid.xc(i), y = fs.grid.yc(j);
+          const std::size_t k = static_cast<std::size_t>(j) * fs.grid.nx + i;
+          const double v = f->value[k];
+          if (x >= xa && x <= xb && y >= ya && y <= yb && std::isfinite(v)) {
+            s += v, ++n;
+            if (!f->stderr_.empty() && std::isfinite(f->stderr_[k])) se2 += f->stderr_[k] * f->stderr_[k];
+          }
+        }
+      // mean over the box and its standard error (bins taken as independent)
+      return n ? std::pair{s / n, std::sqrt(se2) / n} : std::pair{std::nan(""), std::nan("")};
+    };
+    const double yb = tipy - H, hb = w.vertices[2].x - tipx;
+    nlohmann::ordered_json fan;
+    bool fan_found = true;
+    for (int side : {-1, 1}) {
+      auto rng = [&](double a, double b) { return std::pair{std::min(tipx + side * a, tipx + side * b), std::max(tipx + side * a, tipx + side * b)}; };
+      const auto [fa, fb] = rng(hb - 5, hb + 3);
+      const auto [ga, gb] = rng(hb, hb + 10);
+      const auto [nu_face, se_nu_face] = box("volume_fraction", fa, fb, yb + 5, yb + 15);
+      const auto [nu_fan, se_nu_fan] = box("volume_fraction", ga, gb, yb - 25, yb - 10);
+      const auto [m_face, se_m_face] = box(mach, fa, fb, yb + 5, yb + 15);
+      const auto [m_fan, se_m_fan] = box(mach, ga, gb, yb - 25, yb - 10);
+      // A fan: density lower and Mach number higher by at least 10 % each, and each change larger
+      // than 3 combined standard errors of the box means (so that noise cannot make one).
+      const bool found = nu_fan < 0.9 * nu_face && m_fan > 1.1 * m_face &&
+                         nu_face - nu_fan > 3 * std::hypot(se_nu_face, se_nu_fan) &&
+                         m_fan - m_face > 3 * std::hypot(se_m_face, se_m_fan);
+      fan_found = fan_found && found;
+      // Angular extent: ux sampled on an arc of radius 10 sigma around the corner, angle psi
+      // from the downward vertical (positive away from the wedge). The fan spans the angles
+      // where ux falls from 90 % to 10 % of its drop between the face flow and the turned flow.
+      const fields::Field* ux = fs.find("ux");
+      const double cx = tipx + side * hb, rad = 10.0;
+      std::vector<std::pair<double, double>> arc;
+      for (double psi = 60; psi >= -60; psi -= 1.0) {
+        const double a = psi * std::numbers::pi / 180.0;
+        const double v = fields::sample(fs, *ux, cx + side * rad * std::sin(a), yb - rad * std::cos(a));
+        if (std::isfinite(v)) arc.emplace_back(psi, side * v);
+      }
+      double extent = std::nan(""), psi_hi = std::nan(""), psi_lo = std::nan("");
+      if (arc.size() > 10) {
+        // start at the face layer (largest ux, behind the shock), then go inward
+        std::size_t kmax = 0;
+        for (std::size_t k = 0; k < arc.size(); ++k)
+          if (arc[k].second > arc[kmax].second) kmax = k;
+        const double u1 = arc[kmax].second;
+        double u2 = u1;
+        for (std::size_t k = kmax; k < arc.size(); ++k) u2 = std::min(u2, arc[k].second);
+        for (std::size_t k = kmax; k < arc.size(); ++k) {
+          if (std::isnan(psi_hi) && arc[k].second < u1 - 0.1 * (u1 - u2)) psi_hi = arc[k].first;
+          if (std::isnan(psi_lo) && arc[k].second < u1 - 0.9 * (u1 - u2)) psi_lo = arc[k].first;
+        }
+        extent = psi_hi - psi_lo;
+      }
+      fan[side < 0 ? "left" : "right"] = {{"density_ratio", nu_fan / nu_face}, {"mach_ratio", m_fan / m_face},
+                                           {"density_change_sigmas", (nu_face - nu_fan) / std::hypot(se_nu_face, se_nu_fan)},
+                                           {"mach_change_sigmas", (m_fan - m_face) / std::hypot(se_m_face, se_m_fan)},
+                                           {"angular_extent_deg", extent}, {"from_deg", psi_hi}, {"to_deg", psi_lo},
+                                           {"found", found}};
+    }
+    const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
+    const double deg = 180.0 / std::numbers::pi;
+    nlohmann::ordered_json j;
+    j["wedge_half_angle_deg"] = theta * deg;
+    j["rows_sigma"] = {y0, y1};
+    j["angle_left_deg"] = left.angle * deg;
+    j["angle_right_deg"] = right.angle * deg;
+    j["fit_rms_sigma"] = {left.rms, right.rms};
+    j["standoff_sigma"] = standoff;
+    j["mach_upstream"] = m_up;
+    j["mach_definition"] = mach;
+    j["density_ratio"] = 0.5 * (left.density_ratio + right.density_ratio);
+    j["temperature_ratio"] = 0.5 * (left.temperature_ratio + right.temperature_ratio);
+    j["speed_ratio"] = 0.5 * (left.speed_ratio + right.speed_ratio);
+    j["mach_ratio"] = 0.5 * (left.mach_ratio + right.mach_ratio);
+    j["ideal_gas_angle_deg"] = fields::oblique_shock_beta(m_up, theta, gamma) * deg;
+    j["ideal_gas_detachment_deg"] = fields::detachment_angle(m_up, gamma) * deg;
+    j["fan_found"] = fan_found;
+    j["fan_definition"] = "found: mean volume fraction 10-25 sigma below a base corner at least 10 % lower, and Mach "
+                          "number at least 10 % higher, than in the face layer 5-15 sigma above it, each change larger "
+                          "than 3 standard errors of the box means. Extent: angles from the downward vertical, positive away from the wedge, on an arc of 10 sigma "
+                          "around each base corner; starting in the face layer (largest ux), extent = where ux falls from 90 % to 10 % "
+                          "of its drop toward the wake";
+    j["fans"] = fan;
+    auto clean = [](auto& self, nlohmann::ordered_json& x) -> void {
+      if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
+      if (x.is_structured()) for (auto& v : x) self(self, v);
+    };
+    clean(clean, j);
+  return j;
+}
+
+}  // namespace granshock::wedge

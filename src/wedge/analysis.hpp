@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+/// @file Wedge-flow analysis shared by `granshock shock`, `compare` and `paper`: the wedge a
+/// fields file was made for (from its stored config), comparison regions (bulk, tip) and the
+/// shock/fan analysis (angles, jumps, stand-off, fans), all on any fields.h5 (MD, continuum or
+/// a tracked experiment).
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "fields/accumulator.hpp"
+#include "fields/analysis.hpp"
+#include "md/prism.hpp"
+
+namespace granshock::wedge {
+
+/// The wedge recorded in the [wedge] table of a stored config (MD or continuum); null when the
+/// text has none or does not parse.
+std::unique_ptr<md::Prism2D> wedge_of_config(const std::string& config_toml);
+
+/// Comparison regions: "all" (empty selector), "bulk" (more than `distance` sigma from the wedge
+/// surface and more than 2 `distance` from the tip) and "tip" (within `tip_radius` of the tip,
+/// outside the solid).
+fields::Region region(const md::Prism2D& w, const std::string& name, double distance = 5.0,
+                      double tip_radius = 5.0);
+
+/// The shock analysis of wedge fields: angles left/right fitted on rows y in [y0, y1] below the
+/// tip (clamped to [-0.7 H, -0.2 H]), fit rms, stand-off, upstream Mach, density/temperature/
+/// speed/Mach ratios across the front, the ideal-gas (gamma) angle and detachment angle at the
+/// measured Mach, and the expansion fans at the base corners. Non-finite numbers become null.
+nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism2D& w, double y0 = -70,
+                                     double y1 = -20, double gamma = 5.0 / 3.0);
+
+/// Maximum |ux| along the horizontal row y (sigma below the tip, negative), over the fluid.
+double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points = 400);
+
+}  // namespace granshock::wedge

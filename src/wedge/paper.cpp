@@ -1,0 +1,463 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock paper` (see paper.hpp). Every number in the report is measured by the runs
+/// made here; the paper's values are quoted from Rericha et al., PRL 88, 014302 (2002)
+/// (shared/docs/seed-paper.md) and the verdict tolerances are stated beside each row.
+#include "wedge/paper.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/io.hpp"
+#include "fields/analysis.hpp"
+#include "granshock/version.hpp"
+#include "wedge/analysis.hpp"
+#include "wedge/continuum_run.hpp"
+#include "wedge/wedge.hpp"
+
+namespace granshock::wedge {
+
+namespace fs = std::filesystem;
+
+std::string verdict_within(double ours, double paper, double rel_tol) {
+  if (!std::isfinite(ours)) return "not_measured";
+  return std::abs(ours - paper) <= rel_tol * std::abs(paper) ? "agrees" : "disagrees";
+}
+
+namespace {
+
+using json = nlohmann::ordered_json;
+double num(const json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan(""); }
+std::string pct(double r) { return std::isfinite(r) ? fmt::format("{:+.1f} %", 100 * r) : "—"; }
+
+struct Stage {
+  std::string name, config;
+  std::vector<std::string> sets;
+  std::string key() const {
+    std::string k = config;
+    for (const auto& s : sets) k += "\n" + s;
+    return k + "\n";
+  }
+};
+
+// Runs (or, with --resume, reuses) one stage into out/<name>; returns its summary.json.
+json run_stage(const Stage& st, const fs::path& dir, bool continuum, const PaperOptions& opt) {
+  const fs::path key_file = dir / "paper-stage.key";
+  const bool same = fs::exists(key_file) && read_text(key_file) == st.key();
+  if (opt.resume && same && fs::exists(dir / "summary.json") && fs::exists(dir / "fields.h5")) {
+    fmt::print("[paper]   reusing finished {} ({})\n", st.name, dir.string());
+    return json::parse(read_text(dir / "summary.json"));
+  }
+  fs::create_directories(dir);
+  write_text_atomic(key_file, st.key());
+  Config cfg = Config::load(st.config, st.sets);
+  json s;
+  if (continuum) {
+    s = run_continuum(cfg, dir, opt.quiet);
+  } else {
+    WedgeConfig wc = parse_wedge_config(cfg);
+    WedgeRunOptions wo;
+    wo.out = dir;
+    wo.quiet = opt.quiet;
+    wo.resume = opt.resume && same && fs::exists(dir / "checkpoint.h5");
+    s = run_wedge(wc, wo);
+  }
+  return json::parse(s.dump());
+}
+
+Claim row(std::string id, std::string quantity, std::string paper, std::string ours, std::string diff,
+          std::string verdict, std::string definition, nlohmann::json pv = nullptr, nlohmann::json gv = nullptr) {
+  return Claim{std::move(id), std::move(quantity), std::move(paper), std::move(ours), std::move(diff),
+               std::move(verdict), std::move(definition), std::move(pv), std::move(gv)};
+}
+
+Claim numeric_row(std::string id, std::string quantity, double paper, double ours, double tol, const char* unit,
+                  const char* fmt_s, std::string definition) {
+  const std::string o = std::isfinite(ours) ? fmt::format(fmt::runtime(fmt_s), ours) + unit : "not measured";
+  return row(std::move(id), std::move(quantity), fmt::format(fmt::runtime(fmt_s), paper) + unit, o,
+             pct(ours / paper - 1), verdict_within(ours, paper, tol),
+             std::move(definition) + fmt::format(" Agrees within ±{:.0f} %.", 100 * tol), paper,
+             std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
+}
+
+// rms of the block standard errors relative to the rms value over a region: the noise floor of a
+// relative rms difference against this field set.
+double noise_floor(const fields::FieldSet& f, const std::string& name, const fields::Region& region) {
+  const fields::Field* a = f.find(name);
+  if (!a || a->stderr_.empty()) return std::nan("");
+  double se2 = 0, a2 = 0;
+  for (int j = 0; j < f.grid.ny; ++j)
+    for (int i = 0; i < f.grid.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * f.grid.nx + i;
+      if (region && !region(f.grid.xc(i), f.grid.yc(j))) continue;
+      if (!std::isfinite(a->value[k]) || !std::isfinite(a->stderr_[k]) || !(f.count[k] > 0)) continue;
+      se2 += a->stderr_[k] * a->stderr_[k];
+      a2 += a->value[k] * a->value[k];
+    }
+  return a2 > 0 ? std::sqrt(se2 / a2) : std::nan("");
+}
+
+struct Cmp {
+  std::map<std::string, double> rms, max, floor;
+  double worst_rms = 0, worst_max = 0, mean_rms = 0;
+  std::string worst_rms_field, worst_max_field;
+};
+const std::vector<std::string> kCompared{"volume_fraction", "ux", "uy", "T"};
+
+Cmp compare_runs(const fields::FieldSet& md, const fields::FieldSet& other, const fields::Region& region) {
+  const auto c = fields::compare(md, other, region);
+  Cmp r;
+  for (const auto& f : c.fields) {
+    if (std::find(kCompared.begin(), kCompared.end(), f.name) == kCompared.end()) continue;
+    r.rms[f.name] = f.rms_relative;
+    r.max[f.name] = f.max_relative;
+    r.floor[f.name] = noise_floor(md, f.name, region);
+    r.mean_rms += f.rms_relative / kCompared.size();
+    if (f.rms_relative >= r.worst_rms) r.worst_rms = f.rms_relative, r.worst_rms_field = f.name;
+    if (f.max_relative >= r.worst_max) r.worst_max = f.max_relative, r.worst_max_field = f.name;
+  }
+  return r;
+}
+
+std::string cmp_detail(const Cmp& c, bool use_max) {
+  std::string s;
+  for (const auto& n : kCompared)
+    if (c.rms.count(n))
+      s += fmt::format("{}{} {:.1f} %", s.empty() ? "" : ", ", n, 100 * (use_max ? c.max.at(n) : c.rms.at(n)));
+  return s;
+}
+
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((in.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+                       static_cast<unsigned char>(in[i + 2]);
+    for (int s : {18, 12, 6, 0}) out += t[(v >> s) & 63];
+  }
+  if (i < in.size()) {
+    unsigned v = static_cast<unsigned char>(in[i]) << 16;
+    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
+    out += t[(v >> 18) & 63];
+    out += t[(v >> 12) & 63];
+    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+  return o;
+}
+
+}  // namespace
+
+nlohmann::ordered_json run_paper(const PaperOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path cdir = opt.configs.empty() ? fs::path(GRANSHOCK_CONFIG_DIR) : opt.configs;
+  for (const char* f : {"wedge.toml", "wedge_no_wall_friction.toml", "wedge_elastic.toml", "wedge_e090.toml", "continuum.toml"})
+    if (!fs::exists(cdir / "paper" / f))
+      throw IoError(fmt::format("paper: '{}' not found (the paper's configs; give --configs DIR holding paper/*.toml)",
+                                (cdir / "paper" / f).string()));
+  fs::create_directories(opt.out);
+  const double window = opt.quick ? 3.0 : 16.0;
+  const double cell = opt.quick ? 4.0 : 2.0;
+  const std::vector<std::string> md_sets{fmt::format("sample.window={}", window)};
+  struct MdRun { const char* name; const char* file; const char* what; };
+  const std::vector<MdRun> md_runs{{"md_wall_friction", "wedge.toml", "MD with wall friction (the experiment's stand-in)"},
+                                   {"md_no_wall_friction", "wedge_no_wall_friction.toml", "MD without wall friction"},
+                                   {"md_elastic", "wedge_elastic.toml", "MD, elastic frictionless reference"},
+                                   {"md_e090", "wedge_e090.toml", "MD with e = 0.90"}};
+  const int nstages = static_cast<int>(md_runs.size()) + 3;
+  int stage = 0;
+  std::map<std::string, json> summary;
+  json runs_json = json::array();
+  for (const auto& r : md_runs) {
+    fmt::print("[paper {}/{}] {}: {} s averaged ({})\n", ++stage, nstages, r.what, window, r.file);
+    std::fflush(stdout);
+    const Stage st{r.name, (cdir / "paper" / r.file).string(), md_sets};
+    summary[r.name] = run_stage(st, opt.out / r.name, false, opt);
+    runs_json.push_back({{"name", r.name}, {"config", st.config}, {"set", st.sets}, {"dir", (opt.out / r.name).string()},
+                         {"wall_seconds", summary[r.name].value("wall_seconds", 0.0)}});
+  }
+  const fs::path nf = opt.out / "md_no_wall_friction";
+  fmt::print("[paper {}/{}] continuum (Jenkins-Richman), {} sigma cells, inlet and gravity from {}\n", ++stage, nstages,
+             cell, nf.string());
+  std::fflush(stdout);
+  const Stage cst{"continuum", (cdir / "paper" / "continuum.toml").string(),
+                  {fmt::format("continuum.cell={}", cell), fmt::format("inflow.from_fields={}", (nf / "fields.h5").string()),
+                   fmt::format("gravity.from_summary={}", (nf / "summary.json").string())}};
+  summary["continuum"] = run_stage(cst, opt.out / "continuum", true, opt);
+  runs_json.push_back({{"name", "continuum"}, {"config", cst.config}, {"set", cst.sets},
+                       {"dir", (opt.out / "continuum").string()}, {"wall_seconds", summary["continuum"].value("wall_seconds", 0.0)}});
+
+  fmt::print("[paper {}/{}] analysis: shocks, fans, comparisons\n", ++stage, nstages);
+  std::fflush(stdout);
+  std::map<std::string, fields::FieldSet> F;
+  std::string cfg_text;
+  for (const char* n : {"md_wall_friction", "md_no_wall_friction", "md_elastic", "md_e090", "continuum"})
+    F[n] = fields::read_fields((opt.out / n / "fields.h5").string(), n == std::string("md_wall_friction") ? &cfg_text : nullptr);
+  const auto w = wedge_of_config(cfg_text);
+  if (!w) throw IoError("paper: the wall-friction MD fields record no wedge geometry");
+  std::map<std::string, json> shock;
+  for (const auto& [n, f] : F) shock[n] = analyse_shock(f, *w);
+  const json& sw = summary["md_wall_friction"];
+  const json& snf = summary["md_no_wall_friction"];
+
+  std::vector<Claim> claims;
+  claims.push_back(numeric_row("mach_inlet", "Mach number at entry", 7.0, num(sw, "mach_inlet"), 0.15, "", "{:.1f}",
+                               "MD with wall friction: mean Mach number (dense Jenkins-Richman sound speed, 3-D T) "
+                               "2-8 sigma below the inlet. The injected state itself has M = 7.0 (0.63 m/s, c = 0.09 m/s)."));
+  claims.push_back(numeric_row("mach_tip", "Mach number at the tip", 12.0, num(sw, "mach_tip"), 0.15, "", "{:.1f}",
+                               "MD with wall friction: free-stream Mach number at the height of the wedge tip, "
+                               "outside the shock."));
+  claims.push_back(numeric_row("sound_speed", "typical sound speed", 0.09, num(sw, "sound_speed_inlet_ms"), 0.15, " m/s",
+                               "{:.3f}", "MD with wall friction: Jenkins-Richman sound speed from the measured fields "
+                               "near the inlet (the paper: 'determined using our measured fields in the continuum theory expression')."));
+  claims.push_back(numeric_row("accel_wall_friction", "free-stream acceleration, wall friction", 8.9,
+                               num(sw, "free_stream_acceleration_ms2"), 0.02, " m/s²", "{:.2f}",
+                               "MD with wall friction (mu = 0.15 on the plates): slope of the free-stream mean "
+                               "vertical speed against time of flight."));
+  claims.push_back(numeric_row("accel_no_wall_friction", "free-stream acceleration, no wall friction", 9.8,
+                               num(snf, "free_stream_acceleration_ms2"), 0.02, " m/s²", "{:.2f}",
+                               "MD without wall friction, as above."));
+  {  // shock forms at the tip: denser, hotter, slower behind
+    const json& s = shock["md_wall_friction"];
+    const double dr = num(s, "density_ratio"), tr = num(s, "temperature_ratio"), sr = num(s, "speed_ratio");
+    const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
+    const double sup = num(sw, "mach_inlet");
+    const bool ok = std::isfinite(al) && std::isfinite(ar) && dr > 1 && tr > 1 && sr < 1 && sup > 1;
+    claims.push_back(row("shock_forms", "supersonic flow; a shock at the tip with denser, hotter, slower flow behind it",
+                         "yes", fmt::format("{}: M = {:.1f} upstream; shock at {:.1f}° / {:.1f}° to the flow, "
+                                            "density ×{:.2f}, T ×{:.2f}, speed ×{:.2f}", ok ? "yes" : "no", num(s, "mach_upstream"),
+                                            al, ar, dr, tr, sr),
+                         "—", ok ? "agrees" : "disagrees",
+                         "MD with wall friction: front located on each row 20-70 sigma below the tip (steepest rise of u_x), "
+                         "straight-line fit; ratios of bins 3-7 behind over 3-7 ahead of the front.",
+                         true, ok));
+  }
+  {
+    const json& s = shock["md_wall_friction"];
+    const bool ok = s["fan_found"].is_boolean() && s["fan_found"].get<bool>();
+    const json& fl = s["fans"]["left"];
+    const json& fr = s["fans"]["right"];
+    claims.push_back(row("expansion_fan", "an expansion fan forms at the base", "yes",
+                         fmt::format("{}: density ×{:.2f} / ×{:.2f} ({:.0f} / {:.0f} standard errors), Mach ×{:.2f} / ×{:.2f} "
+                                     "({:.0f} / {:.0f} standard errors) (left / right corner), "
+                                     "angular extent {:.0f}° / {:.0f}°", ok ? "yes" : "no", num(fl, "density_ratio"),
+                                     num(fr, "density_ratio"), num(fl, "density_change_sigmas"), num(fr, "density_change_sigmas"),
+                                     num(fl, "mach_ratio"), num(fr, "mach_ratio"), num(fl, "mach_change_sigmas"),
+                                     num(fr, "mach_change_sigmas"),
+                                     num(fl, "angular_extent_deg"), num(fr, "angular_extent_deg")),
+                         "—", ok ? "agrees" : "disagrees",
+                         "MD with wall friction: below each base corner (10-25 sigma down) against the face layer above it; "
+                         "a fan is found where the density falls and the Mach number rises, each by at least 10 % and by "
+                         "more than 3 standard errors of the box means.",
+                         true, ok));
+  }
+  // The comparisons use the paper's Fig. 2 window (130 x 104 sigma: x in [-65, 65], y in [-94, 10])
+  // intersected with the bulk (or tip) region: the wake below the base is near vacuum, where
+  // neither the MD fields (few samples) nor a continuum description mean much.
+  const auto in_window = [](double x, double y) { return std::abs(x) <= 65 && y >= -94 && y <= 10; };
+  const fields::Region bulk = [b = region(*w, "bulk"), in_window](double x, double y) { return in_window(x, y) && b(x, y); };
+  const fields::Region tip = region(*w, "tip");
+  const Cmp cb = compare_runs(F["md_no_wall_friction"], F["continuum"], bulk);
+  const Cmp ct = compare_runs(F["md_no_wall_friction"], F["continuum"], tip);
+  {
+    std::string floor;
+    for (const auto& n : kCompared)
+      if (cb.floor.count(n)) floor += fmt::format("{}{} {:.1f} %", floor.empty() ? "" : ", ", n, 100 * cb.floor.at(n));
+    claims.push_back(row("md_vs_continuum_bulk", "MD vs continuum without wall friction, bulk", "within 1 %",
+                         fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cb.worst_rms, cb.worst_rms_field,
+                                     cmp_detail(cb, false)),
+                         pct(cb.worst_rms - 0.01), cb.worst_rms <= 0.01 ? "agrees" : "disagrees",
+                         "rms relative difference |B-A|_2/|A|_2 of volume fraction, u_x, u_y and T over bins more than "
+                         "5 sigma from the wedge and 10 sigma from the tip, inside the paper's Fig. 2 window (|x| <= 65, "
+                         "-94 <= y <= 10 sigma) (A: MD, B: continuum); the largest of the four is "
+                         "compared with 1 %. MD statistical noise floor (rms block error / rms value): " + floor + ".",
+                         0.01, cb.worst_rms));
+    claims.push_back(row("md_vs_continuum_tip", "MD vs continuum without wall friction, near the tip", "at most 10 %",
+                         fmt::format("{:.1f} % (largest max, {}; all: {})", 100 * ct.worst_max, ct.worst_max_field,
+                                     cmp_detail(ct, true)),
+                         pct(ct.worst_max - 0.10), ct.worst_max <= 0.10 ? "agrees" : "disagrees",
+                         "maximum relative difference max|B-A|/max|A| of the same four fields within 5 sigma of the tip.",
+                         0.10, ct.worst_max));
+  }
+  {
+    const Cmp cf = compare_runs(F["md_wall_friction"], F["continuum"], bulk);
+    const bool ok = cf.mean_rms > cb.mean_rms;
+    claims.push_back(row("wall_friction_effect", "the continuum differs more from the friction MD than from the frictionless MD",
+                         "yes", fmt::format("{}: mean bulk rms {:.1f} % against the friction MD, {:.1f} % against the frictionless MD",
+                                            ok ? "yes" : "no", 100 * cf.mean_rms, 100 * cb.mean_rms),
+                         "—", ok ? "agrees" : "disagrees",
+                         "mean over volume fraction, u_x, u_y and T of the bulk rms relative differences (same region as above).", true, ok));
+  }
+  {
+    const double u97 = num(summary["md_wall_friction"], "max_horizontal_velocity_ms");
+    const double u90 = num(summary["md_e090"], "max_horizontal_velocity_ms");
+    const double drop = 1 - u90 / u97;
+    const double r97 = max_abs_ux_on_row(F["md_wall_friction"], -40), r90 = max_abs_ux_on_row(F["md_e090"], -40);
+    const bool ok = std::isfinite(drop) && std::abs(drop - 0.27) <= 0.05;
+    claims.push_back(row("e090_max_ux_drop", "lowering e from 0.97 to 0.90 lowers the maximum horizontal velocity", "by 27 %",
+                         fmt::format("by {:.1f} % ({:.3f} → {:.3f} m/s); on the cut y = -40 sigma: by {:.1f} % "
+                                     "({:.3f} → {:.3f} m/s)", 100 * drop, u97, u90, 100 * (1 - r90 / r97), r97, r90),
+                         fmt::format("{:+.1f} points", 100 * (drop - 0.27)), ok ? "agrees" : "disagrees",
+                         "MD with wall friction at e = 0.97 and 0.90: largest |u_x| over bins with at least 50 samples; "
+                         "agrees within ±5 percentage points.", 0.27, drop));
+  }
+  {
+    const json& s = shock["md_elastic"];
+    const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
+    const bool forms = std::isfinite(al) && std::isfinite(ar) && num(s, "density_ratio") > 1;
+    // curvature: the angle fitted on the lower rows is smaller than on the upper rows
+    auto bend = [&](const fields::FieldSet& f) {
+      const json up = analyse_shock(f, *w, -45, -20), lo = analyse_shock(f, *w, -70, -45);
+      return 0.5 * (num(up, "angle_left_deg") + num(up, "angle_right_deg")) -
+             0.5 * (num(lo, "angle_left_deg") + num(lo, "angle_right_deg"));
+    };
+    const double be = bend(F["md_elastic"]), bi = bend(F["md_wall_friction"]);
+    const bool ok = forms && be > 0 && bi > 0;
+    claims.push_back(row("elastic_shock", "the elastic gas also forms a shock; gravity curves the shocks toward the wedge", "yes",
+                         fmt::format("{}: elastic shock at {:.1f}° / {:.1f}°, density ×{:.2f}; the shock angle is {:.1f}° "
+                                     "(elastic) and {:.1f}° (inelastic) smaller 45-70 sigma below the tip than 20-45 sigma below",
+                                     ok ? "yes" : "no", al, ar, num(s, "density_ratio"), be, bi),
+                         "—", ok ? "agrees" : "disagrees",
+                         "elastic frictionless MD: the same shock locator; curvature toward the wedge = the fitted angle on the "
+                         "lower rows is smaller than on the upper rows, in both the elastic and the wall-friction runs.",
+                         true, ok));
+  }
+
+  // ---- figures ---------------------------------------------------------------------------------
+  std::vector<std::string> figs;
+  if (opt.figures) {
+    fmt::print("[paper {}/{}] figures\n", ++stage, nstages);
+    std::fflush(stdout);
+    std::vector<std::string> dirs;
+    for (const char* n : {"md_wall_friction", "md_no_wall_friction", "continuum", "md_elastic", "md_e090"})
+      dirs.push_back((opt.out / n).string());
+    run_figures(dirs, (opt.out / "figures").string());
+    for (const char* f : {"fig2_ux.png", "fig4_profiles.png", "fig3_fan.png", "fig1_snapshot.png", "maps.png"})
+      if (fs::exists(opt.out / "figures" / f)) figs.push_back(std::string("figures/") + f);
+  }
+
+  // ---- report ----------------------------------------------------------------------------------
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int agree = 0;
+  for (const auto& c : claims) agree += c.verdict == "agrees";
+  json rows = json::array();
+  for (const auto& c : claims)
+    rows.push_back({{"id", c.id}, {"quantity", c.quantity}, {"paper", c.paper}, {"granshock", c.granshock},
+                    {"difference", c.difference}, {"verdict", c.verdict}, {"paper_value", c.paper_value},
+                    {"granshock_value", c.granshock_value}, {"definition", c.definition}});
+  const json& sc = summary["continuum"];
+  const std::vector<std::string> defaults{
+      fmt::format("Mode: {} (MD averaged over {} s of flow; continuum cells {} sigma).", opt.quick ? "--quick" : "full",
+                  window, cell),
+      "Wedge half-angle 15° (not stated in the paper; configs/paper/*.toml [wedge] half_angle_deg).",
+      "Tangential restitution beta0 = 0.35 for particles and plates (not stated; docs/paper.md shows beta0 has no "
+      "effect on the free-stream acceleration).",
+      "Constant restitution e (the paper does not state an e(v) law).",
+      "Cell width 160 sigma with periodic sides and an outlet 30 sigma below the wedge base (not stated).",
+      "Inflow: volume fraction 0.018, 0.63 m/s downward, in-plane T 0.0045 m²/s² (sound speed 0.09 m/s, M = 7), "
+      "alpha = 0.8.",
+      fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = 0.2; the wedge walls are "
+                  "free-slip (the paper's slip condition with strain-rate ratio 1 is not implemented yet); inlet from "
+                  "the frictionless MD 2-8 sigma below the inlet (volume fraction {:.4f}, {:.3f} m/s, T {:.5f} m²/s²); "
+                  "gravity {:.3f} m/s² (the frictionless MD's free-stream acceleration); {} after {:.2f} s of flow, "
+                  "final residual {:.2e}.",
+                  num(sc["inflow"], "volume_fraction"), num(sc["inflow"], "speed_ms"), num(sc["inflow"], "temperature_m2s2"),
+                  num(sc, "gravity_ms2"), sc.value("steady", false) ? "steady" : "NOT steady", num(sc, "time_final_s"),
+                  num(sc, "final_residual"))};
+
+  std::string md = fmt::format(
+      "# Shocks in Supersonic Sand, reproduced by granshock\n\n"
+      "Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002). granshock {} ({}), `granshock paper{}`, "
+      "{:.0f} s wall time. **{} of {} claims agree.**\n\n"
+      "| quantity | paper | granshock | difference | verdict |\n|---|---|---|---|---|\n",
+      kVersion, kGitDescribe, opt.quick ? " --quick" : "", wall, agree, claims.size());
+  for (const auto& c : claims)
+    md += fmt::format("| {} | {} | {} | {} | **{}** |\n", c.quantity, c.paper, c.granshock, c.difference, c.verdict);
+  md += "\n## How each row is measured\n\n";
+  for (const auto& c : claims) md += fmt::format("- **{}** (`{}`): {}\n", c.quantity, c.id, c.definition);
+  md += "\n## Parameters the paper does not state, and the defaults used\n\n";
+  for (const auto& d : defaults) md += "- " + d + "\n";
+  md += "\nSweeps of the uncertain parameters (wall friction, beta0, wedge half-angle) are in docs/paper.md. "
+        "No parameter was tuned to make a row agree.\n\n## Runs\n\n| run | config | wall time [s] |\n|---|---|---|\n";
+  for (const auto& r : runs_json)
+    md += fmt::format("| {} | `{}` | {:.1f} |\n", r["name"].get<std::string>(), r["config"].get<std::string>(),
+                      r["wall_seconds"].get<double>());
+  if (!figs.empty()) {
+    md += "\n## Figures\n\n";
+    for (const auto& f : figs) md += fmt::format("![{}]({})\n\n", f, f);
+  }
+  write_text_atomic(opt.out / "report.md", md);
+
+  std::string html = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>granshock paper</title><style>"
+                     "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}"
+                     "td,th{border:1px solid #999;padding:4px 8px;vertical-align:top}.agrees{background:#d8f5d0}"
+                     ".disagrees{background:#f8d0d0}.not_measured{background:#eee}img{max-width:100%}</style></head><body>";
+  html += fmt::format("<h1>Shocks in Supersonic Sand, reproduced by granshock</h1><p>Rericha, Bizon, Shattuck &amp; "
+                      "Swinney, PRL 88, 014302 (2002). granshock {} ({}), mode {}, {:.0f} s wall time. <b>{} of {} claims "
+                      "agree.</b></p><table><tr><th>quantity</th><th>paper</th><th>granshock</th><th>difference</th>"
+                      "<th>verdict</th></tr>", kVersion, kGitDescribe, opt.quick ? "--quick" : "full", wall, agree, claims.size());
+  for (const auto& c : claims)
+    html += fmt::format("<tr class=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><b>{}</b></td></tr>", c.verdict,
+                        html_escape(c.quantity), html_escape(c.paper), html_escape(c.granshock), html_escape(c.difference),
+                        c.verdict);
+  html += "</table><h2>How each row is measured</h2><ul>";
+  for (const auto& c : claims) html += "<li><b>" + html_escape(c.quantity) + "</b>: " + html_escape(c.definition) + "</li>";
+  html += "</ul><h2>Parameters the paper does not state</h2><ul>";
+  for (const auto& d : defaults) html += "<li>" + html_escape(d) + "</li>";
+  html += "</ul><h2>Figures</h2>";
+  for (const auto& f : figs)
+    html += "<p><img alt=\"" + f + "\" src=\"data:image/png;base64," + base64(read_text(opt.out / f)) + "\"></p>";
+  html += "</body></html>\n";
+  write_text_atomic(opt.out / "report.html", html);
+
+  json report;
+  report["paper"] = "Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002)";
+  report["granshock_version"] = kVersion;
+  report["git"] = kGitDescribe;
+  report["mode"] = opt.quick ? "quick" : "full";
+  report["wall_seconds"] = wall;
+  report["claims"] = rows;
+  report["defaults"] = defaults;
+  report["runs"] = runs_json;
+  report["shock_analysis"] = shock;
+  report["figures"] = figs;
+  auto clean = [](auto& self, json& x) -> void {
+    if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
+    if (x.is_structured()) for (auto& v : x) self(self, v);
+  };
+  clean(clean, report);
+  // report.json is the list of claims (the issue's schema); the context goes to paper.json.
+  write_text_atomic(opt.out / "report.json", report["claims"].dump(2) + "\n");
+  write_text_atomic(opt.out / "paper.json", report.dump(2) + "\n");
+  fmt::print("granshock paper: {} of {} claims agree ({:.0f} s); wrote {}/report.md, report.html, report.json\n", agree,
+             claims.size(), wall, opt.out.string());
+  return report;
+}
+
+void run_figures(const std::vector<std::string>& dirs, const std::string& out) {
+  std::string cmd = std::string("/usr/bin/python3 '") + GRANSHOCK_PYTHON_DIR + "/granshock/figures.py'";
+  for (const auto& r : dirs) {
+    if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
+    cmd += " '" + r + "'";
+  }
+  if (out.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", out));
+  cmd += " --out '" + out + "' > /dev/null";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw IoError(fmt::format("figures: the figure script failed (exit {}): {}", rc, cmd));
+}
+
+}  // namespace granshock::wedge

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock paper`: the paper end to end (issue #6). Runs the MD series (wall friction,
+/// no wall friction, elastic, e = 0.90) and the continuum solver (inlet and gravity from the
+/// no-wall-friction MD), analyses them, draws the figures and writes report.md, report.html and
+/// report.json: one row per claim of Rericha et al., PRL 88, 014302 (2002), beside our number.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace granshock::wedge {
+
+struct PaperOptions {
+  std::filesystem::path out = "out/paper";
+  std::filesystem::path configs;  ///< directory holding paper/*.toml (default: the source tree's configs/)
+  bool quick = false;             ///< short averaging and a coarse continuum grid (CI, first look)
+  bool resume = false;            ///< reuse finished stages run with the same inputs
+  bool quiet = false;
+  bool figures = true;
+};
+
+/// One claim of the paper set beside granshock's measurement.
+struct Claim {
+  std::string id, quantity, paper, granshock, difference, verdict, definition;
+  nlohmann::json paper_value, granshock_value;  ///< numbers where the claim is numeric (else null)
+};
+
+/// Run everything and write the report; returns report.json's content.
+nlohmann::ordered_json run_paper(const PaperOptions& opt);
+
+/// Draw the figure set (python/granshock/figures.py through /usr/bin/python3) from run directories.
+void run_figures(const std::vector<std::string>& run_dirs, const std::string& out);
+
+/// Verdict strings: "agrees", "disagrees", "not_measured".
+std::string verdict_within(double ours, double paper, double rel_tol);
+
+}  // namespace granshock::wedge

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# `granshock paper --quick` end to end (issue #6): the report, its JSON and HTML exist; every
+# claim has a value and a verdict; the shock and fan rows hold; the no-wall-friction free-stream
+# acceleration is within 2 % of the paper's 9.8 m/s^2 (the MD reproduces free fall to 0.6 %
+# at this averaging: bench/ and docs/paper.md). A second run with --resume reuses every stage.
+set -euo pipefail
+GS=$1; OUT=$2
+rm -rf "$OUT"
+"$GS" paper --quick --quiet --out "$OUT" > "$OUT.log"
+grep -q "granshock paper:" "$OUT.log"
+for f in report.md report.html report.json paper.json figures/fig2_ux.png figures/fig4_profiles.png; do
+  test -s "$OUT/$f" || { echo "FAIL: $OUT/$f missing"; exit 1; }
+done
+grep -q "data:image/png;base64," "$OUT/report.html"
+"$GS" paper --quick --quiet --resume --no-figures --out "$OUT" > "$OUT.resume.log"
+test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 5
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+rows = json.load(open(f"{sys.argv[1]}/report.json"))
+ids = [r["id"] for r in rows]
+want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_no_wall_friction", "shock_forms",
+        "expansion_fan", "md_vs_continuum_bulk", "md_vs_continuum_tip", "wall_friction_effect", "e090_max_ux_drop",
+        "elastic_shock"]
+assert ids == want, ids
+by = {r["id"]: r for r in rows}
+for r in rows:
+    for k in ("quantity", "paper", "granshock", "difference", "verdict"):
+        assert r.get(k) not in (None, ""), (r["id"], k)
+    assert r["verdict"] in ("agrees", "disagrees", "not_measured"), r
+    assert r["verdict"] != "not_measured", r
+    assert r["granshock_value"] is not None, r
+assert by["shock_forms"]["verdict"] == "agrees", by["shock_forms"]
+assert by["expansion_fan"]["verdict"] == "agrees", by["expansion_fan"]
+assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]
+g = by["accel_no_wall_friction"]["granshock_value"]
+assert abs(g / 9.8 - 1) < 0.02, g
+print(f"paper --quick OK: {sum(r['verdict'] == 'agrees' for r in rows)} of {len(rows)} agree; g_eff {g:.3f} m/s^2")
+PY
