@@ -34,8 +34,9 @@ configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granshock/v
 add_subdirectory(src/core)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)
-add_subdirectory(src/wedge)
 add_subdirectory(src/continuum)
+add_subdirectory(src/track)
+add_subdirectory(src/wedge)
 add_subdirectory(apps/granshock)
 
 include(CTest)

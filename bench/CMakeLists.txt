@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(md_throughput md_throughput.cpp)
 target_link_libraries(md_throughput PRIVATE granshock_md benchmark::benchmark)
+add_executable(track_detect track_detect.cpp)
+target_link_libraries(track_detect PRIVATE granshock_track benchmark::benchmark)

@@ -13,6 +13,8 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run);
 void add_figures_command(CLI::App& app, std::function<void()>& run);
 /// Adds `paper` (the whole reproduction, src/wedge/paper.*).
 void add_paper_command(CLI::App& app, std::function<void()>& run);
+/// Adds `track`, `fields` and `render` (src/track, src/wedge/render_run).
+void add_track_commands(CLI::App& app, std::function<void()>& run);
 /// Adds `continuum`.
 void add_continuum_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   granshock::app::add_figures_command(app, run);
   granshock::app::add_continuum_command(app, run);
   granshock::app::add_paper_command(app, run);
+  granshock::app::add_track_commands(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -47,7 +47,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       Config cfg = Config::load(cfg_path, o->sets);
       if (wedge::is_wedge_config(cfg)) {
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
-        const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty()});
+        const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty(), {}});
         auto num = [&](const char* k) {
           return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
         };

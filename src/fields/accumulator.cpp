@@ -166,7 +166,7 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
 }
 
 void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
-                  const std::string& source, double window_s, double samples) {
+                  const std::string& source, double window_s, double samples, const WriteExtras& extras) {
   const Grid2D& g = fs.grid;
   {
     AtomicPath ap(h5_path);
@@ -190,6 +190,33 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
       f.attr("/", "averaging_window_s", window_s);
       f.attr("/", "samples", samples);
       f.attr("/", "config", provenance_toml);
+      for (const auto& [k, v] : extras.attrs) f.attr("/", k, v);
+      if (extras.raw) {
+        const Accumulator& a = *extras.raw;
+        const FinalizeParams& p = *extras.params;
+        f.create_group("raw");
+        f.write("raw/sums", a.raw(), g.size());
+        f.write("raw/samples", a.samples());
+        f.write("raw/times", a.times(), 1, "tau");
+        std::vector<double> solid(g.size(), 0.0);
+        if (p.solid)
+          for (int j = 0; j < g.ny; ++j)
+            for (int i = 0; i < g.nx; ++i) solid[static_cast<std::size_t>(j) * g.nx + i] = p.solid(g.xc(i), g.yc(j)) ? 1 : 0;
+        f.write("raw/solid", solid, static_cast<std::size_t>(g.nx));
+        f.attr("raw", "blocks", static_cast<std::int64_t>(a.blocks()));
+        f.attr("raw", "quantities", "rows: block-major [block][q][bin], q = n, vx, vy, vz, vxx, vyy, vzz, virial; "
+                                    "kernel weights applied");
+        f.attr("raw", "grid_x0", g.x0);
+        f.attr("raw", "grid_y0", g.y0);
+        f.attr("raw", "grid_dx", g.dx);
+        f.attr("raw", "grid_dy", g.dy);
+        f.attr("raw", "gap", p.gap);
+        f.attr("raw", "diameter", p.diameter);
+        f.attr("raw", "mass", p.mass);
+        f.attr("raw", "restitution", p.restitution);
+        f.attr("raw", "velocity_unit", p.velocity_unit);
+        f.attr("raw", "pressure_unit", p.pressure_unit);
+      }
     }
     ap.commit();
   }

@@ -12,6 +12,7 @@
 #pragma once
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -92,7 +93,15 @@ double sound_speed_factor(double nu, double e);
 
 /// Write `fields.h5` (datasets at the root, [iy, ix], units attributes, provenance) and the
 /// XDMF description beside it for ParaView. Both are written atomically.
+/// What write_fields stores beside the fields: extra root attributes, and the accumulator's raw
+/// sums with the finalize parameters (group `raw`), from which `granshock fields --merge` rebuilds
+/// the fields exactly.
+struct WriteExtras {
+  std::vector<std::pair<std::string, std::string>> attrs;
+  const Accumulator* raw = nullptr;
+  const FinalizeParams* params = nullptr;  ///< required with raw
+};
 void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
-                  const std::string& source, double window_s, double samples);
+                  const std::string& source, double window_s, double samples, const WriteExtras& extras = {});
 
 }  // namespace granshock::fields

@@ -302,6 +302,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       const Vec3 r = e.position_at(i, e.time());
       acc.add_particle(b, r.x, r.y, e.velocity_at(i, e.time()));
     }
+    if (opt.on_sample) opt.on_sample(e, (e.time() - d.steady_time) * c.tau());
   };
   Progress progress(!opt.quiet && c.progress);
   engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
@@ -361,7 +362,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const fields::FieldSet fset = acc.finalize(fp);
   fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
                        fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
-                       samples * c.sample_interval_s, samples);
+                       samples * c.sample_interval_s, samples, fields::WriteExtras{{}, &acc, &fp});
 
   // Final particle snapshot (the Fig. 1 analogue draws it).
   {

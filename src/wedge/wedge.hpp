@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "core/config.hpp"
@@ -62,6 +63,9 @@ struct WedgeRunOptions {
   std::filesystem::path out;
   bool quiet = false;
   bool resume = false;  ///< continue from out/checkpoint.h5
+  /// Called at every sample of the averaging window (after the accumulator took it), with the
+  /// time since the start of the window [s]: the synthetic camera's hook.
+  std::function<void(const md::Engine&, double window_time_s)> on_sample;
 };
 nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 

@@ -84,7 +84,7 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
   const auto cfg = load("wedge_no_wall_friction.toml", {"sample.window=2.0", "run.warmup_time=0.6",
                                                         "run.progress=false"});
   const auto out = test::scratch("wedge-short");
-  const auto s = wedge::run_wedge(cfg, {out, true});
+  const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
   const double win = s["averaging_window_s"];
   const double in = s["inflow_rate"], outr = s["outflow_rate"];
   // in - out = change of the particle count / window; Poisson noise of both counts over the window
@@ -143,7 +143,7 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
 // (physics.md 7.1, validation.md D2; the 2-degree band is the issue's, engineering judgement).
 TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
   const auto cfg = load("wedge_elastic.toml", {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
-  const auto s = wedge::run_wedge(cfg, {test::scratch("wedge-elastic"), true});
+  const auto s = wedge::run_wedge(cfg, {test::scratch("wedge-elastic"), true, false, {}});
   const double theory = s["shock_angle_ideal_gas_deg"];
   EXPECT_GT(s["shock_mach_upstream_ideal"].get<double>(), 5.0);
   EXPECT_NEAR(s["shock_angle_right_deg"].get<double>(), theory, 2.0);

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+/// @file `granshock track`, `fields` and `render`: thin shells over src/track and
+/// src/wedge/render_run.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/io.hpp"
+#include "track/image.hpp"
+#include "track/tracking.hpp"
+#include "wedge/render_run.hpp"
+
+namespace granshock::app {
+
+void add_track_commands(CLI::App& app, std::function<void()>& run) {
+  {  // track
+    struct Opts {
+      std::vector<std::string> frames, sets;
+      std::string config, out;
+      double pixel = NAN, interval = NAN;
+      bool quiet = false;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* c = app.add_subcommand("track", "Particle tracking: camera frames (PNG/TIFF) -> tracks.h5 with velocities");
+    c->add_option("frames", o->frames, "frame files, directories or glob patterns (8/16-bit grayscale PNG or TIFF, "
+                                       "multi-page TIFF too)")->required();
+    c->add_option("--pixel-size", o->pixel, "pixel size [mm/px] (overrides [calibration] pixel_size)");
+    c->add_option("--frame-interval", o->interval, "time between frames [s]")->required();
+    c->add_option("--config", o->config, "TOML with [calibration] (pixel_size, sigma, origin_px, rotation_deg), "
+                                         "[detect] and [link]; granshock render writes calibration.toml");
+    c->add_option("--set", o->sets, "override a config key: section.key=value (repeatable)");
+    c->add_option("--out", o->out, "output directory")->required();
+    c->add_flag("--quiet", o->quiet, "no progress line");
+    c->callback([o, &run] {
+      run = [o] {
+        Config cfg = o->config.empty() ? Config::parse("", "track settings", o->sets) : Config::load(o->config, o->sets);
+        if (!std::isfinite(o->pixel) && !cfg.has_table("calibration"))
+          throw ConfigError("track: give --pixel-size MM or a --config with [calibration] pixel_size");
+        track::TrackOptions opt = track::parse_track_config(cfg, std::isfinite(o->pixel) ? o->pixel : 0.1, o->interval);
+        if (std::isfinite(o->pixel)) {
+          if (!(o->pixel > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", o->pixel));
+          opt.cal.pixel_size_mm = o->pixel;
+        }
+        cfg.check_unknown();
+        opt.quiet = o->quiet;
+        const auto frames = track::expand_frame_args(o->frames);
+        const auto s = track::run_track(frames, opt, o->out);
+        fmt::print("granshock track: {} frames, {:.1f} features/frame, {} tracks (median {} frames), localisation "
+                   "~{:.4f} px; {:.0f} frames/s detection; wrote {}/tracks.h5\n",
+                   s["frames"].get<std::size_t>(), s["features_per_frame_mean"].get<double>(),
+                   s["linking"]["tracks"].get<std::uint64_t>(), s["linking"]["median_track_length_frames"].get<int>(),
+                   s["localisation_error_px"].is_number() ? s["localisation_error_px"].get<double>() : NAN,
+                   s["detection_frames_per_second"].get<double>(), o->out);
+      };
+    });
+  }
+  {  // fields
+    struct Opts {
+      std::string in, out, extent, wedge_from;
+      double bin = 1.0, gap = 1.6;
+      int blocks = 10;
+    };
+    auto o = std::make_shared<Opts>();
+    auto* c = app.add_subcommand("fields", "Accumulate tracks.h5 into fields.h5 (the MD's schema and accumulator)");
+    c->add_option("tracks", o->in, "tracks.h5 from granshock track")->required();
+    c->add_option("--bin", o->bin, "bin size [sigma] (default 1)");
+    c->add_option("--extent", o->extent, "X0,X1,Y0,Y1 [sigma] (default: the tracks' bounding box, whole bins)");
+    c->add_option("--gap", o->gap, "cell depth for the volume fraction [sigma] (default 1.6)");
+    c->add_option("--blocks", o->blocks, "blocks for the standard errors (default 10)");
+    c->add_option("--wedge-from", o->wedge_from, "a config.effective.toml whose [wedge] is recorded (for compare regions)");
+    c->add_option("--out", o->out, "output directory")->required();
+    c->callback([o, &run] {
+      run = [o] {
+        track::TrackFieldsOptions opt;
+        opt.bin = o->bin;
+        opt.gap = o->gap;
+        opt.blocks = o->blocks;
+        if (o->blocks < 2) throw ConfigError(fmt::format("--blocks: expected at least 2, found {}", o->blocks));
+        if (!o->extent.empty()) {
+          double v[4];
+          if (std::sscanf(o->extent.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) != 4)
+            throw ConfigError(fmt::format("--extent: expected X0,X1,Y0,Y1 in sigma, found '{}'", o->extent));
+          opt.x0 = v[0]; opt.x1 = v[1]; opt.y0 = v[2]; opt.y1 = v[3];
+        }
+        if (!o->wedge_from.empty()) opt.solid_config = read_text(o->wedge_from);
+        const auto s = track::track_fields(o->in, opt, o->out);
+        fmt::print("granshock fields: {} frames, {} features with velocities, {} x {} bins; wrote {}/fields.h5 "
+                   "(in-plane only)\n", s["frames"].get<std::int64_t>(), s["features_used"].get<std::size_t>(),
+                   s["grid"]["nx"].get<int>(), s["grid"]["ny"].get<int>(), o->out);
+      };
+    });
+  }
+  {  // render
+    auto o = std::make_shared<wedge::RenderOptions>();
+    auto* c = app.add_subcommand("render", "Synthetic camera: frames of a wedge MD run, with the truth beside them");
+    c->add_option("md_run", o->md_run, "wedge run directory (its config.effective.toml is run again)")->required();
+    c->add_option("--frames", o->frames, "number of frames")->required();
+    c->add_option("--frame-interval", o->frame_interval_s, "time between frames [s] (default 0.001)");
+    c->add_option("--pixel-size", o->pixel_size_mm, "pixel size [mm/px] (default 0.1: 12 px per sigma)");
+    c->add_option("--config", o->camera_config, "TOML with [camera]: width, height, bits, center, spot, spot_width, "
+                                               "blur, peak, background, gain, read_noise, exposure, dark_particles, rotation_deg");
+    c->add_option("--set", o->camera_sets, "override a camera key: camera.key=value (repeatable)");
+    c->add_option("--out", o->out, "frame directory")->required();
+    c->add_flag("--quiet", o->quiet, "no progress line");
+    c->callback([o, &run] {
+      run = [o] {
+        const auto s = wedge::run_render(*o);
+        fmt::print("granshock render: {} frames of {} x {} px ({:.1f} px per sigma), {:.1f} particles in view; "
+                   "wrote {}/frame_*.png, truth.h5, calibration.toml\n",
+                   s["frames"].get<int>(), s["frame_size_px"][0].get<int>(), s["frame_size_px"][1].get<int>(),
+                   s["px_per_sigma"].get<double>(), s["particles_in_view_per_frame"].get<double>(), o->out.string());
+      };
+    });
+  }
+}
+
+}  // namespace granshock::app

@@ -1,0 +1,397 @@
+// SPDX-License-Identifier: MIT
+/// @file Detection (see detect.hpp).
+#include "track/detect.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <utility>
+
+#include "core/error.hpp"
+
+namespace granshock::track {
+
+void validate(const DetectParams& p, const std::string& prefix) {
+  if (p.diameter < 3 || p.diameter % 2 == 0 || p.diameter > 101)
+    throw ConfigError(fmt::format("{}diameter: expected an odd number of pixels in [3, 101], found {}", prefix, p.diameter));
+  if (!(p.noise_size > 0 && p.noise_size < p.diameter))
+    throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}", prefix, p.noise_size));
+  if (p.smoothing < 0 || p.separation < 0 || p.threshold < 0 || p.min_mass < 0)
+    throw ConfigError(fmt::format("{}: smoothing, separation, threshold and min_mass must be >= 0", prefix));
+  if (p.refine != "centroid" && p.refine != "gaussian")
+    throw ConfigError(fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"", prefix, p.refine));
+}
+
+namespace {
+
+// Separable Gaussian blur (clamped edges) of `in` into `out`, width s [px], truncated at 3 s.
+// Both passes work on whole rows held in cache: the horizontal pass tap by tap along a padded
+// row, the vertical pass as a weighted sum of 2r+1 rows of the horizontal result.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define GRANSHOCK_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define GRANSHOCK_CLONES
+#endif
+
+GRANSHOCK_CLONES void gaussian_blur(const std::vector<float>& in, std::vector<float>& out, int w, int h, double s) {
+  const int r = std::max(1, static_cast<int>(std::ceil(3 * s)));
+  std::vector<float> k(2 * r + 1);
+  double sum = 0;
+  for (int i = -r; i <= r; ++i) sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (s * s)));
+  for (auto& v : k) v = static_cast<float>(v / sum);
+  thread_local std::vector<float> tmp, row;
+  tmp.resize(in.size());
+  row.resize(static_cast<std::size_t>(w + 2 * r));
+  for (int y = 0; y < h; ++y) {
+    const float* src = in.data() + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < r; ++x) row[x] = src[0], row[w + r + x] = src[w - 1];
+    std::copy(src, src + w, row.begin() + r);
+    float* dst = tmp.data() + static_cast<std::size_t>(y) * w;
+    const float k0 = k[0];
+    for (int x = 0; x < w; ++x) dst[x] = k0 * row[x];
+    for (int i = 1; i <= 2 * r; ++i) {
+      const float ki = k[i];
+      const float* src_i = row.data() + i;
+      for (int x = 0; x < w; ++x) dst[x] += ki * src_i[x];
+    }
+  }
+  out.resize(in.size());
+  for (int y = 0; y < h; ++y) {
+    float* dst = out.data() + static_cast<std::size_t>(y) * w;
+    const float* s0 = tmp.data() + static_cast<std::size_t>(std::clamp(y - r, 0, h - 1)) * w;
+    for (int x = 0; x < w; ++x) dst[x] = k[0] * s0[x];
+    for (int i = 1; i <= 2 * r; ++i) {
+      const float ki = k[i];
+      const float* si = tmp.data() + static_cast<std::size_t>(std::clamp(y - r + i, 0, h - 1)) * w;
+      for (int x = 0; x < w; ++x) dst[x] += ki * si[x];
+    }
+  }
+}
+
+// Boxcar mean over (2r+1)^2 with clamped edges. Frame values are integer counts (at most
+// 65535), so every sum is an exact integer: horizontal box sums from a row prefix sum, then a
+// running sum down the columns; 32-bit when the largest sum fits, else 64-bit.
+template <class I>
+GRANSHOCK_CLONES void boxcar_t(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r) {
+  thread_local std::vector<I> tmp, acc, prefix;
+  tmp.resize(in.size());
+  prefix.resize(static_cast<std::size_t>(w + 2 * r + 2));
+  for (int y = 0; y < h; ++y) {
+    const float* src = in.data() + static_cast<std::size_t>(y) * w;
+    // prefix[j] = sum of the padded row before padded index j (padded index = x + r)
+    I a = 0;
+    prefix[0] = 0;
+    for (int j = 0; j < r; ++j) prefix[j + 1] = a += static_cast<I>(src[0]);
+    for (int x = 0; x < w; ++x) prefix[x + r + 1] = a += static_cast<I>(src[x]);
+    for (int j = 0; j <= r; ++j) prefix[w + r + 1 + j] = a += static_cast<I>(src[w - 1]);
+    I* dst = tmp.data() + static_cast<std::size_t>(y) * w;
+    const I* hi = prefix.data() + 2 * r + 1;
+    const I* lo = prefix.data();
+    for (int x = 0; x < w; ++x) dst[x] = hi[x] - lo[x];
+  }
+  out.resize(in.size());
+  acc.assign(static_cast<std::size_t>(w), 0);
+  for (int i = -r; i <= r; ++i) {
+    const I* src = tmp.data() + static_cast<std::size_t>(std::clamp(i, 0, h - 1)) * w;
+    for (int x = 0; x < w; ++x) acc[x] += src[x];
+  }
+  const float norm = static_cast<float>(1.0 / ((2.0 * r + 1) * (2.0 * r + 1)));
+  for (int y = 0; y < h; ++y) {
+    float* dst = out.data() + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) dst[x] = static_cast<float>(acc[x]) * norm;
+    const I* add = tmp.data() + static_cast<std::size_t>(std::min(y + r + 1, h - 1)) * w;
+    const I* sub = tmp.data() + static_cast<std::size_t>(std::max(y - r, 0)) * w;
+    for (int x = 0; x < w; ++x) acc[x] += add[x] - sub[x];
+  }
+}
+
+void boxcar(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r) {
+  const double largest = 65535.0 * (w + 2.0 * r + 1) * (2.0 * r + 1);
+  if (largest < 2.0e9) boxcar_t<std::int32_t>(in, out, w, h, r);
+  else boxcar_t<std::int64_t>(in, out, w, h, r);
+}
+
+GRANSHOCK_CLONES void band_pass(std::vector<float>& lo, const std::vector<float>& box) {
+  float* a = lo.data();
+  const float* b = box.data();
+  const std::size_t n = lo.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const float v = a[k] - b[k];
+    a[k] = v > 0.0f ? v : 0.0f;
+  }
+}
+
+// Median and median absolute deviation of integer counts by histogram.
+std::pair<double, double> median_mad(const std::vector<float>& v, std::size_t stride) {
+  thread_local std::vector<std::uint32_t> hist;
+  hist.assign(65536, 0);
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < v.size(); k += stride, ++n)
+    ++hist[static_cast<std::size_t>(std::clamp(v[k], 0.0f, 65535.0f))];
+  auto quantile = [&](const std::vector<std::uint32_t>& hh, std::size_t half) {
+    std::size_t c = 0;
+    for (std::size_t b = 0; b < hh.size(); ++b) {
+      c += hh[b];
+      if (c > half) return static_cast<double>(b);
+    }
+    return 0.0;
+  };
+  const double med = quantile(hist, n / 2);
+  thread_local std::vector<std::uint32_t> dev;
+  dev.assign(65536, 0);
+  for (std::size_t b = 0; b < hist.size(); ++b)
+    if (hist[b]) dev[static_cast<std::size_t>(std::abs(static_cast<double>(b) - med))] += hist[b];
+  return {med, quantile(dev, n / 2)};
+}
+
+struct Spot {
+  double A, x, y, s, B;
+};
+
+// Levenberg-Marquardt fit of A exp(-r^2 / 2 s^2) + B to `data` on the window [x0, x1] x [y0, y1]
+// (values with the neighbours' spots already subtracted). Returns false if it does not converge
+// to a sensible spot (then the caller keeps the centroid).
+bool fit_gaussian(const std::vector<float>& data, int w, int x0, int x1, int y0, int y1, Spot& sp) {
+  double lambda = 1e-3;
+  auto chi2 = [&](const Spot& q) {
+    double c = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x - q.x, dy = y - q.y;
+        const double m = q.A * std::exp(-(dx * dx + dy * dy) / (2 * q.s * q.s)) + q.B;
+        const double d = data[static_cast<std::size_t>(y) * w + x] - m;
+        c += d * d;
+      }
+    return c;
+  };
+  double c0 = chi2(sp);
+  for (int it = 0; it < 30; ++it) {
+    std::array<std::array<double, 5>, 5> H{};
+    std::array<double, 5> g{};
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const double dx = x - sp.x, dy = y - sp.y, r2 = dx * dx + dy * dy;
+        const double e = std::exp(-r2 / (2 * sp.s * sp.s));
+        const double m = sp.A * e + sp.B;
+        const double res = data[static_cast<std::size_t>(y) * w + x] - m;
+        const std::array<double, 5> J{e, sp.A * e * dx / (sp.s * sp.s), sp.A * e * dy / (sp.s * sp.s),
+                                      sp.A * e * r2 / (sp.s * sp.s * sp.s), 1.0};
+        for (int a = 0; a < 5; ++a) {
+          g[a] += J[a] * res;
+          for (int b = 0; b <= a; ++b) H[a][b] += J[a] * J[b];
+        }
+      }
+    for (int a = 0; a < 5; ++a)
+      for (int b = a + 1; b < 5; ++b) H[a][b] = H[b][a];
+    bool improved = false;
+    for (int tries = 0; tries < 8 && !improved; ++tries) {
+      // solve (H + lambda diag H) d = g by Gaussian elimination with partial pivoting
+      std::array<std::array<double, 6>, 5> M{};
+      for (int a = 0; a < 5; ++a) {
+        for (int b = 0; b < 5; ++b) M[a][b] = H[a][b] + (a == b ? lambda * H[a][a] + 1e-12 : 0.0);
+        M[a][5] = g[a];
+      }
+      bool singular = false;
+      for (int c = 0; c < 5; ++c) {
+        int piv = c;
+        for (int r = c + 1; r < 5; ++r)
+          if (std::abs(M[r][c]) > std::abs(M[piv][c])) piv = r;
+        if (std::abs(M[piv][c]) < 1e-300) { singular = true; break; }
+        std::swap(M[c], M[piv]);
+        for (int r = c + 1; r < 5; ++r) {
+          const double f = M[r][c] / M[c][c];
+          for (int k = c; k < 6; ++k) M[r][k] -= f * M[c][k];
+        }
+      }
+      if (singular) return false;
+      std::array<double, 5> d{};
+      for (int r = 4; r >= 0; --r) {
+        double s = M[r][5];
+        for (int k = r + 1; k < 5; ++k) s -= M[r][k] * d[k];
+        d[r] = s / M[r][r];
+      }
+      Spot q{sp.A + d[0], sp.x + d[1], sp.y + d[2], sp.s + d[3], sp.B + d[4]};
+      const double c1 = q.s > 0.3 && q.A > 0 ? chi2(q) : INFINITY;
+      if (c1 < c0) {
+        const double step = std::hypot(d[1], d[2]);
+        sp = q;
+        improved = true;
+        lambda = std::max(lambda * 0.3, 1e-7);
+        const bool done = c0 - c1 < 1e-10 * c0 || step < 1e-5;
+        c0 = c1;
+        if (done) return true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) return true;  // at a minimum to numerical precision
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats* stats) {
+  validate(p, "detect.");
+  const int w = img.width, h = img.height;
+  if (w < p.diameter || h < p.diameter)
+    throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w, h, p.diameter));
+  const int R = p.diameter / 2;
+  const int smooth = p.smoothing > 0 ? p.smoothing : R + 1;
+  const int sep = p.separation > 0 ? p.separation : R + 1;
+  thread_local std::vector<float> inverted;
+  if (p.invert) {
+    const float top = static_cast<float>((1 << img.bits) - 1);
+    inverted.resize(img.pixels.size());
+    for (std::size_t k = 0; k < inverted.size(); ++k) inverted[k] = top - img.pixels[k];
+  }
+  const std::vector<float>& raw = p.invert ? inverted : img.pixels;
+  // background level and noise of the raw frame, from every 7th pixel (robust: median and MAD)
+  const auto [bg, mad] = median_mad(raw, 7);
+  const double noise = std::max(1.4826 * mad, 0.5);
+  // band pass: Gaussian low-pass minus boxcar background, clipped at zero
+  thread_local std::vector<float> lo, box;
+  gaussian_blur(raw, lo, w, h, p.noise_size);
+  boxcar(raw, box, w, h, smooth);
+  std::vector<float>& bp = lo;
+  band_pass(bp, box);
+  // noise of the filtered image: white noise through the Gaussian (sum of squared weights)
+  const double filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
+  const double thr = p.threshold > 0 ? p.threshold : 5 * filtered_noise;
+  // local maxima: above threshold and the largest within the separation square (ties: first)
+  struct Max { int x, y; float v; };
+  std::vector<Max> maxima;
+  const float thr_f = static_cast<float>(thr);
+  for (int y = 0; y < h; ++y) {
+    const float* brow = bp.data() + static_cast<std::size_t>(y) * w;
+    for (int x0 = 0; x0 < w; x0 += 16) {
+      // skip 16 pixels at a time when none is above the threshold (most of the frame)
+      const int xe = std::min(w, x0 + 16);
+      int above = 0;
+      for (int x = x0; x < xe; ++x) above += brow[x] > thr_f ? 1 : 0;
+      if (!above) continue;
+    for (int x = x0; x < xe; ++x) {
+      const float v = brow[x];
+      if (v <= thr_f) continue;
+      // quick rejection against the 8 neighbours before the full separation square
+      if (x > 0 && x + 1 < w && y > 0 && y + 1 < h) {
+        const float* r0 = bp.data() + static_cast<std::size_t>(y - 1) * w + x;
+        const float* r1 = r0 + w;
+        const float* r2 = r1 + w;
+        if (r0[-1] >= v || r0[0] >= v || r0[1] >= v || r1[-1] >= v || r1[1] > v || r2[-1] > v || r2[0] > v || r2[1] > v)
+          continue;
+      }
+      bool is_max = true;
+      for (int yy = std::max(0, y - sep); yy <= std::min(h - 1, y + sep) && is_max; ++yy)
+        for (int xx = std::max(0, x - sep); xx <= std::min(w - 1, x + sep); ++xx) {
+          const float u = bp[static_cast<std::size_t>(yy) * w + xx];
+          if (u > v || (u == v && (yy < y || (yy == y && xx < x)))) { is_max = false; break; }
+        }
+      if (is_max) maxima.push_back({x, y, v});
+    }
+    }
+  }
+  // centroid refinement on the filtered image, circular mask of radius R, recentred while the
+  // offset exceeds 0.6 px (at most 10 times)
+  std::vector<Feature> out;
+  out.reserve(maxima.size());
+  const double R2 = (R + 0.5) * (R + 0.5);
+  for (const auto& m : maxima) {
+    int cx = m.x, cy = m.y;
+    double ox = 0, oy = 0, mass = 0, rg2 = 0, signal = 0;
+    for (int it = 0; it < 10; ++it) {
+      double s = 0, sx = 0, sy = 0, sr = 0, mx = 0;
+      for (int dy = -R; dy <= R; ++dy)
+        for (int dx = -R; dx <= R; ++dx) {
+          if (dx * dx + dy * dy > R2) continue;
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= w || y >= h) continue;
+          const double v = bp[static_cast<std::size_t>(y) * w + x];
+          s += v; sx += v * dx; sy += v * dy; sr += v * (dx * dx + dy * dy);
+          mx = std::max(mx, v);
+        }
+      if (!(s > 0)) break;
+      ox = sx / s; oy = sy / s; mass = s; rg2 = sr / s - ox * ox - oy * oy; signal = mx;
+      const int shx = std::abs(ox) > 0.6 ? static_cast<int>(std::lround(ox)) : 0;
+      const int shy = std::abs(oy) > 0.6 ? static_cast<int>(std::lround(oy)) : 0;
+      if ((shx == 0 && shy == 0) || cx + shx < 0 || cy + shy < 0 || cx + shx >= w || cy + shy >= h) break;
+      cx += shx; cy += shy;
+    }
+    if (mass < p.min_mass) continue;
+    Feature f;
+    f.x = cx + ox; f.y = cy + oy; f.mass = mass; f.size = std::sqrt(std::max(rg2, 0.0)); f.signal = signal;
+    out.push_back(f);
+  }
+  // the refinement can make two maxima converge: keep the brighter of pairs closer than 1 px
+  std::sort(out.begin(), out.end(), [](const Feature& a, const Feature& b) { return a.mass > b.mass; });
+  std::vector<Feature> kept;
+  for (const auto& f : out) {
+    bool dup = false;
+    for (const auto& k : kept)
+      if (std::abs(k.x - f.x) < 1 && std::abs(k.y - f.y) < 1) { dup = true; break; }
+    if (!dup) kept.push_back(f);
+  }
+  std::sort(kept.begin(), kept.end(), [](const Feature& a, const Feature& b) { return a.y < b.y || (a.y == b.y && a.x < b.x); });
+  if (p.refine == "gaussian" && !kept.empty()) {
+    // Fit each spot on the raw frame with its neighbours' current fits subtracted; two sweeps.
+    std::vector<Spot> sp(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      sp[k] = {std::max(kept[k].signal, 1.0), kept[k].x, kept[k].y, std::max(kept[k].size / std::sqrt(2.0), 0.8), bg};
+    // neighbours within two mask diameters, by a bucket grid
+    const int cell = 2 * p.diameter;
+    const int gx = w / cell + 1, gy = h / cell + 1;
+    std::vector<std::vector<int>> grid(static_cast<std::size_t>(gx) * gy);
+    for (std::size_t k = 0; k < kept.size(); ++k)
+      grid[static_cast<std::size_t>(std::clamp(static_cast<int>(kept[k].y) / cell, 0, gy - 1)) * gx +
+           std::clamp(static_cast<int>(kept[k].x) / cell, 0, gx - 1)].push_back(static_cast<int>(k));
+    std::vector<float> win;
+    for (int sweep = 0; sweep < 2; ++sweep)
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        const int x0 = std::max(0, static_cast<int>(std::lround(sp[k].x)) - R), x1 = std::min(w - 1, static_cast<int>(std::lround(sp[k].x)) + R);
+        const int y0 = std::max(0, static_cast<int>(std::lround(sp[k].y)) - R), y1 = std::min(h - 1, static_cast<int>(std::lround(sp[k].y)) + R);
+        // local copy of the raw window minus the neighbours' spots (the copy is indexed like the frame)
+        const int ww = x1 - x0 + 1, wh = y1 - y0 + 1;
+        win.resize(static_cast<std::size_t>(ww) * wh);
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] = raw[static_cast<std::size_t>(y) * w + x];
+        const int cxg = std::clamp(static_cast<int>(sp[k].x) / cell, 0, gx - 1), cyg = std::clamp(static_cast<int>(sp[k].y) / cell, 0, gy - 1);
+        for (int by = std::max(0, cyg - 1); by <= std::min(gy - 1, cyg + 1); ++by)
+          for (int bx = std::max(0, cxg - 1); bx <= std::min(gx - 1, cxg + 1); ++bx)
+            for (int j : grid[static_cast<std::size_t>(by) * gx + bx]) {
+              if (j == static_cast<int>(k)) continue;
+              const Spot& q = sp[j];
+              if (std::abs(q.x - sp[k].x) > R + 4 * q.s || std::abs(q.y - sp[k].y) > R + 4 * q.s) continue;
+              for (int y = y0; y <= y1; ++y)
+                for (int x = x0; x <= x1; ++x) {
+                  const double dx = x - q.x, dy = y - q.y;
+                  win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] -=
+                      static_cast<float>(q.A * std::exp(-(dx * dx + dy * dy) / (2 * q.s * q.s)));
+                }
+            }
+        Spot s = sp[k];
+        s.x -= x0; s.y -= y0;
+        if (fit_gaussian(win, ww, 0, ww - 1, 0, wh - 1, s) && std::hypot(s.x + x0 - kept[k].x, s.y + y0 - kept[k].y) < R) {
+          s.x += x0; s.y += y0;
+          sp[k] = s;
+        }
+      }
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      kept[k].x = sp[k].x;
+      kept[k].y = sp[k].y;
+      kept[k].width = sp[k].s;
+    }
+  }
+  if (stats) {
+    stats->background = bg;
+    stats->noise = noise;
+    stats->threshold = thr;
+    stats->maxima = static_cast<int>(maxima.size());
+  }
+  return kept;
+}
+
+}  // namespace granshock::track

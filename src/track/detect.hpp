@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+/// @file Particle detection in one frame, after Crocker & Grier (J. Colloid Interface Sci. 179,
+/// 298, 1996) and trackpy: background subtraction and band-pass filtering (Gaussian of width
+/// `noise_size` minus a boxcar of half-width `smoothing`), local maxima of the filtered image above
+/// a threshold with a minimum separation, then sub-pixel refinement: the intensity-weighted
+/// centroid within a circular mask (recentred until the offset is below 0.6 px), or a 2-D Gaussian
+/// fit (Levenberg-Marquardt) with the neighbours' fitted spots subtracted, so that spots that touch
+/// do not pull on each other. Each feature carries its mass (integrated filtered brightness),
+/// size (radius of gyration) and peak signal, so that false detections can be filtered out.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "track/image.hpp"
+
+namespace granshock::track {
+
+struct DetectParams {
+  int diameter = 11;          ///< feature mask diameter [px], odd
+  double noise_size = 1.0;    ///< Gaussian low-pass width [px]
+  int smoothing = 0;          ///< boxcar half-width for the background [px]; 0: diameter/2 + 1
+  int separation = 0;         ///< minimum distance between maxima [px]; 0: diameter/2 + 1
+  double threshold = 0.0;     ///< on the filtered image [counts]; 0: 5 x its estimated noise
+  double min_mass = 0.0;      ///< drop features with a smaller mass [counts]
+  bool invert = false;        ///< dark particles on a bright background
+  std::string refine = "centroid";  ///< centroid | gaussian
+};
+
+struct Feature {
+  double x = 0, y = 0;  ///< pixel coordinates: x along columns, y along rows, origin at the centre of pixel (0, 0)
+  double mass = 0, size = 0, signal = 0;
+  double width = 0;     ///< fitted Gaussian width [px] (gaussian refinement), else 0
+};
+
+struct DetectStats {
+  double background = 0, noise = 0, threshold = 0;
+  int maxima = 0;
+};
+
+/// Validate parameters (ConfigError naming the key under `prefix`).
+void validate(const DetectParams& p, const std::string& prefix);
+
+std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats* stats = nullptr);
+
+}  // namespace granshock::track

@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: MIT
+/// @file Predictive linking (see link.hpp).
+#include "track/link.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <tuple>
+#include <unordered_map>
+
+namespace granshock::track {
+
+namespace {
+
+struct Bucket {
+  double cell;
+  std::unordered_map<std::int64_t, std::vector<int>> map;
+  static std::int64_t key(int i, int j) { return (static_cast<std::int64_t>(i) << 32) ^ static_cast<std::uint32_t>(j); }
+  Bucket(const std::vector<Feature>& f, double c) : cell(c) {
+    for (int k = 0; k < static_cast<int>(f.size()); ++k)
+      map[key(static_cast<int>(std::floor(f[k].x / cell)), static_cast<int>(std::floor(f[k].y / cell)))].push_back(k);
+  }
+  template <class F>
+  void near(double x, double y, F&& fn) const {
+    const int i = static_cast<int>(std::floor(x / cell)), j = static_cast<int>(std::floor(y / cell));
+    for (int a = i - 1; a <= i + 1; ++a)
+      for (int b = j - 1; b <= j + 1; ++b) {
+        const auto it = map.find(key(a, b));
+        if (it != map.end()) for (int k : it->second) fn(k);
+      }
+  }
+};
+
+struct FlowGrid {
+  double cell;
+  std::unordered_map<std::int64_t, std::array<double, 3>> sum;  // dx, dy, n
+  void add(double x, double y, double dx, double dy) {
+    auto& s = sum[Bucket::key(static_cast<int>(std::floor(x / cell)), static_cast<int>(std::floor(y / cell)))];
+    s[0] += dx; s[1] += dy; s[2] += 1;
+  }
+  bool predict(double x, double y, double& dx, double& dy) const {
+    const int i = static_cast<int>(std::floor(x / cell)), j = static_cast<int>(std::floor(y / cell));
+    double sx = 0, sy = 0, n = 0;
+    for (int a = i - 1; a <= i + 1; ++a)
+      for (int b = j - 1; b <= j + 1; ++b) {
+        const auto it = sum.find(Bucket::key(a, b));
+        if (it == sum.end()) continue;
+        const double wgt = (a == i && b == j) ? 2.0 : 1.0;
+        sx += wgt * it->second[0]; sy += wgt * it->second[1]; n += wgt * it->second[2];
+      }
+    if (n < 3) return false;
+    dx = sx / n; dy = sy / n;
+    return true;
+  }
+};
+
+// Greedy assignment of a -> b by increasing distance between prediction and candidate.
+std::vector<int> assign(const std::vector<std::array<double, 2>>& pred, const std::vector<double>& radius,
+                        const std::vector<Feature>& b, const Bucket& bb) {
+  std::vector<std::tuple<double, int, int>> cand;
+  for (int i = 0; i < static_cast<int>(pred.size()); ++i) {
+    const double r2 = radius[i] * radius[i];
+    bb.near(pred[i][0], pred[i][1], [&](int j) {
+      const double d2 = (b[j].x - pred[i][0]) * (b[j].x - pred[i][0]) + (b[j].y - pred[i][1]) * (b[j].y - pred[i][1]);
+      if (d2 <= r2) cand.emplace_back(d2, i, j);
+    });
+  }
+  std::sort(cand.begin(), cand.end());
+  std::vector<int> to(pred.size(), -1);
+  std::vector<char> used(b.size(), 0);
+  for (const auto& [d2, i, j] : cand)
+    if (to[i] < 0 && !used[j]) to[i] = j, used[j] = 1;
+  return to;
+}
+
+}  // namespace
+
+std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Feature>>& frames, const LinkParams& p,
+                                            LinkStats* stats) {
+  LinkStats st;
+  std::vector<std::vector<std::int64_t>> ids(frames.size());
+  if (frames.empty()) return ids;
+  const double r_first = p.first_radius > 0 ? p.first_radius : 3 * p.search_radius;
+  std::int64_t next = 0;
+  ids[0].resize(frames[0].size());
+  for (auto& v : ids[0]) v = next++;
+  std::vector<std::array<double, 2>> last_disp(frames[0].size(), {NAN, NAN});
+  FlowGrid flow{p.flow_cell, {}};
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    const auto& a = frames[k - 1];
+    const auto& b = frames[k];
+    const Bucket bb(b, std::max(r_first, p.search_radius) + 1);
+    // Without any flow knowledge yet (first pair): nearest neighbours within r_first build the
+    // flow grid, then everything is linked again with the flow predictor.
+    if (flow.sum.empty()) {
+      std::vector<std::array<double, 2>> pred(a.size());
+      std::vector<double> rad(a.size(), r_first);
+      for (std::size_t i = 0; i < a.size(); ++i) pred[i] = {a[i].x, a[i].y};
+      const auto to = assign(pred, rad, b, bb);
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (to[i] >= 0) flow.add(a[i].x, a[i].y, b[to[i]].x - a[i].x, b[to[i]].y - a[i].y);
+    }
+    std::vector<std::array<double, 2>> pred(a.size());
+    std::vector<double> rad(a.size(), p.search_radius);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      double dx = 0, dy = 0;
+      if (std::isfinite(last_disp[i][0])) {
+        dx = last_disp[i][0]; dy = last_disp[i][1];
+        ++st.predicted_by_track;
+      } else if (flow.predict(a[i].x, a[i].y, dx, dy)) {
+        ++st.predicted_by_flow;
+      } else {
+        rad[i] = r_first;
+      }
+      pred[i] = {a[i].x + dx, a[i].y + dy};
+    }
+    auto to = assign(pred, rad, b, bb);
+    {  // second chance for the unlinked (a collision changed the course): twice the radius
+       // around both the track and the flow prediction, among the features still free
+      std::vector<char> used(b.size(), 0);
+      for (int j : to) if (j >= 0) used[j] = 1;
+      std::vector<std::array<double, 2>> p2;
+      std::vector<int> owner;
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        if (to[i] >= 0) continue;
+        p2.push_back(pred[i]);
+        owner.push_back(static_cast<int>(i));
+        double dx, dy;
+        if (flow.predict(a[i].x, a[i].y, dx, dy)) {
+          p2.push_back({a[i].x + dx, a[i].y + dy});
+          owner.push_back(static_cast<int>(i));
+        }
+      }
+      if (!p2.empty()) {
+        std::vector<Feature> free_b;
+        std::vector<int> free_idx;
+        for (std::size_t j = 0; j < b.size(); ++j)
+          if (!used[j]) free_b.push_back(b[j]), free_idx.push_back(static_cast<int>(j));
+        const Bucket fb(free_b, std::max(r_first, 2 * p.search_radius) + 1);
+        const auto to2 = assign(p2, std::vector<double>(p2.size(), 2 * p.search_radius), free_b, fb);
+        std::vector<char> taken(free_b.size(), 0);
+        for (std::size_t q = 0; q < p2.size(); ++q)
+          if (to2[q] >= 0 && to[owner[q]] < 0 && !taken[to2[q]]) {
+            to[owner[q]] = free_idx[to2[q]];
+            taken[to2[q]] = 1;
+            ++st.second_chance;
+          }
+      }
+    }
+    ids[k].assign(b.size(), -1);
+    std::vector<std::array<double, 2>> disp(b.size(), {NAN, NAN});
+    FlowGrid fresh{p.flow_cell, {}};
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      if (to[i] < 0) continue;
+      ids[k][to[i]] = ids[k - 1][i];
+      disp[to[i]] = {b[to[i]].x - a[i].x, b[to[i]].y - a[i].y};
+      fresh.add(a[i].x, a[i].y, disp[to[i]][0], disp[to[i]][1]);
+      ++st.links;
+    }
+    if (!fresh.sum.empty()) flow = std::move(fresh);
+    for (auto& v : ids[k])
+      if (v < 0) v = next++;
+    last_disp = std::move(disp);
+  }
+  st.tracks = static_cast<std::uint64_t>(next);
+  if (stats) *stats = st;
+  return ids;
+}
+
+}  // namespace granshock::track

@@ -1,0 +1,363 @@
+// SPDX-License-Identifier: MIT
+/// @file Tracking pipeline and fields from tracks (see tracking.hpp).
+#include "track/tracking.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
+#include "core/progress.hpp"
+#include "fields/accumulator.hpp"
+#include "granshock/version.hpp"
+
+namespace granshock::track {
+
+namespace fs = std::filesystem;
+
+void compute_velocities(Tracks& t, double kink) {
+  const std::size_t n = t.size_rows();
+  t.vx.assign(n, NAN);
+  t.vy.assign(n, NAN);
+  std::map<std::int64_t, std::vector<std::size_t>> by_id;
+  for (std::size_t k = 0; k < n; ++k) by_id[t.id[k]].push_back(k);
+  const double dt = t.frame_interval_s;
+  for (auto& [id, rows] : by_id) {
+    std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
+    const std::size_t m = rows.size();
+    // displacement per frame over the interval (q-1, q), q = 1..m-1 (frames may be skipped: none here)
+    auto disp = [&](std::size_t q, double& dx, double& dy) {
+      const double span = static_cast<double>(t.frame[rows[q]] - t.frame[rows[q - 1]]);
+      dx = (t.x[rows[q]] - t.x[rows[q - 1]]) / span;
+      dy = (t.y[rows[q]] - t.y[rows[q - 1]]) / span;
+    };
+    for (std::size_t q = 0; q < m; ++q) {
+      double vx = NAN, vy = NAN;
+      if (m == 1) {
+      } else if (q == 0) {
+        disp(1, vx, vy);
+      } else if (q + 1 == m) {
+        disp(q, vx, vy);
+      } else {
+        double bx, by, fx, fy;
+        disp(q, bx, by);
+        disp(q + 1, fx, fy);
+        vx = 0.5 * (bx + fx);
+        vy = 0.5 * (by + fy);
+        if (kink > 0 && std::hypot(fx - bx, fy - by) > kink) {
+          // A collision between the frames: the velocity at this frame is the one on the side
+          // that agrees with its own neighbour (the course before, or the course after).
+          double ex = NAN, ey = NAN, gx = NAN, gy = NAN;
+          if (q >= 2) disp(q - 1, ex, ey);
+          if (q + 2 < m) disp(q + 2, gx, gy);
+          const double back_ok = std::isfinite(ex) ? std::hypot(bx - ex, by - ey) : INFINITY;
+          const double fwd_ok = std::isfinite(gx) ? std::hypot(fx - gx, fy - gy) : INFINITY;
+          if (back_ok < fwd_ok) vx = bx, vy = by;
+          else if (fwd_ok < back_ok) vx = fx, vy = fy;
+        }
+      }
+      t.vx[rows[q]] = vx / dt;
+      t.vy[rows[q]] = vy / dt;
+    }
+  }
+}
+
+double localisation_error_px(const Tracks& t) {
+  std::map<std::int64_t, std::vector<std::size_t>> by_id;
+  for (std::size_t k = 0; k < t.size_rows(); ++k) by_id[t.id[k]].push_back(k);
+  std::vector<double> d2x, d2y;
+  for (auto& [id, rows] : by_id)
+    for (std::size_t q = 1; q + 1 < rows.size(); ++q) {
+      const std::size_t a = rows[q - 1], b = rows[q], c = rows[q + 1];
+      if (t.frame[c] - t.frame[a] != 2) continue;
+      d2x.push_back(t.x_px[a] - 2 * t.x_px[b] + t.x_px[c]);
+      d2y.push_back(t.y_px[a] - 2 * t.y_px[b] + t.y_px[c]);
+    }
+  if (d2x.size() < 10) return NAN;
+  auto mad = [](std::vector<double> v) {
+    auto med = [](std::vector<double>& u) {
+      std::nth_element(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(u.size() / 2), u.end());
+      return u[u.size() / 2];
+    };
+    const double m = med(v);
+    for (auto& x : v) x = std::abs(x - m);
+    return 1.4826 * med(v);
+  };
+  const double sx = mad(d2x), sy = mad(d2y);
+  return std::sqrt(0.5 * (sx * sx + sy * sy) / 6.0);
+}
+
+TrackOptions parse_track_config(Config& cfg, double pixel_size_mm, double frame_interval_s) {
+  TrackOptions o;
+  o.cal = Calibration::parse(cfg.section("calibration"), pixel_size_mm);
+  Section d = cfg.section("detect");
+  o.detect.diameter = static_cast<int>(d.get_int("diameter", 11, 3, 101));
+  o.detect.noise_size = d.get_double("noise_size", 1.0, "px", 1e-3);
+  o.detect.smoothing = static_cast<int>(d.get_int("smoothing", 0, 0, 200));
+  o.detect.separation = static_cast<int>(d.get_int("separation", 0, 0, 200));
+  o.detect.threshold = d.get_double("threshold", 0.0, "counts", 0.0);
+  o.detect.min_mass = d.get_double("min_mass", 0.0, "counts", 0.0);
+  o.detect.invert = d.get_bool("invert", false);
+  o.detect.refine = d.get_choice("refine", "centroid", {"centroid", "gaussian"});
+  validate(o.detect, "detect.");
+  Section l = cfg.section("link");
+  o.link.search_radius = l.get_double("search_radius", 6.0, "px", 0.1);
+  o.link.flow_cell = l.get_double("flow_cell", 64.0, "px", 1.0);
+  o.link.first_radius = l.get_double("first_radius", 0.0, "px", 0.0);
+  o.frame_interval_s = frame_interval_s;
+  return o;
+}
+
+void write_tracks(const fs::path& path, const Tracks& t) {
+  AtomicPath ap(path);
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate);
+    f.write("frame", t.frame);
+    f.write("id", t.id);
+    f.write("x_px", t.x_px, 1, "px");
+    f.write("y_px", t.y_px, 1, "px");
+    f.write("x", t.x, 1, "sigma");
+    f.write("y", t.y, 1, "sigma");
+    f.write("vx", t.vx, 1, "sigma/s");
+    f.write("vy", t.vy, 1, "sigma/s");
+    auto scaled = [](const std::vector<double>& v, double s) {
+      std::vector<double> o(v);
+      for (auto& x : o) x *= s;
+      return o;
+    };
+    f.write("x_m", scaled(t.x, t.sigma_m), 1, "m");
+    f.write("y_m", scaled(t.y, t.sigma_m), 1, "m");
+    f.write("vx_ms", scaled(t.vx, t.sigma_m), 1, "m/s");
+    f.write("vy_ms", scaled(t.vy, t.sigma_m), 1, "m/s");
+    f.write("mass", t.mass, 1, "counts");
+    f.write("size", t.size, 1, "px");
+    f.write("signal", t.signal, 1, "counts");
+    f.attr("/", "format", "granshock-tracks-1");
+    f.attr("/", "frame_interval_s", t.frame_interval_s);
+    f.attr("/", "sigma_m", t.sigma_m);
+    f.attr("/", "calibration", t.calibration_toml);
+    f.attr("/", "coordinates", "x_px along image columns, y_px along rows, origin at the centre of the first pixel; "
+                               "x, y in sigma from the calibration origin, y up");
+  }
+  ap.commit();
+}
+
+Tracks read_tracks(const fs::path& path) {
+  if (!fs::exists(path)) throw IoError(fmt::format("tracks file '{}': no such file", path.string()));
+  h5::File f(path.string(), h5::File::Mode::read);
+  std::string format;
+  try {
+    format = f.read_attr_string("/", "format");
+  } catch (const Error&) {
+  }
+  if (format != "granshock-tracks-1")
+    throw IoError(fmt::format("'{}': not a granshock tracks file (attribute 'format' is '{}', expected "
+                              "'granshock-tracks-1')", path.string(), format));
+  Tracks t;
+  t.frame = f.read_int64("frame");
+  t.id = f.read_int64("id");
+  t.x_px = f.read_double("x_px");
+  t.y_px = f.read_double("y_px");
+  t.x = f.read_double("x");
+  t.y = f.read_double("y");
+  t.vx = f.read_double("vx");
+  t.vy = f.read_double("vy");
+  t.mass = f.read_double("mass");
+  t.size = f.read_double("size");
+  t.signal = f.read_double("signal");
+  t.frame_interval_s = f.read_attr_double("/", "frame_interval_s");
+  t.sigma_m = f.read_attr_double("/", "sigma_m");
+  t.calibration_toml = f.read_attr_string("/", "calibration");
+  const std::size_t n = t.frame.size();
+  for (const auto* v : {&t.x_px, &t.y_px, &t.x, &t.y, &t.vx, &t.vy, &t.mass, &t.size, &t.signal})
+    if (v->size() != n)
+      throw IoError(fmt::format("'{}': datasets disagree in length ({} frames rows, another has {})", path.string(), n, v->size()));
+  if (t.id.size() != n) throw IoError(fmt::format("'{}': 'id' has {} rows, 'frame' {}", path.string(), t.id.size(), n));
+  return t;
+}
+
+nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt, const fs::path& out) {
+  validate(opt.detect, "detect.");
+  if (!(opt.frame_interval_s > 0)) throw ConfigError(fmt::format("--frame-interval: expected > 0 s, found {}", opt.frame_interval_s));
+  fs::create_directories(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<Feature>> feats;
+  std::vector<std::string> source;
+  std::vector<double> bg, noise;
+  int W = -1, H = -1, bits = -1;
+  std::string first_name;
+  double detect_s = 0;
+  Progress progress(!opt.quiet);
+  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
+    const auto pages = read_image(frames[fi]);
+    for (std::size_t pg = 0; pg < pages.size(); ++pg) {
+      const Image& img = pages[pg];
+      const std::string name = pages.size() > 1 ? fmt::format("{} page {}", frames[fi].string(), pg) : frames[fi].string();
+      if (W < 0) {
+        W = img.width; H = img.height; bits = img.bits; first_name = name;
+      } else if (img.width != W || img.height != H) {
+        throw IoError(fmt::format("frame '{}': {} x {} px, but '{}' is {} x {} px (all frames must have one size)", name,
+                                  img.width, img.height, first_name, W, H));
+      } else if (img.bits != bits) {
+        throw IoError(fmt::format("frame '{}': {} bits per pixel, but '{}' has {} (all frames must have one depth)", name,
+                                  img.bits, first_name, bits));
+      }
+      const auto d0 = std::chrono::steady_clock::now();
+      DetectStats ds;
+      feats.push_back(detect(img, opt.detect, &ds));
+      detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
+      source.push_back(name);
+      bg.push_back(ds.background);
+      noise.push_back(ds.noise);
+    }
+    progress.update(static_cast<double>(fi + 1) / frames.size(),
+                    fmt::format("frame {} of {}, {} features, {:.0f} frames/s detection", fi + 1, frames.size(),
+                                feats.back().size(), feats.size() / std::max(detect_s, 1e-9)));
+  }
+  progress.finish();
+  LinkStats ls;
+  const auto ids = link(feats, opt.link, &ls);
+  Tracks t;
+  t.frame_interval_s = opt.frame_interval_s;
+  t.sigma_m = opt.cal.sigma_mm * 1e-3;
+  t.calibration_toml = opt.cal.toml();
+  std::vector<std::int64_t> per_frame;
+  for (std::size_t k = 0; k < feats.size(); ++k) {
+    per_frame.push_back(static_cast<std::int64_t>(feats[k].size()));
+    for (std::size_t i = 0; i < feats[k].size(); ++i) {
+      const Feature& f = feats[k][i];
+      double x, y;
+      opt.cal.to_sigma(f.x, f.y, x, y);
+      t.frame.push_back(static_cast<std::int64_t>(k));
+      t.id.push_back(ids[k][i]);
+      t.x_px.push_back(f.x);
+      t.y_px.push_back(f.y);
+      t.x.push_back(x);
+      t.y.push_back(y);
+      t.mass.push_back(f.mass);
+      t.size.push_back(f.size);
+      t.signal.push_back(f.signal);
+    }
+  }
+  const double eps = localisation_error_px(t);
+  // kink threshold: 5 standard deviations of the second difference of positions (sqrt(6) eps)
+  // plus the free-fall change of displacement per frame, g dt^2
+  const double g_sigma = 9.81 / t.sigma_m;
+  const double kink = std::isfinite(eps) ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
+                                               2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
+                                         : 0.0;
+  compute_velocities(t, kink);
+  write_tracks(out / "tracks.h5", t);
+  std::map<std::int64_t, int> len;
+  for (auto id : t.id) ++len[id];
+  std::vector<int> lengths;
+  for (auto& [id, n] : len) lengths.push_back(n);
+  std::sort(lengths.begin(), lengths.end());
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::ordered_json j;
+  j["granshock_version"] = kVersion;
+  j["git"] = kGitDescribe;
+  j["command"] = "track";
+  j["frames"] = feats.size();
+  j["frame_size_px"] = {W, H};
+  j["bits"] = bits;
+  j["frame_interval_s"] = opt.frame_interval_s;
+  j["features_total"] = t.size_rows();
+  j["features_per_frame"] = per_frame;
+  j["features_per_frame_mean"] = feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / feats.size();
+  j["background_counts_mean"] = bg.empty() ? 0.0 : std::accumulate(bg.begin(), bg.end(), 0.0) / bg.size();
+  j["noise_counts_mean"] = noise.empty() ? 0.0 : std::accumulate(noise.begin(), noise.end(), 0.0) / noise.size();
+  j["linking"] = {{"links", ls.links}, {"tracks", ls.tracks}, {"predicted_by_track", ls.predicted_by_track},
+                  {"predicted_by_flow", ls.predicted_by_flow}, {"second_chance", ls.second_chance},
+                  {"median_track_length_frames", lengths.empty() ? 0 : lengths[lengths.size() / 2]},
+                  {"search_radius_px", opt.link.search_radius}};
+  j["localisation_error_px"] = std::isfinite(eps) ? nlohmann::json(eps) : nlohmann::json();
+  j["localisation_error_sigma"] = std::isfinite(eps) ? nlohmann::json(eps / opt.cal.px_per_sigma()) : nlohmann::json();
+  j["localisation_error_definition"] = "robust rms of the second differences of pixel positions along tracks / sqrt(6); "
+                                       "includes real accelerations (collisions are rejected by the MAD)";
+  j["velocity_kink_threshold_sigma_per_frame"] = kink;
+  j["velocity_definition"] = "central difference over the neighbouring frames; where the two one-sided displacements differ "
+                             "by more than the kink threshold (a collision), the side that agrees with its own neighbour";
+  j["detect"] = {{"diameter_px", opt.detect.diameter}, {"noise_size_px", opt.detect.noise_size},
+                 {"refine", opt.detect.refine}, {"invert", opt.detect.invert}, {"threshold", opt.detect.threshold},
+                 {"min_mass", opt.detect.min_mass}};
+  j["calibration"] = {{"pixel_size_mm", opt.cal.pixel_size_mm}, {"sigma_mm", opt.cal.sigma_mm},
+                      {"px_per_sigma", opt.cal.px_per_sigma()}, {"origin_px", {opt.cal.origin_x_px, opt.cal.origin_y_px}},
+                      {"rotation_deg", opt.cal.rotation_deg}};
+  j["detection_frames_per_second"] = feats.size() / std::max(detect_s, 1e-9);
+  j["wall_seconds"] = wall;
+  j["outputs"] = {"tracks.h5", "summary.json"};
+  write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  return j;
+}
+
+nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions& opt, const fs::path& dir) {
+  const Tracks t = read_tracks(tracks_h5);
+  if (t.size_rows() == 0) throw IoError(fmt::format("'{}': no tracked features", tracks_h5.string()));
+  if (!(opt.bin > 0)) throw ConfigError(fmt::format("--bin: expected > 0 sigma, found {}", opt.bin));
+  double x0 = opt.x0, x1 = opt.x1, y0 = opt.y0, y1 = opt.y1;
+  if (std::isnan(x0)) {
+    x0 = *std::min_element(t.x.begin(), t.x.end());
+    x1 = *std::max_element(t.x.begin(), t.x.end());
+    y0 = *std::min_element(t.y.begin(), t.y.end());
+    y1 = *std::max_element(t.y.begin(), t.y.end());
+    x0 = std::floor(x0 / opt.bin) * opt.bin; y0 = std::floor(y0 / opt.bin) * opt.bin;
+    x1 = std::ceil(x1 / opt.bin) * opt.bin; y1 = std::ceil(y1 / opt.bin) * opt.bin;
+  }
+  if (!(x1 > x0 && y1 > y0)) throw ConfigError(fmt::format("--extent: expected X0 < X1 and Y0 < Y1, found {},{},{},{}", x0, x1, y0, y1));
+  fields::Grid2D g;
+  g.x0 = x0; g.y0 = y0; g.dx = g.dy = opt.bin;
+  g.nx = std::max(1, static_cast<int>(std::round((x1 - x0) / opt.bin)));
+  g.ny = std::max(1, static_cast<int>(std::round((y1 - y0) / opt.bin)));
+  fields::Accumulator acc(g, opt.blocks);
+  const std::int64_t nframes = *std::max_element(t.frame.begin(), t.frame.end()) + 1;
+  auto block = [&](std::int64_t f) { return static_cast<int>(std::min<std::int64_t>(f * opt.blocks / nframes, opt.blocks - 1)); };
+  for (std::int64_t f = 0; f < nframes; ++f) {
+    acc.add_sample(block(f));
+    acc.add_time(block(f), t.frame_interval_s);
+  }
+  std::size_t used = 0;
+  for (std::size_t k = 0; k < t.size_rows(); ++k) {
+    if (!std::isfinite(t.vx[k]) || !std::isfinite(t.vy[k])) continue;
+    acc.add_particle(block(t.frame[k]), t.x[k], t.y[k], Vec3{t.vx[k], t.vy[k], 0.0});
+    ++used;
+  }
+  fields::FinalizeParams fp;
+  fp.gap = opt.gap;
+  fp.velocity_unit = t.sigma_m;  // velocities are in sigma/s
+  fields::FieldSet fs = acc.finalize(fp);
+  // Only in-plane quantities are measured: drop what needs v_z or the collisional stress.
+  const std::vector<std::string> lacks{"uz", "T_zz", "T", "pressure_kinetic", "pressure_collisional", "sound_speed",
+                                       "sound_speed_ideal", "mach", "mach_ideal"};
+  std::erase_if(fs.fields, [&](const fields::Field& f) { return std::find(lacks.begin(), lacks.end(), f.name) != lacks.end(); });
+  fs::create_directories(dir);
+  std::string lack_list;
+  for (const auto& l : lacks) lack_list += (lack_list.empty() ? "" : ", ") + l;
+  std::string provenance = t.calibration_toml;
+  if (!opt.solid_config.empty()) provenance = opt.solid_config;
+  fields::WriteExtras ex;
+  ex.attrs = {{"lacks", lack_list}, {"lacks_reason", "a camera measures in-plane positions and velocities only"}};
+  fields::write_fields((dir / "fields.h5").string(), fs, provenance, "granshock track: " + tracks_h5.string(),
+                       static_cast<double>(nframes) * t.frame_interval_s, static_cast<double>(nframes), ex);
+  nlohmann::ordered_json j;
+  j["granshock_version"] = kVersion;
+  j["command"] = "fields (tracks)";
+  j["tracks"] = tracks_h5.string();
+  j["frames"] = nframes;
+  j["features_used"] = used;
+  j["grid"] = {{"x0", g.x0}, {"y0", g.y0}, {"bin", opt.bin}, {"nx", g.nx}, {"ny", g.ny}};
+  j["gap_sigma"] = opt.gap;
+  j["lacks"] = lacks;
+  j["lacks_reason"] = "a camera measures in-plane positions and velocities only: no v_z, no collisional stress";
+  j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json"};
+  write_text_atomic(dir / "summary.json", j.dump(2) + "\n");
+  return j;
+}
+
+}  // namespace granshock::track

@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: MIT
+/// @file The synthetic camera over a wedge run (see render_run.hpp).
+#include "wedge/render_run.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
+#include "granshock/version.hpp"
+#include "track/render.hpp"
+#include "wedge/wedge.hpp"
+
+namespace granshock::wedge {
+
+namespace fs = std::filesystem;
+
+nlohmann::json run_render(const RenderOptions& opt) {
+  const fs::path cfg_path = opt.md_run / "config.effective.toml";
+  if (!fs::exists(cfg_path))
+    throw IoError(fmt::format("render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
+                              opt.md_run.string()));
+  if (opt.frames < 1) throw ConfigError(fmt::format("--frames: expected at least 1, found {}", opt.frames));
+  if (!(opt.frame_interval_s > 0)) throw ConfigError(fmt::format("--frame-interval: expected > 0 s, found {}", opt.frame_interval_s));
+  if (!(opt.pixel_size_mm > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
+  Config md_cfg = Config::load(cfg_path.string(),
+                               {fmt::format("sample.window={:.17g}", opt.frames * opt.frame_interval_s),
+                                fmt::format("sample.interval={:.17g}", opt.frame_interval_s), "run.checkpoint_interval=0.0"});
+  if (!is_wedge_config(md_cfg)) throw ConfigError(fmt::format("render: '{}' is not a wedge run's config", cfg_path.string()));
+  WedgeConfig wc = parse_wedge_config(md_cfg);
+  Config cam_cfg = opt.camera_config.empty() ? Config::parse("", "camera settings", opt.camera_sets)
+                                             : Config::load(opt.camera_config.string(), opt.camera_sets);
+  const track::CameraParams cam = track::CameraParams::parse(cam_cfg, opt.pixel_size_mm, wc.units.sigma_m * 1e3);
+  cam_cfg.check_unknown();
+  fs::create_directories(opt.out);
+  write_text_atomic(opt.out / "calibration.toml",
+                    "# written by granshock render: use with granshock track --config\n" + cam.cal.toml());
+  write_text_atomic(opt.out / "camera.effective.toml", cam_cfg.effective_toml());
+  Rng rng(RngPurpose::camera_noise, wc.seed, 0);
+  std::vector<std::int64_t> t_frame;
+  std::vector<std::uint64_t> t_id;
+  std::vector<double> t_x, t_y, t_z, t_vx, t_vy, t_px, t_py;
+  int frame = 0;
+  double render_s = 0;
+  const double tau = wc.tau();
+  WedgeRunOptions wo;
+  wo.out = opt.out / "md";
+  wo.quiet = opt.quiet;
+  wo.on_sample = [&](const md::Engine& e, double) {
+    const auto r0 = std::chrono::steady_clock::now();
+    std::vector<track::CameraParticle> ps;
+    for (std::size_t k = 0; k < e.capacity(); ++k) {
+      const auto i = static_cast<std::int32_t>(k);
+      if (!e.active(i)) continue;
+      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
+      ps.push_back({r.x, r.y, r.z, v.x / tau, v.y / tau, e.state(i).id});
+    }
+    const track::Image img = track::render_frame(ps, cam, rng);
+    track::write_png(opt.out / fmt::format("frame_{:06d}.png", frame), img);
+    for (const auto& p : ps) {
+      double px, py;
+      cam.cal.to_pixel(p.x, p.y, px, py);
+      if (px < -0.5 || py < -0.5 || px > cam.width - 0.5 || py > cam.height - 0.5) continue;
+      t_frame.push_back(frame);
+      t_id.push_back(p.id);
+      t_x.push_back(p.x); t_y.push_back(p.y); t_z.push_back(p.z);
+      t_vx.push_back(p.vx); t_vy.push_back(p.vy);
+      t_px.push_back(px); t_py.push_back(py);
+    }
+    ++frame;
+    render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto md_summary = run_wedge(wc, wo);
+  {
+    AtomicPath ap(opt.out / "truth.h5");
+    {
+      h5::File f(ap.str(), h5::File::Mode::truncate);
+      f.write("frame", t_frame);
+      f.write("id", t_id);
+      f.write("x", t_x, 1, "sigma");
+      f.write("y", t_y, 1, "sigma");
+      f.write("z", t_z, 1, "sigma");
+      f.write("vx", t_vx, 1, "sigma/s");
+      f.write("vy", t_vy, 1, "sigma/s");
+      f.write("x_px", t_px, 1, "px");
+      f.write("y_px", t_py, 1, "px");
+      f.attr("/", "format", "granshock-truth-1");
+      f.attr("/", "frame_interval_s", opt.frame_interval_s);
+      f.attr("/", "calibration", cam.cal.toml());
+    }
+    ap.commit();
+  }
+  nlohmann::ordered_json j;
+  j["granshock_version"] = kVersion;
+  j["git"] = kGitDescribe;
+  j["command"] = "render";
+  j["md_run"] = opt.md_run.string();
+  j["seed"] = wc.seed;
+  j["frames"] = frame;
+  j["frame_interval_s"] = opt.frame_interval_s;
+  j["frame_size_px"] = {cam.width, cam.height};
+  j["bits"] = cam.bits;
+  j["pixel_size_mm"] = opt.pixel_size_mm;
+  j["px_per_sigma"] = cam.cal.px_per_sigma();
+  j["particles_in_view_per_frame"] = frame ? static_cast<double>(t_frame.size()) / frame : 0.0;
+  j["render_seconds"] = render_s;
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["md_fields"] = (opt.out / "md" / "fields.h5").string();
+  j["md_events_per_second"] = md_summary.value("events_per_second", 0.0);
+  j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "md/", "summary.json"};
+  write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
+  return j;
+}
+
+}  // namespace granshock::wedge
