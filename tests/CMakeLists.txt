@@ -1,9 +1,12 @@
 find_package(GTest REQUIRED)
 set(GRANSHOCK_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
 function(granshock_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE granshock_wedge granshock_continuum GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE granshock_wedge granshock_continuum granshock_track PNG::PNG TIFF::TIFF
+                        GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
                                              GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -13,7 +16,7 @@ endfunction()
 include(GoogleTest)
 granshock_test(unit_tests
   unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
-  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/closure_test.cpp)
+  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/closure_test.cpp unit/track_test.cpp)
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
@@ -66,3 +69,15 @@ add_test(NAME cli_paper_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_quick.sh $<TARGET_FILE:granshock>
           ${CMAKE_BINARY_DIR}/test-out/paper-quick)
 set_tests_properties(cli_paper_quick PROPERTIES PASS_REGULAR_EXPRESSION "paper --quick OK")
+
+# Particle tracking against the synthetic camera's truth, and the MD -> render -> track -> fields
+# round trip (issue #8).
+add_test(NAME cli_track_roundtrip
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track_roundtrip.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/track)
+set_tests_properties(cli_track_roundtrip PROPERTIES PASS_REGULAR_EXPRESSION "track round trip OK")
+# The frame readers under libFuzzer for a bounded time (clang).
+add_test(NAME fuzz_frame_readers
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${CMAKE_BINARY_DIR}/test-out/fuzz 20)
+set_tests_properties(fuzz_frame_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")

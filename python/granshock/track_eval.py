@@ -9,7 +9,7 @@ particle is detected when a feature lies within --match sigma (default 0.4) of i
 first. Reported: detected fraction (all, and for close pairs: another particle within 1 sigma in
 projection), false detections per frame, rms position error [sigma], rms velocity error relative
 to the mean speed, and the fraction of tracks followed whole (every scored frame of the particle
-matched, all to one track id).
+matched, all to one track id; a particle that leaves the view and returns starts a new track).
 """
 import argparse
 import json
@@ -82,13 +82,17 @@ def main(argv=None):
     whole, scored = 0, 0
     for pid in np.unique(t["id"]):
         rows = np.nonzero((t["id"] == pid) & inside)[0]
-        if len(rows) < 3:
-            continue
-        # only frames contiguous in view count: the particle's longest run of scored frames
-        scored += 1
-        ids = matched_id[rows]
-        if np.all(ids >= 0) and len(np.unique(ids)) == 1:
-            whole += 1
+        rows = rows[np.argsort(t["frame"][rows])]
+        # each visit (a run of consecutive scored frames) is one track to follow: a particle that
+        # leaves the view and comes back is a new track
+        runs = np.split(rows, np.nonzero(np.diff(t["frame"][rows]) != 1)[0] + 1) if len(rows) else []
+        for run in runs:
+            if len(run) < 3:
+                continue
+            scored += 1
+            ids = matched_id[run]
+            if np.all(ids >= 0) and len(np.unique(ids)) == 1:
+                whole += 1
     mean_speed = float(np.mean(speeds)) if speeds else float("nan")
     res = {
         "frames": nf,

@@ -322,6 +322,9 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
       cx += shx; cy += shy;
     }
     if (mass < p.min_mass) continue;
+    // a spot cut by the frame's edge has a biased centroid: only features whose mask lies
+    // wholly inside the frame are kept
+    if (cx + ox < R || cy + oy < R || cx + ox > w - 1 - R || cy + oy > h - 1 - R) continue;
     Feature f;
     f.x = cx + ox; f.y = cy + oy; f.mass = mass; f.size = std::sqrt(std::max(rg2, 0.0)); f.signal = signal;
     out.push_back(f);

@@ -7,6 +7,7 @@
 /// fit (Levenberg-Marquardt) with the neighbours' fitted spots subtracted, so that spots that touch
 /// do not pull on each other. Each feature carries its mass (integrated filtered brightness),
 /// size (radius of gyration) and peak signal, so that false detections can be filtered out.
+/// Features closer than diameter/2 to the frame's edge are dropped (their spot is cut).
 #pragma once
 #include <string>
 #include <vector>

@@ -37,6 +37,7 @@ struct FlowGrid {
   void add(double x, double y, double dx, double dy) {
     auto& s = sum[Bucket::key(static_cast<int>(std::floor(x / cell)), static_cast<int>(std::floor(y / cell)))];
     s[0] += dx; s[1] += dy; s[2] += 1;
+    total[0] += dx; total[1] += dy; total[2] += 1;
   }
   bool predict(double x, double y, double& dx, double& dy) const {
     const int i = static_cast<int>(std::floor(x / cell)), j = static_cast<int>(std::floor(y / cell));
@@ -48,9 +49,21 @@ struct FlowGrid {
         const double wgt = (a == i && b == j) ? 2.0 : 1.0;
         sx += wgt * it->second[0]; sy += wgt * it->second[1]; n += wgt * it->second[2];
       }
-    if (n < 3) return false;
-    dx = sx / n; dy = sy / n;
-    return true;
+    if (n >= 3) {
+      dx = sx / n; dy = sy / n;
+      return true;
+    }
+    if (total[2] >= 3) {  // too few links nearby (an edge, a dilute region): the mean flow of the frame
+      dx = total[0] / total[2]; dy = total[1] / total[2];
+      return true;
+    }
+    return false;
+  }
+  std::array<double, 3> total{0, 0, 0};
+  /// Older links count half as much at each frame: a few frames of memory.
+  void decay() {
+    for (auto& [k, v] : sum) for (auto& c : v) c *= 0.5;
+    for (auto& c : total) c *= 0.5;
   }
 };
 
@@ -85,17 +98,35 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
   ids[0].resize(frames[0].size());
   for (auto& v : ids[0]) v = next++;
   std::vector<std::array<double, 2>> last_disp(frames[0].size(), {NAN, NAN});
-  FlowGrid flow{p.flow_cell, {}};
+  FlowGrid flow{p.flow_cell, {}, {0, 0, 0}};
   for (std::size_t k = 1; k < frames.size(); ++k) {
     const auto& a = frames[k - 1];
     const auto& b = frames[k];
     const Bucket bb(b, std::max(r_first, p.search_radius) + 1);
     // Without any flow knowledge yet (first pair): nearest neighbours within r_first build the
     // flow grid, then everything is linked again with the flow predictor.
-    if (flow.sum.empty()) {
+    if (flow.total[2] < 3) {
+      // The common displacement first, as in PIV: the peak of the histogram of all displacement
+      // vectors shorter than r_first (1 px bins, 3 x 3 smoothed). Random pairs spread out; the
+      // true motion piles up.
+      const int R = static_cast<int>(std::ceil(r_first));
+      const int nb = 2 * R + 1;
+      std::vector<double> hist(static_cast<std::size_t>(nb) * nb, 0.0);
+      for (std::size_t i = 0; i < a.size(); ++i)
+        bb.near(a[i].x, a[i].y, [&](int j) {
+          const double dx = b[j].x - a[i].x, dy = b[j].y - a[i].y;
+          if (dx * dx + dy * dy > r_first * r_first) return;
+          const int ix = static_cast<int>(std::lround(dx)) + R, iy = static_cast<int>(std::lround(dy)) + R;
+          for (int u = -1; u <= 1; ++u)
+            for (int v = -1; v <= 1; ++v)
+              if (ix + u >= 0 && ix + u < nb && iy + v >= 0 && iy + v < nb)
+                hist[static_cast<std::size_t>(iy + v) * nb + ix + u] += (u == 0 && v == 0) ? 2.0 : 1.0;
+        });
+      const auto peak = static_cast<int>(std::max_element(hist.begin(), hist.end()) - hist.begin());
+      const double gx = peak % nb - R, gy = peak / nb - R;
       std::vector<std::array<double, 2>> pred(a.size());
-      std::vector<double> rad(a.size(), r_first);
-      for (std::size_t i = 0; i < a.size(); ++i) pred[i] = {a[i].x, a[i].y};
+      std::vector<double> rad(a.size(), p.search_radius + 1.5);
+      for (std::size_t i = 0; i < a.size(); ++i) pred[i] = {a[i].x + gx, a[i].y + gy};
       const auto to = assign(pred, rad, b, bb);
       for (std::size_t i = 0; i < a.size(); ++i)
         if (to[i] >= 0) flow.add(a[i].x, a[i].y, b[to[i]].x - a[i].x, b[to[i]].y - a[i].y);
@@ -137,7 +168,17 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
         for (std::size_t j = 0; j < b.size(); ++j)
           if (!used[j]) free_b.push_back(b[j]), free_idx.push_back(static_cast<int>(j));
         const Bucket fb(free_b, std::max(r_first, 2 * p.search_radius) + 1);
-        const auto to2 = assign(p2, std::vector<double>(p2.size(), 2 * p.search_radius), free_b, fb);
+        std::vector<double> r2(p2.size(), 2 * p.search_radius);
+        // a feature without a track of its own moving against the local flow (thrown off the
+        // wedge): any free feature within r_first of where it is
+        const std::size_t n2 = p2.size();
+        for (std::size_t q = 0; q < n2; ++q)
+          if (!std::isfinite(last_disp[owner[q]][0]) && (q == 0 || owner[q - 1] != owner[q])) {
+            p2.push_back({a[owner[q]].x, a[owner[q]].y});
+            owner.push_back(owner[q]);
+            r2.push_back(r_first);
+          }
+        const auto to2 = assign(p2, r2, free_b, fb);
         std::vector<char> taken(free_b.size(), 0);
         for (std::size_t q = 0; q < p2.size(); ++q)
           if (to2[q] >= 0 && to[owner[q]] < 0 && !taken[to2[q]]) {
@@ -149,15 +190,14 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
     }
     ids[k].assign(b.size(), -1);
     std::vector<std::array<double, 2>> disp(b.size(), {NAN, NAN});
-    FlowGrid fresh{p.flow_cell, {}};
+    flow.decay();
     for (std::size_t i = 0; i < a.size(); ++i) {
       if (to[i] < 0) continue;
       ids[k][to[i]] = ids[k - 1][i];
       disp[to[i]] = {b[to[i]].x - a[i].x, b[to[i]].y - a[i].y};
-      fresh.add(a[i].x, a[i].y, disp[to[i]][0], disp[to[i]][1]);
+      flow.add(a[i].x, a[i].y, disp[to[i]][0], disp[to[i]][1]);
       ++st.links;
     }
-    if (!fresh.sum.empty()) flow = std::move(fresh);
     for (auto& v : ids[k])
       if (v < 0) v = next++;
     last_disp = std::move(disp);

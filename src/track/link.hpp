@@ -2,8 +2,10 @@
 /// @file Linking features across frames into tracks with a predictor. These particles move many
 /// pixels per frame (about 10 px at 12 px per sigma and 1 m/s, 1 ms apart), so each feature is
 /// looked for where it is predicted to be: its own last displacement when it has one, else the
-/// local mean displacement of the features already linked nearby (a coarse flow grid). Candidate
-/// pairs within the search radius are accepted in order of distance, each feature used once.
+/// local mean displacement of the features linked nearby in the last few frames (a coarse flow
+/// grid, older links weighted down by half per frame; the frame's mean flow where too few). Candidate
+/// pairs within the search radius are accepted in order of distance, each feature used once. The
+/// very first displacement is the peak of the histogram of all short displacement vectors (PIV).
 #pragma once
 #include <cstdint>
 #include <vector>

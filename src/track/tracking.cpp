@@ -210,7 +210,11 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
       }
       const auto d0 = std::chrono::steady_clock::now();
       DetectStats ds;
-      feats.push_back(detect(img, opt.detect, &ds));
+      try {
+        feats.push_back(detect(img, opt.detect, &ds));
+      } catch (const IoError& e) {
+        throw IoError(fmt::format("frame '{}': {}", name, e.what()));
+      }
       detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
       source.push_back(name);
       bg.push_back(ds.background);

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Issue #8 acceptance: MD -> render -> track -> fields, against the truth and against the MD's own
+# fields of the same frames.
+#  1. Paper optics (12 px per sigma, 1024 x 1024, 16-bit, default noise), 40 frames: positions
+#     <= 0.005 sigma rms, velocities <= 2 % of the mean speed, >= 99 % detected (touching pairs
+#     included), >= 99 % of the tracks followed whole.
+#  2. Round trip, 500 frames of a 512 x 512 view across the shock: rms difference of ux, uy and
+#     area fraction <= 2 % in the bulk (granshock compare), bins 1 sigma, the view's interior.
+#  3. Bad input: frames of different sizes, an empty directory, a truncated file.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+PY=/usr/bin/python3
+rm -rf "$OUT"; mkdir -p "$OUT"
+"$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --set sample.window=0.5 --quiet --out "$OUT/md" > /dev/null
+# 1
+"$GS" render "$OUT/md" --frames 40 --out "$OUT/frames" --quiet > /dev/null
+"$GS" track "$OUT/frames" --frame-interval 0.001 --config "$OUT/frames/calibration.toml" --quiet --out "$OUT/track" > "$OUT/track.log"
+$PY "$SRC/python/granshock/track_eval.py" "$OUT/frames/truth.h5" "$OUT/track/tracks.h5" --out "$OUT/eval.json" > /dev/null
+# 2
+"$GS" render "$OUT/md" --frames 500 --set camera.width=512 --set camera.height=512 --set "camera.center=[-30.0, -45.0, 0.0]" \
+  --out "$OUT/frames2" --quiet > /dev/null
+"$GS" track "$OUT/frames2" --frame-interval 0.001 --config "$OUT/frames2/calibration.toml" --quiet --out "$OUT/track2" > /dev/null
+"$GS" fields "$OUT/track2/tracks.h5" --extent -50,-10,-65,-25 --out "$OUT/fields2" > /dev/null
+"$GS" compare "$OUT/frames2/md/fields.h5" "$OUT/fields2/fields.h5" --region bulk --out "$OUT/compare2.json" > /dev/null
+# 3
+"$GS" render "$OUT/md" --frames 2 --set camera.width=256 --set camera.height=256 --out "$OUT/small" --quiet > /dev/null
+if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --frame-interval 0.001 --pixel-size 0.1 \
+     --out "$OUT/bad" 2> "$OUT/err1.txt"; then echo "FAIL: frames of different sizes accepted"; exit 1; fi
+grep -q "all frames must have one size" "$OUT/err1.txt"
+mkdir -p "$OUT/empty"
+if "$GS" track "$OUT/empty" --frame-interval 0.001 --pixel-size 0.1 --out "$OUT/bad" 2> "$OUT/err2.txt"; then
+  echo "FAIL: empty directory accepted"; exit 1; fi
+grep -q "holds no .png" "$OUT/err2.txt"
+head -c 3000 "$OUT/frames/frame_000001.png" > "$OUT/cut.png"
+if "$GS" track "$OUT/cut.png" --frame-interval 0.001 --pixel-size 0.1 --out "$OUT/bad" 2> "$OUT/err3.txt"; then
+  echo "FAIL: truncated frame accepted"; exit 1; fi
+grep -q "cut.png" "$OUT/err3.txt"
+$PY - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+e = json.load(open(f"{out}/eval.json"))
+c = json.load(open(f"{out}/compare2.json"))["fields"]
+print(json.dumps(e, indent=1))
+assert e["position_rms_error_sigma"] <= 0.005, e
+assert e["velocity_rms_error_relative"] <= 0.02, e
+assert e["detected_fraction"] >= 0.99, e
+assert e["close_pairs_detected_fraction"] >= 0.99 or e["close_pairs_scored"] == 0, e
+assert e["tracks_whole_fraction"] >= 0.99, e
+for k in ("ux", "uy", "area_fraction"):
+    assert c[k]["rms_relative"] <= 0.02, (k, c[k])
+    assert c[k]["bins"] > 1000, (k, c[k])
+print("track round trip OK: position {:.4f} sigma, velocity {:.2%}, detected {:.2%}, whole {:.2%}; "
+      "round trip ux {:.2%}, uy {:.2%}, area fraction {:.2%}".format(
+          e["position_rms_error_sigma"], e["velocity_rms_error_relative"], e["detected_fraction"],
+          e["tracks_whole_fraction"], c["ux"]["rms_relative"], c["uy"]["rms_relative"], c["area_fraction"]["rms_relative"]))
+PY
