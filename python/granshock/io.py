@@ -48,7 +48,8 @@ def read_fields(path):
         fmt = fmt.decode() if isinstance(fmt, bytes) else str(fmt)
         if not fmt.startswith("granshock-fields"):
             raise ValueError(f"{path}: not a granshock fields file (format attribute {fmt!r})")
-        out = {k: f[k][()] for k in f.keys()}
+        names = [k for k in f.keys() if isinstance(f[k], h5py.Dataset)]  # the group "raw" holds the sums
+        out = {k: f[k][()] for k in names}
         out["units"] = {k: (f[k].attrs["units"].decode() if isinstance(f[k].attrs.get("units", ""), bytes)
-                            else str(f[k].attrs.get("units", ""))) for k in f.keys()}
+                            else str(f[k].attrs.get("units", ""))) for k in names}
         return out
