@@ -161,16 +161,24 @@ std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size, const
 }  // namespace
 
 std::vector<Image> decode_image(const std::uint8_t* data, std::size_t size, const std::string& name) {
-  if (is_png(data, size)) return {decode_png(data, size, name)};
+  if (is_png(data, size)) {
+    std::vector<Image> one;
+    one.push_back(decode_png(data, size, name));  // moved: an initializer list would copy the frame
+    return one;
+  }
   if (is_tiff(data, size)) return decode_tiff(data, size, name);
   throw IoError(fmt::format("'{}': expected a PNG or TIFF image, found neither signature ({} bytes)", name, size));
 }
 
 std::vector<Image> read_image(const std::filesystem::path& path) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) throw IoError(fmt::format("frame '{}': cannot be opened", path.string()));
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) throw IoError(fmt::format("frame '{}': empty file", path.string()));
+  const auto size = static_cast<std::size_t>(f.tellg());
+  if (size == 0) throw IoError(fmt::format("frame '{}': empty file", path.string()));
+  std::vector<std::uint8_t> bytes(size);
+  f.seekg(0);
+  if (!f.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
+    throw IoError(fmt::format("frame '{}': read error", path.string()));
   return decode_image(bytes.data(), bytes.size(), path.string());
 }
 

@@ -3,6 +3,9 @@
 #include "track/tracking.hpp"
 
 #include <fmt/format.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -183,6 +186,12 @@ Tracks read_tracks(const fs::path& path) {
 }
 
 nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt, const fs::path& out) {
+#ifdef __GLIBC__
+  // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
+  // fresh mmap (and its page faults) every time.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
   validate(opt.detect, "detect.");
   if (!(opt.frame_interval_s > 0)) throw ConfigError(fmt::format("--frame-interval: expected > 0 s, found {}", opt.frame_interval_s));
   fs::create_directories(out);
