@@ -36,6 +36,7 @@ add_subdirectory(src/fields)
 add_subdirectory(src/md)
 add_subdirectory(src/continuum)
 add_subdirectory(src/track)
+add_subdirectory(src/parallel)
 add_subdirectory(src/wedge)
 add_subdirectory(apps/granshock)
 

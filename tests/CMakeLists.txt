@@ -81,3 +81,9 @@ add_test(NAME fuzz_frame_readers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz 20)
 set_tests_properties(fuzz_frame_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
+
+# Replicas and sweeps under mpirun -n 2 (issue #7); needs Open MPI (scripts/install-deps.sh).
+add_test(NAME cli_mpi_ensemble
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ensemble.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/mpi)
+set_tests_properties(cli_mpi_ensemble PROPERTIES PASS_REGULAR_EXPRESSION "mpi ensemble OK" RUN_SERIAL TRUE)

@@ -15,6 +15,8 @@ void add_figures_command(CLI::App& app, std::function<void()>& run);
 void add_paper_command(CLI::App& app, std::function<void()>& run);
 /// Adds `track`, `fields` and `render` (src/track, src/wedge/render_run).
 void add_track_commands(CLI::App& app, std::function<void()>& run);
+/// Adds `sweep` (src/wedge/ensemble).
+void add_sweep_command(CLI::App& app, std::function<void()>& run);
 /// Adds `continuum`.
 void add_continuum_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

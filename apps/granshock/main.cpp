@@ -9,8 +9,23 @@
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "granshock/version.hpp"
+#include "parallel/parallel.hpp"
+
+namespace {
+int run_main(int argc, char** argv);
+}
 
 int main(int argc, char** argv) {
+  granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
+  const int rc = run_main(argc, argv);
+  // An error on one rank of several: stop them all rather than leave the others waiting.
+  if (rc != 0 && granshock::parallel::active() && granshock::parallel::size() > 1) granshock::parallel::abort_all(rc);
+  granshock::parallel::finalize();
+  return rc;
+}
+
+namespace {
+int run_main(int argc, char** argv) {
   CLI::App app{"granshock: event-driven MD, continuum and analysis of supersonic granular flows"};
   app.require_subcommand(1);
   app.set_version_flag("--version", fmt::format("granshock {} ({})", granshock::kVersion,
@@ -22,6 +37,7 @@ int main(int argc, char** argv) {
   granshock::app::add_continuum_command(app, run);
   granshock::app::add_paper_command(app, run);
   granshock::app::add_track_commands(app, run);
+  granshock::app::add_sweep_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -38,3 +54,4 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+}  // namespace

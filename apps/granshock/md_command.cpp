@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
+#include "wedge/ensemble.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::app {
@@ -20,7 +21,8 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
   struct Opts {
     std::string config, out, resume;
     std::vector<std::string> sets;
-    bool quiet = false;
+    bool quiet = false, resume_ensemble = false;
+    int replicas = 0;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* md = app.add_subcommand("md", "Event-driven molecular dynamics of rough inelastic spheres");
@@ -29,8 +31,21 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
   md->add_option("--out", o->out, "Output directory");
   md->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5");
   md->add_flag("--quiet", o->quiet, "No progress line");
+  md->add_option("--replicas", o->replicas, "Run K independent replicas (seeds from run.seed and the replica index) "
+                                            "into DIR/replica-K/ and merge their fields exactly into DIR/fields.h5; "
+                                            "spread over the ranks under mpirun");
+  md->add_flag("--resume-replicas", o->resume_ensemble, "With --replicas: keep finished replicas, continue the others");
   md->callback([o, &run] {
     run = [o] {
+      if (o->replicas != 0) {
+        if (!o->resume.empty()) throw ConfigError("--replicas: use --resume-replicas to continue a replica set");
+        if (o->config.empty() || o->out.empty()) throw ConfigError("md --replicas: give a config file and --out DIR");
+        const auto s = wedge::run_replicas({o->config, o->sets, o->out, o->quiet, o->resume_ensemble}, o->replicas);
+        if (!s.empty())
+          fmt::print("granshock md --replicas: {} replicas on {} rank(s) in {:.1f} s; merged fields in {}/fields.h5\n",
+                     s["replicas"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(), o->out);
+        return;
+      }
       std::string cfg_path = o->config;
       std::string out = o->out;
       if (!o->resume.empty()) {

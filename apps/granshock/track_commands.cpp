@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -11,8 +12,10 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
+#include "fields/merge.hpp"
 #include "track/image.hpp"
 #include "track/tracking.hpp"
+#include "wedge/ensemble.hpp"
 #include "wedge/render_run.hpp"
 
 namespace granshock::app {
@@ -61,13 +64,19 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
   }
   {  // fields
     struct Opts {
-      std::string in, out, extent, wedge_from;
+      std::vector<std::string> in;
+      std::string out, extent, wedge_from, grid;
       double bin = 1.0, gap = 1.6;
       int blocks = 10;
+      bool merge = false;
     };
     auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("fields", "Accumulate tracks.h5 into fields.h5 (the MD's schema and accumulator)");
-    c->add_option("tracks", o->in, "tracks.h5 from granshock track")->required();
+    auto* c = app.add_subcommand("fields", "Fields from tracks.h5 (the MD's schema and accumulator), or --merge "
+                                           "fields of replicas exactly");
+    c->add_option("inputs", o->in, "tracks.h5 from granshock track; with --merge: fields.h5 files or run "
+                                   "directories")->required();
+    c->add_flag("--merge", o->merge, "add the raw sums of the inputs (one block per input) into one fields.h5");
+    c->add_option("--grid", o->grid, "X0,X1,Y0,Y1,BIN [sigma]: --extent and --bin in one");
     c->add_option("--bin", o->bin, "bin size [sigma] (default 1)");
     c->add_option("--extent", o->extent, "X0,X1,Y0,Y1 [sigma] (default: the tracks' bounding box, whole bins)");
     c->add_option("--gap", o->gap, "cell depth for the volume fraction [sigma] (default 1.6)");
@@ -76,6 +85,29 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
     c->add_option("--out", o->out, "output directory")->required();
     c->callback([o, &run] {
       run = [o] {
+        if (o->merge) {
+          std::vector<fields::RawFields> raws;
+          std::vector<std::string> sources;
+          for (const auto& p : o->in) {
+            const std::string f = std::filesystem::is_directory(p) ? (std::filesystem::path(p) / "fields.h5").string() : p;
+            raws.push_back(fields::read_raw(f));
+            sources.push_back(f);
+          }
+          const auto acc = fields::merge_by_input(raws);
+          std::filesystem::create_directories(o->out);
+          fields::write_merged((std::filesystem::path(o->out) / "fields.h5").string(), acc, raws[0], sources);
+          fmt::print("granshock fields --merge: {} inputs, {} x {} bins; wrote {}/fields.h5\n", raws.size(),
+                     acc.grid().nx, acc.grid().ny, o->out);
+          return;
+        }
+        if (o->in.size() != 1) throw ConfigError("fields: give one tracks.h5 (or --merge with several fields files)");
+        if (!o->grid.empty()) {
+          double v[5];
+          if (std::sscanf(o->grid.c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]) != 5)
+            throw ConfigError(fmt::format("--grid: expected X0,X1,Y0,Y1,BIN in sigma, found '{}'", o->grid));
+          o->extent = fmt::format("{},{},{},{}", v[0], v[1], v[2], v[3]);
+          o->bin = v[4];
+        }
         track::TrackFieldsOptions opt;
         opt.bin = o->bin;
         opt.gap = o->gap;
@@ -88,7 +120,7 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
           opt.x0 = v[0]; opt.x1 = v[1]; opt.y0 = v[2]; opt.y1 = v[3];
         }
         if (!o->wedge_from.empty()) opt.solid_config = read_text(o->wedge_from);
-        const auto s = track::track_fields(o->in, opt, o->out);
+        const auto s = track::track_fields(o->in[0], opt, o->out);
         fmt::print("granshock fields: {} frames, {} features with velocities, {} x {} bins; wrote {}/fields.h5 "
                    "(in-plane only)\n", s["frames"].get<std::int64_t>(), s["features_used"].get<std::size_t>(),
                    s["grid"]["nx"].get<int>(), s["grid"]["ny"].get<int>(), o->out);
@@ -117,6 +149,31 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
       };
     });
   }
+}
+
+void add_sweep_command(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string config, out;
+    std::vector<std::string> params, sets;
+    bool resume = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("sweep", "Parameter sweep (Cartesian product of --param), points spread over MPI ranks");
+  c->add_option("config", o->config, "TOML config (wedge MD, continuum or homogeneous MD)")->required();
+  c->add_option("--param", o->params, "section.key=v1,v2,... (repeatable; the product of all)")->required();
+  c->add_option("--set", o->sets, "override a config key for every point: section.key=value (repeatable)");
+  c->add_option("--out", o->out, "output directory: point-NNN/, sweep.json, sweep.csv")->required();
+  c->add_flag("--resume", o->resume, "keep finished points; rerun lost and failed ones");
+  c->add_flag("--quiet", o->quiet, "no per-point lines");
+  c->callback([o, &run] {
+    run = [o] {
+      const auto s = wedge::run_sweep({o->config, o->sets, o->out, o->quiet, o->resume}, o->params);
+      if (!s.empty())
+        fmt::print("granshock sweep: {} points ({} done, {} failed, {} lost) on {} rank(s) in {:.1f} s; wrote "
+                   "{}/sweep.json, sweep.csv\n", s["points"].get<std::int64_t>(), s["done"].get<int>(),
+                   s["failed"].get<int>(), s["lost"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(), o->out);
+    };
+  });
 }
 
 }  // namespace granshock::app

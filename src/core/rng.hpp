@@ -60,6 +60,14 @@ class Rng {
     return r * std::cos(2.0 * std::numbers::pi * u2);
   }
 
+ public:
+  /// The seed of replica `k` of a run with seed `seed` (issue #7): a splitmix64 hash of both,
+  /// kept to 62 bits so that it is a valid TOML integer. Replica streams are therefore
+  /// independent xoshiro streams (different keys), not overlapping sub-sequences.
+  static std::uint64_t replica_seed(std::uint64_t seed, std::uint64_t k) {
+    return splitmix(splitmix(seed) ^ splitmix(k + 0x5851F42D4C957F2DULL)) >> 2;
+  }
+
  private:
   static std::uint64_t splitmix(std::uint64_t z) {
     z += 0x9E3779B97F4A7C15ULL;

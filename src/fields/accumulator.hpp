@@ -73,6 +73,10 @@ class Accumulator {
   std::vector<double>& raw() { return sums_; }
   const std::vector<double>& samples() const { return samples_; }
   const std::vector<double>& times() const { return times_; }
+  std::vector<double>& samples() { return samples_; }
+  std::vector<double>& times() { return times_; }
+  Kernel kernel() const { return kernel_; }
+  double kernel_width() const { return width_; }
   static constexpr int kQuantities = 8;  // n, vx, vy, vz, vxx, vyy, vzz, virial
 
  private:

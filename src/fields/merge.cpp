@@ -1,0 +1,113 @@
+// SPDX-License-Identifier: MIT
+/// @file Exact merging of fields (see merge.hpp).
+#include "fields/merge.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "core/h5.hpp"
+
+namespace granshock::fields {
+
+RawFields read_raw(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw IoError(fmt::format("fields file '{}': no such file", path));
+  h5::File f(path, h5::File::Mode::read);
+  if (!f.exists("raw/sums"))
+    throw IoError(fmt::format("'{}': no raw sums (group 'raw'); only MD fields written by granshock 0.1 after "
+                              "issue #7 can be merged exactly", path));
+  RawFields r;
+  r.path = path;
+  const auto blocks = f.read_attr_int64("raw", "blocks");
+  Grid2D g;
+  g.x0 = f.read_attr_double("raw", "grid_x0");
+  g.y0 = f.read_attr_double("raw", "grid_y0");
+  g.dx = f.read_attr_double("raw", "grid_dx");
+  g.dy = f.read_attr_double("raw", "grid_dy");
+  const auto x = f.read_double("x"), y = f.read_double("y");
+  g.nx = static_cast<int>(x.size());
+  g.ny = static_cast<int>(y.size());
+  if (blocks < 1 || g.nx < 1 || g.ny < 1) throw IoError(fmt::format("'{}': raw group with {} blocks, {} x {} bins", path, blocks, g.nx, g.ny));
+  r.acc = Accumulator(g, static_cast<int>(blocks));
+  const auto sums = f.read_double("raw/sums", g.size());
+  if (sums.size() != r.acc.raw().size())
+    throw IoError(fmt::format("'{}': raw/sums has {} values, expected {} ({} blocks x {} quantities x {} bins)", path,
+                              sums.size(), r.acc.raw().size(), blocks, Accumulator::kQuantities, g.size()));
+  r.acc.raw() = sums;
+  const auto samples = f.read_double("raw/samples"), times = f.read_double("raw/times");
+  if (samples.size() != static_cast<std::size_t>(blocks) || times.size() != static_cast<std::size_t>(blocks))
+    throw IoError(fmt::format("'{}': raw/samples or raw/times does not have {} blocks", path, blocks));
+  r.acc.samples() = samples;
+  r.acc.times() = times;
+  r.solid = f.read_double("raw/solid", static_cast<std::size_t>(g.nx));
+  if (r.solid.size() != g.size()) throw IoError(fmt::format("'{}': raw/solid does not match the grid", path));
+  r.params.gap = f.read_attr_double("raw", "gap");
+  r.params.diameter = f.read_attr_double("raw", "diameter");
+  r.params.mass = f.read_attr_double("raw", "mass");
+  r.params.restitution = f.read_attr_double("raw", "restitution");
+  r.params.velocity_unit = f.read_attr_double("raw", "velocity_unit");
+  r.params.pressure_unit = f.read_attr_double("raw", "pressure_unit");
+  r.config = f.read_attr_string("/", "config");
+  r.source = f.read_attr_string("/", "source");
+  r.window_s = f.read_attr_double("/", "averaging_window_s");
+  r.samples = f.read_attr_double("/", "samples");
+  return r;
+}
+
+Accumulator merge_by_input(const std::vector<RawFields>& in) {
+  if (in.empty()) throw IoError("fields --merge: no inputs");
+  const Grid2D& g = in[0].acc.grid();
+  Accumulator m(g, static_cast<int>(in.size()));
+  const std::size_t per_block = static_cast<std::size_t>(Accumulator::kQuantities) * g.size();
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const auto& r = in[k];
+    const Grid2D& h = r.acc.grid();
+    if (h.nx != g.nx || h.ny != g.ny || h.x0 != g.x0 || h.y0 != g.y0 || h.dx != g.dx || h.dy != g.dy)
+      throw IoError(fmt::format("fields --merge: '{}' has a {} x {} grid at ({}, {}) with {} sigma bins, '{}' {} x {} at "
+                                "({}, {}) with {}: only identical grids merge", r.path, h.nx, h.ny, h.x0, h.y0, h.dx,
+                                in[0].path, g.nx, g.ny, g.x0, g.y0, g.dx));
+    const auto& p = r.params;
+    const auto& q = in[0].params;
+    if (p.gap != q.gap || p.diameter != q.diameter || p.mass != q.mass || p.restitution != q.restitution ||
+        p.velocity_unit != q.velocity_unit || p.pressure_unit != q.pressure_unit || r.solid != in[0].solid)
+      throw IoError(fmt::format("fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
+                                "(gap, diameter, mass, restitution, units, wedge must agree)", r.path, in[0].path));
+    double* dst = m.raw().data() + k * per_block;
+    for (int b = 0; b < r.acc.blocks(); ++b) {
+      const double* src = r.acc.raw().data() + static_cast<std::size_t>(b) * per_block;
+      for (std::size_t i = 0; i < per_block; ++i) dst[i] += src[i];
+      m.samples()[k] += r.acc.samples()[b];
+      m.times()[k] += r.acc.times()[b];
+    }
+  }
+  return m;
+}
+
+void write_merged(const std::string& h5_path, const Accumulator& acc, const RawFields& like,
+                  const std::vector<std::string>& sources) {
+  FinalizeParams p = like.params;
+  const Grid2D g = acc.grid();
+  const std::vector<double> solid = like.solid;
+  p.solid = [g, solid](double x, double y) {
+    const int i = static_cast<int>(std::floor((x - g.x0) / g.dx)), j = static_cast<int>(std::floor((y - g.y0) / g.dy));
+    if (i < 0 || j < 0 || i >= g.nx || j >= g.ny) return false;
+    return solid[static_cast<std::size_t>(j) * g.nx + i] != 0;
+  };
+  const FieldSet fs = acc.finalize(p);
+  double samples = 0;
+  for (double s : acc.samples()) samples += s;
+  std::string list;
+  for (const auto& s : sources) list += (list.empty() ? "" : "\n") + s;
+  WriteExtras ex;
+  ex.attrs = {{"merged_from", list},
+              {"merge", fmt::format("exact sum of raw moments of {} inputs; one block per input (standard errors from "
+                                    "the spread between them)", sources.size())}};
+  ex.raw = &acc;
+  ex.params = &p;
+  write_fields(h5_path, fs, like.config, fmt::format("granshock merge of {} inputs", sources.size()),
+               like.window_s * static_cast<double>(sources.size()), samples, ex);
+}
+
+}  // namespace granshock::fields

@@ -1,0 +1,11 @@
+add_library(granshock_parallel parallel.cpp)
+target_include_directories(granshock_parallel PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# Open MPI when found (the README's install step provides it); without it, the one-rank case.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  target_link_libraries(granshock_parallel PRIVATE MPI::MPI_C)
+  target_compile_definitions(granshock_parallel PRIVATE GRANSHOCK_HAVE_MPI)
+  message(STATUS "granshock: MPI support (replicas, sweeps) with ${MPI_C_LIBRARIES}")
+else()
+  message(STATUS "granshock: Open MPI not found; replicas and sweeps run on one rank")
+endif()

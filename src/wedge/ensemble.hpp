@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: MIT
+/// @file Beyond one machine (issue #7): K replicas of a wedge run with exactly merged fields,
+/// and parameter sweeps with dynamic load balancing, on Open MPI ranks when launched through
+/// mpirun/srun and serially otherwise. Output directories must be on a filesystem all ranks see.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace granshock::wedge {
+
+struct EnsembleOptions {
+  std::string config;               ///< TOML config path
+  std::vector<std::string> sets;    ///< --set overrides applied to every replica / point
+  std::filesystem::path out;
+  bool quiet = false, resume = false;
+};
+
+/// `granshock md CONFIG --replicas K`: replica k (k = rank, rank + size, ...) runs with seed
+/// Rng::replica_seed(run.seed, k) into out/replica-k/; the per-replica raw sums, one block per
+/// replica, are reduced (MPI_Reduce, sum) to rank 0, which writes out/fields.h5 (+ .xdmf) and
+/// out/summary.json. Returns the summary on rank 0 (empty elsewhere).
+nlohmann::json run_replicas(const EnsembleOptions& opt, int replicas);
+
+/// `granshock sweep CONFIG --param key=v1,v2 ...`: the Cartesian product of the params, one
+/// directory per point (out/point-NNN/ with point.json and status.json), taken by the ranks from
+/// a shared counter as each finishes one (dynamic load balancing). A point that fails is recorded
+/// with its error and the sweep goes on; --resume skips finished points and reruns lost (started,
+/// never finished) and failed ones. Rank 0 writes out/sweep.json and out/sweep.csv.
+nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params);
+
+/// The points of a sweep: each param "key=v1,v2,..." gives one axis; the product in order, the
+/// last param varying fastest. ConfigError for a malformed param.
+std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params);
+
+}  // namespace granshock::wedge
