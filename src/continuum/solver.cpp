@@ -76,6 +76,18 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
         g[side < 2 ? 1 : 2] = -g[side < 2 ? 1 : 2];
         break;
       case Boundary::inflow: g = to_cons(spec_.inflow[side]); break;
+      case Boundary::thermal_wall: {
+        // mirror density; velocity and temperature reflected about the wall values, so that the
+        // face (midway between cell and ghost) has exactly the wall velocity and temperature
+        const Primitive c = to_prim(U[idx(mi, mj)]);
+        const Primitive& w = spec_.wall_state[side];
+        Primitive q = c;
+        q.u = 2 * w.u - c.u;
+        q.v = 2 * w.v - c.v;
+        q.T = std::max(2 * w.T - c.T, 0.05 * w.T);
+        g = to_cons(q);
+        break;
+      }
     }
   };
   for (int j = 0; j < ny; ++j)
@@ -105,6 +117,20 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   };
   // One face between cells a (left/below) and b, direction dir (0: x, 1: y); aa and bb are the
   // next cells outward, for the limited slopes. Returns the flux through the face.
+  auto is_ghost = [&](std::size_t k) {
+    const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
+    return i < 0 || j < 0 || i >= nx || j >= ny;
+  };
+  // the domain side (0..3) whose thermal wall the face between a and b lies on, or -1
+  auto thermal_side = [&](std::size_t a, std::size_t b) {
+    for (std::size_t k : {a, b}) {
+      if (!is_ghost(k)) continue;
+      const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
+      const int side = i < 0 ? 0 : i >= nx ? 1 : j < 0 ? 2 : 3;
+      return spec_.bc[side] == Boundary::thermal_wall ? side : -1;
+    }
+    return -1;
+  };
   auto face_flux = [&](std::size_t aa, std::size_t a, std::size_t b, std::size_t bb, int dir,
                        std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t) {
     auto recon = [&](const Primitive& l, const Primitive& c, const Primitive& r, double sgn) {
@@ -133,6 +159,16 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       wall_heat = spec_.wall_heat_coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) /
                   std::sqrt(spec_.mass) * std::abs(dir == 0 ? nxs : nys);
       wall_heat_sign = sa ? -1.0 : 1.0;  // energy leaves the fluid through the face
+    } else if (const int side = thermal_side(a, b); side >= 0) {
+      // a thermal wall of the domain: the inviscid flux against the interior cell's free-slip
+      // mirror (exactly impermeable, no mass or energy crosses); the wall's velocity and
+      // temperature act through the viscous and heat fluxes below (ghost values)
+      const bool ghost_b = is_ghost(b);
+      const Primitive& q = ghost_b ? P[a] : P[b];
+      Primitive mq = q;
+      if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
+      L = ghost_b ? q : mq;
+      Rr = ghost_b ? mq : q;
     } else if (solid_[aa] || solid_[bb]) {
       L = P[a];  // first order next to a wall
       Rr = P[b];

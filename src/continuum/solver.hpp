@@ -23,7 +23,11 @@
 
 namespace granshock::continuum {
 
-enum class Boundary { periodic, outflow, wall, inflow };
+/// periodic; outflow (zero gradient); wall (reflecting, free slip, adiabatic); inflow (a fixed
+/// state); thermal_wall (impermeable, no slip at the wall velocity and isothermal at the wall
+/// temperature, both imposed at the face through the ghost cells: `wall_state[side]`, whose n is
+/// unused).
+enum class Boundary { periodic, outflow, wall, inflow, thermal_wall };
 
 struct Primitive {
   double n = 1, u = 0, v = 0, T = 1;  ///< number density, velocity, temperature (energy units)
@@ -42,6 +46,7 @@ struct SolverSpec {
   std::array<Boundary, 4> bc{Boundary::periodic, Boundary::periodic, Boundary::periodic,
                              Boundary::periodic};  ///< -x, +x, -y, +y
   std::array<Primitive, 4> inflow{};                  ///< state for inflow boundaries
+  std::array<Primitive, 4> wall_state{};              ///< velocity and temperature of thermal walls
   /// Immersed solid (the wedge): signed distance to its surface (< 0 inside) and the outward unit
   /// normal at a point. Cells whose centre is inside are solid; faces between fluid and solid
   /// cells are impermeable, free-slip and adiabatic walls along the solid's true normal (the

@@ -226,3 +226,91 @@ TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
     EXPECT_NEAR(T / rh.temperature_ratio, 1.0, 0.005) << "M = " << M;
   }
 }
+
+// Steady plane Couette flow between no-slip isothermal walls moving at -U and +U (elastic gas,
+// nu ~ 0.01, L = 10 sigma, U = 0.3 sqrt(T)). For the chosen coefficients (set A) the analytic
+// steady state with coefficients frozen at the wall state is u = U (2y/L - 1) and
+// T = T_w + tau^2 y (L - y) / (2 eta kappa) with tau = eta 2U/L; the coefficients vary by ~0.6 %
+// across the channel (T rises by ~1.2 %), which bounds the deviations asserted: u within 2e-3 U
+// of linear, T within 3 % of its analytic rise. Exact: the shear stress is uniform (steady
+// momentum balance) and the heat leaving through the walls equals the walls' work 2 tau U.
+TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
+  SolverSpec sp;
+  sp.nx = 1;
+  sp.ny = 20;
+  sp.dx = sp.dy = 0.5;
+  sp.restitution = 1.0;
+  sp.cooling = false;
+  sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall, Boundary::thermal_wall};
+  const double U = 0.3, Tw = 1.0, L = sp.ny * sp.dy, n0 = 6 * 0.01 / std::numbers::pi;
+  sp.wall_state[2] = {0, -U, 0, Tw};
+  sp.wall_state[3] = {0, +U, 0, Tw};
+  Solver s(sp);
+  for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, U * (2 * s.yc(j) / L - 1), 0, Tw});
+  s.run_until(200.0);  // ~20 viscous diffusion times L^2 eta / rho
+  const auto ta = [&](const Primitive& p) {
+    const double nu = p.n * std::numbers::pi / 6;
+    return transport_a(p.n, p.T, 1.0, g0(RadialDistribution::carnahan_starling, nu));
+  };
+  std::vector<double> tau;
+  for (int j = 0; j + 1 < sp.ny; ++j) {
+    const Primitive a = s.get(0, j), b = s.get(0, j + 1);
+    const Primitive f{0.5 * (a.n + b.n), 0.5 * (a.u + b.u), 0, 0.5 * (a.T + b.T)};
+    tau.push_back(ta(f).shear * (b.u - a.u) / sp.dy);
+  }
+  const double tau0 = tau[tau.size() / 2];
+  // The physical shear stress is uniform to 1e-4: the total momentum flux is exactly uniform, and
+  // HLLE's own dissipation of the shear wave (~3 % of eta here, proportional to rho c) takes the
+  // rest.
+  for (double t : tau) EXPECT_NEAR(t / tau0, 1.0, 1e-4);
+  const Primitive wall{s.get(0, 0).n, 0, 0, Tw};
+  const Transport tw = ta(wall);
+  double worst_u = 0, worst_T = 0;
+  const double tau_a = tw.shear * 2 * U / L, rise = tau_a * tau_a * L * L / (8 * tw.shear * tw.conductivity);
+  for (int j = 0; j < sp.ny; ++j) {
+    const double y = s.yc(j);
+    worst_u = std::max(worst_u, std::abs(s.get(0, j).u - U * (2 * y / L - 1)) / U);
+    const double T_exact = Tw + tau_a * tau_a * y * (L - y) / (2 * tw.shear * tw.conductivity);
+    worst_T = std::max(worst_T, std::abs(s.get(0, j).T - T_exact) / rise);
+  }
+  std::printf("Couette: u within %.2e U of linear, T within %.2e of the analytic rise %.4f\n", worst_u, worst_T, rise);
+  EXPECT_LT(worst_u, 2e-3);
+  EXPECT_LT(worst_T, 0.03);
+  // heat out through both walls (Fourier at the faces, Dirichlet T_w there) = work of the walls
+  const Primitive c0 = s.get(0, 0), c1 = s.get(0, sp.ny - 1);
+  const double q_out = ta({c0.n, 0, 0, 0.5 * (c0.T + Tw)}).conductivity * (c0.T - Tw) / (0.5 * sp.dy) +
+                       ta({c1.n, 0, 0, 0.5 * (c1.T + Tw)}).conductivity * (c1.T - Tw) / (0.5 * sp.dy);
+  EXPECT_NEAR(q_out / (2 * tau0 * U), 1.0, 0.02);
+}
+
+// Steady Fourier conduction between walls at T = 1 and 2 (gas at rest, nu ~ 1e-3, L = 20 sigma):
+// in the dilute limit kappa = kappa_0 sqrt(T), so the constant heat flux makes T^{3/2} linear in
+// y, whatever the density profile (density corrections to kappa, 4.8 nu ~ 0.5 %, bound the
+// tolerance: T within 0.5 %). In this closed box the mass is conserved to round-off. (The
+// pressure, which relaxes at the dilute gas's slow rate p / eta ~ 0.01 per tau, is not yet
+// uniform after these 12 diffusion times and is not asserted.)
+TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
+  SolverSpec sp;
+  sp.nx = 1;
+  sp.ny = 40;
+  sp.dx = sp.dy = 0.5;
+  sp.restitution = 1.0;
+  sp.cooling = false;
+  sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall, Boundary::thermal_wall};
+  const double T1 = 1.0, T2 = 2.0, L = sp.ny * sp.dy, n0 = 6 * 1e-3 / std::numbers::pi;
+  sp.wall_state[2] = {0, 0, 0, T1};
+  sp.wall_state[3] = {0, 0, 0, T2};
+  Solver s(sp);
+  for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, 0, 0, T1 + (T2 - T1) * s.yc(j) / L});
+  const double m0 = s.totals()[0];
+  s.run_until(15.0);
+  EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-13);
+  double worst = 0;
+  for (int j = 0; j < sp.ny; ++j) {
+    const double y = s.yc(j);
+    const double T_exact = std::pow(std::pow(T1, 1.5) + (std::pow(T2, 1.5) - std::pow(T1, 1.5)) * y / L, 2.0 / 3.0);
+    worst = std::max(worst, std::abs(s.get(0, j).T / T_exact - 1));
+  }
+  std::printf("Fourier: T within %.2e of the T^{3/2}-linear profile\n", worst);
+  EXPECT_LT(worst, 5e-3);
+}
