@@ -198,6 +198,44 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     }
     // the face flux is positive toward b: heat into a solid b is +q, into a solid a is -q
     F[3] += wall_heat_sign * wall_heat;
+    if ((sa || sb) && spec_.viscous && spec_.slip != SolverSpec::Slip::free) {
+      const std::size_t f = sa ? b : a;
+      const Primitive& q = P[f];
+      const double fx = xc(static_cast<int>(f % (spec_.nx + 4)) - 2), fy = yc(static_cast<int>(f / (spec_.nx + 4)) - 2);
+      const auto [nxs, nys] = spec_.solid_normal(fx, fy);
+      double tx = nys, ty = -nxs;  // tangent, pointing downstream
+      if (ty > 0 || (ty == 0 && tx < 0)) tx = -tx, ty = -ty;
+      const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
+      Transport t = transport(q);
+      if (q.n < spec_.vacuum_density) t.shear *= (q.n / spec_.vacuum_density) * (q.n / spec_.vacuum_density);
+      const double h = std::min(spec_.dx, spec_.dy);
+      double tau = 0;
+      switch (spec_.slip) {
+        case SolverSpec::Slip::A:
+          tau = t.shear * spec_.slip_ratio * un / std::max(spec_.solid_distance(fx, fy), 0.5 * h);
+          break;
+        case SolverSpec::Slip::B: {
+          const double eps = 0.01 * std::sqrt(std::max(q.T, 0.0) / m);
+          tau = spec_.slip_ratio * pressure(q.n, q.T) * ut / std::max(std::abs(ut), eps);
+          break;
+        }
+        case SolverSpec::Slip::C: {
+          const double nu = q.n * kPi * sig * sig * sig / 6.0;
+          const double l = spec_.slip_length > 0 ? spec_.slip_length
+                                                 : 1.0 / (std::sqrt(2.0) * kPi * q.n * sig * sig * g0(spec_.g0, nu));
+          tau = t.shear * ut / l;
+          max_diff = std::max(max_diff, t.shear * h / (m * q.n * l));  // explicit limit of the wall drag
+          break;
+        }
+        case SolverSpec::Slip::free: break;
+      }
+      // traction -tau t on the fluid per unit surface; this face carries |n_dir| of surface per
+      // unit face length; the flux is positive toward b, so a fluid b gains +F, a fluid a -F
+      const double s = (sa ? 1.0 : -1.0) * std::abs(dir == 0 ? nxs : nys);
+      F[1] += s * (-tau * tx);
+      F[2] += s * (-tau * ty);
+      F[3] += s * (-tau * ut);  // its power on the slipping fluid
+    }
     if (spec_.viscous && !sa && !sb) {
       const Primitive& pa = P[a];
       const Primitive& pb = P[b];

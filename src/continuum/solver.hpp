@@ -53,6 +53,19 @@ struct SolverSpec {
   /// fluid state against its mirror image). Empty: no solid.
   std::function<double(double, double)> solid_distance;
   std::function<std::pair<double, double>(double, double)> solid_normal;
+  /// Tangential condition on the immersed solid's surface (physics.md 5.2; viscous runs only).
+  /// t is the surface tangent pointing downstream (t_y < 0), n the normal into the fluid; the
+  /// fluid receives the traction -tau_tn t per unit surface:
+  /// free: tau_tn = 0 (free slip);
+  /// A: "tangential to normal strain-rate ratio" d u_t/dn = slip_ratio * d u_n/dn, so
+  ///    tau_tn = eta * slip_ratio * d u_n/dn, with d u_n/dn = u_n / d at the fluid cell (d its
+  ///    distance from the surface, at least half a cell);
+  /// B: Coulomb-like tau_tn = slip_ratio * p * sign(u_t) (smoothed below 1 % of sqrt(T/m));
+  /// C: Navier slip u_t = l d u_t/dn, tau_tn = eta u_t / l, l = slip_length (0: the mean free
+  ///    path 1 / (sqrt(2) pi n sigma^2 g0) of the fluid cell).
+  enum class Slip { free, A, B, C };
+  Slip slip = Slip::free;
+  double slip_ratio = 1.0, slip_length = 0.0;
   /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (physics.md 5.2); 0: adiabatic.
   double wall_heat_coefficient = 0.0;
   /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where

@@ -49,6 +49,11 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const double angle = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
   const double apex_x = w.get_double("apex_x", 0.0, "sigma");
   const double C_w = w.get_double("heat_flux_coefficient", 0.2, "-", 0.0);
+  // physics.md 5.2: the paper's "ratio of tangential to normal strain rate = 1" (reading A) by
+  // default; B (Coulomb stress ratio) and C (Navier slip) as checks; free = free slip
+  const std::string slip = w.get_choice("slip", "A", {"free", "A", "B", "C"});
+  const double slip_ratio = w.get_double("slip_ratio", 1.0, "-", 0.0);
+  const double slip_length = w.get_double("slip_length", 0.0, "sigma", 0.0);
   const double half_base = H * std::tan(angle * std::numbers::pi / 180.0);
   if (std::abs(apex_x) + half_base + h > 0.5 * width)
     w.fail("half_angle_deg", fmt::format("a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
@@ -140,6 +145,10 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     return std::pair{n.x, n.y};
   };
   sp.wall_heat_coefficient = C_w;
+  sp.slip = slip == "A" ? cs::SolverSpec::Slip::A : slip == "B" ? cs::SolverSpec::Slip::B
+          : slip == "C" ? cs::SolverSpec::Slip::C : cs::SolverSpec::Slip::free;
+  sp.slip_ratio = slip_ratio;
+  sp.slip_length = slip_length;
   sp.vacuum_density = vacuum * n_in;
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)

@@ -370,8 +370,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       "Cell width 160 sigma with periodic sides and an outlet 30 sigma below the wedge base (not stated).",
       "Inflow: volume fraction 0.018, 0.63 m/s downward, in-plane T 0.0045 m²/s² (sound speed 0.09 m/s, M = 7), "
       "alpha = 0.8.",
-      fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = 0.2; the wedge walls are "
-                  "free-slip (the paper's slip condition with strain-rate ratio 1 is not implemented yet); inlet from "
+      fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = 0.2, wedge slip "
+                  "'tangential to normal strain-rate ratio = 1' read as d u_t/dn = d u_n/dn (physics.md 5.2 reading A, "
+                  "r = 1; docs/paper.md compares readings B and C and free slip); inlet from "
                   "the frictionless MD 2-8 sigma below the inlet (volume fraction {:.4f}, {:.3f} m/s, T {:.5f} m²/s²); "
                   "gravity {:.3f} m/s² (the frictionless MD's free-stream acceleration); {} after {:.2f} s of flow, "
                   "final residual {:.2e}.",
