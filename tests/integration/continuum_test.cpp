@@ -314,3 +314,113 @@ TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
   std::printf("Fourier: T within %.2e of the T^{3/2}-linear profile\n", worst);
   EXPECT_LT(worst, 5e-3);
 }
+
+// validation.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0 = 2.4): a
+// shock reflected from a wall. The dense Hugoniot is solved here independently of the solver
+// (bisection on the shocked density, with p = n T (1 + 4 nu g0_CS) and internal energy 3/2 n T
+// per unit volume, as for hard spheres): the solver's shocked plateau matches it within 0.5 %.
+TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
+  const double nu1 = 0.2, n1 = 6 * nu1 / std::numbers::pi, T1 = 1.0;
+  auto p_of = [](double n, double T) {
+    const double nu = n * std::numbers::pi / 6;
+    return n * T * (1 + 4 * nu * (1 - nu / 2) / std::pow(1 - nu, 3));
+  };
+  SolverSpec sp;
+  sp.nx = 400;
+  sp.dx = 0.05;
+  sp.viscous = false;
+  sp.cooling = false;
+  sp.restitution = 1.0;
+  sp.bc = {Boundary::inflow, Boundary::wall, Boundary::periodic, Boundary::periodic};
+  Solver probe(sp);
+  const double c1 = probe.sound_speed(n1, T1);
+  for (double mach_in : {1.5, 3.0}) {
+    const double u = mach_in * c1;  // toward the wall
+    // unknown shocked density n2 (gas at rest); shock speed s from mass, p2 from momentum, T2 from
+    // the EOS; the energy balance per particle in the shock frame is the residual
+    auto state = [&](double n2, double& s, double& T2) {
+      s = n1 * u / (n2 - n1);
+      const double p2 = n1 * (u + s) * (u + s) + p_of(n1, T1) - n2 * s * s;
+      const double nu2 = n2 * std::numbers::pi / 6;
+      T2 = p2 / (n2 * (1 + 4 * nu2 * (1 - nu2 / 2) / std::pow(1 - nu2, 3)));
+      return (1.5 * T1 + p_of(n1, T1) / n1 + 0.5 * (u + s) * (u + s)) - (1.5 * T2 + p2 / n2 + 0.5 * s * s);
+    };
+    double lo = n1 * (1 + 1e-6), hi = 0.6 * 6 / std::numbers::pi, s_sh = 0, T2 = 0;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (state(mid, s_sh, T2) > 0 ? hi : lo) = mid;  // the residual rises through the root
+    }
+    const double n2 = 0.5 * (lo + hi);
+    state(n2, s_sh, T2);
+    sp.inflow[0] = {n1, u, 0.0, T1};
+    Solver s(sp);
+    for (int i = 0; i < sp.nx; ++i) s.set(i, 0, {n1, u, 0.0, T1});
+    const double L = sp.nx * sp.dx, t = 0.6 * L / s_sh;
+    s.run_until(t);
+    const double x_front = L - s_sh * t;
+    double n = 0, T = 0;
+    int k = 0;
+    for (int i = 0; i < sp.nx; ++i) {
+      const double x = (i + 0.5) * sp.dx;
+      if (x < x_front + 0.25 * (L - x_front) || x > L - 0.25 * (L - x_front)) continue;
+      n += s.get(i, 0).n, T += s.get(i, 0).T, ++k;
+    }
+    n /= k, T /= k;
+    std::printf("dense shock, inflow Mach %.1f: n2/n1 %.4f (Hugoniot %.4f), T2/T1 %.4f (Hugoniot %.4f)\n", mach_in,
+                n / n1, n2 / n1, T / T1, T2 / T1);
+    EXPECT_NEAR(n / n2, 1.0, 0.005);
+    EXPECT_NEAR(T / T2, 1.0, 0.005);
+  }
+}
+
+// validation.md D2 beyond detachment: at Mach 8 (gamma = 5/3) no attached shock exists on a
+// wedge of half-angle 50 deg (detachment at 35.5 deg): a bow shock stands off ahead of the tip.
+// The stand-off (where the density on the centreline first reaches 1.5x the free stream) is more
+// than 2 sigma ahead of the tip; on the 15 deg wedge, with the same grid (1 sigma cells), it is
+// within a cell.
+TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
+  const double M = 8.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T);
+  const double det = granshock::fields::detachment_angle(M, 5.0 / 3.0) * 180 / std::numbers::pi;
+  EXPECT_LT(det, 50.0);
+  EXPECT_GT(det, 15.0);
+  double standoff[2];
+  int k = 0;
+  for (double half_angle : {50.0, 15.0}) {
+    const granshock::md::Prism2D w =
+        granshock::md::make_wedge({0.0, 0.0}, 20.0, half_angle * std::numbers::pi / 180.0, {});
+    SolverSpec sp;
+    sp.dx = sp.dy = 1.0;
+    sp.x0 = -40;
+    sp.y0 = -25;
+    sp.nx = 80;
+    sp.ny = 40;
+    sp.diameter = 1e-3;
+    sp.viscous = false;
+    sp.cooling = false;
+    sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
+    sp.inflow[3] = {1.0, 0.0, -U, T};
+    sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
+    sp.solid_normal = [&](double x, double y) {
+      const Vec3 n = w.contact_normal({x, y, 0.0});
+      return std::pair{n.x, n.y};
+    };
+    Solver s(sp);
+    for (int j = 0; j < sp.ny; ++j)
+      for (int i = 0; i < sp.nx; ++i) s.set(i, j, {1.0, 0.0, -U, T});
+    s.run_until(4.0 * 40.0 / U);
+    // centreline (x = 0 lies on a face between columns 39 and 40: their mean), from the top down
+    standoff[k] = 0;
+    for (int j = sp.ny - 1; j >= 0; --j) {
+      if (s.solid(39, j) || s.solid(40, j)) break;
+      if (0.5 * (s.get(39, j).n + s.get(40, j).n) > 1.5) {
+        standoff[k] = s.yc(j);
+        break;
+      }
+    }
+    std::printf("half-angle %.0f deg (detachment %.1f): density 1.5x at %.2f sigma above the tip\n", half_angle, det,
+                standoff[k]);
+    ++k;
+  }
+  EXPECT_GT(standoff[0], 2.0);
+  EXPECT_LT(standoff[1], 1.0);
+}
