@@ -169,8 +169,8 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
       L = ghost_b ? q : mq;
       Rr = ghost_b ? mq : q;
-    } else if (solid_[aa] || solid_[bb]) {
-      L = P[a];  // first order next to a wall
+    } else if (solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
+      L = P[a];  // first order next to a wall; the paper's central scheme uses the cell values
       Rr = P[b];
     } else {
       L = recon(P[aa], P[a], P[b], +1.0);
@@ -191,10 +191,14 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     max_speed = std::max({max_speed, std::abs(sL), std::abs(sR)});
     const Cons UL = to_cons(L), UR = to_cons(Rr);
     Cons F;
-    for (int k = 0; k < 4; ++k) {
-      if (sL >= 0) F[k] = FL[k];
-      else if (sR <= 0) F[k] = FR[k];
-      else F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
+    if (spec_.scheme == SolverSpec::Scheme::paper) {
+      for (int k = 0; k < 4; ++k) F[k] = 0.5 * (FL[k] + FR[k]);  // central: (F_{i+1} - F_{i-1}) / 2h
+    } else {
+      for (int k = 0; k < 4; ++k) {
+        if (sL >= 0) F[k] = FL[k];
+        else if (sR <= 0) F[k] = FR[k];
+        else F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
+      }
     }
     // the face flux is positive toward b: heat into a solid b is +q, into a solid a is -q
     F[3] += wall_heat_sign * wall_heat;
@@ -327,29 +331,45 @@ double Solver::step(double dt_max) {
     throw SimulationError(fmt::format("continuum: non-finite time step at t = {} (max wave speed {})", time_, smax));
   }
   const int nx = spec_.nx, ny = spec_.ny;
+  const bool euler = spec_.scheme == SolverSpec::Scheme::paper;
   auto positive = [&](Cons& c) {
     Primitive p = to_prim(c);
     if (p.n > 0 && p.T > 0 && std::isfinite(p.T)) return;
+    if (spec_.scheme == SolverSpec::Scheme::paper) {
+      // the paper's scheme has no positivity safeguard: a non-physical state is its divergence
+      const std::size_t k = static_cast<std::size_t>(&c - (euler ? U_.data() : U1_.data()));
+      const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
+      throw SimulationError(fmt::format("continuum (scheme = \"paper\") diverged at t = {:.6g} tau: {} = (n {}, u {}, "
+                                        "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma; the central "
+                                        "scheme is unstable at this resolution (use scheme = \"muscl_hlle\")",
+                                        time_, !(p.n > 0) ? "density" : "temperature", p.n, p.u, p.v, p.T, i, j,
+                                        xc(i), yc(j)));
+    }
     ++fixes_;  // positivity fallback: keep mass and momentum, floor the temperature
     p.n = std::max(p.n, 1e-12);
     p.T = std::max(std::isfinite(p.T) ? p.T : 0.0, 1e-12);
     c = to_cons(p);
   };
-  U1_ = U_;
+  if (!euler) {
+    U1_ = U_;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t k = idx(i, j);
+        if (solid_[k]) continue;
+        for (int q = 0; q < 4; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
+        positive(U1_[k]);
+      }
+    fill_ghosts(U1_);
+    rhs(U1_, R_, smax, dmax);
+  }
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) continue;
-      for (int q = 0; q < 4; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
-      positive(U1_[k]);
-    }
-  fill_ghosts(U1_);
-  rhs(U1_, R_, smax, dmax);
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const std::size_t k = idx(i, j);
-      if (solid_[k]) continue;
-      for (int q = 0; q < 4; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
+      if (euler)  // forward Euler (the paper's time stepping)
+        for (int q = 0; q < 4; ++q) U_[k][q] += dt * R_[k][q];
+      else  // SSP-RK2 (Heun)
+        for (int q = 0; q < 4; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
       positive(U_[k]);
       if (spec_.cooling && spec_.restitution < 1.0) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.

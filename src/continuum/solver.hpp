@@ -43,6 +43,12 @@ struct SolverSpec {
   bool cooling = true;
   double gx = 0, gy = 0;     ///< gravity [sigma/tau^2]
   double cfl = 0.4;
+  /// muscl_hlle: MUSCL-minmod + HLLE + SSP-RK2 (the robust default). paper: the paper's method,
+  /// second-order central differences of the fluxes (no limiter, no upwinding) and forward Euler;
+  /// it has no numerical dissipation, so it is stable only where the physical viscosity damps the
+  /// grid scale (cell Reynolds number of order 1); elsewhere it diverges and the run says where.
+  enum class Scheme { muscl_hlle, paper };
+  Scheme scheme = Scheme::muscl_hlle;
   std::array<Boundary, 4> bc{Boundary::periodic, Boundary::periodic, Boundary::periodic,
                              Boundary::periodic};  ///< -x, +x, -y, +y
   std::array<Primitive, 4> inflow{};                  ///< state for inflow boundaries

@@ -34,6 +34,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const std::string transport = cont.get_choice("transport", "A", {"A", "B"});
   const std::string g0s = cont.get_choice("g0", "carnahan_starling", {"carnahan_starling", "bougie", "lun_savage"});
   const bool viscous = cont.get_bool("viscous", true);
+  const std::string scheme = cont.get_choice("scheme", "muscl_hlle", {"muscl_hlle", "paper"});
   const double cfl = cont.get_double("cfl", 0.4, "-", 0.01, 1.0);
   const double vacuum = cont.get_double("vacuum_fraction", 0.2, "-", 0.0, 1.0);
 
@@ -121,6 +122,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   sp.g0 = g0s == "bougie" ? cs::RadialDistribution::bougie
         : g0s == "lun_savage" ? cs::RadialDistribution::lun_savage : cs::RadialDistribution::carnahan_starling;
   sp.viscous = viscous;
+  sp.scheme = scheme == "paper" ? cs::SolverSpec::Scheme::paper : cs::SolverSpec::Scheme::muscl_hlle;
   sp.cooling = e < 1.0;
   sp.cfl = cfl;
   sp.gy = -g_ms2 / g_units;

@@ -14,6 +14,12 @@ grep -q "inflow.volume_fraction" "$OUT/err.txt"
 if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=20 --out "$OUT/bad" 2> "$OUT/err2.txt"; then
   echo "FAIL: a grid too coarse for the wedge accepted"; exit 1; fi
 grep -q "continuum.cell" "$OUT/err2.txt"
+# the paper's central scheme is unstable on the Mach-8 wedge: it must stop, name the cell and the
+# time, and leave the last good state on disk
+if "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set continuum.scheme=paper --quiet \
+     --out "$OUT/paper-scheme" 2> "$OUT/err3.txt"; then echo "FAIL: the paper scheme did not report its divergence"; exit 1; fi
+grep -q 'scheme = "paper") diverged at t = .* in cell (' "$OUT/err3.txt"
+test -s "$OUT/paper-scheme/fields.h5"
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, sys
 out = sys.argv[1]

@@ -234,8 +234,12 @@ TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
 // across the channel (T rises by ~1.2 %), which bounds the deviations asserted: u within 2e-3 U
 // of linear, T within 3 % of its analytic rise. Exact: the shear stress is uniform (steady
 // momentum balance) and the heat leaving through the walls equals the walls' work 2 tau U.
+// Both schemes: the paper's central differences with forward Euler are stable here (cell
+// Reynolds number ~ 0.1) and, without HLLE's dissipation, give a shear stress uniform to 1e-6.
 TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
+  for (const auto scheme : {SolverSpec::Scheme::muscl_hlle, SolverSpec::Scheme::paper}) {
   SolverSpec sp;
+  sp.scheme = scheme;
   sp.nx = 1;
   sp.ny = 20;
   sp.dx = sp.dy = 0.5;
@@ -262,7 +266,8 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
   // The physical shear stress is uniform to 1e-4: the total momentum flux is exactly uniform, and
   // HLLE's own dissipation of the shear wave (~3 % of eta here, proportional to rho c) takes the
   // rest.
-  for (double t : tau) EXPECT_NEAR(t / tau0, 1.0, 1e-4);
+  const bool central = scheme == SolverSpec::Scheme::paper;
+  for (double t : tau) EXPECT_NEAR(t / tau0, 1.0, central ? 1e-6 : 1e-4);
   const Primitive wall{s.get(0, 0).n, 0, 0, Tw};
   const Transport tw = ta(wall);
   double worst_u = 0, worst_T = 0;
@@ -273,7 +278,8 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
     const double T_exact = Tw + tau_a * tau_a * y * (L - y) / (2 * tw.shear * tw.conductivity);
     worst_T = std::max(worst_T, std::abs(s.get(0, j).T - T_exact) / rise);
   }
-  std::printf("Couette: u within %.2e U of linear, T within %.2e of the analytic rise %.4f\n", worst_u, worst_T, rise);
+  std::printf("Couette (%s): u within %.2e U of linear, T within %.2e of the analytic rise %.4f\n",
+              scheme == SolverSpec::Scheme::paper ? "paper" : "muscl_hlle", worst_u, worst_T, rise);
   EXPECT_LT(worst_u, 2e-3);
   EXPECT_LT(worst_T, 0.03);
   // heat out through both walls (Fourier at the faces, Dirichlet T_w there) = work of the walls
@@ -281,6 +287,7 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
   const double q_out = ta({c0.n, 0, 0, 0.5 * (c0.T + Tw)}).conductivity * (c0.T - Tw) / (0.5 * sp.dy) +
                        ta({c1.n, 0, 0, 0.5 * (c1.T + Tw)}).conductivity * (c1.T - Tw) / (0.5 * sp.dy);
   EXPECT_NEAR(q_out / (2 * tau0 * U), 1.0, 0.02);
+  }
 }
 
 // Steady Fourier conduction between walls at T = 1 and 2 (gas at rest, nu ~ 1e-3, L = 20 sigma):
