@@ -102,12 +102,14 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
     }
 }
 
-void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff) const {
+void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out, double& max_diff_out) const {
   const int nx = spec_.nx, ny = spec_.ny;
   const double m = spec_.mass, e = spec_.restitution, sig = spec_.diameter;
-  max_speed = 0;
-  max_diff = 0;
-  std::vector<Primitive> P(U.size());
+  max_speed_out = 0;
+  max_diff_out = 0;
+  std::vector<Primitive>& P = prim_;
+  P.resize(U.size());
+#pragma omp parallel for schedule(static)
   for (std::size_t k = 0; k < U.size(); ++k) P[k] = to_prim(U[k]);
   for (auto& r : R) r = {0, 0, 0, 0};
   auto transport = [&](const Primitive& p) {
@@ -131,7 +133,10 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     }
     return -1;
   };
-  auto face_flux = [&](std::size_t aa, std::size_t a, std::size_t b, std::size_t bb, int dir,
+  // face_flux is made per thread, each with its own running maxima of the wave speed and the
+  // diffusivity (combined afterwards: the result does not depend on the number of threads)
+  auto make_face_flux = [&](double& max_speed, double& max_diff) {
+  return [&](std::size_t aa, std::size_t a, std::size_t b, std::size_t bb, int dir,
                        std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t) {
     auto recon = [&](const Primitive& l, const Primitive& c, const Primitive& r, double sgn) {
       Primitive q;
@@ -274,27 +279,51 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     }
     return F;
   };
-  for (int j = 0; j < ny; ++j)
-    for (int i = -1; i < nx; ++i) {
-      if (solid_[idx(i, j)] && solid_[idx(i + 1, j)]) continue;
-      const Cons F = face_flux(idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
-                               idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy);
-      for (int k = 0; k < 4; ++k) {
-        if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
-        if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
-      }
-    }
-  if (ny > 1)
-    for (int j = -1; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        if (solid_[idx(i, j)] && solid_[idx(i, j + 1)]) continue;
-        const Cons G = face_flux(idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j),
-                                 idx(i + 1, j), idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx);
+  };
+  // y faces: face row r (0..ny) lies below cell row r; fluxes stored, then added in a fixed order
+  std::vector<Cons>& G = yflux_;
+  G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{0, 0, 0, 0});
+  double ms = 0, md = 0;
+#pragma omp parallel reduction(max : ms, md)
+  {
+    double ms_t = 0, md_t = 0;
+    auto face_flux = make_face_flux(ms_t, md_t);
+#pragma omp for schedule(static)
+    for (int j = 0; j < ny; ++j)
+      for (int i = -1; i < nx; ++i) {
+        if (solid_[idx(i, j)] && solid_[idx(i + 1, j)]) continue;
+        const Cons F = face_flux(idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
+                                 idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy);
         for (int k = 0; k < 4; ++k) {
-          if (j >= 0) R[idx(i, j)][k] -= G[k] / spec_.dy;
-          if (j + 1 < ny) R[idx(i, j + 1)][k] += G[k] / spec_.dy;
+          if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
+          if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
         }
       }
+    if (ny > 1) {
+#pragma omp for schedule(static)
+      for (int j = -1; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          if (solid_[idx(i, j)] && solid_[idx(i, j + 1)]) continue;
+          G[static_cast<std::size_t>(j + 1) * nx + i] = face_flux(idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1,
+                                                                  idx(i - 1, j), idx(i + 1, j), idx(i - 1, j + 1),
+                                                                  idx(i + 1, j + 1), spec_.dx);
+        }
+#pragma omp for schedule(static)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const Cons& below = G[static_cast<std::size_t>(j) * nx + i];
+          const Cons& above = G[static_cast<std::size_t>(j + 1) * nx + i];
+          for (int k = 0; k < 4; ++k) {
+            R[idx(i, j)][k] += below[k] / spec_.dy;
+            R[idx(i, j)][k] -= above[k] / spec_.dy;
+          }
+        }
+    }
+    ms = std::max(ms, ms_t);
+    md = std::max(md, md_t);
+  }
+  max_speed_out = ms;
+  max_diff_out = md;
   if (spec_.gx != 0 || spec_.gy != 0)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {

@@ -113,6 +113,8 @@ class Solver {
 
   SolverSpec spec_;
   std::vector<Cons> U_, U1_, R_;
+  mutable std::vector<Primitive> prim_;  // rhs workspace: primitive states
+  mutable std::vector<Cons> yflux_;      // rhs workspace: fluxes through the y faces
   std::vector<std::uint8_t> solid_;
   double time_ = 0;
   std::uint64_t fixes_ = 0;
