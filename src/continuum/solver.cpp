@@ -207,13 +207,19 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     }
     // the face flux is positive toward b: heat into a solid b is +q, into a solid a is -q
     F[3] += wall_heat_sign * wall_heat;
-    if ((sa || sb) && spec_.viscous && spec_.slip != SolverSpec::Slip::free) {
-      const std::size_t f = sa ? b : a;
+    const std::size_t f_slip = sa ? b : a;
+    const double fx_slip = xc(static_cast<int>(f_slip % (spec_.nx + 4)) - 2),
+                 fy_slip = yc(static_cast<int>(f_slip / (spec_.nx + 4)) - 2);
+    const auto n_slip = (sa || sb) ? spec_.solid_normal(fx_slip, fy_slip) : std::pair{0.0, 0.0};
+    // the slip condition acts on faces the flow runs along (a downstream tangent exists); a
+    // horizontal face (the wedge's base, in the lee) stays free-slip
+    if ((sa || sb) && spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(n_slip.first) > 0.1) {
+      const std::size_t f = f_slip;
       const Primitive& q = P[f];
-      const double fx = xc(static_cast<int>(f % (spec_.nx + 4)) - 2), fy = yc(static_cast<int>(f / (spec_.nx + 4)) - 2);
-      const auto [nxs, nys] = spec_.solid_normal(fx, fy);
+      const double fx = fx_slip, fy = fy_slip;
+      const auto [nxs, nys] = n_slip;
       double tx = nys, ty = -nxs;  // tangent, pointing downstream
-      if (ty > 0 || (ty == 0 && tx < 0)) tx = -tx, ty = -ty;
+      if (ty > 0) tx = -tx, ty = -ty;
       const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
       Transport t = transport(q);
       if (q.n < spec_.vacuum_density) t.shear *= (q.n / spec_.vacuum_density) * (q.n / spec_.vacuum_density);

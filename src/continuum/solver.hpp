@@ -61,7 +61,8 @@ struct SolverSpec {
   std::function<std::pair<double, double>(double, double)> solid_normal;
   /// Tangential condition on the immersed solid's surface (physics.md 5.2; viscous runs only).
   /// t is the surface tangent pointing downstream (t_y < 0), n the normal into the fluid; the
-  /// fluid receives the traction -tau_tn t per unit surface:
+  /// fluid receives the traction -tau_tn t per unit surface, on faces the flow runs along
+  /// (|n_x| > 0.1; a horizontal face such as the base in the lee stays free-slip):
   /// free: tau_tn = 0 (free slip);
   /// A: "tangential to normal strain-rate ratio" d u_t/dn = slip_ratio * d u_n/dn, so
   ///    tau_tn = eta * slip_ratio * d u_n/dn, with d u_n/dn = u_n / d at the fluid cell (d its
