@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
+#include "wedge/continuum_run.hpp"
 #include "wedge/ensemble.hpp"
 #include "wedge/wedge.hpp"
 
@@ -60,6 +61,9 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       if (cfg_path.empty()) throw ConfigError("md: give a config file (or --resume DIR)");
       if (out.empty()) throw ConfigError("md: --out DIR is required");
       Config cfg = Config::load(cfg_path, o->sets);
+      if (wedge::is_continuum_config(cfg))
+        throw ConfigError(fmt::format("{}: a continuum config (it has a [continuum] table): run it with granshock "
+                                      "continuum", cfg_path));
       if (wedge::is_wedge_config(cfg)) {
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
         const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty(), {}});

@@ -39,12 +39,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 json run_any(const std::string& config, const std::vector<std::string>& sets, const fs::path& out, bool quiet,
              bool resume) {
   Config cfg = Config::load(config, sets);
+  if (is_continuum_config(cfg)) return json::parse(run_continuum(cfg, out, quiet).dump());  // it has [cell] too
   if (is_wedge_config(cfg)) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};
     return json::parse(run_wedge(wc, wo).dump());
   }
-  if (is_continuum_config(cfg)) return json::parse(run_continuum(cfg, out, quiet).dump());
   const md::MdConfig mc = md::parse_md_config(cfg);
   md::RunOptions ro;
   ro.out = out;

@@ -21,6 +21,9 @@ mpirun -n 2 "$GS" md "$CFG" --set sample.window=0.5 --replicas 2 --quiet --out "
 # 2
 mpirun -n 2 "$GS" sweep "$CFG" --set sample.window=0.3 --param collision.restitution=0.90,1.5,0.97 --quiet \
   --out "$OUT/sweep" > "$OUT/sweep.log"
+# continuum points too
+OMP_NUM_THREADS=1 mpirun -n 2 "$GS" sweep "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=2 \
+  --param wedge.half_angle_deg=10,15 --quiet --out "$OUT/sweep-continuum" > /dev/null
 # 3
 mpirun -n 2 "$GS" sweep "$CFG" --param sample.window=1,8,8 --quiet --out "$OUT/kill" > "$OUT/kill.log" 2>&1 &
 MPIRUN=$!
@@ -79,6 +82,8 @@ for r in sw["results"]:
         assert r["results"]["free_stream_acceleration_ms2"] > 9, r
 lines = open(f"{out}/sweep/sweep.csv").read().strip().split("\n")
 assert len(lines) == 4, lines
+sc = json.load(open(f"{out}/sweep-continuum/sweep.json"))
+assert sc["done"] == 2 and all(r["results"]["steps"] > 0 for r in sc["results"]), sc
 k = json.load(open(f"{out}/kill/sweep.json"))
 assert k["done"] == 3 and k["lost"] == 0, k
 print(f"mpi ensemble OK: merged = fields --merge (max rel diff {worst:.1e}), seeds {seeds}, sweep 2 done + 1 failed, "
