@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
-/// @file The 2-D granular Navier-Stokes solver core (issue #4, in progress): conservative
+/// @file The 2-D granular Navier-Stokes solver core (issue #4): conservative
 /// variables (mass density, momentum, total energy) of smooth inelastic spheres on a uniform
 /// Cartesian grid; MUSCL reconstruction (minmod, primitive variables) with HLLE fluxes using the
 /// granular equation-of-state sound speed; central viscous and heat fluxes; SSP-RK2; collisional
 /// cooling integrated exactly per cell (T stays positive); gravity as a source.
 ///
-/// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, or inflow (fixed
-/// state). The wedge (immersed boundary) and the `continuum` command are still to come.
+/// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, thermal wall
+/// (no-slip, isothermal) or inflow (fixed state); an immersed solid (the wedge) with slip
+/// readings and a wall heat sink; OpenMP over rows. The `continuum` command is
+/// src/wedge/continuum_run.
 ///
 /// REFERENCES
 /// - A. Harten, P. Lax & B. van Leer, SIAM Rev. 25, 35 (1983); B. Einfeldt, SIAM J. Numer. Anal.
