@@ -53,6 +53,10 @@ RawFields read_raw(const std::string& path) {
   r.source = f.read_attr_string("/", "source");
   r.window_s = f.read_attr_double("/", "averaging_window_s");
   r.samples = f.read_attr_double("/", "samples");
+  try {
+    r.lacks = f.read_attr_string("/", "lacks");
+  } catch (const Error&) {
+  }
   return r;
 }
 
@@ -95,13 +99,18 @@ void write_merged(const std::string& h5_path, const Accumulator& acc, const RawF
     if (i < 0 || j < 0 || i >= g.nx || j >= g.ny) return false;
     return solid[static_cast<std::size_t>(j) * g.nx + i] != 0;
   };
-  const FieldSet fs = acc.finalize(p);
+  FieldSet fs = acc.finalize(p);
+  if (!like.lacks.empty())
+    std::erase_if(fs.fields, [&](const Field& fl) {
+      return (", " + like.lacks + ",").find(", " + fl.name + ",") != std::string::npos;
+    });
   double samples = 0;
   for (double s : acc.samples()) samples += s;
   std::string list;
   for (const auto& s : sources) list += (list.empty() ? "" : "\n") + s;
   WriteExtras ex;
   ex.attrs = {{"merged_from", list},
+              {"lacks", like.lacks},
               {"merge", fmt::format("exact sum of raw moments of {} inputs; one block per input (standard errors from "
                                     "the spread between them)", sources.size())}};
   ex.raw = &acc;

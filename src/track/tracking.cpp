@@ -356,6 +356,8 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   if (!opt.solid_config.empty()) provenance = opt.solid_config;
   fields::WriteExtras ex;
   ex.attrs = {{"lacks", lack_list}, {"lacks_reason", "a camera measures in-plane positions and velocities only"}};
+  ex.raw = &acc;  // sequences of several cameras or runs merge exactly with fields --merge
+  ex.params = &fp;
   fields::write_fields((dir / "fields.h5").string(), fs, provenance, "granshock track: " + tracks_h5.string(),
                        static_cast<double>(nframes) * t.frame_interval_s, static_cast<double>(nframes), ex);
   nlohmann::ordered_json j;
