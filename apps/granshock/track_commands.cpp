@@ -24,8 +24,8 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
   {  // track
     struct Opts {
       std::vector<std::string> frames, sets;
-      std::string config, out;
-      double pixel = NAN, interval = NAN;
+      std::string config, out, origin;
+      double pixel = NAN, interval = NAN, rotation = NAN, sigma = NAN;
       bool quiet = false;
     };
     auto o = std::make_shared<Opts>();
@@ -34,6 +34,9 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
                                        "multi-page TIFF too)")->required();
     c->add_option("--pixel-size", o->pixel, "pixel size [mm/px] (overrides [calibration] pixel_size)");
     c->add_option("--frame-interval", o->interval, "time between frames [s]")->required();
+    c->add_option("--origin-px", o->origin, "X,Y: pixel position of the wedge tip (overrides [calibration] origin_px)");
+    c->add_option("--rotation", o->rotation, "camera rotation [deg] (overrides [calibration] rotation_deg)");
+    c->add_option("--sigma", o->sigma, "particle diameter [mm] (overrides [calibration] sigma; default 1.2)");
     c->add_option("--config", o->config, "TOML with [calibration] (pixel_size, sigma, origin_px, rotation_deg), "
                                          "[detect] and [link]; granshock render writes calibration.toml");
     c->add_option("--set", o->sets, "override a config key: section.key=value (repeatable)");
@@ -48,6 +51,18 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
         if (std::isfinite(o->pixel)) {
           if (!(o->pixel > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", o->pixel));
           opt.cal.pixel_size_mm = o->pixel;
+        }
+        if (!o->origin.empty()) {
+          double x, y;
+          if (std::sscanf(o->origin.c_str(), "%lf,%lf", &x, &y) != 2)
+            throw ConfigError(fmt::format("--origin-px: expected X,Y in pixels, found '{}'", o->origin));
+          opt.cal.origin_x_px = x;
+          opt.cal.origin_y_px = y;
+        }
+        if (std::isfinite(o->rotation)) opt.cal.rotation_deg = o->rotation;
+        if (std::isfinite(o->sigma)) {
+          if (!(o->sigma > 0)) throw ConfigError(fmt::format("--sigma: expected > 0 mm, found {}", o->sigma));
+          opt.cal.sigma_mm = o->sigma;
         }
         cfg.check_unknown();
         opt.quiet = o->quiet;
