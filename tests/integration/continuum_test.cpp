@@ -431,3 +431,67 @@ TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
   EXPECT_GT(standoff[0], 2.0);
   EXPECT_LT(standoff[1], 1.0);
 }
+
+// The wedge slip readings (physics.md 5.2) act with the right sign and strength on a viscous
+// Mach-2 flow onto a 20 deg wedge (elastic, nu ~ 0.01, 2 sigma cells). Mean downstream slip
+// speed u_t of the fluid cells next to the faces, 4-14 sigma below the tip:
+// - C (Navier slip) with a slip length of 0.3 sigma drags the layer: u_t below half of free slip;
+// - B (Coulomb stress ratio r = 0.5) opposes the slip: u_t below free slip;
+// - A (d u_t/dn = d u_n/dn) on an impinging flow (d u_n/dn < 0) pushes the layer downstream:
+//   u_t above free slip. (Nothing in reading A feeds back on u_t: in this dilute, viscous flow the
+//   layer runs away to many times the inflow speed — measured 19x at 1 sigma cells. A finding
+//   about the literal reading, recorded in docs/paper.md; the sign is what is asserted.)
+TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
+  const double M = 2.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T), n0 = 6 * 0.01 / std::numbers::pi;
+  const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
+  auto run = [&](SolverSpec::Slip slip, double ratio, double length) {
+    SolverSpec sp;
+    sp.dx = sp.dy = 2.0;
+    sp.x0 = -20;
+    sp.y0 = -26;
+    sp.nx = 20;
+    sp.ny = 18;
+    sp.restitution = 1.0;
+    sp.cooling = false;
+    sp.slip = slip;
+    sp.slip_ratio = ratio;
+    sp.slip_length = length;
+    sp.vacuum_density = 0.2 * n0;  // as granshock continuum does: the lee's near-vacuum would stall the step
+    sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
+    sp.inflow[3] = {n0, 0.0, -U, T};
+    sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
+    sp.solid_normal = [&](double x, double y) {
+      const Vec3 n = w.contact_normal({x, y, 0.0});
+      return std::pair{n.x, n.y};
+    };
+    Solver s(sp);
+    for (int j = 0; j < sp.ny; ++j)
+      for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n0, 0.0, -U, T});
+    s.run_until(2.0 * 35.0 / U);
+    double sum = 0;
+    int k = 0;
+    for (int j = 0; j < sp.ny; ++j)
+      for (int i = 0; i < sp.nx; ++i) {
+        if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
+        const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
+                                  (j > 0 && s.solid(i, j - 1));
+        if (!next_to_wall) continue;
+        const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
+        double tx = nrm.y, ty = -nrm.x;
+        if (ty > 0) tx = -tx, ty = -ty;
+        const auto p = s.get(i, j);
+        sum += p.u * tx + p.v * ty;
+        ++k;
+      }
+    return sum / k;
+  };
+  const double free = run(SolverSpec::Slip::free, 1.0, 0.0);
+  const double a = run(SolverSpec::Slip::A, 1.0, 0.0);
+  const double b = run(SolverSpec::Slip::B, 0.5, 0.0);
+  const double c = run(SolverSpec::Slip::C, 1.0, 0.3);
+  std::printf("wall-layer slip speed: free %.3f, A %.3f, B %.3f, C %.3f (inflow speed %.3f)\n", free, a, b, c, U);
+  EXPECT_GT(free, 0.3 * U);
+  EXPECT_GT(a, free);
+  EXPECT_LT(b, free);
+  EXPECT_LT(c, 0.5 * free);
+}
