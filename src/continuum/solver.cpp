@@ -109,7 +109,10 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   max_diff_out = 0;
   std::vector<Primitive>& P = prim_;
   P.resize(U.size());
-#pragma omp parallel for schedule(static)
+  // Threads only pay on grids of some size: a parallel region costs microseconds, and with more
+  // threads than free cores (ctest -j, MPI ranks) spinning threads cost far more.
+  const bool par = static_cast<long>(nx) * ny >= 1024;
+#pragma omp parallel for schedule(static) if (par)
   for (std::size_t k = 0; k < U.size(); ++k) P[k] = to_prim(U[k]);
   for (auto& r : R) r = {0, 0, 0, 0};
   auto transport = [&](const Primitive& p) {
@@ -290,7 +293,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   std::vector<Cons>& G = yflux_;
   G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{0, 0, 0, 0});
   double ms = 0, md = 0;
-#pragma omp parallel reduction(max : ms, md)
+#pragma omp parallel reduction(max : ms, md) if (par)
   {
     double ms_t = 0, md_t = 0;
     auto face_flux = make_face_flux(ms_t, md_t);

@@ -14,6 +14,12 @@ grep -q "inflow.volume_fraction" "$OUT/err.txt"
 if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=20 --out "$OUT/bad" 2> "$OUT/err2.txt"; then
   echo "FAIL: a grid too coarse for the wedge accepted"; exit 1; fi
 grep -q "continuum.cell" "$OUT/err2.txt"
+# OpenMP: the same result, bit for bit, on one and two threads (a grid large enough for threads)
+for t in 1 2; do
+  OMP_NUM_THREADS=$t "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=2 --set run.max_time=0.05 \
+    --quiet --out "$OUT/omp$t" > /dev/null
+done
+h5diff "$OUT/omp1/fields.h5" "$OUT/omp2/fields.h5" > "$OUT/omp-diff.txt" || { echo "FAIL: OpenMP changes the result"; cat "$OUT/omp-diff.txt"; exit 1; }
 # the paper's central scheme is unstable on the Mach-8 wedge: it must stop, name the cell and the
 # time, and leave the last good state on disk
 if "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set continuum.scheme=paper --quiet \
