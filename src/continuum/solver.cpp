@@ -31,6 +31,15 @@ Solver::Solver(SolverSpec spec) : spec_(spec) {
       for (int i = -2; i < spec_.nx + 2; ++i)
         solid_[idx(i, j)] = spec_.solid_distance(xc(i), yc(j)) < 0 ? 1 : 0;
   }
+  // ghost cells of thermal-wall sides, marked once (side + 1) so that the flux kernel tests a byte
+  thermal_.assign(n, 0);
+  for (int j = -2; j < spec_.ny + 2; ++j)
+    for (int i = -2; i < spec_.nx + 2; ++i) {
+      const bool ghost = i < 0 || j < 0 || i >= spec_.nx || j >= spec_.ny;
+      if (!ghost) continue;
+      const int side = i < 0 ? 0 : i >= spec_.nx ? 1 : j < 0 ? 2 : 3;
+      if (spec_.bc[side] == Boundary::thermal_wall) thermal_[idx(i, j)] = static_cast<std::uint8_t>(side + 1);
+    }
 }
 
 double Solver::pressure(double n, double T) const {
@@ -122,20 +131,6 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   };
   // One face between cells a (left/below) and b, direction dir (0: x, 1: y); aa and bb are the
   // next cells outward, for the limited slopes. Returns the flux through the face.
-  auto is_ghost = [&](std::size_t k) {
-    const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
-    return i < 0 || j < 0 || i >= nx || j >= ny;
-  };
-  // the domain side (0..3) whose thermal wall the face between a and b lies on, or -1
-  auto thermal_side = [&](std::size_t a, std::size_t b) {
-    for (std::size_t k : {a, b}) {
-      if (!is_ghost(k)) continue;
-      const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
-      const int side = i < 0 ? 0 : i >= nx ? 1 : j < 0 ? 2 : 3;
-      return spec_.bc[side] == Boundary::thermal_wall ? side : -1;
-    }
-    return -1;
-  };
   // face_flux is made per thread, each with its own running maxima of the wave speed and the
   // diffusivity (combined afterwards: the result does not depend on the number of threads)
   auto make_face_flux = [&](double& max_speed, double& max_diff) {
@@ -167,11 +162,11 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       wall_heat = spec_.wall_heat_coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) /
                   std::sqrt(spec_.mass) * std::abs(dir == 0 ? nxs : nys);
       wall_heat_sign = sa ? -1.0 : 1.0;  // energy leaves the fluid through the face
-    } else if (const int side = thermal_side(a, b); side >= 0) {
+    } else if (thermal_[a] || thermal_[b]) {
       // a thermal wall of the domain: the inviscid flux against the interior cell's free-slip
       // mirror (exactly impermeable, no mass or energy crosses); the wall's velocity and
       // temperature act through the viscous and heat fluxes below (ghost values)
-      const bool ghost_b = is_ghost(b);
+      const bool ghost_b = thermal_[b] != 0;
       const Primitive& q = ghost_b ? P[a] : P[b];
       Primitive mq = q;
       if (dir == 0) mq.u = -q.u; else mq.v = -q.v;

@@ -119,6 +119,7 @@ class Solver {
   mutable std::vector<Primitive> prim_;  // rhs workspace: primitive states
   mutable std::vector<Cons> yflux_;      // rhs workspace: fluxes through the y faces
   std::vector<std::uint8_t> solid_;
+  std::vector<std::uint8_t> thermal_;  ///< side + 1 for ghost cells of thermal walls, else 0
   double time_ = 0;
   std::uint64_t fixes_ = 0;
 };

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/json.hpp"
 #include "fields/shock.hpp"
 
 namespace granshock::wedge {
@@ -158,11 +159,7 @@ nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism
                           "around each base corner; starting in the face layer (largest ux), extent = where ux falls from 90 % to 10 % "
                           "of its drop toward the wake";
     j["fans"] = fan;
-    auto clean = [](auto& self, nlohmann::ordered_json& x) -> void {
-      if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
-      if (x.is_structured()) for (auto& v : x) self(self, v);
-    };
-    clean(clean, j);
+    null_non_finite(j);
   return j;
 }
 

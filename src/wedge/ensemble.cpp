@@ -15,6 +15,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
+#include "core/json.hpp"
 #include "core/rng.hpp"
 #include "fields/merge.hpp"
 #include "granshock/version.hpp"
@@ -162,11 +163,7 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
                "the spread between replicas";
   j["wall_seconds"] = seconds_since(t0);
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json", "replica-K/"};
-  auto clean = [](auto& self, json& x) -> void {
-    if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
-    if (x.is_structured()) for (auto& v : x) self(self, v);
-  };
-  clean(clean, j);
+  null_non_finite(j);
   write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
   return j;
 }
@@ -328,11 +325,7 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   j["lost"] = lost;
   j["wall_seconds"] = seconds_since(t0);
   j["results"] = rows;
-  auto clean = [](auto& self, json& x) -> void {
-    if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
-    if (x.is_structured()) for (auto& v : x) self(self, v);
-  };
-  clean(clean, j);
+  null_non_finite(j);
   write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
   std::string csv = "index,state";
   std::vector<std::string> pkeys;

@@ -15,6 +15,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
+#include "core/json.hpp"
 #include "fields/analysis.hpp"
 #include "granshock/version.hpp"
 #include "wedge/analysis.hpp"
@@ -436,11 +437,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   report["runs"] = runs_json;
   report["shock_analysis"] = shock;
   report["figures"] = figs;
-  auto clean = [](auto& self, json& x) -> void {
-    if (x.is_number_float() && !std::isfinite(x.get<double>())) x = nullptr;
-    if (x.is_structured()) for (auto& v : x) self(self, v);
-  };
-  clean(clean, report);
+  null_non_finite(report);
   // report.json is the list of claims (the schema); the context goes to paper.json.
   write_text_atomic(opt.out / "report.json", report["claims"].dump(2) + "\n");
   write_text_atomic(opt.out / "paper.json", report.dump(2) + "\n");

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
+#include "core/json.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "fields/accumulator.hpp"
@@ -491,11 +492,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["max_overlap"] = max_overlap;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
   out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml", "checkpoint.h5"};
-  auto clean = [](nlohmann::ordered_json& j) {  // NaN is not JSON: write null
-    for (auto& [k, v] : j.items())
-      if (v.is_number_float() && std::isnan(v.get<double>())) v = nullptr;
-  };
-  clean(out);
+  null_non_finite(out);  // NaN is not JSON: write null
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());
 }

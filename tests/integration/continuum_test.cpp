@@ -16,6 +16,33 @@ using namespace granshock::continuum;
 using granshock::Vec3;
 namespace th = granshock::md::theory;
 
+namespace {
+// A uniform flow `in` coming down onto the immersed wedge `w` (which must outlive the spec):
+// grid of nx x ny cells of h sigma from (x0, y0), outflow on three sides, inflow on top.
+SolverSpec wedge_flow(const granshock::md::Prism2D& w, double h, double x0, double y0, int nx, int ny,
+                      const Primitive& in) {
+  SolverSpec sp;
+  sp.dx = sp.dy = h;
+  sp.x0 = x0;
+  sp.y0 = y0;
+  sp.nx = nx;
+  sp.ny = ny;
+  sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
+  sp.inflow[3] = in;
+  sp.solid_distance = [&w](double x, double y) { return w.signed_distance(x, y); };
+  sp.solid_normal = [&w](double x, double y) {
+    const Vec3 n = w.contact_normal({x, y, 0.0});
+    return std::pair{n.x, n.y};
+  };
+  return sp;
+}
+// Every cell set to the same state.
+void fill(Solver& s, const Primitive& p) {
+  for (int j = 0; j < s.spec().ny; ++j)
+    for (int i = 0; i < s.spec().nx; ++i) s.set(i, j, p);
+}
+}  // namespace
+
 // G2: a uniform JR gas cools as T0/(1 + t/t0)^2 with the Haff t0 (no Sonine correction in set A),
 // to 0.5 %; the state stays uniform and at rest.
 TEST(Continuum, HomogeneousCoolingIsHaff) {
@@ -138,25 +165,12 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
   const double theta = 15.0 * std::numbers::pi / 180.0, M = 8.0, T = 1.0;
   const double c = std::sqrt(5.0 / 3.0 * T), U = M * c;
   const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 60.0, theta, {});
-  SolverSpec sp;
-  sp.dx = sp.dy = 0.5;
-  sp.x0 = -40;
-  sp.y0 = -50;
-  sp.nx = 160;
-  sp.ny = 120;
+  SolverSpec sp = wedge_flow(w, 0.5, -40, -50, 160, 120, {1.0, 0.0, -U, T});
   sp.diameter = 1e-3;
   sp.viscous = false;
   sp.cooling = false;
-  sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
-  sp.inflow[3] = {1.0, 0.0, -U, T};
-  sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
-  sp.solid_normal = [&](double x, double y) {
-    const Vec3 n = w.contact_normal({x, y, 0.0});
-    return std::pair{n.x, n.y};
-  };
   Solver s(sp);
-  for (int j = 0; j < sp.ny; ++j)
-    for (int i = 0; i < sp.nx; ++i) s.set(i, j, {1.0, 0.0, -U, T});
+  fill(s, {1.0, 0.0, -U, T});
   s.run_until(3.0 * 60.0 / U);
   // fields for the shock locator
   granshock::fields::FieldSet fs;
@@ -395,25 +409,12 @@ TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
   for (double half_angle : {50.0, 15.0}) {
     const granshock::md::Prism2D w =
         granshock::md::make_wedge({0.0, 0.0}, 20.0, half_angle * std::numbers::pi / 180.0, {});
-    SolverSpec sp;
-    sp.dx = sp.dy = 1.0;
-    sp.x0 = -40;
-    sp.y0 = -25;
-    sp.nx = 80;
-    sp.ny = 40;
+    SolverSpec sp = wedge_flow(w, 1.0, -40, -25, 80, 40, {1.0, 0.0, -U, T});
     sp.diameter = 1e-3;
     sp.viscous = false;
     sp.cooling = false;
-    sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
-    sp.inflow[3] = {1.0, 0.0, -U, T};
-    sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
-    sp.solid_normal = [&](double x, double y) {
-      const Vec3 n = w.contact_normal({x, y, 0.0});
-      return std::pair{n.x, n.y};
-    };
     Solver s(sp);
-    for (int j = 0; j < sp.ny; ++j)
-      for (int i = 0; i < sp.nx; ++i) s.set(i, j, {1.0, 0.0, -U, T});
+    fill(s, {1.0, 0.0, -U, T});
     s.run_until(4.0 * 40.0 / U);
     // centreline (x = 0 lies on a face between columns 39 and 40: their mean), from the top down
     standoff[k] = 0;
@@ -445,28 +446,15 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
   const double M = 2.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T), n0 = 6 * 0.01 / std::numbers::pi;
   const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
   auto run = [&](SolverSpec::Slip slip, double ratio, double length) {
-    SolverSpec sp;
-    sp.dx = sp.dy = 2.0;
-    sp.x0 = -20;
-    sp.y0 = -26;
-    sp.nx = 20;
-    sp.ny = 18;
+    SolverSpec sp = wedge_flow(w, 2.0, -20, -26, 20, 18, {n0, 0.0, -U, T});
     sp.restitution = 1.0;
     sp.cooling = false;
     sp.slip = slip;
     sp.slip_ratio = ratio;
     sp.slip_length = length;
     sp.vacuum_density = 0.2 * n0;  // as granshock continuum does: the lee's near-vacuum would stall the step
-    sp.bc = {Boundary::outflow, Boundary::outflow, Boundary::outflow, Boundary::inflow};
-    sp.inflow[3] = {n0, 0.0, -U, T};
-    sp.solid_distance = [&](double x, double y) { return w.signed_distance(x, y); };
-    sp.solid_normal = [&](double x, double y) {
-      const Vec3 n = w.contact_normal({x, y, 0.0});
-      return std::pair{n.x, n.y};
-    };
     Solver s(sp);
-    for (int j = 0; j < sp.ny; ++j)
-      for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n0, 0.0, -U, T});
+    fill(s, {n0, 0.0, -U, T});
     s.run_until(2.0 * 35.0 / U);
     double sum = 0;
     int k = 0;
