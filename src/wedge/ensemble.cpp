@@ -226,7 +226,8 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
     }
   };
   if (R == 0) {
-    // every point is checked before anything runs (a bad value is refused up front)
+    // every point's config must parse before anything runs (TOML syntax; values are checked by the run,
+    // and a point whose value is refused is recorded as failed)
     for (const auto& pt : points) {
       Config c = Config::load(opt.config, [&] { auto s = opt.sets; s.insert(s.end(), pt.begin(), pt.end()); return s; }());
       (void)c;
