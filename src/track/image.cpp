@@ -21,6 +21,15 @@ namespace granshock::track {
 
 namespace {
 
+// A frame cannot hold more samples than its bytes can encode: deflate (PNG, TIFF) compresses at
+// most ~1032:1, so a header declaring more is corrupt (and must not make us allocate gigabytes).
+void check_declared_size(const std::string& where, double w, double h, int bits, std::size_t file_bytes) {
+  const double bytes = w * h * (bits / 8.0);
+  if (bytes > 1100.0 * static_cast<double>(file_bytes) + 65536.0)
+    throw IoError(fmt::format("{}: declares {} x {} pixels of {} bits, more than its {} bytes can hold (corrupt or "
+                              "truncated)", where, w, h, bits, file_bytes));
+}
+
 bool is_png(const std::uint8_t* d, std::size_t n) { return n >= 8 && png_sig_cmp(d, 0, 8) == 0; }
 bool is_tiff(const std::uint8_t* d, std::size_t n) {
   return n >= 4 && ((d[0] == 'I' && d[1] == 'I' && d[2] == 42 && d[3] == 0) || (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42));
@@ -48,6 +57,12 @@ Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& 
       static_cast<double>(im.width) * im.height > 1.0e9) {
     png_image_free(&im);
     throw IoError(fmt::format("'{}': unsupported PNG size {} x {}", name, im.width, im.height));
+  }
+  try {
+    check_declared_size(fmt::format("'{}'", name), im.width, im.height, depth, size);
+  } catch (const IoError&) {
+    png_image_free(&im);
+    throw;
   }
   Image out;
   out.width = static_cast<int>(im.width);
@@ -127,6 +142,7 @@ std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size, const
     if (fmt_s != SAMPLEFORMAT_UINT) throw IoError(fmt::format("{}: expected unsigned integer samples", where));
     if (w == 0 || h == 0 || w > 65536 || h > 65536 || static_cast<double>(w) * h > 1.0e9)
       throw IoError(fmt::format("{}: unsupported size {} x {}", where, w, h));
+    check_declared_size(where, w, h, bps, size);
     if (TIFFIsTiled(tif)) throw IoError(fmt::format("{}: tiled TIFFs are not supported (expected strips)", where));
     Image img;
     img.width = static_cast<int>(w);

@@ -11,7 +11,7 @@ cp "$SRC"/tests/data/fuzz/* "$OUT/corpus/"
   -I"$SRC/src" -I"$BUILD/generated" \
   "$SRC/tests/fuzz/frame_fuzzer.cpp" "$SRC/src/track/image.cpp" "$SRC/src/core/io.cpp" \
   -lpng -ltiff -lfmt -o "$OUT/frame_fuzzer"
-"$OUT/frame_fuzzer" -max_total_time="$SECONDS_TO_RUN" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
+"$OUT/frame_fuzzer" -artifact_prefix="$OUT/" -max_total_time="$SECONDS_TO_RUN" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
   "$OUT/corpus" > "$OUT/fuzz.log" 2>&1 || { tail -40 "$OUT/fuzz.log"; echo "FAIL: fuzzer found a problem"; exit 1; }
 runs=$(grep -o 'Done [0-9]* runs' "$OUT/fuzz.log" | grep -o '[0-9]*' || echo 0)
 echo "fuzz OK: $runs inputs in ${SECONDS_TO_RUN} s without a crash"

@@ -136,6 +136,11 @@ TEST(TrackImage, BadFramesGiveClearErrorsNamingTheFile) {
   std::filesystem::create_directories(dir / "empty");
   const std::string e5 = error_of([&] { expand_frame_args({(dir / "empty").string()}); });
   EXPECT_NE(e5.find("holds no .png"), std::string::npos) << e5;
+  // a header declaring far more pixels than the file can hold (found by the fuzzer: it made the
+  // reader allocate 2 GB) is refused before any allocation
+  const auto huge = bytes_of(std::filesystem::path(GRANSHOCK_TEST_DATA) / "fuzz" / "regression_huge_declared_size.tif");
+  const std::string e7 = error_of([&] { decode_image(huge.data(), huge.size(), "huge.tif"); });
+  EXPECT_NE(e7.find("more than its"), std::string::npos) << e7;
   // truncated TIFF: half the bytes
   write_tiff(dir / "whole.tif", {ramp(64, 64, 16)});
   auto tif = bytes_of(dir / "whole.tif");
