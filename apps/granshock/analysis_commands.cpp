@@ -19,6 +19,7 @@
 #include "fields/analysis.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
+#include "parallel/parallel.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
 #include "wedge/paper.hpp"
@@ -225,12 +226,22 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
-      const auto s = wedge::run_continuum(cfg, o->out, o->quiet);
-      fmt::print("granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} cell-updates/s, "
-                 "{} positivity fallbacks; wrote {}/fields.h5\n",
-                 s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
-                 s["time_final_s"].get<double>(), s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN,
-                 s["cell_updates_per_second"].get<double>(), s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
+      // under mpirun the implicit solver spans every rank; rank 0 reports
+      const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true);
+      if (parallel::rank() != 0) return;
+      const double res = s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN;
+      if (s.contains("implicit"))
+        fmt::print("granshock continuum: {} after {} implicit steps on {} rank(s) ({}), mass-flux criterion {:.2e}, "
+                   "residual drop {:.2e}, {:.1f} s wall; wrote {}/fields.h5\n",
+                   s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
+                   s["ranks"].get<int>(), s["implicit"]["stop_reason"].get<std::string>(), res,
+                   s["implicit"]["residual_relative"].get<double>(), s["wall_seconds"].get<double>(), o->out);
+      else
+        fmt::print("granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} cell-updates/s, "
+                   "{} positivity fallbacks; wrote {}/fields.h5\n",
+                   s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
+                   s["time_final_s"].get<double>(), res, s["cell_updates_per_second"].get<double>(),
+                   s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
     };
   });
 }

@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "granshock/version.hpp"
+#include "continuum/implicit.hpp"
 #include "parallel/parallel.hpp"
 
 namespace {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   const int rc = run_main(argc, argv);
   // An error on one rank of several: stop them all rather than leave the others waiting.
   if (rc != 0 && granshock::parallel::active() && granshock::parallel::size() > 1) granshock::parallel::abort_all(rc);
+  granshock::continuum::implicit_finalize();  // PETSc before MPI
   granshock::parallel::finalize();
   return rc;
 }

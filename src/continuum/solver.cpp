@@ -21,6 +21,8 @@ Solver::Solver(SolverSpec spec) : spec_(spec) {
   if (spec_.nx < 1 || spec_.ny < 1 || !(spec_.dx > 0) || !(spec_.dy > 0))
     throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid", spec_.nx,
                                   spec_.ny, spec_.dx, spec_.dy));
+  if (spec_.bc[0] == Boundary::exchange || spec_.bc[1] == Boundary::exchange)
+    throw ConfigError("continuum: exchange boundaries are for the y sides only (slabs in y)");
   const std::size_t n = static_cast<std::size_t>(spec_.nx + 4) * (spec_.ny + 4);
   U_.assign(n, to_cons(Primitive{}));
   U1_ = R_ = U_;
@@ -85,6 +87,7 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
         g[side < 2 ? 1 : 2] = -g[side < 2 ? 1 : 2];
         break;
       case Boundary::inflow: g = to_cons(spec_.inflow[side]); break;
+      case Boundary::exchange: break;  // filled from the neighbouring subdomain
       case Boundary::thermal_wall: {
         // mirror density; velocity and temperature reflected about the wall values, so that the
         // face (midway between cell and ghost) has exactly the wall velocity and temperature
@@ -99,21 +102,25 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
       }
     }
   };
-  for (int j = 0; j < ny; ++j)
+  // exchange rows are interior rows of a neighbour: their x ghosts (the corners) follow the x rule
+  const int j_lo = spec_.bc[2] == Boundary::exchange ? -2 : 0;
+  const int j_hi = spec_.bc[3] == Boundary::exchange ? ny + 2 : ny;
+  for (int j = j_lo; j < j_hi; ++j)
     for (int k = 1; k <= 2; ++k) {
       apply(0, -k, j, nx - k, j, k - 1, j);
       apply(1, nx - 1 + k, j, k - 1, j, nx - k, j);
     }
   for (int i = -2; i < nx + 2; ++i)
     for (int k = 1; k <= 2; ++k) {
-      apply(2, i, -k, i, ny - k, i, k - 1);
-      apply(3, i, ny - 1 + k, i, k - 1, i, ny - k);
+      if (spec_.bc[2] != Boundary::exchange) apply(2, i, -k, i, ny - k, i, k - 1);
+      if (spec_.bc[3] != Boundary::exchange) apply(3, i, ny - 1 + k, i, k - 1, i, ny - k);
     }
 }
 
-void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out, double& max_diff_out) const {
+void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out, double& max_diff_out,
+                 bool first_order) const {
   const int nx = spec_.nx, ny = spec_.ny;
-  const double m = spec_.mass, e = spec_.restitution, sig = spec_.diameter;
+  const double m = spec_.mass, sig = spec_.diameter;
   max_speed_out = 0;
   max_diff_out = 0;
   std::vector<Primitive>& P = prim_;
@@ -122,13 +129,15 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   // threads than free cores (ctest -j, MPI ranks) spinning threads cost far more.
   const bool par = static_cast<long>(nx) * ny >= 1024;
 #pragma omp parallel for schedule(static) if (par)
-  for (std::size_t k = 0; k < U.size(); ++k) P[k] = to_prim(U[k]);
+  for (std::size_t k = 0; k < U.size(); ++k) {
+    P[k] = to_prim(U[k]);
+    // the explicit steps hand over positive states (positivity fallback); the implicit solver's
+    // finite-difference probes of a near-vacuum cell (T/KE ~ 1e-9) may not: floor T as the
+    // fallback does, so that a probe gives a finite rate
+    if (!(P[k].T >= 1e-12)) P[k].T = std::isnan(P[k].T) ? P[k].T : 1e-12;
+  }
   for (auto& r : R) r = {0, 0, 0, 0};
-  auto transport = [&](const Primitive& p) {
-    const double nu = p.n * kPi * sig * sig * sig / 6.0;
-    return spec_.transport_b ? transport_b(p.n, p.T, e, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu), m, sig)
-                             : transport_a(p.n, p.T, e, g0(spec_.g0, nu), m, sig);
-  };
+  auto transport = [&](const Primitive& p) { return transport_at(p); };
   // One face between cells a (left/below) and b, direction dir (0: x, 1: y); aa and bb are the
   // next cells outward, for the limited slopes. Returns the flux through the face.
   // face_flux is made per thread, each with its own running maxima of the wave speed and the
@@ -172,7 +181,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
       L = ghost_b ? q : mq;
       Rr = ghost_b ? mq : q;
-    } else if (solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
+    } else if (first_order || solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
       L = P[a];  // first order next to a wall; the paper's central scheme uses the cell values
       Rr = P[b];
     } else {
@@ -343,6 +352,7 @@ double Solver::step(double dt_max) {
   fill_ghosts(U_);
   double smax, dmax;
   rhs(U_, R_, smax, dmax);
+  check_finite_rates();
   const double h = std::min(spec_.dx, spec_.ny > 1 ? spec_.dy : spec_.dx);
   double dt = dt_max;
   if (smax > 0) dt = std::min(dt, spec_.cfl * h / smax);
@@ -394,6 +404,7 @@ double Solver::step(double dt_max) {
       }
     fill_ghosts(U1_);
     rhs(U1_, R_, smax, dmax);
+    check_finite_rates(&U1_);
   }
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
@@ -407,10 +418,7 @@ double Solver::step(double dt_max) {
       if (spec_.cooling && spec_.restitution < 1.0) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
         Primitive p = to_prim(U_[k]);
-        const double nu = p.n * kPi * std::pow(spec_.diameter, 3) / 6.0;
-        const Transport t = spec_.transport_b
-                                ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
-                                : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass, spec_.diameter);
+        const Transport t = transport_at(p);
         const double C = t.cooling / std::pow(p.T, 1.5);
         const double s = std::sqrt(p.T) / (1.0 + C * dt * std::sqrt(p.T) / (3.0 * p.n));
         p.T = s * s;
@@ -419,6 +427,82 @@ double Solver::step(double dt_max) {
     }
   time_ += dt;
   return dt;
+}
+
+void Solver::check_finite_rates(const std::vector<Cons>* stage) const {
+  // std::max drops NaN, so a NaN wave speed never reaches the time step: sum the rates instead
+  // (one NaN or a pair of opposite infinities makes the sum NaN) and name the cell if it is not finite
+  double sum = 0;
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      const Cons& r = R_[idx(i, j)];
+      sum += std::abs(r[0]) + std::abs(r[1]) + std::abs(r[2]) + std::abs(r[3]);
+    }
+  if (std::isfinite(sum)) return;
+  std::string where = find_nonfinite(true, stage);
+  throw SimulationError(fmt::format("continuum diverged at t = {:.6g} tau: {}", time_,
+                                    where.empty() ? std::string("a non-finite rate") : where));
+}
+
+std::string Solver::find_nonfinite(bool check_rates, const std::vector<Cons>* stage) const {
+  const std::vector<Cons>& U = stage ? *stage : U_;
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      if (solid_[idx(i, j)]) continue;
+      const Primitive p = to_prim(U[idx(i, j)]);
+      const char* bad = !(std::isfinite(p.n) && p.n > 0) ? "density not finite and positive"
+                      : !(std::isfinite(p.u) && std::isfinite(p.v)) ? "velocity not finite"
+                      : !(std::isfinite(p.T) && p.T > 0) ? "temperature not finite and positive" : nullptr;
+      if (!bad && check_rates) {
+        const Cons& r = R_[idx(i, j)];
+        const char* names[] = {"mass rate not finite", "x-momentum rate not finite", "y-momentum rate not finite",
+                               "energy rate not finite"};
+        for (int q = 0; q < 4 && !bad; ++q)
+          if (!std::isfinite(r[q])) bad = names[q];
+      }
+      if (bad)
+        return fmt::format("{}: (n {}, u {}, v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma", bad, p.n,
+                           p.u, p.v, p.T, i, j, xc(i), yc(j));
+    }
+  return {};
+}
+
+void Solver::evaluate_rates(bool first_order) {
+  fill_ghosts(U_);
+  double smax, dmax;
+  rhs(U_, R_, smax, dmax, first_order);
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      const std::size_t k = idx(i, j);
+      if (solid_[k]) {
+        R_[k] = {0, 0, 0, 0};
+        continue;
+      }
+      if (spec_.cooling && spec_.restitution < 1.0) R_[k][3] -= transport_at(to_prim(U_[k])).cooling;
+    }
+}
+
+Transport Solver::transport_at(const Primitive& p) const {
+  const double nu = p.n * kPi * std::pow(spec_.diameter, 3) / 6.0;
+  return spec_.transport_b ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu),
+                                         spec_.mass, spec_.diameter)
+                           : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass, spec_.diameter);
+}
+
+double Solver::stiffness(int i, int j) const {
+  const Primitive p = to_prim(U_[idx(i, j)]);
+  const double c = sound_speed(p.n, p.T);
+  double rate = (std::abs(p.u) + c) / spec_.dx + (std::abs(p.v) + c) / spec_.dy;
+  if (spec_.viscous) {
+    Transport t = transport_at(p);
+    if (p.n < spec_.vacuum_density) {
+      const double r = p.n / spec_.vacuum_density, r2 = r * r;
+      t.shear *= r2; t.bulk *= r2; t.conductivity *= r2;
+    }
+    const double D = std::max(((4.0 / 3.0) * t.shear + t.bulk) / (spec_.mass * p.n), t.conductivity / (1.5 * p.n));
+    rate += 2 * D * (1 / (spec_.dx * spec_.dx) + 1 / (spec_.dy * spec_.dy));
+  }
+  return rate;
 }
 
 void Solver::run_until(double t) {
@@ -439,6 +523,33 @@ std::array<double, 4> Solver::totals() const {
     for (int i = 0; i < spec_.nx; ++i)
       for (int q = 0; q < 4; ++q) s[q] += U_[idx(i, j)][q] * spec_.dx * spec_.dy;
   return s;
+}
+
+void interpolate_state(const Solver& from, Solver& to) {
+  const SolverSpec& a = from.spec();
+  const SolverSpec& b = to.spec();
+  for (int j = 0; j < b.ny; ++j)
+    for (int i = 0; i < b.nx; ++i) {
+      if (to.solid(i, j)) continue;
+      // cell-centre coordinates of `from` around the point
+      const double fx = (to.xc(i) - a.x0) / a.dx - 0.5, fy = (to.yc(j) - a.y0) / a.dy - 0.5;
+      const int i0 = static_cast<int>(std::floor(fx)), j0 = static_cast<int>(std::floor(fy));
+      const double tx = fx - i0, ty = fy - j0;
+      Primitive q{0, 0, 0, 0};
+      double wsum = 0;
+      for (int dj = 0; dj < 2; ++dj)
+        for (int di = 0; di < 2; ++di) {
+          const int ii = std::clamp(i0 + di, 0, a.nx - 1), jj = std::clamp(j0 + dj, 0, a.ny - 1);
+          if (from.solid(ii, jj)) continue;
+          const double w = (di ? tx : 1 - tx) * (dj ? ty : 1 - ty);
+          if (!(w > 0)) continue;
+          const Primitive p = from.get(ii, jj);
+          q.n += w * p.n; q.u += w * p.u; q.v += w * p.v; q.T += w * p.T;
+          wsum += w;
+        }
+      if (!(wsum > 0)) continue;
+      to.set(i, j, {q.n / wsum, q.u / wsum, q.v / wsum, q.T / wsum});
+    }
 }
 
 std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur, double pr,

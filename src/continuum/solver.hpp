@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -28,8 +29,9 @@ namespace granshock::continuum {
 /// periodic; outflow (zero gradient); wall (reflecting, free slip, adiabatic); inflow (a fixed
 /// state); thermal_wall (impermeable, no slip at the wall velocity and isothermal at the wall
 /// temperature, both imposed at the face through the ghost cells: `wall_state[side]`, whose n is
-/// unused).
-enum class Boundary { periodic, outflow, wall, inflow, thermal_wall };
+/// unused); exchange: ghost rows that belong to a neighbouring subdomain (the implicit solver's
+/// MPI slabs, y sides only): filled from outside with `set_cons`, never by the solver.
+enum class Boundary { periodic, outflow, wall, inflow, thermal_wall, exchange };
 
 struct Primitive {
   double n = 1, u = 0, v = 0, T = 1;  ///< number density, velocity, temperature (energy units)
@@ -106,12 +108,34 @@ class Solver {
   std::vector<double> row_mass_flux() const;
   const SolverSpec& spec() const { return spec_; }
 
- private:
-  using Cons = std::array<double, 4>;  // rho, rho u, rho v, E
+  // ---- the steady-state interface (src/continuum/implicit.*): the same discretisation as a
+  // residual of the conservative state, cell by cell; cells (i, j) with -2 <= i < nx + 2 and
+  // -2 <= j < ny + 2 (ghosts included).
+  using Cons = std::array<double, 4>;  ///< rho, rho u, rho v, E (per unit area, reduced units)
+  Cons cons(int i, int j) const { return U_[idx(i, j)]; }
+  void set_cons(int i, int j, const Cons& c) { U_[idx(i, j)] = c; }
   Cons to_cons(const Primitive& p) const;
   Primitive to_prim(const Cons& c) const;
+  /// dU/dt of every interior cell of the current state (ghosts filled first, except exchange
+  /// rows): the fluxes, gravity and, unlike `step`'s split exact integration, the collisional
+  /// cooling as a source. `first_order`: piecewise-constant reconstruction (the implicit
+  /// solver's Jacobian). Solid cells get 0. Read with `rate(i, j)`.
+  void evaluate_rates(bool first_order);
+  const Cons& rate(int i, int j) const { return R_[idx(i, j)]; }
+  /// The explicit stability rate of one cell, 1 / (largest stable explicit time step there):
+  /// (|u| + c) / dx + (|v| + c) / dy + 2 D (1/dx^2 + 1/dy^2), D the largest diffusivity.
+  double stiffness(int i, int j) const;
+  /// A one-line description of the first interior fluid cell whose state is not finite and
+  /// positive, or whose rate is not finite (after `evaluate_rates`); empty if none.
+  std::string find_nonfinite(bool check_rates, const std::vector<Cons>* stage = nullptr) const;
+  /// The transport coefficients at one state (set A or B of the spec).
+  Transport transport_at(const Primitive& p) const;
+
+ private:
   void fill_ghosts(std::vector<Cons>& U) const;
-  void rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff) const;
+  void rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff,
+           bool first_order = false) const;
+  void check_finite_rates(const std::vector<Cons>* stage = nullptr) const;
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2); }
 
   SolverSpec spec_;
@@ -123,6 +147,12 @@ class Solver {
   double time_ = 0;
   std::uint64_t fixes_ = 0;
 };
+
+/// The state of `from` carried onto `to` (another grid of the same domain): bilinear in the
+/// primitive variables between the fluid cells of `from` around each fluid cell of `to` (solid
+/// neighbours left out and the weights renormalised; a cell with none keeps its state). The
+/// first guess of grid sequencing: a coarse steady state starts the finer solve.
+void interpolate_state(const Solver& from, Solver& to);
 
 /// Exact solution of the 1-D Riemann problem for an ideal gas with ratio gamma (Toro ch. 4):
 /// density, velocity and pressure at x/t = s for left state (rl, ul, pl) and right (rr, ur, pr).

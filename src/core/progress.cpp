@@ -30,6 +30,18 @@ void Progress::update(double fraction, const std::string& text) {
   printed_ = true;
 }
 
+void Progress::update_eta(const std::string& text, double eta_s) {
+  if (!enabled_) return;
+  const double t = elapsed();
+  if (t < delay_ || t - last_ < period_) return;
+  last_ = t;
+  const bool tty = ::isatty(2);
+  fmt::print(stderr, "{}[granshock] {} | {:.0f} s elapsed, {}{}", tty ? "\r" : "", text, t,
+             eta_s >= 0 ? fmt::format("ETA {:.0f} s", eta_s) : std::string("ETA ?"), tty ? "  " : "\n");
+  std::fflush(stderr);
+  printed_ = true;
+}
+
 void Progress::finish() {
   if (enabled_ && printed_ && ::isatty(2)) fmt::print(stderr, "\n");
 }

@@ -12,6 +12,9 @@ class Progress {
   explicit Progress(bool enabled, double delay_s = 3.0, double period_s = 2.0);
   /// `fraction` in [0, 1] (negative if unknown); `text` describes the state.
   void update(double fraction, const std::string& text);
+  /// The same with an ETA of the caller's own (seconds; negative: unknown), e.g. from a
+  /// residual's trend, where the fraction done is not known.
+  void update_eta(const std::string& text, double eta_s);
   void finish();
   double elapsed() const;
 

@@ -4,9 +4,11 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <numbers>
 
+#include "continuum/implicit.hpp"
 #include "continuum/solver.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -21,7 +23,7 @@ namespace granshock::wedge {
 
 bool is_continuum_config(const Config& cfg) { return cfg.has_table("continuum"); }
 
-nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet) {
+nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet, bool distributed) {
   namespace cs = continuum;
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string description = md::parse_meta(cfg);
@@ -37,6 +39,26 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const std::string scheme = cont.get_choice("scheme", "muscl_hlle", {"muscl_hlle", "paper"});
   const double cfl = cont.get_double("cfl", 0.4, "-", 0.01, 1.0);
   const double vacuum = cont.get_double("vacuum_fraction", 0.2, "-", 0.0, 1.0);
+  // the steady-state path (src/continuum/implicit.hpp): pseudo-transient Newton-Krylov on PETSc
+  const std::string solver_kind = cont.get_choice("solver", "implicit", {"implicit", "explicit"});
+  continuum::ImplicitOptions iopt;
+  iopt.cfl_start = cont.get_double("cfl_start", iopt.cfl_start, "-", 1e-3, 1e6);
+  iopt.cfl_max = cont.get_double("cfl_max", iopt.cfl_max, "-", 1e-3, 1e12);
+  iopt.max_iterations = static_cast<int>(cont.get_int("max_iterations", iopt.max_iterations, 1, 10000000));
+  iopt.rtol = cont.get_double("residual_tolerance", iopt.rtol, "-", 1e-16, 1.0);
+  // matrix_free: Jacobian-free Newton-Krylov preconditioned by the first-order coloured Jacobian;
+  // first_order / full: the coloured Jacobian of that residual is the operator
+  const std::string jac = cont.get_choice("jacobian", "matrix_free", {"matrix_free", "first_order", "full"});
+  iopt.full_jacobian = jac == "full";
+  iopt.matrix_free = jac == "matrix_free";
+  iopt.jacobian_lag = static_cast<int>(cont.get_int("jacobian_lag", iopt.matrix_free ? 5 : 1, 1, 1000));
+  iopt.linear_rtol = cont.get_double("linear_tolerance", iopt.linear_rtol, "-", 1e-12, 0.9);
+  const bool implicit = solver_kind == "implicit";
+  const bool sequence = cont.get_bool("grid_sequence", true);
+  const double coarse_cell = cont.get_double("coarse_cell", 4.0, "sigma", 0.05);
+  if (implicit && scheme == "paper")
+    cont.fail("scheme", "scheme = \"muscl_hlle\" with solver = \"implicit\" (the paper's scheme is explicit forward Euler)",
+              "\"paper\"");
 
   Section cell = cfg.section("cell");
   const double width = cell.get_double("width", 160.0, "sigma", 2.0);
@@ -103,15 +125,27 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   if (!(T_m2s2 > 0)) in.fail("temperature", "a positive temperature [m^2/s^2]", fmt::format("{}", T_m2s2));
   if (nu_in >= 0.64) in.fail("volume_fraction", "below random close packing (0.64)", fmt::format("{}", nu_in));
 
+  // a starting state other than the uniform inflow: a continuum fields.h5 (of any grid: a
+  // coarser solution as the first guess of a finer one, "grid sequencing")
+  Section init = cfg.section("initial");
+  const std::string init_from = init.get_string("from_fields", "");
+
   Section run = cfg.section("run");
   const double max_time_s = run.get_double("max_time", 5.0, "s", 0.0);
   const double tol = run.get_double("steady_tolerance", 1e-4, "-", 0.0);
   const double check_s = run.get_double("check_interval", 0.02, "s", 1e-6);
   const bool progress_on = run.get_bool("progress", true);
   cfg.check_unknown();
+  const int ranks = continuum::implicit_ranks(distributed);
+  if (ranks > 1 && !implicit)
+    cont.fail("solver", "solver = \"implicit\" under mpirun (the explicit schemes run on one rank)", "\"explicit\"");
+  // under MPI every rank solves its slab; rank 0 alone writes
+  const bool writer = continuum::implicit_rank(distributed) == 0;
   const std::string effective = cfg.effective_toml();
-  std::filesystem::create_directories(out);
-  write_text_atomic(out / "config.effective.toml", effective);
+  if (writer) {
+    std::filesystem::create_directories(out);
+    write_text_atomic(out / "config.effective.toml", effective);
+  }
 
   // reduced units: sigma = m = 1, tau = sqrt(sigma/g_units); T per unit mass in (sigma/tau)^2
   const double n_in = 6.0 * nu_in / std::numbers::pi;
@@ -129,6 +163,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   sp.dx = sp.dy = h;
   sp.x0 = -0.5 * width;
   sp.y0 = -(H + outlet);
+  // the grid must fit the cell exactly: an inlet moved to the nearest cell face would change the
+  // flow the continuum is compared with
+  auto fits = [&](double hh) {
+    const double cx = width / hh, cy = (inlet - sp.y0) / hh;
+    return std::abs(cx - std::round(cx)) < 1e-9 * cx && std::abs(cy - std::round(cy)) < 1e-9 * cy;
+  };
+  if (!fits(h))
+    cont.fail("cell", fmt::format("a cell size that divides cell.width = {} and inlet_height + wedge.height + "
+                                  "outlet_depth = {} sigma exactly", width, inlet - sp.y0), fmt::format("{}", h));
   sp.nx = static_cast<int>(std::round(width / h));
   sp.ny = static_cast<int>(std::round((inlet - sp.y0) / h));
   double U = U_ms / vu;
@@ -155,9 +198,34 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n_in, 0.0, -U, T_in});
+  // grid sequencing (implicit path): the steady state on cells of 2h, 4h, ... (at most
+  // coarse_cell sigma, grids that fit the cell and resolve the wedge) is solved first, coarsest
+  // first from the uniform inflow, and each starts the next finer solve
+  std::vector<double> levels;
+  if (implicit && sequence && init_from.empty())
+    for (double hh = 2 * h; hh <= coarse_cell * (1 + 1e-12) && half_base >= 2 * hh; hh *= 2)
+      if (fits(hh)) levels.insert(levels.begin(), hh);
+  int initial_from_fields = 0;
+  if (!init_from.empty()) {
+    const auto fs = fields::read_fields(init_from);
+    const fields::Field *fn = fs.find("volume_fraction"), *fu = fs.find("ux"), *fv = fs.find("uy"), *fT = fs.find("T");
+    if (!fn || !fu || !fv || !fT)
+      throw IoError(fmt::format("initial.from_fields: '{}' lacks volume_fraction, ux, uy or T", init_from));
+    for (int j = 0; j < sp.ny; ++j)
+      for (int i = 0; i < sp.nx; ++i) {
+        if (s.solid(i, j)) continue;
+        const double x = s.xc(i), y = s.yc(j);
+        const double nu = fields::sample(fs, *fn, x, y), u = fields::sample(fs, *fu, x, y),
+                     v = fields::sample(fs, *fv, x, y), T = fields::sample(fs, *fT, x, y);
+        if (!(nu > 0) || !std::isfinite(u) || !std::isfinite(v) || !(T > 0)) continue;  // outside, solid or empty
+        s.set(i, j, {6.0 * nu / std::numbers::pi, u / vu, v / vu, T / (vu * vu)});
+        ++initial_from_fields;
+      }
+  }
 
   // ---- fields in the MD schema (also for the last good state of a diverging run)
-  auto write_fields_of = [&](const cs::Solver& st, const std::filesystem::path& path) {
+  auto write_fields_of = [&](const cs::Solver& st, const std::filesystem::path& path, const std::string& state) {
+  if (!writer) return;
   fields::FieldSet fs;
   fs.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
   const std::size_t nb = fs.grid.size();
@@ -184,57 +252,152 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                             std::sqrt(5.0 / 3.0 * p.T) * vu, speed / c, speed / std::sqrt(5.0 / 3.0 * p.T)};
       for (int f = 0; f < 16; ++f) fs.fields[f].value[k] = v[f];
     }
+  fields::WriteExtras extras;
+  extras.attrs.push_back({"state", state});
   fields::write_fields(path.string(), fs, effective,
                        fmt::format("granshock {} ({}) continuum, transport set {}", kVersion, kGitDescribe, transport),
-                       0.0, 1.0);
+                       0.0, 1.0, extras);
   };
-
-  // ---- to steady state
-  Progress progress(!quiet && progress_on);
-  std::string residuals = "# time [s], residual = max over rows |F(t) - F(t - dt_check)| / mean |F|\ntime_s,residual,steps\n";
-  std::vector<double> last = s.row_mass_flux();
-  double residual = INFINITY, t_check = check_s / tau;
-  std::uint64_t steps = 0;
-  const double t_max = max_time_s / tau;
-  bool steady = false;
-  cs::Solver last_good = s;  // the state at the last residual check, kept for a diverging run
-  while (s.time() < t_max) {
-    try {
-      s.step(t_check - s.time());
-    } catch (const SimulationError& err) {
-      write_fields_of(last_good, out / "fields.h5");
-      write_text_atomic(out / "residuals.csv", residuals);
-      throw SimulationError(fmt::format("{}; the last good state (t = {:.6g} s) is in {}", err.what(),
-                                        last_good.time() * tau, (out / "fields.h5").string()));
-    }
-    ++steps;
-    if (s.time() >= t_check * (1 - 1e-12)) {
-      const auto now = s.row_mass_flux();
-      double mean = 0, dmax = 0;
-      for (std::size_t j = 0; j < now.size(); ++j) mean += std::abs(now[j]) / now.size();
-      for (std::size_t j = 0; j < now.size(); ++j) dmax = std::max(dmax, std::abs(now[j] - last[j]));
-      residual = mean > 0 ? dmax / mean : INFINITY;
-      residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
-      last = now;
-      last_good = s;
-      t_check += check_s / tau;
-      progress.update(s.time() / t_max, fmt::format("t = {:.3f} s, residual {:.2e}", s.time() * tau, residual));
-      if (residual < tol && s.time() > 2.0 * (inlet + H + outlet) / std::max(U, 1e-9)) {
-        steady = true;
-        break;
-      }
-    }
-  }
-  progress.finish();
-  write_text_atomic(out / "residuals.csv", residuals);
-
-  write_fields_of(s, out / "fields.h5");
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   nlohmann::ordered_json j;
   j["granshock_version"] = kVersion;
   j["git"] = kGitDescribe;
   j["command"] = "continuum";
   j["description"] = description;
+  j["solver"] = solver_kind;
+  j["ranks"] = ranks;
+  auto write_summary = [&] {
+    if (writer) write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  };
+  // a diverged run: the last finite state marked as such, the summary saying so, and the error
+  auto diverged = [&](const cs::Solver& last, const std::string& what, const std::string& residual_text) {
+    write_fields_of(last, out / "fields.h5", "diverged");
+    if (writer) write_text_atomic(out / "residuals.csv", residual_text);
+    j["state"] = "diverged";
+    j["error"] = what;
+    j["time_final_s"] = last.time() * tau;
+    j["positivity_fallbacks"] = last.positivity_fixes();
+    j["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "residuals.csv", "config.effective.toml"};
+    write_summary();
+    throw SimulationError(fmt::format("{}; the last finite state is in {} (attribute state = \"diverged\")", what,
+                                      (out / "fields.h5").string()));
+  };
+
+  // ---- to steady state
+  Progress progress(!quiet && progress_on && writer);
+  std::string residuals;
+  bool steady = false;
+  double residual = INFINITY;
+  std::uint64_t steps = 0, evaluations = 0;
+  const auto solve_start = std::chrono::steady_clock::now();
+  if (implicit) {
+    // pseudo-transient Newton-Krylov; its stopping rule is the paper's mass-flux criterion (the
+    // change dU/dt would make in check_interval) and the residual drop residual_tolerance
+    residuals = "# iteration, relative scaled 2-norm of dU/dt, the paper's mass-flux criterion, pseudo-time CFL, "
+                "GMRES iterations, cells whose update was limited, wall seconds\n"
+                "iteration,residual,mass_flux_change,cfl,linear_iterations,limited_cells,wall_s\n";
+    iopt.mass_flux_tol = tol;
+    iopt.check_time = check_s / tau;
+    iopt.distributed = distributed;
+    const double rho = n_in, mom = n_in * std::max(U, 1e-12), E = 0.5 * n_in * U * U + 1.5 * n_in * T_in;
+    iopt.scale = {rho, mom, mom, E};
+    std::vector<std::pair<double, double>> trend;  // (wall s, log10 residual), for the ETA
+    std::string level_label;  // which grid of the sequence is being solved
+    iopt.on_iteration = [&](const cs::ImplicitStatus& st) {
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+      residuals += fmt::format("{},{:.6e},{:.6e},{:.4g},{},{},{:.3f}\n", st.iteration, st.residual, st.mass_flux_change,
+                               st.cfl, st.linear_iterations, st.limited_last, wall);
+      const double lr = std::log10(std::max(st.residual, 1e-300));
+      trend.push_back({wall, lr});
+      // the slope of log10 residual over the last ~20 steps gives the ETA to the tolerance
+      const std::size_t k0 = trend.size() > 20 ? trend.size() - 20 : 0;
+      const double dt_w = trend.back().first - trend[k0].first, dl = trend.back().second - trend[k0].second;
+      const double slope = dt_w > 0 ? dl / dt_w : 0;  // decades per second (negative when falling)
+      const double need = lr - std::log10(iopt.rtol);
+      const double eta = slope < 0 && need > 0 ? need / -slope : -1;
+      progress.update_eta(fmt::format("{}step {}, residual {:.2e} ({:+.2f} decades/s), mass-flux criterion {:.1e}, cfl {:.3g}",
+                                      level_label, st.iteration, st.residual, slope, st.mass_flux_change, st.cfl),
+                          eta);
+      return true;
+    };
+    cs::ImplicitStatus st;
+    nlohmann::json level_log = nlohmann::json::array();
+    try {
+      std::unique_ptr<cs::Solver> prev;
+      for (const double hh : levels) {
+        cs::SolverSpec lsp = sp;
+        lsp.dx = lsp.dy = hh;
+        lsp.nx = static_cast<int>(std::round(width / hh));
+        lsp.ny = static_cast<int>(std::round((inlet - sp.y0) / hh));
+        auto lev = std::make_unique<cs::Solver>(lsp);
+        for (int jj = 0; jj < lsp.ny; ++jj)
+          for (int ii = 0; ii < lsp.nx; ++ii) lev->set(ii, jj, {n_in, 0.0, -U, T_in});
+        iopt.reference_residual = cs::residual_norm(*lev, iopt.scale);  // of the uniform start
+        if (prev) cs::interpolate_state(*prev, *lev);
+        const auto t0 = std::chrono::steady_clock::now();
+        residuals += fmt::format("# grid sequencing: cells of {} sigma\n", hh);
+        level_label = fmt::format("[{} sigma first] ", hh);
+        const cs::ImplicitStatus ls = cs::solve_steady(*lev, iopt);
+        level_log.push_back({{"cell_sigma", hh}, {"iterations", ls.iteration}, {"stop_reason", ls.stop_reason},
+                             {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+        trend.clear();
+        prev = std::move(lev);
+      }
+      iopt.reference_residual = init_from.empty() ? cs::residual_norm(s, iopt.scale) : 0.0;
+      if (prev) cs::interpolate_state(*prev, s);
+      residuals += fmt::format("# cells of {} sigma (the run's grid)\n", h);
+      level_label = fmt::format("[{} sigma] ", h);
+      st = cs::solve_steady(s, iopt);
+    } catch (const SimulationError& err) {
+      diverged(s, err.what(), residuals);
+    }
+    steady = st.converged;
+    residual = st.mass_flux_change;
+    steps = static_cast<std::uint64_t>(st.iteration);
+    evaluations = st.residual_evaluations;
+    j["implicit"] = {{"iterations", st.iteration},           {"stop_reason", st.stop_reason},
+                     {"residual_relative", st.residual},      {"residual_tolerance", iopt.rtol},
+                     {"jacobians", st.jacobians},             {"jacobian", jac}, {"jacobian_lag", iopt.jacobian_lag},
+                     {"linear_iterations", st.linear_iterations_total}, {"residual_evaluations", st.residual_evaluations},
+                     {"limited_cell_updates", st.limited_cells}, {"final_cfl", st.cfl},
+                     {"grid_sequence", level_log}};
+  } else {
+    residuals = "# time [s], residual = max over rows |F(t) - F(t - dt_check)| / mean |F|\ntime_s,residual,steps\n";
+    std::vector<double> last = s.row_mass_flux();
+    double t_check = check_s / tau;
+    const double t_max = max_time_s / tau;
+    cs::Solver last_good = s;  // the state at the last residual check, kept for a diverging run
+    while (s.time() < t_max) {
+      try {
+        s.step(t_check - s.time());
+      } catch (const SimulationError& err) {
+        diverged(last_good, err.what(), residuals);
+      }
+      ++steps;
+      if (s.time() >= t_check * (1 - 1e-12)) {
+        const auto now = s.row_mass_flux();
+        double mean = 0, dmax = 0;
+        for (std::size_t r = 0; r < now.size(); ++r) mean += std::abs(now[r]) / now.size();
+        for (std::size_t r = 0; r < now.size(); ++r) dmax = std::max(dmax, std::abs(now[r] - last[r]));
+        residual = mean > 0 ? dmax / mean : INFINITY;
+        residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
+        last = now;
+        last_good = s;
+        t_check += check_s / tau;
+        progress.update(s.time() / t_max, fmt::format("t = {:.3f} s, residual {:.2e}", s.time() * tau, residual));
+        if (residual < tol && s.time() > 2.0 * (inlet + H + outlet) / std::max(U, 1e-9)) {
+          steady = true;
+          break;
+        }
+      }
+    }
+    evaluations = 2 * steps;
+  }
+  progress.finish();
+  if (writer) write_text_atomic(out / "residuals.csv", residuals);
+
+  write_fields_of(s, out / "fields.h5", steady ? "steady" : "not_steady");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  j["state"] = steady ? "steady" : "not_steady";
   j["steady"] = steady;
   j["steps"] = steps;
   j["time_final_s"] = s.time() * tau;
@@ -242,13 +405,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   j["steady_tolerance"] = tol;
   j["cells"] = {sp.nx, sp.ny};
   j["wall_seconds"] = wall_s;
-  j["cell_updates_per_second"] = 2.0 * steps * sp.nx * sp.ny / std::max(wall_s, 1e-12);
+  // one cell-update = one evaluation of the discretisation in one cell
+  j["cell_updates_per_second"] = static_cast<double>(evaluations) * sp.nx * sp.ny / std::max(wall_s, 1e-12);
   j["positivity_fallbacks"] = s.positivity_fixes();
   j["inflow"] = {{"volume_fraction", nu_in}, {"speed_ms", U * vu}, {"temperature_m2s2", T_in * vu * vu}};
   j["gravity_ms2"] = g_ms2;
+  if (!init_from.empty()) j["initial"] = {{"from_fields", init_from}, {"cells_taken", initial_from_fields}};
   j["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "residuals.csv", "config.effective.toml"};
   if (!std::isfinite(residual)) j["final_residual"] = nullptr;
-  write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  write_summary();
   return nlohmann::json::parse(j.dump());
 }
 

@@ -14,6 +14,8 @@ namespace granshock::wedge {
 
 /// True if the config is a continuum config (it has a [continuum] table).
 bool is_continuum_config(const Config& cfg);
-nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet);
+/// `distributed`: the implicit solver spans all MPI ranks (the `continuum` command under mpirun;
+/// every rank calls, rank 0 writes); false: this process alone (sweep points, paper stages).
+nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet, bool distributed = false);
 
 }  // namespace granshock::wedge

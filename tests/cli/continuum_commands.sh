@@ -1,13 +1,33 @@
 #!/usr/bin/env bash
 # `granshock continuum` on the oblique-shock validation case: reaches a steady state, writes the
-# MD schema, and `granshock shock` finds the theta-beta-M angle within 0.5 degrees. Bad input is
-# refused naming the key.
+# MD schema, and `granshock shock` finds the theta-beta-M angle within 0.5 degrees, with the
+# implicit (default) and the explicit solver, whose steady states agree. Bad input is refused
+# naming the key; a diverging run stops naming the cell and keeps the last finite state marked
+# "diverged"; under mpirun -n 2 the implicit solver gives the one-rank steady state.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/run" > "$OUT/log.txt"
 grep -q "granshock continuum: steady" "$OUT/log.txt"
 "$GS" shock "$OUT/run/fields.h5" --out "$OUT/shock.json" > /dev/null
+"$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.solver=explicit --quiet --out "$OUT/explicit" > "$OUT/log-explicit.txt"
+grep -q "granshock continuum: steady" "$OUT/log-explicit.txt"
+# the cell size must fit the domain exactly (80 x 60 sigma: 0.7 does not divide 60)
+if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=0.7 --out "$OUT/bad" 2> "$OUT/err-fit.txt"; then
+  echo "FAIL: a cell size that does not fit the inlet height accepted"; exit 1; fi
+grep -q "continuum.cell" "$OUT/err-fit.txt"
+# a run that goes non-finite (dense, inelastic, free slip: the wake empties and a momentum rate
+# overflows) must stop with a non-zero status naming the cell, and keep the last finite state
+rc=0
+"$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.solver=explicit --set continuum.cell=2 \
+  --set inflow.volume_fraction=0.05 --set collision.restitution=0.83 --set wedge.slip=free --set run.max_time=0.3 \
+  --quiet --out "$OUT/diverge" 2> "$OUT/err-div.txt" || rc=$?
+[ "$rc" -eq 2 ] || { echo "FAIL: a diverging run exited with $rc"; cat "$OUT/err-div.txt"; exit 1; }
+grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
+# the implicit solver on 2 ranks: the same steady state as on one (to the solver's tolerance)
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+OMP_NUM_THREADS=1 mpirun -n 2 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/mpi2" > "$OUT/log-mpi.txt"
+grep -q "steady after .* on 2 rank(s)" "$OUT/log-mpi.txt"
 if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set inflow.volume_fraction=0.7 --out "$OUT/bad" 2> "$OUT/err.txt"; then
   echo "FAIL: volume fraction 0.7 accepted"; exit 1; fi
 grep -q "inflow.volume_fraction" "$OUT/err.txt"
@@ -17,12 +37,13 @@ grep -q "continuum.cell" "$OUT/err2.txt"
 # OpenMP: the same result, bit for bit, on one and two threads (a grid large enough for threads)
 for t in 1 2; do
   OMP_NUM_THREADS=$t "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.cell=2 --set run.max_time=0.05 \
+    --set continuum.solver=explicit \
     --quiet --out "$OUT/omp$t" > /dev/null
 done
 h5diff "$OUT/omp1/fields.h5" "$OUT/omp2/fields.h5" > "$OUT/omp-diff.txt" || { echo "FAIL: OpenMP changes the result"; cat "$OUT/omp-diff.txt"; exit 1; }
 # the paper's central scheme is unstable on the Mach-8 wedge: it must stop, name the cell and the
 # time, and leave the last good state on disk
-if "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set continuum.scheme=paper --quiet \
+if "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set continuum.scheme=paper --set continuum.solver=explicit --quiet \
      --out "$OUT/paper-scheme" 2> "$OUT/err3.txt"; then echo "FAIL: the paper scheme did not report its divergence"; exit 1; fi
 grep -q 'scheme = "paper") diverged at t = .* in cell (' "$OUT/err3.txt"
 test -s "$OUT/paper-scheme/fields.h5"
@@ -35,5 +56,30 @@ for side in ("angle_left_deg", "angle_right_deg"):
     assert abs(s[side] - theory) < 0.5, (side, s[side], theory)
 summ = json.load(open(f"{out}/run/summary.json"))
 assert summ["steady"] and summ["final_residual"] < 1e-4 and summ["positivity_fallbacks"] == 0, summ
+assert summ["solver"] == "implicit" and summ["implicit"]["stop_reason"] in ("converged", "mass_flux_criterion_residual_stalled"), summ
+import h5py, numpy as np
+def fields(d):
+    f = h5py.File(f"{out}/{d}/fields.h5", "r")
+    return {k: f[k][:] for k in ("volume_fraction", "ux", "uy", "T")}, f.attrs["state"]
+imp, st_imp = fields("run")
+exp, st_exp = fields("explicit")
+mpi, st_mpi = fields("mpi2")
+assert st_imp in (b"steady", "steady") and st_exp in (b"steady", "steady") and st_mpi in (b"steady", "steady")
+# Both paths stop at the paper's criterion (row mass flux steady to 1e-4) and the implicit one at a
+# residual drop of 1e-5 as well: their steady states agree to a few 1e-5 of each field's range
+# (measured 3e-6); 1e-4 is the criterion itself.
+for k in imp:
+    m = np.isfinite(exp[k])
+    scale = np.nanmax(np.abs(exp[k]))
+    d_exp = np.max(np.abs(imp[k][m] - exp[k][m])) / scale
+    d_mpi = np.max(np.abs(imp[k][m] - mpi[k][m])) / scale
+    assert d_exp < 1e-4, (k, d_exp)
+    assert d_mpi < 1e-4, (k, d_mpi)
+    print(f"  {k}: implicit vs explicit {d_exp:.1e}, 1 vs 2 ranks {d_mpi:.1e} (of the range)")
+dv = json.load(open(f"{out}/diverge/summary.json"))
+assert dv["state"] == "diverged" and "in cell (" in dv["error"], dv
+fd = h5py.File(f"{out}/diverge/fields.h5", "r")
+assert fd.attrs["state"] in (b"diverged", "diverged")
+assert np.isfinite(fd["T"][:][fd["count"][:] > 0]).all(), "the kept state is not the last finite one"
 print(f"continuum oblique shock OK: {s['angle_left_deg']:.2f}/{s['angle_right_deg']:.2f} vs {theory:.2f} deg")
 PY

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "continuum/implicit.hpp"
 #include "continuum/solver.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
@@ -250,8 +251,12 @@ TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
 // momentum balance) and the heat leaving through the walls equals the walls' work 2 tau U.
 // Both schemes: the paper's central differences with forward Euler are stable here (cell
 // Reynolds number ~ 0.1) and, without HLLE's dissipation, give a shear stress uniform to 1e-6.
+// The implicit steady-state path (pseudo-transient Newton-Krylov on the MUSCL-HLLE residual)
+// must meet the same assertions: it solves for the steady state of the same discretisation.
 TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
-  for (const auto scheme : {SolverSpec::Scheme::muscl_hlle, SolverSpec::Scheme::paper}) {
+  for (const int path : {0, 1, 2}) {
+  const auto scheme = path == 1 ? SolverSpec::Scheme::paper : SolverSpec::Scheme::muscl_hlle;
+  const bool implicit = path == 2;
   SolverSpec sp;
   sp.scheme = scheme;
   sp.nx = 1;
@@ -265,7 +270,15 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
   sp.wall_state[3] = {0, +U, 0, Tw};
   Solver s(sp);
   for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, U * (2 * s.yc(j) / L - 1), 0, Tw});
-  s.run_until(200.0);  // ~20 viscous diffusion times L^2 eta / rho
+  if (implicit) {
+    ImplicitOptions opt;
+    opt.rtol = 1e-10;
+    const ImplicitStatus st = solve_steady(s, opt);
+    ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
+    std::printf("Couette (implicit): steady after %d pseudo steps\n", st.iteration);
+  } else {
+    s.run_until(200.0);  // ~20 viscous diffusion times L^2 eta / rho
+  }
   const auto ta = [&](const Primitive& p) {
     const double nu = p.n * std::numbers::pi / 6;
     return transport_a(p.n, p.T, 1.0, g0(RadialDistribution::carnahan_starling, nu));
@@ -293,7 +306,7 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
     worst_T = std::max(worst_T, std::abs(s.get(0, j).T - T_exact) / rise);
   }
   std::printf("Couette (%s): u within %.2e U of linear, T within %.2e of the analytic rise %.4f\n",
-              scheme == SolverSpec::Scheme::paper ? "paper" : "muscl_hlle", worst_u, worst_T, rise);
+              implicit ? "implicit" : scheme == SolverSpec::Scheme::paper ? "paper" : "muscl_hlle", worst_u, worst_T, rise);
   EXPECT_LT(worst_u, 2e-3);
   EXPECT_LT(worst_T, 0.03);
   // heat out through both walls (Fourier at the faces, Dirichlet T_w there) = work of the walls
@@ -310,7 +323,11 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
 // tolerance: T within 0.5 %). In this closed box the mass is conserved to round-off. (The
 // pressure, which relaxes at the dilute gas's slow rate p / eta ~ 0.01 per tau, is not yet
 // uniform after these 12 diffusion times and is not asserted.)
+// The implicit path reaches the steady state of the discretisation; a closed box's total
+// mass is not fixed by the steady equations, and local pseudo-time steps with inexact linear
+// solves let it drift: asserted to stay within 1e-6.
 TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
+  for (const bool implicit : {false, true}) {
   SolverSpec sp;
   sp.nx = 1;
   sp.ny = 40;
@@ -324,16 +341,28 @@ TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
   Solver s(sp);
   for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, 0, 0, T1 + (T2 - T1) * s.yc(j) / L});
   const double m0 = s.totals()[0];
-  s.run_until(15.0);
-  EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-13);
+  if (implicit) {
+    ImplicitOptions opt;
+    opt.rtol = 1e-10;
+    const ImplicitStatus st = solve_steady(s, opt);
+    ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
+    EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-6);
+    // (the pressure of this steady state is not uniform: HLLE's dissipation carries mass down a
+    // density gradient even at rest, which a small steady velocity balances; at this Knudsen
+    // number, mean free path ~ 100 sigma, the discrete steady state differs from p = const by ~10 %)
+  } else {
+    s.run_until(15.0);
+    EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-13);
+  }
   double worst = 0;
   for (int j = 0; j < sp.ny; ++j) {
     const double y = s.yc(j);
     const double T_exact = std::pow(std::pow(T1, 1.5) + (std::pow(T2, 1.5) - std::pow(T1, 1.5)) * y / L, 2.0 / 3.0);
     worst = std::max(worst, std::abs(s.get(0, j).T / T_exact - 1));
   }
-  std::printf("Fourier: T within %.2e of the T^{3/2}-linear profile\n", worst);
+  std::printf("Fourier (%s): T within %.2e of the T^{3/2}-linear profile\n", implicit ? "implicit" : "explicit", worst);
   EXPECT_LT(worst, 5e-3);
+  }
 }
 
 // validation.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0 = 2.4): a

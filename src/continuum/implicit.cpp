@@ -1,0 +1,625 @@
+// SPDX-License-Identifier: MIT
+/// @file The implicit steady-state path (see implicit.hpp for the method and references).
+#include "continuum/implicit.hpp"
+
+#include <fmt/format.h>
+#include <petscdmda.h>
+#include <petscksp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+
+#include "core/error.hpp"
+
+namespace granshock::continuum {
+
+namespace {
+
+bool g_petsc_ours = false;
+
+// Every PETSc call is checked; a failure is a SimulationError with PETSc's own text.
+void check(PetscErrorCode ierr, const char* what) {
+  if (ierr == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(ierr, &text, nullptr);
+  throw SimulationError(fmt::format("continuum (implicit): PETSc failed in {}: {}", what, text ? text : "unknown error"));
+}
+#define GS_PETSC(call) check((call), #call)
+
+void ensure_petsc(bool distributed) {
+  PetscBool done = PETSC_FALSE;
+  PetscInitialized(&done);
+  if (done) return;
+  int mpi_up = 0;
+  MPI_Initialized(&mpi_up);
+  // a sweep runs one continuum point per rank: PETSc must not span the ranks then
+  if (mpi_up && !distributed) PETSC_COMM_WORLD = MPI_COMM_SELF;
+  // PETSC_OPTIONS (environment) still applies: e.g. -ksp_monitor, -ksp_type bcgs
+  if (PetscInitializeNoArguments() != 0) throw SimulationError("continuum (implicit): PETSc failed to initialise");
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // errors come back as codes, not tracebacks
+  g_petsc_ours = true;
+  std::atexit(implicit_finalize);
+}
+
+MPI_Comm comm_of(bool distributed) { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
+
+// The rank's slab: rows [j0, j0 + nyl) of the whole grid, solved by a Solver of its own whose
+// y sides are exchange rows unless they are the domain's.
+struct Slab {
+  DM da = nullptr;      // stencil width 2: the residual's ghost rows
+  DM da_jac = nullptr;  // the Jacobian's stencil (1: first order, 2: full)
+  Vec local = nullptr;
+  int nx = 0, ny = 0, j0 = 0, nyl = 0;
+  std::unique_ptr<Solver> solver;
+  std::uint64_t evaluations = 0;
+  bool first_order = false;  // the residual the FD Jacobian differentiates
+  Vec fd_base = nullptr;     // that residual at the base point (negated), owned by solve_steady
+  ~Slab() {
+    if (local) VecDestroy(&local);
+    if (da_jac) DMDestroy(&da_jac);
+    if (da) DMDestroy(&da);
+  }
+};
+
+void load(Slab& sl, Vec U) {
+  GS_PETSC(DMGlobalToLocalBegin(sl.da, U, INSERT_VALUES, sl.local));
+  GS_PETSC(DMGlobalToLocalEnd(sl.da, U, INSERT_VALUES, sl.local));
+  PetscScalar*** a = nullptr;
+  GS_PETSC(DMDAVecGetArrayDOFRead(sl.da, sl.local, &a));
+  PetscInt gxs, gys, gxm, gym;
+  GS_PETSC(DMDAGetGhostCorners(sl.da, &gxs, &gys, nullptr, &gxm, &gym, nullptr));
+  for (PetscInt j = gys; j < gys + gym; ++j) {
+    const int lj = static_cast<int>(j) - sl.j0;
+    if (lj < -2 || lj >= sl.nyl + 2) continue;
+    const bool own = lj >= 0 && lj < sl.nyl;
+    const Boundary side = lj < 0 ? sl.solver->spec().bc[2] : sl.solver->spec().bc[3];
+    if (!own && side != Boundary::exchange) continue;  // the domain's own boundary: the solver fills it
+    for (int i = 0; i < sl.nx; ++i) sl.solver->set_cons(i, lj, {a[j][i][0], a[j][i][1], a[j][i][2], a[j][i][3]});
+  }
+  GS_PETSC(DMDAVecRestoreArrayDOFRead(sl.da, sl.local, &a));
+}
+
+// F = dU/dt of the rank's rows (the residual whose zero is the steady state); solid cells 0.
+void rates(Slab& sl, Vec U, Vec F, bool first_order) {
+  load(sl, U);
+  sl.solver->evaluate_rates(first_order);
+  ++sl.evaluations;
+  PetscScalar*** f = nullptr;
+  GS_PETSC(DMDAVecGetArrayDOF(sl.da, F, &f));
+  for (int lj = 0; lj < sl.nyl; ++lj)
+    for (int i = 0; i < sl.nx; ++i) {
+      const auto& r = sl.solver->rate(i, lj);
+      for (int q = 0; q < 4; ++q) f[sl.j0 + lj][i][q] = r[q];
+    }
+  GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, F, &f));
+}
+
+// The function MatFDColoring differentiates: G(U) = -dU/dt (so that J = dG/dU).
+PetscErrorCode jacobian_function(void*, Vec U, Vec G, void* ctx) {
+  auto& sl = *static_cast<Slab*>(ctx);
+  try {
+    rates(sl, U, G, sl.first_order);
+  } catch (...) {
+    return PETSC_ERR_FP;
+  }
+  PetscCall(VecScale(G, -1.0));
+  // a perturbation that pushes a near-vacuum cell to a negative temperature gives no derivative:
+  // take the base value there (that Jacobian entry becomes 0; the matrix only preconditions)
+  if (sl.fd_base) {
+    PetscScalar* g = nullptr;
+    const PetscScalar* b = nullptr;
+    PetscInt n = 0;
+    PetscCall(VecGetLocalSize(G, &n));
+    PetscCall(VecGetArray(G, &g));
+    PetscCall(VecGetArrayRead(sl.fd_base, &b));
+    for (PetscInt k = 0; k < n; ++k)
+      if (!std::isfinite(g[k])) g[k] = b[k];
+    PetscCall(VecRestoreArrayRead(sl.fd_base, &b));
+    PetscCall(VecRestoreArray(G, &g));
+  }
+  return 0;
+}
+
+// The exact pseudo-time operator, matrix-free: y = D x - (R(U + h x) - R(U)) / h, the directional
+// derivative of the full second-order residual by one extra evaluation (Jacobian-free
+// Newton-Krylov; h as in Brown & Saad 1990: sqrt(machine eps) (1 + |U|) / |x|).
+struct Shell {
+  Slab* slab = nullptr;
+  Vec U = nullptr, R = nullptr, D = nullptr, work = nullptr, Rw = nullptr;
+  double unorm = 0;
+};
+
+PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
+  Shell* sh = nullptr;
+  PetscCall(MatShellGetContext(A, &sh));
+  PetscReal xn = 0;
+  PetscCall(VecNorm(x, NORM_2, &xn));
+  if (!(xn > 0)) return VecSet(y, 0.0);
+  double h = 1.49e-8 * (1.0 + sh->unorm) / xn;
+  {
+    // no cell may be perturbed by more than 1e-6 of its own density or energy: the near-vacuum
+    // wake would otherwise be pushed to negative temperatures by a step sized for the whole grid
+    const PetscScalar *u = nullptr, *v = nullptr;
+    PetscInt n = 0;
+    PetscCall(VecGetLocalSize(x, &n));
+    PetscCall(VecGetArrayRead(sh->U, &u));
+    PetscCall(VecGetArrayRead(x, &v));
+    double cap = h;
+    for (PetscInt k = 0; k + 3 < n; k += 4) {
+      for (int q : {0, 3}) {
+        const double a = std::abs(v[k + q]);
+        if (a > 0 && u[k + q] > 0) cap = std::min(cap, 1e-6 * u[k + q] / a);
+      }
+    }
+    PetscCall(VecRestoreArrayRead(x, &v));
+    PetscCall(VecRestoreArrayRead(sh->U, &u));
+    double cap_all = cap;
+    MPI_Allreduce(&cap, &cap_all, 1, MPI_DOUBLE, MPI_MIN, PetscObjectComm(reinterpret_cast<PetscObject>(x)));
+    h = cap_all;
+  }
+  PetscCall(VecWAXPY(sh->work, h, x, sh->U));
+  try {
+    rates(*sh->slab, sh->work, sh->Rw, false);
+  } catch (...) {
+    return PETSC_ERR_FP;
+  }
+  PetscCall(VecAXPY(sh->Rw, -1.0, sh->R));          // R(U + h x) - R(U)
+  PetscCall(VecPointwiseMult(y, sh->D, x));         // D x
+  return VecAXPY(y, -1.0 / h, sh->Rw);               // D x - dR/dU x
+}
+
+}  // namespace
+
+void implicit_finalize() {
+  PetscBool up = PETSC_FALSE, down = PETSC_FALSE;
+  PetscInitialized(&up);
+  PetscFinalized(&down);
+  if (g_petsc_ours && up && !down) {
+    int mpi_down = 0;
+    MPI_Finalized(&mpi_down);
+    if (!mpi_down) PetscFinalize();
+  }
+}
+
+double residual_norm(Solver& s, const std::array<double, 4>& scale) {
+  s.evaluate_rates(false);
+  double ss = 0;
+  for (int j = 0; j < s.spec().ny; ++j)
+    for (int i = 0; i < s.spec().nx; ++i) {
+      if (s.solid(i, j)) continue;
+      for (int q = 0; q < 4; ++q) ss += std::pow(s.rate(i, j)[q] / scale[q], 2);
+    }
+  return std::sqrt(ss / (static_cast<double>(s.spec().nx) * s.spec().ny));
+}
+
+int implicit_ranks(bool distributed) {
+  int mpi_up = 0;
+  MPI_Initialized(&mpi_up);
+  if (!distributed || !mpi_up) return 1;
+  int n = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &n);
+  return n;
+}
+int implicit_rank(bool distributed) {
+  int mpi_up = 0;
+  MPI_Initialized(&mpi_up);
+  if (!distributed || !mpi_up) return 0;
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
+  ensure_petsc(opt.distributed);
+  const MPI_Comm comm = comm_of(opt.distributed);
+  PetscMPIInt rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const SolverSpec& gs = s.spec();
+  if (gs.scheme == SolverSpec::Scheme::paper)
+    throw ConfigError("continuum.solver = \"implicit\" discretises with MUSCL-HLLE; the paper's scheme is explicit "
+                      "(use solver = \"explicit\" with scheme = \"paper\")");
+  if (size > 1 && gs.ny < 4 * size)
+    throw ConfigError(fmt::format("continuum (implicit): {} rows cannot be split over {} ranks (at least 4 rows each)",
+                                  gs.ny, size));
+  Slab sl;
+  sl.nx = gs.nx;
+  sl.ny = gs.ny;
+  const bool px = gs.bc[0] == Boundary::periodic && gs.bc[1] == Boundary::periodic;
+  const bool py = gs.bc[2] == Boundary::periodic && gs.bc[3] == Boundary::periodic;
+  if ((gs.bc[0] == Boundary::periodic) != (gs.bc[1] == Boundary::periodic) ||
+      (gs.bc[2] == Boundary::periodic) != (gs.bc[3] == Boundary::periodic))
+    throw ConfigError("continuum: periodic boundaries come in pairs (both x sides or both y sides)");
+  // A periodic side narrower than the stencil (a one-column channel) is wrapped by the slab
+  // solver itself; the DMDA then sees no wrap (its couplings fall inside the stencil anyway).
+  const int w_jac = opt.full_jacobian ? 2 : 1;
+  const bool dm_px = px && gs.nx >= 2 * w_jac + 1 && gs.nx >= 5;
+  if (py && gs.ny < 5) throw ConfigError("continuum (implicit): periodic y sides need at least 5 rows");
+  const DMBoundaryType bx = dm_px ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, by = py ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
+  // slabs of whole rows: one process in x
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, PETSC_DECIDE, 4, 2, nullptr, nullptr, &sl.da));
+  GS_PETSC(DMSetUp(sl.da));
+  PetscInt xs, ys, xm, ym;
+  GS_PETSC(DMDAGetCorners(sl.da, &xs, &ys, nullptr, &xm, &ym, nullptr));
+  sl.j0 = static_cast<int>(ys);
+  sl.nyl = static_cast<int>(ym);
+  const PetscInt *lx = nullptr, *ly = nullptr;
+  GS_PETSC(DMDAGetOwnershipRanges(sl.da, &lx, &ly, nullptr));
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, size, 4, w_jac, lx, ly, &sl.da_jac));
+  // the DMDA's lattice colouring needs a periodic length divisible by the stencil period; other
+  // lengths are coloured greedily, which PETSc does on AIJ matrices
+  const int period = 2 * w_jac + 1;
+  const bool greedy = (dm_px && gs.nx % period) || (py && gs.ny % period);
+  GS_PETSC(DMSetMatType(sl.da_jac, greedy ? MATAIJ : MATBAIJ));
+  GS_PETSC(DMSetUp(sl.da_jac));
+  GS_PETSC(DMCreateLocalVector(sl.da, &sl.local));
+  sl.first_order = !opt.full_jacobian;
+  {
+    SolverSpec ls = gs;
+    ls.ny = sl.nyl;
+    ls.y0 = gs.y0 + sl.j0 * gs.dy;
+    if (py || sl.j0 > 0) ls.bc[2] = Boundary::exchange;
+    if (py || sl.j0 + sl.nyl < gs.ny) ls.bc[3] = Boundary::exchange;
+    sl.solver = std::make_unique<Solver>(ls);
+  }
+  Solver& ls = *sl.solver;
+
+  // vectors and the starting state
+  Vec U, R, dU, D, Ubest, Gbase;
+  GS_PETSC(DMCreateGlobalVector(sl.da, &U));
+  GS_PETSC(VecDuplicate(U, &R));
+  GS_PETSC(VecDuplicate(U, &dU));
+  GS_PETSC(VecDuplicate(U, &D));
+  GS_PETSC(VecDuplicate(U, &Ubest));
+  GS_PETSC(VecDuplicate(U, &Gbase));
+  auto destroy_vecs = [&] {
+    VecDestroy(&U); VecDestroy(&R); VecDestroy(&dU); VecDestroy(&D); VecDestroy(&Ubest); VecDestroy(&Gbase);
+  };
+  {
+    PetscScalar*** u = nullptr;
+    GS_PETSC(DMDAVecGetArrayDOF(sl.da, U, &u));
+    for (int lj = 0; lj < sl.nyl; ++lj)
+      for (int i = 0; i < sl.nx; ++i) {
+        const auto c = s.cons(i, sl.j0 + lj);
+        for (int q = 0; q < 4; ++q) u[sl.j0 + lj][i][q] = c[q];
+      }
+    GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, U, &u));
+  }
+
+  // the Jacobian's pattern and colouring; lattice colouring where the DMDA offers it, else greedy
+  Mat J = nullptr, A = nullptr;
+  MatFDColoring fdc = nullptr;
+  GS_PETSC(DMCreateMatrix(sl.da_jac, &J));
+  {
+    ISColoring isc;
+    if (greedy) {
+      MatColoring mc;
+      GS_PETSC(MatColoringCreate(J, &mc));
+      GS_PETSC(MatColoringSetType(mc, MATCOLORINGGREEDY));
+      GS_PETSC(MatColoringSetDistance(mc, 2));
+      GS_PETSC(MatColoringApply(mc, &isc));
+      GS_PETSC(MatColoringDestroy(&mc));
+    } else {
+      GS_PETSC(DMCreateColoring(sl.da_jac, IS_COLORING_GLOBAL, &isc));
+    }
+    GS_PETSC(MatFDColoringCreate(J, isc, &fdc));
+    // PETSc's API takes the function as a generic pointer (through void*, which GCC allows
+    // without -Wcast-function-type) and calls it with (void*, Vec, Vec, void*)
+    void* fn = reinterpret_cast<void*>(&jacobian_function);
+    GS_PETSC(MatFDColoringSetFunction(fdc, reinterpret_cast<PetscErrorCode (*)(void)>(fn), &sl));
+    GS_PETSC(MatFDColoringSetFromOptions(fdc));
+    GS_PETSC(MatFDColoringSetUp(J, isc, fdc));
+    GS_PETSC(ISColoringDestroy(&isc));
+  }
+  // matrix-free: the operator is exact and the coloured (first-order) matrix only preconditions,
+  // rebuilt every jacobian_lag steps together with its pseudo-time diagonal; otherwise the
+  // coloured matrix is the operator (lagged: a copy of J plus the current diagonal)
+  const bool mf = opt.matrix_free;
+  const bool lagged = !mf && opt.jacobian_lag > 1;
+  if (lagged) GS_PETSC(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &A));
+  else A = J;
+  Shell shell;
+  Mat Amf = nullptr;
+  Vec work = nullptr, Rw = nullptr;
+  if (mf) {
+    GS_PETSC(VecDuplicate(U, &work));
+    GS_PETSC(VecDuplicate(U, &Rw));
+    shell = {&sl, U, R, D, work, Rw, 0.0};
+    PetscInt nloc = 0, nglob = 0;
+    GS_PETSC(VecGetLocalSize(U, &nloc));
+    GS_PETSC(VecGetSize(U, &nglob));
+    GS_PETSC(MatCreateShell(comm, nloc, nloc, nglob, nglob, &shell, &Amf));
+    GS_PETSC(MatShellSetOperation(Amf, MATOP_MULT, reinterpret_cast<void (*)(void)>(reinterpret_cast<void*>(&shell_mult))));
+  }
+  KSP ksp;
+  GS_PETSC(KSPCreate(comm, &ksp));
+  GS_PETSC(KSPSetOperators(ksp, mf ? Amf : A, A));
+  GS_PETSC(KSPSetType(ksp, KSPGMRES));
+  GS_PETSC(KSPGMRESSetRestart(ksp, 60));
+  {
+    PC pc;
+    GS_PETSC(KSPGetPC(ksp, &pc));
+    GS_PETSC(PCSetType(pc, size > 1 ? PCBJACOBI : PCILU));  // block Jacobi over ranks, ILU(0) inside
+  }
+  GS_PETSC(KSPSetTolerances(ksp, opt.linear_rtol, 1e-50, 1e10, opt.linear_max_iterations));
+  GS_PETSC(KSPSetFromOptions(ksp));
+
+  auto cleanup = [&] {
+    KSPDestroy(&ksp);
+    MatFDColoringDestroy(&fdc);
+    if (lagged) MatDestroy(&A);
+    MatDestroy(&J);
+    if (Amf) MatDestroy(&Amf);
+    if (work) VecDestroy(&work);
+    if (Rw) VecDestroy(&Rw);
+    destroy_vecs();
+  };
+
+  // the norms of one residual: scaled 2-norm and the paper's mass-flux criterion
+  auto measure = [&](double& norm, double& flux_change) {
+    const PetscScalar*** r = nullptr;
+    GS_PETSC(DMDAVecGetArrayDOFRead(sl.da, R, &r));
+    double ss = 0, dflux_max = 0, flux_sum = 0;
+    for (int lj = 0; lj < sl.nyl; ++lj) {
+      double dflux = 0, flux = 0;
+      for (int i = 0; i < sl.nx; ++i) {
+        if (ls.solid(i, lj)) continue;
+        for (int q = 0; q < 4; ++q) {
+          const double v = r[sl.j0 + lj][i][q] / opt.scale[q];
+          ss += v * v;
+        }
+        dflux += r[sl.j0 + lj][i][2] * gs.dx;
+        flux += ls.cons(i, lj)[2] * gs.dx;
+      }
+      dflux_max = std::max(dflux_max, std::abs(dflux));
+      flux_sum += std::abs(flux);
+    }
+    GS_PETSC(DMDAVecRestoreArrayDOFRead(sl.da, R, &r));
+    double in[2] = {ss, flux_sum}, out[2];
+    MPI_Allreduce(in, out, 2, MPI_DOUBLE, MPI_SUM, comm);
+    double dmax = dflux_max;
+    MPI_Allreduce(&dflux_max, &dmax, 1, MPI_DOUBLE, MPI_MAX, comm);
+    norm = std::sqrt(out[0] / (static_cast<double>(gs.nx) * gs.ny));
+    const double mean = out[1] / gs.ny;
+    flux_change = mean > 0 ? opt.check_time * dmax / mean : INFINITY;
+  };
+  // a non-finite state or rate anywhere stops every rank with the first bad cell's description
+  auto stop_if_nonfinite = [&](const char* stage) {
+    std::string bad = ls.find_nonfinite(true);
+    int mine = bad.empty() ? size : rank, first = size;
+    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+    if (first == size) return;
+    char buf[600] = {0};
+    if (rank == first) std::snprintf(buf, sizeof buf, "%s", bad.c_str());
+    MPI_Bcast(buf, sizeof buf, MPI_CHAR, first, comm);
+    throw SimulationError(fmt::format("continuum (implicit) diverged {}: {}", stage, buf));
+  };
+  // every rank's solver gets the whole state
+  auto gather_into = [&](Vec X, Solver& target) {
+    VecScatter sc;
+    Vec all;
+    GS_PETSC(VecScatterCreateToAll(X, &sc, &all));
+    GS_PETSC(VecScatterBegin(sc, X, all, INSERT_VALUES, SCATTER_FORWARD));
+    GS_PETSC(VecScatterEnd(sc, X, all, INSERT_VALUES, SCATTER_FORWARD));
+    const PetscScalar* a = nullptr;
+    GS_PETSC(VecGetArrayRead(all, &a));
+    // one process in x: the global (PETSc) ordering is the natural one, rows of whole width
+    for (int j = 0; j < gs.ny; ++j)
+      for (int i = 0; i < gs.nx; ++i) {
+        const std::size_t k = (static_cast<std::size_t>(j) * gs.nx + i) * 4;
+        target.set_cons(i, j, {a[k], a[k + 1], a[k + 2], a[k + 3]});
+      }
+    GS_PETSC(VecRestoreArrayRead(all, &a));
+    GS_PETSC(VecScatterDestroy(&sc));
+    GS_PETSC(VecDestroy(&all));
+  };
+
+  std::vector<double> damp(static_cast<std::size_t>(sl.nx) * sl.nyl, 1.0);  // per-cell pseudo-step factor
+  const bool closed = std::none_of(gs.bc.begin(), gs.bc.end(), [](Boundary b) {
+    return b == Boundary::inflow || b == Boundary::outflow;
+  });
+  std::vector<double> best_recent;  // the last stall_window residuals
+  ImplicitStatus st = opt.resume;
+  st.converged = false;
+  st.jacobians = 0;
+  double cfl = st.iteration > 0 && st.cfl > 0 ? st.cfl : opt.cfl_start;
+  try {
+    rates(sl, U, R, false);
+    stop_if_nonfinite("in the starting state");
+    double norm, flux_change;
+    measure(norm, flux_change);
+    if (st.iteration == 0) {
+      st.residual0 = opt.reference_residual > 0 ? opt.reference_residual : norm > 0 ? norm : 1.0;
+      st.previous = 1.0;
+    }
+    st.residual = norm / st.residual0;
+    st.mass_flux_change = flux_change;
+    st.cfl = cfl;
+    GS_PETSC(VecCopy(U, Ubest));
+    int since_jacobian = opt.jacobian_lag;
+    bool stopped_by_caller = false;
+    while (true) {
+      if (st.residual < opt.rtol && st.mass_flux_change < opt.mass_flux_tol) {
+        st.converged = true;
+        st.stop_reason = "converged";
+        break;
+      }
+      // the paper's criterion met and the residual no longer falling (minmod's switching can
+      // hold a Newton iteration in a cycle at a small residual): steady by the paper's rule, and
+      // said so
+      best_recent.push_back(st.residual);
+      if (best_recent.size() > static_cast<std::size_t>(opt.stall_window)) best_recent.erase(best_recent.begin());
+      if (st.mass_flux_change < opt.mass_flux_tol && best_recent.size() == static_cast<std::size_t>(opt.stall_window) &&
+          *std::min_element(best_recent.begin() + opt.stall_window / 2, best_recent.end()) >
+              0.5 * *std::min_element(best_recent.begin(), best_recent.begin() + opt.stall_window / 2)) {
+        st.converged = true;
+        st.stop_reason = "mass_flux_criterion_residual_stalled";
+        break;
+      }
+      if (st.iteration >= opt.max_iterations) {
+        st.stop_reason = "max_iterations";
+        break;
+      }
+      // 1. the Jacobian of -dU/dt (every jacobian_lag steps)
+      const bool new_jacobian = since_jacobian >= opt.jacobian_lag;
+      if (new_jacobian) {
+        rates(sl, U, Gbase, sl.first_order);
+        GS_PETSC(VecScale(Gbase, -1.0));
+        sl.fd_base = Gbase;
+        GS_PETSC(MatFDColoringSetF(fdc, Gbase));
+        GS_PETSC(MatFDColoringApply(J, fdc, U, &sl));
+        ++st.jacobians;
+        since_jacobian = 0;
+      }
+      ++since_jacobian;
+      // 2. the pseudo-time diagonal: each cell's explicit stability rate / cfl
+      {
+        PetscScalar*** d = nullptr;
+        GS_PETSC(DMDAVecGetArrayDOF(sl.da, D, &d));
+        load(sl, U);
+        // a closed (or periodic) domain takes one pseudo step everywhere: with local steps the
+        // update's total mass sum_c dU_c is not the conserved sum_c D_c dU_c, and the steady
+        // equations do not fix the mass of a closed box
+        double uniform = 0;
+        if (closed) {
+          double local_max = 0;
+          for (int lj = 0; lj < sl.nyl; ++lj)
+            for (int i = 0; i < sl.nx; ++i)
+              if (!ls.solid(i, lj)) local_max = std::max(local_max, ls.stiffness(i, lj));
+          MPI_Allreduce(&local_max, &uniform, 1, MPI_DOUBLE, MPI_MAX, comm);
+        }
+        for (int lj = 0; lj < sl.nyl; ++lj)
+          for (int i = 0; i < sl.nx; ++i) {
+            const double k = ls.solid(i, lj) ? 1.0
+                           : closed ? uniform / cfl
+                                    : ls.stiffness(i, lj) / (cfl * damp[static_cast<std::size_t>(lj) * sl.nx + i]);
+            for (int q = 0; q < 4; ++q) d[sl.j0 + lj][i][q] = k;
+          }
+        GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, D, &d));
+      }
+      if (mf) {
+        // the preconditioner keeps the diagonal of the step it was built in
+        if (new_jacobian) GS_PETSC(MatDiagonalSet(A, D, ADD_VALUES));
+        GS_PETSC(VecNorm(U, NORM_2, &shell.unorm));
+        GS_PETSC(KSPSetOperators(ksp, Amf, A));
+        GS_PETSC(KSPSetReusePreconditioner(ksp, new_jacobian ? PETSC_FALSE : PETSC_TRUE));
+      } else {
+        if (lagged) GS_PETSC(MatCopy(J, A, SAME_NONZERO_PATTERN));
+        GS_PETSC(MatDiagonalSet(A, D, ADD_VALUES));
+        GS_PETSC(KSPSetOperators(ksp, A, A));
+      }
+      // 3. (D + J) dU = dU/dt
+      GS_PETSC(KSPSolve(ksp, R, dU));
+      PetscInt its = 0;
+      GS_PETSC(KSPGetIterationNumber(ksp, &its));
+      KSPConvergedReason reason;
+      GS_PETSC(KSPGetConvergedReason(ksp, &reason));
+      st.linear_iterations = static_cast<int>(its);
+      st.linear_iterations_total += its;
+      if (reason == KSP_DIVERGED_NANORINF || reason == KSP_DIVERGED_PC_FAILED) {
+        // no usable direction: a shorter pseudo step (a stronger diagonal) and a fresh Jacobian
+        if (cfl <= opt.cfl_start * 1e-3)
+          throw SimulationError(fmt::format("continuum (implicit): the linear solve failed ({}) at pseudo step {} "
+                                            "even with cfl {:.3g}", KSPConvergedReasons[reason], st.iteration, cfl));
+        cfl *= 0.25;
+        st.cfl = cfl;
+        since_jacobian = opt.jacobian_lag;
+        ++st.failed_solves;
+        continue;
+      }
+      GS_PETSC(VecCopy(U, Ubest));  // the last finite state, kept if this step diverges
+      // 4. the update, shortened per cell where n or T would fall by more than max_drop
+      std::uint64_t limited = 0;
+      {
+        PetscScalar*** u = nullptr;
+        const PetscScalar*** du = nullptr;
+        GS_PETSC(DMDAVecGetArrayDOF(sl.da, U, &u));
+        GS_PETSC(DMDAVecGetArrayDOFRead(sl.da, dU, &du));
+        // a Newton step may change n and T of a cell by at most the fraction max_change either
+        // way, and its velocity by max_change (|u| + c): far from the steady state (an impulsive
+        // start against the wedge) the linearisation is not to be trusted further
+        const double dmax = opt.max_change;
+        for (int lj = 0; lj < sl.nyl; ++lj)
+          for (int i = 0; i < sl.nx; ++i) {
+            if (ls.solid(i, lj)) continue;
+            PetscScalar* c = u[sl.j0 + lj][i];
+            const PetscScalar* dc = du[sl.j0 + lj][i];
+            const Primitive p0 = ls.to_prim({c[0], c[1], c[2], c[3]});
+            const double vmax = dmax * (std::hypot(p0.u, p0.v) + ls.sound_speed(p0.n, p0.T));
+            double alpha = std::abs(dc[0]) > dmax * c[0] ? dmax * c[0] / std::abs(dc[0]) : 1.0;
+            for (int tries = 0; tries < 30; ++tries) {
+              const Solver::Cons t{c[0] + alpha * dc[0], c[1] + alpha * dc[1], c[2] + alpha * dc[2], c[3] + alpha * dc[3]};
+              const Primitive p = ls.to_prim(t);
+              if (std::isfinite(p.T) && std::isfinite(p.u) && std::isfinite(p.v) && p.n > 0 &&
+                  std::abs(p.T - p0.T) <= dmax * p0.T && std::hypot(p.u - p0.u, p.v - p0.v) <= vmax)
+                break;
+              alpha *= 0.5;
+              if (tries == 29) alpha = 0.0;
+            }
+            // a cell whose update had to be limited takes shorter pseudo steps of its own from now
+            // on (halved each time, recovering by 1.2 per clean step): one stiff wake cell must
+            // not hold the whole grid's step back
+            double& dmp = damp[static_cast<std::size_t>(lj) * sl.nx + i];
+            if (alpha < 1.0) {
+              ++limited;
+              dmp = std::max(1e-4, 0.5 * dmp);
+            } else {
+              dmp = std::min(1.0, 1.2 * dmp);
+            }
+            for (int q = 0; q < 4; ++q) c[q] += alpha * dc[q];
+          }
+        GS_PETSC(DMDAVecRestoreArrayDOFRead(sl.da, dU, &du));
+        GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, U, &u));
+      }
+      std::uint64_t limited_all = limited;
+      MPI_Allreduce(&limited, &limited_all, 1, MPI_UINT64_T, MPI_SUM, comm);
+      st.limited_cells += limited_all;
+      st.limited_last = limited_all;
+      ++st.iteration;
+      // 5. the new residual
+      rates(sl, U, R, false);
+      stop_if_nonfinite(fmt::format("at pseudo step {}", st.iteration).c_str());
+      measure(norm, flux_change);
+      const double rel = norm / st.residual0;
+      // 6. SER: the pseudo step grows as the residual falls; it shrinks when the update had to be
+      // limited or the residual jumped
+      const double ratio = st.residual / std::max(rel, 1e-300);
+      // (a few limited cells, in the wake or at the wedge's corners, do not hold the whole grid back)
+      const bool many_limited = static_cast<double>(limited_all) > 0.01 * gs.nx * gs.ny;
+      if (many_limited || ratio < 0.1) cfl = std::max(0.5 * cfl, 1e-3 * opt.cfl_start);
+      else if (limited_all == 0 || ratio > 1) cfl = std::min(opt.cfl_max, cfl * opt.cfl_growth);
+      else if (ratio < 0.7) cfl = std::max(0.7 * cfl, 1e-3 * opt.cfl_start);
+      st.previous = st.residual;
+      st.residual = rel;
+      st.mass_flux_change = flux_change;
+      st.cfl = cfl;
+      st.residual_evaluations = sl.evaluations;
+      if (rank == 0 && opt.on_iteration && !opt.on_iteration(st)) stopped_by_caller = true;
+      int stop = stopped_by_caller ? 1 : 0;
+      MPI_Bcast(&stop, 1, MPI_INT, 0, comm);
+      if (stop) {
+        st.stop_reason = "stopped";
+        break;
+      }
+      if (opt.on_checkpoint && opt.checkpoint_every > 0 && st.iteration % opt.checkpoint_every == 0) {
+        gather_into(U, s);
+        if (rank == 0) opt.on_checkpoint(s, st);
+      }
+    }
+    st.residual_evaluations = sl.evaluations;
+    gather_into(U, s);
+  } catch (...) {
+    // every rank throws together (stop_if_nonfinite agrees on it): the state before the failing
+    // step goes back to the caller, which writes it marked as diverged
+    try { gather_into(Ubest, s); } catch (...) {}
+    cleanup();
+    throw;
+  }
+  cleanup();
+  return st;
+}
+
+}  // namespace granshock::continuum
