@@ -58,6 +58,11 @@ add_test(NAME cli_analysis_commands
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/analysis)
 set_tests_properties(cli_analysis_commands PROPERTIES PASS_REGULAR_EXPRESSION "analysis commands and figure OK")
 
+# A killed implicit continuum run resumes to the uninterrupted result, bit for bit.
+add_test(NAME cli_continuum_kill_and_resume
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_resume.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum-resume)
+set_tests_properties(cli_continuum_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "continuum resume OK")
 # granshock continuum on the oblique-shock case, analysed by granshock shock.
 add_test(NAME cli_continuum_oblique_shock
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>

@@ -214,20 +214,30 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 namespace granshock::app {
 
 void add_continuum_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::string config, out; std::vector<std::string> sets; bool quiet = false; };
+  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("continuum", "Jenkins-Richman granular Navier-Stokes on the wedge, to steady state");
-  c->add_option("config", o->config, "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)")->required();
+  c->add_option("config", o->config, "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)");
   c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)");
-  c->add_option("--out", o->out, "Output directory")->required();
+  c->add_option("--out", o->out, "Output directory");
+  c->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   c->callback([o, &run] {
     run = [o] {
+      const bool resume = !o->resume.empty();
+      if (resume && (!o->config.empty() || !o->out.empty()))
+        throw ConfigError("continuum --resume DIR takes no CONFIG or --out (it continues DIR with DIR/config.effective.toml)");
+      if (!resume && (o->config.empty() || o->out.empty()))
+        throw ConfigError("continuum: a CONFIG and --out DIR are required (or --resume DIR)");
+      if (resume) {
+        o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
+        o->out = o->resume;
+      }
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
       // under mpirun the implicit solver spans every rank; rank 0 reports
-      const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true);
+      const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true, resume);
       if (parallel::rank() != 0) return;
       const double res = s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN;
       if (s.contains("implicit"))

@@ -421,10 +421,24 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   const bool closed = std::none_of(gs.bc.begin(), gs.bc.end(), [](Boundary b) {
     return b == Boundary::inflow || b == Boundary::outflow;
   });
-  std::vector<double> best_recent;  // the last stall_window residuals
+  std::vector<double> best_recent = opt.resume.recent;  // the last stall_window residuals
+  if (opt.resume.iteration > 0 && opt.resume.damp.size() == static_cast<std::size_t>(gs.nx) * gs.ny)
+    std::copy_n(opt.resume.damp.begin() + static_cast<std::ptrdiff_t>(sl.j0) * sl.nx, damp.size(), damp.begin());
+  // the whole grid's damp on every rank (rows in rank order), for a checkpoint
+  auto gather_damp = [&] {
+    std::vector<double> all(static_cast<std::size_t>(gs.nx) * gs.ny);
+    std::vector<int> counts(size), displs(size);
+    const int mine = static_cast<int>(damp.size());
+    MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    MPI_Allgatherv(damp.data(), mine, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm);
+    return all;
+  };
+  int since_checkpoint = 0;
   ImplicitStatus st = opt.resume;
   st.converged = false;
   st.jacobians = 0;
+  st.damp.clear();
   double cfl = st.iteration > 0 && st.cfl > 0 ? st.cfl : opt.cfl_start;
   try {
     rates(sl, U, R, false);
@@ -604,9 +618,15 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
         st.stop_reason = "stopped";
         break;
       }
-      if (opt.on_checkpoint && opt.checkpoint_every > 0 && st.iteration % opt.checkpoint_every == 0) {
+      ++since_checkpoint;
+      if (opt.on_checkpoint && opt.checkpoint_every > 0 && since_checkpoint >= opt.checkpoint_every &&
+          since_jacobian >= opt.jacobian_lag) {
         gather_into(U, s);
+        st.damp = gather_damp();
+        st.recent = best_recent;
         if (rank == 0) opt.on_checkpoint(s, st);
+        st.damp.clear();
+        since_checkpoint = 0;
       }
     }
     st.residual_evaluations = sl.evaluations;

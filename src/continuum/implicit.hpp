@@ -56,6 +56,9 @@ struct ImplicitStatus {
   std::uint64_t limited_cells = 0;         ///< cell updates shortened by max_change (total)
   std::uint64_t limited_last = 0;          ///< cell updates shortened in the last step
   int failed_solves = 0;                   ///< linear solves that failed (the step was retried shorter)
+  // what a resume needs to continue bit for bit (filled for on_checkpoint, read from `resume`)
+  std::vector<double> damp;       ///< per-cell pseudo-step factors of the whole grid, row-major
+  std::vector<double> recent;     ///< the last residuals (the stall test)
   bool converged = false;
   std::string stop_reason;        ///< "converged", "mass_flux_criterion_residual_stalled", "max_iterations"
 };
@@ -87,7 +90,9 @@ struct ImplicitOptions {
   ImplicitStatus resume{};   ///< iteration, cfl, residual0 and previous of a checkpoint (iteration 0: fresh)
   /// Called on rank 0 after every step; return false to stop (state kept).
   std::function<bool(const ImplicitStatus&)> on_iteration;
-  /// Called on rank 0 every `checkpoint_every` steps with the whole state gathered into `s`.
+  /// Called on rank 0 every `checkpoint_every` steps (at the first step after that where a new
+  /// Jacobian is due, so that a resume from it repeats the uninterrupted run bit for bit) with the
+  /// whole state gathered into `s` and the status (damp and recent included).
   std::function<void(const Solver&, const ImplicitStatus&)> on_checkpoint;
   int checkpoint_every = 0;
 };

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <memory>
+#include <sstream>
 #include <cmath>
 #include <numbers>
 
@@ -12,6 +13,7 @@
 #include "continuum/solver.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
+#include "core/h5.hpp"
 #include "core/progress.hpp"
 #include "fields/accumulator.hpp"
 #include "fields/analysis.hpp"
@@ -23,7 +25,7 @@ namespace granshock::wedge {
 
 bool is_continuum_config(const Config& cfg) { return cfg.has_table("continuum"); }
 
-nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet, bool distributed) {
+nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet, bool distributed, bool resume) {
   namespace cs = continuum;
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string description = md::parse_meta(cfg);
@@ -135,6 +137,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const double tol = run.get_double("steady_tolerance", 1e-4, "-", 0.0);
   const double check_s = run.get_double("check_interval", 0.02, "s", 1e-6);
   const bool progress_on = run.get_bool("progress", true);
+  // implicit: checkpoint.h5 every this many pseudo steps (0: none); `--resume DIR` continues it
+  const int checkpoint_every = static_cast<int>(run.get_int("checkpoint_every", 20, 0, 1000000));
   cfg.check_unknown();
   const int ranks = continuum::implicit_ranks(distributed);
   if (ranks > 1 && !implicit)
@@ -142,6 +146,46 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   // under MPI every rank solves its slab; rank 0 alone writes
   const bool writer = continuum::implicit_rank(distributed) == 0;
   const std::string effective = cfg.effective_toml();
+  // a resume continues the checkpoint of exactly this config; anything else would change the run
+  struct Checkpoint {
+    double cell = 0;
+    std::vector<double> state, damp, recent;
+    cs::ImplicitStatus status;
+    std::string residuals, levels;
+  } ck;
+  const std::filesystem::path ck_path = out / "checkpoint.h5";
+  if (resume) {
+    if (!implicit) throw ConfigError("continuum --resume: only the implicit solver checkpoints (continuum.solver = \"explicit\" found)");
+    if (!std::filesystem::exists(ck_path))
+      throw IoError(fmt::format("continuum --resume: '{}' does not exist (no checkpoint was written yet)", ck_path.string()));
+    h5::File f(ck_path.string(), h5::File::Mode::read);
+    // the same keys and values (comment lines, such as the source path, may differ)
+    auto keys_only = [](const std::string& text) {
+      std::string o, line;
+      std::istringstream lines(text);
+      while (std::getline(lines, line))
+        if (!line.empty() && line[0] != '#') o += line + "\n";
+      return o;
+    };
+    if (keys_only(f.read_attr_string("/", "config")) != keys_only(effective))
+      throw ConfigError(fmt::format("continuum --resume: the config differs from the one in '{}'; a resume that would "
+                                    "change the physics is refused", ck_path.string()));
+    ck.cell = f.read_attr_double("/", "cell");
+    const auto ck_nx = static_cast<std::size_t>(f.read_attr_int64("/", "nx"));
+    ck.state = f.read_double("state", ck_nx * 4);
+    ck.damp = f.read_double("damp", ck_nx);
+    ck.recent = f.read_double("recent", 1);
+    ck.status.iteration = static_cast<int>(f.read_attr_int64("/", "iteration"));
+    ck.status.cfl = f.read_attr_double("/", "cfl");
+    ck.status.residual0 = f.read_attr_double("/", "residual0");
+    ck.status.previous = f.read_attr_double("/", "previous");
+    ck.status.residual = f.read_attr_double("/", "residual");
+    ck.status.limited_cells = static_cast<std::uint64_t>(f.read_attr_int64("/", "limited_cells"));
+    ck.status.linear_iterations_total = f.read_attr_int64("/", "linear_iterations_total");
+    ck.status.residual_evaluations = static_cast<std::uint64_t>(f.read_attr_int64("/", "residual_evaluations"));
+    ck.residuals = f.read_attr_string("/", "residuals");
+    ck.levels = f.read_attr_string("/", "levels");
+  }
   if (writer) {
     std::filesystem::create_directories(out);
     write_text_atomic(out / "config.effective.toml", effective);
@@ -321,9 +365,61 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     };
     cs::ImplicitStatus st;
     nlohmann::json level_log = nlohmann::json::array();
+    if (resume) {
+      residuals = ck.residuals;
+      level_log = nlohmann::json::parse(ck.levels);
+    }
+    double level_cell = 0;  // the grid being solved, for the checkpoint
+    iopt.checkpoint_every = checkpoint_every;
+    iopt.on_checkpoint = [&](const cs::Solver& full, const cs::ImplicitStatus& cst) {
+      const auto& fsp = full.spec();
+      std::vector<double> state;
+      state.reserve(static_cast<std::size_t>(fsp.nx) * fsp.ny * 4);
+      for (int jj = 0; jj < fsp.ny; ++jj)
+        for (int ii = 0; ii < fsp.nx; ++ii)
+          for (double v : full.cons(ii, jj)) state.push_back(v);
+      AtomicPath ap(ck_path);
+      {
+        h5::File f(ap.str(), h5::File::Mode::truncate);
+        f.write("state", state, static_cast<std::size_t>(fsp.nx) * 4, "conservative rho, rho u, rho v, E (reduced)");
+        f.write("damp", cst.damp, static_cast<std::size_t>(fsp.nx));
+        f.write("recent", cst.recent.empty() ? std::vector<double>{} : cst.recent);
+        f.attr("/", "format", "granshock-continuum-checkpoint-1");
+        f.attr("/", "config", effective);
+        f.attr("/", "cell", level_cell);
+        f.attr("/", "nx", static_cast<std::int64_t>(fsp.nx));
+        f.attr("/", "iteration", static_cast<std::int64_t>(cst.iteration));
+        f.attr("/", "cfl", cst.cfl);
+        f.attr("/", "residual0", cst.residual0);
+        f.attr("/", "previous", cst.previous);
+        f.attr("/", "residual", cst.residual);
+        f.attr("/", "limited_cells", static_cast<std::int64_t>(cst.limited_cells));
+        f.attr("/", "linear_iterations_total", static_cast<std::int64_t>(cst.linear_iterations_total));
+        f.attr("/", "residual_evaluations", static_cast<std::int64_t>(cst.residual_evaluations));
+        f.attr("/", "residuals", residuals);
+        f.attr("/", "levels", level_log.dump());
+      }
+      ap.commit();
+    };
+    // a level's state from the checkpoint (the level it was written on)
+    auto from_checkpoint = [&](cs::Solver& target) {
+      const auto& tsp = target.spec();
+      if (ck.state.size() != static_cast<std::size_t>(tsp.nx) * tsp.ny * 4)
+        throw IoError(fmt::format("continuum --resume: '{}' holds {} values, the {} sigma grid needs {}", ck_path.string(),
+                                  ck.state.size(), ck.cell, static_cast<std::size_t>(tsp.nx) * tsp.ny * 4));
+      std::size_t k = 0;
+      for (int jj = 0; jj < tsp.ny; ++jj)
+        for (int ii = 0; ii < tsp.nx; ++ii, k += 4)
+          target.set_cons(ii, jj, {ck.state[k], ck.state[k + 1], ck.state[k + 2], ck.state[k + 3]});
+      ck.status.damp = ck.damp;
+      ck.status.recent = ck.recent;
+      iopt.resume = ck.status;
+    };
     try {
       std::unique_ptr<cs::Solver> prev;
       for (const double hh : levels) {
+        if (resume && hh < ck.cell * (1 - 1e-12)) continue;  // finer than the checkpoint: not yet reached
+        if (resume && hh > ck.cell * (1 + 1e-12)) continue;  // finished before the checkpoint
         cs::SolverSpec lsp = sp;
         lsp.dx = lsp.dy = hh;
         lsp.nx = static_cast<int>(std::round(width / hh));
@@ -334,9 +430,16 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         iopt.reference_residual = cs::residual_norm(*lev, iopt.scale);  // of the uniform start
         if (prev) cs::interpolate_state(*prev, *lev);
         const auto t0 = std::chrono::steady_clock::now();
-        residuals += fmt::format("# grid sequencing: cells of {} sigma\n", hh);
         level_label = fmt::format("[{} sigma first] ", hh);
+        level_cell = hh;
+        if (resume) {
+          from_checkpoint(*lev);
+          resume = false;
+        } else {
+          residuals += fmt::format("# grid sequencing: cells of {} sigma\n", hh);
+        }
         const cs::ImplicitStatus ls = cs::solve_steady(*lev, iopt);
+        iopt.resume = {};
         level_log.push_back({{"cell_sigma", hh}, {"iterations", ls.iteration}, {"stop_reason", ls.stop_reason},
                              {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
         trend.clear();
@@ -344,8 +447,16 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       }
       iopt.reference_residual = init_from.empty() ? cs::residual_norm(s, iopt.scale) : 0.0;
       if (prev) cs::interpolate_state(*prev, s);
-      residuals += fmt::format("# cells of {} sigma (the run's grid)\n", h);
       level_label = fmt::format("[{} sigma] ", h);
+      level_cell = h;
+      if (resume) {
+        if (std::abs(ck.cell - h) > 1e-12 * h)
+          throw IoError(fmt::format("continuum --resume: '{}' was written on {} sigma cells, not a grid of this run",
+                                    ck_path.string(), ck.cell));
+        from_checkpoint(s);
+      } else {
+        residuals += fmt::format("# cells of {} sigma (the run's grid)\n", h);
+      }
       st = cs::solve_steady(s, iopt);
     } catch (const SimulationError& err) {
       diverged(s, err.what(), residuals);
