@@ -4,11 +4,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
 #include "core/error.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace granshock::continuum {
 
@@ -523,6 +528,15 @@ std::array<double, 4> Solver::totals() const {
     for (int i = 0; i < spec_.nx; ++i)
       for (int q = 0; q < 4; ++q) s[q] += U_[idx(i, j)][q] * spec_.dx * spec_.dy;
   return s;
+}
+
+int one_thread_per_rank_unless_set() {
+#ifdef _OPENMP
+  if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(1);
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
 }
 
 void interpolate_state(const Solver& from, Solver& to) {

@@ -148,6 +148,11 @@ class Solver {
   std::uint64_t fixes_ = 0;
 };
 
+/// Under MPI with several ranks on a node, OpenMP threads in every rank oversubscribe the cores
+/// (and libgomp's spinning waits then cost more than the threads gain): one thread per rank,
+/// unless OMP_NUM_THREADS says otherwise. Returns the thread count now in use.
+int one_thread_per_rank_unless_set();
+
 /// The state of `from` carried onto `to` (another grid of the same domain): bilinear in the
 /// primitive variables between the fluid cells of `from` around each fluid cell of `to` (solid
 /// neighbours left out and the weights renormalised; a cell with none keeps its state). The

@@ -20,6 +20,7 @@
 #include "granshock/version.hpp"
 #include "md/config.hpp"
 #include "md/prism.hpp"
+#include "parallel/parallel.hpp"
 
 namespace granshock::wedge {
 
@@ -143,6 +144,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const int ranks = continuum::implicit_ranks(distributed);
   if (ranks > 1 && !implicit)
     cont.fail("solver", "solver = \"implicit\" under mpirun (the explicit schemes run on one rank)", "\"explicit\"");
+  // several ranks (a distributed solve or a sweep): one OpenMP thread each unless told otherwise
+  const int threads = ranks > 1 || (parallel::active() && parallel::size() > 1) ? cs::one_thread_per_rank_unless_set() : 0;
   // under MPI every rank solves its slab; rank 0 alone writes
   const bool writer = continuum::implicit_rank(distributed) == 0;
   const std::string effective = cfg.effective_toml();
@@ -309,6 +312,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   j["description"] = description;
   j["solver"] = solver_kind;
   j["ranks"] = ranks;
+  if (threads > 0) j["openmp_threads"] = threads;
   auto write_summary = [&] {
     if (writer) write_text_atomic(out / "summary.json", j.dump(2) + "\n");
   };

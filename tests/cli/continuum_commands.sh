@@ -26,7 +26,8 @@ rc=0
 grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
 # the implicit solver on 2 ranks: the same steady state as on one (to the solver's tolerance)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
-OMP_NUM_THREADS=1 mpirun -n 2 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/mpi2" > "$OUT/log-mpi.txt"
+# (OMP_NUM_THREADS unset: each rank must drop to one OpenMP thread by itself)
+env -u OMP_NUM_THREADS mpirun -n 2 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/mpi2" > "$OUT/log-mpi.txt"
 grep -q "steady after .* on 2 rank(s)" "$OUT/log-mpi.txt"
 if "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set inflow.volume_fraction=0.7 --out "$OUT/bad" 2> "$OUT/err.txt"; then
   echo "FAIL: volume fraction 0.7 accepted"; exit 1; fi
@@ -76,6 +77,8 @@ for k in imp:
     assert d_exp < 1e-4, (k, d_exp)
     assert d_mpi < 1e-4, (k, d_mpi)
     print(f"  {k}: implicit vs explicit {d_exp:.1e}, 1 vs 2 ranks {d_mpi:.1e} (of the range)")
+sm = json.load(open(f"{out}/mpi2/summary.json"))
+assert sm["ranks"] == 2 and sm["openmp_threads"] == 1, sm
 dv = json.load(open(f"{out}/diverge/summary.json"))
 assert dv["state"] == "diverged" and "in cell (" in dv["error"], dv
 fd = h5py.File(f"{out}/diverge/fields.h5", "r")
