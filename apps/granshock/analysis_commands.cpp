@@ -109,7 +109,10 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
     auto* c = app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
     c->add_option("a", o->a, "reference fields.h5")->required();
     c->add_option("b", o->b, "compared fields.h5")->required();
-    c->add_option("--region", o->region, "bulk | tip | all")->check(CLI::IsMember({"bulk", "tip", "all"}));
+    c->add_option("--region", o->region,
+                  "all | bulk (the whole cell beyond 5 sigma of the wedge, wake included) | tip | window (the bulk "
+                  "inside the paper's Fig. 2 window: what granshock paper compares)")
+        ->check(CLI::IsMember({"bulk", "tip", "all", "window"}));
     c->add_option("--distance", o->distance, "bulk: minimum distance from the wedge surface [sigma]");
     c->add_option("--tip-radius", o->tip, "tip: radius around the tip [sigma]");
     c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")->required();

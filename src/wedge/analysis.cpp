@@ -2,6 +2,7 @@
 /// @file Wedge-flow analysis (see analysis.hpp).
 #include "wedge/analysis.hpp"
 
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.hpp"
 #include "core/json.hpp"
 #include "fields/shock.hpp"
 
@@ -39,6 +41,12 @@ fields::Region region(const md::Prism2D& w, const std::string& name, double d, d
     return [w, r, tipx, tipy](double x, double y) {
       return w.signed_distance(x, y) > 0 && std::hypot(x - tipx, y - tipy) < r;
     };
+  if (name == "window")  // the paper's Fig. 2 window, relative to the tip, and the bulk inside it
+    return [w, d, tipx, tipy](double x, double y) {
+      const double dx = x - tipx, dy = y - tipy;
+      return std::abs(dx) <= 65 && dy >= -94 && dy <= 10 && w.signed_distance(x, y) > d && std::hypot(dx, dy) > 2 * d;
+    };
+  if (name != "all") throw ConfigError(fmt::format("comparison region '{}': expected all, bulk, tip or window", name));
   return {};
 }
 

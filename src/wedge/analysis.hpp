@@ -22,7 +22,8 @@ std::unique_ptr<md::Prism2D> wedge_of_config(const std::string& config_toml);
 
 /// Comparison regions: "all" (empty selector), "bulk" (more than `distance` sigma from the wedge
 /// surface and more than 2 `distance` from the tip) and "tip" (within `tip_radius` of the tip,
-/// outside the solid).
+/// outside the solid) and "window": the bulk inside the paper's Fig. 2 window (130 x 104 sigma:
+/// |x - x_tip| <= 65, -94 <= y - y_tip <= 10; the near-vacuum wake below the base lies outside).
 fields::Region region(const md::Prism2D& w, const std::string& name, double distance = 5.0,
                       double tip_radius = 5.0);
 

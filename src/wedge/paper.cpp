@@ -269,8 +269,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   // The comparisons use the paper's Fig. 2 window (130 x 104 sigma: x in [-65, 65], y in [-94, 10])
   // intersected with the bulk (or tip) region: the wake below the base is near vacuum, where
   // neither the MD fields (few samples) nor a continuum description mean much.
-  const auto in_window = [](double x, double y) { return std::abs(x) <= 65 && y >= -94 && y <= 10; };
-  const fields::Region bulk = [b = region(*w, "bulk"), in_window](double x, double y) { return in_window(x, y) && b(x, y); };
+  const fields::Region bulk = region(*w, "window");
   const fields::Region tip = region(*w, "tip");
   const Cmp cb = compare_runs(F["md_no_wall_friction"], F["continuum"], bulk);
   const Cmp ct = compare_runs(F["md_no_wall_friction"], F["continuum"], tip);

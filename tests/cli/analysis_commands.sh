@@ -16,6 +16,7 @@ test "$(grep -vc '^#' "$OUT/mine.csv")" -eq 31
 if "$GS" profile "$F" --cut nosuch --out "$OUT/x.csv" 2> "$OUT/err2.txt"; then echo "FAIL: unknown cut accepted"; exit 1; fi
 grep -q "no such cut" "$OUT/err2.txt"
 "$GS" compare "$F" "$F" --region bulk --out "$OUT/compare.json" > /dev/null
+"$GS" compare "$F" "$F" --region window --out "$OUT/compare-window.json" > /dev/null
 "$GS" shock "$F" --out "$OUT/shock.json" > /dev/null
 "$GS" streamlines "$F" --count 8 --out "$OUT/streamlines.csv" > /dev/null
 if "$GS" profile "$F" --from 1 --to 2,3 --out "$OUT/bad.csv" 2> "$OUT/err.txt"; then echo "FAIL: bad --from accepted"; exit 1; fi
@@ -27,6 +28,11 @@ import json, struct, sys
 out = sys.argv[1]
 c = json.load(open(f"{out}/compare.json"))
 assert all(v["rms_relative"] == 0 and v["max_relative"] == 0 and v["bins"] > 0 for v in c["fields"].values()), c
+cw = json.load(open(f"{out}/compare-window.json"))
+# the window is a strict part of the bulk: fewer bins, none of them empty
+assert cw["region"] == "window", cw
+for k, v in cw["fields"].items():
+    assert 0 < v["bins"] < c["fields"][k]["bins"], (k, v["bins"], c["fields"][k]["bins"])
 s = json.load(open(f"{out}/shock.json"))
 for k in ["angle_left_deg", "angle_right_deg", "standoff_sigma", "mach_upstream", "density_ratio",
           "temperature_ratio", "speed_ratio", "fan_found"]:
