@@ -34,7 +34,7 @@ double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
 }
 
 Transport transport_a(double n, double T, double e, double g0v, double m, double sigma) {
-  // physics.md 3.3; nu = n pi sigma^3 / 6, G = nu g0
+  // docs/theory.md 3.3; nu = n pi sigma^3 / 6, G = nu g0
   const double nu = n * kPi * sigma * sigma * sigma / 6.0, G = nu * g0v;
   const double s = sigma * n * std::sqrt(m * T);
   Transport t;
@@ -53,7 +53,7 @@ double garzo_dufty_cstar(double a) {
 }
 
 Transport transport_b(double n, double T, double a, double chi, double dchi, double m, double sigma) {
-  // physics.md 3.4 (transcribed there from MFIX's gt_pde_gd); phi = nu, chi = g0, alpha = e.
+  // docs/theory.md 3.4 (Garzo & Dufty 1999 as MFIX implements them, gt_pde_gd); phi = nu, chi = g0, alpha = e.
   const double phi = n * kPi * sigma * sigma * sigma / 6.0;
   const double eta0 = (5.0 / (16.0 * sigma * sigma)) * std::sqrt(m * T / kPi);
   const double kappa0 = 15.0 * eta0 / (4.0 * m);

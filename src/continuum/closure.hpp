@@ -4,8 +4,8 @@
 ///
 /// REFERENCES
 /// - J. T. Jenkins & M. W. Richman, Phys. Fluids 28, 3485 (1985); C. K. K. Lun et al., JFM 140,
-///   223 (1984); Bougie et al., PRE 66, 051301 (2002): set A (physics.md 3.3).
-/// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B (physics.md 3.4).
+///   223 (1984); Bougie et al., PRE 66, 051301 (2002): set A (docs/theory.md 3.3).
+/// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B (docs/theory.md 3.4).
 /// - Carnahan & Starling (1969); Torquato (1995) / Bougie et al. form; Lun & Savage (1986): g0.
 #pragma once
 

@@ -55,7 +55,7 @@ double Solver::pressure(double n, double T) const {
 }
 
 double Solver::sound_speed(double n, double T) const {
-  // physics.md 4: c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2], Z = 1 + 2(1+e) nu g0
+  // docs/theory.md 4: c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2], Z = 1 + 2(1+e) nu g0
   const double nu = n * kPi * std::pow(spec_.diameter, 3) / 6.0;
   const double g = g0(spec_.g0, nu), dg = dg0_dnu(spec_.g0, nu), k = 2.0 * (1.0 + spec_.restitution);
   const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);

@@ -63,7 +63,7 @@ struct SolverSpec {
   /// fluid state against its mirror image). Empty: no solid.
   std::function<double(double, double)> solid_distance;
   std::function<std::pair<double, double>(double, double)> solid_normal;
-  /// Tangential condition on the immersed solid's surface (physics.md 5.2; viscous runs only).
+  /// Tangential condition on the immersed solid's surface (docs/theory.md 5.2; viscous runs only).
   /// t is the surface tangent pointing downstream (t_y < 0), n the normal into the fluid; the
   /// fluid receives the traction -tau_tn t per unit surface, on faces the flow runs along
   /// (|n_x| > 0.1; a horizontal face such as the base in the lee stays free-slip):
@@ -77,7 +77,7 @@ struct SolverSpec {
   enum class Slip { free, A, B, C };
   Slip slip = Slip::free;
   double slip_ratio = 1.0, slip_length = 0.0;
-  /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (physics.md 5.2); 0: adiabatic.
+  /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2); 0: adiabatic.
   double wall_heat_coefficient = 0.0;
   /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where
   /// the mean free path exceeds the grid the continuum fluxes are meaningless, and their explicit
@@ -101,7 +101,7 @@ class Solver {
   /// Totals over the interior: mass, x and y momentum, total energy (per unit depth).
   std::array<double, 4> totals() const;
   std::uint64_t positivity_fixes() const { return fixes_; }
-  /// The equation of state p = n T [1 + 2(1+e) nu g0] and its adiabatic sound speed (physics.md 4).
+  /// The equation of state p = n T [1 + 2(1+e) nu g0] and its adiabatic sound speed (docs/theory.md 4).
   double pressure(double n, double T) const;
   double sound_speed(double n, double T) const;
   /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.

@@ -7,7 +7,7 @@
 ///
 /// REFERENCES
 /// - T. Weinhart et al., Granular Matter 14, 289 (2012): coarse-graining kernels (MercuryCG).
-/// - shared/docs/physics.md 4 (sound speed of the Jenkins-Richman equation of state), 6.4
+/// - docs/theory.md 4 (sound speed of the Jenkins-Richman equation of state), 6.4
 ///   (thin-cell measurement definitions).
 #pragma once
 #include <functional>
@@ -92,7 +92,7 @@ class Accumulator {
 };
 
 /// c / sqrt(T/m) for the Jenkins-Richman equation of state p = nT[1 + 2(1+e) nu g0(nu)]
-/// with Carnahan-Starling g0 (physics.md 4): c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2].
+/// with Carnahan-Starling g0 (docs/theory.md 4): c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2].
 double sound_speed_factor(double nu, double e);
 
 /// Write `fields.h5` (datasets at the root, [iy, ix], units attributes, provenance) and the

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Gas-dynamics relations for the analysis (validation.md D1-D3) and a shock locator for
+/// @file Gas-dynamics relations for the analysis (docs/validation-cases.md D1-D3) and a shock locator for
 /// wedge fields: along each row, the shock is where ux, coming in from the free stream, first
 /// reaches half of the row's post-shock maximum; a straight-line fit of those positions gives the
 /// shock angle to the flow direction (y).
@@ -16,12 +16,12 @@ double oblique_shock_beta(double mach, double theta, double gamma);
 /// Largest half-angle with an attached shock at Mach M [rad].
 double detachment_angle(double mach, double gamma);
 
-/// Rankine-Hugoniot normal-shock ratios at upstream Mach M (validation.md D1).
+/// Rankine-Hugoniot normal-shock ratios at upstream Mach M (docs/validation-cases.md D1).
 struct NormalShock {
   double density_ratio, pressure_ratio, temperature_ratio, mach_downstream;
 };
 NormalShock normal_shock(double mach, double gamma);
-/// Prandtl-Meyer function nu(M) [rad] (validation.md D3) and its inverse.
+/// Prandtl-Meyer function nu(M) [rad] (docs/validation-cases.md D3) and its inverse.
 double prandtl_meyer(double mach, double gamma);
 double prandtl_meyer_inverse(double nu, double gamma);
 

@@ -13,7 +13,7 @@ double ContactLaw::restitution(double vn_abs) const {
 }
 
 namespace {
-// Shared tangential step (physics.md 2.1 steps 5-6): J_t,stick = -(1+beta0) g_t / k_t and the
+// Shared tangential step (docs/theory.md 2.1 steps 5-6): J_t,stick = -(1+beta0) g_t / k_t and the
 // Coulomb cap mu |J_n|.
 inline Vec3 tangential_impulse(const ContactLaw& law, const Vec3& gt, double k_t, double jn_abs,
                                ContactResult& res) {
@@ -49,7 +49,7 @@ ContactResult collide_pair(const ContactLaw& law, double e, const Vec3& n, Vec3&
     const double k_t = inv_m + Ri * Ri / Ii + Rj * Rj / Ij;
     const Vec3 Jt = tangential_impulse(law, gt, k_t, std::abs(jn), res);
     J += Jt;
-    const Vec3 torque = cross(J, n);  // R (J x n) on both spheres: same sign (physics.md 2.1.7)
+    const Vec3 torque = cross(J, n);  // R (J x n) on both spheres: same sign (docs/theory.md 2.1.7)
     wi += (Ri / Ii) * torque;
     wj += (Rj / Ij) * torque;
   }

@@ -10,7 +10,7 @@
 /// - O. R. Walton, in Particulate Two-Phase Flow (ed. Roco, 1993): e, mu, beta0 model.
 /// - S. Luding et al., PRE 58, 3416 (1998): the same beta rule.
 /// - C. Bizon et al., PRL 80, 57 (1998): e(v_n) = 1 - B |v_n|^{3/4} below v0.
-/// - shared/docs/physics.md section 2 for the impulse algebra (re-derived there).
+/// - docs/theory.md section 2 for the impulse algebra (re-derived there).
 #pragma once
 #include "core/vec3.hpp"
 
@@ -24,7 +24,7 @@ struct ContactLaw {
   double mu = 0.0;      ///< Coulomb friction coefficient [-]
   double beta0 = -1.0;  ///< tangential restitution of sticking contacts [-]: -1 smooth, +1 rough
   RestitutionLaw law = RestitutionLaw::constant;
-  double v0 = 1.0;      ///< Bizon crossover speed [sigma/tau]; physics.md 2.3 uses sqrt(g sigma)
+  double v0 = 1.0;      ///< Bizon crossover speed [sigma/tau]; docs/theory.md 2.3 uses sqrt(g sigma)
 
   /// True when no tangential impulse can arise (beta0 = -1 or mu = 0).
   bool smooth() const { return beta0 == -1.0 || mu == 0.0; }

@@ -346,7 +346,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     const double tp = engine.time() - st.virial_start_time;
     const double gamma = 2.0 * st.virial_collisions / (N * tp);
     s["collision_rate"] = gamma;
-    // Exact equilibrium identity (validation.md A2): Z - 1 = (sigma Gamma/6) sqrt(pi m / T).
+    // Exact equilibrium identity (docs/validation-cases.md A2): Z - 1 = (sigma Gamma/6) sqrt(pi m / T).
     s["compressibility_factor_from_rate"] =
         1.0 + cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
   }

@@ -39,7 +39,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt);
 /// Read thermo.csv written by a run.
 std::vector<ThermoRow> read_thermo(const std::filesystem::path& csv);
 
-/// Write a snapshot: particle states at the engine's current time (HDF5, docs/formats.md).
+/// Write a snapshot: particle states at the engine's current time (HDF5, docs/architecture.md, "Files a run writes").
 void write_snapshot(const std::filesystem::path& path, const class Engine& engine,
                     const MdConfig& cfg);
 

@@ -6,11 +6,11 @@
 /// REFERENCES
 /// - N. F. Carnahan & K. E. Starling, J. Chem. Phys. 51, 635 (1969).
 /// - H. Hansen-Goos, J. Chem. Phys. 144, 164506 (2016), Eq. 6 (coefficients as listed in
-///   shared/docs/validation.md A1).
+///   docs/validation-cases.md A1).
 /// - P. K. Haff, J. Fluid Mech. 134, 401 (1983); T. van Noije & M. Ernst, Granul. Matter 1, 57
 ///   (1998) for the Sonine coefficient a2.
 /// - T. Huthmann & A. Zippelius, PRE 56, R6275 (1997); S. Luding et al., PRE 58, 3416 (1998):
-///   coupled cooling of rough spheres (validation.md B2).
+///   coupled cooling of rough spheres (docs/validation-cases.md B2).
 #pragma once
 #include <cmath>
 #include <numbers>

@@ -75,7 +75,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const double angle = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
   const double apex_x = w.get_double("apex_x", 0.0, "sigma");
   const double C_w = w.get_double("heat_flux_coefficient", 0.2, "-", 0.0);
-  // physics.md 5.2: the paper's "ratio of tangential to normal strain rate = 1" (reading A) by
+  // docs/theory.md 5.2: the paper's "ratio of tangential to normal strain rate = 1" (reading A) by
   // default; B (Coulomb stress ratio) and C (Navier slip) as checks; free = free slip
   const std::string slip = w.get_choice("slip", "A", {"free", "A", "B", "C"});
   const double slip_ratio = w.get_double("slip_ratio", 1.0, "-", 0.0);

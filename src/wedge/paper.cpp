@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file `granshock paper` (see paper.hpp). Every number in the report is measured by the runs
 /// made here; the paper's values are quoted from Rericha et al., PRL 88, 014302 (2002)
-/// (shared/docs/seed-paper.md) and the verdict tolerances are stated beside each row.
+/// (Rericha et al., PRL 88, 014302, 2002) and the verdict tolerances are stated beside each row.
 #include "wedge/paper.hpp"
 
 #include <fmt/format.h>
@@ -371,7 +371,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       "Inflow: volume fraction 0.018, 0.63 m/s downward, in-plane T 0.0045 m²/s² (sound speed 0.09 m/s, M = 7), "
       "alpha = 0.8.",
       fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = 0.2, wedge slip "
-                  "'tangential to normal strain-rate ratio = 1' read as d u_t/dn = d u_n/dn (physics.md 5.2 reading A, "
+                  "'tangential to normal strain-rate ratio = 1' read as d u_t/dn = d u_n/dn (docs/theory.md 5.2 reading A, "
                   "r = 1; docs/paper.md compares readings B and C and free slip); inlet from "
                   "the frictionless MD 2-8 sigma below the inlet (volume fraction {:.4f}, {:.3f} m/s, T {:.5f} m²/s²); "
                   "gravity {:.3f} m/s² (the frictionless MD's free-stream acceleration); {} after {:.2f} s of flow, "

@@ -1,10 +1,10 @@
 #!/usr/bin/python3
-"""Independent reference outcomes of Walton's collision operator (validation.md section C).
+"""Independent reference outcomes of Walton's collision operator (docs/validation-cases.md section C).
 
-Written from the operator's definition in shared/docs/physics.md section 2, in exact rational
+Written from the operator's definition in docs/theory.md section 2, in exact rational
 arithmetic (fractions), separately from the C++ implementation.  Run it to regenerate
 collision_reference.json; it first checks itself against the 6-digit values printed in
-validation.md (C1, C2).
+docs/validation-cases.md (C1, C2).
 """
 import json
 from fractions import Fraction as F
@@ -64,7 +64,7 @@ def pair(e, mu, beta0, r1, r2, v1, v2, w1, w2, m=F(1), R=F(1, 2), q=F(2, 5)):
 
 cases = []
 # C1 sphere-wall, n = +z, v = (1, 0, -1), omega = 0.
-c1_printed = [  # e, mu, beta0 -> v_x', a omega_y', KE after (validation.md C1)
+c1_printed = [  # e, mu, beta0 -> v_x', a omega_y', KE after (docs/validation-cases.md C1)
     (F(9, 10), F(1, 2), F(35, 100), 0.614286, 0.964286, 0.779643),
     (F(9, 10), F(1, 5), F(35, 100), 0.620000, 0.950000, 0.777700),
     (F(9, 10), F(1, 10), F(35, 100), 0.810000, 0.475000, 0.778175),
@@ -78,7 +78,7 @@ for e, mu, b0, vx, awy, ke in c1_printed:
                   "normal": [0, 0, 1], "v": [1, 0, -1], "w": [0, 0, 0],
                   "v_after": v2, "w_after": w2, "beta_used": float(beta), "sliding": slide})
 # C2 sphere-sphere.
-c2_printed = [  # e, mu, beta0, v1'y, omega1'z, omega2'z (validation.md C2)
+c2_printed = [  # e, mu, beta0, v1'y, omega1'z, omega2'z (docs/validation-cases.md C2)
     (F(9, 10), F(1, 2), F(35, 100), 0.210714, 0.553571, -1.446429),
     (F(9, 10), F(1, 20), F(35, 100), 0.405, 1.525, -0.475),
     (F(1), F(10), F(1), 0.071429, -0.142857, -2.142857),
@@ -95,7 +95,7 @@ for e, mu, b0, v1y, w1z, w2z in c2_printed:
                   "w1": [0, 0, 2], "w2": [0, 0, 0],
                   "v1_after": a, "v2_after": b, "w1_after": c, "w2_after": d,
                   "beta_used": float(beta), "sliding": slide})
-# An oblique, fully 3-D pair case (not in validation.md), to exercise all components.
+# An oblique, fully 3-D pair case (not in docs/validation-cases.md), to exercise all components.
 r1, r2 = [F(0)] * 3, [F(3, 5), F(0), F(4, 5)]
 v1, v2 = [F(1, 3), F(-1, 4), F(1, 2)], [F(-1, 2), F(1, 5), F(-1, 3)]
 w1, w2 = [F(1, 2), F(-1), F(1, 4)], [F(-1, 3), F(1, 2), F(2)]
@@ -109,7 +109,7 @@ for e, mu, b0 in [(F(97, 100), F(15, 100), F(35, 100)), (F(97, 100), F(3), F(35,
 
 with open("collision_reference.json", "w") as f:
     json.dump({"source": "tests/data/make_collision_reference.py (independent of src/); "
-               "validation.md section C for the first 7 cases",
+               "docs/validation-cases.md section C for the first 7 cases",
                "conventions": "m = 1, radius 0.5, I = 0.4 m R^2; normal from j to i (pair), "
                "from wall to sphere (wall)", "cases": cases}, f, indent=1)
 print(f"wrote {len(cases)} cases")

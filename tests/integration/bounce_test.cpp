@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// A sphere bouncing on a floor under gravity (validation.md F1): exact flight times, rebound
+// A sphere bouncing on a floor under gravity (docs/validation-cases.md F1): exact flight times, rebound
 // heights falling by e^2 per bounce, and rest without an infinite cascade.
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Exact conservation (validation.md F3): event-driven dynamics has no integration error, so any
+// Exact conservation (docs/validation-cases.md F3): event-driven dynamics has no integration error, so any
 // drift beyond round-off signals a bug.
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The continuum solver core (issue #4, in progress): homogeneous cooling (validation.md G2),
+// The continuum solver core (issue #4, in progress): homogeneous cooling (docs/validation-cases.md G2),
 // the dilute inviscid shock tube against the exact Riemann solution, and exact conservation.
 #include <gtest/gtest.h>
 
@@ -159,7 +159,7 @@ TEST(Continuum, LinearSoundWaveConvergesAtSecondOrder) {
   EXPECT_LT(e128, 0.01);
 }
 
-// validation.md D2 in the continuum: uniform dilute elastic inviscid inflow at Mach 8 onto a 15
+// docs/validation-cases.md D2 in the continuum: uniform dilute elastic inviscid inflow at Mach 8 onto a 15
 // degree wedge (an immersed solid on the Cartesian grid, free-slip walls). The attached oblique
 // shock's angle, fitted 10-40 sigma below the tip, against theta-beta-M.
 TEST(Continuum, ObliqueShockOnImmersedWedge) {
@@ -208,7 +208,7 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
   EXPECT_EQ(s.positivity_fixes(), 0u);
 }
 
-// validation.md D1: a shock reflected from a wall brings gas arriving at u = (2 c1/(gamma+1))
+// docs/validation-cases.md D1: a shock reflected from a wall brings gas arriving at u = (2 c1/(gamma+1))
 // (M - 1/M) to rest; the shocked state obeys Rankine-Hugoniot at Mach M within 0.5 %.
 TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
   for (double M : {2.0, 3.0, 7.0}) {
@@ -365,7 +365,7 @@ TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
   }
 }
 
-// validation.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0 = 2.4): a
+// docs/validation-cases.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0 = 2.4): a
 // shock reflected from a wall. The dense Hugoniot is solved here independently of the solver
 // (bisection on the shocked density, with p = n T (1 + 4 nu g0_CS) and internal energy 3/2 n T
 // per unit volume, as for hard spheres): the solver's shocked plateau matches it within 0.5 %.
@@ -423,7 +423,7 @@ TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
   }
 }
 
-// validation.md D2 beyond detachment: at Mach 8 (gamma = 5/3) no attached shock exists on a
+// docs/validation-cases.md D2 beyond detachment: at Mach 8 (gamma = 5/3) no attached shock exists on a
 // wedge of half-angle 50 deg (detachment at 35.5 deg): a bow shock stands off ahead of the tip.
 // The stand-off (where the density on the centreline first reaches 1.5x the free stream) is more
 // than 2 sigma ahead of the tip; on the 15 deg wedge, with the same grid (1 sigma cells), it is
@@ -462,7 +462,7 @@ TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
   EXPECT_LT(standoff[1], 1.0);
 }
 
-// The wedge slip readings (physics.md 5.2) act with the right sign and strength on a viscous
+// The wedge slip readings (docs/theory.md 5.2) act with the right sign and strength on a viscous
 // Mach-2 flow onto a 20 deg wedge (elastic, nu ~ 0.01, 2 sigma cells). Mean downstream slip
 // speed u_t of the fluid cells next to the faces, 4-14 sigma below the tip:
 // - C (Navier slip) with a slip length of 0.3 sigma drags the layer: u_t below half of free slip;

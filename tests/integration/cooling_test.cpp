@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Homogeneous cooling (validation.md B1, B2).
+// Homogeneous cooling (docs/validation-cases.md B1, B2).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -44,9 +44,9 @@ std::pair<double, double> linfit(const std::vector<double>& x, const std::vector
 }  // namespace
 
 // B1. Smooth spheres, e = 0.95, phi = 0.05, N = 4000: L = 34.7 sigma is below L_c/2 = 35.7 sigma
-// (validation.md B: L_c = 34.5 lambda, lambda = 2.07 sigma), so the gas stays homogeneous.
+// (docs/validation-cases.md B: L_c = 34.5 lambda, lambda = 2.07 sigma), so the gas stays homogeneous.
 // T^(-1/2) is fitted as T0^(-1/2)(1 + t/t0) over 2 collisions per particle .. 3 t0; t0 must be
-// within 3 % of the Sonine-corrected Enskog value (the tolerance validation.md gives for phi <= 0.1).
+// within 3 % of the Sonine-corrected Enskog value (the tolerance docs/validation-cases.md gives for phi <= 0.1).
 TEST(Cooling, HaffLawSmoothSpheres) {
   const double phi = 0.05, e = 0.95;
   const double t0_theory = th::haff_t0(e, th::enskog_rate(phi, th::g0_hg(phi), 1.0), true);
@@ -78,14 +78,14 @@ progress = false
   EXPECT_LT(worst, 0.01);
   EXPECT_NEAR(rows.front().T_trans, 1.0, 1e-12);
   // B4: the inelastic virial pressure follows the Jenkins-Richman EOS Z = 1 + 2(1+e) phi g0
-  // within 2 % (validation.md B4; g0 of the cooling state differs slightly from equilibrium).
+  // within 2 % (docs/validation-cases.md B4; g0 of the cooling state differs slightly from equilibrium).
   const double z = last_summary()["compressibility_factor"];
   EXPECT_NEAR(z / (1 + 2 * (1 + e) * phi * th::g0_hg(phi)), 1.0, 0.02) << "Z = " << z;
 }
 
 // B2. Rough spheres with constant tangential restitution beta = 0.35 (mu huge, so every contact
 // sticks), e = 0.9. At phi = 0.02, N = 2916 (fcc 4 * 9^3) gives L = 42.4 sigma, about L_c/2 =
-// 41.8 sigma for this dissipation (lambda = 5.6 sigma, L_c = 14.9 lambda; validation.md B).
+// 41.8 sigma for this dissipation (lambda = 5.6 sigma, L_c = 14.9 lambda; docs/validation-cases.md B).
 TEST(Cooling, RoughSpheresAsymptoticRatioAndDecay) {
   const double phi = 0.02, e = 0.9, beta = 0.35;
   const auto c = th::rough_cooling(e, beta);
@@ -108,7 +108,7 @@ end_time = {}
 thermo_interval = 0.5
 progress = false
 )", phi, e, beta, 4 * t0_est));
-  // R(t) settles to R_inf (5 % tolerance, validation.md B2): mean over t in [1, 4] t0.
+  // R(t) settles to R_inf (5 % tolerance, docs/validation-cases.md B2): mean over t in [1, 4] t0.
   double rsum = 0;
   int rn = 0;
   std::vector<double> t, y;

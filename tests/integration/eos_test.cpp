@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Equation of state of elastic hard spheres (validation.md A1, A2) through the full `md` driver.
+// Equation of state of elastic hard spheres (docs/validation-cases.md A1, A2) through the full `md` driver.
 // Tolerances: |Z/Z_ref - 1| <= max(0.15 %, 3 block standard errors) against Hansen-Goos (the
 // reference is good to 1e-4), and max(0.3 %, 3 SE) against Carnahan-Starling (which itself is
 // off by up to 0.3 %). The collision-rate estimate of Z must agree with the virial one within 3

@@ -140,7 +140,7 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
 
 // The elastic hard-sphere reference (the paper's Fig. 2d): away from the tip the shock angle is
 // within 2 degrees of the gamma = 5/3 oblique-shock relation at the measured upstream Mach number
-// (physics.md 7.1, validation.md D2; the 2-degree band is the issue's, engineering judgement).
+// (docs/theory.md 7.1, docs/validation-cases.md D2; the 2-degree band is the issue's, engineering judgement).
 TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
   const auto cfg = load("wedge_elastic.toml", {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
   const auto s = wedge::run_wedge(cfg, {test::scratch("wedge-elastic"), true, false, {}});

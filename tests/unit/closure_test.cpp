@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Jenkins-Richman closures (issue #4) against validation.md G1-G2 and physics.md 3.2-3.4.
+// Jenkins-Richman closures (issue #4) against docs/validation-cases.md G1-G2 and docs/theory.md 3.2-3.4.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,7 +45,7 @@ TEST(Closure, DiluteLimitsAreChapmanEnskog) {
   }
 }
 
-// physics.md 3.3: set A's brackets are the e = 1 limit of Garzo-Dufty (at nu = 0.018: eta* =
+// docs/theory.md 3.3: set A's brackets are the e = 1 limit of Garzo-Dufty (at nu = 0.018: eta* =
 // 1.0173, kappa* = 1.0461 in units of the dilute values, Carnahan-Starling g0).
 TEST(Closure, GarzoDuftyReducesToSetAAtElasticLimit) {
   const double nu = 0.018, n = n_of(nu), T = 1.0;
@@ -60,7 +60,7 @@ TEST(Closure, GarzoDuftyReducesToSetAAtElasticLimit) {
   EXPECT_NEAR(b.mu_n, 0.0, 1e-12);  // the density-gradient heat flux vanishes at e = 1
 }
 
-// physics.md 3.4 table at nu = 0.018 (Carnahan-Starling g0), three printed digits.
+// docs/theory.md 3.4 table at nu = 0.018 (Carnahan-Starling g0), three printed digits.
 TEST(Closure, GarzoDuftyTable) {
   struct Row { double e, eta, kappa, mu, c; } rows[] = {{0.97, 1.028, 1.058, 0.033, -0.013},
                                                         {0.90, 1.054, 1.102, 0.120, -0.029}};
@@ -89,7 +89,7 @@ TEST(Closure, CoolingEqualsHaffRate) {
   }
 }
 
-// physics.md 3.2: Carnahan-Starling vs the Bougie form (nu_max = 0.65); derivatives by differences.
+// docs/theory.md 3.2: Carnahan-Starling vs the Bougie form (nu_max = 0.65); derivatives by differences.
 TEST(Closure, RadialDistributions) {
   const auto cs = RadialDistribution::carnahan_starling, bo = RadialDistribution::bougie;
   EXPECT_NEAR(g0(cs, 0.018), 1.0465, 1e-4);

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Walton's operator: golden outcomes computed independently (tests/data/collision_reference.json,
-// made by tests/data/make_collision_reference.py and checked there against validation.md C),
-// plus conservation laws and the energy-loss formula of physics.md 2.1 for random states.
+// made by tests/data/make_collision_reference.py and checked there against docs/validation-cases.md C),
+// plus conservation laws and the energy-loss formula of docs/theory.md 2.1 for random states.
 #include <gtest/gtest.h>
 
 #include "core/rng.hpp"
@@ -155,7 +155,7 @@ TEST(ContactLaw, SmoothLimitIsTextbookRule) {
 }
 
 // A sphere already rolling on a wall gets no further tangential impulse; a sliding one spins up
-// with omega_y > 0 when moving in +x on a floor (physics.md 2.2 sanity check).
+// with omega_y > 0 when moving in +x on a floor (docs/theory.md 2.2 sanity check).
 TEST(ContactLaw, RollingAndSpinSign) {
   ContactLaw law;
   law.e = 0.8;

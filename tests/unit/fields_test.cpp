@@ -55,7 +55,7 @@ TEST(Fields, KnownMomentsVolumeFractionAndPressure) {
               std::hypot(2.5, 0.5) / (std::sqrt(T3) * sound_speed_factor(nu, 1.0)), 1e-12);
 }
 
-// physics.md section 4 table: c/sqrt(T/m) for e = 0.97 with Carnahan-Starling (and validation.md D6).
+// docs/theory.md section 4 table: c/sqrt(T/m) for e = 0.97 with Carnahan-Starling (and docs/validation-cases.md D6).
 TEST(Fields, SoundSpeedFactorTable) {
   const double nu[] = {0.01, 0.018, 0.05, 0.10, 0.20, 0.30};
   const double c[] = {1.343, 1.386, 1.574, 1.923, 2.907, 4.517};

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Event-time prediction against brute force and against exact relations (validation.md F2).
+// Event-time prediction against brute force and against exact relations (docs/validation-cases.md F2).
 #include <gtest/gtest.h>
 
 #include "core/rng.hpp"

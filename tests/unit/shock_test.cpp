@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Oblique-shock relation against validation.md D2 (theta-beta-M, gamma = 5/3 and 1.4).
+// Oblique-shock relation against docs/validation-cases.md D2 (theta-beta-M, gamma = 5/3 and 1.4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,7 +19,7 @@ TEST(Shock, WeakObliqueShockAnglesMatchTables) {
       {12, 20, 28.396}, {12, 30, 44.249}, {7, 5, 12.297}, {12, 25, 35.845}};
   for (const auto& r : rows)
     EXPECT_NEAR(oblique_shock_beta(r.M, r.theta * kDeg, 5.0 / 3.0) / kDeg, r.beta, 6e-4) << r.M << " " << r.theta;
-  // gamma = 1.4 at M = 10 (validation.md D2 sanity values)
+  // gamma = 1.4 at M = 10 (docs/validation-cases.md D2 sanity values)
   const double t14[] = {10, 20, 30, 35, 40}, b14[] = {14.43, 25.82, 38.52, 45.58, 53.76};
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(oblique_shock_beta(10, t14[k] * kDeg, 1.4) / kDeg, b14[k], 6e-3);
 }
@@ -30,7 +30,7 @@ TEST(Shock, DetachmentAngles) {
   EXPECT_TRUE(std::isnan(oblique_shock_beta(10, 40 * kDeg, 5.0 / 3.0)));  // detached
 }
 
-TEST(Shock, RankineHugoniotTable) {  // validation.md D1, gamma = 5/3
+TEST(Shock, RankineHugoniotTable) {  // docs/validation-cases.md D1, gamma = 5/3
   struct Row { double M, rho, p, T, M2; } rows[] = {
       {2, 2.2857, 4.7500, 2.0781, 0.6070}, {3, 3.0000, 11.0000, 3.6667, 0.5222},
       {7, 3.7692, 61.000, 16.1837, 0.4616}, {10, 3.8835, 124.75, 32.1231, 0.4543},
@@ -44,7 +44,7 @@ TEST(Shock, RankineHugoniotTable) {  // validation.md D1, gamma = 5/3
   }
 }
 
-TEST(Shock, PrandtlMeyerTable) {  // validation.md D3, gamma = 5/3
+TEST(Shock, PrandtlMeyerTable) {  // docs/validation-cases.md D3, gamma = 5/3
   const double M[] = {2, 3, 5, 7, 8, 10, 12}, nu[] = {21.787, 38.942, 57.122, 66.009, 68.895, 73.008, 75.791};
   for (int k = 0; k < 7; ++k) {
     EXPECT_NEAR(prandtl_meyer(M[k], 5.0 / 3.0) / kDeg, nu[k], 6e-4);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The reference formulas reproduce the tables of validation.md (transcribed in
-// tests/data/theory_reference.json) to their printed precision.
+// The reference formulas reproduce the independently computed values of
+// tests/data/theory_reference.json (cases A1, A2, B1, B2, F1 of docs/validation-cases.md) to their
+// printed precision.
 #include <gtest/gtest.h>
 
 #include "md/theory.hpp"
