@@ -195,22 +195,17 @@ double residual_norm(Solver& s, const std::array<double, 4>& scale) {
   return std::sqrt(ss / (static_cast<double>(s.spec().nx) * s.spec().ny));
 }
 
-int implicit_ranks(bool distributed) {
+// MPI_Comm_size or MPI_Comm_rank of the world when the solve is distributed and MPI is up
+static int world_value(bool distributed, int (*query)(MPI_Comm, int*), int fallback) {
   int mpi_up = 0;
   MPI_Initialized(&mpi_up);
-  if (!distributed || !mpi_up) return 1;
-  int n = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &n);
-  return n;
+  if (!distributed || !mpi_up) return fallback;
+  int v = fallback;
+  query(MPI_COMM_WORLD, &v);
+  return v;
 }
-int implicit_rank(bool distributed) {
-  int mpi_up = 0;
-  MPI_Initialized(&mpi_up);
-  if (!distributed || !mpi_up) return 0;
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
+int implicit_ranks(bool distributed) { return world_value(distributed, MPI_Comm_size, 1); }
+int implicit_rank(bool distributed) { return world_value(distributed, MPI_Comm_rank, 0); }
 
 ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   ensure_petsc(opt.distributed);
@@ -447,7 +442,6 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     measure(norm, flux_change);
     if (st.iteration == 0) {
       st.residual0 = opt.reference_residual > 0 ? opt.reference_residual : norm > 0 ? norm : 1.0;
-      st.previous = 1.0;
     }
     st.residual = norm / st.residual0;
     st.mass_flux_change = flux_change;
@@ -598,15 +592,13 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       stop_if_nonfinite(fmt::format("at pseudo step {}", st.iteration).c_str());
       measure(norm, flux_change);
       const double rel = norm / st.residual0;
-      // 6. SER: the pseudo step grows as the residual falls; it shrinks when the update had to be
-      // limited or the residual jumped
+      // 6. the CFL ramp (see implicit.hpp): grow after a clean step, shrink after a bad one
       const double ratio = st.residual / std::max(rel, 1e-300);
       // (a few limited cells, in the wake or at the wedge's corners, do not hold the whole grid back)
       const bool many_limited = static_cast<double>(limited_all) > 0.01 * gs.nx * gs.ny;
       if (many_limited || ratio < 0.1) cfl = std::max(0.5 * cfl, 1e-3 * opt.cfl_start);
       else if (limited_all == 0 || ratio > 1) cfl = std::min(opt.cfl_max, cfl * opt.cfl_growth);
       else if (ratio < 0.7) cfl = std::max(0.7 * cfl, 1e-3 * opt.cfl_start);
-      st.previous = st.residual;
       st.residual = rel;
       st.mass_flux_change = flux_change;
       st.cfl = cfl;

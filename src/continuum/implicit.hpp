@@ -9,8 +9,9 @@
 ///     (D / cfl + J) dU = R(U),   D = diag(stiffness of each cell),   J = -dR/dU,
 /// with GMRES, then U += dU (limited per cell: n and T change by at most 30 % per step).
 /// The pseudo time step of each cell is cfl times its explicit limit (local time stepping), and
-/// cfl grows as the residual falls ("switched evolution relaxation": cfl_k = cfl_{k-1} times
-/// |R_{k-1}| / |R_k|, capped). J is the Jacobian of the *first-order* residual (piecewise-constant
+/// cfl is ramped: ×1.3 after a step that needed no limiting or lowered the residual, ×0.5 after
+/// a bad one (over 1 % of the cells limited, the residual up tenfold), ×0.7 after a limited step
+/// that raised it by over 40 %; a cell whose update was limited also halves its own step. J is the Jacobian of the *first-order* residual (piecewise-constant
 /// reconstruction, a 3 x 3 stencil), computed by coloured finite differences on the PETSc DMDA
 /// (9 colours x 4 variables), or of the full second-order residual (5 x 5 box, 25 colours); the
 /// first-order Jacobian is the usual preconditioning choice for MUSCL schemes and converges to
@@ -46,7 +47,6 @@ struct ImplicitStatus {
   int iteration = 0;              ///< pseudo steps taken (counted over resumes)
   double residual = 0;            ///< scaled 2-norm of dU/dt relative to `residual0`
   double residual0 = 0;           ///< the first iteration's scaled 2-norm (absolute)
-  double previous = 0;            ///< the last iteration's relative residual (SER)
   double mass_flux_change = 0;    ///< the paper's criterion at this iteration
   double cfl = 0;                 ///< the pseudo-time step in units of the explicit local limit
   int linear_iterations = 0;      ///< GMRES iterations of the last solve
@@ -87,7 +87,7 @@ struct ImplicitOptions {
   /// a coarse grid's solution measures from the uniform start's (`residual_norm`), so that every
   /// grid is held to the same absolute residual.
   double reference_residual = 0;
-  ImplicitStatus resume{};   ///< iteration, cfl, residual0 and previous of a checkpoint (iteration 0: fresh)
+  ImplicitStatus resume{};   ///< iteration, cfl, residual0, residual, damp, recent of a checkpoint (iteration 0: fresh)
   /// Called on rank 0 after every step; return false to stop (state kept).
   std::function<bool(const ImplicitStatus&)> on_iteration;
   /// Called on rank 0 every `checkpoint_every` steps (at the first step after that where a new

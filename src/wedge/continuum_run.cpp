@@ -181,7 +181,6 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     ck.status.iteration = static_cast<int>(f.read_attr_int64("/", "iteration"));
     ck.status.cfl = f.read_attr_double("/", "cfl");
     ck.status.residual0 = f.read_attr_double("/", "residual0");
-    ck.status.previous = f.read_attr_double("/", "previous");
     ck.status.residual = f.read_attr_double("/", "residual");
     ck.status.limited_cells = static_cast<std::uint64_t>(f.read_attr_int64("/", "limited_cells"));
     ck.status.linear_iterations_total = f.read_attr_int64("/", "linear_iterations_total");
@@ -395,7 +394,6 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         f.attr("/", "iteration", static_cast<std::int64_t>(cst.iteration));
         f.attr("/", "cfl", cst.cfl);
         f.attr("/", "residual0", cst.residual0);
-        f.attr("/", "previous", cst.previous);
         f.attr("/", "residual", cst.residual);
         f.attr("/", "limited_cells", static_cast<std::int64_t>(cst.limited_cells));
         f.attr("/", "linear_iterations_total", static_cast<std::int64_t>(cst.linear_iterations_total));
