@@ -364,18 +364,8 @@ double Solver::step(double dt_max) {
   if (dmax > 0) dt = std::min(dt, 0.2 * h * h / dmax);
   if (!(dt > 0) || !std::isfinite(dt)) {
     // name the first cell whose state is not finite and positive
-    for (int j = 0; j < spec_.ny; ++j)
-      for (int i = 0; i < spec_.nx; ++i) {
-        if (solid_[idx(i, j)]) continue;
-        const Primitive p = to_prim(U_[idx(i, j)]);
-        const char* bad = !(std::isfinite(p.n) && p.n > 0) ? "density"
-                        : !(std::isfinite(p.u) && std::isfinite(p.v)) ? "velocity"
-                        : !(std::isfinite(p.T) && p.T > 0) ? "temperature" : nullptr;
-        if (bad)
-          throw SimulationError(fmt::format("continuum diverged at t = {:.6g} tau: {} = (n {}, u {}, v {}, T {}) in "
-                                            "cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma", time_, bad, p.n, p.u,
-                                            p.v, p.T, i, j, xc(i), yc(j)));
-      }
+    const std::string bad = find_nonfinite(false);
+    if (!bad.empty()) throw SimulationError(fmt::format("continuum diverged at t = {:.6g} tau: {}", time_, bad));
     throw SimulationError(fmt::format("continuum: non-finite time step at t = {} (max wave speed {})", time_, smax));
   }
   const int nx = spec_.nx, ny = spec_.ny;
