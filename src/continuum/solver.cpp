@@ -9,6 +9,10 @@
 #include <limits>
 #include <numbers>
 
+#include "continuum/reconstruction.hpp"
+#include "continuum/riemann.hpp"
+#include "continuum/sources.hpp"
+#include "continuum/viscous.hpp"
 #include "core/error.hpp"
 
 #ifdef _OPENMP
@@ -17,12 +21,7 @@
 
 namespace granshock::continuum {
 
-namespace {
-constexpr double kPi = std::numbers::pi;
-double minmod(double a, double b) { return a * b <= 0 ? 0.0 : (std::abs(a) < std::abs(b) ? a : b); }
-}  // namespace
-
-Solver::Solver(SolverSpec spec) : spec_(spec) {
+Solver::Solver(SolverSpec spec) : spec_(spec), eos_{spec.mass, spec.diameter, spec.restitution, spec.g0} {
   if (spec_.nx < 1 || spec_.ny < 1 || !(spec_.dx > 0) || !(spec_.dy > 0))
     throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid", spec_.nx,
                                   spec_.ny, spec_.dx, spec_.dy));
@@ -56,32 +55,10 @@ Solver::Solver(SolverSpec spec) : spec_(spec) {
     }
 }
 
-double Solver::pressure(double n, double T) const {
-  const double nu = n * kPi * std::pow(spec_.diameter, 3) / 6.0;
-  return n * T * (1.0 + 2.0 * (1.0 + spec_.restitution) * nu * g0(spec_.g0, nu));
-}
-
-double Solver::sound_speed(double n, double T) const {
-  // docs/theory.md 4: c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2], Z = 1 + 2(1+e) nu g0
-  const double nu = n * kPi * std::pow(spec_.diameter, 3) / 6.0;
-  const double g = g0(spec_.g0, nu), dg = dg0_dnu(spec_.g0, nu), k = 2.0 * (1.0 + spec_.restitution);
-  const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
-  return std::sqrt(std::max(T, 0.0) / spec_.mass * (Z + nudZ + (2.0 / 3.0) * Z * Z));
-}
-
-Solver::Cons Solver::to_cons(const Primitive& p) const {
-  const double rho = spec_.mass * p.n;
-  return {rho, rho * p.u, rho * p.v, 0.5 * rho * (p.u * p.u + p.v * p.v) + 1.5 * p.n * p.T};
-}
-
-Primitive Solver::to_prim(const Cons& c) const {
-  Primitive p;
-  p.n = c[0] / spec_.mass;
-  p.u = c[1] / c[0];
-  p.v = c[2] / c[0];
-  p.T = (c[3] - 0.5 * (c[1] * c[1] + c[2] * c[2]) / c[0]) / (1.5 * p.n);
-  return p;
-}
+double Solver::pressure(double n, double T) const { return eos_.pressure(n, T); }
+double Solver::sound_speed(double n, double T) const { return eos_.sound_speed(n, T); }
+Solver::Cons Solver::to_cons(const Primitive& p) const { return continuum::to_cons(p, spec_.mass); }
+Primitive Solver::to_prim(const Cons& c) const { return continuum::to_prim(c, spec_.mass); }
 
 void Solver::set(int i, int j, const Primitive& p) { U_[idx(i, j)] = to_cons(p); }
 Primitive Solver::get(int i, int j) const { return to_prim(U_[idx(i, j)]); }
@@ -138,17 +115,96 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
     }
 }
 
+Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a, std::size_t b,
+                               std::size_t bb, int dir, std::size_t a_lo, std::size_t a_hi, std::size_t b_lo,
+                               std::size_t b_hi, double h_t, bool first_order, double& max_speed,
+                               double& max_diff) const {
+  const bool sa = solid_[a] != 0, sb = solid_[b] != 0;
+  const bool wall = sa || sb;
+  // 1. the two face states: against the immersed wall's mirror, a thermal wall's free-slip
+  //    mirror, the cell values (first order) or the MUSCL reconstruction
+  Primitive L, R;
+  std::pair<double, double> wn{0.0, 0.0};  // the immersed wall's normal at the fluid cell
+  const std::size_t f = sa ? b : a;        // the fluid cell of a wall face
+  if (wall) {
+    const auto [fx, fy] = centre_of(f);
+    wn = spec_.solid_normal(fx, fy);
+    const Primitive mq = mirror_state(P[f], wn.first, wn.second);
+    L = sa ? mq : P[f];
+    R = sa ? P[f] : mq;
+  } else if (thermal_[a] || thermal_[b]) {
+    // a thermal wall of the domain: exactly impermeable; the wall's velocity and temperature
+    // act through the viscous and heat fluxes below (ghost values)
+    const bool ghost_b = thermal_[b] != 0;
+    const Primitive& q = ghost_b ? P[a] : P[b];
+    Primitive mq = q;
+    if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
+    L = ghost_b ? q : mq;
+    R = ghost_b ? mq : q;
+  } else if (first_order || solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
+    L = P[a];  // first order next to a wall; the paper's central scheme uses the cell values
+    R = P[b];
+  } else {
+    L = muscl_face(P[aa], P[a], P[b], +1.0);
+    R = muscl_face(P[a], P[b], P[bb], -1.0);
+  }
+  // 2. the inviscid flux (riemann.hpp)
+  const FluxKind kind = spec_.scheme == SolverSpec::Scheme::paper ? FluxKind::central
+                      : spec_.riemann == SolverSpec::Riemann::hllc ? FluxKind::hllc : FluxKind::hlle;
+  Cons F = riemann_flux(kind, face_side(eos_, L, dir), face_side(eos_, R, dir), dir, max_speed);
+  if (wall) {
+    // 3. the immersed wall's heat sink and slip traction (immersed_wall.hpp); positive toward b:
+    //    heat into a solid b is +q, into a solid a is -q
+    const auto [nxs, nys] = wn;
+    const double surface = std::abs(dir == 0 ? nxs : nys);
+    const Primitive& q = P[f];
+    F[3] += (sa ? -1.0 : 1.0) * wall_heat_flux(spec_.wall_heat_coefficient, q, spec_.mass, surface);
+    if (spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(nxs) > 0.1) {
+      double tx = nys, ty = -nxs;  // tangent, pointing downstream
+      if (ty > 0) tx = -tx, ty = -ty;
+      const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
+      Transport t = transport_at(q);
+      damp_in_vacuum(t, q.n, spec_.vacuum_density);
+      const auto [fx, fy] = centre_of(f);
+      const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q, t.shear, un, ut,
+                                     spec_.solid_distance(fx, fy), std::min(spec_.dx, spec_.dy), max_diff);
+      // traction -tau t on the fluid; a fluid b gains +F, a fluid a -F
+      const double s = (sa ? 1.0 : -1.0) * surface;
+      F[1] += s * (-tau * tx);
+      F[2] += s * (-tau * ty);
+      F[3] += s * (-tau * ut);  // its power on the slipping fluid
+    }
+  } else if (spec_.viscous) {
+    // 4. viscous and heat fluxes (viscous.hpp) at the mean state of the two cells
+    const Primitive& pa = P[a];
+    const Primitive& pb = P[b];
+    const Primitive fs{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
+    Transport t = transport_at(fs);
+    damp_in_vacuum(t, fs.n, spec_.vacuum_density);
+    const double hn = dir == 0 ? spec_.dx : spec_.dy;
+    auto tang = [&](double Primitive::*m) {
+      return 0.25 * ((P[a_hi].*m - P[a_lo].*m) + (P[b_hi].*m - P[b_lo].*m)) / h_t;
+    };
+    const double dn_u = (pb.u - pa.u) / hn, dn_v = (pb.v - pa.v) / hn;
+    FaceGradient g;
+    g.dn_T = (pb.T - pa.T) / hn;
+    g.dn_n = (pb.n - pa.n) / hn;
+    if (dir == 0) { g.ux = dn_u; g.vx = dn_v; g.uy = tang(&Primitive::u); g.vy = tang(&Primitive::v); }
+    else { g.uy = dn_u; g.vy = dn_v; g.ux = tang(&Primitive::u); g.vx = tang(&Primitive::v); }
+    max_diff = std::max(max_diff, add_viscous_flux(F, dir, fs, t, g, spec_.mass));
+  }
+  return F;
+}
+
 void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out, double& max_diff_out,
                  bool first_order) const {
   const int nx = spec_.nx, ny = spec_.ny;
-  const double m = spec_.mass, sig = spec_.diameter;
-  max_speed_out = 0;
-  max_diff_out = 0;
   std::vector<Primitive>& P = prim_;
   P.resize(U.size());
   // Threads only pay on grids of some size: a parallel region costs microseconds, and with more
   // threads than free cores (ctest -j, MPI ranks) spinning threads cost far more.
   const bool par = static_cast<long>(nx) * ny >= 1024;
+  // 1. primitive states of every cell, ghosts included
 #pragma omp parallel for schedule(static) if (par)
   for (std::size_t k = 0; k < U.size(); ++k) {
     P[k] = to_prim(U[k]);
@@ -158,196 +214,22 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     if (!(P[k].T >= 1e-12)) P[k].T = std::isnan(P[k].T) ? P[k].T : 1e-12;
   }
   for (auto& r : R) r = {0, 0, 0, 0};
-  auto transport = [&](const Primitive& p) { return transport_at(p); };
-  // One face between cells a (left/below) and b, direction dir (0: x, 1: y); aa and bb are the
-  // next cells outward, for the limited slopes. Returns the flux through the face.
-  // face_flux is made per thread, each with its own running maxima of the wave speed and the
-  // diffusivity (combined afterwards: the result does not depend on the number of threads)
-  auto make_face_flux = [&](double& max_speed, double& max_diff) {
-  return [&](std::size_t aa, std::size_t a, std::size_t b, std::size_t bb, int dir,
-                       std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t) {
-    auto recon = [&](const Primitive& l, const Primitive& c, const Primitive& r, double sgn) {
-      Primitive q;
-      q.n = c.n + 0.5 * sgn * minmod(c.n - l.n, r.n - c.n);
-      q.u = c.u + 0.5 * sgn * minmod(c.u - l.u, r.u - c.u);
-      q.v = c.v + 0.5 * sgn * minmod(c.v - l.v, r.v - c.v);
-      q.T = c.T + 0.5 * sgn * minmod(c.T - l.T, r.T - c.T);
-      if (!(q.n > 0) || !(q.T > 0)) q = c;  // keep the face state physical
-      return q;
-    };
-    const bool sa = solid_[a] != 0, sb = solid_[b] != 0;
-    Primitive L, Rr;
-    double wall_heat = 0.0, wall_heat_sign = 0.0;
-    if (sa || sb) {
-      // wall face: the fluid cell's state against its mirror across the solid's surface
-      const std::size_t f = sa ? b : a;
-      const double fx = xc(static_cast<int>(f % (spec_.nx + 4)) - 2), fy = yc(static_cast<int>(f / (spec_.nx + 4)) - 2);
-      const auto [nxs, nys] = spec_.solid_normal(fx, fy);
-      Primitive q = P[f], mq = P[f];
-      const double un = q.u * nxs + q.v * nys;
-      mq.u = q.u - 2 * un * nxs;
-      mq.v = q.v - 2 * un * nys;
-      L = sa ? mq : q;
-      Rr = sa ? q : mq;
-      wall_heat = spec_.wall_heat_coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) /
-                  std::sqrt(spec_.mass) * std::abs(dir == 0 ? nxs : nys);
-      wall_heat_sign = sa ? -1.0 : 1.0;  // energy leaves the fluid through the face
-    } else if (thermal_[a] || thermal_[b]) {
-      // a thermal wall of the domain: the inviscid flux against the interior cell's free-slip
-      // mirror (exactly impermeable, no mass or energy crosses); the wall's velocity and
-      // temperature act through the viscous and heat fluxes below (ghost values)
-      const bool ghost_b = thermal_[b] != 0;
-      const Primitive& q = ghost_b ? P[a] : P[b];
-      Primitive mq = q;
-      if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
-      L = ghost_b ? q : mq;
-      Rr = ghost_b ? mq : q;
-    } else if (first_order || solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
-      L = P[a];  // first order next to a wall; the paper's central scheme uses the cell values
-      Rr = P[b];
-    } else {
-      L = recon(P[aa], P[a], P[b], +1.0);
-      Rr = recon(P[a], P[b], P[bb], -1.0);
-    }
-    auto phys = [&](const Primitive& q, Cons& F, double& un, double& c) {
-      const double p = pressure(q.n, q.T), rho = m * q.n;
-      un = dir == 0 ? q.u : q.v;
-      c = sound_speed(q.n, q.T);
-      const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
-      F = {rho * un, rho * q.u * un + (dir == 0 ? p : 0.0), rho * q.v * un + (dir == 1 ? p : 0.0), (E + p) * un};
-    };
-    Cons FL, FR;
-    double uL, cL, uR, cR;
-    phys(L, FL, uL, cL);
-    phys(Rr, FR, uR, cR);
-    const double sL = std::min(uL - cL, uR - cR), sR = std::max(uL + cL, uR + cR);
-    max_speed = std::max({max_speed, std::abs(sL), std::abs(sR)});
-    const Cons UL = to_cons(L), UR = to_cons(Rr);
-    Cons F;
-    if (spec_.scheme == SolverSpec::Scheme::paper) {
-      for (int k = 0; k < 4; ++k) F[k] = 0.5 * (FL[k] + FR[k]);  // central: (F_{i+1} - F_{i-1}) / 2h
-    } else {
-      if (sL >= 0) {
-        F = FL;
-      } else if (sR <= 0) {
-        F = FR;
-      } else if (spec_.riemann == SolverSpec::Riemann::hllc) {
-        // HLLC (Toro, Spruce & Speares 1994; Toro 2009 section 10.4): the contact and shear wave
-        // restored between the HLL waves, with the star speed from the two sides' pressures (any
-        // equation of state: p of the granular gas enters only through pL, pR)
-        const double rL = UL[0], rR = UR[0], pL = pressure(L.n, L.T), pR = pressure(Rr.n, Rr.T);
-        const double dL = rL * (sL - uL), dR = rR * (sR - uR);
-        const double sM = (pR - pL + uL * dL - uR * dR) / (dL - dR);
-        const bool left = sM >= 0;
-        const Cons& UK = left ? UL : UR;
-        const Cons& FK = left ? FL : FR;
-        const double sK = left ? sL : sR, uK = left ? uL : uR, pK = left ? pL : pR, rK = left ? rL : rR;
-        const double f = rK * (sK - uK) / (sK - sM);
-        Cons Us;
-        Us[0] = f;
-        Us[1] = f * (dir == 0 ? sM : UK[1] / rK);
-        Us[2] = f * (dir == 1 ? sM : UK[2] / rK);
-        Us[3] = f * (UK[3] / rK + (sM - uK) * (sM + pK / (rK * (sK - uK))));
-        for (int k = 0; k < 4; ++k) F[k] = FK[k] + sK * (Us[k] - UK[k]);
-      } else {
-        for (int k = 0; k < 4; ++k) F[k] = (sR * FL[k] - sL * FR[k] + sL * sR * (UR[k] - UL[k])) / (sR - sL);
-      }
-    }
-    // the face flux is positive toward b: heat into a solid b is +q, into a solid a is -q
-    F[3] += wall_heat_sign * wall_heat;
-    const std::size_t f_slip = sa ? b : a;
-    const double fx_slip = xc(static_cast<int>(f_slip % (spec_.nx + 4)) - 2),
-                 fy_slip = yc(static_cast<int>(f_slip / (spec_.nx + 4)) - 2);
-    const auto n_slip = (sa || sb) ? spec_.solid_normal(fx_slip, fy_slip) : std::pair{0.0, 0.0};
-    // the slip condition acts on faces the flow runs along (a downstream tangent exists); a
-    // horizontal face (the wedge's base, in the lee) stays free-slip
-    if ((sa || sb) && spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(n_slip.first) > 0.1) {
-      const std::size_t f = f_slip;
-      const Primitive& q = P[f];
-      const double fx = fx_slip, fy = fy_slip;
-      const auto [nxs, nys] = n_slip;
-      double tx = nys, ty = -nxs;  // tangent, pointing downstream
-      if (ty > 0) tx = -tx, ty = -ty;
-      const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
-      Transport t = transport(q);
-      if (q.n < spec_.vacuum_density) t.shear *= (q.n / spec_.vacuum_density) * (q.n / spec_.vacuum_density);
-      const double h = std::min(spec_.dx, spec_.dy);
-      double tau = 0;
-      switch (spec_.slip) {
-        case SolverSpec::Slip::A:
-          tau = t.shear * spec_.slip_ratio * un / std::max(spec_.solid_distance(fx, fy), 0.5 * h);
-          break;
-        case SolverSpec::Slip::B: {
-          const double eps = 0.01 * std::sqrt(std::max(q.T, 0.0) / m);
-          tau = spec_.slip_ratio * pressure(q.n, q.T) * ut / std::max(std::abs(ut), eps);
-          break;
-        }
-        case SolverSpec::Slip::C: {
-          const double nu = q.n * kPi * sig * sig * sig / 6.0;
-          const double l = spec_.slip_length > 0 ? spec_.slip_length
-                                                 : 1.0 / (std::sqrt(2.0) * kPi * q.n * sig * sig * g0(spec_.g0, nu));
-          tau = t.shear * ut / l;
-          max_diff = std::max(max_diff, t.shear * h / (m * q.n * l));  // explicit limit of the wall drag
-          break;
-        }
-        case SolverSpec::Slip::free: break;
-      }
-      // traction -tau t on the fluid per unit surface; this face carries |n_dir| of surface per
-      // unit face length; the flux is positive toward b, so a fluid b gains +F, a fluid a -F
-      const double s = (sa ? 1.0 : -1.0) * std::abs(dir == 0 ? nxs : nys);
-      F[1] += s * (-tau * tx);
-      F[2] += s * (-tau * ty);
-      F[3] += s * (-tau * ut);  // its power on the slipping fluid
-    }
-    if (spec_.viscous && !sa && !sb) {
-      const Primitive& pa = P[a];
-      const Primitive& pb = P[b];
-      Primitive f{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
-      Transport t = transport(f);
-      if (f.n < spec_.vacuum_density) {
-        const double r = f.n / spec_.vacuum_density, r2 = r * r;
-        t.shear *= r2; t.bulk *= r2; t.conductivity *= r2; t.mu_n *= r2;
-      }
-      const double hn = dir == 0 ? spec_.dx : spec_.dy;
-      // normal derivatives across the face, tangential ones averaged from both cells
-      const double dn_u = (pb.u - pa.u) / hn, dn_v = (pb.v - pa.v) / hn, dn_T = (pb.T - pa.T) / hn,
-                   dn_n = (pb.n - pa.n) / hn;
-      auto tang = [&](double Primitive::*q) {
-        return 0.25 * ((P[a_hi].*q - P[a_lo].*q) + (P[b_hi].*q - P[b_lo].*q)) / h_t;
-      };
-      double ux, uy, vx, vy;
-      if (dir == 0) { ux = dn_u; vx = dn_v; uy = tang(&Primitive::u); vy = tang(&Primitive::v); }
-      else { uy = dn_u; vy = dn_v; ux = tang(&Primitive::u); vx = tang(&Primitive::v); }
-      const double div = ux + vy;
-      const double txx = t.shear * (2 * ux - (2.0 / 3.0) * div) + t.bulk * div;
-      const double tyy = t.shear * (2 * vy - (2.0 / 3.0) * div) + t.bulk * div;
-      const double txy = t.shear * (uy + vx);
-      const double qn = -t.conductivity * dn_T - t.mu_n * dn_n;
-      if (dir == 0) {
-        F[1] -= txx; F[2] -= txy; F[3] += -(txx * f.u + txy * f.v) + qn;
-      } else {
-        F[1] -= txy; F[2] -= tyy; F[3] += -(txy * f.u + tyy * f.v) + qn;
-      }
-      const double rho = m * f.n;
-      max_diff = std::max({max_diff, ((4.0 / 3.0) * t.shear + t.bulk) / rho, t.conductivity / (1.5 * f.n)});
-    }
-    return F;
-  };
-  };
-  // y faces: face row r (0..ny) lies below cell row r; fluxes stored, then added in a fixed order
+  // 2. face fluxes: x faces added at once, y faces stored (face row r lies below cell row r) and
+  //    added in a fixed order; each thread keeps its own maxima of the wave speed and the
+  //    diffusivity (combined afterwards: the result does not depend on the number of threads)
   std::vector<Cons>& G = yflux_;
   G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{0, 0, 0, 0});
   double ms = 0, md = 0;
 #pragma omp parallel reduction(max : ms, md) if (par)
   {
     double ms_t = 0, md_t = 0;
-    auto face_flux = make_face_flux(ms_t, md_t);
 #pragma omp for schedule(static)
     for (int j = 0; j < ny; ++j)
       for (int i = -1; i < nx; ++i) {
         if (solid_[idx(i, j)] && solid_[idx(i + 1, j)]) continue;
-        const Cons F = face_flux(idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
-                                 idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy);
+        const Cons F = face_flux(P, idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
+                                 idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy, first_order, ms_t,
+                                 md_t);
         for (int k = 0; k < 4; ++k) {
           if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
           if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
@@ -358,9 +240,9 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       for (int j = -1; j < ny; ++j)
         for (int i = 0; i < nx; ++i) {
           if (solid_[idx(i, j)] && solid_[idx(i, j + 1)]) continue;
-          G[static_cast<std::size_t>(j + 1) * nx + i] = face_flux(idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1,
-                                                                  idx(i - 1, j), idx(i + 1, j), idx(i - 1, j + 1),
-                                                                  idx(i + 1, j + 1), spec_.dx);
+          G[static_cast<std::size_t>(j + 1) * nx + i] =
+              face_flux(P, idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j), idx(i + 1, j),
+                        idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx, first_order, ms_t, md_t);
         }
 #pragma omp for schedule(static)
       for (int j = 0; j < ny; ++j)
@@ -378,15 +260,10 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   }
   max_speed_out = ms;
   max_diff_out = md;
+  // 3. gravity (sources.hpp); cooling is added by the callers (split exactly, or as a source)
   if (spec_.gx != 0 || spec_.gy != 0)
     for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const Cons& c = U[idx(i, j)];
-        Cons& r = R[idx(i, j)];
-        r[1] += c[0] * spec_.gx;
-        r[2] += c[0] * spec_.gy;
-        r[3] += c[1] * spec_.gx + c[2] * spec_.gy;
-      }
+      for (int i = 0; i < nx; ++i) add_gravity(R[idx(i, j)], U[idx(i, j)], spec_.gx, spec_.gy);
 }
 
 double Solver::step(double dt_max) {
@@ -450,10 +327,7 @@ double Solver::step(double dt_max) {
       if (spec_.cooling && spec_.restitution < 1.0) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
         Primitive p = to_prim(U_[k]);
-        const Transport t = transport_at(p);
-        const double C = t.cooling / std::pow(p.T, 1.5);
-        const double s = std::sqrt(p.T) / (1.0 + C * dt * std::sqrt(p.T) / (3.0 * p.n));
-        p.T = s * s;
+        p.T = cooled_temperature(p.n, p.T, transport_at(p).cooling, dt);
         U_[k] = to_cons(p);
       }
     }
@@ -515,7 +389,7 @@ void Solver::evaluate_rates(bool first_order) {
 }
 
 Transport Solver::transport_at(const Primitive& p) const {
-  const double nu = p.n * kPi * std::pow(spec_.diameter, 3) / 6.0;
+  const double nu = eos_.volume_fraction(p.n);
   return spec_.transport_b ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu),
                                          spec_.mass, spec_.diameter)
                            : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass, spec_.diameter);
@@ -527,10 +401,7 @@ double Solver::stiffness(int i, int j) const {
   double rate = (std::abs(p.u) + c) / spec_.dx + (std::abs(p.v) + c) / spec_.dy;
   if (spec_.viscous) {
     Transport t = transport_at(p);
-    if (p.n < spec_.vacuum_density) {
-      const double r = p.n / spec_.vacuum_density, r2 = r * r;
-      t.shear *= r2; t.bulk *= r2; t.conductivity *= r2;
-    }
+    damp_in_vacuum(t, p.n, spec_.vacuum_density);
     const double D = std::max(((4.0 / 3.0) * t.shear + t.bulk) / (spec_.mass * p.n), t.conductivity / (1.5 * p.n));
     rate += 2 * D * (1 / (spec_.dx * spec_.dx) + 1 / (spec_.dy * spec_.dy));
   }

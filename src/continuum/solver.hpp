@@ -1,20 +1,20 @@
 // SPDX-License-Identifier: MIT
-/// @file The 2-D granular Navier-Stokes solver core (issue #4): conservative
-/// variables (mass density, momentum, total energy) of smooth inelastic spheres on a uniform
-/// Cartesian grid; MUSCL reconstruction (minmod, primitive variables) with HLLE fluxes using the
-/// granular equation-of-state sound speed; central viscous and heat fluxes; SSP-RK2; collisional
-/// cooling integrated exactly per cell (T stays positive); gravity as a source.
+/// @file The 2-D granular Navier-Stokes solver core (issue #4): conservative variables (mass
+/// density, momentum, total energy) of smooth inelastic spheres on a uniform Cartesian grid, two
+/// ghost layers per side. The residual (`rhs`) composes one method per file: reconstruction.hpp
+/// (MUSCL-minmod), riemann.hpp (HLLE, HLLC, central), viscous.hpp (stress and heat flux),
+/// immersed_wall.hpp (the wedge: mirror faces, heat sink, slip readings), sources.hpp (gravity,
+/// cooling), with eos.hpp's equation of state; each file states its method and references.
+/// Time stepping here: SSP-RK2 (or the paper's forward Euler) with cooling integrated exactly per
+/// cell; the implicit steady path is implicit.hpp. The `continuum` command is src/wedge/continuum_run.
 ///
 /// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, thermal wall
-/// (no-slip, isothermal) or inflow (fixed state); an immersed solid (the wedge) with slip
-/// readings and a wall heat sink; OpenMP over rows. The `continuum` command is
-/// src/wedge/continuum_run.
+/// (no-slip, isothermal), inflow (fixed state or profile) or exchange (MPI slabs); OpenMP over rows.
 ///
 /// REFERENCES
-/// - A. Harten, P. Lax & B. van Leer, SIAM Rev. 25, 35 (1983); B. Einfeldt, SIAM J. Numer. Anal.
-///   25, 294 (1988): HLLE.
-/// - E. F. Toro, M. Spruce & W. Speares, Shock Waves 4, 25 (1994): HLLC.
-/// - E. F. Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics (2009): MUSCL, SSP-RK2.
+/// - E. F. Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics (2009): MUSCL, SSP-RK2,
+///   the exact Riemann solver of `exact_riemann` (ch. 4).
+/// - S. Gottlieb, C.-W. Shu & E. Tadmor, SIAM Rev. 43, 89 (2001): SSP-RK2.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -24,6 +24,9 @@
 #include <vector>
 
 #include "continuum/closure.hpp"
+#include "continuum/eos.hpp"
+#include "continuum/immersed_wall.hpp"
+#include "continuum/state.hpp"
 
 namespace granshock::continuum {
 
@@ -33,10 +36,6 @@ namespace granshock::continuum {
 /// unused); exchange: ghost rows that belong to a neighbouring subdomain (the implicit solver's
 /// MPI slabs, y sides only): filled from outside with `set_cons`, never by the solver.
 enum class Boundary { periodic, outflow, wall, inflow, thermal_wall, exchange };
-
-struct Primitive {
-  double n = 1, u = 0, v = 0, T = 1;  ///< number density, velocity, temperature (energy units)
-};
 
 struct SolverSpec {
   int nx = 100, ny = 1;
@@ -84,7 +83,7 @@ struct SolverSpec {
   /// B: Coulomb-like tau_tn = slip_ratio * p * sign(u_t) (smoothed below 1 % of sqrt(T/m));
   /// C: Navier slip u_t = l d u_t/dn, tau_tn = eta u_t / l, l = slip_length (0: the mean free
   ///    path 1 / (sqrt(2) pi n sigma^2 g0) of the fluid cell).
-  enum class Slip { free, A, B, C };
+  using Slip = WallSlip;
   Slip slip = Slip::free;
   double slip_ratio = 1.0, slip_length = 0.0;
   /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2); 0: adiabatic.
@@ -123,7 +122,7 @@ class Solver {
   // ---- the steady-state interface (src/continuum/implicit.*): the same discretisation as a
   // residual of the conservative state, cell by cell; cells (i, j) with -2 <= i < nx + 2 and
   // -2 <= j < ny + 2 (ghosts included).
-  using Cons = std::array<double, 4>;  ///< rho, rho u, rho v, E (per unit area, reduced units)
+  using Cons = continuum::Cons;  ///< rho, rho u, rho v, E (per unit area, reduced units)
   Cons cons(int i, int j) const { return U_[idx(i, j)]; }
   void set_cons(int i, int j, const Cons& c) { U_[idx(i, j)] = c; }
   Cons to_cons(const Primitive& p) const;
@@ -147,10 +146,22 @@ class Solver {
   void fill_ghosts(std::vector<Cons>& U) const;
   void rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed, double& max_diff,
            bool first_order = false) const;
+  /// The flux through the face between cells a (left/below) and b along dir (0: x, 1: y), from
+  /// the primitive states P; aa and bb are the next cells outward (the limited slopes), a_lo ..
+  /// b_hi the cells beside a and b across the face (tangential derivatives), h_t their spacing.
+  /// Positive toward b. max_speed and max_diff take the face's wave speed and diffusivity.
+  Cons face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a, std::size_t b, std::size_t bb,
+                 int dir, std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t,
+                 bool first_order, double& max_speed, double& max_diff) const;
+  /// Centre of the cell at index k of the ghost layout.
+  std::pair<double, double> centre_of(std::size_t k) const {
+    return {xc(static_cast<int>(k % (spec_.nx + 4)) - 2), yc(static_cast<int>(k / (spec_.nx + 4)) - 2)};
+  }
   void check_finite_rates(const std::vector<Cons>* stage = nullptr) const;
   std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2); }
 
   SolverSpec spec_;
+  Eos eos_;
   std::vector<Cons> U_, U1_, R_;
   mutable std::vector<Primitive> prim_;  // rhs workspace: primitive states
   mutable std::vector<Cons> yflux_;      // rhs workspace: fluxes through the y faces

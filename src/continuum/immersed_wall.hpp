@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+/// @file The immersed solid (the wedge) and its wall laws (docs/theory.md 5.2).
+///
+/// Cells whose centre lies inside the solid are solid. A face between a fluid and a solid cell
+/// is a wall along the solid's true surface normal n (not the grid's staircase): its inviscid
+/// flux is that of the fluid state against its mirror image (normal velocity reversed), which
+/// makes it exactly impermeable. Three things act at such a face:
+/// - the wall heat flux C_w n T^{3/2} / sqrt(m) per unit surface into the solid (the paper's
+///   inelastic-wall sink, C_w = 0.2 measured from its MD);
+/// - a tangential traction -tau t per unit surface on the fluid (t the downstream tangent), from
+///   the slip reading (`WallSlip`), on faces the flow runs along (|n_x| > 0.1; the horizontal
+///   base in the lee stays free-slip), with its power tau u_t removed from the fluid's energy;
+/// - each face carries |n_dir| of surface per unit face length.
+///
+/// REFERENCES
+/// - Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002): the strain-rate-ratio slip and
+///   the heat-flux law with C_w = 0.2.
+/// - docs/theory.md 5.2: readings A, B and C of the paper's slip sentence.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "continuum/closure.hpp"
+#include "continuum/eos.hpp"
+#include "continuum/state.hpp"
+
+namespace granshock::continuum {
+
+/// The tangential condition (docs/theory.md 5.2; see SolverSpec::slip):
+/// free: tau = 0; A: tau = eta r u_n / d (strain-rate ratio r); B: tau = r p sign(u_t) (Coulomb
+/// stress ratio, smoothed below 1 % of sqrt(T/m)); C: Navier slip tau = eta u_t / l.
+enum class WallSlip { free, A, B, C };
+
+/// The fluid state's mirror image across a surface with unit normal (nx, ny).
+inline Primitive mirror_state(const Primitive& q, double nx, double ny) {
+  Primitive m = q;
+  const double un = q.u * nx + q.v * ny;
+  m.u = q.u - 2 * un * nx;
+  m.v = q.v - 2 * un * ny;
+  return m;
+}
+
+/// Heat into the solid through a face carrying `surface` of wall per unit face length.
+inline double wall_heat_flux(double coefficient, const Primitive& q, double mass, double surface) {
+  return coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) / std::sqrt(mass) * surface;
+}
+
+/// The slip law's wall shear stress tau at the fluid cell q (normal velocity un, downstream
+/// tangential ut, distance d from the surface, cell size h), with shear viscosity eta.
+/// max_diff takes the explicit step limit of the drag where the law has one (C).
+inline double slip_stress(WallSlip law, double ratio, double length, const Eos& eos, const Primitive& q, double eta,
+                          double un, double ut, double d, double h, double& max_diff) {
+  switch (law) {
+    case WallSlip::A: return eta * ratio * un / std::max(d, 0.5 * h);
+    case WallSlip::B: {
+      const double eps = 0.01 * std::sqrt(std::max(q.T, 0.0) / eos.mass);
+      return ratio * eos.pressure(q.n, q.T) * ut / std::max(std::abs(ut), eps);
+    }
+    case WallSlip::C: {
+      const double sig = eos.diameter;
+      const double l = length > 0 ? length
+                                  : 1.0 / (std::sqrt(2.0) * std::numbers::pi * q.n * sig * sig *
+                                           g0(eos.g0_form, eos.volume_fraction(q.n)));
+      max_diff = std::max(max_diff, eta * h / (eos.mass * q.n * l));
+      return eta * ut / l;
+    }
+    case WallSlip::free: break;
+  }
+  return 0.0;
+}
+
+}  // namespace granshock::continuum

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+/// @file The continuum's state of one cell, in the two forms the method uses: primitive
+/// (n, u, v, T) for reconstruction and the closures, conservative (rho, rho u, rho v, E) for the
+/// update. Reduced units; T in energy units (k_B = 1); E = rho |u|^2 / 2 + (3/2) n T, the
+/// translational energy of smooth spheres (docs/theory.md 3.1).
+#pragma once
+#include <array>
+
+namespace granshock::continuum {
+
+struct Primitive {
+  double n = 1, u = 0, v = 0, T = 1;  ///< number density, velocity, temperature (energy units)
+};
+
+using Cons = std::array<double, 4>;  ///< rho, rho u, rho v, E (per unit area, reduced units)
+
+inline Cons to_cons(const Primitive& p, double mass) {
+  const double rho = mass * p.n;
+  return {rho, rho * p.u, rho * p.v, 0.5 * rho * (p.u * p.u + p.v * p.v) + 1.5 * p.n * p.T};
+}
+
+inline Primitive to_prim(const Cons& c, double mass) {
+  Primitive p;
+  p.n = c[0] / mass;
+  p.u = c[1] / c[0];
+  p.v = c[2] / c[0];
+  p.T = (c[3] - 0.5 * (c[1] * c[1] + c[2] * c[2]) / c[0]) / (1.5 * p.n);
+  return p;
+}
+
+}  // namespace granshock::continuum
