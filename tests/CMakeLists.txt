@@ -86,6 +86,11 @@ add_test(NAME cli_usage_errors
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/usage-errors)
 set_tests_properties(cli_usage_errors PROPERTIES PASS_REGULAR_EXPRESSION "usage errors OK")
 
+# Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
+add_test(NAME cli_stalls_and_limits
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stalls_and_limits.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/stalls)
+
 # The Python API (pybind11 module + package) with pytest, Debian's interpreter.
 add_test(NAME python_api
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)

@@ -142,6 +142,21 @@ MdConfig parse_md_config(Config& cfg) {
   c.run.equilibration = run.get_double("equilibration_collisions_per_particle", 0.0, "-", 0.0);
   c.run.thermo_interval = run.get_double("thermo_interval", 0.0, "tau", 0.0);
   c.run.checkpoint_interval = run.get_double("checkpoint_interval", 0.0, "tau", 0.0);
+  // a collision-limited run needs collisions: at T = 0 without gravity none ever happens, and the
+  // thermo rows would pile up forever (issue #18 M9)
+  if (std::isinf(c.run.end_time) && !(c.initial.temperature > 0) && norm(sp.gravity) == 0.0 &&
+      c.initial.lattice != "snapshot" && c.initial.lattice != "explicit")
+    init.fail("temperature", "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
+              "no collision ever happens)", "0");
+  if (std::isfinite(c.run.end_time)) {
+    if (c.run.thermo_interval > 0 && c.run.end_time / c.run.thermo_interval > 1e6)
+      run.fail("thermo_interval", fmt::format("at most 1e6 thermo rows over end_time = {} tau (an interval of at "
+                                              "least {} tau, or 0 for end_time / 200)", c.run.end_time, c.run.end_time / 1e6),
+               fmt::format("{} tau: {:.3g} rows", c.run.thermo_interval, c.run.end_time / c.run.thermo_interval));
+    if (c.run.checkpoint_interval > 0 && c.run.end_time / c.run.checkpoint_interval > 1e5)
+      run.fail("checkpoint_interval", fmt::format("at most 1e5 checkpoints over end_time = {} tau (0 for none)", c.run.end_time),
+               fmt::format("{} tau: {:.3g} checkpoints", c.run.checkpoint_interval, c.run.end_time / c.run.checkpoint_interval));
+  }
   c.run.progress = run.get_bool("progress", true);
   c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
   if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};

@@ -74,6 +74,8 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   systems_.reserve(kSys);
   queue_.resize(kSys);
   grow(particles.size());
+  stall_limit_ = std::max<std::uint64_t>(1000000, 10 * particles.size());
+  slow_impact_ = 1e-6 * std::sqrt(norm(spec_.gravity) * spec_.diameter);
   for (const auto& p : particles) insert(p);
   stats_.inserted = 0;  // the initial state is not an insertion
   stats_.inserted_energy = 0.0;
@@ -86,6 +88,7 @@ void Engine::grow(std::size_t cap) {
   w_.resize(cap);
   id_.resize(cap);
   last_coll_.resize(cap, -kNever);
+  slow_walls_.resize(cap, 0);
   event_.resize(cap);
   cache_.resize(cap);
   cidx_.resize(cap);
@@ -218,19 +221,27 @@ std::int32_t Engine::insert(const ParticleState& p) {
   free_.pop_back();
   Vec3 r = p.r;
   const char* axis = "xyz";
+  if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w)) {
+    free_.push_back(s);
+    throw ConfigError(fmt::format("particle id {}: non-finite position or velocity", p.id));
+  }
   for (int k = 0; k < 3; ++k) {
     if (spec_.periodic[k]) {
-      while (r[k] < spec_.box_lo[k]) r[k] += L_[k];
-      while (r[k] >= spec_.box_hi[k]) r[k] -= L_[k];
+      // one wrap by the whole number of periods (a loop of r -= L never ends where r - L == r,
+      // issue #18 M8: a position of 1e17 sigma hung the run); fmod is exact
+      if (r[k] < spec_.box_lo[k]) r[k] += L_[k];  // the common case: one period out
+      else if (r[k] >= spec_.box_hi[k]) r[k] -= L_[k];
+      if (r[k] < spec_.box_lo[k] || r[k] >= spec_.box_hi[k]) {
+        double d = std::fmod(p.r[k] - spec_.box_lo[k], L_[k]);
+        if (d < 0) d += L_[k];
+        r[k] = spec_.box_lo[k] + d;
+        if (!(r[k] < spec_.box_hi[k])) r[k] = spec_.box_lo[k];  // d within round-off of L
+      }
     } else if (r[k] < spec_.box_lo[k] || r[k] > spec_.box_hi[k]) {
       free_.push_back(s);
       throw ConfigError(fmt::format("particle id {}: position {} = {} lies outside the box [{}, {}]",
                                     p.id, axis[k], r[k], spec_.box_lo[k], spec_.box_hi[k]));
     }
-  }
-  if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w)) {
-    free_.push_back(s);
-    throw ConfigError(fmt::format("particle id {}: non-finite position or velocity", p.id));
   }
   for (const auto& o : spec_.obstacles) {
     const double gap = std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o);
@@ -247,6 +258,7 @@ std::int32_t Engine::insert(const ParticleState& p) {
   id_[s] = p.id;
   ++body_[s].counter;  // invalidates any stale event that still names this slot's previous occupant
   last_coll_[s] = -kNever;
+  slow_walls_[s] = 0;
   active_[s] = 1;
   ++active_count_;
   cidx_[s] = {};
@@ -416,16 +428,20 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
   Body& bi = body_[i];
   Body& bj = body_[j];
   const Vec3 dr = min_image(bi.r - bj.r);
-  const Vec3 n = dr / norm(dr);
-  const double gn = dot(bi.v - bj.v, n);
-  if (!(gn < 0.0)) {  // grazing: round-off says they no longer approach; nothing to do
+  // the approach test is the predictor's own (scan_cell: dr . dv < 0 on the same positions), so
+  // that a pair found not approaching here is not predicted to collide again at once; the
+  // normalised gn of a nearly tangent pair could disagree in sign with it (issue #18 H2: an
+  // e = 0 run livelocked, the same pair 2000 times per step, the clock stopped)
+  if (!(dot(dr, bi.v - bj.v) < 0.0)) {  // grazing: round-off says they no longer approach; nothing to do
     ++stats_.grazing;
     predict_full(i);
     predict_full(j);
     return;
   }
+  const Vec3 n = dr / norm(dr);
+  const double gn = dot(bi.v - bj.v, n);
   const ContactLaw& law = spec_.pair_law;
-  double e = law.restitution(-gn);
+  double e = law.restitution(-std::min(gn, 0.0));
   if (spec_.tc_time > 0.0 &&
       (time_ - last_coll_[i] < spec_.tc_time || time_ - last_coll_[j] < spec_.tc_time))
     e = 1.0;
@@ -468,6 +484,17 @@ void Engine::do_wall(std::int32_t i, int w) {
     ++stats_.grazing;
     predict_full(i);
     return;
+  }
+  if (-gn < slow_impact_) {
+    if (++slow_walls_[i] > stall_limit_)
+      throw SimulationError(fmt::format(
+          "particle id {} came to rest on '{}' at t = {:.17g} tau: {} wall collisions in a row at impact speeds "
+          "below 1e-6 sqrt(g sigma) (last {:.3g} sigma/tau). A resting contact cannot be resolved by event-driven "
+          "dynamics: use a wall restitution > 0 with the TC model (collision.tc_time > 0), or a restitution_law that "
+          "tends to 1 at low speed",
+          id_[i], name_of(obs), time_, slow_walls_[i], -gn));
+  } else {
+    slow_walls_[i] = 0;
   }
   const ContactLaw& law = law_of(obs);
   double e = law.restitution(-gn);
@@ -559,8 +586,15 @@ void Engine::run_until(double t_end) {
       predict_full(i);
       continue;
     }
-    time_ = t;  // 3. advance the clock; particles catch up lazily
+    // 3. advance the clock (particles catch up lazily); the stall watchdog counts events that
+    //    leave it where it was
+    //    (or move it by less than 1e-12 of t: a ball coming to rest on a floor bounces ever
+    //    faster while the clock creeps forward by a few ulps)
+    if (t - time_ > 1e-12 * std::max(std::abs(time_), 1.0)) stalled_events_ = 0;
+    else if (++stalled_events_ > stall_limit_) report_stall(i, ev);
+    time_ = t;
     ++stats_.events;
+    if (heartbeat_ && (++heartbeat_count_ & 0xFFFF) == 0) heartbeat_(*this);
     const std::uint64_t collisions_before = stats_.pair_collisions;
     switch (ev.kind) {  // 4. apply, notify observers, re-predict the particles involved
       case EventKind::pair: do_pair(i, ev.partner); break;
@@ -579,6 +613,21 @@ void Engine::run_until(double t_end) {
     time_ = t_end;
   for (std::size_t s = 0; s < body_.size(); ++s)
     if (active_[s]) advance(static_cast<std::int32_t>(s), time_);
+}
+
+void Engine::report_stall(std::int32_t i, const Event& ev) const {
+  const char* what = ev.kind == EventKind::pair ? "pair collision" : ev.kind == EventKind::wall ? "wall collision"
+                                                                                                  : "cell crossing";
+  const std::string with = ev.kind == EventKind::pair  ? fmt::format(" with particle id {}", id_[ev.partner])
+                         : ev.kind == EventKind::wall ? fmt::format(" with '{}'", name_of(spec_.obstacles[ev.aux]))
+                                                      : std::string();
+  throw SimulationError(fmt::format(
+      "simulated time stopped advancing at t = {:.17g} tau: {} events in a row moved the clock by less than 1e-12 "
+      "of t, the last a {} of "
+      "particle id {}{} ({} pair collisions so far). This is inelastic collapse or a resting contact, which "
+      "event-driven dynamics cannot resolve: switch on the TC model (collision.tc_time > 0, Luding & McNamara 1998) "
+      "or use restitution_law = \"bizon\" (e -> 1 at low impact speed)",
+      time_, stalled_events_, what, id_[i], with, stats_.pair_collisions));
 }
 
 void Engine::sync_and_wrap(std::int32_t i) {
@@ -627,13 +676,16 @@ void Engine::renumber_and_resync(bool by_cell) {
   std::vector<Vec3> w(w_.size());
   std::vector<std::uint64_t> id(id_.size());
   std::vector<double> last(last_coll_.size(), -kNever);
+  std::vector<std::uint32_t> slow(slow_walls_.size(), 0);
   for (std::size_t k = 0; k < order.size(); ++k) {
     const auto old = order[k].second;
     body[k] = body_[old];
     w[k] = w_[old];
     id[k] = id_[old];
     last[k] = last_coll_[old];
+    slow[k] = slow_walls_[old];
   }
+  slow_walls_.swap(slow);
   body_.swap(body);
   w_.swap(w);
   id_.swap(id);

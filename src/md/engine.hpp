@@ -98,6 +98,14 @@ class Engine {
   void stop() { stop_requested_ = true; }
   /// Stop as soon as the pair-collision count reaches this value.
   void set_collision_limit(std::uint64_t n) { collision_limit_ = n; }
+  /// Called every 2^16 particle events from the loop, whatever simulated time does: progress on
+  /// a wall-clock basis (inelastic collapse or a dense system may advance simulated time slowly).
+  void set_heartbeat(Callback cb) { heartbeat_ = std::move(cb); }
+  /// The stall watchdog: this many consecutive particle events each advancing simulated time by
+  /// at most 1e-12 max(|t|, 1) tau stop the
+  /// run with a SimulationError naming the last particles and the time (inelastic collapse, a
+  /// resting contact). Default max(10^6, 10 N) at construction.
+  void set_stall_limit(std::uint64_t n) { stall_limit_ = n; }
 
   /// A periodic system event (sampling, checkpoint, audit): first at `first`, then every
   /// `period` (period <= 0: once). Callbacks with equal times run in the order added.
@@ -216,6 +224,13 @@ class Engine {
   Vec3 cell_size_;
   bool stop_requested_ = false;
   std::uint64_t collision_limit_ = UINT64_MAX;
+  std::uint64_t stall_limit_ = 1000000, stalled_events_ = 0, heartbeat_count_ = 0;
+  Callback heartbeat_;
+  /// per slot: consecutive wall collisions at impact speeds below slow_impact_ (a particle
+  /// "resting" on a wall under gravity bounces ever more often, issue #18 M12)
+  std::vector<std::uint32_t> slow_walls_;
+  double slow_impact_ = 0.0;
+  [[noreturn]] void report_stall(std::int32_t i, const Event& ev) const;
 
   // per particle (slot)
   std::vector<Body> body_;

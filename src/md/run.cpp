@@ -225,6 +225,13 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
 
   const double duration = auto_duration(cfg);
   const double thermo_dt = cfg.run.thermo_interval > 0 ? cfg.run.thermo_interval : duration / 200.0;
+  if (cfg.run.checkpoint_interval > 0 && duration / cfg.run.checkpoint_interval > 1e5)
+    throw ConfigError(fmt::format("run.checkpoint_interval: at most 1e5 checkpoints over the run's estimated {:.4g} "
+                                  "tau (0 for none), found {} tau", duration, cfg.run.checkpoint_interval));
+  if (duration / thermo_dt > 1e6)
+    throw ConfigError(fmt::format("run.thermo_interval: at most 1e6 thermo rows over the run's estimated {:.4g} tau "
+                                  "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
+                                  duration, duration / 1e6, thermo_dt));
   double max_overlap_seen = 0.0, max_balance_error = 0.0;
 
   auto sample = [&](Engine& e) {
@@ -250,6 +257,11 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     const double scale = std::max(std::abs(E0), 1e-300);
     max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / scale);
     rows.push_back(r);
+    // a collision-limited run whose collisions stopped (everything at rest) would add rows forever
+    if (rows.size() > 2000000)
+      throw SimulationError(fmt::format("2e6 thermo rows written by t = {:.6g} tau with {} of the {} pair collisions "
+                                        "asked for: the run is not approaching its end (particles at rest?)",
+                                        e.time(), st.pair_collisions, cfg.run.collisions_per_particle * N / 2.0));
   };
   // The virial starts exactly at the equilibration collision (engine-side), or at once.
   if (!opt.resume) {
@@ -280,14 +292,18 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const double progress_dt = thermo_dt / 4;
   const double progress_first =
       opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : engine.time();
-  engine.add_periodic(progress_first, progress_dt, [&](Engine& e) {
+  // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
+  // a dense system may advance simulated time slowly)
+  auto report = [&](Engine& e) {
     double f = -1;
     if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
     if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);
     const double el = std::max(progress.elapsed(), 1e-9);
     progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
                                    double(e.stats().pair_collisions), e.stats().events / el));
-  });
+  };
+  engine.add_periodic(progress_first, progress_dt, report);
+  engine.set_heartbeat(report);
 
   auto total_events = [](const EngineStats& x) { return x.events + x.stale_events + x.system_events; };
   const std::uint64_t events0 = total_events(engine.stats());

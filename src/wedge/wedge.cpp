@@ -134,6 +134,16 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.steady_tolerance = run.get_double("steady_tolerance", 0.03, "-", 0.0);
   c.progress = run.get_bool("progress", true);
   c.checkpoint_interval_s = run.get_double("checkpoint_interval", 1.0, "s", 0.0);
+  // counts that would make the run endless or its memory unbounded are refused up front
+  // (issue #18 M9: sample.interval = 1e-9 s ran forever)
+  const double span_s = c.warmup_time_s + c.window_s;
+  if (span_s / c.sample_interval_s > 1e7)
+    smp.fail("interval", fmt::format("at most 1e7 samples over warmup + window = {} s (an interval of at least {} s)",
+                                     span_s, span_s / 1e7),
+             fmt::format("{} s: {:.3g} samples", c.sample_interval_s, span_s / c.sample_interval_s));
+  if (c.checkpoint_interval_s > 0 && span_s / c.checkpoint_interval_s > 1e5)
+    run.fail("checkpoint_interval", fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
+             fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s, span_s / c.checkpoint_interval_s));
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
 
@@ -339,14 +349,17 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     }
   }, d.check_k);
   const double progress_dt = check_dt / 8;
-  engine.add_periodic(opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
-                      progress_dt, [&](md::Engine& e) {
+  // progress in simulated time and, through the heartbeat, in wall time (slow simulated time)
+  auto report = [&](md::Engine& e) {
     const double f = d.steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
                                        : 0.2 + 0.8 * (e.time() - d.steady_time) / window;
     progress.update(f, fmt::format("t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(),
                                    e.count(), (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
                                    d.steady_time < 0 ? " (warming up)" : ""));
-  });
+  };
+  engine.add_periodic(opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
+                      progress_dt, report);
+  engine.set_heartbeat(report);
   if (c.checkpoint_interval_s > 0) {
     const double cdt = c.to_tau(c.checkpoint_interval_s);
     engine.add_periodic(cdt, cdt, [&](md::Engine& e) {
