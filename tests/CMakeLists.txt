@@ -86,6 +86,12 @@ add_test(NAME cli_usage_errors
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/usage-errors)
 set_tests_properties(cli_usage_errors PROPERTIES PASS_REGULAR_EXPRESSION "usage errors OK")
 
+# A write that runs out of space is an error and replaces nothing (issue #18 H1)
+add_test(NAME cli_disk_full
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/disk-full)
+set_tests_properties(cli_disk_full PROPERTIES PASS_REGULAR_EXPRESSION "disk full OK")
+
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 add_test(NAME cli_stalls_and_limits
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stalls_and_limits.sh $<TARGET_FILE:granshock>

@@ -190,6 +190,7 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
             f.write("y", y, 1, "sigma");
             for (const auto& fd : cmp.fields) f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
             f.attr("/", "format", "granshock-compare-1");
+            f.close();  // checked: a failed final write is an error, not a rename
           }
           ap.commit();
         }

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "core/error.hpp"
+#include "core/h5.hpp"
 #include "granshock/version.hpp"
 #include "continuum/implicit.hpp"
 #include "parallel/parallel.hpp"
@@ -18,6 +19,7 @@ int run_main(int argc, char** argv);
 }
 
 int main(int argc, char** argv) {
+  granshock::h5::own_the_exit();
   granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
   const int rc = run_main(argc, argv);
   // An error on one rank of several: stop them all rather than leave the others waiting.

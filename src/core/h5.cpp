@@ -10,7 +10,6 @@ namespace {
 struct Silence {  // HDF5 prints its own error stack by default; we report our own messages.
   Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 };
-const Silence silence_once;
 
 struct Handle {
   hid_t id;
@@ -21,7 +20,15 @@ struct Handle {
 };
 }  // namespace
 
+void own_the_exit() {
+  // HDF5's exit hook closes what is still open, and crashes (1.10, SIGSEGV in H5F__close_cb) on
+  // a file whose final flush failed (a full disk). The executable closes every file itself,
+  // checked, so it turns the hook off; a library user (the Python module beside h5py) keeps it.
+  H5dont_atexit();
+}
+
 File::File(const std::string& path, Mode mode) : path_(path) {
+  static const Silence silence_once;
   if (mode == Mode::read) {
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
@@ -33,7 +40,19 @@ File::File(const std::string& path, Mode mode) : path_(path) {
 }
 
 File::~File() {
+  // unchecked (an exception is already on its way, or close() was not called); a second close
+  // of an id whose close failed crashes HDF5, so there is none
   if (id_ >= 0) H5Fclose(id_);
+}
+
+void File::close() {
+  if (id_ < 0) return;
+  const bool flushed = H5Fflush(id_, H5F_SCOPE_LOCAL) >= 0;
+  const bool closed = H5Fclose(id_) >= 0;
+  id_ = -1;
+  if (!flushed || !closed)
+    throw IoError(fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
+                              "nothing was renamed over an earlier result", path_));
 }
 
 void File::create_group(const std::string& name) {

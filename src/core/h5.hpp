@@ -12,11 +12,21 @@ namespace granshock::h5 {
 
 /// An open HDF5 file. Writing goes to `path` directly: use core/io.hpp's AtomicPath to write to a
 /// temporary file and rename it into place.
+/// For the executable only, first thing in main (before any other HDF5 call): HDF5's exit hook
+/// is not installed, because it crashes on a file whose last write failed (issue #18 H1); every
+/// file is closed by its owner, checked (`File::close`).
+void own_the_exit();
+
 class File {
  public:
   enum class Mode { read, truncate };
   File(const std::string& path, Mode mode);
+  /// Closes the file if `close()` was not called; a failure there cannot be reported, so every
+  /// writer calls `close()` before it commits the file (AtomicPath).
   ~File();
+  /// Flush and close, checked: IoError naming the file if HDF5 cannot write its last buffers
+  /// (a full disk, a file-size limit). Afterwards the object holds no file.
+  void close();
   File(const File&) = delete;
   File& operator=(const File&) = delete;
 

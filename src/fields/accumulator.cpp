@@ -219,6 +219,7 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         f.attr("raw", "pressure_unit", p.pressure_unit);
         if (p.sigma_m > 0) f.attr("raw", "sigma_m", p.sigma_m);
       }
+      f.close();  // checked: a failed final write is an error, not a rename
     }
     ap.commit();
   }

@@ -101,6 +101,7 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
         t.push_back(x);
     f.write("thermo", t, 11);
     f.attr("thermo", "columns", kThermoHeader);
+    f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }
@@ -190,6 +191,7 @@ void write_snapshot(const fs::path& path, const Engine& engine, const MdConfig& 
     h5::File f(ap.str(), h5::File::Mode::truncate);
     write_header(f, engine, cfg, "granshock-snapshot-1");
     write_particles(f, engine);
+    f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }

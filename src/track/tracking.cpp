@@ -148,6 +148,7 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.attr("/", "calibration", t.calibration_toml);
     f.attr("/", "coordinates", "x_px along image columns, y_px along rows, origin at the centre of the first pixel; "
                                "x, y in sigma from the calibration origin, y up");
+    f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }

@@ -531,6 +531,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         f.attr("/", "residual_evaluations", static_cast<std::int64_t>(cst.residual_evaluations));
         f.attr("/", "residuals", residuals);
         f.attr("/", "levels", level_log.dump());
+        f.close();  // checked: a failed final write is an error, not a rename
       }
       ap.commit();
     };

@@ -91,6 +91,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
       f.attr("/", "format", "granshock-truth-1");
       f.attr("/", "frame_interval_s", opt.frame_interval_s);
       f.attr("/", "calibration", cam.cal.toml());
+      f.close();  // checked: a failed final write is an error, not a rename
     }
     ap.commit();
   }

@@ -201,6 +201,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
+    f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }
@@ -403,6 +404,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       md::write_particles(f, engine);
       f.write("box/lo", std::vector<double>{sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, 1, "sigma");
       f.write("box/hi", std::vector<double>{sp.box_hi.x, sp.box_hi.y, sp.box_hi.z}, 1, "sigma");
+      f.close();  // checked: a failed final write is an error, not a rename
     }
     ap.commit();
   }
