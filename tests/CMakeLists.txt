@@ -92,6 +92,12 @@ add_test(NAME cli_disk_full
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/disk-full)
 set_tests_properties(cli_disk_full PROPERTIES PASS_REGULAR_EXPRESSION "disk full OK")
 
+# A resume continues the checkpointed system or nothing (issue #18 H6, H7, M1, M3)
+add_test(NAME cli_resume_checks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_checks.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/resume-checks)
+set_tests_properties(cli_resume_checks PROPERTIES PASS_REGULAR_EXPRESSION "resume checks OK")
+
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 add_test(NAME cli_stalls_and_limits
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stalls_and_limits.sh $<TARGET_FILE:granshock>

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -324,6 +325,78 @@ std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view 
   }
   record(key, std::move(rec), unit);
   return out;
+}
+
+namespace {
+void flatten(const toml::table& t, const std::string& prefix, std::map<std::string, std::string>& out) {
+  for (const auto& [k, node] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const auto* sub = node.as_table()) {
+      flatten(*sub, key, out);
+    } else if (const auto* arr = node.as_array(); arr && arr->is_array_of_tables()) {
+      for (std::size_t n = 0; n < arr->size(); ++n) flatten(*arr->get(n)->as_table(), key + "." + std::to_string(n), out);
+    } else {
+      std::ostringstream ss;
+      node.visit([&](const auto& v) {
+        if constexpr (toml::is_floating_point<decltype(v)>) ss << fmt::format("{}", v.get());  // shortest form
+        else ss << v;
+      });
+      out[key] = ss.str();
+    }
+  }
+}
+
+std::map<std::string, std::string> flat_toml(const std::string& text, const char* which) {
+  std::map<std::string, std::string> m;
+  try {
+    flatten(toml::parse(text), "", m);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("the {} config is not valid TOML: {}", which, e.description()));
+  }
+  return m;
+}
+}  // namespace
+
+std::vector<ConfigChange> config_changes(const std::string& before_toml, const std::string& after_toml) {
+  const auto a = flat_toml(before_toml, "checkpointed"), b = flat_toml(after_toml, "current");
+  std::vector<ConfigChange> out;
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) out.push_back({k, v, "(absent)"});
+    else if (it->second != v) out.push_back({k, v, it->second});
+  }
+  for (const auto& [k, v] : b)
+    if (!a.count(k)) out.push_back({k, "(absent)", v});
+  std::sort(out.begin(), out.end(), [](const ConfigChange& x, const ConfigChange& y) { return x.key < y.key; });
+  return out;
+}
+
+std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml, const std::string& now_toml,
+                                              const std::vector<std::string>& safe, const std::string& what) {
+  auto is_safe = [&](const std::string& key) {
+    for (const auto& s : safe) {
+      if (s == key) return true;
+      if (s.size() > 2 && s.ends_with(".*") && key.rfind(s.substr(0, s.size() - 1), 0) == 0) return true;
+    }
+    return false;
+  };
+  std::vector<ConfigChange> ok;
+  std::string refused;
+  for (const auto& c : config_changes(checkpoint_toml, now_toml)) {
+    if (is_safe(c.key)) {
+      ok.push_back(c);
+    } else {
+      refused += fmt::format("{}{} = {} in the checkpoint, {} now", refused.empty() ? "" : "; ", c.key, c.before, c.after);
+    }
+  }
+  if (!refused.empty()) {
+    std::string allowed;
+    for (const auto& s : safe) allowed += (allowed.empty() ? "" : ", ") + s;
+    throw ConfigError(fmt::format("--resume refused: {} was written with another physics or sampling ({}). A resume "
+                                  "may change only {}; start a new run for the rest",
+                                  what, refused, allowed.empty() ? "nothing" : allowed));
+  }
+  return ok;
 }
 
 }  // namespace granshock

@@ -97,4 +97,17 @@ class Config {
   std::map<std::string, std::string> units_;
 };
 
+/// One key whose value differs between two effective configs (flattened: "run.end_time",
+/// arrays of tables as "walls.0.restitution"); a missing side is "(absent)".
+struct ConfigChange {
+  std::string key, before, after;
+};
+/// The keys that differ between two TOML texts, in key order. ConfigError if either is not TOML.
+std::vector<ConfigChange> config_changes(const std::string& before_toml, const std::string& after_toml);
+/// A resume may change only the keys in `safe` (exact keys, or "section.*"): any other change
+/// would mix two physics in one result, so it is refused with a ConfigError listing each change
+/// (`what` names the checkpoint). Returns the safe changes made.
+std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml, const std::string& now_toml,
+                                              const std::vector<std::string>& safe, const std::string& what);
+
 }  // namespace granshock

@@ -50,7 +50,13 @@ void File::close() {
   const bool flushed = H5Fflush(id_, H5F_SCOPE_LOCAL) >= 0;
   const bool closed = H5Fclose(id_) >= 0;
   id_ = -1;
-  if (!flushed || !closed)
+  // and the file as written opens: a file whose last writes failed (truncated) is refused
+  bool readable = false;
+  if (flushed && closed) {
+    const hid_t f = H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    readable = f >= 0 && H5Fclose(f) >= 0;
+  }
+  if (!readable)
     throw IoError(fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
                               "nothing was renamed over an earlier result", path_));
 }

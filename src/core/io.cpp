@@ -1,11 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "core/io.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
-
-#include <fcntl.h>
-#include <hdf5.h>
 
 #include <cerrno>
 #include <cstring>
@@ -15,16 +13,6 @@
 #include "core/error.hpp"
 
 namespace granshock {
-
-namespace {
-bool h5_readable(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  if (H5Fis_hdf5(path.c_str()) <= 0) return false;
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return false;
-  return H5Fclose(f) >= 0;
-}
-}  // namespace
 
 AtomicPath::AtomicPath(std::filesystem::path target) : target_(std::move(target)) {
   tmp_ = target_;
@@ -49,10 +37,6 @@ void AtomicPath::commit() {
     ::close(fd);
     if (rc != 0) throw IoError(fmt::format("cannot sync '{}': {}", tmp_.string(), std::strerror(err)));
   }
-  // an HDF5 file is checked by opening it: a file whose last writes failed (truncated) is refused
-  if (target_.extension() == ".h5" && !h5_readable(tmp_.string()))
-    throw IoError(fmt::format("'{}' is not a readable HDF5 file after writing (disk full?); '{}' was left as it was",
-                              tmp_.string(), target_.string()));
   std::error_code ec;
   std::filesystem::rename(tmp_, target_, ec);
   if (ec)

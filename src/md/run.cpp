@@ -200,22 +200,42 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   fs::create_directories(opt.out);
   const fs::path ckpt = opt.out / "checkpoint.h5";
-  write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
 
   Loaded L;
   if (opt.resume) {
     if (!fs::exists(ckpt))
       throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
+    // only the stopping rule and the bookkeeping may change: anything else would continue
+    // another system (issue #18 H6: particles.count = 500 squeezed 4000 particles into 1/8)
+    check_resume_config(h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
+                        cfg.effective_toml, {"meta.*", "run.end_time", "run.collisions_per_particle",
+                                             "run.checkpoint_interval", "run.progress"},
+                        ckpt.string());
     L = load_state(ckpt, true);
   } else if (cfg.initial.lattice == "snapshot") {
     L = load_state(cfg.initial.snapshot, false);
   } else {
     L.particles = initial_particles(cfg);
   }
+  write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
   Engine engine(cfg.spec, L.particles, L.time);
   engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
   const std::size_t N = engine.count();
+  if (opt.resume && fs::exists(opt.out / "summary.json")) {
+    // a finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
+    // rewrote every output)
+    const bool by_time = std::isfinite(cfg.run.end_time) && engine.time() >= cfg.run.end_time;
+    const bool by_collisions = std::isfinite(cfg.run.collisions_per_particle) &&
+                               static_cast<double>(engine.stats().pair_collisions) >=
+                                   std::ceil(cfg.run.collisions_per_particle * N / 2.0);
+    if (by_time || by_collisions) {
+      if (!opt.quiet)
+        fmt::print(stderr, "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing to resume\n",
+                   opt.out.string(), engine.time(), engine.stats().pair_collisions);
+      return nlohmann::json::parse(read_text(opt.out / "summary.json"));
+    }
+  }
   std::vector<ThermoRow> rows = L.rows;
   Schedule sch = L.sch;
   const double E0 = opt.resume && !rows.empty() ? rows.front().energy : engine.mechanical_energy();

@@ -176,6 +176,7 @@ struct DriverState {
   double inflow_next = 0, steady_time = -1, last_count = -1, last_out_rate = -1;
   std::uint64_t last_out = 0, in0 = 0, out0 = 0, coll0 = 0;
   double samples = 0, count_sum = 0, max_overlap = 0;
+  bool finished = false;  ///< the run's end state (the final checkpoint)
 };
 
 void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
@@ -193,7 +194,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     auto ai = [&](const char* n, std::uint64_t v) { f.attr("driver", n, static_cast<std::int64_t>(v)); };
     ai("inflow_k", d.inflow_k); ai("inflow_rejected", d.inflow_rejected); ai("check_k", d.check_k);
     ai("sample_k", d.sample_k); ai("checkpoint_k", d.checkpoint_k); ai("last_out", d.last_out);
-    ai("in0", d.in0); ai("out0", d.out0); ai("coll0", d.coll0);
+    ai("in0", d.in0); ai("out0", d.out0); ai("coll0", d.coll0); ai("finished", d.finished ? 1 : 0);
     for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next}, {"steady_time", d.steady_time},
                         {"last_count", d.last_count}, {"last_out_rate", d.last_out_rate},
                         {"samples", d.samples}, {"count_sum", d.count_sum}, {"max_overlap", d.max_overlap}})
@@ -216,6 +217,11 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
   d.inflow_next = gd("inflow_next"); d.steady_time = gd("steady_time"); d.last_count = gd("last_count");
   d.last_out_rate = gd("last_out_rate"); d.samples = gd("samples"); d.count_sum = gd("count_sum");
   d.max_overlap = gd("max_overlap");
+  try {
+    d.finished = f.read_attr_int64("driver", "finished") != 0;
+  } catch (const IoError&) {
+    d.finished = false;  // a checkpoint written before the final one existed
+  }
   const auto raw = f.read_double("driver/accumulator");
   const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size())
@@ -236,6 +242,11 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   fs::create_directories(opt.out);
   const fs::path ckpt = opt.out / "checkpoint.h5";
+  if (opt.resume && fs::exists(ckpt))
+    // the averages so far were taken with the checkpoint's physics, sampling and window (its
+    // blocks are fractions of the window): none of that may change (issue #18 H7, M3)
+    check_resume_config(h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
+                        c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
   write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
   const md::SystemSpec& sp = c.spec;
   const double R = 0.5;
@@ -370,10 +381,22 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     }, d.checkpoint_k);
   }
   if (opt.resume && d.steady_time >= 0) engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
+  if (opt.resume && d.finished && fs::exists(opt.out / "summary.json")) {
+    // a finished run stays as it is: a resume would rewrite its outputs (issue #18 M3)
+    if (!opt.quiet)
+      fmt::print(stderr, "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",
+                 opt.out.string(), d.samples * c.sample_interval_s);
+    return nlohmann::json::parse(read_text(opt.out / "summary.json"));
+  }
   const auto loop_start = std::chrono::steady_clock::now();
   engine.run_until(warmup_max + window + 2 * check_dt);
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
+  if (c.checkpoint_interval_s > 0) {
+    // the final checkpoint: the run's end state, marked finished (a later resume is a no-op)
+    d.finished = true;
+    write_wedge_checkpoint(ckpt, engine, c, d, acc);
+  }
   const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
   const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0, inflow_rejected = d.inflow_rejected;
 
@@ -526,7 +549,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["max_overlap"] = max_overlap;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml", "checkpoint.h5"};
+  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml"};
+  if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
   null_non_finite(out);  // NaN is not JSON: write null
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());

@@ -96,3 +96,32 @@ TEST(Config, WallsArray) {
   auto msg = error_of(std::string(kBox) + "[[walls]]\nnormal=[0,0,0]\n");
   EXPECT_NE(msg.find("walls[0].normal"), std::string::npos) << msg;
 }
+
+// The resume check compares flattened keys: a changed value (also inside an array of tables),
+// an added and a removed key are each found; numbers compare by value, not by spelling; a key
+// on the safe list (exact or "section.*") passes, any other change is refused naming it.
+TEST(Config, ResumeChangesAreFoundAndRefused) {
+  const std::string a = "[run]\nseed = 1\nend_time = 2.0\n[[walls]]\nrestitution = 0.9\n[meta]\nnote = \"x\"\n";
+  const std::string b = "[run]\nseed = 1\nend_time = 3.0\nextra = true\n[[walls]]\nrestitution = 0.8\n"
+                        "[meta]\nnote = \"y\"\n";
+  const auto ch = config_changes(a, b);
+  ASSERT_EQ(ch.size(), 4u);
+  EXPECT_EQ(ch[0].key, "meta.note");
+  EXPECT_EQ(ch[1].key, "run.end_time");
+  EXPECT_EQ(ch[1].before, "2");
+  EXPECT_EQ(ch[1].after, "3");
+  EXPECT_EQ(ch[2].key, "run.extra");
+  EXPECT_EQ(ch[2].before, "(absent)");
+  EXPECT_EQ(ch[3].key, "walls.0.restitution");
+  EXPECT_TRUE(config_changes(a, "[run]\nseed = 1\nend_time = 2.00\n[[walls]]\nrestitution = 9e-1\n[meta]\nnote = \"x\"\n")
+                  .empty());
+  try {
+    check_resume_config(a, b, {"meta.*", "run.end_time", "run.extra"}, "ck.h5");
+    FAIL() << "a changed wall restitution was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("walls.0.restitution = 0.9 in the checkpoint, 0.8 now"), std::string::npos) << what;
+    EXPECT_EQ(what.find("run.end_time ="), std::string::npos) << what;
+  }
+  EXPECT_EQ(check_resume_config(a, b, {"meta.*", "run.*", "walls.*"}, "ck.h5").size(), 4u);
+}
