@@ -5,7 +5,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+
+#include <unistd.h>
 
 #include "commands.hpp"
 #include "core/error.hpp"
@@ -18,7 +22,22 @@ namespace {
 int run_main(int argc, char** argv);
 }
 
+// OpenMP threads wait passively (sleep) at barriers unless the user chose a policy: libgomp's
+// default spinning costs a busy machine far more than the second thread gains (the 4 sigma paper
+// case beside one busy process: 27.4 s with 2 spinning threads, 14.2 s passive, 13.7 s on one
+// thread; idle: 8.0 s spinning, 8.8 s passive; bench/RESULTS.md). libgomp reads OMP_WAIT_POLICY
+// once, while the program loads, so the variable is set and the program executed again (same
+// pid, same arguments; under mpirun too). Not under valgrind (it would not follow the exec).
+void openmp_waits_passively(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY")) return;
+  const char* preload = std::getenv("LD_PRELOAD");
+  if (preload && std::strstr(preload, "vgpreload")) return;
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  execv("/proc/self/exe", argv);  // returns only if it failed: run on with libgomp's default
+}
+
 int main(int argc, char** argv) {
+  openmp_waits_passively(argv);
   granshock::h5::own_the_exit();
   granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
   const int rc = run_main(argc, argv);
