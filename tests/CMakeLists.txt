@@ -37,7 +37,7 @@ set_tests_properties(cli_missing_config PROPERTIES PASS_REGULAR_EXPRESSION "conf
 add_test(NAME cli_box_quick
   COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml --quiet
           --set particles.count=500 --set run.collisions_per_particle=20
-          --set run.equilibration_collisions_per_particle=5 --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
+          --set run.equilibration_collisions_per_particle=5 --force --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
 set_tests_properties(cli_box_quick PROPERTIES PASS_REGULAR_EXPRESSION "500 particles, 5000 collisions")
 
 # Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
@@ -97,6 +97,18 @@ add_test(NAME cli_resume_checks
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_checks.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/resume-checks)
 set_tests_properties(cli_resume_checks PROPERTIES PASS_REGULAR_EXPRESSION "resume checks OK")
+
+# One run per directory, finished runs kept unless --force, stale temporaries cleaned (issue #18)
+add_test(NAME cli_run_directory
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/run-directory)
+set_tests_properties(cli_run_directory PROPERTIES PASS_REGULAR_EXPRESSION "run directory OK")
+
+# kill -9 at 10 seeded moments each, box and wedge: identical results, no temporary files (issue #18)
+add_test(NAME cli_kill_campaign
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_campaign.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/kill-campaign)
+set_tests_properties(cli_kill_campaign PROPERTIES PASS_REGULAR_EXPRESSION "kill campaign OK")
 
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 add_test(NAME cli_stalls_and_limits

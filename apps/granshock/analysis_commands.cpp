@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/run_dir.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
 #include "fields/analysis.hpp"
@@ -264,7 +265,7 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 namespace granshock::app {
 
 void add_continuum_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false; };
+  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false, force = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("continuum", "Jenkins-Richman granular Navier-Stokes on the wedge, to steady state");
   c->add_option("config", o->config, "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)");
@@ -272,6 +273,7 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
   c->add_option("--out", o->out, "Output directory");
   c->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
+  c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
       const bool resume = !o->resume.empty();
@@ -283,6 +285,8 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
         o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
         o->out = o->resume;
       }
+      if (parallel::rank() == 0)  // one claim for all ranks of a distributed solve
+        claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));

@@ -10,8 +10,10 @@
 #include "commands.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/run_dir.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
+#include "parallel/parallel.hpp"
 #include "wedge/continuum_run.hpp"
 #include "wedge/ensemble.hpp"
 #include "wedge/wedge.hpp"
@@ -22,7 +24,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
   struct Opts {
     std::string config, out, resume;
     std::vector<std::string> sets;
-    bool quiet = false, resume_ensemble = false;
+    bool quiet = false, resume_ensemble = false, force = false;
     int replicas = 0;
   };
   auto o = std::make_shared<Opts>();
@@ -32,6 +34,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
   md->add_option("--out", o->out, "Output directory");
   md->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5");
   md->add_flag("--quiet", o->quiet, "No progress line");
+  md->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   md->add_option("--replicas", o->replicas, "Run K independent replicas (seeds from run.seed and the replica index) "
                                             "into DIR/replica-K/ and merge their fields exactly into DIR/fields.h5; "
                                             "spread over the ranks under mpirun");
@@ -41,6 +44,12 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       if (o->replicas != 0) {
         if (!o->resume.empty()) throw ConfigError("--replicas: use --resume-replicas to continue a replica set");
         if (o->config.empty() || o->out.empty()) throw ConfigError("md --replicas: give a config file and --out DIR");
+        if (o->replicas < 1 || o->replicas > 100000)
+          throw ConfigError(fmt::format("--replicas: expected 1 to 100000 replicas, found {}", o->replicas));
+        if (parallel::rank() == 0)  // one claim for all ranks
+          claim_run_directory(o->out, o->resume_ensemble ? RunDirMode::resume
+                                      : o->force         ? RunDirMode::force
+                                                         : RunDirMode::fresh);
         const auto s = wedge::run_replicas({o->config, o->sets, o->out, o->quiet, o->resume_ensemble}, o->replicas);
         if (!s.empty())
           fmt::print("granshock md --replicas: {} replicas on {} rank(s) in {:.1f} s; merged fields in {}/fields.h5\n",
@@ -60,6 +69,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       }
       if (cfg_path.empty()) throw ConfigError("md: give a config file (or --resume DIR)");
       if (out.empty()) throw ConfigError("md: --out DIR is required");
+      claim_run_directory(out, !o->resume.empty() ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
       Config cfg = Config::load(cfg_path, o->sets);
       if (wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config (it has a [continuum] table): run it with granshock "

@@ -91,11 +91,16 @@ Config Config::load(const std::string& path, const std::vector<std::string>& ove
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))  // an ifstream opens a directory and reads nothing
     throw IoError(fmt::format("config file '{}': is a directory, expected a TOML file", path));
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("config file '{}': cannot be opened", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse(ss.str(), path, overrides);
+  // a config is a few kB: read at most 16 MB (`md /dev/zero` read forever)
+  constexpr std::size_t kMax = 16u << 20;
+  std::string text(kMax + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  const auto got = static_cast<std::size_t>(in.gcount());
+  if (got > kMax) throw IoError(fmt::format("config file '{}': more than 16 MB, not a config", path));
+  text.resize(got);
+  return parse(text, path, overrides);
 }
 
 Section Config::section(std::string_view name) {

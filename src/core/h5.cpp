@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/resources.hpp"
 
 namespace granshock::h5 {
 namespace {
@@ -158,6 +159,14 @@ hid_t File::open_dataset(const std::string& name, std::size_t cols, std::size_t*
                               path_, name, nd, nd == 2 ? dims[1] : 1, cols));
   }
   *rows = dims[0];
+  // a crafted file may declare any size: refuse what cannot fit before allocating it
+  try {
+    require_memory(8.0 * static_cast<double>(dims[0]) * static_cast<double>(nd == 2 ? dims[1] : 1),
+                   fmt::format("dataset '{}' of '{}' ({} x {} values)", name, path_, dims[0], nd == 2 ? dims[1] : 1));
+  } catch (const ConfigError& e) {
+    H5Dclose(ds);
+    throw IoError(e.what());
+  }
   return ds;
 }
 

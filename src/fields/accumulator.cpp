@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/resources.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
 
@@ -28,6 +29,11 @@ Accumulator::Accumulator(Grid2D grid, int blocks, Kernel kernel, double width)
   if (blocks < 1) throw ConfigError("fields: at least one averaging block is needed");
   if (kernel != Kernel::bin && !(width > 0))
     throw ConfigError("fields: a Gaussian or Lucy kernel needs a positive width [sigma]");
+  // the sums, their per-block copies and the finished fields: about 4x the sums, measured (2.3 kB
+  // per bin with 10 blocks at sample.bin = 0.25); refuse what cannot fit (issue #18 M10)
+  require_memory(4.0 * 8.0 * blocks * kQuantities * static_cast<double>(grid.nx) * grid.ny,
+                 fmt::format("a fields grid of {} x {} bins ({} x {} sigma) with {} blocks", grid.nx, grid.ny, grid.dx,
+                             grid.dy, blocks));
   sums_.assign(static_cast<std::size_t>(blocks) * kQuantities * grid.size(), 0.0);
   samples_.assign(blocks, 0.0);
   times_.assign(blocks, 0.0);

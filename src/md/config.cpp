@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/resources.hpp"
 
 namespace granshock::md {
 
@@ -81,6 +82,8 @@ MdConfig parse_md_config(Config& cfg) {
   const std::int64_t default_count =
       c.initial.lattice == "explicit" ? static_cast<std::int64_t>(c.initial.positions.size()) : 0;
   c.count = p.get_int("count", default_count, 0, 100000000);
+  // about 640 B of engine state per particle (bench/RESULTS.md, issue #16), plus the outputs
+  require_memory(1000.0 * static_cast<double>(c.count), fmt::format("particles.count = {}", c.count));
   if (c.initial.lattice == "explicit" && c.count != default_count)
     p.fail("count", fmt::format("{} (the number of initial.positions)", default_count),
            std::to_string(c.count));

@@ -222,6 +222,15 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
   const std::size_t N = engine.count();
+  if (!opt.resume && (cfg.initial.lattice == "explicit" || cfg.initial.lattice == "snapshot")) {
+    // a given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
+    // snapshot of another box, were accepted and ran with overlapping pairs)
+    const double overlap = engine.max_overlap();
+    if (overlap > 1e-9)
+      throw ConfigError(fmt::format("initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
+                                    "sigma; a hard-sphere start needs every pair at least one diameter apart",
+                                    cfg.initial.lattice == "explicit" ? "positions" : "snapshot", overlap));
+  }
   if (opt.resume && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
     // rewrote every output)
@@ -255,6 +264,11 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                                   "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
                                   duration, duration / 1e6, thermo_dt));
   double max_overlap_seen = 0.0, max_balance_error = 0.0;
+  // the audits cover the whole run: a resume starts from the rows it restored (issue #18 M2)
+  for (const ThermoRow& r : rows) {
+    max_overlap_seen = std::max(max_overlap_seen, r.overlap);
+    max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / std::max(std::abs(E0), 1e-300));
+  }
 
   auto sample = [&](Engine& e) {
     const EngineStats& st = e.stats();

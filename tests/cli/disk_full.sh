@@ -3,21 +3,22 @@
 # returns EFBIG as on a full disk) is an error, exit 2, naming the file; nothing is renamed over
 # the previous good result, no temporary file is left, and there is no crash at exit (issue #18
 # H1: exit 139, unreadable snapshot.h5 under its final name, summary.json claiming success).
+# The rerun replaces the earlier run on purpose (--force), so its summary.json (the manifest of a
+# complete run) is gone at once: the directory no longer claims a complete run.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
 ARGS=(md "$SRC/configs/box.toml" --set run.collisions_per_particle=20 --quiet --out "$OUT/run")
 "$GS" "${ARGS[@]}" > /dev/null
 before=$(md5sum < "$OUT/run/snapshot.h5")
-summary_before=$(md5sum < "$OUT/run/summary.json")
 size=$(stat -c %s "$OUT/run/snapshot.h5")
 [ "$size" -gt 200000 ] || { echo "FAIL: the snapshot ($size bytes) is too small for a 150 KiB limit to cut it"; exit 1; }
 rc=0
-(trap '' XFSZ; ulimit -f 150; exec "$GS" "${ARGS[@]}") > /dev/null 2> "$OUT/err.txt" || rc=$?
+(trap '' XFSZ; ulimit -f 150; exec "$GS" "${ARGS[@]}" --force) > /dev/null 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] || { echo "FAIL: the run out of space exited $rc (expected 2)"; cat "$OUT/err.txt"; exit 1; }
 grep -Eq "snapshot.h5.tmp.[0-9]+.: (cannot write dataset|HDF5 could not write the file out)" "$OUT/err.txt" || { echo "FAIL: no message naming the failed write:"; cat "$OUT/err.txt"; exit 1; }
 [ "$(md5sum < "$OUT/run/snapshot.h5")" = "$before" ] || { echo "FAIL: the good snapshot.h5 was replaced"; exit 1; }
-[ "$(md5sum < "$OUT/run/summary.json")" = "$summary_before" ] || { echo "FAIL: summary.json was rewritten by the failed run"; exit 1; }
+[ ! -f "$OUT/run/summary.json" ] || { echo "FAIL: summary.json claims a complete run after the failed rerun"; exit 1; }
 left=$(find "$OUT/run" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary files left"; exit 1; }
 /usr/bin/python3 -c "import h5py,sys; h5py.File(sys.argv[1])['particles']" "$OUT/run/snapshot.h5"

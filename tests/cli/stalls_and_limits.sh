@@ -6,11 +6,13 @@ set -uo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
 fail=0
+n=0
 # expect CODE PATTERN -- ARGS: run granshock md ARGS (60 s at most), check the exit code and stderr
 expect() {
   local code=$1 pattern=$2; shift 3
   local rc=0
-  timeout 60 "$GS" md "$@" --out "$OUT/run" --quiet > "$OUT/stdout.txt" 2> "$OUT/stderr.txt" || rc=$?
+  n=$((n + 1))
+  timeout 60 "$GS" md "$@" --out "$OUT/run$n" --quiet > "$OUT/stdout.txt" 2> "$OUT/stderr.txt" || rc=$?
   if [ "$rc" -ne "$code" ]; then
     echo "FAIL: md $* exited $rc (expected $code)"; cat "$OUT/stderr.txt"; fail=1
   elif [ -n "$pattern" ] && ! grep -q -- "$pattern" "$OUT/stderr.txt"; then
@@ -22,7 +24,7 @@ expect() {
 C="$SRC/configs"
 # H2: perfectly inelastic grains (e = 0) used to livelock in the grazing branch; now it runs
 expect 0 "" -- "$C/box.toml" --set collision.restitution=0 --set particles.count=2000 --set run.collisions_per_particle=100
-grep -q '"collisions_total": 100000,' "$OUT/run/summary.json" || { echo "FAIL: e = 0 run did not do its 100000 collisions"; fail=1; }
+grep -q '"collisions_total": 100000,' "$OUT/run1/summary.json" || { echo "FAIL: e = 0 run did not do its 100000 collisions"; fail=1; }
 # H3: inelastic collapse (Haff gas at e = 0.1; a ball coming to rest on a floor without the TC
 # model) stops with the stall watchdog's message instead of freezing simulated time
 expect 2 "simulated time stopped advancing" -- "$C/haff.toml" --set collision.restitution=0.1
@@ -39,4 +41,12 @@ expect 2 "run.checkpoint_interval" -- "$C/box.toml" --set run.end_time=10 --set 
 expect 2 "run.checkpoint_interval" -- "$C/box.toml" --set run.checkpoint_interval=1e-9
 expect 2 "sample.interval" -- "$C/paper/wedge.toml" --set sample.interval=1e-9
 expect 2 "run.checkpoint_interval" -- "$C/paper/wedge.toml" --set run.checkpoint_interval=1e-9
+# M10: what cannot fit in memory is refused before it is allocated (the wedge case under a 4 GB
+# address-space limit, so that a regression fails here instead of exhausting the machine)
+expect 2 "particles.count = 100000000 needs about" -- "$C/box.toml" --set particles.count=100000000
+( ulimit -v 4000000; expect 2 "needs about" -- "$C/paper/wedge.toml" --set sample.bin=0.05 ) || fail=1
+expect 2 "more than 16 MB, not a config" -- /dev/zero
+# M11: a given start must be a hard-sphere state
+expect 2 "initial particles overlap" -- "$C/bounce.toml" --set 'initial.positions=[[2,2,1.5],[2.5,2,1.5]]' \
+  --set 'initial.velocities=[[0,0,0],[0,0,0]]'
 exit $fail

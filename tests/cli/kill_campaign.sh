@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# kill -9 campaign (issue #18): a box run and a wedge run are each killed at 10 pseudo-random
+# moments (a fixed seed, so the campaign is the same every time) and continued with --resume (or
+# started again where no checkpoint existed yet); every kill is proven (the process was alive
+# when SIGKILL was sent). The finished runs must equal the uninterrupted ones bit for bit (every
+# dataset of snapshot.h5 and fields.h5, thermo.csv, the physics entries of summary.json) and no
+# temporary file may be left.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3; KILLS=${4:-10}
+rm -rf "$OUT"; mkdir -p "$OUT"
+RANDOM=1983
+campaign() {  # campaign NAME SECONDS ARGS...: the reference, then the killed-and-resumed run
+  local name=$1 span=$2; shift 2
+  "$GS" md "$@" --quiet --out "$OUT/$name-ref" > /dev/null
+  local dir="$OUT/$name-run" kills=0 starts=0
+  while [ ! -f "$dir/summary.json" ]; do
+    if [ -f "$dir/checkpoint.h5" ]; then
+      "$GS" md --resume "$dir" --quiet > /dev/null 2> "$OUT/err.txt" &
+    else
+      "$GS" md "$@" --quiet --out "$dir" > /dev/null 2> "$OUT/err.txt" &
+    fi
+    local pid=$!
+    starts=$((starts + 1))
+    if [ "$kills" -lt "$KILLS" ]; then
+      # a delay in [0.05, span] s, from the seeded generator
+      sleep "$(awk -v r=$RANDOM -v s="$span" 'BEGIN { printf "%.3f", 0.05 + s * r / 32767 }')"
+      if kill -9 $pid 2> /dev/null; then kills=$((kills + 1)); fi
+    fi
+    local rc=0; wait $pid 2> /dev/null || rc=$?
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 137 ]; then echo "FAIL: $name exited $rc"; cat "$OUT/err.txt"; exit 1; fi
+    [ "$starts" -lt 200 ] || { echo "FAIL: $name did not finish in 200 starts"; exit 1; }
+  done
+  [ "$kills" -eq "$KILLS" ] || { echo "FAIL: only $kills of $KILLS kills of $name hit a running process"; exit 1; }
+  local left; left=$(find "$dir" -name '*.tmp.*' | wc -l)
+  [ "$left" -eq 0 ] || { echo "FAIL: $left temporary files left in $name"; exit 1; }
+  /usr/bin/python3 - "$OUT/$name-ref" "$dir" << 'PY'
+import h5py, json, numpy as np, os, sys
+ref, run = sys.argv[1], sys.argv[2]
+for f in ("snapshot.h5", "fields.h5"):
+    if not os.path.exists(f"{ref}/{f}"):
+        continue
+    a, b = h5py.File(f"{ref}/{f}"), h5py.File(f"{run}/{f}")
+    def cmp(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            x, y = obj[()], b[name][()]
+            same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
+            assert same, f"{f}:{name} differs after the kill campaign"
+    a.visititems(cmp)
+if os.path.exists(f"{ref}/thermo.csv"):
+    assert open(f"{ref}/thermo.csv").read() == open(f"{run}/thermo.csv").read(), "thermo.csv differs"
+sa, sb = json.load(open(f"{ref}/summary.json")), json.load(open(f"{run}/summary.json"))
+skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "events", "stale", "system", "resumed")
+for k, v in sa.items():
+    if isinstance(v, (int, float)) and not any(s in k for s in skip):
+        assert k in sb and (v == sb[k] or (v != v and sb[k] != sb[k])), f"summary {k}: {v} vs {sb.get(k)}"
+PY
+  echo "ok: $name identical after $kills kills ($starts starts)"
+}
+campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=200 \
+  --set run.checkpoint_interval=5 --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
+campaign wedge 0.5 "$SRC/configs/paper/wedge.toml" --set sample.window=4.0 --set run.warmup_time=0.5 \
+  --set run.checkpoint_interval=0.25
+echo "kill campaign OK"
