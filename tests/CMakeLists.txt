@@ -138,6 +138,10 @@ add_test(NAME fuzz_frame_readers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz 20)
 set_tests_properties(fuzz_frame_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
+add_test(NAME fuzz_config_parser
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${CMAKE_BINARY_DIR}/test-out/fuzz-config 20 config)
+set_tests_properties(fuzz_config_parser PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
 
 # Replicas and sweeps under mpirun -n 2 (issue #7); needs Open MPI (scripts/install-deps.sh).
 add_test(NAME cli_mpi_ensemble
