@@ -82,7 +82,10 @@ Config Config::parse(std::string_view text, const std::string& source_name,
                                   e.source().begin.line, e.source().begin.column,
                                   e.description()));
   }
-  for (const auto& ov : overrides) apply_override(*c.src_, ov, source_name);
+  for (const auto& ov : overrides) {
+    apply_override(*c.src_, ov, source_name);
+    c.overridden_.insert(ov.substr(0, ov.find('=')));
+  }
   return c;
 }
 
@@ -153,12 +156,44 @@ void Config::check_unknown() const {
   };
   walk(walk, *src_, "");
   if (unknown.empty()) return;
-  std::string known;
-  for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-  std::string list;
-  for (const auto& u : unknown) list += (list.empty() ? "'" : ", '") + u + "'";
-  throw ConfigError(fmt::format("{}: unknown config key(s) {}. Known keys: {}. See docs/config.md.",
-                                source_, list, known));
+  // one line per unknown key: where it came from, the nearest known key, the keys of its table
+  auto distance = [](const std::string& a, const std::string& b) {  // Levenshtein
+    std::vector<std::size_t> d(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t prev = d[0];
+      d[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t cur = d[j];
+        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        prev = cur;
+      }
+    }
+    return d[b.size()];
+  };
+  auto table_of = [](const std::string& key) {
+    const auto dot = key.rfind('.');
+    return dot == std::string::npos ? std::string() : key.substr(0, dot);
+  };
+  std::string text;
+  for (const auto& u : unknown) {
+    std::string best;
+    std::size_t best_d = 4;  // at most 3 edits away
+    std::string siblings;
+    for (const auto& k : used_) {
+      const std::size_t dk = distance(u, k);
+      if (dk < best_d) best_d = dk, best = k;
+      if (table_of(k) == table_of(u)) siblings += (siblings.empty() ? "" : ", ") + k.substr(table_of(k).empty() ? 0 : table_of(k).size() + 1);
+    }
+    bool from_set = false;  // the key itself, or a table that only a --set key created
+    for (const auto& o : overridden_) from_set = from_set || o == u || o.rfind(u + ".", 0) == 0;
+    text += fmt::format("{}unknown config key '{}'{}{}", text.empty() ? "" : "; ", u,
+                        from_set ? " (from --set)" : fmt::format(" (in {})", source_),
+                        best.empty() ? "" : fmt::format(", did you mean '{}'?", best));
+    if (!siblings.empty() && best.empty())
+      text += fmt::format(" [{}] takes: {}", table_of(u), siblings);
+  }
+  throw ConfigError(text + " (docs/config.md lists every key)");
 }
 
 std::string Config::effective_toml() const {

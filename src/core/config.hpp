@@ -94,6 +94,7 @@ class Config {
   std::unique_ptr<toml::table> src_ = std::make_unique<toml::table>();
   std::unique_ptr<toml::table> eff_ = std::make_unique<toml::table>();
   std::set<std::string> used_;
+  std::set<std::string> overridden_;  ///< keys given with --set (named as such in errors)
   std::map<std::string, std::string> units_;
 };
 

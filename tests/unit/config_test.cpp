@@ -40,11 +40,18 @@ TEST(Config, ParsesAndFillsDefaults) {
   EXPECT_NE(m.effective_toml.find("tangential_restitution"), std::string::npos);
 }
 
+// An unknown key is named with where it came from (the file or --set) and the nearest known key
+// (at most 3 edits away), else the keys its table takes; the message stays one short line.
 TEST(Config, UnknownKeyIsNamed) {
   const auto msg = error_of(std::string(kBox) + "[gravity]\ng = [0,0,0]\ngg = 1\n");
-  EXPECT_NE(msg.find("unknown config key(s) 'gravity.gg'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown config key 'gravity.gg' (in test.toml), did you mean 'gravity.g'?"), std::string::npos)
+      << msg;
   const auto msg2 = error_of(kBox, {"colision.restitution=0.5"});
-  EXPECT_NE(msg2.find("'colision'"), std::string::npos) << msg2;
+  EXPECT_NE(msg2.find("'colision' (from --set), did you mean 'collision'?"), std::string::npos) << msg2;
+  const auto msg3 = error_of(kBox, {"run.qqqqqqqqq=1"});
+  EXPECT_NE(msg3.find("[run] takes: "), std::string::npos) << msg3;
+  EXPECT_NE(msg3.find("end_time"), std::string::npos) << msg3;
+  EXPECT_LT(msg3.size(), 400u) << msg3;
 }
 
 TEST(Config, WrongTypeAndRangeAreNamed) {
