@@ -10,8 +10,11 @@ SETS=(--set sample.window=4.0 --set run.warmup_time=0.6 --set run.checkpoint_int
 pid=$!
 while [ ! -f "$OUT/run/checkpoint.h5" ] && kill -0 $pid 2>/dev/null; do sleep 0.01; done
 sleep 0.4
-if kill -9 $pid 2>/dev/null; then echo "killed the run after a checkpoint"; else echo "run finished before it could be killed"; fi
+# the kill must happen, or the test proves nothing (issue #19: it used to pass either way)
+kill -9 $pid 2>/dev/null || { echo "FAIL: the run finished before it could be killed"; exit 1; }
+echo "killed the run after a checkpoint"
 wait $pid 2>/dev/null || true
+[ ! -f "$OUT/run/summary.json" ] || { echo "FAIL: the killed run had already finished"; exit 1; }
 "$GS" md --resume "$OUT/run" --quiet > /dev/null
 for d in count ux uy volume_fraction T pressure_collisional ux_stderr; do
   a=$(h5dump -m %.17g -d /$d -y -w 0 "$OUT/ref/fields.h5" | sed -n '/DATA/,$p')
