@@ -12,6 +12,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/run_dir.hpp"
@@ -31,43 +32,17 @@ namespace granshock::app {
 namespace {
 
 std::pair<double, double> parse_point(const std::string& s, const char* opt) {
-  const auto comma = s.find(',');
-  try {
-    if (comma == std::string::npos) throw std::invalid_argument("no comma");
-    std::size_t ex = 0, ey = 0;
-    const std::string xs = s.substr(0, comma), ys = s.substr(comma + 1);
-    const double x = std::stod(xs, &ex), y = std::stod(ys, &ey);
-    // the whole of each number, and finite (NaN or inf reached the grid as a bin index)
-    if (ex != xs.size() || ey != ys.size() || !std::isfinite(x) || !std::isfinite(y)) throw std::invalid_argument("bad");
-    return {x, y};
-  } catch (const std::exception&) {
-    throw ConfigError(fmt::format("{}: expected X,Y in sigma (e.g. -40,-20), found '{}'", opt, s));
-  }
+  const auto v = parse_numbers(s, 2, opt, "X,Y in sigma (e.g. -40,-20)");
+  return {v[0], v[1]};
 }
 
 // The wedge: from --wedge HEIGHT,HALF_ANGLE_DEG,APEX_X when given (fields made elsewhere: a user's
 // own data), else the [wedge] table of the file's stored config.
 std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/, const std::string& given = "") {
   if (given.empty()) return wedge::wedge_of_config(config);
-  std::vector<double> v;
-  std::size_t start = 0;
-  try {
-    while (start <= given.size()) {
-      const auto comma = given.find(',', start);
-      const std::string part = given.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      std::size_t used = 0;
-      v.push_back(std::stod(part, &used));
-      if (used != part.size()) throw std::invalid_argument("trailing");
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  } catch (const std::exception&) {
-    v.clear();
-  }
-  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !(v[0] > 0) ||
-      !(v[1] > 0.5 && v[1] < 80))
-    throw ConfigError(fmt::format("--wedge: expected HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; "
-                                  "e.g. 100,15,0), found '{}'", given));
+  const char* expected = "HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; e.g. 100,15,0)";
+  const auto v = parse_numbers(given, 3, "--wedge", expected);
+  if (!(v[0] > 0) || !(v[1] > 0.5 && v[1] < 80)) throw ConfigError(fmt::format("--wedge: expected {}, found '{}'", expected, given));
   return std::make_unique<md::Prism2D>(md::make_wedge({v[2], 0.0}, v[0], v[1] * std::numbers::pi / 180.0, {}));
 }
 
@@ -221,6 +196,11 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         if (!w)
           throw IoError(fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
                                     "HEIGHT,HALF_ANGLE_DEG,APEX_X", o->in));
+        // the fitted rows must exist (issue #18 L4: --rows 1e9 gave all-NaN fits and exit 0)
+        const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
+        if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
+          throw ConfigError(fmt::format("--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
+                                        "(from {:.4g} sigma) to fit, found {}", std::min(o->y1, grid_y1), grid_y0, o->y0));
         nlohmann::ordered_json j;
         j["fields"] = o->in;
         j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -53,11 +54,9 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
           opt.cal.pixel_size_mm = o->pixel;
         }
         if (!o->origin.empty()) {
-          double x, y;
-          if (std::sscanf(o->origin.c_str(), "%lf,%lf", &x, &y) != 2)
-            throw ConfigError(fmt::format("--origin-px: expected X,Y in pixels, found '{}'", o->origin));
-          opt.cal.origin_x_px = x;
-          opt.cal.origin_y_px = y;
+          const auto v = parse_numbers(o->origin, 2, "--origin-px", "X,Y in pixels");
+          opt.cal.origin_x_px = v[0];
+          opt.cal.origin_y_px = v[1];
         }
         if (std::isfinite(o->rotation)) opt.cal.rotation_deg = o->rotation;
         if (std::isfinite(o->sigma)) {
@@ -123,9 +122,7 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
         }
         if (o->in.size() != 1) throw ConfigError("fields: give one tracks.h5 (or --merge with several fields files)");
         if (!o->grid.empty()) {
-          double v[5];
-          if (std::sscanf(o->grid.c_str(), "%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4]) != 5)
-            throw ConfigError(fmt::format("--grid: expected X0,X1,Y0,Y1,BIN in sigma, found '{}'", o->grid));
+          const auto v = parse_numbers(o->grid, 5, "--grid", "X0,X1,Y0,Y1,BIN in sigma");
           o->extent = fmt::format("{},{},{},{}", v[0], v[1], v[2], v[3]);
           o->bin = v[4];
         }
@@ -135,9 +132,7 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
         opt.blocks = o->blocks;
         if (o->blocks < 2) throw ConfigError(fmt::format("--blocks: expected at least 2, found {}", o->blocks));
         if (!o->extent.empty()) {
-          double v[4];
-          if (std::sscanf(o->extent.c_str(), "%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3]) != 4)
-            throw ConfigError(fmt::format("--extent: expected X0,X1,Y0,Y1 in sigma, found '{}'", o->extent));
+          const auto v = parse_numbers(o->extent, 4, "--extent", "X0,X1,Y0,Y1 in sigma");
           opt.x0 = v[0]; opt.x1 = v[1]; opt.y0 = v[2]; opt.y1 = v[3];
         }
         if (!o->wedge_from.empty()) opt.solid_config = read_text(o->wedge_from);

@@ -91,6 +91,16 @@ std::string profile_csv(const FieldSet& fs, double x0, double y0, double x1, dou
   for (const auto& f : fs.fields) out += "," + f.name + "," + f.name + "_stderr";
   out += "\n";
   const double L = std::hypot(x1 - x0, y1 - y0);
+  // a segment that never enters the grid is a mistake, not a profile of NaN (issue #18)
+  const double gx1 = fs.grid.x0 + fs.grid.nx * fs.grid.dx, gy1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
+  bool inside = false;
+  for (int k = 0; k < n && !inside; ++k) {
+    const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
+    inside = x >= fs.grid.x0 && x <= gx1 && y >= fs.grid.y0 && y <= gy1;
+  }
+  if (!inside)
+    throw ConfigError(fmt::format("profile: the segment ({}, {}) -> ({}, {}) lies outside the fields grid, x in [{:.4g}, "
+                                  "{:.4g}], y in [{:.4g}, {:.4g}] sigma", x0, y0, x1, y1, fs.grid.x0, gx1, fs.grid.y0, gy1));
   for (int k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
     out += fmt::format("{:.12g},{:.12g},{:.12g}", t * L, x, y);

@@ -195,7 +195,7 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
 #endif
   validate(opt.detect, "detect.");
-  if (!(opt.frame_interval_s > 0)) throw ConfigError(fmt::format("--frame-interval: expected > 0 s, found {}", opt.frame_interval_s));
+  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
   fs::create_directories(out);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Feature>> feats;

@@ -24,7 +24,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
     throw IoError(fmt::format("render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
                               opt.md_run.string()));
   if (opt.frames < 1) throw ConfigError(fmt::format("--frames: expected at least 1, found {}", opt.frames));
-  if (!(opt.frame_interval_s > 0)) throw ConfigError(fmt::format("--frame-interval: expected > 0 s, found {}", opt.frame_interval_s));
+  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
   if (!(opt.pixel_size_mm > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
   Config md_cfg = Config::load(cfg_path.string(),
                                {fmt::format("sample.window={:.17g}", opt.frames * opt.frame_interval_s),

@@ -20,6 +20,11 @@ expect2() { local rc=0; "$@" > /dev/null 2> "$OUT/err.txt" || rc=$?; [ "$rc" -eq
 expect2 "$GS" profile "$F" --from nan,0 --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
 expect2 "$GS" profile "$F" --from 1,2xyz --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
 expect2 "$GS" streamlines "$F" --step nan --out "$OUT/s.csv"; grep -q -- "--step" "$OUT/err.txt"
+# L4: out-of-range arguments that gave all-NaN output with exit 0
+expect2 "$GS" shock "$F" --rows 1e9 --out "$OUT/sh.json"; grep -q -- "--rows: expected a row below" "$OUT/err.txt"
+expect2 "$GS" profile "$F" --from 1000,1000 --to 2000,2000 --out "$OUT/p.csv"; grep -q "lies outside the fields grid" "$OUT/err.txt"
+expect2 "$GS" streamlines "$F" --count -1 --out "$OUT/s.csv"; grep -q -- "--count" "$OUT/err.txt"
+expect2 "$GS" shock "$F" --wedge 100,15,0abc --out "$OUT/sh.json"; grep -q -- "--wedge: expected" "$OUT/err.txt"
 echo "not json" > "$OUT/bad.json"
 expect2 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set gravity.from_summary="$OUT/bad.json" --out "$OUT/bg"
 grep -q "gravity.from_summary: '$OUT/bad.json' is not a JSON summary" "$OUT/err.txt"

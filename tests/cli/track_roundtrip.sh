@@ -40,6 +40,14 @@ done
 if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --frame-interval 0.001 --pixel-size 0.1 \
      --out "$OUT/bad" 2> "$OUT/err1.txt"; then echo "FAIL: frames of different sizes accepted"; exit 1; fi
 grep -q "all frames must have one size" "$OUT/err1.txt"
+# strict numeric options (issue #18): trailing garbage and an infinite frame interval are refused
+for bad in "--frame-interval 0.001 --origin-px 1051.5,91.5xyz" "--frame-interval inf"; do
+  rc=0
+  "$GS" track "$OUT/frames" --pixel-size 0.1 $bad --out "$OUT/bad" > /dev/null 2> "$OUT/err4.txt" || rc=$?
+  [ "$rc" -eq 2 ] || { echo "FAIL: track $bad exited $rc"; exit 1; }
+  opt=${bad% *}; opt=${opt##* }
+  grep -q -- "$opt: expected" "$OUT/err4.txt" || { echo "FAIL: track $bad:"; cat "$OUT/err4.txt"; exit 1; }
+done
 mkdir -p "$OUT/empty"
 if "$GS" track "$OUT/empty" --frame-interval 0.001 --pixel-size 0.1 --out "$OUT/bad" 2> "$OUT/err2.txt"; then
   echo "FAIL: empty directory accepted"; exit 1; fi
