@@ -21,7 +21,7 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
 # the Python module links the same static libraries: they are built position-independent
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # ... without the cost of symbol interposition, which nothing here relies on (GCC otherwise stops

@@ -89,6 +89,16 @@ def read_fields(path):
     return io.read_fields(path)
 
 
+def open_fields(path):
+    """fields.h5 as an xarray.Dataset: dimensions (y, x) with their coordinates (bin centres, sigma
+    from the wedge tip; the file's HDF5 dimension scales), every field and <name>_stderr a data
+    variable with its 'units' attribute, the file's root attributes (format, source, config,
+    averaging_window_s, samples, ...) as the Dataset's. The same as
+    xarray.open_dataset(path, engine="h5netcdf") (Debian: python3-xarray, python3-h5netcdf)."""
+    import xarray as xr
+    return xr.open_dataset(path, engine="h5netcdf")
+
+
 def read_summary(run_dir):
     return io.read_summary(run_dir)
 

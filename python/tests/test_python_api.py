@@ -37,6 +37,26 @@ def test_continuum_solve_equals_the_cli(tmp_path):
     assert d["fields"]["T"]["bins"] > 100
 
 
+def test_fields_open_in_xarray_with_named_dimensions(tmp_path):
+    # issue #17: HDF5 dimension scales make x and y the coordinates of every field, so xarray
+    # (and netCDF-4 tools) see (y, x) instead of phony dimensions; units and root attributes kept
+    subprocess.run([GS, "continuum", os.path.join(CONFIGS, "paper", "continuum.toml"), "--set", "continuum.cell=4",
+                    "--quiet", "--out", str(tmp_path / "c")], check=True, stdout=subprocess.DEVNULL)
+    path = tmp_path / "c" / "fields.h5"
+    ds = granshock.open_fields(path)
+    f = granshock.read_fields(path)
+    assert ds["ux"].dims == ("y", "x") and ds["T_stderr"].dims == ("y", "x")
+    assert all(ds[v].dims == ("y", "x") for v in ds.data_vars), [v for v in ds.data_vars if ds[v].dims != ("y", "x")]
+    np.testing.assert_array_equal(ds["x"].values, f["x"])
+    np.testing.assert_array_equal(ds["y"].values, f["y"])
+    np.testing.assert_array_equal(ds["ux"].values, f["ux"])
+    assert ds["ux"].attrs["units"] == "m/s"
+    assert ds.attrs["format"] == "granshock-fields-1"
+    # label-based selection works: the row nearest 20 sigma above the tip
+    row = ds["volume_fraction"].sel(y=20.0, method="nearest")
+    assert row.dims == ("x",) and abs(float(row["y"]) - 20.0) <= 2.0
+
+
 def test_md_run_returns_the_summary(tmp_path):
     s = granshock.md.run(os.path.join(CONFIGS, "paper", "wedge_matched.toml"), out=tmp_path / "md",
                          sets={"sample.window": 0.3, "run.progress": False})

@@ -2,6 +2,7 @@
 #include "core/h5.hpp"
 
 #include <fmt/format.h>
+#include <hdf5_hl.h>
 
 #include "core/error.hpp"
 #include "core/resources.hpp"
@@ -60,6 +61,19 @@ void File::close() {
   if (!readable)
     throw IoError(fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
                               "nothing was renamed over an earlier result", path_));
+}
+
+void File::make_dimension_scale(const std::string& name, const std::string& dim) {
+  Handle ds{H5Dopen2(id_, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (ds.id < 0 || H5DSset_scale(ds.id, dim.c_str()) < 0)
+    throw IoError(fmt::format("'{}': cannot make '{}' a dimension scale", path_, name));
+}
+
+void File::attach_dimension_scale(const std::string& to, const std::string& scale, unsigned index) {
+  Handle ds{H5Dopen2(id_, to.c_str(), H5P_DEFAULT), H5Dclose};
+  Handle sc{H5Dopen2(id_, scale.c_str(), H5P_DEFAULT), H5Dclose};
+  if (ds.id < 0 || sc.id < 0 || H5DSattach_scale(ds.id, sc.id, index) < 0)
+    throw IoError(fmt::format("'{}': cannot attach the scale '{}' to '{}'", path_, scale, to));
 }
 
 void File::create_group(const std::string& name) {

@@ -41,6 +41,11 @@ class File {
   void attr(const std::string& obj, const std::string& name, double value);
   void attr(const std::string& obj, const std::string& name, std::int64_t value);
 
+  /// Make the 1-D dataset `name` an HDF5 dimension scale called `dim` (netCDF-4 / xarray read it
+  /// as a coordinate), and attach it as dimension `index` of the dataset `to`.
+  void make_dimension_scale(const std::string& name, const std::string& dim);
+  void attach_dimension_scale(const std::string& to, const std::string& scale, unsigned index);
+
   bool exists(const std::string& name) const;
   /// Read a dataset; `cols` is checked against its second dimension (1 for 1-D).
   std::vector<double> read_double(const std::string& name, std::size_t cols = 1) const;

@@ -191,6 +191,19 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
         f.attr(fl.name + "_stderr", "units", fl.units);
       }
+      // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
+      // netCDF-4 tools then read named dimensions with coordinates instead of phony ones
+      f.make_dimension_scale("x", "x");
+      f.make_dimension_scale("y", "y");
+      std::vector<std::string> gridded{"count"};
+      for (const auto& fl : fs.fields) {
+        gridded.push_back(fl.name);
+        if (!fl.stderr_.empty()) gridded.push_back(fl.name + "_stderr");
+      }
+      for (const auto& name : gridded) {
+        f.attach_dimension_scale(name, "y", 0);
+        f.attach_dimension_scale(name, "x", 1);
+      }
       f.attr("/", "format", "granshock-fields-1");
       f.attr("/", "source", source);
       f.attr("/", "layout", "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
