@@ -115,7 +115,9 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
           }
           const auto acc = fields::merge_by_input(raws);
           std::filesystem::create_directories(o->out);
-          fields::write_merged((std::filesystem::path(o->out) / "fields.h5").string(), acc, raws[0], sources);
+          double window = 0;  // the inputs' windows add up (issue #18 M5: a 2 s and a 0.2 s run gave 4.0 s)
+          for (const auto& r : raws) window += r.window_s;
+          fields::write_merged((std::filesystem::path(o->out) / "fields.h5").string(), acc, raws[0], sources, window);
           fmt::print("granshock fields --merge: {} inputs, {} x {} bins; wrote {}/fields.h5\n", raws.size(),
                      acc.grid().nx, acc.grid().ny, o->out);
           return;

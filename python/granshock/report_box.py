@@ -15,7 +15,8 @@ def main(run_dir):
     s = io.read_summary(run_dir)
     t = io.read_thermo(run_dir)
     th = s["theory"]
-    z, se = s["compressibility_factor"], s["compressibility_factor_stderr"]
+    # null (not measured: the run ended before its equilibration collisions) is shown as nan
+    z, se = (float("nan") if s.get(k) is None else s[k] for k in ("compressibility_factor", "compressibility_factor_stderr"))
     rows = [
         ("compressibility factor Z (virial)", f"{z:.5f} +/- {se:.5f}", f"{th['Z_hansen_goos']:.5f} (Hansen-Goos)",
          f"{100 * (z / th['Z_hansen_goos'] - 1):+.3f} %"),

@@ -83,6 +83,11 @@ Accumulator merge_by_input(const std::vector<RawFields>& in) {
         p.velocity_unit != q.velocity_unit || p.pressure_unit != q.pressure_unit || r.solid != in[0].solid)
       throw IoError(fmt::format("fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
                                 "(gap, diameter, mass, restitution, units, wedge must agree)", r.path, in[0].path));
+    for (std::size_t j = 0; j < k; ++j)
+      if (in[j].acc.raw() == r.acc.raw())
+        throw IoError(fmt::format("fields --merge: '{}' holds exactly the samples of '{}' (the same run twice?); the "
+                                  "merged standard errors come from the spread between independent inputs",
+                                  r.path, in[j].path));
     double* dst = m.raw().data() + k * per_block;
     for (int b = 0; b < r.acc.blocks(); ++b) {
       const double* src = r.acc.raw().data() + static_cast<std::size_t>(b) * per_block;
@@ -95,7 +100,7 @@ Accumulator merge_by_input(const std::vector<RawFields>& in) {
 }
 
 void write_merged(const std::string& h5_path, const Accumulator& acc, const RawFields& like,
-                  const std::vector<std::string>& sources) {
+                  const std::vector<std::string>& sources, double window_s) {
   FinalizeParams p = like.params;
   const Grid2D g = acc.grid();
   const std::vector<double> solid = like.solid;
@@ -122,7 +127,7 @@ void write_merged(const std::string& h5_path, const Accumulator& acc, const RawF
   ex.raw = &acc;
   ex.params = &p;
   write_fields(h5_path, fs, like.config, fmt::format("granshock merge of {} inputs", sources.size()),
-               like.window_s * static_cast<double>(sources.size()), samples, ex);
+               window_s, samples, ex);
 }
 
 }  // namespace granshock::fields

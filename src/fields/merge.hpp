@@ -26,12 +26,14 @@ struct RawFields {
 RawFields read_raw(const std::string& path);
 
 /// One block per input, summed from the input's blocks. IoError naming the first input that does
-/// not match the first one's grid or finalize parameters.
+/// not match the first one's grid or finalize parameters, or that holds exactly the samples of an
+/// earlier one (the standard errors come from the spread between independent inputs).
 Accumulator merge_by_input(const std::vector<RawFields>& inputs);
 
 /// Finalize `acc` with the parameters and solid mask of `like`, and write fields.h5 (+ .xdmf)
-/// holding the merged raw sums, with attributes naming the inputs.
+/// holding the merged raw sums, with attributes naming the inputs; `window_s` is the total
+/// averaging window of the inputs (the sum of theirs).
 void write_merged(const std::string& h5_path, const Accumulator& acc, const RawFields& like,
-                  const std::vector<std::string>& sources);
+                  const std::vector<std::string>& sources, double window_s);
 
 }  // namespace granshock::fields

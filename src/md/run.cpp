@@ -391,8 +391,17 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   s["temperature_translational"] = T.trans;
   s["temperature_rotational"] = T.rot;
   s["mean_velocity"] = {T.mean_v.x, T.mean_v.y, T.mean_v.z};
-  s["compressibility_factor"] = z.z;
-  s["compressibility_factor_stderr"] = z.stderr_;
+  if (z.blocks > 0) {
+    s["compressibility_factor"] = z.z;
+    if (z.blocks >= 2) s["compressibility_factor_stderr"] = z.stderr_;
+    else s["compressibility_factor_stderr"] = nullptr;  // one block: no spread to estimate it from
+  } else {
+    // not measured is null, not 0 (issue #18 L5): no virial interval was sampled (the run ended
+    // before run.equilibration_collisions_per_particle, or had no collisions)
+    s["compressibility_factor"] = nullptr;
+    s["compressibility_factor_stderr"] = nullptr;
+    s["compressibility_not_measured"] = "no thermo interval after the equilibration collisions had virial data";
+  }
   s["compressibility_blocks"] = z.blocks;
   if (st.virial_on && st.virial_collisions > 0 && T.trans > 0) {
     const double tp = engine.time() - st.virial_start_time;

@@ -3,9 +3,31 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "core/error.hpp"
 
 namespace granshock::md {
+
+namespace {
+// FNV-1a over the bytes of the particle arrays: a checkpoint or snapshot changed or damaged after
+// it was written is refused on reading (issue #18 L2: 31 of 40 random byte corruptions of a
+// checkpoint resumed silently, one with T = NaN)
+std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t bytes) {
+  const auto* b = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    h ^= b[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+template <class... V>
+std::int64_t particles_checksum(const V&... v) {
+  std::uint64_t h = 14695981039346656037ULL;
+  ((h = fnv1a(h, v.data(), v.size() * sizeof(typename V::value_type))), ...);
+  return static_cast<std::int64_t>(h);
+}
+}  // namespace
 
 void write_particles(h5::File& f, const Engine& e) {
   std::vector<double> r, v, w, tl;
@@ -30,6 +52,7 @@ void write_particles(h5::File& f, const Engine& e) {
   f.write("particles/id", id);
   f.write("particles/counter", cnt);
   f.write("particles/last_collision_time", tl, 1, "tau");
+  f.attr("particles", "fnv1a64", particles_checksum(r, v, w, id, cnt, tl));
 }
 
 void write_engine_stats(h5::File& f, const EngineStats& s) {
@@ -77,6 +100,22 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
     throw IoError(fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
                               "velocities, {} angular velocities)", path, n, r.size() / 3,
                               v.size() / 3, w.size() / 3));
+  if (!std::isfinite(L.time))
+    throw IoError(fmt::format("'{}': attribute 'time' is {}, not a finite time", path, L.time));
+  std::int64_t stored = 0;
+  bool has_checksum = true;
+  try {
+    stored = f.read_attr_int64("particles", "fnv1a64");
+  } catch (const Error&) {
+    has_checksum = false;  // written before checksums existed
+  }
+  if (has_checksum) {
+    const auto cnt = f.read_uint64("particles/counter");
+    const auto tl = f.read_double("particles/last_collision_time");
+    if (particles_checksum(r, v, w, id, cnt, tl) != stored)
+      throw IoError(fmt::format("'{}': the particle data do not match their checksum: the file was changed or damaged "
+                                "after it was written", path));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     ParticleState p;
     p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};

@@ -126,7 +126,7 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   }
   std::vector<std::string> sources;
   for (int k = 0; k < K; ++k) sources.push_back((opt.out / fmt::format("replica-{}", k) / "fields.h5").string());
-  fields::write_merged((opt.out / "fields.h5").string(), m, like, sources);
+  fields::write_merged((opt.out / "fields.h5").string(), m, like, sources, like.window_s * K);
   // summary: per-replica numbers, their mean and the standard error between replicas
   json reps = json::array();
   std::map<std::string, std::vector<double>> vals;
@@ -233,6 +233,27 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
       (void)c;
     }
     fs::create_directories(opt.out);
+    if (opt.resume) {
+      // a point directory belongs to the point it was run for: a different --param list or
+      // --set would keep old results under new labels (issue #18 M4)
+      for (std::int64_t i = 0; fs::exists(dir_of(i) / "point.json"); ++i) {
+        json was;
+        try {
+          was = json::parse(read_text(dir_of(i) / "point.json"));
+        } catch (const std::exception&) {
+          throw IoError(fmt::format("sweep --resume: '{}' is not readable JSON", (dir_of(i) / "point.json").string()));
+        }
+        const json now_set = i < N ? json(points[i]) : json(nullptr);
+        if (i >= N || was.value("set", json()) != now_set || was.value("common_set", json()) != json(opt.sets) ||
+            was.value("config", std::string()) != opt.config)
+          throw ConfigError(fmt::format(
+              "sweep --resume refused: {} was run with {} (config {}, --set {}), the new plan {}; resume with the same "
+              "config, --set and --param list, or choose another --out",
+              dir_of(i).string(), was.value("set", json()).dump(), was.value("config", std::string("?")),
+              was.value("common_set", json()).dump(),
+              i < N ? fmt::format("puts {} there", now_set.dump()) : fmt::format("has only {} points", N)));
+      }
+    }
     if (opt.resume)
       for (std::int64_t i = 0; i < N; ++i) {
         const std::string st = state_of(i);

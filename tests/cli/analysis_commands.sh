@@ -20,6 +20,16 @@ expect2() { local rc=0; "$@" > /dev/null 2> "$OUT/err.txt" || rc=$?; [ "$rc" -eq
 expect2 "$GS" profile "$F" --from nan,0 --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
 expect2 "$GS" profile "$F" --from 1,2xyz --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
 expect2 "$GS" streamlines "$F" --step nan --out "$OUT/s.csv"; grep -q -- "--step" "$OUT/err.txt"
+# M5: merged windows add up; a file merged with itself is refused (its spread would be 0)
+"$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --quiet --set sample.window=0.2 --set run.warmup_time=0.5 \
+     --set run.seed=2 --out "$OUT/run2" > /dev/null
+"$GS" fields --merge "$OUT/run" "$OUT/run2" --out "$OUT/merged" > /dev/null
+/usr/bin/python3 -c "
+import h5py, sys
+w = [h5py.File(p).attrs['averaging_window_s'] for p in sys.argv[1:]]
+assert abs(w[2] - (w[0] + w[1])) < 1e-12 * w[2], w
+" "$OUT/run/fields.h5" "$OUT/run2/fields.h5" "$OUT/merged/fields.h5"
+expect2 "$GS" fields --merge "$OUT/run" "$OUT/run" --out "$OUT/merged2"; grep -q "holds exactly the samples of" "$OUT/err.txt"
 # L4: out-of-range arguments that gave all-NaN output with exit 0
 expect2 "$GS" shock "$F" --rows 1e9 --out "$OUT/sh.json"; grep -q -- "--rows: expected a row below" "$OUT/err.txt"
 expect2 "$GS" profile "$F" --from 1000,1000 --to 2000,2000 --out "$OUT/p.csv"; grep -q "lies outside the fields grid" "$OUT/err.txt"

@@ -60,4 +60,27 @@ echo "ok: finished wedge run left as it was"
   --set run.checkpoint_interval=0 --quiet --out "$OUT/nock" > /dev/null
 [ ! -f "$OUT/nock/checkpoint.h5" ] || { echo "FAIL: checkpoint_interval = 0 wrote a checkpoint"; exit 1; }
 ! grep -q checkpoint.h5 "$OUT/nock/summary.json" || { echo "FAIL: summary.json lists a checkpoint that was not written"; exit 1; }
+# L2: a checkpoint changed after it was written is refused (the particle checksum)
+"$GS" md "$SRC/configs/box.toml" --set particles.count=500 --set run.collisions_per_particle=1e9 --set run.end_time=2 \
+  --set run.checkpoint_interval=0.5 --quiet --out "$OUT/corrupt" > /dev/null
+rm "$OUT/corrupt/summary.json"
+/usr/bin/python3 - "$OUT/corrupt/checkpoint.h5" << 'PY'
+import h5py, sys
+with h5py.File(sys.argv[1], "r+") as f:
+    v = f["particles/velocity"]
+    a = v[()]
+    a[17, 1] = a[17, 1] * (1 + 1e-12)  # one value, in its last bits
+    v[...] = a
+PY
+refused "do not match their checksum" -- md --resume "$OUT/corrupt"
+# L5: a run that ended before its equilibration collisions reports Z as null, not 0
+"$GS" md "$SRC/configs/box.toml" --set particles.count=500 --set run.collisions_per_particle=20 \
+  --set run.equilibration_collisions_per_particle=50 --quiet --out "$OUT/noz" > /dev/null
+/usr/bin/python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s['compressibility_factor'] is None and s['compressibility_factor_stderr'] is None, s['compressibility_factor']
+assert 'compressibility_not_measured' in s
+" "$OUT/noz/summary.json"
+echo "ok: corrupted checkpoint refused, unmeasured Z is null"
 echo "resume checks OK"
