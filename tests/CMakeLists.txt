@@ -110,6 +110,12 @@ add_test(NAME cli_kill_campaign
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/kill-campaign)
 set_tests_properties(cli_kill_campaign PROPERTIES PASS_REGULAR_EXPRESSION "kill campaign OK")
 
+# 40 random bit flips of a checkpoint: refused, never resumed silently (issue #18 L2)
+add_test(NAME cli_corrupt_checkpoint
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corrupt_checkpoint.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/corrupt-checkpoint)
+set_tests_properties(cli_corrupt_checkpoint PROPERTIES PASS_REGULAR_EXPRESSION "corrupt checkpoints OK")
+
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 add_test(NAME cli_stalls_and_limits
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stalls_and_limits.sh $<TARGET_FILE:granshock>

@@ -4,11 +4,35 @@
 #include <fmt/format.h>
 #include <hdf5_hl.h>
 
+#include <cstdint>
+#include <fstream>
+#include <stdexcept>
+#include <vector>
+
 #include "core/error.hpp"
 #include "core/resources.hpp"
 
 namespace granshock::h5 {
 namespace {
+constexpr hsize_t kUserBlock = 512;
+const std::string kDigestTag = "granshock-fnv1a64:";
+
+// FNV-1a 64 of the file's bytes after the user block
+std::uint64_t digest_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(kUserBlock));
+  std::uint64_t h = 14695981039346656037ULL;
+  std::vector<char> buf(1 << 16);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const auto n = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 1099511628211ULL;
+    }
+  }
+  return h;
+}
 struct Silence {  // HDF5 prints its own error stack by default; we report our own messages.
   Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 };
@@ -34,7 +58,13 @@ File::File(const std::string& path, Mode mode) : path_(path) {
   if (mode == Mode::read) {
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
+    verify_digest(path);
     id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  } else if (mode == Mode::truncate_digest) {
+    digest_ = true;
+    Handle fcpl{H5Pcreate(H5P_FILE_CREATE), H5Pclose};
+    H5Pset_userblock(fcpl.id, kUserBlock);
+    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, H5P_DEFAULT);
   } else {
     id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   }
@@ -61,6 +91,33 @@ void File::close() {
   if (!readable)
     throw IoError(fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
                               "nothing was renamed over an earlier result", path_));
+  if (digest_) {
+    const auto d = digest_of(path_);
+    const std::string head = fmt::format("{}{:016x}\n", kDigestTag, d);
+    std::fstream io(path_, std::ios::in | std::ios::out | std::ios::binary);
+    io.write(head.data(), static_cast<std::streamsize>(head.size()));
+    io.flush();
+    if (!io) throw IoError(fmt::format("'{}': cannot write its digest (disk full?)", path_));
+  }
+}
+
+void File::verify_digest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(kDigestTag.size() + 17, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (!in || head.compare(0, kDigestTag.size(), kDigestTag) != 0) return;  // no digest: nothing to check
+  const std::string hex = head.substr(kDigestTag.size(), 16);
+  std::uint64_t stored = 0;
+  try {
+    std::size_t used = 0;
+    stored = std::stoull(hex, &used, 16);
+    if (used != 16) throw std::invalid_argument("short");
+  } catch (const std::exception&) {
+    throw IoError(fmt::format("'{}': its digest '{}' is damaged", path, hex));
+  }
+  if (digest_of(path) != stored)
+    throw IoError(fmt::format("'{}': the file does not match its digest: it was changed or damaged after it was "
+                              "written", path));
 }
 
 void File::make_dimension_scale(const std::string& name, const std::string& dim) {

@@ -19,8 +19,14 @@ void own_the_exit();
 
 class File {
  public:
-  enum class Mode { read, truncate };
+  /// truncate_digest: a new file whose first 512 bytes (an HDF5 user block, which HDF5 tools
+  /// skip) receive, at close(), an FNV-1a digest of the rest of the file; `verify_digest` checks
+  /// it. Used for checkpoints and snapshots: a file changed or damaged after writing is refused.
+  enum class Mode { read, truncate, truncate_digest };
   File(const std::string& path, Mode mode);
+  /// IoError naming the file if it carries a digest (truncate_digest) that its bytes do not
+  /// match; files without one pass.
+  static void verify_digest(const std::string& path);
   /// Closes the file if `close()` was not called; a failure there cannot be reported, so every
   /// writer calls `close()` before it commits the file (AtomicPath).
   ~File();
@@ -59,6 +65,7 @@ class File {
  private:
   hid_t open_dataset(const std::string& name, std::size_t cols, std::size_t* rows) const;
   std::string path_;
+  bool digest_ = false;
   hid_t id_ = -1;
 };
 

@@ -88,7 +88,7 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
                       const std::vector<ThermoRow>& rows, const Schedule& sch) {
   AtomicPath ap(path);
   {
-    h5::File f(ap.str(), h5::File::Mode::truncate);
+    h5::File f(ap.str(), h5::File::Mode::truncate_digest);
     write_header(f, e, cfg, "granshock-checkpoint-1");
     write_particles(f, e);
     write_engine_stats(f, e.stats());
@@ -188,7 +188,7 @@ std::vector<ThermoRow> read_thermo(const fs::path& csv) {
 void write_snapshot(const fs::path& path, const Engine& engine, const MdConfig& cfg) {
   AtomicPath ap(path);
   {
-    h5::File f(ap.str(), h5::File::Mode::truncate);
+    h5::File f(ap.str(), h5::File::Mode::truncate_digest);
     write_header(f, engine, cfg, "granshock-snapshot-1");
     write_particles(f, engine);
     f.close();  // checked: a failed final write is an error, not a rename

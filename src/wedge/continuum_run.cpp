@@ -514,7 +514,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
           for (double v : full.cons(ii, jj)) state.push_back(v);
       AtomicPath ap(ck_path);
       {
-        h5::File f(ap.str(), h5::File::Mode::truncate);
+        h5::File f(ap.str(), h5::File::Mode::truncate_digest);
         f.write("state", state, static_cast<std::size_t>(fsp.nx) * 4, "conservative rho, rho u, rho v, E (reduced)");
         f.write("damp", cst.damp, static_cast<std::size_t>(fsp.nx));
         f.write("recent", cst.recent.empty() ? std::vector<double>{} : cst.recent);

@@ -183,7 +183,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
                             const DriverState& d, const fields::Accumulator& acc) {
   AtomicPath ap(path);
   {
-    h5::File f(ap.str(), h5::File::Mode::truncate);
+    h5::File f(ap.str(), h5::File::Mode::truncate_digest);
     f.attr("/", "format", "granshock-checkpoint-1");
     f.attr("/", "kind", "wedge");
     f.attr("/", "time", e.time());
@@ -418,7 +418,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   {
     AtomicPath ap(opt.out / "snapshot.h5");
     {
-      h5::File f(ap.str(), h5::File::Mode::truncate);
+      h5::File f(ap.str(), h5::File::Mode::truncate_digest);
       f.attr("/", "format", "granshock-snapshot-1");
       f.attr("/", "time", engine.time());
       f.attr("/", "units.time_s", c.tau());

@@ -72,7 +72,7 @@ with h5py.File(sys.argv[1], "r+") as f:
     a[17, 1] = a[17, 1] * (1 + 1e-12)  # one value, in its last bits
     v[...] = a
 PY
-refused "do not match their checksum" -- md --resume "$OUT/corrupt"
+refused "changed or damaged after it was written" -- md --resume "$OUT/corrupt"
 # L5: a run that ended before its equilibration collisions reports Z as null, not 0
 "$GS" md "$SRC/configs/box.toml" --set particles.count=500 --set run.collisions_per_particle=20 \
   --set run.equilibration_collisions_per_particle=50 --quiet --out "$OUT/noz" > /dev/null
