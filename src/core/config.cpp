@@ -75,6 +75,17 @@ Config Config::parse(std::string_view text, const std::string& source_name,
                      const std::vector<std::string>& overrides) {
   Config c;
   c.source_ = source_name;
+  c.provenance_ = source_name;
+  // an effective config read back (a resume) keeps the source it was first made from (issue #18
+  // L7: the provenance named DIR/config.effective.toml after a resume)
+  {
+    const std::string_view tag = "\n# Source: ";
+    const auto at = text.find(tag);
+    if (text.rfind("# Effective configuration", 0) == 0 && at != std::string_view::npos) {
+      const auto end = text.find('\n', at + tag.size());
+      c.provenance_ = std::string(text.substr(at + tag.size(), end == std::string_view::npos ? end : end - at - tag.size()));
+    }
+  }
   try {
     *c.src_ = toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {
@@ -199,7 +210,7 @@ void Config::check_unknown() const {
 std::string Config::effective_toml() const {
   std::ostringstream os;
   os << "# Effective configuration: every key the run used, defaults included.\n";
-  os << "# Source: " << source_ << "\n";
+  os << "# Source: " << provenance_ << "\n";
   os << "# Units of each key: see docs/config.md\n";
   os << toml::toml_formatter(*eff_) << "\n";
   return os.str();

@@ -94,7 +94,8 @@ class Config {
   std::unique_ptr<toml::table> src_ = std::make_unique<toml::table>();
   std::unique_ptr<toml::table> eff_ = std::make_unique<toml::table>();
   std::set<std::string> used_;
-  std::set<std::string> overridden_;  ///< keys given with --set (named as such in errors)
+  std::set<std::string> overridden_;
+  std::string provenance_;  ///< the file the config was first made from (kept through resumes)  ///< keys given with --set (named as such in errors)
   std::map<std::string, std::string> units_;
 };
 

@@ -35,7 +35,9 @@ echo "ok: finished box run left as it was"
 # a safe change: more collisions continue the run
 "$GS" md --resume "$B" --set run.collisions_per_particle=30 --quiet > /dev/null
 grep -q '"collisions_total": 7500,' "$B/summary.json" || { echo "FAIL: the extended run did not reach 7500 collisions"; exit 1; }
-echo "ok: run.collisions_per_particle extended on resume"
+grep -qx "# Source: $SRC/configs/box.toml" "$B/config.effective.toml" ||
+  { echo "FAIL: the resume replaced the config's recorded source (L7)"; grep Source "$B/config.effective.toml"; exit 1; }
+echo "ok: run.collisions_per_particle extended on resume, the original source kept"
 # --- wedge
 W="$OUT/wedge"
 WARGS=(--set sample.window=0.1 --set run.warmup_time=0.2 --set run.checkpoint_interval=0.1)
