@@ -56,7 +56,12 @@ MdConfig parse_md_config(Config& cfg) {
   sp.inertia_factor = p.get_double("inertia_factor", 0.4, "-", 1e-9, 2.0 / 3.0);
 
   Section init = cfg.section("initial");
-  c.initial.lattice = init.get_choice("lattice", "fcc", {"fcc", "random", "explicit", "snapshot"});
+  {
+    using L = InitialParams::Lattice;
+    const std::string lattice = init.get_choice("lattice", "fcc", {"fcc", "random", "explicit", "snapshot"});
+    c.initial.lattice = lattice == "fcc" ? L::fcc : lattice == "random" ? L::random : lattice == "explicit" ? L::listed
+                                                                                                        : L::snapshot;
+  }
   c.initial.temperature = init.get_double("temperature", 1.0, "m sigma^2/tau^2", 0.0);
   c.initial.rotational_temperature =
       init.get_double("rotational_temperature", 0.0, "m sigma^2/tau^2", 0.0);
@@ -65,7 +70,7 @@ MdConfig parse_md_config(Config& cfg) {
   c.initial.angular_velocities = init.get_vec3_list("angular_velocities", "1/tau");
   c.initial.snapshot = init.get_string("snapshot", "");
 
-  if (c.initial.lattice == "explicit") {
+  if (c.initial.lattice == InitialParams::Lattice::listed) {
     if (c.initial.positions.empty())
       init.fail("positions", "a non-empty list of [x, y, z] for lattice = \"explicit\"", "nothing");
     if (c.initial.velocities.size() != c.initial.positions.size())
@@ -76,18 +81,18 @@ MdConfig parse_md_config(Config& cfg) {
       init.fail("angular_velocities", fmt::format("{} entries", c.initial.positions.size()),
                 fmt::format("{}", c.initial.angular_velocities.size()));
   }
-  if (c.initial.lattice == "snapshot" && c.initial.snapshot.empty())
+  if (c.initial.lattice == InitialParams::Lattice::snapshot && c.initial.snapshot.empty())
     init.fail("snapshot", "an HDF5 snapshot path for lattice = \"snapshot\"", "nothing");
 
   const std::int64_t default_count =
-      c.initial.lattice == "explicit" ? static_cast<std::int64_t>(c.initial.positions.size()) : 0;
+      c.initial.lattice == InitialParams::Lattice::listed ? static_cast<std::int64_t>(c.initial.positions.size()) : 0;
   c.count = p.get_int("count", default_count, 0, 100000000);
   // about 640 B of engine state per particle (bench/RESULTS.md, issue #16), plus the outputs
   require_memory(1000.0 * static_cast<double>(c.count), fmt::format("particles.count = {}", c.count));
-  if (c.initial.lattice == "explicit" && c.count != default_count)
+  if (c.initial.lattice == InitialParams::Lattice::listed && c.count != default_count)
     p.fail("count", fmt::format("{} (the number of initial.positions)", default_count),
            std::to_string(c.count));
-  if ((c.initial.lattice == "fcc" || c.initial.lattice == "random") && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
+  if ((c.initial.lattice == InitialParams::Lattice::fcc || c.initial.lattice == InitialParams::Lattice::random) && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
 
   Section box = cfg.section("box");
   const bool has_size = box.has("size");
@@ -148,7 +153,7 @@ MdConfig parse_md_config(Config& cfg) {
   // a collision-limited run needs collisions: at T = 0 without gravity none ever happens, and the
   // thermo rows would pile up forever (issue #18 M9)
   if (std::isinf(c.run.end_time) && !(c.initial.temperature > 0) && norm(sp.gravity) == 0.0 &&
-      c.initial.lattice != "snapshot" && c.initial.lattice != "explicit")
+      c.initial.lattice != InitialParams::Lattice::snapshot && c.initial.lattice != InitialParams::Lattice::listed)
     init.fail("temperature", "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
               "no collision ever happens)", "0");
   if (std::isfinite(c.run.end_time)) {

@@ -21,7 +21,9 @@ struct UnitsParams {
 };
 
 struct InitialParams {
-  std::string lattice = "fcc";  ///< fcc | random | explicit | snapshot
+  /// initial.lattice: fcc | random | explicit (`listed`: initial.positions) | snapshot
+  enum class Lattice { fcc, random, listed, snapshot };
+  Lattice lattice = Lattice::fcc;
   double temperature = 1.0;     ///< [m sigma^2/tau^2]
   double rotational_temperature = 0.0;
   std::vector<Vec3> positions, velocities, angular_velocities;

@@ -132,7 +132,7 @@ void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double m
 std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
   const SystemSpec& sp = cfg.spec;
   std::vector<ParticleState> ps;
-  if (cfg.initial.lattice == "explicit") {
+  if (cfg.initial.lattice == InitialParams::Lattice::listed) {
     for (std::size_t i = 0; i < cfg.initial.positions.size(); ++i) {
       ParticleState p;
       p.r = cfg.initial.positions[i];
@@ -143,7 +143,7 @@ std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
     }
     return ps;
   }
-  if (cfg.initial.lattice == "random") {
+  if (cfg.initial.lattice == InitialParams::Lattice::random) {
     ps = random_positions(cfg);
     maxwellian(ps, cfg.initial.temperature, cfg.initial.rotational_temperature, sp.mass,
                sp.inertia_factor * sp.mass * 0.25 * sp.diameter * sp.diameter, cfg.run.seed);

@@ -212,7 +212,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                                              "run.checkpoint_interval", "run.progress"},
                         ckpt.string());
     L = load_state(ckpt, true);
-  } else if (cfg.initial.lattice == "snapshot") {
+  } else if (cfg.initial.lattice == InitialParams::Lattice::snapshot) {
     L = load_state(cfg.initial.snapshot, false);
   } else {
     L.particles = initial_particles(cfg);
@@ -222,14 +222,14 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
   const std::size_t N = engine.count();
-  if (!opt.resume && (cfg.initial.lattice == "explicit" || cfg.initial.lattice == "snapshot")) {
+  if (!opt.resume && (cfg.initial.lattice == InitialParams::Lattice::listed || cfg.initial.lattice == InitialParams::Lattice::snapshot)) {
     // a given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
     // snapshot of another box, were accepted and ran with overlapping pairs)
     const double overlap = engine.max_overlap();
     if (overlap > 1e-9)
       throw ConfigError(fmt::format("initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
                                     "sigma; a hard-sphere start needs every pair at least one diameter apart",
-                                    cfg.initial.lattice == "explicit" ? "positions" : "snapshot", overlap));
+                                    cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot", overlap));
   }
   if (opt.resume && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
