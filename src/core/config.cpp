@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <cctype>
+#include <regex>
 
 #include "core/error.hpp"
 
@@ -207,12 +209,57 @@ void Config::check_unknown() const {
   throw ConfigError(text + " (docs/config.md lists every key)");
 }
 
+namespace {
+// toml++ writes floats with 17 significant digits (gap = 1.6000000000000001); rewrite each
+// float outside strings in the shortest form that reads back to the same double (fmt's "{}"),
+// keeping a decimal point so that it stays a TOML float.
+std::string shortest_floats(const std::string& text) {
+  static const std::regex number(R"([-+]?[0-9]+\.[0-9]+(?:[eE][-+]?[0-9]+)?|[-+]?[0-9]+[eE][-+]?[0-9]+)");
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    if (text[i] == '"' || text[i] == '\'') {  // copy a string literal as it is
+      const char q = text[i];
+      std::size_t j = i + 1;
+      while (j < text.size() && text[j] != q && text[j] != '\n') j += (text[j] == '\\' && q == '"') ? 2 : 1;
+      out.append(text, i, std::min(j + 1, text.size()) - i);
+      i = j + 1;
+      continue;
+    }
+    if (text[i] == '#') {  // a comment, to the end of the line
+      const std::size_t j = text.find('\n', i);
+      out.append(text, i, (j == std::string::npos ? text.size() : j) - i);
+      i = j == std::string::npos ? text.size() : j;
+      continue;
+    }
+    std::smatch m;
+    const bool start = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_' ||
+                                   text[i - 1] == '.');
+    if (start && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '-' || text[i] == '+') &&
+        std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(i), text.end(), m, number,
+                          std::regex_constants::match_continuous)) {
+      const std::string tok = m.str();
+      std::string f = fmt::format("{}", std::stod(tok));
+      if (f.find_first_of(".eEn") == std::string::npos) f += ".0";  // 2 -> 2.0 (n: inf, nan)
+      out += f;
+      i += tok.size();
+      continue;
+    }
+    out += text[i++];
+  }
+  return out;
+}
+}  // namespace
+
 std::string Config::effective_toml() const {
   std::ostringstream os;
   os << "# Effective configuration: every key the run used, defaults included.\n";
   os << "# Source: " << provenance_ << "\n";
   os << "# Units of each key: see docs/config.md\n";
-  os << toml::toml_formatter(*eff_) << "\n";
+  std::ostringstream body;
+  body << toml::toml_formatter(*eff_) << "\n";
+  os << shortest_floats(body.str());
   return os.str();
 }
 

@@ -132,3 +132,28 @@ TEST(Config, ResumeChangesAreFoundAndRefused) {
   }
   EXPECT_EQ(check_resume_config(a, b, {"meta.*", "run.*", "walls.*"}, "ck.h5").size(), 4u);
 }
+
+// The effective config prints each float in its shortest exact form (issue #17: gap =
+// 1.6000000000000001): 1.6 stays 1.6, 0.1 + 0.2 keeps every digit it needs, a whole float keeps
+// its decimal point (it must stay a TOML float), and strings are not touched; every value reads
+// back to the identical double.
+TEST(Config, EffectiveFloatsAreShortestAndExact) {
+  Config c = Config::parse("[a]\nx = 1.6\ny = 0.30000000000000004\nz = 2.0\nw = 1e-300\ns = \"1.50 and 2.0\"\n",
+                           "t.toml");
+  Section a = c.section("a");
+  const double x = a.get_double("x", 0, "-"), y = a.get_double("y", 0, "-"), z = a.get_double("z", 0, "-"),
+               w = a.get_double("w", 0, "-");
+  const std::string s = a.get_string("s", "");
+  const std::string eff = c.effective_toml();
+  EXPECT_NE(eff.find("x = 1.6\n"), std::string::npos) << eff;
+  EXPECT_NE(eff.find("y = 0.30000000000000004\n"), std::string::npos) << eff;
+  EXPECT_NE(eff.find("z = 2.0\n"), std::string::npos) << eff;
+  EXPECT_NE(eff.find("1.50 and 2.0"), std::string::npos) << eff;
+  Config back = Config::parse(eff, "eff.toml");
+  Section b = back.section("a");
+  EXPECT_EQ(b.get_double("x", 0, "-"), x);
+  EXPECT_EQ(b.get_double("y", 0, "-"), y);
+  EXPECT_EQ(b.get_double("z", 0, "-"), z);
+  EXPECT_EQ(b.get_double("w", 0, "-"), w);
+  EXPECT_EQ(b.get_string("s", ""), s);
+}
