@@ -29,7 +29,7 @@ add_test(NAME cli_unknown_key
 set_tests_properties(cli_unknown_key PROPERTIES PASS_REGULAR_EXPRESSION "unknown config key.*collision.restitutoin")
 add_test(NAME cli_bad_value
   COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
-          --set collision.restitution=1.5 --out ${CMAKE_BINARY_DIR}/test-out/cli)
+          --set collision.restitution=1.5 --out ${CMAKE_BINARY_DIR}/test-out/cli-bad-value)
 set_tests_properties(cli_bad_value PROPERTIES PASS_REGULAR_EXPRESSION "collision.restitution.*expected a number in \\[0, 1\\].*found 1.5")
 add_test(NAME cli_missing_config
   COMMAND $<TARGET_FILE:granshock> md /nonexistent.toml --out ${CMAKE_BINARY_DIR}/test-out/cli)

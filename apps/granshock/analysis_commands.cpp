@@ -265,11 +265,11 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
         o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
         o->out = o->resume;
       }
-      if (parallel::rank() == 0)  // one claim for all ranks of a distributed solve
-        claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
+      if (parallel::rank() == 0)  // one claim for all ranks of a distributed solve
+        claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
       // under mpirun the implicit solver spans every rank; rank 0 reports
       const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true, resume);
       if (parallel::rank() != 0) return;

@@ -69,13 +69,16 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       }
       if (cfg_path.empty()) throw ConfigError("md: give a config file (or --resume DIR)");
       if (out.empty()) throw ConfigError("md: --out DIR is required");
-      claim_run_directory(out, !o->resume.empty() ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
+      auto claim = [&](const std::string& dir) {
+        claim_run_directory(dir, !o->resume.empty() ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
+      };
       Config cfg = Config::load(cfg_path, o->sets);
       if (wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config (it has a [continuum] table): run it with granshock "
                                       "continuum", cfg_path));
       if (wedge::is_wedge_config(cfg)) {
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
+        claim(out);  // after the config is known to be good: a bad config leaves the directory alone
         const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty(), {}});
         auto num = [&](const char* k) {
           return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
@@ -91,6 +94,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
         return;
       }
       const md::MdConfig mc = md::parse_md_config(cfg);
+      claim(out);
       md::RunOptions ro;
       ro.out = out;
       ro.resume = !o->resume.empty();
