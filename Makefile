@@ -27,7 +27,7 @@ paper-quick: build
 
 # The engine's validation run (elastic hard spheres, equation of state).
 demo: build
-	./$(BUILD)/granshock md configs/box.toml --out out/box
+	./$(BUILD)/granshock md configs/box.toml --force --out out/box
 	@/usr/bin/python3 python/granshock/report_box.py out/box
 
 test: build
