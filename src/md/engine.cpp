@@ -710,20 +710,37 @@ std::size_t Engine::memory_bytes() const {
 
 double Engine::max_overlap() const {
   double worst = 0.0;
+  std::int32_t wi = -1, wj = -1, wo = -1;
+  scan_overlaps(worst, wi, wj, wo);
+  return worst / spec_.diameter;
+}
+
+void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, std::int32_t& wo) const {
   for (std::size_t s = 0; s < body_.size(); ++s) {
     if (!active_[s]) continue;
     const auto i = static_cast<std::int32_t>(s);
     const Vec3 ri = position_at(i, time_);
-    for (const auto& o : spec_.obstacles) {
-      const double gap = std::visit([&](const auto& w) { return w.gap(ri, radius_, time_); }, o);
-      worst = std::max(worst, -gap);
+    for (std::size_t k = 0; k < spec_.obstacles.size(); ++k) {
+      const double gap = std::visit([&](const auto& w) { return w.gap(ri, radius_, time_); }, spec_.obstacles[k]);
+      if (-gap > worst) worst = -gap, wi = i, wj = -1, wo = static_cast<std::int32_t>(k);
     }
     for_each_near(cidx_[s], [&](std::int32_t j) {
       if (j <= i) return;
-      worst = std::max(worst, spec_.diameter - norm(min_image(ri - position_at(j, time_))));
+      const double d = spec_.diameter - norm(min_image(ri - position_at(j, time_)));
+      if (d > worst) worst = d, wi = i, wj = j, wo = -1;
     });
   }
-  return worst / spec_.diameter;
+}
+
+std::string Engine::describe_max_overlap() const {
+  double worst = 0.0;
+  std::int32_t wi = -1, wj = -1, wo = -1;
+  scan_overlaps(worst, wi, wj, wo);
+  if (wi < 0) return {};
+  const Vec3 r = position_at(wi, time_);
+  const std::string other = wj >= 0 ? fmt::format("particle id {}", id_[wj]) : fmt::format("'{}'", name_of(spec_.obstacles[wo]));
+  return fmt::format("{:.3g} sigma between particle id {} and {} at ({:.4g}, {:.4g}, {:.4g}) sigma, t = {:.17g} tau",
+                     worst / spec_.diameter, id_[wi], other, r.x, r.y, r.z, time_);
 }
 
 }  // namespace granshock::md

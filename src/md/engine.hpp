@@ -156,6 +156,9 @@ class Engine {
   double mechanical_energy() const;
   /// Largest overlap between any two particles or a particle and a wall [sigma]; O(N).
   double max_overlap() const;
+  /// The same audit, with where the worst overlap is: "particles 12 and 40 at (x, y, z)" or
+  /// "particle 12 and 'wedge' at (x, y, z)", and the time; empty where there is none.
+  std::string describe_max_overlap() const;
   double inertia() const { return inertia_; }
   double radius() const { return radius_; }
 
@@ -231,6 +234,7 @@ class Engine {
   std::vector<std::uint32_t> slow_walls_;
   double slow_impact_ = 0.0;
   [[noreturn]] void report_stall(std::int32_t i, const Event& ev) const;
+  void scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, std::int32_t& wo) const;
 
   // per particle (slot)
   std::vector<Body> body_;

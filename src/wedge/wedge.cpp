@@ -176,6 +176,7 @@ struct DriverState {
   double inflow_next = 0, steady_time = -1, last_count = -1, last_out_rate = -1;
   std::uint64_t last_out = 0, in0 = 0, out0 = 0, coll0 = 0;
   double samples = 0, count_sum = 0, max_overlap = 0;
+  std::string max_overlap_where;  ///< where the audit saw the largest overlap (empty: none)
   bool finished = false;  ///< the run's end state (the final checkpoint)
 };
 
@@ -199,6 +200,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
                         {"last_count", d.last_count}, {"last_out_rate", d.last_out_rate},
                         {"samples", d.samples}, {"count_sum", d.count_sum}, {"max_overlap", d.max_overlap}})
       f.attr("driver", n, v);
+    if (!d.max_overlap_where.empty()) f.attr("driver", "max_overlap_where", d.max_overlap_where);
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
@@ -217,6 +219,10 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
   d.inflow_next = gd("inflow_next"); d.steady_time = gd("steady_time"); d.last_count = gd("last_count");
   d.last_out_rate = gd("last_out_rate"); d.samples = gd("samples"); d.count_sum = gd("count_sum");
   d.max_overlap = gd("max_overlap");
+  try {
+    d.max_overlap_where = f.read_attr_string("driver", "max_overlap_where");
+  } catch (const IoError&) {
+  }
   try {
     d.finished = f.read_attr_int64("driver", "finished") != 0;
   } catch (const IoError&) {
@@ -340,7 +346,11 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   Progress progress(!opt.quiet && c.progress);
   engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
     ++d.check_k;
-    d.max_overlap = std::max(d.max_overlap, e.max_overlap());  // audit: particles, plates, wedge
+    const double overlap = e.max_overlap();  // audit: particles, plates, wedge
+    if (overlap > d.max_overlap) {
+      d.max_overlap = overlap;
+      d.max_overlap_where = e.describe_max_overlap();  // where, for whoever debugs it
+    }
     if (d.steady_time >= 0) return;
     const double n = static_cast<double>(e.count());
     const std::uint64_t out = e.stats().removed_face[2];
@@ -548,6 +558,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_mach_upstream_ideal"] = m_up;
   out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["max_overlap"] = max_overlap;
+  if (!d.max_overlap_where.empty()) out["max_overlap_where"] = d.max_overlap_where;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
   out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml"};
   if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");

@@ -137,3 +137,23 @@ TEST(Conservation, PistonWork) {
   EXPECT_NEAR((e.mechanical_energy() + e.stats().dissipated - e.stats().wall_work) / E0, 1.0, 1e-11);
   EXPECT_LT(e.max_overlap(), 1e-10);
 }
+
+// The overlap audit names where it found the largest overlap (the soak run of bench/RESULTS.md
+// saw 0.016 sigma and could not say where): two particles 0.7 sigma apart are named with the
+// overlap 0.3 sigma; none gives an empty description.
+TEST(Conservation, OverlapAuditNamesThePair) {
+  SystemSpec sp;
+  sp.box_hi = {10.0, 10.0, 10.0};
+  std::vector<ParticleState> ps(2);
+  ps[0].r = {5.0, 5.0, 5.0};
+  ps[0].id = 7;
+  ps[1].r = {5.7, 5.0, 5.0};
+  ps[1].id = 9;
+  Engine e(sp, ps);
+  EXPECT_NEAR(e.max_overlap(), 0.3, 1e-12);
+  const std::string where = e.describe_max_overlap();
+  EXPECT_NE(where.find("0.3 sigma between particle id 7 and particle id 9"), std::string::npos) << where;
+  ps[1].r = {7.0, 5.0, 5.0};
+  Engine apart(sp, ps);
+  EXPECT_EQ(apart.describe_max_overlap(), "");
+}
