@@ -86,40 +86,34 @@ add_test(NAME cli_usage_errors
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/usage-errors)
 set_tests_properties(cli_usage_errors PROPERTIES PASS_REGULAR_EXPRESSION "usage errors OK")
 
+# A CLI test script: bash tests/cli/SCRIPT GRANSHOCK SRC OUT; passes on exit 0 and, when REGEX is
+# not empty, on REGEX in its output.
+function(granshock_cli_test name script out regex)
+  add_test(NAME ${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script} $<TARGET_FILE:granshock>
+            ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/${out})
+  if(NOT regex STREQUAL "")
+    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
+  endif()
+endfunction()
+
 # A write that runs out of space is an error and replaces nothing (issue #18 H1)
-add_test(NAME cli_disk_full
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/disk_full.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/disk-full)
-set_tests_properties(cli_disk_full PROPERTIES PASS_REGULAR_EXPRESSION "disk full OK")
+granshock_cli_test(cli_disk_full disk_full.sh disk-full "disk full OK")
 
 # A resume continues the checkpointed system or nothing (issue #18 H6, H7, M1, M3)
-add_test(NAME cli_resume_checks
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_checks.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/resume-checks)
-set_tests_properties(cli_resume_checks PROPERTIES PASS_REGULAR_EXPRESSION "resume checks OK")
+granshock_cli_test(cli_resume_checks resume_checks.sh resume-checks "resume checks OK")
 
 # One run per directory, finished runs kept unless --force, stale temporaries cleaned (issue #18)
-add_test(NAME cli_run_directory
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_directory.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/run-directory)
-set_tests_properties(cli_run_directory PROPERTIES PASS_REGULAR_EXPRESSION "run directory OK")
+granshock_cli_test(cli_run_directory run_directory.sh run-directory "run directory OK")
 
 # kill -9 at 10 seeded moments each, box and wedge: identical results, no temporary files (issue #18)
-add_test(NAME cli_kill_campaign
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_campaign.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/kill-campaign)
-set_tests_properties(cli_kill_campaign PROPERTIES PASS_REGULAR_EXPRESSION "kill campaign OK")
+granshock_cli_test(cli_kill_campaign kill_campaign.sh kill-campaign "kill campaign OK")
 
 # 40 random bit flips of a checkpoint: refused, never resumed silently (issue #18 L2)
-add_test(NAME cli_corrupt_checkpoint
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/corrupt_checkpoint.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/corrupt-checkpoint)
-set_tests_properties(cli_corrupt_checkpoint PROPERTIES PASS_REGULAR_EXPRESSION "corrupt checkpoints OK")
+granshock_cli_test(cli_corrupt_checkpoint corrupt_checkpoint.sh corrupt-checkpoint "corrupt checkpoints OK")
 
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
-add_test(NAME cli_stalls_and_limits
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/stalls_and_limits.sh $<TARGET_FILE:granshock>
-          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/stalls)
+granshock_cli_test(cli_stalls_and_limits stalls_and_limits.sh stalls "")
 
 # The Python API (pybind11 module + package) with pytest, Debian's interpreter.
 add_test(NAME python_api

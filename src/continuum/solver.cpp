@@ -125,10 +125,11 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
   //    mirror, the cell values (first order) or the MUSCL reconstruction
   Primitive L, R;
   std::pair<double, double> wn{0.0, 0.0};  // the immersed wall's normal at the fluid cell
+  std::pair<double, double> fc{0.0, 0.0};  // and the fluid cell's centre
   const std::size_t f = sa ? b : a;        // the fluid cell of a wall face
   if (wall) {
-    const auto [fx, fy] = centre_of(f);
-    wn = spec_.solid_normal(fx, fy);
+    fc = centre_of(f);
+    wn = spec_.solid_normal(fc.first, fc.second);
     const Primitive mq = mirror_state(P[f], wn.first, wn.second);
     L = sa ? mq : P[f];
     R = sa ? P[f] : mq;
@@ -165,9 +166,8 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
       const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
       Transport t = transport_at(q);
       damp_in_vacuum(t, q.n, spec_.vacuum_density);
-      const auto [fx, fy] = centre_of(f);
       const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q, t.shear, un, ut,
-                                     spec_.solid_distance(fx, fy), std::min(spec_.dx, spec_.dy), max_diff);
+                                     spec_.solid_distance(fc.first, fc.second), std::min(spec_.dx, spec_.dy), max_diff);
       // traction -tau t on the fluid; a fluid b gains +F, a fluid a -F
       const double s = (sa ? 1.0 : -1.0) * surface;
       F[1] += s * (-tau * tx);
