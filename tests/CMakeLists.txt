@@ -20,7 +20,8 @@ granshock_test(unit_tests
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
-  integration/restart_test.cpp integration/wedge_test.cpp integration/continuum_test.cpp)
+  integration/restart_test.cpp integration/wedge_test.cpp integration/continuum_test.cpp
+  integration/wall_flux_test.cpp)
 
 # The command line: bad input must give a clear error naming the key, never a crash.
 add_test(NAME cli_unknown_key

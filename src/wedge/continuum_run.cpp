@@ -78,7 +78,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const double H = w.get_double("height", 100.0, "sigma", 1.0);
   const double angle = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
   const double apex_x = w.get_double("apex_x", 0.0, "sigma");
-  const double C_w = w.get_double("heat_flux_coefficient", 0.2, "-", 0.0);
+  // negative: the wall heats the gas (friction work beyond its dissipation, as the MD measures on
+  // a frictional wedge: docs/theory.md 5.3)
+  const double C_w = w.get_double("heat_flux_coefficient", 0.2, "-", -10.0, 10.0);
   // docs/theory.md 5.2: the paper's "ratio of tangential to normal strain rate = 1" (reading A) by
   // default; B (Coulomb stress ratio) and C (Navier slip) as checks; free = free slip
   const std::string slip = w.get_choice("slip", "A", {"free", "A", "B", "C"});

@@ -244,6 +244,10 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     std::fflush(stdout);
     std::vector<std::string> sets{fmt::format("continuum.cell={}", r.cell), fmt::format("inflow.from_fields={}", (md / "fields.h5").string()),
                                   fmt::format("gravity.from_summary={}", (md / "summary.json").string())};
+    // the wall heat-flux coefficient measured from the same MD, as the paper set its 0.2 from its own
+    // MD (docs/theory.md 5.3); the config's value where the MD measured none
+    if (const double cw = num(summary[r.md], "wall_heat_flux_coefficient"); std::isfinite(cw))
+      sets.push_back(fmt::format("wedge.heat_flux_coefficient={}", cw));
     sets.insert(sets.end(), r.extra.begin(), r.extra.end());
     const Stage cst{r.name, (cdir / "paper" / "continuum.toml").string(), sets};
     summary[r.name] = run_stage(cst, opt.out / r.name, true, opt);
@@ -348,6 +352,23 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   claims.push_back(numeric_row("accel_no_wall_friction", "free-stream acceleration, no wall friction", 9.8,
                                num(snf, "free_stream_acceleration_ms2"), 0.02, " m/s²", "{:.2f}",
                                "MD without wall friction, as above."));
+  {  // the wedge's heat-flux coefficient, measured from the frictionless-plate MD the continuum takes its inlet from
+    const json wall = snf.value("wall", json::object());
+    const double cw = num(snf, "wall_heat_flux_coefficient"), se = num(snf, "wall_heat_flux_coefficient_stderr");
+    const double cw_tr = num(wall, "C_w_translational");
+    const bool agrees = std::isfinite(cw) && std::abs(cw - 0.2) <= 3 * se;
+    claims.push_back(row(
+        "wall_heat_flux_coefficient", "the wedge's heat-flux coefficient C_w, measured from the MD", "0.2",
+        std::isfinite(cw) ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f})", cw, se, cw_tr)
+                          : "not measured",
+        std::isfinite(cw) ? fmt::format("{:+.3f}", cw - 0.2) : "", std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
+        "MD without wall friction (the wedge keeps the grains' e, mu, beta0): heat flux into the inclined faces per "
+        "unit area (the translational energy the wedge takes, less the work of its friction on the slipping gas: "
+        "what the continuum's C_w n T^{3/2} stands for, since its slip law books that work) over n T^{3/2} of the gas "
+        "within 1 sigma of contact, time-averaged; ± one block standard error; negative: the wall heats the gas. "
+        "The continuum stages use this value (docs/theory.md 5.3). Agrees within 3 standard errors.",
+        0.2, std::isfinite(cw) ? json(cw) : json()));
+  }
   {  // shock forms at the tip: denser, hotter, slower behind
     const json& s = shock["md_wall_friction"];
     const double dr = num(s, "density_ratio"), tr = num(s, "temperature_ratio"), sr = num(s, "speed_ratio");
@@ -599,13 +620,14 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       "Cell width 160 sigma with periodic sides and an outlet 30 sigma below the wedge base (not stated).",
       "Inflow: volume fraction 0.018, 0.63 m/s downward, in-plane T 0.0045 m²/s² (sound speed 0.09 m/s, M = 7), "
       "alpha = 0.8.",
-      fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = 0.2, wedge slip "
+      fmt::format("Continuum: transport set A, Carnahan-Starling g0, wall heat flux C_w = {:.3f} (measured from the "
+                  "frictionless-plate MD, row wall_heat_flux_coefficient; the paper: 0.2), wedge slip "
                   "'tangential to normal strain-rate ratio = 1' read as d u_t/dn = d u_n/dn (docs/theory.md 5.2 reading A, "
                   "r = 1; docs/paper.md compares readings B and C and free slip); inlet from "
                   "the frictionless MD at the continuum's inlet plane (4 MD rows fitted to the plane: volume fraction "
                   "{:.4f}, {:.3f} m/s, T {:.5f} m²/s²); gravity {:.3f} m/s² (the true g of the MD run); {} after {:.2f} s "
                   "of flow, final residual {:.2e}.",
-                  num(sc["inflow"], "volume_fraction"), num(sc["inflow"], "speed_ms"), num(sc["inflow"], "temperature_m2s2"),
+                  num(snf, "wall_heat_flux_coefficient"), num(sc["inflow"], "volume_fraction"), num(sc["inflow"], "speed_ms"), num(sc["inflow"], "temperature_m2s2"),
                   num(sc, "gravity_ms2"), sc.value("steady", false) ? "steady" : "NOT steady", num(sc, "time_final_s"),
                   num(sc, "final_residual"))};
 

@@ -19,6 +19,7 @@
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
 #include "md/state_io.hpp"
+#include "wedge/wall_flux.hpp"
 
 namespace granshock::wedge {
 
@@ -127,6 +128,9 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
   c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
   c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
+  // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along them
+  c.wall_layer = smp.get_double("wall_layer", 1.0, "sigma", 0.05, 20.0);
+  c.wall_segment = smp.get_double("wall_segment", 5.0, "sigma", 0.5);
 
   Section run = cfg.section("run");
   c.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
@@ -170,6 +174,13 @@ WedgeConfig parse_wedge_config(Config& cfg) {
 }
 
 namespace {
+// The obstacle that is the wedge (the prism named "wedge").
+std::size_t wedge_obstacle_index(const md::SystemSpec& sp) {
+  for (std::size_t k = 0; k < sp.obstacles.size(); ++k)
+    if (const auto* p = std::get_if<md::Prism2D>(&sp.obstacles[k]); p && p->name == "wedge") return k;
+  throw SimulationError("wedge run: the system has no prism named 'wedge'");
+}
+
 // Everything the wedge driver adds to the engine state; saved in checkpoints.
 struct DriverState {
   std::uint64_t inflow_k = 0, inflow_rejected = 0, check_k = 0, sample_k = 0, checkpoint_k = 0;
@@ -181,7 +192,7 @@ struct DriverState {
 };
 
 void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
-                            const DriverState& d, const fields::Accumulator& acc) {
+                            const DriverState& d, const fields::Accumulator& acc, const WallFluxMeter& wall) {
   AtomicPath ap(path);
   {
     h5::File f(ap.str(), h5::File::Mode::truncate_digest);
@@ -204,12 +215,15 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
+    f.write("driver/wall_meter", wall.raw());
+    f.write("driver/wall_meter_samples", wall.samples());
+    f.write("driver/wall_meter_times", wall.times());
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }
 
-DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
+DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMeter& wall) {
   DriverState d;
   auto gi = [&](const char* n) { return static_cast<std::uint64_t>(f.read_attr_int64("driver", n)); };
   auto gd = [&](const char* n) { return f.read_attr_double("driver", n); };
@@ -235,6 +249,18 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc) {
                               " (sample.bin, sample.blocks and the cell size must not change on --resume)",
                               f.path(), raw.size(), smp.size(), acc.raw().size(), acc.samples().size()));
   acc.raw() = raw;
+  // the wall meter's sums (a checkpoint written before the meter existed restarts them)
+  if (f.exists("driver/wall_meter")) {
+    const auto wr = f.read_double("driver/wall_meter");
+    const auto ws = f.read_double("driver/wall_meter_samples"), wt = f.read_double("driver/wall_meter_times");
+    if (wr.size() != wall.raw().size() || ws.size() != wall.samples().size() || wt.size() != wall.times().size())
+      throw IoError(fmt::format("'{}': the wall meter has {} sums, the config asks for {} (sample.wall_layer, "
+                                "sample.wall_segment and the wedge must not change on --resume)",
+                                f.path(), wr.size(), wall.raw().size()));
+    wall.raw() = wr;
+    wall.samples() = ws;
+    wall.times() = wt;
+  }
   for (std::size_t b = 0; b < smp.size(); ++b) {
     acc.add_time(static_cast<int>(b), tim[b]);
     for (double k = 0; k < smp[b]; k += 1) acc.add_sample(static_cast<int>(b));
@@ -274,6 +300,17 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
                               : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
   fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
+  // the wedge's faces: vertices tip, lower left, lower right (md::make_wedge)
+  const auto wedge_slot = static_cast<std::int32_t>(wedge_obstacle_index(sp));
+  const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles[wedge_slot]);
+  WallFluxSpec wspec;
+  wspec.segment = c.wall_segment;
+  wspec.layer = c.wall_layer;
+  wspec.depth = c.gap;
+  wspec.radius = 0.5 * sp.diameter;
+  wspec.mass = sp.mass;
+  wspec.blocks = c.blocks;
+  WallFluxMeter wall(wedge, {{"left", false, true}, {"base", false, false}, {"right", true, true}}, wspec);
 
   DriverState d;
   md::LoadedState L;
@@ -283,7 +320,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
     h5::File f(ckpt.string(), h5::File::Mode::read);
     L = md::read_state(f, true);
-    d = read_driver(f, acc);
+    d = read_driver(f, acc, wall);
   } else {
     Rng first(RngPurpose::inflow, c.seed, ~0ULL);
     d.inflow_next = next_arrival(first);
@@ -320,7 +357,16 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     return std::clamp(static_cast<int>((t - d.steady_time) / window * c.blocks), 0, c.blocks - 1);
   };
   engine.add_collision_observer([&](const md::Engine& e, const md::CollisionRecord& r) {
-    if (d.steady_time < 0 || r.kind != md::EventKind::pair) return;
+    if (d.steady_time < 0) return;
+    if (r.kind == md::EventKind::wall && r.j == wedge_slot) {
+      const md::ParticleState p = e.state(r.i);   // after the collision
+      const Vec3 contact = p.r - r.r_ij;            // r_ij = r_i - contact point for walls
+      const Vec3 before = p.v - r.impulse / sp.mass;
+      const double translational = 0.5 * sp.mass * (dot(before, before) - dot(p.v, p.v));
+      wall.add_collision(block_of(e.time()), contact.x, contact.y, r.energy_loss, translational, r.impulse);
+      return;
+    }
+    if (r.kind != md::EventKind::pair) return;
     const Vec3 mid = e.state(r.i).r - 0.5 * r.r_ij;
     acc.add_collision(block_of(e.time()), mid.x, mid.y, dot(r.r_ij, r.impulse));
   });
@@ -333,13 +379,16 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     const int b = block_of(e.time());
     acc.add_sample(b);
     acc.add_time(b, dt_sample);
+    wall.add_sample(b);
+    wall.add_time(b, dt_sample);
     d.samples += 1;
     d.count_sum += static_cast<double>(e.count());
     for (std::size_t k = 0; k < e.capacity(); ++k) {
       const auto i = static_cast<std::int32_t>(k);
       if (!e.active(i)) continue;
-      const Vec3 r = e.position_at(i, e.time());
-      acc.add_particle(b, r.x, r.y, e.velocity_at(i, e.time()));
+      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
+      acc.add_particle(b, r.x, r.y, v);
+      wall.add_particle(b, r.x, r.y, v);
     }
     if (opt.on_sample) opt.on_sample(e, (e.time() - d.steady_time) * c.tau());
   };
@@ -387,7 +436,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     engine.add_periodic(cdt, cdt, [&](md::Engine& e) {
       ++d.checkpoint_k;
       e.compact_and_resync();
-      write_wedge_checkpoint(ckpt, e, c, d, acc);
+      write_wedge_checkpoint(ckpt, e, c, d, acc, wall);
     }, d.checkpoint_k);
   }
   if (opt.resume && d.steady_time >= 0) engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
@@ -405,7 +454,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   if (c.checkpoint_interval_s > 0) {
     // the final checkpoint: the run's end state, marked finished (a later resume is a no-op)
     d.finished = true;
-    write_wedge_checkpoint(ckpt, engine, c, d, acc);
+    write_wedge_checkpoint(ckpt, engine, c, d, acc, wall);
   }
   const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
   const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0, inflow_rejected = d.inflow_rejected;
@@ -416,7 +465,6 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   fp.velocity_unit = vu;
   fp.sigma_m = c.units.sigma_m;
   fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * c.tau() * c.tau());
-  const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles.back());
   fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
@@ -459,6 +507,10 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     }
     write_text_atomic(opt.out / "profiles.csv", csv);
   }
+  // The wall coefficients measured from this run (the paper's C_w = 0.2 came from its MD this way).
+  const WallFluxResult wall_result = wall.result();
+  const double energy_flux_unit = c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
+  write_text_atomic(opt.out / "wall_profiles.csv", wall_flux_csv(wall_result, vu, energy_flux_unit));
 
   // ---- summary numbers from the fields
   const auto& g = fset.grid;
@@ -557,10 +609,14 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_fit_rms_sigma"] = 0.5 * (right.rms + left.rms);
   out["shock_mach_upstream_ideal"] = m_up;
   out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
+  out["wall_heat_flux_coefficient"] = wall_result.C_w;
+  out["wall_heat_flux_coefficient_stderr"] = wall_result.C_w_stderr;
+  out["wall"] = wall_flux_summary(wall_result, vu, energy_flux_unit);
   out["max_overlap"] = max_overlap;
   if (!d.max_overlap_where.empty()) out["max_overlap_where"] = d.max_overlap_where;
   out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "snapshot.h5", "config.effective.toml"};
+  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "wall_profiles.csv", "snapshot.h5",
+                    "config.effective.toml"};
   if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
   null_non_finite(out);  // NaN is not JSON: write null
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");

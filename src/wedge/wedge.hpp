@@ -29,6 +29,7 @@ struct WedgeConfig {
   double inflow_volume_fraction = 0.018, inflow_speed_ms = 0.63, inflow_temperature_m2s2 = 0.0045,
          alpha = 0.8, inflow_rotational_temperature = 0;
   double bin = 1.0, sample_interval_s = 0.001, window_s = 16.0, kernel_width = 1.0;
+  double wall_layer = 1.0, wall_segment = 5.0;  ///< the wall meter's layer and segment [sigma]
   std::string kernel = "bin";
   int blocks = 10;
   std::uint64_t seed = 1;

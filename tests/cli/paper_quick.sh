@@ -19,7 +19,8 @@ test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 9  # 5 MD runs, 4 con
 import json, sys
 rows = json.load(open(f"{sys.argv[1]}/report.json"))
 ids = [r["id"] for r in rows]
-want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_no_wall_friction", "shock_forms",
+want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_no_wall_friction",
+        "wall_heat_flux_coefficient", "shock_forms",
         "expansion_fan", "md_vs_continuum_bulk", "md_vs_continuum_tip", "wall_friction_effect", "e090_max_ux_drop",
         "elastic_shock", "md_vs_continuum_matched_bulk", "md_vs_continuum_effective_restitution",
         "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"]
@@ -37,6 +38,15 @@ assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]
 for k in ("md_vs_continuum_matched_bulk", "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"):
     assert isinstance(by[k]["granshock_value"], (int, float)), by[k]
 assert "4 -> 2 sigma" in by["continuum_grid_change"]["granshock"], by["continuum_grid_change"]
+# the wedge's C_w is measured from the frictionless-plate MD and the continuum stages use it
+cw = by["wall_heat_flux_coefficient"]["granshock_value"]
+assert isinstance(cw, (int, float)), by["wall_heat_flux_coefficient"]
+s = json.load(open(f"{sys.argv[1]}/md_no_wall_friction/summary.json"))
+assert s["wall_heat_flux_coefficient"] == cw, (s["wall_heat_flux_coefficient"], cw)
+eff = open(f"{sys.argv[1]}/continuum/config.effective.toml").read()
+import re
+m = re.search(r"heat_flux_coefficient\s*=\s*(\S+)", eff)
+assert m and abs(float(m.group(1)) - cw) <= 1e-12 * max(1, abs(cw)), (m and m.group(1), cw)
 g = by["accel_no_wall_friction"]["granshock_value"]
 assert abs(g / 9.8 - 1) < 0.02, g
 print(f"paper --quick OK: {sum(r['verdict'] == 'agrees' for r in rows)} of {len(rows)} agree; g_eff {g:.3f} m/s^2")
