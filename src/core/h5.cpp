@@ -60,13 +60,17 @@ File::File(const std::string& path, Mode mode) : path_(path) {
       throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
     verify_digest(path);
     id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  } else if (mode == Mode::truncate_digest) {
-    digest_ = true;
-    Handle fcpl{H5Pcreate(H5P_FILE_CREATE), H5Pclose};
-    H5Pset_userblock(fcpl.id, kUserBlock);
-    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, H5P_DEFAULT);
   } else {
-    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    // the HDF5 1.8 object format (what netCDF-4 writes): attributes over 64 KB (a long residual
+    // history, a large effective config) go to dense storage instead of failing to write
+    Handle fapl{H5Pcreate(H5P_FILE_ACCESS), H5Pclose};
+    H5Pset_libver_bounds(fapl.id, H5F_LIBVER_V18, H5F_LIBVER_V18);
+    Handle fcpl{H5Pcreate(H5P_FILE_CREATE), H5Pclose};
+    if (mode == Mode::truncate_digest) {
+      digest_ = true;
+      H5Pset_userblock(fcpl.id, kUserBlock);
+    }
+    id_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id, fapl.id);
   }
   if (id_ < 0) throw IoError(fmt::format("'{}': cannot open HDF5 file", path));
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The field accumulator on synthetic particle data with a known answer.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,4 +102,22 @@ TEST(Fields, WriterRoundTripWithSolidMask) {
   EXPECT_EQ(f.read_attr_string("ux", "units"), "m/s");
   EXPECT_EQ(f.read_double("x").size(), 2u);
   EXPECT_TRUE(std::filesystem::exists(dir / "fields.xdmf"));
+}
+
+// An attribute over HDF5's 64 KB compact limit (a continuum checkpoint's residual history after a
+// thousand pseudo steps failed to write: "cannot write attribute 'residuals'") is written and read
+// back whole, in a checkpoint (digest, user block) and in a plain file.
+TEST(Fields, LargeAttributesAreWrittenAndReadBack) {
+  std::string big;
+  for (int k = 0; big.size() < 300000; ++k) big += fmt::format("{},{:.6e}\n", k, 1.0 / (k + 1));
+  for (auto mode : {h5::File::Mode::truncate, h5::File::Mode::truncate_digest}) {
+    const auto path = (test::scratch("big-attr") += ".h5").string();
+    {
+      h5::File f(path, mode);
+      f.attr("/", "residuals", big);
+      f.close();
+    }
+    h5::File r(path, h5::File::Mode::read);
+    EXPECT_EQ(r.read_attr_string("/", "residuals"), big);
+  }
 }
