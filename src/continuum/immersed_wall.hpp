@@ -30,8 +30,60 @@ namespace granshock::continuum {
 
 /// The tangential condition (docs/theory.md 5.2; see SolverSpec::slip):
 /// free: tau = 0; A: tau = eta r u_n / d (strain-rate ratio r); B: tau = r p sign(u_t) (Coulomb
-/// stress ratio, smoothed below 1 % of sqrt(T/m)); C: Navier slip tau = eta u_t / l.
-enum class WallSlip { free, A, B, C };
+/// stress ratio, smoothed below 1 % of sqrt(T/m)); C: Navier slip tau = eta u_t / l;
+/// kinetic: stress and heat flux of a flat Walton wall in a Maxwellian gas (kinetic_wall below).
+enum class WallSlip { free, A, B, C, kinetic };
+
+/// The wall's own Walton coefficients (the kinetic wall) and the grains' inertia factor q (I = q m R^2).
+struct WallCoefficients {
+  double e = 1.0, mu = 0.0, beta0 = -1.0, inertia = 0.4;
+};
+
+/// What a flat wall of Walton coefficients does to the gas next to it (docs/theory.md 5.4).
+struct KineticWall {
+  double stress = 0;  ///< tangential stress on the wall along u_t (the gas receives -stress)
+  double heat = 0;    ///< energy flux into the wall beyond the stress's work (negative: the wall heats the gas)
+  double drag = 0;    ///< d stress / d u_t at u_t = 0 (the sticking regime's stiffness)
+};
+
+/// The kinetic wall. Grains arrive as a Maxwellian at the gas's temperature T, with number flux
+/// Gamma = n_c sqrt(T / 2 pi m) per unit area (n_c = n (1 + 4 nu g0), the contact theorem of
+/// hard spheres at a hard wall), and slide or
+/// stick against the wall with contact velocity u_t (thermal in-plane fluctuations of the
+/// contact velocity neglected). Per collision, normal speed v: normal impulse (1 + e) m v and
+/// tangential impulse m min(a v, b), a = mu (1 + e), b = K |u_t|, K = (1 + beta0) q / (1 + q)
+/// (Walton: sliding below, sticking above the Coulomb limit). Averaged over the flux-weighted
+/// speeds p(v) = (v / theta) exp(-v^2 / 2 theta), theta = T / m, S = b / (a sqrt theta):
+///   <min(a v, b)> = a sqrt(theta) [sqrt(pi/2) erf(S / sqrt 2) - S e^{-S^2/2}] + b e^{-S^2/2},
+///   <min(a v, b)^2> = a^2 theta [2 - (S^2 + 2) e^{-S^2/2}] + b^2 e^{-S^2/2}.
+/// stress = Gamma m <min>; the translational energy the wall takes is stress |u_t| (the work on
+/// the slipping gas) plus heat = Gamma m [(1 - e^2) theta - <min^2> / 2]: the normal loss less
+/// the fluctuation energy the random tangential kicks give the gas. Elastic and frictionless
+/// (e = 1, mu = 0 or beta0 = -1): stress = heat = 0, a specular (free-slip, adiabatic) wall.
+inline KineticWall kinetic_wall(const WallCoefficients& w, const Eos& eos, const Primitive& q, double ut) {
+  KineticWall r;
+  if (!(q.n > 0) || !(q.T > 0)) return r;
+  const double theta = q.T / eos.mass, st = std::sqrt(theta);
+  Eos elastic = eos;  // the contact density is structural: the elastic contact theorem n_c = p_el / T
+  elastic.restitution = 1.0;
+  const double nc = elastic.pressure(q.n, q.T) / q.T;
+  const double flux = nc * st / std::sqrt(2.0 * std::numbers::pi);
+  const double a = w.mu * (1.0 + w.e);
+  const double K = w.beta0 > -1.0 ? (1.0 + w.beta0) * w.inertia / (1.0 + w.inertia) : 0.0;
+  const double b = K * std::abs(ut);
+  double m1 = 0, m2 = 0;  // <min(a v, b)>, <min(a v, b)^2> per unit mass
+  if (a > 0 && K > 0) {
+    if (b > 0) {
+      const double S = b / (a * st), E = std::exp(-0.5 * S * S);
+      m1 = a * st * (std::sqrt(0.5 * std::numbers::pi) * std::erf(S / std::sqrt(2.0)) - S * E) + b * E;
+      m2 = a * a * theta * (2.0 - (S * S + 2.0) * E) + b * b * E;
+    }
+    r.drag = flux * eos.mass * K;
+  }
+  r.stress = flux * eos.mass * m1 * (ut < 0 ? -1.0 : 1.0);
+  r.heat = flux * eos.mass * ((1.0 - w.e * w.e) * theta - 0.5 * m2);
+  return r;
+}
 
 /// The fluid state's mirror image across a surface with unit normal (nx, ny).
 inline Primitive mirror_state(const Primitive& q, double nx, double ny) {
@@ -66,7 +118,8 @@ inline double slip_stress(WallSlip law, double ratio, double length, const Eos& 
       max_diff = std::max(max_diff, eta * h / (eos.mass * q.n * l));
       return eta * ut / l;
     }
-    case WallSlip::free: break;
+    case WallSlip::free:
+    case WallSlip::kinetic: break;  // kinetic_wall gives its own stress
   }
   return 0.0;
 }

@@ -159,6 +159,21 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     const auto [nxs, nys] = wn;
     const double surface = std::abs(dir == 0 ? nxs : nys);
     const Primitive& q = P[f];
+    if (spec_.slip == SolverSpec::Slip::kinetic) {
+      // the kinetic wall: its stress and heat flux from one derivation, on every wall face
+      double tx = nys, ty = -nxs;  // tangent, pointing downstream
+      if (ty > 0) tx = -tx, ty = -ty;
+      const double ut = q.u * tx + q.v * ty;
+      const KineticWall kw = kinetic_wall(spec_.wall, eos_, q, ut);
+      const double s = (sa ? 1.0 : -1.0) * surface;
+      F[1] += s * (-kw.stress * tx);
+      F[2] += s * (-kw.stress * ty);
+      F[3] += s * (-kw.stress * ut) - s * kw.heat;  // the stress's power and the heat into the wall
+      // the sticking regime relaxes u_t at rate drag / (rho h): an explicit limit like a diffusivity
+      const double h = std::min(spec_.dx, spec_.dy);
+      max_diff = std::max(max_diff, kw.drag * h * surface / (spec_.mass * q.n));
+      return F;
+    }
     F[3] += (sa ? -1.0 : 1.0) * wall_heat_flux(spec_.wall_heat_coefficient, q, spec_.mass, surface);
     if (spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(nxs) > 0.1) {
       double tx = nys, ty = -nxs;  // tangent, pointing downstream

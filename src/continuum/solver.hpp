@@ -82,10 +82,14 @@ struct SolverSpec {
   ///    distance from the surface, at least half a cell);
   /// B: Coulomb-like tau_tn = slip_ratio * p * sign(u_t) (smoothed below 1 % of sqrt(T/m));
   /// C: Navier slip u_t = l d u_t/dn, tau_tn = eta u_t / l, l = slip_length (0: the mean free
-  ///    path 1 / (sqrt(2) pi n sigma^2 g0) of the fluid cell).
+  ///    path 1 / (sqrt(2) pi n sigma^2 g0) of the fluid cell);
+  /// kinetic: the stress and the heat flux of a flat wall with the coefficients `wall`
+  ///    (immersed_wall.hpp kinetic_wall, docs/theory.md 5.4) on every face, the base included;
+  ///    its heat flux replaces the C_w law.
   using Slip = WallSlip;
   Slip slip = Slip::free;
   double slip_ratio = 1.0, slip_length = 0.0;
+  WallCoefficients wall;
   /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2); 0: adiabatic.
   double wall_heat_coefficient = 0.0;
   /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where

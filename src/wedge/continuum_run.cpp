@@ -83,9 +83,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const double C_w = w.get_double("heat_flux_coefficient", 0.2, "-", -10.0, 10.0);
   // docs/theory.md 5.2: the paper's "ratio of tangential to normal strain rate = 1" (reading A) by
   // default; B (Coulomb stress ratio) and C (Navier slip) as checks; free = free slip
-  const std::string slip = w.get_choice("slip", "A", {"free", "A", "B", "C"});
+  const std::string slip = w.get_choice("slip", "A", {"free", "A", "B", "C", "kinetic"});
   const double slip_ratio = w.get_double("slip_ratio", 1.0, "-", 0.0);
   const double slip_length = w.get_double("slip_length", 0.0, "sigma", 0.0);
+  // the wedge's Walton coefficients, for slip = "kinetic" (docs/theory.md 5.4); default smooth
+  // and elastic (the kinetic wall is then specular)
+  cs::WallCoefficients wall_law;
+  wall_law.e = w.get_double("restitution", 1.0, "-", 0.0, 1.0);
+  wall_law.mu = w.get_double("friction", 0.0, "-", 0.0, 10.0);
+  wall_law.beta0 = w.get_double("tangential_restitution", -1.0, "-", -1.0, 1.0);
   const double half_base = H * std::tan(angle * std::numbers::pi / 180.0);
   if (std::abs(apex_x) + half_base + h > 0.5 * width)
     w.fail("half_angle_deg", fmt::format("a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
@@ -352,7 +358,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   };
   sp.wall_heat_coefficient = C_w;
   sp.slip = slip == "A" ? cs::SolverSpec::Slip::A : slip == "B" ? cs::SolverSpec::Slip::B
-          : slip == "C" ? cs::SolverSpec::Slip::C : cs::SolverSpec::Slip::free;
+          : slip == "C" ? cs::SolverSpec::Slip::C : slip == "kinetic" ? cs::SolverSpec::Slip::kinetic
+          : cs::SolverSpec::Slip::free;
+  sp.wall = wall_law;
   sp.slip_ratio = slip_ratio;
   sp.slip_length = slip_length;
   sp.vacuum_density = vacuum * n_in;

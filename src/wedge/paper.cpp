@@ -216,6 +216,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       {"continuum", "md_no_wall_friction", cell, {}, "smooth spheres, e = 0.97"},
       {"continuum_coarse", "md_no_wall_friction", coarse_cell, {}, "the same on the coarser grid"},
       {"continuum_matched", "md_matched", cell, {}, "smooth spheres against the theory-matched MD"},
+      {"continuum_kinetic", "md_no_wall_friction", cell, {"wedge.slip=kinetic"},
+       "the kinetic-theory wedge wall (its stress and heat flux from the wedge's Walton coefficients)"},
       {"continuum_effective", "md_no_wall_friction", cell,
        {"collision.model=effective_restitution", "collision.friction=0.15", "collision.tangential_restitution=0.35"},
        "the rough grains of the MD through e_eff (Jenkins & Zhang)"}};
@@ -433,6 +435,25 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          pct(ct.worst_max - 0.10), at_most(ct.worst_max, 0.10),
                          "maximum relative difference max|B-A|/max|A| of the same four fields within 5 sigma of the tip.",
                          0.10, ct.worst_max));
+  }
+  {  // the same comparisons with the kinetic-theory wedge wall (docs/theory.md 5.4)
+    const Cmp kb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk, parts_nf);
+    const Cmp kt = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], tip);
+    claims.push_back(row("md_vs_continuum_kinetic_wall_bulk", "MD vs continuum with the kinetic-theory wedge wall, bulk",
+                         "within 1 %",
+                         fmt::format("{:.1f} % (largest rms, {}; all: {}); reading A: {:.1f} %", 100 * kb.worst_rms,
+                                     kb.worst_rms_field, cmp_detail(kb, false), 100 * cb.worst_rms),
+                         pct(kb.worst_rms - 0.01), at_most(kb.worst_rms, 0.01),
+                         "as md_vs_continuum_bulk, the continuum with wedge.slip = kinetic: the wedge's stress and heat "
+                         "flux from one kinetic-theory derivation with the MD wedge's e = 0.97, mu = 0.15, beta0 = 0.35 "
+                         "(docs/theory.md 5.4; the paper: 'better boundary conditions should be developed at the wedge tip').",
+                         0.01, kb.worst_rms));
+    claims.push_back(row("md_vs_continuum_kinetic_wall_tip", "MD vs continuum with the kinetic-theory wedge wall, near the tip",
+                         "at most 10 %",
+                         fmt::format("{:.1f} % (largest max, {}; all: {}); reading A: {:.1f} %", 100 * kt.worst_max,
+                                     kt.worst_max_field, cmp_detail(kt, true), 100 * ct.worst_max),
+                         pct(kt.worst_max - 0.10), at_most(kt.worst_max, 0.10),
+                         "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall.", 0.10, kt.worst_max));
   }
   {
     const Cmp cf = compare_runs(F["md_wall_friction"], F["continuum"], bulk);

@@ -526,3 +526,55 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
   EXPECT_LT(b, free);
   EXPECT_LT(c, 0.5 * free);
 }
+
+// The kinetic wall (docs/theory.md 5.4; wedge.slip = "kinetic") on the Mach-2 wedge where reading
+// A runs away: the wedge's own Walton coefficients (e 0.97, mu 0.15, beta0 0.35), steady states by
+// the implicit path on 2, 1 and 0.5 sigma cells. Mean downstream slip u_t of the fluid cells next
+// to the faces 4-14 sigma below the tip:
+// - bounded: below the free-slip value on every grid (the wall's stress always opposes the slip,
+//   and is at most mu (1 + e) p/2), where reading A gives many times the inflow speed;
+// - grid-convergent: the change 1 -> 0.5 sigma is smaller than the change 2 -> 1 sigma.
+TEST(Continuum, KineticWallSlipIsBoundedAndConvergesWithTheGrid) {
+  const double M = 2.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T), n0 = 6 * 0.01 / std::numbers::pi;
+  const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
+  auto run = [&](SolverSpec::Slip slip, double h) {
+    SolverSpec sp = wedge_flow(w, h, -20, -26, static_cast<int>(40 / h), static_cast<int>(36 / h), {n0, 0.0, -U, T});
+    sp.restitution = 1.0;
+    sp.cooling = false;
+    sp.slip = slip;
+    sp.wall = {0.97, 0.15, 0.35, 0.4};
+    sp.vacuum_density = 0.2 * n0;
+    Solver s(sp);
+    fill(s, {n0, 0.0, -U, T});
+    ImplicitOptions opt;
+    opt.check_time = 35.0 / U;
+    const ImplicitStatus st = solve_steady(s, opt);
+    EXPECT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration << " at h = " << h;
+    double sum = 0;
+    int k = 0;
+    for (int j = 0; j < sp.ny; ++j)
+      for (int i = 0; i < sp.nx; ++i) {
+        if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
+        const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
+                                  (j > 0 && s.solid(i, j - 1));
+        if (!next_to_wall) continue;
+        const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
+        double tx = nrm.y, ty = -nrm.x;
+        if (ty > 0) tx = -tx, ty = -ty;
+        const auto p = s.get(i, j);
+        sum += p.u * tx + p.v * ty;
+        ++k;
+      }
+    std::printf("h = %.1f sigma, %s: %d pseudo steps, wall-layer slip %.4f (inflow speed %.3f)\n", h,
+                slip == SolverSpec::Slip::kinetic ? "kinetic" : "free", st.iteration, sum / k, U);
+    return sum / k;
+  };
+  const double free = run(SolverSpec::Slip::free, 1.0);
+  const double k2 = run(SolverSpec::Slip::kinetic, 2.0), k1 = run(SolverSpec::Slip::kinetic, 1.0),
+               k05 = run(SolverSpec::Slip::kinetic, 0.5);
+  for (double k : {k2, k1, k05}) {
+    EXPECT_GT(k, 0.0);
+    EXPECT_LT(k, free);
+  }
+  EXPECT_LT(std::abs(k05 - k1), std::abs(k1 - k2));
+}

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: MIT
+// The kinetic wall of the continuum (src/continuum/immersed_wall.hpp kinetic_wall,
+// docs/theory.md 5.4): its limits in closed form, and its averages against Walton's operator
+// (src/md/contact_law.hpp collide_wall) applied to grains drawn from the flux-weighted Maxwellian.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "continuum/immersed_wall.hpp"
+#include "core/rng.hpp"
+#include "md/contact_law.hpp"
+
+using namespace granshock;
+using namespace granshock::continuum;
+
+namespace {
+Eos eos_for(double e) {
+  Eos eos;
+  eos.mass = 1.3;
+  eos.diameter = 1.0;
+  eos.restitution = e;
+  return eos;
+}
+// the contact density n_c = n (1 + 4 nu g0) (the hard-wall contact theorem), written out independently
+double contact_density(const Eos& eos, const Primitive& q) {
+  const double nu = eos.volume_fraction(q.n);
+  return q.n * (1.0 + 4.0 * nu * g0(eos.g0_form, nu));
+}
+}  // namespace
+
+// Elastic and frictionless (mu = 0, or beta0 = -1): no stress, no heat, whatever the slip: a
+// specular wall (free slip, adiabatic).
+TEST(KineticWall, ElasticFrictionlessLimitIsSpecular) {
+  const Eos eos = eos_for(1.0);
+  const Primitive q{0.05, 0.3, -1.2, 0.7};
+  for (double ut : {-3.0, -0.01, 0.0, 0.2, 5.0}) {
+    for (const WallCoefficients w : {WallCoefficients{1.0, 0.0, 0.35, 0.4}, WallCoefficients{1.0, 0.5, -1.0, 0.4}}) {
+      const KineticWall k = kinetic_wall(w, eos, q, ut);
+      EXPECT_EQ(k.stress, 0.0) << ut;
+      EXPECT_EQ(k.heat, 0.0) << ut;
+    }
+  }
+}
+
+// A smooth inelastic wall takes (1 - e^2) m theta per collision from Gamma = n_c sqrt(theta/2 pi)
+// collisions per area and time (n_c = p/T): heat = (1 - e^2) n_c m theta^{3/2}/sqrt(2 pi), no stress.
+TEST(KineticWall, SmoothInelasticWallTakesTheNormalLoss) {
+  const double e = 0.8;
+  const Eos eos = eos_for(e);
+  const Primitive q{0.05, 0.0, 0.0, 0.7};
+  const KineticWall k = kinetic_wall({e, 0.0, -1.0, 0.4}, eos, q, 2.0);
+  const double theta = q.T / eos.mass, nc = contact_density(eos, q);
+  EXPECT_EQ(k.stress, 0.0);
+  EXPECT_NEAR(k.heat / ((1 - e * e) * nc * eos.mass * std::pow(theta, 1.5) / std::sqrt(2 * std::numbers::pi)), 1.0,
+              1e-14);
+}
+
+// Sliding (slip far above the thermal speed): every contact slides, the stress is mu times the
+// normal momentum flux (1 + e) p/2, and the heat is the normal loss less the kicks' (mu (1+e))^2
+// m theta per collision. Sticking (slip -> 0): stress = drag * u_t with drag = Gamma m K.
+TEST(KineticWall, SlidingAndStickingLimits) {
+  const double e = 0.97, mu = 0.15, beta0 = 0.35, qi = 0.4;
+  const Eos eos = eos_for(e);
+  const Primitive q{0.05, 0.0, 0.0, 0.7};
+  const double theta = q.T / eos.mass, p = contact_density(eos, q) * q.T;  // the wall's normal stress / (1+e)/2
+  const double flux = p / q.T * std::sqrt(theta / (2 * std::numbers::pi));
+  const KineticWall slide = kinetic_wall({e, mu, beta0, qi}, eos, q, -40 * std::sqrt(theta));
+  EXPECT_NEAR(slide.stress / (-mu * (1 + e) * p / 2), 1.0, 1e-12);
+  const double a = mu * (1 + e);
+  EXPECT_NEAR(slide.heat / (flux * eos.mass * ((1 - e * e) * theta - a * a * theta)), 1.0, 1e-12);
+  const double K = (1 + beta0) * qi / (1 + qi), u = 1e-7 * std::sqrt(theta);
+  const KineticWall stick = kinetic_wall({e, mu, beta0, qi}, eos, q, u);
+  EXPECT_NEAR(stick.drag / (flux * eos.mass * K), 1.0, 1e-14);
+  EXPECT_NEAR(stick.stress / (stick.drag * u), 1.0, 1e-6);  // a fraction ~ S of contacts slide
+}
+
+// The closed-form averages against Walton's operator: grains with normal speed from the
+// flux-weighted Maxwellian p(v) = (v/theta) exp(-v^2/2 theta), tangential velocity exactly u_t and
+// no spin (the model's assumption), hitting a wall at rest. Mean tangential impulse per collision
+// <J_t>/m = stress/(Gamma m) and mean translational energy taken per collision
+// = (stress u_t + heat)/Gamma, each within 4 Monte Carlo standard errors (200 000 collisions).
+TEST(KineticWall, AveragesMatchWaltonsOperator) {
+  const double e = 0.9, mu = 0.2, beta0 = 0.35, qi = 0.4, m = 1.3, R = 0.5;
+  const Eos eos = eos_for(e);
+  const Primitive q{0.05, 0.0, 0.0, 0.7};
+  const double theta = q.T / m, st = std::sqrt(theta);
+  const double flux = contact_density(eos, q) * st / std::sqrt(2 * std::numbers::pi);
+  const md::ContactLaw law{e, mu, beta0, md::RestitutionLaw::constant, 1.0};
+  for (double ut : {0.05 * st, 0.5 * st, 3.0 * st}) {
+    Rng rng(RngPurpose::bootstrap, 11);
+    const int M = 200000;
+    double j1 = 0, j2 = 0, d1 = 0, d2 = 0;
+    for (int k = 0; k < M; ++k) {
+      const double v = st * std::sqrt(-2.0 * std::log(1.0 - rng.uniform()));  // flux-weighted normal speed
+      Vec3 vel{ut, 0.0, -v}, w{};
+      const double before = 0.5 * m * dot(vel, vel);
+      const md::ContactResult c = md::collide_wall(law, e, {0, 0, 1}, {}, vel, w, m, R, qi * m * R * R);
+      const double jt = -c.impulse.x / m, dE = before - 0.5 * m * dot(vel, vel);
+      j1 += jt, j2 += jt * jt, d1 += dE, d2 += dE * dE;
+    }
+    const double mj = j1 / M, sj = std::sqrt((j2 / M - mj * mj) / M);
+    const double mE = d1 / M, sE = std::sqrt((d2 / M - mE * mE) / M);
+    const KineticWall k = kinetic_wall({e, mu, beta0, qi}, eos, q, ut);
+    EXPECT_NEAR(k.stress / (flux * m), mj, 4 * sj) << "u_t/sqrt(theta) = " << ut / st;
+    EXPECT_NEAR((k.stress * ut + k.heat) / flux, mE, 4 * sE) << "u_t/sqrt(theta) = " << ut / st;
+  }
+}
