@@ -25,6 +25,7 @@
 #include "continuum/closure.hpp"
 #include "continuum/eos.hpp"
 #include "continuum/state.hpp"
+#include "continuum/walton_wall.hpp"
 
 namespace granshock::continuum {
 
@@ -33,11 +34,6 @@ namespace granshock::continuum {
 /// stress ratio, smoothed below 1 % of sqrt(T/m)); C: Navier slip tau = eta u_t / l;
 /// kinetic: stress and heat flux of a flat Walton wall in a Maxwellian gas (kinetic_wall below).
 enum class WallSlip { free, A, B, C, kinetic };
-
-/// The wall's own Walton coefficients (the kinetic wall) and the grains' inertia factor q (I = q m R^2).
-struct WallCoefficients {
-  double e = 1.0, mu = 0.0, beta0 = -1.0, inertia = 0.4;
-};
 
 /// What a flat wall of Walton coefficients does to the gas next to it (docs/theory.md 5.4).
 struct KineticWall {
@@ -50,13 +46,8 @@ struct KineticWall {
 /// Gamma = n_c sqrt(T / 2 pi m) per unit area (n_c = n (1 + 4 nu g0), the contact theorem of
 /// hard spheres at a hard wall), and slide or
 /// stick against the wall with contact velocity u_t (thermal in-plane fluctuations of the
-/// contact velocity neglected). Per collision, normal speed v: normal impulse (1 + e) m v and
-/// tangential impulse m min(a v, b), a = mu (1 + e), b = K |u_t|, K = (1 + beta0) q / (1 + q)
-/// (Walton: sliding below, sticking above the Coulomb limit). Averaged over the flux-weighted
-/// speeds p(v) = (v / theta) exp(-v^2 / 2 theta), theta = T / m, S = b / (a sqrt theta):
-///   <min(a v, b)> = a sqrt(theta) [sqrt(pi/2) erf(S / sqrt 2) - S e^{-S^2/2}] + b e^{-S^2/2},
-///   <min(a v, b)^2> = a^2 theta [2 - (S^2 + 2) e^{-S^2/2}] + b^2 e^{-S^2/2}.
-/// stress = Gamma m <min>; the translational energy the wall takes is stress |u_t| (the work on
+/// contact velocity neglected), receiving per collision the tangential impulse m min(a v, b)
+/// whose moments walton_wall.hpp gives. stress = Gamma m <min>; the translational energy the wall takes is stress |u_t| (the work on
 /// the slipping gas) plus heat = Gamma m [(1 - e^2) theta - <min^2> / 2]: the normal loss less
 /// the fluctuation energy the random tangential kicks give the gas. Elastic and frictionless
 /// (e = 1, mu = 0 or beta0 = -1): stress = heat = 0, a specular (free-slip, adiabatic) wall.
@@ -68,20 +59,10 @@ inline KineticWall kinetic_wall(const WallCoefficients& w, const Eos& eos, const
   elastic.restitution = 1.0;
   const double nc = elastic.pressure(q.n, q.T) / q.T;
   const double flux = nc * st / std::sqrt(2.0 * std::numbers::pi);
-  const double a = w.mu * (1.0 + w.e);
-  const double K = w.beta0 > -1.0 ? (1.0 + w.beta0) * w.inertia / (1.0 + w.inertia) : 0.0;
-  const double b = K * std::abs(ut);
-  double m1 = 0, m2 = 0;  // <min(a v, b)>, <min(a v, b)^2> per unit mass
-  if (a > 0 && K > 0) {
-    if (b > 0) {
-      const double S = b / (a * st), E = std::exp(-0.5 * S * S);
-      m1 = a * st * (std::sqrt(0.5 * std::numbers::pi) * std::erf(S / std::sqrt(2.0)) - S * E) + b * E;
-      m2 = a * a * theta * (2.0 - (S * S + 2.0) * E) + b * b * E;
-    }
-    r.drag = flux * eos.mass * K;
-  }
-  r.stress = flux * eos.mass * m1 * (ut < 0 ? -1.0 : 1.0);
-  r.heat = flux * eos.mass * ((1.0 - w.e * w.e) * theta - 0.5 * m2);
+  const TangentialMoments m = tangential_moments(w, theta, ut);
+  if (w.sliding() > 0) r.drag = flux * eos.mass * w.sticking();
+  r.stress = flux * eos.mass * m.mean * (ut < 0 ? -1.0 : 1.0);
+  r.heat = flux * eos.mass * ((1.0 - w.e * w.e) * theta - 0.5 * m.square);
   return r;
 }
 

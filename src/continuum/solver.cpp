@@ -273,12 +273,43 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     ms = std::max(ms, ms_t);
     md = std::max(md, md_t);
   }
-  max_speed_out = ms;
-  max_diff_out = md;
   // 3. gravity (sources.hpp); cooling is added by the callers (split exactly, or as a source)
   if (spec_.gx != 0 || spec_.gy != 0)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) add_gravity(R[idx(i, j)], U[idx(i, j)], spec_.gx, spec_.gy);
+  // 4. the thin cell's plates (plates.hpp): drag and plate collisions' energy, in fluid cells
+  if (spec_.plates.on) {
+    const double h = std::min(spec_.dx, spec_.ny > 1 ? spec_.dy : spec_.dx);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t k = idx(i, j);
+        if (solid_[k]) continue;
+        const PlateRates pr = plate_rates(spec_.plates, P[k], spec_.mass);
+        R[k][1] += pr.fx;
+        R[k][2] += pr.fy;
+        R[k][3] += pr.energy;
+        md = std::max(md, pr.stick_rate * h * h);  // a relaxation rate, as a diffusivity over h^2
+      }
+  }
+  max_speed_out = ms;
+  max_diff_out = md;
+}
+
+PlateRates Solver::plate_totals() const {
+  PlateRates t;
+  if (!spec_.plates.on) return t;
+  const double area = spec_.dx * spec_.dy;
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      const std::size_t k = idx(i, j);
+      if (solid_[k]) continue;
+      const PlateRates pr = plate_rates(spec_.plates, to_prim(U_[k]), spec_.mass);
+      t.fx += pr.fx * area;
+      t.fy += pr.fy * area;
+      t.energy += pr.energy * area;
+      t.drag_work += pr.drag_work * area;
+    }
+  return t;
 }
 
 double Solver::step(double dt_max) {

@@ -26,6 +26,7 @@
 #include "continuum/closure.hpp"
 #include "continuum/eos.hpp"
 #include "continuum/immersed_wall.hpp"
+#include "continuum/plates.hpp"
 #include "continuum/state.hpp"
 
 namespace granshock::continuum {
@@ -90,6 +91,8 @@ struct SolverSpec {
   Slip slip = Slip::free;
   double slip_ratio = 1.0, slip_length = 0.0;
   WallCoefficients wall;
+  /// The thin cell's glass plates (plates.hpp, docs/theory.md 3.5): off by default (the paper's 2-D model).
+  PlateSpec plates;
   /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2); 0: adiabatic.
   double wall_heat_coefficient = 0.0;
   /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where
@@ -113,6 +116,9 @@ class Solver {
   double time() const { return time_; }
   /// Totals over the interior: mass, x and y momentum, total energy (per unit depth).
   std::array<double, 4> totals() const;
+  /// The plates' sources summed over the fluid cells at the current state (per unit depth): the
+  /// force, the rate of change of the energy, and the drag's work (zero when the plates are off).
+  PlateRates plate_totals() const;
   std::uint64_t positivity_fixes() const { return fixes_; }
   /// Positivity fallbacks in one interior cell (summed over both RK stages and all steps).
   std::uint64_t positivity_fixes_at(int i, int j) const { return fix_cell_.empty() ? 0 : fix_cell_[idx(i, j)]; }

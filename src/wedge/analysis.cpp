@@ -264,4 +264,29 @@ nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs_in, const md::Pr
   return j;
 }
 
+double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, double width, double inlet_height,
+                                double sigma_m) {
+  const fields::Field* uy = fs.find("uy");
+  if (!uy) return std::nan("");
+  const auto& g = fs.grid;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, nfit = 0;
+  for (int j = 0; j < g.ny; ++j) {
+    const double y = g.yc(j);
+    if (y < 4.0 || y > inlet_height - 4.0) continue;
+    double sum = 0, w = 0;
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+      const double ax = std::abs(g.xc(i) - apex_x);
+      if (ax > 0.5 * width || ax < 0.25 * width || !std::isfinite(uy->value[k]) || !(fs.count[k] > 0)) continue;
+      sum += uy->value[k] * fs.count[k];
+      w += fs.count[k];
+    }
+    if (!(w > 0)) continue;
+    const double v = sum / w, ym = y * sigma_m;
+    sx += ym; sy += v * v; sxx += ym * ym; sxy += ym * v * v; nfit += 1;
+  }
+  if (nfit <= 2) return std::nan("");
+  return -0.5 * (nfit * sxy - sx * sy) / (nfit * sxx - sx * sx);
+}
+
 }  // namespace granshock::wedge

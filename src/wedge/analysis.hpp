@@ -61,6 +61,13 @@ fields::Region below_knudsen(const fields::Region& base, const fields::FieldSet&
 nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism2D& w, double y0 = -70,
                                      double y1 = -20, double gamma = 5.0 / 3.0);
 
+/// The free stream's acceleration [m/s^2] from v^2 = v0^2 + 2 a (y0 - y) fitted to the
+/// count-weighted mean u_y of the outer columns (W/4 < |x - x_apex| <= W/2: the centreline above
+/// the tip also holds grains scattered back up from the shock) on rows 4 sigma above the tip to 4
+/// sigma below the inlet; y in sigma, sigma_m in metres. NaN with fewer than three rows.
+double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, double width, double inlet_height,
+                                double sigma_m);
+
 /// Maximum |ux| along the horizontal row y (sigma below the tip, negative), over the fluid.
 double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points = 400);
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "wedge/continuum_run.hpp"
+#include "wedge/analysis.hpp"
 
 #include <fmt/format.h>
 
@@ -92,6 +93,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   wall_law.e = w.get_double("restitution", 1.0, "-", 0.0, 1.0);
   wall_law.mu = w.get_double("friction", 0.0, "-", 0.0, 10.0);
   wall_law.beta0 = w.get_double("tangential_restitution", -1.0, "-", -1.0, 1.0);
+  // the thin cell's glass plates (docs/theory.md 3.5): off by default, the paper's 2-D model
+  Section plates = cfg.section("plates");
+  cs::PlateSpec plate_spec;
+  plate_spec.on = plates.get_bool("enabled", false);
+  plate_spec.gap = plates.get_double("gap", gap, "sigma", 1.0 + 1e-6);
+  plate_spec.law.e = plates.get_double("restitution", 0.97, "-", 0.0, 1.0);
+  plate_spec.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
+  plate_spec.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
+  plate_spec.alpha = plates.get_double("alpha", 0.8, "-", 0.0, 10.0);
   const double half_base = H * std::tan(angle * std::numbers::pi / 180.0);
   if (std::abs(apex_x) + half_base + h > 0.5 * width)
     w.fail("half_angle_deg", fmt::format("a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
@@ -361,6 +371,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
           : slip == "C" ? cs::SolverSpec::Slip::C : slip == "kinetic" ? cs::SolverSpec::Slip::kinetic
           : cs::SolverSpec::Slip::free;
   sp.wall = wall_law;
+  sp.plates = plate_spec;
+  sp.plates.diameter = 1.0;  // reduced units: sigma
   sp.slip_ratio = slip_ratio;
   sp.slip_length = slip_length;
   sp.vacuum_density = vacuum * n_in;
@@ -416,8 +428,11 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       const double nu = p.n * std::numbers::pi / 6.0;
       const double c = st.sound_speed(p.n, p.T), Z = st.pressure(p.n, p.T) / (p.n * p.T);
       const double speed = std::hypot(p.u, p.v);
-      const double v[16] = {nu, nu * 1.5 * gap, p.u * vu, p.v * vu, 0.0, p.T * vu * vu, p.T * vu * vu, p.T * vu * vu,
-                            p.T * vu * vu, p.T * vu * vu, p.n * p.T * p_unit, p.n * p.T * (Z - 1) * p_unit, c * vu,
+      // with the plates' closure T_zz = alpha T_inplane (plates.hpp); isotropic without plates
+      const double Tz = sp.plates.on ? cs::plate_theta_z(sp.plates, p.T, 1.0) : p.T;
+      const double Tp = sp.plates.on ? 0.5 * (3.0 * p.T - Tz) : p.T;
+      const double v[16] = {nu, nu * 1.5 * gap, p.u * vu, p.v * vu, 0.0, Tp * vu * vu, Tp * vu * vu, Tz * vu * vu,
+                            Tp * vu * vu, p.T * vu * vu, p.n * p.T * p_unit, p.n * p.T * (Z - 1) * p_unit, c * vu,
                             std::sqrt(5.0 / 3.0 * p.T) * vu, speed / c, speed / std::sqrt(5.0 / 3.0 * p.T)};
       for (int f = 0; f < 16; ++f) fs.fields[f].value[k] = v[f];
     }
@@ -677,6 +692,31 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                                                   "energy per collision as fast as the rough grains do with their rotation "
                                                   "in balance; evaluated by Monte Carlo on Walton's operator"}};
   j["gravity_ms2"] = g_ms2;
+  {  // the free stream's acceleration, fitted as the MD's (wedge/analysis.hpp)
+    fields::FieldSet fa;
+    fa.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
+    fa.count.assign(fa.grid.size(), 0.0);
+    fa.fields.push_back({"uy", "m/s", std::vector<double>(fa.grid.size(), std::nan("")), {}});
+    for (int jj = 0; jj < sp.ny; ++jj)
+      for (int i = 0; i < sp.nx; ++i) {
+        if (s.solid(i, jj)) continue;
+        const std::size_t k = static_cast<std::size_t>(jj) * sp.nx + i;
+        fa.count[k] = 1.0;
+        fa.fields[0].value[k] = s.get(i, jj).v * vu;
+      }
+    j["free_stream_acceleration_ms2"] = free_stream_acceleration(fa, apex_x, width, inlet, sigma_m);
+  }
+  if (sp.plates.on) {
+    const cs::PlateRates pt = s.plate_totals();
+    const double watt = gap * mass_kg * sigma_m * sigma_m / (tau * tau * tau);  // reduced rate per depth -> W over the gap
+    j["plates"] = {{"enabled", true}, {"gap_sigma", sp.plates.gap}, {"restitution", sp.plates.law.e},
+                   {"friction", sp.plates.law.mu}, {"tangential_restitution", sp.plates.law.beta0},
+                   {"alpha", sp.plates.alpha},
+                   {"closure", "T_zz = alpha T_inplane, alpha fixed (docs/theory.md 3.5)"},
+                   {"energy_rate_W", pt.energy * watt}, {"drag_work_W", pt.drag_work * watt}};
+  } else {
+    j["plates"] = {{"enabled", false}};
+  }
   if (!init_from.empty()) j["initial"] = {{"from_fields", init_from}, {"cells_taken", initial_from_fields}};
   j["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "residuals.csv", "config.effective.toml"};
   if (!std::isfinite(residual)) j["final_residual"] = nullptr;

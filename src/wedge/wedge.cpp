@@ -19,6 +19,7 @@
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
 #include "md/state_io.hpp"
+#include "wedge/analysis.hpp"
 #include "wedge/wall_flux.hpp"
 
 namespace granshock::wedge {
@@ -530,18 +531,6 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       }
     return w > 0 ? sum / w : std::nan("");
   };
-  // Free-stream acceleration from v^2 = v0^2 + 2 a (y0 - y) above the tip, in the outer columns
-  // (|x| > W/4): the centreline above the tip also holds grains scattered back up from the shock.
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, nfit = 0;
-  for (int j = 0; j < g.ny; ++j) {
-    const double y = g.yc(j);
-    if (y < 4.0 || y > c.inlet_height - 4.0) continue;
-    const double v = band_mean(uy, y - 0.5 * g.dy, y + 0.5 * g.dy, 0.5 * c.width, 0.25 * c.width);
-    if (std::isnan(v)) continue;
-    const double ym = y * c.units.sigma_m;
-    sx += ym; sy += v * v; sxx += ym * ym; sxy += ym * v * v; nfit += 1;
-  }
-  const double slope = nfit > 2 ? (nfit * sxy - sx * sy) / (nfit * sxx - sx * sx) : std::nan("");
   double max_ux = 0;
   for (std::size_t k = 0; k < ux.size(); ++k)
     if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples)) max_ux = std::max(max_ux, std::abs(ux[k]));
@@ -588,7 +577,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                      {"sound_speed_ms", cs_in}, {"mach", c.inflow_speed_ms / cs_in}, {"plane_sigma", c.inlet_height}};
   }
   out["gravity_ms2"] = c.g_ms2;  // the true g of the run (what a continuum of this flow takes)
-  out["free_stream_acceleration_ms2"] = -0.5 * slope;
+  out["free_stream_acceleration_ms2"] = free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
   out["volume_fraction_inlet"] = band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
   out["sound_speed_inlet_ms"] = band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
   out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);

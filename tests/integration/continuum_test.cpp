@@ -578,3 +578,27 @@ TEST(Continuum, KineticWallSlipIsBoundedAndConvergesWithTheGrid) {
   }
   EXPECT_LT(std::abs(k05 - k1), std::abs(k1 - k2));
 }
+
+// The plates' energy bookkeeping: on a uniform periodic state (fluxes cancel) one forward-Euler
+// step changes the total energy and momentum by exactly what Solver::plate_totals reports, to
+// round-off (docs/theory.md 3.5).
+TEST(Continuum, PlateSourcesAreBookedExactly) {
+  SolverSpec sp;
+  sp.scheme = SolverSpec::Scheme::paper;
+  sp.nx = sp.ny = 8;
+  sp.dx = sp.dy = 1.0;
+  sp.cooling = false;
+  sp.plates.on = true;
+  sp.plates.law = {0.97, 0.15, 0.35, 0.4};
+  Solver s(sp);
+  fill(s, {0.03, 0.2, -3.0, 0.4});
+  const auto before = s.totals();
+  const PlateRates rate = s.plate_totals();
+  const double dt = s.step(1e-3);
+  const auto after = s.totals();
+  EXPECT_LT(rate.energy, 0.0);
+  EXPECT_NEAR((after[3] - before[3]) / (rate.energy * dt), 1.0, 1e-10);
+  EXPECT_NEAR((after[2] - before[2]) / (rate.fy * dt), 1.0, 1e-10);
+  EXPECT_NEAR((after[1] - before[1]) / (rate.fx * dt), 1.0, 1e-10);
+  EXPECT_NEAR(after[0], before[0], 1e-15 * before[0]);
+}

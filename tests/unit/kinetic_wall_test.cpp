@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "continuum/immersed_wall.hpp"
+#include "continuum/plates.hpp"
 #include "core/rng.hpp"
 #include "md/contact_law.hpp"
 
@@ -105,4 +106,36 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
     EXPECT_NEAR(k.stress / (flux * m), mj, 4 * sj) << "u_t/sqrt(theta) = " << ut / st;
     EXPECT_NEAR((k.stress * ut + k.heat) / flux, mE, 4 * sE) << "u_t/sqrt(theta) = " << ut / st;
   }
+}
+
+// The plates of the thin cell (plates.hpp, docs/theory.md 3.5) on a uniform state: sliding drag
+// rho mu (1 + e) theta_z / w along -u, plate collisions f = sqrt(2 theta_z / pi)/w per grain, and
+// the energy: the drag's work, the normal loss (1 - e^2) theta_z and the kicks' (mu (1+e))^2 theta_z
+// per collision; smooth plates only take the normal loss.
+TEST(Plates, SlidingDragAndEnergyInClosedForm) {
+  PlateSpec p;
+  p.on = true;
+  p.gap = 1.6;
+  p.diameter = 1.0;
+  p.alpha = 0.8;
+  p.law = {0.97, 0.15, 0.35, 0.4};
+  const double m = 1.3, T = 0.4;
+  const Primitive q{0.03, 0.0, -50.0, T};  // |u| far above the thermal speed: every contact slides
+  const double theta_z = 3 * p.alpha * T / ((2 + p.alpha) * m), w = p.gap - p.diameter, rho = m * q.n;
+  const double f = std::sqrt(2 * theta_z / std::numbers::pi) / w, a = p.law.mu * (1 + p.law.e);
+  const PlateRates r = plate_rates(p, q, m);
+  EXPECT_NEAR(r.collision_rate / f, 1.0, 1e-15);
+  EXPECT_EQ(r.fx, 0.0);
+  EXPECT_NEAR(r.fy / (rho * a * theta_z / w), 1.0, 1e-12);  // upward: the stream falls
+  EXPECT_NEAR(r.drag_work / (rho * a * theta_z / w * 50.0), 1.0, 1e-12);
+  const double heat = rho * f * theta_z * ((1 - p.law.e * p.law.e) - a * a);
+  EXPECT_NEAR((r.energy + r.drag_work) / -heat, 1.0, 1e-12);
+  p.law.mu = 0.0;  // smooth plates
+  const PlateRates s = plate_rates(p, q, m);
+  EXPECT_EQ(s.fy, 0.0);
+  EXPECT_NEAR(s.energy / (-rho * f * (1 - p.law.e * p.law.e) * theta_z), 1.0, 1e-14);
+  p.on = false;
+  const PlateRates off = plate_rates(p, q, m);
+  EXPECT_EQ(off.energy, 0.0);
+  EXPECT_EQ(off.fy, 0.0);
 }
