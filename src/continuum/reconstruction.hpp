@@ -26,7 +26,8 @@ inline Primitive muscl_face(const Primitive& l, const Primitive& c, const Primit
   q.u = c.u + 0.5 * sgn * minmod(c.u - l.u, r.u - c.u);
   q.v = c.v + 0.5 * sgn * minmod(c.v - l.v, r.v - c.v);
   q.T = c.T + 0.5 * sgn * minmod(c.T - l.T, r.T - c.T);
-  if (!(q.n > 0) || !(q.T > 0)) q = c;  // keep the face state physical
+  q.Tz = c.Tz + 0.5 * sgn * minmod(c.Tz - l.Tz, r.Tz - c.Tz);
+  if (!(q.n > 0) || !(q.T > 0) || !(q.Tz >= 0)) q = c;  // keep the face state physical
   return q;
 }
 

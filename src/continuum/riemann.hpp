@@ -45,21 +45,21 @@ inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
   s.c = eos.sound_speed(q.n, q.T);
   const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
   s.F = {rho * s.un, rho * q.u * s.un + (dir == 0 ? s.p : 0.0), rho * q.v * s.un + (dir == 1 ? s.p : 0.0),
-         (E + s.p) * s.un};
+         (E + s.p) * s.un, 0.5 * q.n * q.Tz * s.un};
   s.U = to_cons(q, eos.mass);
   return s;
 }
 
 inline Cons central_flux(const FaceSide& L, const FaceSide& R) {
   Cons F;
-  for (int k = 0; k < 4; ++k) F[k] = 0.5 * (L.F[k] + R.F[k]);
+  for (int k = 0; k < kVars; ++k) F[k] = 0.5 * (L.F[k] + R.F[k]);
   return F;
 }
 
 /// The HLL flux between the waves sL < 0 < sR.
 inline Cons hlle_flux(const FaceSide& L, const FaceSide& R, double sL, double sR) {
   Cons F;
-  for (int k = 0; k < 4; ++k) F[k] = (sR * L.F[k] - sL * R.F[k] + sL * sR * (R.U[k] - L.U[k])) / (sR - sL);
+  for (int k = 0; k < kVars; ++k) F[k] = (sR * L.F[k] - sL * R.F[k] + sL * sR * (R.U[k] - L.U[k])) / (sR - sL);
   return F;
 }
 
@@ -76,8 +76,9 @@ inline Cons hllc_flux(const FaceSide& L, const FaceSide& R, double sL, double sR
   Us[1] = f * (dir == 0 ? sM : K.U[1] / rK);
   Us[2] = f * (dir == 1 ? sM : K.U[2] / rK);
   Us[3] = f * (K.U[3] / rK + (sM - K.un) * (sM + K.p / (rK * (sK - K.un))));
+  Us[4] = f * K.U[4] / rK;  // a passive quantity per unit mass (Toro 2009, 10.4.4)
   Cons F;
-  for (int k = 0; k < 4; ++k) F[k] = K.F[k] + sK * (Us[k] - K.U[k]);
+  for (int k = 0; k < kVars; ++k) F[k] = K.F[k] + sK * (Us[k] - K.U[k]);
   return F;
 }
 

@@ -228,12 +228,12 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     // fallback does, so that a probe gives a finite rate
     if (!(P[k].T >= 1e-12)) P[k].T = std::isnan(P[k].T) ? P[k].T : 1e-12;
   }
-  for (auto& r : R) r = {0, 0, 0, 0};
+  for (auto& r : R) r = Cons{};
   // 2. face fluxes: x faces added at once, y faces stored (face row r lies below cell row r) and
   //    added in a fixed order; each thread keeps its own maxima of the wave speed and the
   //    diffusivity (combined afterwards: the result does not depend on the number of threads)
   std::vector<Cons>& G = yflux_;
-  G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{0, 0, 0, 0});
+  G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{});
   double ms = 0, md = 0;
 #pragma omp parallel reduction(max : ms, md) if (par)
   {
@@ -245,7 +245,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
         const Cons F = face_flux(P, idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
                                  idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy, first_order, ms_t,
                                  md_t);
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < kVars; ++k) {
           if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
           if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
         }
@@ -264,7 +264,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
         for (int i = 0; i < nx; ++i) {
           const Cons& below = G[static_cast<std::size_t>(j) * nx + i];
           const Cons& above = G[static_cast<std::size_t>(j + 1) * nx + i];
-          for (int k = 0; k < 4; ++k) {
+          for (int k = 0; k < kVars; ++k) {
             R[idx(i, j)][k] += below[k] / spec_.dy;
             R[idx(i, j)][k] -= above[k] / spec_.dy;
           }
@@ -288,6 +288,12 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
         R[k][1] += pr.fx;
         R[k][2] += pr.fy;
         R[k][3] += pr.energy;
+        // E_z: the plates' normal loss, and the pair collisions' relaxation toward isotropy at
+        // the Maxwell rate p / eta (the traceless pressure tensor's relaxation time eta / p)
+        const Primitive& q = P[k];
+        const double relax = eos_.pressure(q.n, q.T) / std::max(transport_at(q).shear, 1e-300);
+        R[k][4] += pr.z_energy - 0.5 * q.n * (q.Tz - q.T) * relax;
+        md = std::max(md, relax * h * h);
         md = std::max(md, pr.stick_rate * h * h);  // a relaxation rate, as a diffusivity over h^2
       }
   }
@@ -346,6 +352,7 @@ double Solver::step(double dt_max) {
     ++fix_cell_[k];
     p.n = std::max(p.n, 1e-12);
     p.T = std::max(std::isfinite(p.T) ? p.T : 0.0, 1e-12);
+    p.Tz = std::clamp(std::isfinite(p.Tz) ? p.Tz : 0.0, 0.0, 3.0 * p.T);
     c = to_cons(p);
   };
   if (!euler) {
@@ -354,7 +361,7 @@ double Solver::step(double dt_max) {
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = idx(i, j);
         if (solid_[k]) continue;
-        for (int q = 0; q < 4; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
+        for (int q = 0; q < kVars; ++q) U1_[k][q] = U_[k][q] + dt * R_[k][q];
         positive(U1_[k], k);
       }
     fill_ghosts(U1_);
@@ -366,14 +373,16 @@ double Solver::step(double dt_max) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) continue;
       if (euler)  // forward Euler (the paper's time stepping)
-        for (int q = 0; q < 4; ++q) U_[k][q] += dt * R_[k][q];
+        for (int q = 0; q < kVars; ++q) U_[k][q] += dt * R_[k][q];
       else  // SSP-RK2 (Heun)
-        for (int q = 0; q < 4; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
+        for (int q = 0; q < kVars; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
       positive(U_[k], k);
       if (spec_.cooling && spec_.restitution < 1.0) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
         Primitive p = to_prim(U_[k]);
+        const double T0 = p.T;
         p.T = cooled_temperature(p.n, p.T, transport_at(p).cooling, dt);
+        p.Tz *= p.T / T0;  // each component loses the same fraction (plates; else Tz = 0)
         U_[k] = to_cons(p);
       }
     }
@@ -388,7 +397,7 @@ void Solver::check_finite_rates(const std::vector<Cons>* stage) const {
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
       const Cons& r = R_[idx(i, j)];
-      sum += std::abs(r[0]) + std::abs(r[1]) + std::abs(r[2]) + std::abs(r[3]);
+      sum += std::abs(r[0]) + std::abs(r[1]) + std::abs(r[2]) + std::abs(r[3]) + std::abs(r[4]);
     }
   if (std::isfinite(sum)) return;
   std::string where = find_nonfinite(true, stage);
@@ -427,10 +436,16 @@ void Solver::evaluate_rates(bool first_order) {
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) {
-        R_[k] = {0, 0, 0, 0};
+        R_[k] = Cons{};
         continue;
       }
-      if (spec_.cooling && spec_.restitution < 1.0) R_[k][3] -= transport_at(to_prim(U_[k])).cooling;
+      if (spec_.cooling && spec_.restitution < 1.0) {
+        const Primitive p = to_prim(U_[k]);
+        const double gamma = transport_at(p).cooling;
+        R_[k][3] -= gamma;
+        // the pair collisions' loss shared by the three components: T_zz's part is T_zz / (3 T)
+        if (spec_.plates.on) R_[k][4] -= gamma * p.Tz / (3.0 * p.T);
+      }
     }
 }
 

@@ -102,6 +102,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   plate_spec.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
   plate_spec.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
   plate_spec.alpha = plates.get_double("alpha", 0.8, "-", 0.0, 10.0);
+  if (plate_spec.on && implicit)
+    plates.fail("enabled", "continuum.solver = \"explicit\" with the plates (the implicit path does not yet carry "
+                           "T_zz, the fifth variable)", "solver = \"implicit\"");
   const double half_base = H * std::tan(angle * std::numbers::pi / 180.0);
   if (std::abs(apex_x) + half_base + h > 0.5 * width)
     w.fail("half_angle_deg", fmt::format("a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
@@ -272,7 +275,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                                     "change the physics is refused", ck_path.string()));
     ck.cell = f.read_attr_double("/", "cell");
     const auto ck_nx = static_cast<std::size_t>(f.read_attr_int64("/", "nx"));
-    ck.state = f.read_double("state", ck_nx * 4);
+    ck.state = f.read_double("state", ck_nx * cs::kVars);
     ck.damp = f.read_double("damp", ck_nx);
     ck.recent = f.read_double("recent", 1);
     ck.status.iteration = static_cast<int>(f.read_attr_int64("/", "iteration"));
@@ -326,7 +329,12 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   }
   const cs::Boundary side_bc = sides == "periodic" ? cs::Boundary::periodic : sides == "walls" ? cs::Boundary::wall : cs::Boundary::outflow;
   sp.bc = {side_bc, side_bc, cs::Boundary::outflow, cs::Boundary::inflow};
-  sp.inflow[3] = {n_in, 0.0, -U, T_in};
+  // with the plates, T_zz of every imposed state from the inlet ratio alpha = T_zz / T_inplane
+  auto with_tz = [&](cs::Primitive q) {
+    q.Tz = plate_spec.on ? cs::closure_Tz(plate_spec.alpha, q.T) : 0.0;
+    return q;
+  };
+  sp.inflow[3] = with_tz({n_in, 0.0, -U, T_in});
   // the profile inflow on a grid of cells hh: each column the mean of the MD columns whose
   // centres fall in it (volume fraction by area, velocities and T by mass)
   auto inflow_profile = [&](double hh) {
@@ -344,7 +352,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       if (!(wc > 0) || !(m > 0))
         throw IoError(fmt::format("inflow.profile: '{}' has no MD column with samples at the inlet plane in x = [{}, {}] "
                                   "sigma (MD bins of {} sigma, continuum cells of {})", from_fields, xl, xr, md_dx, hh));
-      prof.push_back({6.0 * (nu / wc) / std::numbers::pi, u / m / vu, v / m / vu, T / m / (vu * vu)});
+      prof.push_back(with_tz({6.0 * (nu / wc) / std::numbers::pi, u / m / vu, v / m / vu, T / m / (vu * vu)}));
     }
     return prof;
   };
@@ -378,7 +386,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   sp.vacuum_density = vacuum * n_in;
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
-    for (int i = 0; i < sp.nx; ++i) s.set(i, j, {n_in, 0.0, -U, T_in});
+    for (int i = 0; i < sp.nx; ++i) s.set(i, j, with_tz({n_in, 0.0, -U, T_in}));
   // grid sequencing (implicit path): the steady state on cells of 2h, 4h, ... (at most
   // coarse_cell sigma, grids that fit the cell and resolve the wedge) is solved first, coarsest
   // first from the uniform inflow, and each starts the next finer solve
@@ -399,7 +407,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         const double nu = fields::sample(fs, *fn, x, y), u = fields::sample(fs, *fu, x, y),
                      v = fields::sample(fs, *fv, x, y), T = fields::sample(fs, *fT, x, y);
         if (!(nu > 0) || !std::isfinite(u) || !std::isfinite(v) || !(T > 0)) continue;  // outside, solid or empty
-        s.set(i, j, {6.0 * nu / std::numbers::pi, u / vu, v / vu, T / (vu * vu)});
+        s.set(i, j, with_tz({6.0 * nu / std::numbers::pi, u / vu, v / vu, T / (vu * vu)}));
         ++initial_from_fields;
       }
   }
@@ -429,7 +437,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       const double c = st.sound_speed(p.n, p.T), Z = st.pressure(p.n, p.T) / (p.n * p.T);
       const double speed = std::hypot(p.u, p.v);
       // with the plates' closure T_zz = alpha T_inplane (plates.hpp); isotropic without plates
-      const double Tz = sp.plates.on ? cs::plate_theta_z(sp.plates, p.T, 1.0) : p.T;
+      const double Tz = sp.plates.on ? p.Tz : p.T;
       const double Tp = sp.plates.on ? 0.5 * (3.0 * p.T - Tz) : p.T;
       const double v[16] = {nu, nu * 1.5 * gap, p.u * vu, p.v * vu, 0.0, Tp * vu * vu, Tp * vu * vu, Tz * vu * vu,
                             Tp * vu * vu, p.T * vu * vu, p.n * p.T * p_unit, p.n * p.T * (Z - 1) * p_unit, c * vu,
@@ -533,14 +541,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     iopt.on_checkpoint = [&](const cs::Solver& full, const cs::ImplicitStatus& cst) {
       const auto& fsp = full.spec();
       std::vector<double> state;
-      state.reserve(static_cast<std::size_t>(fsp.nx) * fsp.ny * 4);
+      state.reserve(static_cast<std::size_t>(fsp.nx) * fsp.ny * cs::kVars);
       for (int jj = 0; jj < fsp.ny; ++jj)
         for (int ii = 0; ii < fsp.nx; ++ii)
           for (double v : full.cons(ii, jj)) state.push_back(v);
       AtomicPath ap(ck_path);
       {
         h5::File f(ap.str(), h5::File::Mode::truncate_digest);
-        f.write("state", state, static_cast<std::size_t>(fsp.nx) * 4, "conservative rho, rho u, rho v, E (reduced)");
+        f.write("state", state, static_cast<std::size_t>(fsp.nx) * cs::kVars,
+                "conservative rho, rho u, rho v, E, E_z (reduced)");
         f.write("damp", cst.damp, static_cast<std::size_t>(fsp.nx));
         f.write("recent", cst.recent.empty() ? std::vector<double>{} : cst.recent);
         f.attr("/", "format", "granshock-continuum-checkpoint-1");
@@ -568,8 +577,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                                   ck.state.size(), ck.cell, static_cast<std::size_t>(tsp.nx) * tsp.ny * 4));
       std::size_t k = 0;
       for (int jj = 0; jj < tsp.ny; ++jj)
-        for (int ii = 0; ii < tsp.nx; ++ii, k += 4)
-          target.set_cons(ii, jj, {ck.state[k], ck.state[k + 1], ck.state[k + 2], ck.state[k + 3]});
+        for (int ii = 0; ii < tsp.nx; ++ii, k += cs::kVars)
+          target.set_cons(ii, jj, {ck.state[k], ck.state[k + 1], ck.state[k + 2], ck.state[k + 3], ck.state[k + 4]});
       ck.status.damp = ck.damp;
       ck.status.recent = ck.recent;
       iopt.resume = ck.status;
@@ -586,7 +595,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         lsp.inflow_profile[3] = inflow_profile(hh);
         auto lev = std::make_unique<cs::Solver>(lsp);
         for (int jj = 0; jj < lsp.ny; ++jj)
-          for (int ii = 0; ii < lsp.nx; ++ii) lev->set(ii, jj, {n_in, 0.0, -U, T_in});
+          for (int ii = 0; ii < lsp.nx; ++ii) lev->set(ii, jj, with_tz({n_in, 0.0, -U, T_in}));
         iopt.reference_residual = cs::residual_norm(*lev, iopt.scale);  // of the uniform start
         if (prev) cs::interpolate_state(*prev, *lev);
         const auto t0 = std::chrono::steady_clock::now();
@@ -712,7 +721,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     j["plates"] = {{"enabled", true}, {"gap_sigma", sp.plates.gap}, {"restitution", sp.plates.law.e},
                    {"friction", sp.plates.law.mu}, {"tangential_restitution", sp.plates.law.beta0},
                    {"alpha", sp.plates.alpha},
-                   {"closure", "T_zz = alpha T_inplane, alpha fixed (docs/theory.md 3.5)"},
+                   {"T_zz", "carried (E_z = n T_zz / 2): plate loss, relaxation at p / eta; alpha sets the inlet (docs/theory.md 3.5)"},
                    {"energy_rate_W", pt.energy * watt}, {"drag_work_W", pt.drag_work * watt}};
   } else {
     j["plates"] = {{"enabled", false}};

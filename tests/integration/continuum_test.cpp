@@ -591,7 +591,7 @@ TEST(Continuum, PlateSourcesAreBookedExactly) {
   sp.plates.on = true;
   sp.plates.law = {0.97, 0.15, 0.35, 0.4};
   Solver s(sp);
-  fill(s, {0.03, 0.2, -3.0, 0.4});
+  fill(s, {0.03, 0.2, -3.0, 0.4, 0.3});
   const auto before = s.totals();
   const PlateRates rate = s.plate_totals();
   const double dt = s.step(1e-3);
@@ -601,4 +601,28 @@ TEST(Continuum, PlateSourcesAreBookedExactly) {
   EXPECT_NEAR((after[2] - before[2]) / (rate.fy * dt), 1.0, 1e-10);
   EXPECT_NEAR((after[1] - before[1]) / (rate.fx * dt), 1.0, 1e-10);
   EXPECT_NEAR(after[0], before[0], 1e-15 * before[0]);
+}
+
+// T_zz relaxes toward T by the pair collisions at the Maxwell rate p / eta (docs/theory.md 3.5):
+// a uniform gas at rest between elastic smooth plates (no plate loss, no drag), T_zz = 0.4 T at
+// first: (T_zz - T)(t) = (T_zz - T)(0) exp(-p t / eta), with T unchanged (the relaxation moves
+// energy between components only). SSP-RK2 steps of r dt ~ 1e-3: error ~ (r dt)^2 r t ~ 1e-6.
+TEST(Continuum, OutOfPlaneTemperatureRelaxesAtTheMaxwellRate) {
+  SolverSpec sp;
+  sp.nx = sp.ny = 4;
+  sp.dx = sp.dy = 1.0;
+  sp.cooling = false;
+  sp.restitution = 1.0;
+  sp.plates.on = true;
+  sp.plates.law = {1.0, 0.0, -1.0, 0.4};
+  Solver s(sp);
+  const double n = 6 * 0.05 / std::numbers::pi, T = 1.0;
+  fill(s, {n, 0.0, 0.0, T, 0.4 * T});
+  const double nu = 0.05;
+  const auto t = transport_a(n, T, 1.0, g0(RadialDistribution::carnahan_starling, nu));
+  const double rate = t.pressure / t.shear, t_end = 2.0 / rate;
+  while (s.time() < t_end) s.step(std::min(1e-3 / rate, t_end - s.time()));
+  const Primitive p = s.get(1, 2);
+  EXPECT_NEAR(p.T, T, 1e-12);
+  EXPECT_NEAR((p.Tz - T) / ((0.4 - 1.0) * T * std::exp(-rate * s.time())), 1.0, 1e-5);
 }

@@ -108,7 +108,7 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
   }
 }
 
-// The plates of the thin cell (plates.hpp, docs/theory.md 3.5) on a uniform state: sliding drag
+// The plates of the thin cell (plates.hpp, docs/theory.md 3.5) on a uniform state of T_zz: sliding drag
 // rho mu (1 + e) theta_z / w along -u, plate collisions f = sqrt(2 theta_z / pi)/w per grain, and
 // the energy: the drag's work, the normal loss (1 - e^2) theta_z and the kicks' (mu (1+e))^2 theta_z
 // per collision; smooth plates only take the normal loss.
@@ -120,8 +120,8 @@ TEST(Plates, SlidingDragAndEnergyInClosedForm) {
   p.alpha = 0.8;
   p.law = {0.97, 0.15, 0.35, 0.4};
   const double m = 1.3, T = 0.4;
-  const Primitive q{0.03, 0.0, -50.0, T};  // |u| far above the thermal speed: every contact slides
-  const double theta_z = 3 * p.alpha * T / ((2 + p.alpha) * m), w = p.gap - p.diameter, rho = m * q.n;
+  const Primitive q{0.03, 0.0, -50.0, T, 0.35};  // |u| far above the thermal speed: every contact slides
+  const double theta_z = q.Tz / m, w = p.gap - p.diameter, rho = m * q.n;
   const double f = std::sqrt(2 * theta_z / std::numbers::pi) / w, a = p.law.mu * (1 + p.law.e);
   const PlateRates r = plate_rates(p, q, m);
   EXPECT_NEAR(r.collision_rate / f, 1.0, 1e-15);
