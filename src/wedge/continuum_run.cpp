@@ -572,9 +572,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     // a level's state from the checkpoint (the level it was written on)
     auto from_checkpoint = [&](cs::Solver& target) {
       const auto& tsp = target.spec();
-      if (ck.state.size() != static_cast<std::size_t>(tsp.nx) * tsp.ny * 4)
+      if (ck.state.size() != static_cast<std::size_t>(tsp.nx) * tsp.ny * cs::kVars)
         throw IoError(fmt::format("continuum --resume: '{}' holds {} values, the {} sigma grid needs {}", ck_path.string(),
-                                  ck.state.size(), ck.cell, static_cast<std::size_t>(tsp.nx) * tsp.ny * 4));
+                                  ck.state.size(), ck.cell, static_cast<std::size_t>(tsp.nx) * tsp.ny * cs::kVars));
       std::size_t k = 0;
       for (int jj = 0; jj < tsp.ny; ++jj)
         for (int ii = 0; ii < tsp.nx; ++ii, k += cs::kVars)
