@@ -6,12 +6,14 @@
 /// wide and hit a plate f = <|v_z|> / w = sqrt(2 theta_z / pi) / w times per unit time (free
 /// flight across the slab; theta_z = T_zz / m), with normal speeds distributed as the flux-weighted
 /// Maxwellian of T_zz. Each collision is Walton's with the plates' e, mu, beta0 and contact
-/// velocity u (the mean in-plane flow; the plates are at rest): per unit volume, with the moments
-/// <J_t> and <J_t^2> of the tangential impulse per unit mass from walton_wall.hpp,
-///   drag on the momentum      -rho f <J_t> u/|u|     (sliding: rho mu (1 + e) theta_z / w),
-///   energy                    -rho f [<J_t> |u| + (1 - e^2) theta_z - <J_t^2>/2]:
-/// the drag's work on the mean flow, the normal restitution's loss of out-of-plane energy, and the
-/// fluctuation energy the random tangential kicks give back (in-plane). T_zz is the state's own
+/// velocity the grain's own in-plane velocity v_t (a Maxwellian of T_inplane about u; spin
+/// neglected): per unit volume, with the moments m1(c), m2(c) of the tangential impulse per unit
+/// mass at contact speed c from walton_wall.hpp, averaged over v_t by Gauss-Hermite quadrature,
+///   drag on the momentum      -rho f <m1(|v_t|) v_t/|v_t|>   (sliding, |u| >> thermal:
+///                                                            rho mu (1 + e) theta_z / w along -u),
+///   energy                    -rho f [<m1 |v_t| - m2/2> + (1 - e^2) theta_z]:
+/// friction always takes translational energy (m1 <= K c, K < 2); at rest it cools the in-plane
+/// motion without a net force. T_zz is the state's own
 /// (the fifth variable E_z = n T_zz / 2, state.hpp): the solver adds the normal loss to E_z and
 /// relaxes T_zz toward T at the rate p / eta of the pair collisions; `alpha` = T_zz / T_inplane
 /// only sets the inlet's T_zz.
@@ -50,20 +52,42 @@ struct PlateRates {
 /// T_zz of a state with T_zz = alpha T_inplane: T = (2 T_inplane + T_zz)/3 gives 3 alpha T / (2 + alpha).
 inline double closure_Tz(double alpha, double T) { return 3.0 * alpha * std::max(T, 0.0) / (2.0 + alpha); }
 
+/// Gauss-Hermite rule for a standard normal variable (8 nodes, exact for polynomials to degree 15;
+/// numpy.polynomial.hermite_e.hermegauss(8), weights over sqrt(2 pi)).
+inline constexpr double kHermiteNode[8] = {-4.1445471861258945, -2.8024858612875416, -1.636519042435108,
+                                           -0.5390798113513751, 0.5390798113513751, 1.636519042435108,
+                                           2.8024858612875416, 4.1445471861258945};
+inline constexpr double kHermiteWeight[8] = {1.1261453837536777e-04, 9.6352201207882662e-03, 1.1723990766175905e-01,
+                                             3.7301225767907736e-01, 3.7301225767907736e-01, 1.1723990766175905e-01,
+                                             9.6352201207882662e-03, 1.1261453837536777e-04};
+
 inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mass) {
   PlateRates r;
   if (!p.on || !(q.n > 0) || !(q.T > 0)) return r;
   const double theta_z = std::max(q.Tz, 0.0) / mass, w = p.gap - p.diameter;
+  const double theta_p = std::max(0.5 * (3.0 * q.T - q.Tz), 0.0) / mass;  // in-plane, per component
   const double f = std::sqrt(2.0 * theta_z / std::numbers::pi) / w;
-  const double speed = std::hypot(q.u, q.v), rho = mass * q.n;
-  const TangentialMoments m = tangential_moments(p.law, theta_z, speed);
-  if (speed > 0) {
-    r.fx = -rho * f * m.mean * q.u / speed;
-    r.fy = -rho * f * m.mean * q.v / speed;
-  }
-  r.drag_work = rho * f * m.mean * speed;
+  const double rho = mass * q.n;
+  // Each grain's own contact velocity is its in-plane velocity v_t = u + sqrt(theta_p) xi (a 2-D
+  // Maxwellian, independent of the flux-weighted v_z): average the impulse -m min(a v_z, K|v_t|)
+  // along v_t/|v_t| and the energy it takes, m [min |v_t| - min^2/2], over both (8 x 8 nodes).
+  const double st = std::sqrt(theta_p);
+  double jx = 0, jy = 0, loss = 0;
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b) {
+      const double vx = q.u + st * kHermiteNode[a], vy = q.v + st * kHermiteNode[b], c = std::hypot(vx, vy);
+      if (!(c > 0)) continue;
+      const double wgt = kHermiteWeight[a] * kHermiteWeight[b];
+      const TangentialMoments m = tangential_moments(p.law, theta_z, c);
+      jx -= wgt * m.mean * vx / c;
+      jy -= wgt * m.mean * vy / c;
+      loss += wgt * (m.mean * c - 0.5 * m.square);
+    }
+  r.fx = rho * f * jx;
+  r.fy = rho * f * jy;
+  r.drag_work = -(r.fx * q.u + r.fy * q.v);
   r.z_energy = -rho * f * (1.0 - p.law.e * p.law.e) * theta_z;
-  r.energy = -r.drag_work + r.z_energy + rho * f * 0.5 * m.square;
+  r.energy = r.z_energy - rho * f * loss;
   r.collision_rate = f;
   r.stick_rate = p.law.sliding() > 0 ? f * p.law.sticking() : 0.0;
   return r;

@@ -108,28 +108,30 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
   }
 }
 
-// The plates of the thin cell (plates.hpp, docs/theory.md 3.5) on a uniform state of T_zz: sliding drag
-// rho mu (1 + e) theta_z / w along -u, plate collisions f = sqrt(2 theta_z / pi)/w per grain, and
-// the energy: the drag's work, the normal loss (1 - e^2) theta_z and the kicks' (mu (1+e))^2 theta_z
-// per collision; smooth plates only take the normal loss.
+// The plates of the thin cell (plates.hpp, docs/theory.md 3.5), far in the sliding regime
+// (|u| = 50 >> thermal): drag rho mu (1 + e) theta_z / w (1 - theta_p / 2u^2) along -u (the grains'
+// own velocities spread the friction's direction), f = sqrt(2 theta_z / pi)/w collisions per grain,
+// and the energy beyond the drag's work: the normal loss (1 - e^2) theta_z less the kicks'
+// (mu (1+e))^2 theta_z, plus the friction on the thermal motion, mu (1+e) sqrt(pi theta_z/2) theta_p/|u|,
+// per collision (expansions to O(|u|^-2)); smooth plates only take the normal loss.
 TEST(Plates, SlidingDragAndEnergyInClosedForm) {
   PlateSpec p;
   p.on = true;
   p.gap = 1.6;
   p.diameter = 1.0;
-  p.alpha = 0.8;
   p.law = {0.97, 0.15, 0.35, 0.4};
-  const double m = 1.3, T = 0.4;
-  const Primitive q{0.03, 0.0, -50.0, T, 0.35};  // |u| far above the thermal speed: every contact slides
-  const double theta_z = q.Tz / m, w = p.gap - p.diameter, rho = m * q.n;
+  const double m = 1.3, T = 0.4, U = 50.0;
+  const Primitive q{0.03, 0.0, -U, T, 0.35};
+  const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * T - q.Tz) / m, w = p.gap - p.diameter, rho = m * q.n;
   const double f = std::sqrt(2 * theta_z / std::numbers::pi) / w, a = p.law.mu * (1 + p.law.e);
   const PlateRates r = plate_rates(p, q, m);
   EXPECT_NEAR(r.collision_rate / f, 1.0, 1e-15);
-  EXPECT_EQ(r.fx, 0.0);
-  EXPECT_NEAR(r.fy / (rho * a * theta_z / w), 1.0, 1e-12);  // upward: the stream falls
-  EXPECT_NEAR(r.drag_work / (rho * a * theta_z / w * 50.0), 1.0, 1e-12);
-  const double heat = rho * f * theta_z * ((1 - p.law.e * p.law.e) - a * a);
-  EXPECT_NEAR((r.energy + r.drag_work) / -heat, 1.0, 1e-12);
+  EXPECT_NEAR(r.fx, 0.0, 1e-15);
+  EXPECT_NEAR(r.fy / (rho * a * theta_z / w * (1 - theta_p / (2 * U * U))), 1.0, 1e-7);  // upward: the stream falls
+  EXPECT_NEAR(r.drag_work, r.fy * U, 1e-12 * r.drag_work);  // -(f . u), u_y = -U
+  const double heat = rho * f * (theta_z * ((1 - p.law.e * p.law.e) - a * a) +
+                                 a * std::sqrt(0.5 * std::numbers::pi * theta_z) * theta_p / U);
+  EXPECT_NEAR((r.energy + r.drag_work) / -heat, 1.0, 1e-4);  // next order: (theta / U^2) relative
   p.law.mu = 0.0;  // smooth plates
   const PlateRates s = plate_rates(p, q, m);
   EXPECT_EQ(s.fy, 0.0);
@@ -138,4 +140,37 @@ TEST(Plates, SlidingDragAndEnergyInClosedForm) {
   const PlateRates off = plate_rates(p, q, m);
   EXPECT_EQ(off.energy, 0.0);
   EXPECT_EQ(off.fy, 0.0);
+}
+
+// The plates' averages against Walton's operator: grains with in-plane velocity from the Maxwellian
+// of T_inplane about u and normal speed from the flux-weighted Maxwellian of T_zz (no spin) hit a
+// plate at rest (md::collide_wall); mean impulse and translational energy taken per collision
+// equal plate_rates / (rho f) within 4 Monte Carlo standard errors (200 000 collisions), at rest
+// (friction only cools: no force), at the thermal speed and well above it.
+TEST(Plates, AveragesMatchWaltonsOperator) {
+  PlateSpec p;
+  p.on = true;
+  p.law = {0.9, 0.2, 0.35, 0.4};
+  const double m = 1.0, R = 0.5;
+  const md::ContactLaw law{0.9, 0.2, 0.35, md::RestitutionLaw::constant, 1.0};
+  for (double U : {0.0, 0.7, 3.0}) {
+    const Primitive q{0.03, 0.0, -U, 0.5, 0.4};
+    const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * q.T - q.Tz) / m, rho = m * q.n;
+    const double f = std::sqrt(2 * theta_z / std::numbers::pi) / (p.gap - p.diameter);
+    Rng rng(RngPurpose::bootstrap, 5);
+    const int M = 200000;
+    double jy = 0, jy2 = 0, d = 0, d2 = 0;
+    for (int k = 0; k < M; ++k) {
+      const double vz = std::sqrt(theta_z) * std::sqrt(-2.0 * std::log(1.0 - rng.uniform()));
+      Vec3 v{std::sqrt(theta_p) * rng.normal(), q.v + std::sqrt(theta_p) * rng.normal(), -vz}, wv{};
+      const double before = 0.5 * m * dot(v, v);
+      const md::ContactResult c = md::collide_wall(law, law.e, {0, 0, 1}, {}, v, wv, m, R, 0.4 * m * R * R);
+      const double dE = before - 0.5 * m * dot(v, v);
+      jy += c.impulse.y, jy2 += c.impulse.y * c.impulse.y, d += dE, d2 += dE * dE;
+    }
+    const double mj = jy / M, sj = std::sqrt((jy2 / M - mj * mj) / M), mE = d / M, sE = std::sqrt((d2 / M - mE * mE) / M);
+    const PlateRates r = plate_rates(p, q, m);
+    EXPECT_NEAR(r.fy / (rho * f), mj, 4 * sj + 1e-12) << "U = " << U;
+    EXPECT_NEAR(-r.energy / (rho * f), mE, 4 * sE) << "U = " << U;
+  }
 }
