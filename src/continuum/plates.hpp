@@ -33,8 +33,7 @@ namespace granshock::continuum {
 
 struct PlateSpec {
   bool on = false;
-  double gap = 1.6;        ///< plate separation h [sigma]
-  double diameter = 1.0;   ///< grain diameter [sigma]: the centres' slab is h - diameter wide
+  double gap = 1.6;        ///< plate separation h [sigma]: the centres' slab is h - diameter wide
   WallCoefficients law;    ///< the plates' e, mu, beta0
   double alpha = 0.8;      ///< T_zz / T_inplane of the inlet (the imposed states)
 };
@@ -61,10 +60,10 @@ inline constexpr double kHermiteWeight[8] = {1.1261453837536777e-04, 9.635220120
                                              3.7301225767907736e-01, 3.7301225767907736e-01, 1.1723990766175905e-01,
                                              9.6352201207882662e-03, 1.1261453837536777e-04};
 
-inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mass) {
+inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mass, double diameter) {
   PlateRates r;
   if (!p.on || !(q.n > 0) || !(q.T > 0)) return r;
-  const double theta_z = std::max(q.Tz, 0.0) / mass, w = p.gap - p.diameter;
+  const double theta_z = std::max(q.Tz, 0.0) / mass, w = p.gap - diameter;
   const double theta_p = std::max(0.5 * (3.0 * q.T - q.Tz), 0.0) / mass;  // in-plane, per component
   const double f = std::sqrt(2.0 * theta_z / std::numbers::pi) / w;
   const double rho = mass * q.n;

@@ -159,11 +159,11 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     const auto [nxs, nys] = wn;
     const double surface = std::abs(dir == 0 ? nxs : nys);
     const Primitive& q = P[f];
+    double tx = nys, ty = -nxs;  // the surface tangent, pointing downstream
+    if (ty > 0) tx = -tx, ty = -ty;
+    const double ut = q.u * tx + q.v * ty;
     if (spec_.slip == SolverSpec::Slip::kinetic) {
       // the kinetic wall: its stress and heat flux from one derivation, on every wall face
-      double tx = nys, ty = -nxs;  // tangent, pointing downstream
-      if (ty > 0) tx = -tx, ty = -ty;
-      const double ut = q.u * tx + q.v * ty;
       const KineticWall kw = kinetic_wall(spec_.wall, eos_, q, ut);
       const double s = (sa ? 1.0 : -1.0) * surface;
       F[1] += s * (-kw.stress * tx);
@@ -176,9 +176,7 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     }
     F[3] += (sa ? -1.0 : 1.0) * wall_heat_flux(spec_.wall_heat_coefficient, q, spec_.mass, surface);
     if (spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(nxs) > 0.1) {
-      double tx = nys, ty = -nxs;  // tangent, pointing downstream
-      if (ty > 0) tx = -tx, ty = -ty;
-      const double un = q.u * nxs + q.v * nys, ut = q.u * tx + q.v * ty;
+      const double un = q.u * nxs + q.v * nys;
       Transport t = transport_at(q);
       damp_in_vacuum(t, q.n, spec_.vacuum_density);
       const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q, t.shear, un, ut,
@@ -284,7 +282,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = idx(i, j);
         if (solid_[k]) continue;
-        const PlateRates pr = plate_rates(spec_.plates, P[k], spec_.mass);
+        const PlateRates pr = plate_rates(spec_.plates, P[k], spec_.mass, spec_.diameter);
         R[k][1] += pr.fx;
         R[k][2] += pr.fy;
         R[k][3] += pr.energy;
@@ -309,7 +307,7 @@ PlateRates Solver::plate_totals() const {
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) continue;
-      const PlateRates pr = plate_rates(spec_.plates, to_prim(U_[k]), spec_.mass);
+      const PlateRates pr = plate_rates(spec_.plates, to_prim(U_[k]), spec_.mass, spec_.diameter);
       t.fx += pr.fx * area;
       t.fy += pr.fy * area;
       t.energy += pr.energy * area;

@@ -380,7 +380,6 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
           : cs::SolverSpec::Slip::free;
   sp.wall = wall_law;
   sp.plates = plate_spec;
-  sp.plates.diameter = 1.0;  // reduced units: sigma
   sp.slip_ratio = slip_ratio;
   sp.slip_length = slip_length;
   sp.vacuum_density = vacuum * n_in;

@@ -13,7 +13,7 @@
 namespace granshock::wedge {
 
 namespace {
-constexpr int kHead = 4;  // per segment: mechanical loss, collisions, translational loss, J_t
+constexpr int kHead = WallFluxMeter::kHead, kLayer = WallFluxMeter::kLayer;
 }
 
 WallFluxMeter::WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> faces, const WallFluxSpec& spec)
@@ -83,7 +83,7 @@ void WallFluxMeter::add_particle(int block, double x, double y, const Vec3& v) {
   const Edge& e = edges_[f];
   const double sign = faces_[f].from_end ? -1.0 : 1.0;  // downstream tangent
   const double vt = sign * (v.x * e.t.x + v.y * e.t.y), vn = v.x * e.n.x + v.y * e.n.y;
-  double* p = at(clamp_block(block), s) + kHead + kLayerSums * layer;
+  double* p = at(clamp_block(block), s) + kHead + kLayer * layer;
   p[0] += 1;
   p[1] += vt;
   p[2] += vn;
@@ -129,7 +129,7 @@ SegmentValues evaluate(const double* S, int sublayers, double time, double sampl
   // least-squares slopes of u_t(d) and u_n(d) through the layers' means
   double sw = 0, sd = 0, sdd = 0, st = 0, sdt = 0, sn = 0, sdn = 0;
   for (int k = 0; k < sublayers; ++k) {
-    const double* lk = S + kHead + 5 * k;
+    const double* lk = S + kHead + kLayer * k;
     if (!(lk[0] > 0)) continue;
     const double d = (k + 0.5) * layer, ut = lk[1] / lk[0], un = lk[2] / lk[0];
     sw += 1; sd += d; sdd += d * d; st += ut; sdt += d * ut; sn += un; sdn += d * un;
@@ -142,10 +142,10 @@ SegmentValues evaluate(const double* S, int sublayers, double time, double sampl
 
 // Sums over segments (each weighted by its length) of one block, or of a face.
 struct Pooled {
-  double heat = 0, tr = 0, mech = 0, tau = 0, den = 0;  // q L, tau L and m n theta^{3/2} L
+  double heat = 0, tr = 0, mech = 0, den = 0;  // q L and m n theta^{3/2} L
   double slip_n = 0, slip_sum = 0;
   void add(const SegmentValues& v, double L, double mass) {
-    if (std::isfinite(v.q_tr)) tr += v.q_tr * L, mech += v.q_mech * L, tau += v.tau * L;
+    if (std::isfinite(v.q_tr)) tr += v.q_tr * L, mech += v.q_mech * L;
     if (!v.has_gas()) return;
     heat += v.q_heat * L;
     den += mass * v.n * std::pow(v.theta, 1.5) * L;

@@ -89,6 +89,9 @@ struct WallFluxResult {
 
 class WallFluxMeter {
  public:
+  /// The sums per segment: mechanical loss, collisions, translational loss, tangential impulse,
+  /// then per layer: count, v_t, v_n, v_z, |v|^2.
+  static constexpr int kHead = 4, kLayer = 5;
   WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> faces, const WallFluxSpec& spec);
   /// A wall collision at in-plane contact point (x, y) that dissipated `energy` of mechanical
   /// energy, `translational` of it translational kinetic energy [m sigma^2/tau^2], with `impulse`
@@ -114,9 +117,7 @@ class WallFluxMeter {
     double length;
     int segments, offset;  ///< segment count, index of its first segment
   };
-  static constexpr int kLayerSums = 5;  // count, v_t, v_n, v_z, |v|^2
-  /// per segment: mechanical loss, collisions, translational loss, tangential impulse, then the layers
-  int per_segment() const { return 4 + kLayerSums * spec_.sublayers; }
+  int per_segment() const { return kHead + kLayer * spec_.sublayers; }
   double* at(int block, int segment) { return sums_.data() + (static_cast<std::size_t>(block) * nseg_ + segment) * per_segment(); }
   const double* at(int block, int segment) const {
     return sums_.data() + (static_cast<std::size_t>(block) * nseg_ + segment) * per_segment();

@@ -42,6 +42,26 @@ void fill(Solver& s, const Primitive& p) {
   for (int j = 0; j < s.spec().ny; ++j)
     for (int i = 0; i < s.spec().nx; ++i) s.set(i, j, p);
 }
+// Mean downstream slip u_t of the fluid cells next to the wedge's faces 4-14 sigma below its tip.
+double wall_layer_slip(const Solver& s, const granshock::md::Prism2D& w) {
+  const auto& sp = s.spec();
+  double sum = 0;
+  int k = 0;
+  for (int j = 0; j < sp.ny; ++j)
+    for (int i = 0; i < sp.nx; ++i) {
+      if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
+      const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
+                                (j > 0 && s.solid(i, j - 1));
+      if (!next_to_wall) continue;
+      const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
+      double tx = nrm.y, ty = -nrm.x;
+      if (ty > 0) tx = -tx, ty = -ty;
+      const auto p = s.get(i, j);
+      sum += p.u * tx + p.v * ty;
+      ++k;
+    }
+  return sum / k;
+}
 }  // namespace
 
 // G2: a uniform JR gas cools as T0/(1 + t/t0)^2 with the Haff t0 (no Sonine correction in set A),
@@ -499,22 +519,7 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
     Solver s(sp);
     fill(s, {n0, 0.0, -U, T});
     s.run_until(2.0 * 35.0 / U);
-    double sum = 0;
-    int k = 0;
-    for (int j = 0; j < sp.ny; ++j)
-      for (int i = 0; i < sp.nx; ++i) {
-        if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
-        const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
-                                  (j > 0 && s.solid(i, j - 1));
-        if (!next_to_wall) continue;
-        const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
-        double tx = nrm.y, ty = -nrm.x;
-        if (ty > 0) tx = -tx, ty = -ty;
-        const auto p = s.get(i, j);
-        sum += p.u * tx + p.v * ty;
-        ++k;
-      }
-    return sum / k;
+    return wall_layer_slip(s, w);
   };
   const double free = run(SolverSpec::Slip::free, 1.0, 0.0);
   const double a = run(SolverSpec::Slip::A, 1.0, 0.0);
@@ -550,24 +555,10 @@ TEST(Continuum, KineticWallSlipIsBoundedAndConvergesWithTheGrid) {
     opt.check_time = 35.0 / U;
     const ImplicitStatus st = solve_steady(s, opt);
     EXPECT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration << " at h = " << h;
-    double sum = 0;
-    int k = 0;
-    for (int j = 0; j < sp.ny; ++j)
-      for (int i = 0; i < sp.nx; ++i) {
-        if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
-        const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
-                                  (j > 0 && s.solid(i, j - 1));
-        if (!next_to_wall) continue;
-        const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
-        double tx = nrm.y, ty = -nrm.x;
-        if (ty > 0) tx = -tx, ty = -ty;
-        const auto p = s.get(i, j);
-        sum += p.u * tx + p.v * ty;
-        ++k;
-      }
+    const double slip_speed = wall_layer_slip(s, w);
     std::printf("h = %.1f sigma, %s: %d pseudo steps, wall-layer slip %.4f (inflow speed %.3f)\n", h,
-                slip == SolverSpec::Slip::kinetic ? "kinetic" : "free", st.iteration, sum / k, U);
-    return sum / k;
+                slip == SolverSpec::Slip::kinetic ? "kinetic" : "free", st.iteration, slip_speed, U);
+    return slip_speed;
   };
   const double free = run(SolverSpec::Slip::free, 1.0);
   const double k2 = run(SolverSpec::Slip::kinetic, 2.0), k1 = run(SolverSpec::Slip::kinetic, 1.0),

@@ -118,13 +118,12 @@ TEST(Plates, SlidingDragAndEnergyInClosedForm) {
   PlateSpec p;
   p.on = true;
   p.gap = 1.6;
-  p.diameter = 1.0;
   p.law = {0.97, 0.15, 0.35, 0.4};
   const double m = 1.3, T = 0.4, U = 50.0;
   const Primitive q{0.03, 0.0, -U, T, 0.35};
-  const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * T - q.Tz) / m, w = p.gap - p.diameter, rho = m * q.n;
+  const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * T - q.Tz) / m, w = p.gap - 1.0, rho = m * q.n;
   const double f = std::sqrt(2 * theta_z / std::numbers::pi) / w, a = p.law.mu * (1 + p.law.e);
-  const PlateRates r = plate_rates(p, q, m);
+  const PlateRates r = plate_rates(p, q, m, 1.0);
   EXPECT_NEAR(r.collision_rate / f, 1.0, 1e-15);
   EXPECT_NEAR(r.fx, 0.0, 1e-15);
   EXPECT_NEAR(r.fy / (rho * a * theta_z / w * (1 - theta_p / (2 * U * U))), 1.0, 1e-7);  // upward: the stream falls
@@ -133,11 +132,11 @@ TEST(Plates, SlidingDragAndEnergyInClosedForm) {
                                  a * std::sqrt(0.5 * std::numbers::pi * theta_z) * theta_p / U);
   EXPECT_NEAR((r.energy + r.drag_work) / -heat, 1.0, 1e-4);  // next order: (theta / U^2) relative
   p.law.mu = 0.0;  // smooth plates
-  const PlateRates s = plate_rates(p, q, m);
+  const PlateRates s = plate_rates(p, q, m, 1.0);
   EXPECT_EQ(s.fy, 0.0);
   EXPECT_NEAR(s.energy / (-rho * f * (1 - p.law.e * p.law.e) * theta_z), 1.0, 1e-14);
   p.on = false;
-  const PlateRates off = plate_rates(p, q, m);
+  const PlateRates off = plate_rates(p, q, m, 1.0);
   EXPECT_EQ(off.energy, 0.0);
   EXPECT_EQ(off.fy, 0.0);
 }
@@ -156,7 +155,7 @@ TEST(Plates, AveragesMatchWaltonsOperator) {
   for (double U : {0.0, 0.7, 3.0}) {
     const Primitive q{0.03, 0.0, -U, 0.5, 0.4};
     const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * q.T - q.Tz) / m, rho = m * q.n;
-    const double f = std::sqrt(2 * theta_z / std::numbers::pi) / (p.gap - p.diameter);
+    const double f = std::sqrt(2 * theta_z / std::numbers::pi) / (p.gap - 1.0);
     Rng rng(RngPurpose::bootstrap, 5);
     const int M = 200000;
     double jy = 0, jy2 = 0, d = 0, d2 = 0;
@@ -169,7 +168,7 @@ TEST(Plates, AveragesMatchWaltonsOperator) {
       jy += c.impulse.y, jy2 += c.impulse.y * c.impulse.y, d += dE, d2 += dE * dE;
     }
     const double mj = jy / M, sj = std::sqrt((jy2 / M - mj * mj) / M), mE = d / M, sE = std::sqrt((d2 / M - mE * mE) / M);
-    const PlateRates r = plate_rates(p, q, m);
+    const PlateRates r = plate_rates(p, q, m, 1.0);
     EXPECT_NEAR(r.fy / (rho * f), mj, 4 * sj + 1e-12) << "U = " << U;
     EXPECT_NEAR(-r.energy / (rho * f), mE, 4 * sE) << "U = " << U;
   }
