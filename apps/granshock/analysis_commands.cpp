@@ -286,6 +286,15 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
                    s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
                    s["time_final_s"].get<double>(), res, s["cell_updates_per_second"].get<double>(),
                    s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
+      if (const auto& a = s["energy_audit"]; a["created_energy"].get<bool>())
+        fmt::print(stderr,
+                   "granshock: warning: the continuum created energy: a cell at (x, y) = ({:.3g}, {:.3g}) sigma holds "
+                   "{:.3g} m^2/s^2 per unit mass, {:.3g} x the inflow's total enthalpy plus gravity's work ({:.3g} "
+                   "m^2/s^2); walls, cooling and plates only remove energy, so the wall law is injecting it (a negative "
+                   "wedge.heat_flux_coefficient, or slip-law work against the slip); see docs/theory.md 5.5\n",
+                   a["at_sigma"][0].get<double>(), a["at_sigma"][1].get<double>(),
+                   a["max_specific_energy_m2s2"].get<double>(), a["max_ratio"].get<double>(),
+                   a["supply_m2s2"].get<double>());
     };
   });
 }

@@ -99,6 +99,10 @@ struct SolverSpec {
   /// the mean free path exceeds the grid the continuum fluxes are meaningless, and their explicit
   /// time-step limit (diffusivity ~ 1/n) would stall the run in the near-vacuum wake. 0: off.
   double vacuum_density = 0.0;
+  /// A run-away guard: a fluid cell whose specific energy E / rho exceeds this is reported by
+  /// `find_nonfinite` as if it were not finite (a state the inflow and gravity cannot supply; the
+  /// wedge run sets 100 times their supply). 0: no limit.
+  double energy_limit = 0.0;
 };
 
 class Solver {
@@ -147,7 +151,8 @@ class Solver {
   /// (|u| + c) / dx + (|v| + c) / dy + 2 D (1/dx^2 + 1/dy^2), D the largest diffusivity.
   double stiffness(int i, int j) const;
   /// A one-line description of the first interior fluid cell whose state is not finite and
-  /// positive, or whose rate is not finite (after `evaluate_rates`); empty if none.
+  /// positive, whose specific energy exceeds `SolverSpec::energy_limit`, or whose rate is not
+  /// finite (after `evaluate_rates`); empty if none.
   std::string find_nonfinite(bool check_rates, const std::vector<Cons>* stage = nullptr) const;
   /// The transport coefficients at one state (set A or B of the spec).
   Transport transport_at(const Primitive& p) const;

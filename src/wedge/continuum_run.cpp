@@ -383,6 +383,21 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   sp.slip_ratio = slip_ratio;
   sp.slip_length = slip_length;
   sp.vacuum_density = vacuum * n_in;
+  // the energy the flow can have (docs/theory.md 5.5): walls at rest, cooling and the plates only
+  // remove energy, so in a steady state no cell can hold more energy per mass than the inflow's
+  // total enthalpy plus gravity's work across the grid (conduction moves some about: the final
+  // audit flags 1.5 x, the run stops at 100 x as run away)
+  double supply = 0;
+  {
+    const cs::Eos eos{sp.mass, sp.diameter, sp.restitution, sp.g0};
+    auto enthalpy = [&](const cs::Primitive& q) {
+      return 0.5 * (q.u * q.u + q.v * q.v) + (1.5 * q.T + eos.pressure(q.n, q.T) / q.n) / sp.mass;
+    };
+    supply = enthalpy(sp.inflow[3]);
+    for (const auto& q : sp.inflow_profile[3]) supply = std::max(supply, enthalpy(q));
+    supply += std::abs(sp.gy) * (inlet - sp.y0) + std::abs(sp.gx) * width;
+  }
+  sp.energy_limit = 100.0 * supply;
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) s.set(i, j, with_tz({n_in, 0.0, -U, T_in}));
@@ -660,6 +675,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         residual = mean > 0 ? dmax / mean : INFINITY;
         residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
         last = now;
+        if (const std::string bad = s.find_nonfinite(false); !bad.empty())  // the run-away guard
+          diverged(last_good, fmt::format("continuum diverged at t = {:.6g} s: {}", s.time() * tau, bad), residuals);
         last_good = s;
         t_check += check_s / tau;
         progress.update(s.time() / t_max, fmt::format("t = {:.3f} s, residual {:.2e}", s.time() * tau, residual));
@@ -688,6 +705,25 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   j["cell_updates_per_second"] = static_cast<double>(evaluations) * sp.nx * sp.ny / std::max(wall_s, 1e-12);
   j["positivity_fallbacks"] = s.positivity_fixes();
   j["positivity_fallbacks_by_region"] = positivity_by_region(s);
+  {  // the energy audit: the largest specific energy against what the inflow and gravity supply
+    double worst = 0, wx = NAN, wy = NAN;
+    for (int jj = 0; jj < sp.ny; ++jj)
+      for (int i = 0; i < sp.nx; ++i) {
+        if (s.solid(i, jj)) continue;
+        const cs::Cons c = s.cons(i, jj);
+        if (c[3] > worst * c[0]) {
+          worst = c[3] / c[0];
+          wx = s.xc(i);
+          wy = s.yc(jj);
+        }
+      }
+    const double ratio = worst / supply;
+    j["energy_audit"] = {{"supply_m2s2", supply * vu * vu}, {"max_specific_energy_m2s2", worst * vu * vu},
+                         {"max_ratio", ratio}, {"at_sigma", {wx, wy}}, {"created_energy", ratio > 1.5},
+                         {"definition", "largest E/rho of a fluid cell over the inflow's total specific enthalpy plus "
+                                        "gravity's work across the grid; above 1.5 the wall law has created energy "
+                                        "(docs/theory.md 5.5)"}};
+  }
   j["inflow"] = {{"volume_fraction", nu_in}, {"speed_ms", U * vu}, {"temperature_m2s2", T_in * vu * vu}};
   for (const auto& [k, v] : inflow_source.items()) j["inflow"][k] = v;
   j["gravity"] = gravity_source;

@@ -133,6 +133,18 @@ std::string cmp_detail(const Cmp& c, bool use_max) {
   return s;
 }
 
+// the continuum stage's energy audit (docs/theory.md 5.5), as a sentence for a comparison's note
+std::string energy_text(const json& summary) {
+  if (!summary.contains("energy_audit")) return "";
+  const json& a = summary["energy_audit"];
+  const double r = num(a, "max_ratio");
+  return a.value("created_energy", false)
+             ? fmt::format(" The continuum created energy: a cell holds {:.1f} x the inflow's total enthalpy plus "
+                           "gravity's work per unit mass (walls, cooling and plates only remove energy; docs/theory.md "
+                           "5.5), so this comparison is with a solution of an unphysical wall law.", r)
+             : fmt::format(" Energy audit: the largest energy per mass is {:.2f} x what the inflow and gravity supply.", r);
+}
+
 // "agrees" when a measured difference is at most `tol`; "not_measured" when it is not a number
 std::string at_most(double v, double tol) {
   return std::isfinite(v) ? (v <= tol ? "agrees" : "disagrees") : "not_measured";
@@ -433,7 +445,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          "5 sigma from the wedge and 10 sigma from the tip, inside the paper's Fig. 2 window (|x| <= 65, "
                          "-94 <= y <= 10 sigma) (A: MD, B: continuum); the largest of the four is "
                          "compared with 1 %. MD statistical noise floor (rms block error / rms value): " + floor +
-                             ". Where the squared T difference lives: " + shares_text(cb, parts_nf, "T") + ".",
+                             ". Where the squared T difference lives: " + shares_text(cb, parts_nf, "T") + "." +
+                             energy_text(summary["continuum"]),
                          0.01, cb.worst_rms));
     claims.push_back(row("md_vs_continuum_tip", "MD vs continuum without wall friction, near the tip", "at most 10 %",
                          fmt::format("{:.1f} % (largest max, {}; all: {})", 100 * ct.worst_max, ct.worst_max_field,
@@ -460,7 +473,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          pct(pb.worst_rms - 0.01), at_most(pb.worst_rms, 0.01),
                          "as md_vs_continuum_bulk, for the paper's experiment stand-in (the MD with plate friction) "
                          "against the continuum with the plate model (4 sigma cells, slip reading A, C_w measured "
-                         "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag.",
+                         "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag." +
+                             energy_text(summary["continuum_plates"]),
                          0.01, pb.worst_rms));
   }
   {  // the same comparisons with the kinetic-theory wedge wall (docs/theory.md 5.4)
@@ -473,7 +487,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          pct(kb.worst_rms - 0.01), at_most(kb.worst_rms, 0.01),
                          "as md_vs_continuum_bulk, the continuum with wedge.slip = kinetic: the wedge's stress and heat "
                          "flux from one kinetic-theory derivation with the MD wedge's e = 0.97, mu = 0.15, beta0 = 0.35 "
-                         "(docs/theory.md 5.4; the paper: 'better boundary conditions should be developed at the wedge tip').",
+                         "(docs/theory.md 5.4; the paper: 'better boundary conditions should be developed at the wedge tip')." +
+                             energy_text(summary["continuum_kinetic"]),
                          0.01, kb.worst_rms));
     claims.push_back(row("md_vs_continuum_kinetic_wall_tip", "MD vs continuum with the kinetic-theory wedge wall, near the tip",
                          "at most 10 %",
@@ -541,7 +556,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                                      "and g from that run, {} sigma cells (the finest the implicit solver converges on; see "
                                      "continuum_grid_change for whether it is converged); the window, metric and 1 % as in "
                                      "md_vs_continuum_bulk. MD noise floor: {}. Where the squared T difference lives: {}.",
-                                     cell, floor, shares_text(cm, parts_m, "T")),
+                                     cell, floor, shares_text(cm, parts_m, "T")) +
+                             energy_text(summary["continuum_matched"]),
                          0.01, cm.worst_rms));
     const Cmp ce = compare_runs(F["md_no_wall_friction"], F["continuum_effective"], bulk, parts_nf);
     claims.push_back(row("md_vs_continuum_effective_restitution", "MD without wall friction vs continuum with e_eff, bulk (window)",
@@ -553,7 +569,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                                      "collision.model = effective_restitution, e_eff = {:.3f} (Jenkins & Zhang's definition "
                                      "evaluated on Walton's operator, docs/theory.md 10). Same window and metric. Where the "
                                      "squared T difference lives: {}.",
-                                     num(summary["continuum_effective"]["collision"], "restitution_used"), shares_text(ce, parts_nf, "T")),
+                                     num(summary["continuum_effective"]["collision"], "restitution_used"), shares_text(ce, parts_nf, "T")) +
+                             energy_text(summary["continuum_effective"]),
                          0.01, ce.worst_rms));
   }
   {  // the velocity difference relative to the flow speed: a candidate reading of the paper's "1 %"

@@ -31,6 +31,14 @@ rc=0
   --quiet --out "$OUT/diverge" 2> "$OUT/err-div.txt" || rc=$?
 [ "$rc" -eq 2 ] || { echo "FAIL: a diverging run exited with $rc"; cat "$OUT/err-div.txt"; exit 1; }
 grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
+# a run that stays finite but runs away (a wall law that injects heat: a negative C_w in the
+# C_w n T^{3/2} law feeds on its own temperature) must stop the same way once a cell holds 100 x the
+# energy per mass the inflow and gravity supply (it reached 1e11 m^2/s^2 and exited 0 before)
+rc=0
+"$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set wedge.heat_flux_coefficient=-5 \
+  --quiet --out "$OUT/runaway" 2> "$OUT/err-runaway.txt" || rc=$?
+[ "$rc" -eq 2 ] || { echo "FAIL: a run-away run exited with $rc"; cat "$OUT/err-runaway.txt"; exit 1; }
+grep -q "diverged at pseudo step .*: ran away: specific energy .* in cell (" "$OUT/err-runaway.txt"
 # the implicit solver on 2 ranks: the same steady state as on one (to the solver's tolerance)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 # (OMP_NUM_THREADS unset: each rank must drop to one OpenMP thread by itself)
@@ -99,5 +107,14 @@ assert dv["state"] == "diverged" and "in cell (" in dv["error"], dv
 fd = h5py.File(f"{out}/diverge/fields.h5", "r")
 assert fd.attrs["state"] in (b"diverged", "diverged")
 assert np.isfinite(fd["T"][:][fd["count"][:] > 0]).all(), "the kept state is not the last finite one"
+ra = json.load(open(f"{out}/runaway/summary.json"))
+assert ra["state"] == "diverged" and "ran away" in ra["error"], ra
+fr = h5py.File(f"{out}/runaway/fields.h5", "r")
+assert fr.attrs["state"] in (b"diverged", "diverged")
+# the energy audit of a sound run: no cell above the supply by more than conduction can move
+# (measured 1.07 at the outlet, where gravity has done its work); a wall that only removes energy
+for d in ("paper-imp", "paper-exp", "run"):
+    a = json.load(open(f"{out}/{d}/summary.json"))["energy_audit"]
+    assert 0.5 < a["max_ratio"] < 1.5 and not a["created_energy"], (d, a)
 print(f"continuum oblique shock OK: {s['angle_left_deg']:.2f}/{s['angle_right_deg']:.2f} vs {theory:.2f} deg")
 PY
