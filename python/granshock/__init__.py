@@ -12,6 +12,8 @@ names another build directory).
     d = granshock.compare("runs/nf/fields.h5", "runs/c/fields.h5", region="window")
     f = granshock.read_fields("runs/c/fields.h5")      # dict: x, y, fields, <name>_stderr, attrs
     granshock.effective_restitution(0.97, 0.15, 0.35)  # {'e_eff': 0.802..., ...}
+    sim = granshock.md.Simulation(f"{granshock.CONFIGS}/haff.toml"); sim.run(until=1.0); sim.positions
+    f = granshock.track.batch(frames, diameter=11); t = granshock.track.link(f, search_range=6)
 
 Errors: ValueError for a bad config or input (what the CLI exits 2 for, with the same message),
 OSError for files, RuntimeError for a simulation that failed.
@@ -69,9 +71,182 @@ def _solve(config, out, sets=None, quiet=True, resume=False):
     return _need_core().run_continuum(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume)
 
 
-md = types.SimpleNamespace(run=_run_md, __doc__="granshock.md.run(config, out, sets=None, quiet=True, resume=False)")
+def _toml_value(v, key):
+    import json
+    import math
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return ("inf" if v > 0 else "-inf") if math.isinf(v) else "nan" if math.isnan(v) else repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)  # a TOML basic string (the same escapes)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x, key) for x in v) + "]"
+    try:  # numpy scalars and arrays
+        import numpy as np
+        if isinstance(v, np.ndarray):
+            return _toml_value(v.tolist(), key)
+        if isinstance(v, np.generic):
+            return _toml_value(v.item(), key)
+    except ImportError:
+        pass
+    raise ValueError(f"config key '{key}': a value TOML can hold (bool, int, float, str, list) expected, "
+                     f"found {type(v).__name__}")
+
+
+def _toml(config):
+    """{'section': {'key': value}} -> TOML text (one level of tables, as granshock's configs)."""
+    lines = []
+    for section, table in config.items():
+        if not isinstance(table, dict):
+            raise ValueError(f"config: '{section}' must be a table (a dict of keys), found {type(table).__name__}")
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {_toml_value(v, f'{section}.{k}')}" for k, v in table.items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+class Simulation:
+    """A homogeneous MD system in memory, driven from Python (HOOMD-style):
+
+        sim = granshock.md.Simulation(f"{granshock.CONFIGS}/haff.toml", sets={"particles.count": 500})
+        sim.run(until=2.0)                # to t = 2 tau (or collisions=10: per particle)
+        r, v = sim.positions, sim.velocities   # (N, 3) numpy arrays [sigma], [sigma/tau]
+        sim.thermo()                      # T_trans, T_rot, energies, collisions, max overlap
+
+    `config` is a config file or a dict of tables ({'particles': {'count': 500}, ...}, the same
+    keys as a file; a dict without run.end_time or run.collisions_per_particle gets
+    run.end_time = 1e300: [run]'s stopping rule and intervals are not used, `run` is driven by the
+    caller); `sets` overrides keys as `--set` does. The engine is the one `granshock md`
+    runs, with the same config checks (ValueError naming the key). Wedge and continuum configs are
+    run with granshock.md.run / granshock.continuum.solve. Arrays are copies taken at the end of
+    the last `run` (an event-driven engine moves each particle only when it collides), in the
+    engine's slot order; `ids` gives each row's particle id.
+    """
+
+    def __init__(self, config, sets=None):
+        core = _need_core()
+        if isinstance(config, dict):
+            run = config.get("run", {})
+            if "end_time" not in run and "collisions_per_particle" not in run and not any(
+                    str(k).startswith(("run.end_time", "run.collisions_per_particle")) for k in _sets(sets)):
+                # the stopping rule a config file must have; run() is the caller's, so any finite one
+                config = dict(config, run=dict(run, end_time=1e300))
+            self._sim = core.Simulation(_toml(config), True, _sets(sets))
+        else:
+            self._sim = core.Simulation(os.fspath(config), False, _sets(sets))
+
+    def run(self, until=None, collisions=None):
+        """Advance to simulated time `until` [tau], or by `collisions` pair collisions per particle,
+        whichever comes first. Ctrl-C stops the engine at its next heartbeat (KeyboardInterrupt)."""
+        inf = float("inf")
+        self._sim.run(inf if until is None else float(until), inf if collisions is None else float(collisions))
+        return self
+
+    time = property(lambda self: self._sim.time, doc="simulated time [tau]")
+    count = property(lambda self: self._sim.count, doc="number of particles")
+    positions = property(lambda self: self._sim.positions(), doc="(N, 3) positions [sigma]")
+    velocities = property(lambda self: self._sim.velocities(), doc="(N, 3) velocities [sigma/tau]")
+    spins = property(lambda self: self._sim.spins(), doc="(N, 3) angular velocities [1/tau]")
+    ids = property(lambda self: self._sim.ids(), doc="(N,) particle ids of the rows")
+    box = property(lambda self: self._sim.box(), doc="{'lo', 'hi', 'periodic'} [sigma]")
+    effective_config = property(lambda self: self._sim.effective_config, doc="the config as run (TOML text)")
+
+    def thermo(self):
+        """time, T_trans, T_rot, energy_mechanical, energy_dissipated, collisions, max_overlap (reduced units)."""
+        return self._sim.thermo()
+
+    def write_snapshot(self, path):
+        """snapshot.h5 as `granshock md` writes it (initial.lattice = "snapshot" starts from it)."""
+        self._sim.write_snapshot(os.fspath(path))
+
+    def __repr__(self):
+        return f"<granshock.md.Simulation N={self.count} t={self.time:.6g} tau>"
+
+
+md = types.SimpleNamespace(run=_run_md, Simulation=Simulation,
+                           __doc__="granshock.md.run(config, out, sets=None, quiet=True, resume=False); "
+                                   "granshock.md.Simulation(config, sets=None)")
 continuum = types.SimpleNamespace(solve=_solve,
                                   __doc__="granshock.continuum.solve(config, out, sets=None, quiet=True, resume=False)")
+
+
+def _frame_array(frame):
+    import numpy as np
+    if isinstance(frame, (str, os.PathLike)):
+        raise ValueError("granshock.track.locate: give the frame as a 2-D array (read it with "
+                         "imageio/tifffile/PIL, or run `granshock track` on files)")
+    return np.ascontiguousarray(frame, dtype=np.float32)
+
+
+def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshold=0.0, minmass=0.0,
+            invert=False, refine="centroid", frame_no=None):
+    """Features of one frame (a 2-D array of counts, rows = y), as a pandas DataFrame with trackpy's
+    column names: x, y [px, origin at the centre of pixel (0, 0)], mass, size, signal (and width
+    for refine="gaussian"; frame when frame_no is given). The parameters are `granshock track`'s
+    [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing and separation
+    (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
+    import pandas as pd
+    d = _need_core().locate(_frame_array(frame), int(diameter), float(noise_size), int(smoothing), int(separation),
+                            float(threshold), float(minmass), bool(invert), str(refine))
+    stats = d.pop("stats")
+    if refine != "gaussian":
+        d.pop("width")
+    df = pd.DataFrame(d)
+    if frame_no is not None:
+        df["frame"] = int(frame_no)
+    df.attrs["detection"] = stats
+    return df
+
+
+def _batch(frames, diameter, **kw):
+    """locate() over a sequence of frames; one DataFrame with a frame column (0, 1, ...)."""
+    import pandas as pd
+    parts = [_locate(f, diameter, frame_no=k, **kw) for k, f in enumerate(frames)]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["x", "y", "mass", "size", "signal", "frame"])
+
+
+def _link(features, search_range, flow_cell=64.0, first_range=0.0):
+    """Link features (a DataFrame with frame, x, y [px], e.g. from batch) into tracks: a copy with a
+    'particle' column (trackpy's name), by `granshock track`'s predictive linker (each feature looked
+    for within search_range px of where its own last step or the local mean flow puts it;
+    first_range for the first step, 0: 3 x search_range)."""
+    import numpy as np
+    for c in ("frame", "x", "y"):
+        if c not in features.columns:
+            raise ValueError(f"granshock.track.link: the features need a '{c}' column (batch() gives frame, x, y)")
+    df = features.sort_values("frame", kind="stable").reset_index(drop=True)
+    frames = df["frame"].to_numpy()
+    if len(frames) and (np.any(frames < 0) or np.any(frames != np.round(frames))):
+        raise ValueError("granshock.track.link: 'frame' must hold whole numbers >= 0")
+    first = int(frames.min()) if len(frames) else 0
+    last = int(frames.max()) if len(frames) else -1
+    groups = []
+    rows = []
+    for k in range(first, last + 1):  # every frame between the first and the last, empty ones too
+        idx = np.flatnonzero(frames == k)
+        rows.append(idx)
+        groups.append(df.loc[idx, ["x", "y"]].to_numpy(dtype=float).reshape(-1, 2))
+    ids = _need_core().link(groups, float(search_range), float(flow_cell), float(first_range))
+    particle = np.empty(len(df), dtype=np.int64)
+    for idx, got in zip(rows, ids):
+        particle[idx] = got
+    df["particle"] = particle
+    return df
+
+
+track = types.SimpleNamespace(locate=_locate, batch=_batch, link=_link,
+                              __doc__="granshock.track.locate(frame, diameter, ...), batch(frames, diameter, ...), "
+                                      "link(features, search_range, ...): pandas DataFrames with trackpy's column names")
+
+
+def read_tracks(path):
+    """tracks.h5 (`granshock track`) as a pandas DataFrame: frame, particle (the track id), x_px, y_px,
+    x, y [sigma], vx, vy [sigma/s], x_m, y_m [m], vx_ms, vy_ms [m/s], mass, size, signal; the file's
+    attributes (frame_interval_s, sigma_m, calibration, coordinates) and the columns' units in .attrs."""
+    return io.read_tracks(path)
 
 
 def compare(a, b, region="all", kn_max=0.0):

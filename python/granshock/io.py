@@ -4,6 +4,7 @@
     s = io.read_summary("out/box")        # dict
     t = io.read_thermo("out/box")         # dict of numpy arrays, one per column
     p = io.read_snapshot("out/box/snapshot.h5")
+    t = io.read_tracks("out/track/tracks.h5")   # pandas DataFrame
 """
 import json
 import os
@@ -55,3 +56,26 @@ def read_fields(path):
         # the file's root attributes (format, source, config, state, ...), strings as str
         out["attrs"] = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
         return out
+
+
+def _text(v):
+    return v.decode() if isinstance(v, bytes) else v
+
+
+def read_tracks(path):
+    """tracks.h5 -> pandas DataFrame (frame, particle = track id, positions, velocities, mass, size,
+    signal); .attrs holds the file's attributes and 'units' per column."""
+    import h5py
+    import pandas as pd
+    with h5py.File(path, "r") as f:
+        fmt = str(_text(f.attrs.get("format", "")))
+        if not fmt.startswith("granshock-tracks"):
+            raise ValueError(f"{path}: not a granshock tracks file (format attribute {fmt!r})")
+        cols = ["frame", "id", "x_px", "y_px", "x", "y", "vx", "vy", "x_m", "y_m", "vx_ms", "vy_ms", "mass", "size",
+                "signal"]
+        data = {("particle" if c == "id" else c): f[c][()] for c in cols if c in f}
+        units = {("particle" if c == "id" else c): str(_text(f[c].attrs.get("units", ""))) for c in cols if c in f}
+        df = pd.DataFrame(data)
+        df.attrs = {k: _text(v) for k, v in f.attrs.items()}
+        df.attrs["units"] = units
+        return df

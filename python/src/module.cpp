@@ -6,11 +6,15 @@
 /// The pure-Python side (python/granshock/__init__.py) wraps these with keyword arguments and
 /// adds the readers.
 #include <fmt/format.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,8 +23,15 @@
 #include "core/error.hpp"
 #include "fields/analysis.hpp"
 #include "granshock/version.hpp"
+#include "core/h5.hpp"
 #include "md/effective_restitution.hpp"
+#include "md/engine.hpp"
+#include "md/init.hpp"
 #include "md/run.hpp"
+#include "md/state_io.hpp"
+#include "track/detect.hpp"
+#include "track/image.hpp"
+#include "track/link.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
 #include "wedge/wedge.hpp"
@@ -43,6 +54,140 @@ nlohmann::json run_md(const std::string& config, const std::string& out, const s
   ro.resume = resume;
   ro.quiet = quiet;
   return md::run_md(mc, ro);
+}
+/// A homogeneous MD system held in memory (granshock.md.Simulation): the engine `granshock md`
+/// builds, advanced by the caller. Event-driven particles are brought to the current time only at
+/// the end of each `run`, so the arrays are copies taken then, not views of the engine's memory.
+class Simulation {
+ public:
+  Simulation(const std::string& config, bool is_text, const std::vector<std::string>& sets) {
+    Config cfg = is_text ? Config::parse(config, "<dict given to granshock.md.Simulation>", sets) : Config::load(config, sets);
+    if (wedge::is_continuum_config(cfg))
+      throw ConfigError(fmt::format("{}: a continuum config; granshock.continuum.solve runs it", is_text ? "<dict>" : config));
+    if (wedge::is_wedge_config(cfg))
+      throw ConfigError(fmt::format("{}: a wedge config; granshock.md.run(config, out) runs it (its inflow, sampling "
+                                    "and outlet belong to the wedge driver)", is_text ? "<dict>" : config));
+    cfg_ = md::parse_md_config(cfg);
+    std::vector<md::ParticleState> particles;
+    double t0 = 0;
+    if (cfg_.initial.lattice == md::InitialParams::Lattice::snapshot) {
+      const auto L = md::read_state(h5::File(cfg_.initial.snapshot, h5::File::Mode::read), false);
+      particles = L.particles;
+      t0 = L.time;
+    } else {
+      particles = md::initial_particles(cfg_);
+    }
+    engine_ = std::make_unique<md::Engine>(cfg_.spec, particles, t0);
+    engine_->resync();
+    const double overlap = engine_->max_overlap();
+    if (overlap > 1e-9)
+      throw ConfigError(fmt::format("initial: the initial particles overlap by up to {:.3g} sigma; a hard-sphere start "
+                                    "needs every pair at least one diameter apart", overlap));
+  }
+  /// Advance to simulated time `until` [tau] or by `collisions` pair collisions per particle,
+  /// whichever comes first; Ctrl-C stops at the next heartbeat and raises KeyboardInterrupt.
+  void run(double until, double collisions) {
+    if (std::isnan(until) || std::isnan(collisions) || collisions < 0)
+      throw ConfigError(fmt::format("Simulation.run: until must be a time and collisions >= 0 (got until = {}, "
+                                    "collisions = {})", until, collisions));
+    if (until < engine_->time())
+      throw ConfigError(fmt::format("Simulation.run: until = {} tau is before the current time {} tau", until,
+                                    engine_->time()));
+    if (std::isinf(until) && std::isinf(collisions))
+      throw ConfigError("Simulation.run: give until (a time in tau) or collisions (per particle); with neither it never ends");
+    const double n = static_cast<double>(engine_->count());
+    const double limit = std::isfinite(collisions)
+                             ? static_cast<double>(engine_->stats().pair_collisions) + std::ceil(collisions * n / 2.0)
+                             : std::numeric_limits<double>::infinity();
+    engine_->set_collision_limit(limit < 1.8e19 ? static_cast<std::uint64_t>(limit)
+                                                : std::numeric_limits<std::uint64_t>::max());
+    bool interrupted = false;
+    engine_->set_heartbeat([&](md::Engine& e) {
+      py::gil_scoped_acquire hold;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        e.stop();
+      }
+    });
+    {
+      py::gil_scoped_release free;
+      engine_->run_until(until);
+    }
+    engine_->set_heartbeat(nullptr);
+    engine_->set_collision_limit(std::numeric_limits<std::uint64_t>::max());
+    if (interrupted) throw py::error_already_set();
+  }
+  double time() const { return engine_->time(); }
+  std::size_t count() const { return engine_->count(); }
+  /// One (N, 3) array of the active particles' positions, velocities or spins, in slot order.
+  py::array_t<double> vectors(int which) const {
+    py::array_t<double> a({static_cast<py::ssize_t>(engine_->count()), static_cast<py::ssize_t>(3)});
+    auto m = a.mutable_unchecked<2>();
+    py::ssize_t k = 0;
+    for (std::size_t s = 0; s < engine_->capacity(); ++s) {
+      const auto i = static_cast<std::int32_t>(s);
+      if (!engine_->active(i)) continue;
+      const md::ParticleState p = engine_->state(i);
+      const Vec3& v = which == 0 ? p.r : which == 1 ? p.v : p.w;
+      m(k, 0) = v.x, m(k, 1) = v.y, m(k, 2) = v.z;
+      ++k;
+    }
+    return a;
+  }
+  py::array_t<std::uint64_t> ids() const {
+    py::array_t<std::uint64_t> a(static_cast<py::ssize_t>(engine_->count()));
+    auto m = a.mutable_unchecked<1>();
+    py::ssize_t k = 0;
+    for (std::size_t s = 0; s < engine_->capacity(); ++s)
+      if (engine_->active(static_cast<std::int32_t>(s))) m(k++) = engine_->state(static_cast<std::int32_t>(s)).id;
+    return a;
+  }
+  py::dict thermo() const {
+    const md::Temperatures t = md::temperatures(*engine_);
+    const md::EngineStats& st = engine_->stats();
+    const double n = static_cast<double>(std::max<std::size_t>(engine_->count(), 1));
+    py::dict d;
+    d["time"] = engine_->time();
+    d["T_trans"] = t.trans;
+    d["T_rot"] = t.rot;
+    d["energy_mechanical"] = engine_->mechanical_energy();
+    d["energy_dissipated"] = st.dissipated;
+    d["pair_collisions"] = st.pair_collisions;
+    d["wall_collisions"] = st.wall_collisions;
+    d["collisions_per_particle"] = 2.0 * static_cast<double>(st.pair_collisions) / n;
+    d["events"] = st.events;
+    d["max_overlap"] = engine_->max_overlap();
+    d["units"] = "time [tau], T [m sigma^2/tau^2], energies [m sigma^2/tau^2], overlap [sigma]";
+    return d;
+  }
+  py::dict box() const {
+    const auto& sp = engine_->spec();
+    py::dict d;
+    d["lo"] = std::vector<double>{sp.box_lo.x, sp.box_lo.y, sp.box_lo.z};
+    d["hi"] = std::vector<double>{sp.box_hi.x, sp.box_hi.y, sp.box_hi.z};
+    d["periodic"] = std::vector<bool>{sp.periodic[0], sp.periodic[1], sp.periodic[2]};
+    return d;
+  }
+  void write_snapshot(const std::string& path) const { md::write_snapshot(path, *engine_, cfg_); }
+  const std::string& effective_config() const { return cfg_.effective_toml; }
+
+ private:
+  md::MdConfig cfg_;
+  std::unique_ptr<md::Engine> engine_;
+};
+
+track::Image image_of(py::array_t<float, py::array::c_style | py::array::forcecast> a) {
+  if (a.ndim() != 2)
+    throw ConfigError(fmt::format("granshock.track.locate: a frame is a 2-D array (rows, columns); got {} dimensions",
+                                  a.ndim()));
+  track::Image img;
+  img.height = static_cast<int>(a.shape(0));
+  img.width = static_cast<int>(a.shape(1));
+  img.bits = 16;
+  img.pixels.assign(a.data(), a.data() + a.size());
+  for (float v : img.pixels)
+    if (!std::isfinite(v)) throw ConfigError("granshock.track.locate: the frame holds a NaN or infinite pixel");
+  return img;
 }
 }  // namespace
 
@@ -125,5 +270,94 @@ PYBIND11_MODULE(_granshock, m) {
       },
       py::arg("restitution"), py::arg("friction"), py::arg("tangential_restitution"), py::arg("samples") = 200000,
       py::arg("seed") = 2002, "e_eff of rough frictional grains (docs/theory.md 10)");
+  py::class_<Simulation>(m, "Simulation")
+      .def(py::init<const std::string&, bool, const std::vector<std::string>&>(), py::arg("config"),
+           py::arg("is_text"), py::arg("sets"))
+      .def("run", &Simulation::run, py::arg("until"), py::arg("collisions"))
+      .def_property_readonly("time", &Simulation::time)
+      .def_property_readonly("count", &Simulation::count)
+      .def("positions", [](const Simulation& s) { return s.vectors(0); })
+      .def("velocities", [](const Simulation& s) { return s.vectors(1); })
+      .def("spins", [](const Simulation& s) { return s.vectors(2); })
+      .def("ids", &Simulation::ids)
+      .def("thermo", &Simulation::thermo)
+      .def("box", &Simulation::box)
+      .def("write_snapshot", &Simulation::write_snapshot, py::arg("path"))
+      .def_property_readonly("effective_config", &Simulation::effective_config);
+  m.def(
+      "locate",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> frame, int diameter, double noise_size,
+         int smoothing, int separation, double threshold, double min_mass, bool invert, const std::string& refine) {
+        const track::Image img = image_of(frame);
+        track::DetectParams p;
+        p.diameter = diameter;
+        p.noise_size = noise_size;
+        p.smoothing = smoothing;
+        p.separation = separation;
+        p.threshold = threshold;
+        p.min_mass = min_mass;
+        p.invert = invert;
+        p.refine = refine;
+        track::validate(p, "granshock.track.locate: ");
+        std::vector<track::Feature> f;
+        track::DetectStats st;
+        {
+          py::gil_scoped_release free;
+          f = track::detect(img, p, &st);
+        }
+        py::dict d;
+        auto col = [&](double track::Feature::*member) {
+          py::array_t<double> a(static_cast<py::ssize_t>(f.size()));
+          auto w = a.mutable_unchecked<1>();
+          for (std::size_t k = 0; k < f.size(); ++k) w(static_cast<py::ssize_t>(k)) = f[k].*member;
+          return a;
+        };
+        d["x"] = col(&track::Feature::x);
+        d["y"] = col(&track::Feature::y);
+        d["mass"] = col(&track::Feature::mass);
+        d["size"] = col(&track::Feature::size);
+        d["signal"] = col(&track::Feature::signal);
+        d["width"] = col(&track::Feature::width);
+        d["stats"] = py::dict(py::arg("background") = st.background, py::arg("noise") = st.noise,
+                              py::arg("threshold") = st.threshold, py::arg("maxima") = st.maxima);
+        return d;
+      },
+      py::arg("frame"), py::arg("diameter"), py::arg("noise_size"), py::arg("smoothing"), py::arg("separation"),
+      py::arg("threshold"), py::arg("min_mass"), py::arg("invert"), py::arg("refine"),
+      "features of one frame (the detection of `granshock track`) as a dict of columns");
+  m.def(
+      "link",
+      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& frames, double search_radius,
+         double flow_cell, double first_radius) {
+        if (!(search_radius > 0) || !std::isfinite(search_radius) || !(flow_cell > 0) || !std::isfinite(flow_cell) ||
+            !(first_radius >= 0) || !std::isfinite(first_radius))
+          throw ConfigError(fmt::format("granshock.track.link: search_range and flow_cell must be finite and > 0, "
+                                        "first_range finite and >= 0 (got {}, {}, {})", search_radius, flow_cell, first_radius));
+        std::vector<std::vector<track::Feature>> feats(frames.size());
+        for (std::size_t k = 0; k < frames.size(); ++k) {
+          const auto& a = frames[k];
+          if (a.ndim() != 2 || a.shape(1) != 2)
+            throw ConfigError(fmt::format("granshock.track.link: frame {} must be an (n, 2) array of x, y", k));
+          feats[k].resize(static_cast<std::size_t>(a.shape(0)));
+          for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+            feats[k][static_cast<std::size_t>(i)].x = a.at(i, 0);
+            feats[k][static_cast<std::size_t>(i)].y = a.at(i, 1);
+            if (!std::isfinite(a.at(i, 0)) || !std::isfinite(a.at(i, 1)))
+              throw ConfigError(fmt::format("granshock.track.link: feature {} of frame {} has a non-finite position", i, k));
+          }
+        }
+        track::LinkParams p;
+        p.search_radius = search_radius;
+        p.flow_cell = flow_cell;
+        p.first_radius = first_radius;
+        std::vector<std::vector<std::int64_t>> ids;
+        {
+          py::gil_scoped_release free;
+          ids = track::link(feats, p);
+        }
+        return ids;
+      },
+      py::arg("frames"), py::arg("search_radius"), py::arg("flow_cell"), py::arg("first_radius"),
+      "track ids of every feature of every frame (the linker of `granshock track`)");
   m.def("_finalize", [] { continuum::implicit_finalize(); }, "release PETSc (called at interpreter exit)");
 }

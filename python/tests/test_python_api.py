@@ -142,3 +142,143 @@ def test_a_fields_file_written_by_h5py_is_read(tmp_path):
         g["ux"].attrs["units"] = "mm/s"
     with pytest.raises(OSError, match="'ux' is in 'm/s' in the first file and in 'mm/s'"):
         granshock.compare(src / "fields.h5", mine)
+
+
+# ---- granshock.md.Simulation: the engine in memory (issue #17 item 1) ----
+
+def test_simulation_is_the_cli_engine_bit_for_bit(tmp_path):
+    # the same config run by `granshock md` and driven from Python: identical particles at t = 3 tau
+    subprocess.run([GS, "md", os.path.join(CONFIGS, "haff.toml"), "--set", "particles.count=500", "--set",
+                    "run.end_time=3", "--quiet", "--out", str(tmp_path / "cli")], check=True, stdout=subprocess.DEVNULL)
+    snap = granshock.io.read_snapshot(tmp_path / "cli" / "snapshot.h5")
+    sim = granshock.md.Simulation(os.path.join(CONFIGS, "haff.toml"), sets={"particles.count": 500, "run.end_time": 3})
+    assert sim.count == 500 and sim.time == 0.0
+    sim.run(until=3.0)
+    assert sim.time == 3.0
+    o, so = np.argsort(sim.ids), np.argsort(snap["id"])
+    np.testing.assert_array_equal(sim.positions[o], snap["position"][so])
+    np.testing.assert_array_equal(sim.velocities[o], snap["velocity"][so])
+    np.testing.assert_array_equal(sim.spins[o], snap["angular_velocity"][so])
+    s = granshock.read_summary(tmp_path / "cli")
+    th = sim.thermo()
+    assert th["pair_collisions"] == s["collisions_total"]
+    # in two legs: the same collisions; the pause brings every particle to t = 1.5 (free flight
+    # computed from there), so positions differ by round-off only (measured 1e-13 sigma)
+    two = granshock.md.Simulation(os.path.join(CONFIGS, "haff.toml"), sets={"particles.count": 500})
+    two.run(until=1.5).run(until=3.0)
+    assert two.thermo()["pair_collisions"] == th["pair_collisions"]
+    np.testing.assert_allclose(two.positions[np.argsort(two.ids)], sim.positions[o], rtol=0, atol=1e-10)
+    # energy: what the collisions dissipated is what the kinetic energy lost, to round-off
+    # (1.5 N T0 = 750 at t = 0; e = 0.95, smooth spheres)
+    assert abs(th["energy_mechanical"] + th["energy_dissipated"] - 750.0) < 1e-10 * 750.0
+    assert th["max_overlap"] < 1e-9
+
+
+def test_simulation_from_a_dict_and_by_collisions(tmp_path):
+    sim = granshock.md.Simulation({"particles": {"count": 108, "packing_fraction": 0.1},
+                                   "initial": {"lattice": "random", "temperature": 1.0},
+                                   "collision": {"restitution": 0.9}, "run": {"seed": 5}})
+    lo, hi = np.array(sim.box["lo"]), np.array(sim.box["hi"])
+    # the box holds 108 spheres at phi = 0.1: V = 108 pi / 6 / 0.1
+    assert abs(np.prod(hi - lo) - 108 * np.pi / 6 / 0.1) < 1e-9 * np.prod(hi - lo)
+    sim.run(collisions=10)
+    th = sim.thermo()
+    assert th["collisions_per_particle"] == 10.0  # 540 pair collisions: exactly ceil(10 N / 2)
+    assert abs(th["energy_mechanical"] + th["energy_dissipated"] - 1.5 * 108) < 1e-10 * 162
+    r = sim.positions
+    assert r.shape == (108, 3) and np.all(r >= lo) and np.all(r < hi)
+    sim.write_snapshot(tmp_path / "s.h5")
+    back = granshock.io.read_snapshot(tmp_path / "s.h5")
+    assert back["time"] == sim.time
+    with pytest.raises(ValueError, match="before the current time"):
+        sim.run(until=0.0)
+    with pytest.raises(ValueError, match="never ends"):
+        sim.run()
+    with pytest.raises(ValueError, match="particles.count"):
+        granshock.md.Simulation({"particles": {"count": "many"}})
+    with pytest.raises(ValueError, match="a wedge config"):
+        granshock.md.Simulation(os.path.join(CONFIGS, "paper", "wedge.toml"))
+
+
+def test_simulation_stops_on_a_signal_and_stays_usable():
+    # Ctrl-C in a notebook: the engine polls Python's signal handlers at its heartbeat (every 65 536
+    # events); the handler's exception stops the run, which ends at a consistent state
+    import signal
+
+    class Stop(Exception):
+        pass
+
+    def handler(signum, frame):
+        raise Stop()
+
+    old = signal.signal(signal.SIGALRM, handler)
+    sim = granshock.md.Simulation(os.path.join(CONFIGS, "haff.toml"), sets={"collision.restitution": 1.0})
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        with pytest.raises(Stop):
+            sim.run(until=1e9)  # would take days
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    assert 0 < sim.time < 1e9  # the stop happened, mid-run
+    th = sim.thermo()
+    assert abs(th["energy_mechanical"] - 6000.0) < 1e-9 * 6000.0 and th["max_overlap"] < 1e-9  # elastic: conserved
+    t = sim.time
+    sim.run(until=t + 1.0)
+    assert sim.time == t + 1.0
+
+
+# ---- granshock.track: locate / batch / link, trackpy's column names (issue #17 item 1) ----
+
+def _spot_frames(nf=8, seed=7):
+    """36 Gaussian spots (width 2 px, peak 2000 counts over 100, Poisson noise) drifting by (3, -2) px per
+    frame with 0.3 px jitter, as 16-bit frames; returns the frames and the true positions."""
+    rng = np.random.default_rng(seed)
+    gx, gy = np.meshgrid(40 + 36 * np.arange(6), 60 + 36 * np.arange(6))
+    x0, y0 = gx.ravel() + rng.uniform(-3, 3, 36), gy.ravel() + rng.uniform(-3, 3, 36)
+    yy, xx = np.mgrid[0:256, 0:256]
+    frames, truth = [], []
+    for k in range(nf):
+        x, y = x0 + 3.0 * k + rng.normal(0, 0.3, 36), y0 - 2.0 * k + rng.normal(0, 0.3, 36)
+        img = np.full((256, 256), 100.0)
+        for a, b in zip(x, y):
+            img += 2000.0 * np.exp(-((xx - a) ** 2 + (yy - b) ** 2) / (2 * 2.0 ** 2))
+        frames.append(rng.poisson(img).astype(np.uint16))
+        truth.append(np.c_[x, y])
+    return frames, truth
+
+
+def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
+    frames, truth = _spot_frames()
+    f = granshock.track.batch(frames, diameter=11)
+    assert list(f.columns[:5]) == ["x", "y", "mass", "size", "signal"] and "frame" in f.columns
+    assert f.groupby("frame").size().tolist() == [36] * 8
+    # accuracy: the centroid of a width-2 spot at signal/noise ~ 40 is good to a few 0.01 px
+    # (measured rms 0.017 px, max 0.042); 0.1 px is the usual sub-pixel target of Crocker & Grier
+    for k, t in enumerate(truth):
+        g = f[f.frame == k][["x", "y"]].to_numpy()
+        d = np.hypot(g[:, None, 0] - t[None, :, 0], g[:, None, 1] - t[None, :, 1])
+        assert d.min(axis=1).max() < 0.1
+    tr = granshock.track.link(f, search_range=6)
+    assert tr["particle"].nunique() == 36  # every spot one track of 8 frames
+    assert (tr.groupby("particle").size() == 8).all()
+    for _, g in tr.groupby("particle"):  # a track follows one spot: steps of (3, -2) +- jitter
+        step = np.diff(g.sort_values("frame")[["x", "y"]].to_numpy(), axis=0)
+        assert np.all(np.abs(step - [3.0, -2.0]) < 2.0)
+    # the same frames through `granshock track`: the same features and ids, bit for bit
+    from PIL import Image
+    for k, fr in enumerate(frames):
+        Image.fromarray(fr).save(tmp_path / f"frame_{k:03d}.png")
+    subprocess.run([GS, "track", str(tmp_path), "--frame-interval", "0.001", "--pixel-size", "0.1", "--quiet",
+                    "--out", str(tmp_path / "t")], check=True, stdout=subprocess.DEVNULL)
+    cli = granshock.read_tracks(tmp_path / "t" / "tracks.h5")
+    assert cli.attrs["format"] == "granshock-tracks-1" and cli.attrs["units"]["vx_ms"] == "m/s"
+    np.testing.assert_array_equal(cli["x_px"].to_numpy(), tr["x"].to_numpy())
+    np.testing.assert_array_equal(cli["y_px"].to_numpy(), tr["y"].to_numpy())
+    np.testing.assert_array_equal(cli["particle"].to_numpy(), tr["particle"].to_numpy())
+    with pytest.raises(ValueError, match="diameter"):
+        granshock.track.locate(frames[0], diameter=10)
+    with pytest.raises(ValueError, match="2-D"):
+        granshock.track.locate(np.zeros(5), diameter=11)
+    with pytest.raises(ValueError, match="'frame' column"):
+        granshock.track.link(f.drop(columns="frame"), search_range=6)

@@ -40,30 +40,6 @@ std::string thermo_csv(const std::vector<ThermoRow>& rows) {
   return s;
 }
 
-struct Temperatures {
-  double trans = 0, rot = 0;
-  Vec3 mean_v;
-};
-
-Temperatures temperatures(const Engine& e) {
-  Temperatures t;
-  const std::size_t n = e.count();
-  if (n == 0) return t;
-  Vec3 sum;
-  for (std::size_t s = 0; s < e.capacity(); ++s)
-    if (e.active(static_cast<std::int32_t>(s))) sum += e.velocity_at(static_cast<std::int32_t>(s), e.time());
-  t.mean_v = sum / static_cast<double>(n);
-  double s2 = 0, w2 = 0;
-  for (std::size_t s = 0; s < e.capacity(); ++s) {
-    const auto i = static_cast<std::int32_t>(s);
-    if (!e.active(i)) continue;
-    s2 += norm2(e.velocity_at(i, e.time()) - t.mean_v);
-    w2 += norm2(e.state(i).w);
-  }
-  t.trans = e.spec().mass * s2 / (3.0 * static_cast<double>(n));
-  t.rot = e.inertia() * w2 / (3.0 * static_cast<double>(n));
-  return t;
-}
 
 void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::string& format) {
   f.attr("/", "format", format);
@@ -136,6 +112,26 @@ double auto_duration(const MdConfig& cfg) {
 }
 
 }  // namespace
+
+Temperatures temperatures(const Engine& e) {
+  Temperatures t;
+  const std::size_t n = e.count();
+  if (n == 0) return t;
+  Vec3 sum;
+  for (std::size_t s = 0; s < e.capacity(); ++s)
+    if (e.active(static_cast<std::int32_t>(s))) sum += e.velocity_at(static_cast<std::int32_t>(s), e.time());
+  t.mean_v = sum / static_cast<double>(n);
+  double s2 = 0, w2 = 0;
+  for (std::size_t s = 0; s < e.capacity(); ++s) {
+    const auto i = static_cast<std::int32_t>(s);
+    if (!e.active(i)) continue;
+    s2 += norm2(e.velocity_at(i, e.time()) - t.mean_v);
+    w2 += norm2(e.state(i).w);
+  }
+  t.trans = e.spec().mass * s2 / (3.0 * static_cast<double>(n));
+  t.rot = e.inertia() * w2 / (3.0 * static_cast<double>(n));
+  return t;
+}
 
 ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n, int blocks) {
   struct Interval { double dv, tdt; };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "md/config.hpp"
+#include "md/geometry.hpp"
 
 namespace granshock::md {
 
@@ -32,6 +33,14 @@ struct ZEstimate {
   int blocks = 0;
 };
 ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n_particles, int blocks = 10);
+
+/// Translational and rotational granular temperatures about the mean velocity, at the engine's
+/// current time: T = m <|v - <v>|^2> / 3, T_rot = I <|w|^2> / 3 [m sigma^2 / tau^2].
+struct Temperatures {
+  double trans = 0, rot = 0;
+  Vec3 mean_v;
+};
+Temperatures temperatures(const class Engine& e);
 
 /// Run (or resume) and return the summary that was written to out/summary.json.
 nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt);

@@ -21,7 +21,7 @@ void validate(const DetectParams& p, const std::string& prefix) {
   if (!(p.noise_size > 0 && p.noise_size < p.diameter))
     throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}", prefix, p.noise_size));
   if (p.smoothing < 0 || p.separation < 0 || p.threshold < 0 || p.min_mass < 0)
-    throw ConfigError(fmt::format("{}: smoothing, separation, threshold and min_mass must be >= 0", prefix));
+    throw ConfigError(fmt::format("{}smoothing, separation, threshold, min_mass: expected values >= 0", prefix));
   if (p.refine != "centroid" && p.refine != "gaussian")
     throw ConfigError(fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"", prefix, p.refine));
 }
