@@ -117,6 +117,9 @@ granshock_cli_test(cli_corrupt_checkpoint corrupt_checkpoint.sh corrupt-checkpoi
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 granshock_cli_test(cli_stalls_and_limits stalls_and_limits.sh stalls "")
 
+# H5MD trajectories: the specification's structure, resume continuity, energy (issue #17 item 2)
+granshock_cli_test(cli_trajectory trajectory.sh trajectory "trajectory OK")
+
 # The Python API (pybind11 module + package) with pytest, Debian's interpreter.
 add_test(NAME python_api
   COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)

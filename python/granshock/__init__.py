@@ -249,6 +249,12 @@ def read_tracks(path):
     return io.read_tracks(path)
 
 
+def read_trajectory(path):
+    """trajectory.h5 (H5MD 1.1) as a dict of numpy arrays: time, step, id [T, N], position, velocity,
+    angular_velocity [T, N, 3], box, parameters (see granshock.io.read_trajectory)."""
+    return io.read_trajectory(path)
+
+
 def compare(a, b, region="all", kn_max=0.0):
     """`granshock compare A B --region R --kn-max K`: per-field metrics (dict, as compare.json's 'fields')."""
     return _need_core().compare(os.fspath(a), os.fspath(b), region, float(kn_max))

@@ -79,3 +79,25 @@ def read_tracks(path):
         df.attrs = {k: _text(v) for k, v in f.attrs.items()}
         df.attrs["units"] = units
         return df
+
+
+def read_trajectory(path):
+    """trajectory.h5 (H5MD 1.1, written with [output] trajectory_interval) -> dict of numpy arrays:
+    time [T] (tau), step [T], id [T, N] (-1 where a row is empty), position, velocity,
+    angular_velocity [T, N, 3] (sigma, sigma/tau, 1/tau; NaN where empty), box (edges, origin,
+    boundary) and parameters (config, sigma_m, tau_s, mass_kg)."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        if "h5md" not in f or "particles/all/position/value" not in f:
+            raise ValueError(f"{path}: not an H5MD trajectory with particles/all/position")
+        g = f["particles/all"]
+        out = {"time": g["position/time"][()], "step": g["position/step"][()], "id": g["id/value"][()]}
+        for k in ("position", "velocity", "angular_velocity"):
+            if k in g:
+                out[k] = g[k + "/value"][()]
+        b = g["box"]
+        out["box"] = {"edges": b["edges"][()] if "edges" in b else None,
+                      "origin": b.attrs.get("granshock_origin"),
+                      "boundary": [str(_text(x)) for x in b.attrs["boundary"]]}
+        out["parameters"] = {k: _text(v) for k, v in f["parameters"].attrs.items()} if "parameters" in f else {}
+        return out

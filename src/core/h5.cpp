@@ -209,6 +209,10 @@ void File::attr(const std::string& obj, const std::string& name, std::int64_t va
   attr_num(id_, path_, obj, name, value, H5T_NATIVE_INT64);
 }
 
+bool File::has_attr(const std::string& obj, const std::string& name) const {
+  return H5Aexists_by_name(id_, obj.c_str(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
 bool File::exists(const std::string& name) const {
   // Check each path component so that a missing parent is not an error.
   std::size_t pos = 0;

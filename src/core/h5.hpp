@@ -53,6 +53,8 @@ class File {
   void attach_dimension_scale(const std::string& to, const std::string& scale, unsigned index);
 
   bool exists(const std::string& name) const;
+  /// Whether object `obj` (which must exist) has attribute `name`.
+  bool has_attr(const std::string& obj, const std::string& name) const;
   /// Read a dataset; `cols` is checked against its second dimension (1 for 1-D).
   std::vector<double> read_double(const std::string& name, std::size_t cols = 1) const;
   std::vector<std::int64_t> read_int64(const std::string& name) const;

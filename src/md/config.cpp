@@ -166,6 +166,7 @@ MdConfig parse_md_config(Config& cfg) {
                fmt::format("{} tau: {:.3g} checkpoints", c.run.checkpoint_interval, c.run.end_time / c.run.checkpoint_interval));
   }
   c.run.progress = run.get_bool("progress", true);
+  c.output.trajectory_interval = cfg.section("output").get_double("trajectory_interval", 0.0, "tau", 0.0);
   c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
   if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};
 

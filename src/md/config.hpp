@@ -41,6 +41,10 @@ struct RunParams {
   std::string neighbor_search = "cells";
 };
 
+struct OutputParams {
+  double trajectory_interval = 0.0;  ///< [tau] between trajectory.h5 frames (H5MD); 0: none
+};
+
 struct MdConfig {
   std::string description;
   SystemSpec spec;
@@ -48,6 +52,7 @@ struct MdConfig {
   double packing_fraction = 0.0;  ///< of the box volume (reported; drives the box size)
   InitialParams initial;
   RunParams run;
+  OutputParams output;
   UnitsParams units;
   std::string effective_toml;
 };

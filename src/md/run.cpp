@@ -18,6 +18,7 @@
 #include "md/init.hpp"
 #include "md/state_io.hpp"
 #include "md/theory.hpp"
+#include "md/trajectory.hpp"
 
 namespace granshock::md {
 
@@ -58,6 +59,7 @@ void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::
 
 struct Schedule {  // how many times each system event has fired (restored on resume)
   std::int64_t thermo_k = 0, checkpoint_k = 0;
+  std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next frame's step (-1: none yet)
 };
 
 void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg,
@@ -70,6 +72,8 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
     write_engine_stats(f, e.stats());
     f.attr("engine", "thermo_k", sch.thermo_k);
     f.attr("engine", "checkpoint_k", sch.checkpoint_k);
+    f.attr("engine", "trajectory_frames", sch.trajectory_frames);
+    f.attr("engine", "trajectory_step", sch.trajectory_step);
     std::vector<double> t;
     for (const auto& r : rows)
       for (double x : {r.time, r.cpp, r.T_trans, r.T_rot, r.Z_interval, r.energy, r.dissipated,
@@ -94,6 +98,10 @@ Loaded load_state(const fs::path& path, bool need_checkpoint) {
   if (!L.full) return L;
   L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
   L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
+  if (f.has_attr("engine", "trajectory_frames")) {  // checkpoints from before trajectories have none
+    L.sch.trajectory_frames = f.read_attr_int64("engine", "trajectory_frames");
+    L.sch.trajectory_step = f.read_attr_int64("engine", "trajectory_step");
+  }
   const auto t = f.read_double("thermo", 11);
   for (std::size_t k = 0; k + 11 <= t.size(); k += 11)
     L.rows.push_back({t[k], t[k + 1], t[k + 2], t[k + 3], t[k + 4], t[k + 5], t[k + 6], t[k + 7],
@@ -318,6 +326,15 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
       write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
     });
   }
+  // the trajectory (H5MD, md/trajectory.hpp): a frame every output.trajectory_interval on the grid
+  // t = step x interval, continued after a resume where the checkpoint left it
+  std::unique_ptr<TrajectoryWriter> traj;
+  const double traj_dt = cfg.output.trajectory_interval;
+  if (traj_dt > 0)
+    traj = attach_trajectory(engine, opt.out,
+                             {kVersion, cfg.effective_toml, cfg.units.sigma_m, cfg.units.time_unit(), cfg.units.mass_kg, traj_dt},
+                             duration, opt.resume, sch.trajectory_frames, sch.trajectory_step,
+                             "output.trajectory_interval");
   Progress progress(!opt.quiet && cfg.run.progress);
   const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
                               ? cfg.run.collisions_per_particle * N / 2.0 : kNever;
@@ -348,6 +365,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   engine.compact_and_resync();
   if (rows.empty() || rows.back().time < engine.time()) sample(engine);
 
+  if (traj) traj->close();  // checked
   write_snapshot(opt.out / "snapshot.h5", engine, cfg);
   write_checkpoint(ckpt, engine, cfg, rows, sch);
   write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
@@ -427,6 +445,11 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
              {"box_m", {s["box"][0].get<double>() * cfg.units.sigma_m, s["box"][1].get<double>() * cfg.units.sigma_m,
                         s["box"][2].get<double>() * cfg.units.sigma_m}}};
   s["outputs"] = {"summary.json", "thermo.csv", "config.effective.toml", "snapshot.h5", "checkpoint.h5"};
+  if (traj) {
+    s["outputs"].push_back("trajectory.h5");
+    s["trajectory"] = {{"file", "trajectory.h5"}, {"format", "H5MD 1.1"}, {"frames", sch.trajectory_frames},
+                       {"interval_tau", traj_dt}};
+  }
   write_text_atomic(opt.out / "summary.json", s.dump(2) + "\n");
   return nlohmann::json::parse(s.dump());
 }

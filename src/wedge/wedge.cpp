@@ -18,6 +18,7 @@
 #include "fields/shock.hpp"
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
+#include "md/trajectory.hpp"
 #include "md/state_io.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/wall_flux.hpp"
@@ -149,6 +150,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   if (c.checkpoint_interval_s > 0 && span_s / c.checkpoint_interval_s > 1e5)
     run.fail("checkpoint_interval", fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
              fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s, span_s / c.checkpoint_interval_s));
+  c.trajectory_interval_s = cfg.section("output").get_double("trajectory_interval", 0.0, "s", 0.0);
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
 
@@ -190,6 +192,7 @@ struct DriverState {
   double samples = 0, count_sum = 0, max_overlap = 0;
   std::string max_overlap_where;  ///< where the audit saw the largest overlap (empty: none)
   bool finished = false;  ///< the run's end state (the final checkpoint)
+  std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next frame's step
 };
 
 void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
@@ -213,6 +216,8 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
                         {"samples", d.samples}, {"count_sum", d.count_sum}, {"max_overlap", d.max_overlap}})
       f.attr("driver", n, v);
     if (!d.max_overlap_where.empty()) f.attr("driver", "max_overlap_where", d.max_overlap_where);
+    f.attr("driver", "trajectory_frames", d.trajectory_frames);
+    f.attr("driver", "trajectory_step", d.trajectory_step);
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
@@ -242,6 +247,10 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
     d.finished = f.read_attr_int64("driver", "finished") != 0;
   } catch (const IoError&) {
     d.finished = false;  // a checkpoint written before the final one existed
+  }
+  if (f.has_attr("driver", "trajectory_frames")) {  // checkpoints from before trajectories have none
+    d.trajectory_frames = f.read_attr_int64("driver", "trajectory_frames");
+    d.trajectory_step = f.read_attr_int64("driver", "trajectory_step");
   }
   const auto raw = f.read_double("driver/accumulator");
   const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
@@ -448,10 +457,18 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                  opt.out.string(), d.samples * c.sample_interval_s);
     return nlohmann::json::parse(read_text(opt.out / "summary.json"));
   }
+  std::unique_ptr<md::TrajectoryWriter> traj;
+  if (c.trajectory_interval_s > 0)
+    traj = md::attach_trajectory(engine, opt.out,
+                                 {kVersion, c.effective_toml, c.units.sigma_m, c.tau(), c.units.mass_kg,
+                                  c.to_tau(c.trajectory_interval_s)},
+                                 warmup_max + window, opt.resume, d.trajectory_frames, d.trajectory_step,
+                                 "output.trajectory_interval");
   const auto loop_start = std::chrono::steady_clock::now();
   engine.run_until(warmup_max + window + 2 * check_dt);
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
+  if (traj) traj->close();  // checked
   if (c.checkpoint_interval_s > 0) {
     // the final checkpoint: the run's end state, marked finished (a later resume is a no-op)
     d.finished = true;
@@ -607,6 +624,11 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "wall_profiles.csv", "snapshot.h5",
                     "config.effective.toml"};
   if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
+  if (traj) {
+    out["outputs"].push_back("trajectory.h5");
+    out["trajectory"] = {{"file", "trajectory.h5"}, {"format", "H5MD 1.1"}, {"frames", d.trajectory_frames},
+                         {"interval_s", c.trajectory_interval_s}};
+  }
   null_non_finite(out);  // NaN is not JSON: write null
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());

@@ -34,6 +34,7 @@ struct WedgeConfig {
   int blocks = 10;
   std::uint64_t seed = 1;
   double warmup_time_s = 3.0, steady_tolerance = 0.03, checkpoint_interval_s = 0;
+  double trajectory_interval_s = 0;  ///< [output] trajectory_interval: H5MD frames (md/trajectory.hpp); 0: none
   bool progress = true;
   md::SystemSpec spec;  ///< engine geometry and laws, in reduced units
   std::string effective_toml;

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+/// @file Trajectories in H5MD 1.1 (P. de Buyl, P. H. Colberg & F. Höfling, Comput. Phys. Commun.
+/// 185, 1546 (2014); the specification at nongnu.org/h5md, version 1.1), the HDF5 layout that
+/// OVITO, MDAnalysis and VMD read. One file per run, `trajectory.h5`:
+///
+///     h5md                      +-- version = [1, 1]; author (name), creator (name, version)
+///     particles/all/box         +-- dimension = 3, boundary = periodic | none per axis;
+///                               \-- edges [3] (hi - lo), +-- granshock_origin [3] (lo)
+///     particles/all/position    \-- step [T], time [T], value [T][N][3]   (sigma)
+///     particles/all/velocity    \-- step, time (hard links to position's), value [T][N][3] (sigma/tau)
+///     particles/all/angular_velocity  the same, [T][N][3] (1/tau; granshock's own element)
+///     particles/all/id          \-- step, time, value [T][N] (int64, fill value -1)
+///     parameters                +-- config (TOML), sigma_m, tau_s, mass_kg, time_unit
+///
+/// Rows are the particles present at each frame, in id order; N grows when more particles are
+/// present than before (the wedge's inflow), and the rows beyond a frame's count hold the fill
+/// values (id -1, NaN vectors), as H5MD prescribes for a varying particle number. `step` is the
+/// frame's index on the grid t = step x interval (strictly increasing); `time` is in tau. Units
+/// are in granshock's `units` attribute (reduced units; the H5MD units module covers SI only, so
+/// it is not declared). The file is an append log: each frame is flushed when written, a
+/// resumed run cuts it back to the frames its checkpoint recorded and continues.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace granshock::md {
+
+class Engine;
+
+struct TrajectoryMeta {
+  std::string creator_version;  ///< granshock's version
+  std::string config;           ///< the effective config (TOML), stored in /parameters
+  double sigma_m = 0, tau_s = 0, mass_kg = 0;  ///< the reduced units in SI (0: not set)
+  double interval = 0;          ///< between frames [tau]
+};
+
+class TrajectoryWriter {
+ public:
+  /// A new file (keep_frames < 0) or `path` continued after its first keep_frames frames (a
+  /// resume: IoError naming the file if it is missing, unreadable or shorter).
+  TrajectoryWriter(const std::filesystem::path& path, const Engine& e, const TrajectoryMeta& meta,
+                   std::int64_t keep_frames = -1);
+  ~TrajectoryWriter();
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+  /// One frame of every active particle at e.time(), then a flush.
+  void append(const Engine& e, std::int64_t step);
+  std::int64_t frames() const { return frames_; }
+  /// Flush and close, checked (IoError naming the file).
+  void close();
+
+ private:
+  void open_elements();
+  void widen(std::int64_t width);
+  void release() noexcept;
+
+  std::string path_;
+  hid_t file_ = -1, step_ = -1, time_ = -1, pos_ = -1, vel_ = -1, spin_ = -1, id_ = -1;
+  std::int64_t frames_ = 0, width_ = 0;
+};
+
+/// The trajectory of a run: checks the frame count (at most 1e5 over `duration` tau) and the free
+/// disk under `dir` (ConfigError naming `key`), opens `dir`/trajectory.h5 (new, or continued at
+/// `frames` after a resume) and registers a system event on `e` writing a frame at each
+/// t = step x meta.interval from `next_step` on (-1: the first grid time at or after e.time()).
+/// `frames` and `next_step` are the caller's checkpointed counters, kept up to date.
+std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesystem::path& dir,
+                                                    const TrajectoryMeta& meta, double duration, bool resume,
+                                                    std::int64_t& frames, std::int64_t& next_step, const char* key);
+
+/// One frame read back: the particles present, in id order.
+struct TrajectoryFrame {
+  double time = 0;
+  std::int64_t step = 0;
+  std::vector<std::int64_t> id;
+  std::vector<Vec3> r, v, w;
+};
+
+/// The number of frames of a trajectory file (IoError naming it if it is not one).
+std::int64_t trajectory_frames(const std::filesystem::path& path);
+/// Frame k (0-based) of a trajectory file.
+TrajectoryFrame read_trajectory_frame(const std::filesystem::path& path, std::int64_t k);
+
+}  // namespace granshock::md
