@@ -148,9 +148,12 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
   {  // render
     auto o = std::make_shared<wedge::RenderOptions>();
     auto* c = app.add_subcommand("render", "Synthetic camera: frames of a wedge MD run, with the truth beside them");
-    c->add_option("md_run", o->md_run, "wedge run directory (its config.effective.toml is run again)")->required();
+    c->add_option("md_run", o->md_run, "wedge run directory (its config.effective.toml is run again, or its trajectory.h5 drawn)")->required();
     c->add_option("--frames", o->frames, "number of frames")->required();
-    c->add_option("--frame-interval", o->frame_interval_s, "time between frames [s] (default 0.001)");
+    c->add_option("--frame-interval", o->frame_interval_s, "time between frames [s] (default 0.001; with --trajectory, the file's)");
+    c->add_flag("--trajectory", o->from_trajectory,
+                "draw the last --frames frames of md_run/trajectory.h5 (a run with output.trajectory_interval) instead of "
+                "running the config again");
     c->add_option("--pixel-size", o->pixel_size_mm, "pixel size [mm/px] (default 0.1: 12 px per sigma)");
     c->add_option("--config", o->camera_config, "TOML with [camera]: width, height, bits, center, spot, spot_width, "
                                                "blur, peak, background, gain, read_noise, exposure, dark_particles, rotation_deg");

@@ -5,12 +5,14 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
 #include "granshock/version.hpp"
+#include "md/trajectory.hpp"
 #include "track/render.hpp"
 #include "wedge/wedge.hpp"
 
@@ -24,11 +26,30 @@ nlohmann::json run_render(const RenderOptions& opt) {
     throw IoError(fmt::format("render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
                               opt.md_run.string()));
   if (opt.frames < 1) throw ConfigError(fmt::format("--frames: expected at least 1, found {}", opt.frames));
-  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
+  if (!(opt.frame_interval_s >= 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
   if (!(opt.pixel_size_mm > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
+  // the frames: the run's own trajectory.h5 (--trajectory), or the run again with a sample per frame
+  const fs::path traj_path = opt.md_run / "trajectory.h5";
+  std::int64_t traj_frames = 0;
+  double interval_s = opt.frame_interval_s > 0 ? opt.frame_interval_s : 1e-3;
+  if (opt.from_trajectory) {
+    if (!fs::exists(traj_path))
+      throw IoError(fmt::format("render --trajectory: '{}' does not exist (run the wedge with output.trajectory_interval)",
+                                traj_path.string()));
+    traj_frames = md::trajectory_frames(traj_path);
+    if (opt.frames > traj_frames)
+      throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for", traj_path.string(), traj_frames, opt.frames));
+    h5::File tf(traj_path.string(), h5::File::Mode::read);
+    const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") * tf.read_attr_double("parameters", "tau_s");
+    if (opt.frame_interval_s > 0 && std::abs(opt.frame_interval_s - file_s) > 1e-9 * file_s)
+      throw ConfigError(fmt::format("--frame-interval: {} s, but '{}' has frames {} s apart (leave it out with --trajectory)",
+                                    opt.frame_interval_s, traj_path.string(), file_s));
+    interval_s = file_s;
+  }
   Config md_cfg = Config::load(cfg_path.string(),
-                               {fmt::format("sample.window={:.17g}", opt.frames * opt.frame_interval_s),
-                                fmt::format("sample.interval={:.17g}", opt.frame_interval_s), "run.checkpoint_interval=0.0"});
+                               {fmt::format("sample.window={:.17g}", opt.frames * interval_s),
+                                fmt::format("sample.interval={:.17g}", interval_s), "run.checkpoint_interval=0.0",
+                                "output.trajectory_interval=0.0"});
   if (!is_wedge_config(md_cfg)) throw ConfigError(fmt::format("render: '{}' is not a wedge run's config", cfg_path.string()));
   WedgeConfig wc = parse_wedge_config(md_cfg);
   Config cam_cfg = opt.camera_config.empty() ? Config::parse("", "camera settings", opt.camera_sets)
@@ -49,15 +70,8 @@ nlohmann::json run_render(const RenderOptions& opt) {
   WedgeRunOptions wo;
   wo.out = opt.out / "md";
   wo.quiet = opt.quiet;
-  wo.on_sample = [&](const md::Engine& e, double) {
+  auto draw = [&](const std::vector<track::CameraParticle>& ps) {
     const auto r0 = std::chrono::steady_clock::now();
-    std::vector<track::CameraParticle> ps;
-    for (std::size_t k = 0; k < e.capacity(); ++k) {
-      const auto i = static_cast<std::int32_t>(k);
-      if (!e.active(i)) continue;
-      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
-      ps.push_back({r.x, r.y, r.z, v.x / tau, v.y / tau, e.state(i).id});
-    }
     const track::Image img = track::render_frame(ps, cam, rng);
     track::write_png(opt.out / fmt::format("frame_{:06d}.png", frame), img);
     for (const auto& p : ps) {
@@ -73,8 +87,30 @@ nlohmann::json run_render(const RenderOptions& opt) {
     ++frame;
     render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
   };
+  wo.on_sample = [&](const md::Engine& e, double) {
+    std::vector<track::CameraParticle> ps;
+    for (std::size_t k = 0; k < e.capacity(); ++k) {
+      const auto i = static_cast<std::int32_t>(k);
+      if (!e.active(i)) continue;
+      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
+      ps.push_back({r.x, r.y, r.z, v.x / tau, v.y / tau, e.state(i).id});
+    }
+    draw(ps);
+  };
   const auto t0 = std::chrono::steady_clock::now();
-  const auto md_summary = run_wedge(wc, wo);
+  nlohmann::json md_summary;
+  if (opt.from_trajectory) {  // the last --frames frames of the trajectory
+    for (std::int64_t k = traj_frames - opt.frames; k < traj_frames; ++k) {
+      const md::TrajectoryFrame fr = md::read_trajectory_frame(traj_path, k);
+      std::vector<track::CameraParticle> ps;
+      ps.reserve(fr.id.size());
+      for (std::size_t i = 0; i < fr.id.size(); ++i)
+        ps.push_back({fr.r[i].x, fr.r[i].y, fr.r[i].z, fr.v[i].x / tau, fr.v[i].y / tau, static_cast<std::uint64_t>(fr.id[i])});
+      draw(ps);
+    }
+  } else {
+    md_summary = run_wedge(wc, wo);
+  }
   {
     AtomicPath ap(opt.out / "truth.h5");
     {
@@ -89,7 +125,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
       f.write("x_px", t_px, 1, "px");
       f.write("y_px", t_py, 1, "px");
       f.attr("/", "format", "granshock-truth-1");
-      f.attr("/", "frame_interval_s", opt.frame_interval_s);
+      f.attr("/", "frame_interval_s", interval_s);
       f.attr("/", "calibration", cam.cal.toml());
       f.close();  // checked: a failed final write is an error, not a rename
     }
@@ -102,7 +138,8 @@ nlohmann::json run_render(const RenderOptions& opt) {
   j["md_run"] = opt.md_run.string();
   j["seed"] = wc.seed;
   j["frames"] = frame;
-  j["frame_interval_s"] = opt.frame_interval_s;
+  j["source"] = opt.from_trajectory ? "trajectory" : "rerun";
+  j["frame_interval_s"] = interval_s;
   j["frame_size_px"] = {cam.width, cam.height};
   j["bits"] = cam.bits;
   j["pixel_size_mm"] = opt.pixel_size_mm;
@@ -110,9 +147,15 @@ nlohmann::json run_render(const RenderOptions& opt) {
   j["particles_in_view_per_frame"] = frame ? static_cast<double>(t_frame.size()) / frame : 0.0;
   j["render_seconds"] = render_s;
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  j["md_fields"] = (opt.out / "md" / "fields.h5").string();
-  j["md_events_per_second"] = md_summary.value("events_per_second", 0.0);
-  j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "md/", "summary.json"};
+  if (opt.from_trajectory) {
+    j["trajectory"] = traj_path.string();
+    j["trajectory_frames"] = {traj_frames - opt.frames, traj_frames - 1};
+    j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "summary.json"};
+  } else {
+    j["md_fields"] = (opt.out / "md" / "fields.h5").string();
+    j["md_events_per_second"] = md_summary.value("events_per_second", 0.0);
+    j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "md/", "summary.json"};
+  }
   write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
   return j;
 }

@@ -27,6 +27,10 @@ refused() {  # refused PATTERN -- ARGS: granshock ARGS must exit 2 with PATTERN 
   [ "$rc" -eq 2 ] || { echo "FAIL: $* exited $rc (expected 2)"; cat "$OUT/err.txt"; exit 1; }
   grep -q -- "$pattern" "$OUT/err.txt" || { echo "FAIL: $*: no '$pattern' in:"; cat "$OUT/err.txt"; exit 1; }
 }
+# the synthetic camera draws the run's own frames instead of running it again
+"$GS" render "$OUT/w" --trajectory --frames 5 --quiet --out "$OUT/frames" > /dev/null
+refused "holds 17 frames, 50 asked for" -- render "$OUT/w" --trajectory --frames 50 --out "$OUT/frames-bad"
+refused "frames 0.02 s apart" -- render "$OUT/w" --trajectory --frames 5 --frame-interval 0.001 --out "$OUT/frames-bad2"
 refused "output.trajectory_interval: at most 1e5 frames" -- md "$C" --set output.trajectory_interval=1e-6 --out "$OUT/bad1"
 refused "output.trajectory_interval" -- md "$C" --set output.trajectory_interval=-1 --out "$OUT/bad2"
 "$GS" md "$C" "${common[@]}" --set run.end_time=2 --set output.trajectory_interval=0.5 --out "$OUT/d" > /dev/null
@@ -118,6 +122,19 @@ for k in range(ids.shape[0]):
 lo = w["particles/all/box"].attrs["granshock_origin"]
 hi = lo + w["particles/all/box/edges"][()]
 assert np.all(p[present] >= lo - 1e-9) and np.all(p[present] <= hi + 1e-9)
+# render --trajectory: each camera frame is a trajectory frame (the last 5), truth = the file's particles in view
+import json, os
+rs = json.load(open(f"{out}/frames/summary.json"))
+assert rs["source"] == "trajectory" and rs["frames"] == 5 and abs(rs["frame_interval_s"] - 0.02) < 1e-12, rs
+assert all(os.path.exists(f"{out}/frames/frame_{k:06d}.png") for k in range(5))
+truth = h5py.File(f"{out}/frames/truth.h5", "r")
+tid, tfr, tx = truth["id"][()], truth["frame"][()], truth["x"][()]
+for k in range(5):
+    row = ids.shape[0] - 5 + k
+    sel = tfr == k
+    assert sel.sum() > 0
+    m = dict(zip(ids[row][present[row]], p[row][present[row]][:, 0]))
+    assert all(m[i] == x for i, x in zip(tid[sel], tx[sel])), k
 print(f"trajectory OK: 21 frames bit-identical after two resumes; energy from frames = thermo; wedge {ids.shape[0]} frames, "
       f"up to {present.sum(axis=1).max()} particles")
 PY
