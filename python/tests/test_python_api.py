@@ -282,3 +282,53 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
         granshock.track.locate(np.zeros(5), diameter=11)
     with pytest.raises(ValueError, match="'frame' column"):
         granshock.track.link(f.drop(columns="frame"), search_range=6)
+
+
+# ---- the fields schema (issue #17 item 3; docs/formats.md) ----
+
+def _check_schema(path, method):
+    import xml.etree.ElementTree as ET
+    import h5py
+    with h5py.File(path, "r") as f:
+        gridded = [k for k in f if isinstance(f[k], h5py.Dataset) and f[k].ndim == 2]
+        ny, nx = f["count"].shape
+        for k in gridded:  # every field says what it is and in which units, and is compressed
+            assert "units" in f[k].attrs and "long_name" in f[k].attrs, (method, k)
+            assert f[k].compression == "gzip" and f[k].shape == (ny, nx), (method, k)
+        solid = f["solid"][()]
+        assert set(np.unique(solid)) == {0.0, 1.0}, (method, np.unique(solid))
+        # the solid bins are the wedge: no samples there, and inside the triangle of the recorded geometry
+        assert np.all(f["count"][()][solid == 1] == 0), method
+        H, a = f.attrs["wedge_height_sigma"], np.radians(f.attrs["wedge_half_angle_deg"])
+        X, Y = np.meshgrid(f["x"][()], f["y"][()])
+        inside = (Y < 0) & (Y > -H) & (np.abs(X - f.attrs["wedge_apex_x_sigma"]) < -Y * np.tan(a))
+        assert np.mean(inside == (solid == 1)) > 0.99, method  # bins cut by the faces may go either way
+        assert f.attrs["bin_dx_sigma"] == f["x"][1] - f["x"][0] and f.attrs["sigma_m"] == 0.0012
+        # the XDMF beside it: every HDF reference names a dataset of the stated shape; a velocity vector
+        xd = ET.parse(str(path).replace(".h5", ".xdmf"))
+        names = set()
+        for item in xd.iter("DataItem"):
+            if item.get("Format") != "HDF":
+                continue
+            file, ds = item.text.strip().split(":/")
+            assert file == "fields.h5" and ds in f, (method, item.text)
+            dims = tuple(int(d) for d in item.get("Dimensions").split())
+            assert dims == f[ds].shape, (method, ds, dims)
+            names.add(ds)
+        assert names >= set(gridded) - {"solid_stderr"}, (method, set(gridded) - names)
+        vec = [a for a in xd.iter("Attribute") if a.get("Name") == "velocity"]
+        assert len(vec) == 1 and vec[0].get("AttributeType") == "Vector"
+        assert vec[0].find("DataItem").get("Dimensions") == f"{ny} {nx} 3"
+
+
+def test_fields_files_follow_the_schema(tmp_path):
+    subprocess.run([GS, "md", os.path.join(CONFIGS, "paper", "wedge_no_wall_friction.toml"), "--set", "sample.window=0.1",
+                    "--set", "run.warmup_time=0.3", "--quiet", "--out", str(tmp_path / "md")], check=True,
+                   stdout=subprocess.DEVNULL)
+    subprocess.run([GS, "continuum", os.path.join(CONFIGS, "paper", "continuum.toml"), "--set", "continuum.cell=4",
+                    "--quiet", "--out", str(tmp_path / "c")], check=True, stdout=subprocess.DEVNULL)
+    _check_schema(tmp_path / "md" / "fields.h5", "md")
+    _check_schema(tmp_path / "c" / "fields.h5", "continuum")
+    import h5py
+    with h5py.File(tmp_path / "md" / "fields.h5", "r") as f:  # the MD's mask is its accumulator's
+        np.testing.assert_array_equal(f["solid"][()], f["raw/solid"][()])

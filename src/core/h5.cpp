@@ -2,6 +2,8 @@
 #include "core/h5.hpp"
 
 #include <fmt/format.h>
+
+#include <algorithm>
 #include <hdf5_hl.h>
 
 #include <cstdint>
@@ -146,7 +148,7 @@ void File::create_group(const std::string& name) {
 
 template <class T>
 static void write_impl(hid_t file, const std::string& path, const std::string& name,
-                       const std::vector<T>& data, std::size_t cols, hid_t type) {
+                       const std::vector<T>& data, std::size_t cols, hid_t type, int compression) {
   if (cols == 0 || data.size() % cols != 0)
     throw IoError(fmt::format("'{}': dataset '{}' size {} is not a multiple of {}", path, name,
                               data.size(), cols));
@@ -154,7 +156,16 @@ static void write_impl(hid_t file, const std::string& path, const std::string& n
   Handle space{H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose};
   Handle lcpl{H5Pcreate(H5P_LINK_CREATE), H5Pclose};
   H5Pset_create_intermediate_group(lcpl.id, 1);
-  Handle ds{H5Dcreate2(file, name.c_str(), type, space.id, lcpl.id, H5P_DEFAULT, H5P_DEFAULT),
+  Handle dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  if (compression > 0 && cols > 1 && dims[0] > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    // 2-D arrays in chunks of whole rows (about 256 KB), byte-shuffled and deflated
+    const hsize_t rows = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], 32768 / cols));
+    const hsize_t chunk[2] = {rows, cols};
+    H5Pset_chunk(dcpl.id, 2, chunk);
+    H5Pset_shuffle(dcpl.id);
+    H5Pset_deflate(dcpl.id, static_cast<unsigned>(compression));
+  }
+  Handle ds{H5Dcreate2(file, name.c_str(), type, space.id, lcpl.id, dcpl.id, H5P_DEFAULT),
             H5Dclose};
   if (ds.id < 0) throw IoError(fmt::format("'{}': cannot create dataset '{}'", path, name));
   if (!data.empty() && H5Dwrite(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
@@ -163,14 +174,14 @@ static void write_impl(hid_t file, const std::string& path, const std::string& n
 
 void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols,
                  const std::string& unit) {
-  write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE);
+  write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE, compression_);
   if (!unit.empty()) attr(name, "units", unit);  // the CF / netCDF name, as on every field (issue #17)
 }
 void File::write(const std::string& name, const std::vector<std::int64_t>& data) {
-  write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64);
+  write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64, 0);
 }
 void File::write(const std::string& name, const std::vector<std::uint64_t>& data) {
-  write_impl(id_, path_, name, data, 1, H5T_NATIVE_UINT64);
+  write_impl(id_, path_, name, data, 1, H5T_NATIVE_UINT64, 0);
 }
 
 static hid_t open_obj(hid_t file, const std::string& path, const std::string& obj) {

@@ -38,6 +38,8 @@ class File {
 
   /// Create a group (and parents), e.g. "particles".
   void create_group(const std::string& name);
+  /// Deflate level (1-9; 0: none) for the 2-D datasets written from now on (chunked, shuffled).
+  void set_compression(int level) { compression_ = level; }
   /// Write a dataset of doubles of shape rows x cols (cols = 1 writes a 1-D dataset).
   void write(const std::string& name, const std::vector<double>& data, std::size_t cols = 1,
              const std::string& unit = "");
@@ -68,6 +70,7 @@ class File {
   hid_t open_dataset(const std::string& name, std::size_t cols, std::size_t* rows) const;
   std::string path_;
   bool digest_ = false;
+  int compression_ = 0;
   hid_t id_ = -1;
 };
 

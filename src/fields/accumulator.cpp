@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "fields/accumulator.hpp"
+#include "fields/schema.hpp"
 
 #include <fmt/format.h>
 
@@ -109,12 +110,7 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   const double vu = p.velocity_unit, vu2 = vu * vu;
   const double sphere_v = std::numbers::pi * std::pow(p.diameter, 3) / 6.0;
   const double sphere_a = std::numbers::pi * p.diameter * p.diameter / 4.0;
-  static const char* names[] = {"volume_fraction", "area_fraction", "ux", "uy", "uz", "T_xx", "T_yy",
-                                "T_zz", "T_inplane", "T", "pressure_kinetic", "pressure_collisional",
-                                "sound_speed", "sound_speed_ideal", "mach", "mach_ideal"};
-  static const char* units[] = {"1", "1", "m/s", "m/s", "m/s", "m^2/s^2", "m^2/s^2", "m^2/s^2",
-                                "m^2/s^2", "m^2/s^2", "Pa", "Pa", "m/s", "m/s", "1", "1"};
-  constexpr int NF = 16;
+  constexpr int NF = kAccumulated;  // the schema's first NF fields, in its order
   // Fields from sums over a set of blocks [b0, b1).
   auto compute = [&](int b0, int b1, std::vector<std::vector<double>>& out, std::vector<double>& count) {
     out.assign(NF, std::vector<double>(nb, nan));
@@ -154,7 +150,7 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   std::vector<double> dummy;
   for (int b = 0; b < blocks_; ++b) compute(b, b + 1, per[b], dummy);
   for (int f = 0; f < NF; ++f) {
-    Field fl{names[f], units[f], all[f], std::vector<double>(nb, nan)};
+    Field fl{std::string(kSchema[f].name), std::string(kSchema[f].units), all[f], std::vector<double>(nb, nan)};
     for (std::size_t i = 0; i < nb; ++i) {
       double m = 0, s2 = 0;
       int n = 0;
@@ -178,28 +174,48 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
     AtomicPath ap(h5_path);
     {
       h5::File f(ap.str(), h5::File::Mode::truncate);
+      f.set_compression(4);  // the [iy, ix] arrays: about a third smaller, shuffled and deflated
       std::vector<double> x(g.nx), y(g.ny);
       for (int i = 0; i < g.nx; ++i) x[i] = g.xc(i);
       for (int j = 0; j < g.ny; ++j) y[j] = g.yc(j);
       f.write("x", x, 1, "sigma");
+      f.attr("x", "long_name", "bin centre across the cell, from the wedge tip");
       f.write("y", y, 1, "sigma");
+      f.attr("y", "long_name", "bin centre along the cell (up), from the wedge tip");
       f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
+      f.attr("count", "long_name", "particle samples in the bin over the window (continuum: 1 per fluid cell)");
+      auto long_name = [&](const std::string& n) {
+        const FieldInfo* info = field_info(n);
+        return info ? std::string(info->long_name) : n;
+      };
+      std::vector<std::string> gridded{"count"}, with_stderr;
       for (const auto& fl : fs.fields) {
         f.write(fl.name, fl.value, static_cast<std::size_t>(g.nx));
         f.attr(fl.name, "units", fl.units);
+        f.attr(fl.name, "long_name", long_name(fl.name));
+        gridded.push_back(fl.name);
         if (fl.stderr_.empty()) continue;  // derived fields (the Knudsen numbers) carry no block errors
         f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
         f.attr(fl.name + "_stderr", "units", fl.units);
+        f.attr(fl.name + "_stderr", "long_name", "standard error (block averages) of the " + long_name(fl.name));
+        gridded.push_back(fl.name + "_stderr");
+        with_stderr.push_back(fl.name);
+      }
+      // every method's file marks the solid (the continuum's carries it as a field)
+      const bool add_solid = extras.params && extras.params->solid && !fs.find("solid");
+      if (add_solid) {
+        std::vector<double> solid(g.size(), 0.0);
+        for (int j = 0; j < g.ny; ++j)
+          for (int i = 0; i < g.nx; ++i)
+            solid[static_cast<std::size_t>(j) * g.nx + i] = extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
+        f.write("solid", solid, static_cast<std::size_t>(g.nx), "1");
+        f.attr("solid", "long_name", long_name("solid"));
+        gridded.push_back("solid");
       }
       // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
       // netCDF-4 tools then read named dimensions with coordinates instead of phony ones
       f.make_dimension_scale("x", "x");
       f.make_dimension_scale("y", "y");
-      std::vector<std::string> gridded{"count"};
-      for (const auto& fl : fs.fields) {
-        gridded.push_back(fl.name);
-        if (!fl.stderr_.empty()) gridded.push_back(fl.name + "_stderr");
-      }
       for (const auto& name : gridded) {
         f.attach_dimension_scale(name, "y", 0);
         f.attach_dimension_scale(name, "x", 1);
@@ -210,7 +226,11 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
       f.attr("/", "averaging_window_s", window_s);
       f.attr("/", "samples", samples);
       f.attr("/", "config", provenance_toml);
+      f.attr("/", "bin_dx_sigma", g.dx);
+      f.attr("/", "bin_dy_sigma", g.dy);
+      if (extras.params && extras.params->sigma_m > 0) f.attr("/", "sigma_m", extras.params->sigma_m);
       for (const auto& [k, v] : extras.attrs) f.attr("/", k, v);
+      for (const auto& [k, v] : extras.numbers) f.attr("/", k, v);
       if (extras.raw) {
         const Accumulator& a = *extras.raw;
         const FinalizeParams& p = *extras.params;
@@ -257,7 +277,23 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
                      "   </Attribute>\n", n, g.ny, g.nx, h5name);
   };
   attr("count");
-  for (const auto& fl : fs.fields) attr(fl.name);
+  for (const auto& fl : fs.fields) {
+    attr(fl.name);
+    if (!fl.stderr_.empty()) attr(fl.name + "_stderr");
+  }
+  if (extras.params && extras.params->solid && !fs.find("solid")) attr("solid");
+  if (fs.find("ux") && fs.find("uy")) {  // ParaView's glyphs and stream tracers want a vector
+    const bool uz = fs.find("uz") != nullptr;
+    auto item = [&](const char* n) {
+      return fmt::format("     <DataItem Dimensions=\"{} {}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}"
+                         "</DataItem>\n", g.ny, g.nx, h5name, n);
+    };
+    x += fmt::format("   <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n    <DataItem "
+                     "ItemType=\"Function\" Function=\"JOIN($0, $1, {})\" Dimensions=\"{} {} 3\">\n",
+                     uz ? "$2" : "0 * $0", g.ny, g.nx);
+    x += item("ux") + item("uy") + (uz ? item("uz") : std::string());
+    x += "    </DataItem>\n   </Attribute>\n";
+  }
   x += "  </Grid>\n </Domain>\n</Xdmf>\n";
   std::filesystem::path xp(h5_path);
   xp.replace_extension(".xdmf");

@@ -105,6 +105,7 @@ struct WriteExtras {
   std::vector<std::pair<std::string, std::string>> attrs;
   const Accumulator* raw = nullptr;
   const FinalizeParams* params = nullptr;  ///< required with raw
+  std::vector<std::pair<std::string, double>> numbers;  ///< numeric root attributes (the wedge's geometry)
 };
 void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
                   const std::string& source, double window_s, double samples, const WriteExtras& extras = {});

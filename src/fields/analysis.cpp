@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "fields/analysis.hpp"
+#include "fields/schema.hpp"
 
 #include <fmt/format.h>
 
@@ -12,12 +13,6 @@
 
 namespace granshock::fields {
 
-namespace {
-const char* kNames[] = {"volume_fraction", "area_fraction", "ux", "uy", "uz", "T_xx", "T_yy", "T_zz",
-                        "T_inplane", "T", "pressure_kinetic", "pressure_collisional", "sound_speed",
-                        "sound_speed_ideal", "mach", "mach_ideal", "mean_free_path", "collision_time",
-                        "kn_gradient", "kn_strain", "ns_stress_ratio"};
-}
 
 FieldSet read_fields(const std::string& path, std::string* config) {
   h5::File f(path, h5::File::Mode::read);
@@ -47,8 +42,9 @@ FieldSet read_fields(const std::string& path, std::string* config) {
   fs.count = f.read_double("count", x.size());
   if (fs.count.size() != g.size())
     throw IoError(fmt::format("'{}': 'count' has {} values, expected {} x {}", path, fs.count.size(), g.ny, g.nx));
-  for (const char* n : kNames) {
-    if (!f.exists(n)) continue;  // tracked experiments lack out-of-plane fields
+  for (const FieldInfo& info : kSchema) {
+    const std::string n(info.name);
+    if (n == "solid" || !f.exists(n)) continue;  // tracked experiments lack out-of-plane fields
     Field fl;
     fl.name = n;
     fl.value = f.read_double(n, x.size());
@@ -56,7 +52,7 @@ FieldSet read_fields(const std::string& path, std::string* config) {
       throw IoError(fmt::format("'{}': dataset '{}' has {} values, expected {} x {}", path, n,
                                 fl.value.size(), g.ny, g.nx));
     fl.units = f.read_attr_string(n, "units");
-    const std::string se = std::string(n) + "_stderr";
+    const std::string se = n + "_stderr";
     fl.stderr_ = f.exists(se) ? f.read_double(se, x.size()) : std::vector<double>(g.size(), std::nan(""));
     fs.fields.push_back(std::move(fl));
   }

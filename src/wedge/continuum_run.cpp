@@ -19,6 +19,7 @@
 #include "fields/accumulator.hpp"
 #include "fields/analysis.hpp"
 #include "fields/knudsen.hpp"
+#include "fields/schema.hpp"
 #include "granshock/version.hpp"
 #include "md/config.hpp"
 #include "md/effective_restitution.hpp"
@@ -433,13 +434,14 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   fs.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
   const std::size_t nb = fs.grid.size();
   fs.count.assign(nb, 0.0);
-  const char* names[] = {"volume_fraction", "area_fraction", "ux", "uy", "uz", "T_xx", "T_yy", "T_zz", "T_inplane",
-                         "T", "pressure_kinetic", "pressure_collisional", "sound_speed", "sound_speed_ideal",
-                         "mach", "mach_ideal", "solid"};
-  const char* unit[] = {"1", "1", "m/s", "m/s", "m/s", "m^2/s^2", "m^2/s^2", "m^2/s^2", "m^2/s^2", "m^2/s^2",
-                        "Pa", "Pa", "m/s", "m/s", "1", "1", "1"};
+  // the schema's accumulated fields in its order (the MD's), then the solid mask
   const double nan = std::nan(""), p_unit = mass_kg / (sigma_m * tau * tau);
-  for (int f = 0; f < 17; ++f) fs.fields.push_back({names[f], unit[f], std::vector<double>(nb, nan), std::vector<double>(nb, nan)});
+  for (int f = 0; f < fields::kAccumulated; ++f)
+    fs.fields.push_back({std::string(fields::kSchema[f].name), std::string(fields::kSchema[f].units),
+                         std::vector<double>(nb, nan), std::vector<double>(nb, nan)});
+  fs.fields.push_back({"solid", std::string(fields::field_info("solid")->units), std::vector<double>(nb, nan),
+                       std::vector<double>(nb, nan)});
+  static_assert(fields::kAccumulated == 16, "v[] below lists the schema's 16 accumulated fields in its order");
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) {
       const std::size_t k = static_cast<std::size_t>(j) * sp.nx + i;
@@ -461,6 +463,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   fields::add_knudsen_fields(fs, {sigma_m, e});
   fields::WriteExtras extras;
   extras.attrs.push_back({"state", state});
+  extras.numbers = {{"sigma_m", sigma_m}, {"wedge_height_sigma", H}, {"wedge_half_angle_deg", angle},
+                    {"wedge_apex_x_sigma", apex_x}};
   fields::write_fields(path.string(), fs, effective,
                        fmt::format("granshock {} ({}) continuum, transport set {}", kVersion, kGitDescribe, transport),
                        0.0, 1.0, extras);

@@ -488,7 +488,10 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
   fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
                        fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
-                       samples * c.sample_interval_s, samples, fields::WriteExtras{{}, &acc, &fp});
+                       samples * c.sample_interval_s, samples,
+                       fields::WriteExtras{{}, &acc, &fp,
+                                           {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
+                                            {"wedge_apex_x_sigma", c.apex_x}}});
 
   // Final particle snapshot (the Fig. 1 analogue draws it).
   {
