@@ -44,6 +44,7 @@ configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granshock/v
 add_subdirectory(src/core)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)
+add_subdirectory(src/dsmc)
 add_subdirectory(src/continuum)
 add_subdirectory(src/track)
 add_subdirectory(src/parallel)

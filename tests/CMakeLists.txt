@@ -5,7 +5,7 @@ find_package(PNG REQUIRED)
 find_package(TIFF REQUIRED)
 function(granshock_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE granshock_wedge granshock_continuum granshock_track PNG::PNG TIFF::TIFF
+  target_link_libraries(${name} PRIVATE granshock_wedge granshock_dsmc granshock_continuum granshock_track PNG::PNG TIFF::TIFF
                         GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
@@ -22,7 +22,7 @@ granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
   integration/restart_test.cpp integration/wedge_test.cpp integration/continuum_test.cpp
-  integration/wall_flux_test.cpp)
+  integration/wall_flux_test.cpp integration/dsmc_test.cpp)
 
 # The command line: bad input must give a clear error naming the key, never a crash.
 add_test(NAME cli_unknown_key

@@ -20,6 +20,8 @@ enum class RngPurpose : std::uint64_t {
   camera_noise = 5,
   bootstrap = 6,
   effective_restitution = 7,
+  dsmc_collisions = 8,
+  dsmc_inflow = 9,
 };
 
 class Rng {

@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: MIT
+/// @file DSMC of the inelastic Enskog-Boltzmann equation (see dsmc.hpp for the method).
+#include "dsmc/dsmc.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <variant>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "md/contact_law.hpp"
+#include "md/geometry.hpp"
+#include "md/theory.hpp"
+
+namespace granshock::dsmc {
+
+namespace {
+constexpr int kMaxContactsPerStep = 1000;  // wall contacts of one particle in one step before it is a stall
+}
+
+Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, double time)
+    : spec_(std::move(spec)), time_(time) {
+  const md::SystemSpec& s = spec_.system;
+  radius_ = 0.5 * s.diameter;
+  inertia_ = s.inertia_factor * s.mass * radius_ * radius_;
+  for (int d = 0; d < 3; ++d)
+    if (spec_.cells[static_cast<std::size_t>(d)] < 1)
+      throw ConfigError(fmt::format("dsmc: {} collision cells along axis {}; at least 1", spec_.cells[static_cast<std::size_t>(d)], d));
+  if (!(spec_.dt > 0) || !std::isfinite(spec_.dt)) throw ConfigError(fmt::format("dsmc: time step {} tau; > 0 expected", spec_.dt));
+  if (!(spec_.weight > 0) || !std::isfinite(spec_.weight))
+    throw ConfigError(fmt::format("dsmc: weight {}; > 0 expected", spec_.weight));
+  const Vec3 L = s.box_hi - s.box_lo;
+  const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
+  cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);
+  // the part of each cell outside the wedge (sampled on a 6 x 6 grid of the cell's x-y square;
+  // the prism spans the gap), at least 5 % so that a sliver cell does not get a huge density
+  fluid_.assign(nc, 1.0);
+  for (const auto& o : s.obstacles) {
+    if (!std::holds_alternative<md::Prism2D>(o)) continue;
+    const auto& p = std::get<md::Prism2D>(o);
+    for (int iy = 0; iy < spec_.cells[1]; ++iy)
+      for (int ix = 0; ix < spec_.cells[0]; ++ix) {
+        int inside = 0;
+        for (int a = 0; a < 6; ++a)
+          for (int b = 0; b < 6; ++b) {
+            const double x = s.box_lo.x + (ix + (a + 0.5) / 6.0) * L.x / spec_.cells[0];
+            const double y = s.box_lo.y + (iy + (b + 0.5) / 6.0) * L.y / spec_.cells[1];
+            inside += p.signed_distance(x, y) < 0;
+          }
+        for (int iz = 0; iz < spec_.cells[2]; ++iz) {
+          double& f = fluid_[(static_cast<std::size_t>(iz) * spec_.cells[1] + iy) * spec_.cells[0] + ix];
+          f = std::max(0.05, f - inside / 36.0);
+        }
+      }
+  }
+  g_max_.assign(nc, 0.0);
+  remainder_.assign(nc, 0.0);
+  for (const auto& p : particles)
+    if (!insert(p))
+      throw ConfigError(fmt::format("dsmc: initial particle {} at ({}, {}, {}) is outside the box or inside an obstacle",
+                                    p.id, p.r.x, p.r.y, p.r.z));
+}
+
+bool Dsmc::insert(const md::ParticleState& p) {
+  const md::SystemSpec& s = spec_.system;
+  for (int d = 0; d < 3; ++d)
+    if (!(p.r[d] >= s.box_lo[d] && p.r[d] < s.box_hi[d])) return false;
+  for (const auto& o : s.obstacles) {
+    const double gap = std::visit([&](const auto& w) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(p.r.x, p.r.y) - radius_;
+      else return w.gap(p.r, radius_, time_);
+    }, o);
+    if (gap < 0) return false;
+  }
+  ++stats_.inserted;
+  stats_.inserted_energy += spec_.weight * (0.5 * s.mass * norm2(p.v) + 0.5 * inertia_ * norm2(p.w) -
+                                            s.mass * dot(s.gravity, p.r));
+  r_.push_back(p.r);
+  v_.push_back(p.v);
+  w_.push_back(p.w);
+  id_.push_back(p.id);
+  gone_.push_back(0);
+  return true;
+}
+
+double Dsmc::mechanical_energy() const {
+  const md::SystemSpec& s = spec_.system;
+  double e = 0;
+  for (std::size_t i = 0; i < r_.size(); ++i)
+    e += 0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) - s.mass * dot(s.gravity, r_[i]);
+  return spec_.weight * e;
+}
+
+void Dsmc::fly(std::size_t i, double dt) {
+  const md::SystemSpec& s = spec_.system;
+  Vec3& r = r_[i];
+  Vec3& v = v_[i];
+  double left = dt, t_now = time_;
+  int last = -1;  // the obstacle just hit: a contact at zero time is a graze, not a new collision
+  for (int contacts = 0;; ++contacts) {
+    if (contacts > kMaxContactsPerStep)
+      throw SimulationError(fmt::format("dsmc: particle {} had {} wall contacts in one step at t = {:.6g} tau (at rest "
+                                        "on a wall? a smaller dsmc.dt or a wall restitution < 1 at low speed helps)",
+                                        id_[i], contacts, time_));
+    double t_hit = left;
+    int hit = -1;
+    for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+      const double t = std::visit([&](const auto& o) { return o.time_to_contact(r, v, s.gravity, radius_, t_now); },
+                                  s.obstacles[k]);
+      if (t < t_hit && !(t <= 0 && static_cast<int>(k) == last)) t_hit = t, hit = static_cast<int>(k);
+    }
+    r += v * t_hit + 0.5 * t_hit * t_hit * s.gravity;
+    v += t_hit * s.gravity;
+    left -= t_hit;
+    t_now += t_hit;
+    if (hit < 0) break;
+    const md::Obstacle& o = s.obstacles[static_cast<std::size_t>(hit)];
+    const Vec3 n = std::visit([&](const auto& w) { return w.contact_normal(r); }, o);
+    const Vec3 vw = std::visit([](const auto& w) { return w.velocity; }, o);
+    last = hit;
+    const double gn = dot(v - vw, n);
+    if (!(gn < 0)) continue;  // grazing: not approaching along the normal
+    const md::ContactLaw& law = md::law_of(o);
+    const double ke = 0.5 * s.mass * norm2(v - vw) + 0.5 * inertia_ * norm2(w_[i]);
+    md::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
+    stats_.dissipated += spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
+    ++stats_.wall_collisions;
+  }
+  for (int d = 0; d < 3; ++d) {
+    const double lo = s.box_lo[d], hi = s.box_hi[d], L = hi - lo;
+    if (s.periodic[static_cast<std::size_t>(d)]) {
+      r[d] -= L * std::floor((r[d] - lo) / L);
+      if (r[d] >= hi) r[d] = lo;  // round-off of the wrap
+    } else if (r[d] < lo || r[d] >= hi) {
+      if (!s.remove_on_exit[static_cast<std::size_t>(d)])
+        throw SimulationError(fmt::format("dsmc: particle {} left the box along axis {} at t = {:.6g} tau (a closed "
+                                          "face needs a wall)", id_[i], d, time_ + dt));
+      gone_[i] = 1;
+      return;
+    }
+  }
+}
+
+std::size_t Dsmc::cell_of(const Vec3& r) const {
+  const md::SystemSpec& s = spec_.system;
+  std::size_t c = 0;
+  for (int d = 2; d >= 0; --d) {
+    const int n = spec_.cells[static_cast<std::size_t>(d)];
+    int k = static_cast<int>(std::floor((r[d] - s.box_lo[d]) / (s.box_hi[d] - s.box_lo[d]) * n));
+    k = std::clamp(k, 0, n - 1);
+    c = c * static_cast<std::size_t>(n) + static_cast<std::size_t>(k);
+  }
+  return c;
+}
+
+void Dsmc::collide_cells(Rng& rng) {
+  const md::SystemSpec& s = spec_.system;
+  const std::size_t nc = fluid_.size(), n = r_.size();
+  // counting sort of the particles by cell
+  start_.assign(nc + 1, 0);
+  std::vector<std::size_t> cell(n);
+  for (std::size_t i = 0; i < n; ++i) ++start_[(cell[i] = cell_of(r_[i])) + 1];
+  for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
+  order_.assign(n, 0);
+  {
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  const double sigma = s.diameter, sphere = std::numbers::pi * sigma * sigma * sigma / 6.0;
+  double occupied = 0, in_occupied = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::uint32_t a = start_[c], N = start_[c + 1] - a;
+    if (N > 0) occupied += 1, in_occupied += N;
+    if (N < 2) continue;
+    const double V = cell_volume_ * fluid_[c];
+    const double nu = std::min(0.6, N * spec_.weight * sphere / V);
+    const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
+    double& gmax = g_max_[c];
+    if (gmax == 0) {  // a first estimate from a few pairs; raised whenever a larger |g| is drawn
+      for (int k = 0; k < 10; ++k) {
+        const std::uint32_t i = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
+        const std::uint32_t j = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
+        gmax = std::max(gmax, 2.0 * std::sqrt(norm2(v_[i] - v_[j])));
+      }
+      if (!(gmax > 0)) gmax = 1e-12;
+    }
+    const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * 4.0 * std::numbers::pi * sigma * sigma * gmax *
+                              spec_.dt / V + remainder_[c];
+    const auto M = static_cast<std::uint64_t>(expect);
+    remainder_[c] = expect - static_cast<double>(M);
+    stats_.candidates += M;
+    for (std::uint64_t m = 0; m < M; ++m) {
+      const std::uint32_t pi = static_cast<std::uint32_t>(rng.uniform() * N);
+      std::uint32_t pj = static_cast<std::uint32_t>(rng.uniform() * (N - 1));
+      if (pj >= pi) ++pj;
+      const std::uint32_t i = order_[a + pi], j = order_[a + pj];
+      // the contact direction k from j to i, uniform on the sphere
+      const double cz = 2.0 * rng.uniform() - 1.0, ph = 2.0 * std::numbers::pi * rng.uniform();
+      const double sz = std::sqrt(std::max(0.0, 1.0 - cz * cz));
+      const Vec3 k{sz * std::cos(ph), sz * std::sin(ph), cz};
+      const Vec3 g = v_[i] - v_[j];
+      const double gabs = std::sqrt(norm2(g));
+      if (gabs > gmax) gmax = gabs;
+      const double gn = dot(g, k);
+      if (!(gn < 0) || rng.uniform() * gmax >= -gn) continue;
+      const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+      const md::ContactResult res = md::collide_pair(s.pair_law, s.pair_law.restitution(-gn), k, v_[i], w_[i], v_[j],
+                                                     w_[j], s.mass, s.mass, radius_, radius_, inertia_, inertia_);
+      const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+      stats_.dissipated += spec_.weight * (before - after);
+      stats_.virial += spec_.weight * sigma * dot(k, res.impulse);
+      ++stats_.pair_collisions;
+    }
+  }
+  mean_per_cell_ = occupied > 0 ? in_occupied / occupied : 0.0;
+}
+
+void Dsmc::step() {
+  // 1. free flight with the walls; what crossed an open face leaves
+  for (std::size_t i = 0; i < r_.size(); ++i) fly(i, spec_.dt);
+  std::size_t k = 0;
+  const md::SystemSpec& s = spec_.system;
+  for (std::size_t i = 0; i < r_.size(); ++i) {
+    if (gone_[i]) {
+      stats_.removed_energy += spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
+                                               s.mass * dot(s.gravity, r_[i]));
+      ++stats_.removed;
+      continue;
+    }
+    r_[k] = r_[i], v_[k] = v_[i], w_[k] = w_[i], id_[k] = id_[i], gone_[k] = 0;
+    ++k;
+  }
+  r_.resize(k), v_.resize(k), w_.resize(k), id_.resize(k), gone_.resize(k);
+  time_ += spec_.dt;
+  // 2-3. cells and collisions, one random stream per step (the run is the same for a given seed)
+  Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stats_.steps);
+  collide_cells(rng);
+  stats_.virial_time += spec_.dt;
+  ++stats_.steps;
+}
+
+}  // namespace granshock::dsmc

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+/// @file Direct simulation Monte Carlo of the inelastic Enskog-Boltzmann equation for rough
+/// spheres (issue #15; docs/theory.md 11).
+///
+/// Simulated particles carry 3-D position, velocity and spin; each stands for `weight` grains.
+/// A time step is (1) free flight under gravity, with every wall, plate and wedge contact inside
+/// the step resolved exactly by the MD's obstacles and Walton's wall operator (md/geometry.hpp,
+/// md/contact_law.hpp), open faces removing what crosses them; (2) the particles binned into
+/// collision cells; (3) in each cell, Bird's no-time-counter selection: M = N(N-1)/2 w chi 4 pi
+/// sigma^2 g_max dt / V candidate pairs, each with a contact direction k uniform on the sphere,
+/// accepted with probability max(0, -(v_i - v_j).k) / g_max, and then collided by the MD's own
+/// pair operator (`md::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of the
+/// cell's volume fraction (Carnahan-Starling) is Enskog's collision factor: with it the collision
+/// rate, the cooling rate and the collisional virial are Enskog's; without (`enskog = false`) the
+/// equation is Boltzmann's. The Enskog position shift of the collisional transfer (Alexander,
+/// Garcia & Alder's CBA, Montanero & Santos's ESMC) is not applied: the equation of state and the
+/// collision rate are Enskog's, the collisional transfer of momentum and energy across space is
+/// not (the dense-gas viscosity and conductivity are the dilute ones).
+///
+/// REFERENCES
+/// - G. A. Bird, Molecular Gas Dynamics and the Direct Simulation of Gas Flows (Oxford, 1994):
+///   the no-time-counter scheme.
+/// - J. M. Montanero & A. Santos, Phys. Rev. E 54, 438 (1996): Monte Carlo of the Enskog
+///   equation for inelastic hard spheres (chi in the selection).
+/// - J. J. Brey, M. J. Ruiz-Montero & D. Cubero, Phys. Rev. E 54, 3664 (1996): DSMC of the
+///   homogeneous cooling state (the test of tests/dsmc_test.cpp).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "core/vec3.hpp"
+#include "md/engine.hpp"
+
+namespace granshock::dsmc {
+
+struct DsmcSpec {
+  md::SystemSpec system;       ///< box, periodicity, open faces, gravity, pair law, obstacles (the MD's)
+  double weight = 1.0;         ///< grains per simulated particle (F_N)
+  std::array<int, 3> cells{1, 1, 1};  ///< collision cells per dimension
+  double dt = 0.01;            ///< time step [tau]
+  bool enskog = true;          ///< the Enskog factor chi = g0(nu); false: the Boltzmann equation
+  std::uint64_t seed = 1;
+};
+
+struct DsmcStats {
+  std::uint64_t steps = 0, candidates = 0, pair_collisions = 0, wall_collisions = 0, removed = 0, inserted = 0;
+  double dissipated = 0;       ///< energy lost in collisions, per grain units (weight included)
+  double virial = 0;           ///< sum of sigma k . J over collisions (weight included) [m sigma^2 / tau]
+  double virial_time = 0;      ///< time over which the virial was summed [tau]
+  double removed_energy = 0, inserted_energy = 0;  ///< mechanical energy carried out / in (weight included;
+                                                   ///< the initial particles count as inserted)
+};
+
+class Dsmc {
+ public:
+  Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, double time = 0.0);
+  /// One time step of spec.dt: free flight with walls, then collisions.
+  void step();
+  /// Add a particle at time() (its state as given); returns false, adding nothing, if it is
+  /// outside the box or inside an obstacle.
+  bool insert(const md::ParticleState& p);
+  double time() const { return time_; }
+  std::size_t count() const { return r_.size(); }
+  const std::vector<Vec3>& positions() const { return r_; }
+  const std::vector<Vec3>& velocities() const { return v_; }
+  const std::vector<Vec3>& spins() const { return w_; }
+  const std::vector<std::uint64_t>& ids() const { return id_; }
+  const DsmcSpec& spec() const { return spec_; }
+  const DsmcStats& stats() const { return stats_; }
+  /// Translational plus rotational plus potential energy of the grains (weight included).
+  double mechanical_energy() const;
+  /// The fraction of each collision cell outside the obstacles (1 without obstacles).
+  const std::vector<double>& fluid_fraction() const { return fluid_; }
+  /// Pair collision rates need at least two particles per cell: the mean over occupied cells.
+  double mean_per_cell() const { return mean_per_cell_; }
+
+ private:
+  void fly(std::size_t i, double dt);  // returns after the particle was moved (or marked for removal)
+  void collide_cells(Rng& rng);
+  std::size_t cell_of(const Vec3& r) const;
+
+  DsmcSpec spec_;
+  double time_ = 0, radius_ = 0.5, inertia_ = 0.1, cell_volume_ = 1;
+  std::vector<Vec3> r_, v_, w_;
+  std::vector<std::uint64_t> id_;
+  std::vector<char> gone_;
+  std::vector<double> fluid_, g_max_, remainder_;
+  std::vector<std::uint32_t> start_, order_;
+  double mean_per_cell_ = 0;
+  DsmcStats stats_;
+};
+
+}  // namespace granshock::dsmc

@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: MIT
+// DSMC of the inelastic Enskog-Boltzmann equation (issue #15, docs/theory.md 11): the homogeneous
+// gas, where the equation's answers are known: Haff cooling with the Sonine-corrected Enskog rate
+// at two densities, the equation of state of the elastic gas, rough-sphere cooling, the collision
+// rate, and the collisionless limit between plates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <numeric>
+
+#include "core/rng.hpp"
+#include "dsmc/dsmc.hpp"
+#include "md/theory.hpp"
+
+using namespace granshock;
+namespace th = granshock::md::theory;
+
+namespace {
+struct Box {
+  dsmc::DsmcSpec spec;
+  std::vector<md::ParticleState> particles;
+};
+
+// N particles in a periodic cube at volume fraction phi, Maxwellian at T (and T_rot), cells per side
+Box periodic_gas(int N, double phi, double T, double T_rot, int cells, double dt, std::uint64_t seed) {
+  Box b;
+  const double L = std::cbrt(N * std::numbers::pi / 6.0 / phi);
+  b.spec.system.box_lo = {0, 0, 0};
+  b.spec.system.box_hi = {L, L, L};
+  b.spec.cells = {cells, cells, cells};
+  b.spec.dt = dt;
+  b.spec.seed = seed;
+  Rng rng(RngPurpose::initial_positions, seed, 0);
+  const double I = 0.1;  // q m R^2, q = 2/5, R = 1/2
+  for (int i = 0; i < N; ++i) {
+    md::ParticleState p;
+    p.r = {rng.uniform() * L, rng.uniform() * L, rng.uniform() * L};
+    p.v = {rng.normal() * std::sqrt(T), rng.normal() * std::sqrt(T), rng.normal() * std::sqrt(T)};
+    p.w = {rng.normal() * std::sqrt(T_rot / I), rng.normal() * std::sqrt(T_rot / I), rng.normal() * std::sqrt(T_rot / I)};
+    p.id = static_cast<std::uint64_t>(i);
+    b.particles.push_back(p);
+  }
+  return b;
+}
+
+struct Temps {
+  double trans, rot;
+};
+Temps temperatures(const dsmc::Dsmc& d) {
+  Vec3 mean;
+  for (const auto& v : d.velocities()) mean += v;
+  mean = mean / static_cast<double>(d.count());
+  double s = 0, w = 0;
+  for (std::size_t i = 0; i < d.count(); ++i) s += norm2(d.velocities()[i] - mean), w += norm2(d.spins()[i]);
+  return {s / (3.0 * d.count()), 0.1 * w / (3.0 * d.count())};
+}
+}  // namespace
+
+// Haff's law of the Enskog-Boltzmann equation: T(t) = T0 / (1 + t/t0)^2 with 1/t0 = (1 - e^2)
+// Gamma_E (1 + 3 a2 / 16) / 6 (md/theory.hpp, Carnahan-Starling g0: the chi of the simulation).
+// N = 20 000 in 4^3 cells (the state is homogeneous, so the cell size does not bias the rate),
+// dt = 1/60 of a collision time. T is measured with a relative noise sqrt(2/(3N)) = 0.6 %; the
+// collision count over t0 is ~1e6, so t0 is known to ~0.1 %; the start from a Maxwellian instead
+// of the Sonine state shifts t0 by at most 3 |a2| / 16 = 0.3 % (e = 0.9). Tolerance on the fitted
+// t0: 1.5 %; on each T(t), 2 % (3 noise sigmas and the rest).
+class DsmcHaff : public ::testing::TestWithParam<double> {};
+
+TEST_P(DsmcHaff, CoolsAtTheSonineCorrectedEnskogRate) {
+  const double phi = GetParam(), e = 0.9;
+  const double gamma0 = th::enskog_rate(phi, th::g0_cs(phi), 1.0);
+  const double t0 = th::haff_t0(e, gamma0, true);
+  Box b = periodic_gas(20000, phi, 1.0, 0.0, 4, 1.0 / (60.0 * gamma0), 11);
+  b.spec.system.pair_law.e = e;
+  dsmc::Dsmc d(b.spec, b.particles);
+  const double E0 = d.mechanical_energy();
+  std::vector<double> t, y;
+  double worst = 0;
+  while (d.time() < t0) {
+    d.step();
+    const double T = temperatures(d).trans, Th = 1.0 / std::pow(1.0 + d.time() / t0, 2);
+    worst = std::max(worst, std::abs(T / Th - 1.0));
+    t.push_back(d.time());
+    y.push_back(1.0 / std::sqrt(T));
+  }
+  // T^(-1/2) = T0^(-1/2) (1 + t/t0): a straight line whose intercept over slope is t0
+  const double n = t.size(), mx = std::accumulate(t.begin(), t.end(), 0.0) / n,
+               my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+  double sxy = 0, sxx = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) sxy += (t[k] - mx) * (y[k] - my), sxx += (t[k] - mx) * (t[k] - mx);
+  const double slope = sxy / sxx, fitted_t0 = (my - slope * mx) / slope;
+  std::printf("DSMC Haff phi %.2f: t0 %.4f vs %.4f (%+.2f %%), worst T deviation %.2f %%\n", phi, fitted_t0, t0,
+              100 * (fitted_t0 / t0 - 1), 100 * worst);
+  EXPECT_NEAR(fitted_t0 / t0, 1.0, 0.015) << "phi " << phi << ": t0 " << fitted_t0 << " vs " << t0;
+  EXPECT_LT(worst, 0.02) << "phi " << phi;
+  // energy: what the collisions dissipated is what the gas lost, to round-off
+  EXPECT_NEAR(d.mechanical_energy() + d.stats().dissipated, E0, 1e-9 * E0);
+  EXPECT_EQ(d.stats().wall_collisions, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(TwoDensities, DsmcHaff, ::testing::Values(0.05, 0.2));
+
+// The elastic gas: the collision rate per particle is Enskog's, 4 n sigma^2 g0 (pi T/m)^(1/2),
+// and the collisional virial gives Z = 1 + 4 phi g0, which for the Carnahan-Starling g0 is the
+// Carnahan-Starling equation of state exactly. Energy is conserved to round-off. 10 blocks give
+// the standard error; tolerance 4 standard errors.
+class DsmcEquilibrium : public ::testing::TestWithParam<double> {};
+
+TEST_P(DsmcEquilibrium, CollisionRateAndPressureAreEnskogs) {
+  const double phi = GetParam();
+  const double gamma = th::enskog_rate(phi, th::g0_cs(phi), 1.0);
+  Box b = periodic_gas(10000, phi, 1.0, 0.0, 3, 1.0 / (40.0 * gamma), 23);
+  dsmc::Dsmc d(b.spec, b.particles);
+  const double E0 = d.mechanical_energy();
+  for (int k = 0; k < 200; ++k) d.step();  // 5 collision times to forget the start
+  std::vector<double> z, rate;
+  for (int block = 0; block < 10; ++block) {
+    const auto s0 = d.stats();
+    const double t_start = d.time();
+    double Tsum = 0;
+    int n = 0;
+    while (d.time() < t_start + 4.0 / gamma) {
+      d.step();
+      Tsum += temperatures(d).trans;
+      ++n;
+    }
+    const double T = Tsum / n, dt = d.time() - t_start;
+    z.push_back(1.0 + (d.stats().virial - s0.virial) / (3.0 * d.count() * T * dt));
+    rate.push_back(2.0 * static_cast<double>(d.stats().pair_collisions - s0.pair_collisions) / (d.count() * dt) /
+                   th::enskog_rate(phi, th::g0_cs(phi), T));
+  }
+  auto mean_err = [](const std::vector<double>& v) {
+    const double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+    double s2 = 0;
+    for (double x : v) s2 += (x - m) * (x - m);
+    return std::pair{m, std::sqrt(s2 / (v.size() - 1) / v.size())};
+  };
+  const auto [zm, ze] = mean_err(z);
+  const auto [rm, re] = mean_err(rate);
+  std::printf("DSMC equilibrium phi %.2f: Z %.4f +- %.4f (CS %.4f), rate/Enskog %.4f +- %.4f\n", phi, zm, ze,
+              th::z_cs(phi), rm, re);
+  EXPECT_NEAR(zm, th::z_cs(phi), 4 * ze) << "phi " << phi << ": Z " << zm << " +- " << ze << " vs CS " << th::z_cs(phi);
+  EXPECT_NEAR(rm, 1.0, 4 * re) << "phi " << phi << ": rate / Enskog " << rm << " +- " << re;
+  EXPECT_LT(ze, 0.01 * zm);  // the test has the power to see a 1 % error
+  EXPECT_NEAR(d.mechanical_energy(), E0, 1e-9 * E0);
+}
+
+INSTANTIATE_TEST_SUITE_P(TwoDensities, DsmcEquilibrium, ::testing::Values(0.1, 0.2));
+
+// Rough spheres with a constant tangential restitution (mu huge: every contact sticks), e = 0.9,
+// beta = 0.35: T_rot / T_tr settles to the Huthmann-Zippelius / Luding ratio R_inf, which the
+// Boltzmann-Enskog equation with these collisions predicts exactly for a Maxwellian (the same
+// reference as the MD's test Cooling.RoughSpheresAsymptoticRatioAndDecay). Mean of R over
+// t in [1, 4] t0; N = 10 000: the ratio's noise is ~1 %; tolerance 3 %.
+TEST(Dsmc, RoughSpheresSettleToTheHomogeneousCoolingRatio) {
+  const double phi = 0.05, e = 0.9, beta = 0.35;
+  const auto c = th::rough_cooling(e, beta);
+  const double g1 = th::enskog_rate(phi, th::g0_cs(phi), 1.0), t0 = 1.0 / (c.rate_factor() * g1);
+  Box b = periodic_gas(10000, phi, 1.0, 1.0, 3, 1.0 / (40.0 * g1), 31);
+  b.spec.system.pair_law = {e, 1e12, beta};
+  dsmc::Dsmc d(b.spec, b.particles);
+  double rsum = 0;
+  int rn = 0;
+  while (d.time() < 4 * t0) {
+    d.step();
+    if (d.time() < t0) continue;
+    const Temps T = temperatures(d);
+    rsum += T.rot / T.trans;
+    ++rn;
+  }
+  std::printf("DSMC rough: R %.4f vs R_inf %.4f\n", rsum / rn, c.r_inf());
+  EXPECT_NEAR(rsum / rn / c.r_inf(), 1.0, 0.03) << "R = " << rsum / rn << " vs " << c.r_inf();
+}
+
+// The collisionless limit between plates: with no pair collisions (a gas of one simulated
+// particle per cell never collides) a particle falling under gravity between elastic smooth plates
+// keeps its in-plane velocity components exactly (v_x constant, v_y = v_y0 - g t) and |v_z|; the
+// plates' contacts are resolved inside the step, so the result does not depend on dt.
+TEST(Dsmc, FreeFallBetweenPlatesIsExact) {
+  for (double dt : {0.3, 0.0137}) {
+    dsmc::DsmcSpec sp;
+    sp.system.box_lo = {0, -1000, 0};
+    sp.system.box_hi = {10, 10, 1.6};
+    sp.system.periodic = {true, false, false};
+    sp.system.remove_on_exit = {false, true, false};
+    sp.system.gravity = {0, -1, 0};
+    md::PlaneWall lo, hi;
+    lo.normal = {0, 0, 1};
+    lo.offset = 0;
+    hi.normal = {0, 0, -1};
+    hi.offset = -1.6;
+    sp.system.obstacles = {lo, hi};
+    sp.dt = dt;
+    md::ParticleState p;
+    p.r = {5, 0, 0.8};
+    p.v = {0.3, -0.5, 0.7};
+    dsmc::Dsmc d(sp, {p});
+    while (d.time() < 10.0 - 1e-12) d.step();
+    const double t = d.time();
+    ASSERT_EQ(d.count(), 1u);
+    EXPECT_NEAR(d.velocities()[0].x, 0.3, 1e-12);
+    EXPECT_NEAR(d.velocities()[0].y, -0.5 - t, 1e-12);
+    EXPECT_NEAR(std::abs(d.velocities()[0].z), 0.7, 1e-12);
+    EXPECT_NEAR(d.positions()[0].y, -0.5 * t - 0.5 * t * t, 1e-9);
+    EXPECT_GT(d.stats().wall_collisions, 3u);
+    EXPECT_GE(d.positions()[0].z, 0.5 - 1e-12);
+    EXPECT_LE(d.positions()[0].z, 1.1 + 1e-12);
+  }
+}
