@@ -24,6 +24,7 @@
 #include "parallel/parallel.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
+#include "wedge/dsmc_run.hpp"
 #include "wedge/paper.hpp"
 #include "wedge/wedge.hpp"
 
@@ -295,6 +296,43 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
                    a["at_sigma"][0].get<double>(), a["at_sigma"][1].get<double>(),
                    a["max_specific_energy_m2s2"].get<double>(), a["max_ratio"].get<double>(),
                    a["supply_m2s2"].get<double>());
+    };
+  });
+}
+
+void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
+  struct Opts { std::string config, out; std::vector<std::string> sets; bool quiet = false, force = false; };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("dsmc", "Monte Carlo (DSMC) of the inelastic Enskog-Boltzmann equation on the wedge");
+  c->add_option("config", o->config, "TOML config with a [dsmc] table (configs/paper/dsmc_no_wall_friction.toml)")->required();
+  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")->expected(1)->take_all()->allow_extra_args(false);
+  c->add_option("--out", o->out, "Output directory")->required();
+  c->add_flag("--quiet", o->quiet, "No progress line");
+  c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
+  c->callback([o, &run] {
+    run = [o] {
+      Config cfg = Config::load(o->config, o->sets);
+      if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
+        throw ConfigError(fmt::format("{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",
+                                      o->config));
+      claim_run_directory(o->out, o->force ? RunDirMode::force : RunDirMode::fresh);
+      const auto s = wedge::run_dsmc(cfg, o->out, o->quiet);
+      fmt::print("granshock dsmc: {:.3g} s of flow averaged after {:.3g} s, {:.0f} grains in the cell, {:.3g} pair "
+                 "collisions ({:.3g}/s), free-stream acceleration {:.3f} m/s^2; wrote {}/fields.h5\n",
+                 s["averaging_window_s"].get<double>(), s["steady_state_time_s"].get<double>(),
+                 s["grains_in_cell_mean"].get<double>(), static_cast<double>(s["collisions_total"].get<std::uint64_t>()),
+                 s["collisions_per_second"].get<double>(),
+                 s["free_stream_acceleration_ms2"].is_number() ? s["free_stream_acceleration_ms2"].get<double>() : NAN,
+                 o->out);
+      const auto& r = s["resolution"];
+      const double coarse = r["mass_in_cells_coarser_than_mean_free_path"].get<double>();
+      const double slow = r["mass_where_dt_exceeds_half_the_collision_time"].get<double>();
+      if (coarse > 0.05 || slow > 0.05)
+        fmt::print(stderr, "granshock: warning: dsmc resolution: {:.0f} % of the mass sits in collision cells coarser than "
+                   "its mean free path (smallest {:.3g} sigma; dsmc.cell), {:.0f} % where dsmc.dt exceeds half the collision "
+                   "time (shortest {:.3g} s)\n", 100 * coarse, r["mean_free_path_min_sigma"].is_number() ?
+                   r["mean_free_path_min_sigma"].get<double>() : NAN, 100 * slow,
+                   r["collision_time_min_s"].is_number() ? r["collision_time_min_s"].get<double>() : NAN);
     };
   });
 }

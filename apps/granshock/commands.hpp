@@ -19,4 +19,6 @@ void add_track_commands(CLI::App& app, std::function<void()>& run);
 void add_sweep_command(CLI::App& app, std::function<void()>& run);
 /// Adds `continuum`.
 void add_continuum_command(CLI::App& app, std::function<void()>& run);
+/// Adds `dsmc` (src/wedge/dsmc_run over src/dsmc).
+void add_dsmc_command(CLI::App& app, std::function<void()>& run);
 }  // namespace granshock::app

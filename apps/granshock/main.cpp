@@ -59,6 +59,7 @@ int run_main(int argc, char** argv) {
   granshock::app::add_analysis_commands(app, run);
   granshock::app::add_figures_command(app, run);
   granshock::app::add_continuum_command(app, run);
+  granshock::app::add_dsmc_command(app, run);
   granshock::app::add_paper_command(app, run);
   granshock::app::add_track_commands(app, run);
   granshock::app::add_sweep_command(app, run);

@@ -35,6 +35,16 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
   const Vec3 L = s.box_hi - s.box_lo;
   const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);
+  // between plates (z not periodic: walls at the z faces) the centres live in [lo + R, hi - R]:
+  // partners are that much denser, and a contact direction that would put the partner's centre
+  // in a plate is impossible (the thin cell's restricted collision geometry)
+  if (!s.periodic[2]) {
+    slab_ = true;
+    z_lo_ = s.box_lo.z + radius_;
+    z_hi_ = s.box_hi.z - radius_;
+    if (!(z_hi_ > z_lo_))
+      throw ConfigError(fmt::format("dsmc: the gap {} sigma leaves no room for a sphere of diameter {}", L.z, s.diameter));
+  }
   // the part of each cell outside the wedge (sampled on a 6 x 6 grid of the cell's x-y square;
   // the prism spans the gap), at least 5 % so that a sliver cell does not get a huge density
   fluid_.assign(nc, 1.0);
@@ -56,6 +66,9 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
         }
       }
   }
+  for (const auto& o : s.obstacles)
+    bounds_.push_back(std::holds_alternative<md::Prism2D>(o) ? std::get<md::Prism2D>(o).bounds()
+                                                              : std::pair<md::Vec2, md::Vec2>{});
   g_max_.assign(nc, 0.0);
   remainder_.assign(nc, 0.0);
   for (const auto& p : particles)
@@ -86,6 +99,20 @@ bool Dsmc::insert(const md::ParticleState& p) {
   return true;
 }
 
+bool Dsmc::inject(const md::ParticleState& p, double flight) {
+  if (!insert(p)) return false;
+  const std::size_t i = r_.size() - 1;
+  fly(i, flight);
+  if (gone_[i]) {  // left again at once (an upward inflow particle through the top)
+    const md::SystemSpec& s = spec_.system;
+    stats_.removed_energy += spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
+                                             s.mass * dot(s.gravity, r_[i]));
+    ++stats_.removed;
+    r_.pop_back(), v_.pop_back(), w_.pop_back(), id_.pop_back(), gone_.pop_back();
+  }
+  return true;
+}
+
 double Dsmc::mechanical_energy() const {
   const md::SystemSpec& s = spec_.system;
   double e = 0;
@@ -107,7 +134,13 @@ void Dsmc::fly(std::size_t i, double dt) {
                                         id_[i], contacts, time_));
     double t_hit = left;
     int hit = -1;
+    // the reach of this flight (a prism farther than that from its bounding box cannot be hit)
+    const double reach = std::sqrt(norm2(v)) * left + 0.5 * std::sqrt(norm2(s.gravity)) * left * left + radius_;
     for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+      if (std::holds_alternative<md::Prism2D>(s.obstacles[k])) {
+        const auto& [lo, hi] = bounds_[k];
+        if (r.x < lo.x - reach || r.x > hi.x + reach || r.y < lo.y - reach || r.y > hi.y + reach) continue;
+      }
       const double t = std::visit([&](const auto& o) { return o.time_to_contact(r, v, s.gravity, radius_, t_now); },
                                   s.obstacles[k]);
       if (t < t_hit && !(t <= 0 && static_cast<int>(k) == last)) t_hit = t, hit = static_cast<int>(k);
@@ -175,9 +208,10 @@ void Dsmc::collide_cells(Rng& rng) {
     const std::uint32_t a = start_[c], N = start_[c + 1] - a;
     if (N > 0) occupied += 1, in_occupied += N;
     if (N < 2) continue;
-    const double V = cell_volume_ * fluid_[c];
+    const double V = cell_volume_ * fluid_[c];  // the geometric volume: nu as the fields report it
     const double nu = std::min(0.6, N * spec_.weight * sphere / V);
     const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
+    const double V_centres = slab_ ? V * (z_hi_ - z_lo_) / (spec_.system.box_hi.z - spec_.system.box_lo.z) : V;
     double& gmax = g_max_[c];
     if (gmax == 0) {  // a first estimate from a few pairs; raised whenever a larger |g| is drawn
       for (int k = 0; k < 10; ++k) {
@@ -188,7 +222,7 @@ void Dsmc::collide_cells(Rng& rng) {
       if (!(gmax > 0)) gmax = 1e-12;
     }
     const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * 4.0 * std::numbers::pi * sigma * sigma * gmax *
-                              spec_.dt / V + remainder_[c];
+                              spec_.dt / V_centres + remainder_[c];
     const auto M = static_cast<std::uint64_t>(expect);
     remainder_[c] = expect - static_cast<double>(M);
     stats_.candidates += M;
@@ -201,6 +235,10 @@ void Dsmc::collide_cells(Rng& rng) {
       const double cz = 2.0 * rng.uniform() - 1.0, ph = 2.0 * std::numbers::pi * rng.uniform();
       const double sz = std::sqrt(std::max(0.0, 1.0 - cz * cz));
       const Vec3 k{sz * std::cos(ph), sz * std::sin(ph), cz};
+      if (slab_) {  // the partner's centre at contact, r_i - sigma k, must lie between the plates
+        const double zj = r_[i].z - sigma * k.z;
+        if (zj < z_lo_ || zj > z_hi_) continue;
+      }
       const Vec3 g = v_[i] - v_[j];
       const double gabs = std::sqrt(norm2(g));
       if (gabs > gmax) gmax = gabs;
@@ -211,7 +249,9 @@ void Dsmc::collide_cells(Rng& rng) {
                                                      w_[j], s.mass, s.mass, radius_, radius_, inertia_, inertia_);
       const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
       stats_.dissipated += spec_.weight * (before - after);
-      stats_.virial += spec_.weight * sigma * dot(k, res.impulse);
+      const double vir = spec_.weight * sigma * dot(k, res.impulse);
+      stats_.virial += vir;
+      if (observer_) observer_(r_[i], r_[j], vir);
       ++stats_.pair_collisions;
     }
   }

@@ -12,7 +12,12 @@
 /// pair operator (`md::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of the
 /// cell's volume fraction (Carnahan-Starling) is Enskog's collision factor: with it the collision
 /// rate, the cooling rate and the collisional virial are Enskog's; without (`enskog = false`) the
-/// equation is Boltzmann's. The Enskog position shift of the collisional transfer (Alexander,
+/// equation is Boltzmann's. Between plates (z not periodic, walls at the z faces, as in the thin
+/// cell) the centres live in a slab of depth gap - sigma: the partner density is N w / (A (gap -
+/// sigma)) and a contact direction k is possible only if the partner's centre r_i - sigma k lies in
+/// the slab (candidates with k outside are rejected). This restriction of the collision geometry,
+/// not an empirical factor, is what lowers the thin cell's collision rate below the 3-D Enskog
+/// rate of its density (the MD measures 0.81; docs/theory.md 11). The Enskog position shift of the collisional transfer (Alexander,
 /// Garcia & Alder's CBA, Montanero & Santos's ESMC) is not applied: the equation of state and the
 /// collision rate are Enskog's, the collisional transfer of momentum and energy across space is
 /// not (the dense-gas viscosity and conductivity are the dilute ones).
@@ -27,12 +32,14 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "core/rng.hpp"
 #include "core/vec3.hpp"
 #include "md/engine.hpp"
+#include "md/prism.hpp"
 
 namespace granshock::dsmc {
 
@@ -62,6 +69,13 @@ class Dsmc {
   /// Add a particle at time() (its state as given); returns false, adding nothing, if it is
   /// outside the box or inside an obstacle.
   bool insert(const md::ParticleState& p);
+  /// Insert a particle that crossed the inlet a time `flight` ago (within the last step): insert
+  /// it at the inlet and fly it for `flight` at once (walls included), so that it is where it
+  /// would be now. Returns false if it could not be inserted.
+  bool inject(const md::ParticleState& p, double flight);
+  /// Called for every pair collision with both positions and the virial sigma k . J (weight included).
+  using PairObserver = std::function<void(const Vec3& ri, const Vec3& rj, double virial)>;
+  void set_pair_observer(PairObserver f) { observer_ = std::move(f); }
   double time() const { return time_; }
   std::size_t count() const { return r_.size(); }
   const std::vector<Vec3>& positions() const { return r_; }
@@ -84,13 +98,17 @@ class Dsmc {
 
   DsmcSpec spec_;
   double time_ = 0, radius_ = 0.5, inertia_ = 0.1, cell_volume_ = 1;
+  bool slab_ = false;       ///< z bounded by plates: the restricted collision geometry
+  double z_lo_ = 0, z_hi_ = 0;  ///< where centres can be, between the plates
   std::vector<Vec3> r_, v_, w_;
   std::vector<std::uint64_t> id_;
   std::vector<char> gone_;
   std::vector<double> fluid_, g_max_, remainder_;
+  std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms
   std::vector<std::uint32_t> start_, order_;
   double mean_per_cell_ = 0;
   DsmcStats stats_;
+  PairObserver observer_;
 };
 
 }  // namespace granshock::dsmc

@@ -125,7 +125,7 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
       const bool solid = p.solid && p.solid(grid_.xc(ix), grid_.yc(iy));
       if (solid || !(s[0] > 0) || !(K > 0)) continue;
       count[i] = s[0];
-      const double nbar = s[0] / K;
+      const double nbar = p.weight * s[0] / K;  // grains in the bin, on average
       const double ux = s[1] / s[0], uy = s[2] / s[0], uz = s[3] / s[0];
       const double txx = std::max(0.0, s[4] / s[0] - ux * ux), tyy = std::max(0.0, s[5] / s[0] - uy * uy),
                    tzz = std::max(0.0, s[6] / s[0] - uz * uz);
@@ -257,6 +257,7 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         f.attr("raw", "velocity_unit", p.velocity_unit);
         f.attr("raw", "pressure_unit", p.pressure_unit);
         if (p.sigma_m > 0) f.attr("raw", "sigma_m", p.sigma_m);
+        if (p.weight != 1.0) f.attr("raw", "weight", p.weight);
       }
       f.close();  // checked: a failed final write is an error, not a rename
     }

@@ -52,6 +52,7 @@ struct FinalizeParams {
   double velocity_unit = 1.0;  ///< sigma/tau in m/s: velocities are reported in SI
   double pressure_unit = 1.0;  ///< m/(sigma tau^2) in Pa
   double sigma_m = 0.0;        ///< diameter in metres, for the Knudsen fields of a merge (0: unknown)
+  double weight = 1.0;         ///< grains per sampled particle (DSMC's F_N; the MD samples grains)
   std::function<bool(double, double)> solid;  ///< true inside obstacles: reported as NaN
 };
 

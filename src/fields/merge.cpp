@@ -54,6 +54,7 @@ RawFields read_raw(const std::string& path) {
     r.params.sigma_m = f.read_attr_double("raw", "sigma_m");
   } catch (const Error&) {  // written before the Knudsen fields: the merge has none
   }
+  if (f.has_attr("raw", "weight")) r.params.weight = f.read_attr_double("raw", "weight");  // DSMC's F_N
   r.config = f.read_attr_string("/", "config");
   r.source = f.read_attr_string("/", "source");
   r.window_s = f.read_attr_double("/", "averaging_window_s");
@@ -80,9 +81,10 @@ Accumulator merge_by_input(const std::vector<RawFields>& in) {
     const auto& p = r.params;
     const auto& q = in[0].params;
     if (p.gap != q.gap || p.diameter != q.diameter || p.mass != q.mass || p.restitution != q.restitution ||
-        p.velocity_unit != q.velocity_unit || p.pressure_unit != q.pressure_unit || r.solid != in[0].solid)
+        p.velocity_unit != q.velocity_unit || p.pressure_unit != q.pressure_unit || p.weight != q.weight ||
+        r.solid != in[0].solid)
       throw IoError(fmt::format("fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
-                                "(gap, diameter, mass, restitution, units, wedge must agree)", r.path, in[0].path));
+                                "(gap, diameter, mass, restitution, units, DSMC weight, wedge must agree)", r.path, in[0].path));
     for (std::size_t j = 0; j < k; ++j)
       if (in[j].acc.raw() == r.acc.raw())
         throw IoError(fmt::format("fields --merge: '{}' holds exactly the samples of '{}' (the same run twice?); the "

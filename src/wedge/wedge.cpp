@@ -279,6 +279,14 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
 }
 }  // namespace
 
+nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
+  const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
+  const double cs_in = std::sqrt(T3) * fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
+  return {{"volume_fraction", c.inflow_volume_fraction}, {"speed_ms", c.inflow_speed_ms},
+          {"temperature_inplane_m2s2", c.inflow_temperature_m2s2}, {"alpha", c.alpha},
+          {"sound_speed_ms", cs_in}, {"mach", c.inflow_speed_ms / cs_in}, {"plane_sigma", c.inlet_height}};
+}
+
 nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
@@ -589,13 +597,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["collisions_in_window"] = st.pair_collisions - coll0;
   out["wall_seconds"] = wall_s;
   out["events_per_second"] = (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
-  {  // the injected state (temperature from inflow.mach where given)
-    const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
-    const double cs_in = std::sqrt(T3) * fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), sp.pair_law.e);
-    out["inflow"] = {{"volume_fraction", c.inflow_volume_fraction}, {"speed_ms", c.inflow_speed_ms},
-                     {"temperature_inplane_m2s2", c.inflow_temperature_m2s2}, {"alpha", c.alpha},
-                     {"sound_speed_ms", cs_in}, {"mach", c.inflow_speed_ms / cs_in}, {"plane_sigma", c.inlet_height}};
-  }
+  out["inflow"] = inflow_summary(c);
   out["gravity_ms2"] = c.g_ms2;  // the true g of the run (what a continuum of this flow takes)
   out["free_stream_acceleration_ms2"] = free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
   out["volume_fraction_inlet"] = band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);

@@ -70,5 +70,7 @@ struct WedgeRunOptions {
   std::function<void(const md::Engine&, double window_time_s)> on_sample;
 };
 nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
+/// The injected state as summary.json reports it (the dense sound speed and Mach number).
+nlohmann::ordered_json inflow_summary(const WedgeConfig& c);
 
 }  // namespace granshock::wedge

@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: MIT
+/// @file The wedge by DSMC (see dsmc_run.hpp). The loop (docs/architecture.md, "DSMC loop"):
+/// 1. a DSMC step (src/dsmc: free flight with the plates and the wedge, then collisions);
+/// 2. the inflow of the step: Poisson arrivals at the inlet plane (the MD's flux-weighted
+///    sampler, one keyed random stream per step), each flown from its arrival time to the end of
+///    the step;
+/// 3. after run.warmup_time, every sample.interval: the particles into the MD's accumulator, and
+///    every pair collision's virial at the pair's midpoint, in blocks of the window;
+/// 4. at the end of the window: fields.h5 in the MD's schema, the resolution check (collision
+///    cells against the local mean free path, the step against the collision time), summary.json.
+#include "wedge/dsmc_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/io.hpp"
+#include "core/json.hpp"
+#include "core/progress.hpp"
+#include "core/rng.hpp"
+#include "dsmc/dsmc.hpp"
+#include "fields/accumulator.hpp"
+#include "fields/knudsen.hpp"
+#include "granshock/version.hpp"
+#include "md/prism.hpp"
+#include "wedge/analysis.hpp"
+#include "wedge/wedge.hpp"
+
+namespace granshock::wedge {
+
+bool is_dsmc_config(const Config& cfg) { return cfg.has_table("dsmc"); }
+
+nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  // [dsmc] first: parse_wedge_config refuses keys nobody read
+  Section ds = cfg.section("dsmc");
+  const double weight = ds.get_double("weight", 1.0, "grains per simulated particle", 1e-3, 1e3);
+  const double cell = ds.get_double("cell", 2.0, "sigma", 0.25, 50.0);
+  const double dt_s = ds.get_double("dt", 5e-4, "s", 1e-7, 0.1);
+  const bool enskog = ds.get_bool("enskog", true);
+  const WedgeConfig c = parse_wedge_config(cfg);
+  if (c.trajectory_interval_s > 0)
+    throw ConfigError("output.trajectory_interval: DSMC runs write no trajectory yet (set it to 0)");
+  std::filesystem::create_directories(out);
+  write_text_atomic(out / "config.effective.toml", c.effective_toml);
+
+  const md::SystemSpec& sp = c.spec;
+  const double tau = c.tau(), vu = c.vel();
+  dsmc::DsmcSpec spec;
+  spec.system = sp;
+  spec.weight = weight;
+  spec.enskog = enskog;
+  spec.seed = c.seed;
+  spec.dt = c.to_tau(dt_s);
+  const Vec3 L = sp.box_hi - sp.box_lo;
+  spec.cells = {std::max(1, static_cast<int>(std::round(L.x / cell))), std::max(1, static_cast<int>(std::round(L.y / cell))), 1};
+  dsmc::Dsmc d(spec, {});
+
+  // the inflow: the MD's sampler, arrivals at `rate` grains per tau (weight grains per particle)
+  const double R = 0.5 * sp.diameter;
+  const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
+  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;
+  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
+  const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
+  const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
+  const double rate = n_in * inflow_flux_speed(U, s) * c.width * c.gap / weight;  // simulated particles per tau
+  const InflowSampler sampler{U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
+
+  fields::Grid2D grid;
+  grid.dx = grid.dy = c.bin;
+  grid.x0 = sp.box_lo.x;
+  grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
+  grid.y0 = sp.box_lo.y;
+  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
+  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
+                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
+  fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
+
+  const double warmup = c.to_tau(c.warmup_time_s), window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
+  if (dt_sample < spec.dt * (1 - 1e-9))
+    throw ConfigError(fmt::format("sample.interval: at least dsmc.dt = {} s for a DSMC run, found {} s", dt_s,
+                                  c.sample_interval_s));
+  const double t_end = warmup + window;
+  auto block_of = [&](double t) { return std::clamp(static_cast<int>((t - warmup) / window * c.blocks), 0, c.blocks - 1); };
+  bool sampling = false;
+  d.set_pair_observer([&](const Vec3& ri, const Vec3& rj, double virial) {
+    if (!sampling) return;
+    acc.add_collision(block_of(d.time()), 0.5 * (ri.x + rj.x), 0.5 * (ri.y + rj.y), virial);
+  });
+  Progress progress(!quiet && c.progress);
+  double next_sample = warmup, samples = 0, count_sum = 0, t_arrival = 0;
+  std::uint64_t in_window0 = 0, out_window0 = 0, coll_window0 = 0, next_id = 0, rejected = 0;
+  Rng first(RngPurpose::dsmc_inflow, c.seed, ~0ULL);
+  t_arrival = -std::log(1.0 - first.uniform()) / rate;
+  const auto loop_start = std::chrono::steady_clock::now();
+  while (d.time() < t_end - 1e-12) {
+    sampling = d.time() >= warmup;
+    d.step();  // 1.
+    // 2. arrivals in (t - dt, t]: each flown from its arrival to now
+    Rng rng(RngPurpose::dsmc_inflow, c.seed, d.stats().steps);
+    while (t_arrival <= d.time()) {
+      md::ParticleState p = sampler.velocity(rng);
+      p.r = sampler.position(rng);
+      p.id = next_id++;
+      if (!d.inject(p, d.time() - t_arrival)) ++rejected;
+      t_arrival += -std::log(1.0 - rng.uniform()) / rate;
+    }
+    if (d.time() >= warmup && in_window0 == 0)
+      in_window0 = d.stats().inserted, out_window0 = d.stats().removed, coll_window0 = d.stats().pair_collisions;
+    // 3. samples of the window
+    while (d.time() >= next_sample - 1e-9 * dt_sample && next_sample < t_end) {
+      const int b = block_of(next_sample);
+      acc.add_sample(b);
+      acc.add_time(b, dt_sample);
+      samples += 1;
+      count_sum += static_cast<double>(d.count());
+      for (std::size_t i = 0; i < d.count(); ++i) acc.add_particle(b, d.positions()[i].x, d.positions()[i].y, d.velocities()[i]);
+      next_sample += dt_sample;
+    }
+    progress.update(d.time() / t_end, fmt::format("t = {:.3f} s, {} particles{}", d.time() * tau, d.count(),
+                                                  d.time() < warmup ? " (warming up)" : ""));
+  }
+  progress.finish();
+  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+
+  // 4. the fields, in the MD's schema
+  const md::Prism2D& wedge = [&]() -> const md::Prism2D& {
+    for (const auto& o : sp.obstacles)
+      if (std::holds_alternative<md::Prism2D>(o)) return std::get<md::Prism2D>(o);
+    throw ConfigError("dsmc: the config has no wedge");
+  }();
+  fields::FinalizeParams fp;
+  fp.gap = c.gap;
+  fp.restitution = sp.pair_law.e;
+  fp.velocity_unit = vu;
+  fp.sigma_m = c.units.sigma_m;
+  fp.weight = weight;
+  fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * tau * tau);
+  fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
+  fields::FieldSet fset = acc.finalize(fp);
+  fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
+  fields::write_fields((out / "fields.h5").string(), fset, c.effective_toml,
+                       fmt::format("granshock {} ({}) dsmc wedge, seed {}", kVersion, kGitDescribe, c.seed),
+                       samples * c.sample_interval_s, samples,
+                       fields::WriteExtras{{{"method", "dsmc"}}, &acc, &fp,
+                                           {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
+                                            {"wedge_apex_x_sigma", c.apex_x}, {"dsmc_weight", weight}}});
+
+  // the resolution check: where does the mass sit in cells coarser than its mean free path, or
+  // in steps longer than half its collision time?
+  double mass = 0, coarse = 0, long_step = 0, mfp_min = INFINITY, tc_min = INFINITY;
+  const auto* mfp = fset.find("mean_free_path");
+  const auto* tcol = fset.find("collision_time");
+  const double cell_x = L.x / spec.cells[0], cell_y = L.y / spec.cells[1];
+  for (std::size_t k = 0; mfp && tcol && k < fset.count.size(); ++k) {
+    if (!(fset.count[k] > 0) || !std::isfinite(mfp->value[k])) continue;
+    mass += fset.count[k];
+    if (std::max(cell_x, cell_y) > mfp->value[k]) coarse += fset.count[k];
+    if (dt_s > 0.5 * tcol->value[k]) long_step += fset.count[k];
+    mfp_min = std::min(mfp_min, mfp->value[k]);
+    tc_min = std::min(tc_min, tcol->value[k]);
+  }
+  const dsmc::DsmcStats& st = d.stats();
+  const double win_s = window * tau;
+  nlohmann::ordered_json j;
+  j["granshock_version"] = kVersion;
+  j["git"] = kGitDescribe;
+  j["command"] = "dsmc (wedge)";
+  j["description"] = c.description;
+  j["seed"] = c.seed;
+  j["method"] = {{"equation", enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},
+                 {"collision_selection", "Bird's no-time-counter, contact directions uniform on the sphere"},
+                 {"collision_operator", "Walton's (md::collide_pair), the MD's coefficients"},
+                 {"position_shift", "none (collisional transfer not represented)"},
+                 {"weight", weight}, {"cell_sigma", {cell_x, cell_y, L.z}}, {"dt_s", dt_s}};
+  j["time_final_s"] = d.time() * tau;
+  j["steady_state_time_s"] = warmup * tau;
+  j["averaging_window_s"] = samples * c.sample_interval_s;
+  j["samples"] = samples;
+  j["particles"] = d.count();
+  j["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
+  j["particles_per_collision_cell_mean"] = d.mean_per_cell();
+  j["grains_in_cell_mean"] = samples > 0 ? weight * count_sum / samples : 0.0;
+  j["inflow_rate"] = win_s > 0 ? weight * static_cast<double>(st.inserted - in_window0) / win_s : 0.0;
+  j["outflow_rate"] = win_s > 0 ? weight * static_cast<double>(st.removed - out_window0) / win_s : 0.0;
+  j["inflow_rate_expected"] = rate * weight / tau;
+  j["rate_units"] = "grains/s";
+  j["inflow_rejected_total"] = rejected;
+  j["steps"] = st.steps;
+  j["collisions_total"] = st.pair_collisions;
+  j["collisions_in_window"] = st.pair_collisions - coll_window0;
+  j["grain_collision_rate"] = win_s > 0 ? weight * static_cast<double>(st.pair_collisions - coll_window0) / win_s : 0.0;
+  j["collision_candidates_total"] = st.candidates;
+  j["wall_collisions_total"] = st.wall_collisions;
+  j["energy_balance_error"] = [&] {  // mechanical energy now + dissipated + carried out - brought in
+    const double in = st.inserted_energy;
+    return in > 0 ? (d.mechanical_energy() + st.dissipated + st.removed_energy - in) / in : 0.0;
+  }();
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  j["loop_seconds"] = loop_s;
+  j["collisions_per_second"] = static_cast<double>(st.pair_collisions) / std::max(loop_s, 1e-12);
+  j["inflow"] = inflow_summary(c);
+  j["gravity_ms2"] = c.g_ms2;
+  j["free_stream_acceleration_ms2"] = free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
+  j["resolution"] = {{"mean_free_path_min_sigma", mfp_min}, {"collision_time_min_s", tc_min},
+                     {"mass_in_cells_coarser_than_mean_free_path", mass > 0 ? coarse / mass : 0.0},
+                     {"mass_where_dt_exceeds_half_the_collision_time", mass > 0 ? long_step / mass : 0.0},
+                     {"note", "Bird's rule: collision cells below the local mean free path and steps below the "
+                              "collision time; the fractions are of the sampled mass"}};
+  j["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", tau}, {"velocity_unit_m_s", vu}};
+  j["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "config.effective.toml"};
+  null_non_finite(j);
+  write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  return nlohmann::json::parse(j.dump());
+}
+
+}  // namespace granshock::wedge
