@@ -117,6 +117,9 @@ granshock_cli_test(cli_corrupt_checkpoint corrupt_checkpoint.sh corrupt-checkpoi
 # Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
 granshock_cli_test(cli_stalls_and_limits stalls_and_limits.sh stalls "")
 
+# DSMC of the wedge against the MD of the same config (issue #15)
+granshock_cli_test(cli_dsmc dsmc.sh dsmc "dsmc OK")
+
 # H5MD trajectories: the specification's structure, resume continuity, energy (issue #17 item 2)
 granshock_cli_test(cli_trajectory trajectory.sh trajectory "trajectory OK")
 

@@ -19,6 +19,7 @@ namespace granshock::dsmc {
 
 namespace {
 constexpr int kMaxContactsPerStep = 1000;  // wall contacts of one particle in one step before it is a stall
+constexpr std::uint64_t kNobody = ~0ULL;   // no last collision partner
 }
 
 Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, double time)
@@ -92,6 +93,7 @@ bool Dsmc::insert(const md::ParticleState& p) {
   stats_.inserted_energy += spec_.weight * (0.5 * s.mass * norm2(p.v) + 0.5 * inertia_ * norm2(p.w) -
                                             s.mass * dot(s.gravity, p.r));
   r_.push_back(p.r);
+  last_.push_back(kNobody);
   v_.push_back(p.v);
   w_.push_back(p.w);
   id_.push_back(p.id);
@@ -108,7 +110,7 @@ bool Dsmc::inject(const md::ParticleState& p, double flight) {
     stats_.removed_energy += spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
                                              s.mass * dot(s.gravity, r_[i]));
     ++stats_.removed;
-    r_.pop_back(), v_.pop_back(), w_.pop_back(), id_.pop_back(), gone_.pop_back();
+    r_.pop_back(), v_.pop_back(), w_.pop_back(), id_.pop_back(), gone_.pop_back(), last_.pop_back();
   }
   return true;
 }
@@ -239,6 +241,10 @@ void Dsmc::collide_cells(Rng& rng) {
         const double zj = r_[i].z - sigma * k.z;
         if (zj < z_lo_ || zj > z_hi_) continue;
       }
+      // no repeated collision: a pair that collided last with each other cannot again until one of
+      // them met someone else (hard spheres separate after a collision; without the rule a fast
+      // pair in a small cell collides several times in one step)
+      if (last_[i] == id_[j] && last_[j] == id_[i]) continue;
       const Vec3 g = v_[i] - v_[j];
       const double gabs = std::sqrt(norm2(g));
       if (gabs > gmax) gmax = gabs;
@@ -249,6 +255,8 @@ void Dsmc::collide_cells(Rng& rng) {
                                                      w_[j], s.mass, s.mass, radius_, radius_, inertia_, inertia_);
       const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
       stats_.dissipated += spec_.weight * (before - after);
+      last_[i] = id_[j];
+      last_[j] = id_[i];
       const double vir = spec_.weight * sigma * dot(k, res.impulse);
       stats_.virial += vir;
       if (observer_) observer_(r_[i], r_[j], vir);
@@ -270,10 +278,10 @@ void Dsmc::step() {
       ++stats_.removed;
       continue;
     }
-    r_[k] = r_[i], v_[k] = v_[i], w_[k] = w_[i], id_[k] = id_[i], gone_[k] = 0;
+    r_[k] = r_[i], v_[k] = v_[i], w_[k] = w_[i], id_[k] = id_[i], last_[k] = last_[i], gone_[k] = 0;
     ++k;
   }
-  r_.resize(k), v_.resize(k), w_.resize(k), id_.resize(k), gone_.resize(k);
+  r_.resize(k), v_.resize(k), w_.resize(k), id_.resize(k), gone_.resize(k), last_.resize(k);
   time_ += spec_.dt;
   // 2-3. cells and collisions, one random stream per step (the run is the same for a given seed)
   Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stats_.steps);

@@ -17,7 +17,11 @@
 /// sigma)) and a contact direction k is possible only if the partner's centre r_i - sigma k lies in
 /// the slab (candidates with k outside are rejected). This restriction of the collision geometry,
 /// not an empirical factor, is what lowers the thin cell's collision rate below the 3-D Enskog
-/// rate of its density (the MD measures 0.81; docs/theory.md 11). The Enskog position shift of the collisional transfer (Alexander,
+/// rate of its density (the MD measures 0.81; docs/theory.md 11). Repeated collisions are
+/// prohibited: two particles whose last collision was with each other do not collide again until
+/// one of them has met another (hard spheres separate after colliding; in cells holding a few
+/// particles a fast pair would otherwise collide several times in one step, and the rate grew with
+/// the cell count). The Enskog position shift of the collisional transfer (Alexander,
 /// Garcia & Alder's CBA, Montanero & Santos's ESMC) is not applied: the equation of state and the
 /// collision rate are Enskog's, the collisional transfer of momentum and energy across space is
 /// not (the dense-gas viscosity and conductivity are the dilute ones).
@@ -101,7 +105,7 @@ class Dsmc {
   bool slab_ = false;       ///< z bounded by plates: the restricted collision geometry
   double z_lo_ = 0, z_hi_ = 0;  ///< where centres can be, between the plates
   std::vector<Vec3> r_, v_, w_;
-  std::vector<std::uint64_t> id_;
+  std::vector<std::uint64_t> id_, last_;  ///< ids, and each particle's last collision partner's id
   std::vector<char> gone_;
   std::vector<double> fluid_, g_max_, remainder_;
   std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms

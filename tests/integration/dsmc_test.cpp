@@ -208,3 +208,66 @@ TEST(Dsmc, FreeFallBetweenPlatesIsExact) {
     EXPECT_LE(d.positions()[0].z, 1.1 + 1e-12);
   }
 }
+
+// The thin cell's collision geometry: an elastic gas between two smooth plates 1.6 sigma apart
+// (periodic in x and y) at the paper's inflow volume fraction over the gap, nu = 0.018. The
+// DSMC's collision rate (partners over the slab of centres, contact directions that would put a
+// partner in a plate rejected) against the MD engine's for the same slab, N = 2000, 180 tau
+// (~19 000 MD collisions: 0.7 % noise): measured 0.981 (0.993 without the rule against repeated
+// collisions, which costs ~1/N per cell); the 3-D Enskog rate of the same nu is 1.235 x the MD's.
+// Tolerance 3 %. (At nu = 0.1 the DSMC is 11 % below the MD: the centres layer
+// against the plates, which a uniform slab density does not know; docs/theory.md 11.)
+TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
+  for (double nu : {0.018}) {
+    const double gap = 1.6, L = std::sqrt(2000 * std::numbers::pi / 6.0 / nu / gap);
+    md::SystemSpec sp;
+    sp.box_lo = {0, 0, 0};
+    sp.box_hi = {L, L, gap};
+    sp.periodic = {true, true, false};
+    md::PlaneWall lo, hi;
+    lo.normal = {0, 0, 1};
+    hi.normal = {0, 0, -1};
+    hi.offset = -gap;
+    sp.obstacles = {lo, hi};
+    Rng rng(RngPurpose::initial_positions, 5, 0);
+    std::vector<md::ParticleState> ps;
+    // random sequential addition between the plates (the MD needs no overlaps)
+    const int N = 2000;
+    while (static_cast<int>(ps.size()) < N) {
+      md::ParticleState p;
+      p.r = {rng.uniform() * L, rng.uniform() * L, 0.5 + rng.uniform() * (gap - 1.0)};
+      bool ok = true;
+      for (const auto& q : ps) {
+        Vec3 d = p.r - q.r;
+        d.x -= L * std::round(d.x / L), d.y -= L * std::round(d.y / L);
+        if (norm2(d) < 1.0) { ok = false; break; }
+      }
+      if (!ok) continue;
+      p.v = {rng.normal(), rng.normal(), rng.normal()};
+      p.id = ps.size();
+      ps.push_back(p);
+    }
+    md::Engine e(sp, ps);
+    e.resync();
+    const double t_end = 200.0;
+    e.run_until(20.0);
+    const auto c0 = e.stats().pair_collisions;
+    e.run_until(t_end);
+    const double md_rate = 2.0 * static_cast<double>(e.stats().pair_collisions - c0) / (N * (t_end - 20.0));
+    dsmc::DsmcSpec ds;
+    ds.system = sp;
+    ds.cells = {8, 8, 1};  // 13 sigma cells, ~30 particles each
+    ds.dt = 0.02 / std::max(md_rate, 1e-3);
+    dsmc::Dsmc d(ds, ps);
+    while (d.time() < 20.0) d.step();
+    const auto k0 = d.stats().pair_collisions;
+    const double t0 = d.time();
+    while (d.time() < t_end) d.step();
+    const double ds_rate = 2.0 * static_cast<double>(d.stats().pair_collisions - k0) / (N * (d.time() - t0));
+    const double enskog3d = th::enskog_rate(nu, th::g0_cs(nu), 1.0);
+    std::printf("thin slab nu %.3f: MD rate %.4f, DSMC %.4f (ratio %.3f), 3-D Enskog %.4f\n", nu, md_rate, ds_rate,
+                ds_rate / md_rate, enskog3d);
+    EXPECT_NEAR(ds_rate / md_rate, 1.0, 0.03) << "nu " << nu;
+    EXPECT_GT(enskog3d / md_rate, 1.15);  // the restriction matters: without it the test would fail
+  }
+}

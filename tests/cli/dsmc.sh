@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# granshock dsmc on the paper's frictionless-plate wedge against the MD of the same config (issue
+# #15): the same fields.h5 schema; the inflow arrives at the rate the sampler promises; energy is
+# booked to round-off; the free-stream acceleration agrees with the MD's; and over the paper's
+# window MD and DSMC differ by at most twice the MD's noise floor per field (the issue's target:
+# molecular chaos holds at the paper's conditions); bad [dsmc] values are refused naming the key.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+"$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --set sample.window=2 --quiet --out "$OUT/md" > /dev/null
+"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set sample.window=2 --set run.warmup_time=1.5 \
+  --set dsmc.weight=0.5 --quiet --out "$OUT/dsmc" > "$OUT/log.txt"
+grep -q "granshock dsmc: 2 s of flow averaged" "$OUT/log.txt"
+"$GS" compare "$OUT/md/fields.h5" "$OUT/dsmc/fields.h5" --region window --out "$OUT/cmp.json" > /dev/null
+"$GS" shock "$OUT/dsmc/fields.h5" --out "$OUT/shock.json" > /dev/null
+for bad in "dsmc.weight=0" "dsmc.cell=0.1" "dsmc.dt=-1"; do
+  rc=0; "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set "$bad" --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
+  [ "$rc" -eq 2 ] || { echo "FAIL: dsmc --set $bad exited $rc"; exit 1; }
+  grep -q "${bad%%=*}" "$OUT/err.txt" || { echo "FAIL: dsmc --set $bad:"; cat "$OUT/err.txt"; exit 1; }
+done
+rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "\[dsmc\] table" "$OUT/err.txt" || { echo "FAIL: a config without [dsmc] ran ($rc)"; exit 1; }
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, math, sys
+import h5py
+out = sys.argv[1]
+s = json.load(open(f"{out}/dsmc/summary.json"))
+m = json.load(open(f"{out}/md/summary.json"))
+with h5py.File(f"{out}/dsmc/fields.h5", "r") as f:
+    assert f.attrs["format"] in (b"granshock-fields-1", "granshock-fields-1")
+    assert f.attrs["method"] in (b"dsmc", "dsmc") and f.attrs["dsmc_weight"] == 0.5
+    assert "solid" in f and f["ux"].attrs["units"] in (b"m/s", "m/s")
+# the inflow: Poisson arrivals at the expected rate (3 standard deviations of the count over the window)
+n_exp = s["inflow_rate_expected"] * s["averaging_window_s"]
+n_got = s["inflow_rate"] * s["averaging_window_s"]
+assert abs(n_got - n_exp) < 3 * math.sqrt(n_exp / 0.5) * 0.5, (n_got, n_exp)
+# the cell holds what comes in: outflow balances inflow (same bound)
+assert abs(s["outflow_rate"] - s["inflow_rate"]) * s["averaging_window_s"] < 4 * math.sqrt(n_exp), s
+assert abs(s["energy_balance_error"]) < 1e-12, s["energy_balance_error"]
+# the free stream accelerates as in the MD (the plates are smooth: gravity and a little pressure);
+# each fit's noise is ~0.1 %, 1 % allows for the different windows
+assert abs(s["free_stream_acceleration_ms2"] / m["free_stream_acceleration_ms2"] - 1) < 0.01, \
+    (s["free_stream_acceleration_ms2"], m["free_stream_acceleration_ms2"])
+# the thin cell's collision rate: the DSMC's restricted geometry against the MD's own (measured 1.034 at
+# weight 0.5, 2 sigma cells; 0.999 at weight 0.1)
+rate_md = m["collisions_in_window"] / m["averaging_window_s"]
+ratio = s["grain_collision_rate"] / rate_md
+assert 0.95 < ratio < 1.2, ratio
+c = json.load(open(f"{out}/cmp.json"))["fields"]
+for k in ("volume_fraction", "ux", "uy", "T"):
+    assert c[k]["rms_relative"] < 2 * c[k]["noise_floor"], (k, c[k]["rms_relative"], c[k]["noise_floor"])
+    print(f"  MD vs DSMC {k}: rms {c[k]['rms_relative']:.4f}, MD noise floor {c[k]['noise_floor']:.4f}")
+print(f"dsmc OK: collision rate {ratio:.3f} x the MD's, acceleration {s['free_stream_acceleration_ms2']:.3f} vs "
+      f"{m['free_stream_acceleration_ms2']:.3f} m/s^2")
+PY
