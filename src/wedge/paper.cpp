@@ -20,6 +20,7 @@
 #include "granshock/version.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
+#include "wedge/dsmc_run.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::wedge {
@@ -48,7 +49,8 @@ struct Stage {
 };
 
 // Runs (or, with --resume, reuses) one stage into out/<name>; returns its summary.json.
-json run_stage(const Stage& st, const fs::path& dir, bool continuum, const PaperOptions& opt) {
+enum class Method { md, continuum, dsmc };
+json run_stage(const Stage& st, const fs::path& dir, Method method, const PaperOptions& opt) {
   const fs::path key_file = dir / "paper-stage.key";
   const bool same = fs::exists(key_file) && read_text(key_file) == st.key();
   if (opt.resume && same && fs::exists(dir / "summary.json") && fs::exists(dir / "fields.h5")) {
@@ -59,8 +61,10 @@ json run_stage(const Stage& st, const fs::path& dir, bool continuum, const Paper
   write_text_atomic(key_file, st.key());
   Config cfg = Config::load(st.config, st.sets);
   json s;
-  if (continuum) {
+  if (method == Method::continuum) {
     s = run_continuum(cfg, dir, opt.quiet);
+  } else if (method == Method::dsmc) {
+    s = run_dsmc(cfg, dir, opt.quiet);
   } else {
     WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo;
@@ -207,7 +211,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path cdir = opt.configs.empty() ? fs::path(GRANSHOCK_CONFIG_DIR) : opt.configs;
   for (const char* f : {"wedge.toml", "wedge_no_wall_friction.toml", "wedge_elastic.toml", "wedge_e090.toml",
-                        "wedge_matched.toml", "continuum.toml"})
+                        "wedge_matched.toml", "continuum.toml", "dsmc_no_wall_friction.toml"})
     if (!fs::exists(cdir / "paper" / f))
       throw IoError(fmt::format("paper: '{}' not found (the paper's configs; give --configs DIR holding paper/*.toml)",
                                 (cdir / "paper" / f).string()));
@@ -245,7 +249,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     cont_runs.push_back({"continuum_slip_b", "md_no_wall_friction", cell, {"wedge.slip=B"}, "slip reading B"});
     cont_runs.push_back({"continuum_slip_b_fine", "md_no_wall_friction", 1.0, {"wedge.slip=B"}, "slip reading B, 1 sigma"});
   }
-  const int nstages = static_cast<int>(md_runs.size() + cont_runs.size()) + 2;
+  const int nstages = static_cast<int>(md_runs.size() + cont_runs.size()) + 3;
   int stage = 0;
   std::map<std::string, json> summary;
   json runs_json = json::array();
@@ -253,9 +257,18 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     fmt::print("[paper {}/{}] {}: {} s averaged ({})\n", ++stage, nstages, r.what, window, r.file);
     std::fflush(stdout);
     const Stage st{r.name, (cdir / "paper" / r.file).string(), md_sets};
-    summary[r.name] = run_stage(st, opt.out / r.name, false, opt);
+    summary[r.name] = run_stage(st, opt.out / r.name, Method::md, opt);
     runs_json.push_back({{"name", r.name}, {"config", st.config}, {"set", st.sets}, {"dir", (opt.out / r.name).string()},
                          {"wall_seconds", summary[r.name].value("wall_seconds", 0.0)}});
+  }
+  {  // the third method: DSMC of the frictionless case (molecular chaos, no Navier-Stokes closure)
+    fmt::print("[paper {}/{}] DSMC (inelastic Enskog-Boltzmann) without wall friction: {} s averaged\n", ++stage, nstages,
+               window);
+    std::fflush(stdout);
+    const Stage st{"dsmc_no_wall_friction", (cdir / "paper" / "dsmc_no_wall_friction.toml").string(), md_sets};
+    summary[st.name] = run_stage(st, opt.out / st.name, Method::dsmc, opt);
+    runs_json.push_back({{"name", st.name}, {"config", st.config}, {"set", st.sets}, {"dir", (opt.out / st.name).string()},
+                         {"wall_seconds", summary[st.name].value("wall_seconds", 0.0)}});
   }
   for (const auto& r : cont_runs) {
     const fs::path md = opt.out / r.md;
@@ -270,7 +283,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       sets.push_back(fmt::format("wedge.heat_flux_coefficient={}", cw));
     sets.insert(sets.end(), r.extra.begin(), r.extra.end());
     const Stage cst{r.name, (cdir / "paper" / "continuum.toml").string(), sets};
-    summary[r.name] = run_stage(cst, opt.out / r.name, true, opt);
+    summary[r.name] = run_stage(cst, opt.out / r.name, Method::continuum, opt);
     runs_json.push_back({{"name", r.name}, {"config", cst.config}, {"set", cst.sets}, {"dir", (opt.out / r.name).string()},
                          {"wall_seconds", summary[r.name].value("wall_seconds", 0.0)}});
   }
@@ -283,6 +296,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     F[r.name] = fields::read_fields((opt.out / r.name / "fields.h5").string(),
                                     r.name == std::string("md_wall_friction") ? &cfg_text : nullptr);
   for (const auto& r : cont_runs) F[r.name] = fields::read_fields((opt.out / r.name / "fields.h5").string());
+  F["dsmc_no_wall_friction"] = fields::read_fields((opt.out / "dsmc_no_wall_friction" / "fields.h5").string());
   const auto w = wedge_of_config(cfg_text);
   if (!w) throw IoError("paper: the wall-friction MD fields record no wedge geometry");
   std::map<std::string, json> shock;
@@ -496,6 +510,42 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                                      kt.worst_max_field, cmp_detail(kt, true), 100 * ct.worst_max),
                          pct(kt.worst_max - 0.10), at_most(kt.worst_max, 0.10),
                          "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall.", 0.10, kt.worst_max));
+  }
+  {  // the three-way comparison (issue #15): molecular chaos (MD vs DSMC), the closure (DSMC vs continuum)
+    const Cmp md_ds = compare_runs(F["md_no_wall_friction"], F["dsmc_no_wall_friction"], bulk, parts_nf);
+    bool within = true;
+    std::string detail;
+    double worst_ratio = 0;
+    for (const auto& n : kCompared) {
+      if (!md_ds.rms.count(n)) continue;
+      const double ratio = md_ds.rms.at(n) / md_ds.floor.at(n);
+      within = within && ratio <= 2.0;
+      worst_ratio = std::max(worst_ratio, ratio);
+      detail += fmt::format("{}{} {:.1f} % ({:.2f} x the floor)", detail.empty() ? "" : ", ", n, 100 * md_ds.rms.at(n), ratio);
+    }
+    const bool measured = std::isfinite(md_ds.worst_rms);
+    claims.push_back(row("md_vs_dsmc_bulk", "MD vs DSMC without wall friction, bulk (molecular chaos)",
+                         "— (not in the paper; target: within 2x the MD noise floor per field)",
+                         measured ? detail : "not measured", "—",
+                         measured ? (within ? "agrees" : "disagrees") : "not_measured",
+                         "rms relative difference over the md_vs_continuum_bulk window between the MD without wall friction "
+                         "and the DSMC of the inelastic Enskog-Boltzmann equation on the same config (docs/theory.md 11: the "
+                         "same grains, plates, wedge and inflow; molecular chaos assumed, no Navier-Stokes closure), each "
+                         "field against twice the MD's noise floor on the compared bins. Where the squared T difference "
+                         "lives: " + shares_text(md_ds, parts_nf, "T") + ".",
+                         nullptr, measured ? json(worst_ratio) : json()));
+    const Cmp ds_c = compare_runs(F["dsmc_no_wall_friction"], F["continuum"], bulk, parts_nf);
+    claims.push_back(row("dsmc_vs_continuum_bulk", "DSMC vs continuum without wall friction, bulk (the Navier-Stokes closure)",
+                         "within 1 % (the paper's MD-continuum claim)",
+                         fmt::format("{:.1f} % (largest rms, {}; all: {}); MD vs continuum: {:.1f} %", 100 * ds_c.worst_rms,
+                                     ds_c.worst_rms_field, cmp_detail(ds_c, false), 100 * cb.worst_rms),
+                         pct(ds_c.worst_rms - 0.01), at_most(ds_c.worst_rms, 0.01),
+                         "as md_vs_continuum_bulk with the DSMC in place of the MD: the same kinetic equation's solution "
+                         "against its Navier-Stokes closure (the paper's continuum stage), so the difference is the "
+                         "closure's (and the wall laws'), not molecular chaos. DSMC noise floor: " + floor_text(ds_c) +
+                             ". Where the squared T difference lives: " + shares_text(ds_c, parts_nf, "T") + "." +
+                             energy_text(summary["continuum"]),
+                         0.01, ds_c.worst_rms));
   }
   {
     const Cmp cf = compare_runs(F["md_wall_friction"], F["continuum"], bulk);

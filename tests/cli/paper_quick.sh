@@ -14,7 +14,7 @@ for f in report.md report.html report.json paper.json figures/fig2_ux.png figure
 done
 grep -q "data:image/png;base64," "$OUT/report.html"
 "$GS" paper --quick --quiet --resume --no-figures --out "$OUT" > "$OUT.resume.log"
-test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 11  # 5 MD runs, 6 continuum runs
+test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 12  # 5 MD runs, 1 DSMC run, 6 continuum runs
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, sys
 rows = json.load(open(f"{sys.argv[1]}/report.json"))
@@ -22,7 +22,8 @@ ids = [r["id"] for r in rows]
 want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_no_wall_friction",
         "wall_heat_flux_coefficient", "shock_forms",
         "expansion_fan", "md_vs_continuum_bulk", "md_vs_continuum_tip",
-        "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "wall_friction_effect", "e090_max_ux_drop",
+        "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_dsmc_bulk", "dsmc_vs_continuum_bulk",
+        "wall_friction_effect", "e090_max_ux_drop",
         "elastic_shock", "md_vs_continuum_matched_bulk", "md_vs_continuum_effective_restitution",
         "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"]
 assert ids == want, ids
@@ -36,7 +37,7 @@ for r in rows:
 assert by["shock_forms"]["verdict"] == "agrees", by["shock_forms"]
 assert by["expansion_fan"]["verdict"] == "agrees", by["expansion_fan"]
 assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]
-for k in ("accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_continuum_matched_bulk", "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"):
+for k in ("md_vs_dsmc_bulk", "dsmc_vs_continuum_bulk", "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_continuum_matched_bulk", "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"):
     assert isinstance(by[k]["granshock_value"], (int, float)), by[k]
 assert "4 -> 2 sigma" in by["continuum_grid_change"]["granshock"], by["continuum_grid_change"]
 # the wedge's C_w is measured from the frictionless-plate MD and the continuum stages use it
