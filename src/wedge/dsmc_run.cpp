@@ -4,7 +4,8 @@
 /// 2. the inflow of the step: Poisson arrivals at the inlet plane (the MD's flux-weighted
 ///    sampler, one keyed random stream per step), each flown from its arrival time to the end of
 ///    the step;
-/// 3. after run.warmup_time, every sample.interval: the particles into the MD's accumulator, and
+/// 3. once the flow is steady (the MD's rule, wedge::flow_settled, checked once per transit; at
+///    the latest after run.warmup_time), every sample.interval: the particles into the MD's accumulator, and
 ///    every pair collision's virial at the pair's midpoint, in blocks of the window;
 /// 4. at the end of the window: fields.h5 in the MD's schema, the resolution check (collision
 ///    cells against the local mean free path, the step against the collision time), summary.json.
@@ -84,21 +85,24 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   if (dt_sample < spec.dt * (1 - 1e-9))
     throw ConfigError(fmt::format("sample.interval: at least dsmc.dt = {} s for a DSMC run, found {} s", dt_s,
                                   c.sample_interval_s));
-  const double t_end = warmup + window;
-  auto block_of = [&](double t) { return std::clamp(static_cast<int>((t - warmup) / window * c.blocks), 0, c.blocks - 1); };
+  // steady state by the MD's rule (flow_settled, once per transit), at the latest after run.warmup_time
+  const double check_dt = steady_check_interval(c);
+  double steady = -1, next_check = check_dt, last_count = -1, last_out_rate = -1;
+  std::uint64_t last_out = 0;
+  auto block_of = [&](double t) { return std::clamp(static_cast<int>((t - steady) / window * c.blocks), 0, c.blocks - 1); };
   bool sampling = false;
   d.set_pair_observer([&](const Vec3& ri, const Vec3& rj, double virial) {
     if (!sampling) return;
     acc.add_collision(block_of(d.time()), 0.5 * (ri.x + rj.x), 0.5 * (ri.y + rj.y), virial);
   });
   Progress progress(!quiet && c.progress);
-  double next_sample = warmup, samples = 0, count_sum = 0, t_arrival = 0;
+  double next_sample = INFINITY, samples = 0, count_sum = 0, t_arrival = 0;
   std::uint64_t in_window0 = 0, out_window0 = 0, coll_window0 = 0, next_id = 0, rejected = 0;
   Rng first(RngPurpose::dsmc_inflow, c.seed, ~0ULL);
   t_arrival = -std::log(1.0 - first.uniform()) / rate;
   const auto loop_start = std::chrono::steady_clock::now();
-  while (d.time() < t_end - 1e-12) {
-    sampling = d.time() >= warmup;
+  while (steady < 0 || d.time() < steady + window - 1e-12) {
+    sampling = steady >= 0;
     d.step();  // 1.
     // 2. arrivals in (t - dt, t]: each flown from its arrival to now
     Rng rng(RngPurpose::dsmc_inflow, c.seed, d.stats().steps);
@@ -109,10 +113,21 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
       if (!d.inject(p, d.time() - t_arrival)) ++rejected;
       t_arrival += -std::log(1.0 - rng.uniform()) / rate;
     }
-    if (d.time() >= warmup && in_window0 == 0)
-      in_window0 = d.stats().inserted, out_window0 = d.stats().removed, coll_window0 = d.stats().pair_collisions;
+    if (steady < 0 && d.time() >= next_check - 1e-9) {
+      const double n = static_cast<double>(d.count());
+      const std::uint64_t out_now = d.stats().removed;
+      const double out_rate = static_cast<double>(out_now - last_out) / check_dt;
+      const bool settled = flow_settled(n, last_count, out_rate, last_out_rate, check_dt, c.steady_tolerance);
+      last_count = n, last_out = out_now, last_out_rate = out_rate;
+      next_check += check_dt;
+      if (settled || d.time() + check_dt > warmup) {
+        steady = d.time();
+        next_sample = steady;
+        in_window0 = d.stats().inserted, out_window0 = d.stats().removed, coll_window0 = d.stats().pair_collisions;
+      }
+    }
     // 3. samples of the window
-    while (d.time() >= next_sample - 1e-9 * dt_sample && next_sample < t_end) {
+    while (steady >= 0 && d.time() >= next_sample - 1e-9 * dt_sample && next_sample < steady + window - 1e-9 * dt_sample) {
       const int b = block_of(next_sample);
       acc.add_sample(b);
       acc.add_time(b, dt_sample);
@@ -121,8 +136,9 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
       for (std::size_t i = 0; i < d.count(); ++i) acc.add_particle(b, d.positions()[i].x, d.positions()[i].y, d.velocities()[i]);
       next_sample += dt_sample;
     }
-    progress.update(d.time() / t_end, fmt::format("t = {:.3f} s, {} particles{}", d.time() * tau, d.count(),
-                                                  d.time() < warmup ? " (warming up)" : ""));
+    progress.update(steady < 0 ? 0.2 * std::min(1.0, d.time() / std::max(warmup, 1e-9))
+                               : 0.2 + 0.8 * (d.time() - steady) / window,
+                    fmt::format("t = {:.3f} s, {} particles{}", d.time() * tau, d.count(), steady < 0 ? " (warming up)" : ""));
   }
   progress.finish();
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
@@ -178,7 +194,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
                  {"position_shift", "none (collisional transfer not represented)"},
                  {"weight", weight}, {"cell_sigma", {cell_x, cell_y, L.z}}, {"dt_s", dt_s}};
   j["time_final_s"] = d.time() * tau;
-  j["steady_state_time_s"] = warmup * tau;
+  j["steady_state_time_s"] = steady * tau;
   j["averaging_window_s"] = samples * c.sample_interval_s;
   j["samples"] = samples;
   j["particles"] = d.count();

@@ -279,6 +279,18 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
 }
 }  // namespace
 
+double steady_check_interval(const WedgeConfig& c) {
+  const double U = c.inflow_speed_ms / c.vel();
+  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
+                         std::max(U, std::sqrt(2.0 * std::abs(c.spec.gravity.y) * (c.inlet_height + c.wedge_height)));
+  return std::max(transit, 1.0);
+}
+
+bool flow_settled(double n, double last_count, double out_rate, double last_out_rate, double check_dt, double tol) {
+  return last_count > 0 && std::abs(n - last_count) <= tol * last_count && last_out_rate > 0 &&
+         std::abs(out_rate - last_out_rate) <= 3 * tol * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
+}
+
 nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
   const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
   const double cs_in = std::sqrt(T3) * fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
@@ -366,9 +378,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   });
 
   // Steady state: the particle count and the outflux settle. Checked every transit time.
-  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
-                         std::max(U, std::sqrt(2.0 * std::abs(sp.gravity.y) * (c.inlet_height + c.wedge_height)));
-  const double check_dt = std::max(transit, 1.0);
+  const double check_dt = steady_check_interval(c);
   const double warmup_max = c.to_tau(c.warmup_time_s);
   const double window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
   auto block_of = [&](double t) {
@@ -422,10 +432,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     const double n = static_cast<double>(e.count());
     const std::uint64_t out = e.stats().removed_face[2];
     const double out_rate = (out - d.last_out) / check_dt;
-    const bool settled = d.last_count > 0 && std::abs(n - d.last_count) <= c.steady_tolerance * d.last_count &&
-                         d.last_out_rate > 0 &&
-                         std::abs(out_rate - d.last_out_rate) <=
-                             3 * c.steady_tolerance * d.last_out_rate + 3 * std::sqrt(out_rate / check_dt);
+    const bool settled = flow_settled(n, d.last_count, out_rate, d.last_out_rate, check_dt, c.steady_tolerance);
     d.last_count = n;
     d.last_out = out;
     d.last_out_rate = out_rate;

@@ -70,6 +70,12 @@ struct WedgeRunOptions {
   std::function<void(const md::Engine&, double window_time_s)> on_sample;
 };
 nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
+/// The wedge flow's steady-state rule, checked once per transit time check_dt: the particle count n
+/// changed by at most tol since the last check, and the outflux rate by at most 3 tol plus three
+/// standard deviations of its Poisson count (MD and DSMC alike; the first check never settles).
+bool flow_settled(double n, double last_count, double out_rate, double last_out_rate, double check_dt, double tol);
+/// The interval of those checks [tau]: one transit of the cell at the inflow speed (or free fall), at least 1 tau.
+double steady_check_interval(const WedgeConfig& c);
 /// The injected state as summary.json reports it (the dense sound speed and Mach number).
 nlohmann::ordered_json inflow_summary(const WedgeConfig& c);
 
