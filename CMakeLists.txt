@@ -41,6 +41,15 @@ if(NOT GRANSHOCK_GIT)
 endif()
 configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granshock/version.hpp @ONLY)
 
+include(GNUInstallDirs)
+# `cmake --install BUILD --prefix PREFIX`: PREFIX/bin/granshock, PREFIX/share/granshock/configs,
+# PREFIX/lib/python3/dist-packages/granshock (the package, its compiled core and the figure
+# scripts), the docs in PREFIX/share/doc/granshock; the executable finds its configs and scripts
+# there (src/wedge/paper.cpp)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/granshock/configs)
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+
 add_subdirectory(src/core)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)

@@ -5,15 +5,22 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps build paper paper-quick demo test bench clean
+.PHONY: deps configure build install paper paper-quick demo test bench clean
 
 deps:
 	@bash scripts/install-deps.sh
 
-build: deps
+configure: deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > $(BUILD).configure.log 2>&1 || (cat $(BUILD).configure.log; exit 1)
+
+build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 	@bash scripts/install-python-path.sh
+
+# `make install PREFIX=/usr/local`: the executable, configs, Python package and docs (cmake --install)
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # The main job: the paper end to end (MD series, continuum, analysis, figures, report), about
 # 3 minutes; `make paper-quick` is the under-2-minute first look.
@@ -25,8 +32,10 @@ paper-quick: build
 	./$(BUILD)/granshock paper --quick --out out/paper-quick
 	@echo "report: out/paper-quick/report.html (and report.md, report.json)"
 
-# The engine's validation run (elastic hard spheres, equation of state).
-demo: build
+# The engine's validation run (elastic hard spheres, equation of state): builds only the
+# executable it runs (the tests, benchmarks and Python module are `make build`'s).
+demo: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target granshock
 	./$(BUILD)/granshock md configs/box.toml --force --out out/box
 	@/usr/bin/python3 python/granshock/report_box.py out/box
 

@@ -120,6 +120,9 @@ granshock_cli_test(cli_stalls_and_limits stalls_and_limits.sh stalls "")
 # DSMC of the wedge against the MD of the same config (issue #15)
 granshock_cli_test(cli_dsmc dsmc.sh dsmc "dsmc OK")
 
+# cmake --install: the installed executable and package find their configs and scripts (issue #17)
+granshock_cli_test(cli_install install.sh install "install OK")
+
 # H5MD trajectories: the specification's structure, resume continuity, energy (issue #17 item 2)
 granshock_cli_test(cli_trajectory trajectory.sh trajectory "trajectory OK")
 

@@ -2,3 +2,4 @@ add_executable(granshock main.cpp md_command.cpp analysis_commands.cpp track_com
 target_link_libraries(granshock PRIVATE granshock_md granshock_wedge CLI11::CLI11)
 set_target_properties(granshock PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+install(TARGETS granshock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

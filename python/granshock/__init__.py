@@ -38,7 +38,11 @@ except ImportError as _err:  # readers and figures still work without the build
 from . import io  # noqa: E402
 
 __version__ = _core.__version__ if _core else "unbuilt"
+# the shipped configs: the checkout's, or beside an installed package
+# (PREFIX/lib/python3/dist-packages/granshock -> PREFIX/share/granshock/configs, `cmake --install`)
 CONFIGS = os.path.join(_ROOT, "configs")
+if not os.path.isdir(CONFIGS):
+    CONFIGS = os.path.abspath(os.path.join(_HERE, "..", "..", "..", "..", "share", "granshock", "configs"))
 
 
 def _need_core():

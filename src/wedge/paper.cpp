@@ -205,11 +205,26 @@ std::string html_escape(const std::string& s) {
   return o;
 }
 
+// Where the shipped configs and the Python package are: beside an installed executable
+// (PREFIX/bin/granshock: PREFIX/share/granshock/configs, PREFIX/lib/python3/dist-packages, as
+// `cmake --install` lays them out), else in the source tree the build came from.
+fs::path installed_or(const char* below_prefix, const char* source_dir) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path p = self.parent_path().parent_path() / below_prefix;
+    if (fs::is_directory(p, ec)) return p;
+  }
+  return source_dir;
+}
+fs::path config_dir() { return installed_or("share/granshock/configs", GRANSHOCK_CONFIG_DIR); }
+fs::path python_dir() { return installed_or("lib/python3/dist-packages", GRANSHOCK_PYTHON_DIR); }
+
 }  // namespace
 
 nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  const fs::path cdir = opt.configs.empty() ? fs::path(GRANSHOCK_CONFIG_DIR) : opt.configs;
+  const fs::path cdir = opt.configs.empty() ? config_dir() : opt.configs;
   for (const char* f : {"wedge.toml", "wedge_no_wall_friction.toml", "wedge_elastic.toml", "wedge_e090.toml",
                         "wedge_matched.toml", "continuum.toml", "dsmc_no_wall_friction.toml"})
     if (!fs::exists(cdir / "paper" / f))
@@ -819,14 +834,14 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
   for (const auto& p : {self.string(), configs, out})
     if (p.find('\'') != std::string::npos) throw ConfigError(fmt::format("regime map: unsupported path '{}'", p));
   const std::string cmd = fmt::format("/usr/bin/python3 '{}/granshock/regime_map.py' --granshock '{}' --configs '{}' --out '{}'{} "
-                                      "> '{}.log' 2>&1", GRANSHOCK_PYTHON_DIR, self.string(), configs, out,
+                                      "> '{}.log' 2>&1", python_dir().string(), self.string(), configs, out,
                                       resume ? " --resume" : "", out);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) throw IoError(fmt::format("paper: the regime map failed (exit {}); see {}.log", rc, out));
 }
 
 void run_figures(const std::vector<std::string>& dirs, const std::string& out) {
-  std::string cmd = std::string("/usr/bin/python3 '") + GRANSHOCK_PYTHON_DIR + "/granshock/figures.py'";
+  std::string cmd = std::string("/usr/bin/python3 '") + python_dir().string() + "/granshock/figures.py'";
   for (const auto& r : dirs) {
     if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
     cmd += " '" + r + "'";

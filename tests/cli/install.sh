@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# cmake --install (issue #17 item 5): PREFIX/bin/granshock, PREFIX/share/granshock/configs and the
+# Python package in PREFIX/lib/python3/dist-packages; the installed executable finds the configs
+# and figure scripts beside itself (not in the source tree), and `import granshock` from PREFIX
+# works with Debian's python3, runs the engine and finds the installed configs.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+BUILD=$(dirname "$GS")
+cmake --install "$BUILD" --prefix "$OUT/prefix" > "$OUT/install.log"
+P="$OUT/prefix"
+for f in bin/granshock share/granshock/configs/paper/wedge.toml share/granshock/configs/haff.toml \
+         lib/python3/dist-packages/granshock/__init__.py lib/python3/dist-packages/granshock/figures.py \
+         share/doc/granshock/README.md share/doc/granshock/docs/formats.md; do
+  test -e "$P/$f" || { echo "FAIL: $P/$f not installed"; exit 1; }
+done
+ls "$P"/lib/python3/dist-packages/granshock/_granshock*.so > /dev/null
+# the installed executable runs from anywhere, its configs found beside it: a wedge run and the
+# figures drawn by the installed scripts (the source tree's python/ is not used)
+cd "$OUT"
+"$P/bin/granshock" --version | grep -q "granshock"
+"$P/bin/granshock" md "$P/share/granshock/configs/paper/wedge_no_wall_friction.toml" --set sample.window=0.2 \
+  --set run.warmup_time=0.5 --quiet --out "$OUT/run" > /dev/null
+"$P/bin/granshock" figures "$OUT/run" --out "$OUT/figs" > "$OUT/figs.log"
+ls "$OUT"/figs/*.png > /dev/null
+# the package from PREFIX (PYTHONPATH before the build tree's granshock.pth), its configs beside it
+PYTHONPATH="$P/lib/python3/dist-packages" /usr/bin/python3 - "$P" <<'PY'
+import os, sys
+import granshock
+prefix = os.path.realpath(sys.argv[1])
+assert os.path.realpath(granshock.__file__).startswith(prefix), granshock.__file__
+assert granshock._core is not None and os.path.realpath(granshock._core.__file__).startswith(prefix), granshock._core
+assert os.path.realpath(granshock.CONFIGS) == os.path.join(prefix, "share", "granshock", "configs"), granshock.CONFIGS
+sim = granshock.md.Simulation(os.path.join(granshock.CONFIGS, "haff.toml"), sets={"particles.count": 200})
+sim.run(until=1.0)
+assert sim.count == 200 and sim.time == 1.0
+print("install OK:", granshock.__file__)
+PY
