@@ -550,10 +550,13 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          "lives: " + shares_text(md_ds, parts_nf, "T") + ".",
                          nullptr, measured ? json(worst_ratio) : json()));
     const Cmp ds_c = compare_runs(F["dsmc_no_wall_friction"], F["continuum"], bulk, parts_nf);
+    const Cmp ds_k = compare_runs(F["dsmc_no_wall_friction"], F["continuum_kinetic"], bulk);
     claims.push_back(row("dsmc_vs_continuum_bulk", "DSMC vs continuum without wall friction, bulk (the Navier-Stokes closure)",
                          "within 1 % (the paper's MD-continuum claim)",
-                         fmt::format("{:.1f} % (largest rms, {}; all: {}); MD vs continuum: {:.1f} %", 100 * ds_c.worst_rms,
-                                     ds_c.worst_rms_field, cmp_detail(ds_c, false), 100 * cb.worst_rms),
+                         fmt::format("{:.1f} % (largest rms, {}; all: {}); MD vs continuum: {:.1f} %; DSMC vs the "
+                                     "kinetic-wall continuum: {:.1f} % ({})", 100 * ds_c.worst_rms,
+                                     ds_c.worst_rms_field, cmp_detail(ds_c, false), 100 * cb.worst_rms,
+                                     100 * ds_k.worst_rms, cmp_detail(ds_k, false)),
                          pct(ds_c.worst_rms - 0.01), at_most(ds_c.worst_rms, 0.01),
                          "as md_vs_continuum_bulk with the DSMC in place of the MD: the same kinetic equation's solution "
                          "against its Navier-Stokes closure (the paper's continuum stage), so the difference is the "
