@@ -170,6 +170,13 @@ class Simulation:
         return f"<granshock.md.Simulation N={self.count} t={self.time:.6g} tau>"
 
 
+def _run_dsmc(config, out, sets=None, quiet=True):
+    """`granshock dsmc CONFIG --out OUT --set k=v ...` (a wedge config with [dsmc]); returns summary.json as a dict."""
+    return _need_core().run_dsmc(os.fspath(config), os.fspath(out), _sets(sets), quiet)
+
+
+dsmc = types.SimpleNamespace(run=_run_dsmc, __doc__="granshock.dsmc.run(config, out, sets=None, quiet=True)")
+
 md = types.SimpleNamespace(run=_run_md, Simulation=Simulation,
                            __doc__="granshock.md.run(config, out, sets=None, quiet=True, resume=False); "
                                    "granshock.md.Simulation(config, sets=None)")

@@ -34,6 +34,7 @@
 #include "track/link.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
+#include "wedge/dsmc_run.hpp"
 #include "wedge/wedge.hpp"
 
 namespace py = pybind11;
@@ -233,6 +234,21 @@ PYBIND11_MODULE(_granshock, m) {
       },
       py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{}, py::arg("quiet") = true,
       py::arg("resume") = false, "`granshock continuum CONFIG --out OUT --set ...`: returns summary.json as a dict");
+  m.def(
+      "run_dsmc",
+      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets, bool quiet) {
+        nlohmann::json s;
+        {
+          py::gil_scoped_release free;
+          Config cfg = Config::load(config, sets);
+          if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
+            throw ConfigError(fmt::format("{}: a DSMC config is a wedge config with a [dsmc] table", config));
+          s = wedge::run_dsmc(cfg, out, quiet);
+        }
+        return to_py(s);
+      },
+      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{}, py::arg("quiet") = true,
+      "`granshock dsmc CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "compare",
       [](const std::string& a, const std::string& b, const std::string& region, double kn_max) {

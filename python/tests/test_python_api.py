@@ -332,3 +332,19 @@ def test_fields_files_follow_the_schema(tmp_path):
     import h5py
     with h5py.File(tmp_path / "md" / "fields.h5", "r") as f:  # the MD's mask is its accumulator's
         np.testing.assert_array_equal(f["solid"][()], f["raw/solid"][()])
+
+
+def test_dsmc_run_equals_the_cli(tmp_path):
+    # the DSMC from Python: the CLI's run, bit for bit (one seed, one random stream per step)
+    cfg = os.path.join(CONFIGS, "paper", "dsmc_no_wall_friction.toml")
+    sets = {"sample.window": 0.2, "run.warmup_time": 0.5}
+    s = granshock.dsmc.run(cfg, out=tmp_path / "py", sets=sets)
+    assert s["command"] == "dsmc (wedge)" and abs(s["energy_balance_error"]) < 1e-12
+    subprocess.run([GS, "dsmc", cfg, "--set", "sample.window=0.2", "--set", "run.warmup_time=0.5", "--quiet", "--out",
+                    str(tmp_path / "cli")], check=True, stdout=subprocess.DEVNULL)
+    a = granshock.read_fields(tmp_path / "py" / "fields.h5")
+    b = granshock.read_fields(tmp_path / "cli" / "fields.h5")
+    for k in ("volume_fraction", "ux", "uy", "T"):
+        np.testing.assert_array_equal(a[k], b[k])
+    with pytest.raises(ValueError, match="dsmc.weight"):
+        granshock.dsmc.run(cfg, out=tmp_path / "bad", sets={"dsmc.weight": 0})
