@@ -301,22 +301,32 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
 }
 
 void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::string config, out; std::vector<std::string> sets; bool quiet = false, force = false; };
+  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false, force = false; };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("dsmc", "Monte Carlo (DSMC) of the inelastic Enskog-Boltzmann equation on the wedge");
-  c->add_option("config", o->config, "TOML config with a [dsmc] table (configs/paper/dsmc_no_wall_friction.toml)")->required();
+  c->add_option("config", o->config, "TOML config with a [dsmc] table (configs/paper/dsmc_no_wall_friction.toml)");
   c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")->expected(1)->take_all()->allow_extra_args(false);
-  c->add_option("--out", o->out, "Output directory")->required();
+  c->add_option("--out", o->out, "Output directory");
+  c->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
+      const bool resume = !o->resume.empty();
+      if (resume && (!o->config.empty() || !o->out.empty()))
+        throw ConfigError("dsmc --resume DIR takes no CONFIG or --out (it continues DIR with DIR/config.effective.toml)");
+      if (!resume && (o->config.empty() || o->out.empty()))
+        throw ConfigError("dsmc: a CONFIG and --out DIR are required (or --resume DIR)");
+      if (resume) {
+        o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
+        o->out = o->resume;
+      }
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
         throw ConfigError(fmt::format("{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",
                                       o->config));
-      claim_run_directory(o->out, o->force ? RunDirMode::force : RunDirMode::fresh);
-      const auto s = wedge::run_dsmc(cfg, o->out, o->quiet);
+      claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
+      const auto s = wedge::run_dsmc(cfg, o->out, o->quiet, resume);
       fmt::print("granshock dsmc: {:.3g} s of flow averaged after {:.3g} s, {:.0f} grains in the cell, {:.3g} pair "
                  "collisions ({:.3g}/s), free-stream acceleration {:.3f} m/s^2; wrote {}/fields.h5\n",
                  s["averaging_window_s"].get<double>(), s["steady_state_time_s"].get<double>(),

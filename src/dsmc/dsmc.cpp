@@ -115,6 +115,31 @@ bool Dsmc::inject(const md::ParticleState& p, double flight) {
   return true;
 }
 
+DsmcState Dsmc::state() const {
+  DsmcState s;
+  s.time = time_;
+  for (std::size_t i = 0; i < r_.size(); ++i) s.particles.push_back({r_[i], v_[i], w_[i], id_[i]});
+  s.last = last_;
+  s.g_max = g_max_;
+  s.remainder = remainder_;
+  s.stats = stats_;
+  return s;
+}
+
+void Dsmc::restore(const DsmcState& s) {
+  if (s.g_max.size() != g_max_.size() || s.remainder.size() != remainder_.size() || s.last.size() != s.particles.size())
+    throw IoError(fmt::format("dsmc: a checkpoint with {} cells and {} particles ({} partner records) does not fit "
+                              "this run's {} cells", s.g_max.size(), s.particles.size(), s.last.size(), g_max_.size()));
+  r_.clear(), v_.clear(), w_.clear(), id_.clear(), gone_.clear();
+  for (const auto& p : s.particles) r_.push_back(p.r), v_.push_back(p.v), w_.push_back(p.w), id_.push_back(p.id);
+  gone_.assign(r_.size(), 0);
+  last_ = s.last;
+  g_max_ = s.g_max;
+  remainder_ = s.remainder;
+  stats_ = s.stats;
+  time_ = s.time;
+}
+
 double Dsmc::mechanical_energy() const {
   const md::SystemSpec& s = spec_.system;
   double e = 0;

@@ -65,6 +65,15 @@ struct DsmcStats {
                                                    ///< the initial particles count as inserted)
 };
 
+/// Everything a step depends on, for checkpoints: restoring it continues the run bit for bit.
+struct DsmcState {
+  double time = 0;
+  std::vector<md::ParticleState> particles;
+  std::vector<std::uint64_t> last;       ///< each particle's last collision partner's id
+  std::vector<double> g_max, remainder;  ///< per cell
+  DsmcStats stats;
+};
+
 class Dsmc {
  public:
   Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, double time = 0.0);
@@ -87,6 +96,10 @@ class Dsmc {
   const std::vector<Vec3>& spins() const { return w_; }
   const std::vector<std::uint64_t>& ids() const { return id_; }
   const DsmcSpec& spec() const { return spec_; }
+  DsmcState state() const;
+  /// Replace the particles, time, cell memories and counters by a checkpoint's (IoError if its
+  /// cell count is not this spec's).
+  void restore(const DsmcState& s);
   const DsmcStats& stats() const { return stats_; }
   /// Translational plus rotational plus potential energy of the grains (weight included).
   double mechanical_energy() const;

@@ -3,7 +3,8 @@
 # #15): the same fields.h5 schema; the inflow arrives at the rate the sampler promises; energy is
 # booked to round-off; the free-stream acceleration agrees with the MD's; and over the paper's
 # window MD and DSMC differ by at most twice the MD's noise floor per field (the issue's target:
-# molecular chaos holds at the paper's conditions); bad [dsmc] values are refused naming the key.
+# molecular chaos holds at the paper's conditions); bad [dsmc] values are refused naming the key;
+# a run killed with -9 resumes to the uninterrupted run's fields bit for bit.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
@@ -20,6 +21,23 @@ for bad in "dsmc.weight=0" "dsmc.cell=0.1" "dsmc.dt=-1"; do
 done
 rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "\[dsmc\] table" "$OUT/err.txt" || { echo "FAIL: a config without [dsmc] ran ($rc)"; exit 1; }
+# kill -9 mid-run and resume: the same fields bit for bit as an uninterrupted run; the kill must
+# have happened (no summary.json, a checkpoint); a finished run resumes as a no-op; a resume with
+# other physics is refused naming the key
+K=(--set sample.window=1 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --quiet)
+"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
+rc=0; timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/killed" \
+  > /dev/null 2>&1 || rc=$?
+[ "$rc" -eq 137 ] && [ ! -e "$OUT/killed/summary.json" ] && [ -e "$OUT/killed/checkpoint.h5" ] || {
+  echo "FAIL: the DSMC run was not killed mid-run (rc $rc; the test proves nothing)"; exit 1; }
+rc=0; "$GS" dsmc --resume "$OUT/killed" --set collision.restitution=0.9 --quiet > /dev/null 2> "$OUT/err.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "collision.restitution" "$OUT/err.txt" || { echo "FAIL: a resume with other physics ran"; exit 1; }
+"$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
+h5diff "$OUT/whole/fields.h5" "$OUT/killed/fields.h5" > "$OUT/diff.txt" || { echo "FAIL: resumed fields differ"; head "$OUT/diff.txt"; exit 1; }
+before=$(md5sum < "$OUT/killed/fields.h5")
+"$GS" dsmc --resume "$OUT/killed" > /dev/null 2> "$OUT/err.txt"
+grep -q "complete; nothing to resume" "$OUT/err.txt" && [ "$(md5sum < "$OUT/killed/fields.h5")" = "$before" ] || {
+  echo "FAIL: resuming a finished DSMC run changed it"; exit 1; }
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, math, sys
 import h5py
@@ -50,6 +68,8 @@ c = json.load(open(f"{out}/cmp.json"))["fields"]
 for k in ("volume_fraction", "ux", "uy", "T"):
     assert c[k]["rms_relative"] < 2 * c[k]["noise_floor"], (k, c[k]["rms_relative"], c[k]["noise_floor"])
     print(f"  MD vs DSMC {k}: rms {c[k]['rms_relative']:.4f}, MD noise floor {c[k]['noise_floor']:.4f}")
+w, k = json.load(open(f"{out}/whole/summary.json")), json.load(open(f"{out}/killed/summary.json"))
+assert k["resumed"] and w["collisions_total"] == k["collisions_total"], (w["collisions_total"], k["collisions_total"])
 print(f"dsmc OK: collision rate {ratio:.3f} x the MD's, acceleration {s['free_stream_acceleration_ms2']:.3f} vs "
       f"{m['free_stream_acceleration_ms2']:.3f} m/s^2")
 PY
