@@ -355,7 +355,10 @@ void add_figures_command(CLI::App& app, std::function<void()>& run) {
   c->add_option("--out", o->out, "figure directory")->required();
   c->callback([o, &run] {
     run = [o] {
-      wedge::run_figures(o->runs, o->out);
+      const auto made = wedge::run_figures(o->runs, o->out);
+      fmt::print("granshock figures: wrote {} figures to {}:", made.size(), o->out);
+      for (const auto& m : made) fmt::print(" {}", std::filesystem::path(m).filename().string());
+      fmt::print("\n");
     };
   });
 }

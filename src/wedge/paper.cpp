@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/wait.h>
+
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -843,16 +845,30 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
   if (rc != 0) throw IoError(fmt::format("paper: the regime map failed (exit {}); see {}.log", rc, out));
 }
 
-void run_figures(const std::vector<std::string>& dirs, const std::string& out) {
+std::vector<std::string> run_figures(const std::vector<std::string>& dirs, const std::string& out) {
   std::string cmd = std::string("/usr/bin/python3 '") + python_dir().string() + "/granshock/figures.py'";
   for (const auto& r : dirs) {
     if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
     cmd += " '" + r + "'";
   }
   if (out.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", out));
-  cmd += " --out '" + out + "' > /dev/null";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) throw IoError(fmt::format("figures: the figure script failed (exit {}): {}", rc, cmd));
+  fs::create_directories(out);
+  const fs::path log = fs::path(out) / "figures.log";
+  cmd += " --out '" + out + "' > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  const std::string text = fs::exists(log) ? read_text(log) : std::string();
+  // the script's own exit code (std::system returns a wait status: 256 meant exit 1)
+  const int code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (code != 0) {
+    const std::size_t tail = text.size() > 1500 ? text.size() - 1500 : 0;
+    throw IoError(fmt::format("figures: the figure script (python/granshock/figures.py) exited with {}; its last "
+                              "output ({}):\n{}", code, log.string(), text.substr(tail)));
+  }
+  std::vector<std::string> made;  // the script prints one path per figure it wrote
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (line.size() > 4 && line.substr(line.size() - 4) == ".png") made.push_back(line);
+  return made;
 }
 
 }  // namespace granshock::wedge

@@ -36,8 +36,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt);
 /// The regime map into `out` (python/granshock/regime_map.py with `granshock` = this executable).
 void run_regime_map(const std::string& configs, const std::string& out, bool resume);
 
-/// Draw the figure set (python/granshock/figures.py through /usr/bin/python3) from run directories.
-void run_figures(const std::vector<std::string>& run_dirs, const std::string& out);
+/// Draw the figure set (python/granshock/figures.py); returns the files written. IoError with the
+/// script's exit code and the end of its output (DIR/figures.log) when it fails.
+std::vector<std::string> run_figures(const std::vector<std::string>& run_dirs, const std::string& out);
 
 /// Verdict strings: "agrees", "disagrees", "not_measured".
 std::string verdict_within(double ours, double paper, double rel_tol);

@@ -23,6 +23,12 @@ cd "$OUT"
   --set run.warmup_time=0.5 --quiet --out "$OUT/run" > /dev/null
 "$P/bin/granshock" figures "$OUT/run" --out "$OUT/figs" > "$OUT/figs.log"
 ls "$OUT"/figs/*.png > /dev/null
+# figures says what it wrote, and a failing script's own exit code and message (issue #17: it printed
+# nothing on success and "exit 256" on failure)
+grep -Eq "granshock figures: wrote [1-9][0-9]* figures to .*fig2_ux.png" "$OUT/figs.log" || { cat "$OUT/figs.log"; exit 1; }
+rc=0; "$P/bin/granshock" figures "$OUT" --out "$OUT/figs-bad" > /dev/null 2> "$OUT/figs-err.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "exited with 1" "$OUT/figs-err.txt" && grep -q "has no fields.h5" "$OUT/figs-err.txt" || {
+  echo "FAIL: a failing figure script was reported as:"; cat "$OUT/figs-err.txt"; exit 1; }
 # the package from PREFIX (PYTHONPATH before the build tree's granshock.pth), its configs beside it
 PYTHONPATH="$P/lib/python3/dist-packages" /usr/bin/python3 - "$P" <<'PY'
 import os, sys
