@@ -28,15 +28,36 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 
-def wedge_polygon(summary_config):
-    """Wedge vertices (tip, left base, right base) from the effective config text."""
-    import re
-    def key(section, name, default):
-        m = re.search(r"\[%s\][^\[]*?\n%s\s*=\s*([-0-9.eE+]+)" % (section, name), summary_config)
-        return float(m.group(1)) if m else default
-    h, a, x0 = key("wedge", "height", 100.0), key("wedge", "half_angle_deg", 15.0), key("wedge", "apex_x", 0.0)
-    w = h * np.tan(np.radians(a))
-    return np.array([[x0, 0.0], [x0 - w, -h], [x0 + w, -h]]), h, a
+# The paper's numbers, drawn where the paper gives them (Rericha et al. 2002; docs/paper.md)
+PAPER = {"mach_entry": 7.0, "mach_tip": 12.0, "max_ux_drop_e090": 0.27}
+
+
+def wedge_polygon(cfg):
+    """Wedge vertices (tip, left base, right base) from the parsed effective config."""
+    w = cfg.get("wedge", {})
+    h, a, x0 = float(w.get("height", 100.0)), float(w.get("half_angle_deg", 15.0)), float(w.get("apex_x", 0.0))
+    half = h * np.tan(np.radians(a))
+    return np.array([[x0, 0.0], [x0 - half, -h], [x0 + half, -h]]), h, a
+
+
+def physics_label(cfg, source):
+    """A legend label from the physics of a run (method, grains, plates, wall law), not its directory name."""
+    method = "continuum" if "continuum" in source else "DSMC" if "dsmc" in source else "MD"
+    e = cfg.get("collision", {}).get("restitution")
+    parts = [method]
+    if e is not None:
+        parts.append(f"e = {e:g}")
+    if method != "continuum":
+        mu = cfg.get("plates", {}).get("friction")
+        if mu is not None:
+            parts.append(f"plate μ = {mu:g}")
+    else:
+        slip = cfg.get("wedge", {}).get("slip")
+        if slip:
+            parts.append(f"wedge wall {slip}")
+        if cfg.get("plates", {}).get("enabled"):
+            parts.append("plate model")
+    return ", ".join(parts)
 
 
 class Run:
@@ -44,9 +65,12 @@ class Run:
         self.dir = d
         self.f = io.read_fields(os.path.join(d, "fields.h5"))
         self.s = io.read_summary(d)
-        cfg = open(os.path.join(d, "config.effective.toml")).read()
+        import tomllib
+        with open(os.path.join(d, "config.effective.toml"), "rb") as fh:
+            cfg = tomllib.load(fh)
         self.wedge, self.height, self.angle = wedge_polygon(cfg)
         self.label = self.s.get("description") or os.path.basename(d.rstrip("/"))
+        self.physics = physics_label(cfg, str(self.f["attrs"].get("source", "")))
         # Bins seen by fewer than 5 % of the median count are too noisy to show: masked (white).
         c = self.f["count"]
         floor = 0.05 * np.median(c[c > 0]) if np.any(c > 0) else 0
@@ -55,7 +79,15 @@ class Run:
                 self.f[k] = np.where(c >= floor, v, np.nan)
 
     def short(self):
-        return os.path.basename(self.dir.rstrip("/"))
+        """The physics label (method, e, plate friction or wall law) for legends and titles."""
+        return self.physics
+
+
+def clipped(values, lo, hi):
+    """matplotlib's colour-bar `extend` for data beyond the colour range [lo, hi]."""
+    v = values[np.isfinite(values)]
+    below, above = bool(np.any(v < lo)), bool(np.any(v > hi))
+    return "both" if below and above else "min" if below else "max" if above else "neither"
 
 
 def add_wedge(ax, run):
@@ -114,15 +146,17 @@ def fig2(runs, out):
         ax.axhline(-40, color="k", ls="--", lw=0.8)
         ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
         ax.set_xlabel("x [σ]")
-        if "mach_inlet" in run.s:
-            sub = (f"Mach {run.s['mach_inlet']:.1f} at inlet, "
-                   f"g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²")
+        if not run.physics.startswith("continuum"):
+            mach = (f"Mach {run.s['mach_inlet']:.1f} below the inlet" if "mach_inlet" in run.s
+                    else f"injected Mach {run.s.get('inflow', {}).get('mach', float('nan')):.1f}")
+            sub = f"{mach}, g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²"
         else:
-            sub = f"continuum, g = {run.s.get('gravity_ms2', float('nan')):.2f} m/s²"
+            sub = f"g = {run.s.get('gravity_ms2', float('nan')):.2f} m/s²"
         ax.set_title(f"{run.short()}\n{sub}", fontsize=8)
     for row in axes:
         row[0].set_ylabel("y [σ]")
-    fig.colorbar(im, ax=axes.ravel().tolist(), label="u_x [m/s]", shrink=0.9)
+    everything = np.concatenate([r.f["ux"][np.isfinite(r.f["ux"])] for r in runs])
+    fig.colorbar(im, ax=axes.ravel().tolist(), label="u_x [m/s]", shrink=0.9, extend=clipped(everything, -m, m))
     fig.suptitle("Fig. 2 analogue: horizontal velocity with streamlines (130 σ × 104 σ); dashed: the profile cut",
                  fontsize=10)
     fig.savefig(out, dpi=150)
@@ -141,7 +175,7 @@ def fig3(run, out):
     add_wedge(ax, run)
     ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
     ax.set_xlabel("x [σ]"); ax.set_ylabel("y [σ]")
-    fig.colorbar(im, ax=ax, label="u_x [m/s]")
+    fig.colorbar(im, ax=ax, label="u_x [m/s]", extend=clipped(run.f["ux"], -m, m))
     ax.set_title(f"Fig. 3 analogue: expansion fans at the base corners (55 σ tall), {run.short()}; "
                  "white: too few particles", fontsize=9)
     fig.savefig(out, dpi=150)
@@ -181,7 +215,7 @@ def maps(run, out):
         im = ax.pcolormesh(run.f["x"], run.f["y"], data, cmap=cmap, shading="nearest", norm=norm, **kw)
         add_wedge(ax, run)
         ax.set_aspect("equal"); ax.set_xlabel("x [σ]")
-        fig.colorbar(im, ax=ax, label=label, shrink=0.85)
+        fig.colorbar(im, ax=ax, label=label, shrink=0.85, extend=clipped(run.f[name], *im.get_clim()))
     axes[0].set_ylabel("y [σ]")
     fig.suptitle(f"{run.label} ({run.s.get('averaging_window_s', 0):.0f} s averaged)", fontsize=10)
     fig.savefig(out, dpi=120)
@@ -211,7 +245,11 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
         ax.plot(y[rows], mean_all, "o", ms=3, mfc="none", color=c, alpha=0.5)
     ax.axvline(0, color="0.5", lw=0.8)
     ax.text(0.5, 0.02, "tip", transform=ax.get_xaxis_transform(), color="0.4")
-    ax.set_xlabel("height above the tip y [sigma] (the flow runs right to left: inlet at the right)")
+    # the paper's values: Mach 7 where the grains enter, 12 in the free stream at the tip
+    y_in = float(np.nanmax(y[y > -5]))
+    ax.plot([y_in], [PAPER["mach_entry"]], "k*", ms=11, label="paper: Mach 7 at entry")
+    ax.plot([0.0], [PAPER["mach_tip"]], "kD", ms=7, label="paper: Mach 12 at the tip")
+    ax.set_xlabel("height above the tip y [σ] (the flow runs left to right: inlet at the left)")
     ax.set_ylabel("Mach number (dense sound speed)")
     ax.invert_xaxis()
     ax.legend(fontsize=8)
