@@ -438,6 +438,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   try {
     rates(sl, U, R, false);
     stop_if_nonfinite("in the starting state");
+    int runaway_run = 0;  // consecutive pseudo steps with a cell above the energy limit
     double norm, flux_change;
     measure(norm, flux_change);
     if (st.iteration == 0) {
@@ -590,6 +591,19 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       // 5. the new residual
       rates(sl, U, R, false);
       stop_if_nonfinite(fmt::format("at pseudo step {}", st.iteration).c_str());
+      {  // the run-away guard: a pseudo-time transient may pass the limit, a run-away stays above it
+        const std::string away = ls.find_runaway();
+        int mine = away.empty() ? size : rank, first = size;
+        MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+        runaway_run = first == size ? 0 : runaway_run + 1;
+        if (runaway_run >= opt.runaway_steps) {
+          char buf[600] = {0};
+          if (rank == first) std::snprintf(buf, sizeof buf, "%s", away.c_str());
+          MPI_Bcast(buf, sizeof buf, MPI_CHAR, first, comm);
+          throw SimulationError(fmt::format("continuum (implicit) diverged at pseudo step {} ({} steps in a row above "
+                                            "the limit): {}", st.iteration, opt.runaway_steps, buf));
+        }
+      }
       measure(norm, flux_change);
       const double rel = norm / st.residual0;
       // 6. the CFL ramp (see implicit.hpp): grow after a clean step, shrink after a bad one

@@ -71,6 +71,7 @@ struct ImplicitOptions {
   double mass_flux_tol = 1e-4;
   double check_time = 1.0;   ///< [tau] the paper's check interval
   int max_iterations = 2000;
+  int runaway_steps = 50;    ///< stop when Solver::find_runaway holds for this many pseudo steps in a row
   /// Steady also when the mass-flux criterion holds and the residual's best over the last
   /// stall_window/2 steps is not below half its best over the stall_window/2 before
   /// (stop_reason "mass_flux_criterion_residual_stalled").

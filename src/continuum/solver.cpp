@@ -412,12 +412,6 @@ std::string Solver::find_nonfinite(bool check_rates, const std::vector<Cons>* st
       const char* bad = !(std::isfinite(p.n) && p.n > 0) ? "density not finite and positive"
                       : !(std::isfinite(p.u) && std::isfinite(p.v)) ? "velocity not finite"
                       : !(std::isfinite(p.T) && p.T > 0) ? "temperature not finite and positive" : nullptr;
-      const Cons& c = U[idx(i, j)];
-      if (!bad && spec_.energy_limit > 0 && c[3] > spec_.energy_limit * c[0])
-        return fmt::format("ran away: specific energy E/rho = {:.4g} (sigma/tau)^2, above the limit {:.4g} (100 x the "
-                           "inflow's total enthalpy plus gravity's work across the grid), (n {}, u {}, v {}, T {}) in "
-                           "cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma",
-                           c[3] / c[0], spec_.energy_limit, p.n, p.u, p.v, p.T, i, j, xc(i), yc(j));
       if (!bad && check_rates) {
         const Cons& r = R_[idx(i, j)];
         const char* names[] = {"mass rate not finite", "x-momentum rate not finite", "y-momentum rate not finite",
@@ -428,6 +422,22 @@ std::string Solver::find_nonfinite(bool check_rates, const std::vector<Cons>* st
       if (bad)
         return fmt::format("{}: (n {}, u {}, v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma", bad, p.n,
                            p.u, p.v, p.T, i, j, xc(i), yc(j));
+    }
+  return {};
+}
+
+std::string Solver::find_runaway() const {
+  if (!(spec_.energy_limit > 0)) return {};
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      if (solid_[idx(i, j)]) continue;
+      const Cons& c = U_[idx(i, j)];
+      const Primitive p = to_prim(c);
+      if (p.n >= spec_.energy_check_density && c[3] > spec_.energy_limit * c[0])
+        return fmt::format("ran away: specific energy E/rho = {:.4g} (sigma/tau)^2, above the limit {:.4g} (1000 x the "
+                           "inflow's total enthalpy plus gravity's work across the grid; docs/theory.md 5.5), (n {}, u {}, "
+                           "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma",
+                           c[3] / c[0], spec_.energy_limit, p.n, p.u, p.v, p.T, i, j, xc(i), yc(j));
     }
   return {};
 }

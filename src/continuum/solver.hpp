@@ -100,9 +100,14 @@ struct SolverSpec {
   /// time-step limit (diffusivity ~ 1/n) would stall the run in the near-vacuum wake. 0: off.
   double vacuum_density = 0.0;
   /// A run-away guard: a fluid cell whose specific energy E / rho exceeds this is reported by
-  /// `find_nonfinite` as if it were not finite (a state the inflow and gravity cannot supply; the
-  /// wedge run sets 100 times their supply). 0: no limit.
+  /// `find_runaway` (a state the inflow and gravity cannot supply; the wedge run sets 1000 times
+  /// their supply): the explicit path stops at once, the implicit one when it persists for
+  /// `ImplicitOptions::runaway_steps` pseudo steps (its pseudo-time transients are not physical
+  /// states). 0: no limit.
   double energy_limit = 0.0;
+  /// ... checked only where the number density is at least this: a near-vacuum wake cell's energy
+  /// per mass means nothing (its transient temperature can be huge while it holds no mass).
+  double energy_check_density = 0.0;
 };
 
 class Solver {
@@ -151,9 +156,11 @@ class Solver {
   /// (|u| + c) / dx + (|v| + c) / dy + 2 D (1/dx^2 + 1/dy^2), D the largest diffusivity.
   double stiffness(int i, int j) const;
   /// A one-line description of the first interior fluid cell whose state is not finite and
-  /// positive, whose specific energy exceeds `SolverSpec::energy_limit`, or whose rate is not
-  /// finite (after `evaluate_rates`); empty if none.
+  /// positive, or whose rate is not finite (after `evaluate_rates`); empty if none.
   std::string find_nonfinite(bool check_rates, const std::vector<Cons>* stage = nullptr) const;
+  /// The same for the first cell (of at least `energy_check_density`) whose specific energy exceeds
+  /// `SolverSpec::energy_limit`; empty if none or no limit.
+  std::string find_runaway() const;
   /// The transport coefficients at one state (set A or B of the spec).
   Transport transport_at(const Primitive& p) const;
 

@@ -387,7 +387,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   // the energy the flow can have (docs/theory.md 5.5): walls at rest, cooling and the plates only
   // remove energy, so in a steady state no cell can hold more energy per mass than the inflow's
   // total enthalpy plus gravity's work across the grid (conduction moves some about: the final
-  // audit flags 1.5 x, the run stops at 100 x as run away)
+  // audit flags 1.5 x, the run stops at 1000 x as run away: the implicit solver's transients reach
+  // 100 x in the wake's thinner cells on the way to a steady state)
   double supply = 0;
   {
     const cs::Eos eos{sp.mass, sp.diameter, sp.restitution, sp.g0};
@@ -398,7 +399,10 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     for (const auto& q : sp.inflow_profile[3]) supply = std::max(supply, enthalpy(q));
     supply += std::abs(sp.gy) * (inlet - sp.y0) + std::abs(sp.gx) * width;
   }
-  sp.energy_limit = 100.0 * supply;
+  sp.energy_limit = 1000.0 * supply;
+  // where there is mass: the near-vacuum wake (below the transport limiter's density) is left out
+  const double energy_density = std::max(sp.vacuum_density, 1e-3 * n_in);
+  sp.energy_check_density = energy_density;
   cs::Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) s.set(i, j, with_tz({n_in, 0.0, -U, T_in}));
@@ -679,7 +683,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         residual = mean > 0 ? dmax / mean : INFINITY;
         residuals += fmt::format("{:.6g},{:.6e},{}\n", s.time() * tau, residual, steps);
         last = now;
-        if (const std::string bad = s.find_nonfinite(false); !bad.empty())  // the run-away guard
+        if (const std::string bad = s.find_runaway(); !bad.empty())  // the run-away guard (time-accurate: at once)
           diverged(last_good, fmt::format("continuum diverged at t = {:.6g} s: {}", s.time() * tau, bad), residuals);
         last_good = s;
         t_check += check_s / tau;
@@ -715,6 +719,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       for (int i = 0; i < sp.nx; ++i) {
         if (s.solid(i, jj)) continue;
         const cs::Cons c = s.cons(i, jj);
+        if (c[0] / sp.mass < energy_density) continue;  // near vacuum: no mass to hold the energy
         if (c[3] > worst * c[0]) {
           worst = c[3] / c[0];
           wx = s.xc(i);
@@ -724,9 +729,10 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     const double ratio = worst / supply;
     j["energy_audit"] = {{"supply_m2s2", supply * vu * vu}, {"max_specific_energy_m2s2", worst * vu * vu},
                          {"max_ratio", ratio}, {"at_sigma", {wx, wy}}, {"created_energy", ratio > 1.5},
-                         {"definition", "largest E/rho of a fluid cell over the inflow's total specific enthalpy plus "
-                                        "gravity's work across the grid; above 1.5 the wall law has created energy "
-                                        "(docs/theory.md 5.5)"}};
+                         {"definition", "largest E/rho of a fluid cell (number density at least the transport limiter's, "
+                                        "continuum.vacuum_fraction of the inlet's) over the inflow's total specific "
+                                        "enthalpy plus gravity's work across the grid; above 1.5 the wall law has created "
+                                        "energy (docs/theory.md 5.5)"}};
   }
   j["inflow"] = {{"volume_fraction", nu_in}, {"speed_ms", U * vu}, {"temperature_m2s2", T_in * vu * vu}};
   for (const auto& [k, v] : inflow_source.items()) j["inflow"][k] = v;

@@ -55,7 +55,9 @@ enum class Method { md, continuum, dsmc };
 json run_stage(const Stage& st, const fs::path& dir, Method method, const PaperOptions& opt) {
   const fs::path key_file = dir / "paper-stage.key";
   const bool same = fs::exists(key_file) && read_text(key_file) == st.key();
-  if (opt.resume && same && fs::exists(dir / "summary.json") && fs::exists(dir / "fields.h5")) {
+  const bool finished = fs::exists(dir / "summary.json") && fs::exists(dir / "fields.h5") &&
+                        json::parse(read_text(dir / "summary.json")).value("state", std::string()) != "diverged";
+  if (opt.resume && same && finished) {  // a stage that diverged is run again, not reused
     fmt::print("[paper]   reusing finished {} ({})\n", st.name, dir.string());
     return json::parse(read_text(dir / "summary.json"));
   }
@@ -141,6 +143,9 @@ std::string cmp_detail(const Cmp& c, bool use_max) {
 
 // the continuum stage's energy audit (docs/theory.md 5.5), as a sentence for a comparison's note
 std::string energy_text(const json& summary) {
+  if (summary.value("state", std::string()) == "diverged")
+    return fmt::format(" This continuum stage diverged ({}); compared is its last finite state.",
+                       summary.value("error", std::string("no error recorded")));
   if (!summary.contains("energy_audit")) return "";
   const json& a = summary["energy_audit"];
   const double r = num(a, "max_ratio");
@@ -300,7 +305,14 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       sets.push_back(fmt::format("wedge.heat_flux_coefficient={}", cw));
     sets.insert(sets.end(), r.extra.begin(), r.extra.end());
     const Stage cst{r.name, (cdir / "paper" / "continuum.toml").string(), sets};
-    summary[r.name] = run_stage(cst, opt.out / r.name, Method::continuum, opt);
+    try {
+      summary[r.name] = run_stage(cst, opt.out / r.name, Method::continuum, opt);
+    } catch (const SimulationError& e) {
+      // a continuum stage that diverges (or runs away) does not end the reproduction: its summary
+      // and last finite state are on disk, and the rows that use it say so
+      fmt::print("[paper]   {} diverged: {}\n", r.name, e.what());
+      summary[r.name] = json::parse(read_text(opt.out / r.name / "summary.json"));
+    }
     runs_json.push_back({{"name", r.name}, {"config", cst.config}, {"set", cst.sets}, {"dir", (opt.out / r.name).string()},
                          {"wall_seconds", summary[r.name].value("wall_seconds", 0.0)}});
   }
@@ -676,6 +688,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         if (cgb.rms.count(n) && cnb.floor.count(n))
           fine_b += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", n == kCompared.front() ? "" : ", ", n, 100 * cgb.rms.at(n),
                                 100 * cnb.floor.at(n));
+      for (const char* st : {"continuum_slip_b", "continuum_slip_b_fine"})
+        if (summary[st].value("state", std::string()) == "diverged")
+          fine_b += fmt::format(" ({} diverged: its last finite state is compared)", st);
     }
     claims.push_back(row("continuum_grid_change", "the continuum is grid-converged (change between the two finest grids "
                          "below the MD noise floor)", "converged (the paper: 'second order accurate', grid not stated)",

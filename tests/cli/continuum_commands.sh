@@ -32,7 +32,7 @@ rc=0
 [ "$rc" -eq 2 ] || { echo "FAIL: a diverging run exited with $rc"; cat "$OUT/err-div.txt"; exit 1; }
 grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
 # a run that stays finite but runs away (a wall law that injects heat: a negative C_w in the
-# C_w n T^{3/2} law feeds on its own temperature) must stop the same way once a cell holds 100 x the
+# C_w n T^{3/2} law feeds on its own temperature) must stop the same way once a cell holds 1000 x the
 # energy per mass the inflow and gravity supply (it reached 1e11 m^2/s^2 and exited 0 before)
 rc=0
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set wedge.heat_flux_coefficient=-5 \
