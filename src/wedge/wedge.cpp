@@ -566,9 +566,12 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       }
     return w > 0 ? sum / w : std::nan("");
   };
-  double max_ux = 0;
+  // the largest |u_x| over bins with enough samples; not measured (null, not 0: issue #18 L5) when
+  // no bin has them (a short window)
+  double max_ux = std::nan("");
   for (std::size_t k = 0; k < ux.size(); ++k)
-    if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples)) max_ux = std::max(max_ux, std::abs(ux[k]));
+    if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples))
+      max_ux = std::isnan(max_ux) ? std::abs(ux[k]) : std::max(max_ux, std::abs(ux[k]));
   const md::EngineStats& st = engine.stats();
   const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -614,6 +617,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["max_horizontal_velocity_ms"] = max_ux;
+  if (std::isnan(max_ux))
+    out["max_horizontal_velocity_not_measured"] = "no bin has 50 particle samples (and 2 % of the samples) in the window";
   // Shock angles away from the tip (rows 20..70 sigma below it), and the ideal-gas (gamma = 5/3)
   // oblique-shock angle at the upstream Mach number measured with the ideal sound speed.
   const double theta = c.half_angle_deg * std::numbers::pi / 180.0;

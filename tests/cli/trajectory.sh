@@ -37,6 +37,7 @@ refused "output.trajectory_interval" -- md "$C" --set output.trajectory_interval
 rm "$OUT/d/trajectory.h5"
 refused "trajectory.h5.*missing" -- md --resume "$OUT/d" --set run.end_time=4
 /usr/bin/python3 - "$OUT" <<'PY'
+import json
 import sys
 import h5py
 import numpy as np
@@ -119,6 +120,10 @@ assert np.isnan(p[~present]).all() and np.isfinite(p[present]).all()
 for k in range(ids.shape[0]):
     row = ids[k][present[k]]
     assert len(np.unique(row)) == len(row) and np.all(np.diff(row) > 0)  # unique, in id order
+# a window too short for any bin to have 50 samples: the largest |u_x| is not measured, so null
+# with the reason, not 0 (issue #18 L5)
+ws = json.load(open(f"{out}/w/summary.json"))
+assert ws["max_horizontal_velocity_ms"] is None and "max_horizontal_velocity_not_measured" in ws, ws["max_horizontal_velocity_ms"]
 lo = w["particles/all/box"].attrs["granshock_origin"]
 hi = lo + w["particles/all/box/edges"][()]
 assert np.all(p[present] >= lo - 1e-9) and np.all(p[present] <= hi + 1e-9)
