@@ -245,6 +245,24 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 
 namespace granshock::app {
 
+namespace {
+// `CMD CONFIG --out DIR` or `CMD --resume DIR` (which continues DIR with DIR/config.effective.toml):
+// checks that exactly one form was given, fills config and out for a resume; true for a resume
+bool resume_or_fresh(const char* cmd, const std::string& resume_dir, std::string& config, std::string& out) {
+  const bool resume = !resume_dir.empty();
+  if (resume && (!config.empty() || !out.empty()))
+    throw ConfigError(fmt::format("{} --resume DIR takes no CONFIG or --out (it continues DIR with "
+                                  "DIR/config.effective.toml)", cmd));
+  if (!resume && (config.empty() || out.empty()))
+    throw ConfigError(fmt::format("{}: a CONFIG and --out DIR are required (or --resume DIR)", cmd));
+  if (resume) {
+    config = (std::filesystem::path(resume_dir) / "config.effective.toml").string();
+    out = resume_dir;
+  }
+  return resume;
+}
+}  // namespace
+
 void add_continuum_command(CLI::App& app, std::function<void()>& run) {
   struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false, force = false; };
   auto o = std::make_shared<Opts>();
@@ -257,15 +275,7 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
-      const bool resume = !o->resume.empty();
-      if (resume && (!o->config.empty() || !o->out.empty()))
-        throw ConfigError("continuum --resume DIR takes no CONFIG or --out (it continues DIR with DIR/config.effective.toml)");
-      if (!resume && (o->config.empty() || o->out.empty()))
-        throw ConfigError("continuum: a CONFIG and --out DIR are required (or --resume DIR)");
-      if (resume) {
-        o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
-        o->out = o->resume;
-      }
+      const bool resume = resume_or_fresh("continuum", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
@@ -312,15 +322,7 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
-      const bool resume = !o->resume.empty();
-      if (resume && (!o->config.empty() || !o->out.empty()))
-        throw ConfigError("dsmc --resume DIR takes no CONFIG or --out (it continues DIR with DIR/config.effective.toml)");
-      if (!resume && (o->config.empty() || o->out.empty()))
-        throw ConfigError("dsmc: a CONFIG and --out DIR are required (or --resume DIR)");
-      if (resume) {
-        o->config = (std::filesystem::path(o->resume) / "config.effective.toml").string();
-        o->out = o->resume;
-      }
+      const bool resume = resume_or_fresh("dsmc", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
         throw ConfigError(fmt::format("{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",

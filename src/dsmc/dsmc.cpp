@@ -221,14 +221,12 @@ void Dsmc::collide_cells(Rng& rng) {
   const std::size_t nc = fluid_.size(), n = r_.size();
   // counting sort of the particles by cell
   start_.assign(nc + 1, 0);
-  std::vector<std::size_t> cell(n);
-  for (std::size_t i = 0; i < n; ++i) ++start_[(cell[i] = cell_of(r_[i])) + 1];
+  cell_.resize(n);  // workspaces kept between steps: no allocation per step
+  for (std::size_t i = 0; i < n; ++i) ++start_[(cell_[i] = static_cast<std::uint32_t>(cell_of(r_[i]))) + 1];
   for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
-  order_.assign(n, 0);
-  {
-    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order_[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  order_.resize(n);
+  fill_.assign(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_[i]]++] = static_cast<std::uint32_t>(i);
   const double sigma = s.diameter, sphere = std::numbers::pi * sigma * sigma * sigma / 6.0;
   double occupied = 0, in_occupied = 0;
   for (std::size_t c = 0; c < nc; ++c) {

@@ -122,7 +122,7 @@ class Dsmc {
   std::vector<char> gone_;
   std::vector<double> fluid_, g_max_, remainder_;
   std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms
-  std::vector<std::uint32_t> start_, order_;
+  std::vector<std::uint32_t> start_, order_, cell_, fill_;  ///< the per-step counting sort by cell
   double mean_per_cell_ = 0;
   DsmcStats stats_;
   PairObserver observer_;

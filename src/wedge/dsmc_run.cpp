@@ -148,25 +148,10 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   spec.cells = {std::max(1, static_cast<int>(std::round(L.x / cell))), std::max(1, static_cast<int>(std::round(L.y / cell))), 1};
   dsmc::Dsmc d(spec, {});
 
-  // the inflow: the MD's sampler, arrivals at `rate` grains per tau (weight grains per particle)
-  const double R = 0.5 * sp.diameter;
-  const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
-  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;
-  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
-  const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
-  const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
-  const double rate = n_in * inflow_flux_speed(U, s) * c.width * c.gap / weight;  // simulated particles per tau
-  const InflowSampler sampler{U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
-
-  fields::Grid2D grid;
-  grid.dx = grid.dy = c.bin;
-  grid.x0 = sp.box_lo.x;
-  grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
-  grid.y0 = sp.box_lo.y;
-  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
-  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
-                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
-  fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
+  // the inflow: the MD's sampler, arrivals at the MD's rate over the weight (simulated particles per tau)
+  const double rate = inflow_rate(c) / weight;
+  const InflowSampler sampler = inflow_sampler(c);
+  fields::Accumulator acc = wedge_accumulator(c);
 
   const double warmup = c.to_tau(c.warmup_time_s), window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
   if (dt_sample < spec.dt * (1 - 1e-9))
@@ -254,27 +239,18 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
 
   // 4. the fields, in the MD's schema
-  const md::Prism2D& wedge = [&]() -> const md::Prism2D& {
-    for (const auto& o : sp.obstacles)
-      if (std::holds_alternative<md::Prism2D>(o)) return std::get<md::Prism2D>(o);
-    throw ConfigError("dsmc: the config has no wedge");
-  }();
-  fields::FinalizeParams fp;
-  fp.gap = c.gap;
-  fp.restitution = sp.pair_law.e;
-  fp.velocity_unit = vu;
-  fp.sigma_m = c.units.sigma_m;
+  fields::FinalizeParams fp = wedge_finalize_params(c);
   fp.weight = weight;
-  fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * tau * tau);
-  fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
   fields::write_fields((out / "fields.h5").string(), fset, c.effective_toml,
                        fmt::format("granshock {} ({}) dsmc wedge, seed {}", kVersion, kGitDescribe, c.seed),
                        dv.samples * c.sample_interval_s, dv.samples,
-                       fields::WriteExtras{{{"method", "dsmc"}}, &acc, &fp,
-                                           {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
-                                            {"wedge_apex_x_sigma", c.apex_x}, {"dsmc_weight", weight}}});
+                       [&] {
+                         fields::WriteExtras ex{{{"method", "dsmc"}}, &acc, &fp, wedge_geometry_attrs(c)};
+                         ex.numbers.push_back({"dsmc_weight", weight});
+                         return ex;
+                       }());
 
   // the resolution check: where does the mass sit in cells coarser than its mean free path, or
   // in steps longer than half its collision time?

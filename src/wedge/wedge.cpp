@@ -291,6 +291,55 @@ bool flow_settled(double n, double last_count, double out_rate, double last_out_
          std::abs(out_rate - last_out_rate) <= 3 * tol * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
 }
 
+const md::Prism2D& wedge_prism(const md::SystemSpec& sp) {
+  return std::get<md::Prism2D>(sp.obstacles[wedge_obstacle_index(sp)]);
+}
+
+InflowSampler inflow_sampler(const WedgeConfig& c) {
+  const double vu = c.vel(), R = 0.5 * c.spec.diameter;
+  const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
+  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;  // per unit mass, in sigma/tau
+  const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
+  const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
+  return {U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
+}
+
+double inflow_rate(const WedgeConfig& c) {
+  const double vu = c.vel();
+  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
+  return n_in * inflow_flux_speed(c.inflow_speed_ms / vu, std::sqrt(c.inflow_temperature_m2s2) / vu) * c.width * c.gap;
+}
+
+fields::Accumulator wedge_accumulator(const WedgeConfig& c) {
+  const md::SystemSpec& sp = c.spec;
+  fields::Grid2D grid;
+  grid.dx = grid.dy = c.bin;
+  grid.x0 = sp.box_lo.x;
+  grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
+  grid.y0 = sp.box_lo.y;
+  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
+  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
+                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
+  return fields::Accumulator(grid, c.blocks, kernel, c.kernel_width);
+}
+
+fields::FinalizeParams wedge_finalize_params(const WedgeConfig& c) {
+  fields::FinalizeParams fp;
+  fp.gap = c.gap;
+  fp.restitution = c.spec.pair_law.e;
+  fp.velocity_unit = c.vel();
+  fp.sigma_m = c.units.sigma_m;
+  fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * c.tau() * c.tau());
+  const md::Prism2D wedge = wedge_prism(c.spec);
+  fp.solid = [wedge](double x, double y) { return wedge.signed_distance(x, y) < 0; };
+  return fp;
+}
+
+std::vector<std::pair<std::string, double>> wedge_geometry_attrs(const WedgeConfig& c) {
+  return {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
+          {"wedge_apex_x_sigma", c.apex_x}};
+}
+
 nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
   const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
   const double cs_in = std::sqrt(T3) * fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
@@ -311,25 +360,10 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                         c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
   write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
   const md::SystemSpec& sp = c.spec;
-  const double R = 0.5;
   const double vu = c.vel();
-  const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
-  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;  // per unit mass, in sigma/tau
-  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
-  const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
-  const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
-  const double rate = n_in * inflow_flux_speed(U, s) * c.width * c.gap;  // particles per tau
-  const InflowSampler sampler{U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
-
-  fields::Grid2D grid;
-  grid.dx = grid.dy = c.bin;
-  grid.x0 = sp.box_lo.x;
-  grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
-  grid.y0 = sp.box_lo.y;
-  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
-  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
-                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
-  fields::Accumulator acc(grid, c.blocks, kernel, c.kernel_width);
+  const double rate = inflow_rate(c);  // particles per tau
+  const InflowSampler sampler = inflow_sampler(c);
+  fields::Accumulator acc = wedge_accumulator(c);
   // the wedge's faces: vertices tip, lower left, lower right (md::make_wedge)
   const auto wedge_slot = static_cast<std::int32_t>(wedge_obstacle_index(sp));
   const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles[wedge_slot]);
@@ -492,21 +526,13 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
   const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0, inflow_rejected = d.inflow_rejected;
 
-  fields::FinalizeParams fp;
-  fp.gap = c.gap;
-  fp.restitution = sp.pair_law.e;
-  fp.velocity_unit = vu;
-  fp.sigma_m = c.units.sigma_m;
-  fp.pressure_unit = c.units.mass_kg / (c.units.sigma_m * c.tau() * c.tau());
-  fp.solid = [&](double x, double y) { return wedge.signed_distance(x, y) < 0; };
+  const fields::FinalizeParams fp = wedge_finalize_params(c);
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
   fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
                        fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
                        samples * c.sample_interval_s, samples,
-                       fields::WriteExtras{{}, &acc, &fp,
-                                           {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
-                                            {"wedge_apex_x_sigma", c.apex_x}}});
+                       fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
 
   // Final particle snapshot (the Fig. 1 analogue draws it).
   {

@@ -14,8 +14,10 @@
 
 #include "core/config.hpp"
 #include "core/rng.hpp"
+#include "fields/accumulator.hpp"
 #include "md/config.hpp"
 #include "md/engine.hpp"
+#include "md/prism.hpp"
 
 namespace granshock::wedge {
 
@@ -76,6 +78,18 @@ nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 bool flow_settled(double n, double last_count, double out_rate, double last_out_rate, double check_dt, double tol);
 /// The interval of those checks [tau]: one transit of the cell at the inflow speed (or free fall), at least 1 tau.
 double steady_check_interval(const WedgeConfig& c);
+/// The wedge's prism in the system (the obstacle named "wedge").
+const md::Prism2D& wedge_prism(const md::SystemSpec& sp);
+/// The inflow of a wedge config, shared by the MD and DSMC drivers: the sampler at the inlet plane
+/// and the arrival rate [grains per tau].
+InflowSampler inflow_sampler(const WedgeConfig& c);
+double inflow_rate(const WedgeConfig& c);
+/// The fields accumulator of a wedge config (`sample.bin`, `blocks`, `kernel`) over the cell below the inlet.
+fields::Accumulator wedge_accumulator(const WedgeConfig& c);
+/// What finalizes a wedge run's sums into fields (cell depth, e, units, the wedge as the solid).
+fields::FinalizeParams wedge_finalize_params(const WedgeConfig& c);
+/// The wedge geometry as fields.h5's numeric root attributes.
+std::vector<std::pair<std::string, double>> wedge_geometry_attrs(const WedgeConfig& c);
 /// The injected state as summary.json reports it (the dense sound speed and Mach number).
 nlohmann::ordered_json inflow_summary(const WedgeConfig& c);
 
