@@ -15,6 +15,7 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   radius_ = 0.5 * spec_.diameter;
   inertia_ = spec_.inertia_factor * spec_.mass * radius_ * radius_;
   sigma2_ = spec_.diameter * spec_.diameter;
+  gravity_ = spec_.gravity.x != 0.0 || spec_.gravity.y != 0.0 || spec_.gravity.z != 0.0;
   L_ = spec_.box_hi - spec_.box_lo;
   const char* axis = "xyz";
   double total_cells = 1.0;
@@ -294,21 +295,24 @@ void Engine::advance(std::int32_t s, double t) {
   b.t = t;
 }
 
+// The inner loop of every prediction: the earliest contact of s with any particle of one cell
+// (its images shifted by `shift`). Partners are brought to the current time on the fly; with
+// kGravity = false (g = 0, the box workloads) the drift terms are left out, which is exact.
+template <bool kGravity>
 void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi,
-                       PairCache& best) {
+                       PairCache& best) const {
   const Vec3& g = spec_.gravity;
   for (std::int32_t j = head_[cell]; j >= 0; j = body_[j].next) {
     if (j == s) continue;
     const Body& bj = body_[j];
     const double dt = time_ - bj.t;
-    const Vec3 vj = bj.v + dt * g;
-    const Vec3 rj = bj.r + dt * bj.v + (0.5 * dt * dt) * g;
-    const Vec3 dr = bi.r - rj - shift;
-    const Vec3 dv = bi.v - vj;
-    const double b = dot(dr, dv);
-    if (b >= 0.0) continue;
-    const double t = time_ + downward_root(norm2(dr) - sigma2_, 2.0 * b, 2.0 * norm2(dv));
-    if (t < best.t) best = {t, j, body_[j].counter};
+    Vec3 vj = bj.v, rj = bj.r + dt * bj.v;
+    if constexpr (kGravity) {
+      vj += dt * g;
+      rj += (0.5 * dt * dt) * g;
+    }
+    const double t = time_ + pair_time(bi.r - rj - shift, bi.v - vj, spec_.diameter);
+    if (t < best.t) best = {t, j, bj.counter};
   }
 }
 
@@ -344,7 +348,9 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
     for (int b = 0; b < cnt[1]; ++b)
       for (int c = 0; c < cnt[0]; ++c) {
         const std::int32_t cell = (idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c];
-        scan_cell(s, cell, Vec3{sh[0][c], sh[1][b], sh[2][a]}, bi, best);
+        const Vec3 shift{sh[0][c], sh[1][b], sh[2][a]};
+        if (gravity_) scan_cell<true>(s, cell, shift, bi, best);
+        else scan_cell<false>(s, cell, shift, bi, best);
       }
 }
 
@@ -715,21 +721,68 @@ double Engine::max_overlap() const {
   return worst / spec_.diameter;
 }
 
+// O(N): the particles are counting-sorted by their cell (each lies in its cell at the current
+// time: crossings are events) into contiguous arrays of positions at the current time; then every
+// occupied cell is checked against itself and its 13 forward neighbours (a half shell: each pair
+// once; where a periodic dimension has fewer than 3 cells a pair may be seen twice, harmless for
+// a maximum). A distance is square-rooted only for a pair closer than the worst so far.
 void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, std::int32_t& wo) const {
-  for (std::size_t s = 0; s < body_.size(); ++s) {
-    if (!active_[s]) continue;
-    const auto i = static_cast<std::int32_t>(s);
-    const Vec3 ri = position_at(i, time_);
-    for (std::size_t k = 0; k < spec_.obstacles.size(); ++k) {
-      const double gap = std::visit([&](const auto& w) { return w.gap(ri, radius_, time_); }, spec_.obstacles[k]);
-      if (-gap > worst) worst = -gap, wi = i, wj = -1, wo = static_cast<std::int32_t>(k);
+  const std::size_t ncells = head_.size();
+  std::vector<std::int32_t> start(ncells + 1, 0), slot(active_count_);
+  std::vector<Vec3> r(active_count_);
+  for (std::size_t s = 0; s < body_.size(); ++s)
+    if (active_[s]) ++start[cell_[s] + 1];
+  for (std::size_t c = 0; c < ncells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t s = 0; s < body_.size(); ++s) {
+      if (!active_[s]) continue;
+      const auto i = static_cast<std::int32_t>(s);
+      const std::int32_t k = fill[cell_[s]]++;
+      slot[k] = i;
+      r[k] = position_at(i, time_);
+      for (std::size_t o = 0; o < spec_.obstacles.size(); ++o) {
+        const double gap = std::visit([&](const auto& w) { return w.gap(r[k], radius_, time_); }, spec_.obstacles[o]);
+        if (-gap > worst) worst = -gap, wi = i, wj = -1, wo = static_cast<std::int32_t>(o);
+      }
     }
-    for_each_near(cidx_[s], [&](std::int32_t j) {
-      if (j <= i) return;
-      const double d = spec_.diameter - norm(min_image(ri - position_at(j, time_)));
-      if (d > worst) worst = d, wi = i, wj = j, wo = -1;
-    });
   }
+  // a pair can be worse only if closer than diameter - worst; the margin keeps this filter
+  // conservative, and the comparison of d with worst decides
+  const double limit = spec_.diameter - worst;
+  double limit2 = limit > 0.0 ? limit * limit * (1.0 + 1e-9) : -1.0;
+  auto check = [&](std::int32_t a, std::int32_t b) {
+    const double d2 = norm2(min_image(r[a] - r[b]));
+    if (!(d2 < limit2)) return;
+    const double d = spec_.diameter - std::sqrt(d2);
+    if (d > worst) worst = d, wi = slot[a], wj = slot[b], wo = -1, limit2 = d2 * (1.0 + 1e-9);
+  };
+  static constexpr int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                       {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                       {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+  for (int cz = 0; cz < ncell_[2]; ++cz)
+    for (int cy = 0; cy < ncell_[1]; ++cy)
+      for (int cx = 0; cx < ncell_[0]; ++cx) {
+        const std::int32_t c = (cz * ncell_[1] + cy) * ncell_[0] + cx;
+        const std::int32_t b0 = start[c], b1 = start[c + 1];
+        if (b0 == b1) continue;
+        for (std::int32_t a = b0; a < b1; ++a)
+          for (std::int32_t b = a + 1; b < b1; ++b) check(a, b);
+        for (const auto& d : kHalf) {
+          int n[3] = {cx + d[0], cy + d[1], cz + d[2]};
+          bool ok = true;
+          for (int k = 0; k < 3; ++k) {
+            if (n[k] >= 0 && n[k] < ncell_[k]) continue;
+            if (!spec_.periodic[k]) ok = false;
+            else n[k] = (n[k] + ncell_[k]) % ncell_[k];
+          }
+          if (!ok) continue;
+          const std::int32_t c2 = (n[2] * ncell_[1] + n[1]) * ncell_[0] + n[0];
+          if (c2 == c) continue;  // a dimension of one cell: the pairs within c are done above
+          for (std::int32_t a = b0; a < b1; ++a)
+            for (std::int32_t b = start[c2]; b < start[c2 + 1]; ++b) check(a, b);
+        }
+      }
 }
 
 std::string Engine::describe_max_overlap() const {

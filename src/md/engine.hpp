@@ -205,7 +205,8 @@ class Engine {
   void advance(std::int32_t s, double t);
   void predict_full(std::int32_t s);
   void predict_after_crossing(std::int32_t s, int dim, int dir);
-  void scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi, PairCache& best);
+  template <bool kGravity>
+  void scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi, PairCache& best) const;
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
   void finish_prediction(std::int32_t s, const PairCache& best);
   void schedule(std::int32_t s, const Event& ev);
@@ -222,6 +223,7 @@ class Engine {
 
   SystemSpec spec_;
   double time_ = 0.0, radius_, inertia_, sigma2_;
+  bool gravity_ = false;  // g != 0: flights are parabolas (scan_cell's drift terms)
   Vec3 L_;
   std::array<int, 3> ncell_{};
   Vec3 cell_size_;

@@ -4,6 +4,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "core/rng.hpp"
 #include "md/engine.hpp"
 #include "md/init.hpp"
 
@@ -156,4 +159,70 @@ TEST(Conservation, OverlapAuditNamesThePair) {
   ps[1].r = {7.0, 5.0, 5.0};
   Engine apart(sp, ps);
   EXPECT_EQ(apart.describe_max_overlap(), "");
+}
+
+// The audit's cell-sorted half-shell search against all pairs (minimum image): random overlapping
+// positions in boxes whose periodic dimensions have 1, 2, 3 and many cells (where the half shell
+// wraps onto itself), with and without a wall; the largest overlap must be the same number.
+TEST(Conservation, OverlapAuditEqualsAllPairs) {
+  struct Case {
+    Vec3 box;
+    std::array<bool, 3> periodic;
+    std::array<int, 3> cells;
+  };
+  const Case cases[] = {{{7.0, 6.0, 9.0}, {true, true, true}, {0, 0, 0}},
+                        {{7.0, 2.5, 3.2}, {true, true, true}, {0, 0, 0}},   // 2 and 3 cells
+                        {{7.0, 6.0, 9.0}, {true, true, true}, {1, 1, 1}},   // one cell: all pairs
+                        {{7.0, 6.0, 1.6}, {true, true, false}, {0, 0, 0}}}; // a thin bounded gap
+  std::uint64_t seed = 11;
+  for (const auto& c : cases) {
+    SystemSpec sp;
+    sp.box_hi = c.box;
+    sp.periodic = c.periodic;
+    sp.cells = c.cells;
+    Rng rng(RngPurpose::initial_positions, seed++);
+    std::vector<ParticleState> ps(120);
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+      for (int d = 0; d < 3; ++d) {
+        const double lo = c.periodic[d] ? 0.0 : 0.5, hi = c.periodic[d] ? c.box[d] : c.box[d] - 0.5;
+        ps[k].r[d] = lo + (hi - lo) * rng.uniform();
+      }
+      ps[k].id = k;
+    }
+    if (!c.periodic[2]) sp.obstacles = {PlaneWall{"floor", {0, 0, 1}, 0.0, {}, {}}};
+    Engine e(sp, ps);
+    double worst = 0.0;
+    for (std::size_t a = 0; a < ps.size(); ++a) {
+      for (std::size_t b = a + 1; b < ps.size(); ++b) {
+        Vec3 d = ps[a].r - ps[b].r;
+        for (int k = 0; k < 3; ++k)
+          if (c.periodic[k]) d[k] -= c.box[k] * std::round(d[k] / c.box[k]);
+        worst = std::max(worst, 1.0 - std::sqrt(norm2(d)));
+      }
+      if (!c.periodic[2]) worst = std::max(worst, 0.5 - ps[a].r.z);
+    }
+    EXPECT_GT(worst, 0.1);  // the random start does overlap
+    EXPECT_NEAR(e.max_overlap(), worst, 1e-12) << "box " << c.box.x << " x " << c.box.y << " x " << c.box.z;
+    // one overlapping pair (0.1 sigma) in every direction and across every periodic face: a
+    // neighbour cell the search missed would show as 0
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<ParticleState> two(2);
+      const double ct = 2.0 * rng.uniform() - 1.0, ph = 2.0 * M_PI * rng.uniform();
+      const Vec3 u{std::sqrt(1 - ct * ct) * std::cos(ph), std::sqrt(1 - ct * ct) * std::sin(ph), ct};
+      bool inside = true;
+      for (int d = 0; d < 3; ++d) {
+        const double lo = c.periodic[d] ? 0.0 : 0.5, hi = c.periodic[d] ? c.box[d] : c.box[d] - 0.5;
+        two[0].r[d] = lo + (hi - lo) * rng.uniform();
+        two[1].r[d] = two[0].r[d] + 0.9 * u[d];
+        if (c.periodic[d]) two[1].r[d] -= c.box[d] * std::floor(two[1].r[d] / c.box[d]);
+        else inside = inside && two[1].r[d] >= lo && two[1].r[d] <= hi;
+      }
+      if (!inside) continue;
+      two[1].id = 1;
+      Engine pair(sp, two);
+      ASSERT_NEAR(pair.max_overlap(), 0.1, 1e-12) << "trial " << trial << ": (" << two[0].r.x << ", " << two[0].r.y
+                                                  << ", " << two[0].r.z << ") and direction (" << u.x << ", " << u.y
+                                                  << ", " << u.z << ")";
+    }
+  }
 }

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Engine throughput on the side-by-side workloads of bench/RESULTS.md (a benchmark, not a test):
+# elastic smooth spheres in a periodic box from an fcc start, 5 collisions per particle of
+# equilibration, then TIMED collisions per particle, a thermo row (energy and overlap audit)
+# every 1 tau, one core (taskset). Prints, per workload and binary, the median over REPS runs of
+# the pair collisions per second of the event loop (summary.json: collisions_total /
+# loop_seconds, the equilibration included), and the peak RSS per particle (/usr/bin/time); with
+# several binaries, runs are interleaved and the ratio to the first binary is printed.
+#   bash bench/md_workloads.sh [REPS] BINARY [BINARY ...]
+#   WORKLOADS="10976:0.2" bash bench/md_workloads.sh 5 build/granshock /tmp/old/granshock
+set -euo pipefail
+REPS=${1:-5}; shift
+BINS=("$@")
+[ ${#BINS[@]} -gt 0 ] || BINS=(build/granshock)
+OUT=${OUT:-/tmp/gs-md-workloads}
+WORKLOADS=${WORKLOADS:-"10976:0.2:100 10976:0.05:100 97556:0.2:50"}
+CPU=${CPU:-0}
+mkdir -p "$OUT"
+here=$(cd "$(dirname "$0")/.." && pwd)
+declare -A rates rss
+for r in $(seq 1 "$REPS"); do
+  for w in $WORKLOADS; do
+    IFS=: read -r n phi timed <<< "$w"
+    for b in "${!BINS[@]}"; do
+      d="$OUT/$n-$phi-$b"
+      /usr/bin/time -f "%M" -o "$d.rss" taskset -c "$CPU" "${BINS[$b]}" md "$here/configs/box.toml" \
+        --set particles.count="$n" --set particles.packing_fraction="$phi" \
+        --set run.equilibration_collisions_per_particle=5 \
+        --set run.collisions_per_particle="$((timed + 5))" --set run.thermo_interval=1 \
+        --quiet --force --out "$d" > /dev/null
+      rate=$(/usr/bin/python3 - "$d/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+print(s["collisions_total"] / s["loop_seconds"])
+PY
+)
+      rates[$w,$b]+="$rate "
+      rss[$w,$b]+="$(( $(cat "$d.rss") * 1024 / n )) "
+    done
+  done
+done
+for w in $WORKLOADS; do
+  for b in "${!BINS[@]}"; do
+    /usr/bin/python3 - "$w" "${BINS[$b]}" "${rates[$w,$b]}" "${rss[$w,$b]}" "${rates[$w,0]}" <<'PY'
+import statistics, sys
+w, binary, rates, rss, base = sys.argv[1:6]
+rates = [float(x) for x in rates.split()]; rss = [float(x) for x in rss.split()]
+base = [float(x) for x in base.split()]
+n, phi, _ = w.split(":")
+m = statistics.median(rates)
+print(f"N = {n:>6}, phi = {phi:>4}  {binary:40s} {m/1e3:7.0f} k collisions/s "
+      f"(runs {', '.join(f'{x/1e3:.0f}' for x in rates)})  peak RSS {statistics.median(rss):5.0f} B/particle"
+      f"  ratio to first {m / statistics.median(base):.3f}")
+PY
+  done
+done
