@@ -562,8 +562,9 @@ void Engine::run_until(double t_end) {
   stop_requested_ = false;
   while (!stop_requested_) {
     const std::int32_t slot = queue_.top();
-    const double t = queue_.top_key();
+    const double t = queue_.key(slot);
     if (!(t <= t_end)) break;  // also ends when nothing is scheduled (t = inf)
+    queue_.note_pop(t);
     if (slot < kSys) {  // 1. system event: sampling, checkpoint, audit, action
       time_ = t;
       System& sys = systems_[slot];
@@ -751,12 +752,31 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
   // conservative, and the comparison of d with worst decides
   const double limit = spec_.diameter - worst;
   double limit2 = limit > 0.0 ? limit * limit * (1.0 + 1e-9) : -1.0;
+  const Vec3 period{spec_.periodic[0] ? L_.x : 0.0, spec_.periodic[1] ? L_.y : 0.0, spec_.periodic[2] ? L_.z : 0.0};
+  auto image = [&](double d, double p) {  // min_image's rule along one dimension (p = 0: bounded)
+    if (d > 0.5 * p) return d - p;
+    if (d < -0.5 * p) return d + p;
+    return d;
+  };
   auto check = [&](std::int32_t a, std::int32_t b) {
-    const double d2 = norm2(min_image(r[a] - r[b]));
+    const double dx = image(r[a].x - r[b].x, period.x), dy = image(r[a].y - r[b].y, period.y),
+                 dz = image(r[a].z - r[b].z, period.z);
+    const double d2 = dx * dx + dy * dy + dz * dz;
     if (!(d2 < limit2)) return;
     const double d = spec_.diameter - std::sqrt(d2);
     if (d > worst) worst = d, wi = slot[a], wj = slot[b], wo = -1, limit2 = d2 * (1.0 + 1e-9);
   };
+  // per dimension and cell, the index of the cell at offsets -1, 0, +1 (-1 beyond a wall)
+  std::array<std::vector<int>, 3> nb;
+  for (int k = 0; k < 3; ++k) {
+    nb[k].resize(3 * static_cast<std::size_t>(ncell_[k]));
+    for (int c = 0; c < ncell_[k]; ++c)
+      for (int d = -1; d <= 1; ++d) {
+        int n = c + d;
+        if (n < 0 || n >= ncell_[k]) n = spec_.periodic[k] ? (n + ncell_[k]) % ncell_[k] : -1;
+        nb[k][3 * c + d + 1] = n;
+      }
+  }
   static constexpr int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
                                        {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
                                        {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
@@ -769,15 +789,9 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
         for (std::int32_t a = b0; a < b1; ++a)
           for (std::int32_t b = a + 1; b < b1; ++b) check(a, b);
         for (const auto& d : kHalf) {
-          int n[3] = {cx + d[0], cy + d[1], cz + d[2]};
-          bool ok = true;
-          for (int k = 0; k < 3; ++k) {
-            if (n[k] >= 0 && n[k] < ncell_[k]) continue;
-            if (!spec_.periodic[k]) ok = false;
-            else n[k] = (n[k] + ncell_[k]) % ncell_[k];
-          }
-          if (!ok) continue;
-          const std::int32_t c2 = (n[2] * ncell_[1] + n[1]) * ncell_[0] + n[0];
+          const int x = nb[0][3 * cx + d[0] + 1], y = nb[1][3 * cy + d[1] + 1], z = nb[2][3 * cz + d[2] + 1];
+          if (x < 0 || y < 0 || z < 0) continue;
+          const std::int32_t c2 = (z * ncell_[1] + y) * ncell_[0] + x;
           if (c2 == c) continue;  // a dimension of one cell: the pairs within c are done above
           for (std::int32_t a = b0; a < b1; ++a)
             for (std::int32_t b = start[c2]; b < start[c2 + 1]; ++b) check(a, b);

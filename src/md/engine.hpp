@@ -256,7 +256,7 @@ class Engine {
 
   std::vector<System> systems_;
   std::vector<CollisionObserver> observers_;
-  IndexedHeap queue_;  // slots [0, capacity) particles, then one per system event
+  CalendarQueue queue_;  // slots [0, kSys) system events, then one per particle
   std::size_t nsys_slots_ = 0;
   EngineStats stats_;
 };

@@ -6,6 +6,7 @@
 /// Invariant (both classes): `top()` is the slot with the smallest (key, slot) pair among slots
 /// whose key was set; keys may be +inf ("no event").
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -75,6 +76,223 @@ class IndexedHeap {
   std::vector<double> key_;
   std::vector<std::int32_t> pos_;
   std::vector<std::int32_t> heap_;
+};
+
+/// A calendar queue (R. Brown, Commun. ACM 31, 1220 (1988); the layout of Smallenburg's EDMD,
+/// arXiv:2201.01161): time is cut into buckets of width w; the events of the current bucket sit
+/// in a small indexed binary heap ordered by (key, slot), those of the next B - 1 buckets in
+/// unsorted intrusive lists of a ring, later ones in an overflow list swept once per B buckets.
+/// An update is O(1) unless it lands in the current bucket; `top()` is the same (key, slot)
+/// minimum as IndexedHeap's, so the order of events, ties included, does not depend on the
+/// structure. The width adapts to the event rate: it is set to kPerBucket mean spacings of the
+/// last kWindow pops whenever that estimate is off by more than 2x (a rebuild, O(slots)); until
+/// the first estimate every event is in the current bucket (a plain heap).
+class CalendarQueue {
+ public:
+  void resize(std::size_t slots) {
+    key_.resize(slots, kInf);
+    where_.resize(slots, kNowhere);
+    link_.resize(slots, -1);
+    prev_.resize(slots, -1);
+    heap_.reserve(slots);
+    hpos_.resize(slots, -1);
+    if (ring_.empty()) ring_.assign(kMinRing, -1);
+  }
+  std::size_t size() const { return key_.size(); }
+  double key(std::int32_t s) const { return key_[s]; }
+  std::size_t memory_bytes() const {
+    return key_.capacity() * sizeof(double) +
+           (where_.capacity() + link_.capacity() + prev_.capacity() + hpos_.capacity() + heap_.capacity() +
+            ring_.capacity()) * sizeof(std::int32_t);
+  }
+  /// The slot with the smallest (key, slot); a slot with key +inf when nothing is scheduled.
+  std::int32_t top() {
+    while (heap_.empty()) {
+      if (!advance()) return 0;  // nothing scheduled: every key is +inf
+    }
+    return heap_[0];
+  }
+  double top_key() { return key_[top()]; }
+  /// How often the buckets were rebuilt, and the bucket width (+inf before the first estimate).
+  std::uint64_t rebuilds() const { return rebuilds_; }
+  double width() const { return width_; }
+  void update(std::int32_t s, double k) {
+    if (where_[s] != kNowhere) unlink(s);
+    key_[s] = k;
+    place(s);
+  }
+  /// Called by the owner with each popped event's time: the width estimate (deterministic: a
+  /// function of the event times only).
+  void note_pop(double t) {
+    if (window_count_ == 0) window_start_ = t;
+    if (++window_count_ < kWindow) return;
+    const double span = t - window_start_;
+    window_count_ = 0;
+    if (!(span > 0.0) || !std::isfinite(span)) return;
+    const double w = kPerBucket * span / kWindow;
+    if (std::isinf(width_) || w > 2.0 * width_ || w < 0.5 * width_) rebuild(w);
+  }
+
+ private:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr std::int32_t kNowhere = -1, kHeap = -2, kOverflow = -3;  // else: ring index
+  static constexpr std::size_t kMinRing = 256;
+  static constexpr int kWindow = 4096;
+  static constexpr double kPerBucket = 16.0;
+
+  /// Bucket number of key k relative to the origin (monotone in k); huge for far keys.
+  double bucket(double k) const { return std::isinf(width_) ? 0.0 : std::floor((k - t0_) * inv_width_); }
+  void place(std::int32_t s) {
+    const double k = key_[s];
+    if (k == kInf) {
+      where_[s] = kNowhere;
+      return;
+    }
+    const double b = bucket(k);
+    if (!(b > cur_)) {
+      heap_push(s);
+    } else if (b < cur_ + static_cast<double>(ring_.size())) {
+      list_push(s, static_cast<std::int32_t>(static_cast<std::int64_t>(b) % static_cast<std::int64_t>(ring_.size())));
+      ++in_ring_;
+    } else {
+      list_push(s, kOverflow);
+    }
+  }
+  void unlink(std::int32_t s) {
+    const std::int32_t w = where_[s];
+    if (w == kHeap) heap_erase(s);
+    else {
+      if (w >= 0) --in_ring_;
+      const std::int32_t n = link_[s], p = prev_[s];
+      if (p >= 0) link_[p] = n;
+      else (w == kOverflow ? overflow_ : ring_[w]) = n;
+      if (n >= 0) prev_[n] = p;
+    }
+    where_[s] = kNowhere;
+  }
+  void list_push(std::int32_t s, std::int32_t w) {
+    std::int32_t& head = (w == kOverflow) ? overflow_ : ring_[w];
+    where_[s] = w;
+    prev_[s] = -1;
+    link_[s] = head;
+    if (head >= 0) prev_[head] = s;
+    head = s;
+  }
+  /// Moves to the next bucket (sweeping the overflow once per ring turn) and loads it into the
+  /// heap; when the ring is empty it restarts at the overflow's earliest key. False if empty.
+  bool advance() {
+    if (in_ring_ == 0) {
+      if (overflow_ < 0) return false;
+      double m = kInf;
+      for (std::int32_t s = overflow_; s >= 0; s = link_[s]) m = std::min(m, key_[s]);
+      rebuild_from(m);
+      return true;
+    }
+    cur_ += 1.0;
+    if (cur_ >= next_sweep_) {
+      next_sweep_ += static_cast<double>(ring_.size());
+      std::int32_t s = overflow_;
+      overflow_ = -1;
+      while (s >= 0) {
+        const std::int32_t n = link_[s];
+        place(s);
+        s = n;
+      }
+    }
+    const auto r = static_cast<std::int32_t>(static_cast<std::int64_t>(cur_) % static_cast<std::int64_t>(ring_.size()));
+    std::int32_t s = ring_[r];
+    ring_[r] = -1;
+    while (s >= 0) {
+      const std::int32_t n = link_[s];
+      --in_ring_;
+      heap_push(s);
+      s = n;
+    }
+    return true;
+  }
+  void rebuild(double w) {
+    ++rebuilds_;
+    width_ = w;
+    inv_width_ = 1.0 / w;
+    std::size_t ring = kMinRing;
+    while (ring < key_.size()) ring *= 2;
+    ring_.assign(ring, -1);
+    double m = kInf;
+    for (double k : key_) m = std::min(m, k);
+    rebuild_from(m);
+  }
+  void rebuild_from(double origin) {
+    t0_ = std::isfinite(origin) ? origin : 0.0;
+    cur_ = 0.0;
+    next_sweep_ = static_cast<double>(ring_.size());
+    heap_.clear();
+    std::fill(ring_.begin(), ring_.end(), -1);
+    overflow_ = -1;
+    in_ring_ = 0;
+    for (std::size_t s = 0; s < key_.size(); ++s) {
+      where_[s] = kNowhere;
+      hpos_[s] = -1;
+    }
+    for (std::size_t s = 0; s < key_.size(); ++s) place(static_cast<std::int32_t>(s));
+  }
+
+  // the current bucket's indexed binary heap, ordered by (key, slot)
+  bool less(std::int32_t a, std::int32_t b) const { return key_[a] < key_[b] || (key_[a] == key_[b] && a < b); }
+  void heap_push(std::int32_t s) {
+    where_[s] = kHeap;
+    heap_.push_back(s);
+    sift_up(static_cast<std::int32_t>(heap_.size() - 1));
+  }
+  void heap_erase(std::int32_t s) {
+    const std::int32_t i = hpos_[s];
+    const std::int32_t last = heap_.back();
+    heap_.pop_back();
+    hpos_[s] = -1;
+    if (last == s) return;
+    heap_[i] = last;
+    hpos_[last] = i;
+    sift_up(i);
+    sift_down(hpos_[last]);
+  }
+  void sift_up(std::int32_t i) {
+    const std::int32_t s = heap_[i];
+    while (i > 0) {
+      const std::int32_t p = (i - 1) >> 1;
+      if (!less(s, heap_[p])) break;
+      heap_[i] = heap_[p];
+      hpos_[heap_[i]] = i;
+      i = p;
+    }
+    heap_[i] = s;
+    hpos_[s] = i;
+  }
+  void sift_down(std::int32_t i) {
+    const auto n = static_cast<std::int32_t>(heap_.size());
+    const std::int32_t s = heap_[i];
+    while (true) {
+      std::int32_t c = 2 * i + 1;
+      if (c >= n) break;
+      if (c + 1 < n && less(heap_[c + 1], heap_[c])) ++c;
+      if (!less(heap_[c], s)) break;
+      heap_[i] = heap_[c];
+      hpos_[heap_[i]] = i;
+      i = c;
+    }
+    heap_[i] = s;
+    hpos_[s] = i;
+  }
+
+  std::vector<double> key_;
+  std::vector<std::int32_t> where_;  // kNowhere, kHeap, kOverflow or a ring index
+  std::vector<std::int32_t> link_, prev_;  // intrusive lists (ring buckets, overflow)
+  std::vector<std::int32_t> hpos_, heap_;
+  std::vector<std::int32_t> ring_;
+  std::int32_t overflow_ = -1;
+  std::size_t in_ring_ = 0;
+  double width_ = kInf, inv_width_ = 0.0, t0_ = 0.0, cur_ = 0.0, next_sweep_ = kInf;
+  double window_start_ = 0.0;
+  int window_count_ = 0;
+  std::uint64_t rebuilds_ = 0;
 };
 
 /// Trivially correct reference: a linear scan for the minimum. For tests only.
