@@ -49,6 +49,20 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   }
   for (int k = 0; k < 3; ++k) cell_size_[k] = L_[k] / ncell_[k];
   head_.assign(static_cast<std::size_t>(ncell_[0]) * ncell_[1] * ncell_[2], -1);
+  // neighbour cells of an interior cell as index offsets, z outermost and x innermost as in
+  // scan_neighbourhood's general loop: all 27 (9 in a thin cell of one bounded layer), and those
+  // of the slab beyond each face
+  for (int k = 0; k < 3; ++k) flat_[k] = ncell_[k] == 1 && !spec_.periodic[k];
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((flat_[0] && dx) || (flat_[1] && dy) || (flat_[2] && dz)) continue;  // one bounded layer
+        const std::int32_t o = (dz * ncell_[1] + dy) * ncell_[0] + dx;
+        offsets_all_.push_back(o);
+        const int d[3] = {dx, dy, dz};
+        for (int k = 0; k < 3; ++k)
+          if (d[k] != 0) offsets_face_[2 * k + (d[k] > 0 ? 1 : 0)].push_back(o);
+      }
   // Local obstacles (prisms) are only tested by particles whose cell they come within a radius
   // of: a particle's next event is at the latest its next cell crossing, so it cannot reach
   // anything farther. Plane walls are tested by everyone.
@@ -319,6 +333,20 @@ void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, con
 void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir) {
   const Body& bi = body_[s];
   const auto& ci = cidx_[s];
+  // a cell away from every domain face (or in the one layer of a bounded thin dimension): no
+  // wrap and no image shift, the neighbours at fixed index offsets, visited in the general
+  // loop's order below (ties go to the first found)
+  auto inner = [&](int k) { return flat_[k] || (ci[k] >= 1 && ci[k] + 1 < ncell_[k]); };
+  if (inner(0) && inner(1) && inner(2)) {
+    const std::int32_t c0 = cell_[s];
+    const auto& offsets = only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
+    const Vec3 none{};
+    for (const std::int32_t o : offsets) {
+      if (gravity_) scan_cell<true>(s, c0 + o, none, bi, best);
+      else scan_cell<false>(s, c0 + o, none, bi, best);
+    }
+    return;
+  }
   int idx[3][3];
   double sh[3][3];
   int cnt[3];

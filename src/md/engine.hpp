@@ -251,6 +251,9 @@ class Engine {
   std::vector<std::int32_t> free_;
   std::size_t active_count_ = 0;
   std::vector<std::int32_t> head_;  // per cell
+  std::array<bool, 3> flat_{};  // a bounded dimension one cell thick (a thin cell's gap)
+  std::vector<std::int32_t> offsets_all_;                 // the 27 neighbours of an interior cell
+  std::array<std::vector<std::int32_t>, 6> offsets_face_;  // the 9 beyond each face (2*dim + up)
   std::vector<std::uint8_t> near_;  // per cell: bit k set if local obstacle k is within reach
   std::vector<int> local_index_;    // per obstacle: its bit in near_, or -1 for global ones
 
