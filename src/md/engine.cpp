@@ -309,14 +309,14 @@ void Engine::advance(std::int32_t s, double t) {
   b.t = t;
 }
 
-// The inner loop of every prediction: the earliest contact of s with any particle of one cell
-// (its images shifted by `shift`). Partners are brought to the current time on the fly; with
+// The inner loop of every prediction: the earliest contact of s with any particle of one cell's
+// list, from its first particle (the images shifted by `shift`). Partners are brought to the current time on the fly; with
 // kGravity = false (g = 0, the box workloads) the drift terms are left out, which is exact.
 template <bool kGravity>
-void Engine::scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi,
+void Engine::scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
                        PairCache& best) const {
   const Vec3& g = spec_.gravity;
-  for (std::int32_t j = head_[cell]; j >= 0; j = body_[j].next) {
+  for (std::int32_t j = first; j >= 0; j = body_[j].next) {
     if (j == s) continue;
     const Body& bj = body_[j];
     const double dt = time_ - bj.t;
@@ -340,10 +340,19 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
   if (inner(0) && inner(1) && inner(2)) {
     const std::int32_t c0 = cell_[s];
     const auto& offsets = only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
+    // first the cells' first particles, each prefetched, so that their cache misses overlap
+    // instead of queueing behind one another in the list walks (the scan is memory-bound)
+    std::int32_t first[27];
+    const auto n = static_cast<int>(offsets.size());
+    for (int k = 0; k < n; ++k) {
+      first[k] = head_[c0 + offsets[k]];
+      if (first[k] >= 0) __builtin_prefetch(&body_[first[k]]);
+    }
     const Vec3 none{};
-    for (const std::int32_t o : offsets) {
-      if (gravity_) scan_cell<true>(s, c0 + o, none, bi, best);
-      else scan_cell<false>(s, c0 + o, none, bi, best);
+    for (int k = 0; k < n; ++k) {
+      if (first[k] < 0) continue;
+      if (gravity_) scan_cell<true>(s, first[k], none, bi, best);
+      else scan_cell<false>(s, first[k], none, bi, best);
     }
     return;
   }
@@ -377,8 +386,8 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
       for (int c = 0; c < cnt[0]; ++c) {
         const std::int32_t cell = (idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c];
         const Vec3 shift{sh[0][c], sh[1][b], sh[2][a]};
-        if (gravity_) scan_cell<true>(s, cell, shift, bi, best);
-        else scan_cell<false>(s, cell, shift, bi, best);
+        if (gravity_) scan_cell<true>(s, head_[cell], shift, bi, best);
+        else scan_cell<false>(s, head_[cell], shift, bi, best);
       }
 }
 

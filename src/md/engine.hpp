@@ -206,7 +206,7 @@ class Engine {
   void predict_full(std::int32_t s);
   void predict_after_crossing(std::int32_t s, int dim, int dir);
   template <bool kGravity>
-  void scan_cell(std::int32_t s, std::int32_t cell, const Vec3& shift, const Body& bi, PairCache& best) const;
+  void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi, PairCache& best) const;
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
   void finish_prediction(std::int32_t s, const PairCache& best);
   void schedule(std::int32_t s, const Event& ev);
