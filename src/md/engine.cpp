@@ -381,14 +381,22 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
       ++cnt[k];
     }
   }
+  std::int32_t first[27];
+  Vec3 shift[27];
+  int n = 0;
   for (int a = 0; a < cnt[2]; ++a)
     for (int b = 0; b < cnt[1]; ++b)
       for (int c = 0; c < cnt[0]; ++c) {
-        const std::int32_t cell = (idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c];
-        const Vec3 shift{sh[0][c], sh[1][b], sh[2][a]};
-        if (gravity_) scan_cell<true>(s, head_[cell], shift, bi, best);
-        else scan_cell<false>(s, head_[cell], shift, bi, best);
+        const std::int32_t h = head_[(idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c]];
+        if (h < 0) continue;
+        __builtin_prefetch(&body_[h]);
+        first[n] = h;
+        shift[n++] = Vec3{sh[0][c], sh[1][b], sh[2][a]};
       }
+  for (int k = 0; k < n; ++k) {
+    if (gravity_) scan_cell<true>(s, first[k], shift[k], bi, best);
+    else scan_cell<false>(s, first[k], shift[k], bi, best);
+  }
 }
 
 void Engine::predict_full(std::int32_t s) {
