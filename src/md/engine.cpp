@@ -336,8 +336,7 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
   // a cell away from every domain face (or in the one layer of a bounded thin dimension): no
   // wrap and no image shift, the neighbours at fixed index offsets, visited in the general
   // loop's order below (ties go to the first found)
-  auto inner = [&](int k) { return flat_[k] || (ci[k] >= 1 && ci[k] + 1 < ncell_[k]); };
-  if (inner(0) && inner(1) && inner(2)) {
+  if (interior(ci)) {
     const std::int32_t c0 = cell_[s];
     const auto& offsets = only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
     // first the cells' first particles, each prefetched, so that their cache misses overlap
@@ -404,6 +403,12 @@ void Engine::predict_full(std::int32_t s) {
   scan_neighbourhood(s, best, -1, 0);
   cache_[s] = best;
   finish_prediction(s, best);
+}
+
+bool Engine::interior(const std::array<int, 3>& c) const {
+  for (int k = 0; k < 3; ++k)
+    if (!flat_[k] && !(c[k] >= 1 && c[k] + 1 < ncell_[k])) return false;
+  return true;
 }
 
 void Engine::predict_after_crossing(std::int32_t s, int dim, int dir) {
@@ -694,6 +699,29 @@ void Engine::sync_and_wrap(std::int32_t i) {
       b.r[k] -= L_[k];
       stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
     }
+  }
+}
+
+void Engine::restore(const std::vector<std::uint64_t>& counters, const std::vector<double>& last_collision,
+                     const EngineStats& stats) {
+  if (counters.size() != active_count_ || last_collision.size() != active_count_)
+    throw SimulationError(fmt::format("restore: {} counters and {} collision times for {} particles", counters.size(),
+                                      last_collision.size(), active_count_));
+  for (std::size_t s = 0; s < counters.size(); ++s) {
+    if (!active_[s]) throw SimulationError(fmt::format("restore: slot {} is empty (the engine must hold the "
+                                                       "checkpoint's particles in slots 0..n-1)", s));
+    body_[s].counter = static_cast<std::uint32_t>(counters[s]);
+    last_coll_[s] = last_collision[s];
+  }
+  stats_ = stats;
+  resync();  // counters restored: predict again exactly as after the checkpoint
+}
+
+void Engine::start_virial_after(std::uint64_t pair_collisions) {
+  stats_.virial_after = pair_collisions;
+  if (pair_collisions == 0 && !stats_.virial_on) {
+    stats_.virial_on = true;
+    stats_.virial_start_time = time_;
   }
 }
 

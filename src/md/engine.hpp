@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The event-driven MD engine: exact parabolic flights under uniform gravity, Walton
 /// collisions, plane walls (optionally moving), periodic boundaries, cell lists with
-/// cell-crossing events, one event per particle in an indexed heap, lazy per-particle clocks,
+/// cell-crossing events, one event per particle in a calendar queue, lazy per-particle clocks,
 /// stale-event detection by per-particle collision counters, particle insertion and removal, and
 /// system events (sampling, checkpoints, audits) in the same queue.
 ///
@@ -68,6 +68,9 @@ struct CollisionRecord {
   double energy_loss;  ///< mechanical energy dissipated [m sigma^2/tau^2], >= 0 for e <= 1
 };
 
+/// A face of the domain box, numbered 2*dim + (upper ? 1 : 0) (removal counts, cell crossings).
+enum class Face : std::uint8_t { x_lower = 0, x_upper, y_lower, y_upper, z_lower, z_upper };
+
 /// Running totals the engine keeps; all restored exactly from a checkpoint.
 struct EngineStats {
   std::uint64_t events = 0, pair_collisions = 0, wall_collisions = 0, cell_crossings = 0,
@@ -76,7 +79,8 @@ struct EngineStats {
   double wall_work = 0.0;       ///< work done on particles by moving walls
   double wrap_correction = 0.0; ///< potential energy bookkeeping across periodic wraps
   double inserted_energy = 0.0, removed_energy = 0.0;
-  std::uint64_t removed_face[6] = {0, 0, 0, 0, 0, 0};  ///< removals at open faces: 2*dim + (upper ? 1 : 0)
+  std::uint64_t removed_face[6] = {0, 0, 0, 0, 0, 0};  ///< removals at open faces, indexed by Face
+  std::uint64_t removed_through(Face f) const { return removed_face[static_cast<int>(f)]; }
   // Virial accumulators (collisional part of p V), sampled only while `virial_on`.
   bool virial_on = false;
   std::uint64_t virial_after = 0;  ///< the virial switches on after this many pair collisions
@@ -131,6 +135,14 @@ class Engine {
   /// Renumber active particles 0..n-1 in slot order (the layout a restart from a checkpoint
   /// has), then `resync()`: checkpoints call this so that a resumed run is bitwise identical.
   void compact_and_resync() { renumber_and_resync(false); }
+  /// Continue a checkpointed run: the engine was built from the checkpoint's particles (slots
+  /// 0..n-1 in its order); their collision counters and last collision times, and the running
+  /// totals, are set as they were, then `resync()`. The only way to set them from outside.
+  void restore(const std::vector<std::uint64_t>& counters, const std::vector<double>& last_collision,
+               const EngineStats& stats);
+  /// Accumulate the collisional virial from the pair collision after `pair_collisions` on
+  /// (0: from now on). For equilibration before measuring the pressure.
+  void start_virial_after(std::uint64_t pair_collisions);
   /// Bytes held by the engine's arrays (capacity-based; deterministic).
   std::size_t memory_bytes() const;
 
@@ -138,7 +150,6 @@ class Engine {
   double time() const { return time_; }
   const SystemSpec& spec() const { return spec_; }
   const EngineStats& stats() const { return stats_; }
-  EngineStats& mutable_stats() { return stats_; }
   std::size_t capacity() const { return body_.size(); }
   std::size_t count() const { return active_count_; }
   bool active(std::int32_t s) const { return active_[s] != 0; }
@@ -148,8 +159,6 @@ class Engine {
   Vec3 velocity_at(std::int32_t s, double t) const;
   std::uint32_t counter(std::int32_t s) const { return body_[s].counter; }
   double last_collision_time(std::int32_t s) const { return last_coll_[s]; }
-  void set_last_collision_time(std::int32_t s, double t) { last_coll_[s] = t; }
-  void set_counter(std::int32_t s, std::uint32_t c) { body_[s].counter = c; }
   std::array<int, 3> cell_counts() const { return ncell_; }
   double volume() const;
   /// Mechanical energy: kinetic + rotational + potential (-m g.r) + wrap correction.
@@ -170,18 +179,22 @@ class Engine {
     std::int32_t next = -1;      // next particle in the same cell
     std::uint32_t counter = 0;   // collisions so far: invalidates predictions naming it
   };
+  /// A particle's one scheduled event (Smallenburg's scheme): its time, and for a pair the
+  /// partner and the partner's collision counter at prediction (stale once it moves).
   struct Event {
     double t = kNever;
     std::int32_t partner = -1;
     std::uint32_t partner_count = 0;
     EventKind kind = EventKind::none;
-    std::uint8_t aux = 0;  // obstacle index, or cell face (2*dim + (up ? 1 : 0))
+    std::uint8_t aux = 0;  ///< wall: index into spec.obstacles; cell: the Face crossed
   };
   struct PairCache {
     double t = kNever;
     std::int32_t j = -1;
     std::uint32_t count = 0;
   };
+  /// A system event (sampling, checkpoint, audit, inflow): a periodic schedule (`cb` at first +
+  /// k * period) or an irregular one (`next_cb` returns its next time). Queue slot = its index.
   struct System {
     double first, period;
     std::uint64_t k;  // next firing is first + k * period
@@ -195,6 +208,7 @@ class Engine {
   };
   static constexpr std::int32_t kSys = 16;  // queue slots [0, kSys) are system events
 
+  /// Move the active particles to slots 0..n-1 (in cell order if by_cell), then resync().
   void renumber_and_resync(bool by_cell);
   /// Bring particle i to the current time and wrap it into the periodic box (energy booked).
   void sync_and_wrap(std::int32_t i);
@@ -202,23 +216,41 @@ class Engine {
   /// image offset; no minimum-image shift applied).
   template <class F>
   void for_each_near(const std::array<int, 3>& ci, F&& f) const;
+  /// Move particle s along its flight to time t (the lazy clock catches up).
   void advance(std::int32_t s, double t);
+  /// Predict and schedule s's next event from scratch: all neighbour cells, walls, cell faces.
   void predict_full(std::int32_t s);
+  /// A cell away from every domain face (or in the one layer of a bounded thin dimension).
+  bool interior(const std::array<int, 3>& c) const;
+  /// After s crossed into a new cell: the cached pair plus only the newly adjacent slab.
   void predict_after_crossing(std::int32_t s, int dim, int dir);
+  /// The earliest contact of s with the particles of one cell list (from `first`), into best.
   template <bool kGravity>
   void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi, PairCache& best) const;
+  /// scan_cell over s's 27 neighbour cells (only_dim >= 0: the 9 at offset only_dir along it).
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
+  /// Combine the pair result with wall and cell-face times, and schedule the earliest.
   void finish_prediction(std::int32_t s, const PairCache& best);
+  /// Store s's event and give its queue slot the event time (after check_event_time).
   void schedule(std::int32_t s, const Event& ev);
+  /// Resolve the pair collision of i and j now (Walton's operator), notify, re-predict both.
   void do_pair(std::int32_t i, std::int32_t j);
+  /// Resolve i's collision with obstacle w now, notify, re-predict.
   void do_wall(std::int32_t i, int w);
+  /// Move i across cell face `face` (wrap, remove at an open face, or error), re-predict.
   void do_cell(std::int32_t i, int face);
+  /// Link s into / out of a cell's doubly linked list.
   void cell_insert(std::int32_t s, std::int32_t c);
   void cell_remove(std::int32_t s);
+  /// The cell (and its per-dimension index) holding position r, clamped into the grid.
   std::int32_t cell_of_position(const Vec3& r, std::array<int, 3>& idx) const;
+  /// The minimum periodic image of a separation.
   Vec3 min_image(Vec3 d) const;
+  /// Throws SimulationError naming the particle for a NaN or past event time.
   void check_event_time(std::int32_t s, const Event& ev) const;
+  /// Enlarge every per-slot array to `cap` slots (new slots free).
   void grow(std::size_t cap);
+  /// Kinetic + rotational + potential energy of one particle.
   double particle_energy(const Vec3& r, const Vec3& v, const Vec3& w) const;
 
   SystemSpec spec_;
@@ -235,7 +267,9 @@ class Engine {
   /// "resting" on a wall under gravity bounces ever more often, issue #18 M12)
   std::vector<std::uint32_t> slow_walls_;
   double slow_impact_ = 0.0;
+  /// The stall watchdog's error: simulated time stopped advancing (collapse, resting contact).
   [[noreturn]] void report_stall(std::int32_t i, const Event& ev) const;
+  /// The overlap audit: the worst overlap and its particles (wj) or obstacle (wo).
   void scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, std::int32_t& wo) const;
 
   // per particle (slot)

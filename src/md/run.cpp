@@ -304,13 +304,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                                         e.time(), st.pair_collisions, cfg.run.collisions_per_particle * N / 2.0));
   };
   // The virial starts exactly at the equilibration collision (engine-side), or at once.
-  if (!opt.resume) {
-    engine.mutable_stats().virial_after = eq_collisions;
-    if (eq_collisions == 0) {
-      engine.mutable_stats().virial_on = true;
-      engine.mutable_stats().virial_start_time = engine.time();
-    }
-  }
+  if (!opt.resume) engine.start_virial_after(eq_collisions);
 
   const double t_origin = opt.resume ? 0.0 : engine.time();
   engine.add_periodic(t_origin + sch.thermo_k * thermo_dt, thermo_dt, [&](Engine& e) {

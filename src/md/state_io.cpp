@@ -156,13 +156,6 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   return L;
 }
 
-void restore_engine(Engine& e, const LoadedState& L) {
-  for (std::size_t s = 0; s < L.particles.size(); ++s) {
-    e.set_counter(static_cast<std::int32_t>(s), static_cast<std::uint32_t>(L.counters[s]));
-    e.set_last_collision_time(static_cast<std::int32_t>(s), L.last_coll[s]);
-  }
-  e.mutable_stats() = L.stats;
-  e.resync();  // counters restored: predict again exactly as after the checkpoint
-}
+void restore_engine(Engine& e, const LoadedState& L) { e.restore(L.counters, L.last_coll, L.stats); }
 
 }  // namespace granshock::md

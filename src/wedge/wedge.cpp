@@ -464,7 +464,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     }
     if (d.steady_time >= 0) return;
     const double n = static_cast<double>(e.count());
-    const std::uint64_t out = e.stats().removed_face[2];
+    const std::uint64_t out = e.stats().removed_through(md::Face::y_lower);
     const double out_rate = (out - d.last_out) / check_dt;
     const bool settled = flow_settled(n, d.last_count, out_rate, d.last_out_rate, check_dt, c.steady_tolerance);
     d.last_count = n;
@@ -618,12 +618,12 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["cells"] = engine.cell_counts();
   out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
   out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
-  out["outflow_rate"] = win_done > 0 ? (st.removed_face[2] - out0) / win_done : 0.0;
+  out["outflow_rate"] = win_done > 0 ? (st.removed_through(md::Face::y_lower) - out0) / win_done : 0.0;
   out["inflow_rate_expected"] = rate / c.tau();
   out["rate_units"] = "particles/s";
   out["inserted_total"] = st.inserted;
-  out["removed_outlet_total"] = st.removed_face[2];
-  out["removed_other_total"] = st.removed - st.removed_face[2];
+  out["removed_outlet_total"] = st.removed_through(md::Face::y_lower);
+  out["removed_other_total"] = st.removed - st.removed_through(md::Face::y_lower);
   out["inflow_rejected_total"] = inflow_rejected;
   out["events_total"] = st.events + st.stale_events + st.system_events;
   out["collisions_total"] = st.pair_collisions;

@@ -56,7 +56,8 @@ for k, v in sa.items():
 PY
   echo "ok: $name identical after $kills kills ($starts starts)"
 }
-campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=200 \
+# the box run lasts ~5 s: long enough that all 10 kills (0.05-0.55 s after each start) land
+campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=400 \
   --set run.checkpoint_interval=5 --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
 campaign wedge 0.5 "$SRC/configs/paper/wedge.toml" --set sample.window=4.0 --set run.warmup_time=0.5 \
   --set run.checkpoint_interval=0.25
