@@ -36,15 +36,18 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
     total_cells *= n;
   }
   // Keep an automatically chosen cell array within a sane multiple of the particle count (cells
-  // may be larger than a diameter; correctness only needs edges >= diameter). Explicit cell
-  // counts (SystemSpec::cells) are kept as given.
-  const double max_cells = std::max(1000.0, 8.0 * static_cast<double>(particles.size()) + 1000.0);
+  // may be larger than a diameter; correctness only needs edges >= diameter): 16 cells per
+  // particle (5 bytes each) allow diameter-sized cells down to a packing fraction of about 0.03,
+  // the fastest choice measured (N = 10 976, phi 0.05: 1.01 sigma cells 441 k collisions/s,
+  // 1.22 sigma 432 k, 2.03 sigma 301 k); beyond that the dimension with the most cells loses 5 %
+  // of them at a time, keeping cells near cubic. Explicit counts (SystemSpec::cells) are kept.
+  const double max_cells = std::max(1000.0, 16.0 * static_cast<double>(particles.size()) + 1000.0);
   while (total_cells > max_cells) {
     int kmax = -1;
     for (int k = 0; k < 3; ++k)
       if (spec_.cells[k] <= 0 && ncell_[k] > 1 && (kmax < 0 || ncell_[k] > ncell_[kmax])) kmax = k;
     if (kmax < 0) break;
-    ncell_[kmax] = std::max(1, ncell_[kmax] / 2);
+    ncell_[kmax] = std::max(1, std::min(ncell_[kmax] - 1, static_cast<int>(0.95 * ncell_[kmax])));
     total_cells = double(ncell_[0]) * ncell_[1] * ncell_[2];
   }
   for (int k = 0; k < 3; ++k) cell_size_[k] = L_[k] / ncell_[k];
