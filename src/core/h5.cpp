@@ -7,6 +7,7 @@
 #include <hdf5_hl.h>
 
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -17,22 +18,49 @@
 namespace granshock::h5 {
 namespace {
 constexpr hsize_t kUserBlock = 512;
-const std::string kDigestTag = "granshock-fnv1a64:";
+// The digest written now: FNV-1a over 8-byte words in four interleaved lanes (a serial byte loop
+// was 6 % of a wedge run's time at its checkpoints), folded with the length. Files written with
+// the earlier byte-wise FNV-1a 64 (its own tag) are still verified with it.
+const std::string kDigestTag = "granshock-fnv1a64x4:";
+const std::string kDigestTagBytes = "granshock-fnv1a64:";
+constexpr std::uint64_t kFnvBasis = 14695981039346656037ULL, kFnvPrime = 1099511628211ULL;
 
-// FNV-1a 64 of the file's bytes after the user block
-std::uint64_t digest_of(const std::string& path) {
+// the file's bytes after the user block, in 64 KiB blocks
+template <class F>
+void for_each_block(const std::string& path, F&& f) {
   std::ifstream in(path, std::ios::binary);
   in.seekg(static_cast<std::streamoff>(kUserBlock));
-  std::uint64_t h = 14695981039346656037ULL;
   std::vector<char> buf(1 << 16);
   while (in) {
     in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    const auto n = static_cast<std::size_t>(in.gcount());
-    for (std::size_t i = 0; i < n; ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ULL;
-    }
+    f(reinterpret_cast<const unsigned char*>(buf.data()), static_cast<std::size_t>(in.gcount()));
   }
+}
+
+std::uint64_t digest_of(const std::string& path) {
+  std::uint64_t lane[4] = {kFnvBasis, kFnvBasis ^ 1, kFnvBasis ^ 2, kFnvBasis ^ 3}, length = 0;
+  for_each_block(path, [&](const unsigned char* p, std::size_t n) {
+    length += n;
+    std::size_t i = 0;
+    for (; i + 32 <= n; i += 32)  // every block but the last is a multiple of 32 bytes
+      for (int k = 0; k < 4; ++k) {
+        std::uint64_t w;
+        std::memcpy(&w, p + i + 8 * k, 8);
+        lane[k] = (lane[k] ^ w) * kFnvPrime;
+      }
+    for (; i < n; ++i) lane[0] = (lane[0] ^ p[i]) * kFnvPrime;
+  });
+  std::uint64_t h = kFnvBasis;
+  for (const std::uint64_t v : {lane[0], lane[1], lane[2], lane[3], length})
+    for (int b = 0; b < 8; ++b) h = (h ^ ((v >> (8 * b)) & 0xFF)) * kFnvPrime;
+  return h;
+}
+
+std::uint64_t digest_of_bytes(const std::string& path) {  // FNV-1a 64, byte by byte
+  std::uint64_t h = kFnvBasis;
+  for_each_block(path, [&](const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
+  });
   return h;
 }
 struct Silence {  // HDF5 prints its own error stack by default; we report our own messages.
@@ -111,8 +139,11 @@ void File::verify_digest(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string head(kDigestTag.size() + 17, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  if (!in || head.compare(0, kDigestTag.size(), kDigestTag) != 0) return;  // no digest: nothing to check
-  const std::string hex = head.substr(kDigestTag.size(), 16);
+  if (!in) return;
+  const bool words = head.compare(0, kDigestTag.size(), kDigestTag) == 0;
+  const bool bytes = head.compare(0, kDigestTagBytes.size(), kDigestTagBytes) == 0;
+  if (!words && !bytes) return;  // no digest: nothing to check
+  const std::string hex = head.substr(words ? kDigestTag.size() : kDigestTagBytes.size(), 16);
   std::uint64_t stored = 0;
   try {
     std::size_t used = 0;
@@ -121,7 +152,7 @@ void File::verify_digest(const std::string& path) {
   } catch (const std::exception&) {
     throw IoError(fmt::format("'{}': its digest '{}' is damaged", path, hex));
   }
-  if (digest_of(path) != stored)
+  if ((words ? digest_of(path) : digest_of_bytes(path)) != stored)
     throw IoError(fmt::format("'{}': the file does not match its digest: it was changed or damaged after it was "
                               "written", path));
 }

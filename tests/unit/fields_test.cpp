@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
+#include "core/error.hpp"
 #include "core/h5.hpp"
 #include "fields/accumulator.hpp"
 #include "test_util.hpp"
@@ -120,4 +122,43 @@ TEST(Fields, LargeAttributesAreWrittenAndReadBack) {
     h5::File r(path, h5::File::Mode::read);
     EXPECT_EQ(r.read_attr_string("/", "residuals"), big);
   }
+}
+
+// The whole-file digest of checkpoints: a file written now opens; one changed byte past the user
+// block is refused; a file carrying the earlier byte-wise FNV-1a 64 digest (its own tag, computed
+// here independently) still opens, and is refused once changed.
+TEST(Fields, CheckpointDigestCurrentAndEarlierFormat) {
+  const auto path = (test::scratch("digest") += ".h5").string();
+  {
+    h5::File f(path, h5::File::Mode::truncate_digest);
+    f.write("x", std::vector<double>(5000, 0.25));
+    f.close();
+  }
+  EXPECT_NO_THROW(h5::File(path, h5::File::Mode::read));
+  auto bytes = [&] {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto put = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  const std::string good = bytes();
+  ASSERT_EQ(good.compare(0, 20, "granshock-fnv1a64x4:"), 0) << good.substr(0, 40);
+  std::string bad = good;
+  bad[good.size() / 2] ^= 0x10;
+  put(bad);
+  EXPECT_THROW(h5::File(path, h5::File::Mode::read), IoError);
+  // the earlier format: FNV-1a 64 over every byte after the 512-byte user block
+  auto old_format = [](std::string b) {
+    std::uint64_t h = 14695981039346656037ULL;
+    for (std::size_t i = 512; i < b.size(); ++i) h = (h ^ static_cast<unsigned char>(b[i])) * 1099511628211ULL;
+    const std::string head = fmt::format("granshock-fnv1a64:{:016x}\n", h);
+    std::fill(b.begin(), b.begin() + 64, '\0');
+    std::copy(head.begin(), head.end(), b.begin());
+    return b;
+  };
+  put(old_format(good));
+  EXPECT_NO_THROW(h5::File(path, h5::File::Mode::read));
+  std::string old_bad = old_format(good);
+  old_bad[good.size() / 2] ^= 0x10;
+  put(old_bad);
+  EXPECT_THROW(h5::File(path, h5::File::Mode::read), IoError);
 }
