@@ -31,32 +31,36 @@ double bisect(F f, double a, double b) {
   return b;  // the side where the sign has changed: f(b) <= 0 for a downward crossing
 }
 
-// Real roots in (0, T) of the polynomial of degree `deg` (coefficients c), sorted, found by
+// Real roots in (0, T) of the polynomial of degree `deg` <= 4 (coefficients c), sorted, found by
 // recursion on the derivative: between consecutive critical points the polynomial is monotone.
-void roots_in(const double* c, int deg, double T, std::vector<double>& out) {
+// Fixed-size storage (at most deg - 1 critical points): this runs for every prediction near the
+// wedge's edges, where heap vectors cost as much as the arithmetic.
+int roots_in(const double* c, int deg, double T, double* out) {
   while (deg > 0 && c[deg] == 0.0) --deg;
-  out.clear();
-  if (deg <= 0) return;
+  if (deg <= 0) return 0;
   if (deg == 1) {
     const double t = -c[0] / c[1];
-    if (t > 0 && t < T) out.push_back(t);
-    return;
+    if (t > 0 && t < T) {
+      out[0] = t;
+      return 1;
+    }
+    return 0;
   }
   double d[4];
   for (int k = 1; k <= deg; ++k) d[k - 1] = k * c[k];
-  std::vector<double> crit;
-  roots_in(d, deg - 1, T, crit);
-  std::vector<double> pts;
-  pts.push_back(0.0);
-  pts.insert(pts.end(), crit.begin(), crit.end());
-  pts.push_back(T);
+  double pts[6];
+  pts[0] = 0.0;
+  const int ncrit = roots_in(d, deg - 1, T, pts + 1);
+  pts[ncrit + 1] = T;
   auto f = [&](double t) { return horner(c, deg, t); };
-  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+  int n = 0;
+  for (int k = 0; k <= ncrit; ++k) {
     const double a = pts[k], b = pts[k + 1];
     const double fa = f(a), fb = f(b);
-    if (fa == 0.0 && a > 0) out.push_back(a);
-    else if ((fa < 0) != (fb < 0) && fb != 0.0) out.push_back(bisect(f, a, b));
+    if (fa == 0.0 && a > 0) out[n++] = a;
+    else if ((fa < 0) != (fb < 0) && fb != 0.0) out[n++] = bisect(f, a, b);
   }
+  return n;
 }
 
 }  // namespace
@@ -73,13 +77,12 @@ double first_downward_root(const std::array<double, 5>& c) {
   // Monotone pieces of p: split [0, T] at the roots of p'.
   double d[4];
   for (int k = 1; k <= deg; ++k) d[k - 1] = k * c[k];
-  std::vector<double> crit;
-  roots_in(d, deg - 1, T, crit);
-  std::vector<double> pts{0.0};
-  pts.insert(pts.end(), crit.begin(), crit.end());
-  pts.push_back(T);
+  double pts[6];
+  pts[0] = 0.0;
+  const int ncrit = roots_in(d, deg - 1, T, pts + 1);
+  pts[ncrit + 1] = T;
   auto p = [&](double t) { return horner(c.data(), deg, t); };
-  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+  for (int k = 0; k <= ncrit; ++k) {
     const double a = pts[k], b = pts[k + 1];
     if (p(a) > 0.0 && p(b) <= 0.0) return bisect(p, a, b);
   }
