@@ -4,8 +4,10 @@
 # equilibration, then TIMED collisions per particle, a thermo row (energy and overlap audit)
 # every 1 tau, one core (taskset). Prints, per workload and binary, the median over REPS runs of
 # the pair collisions per second of the event loop (summary.json: collisions_total /
-# loop_seconds, the equilibration included), and the peak RSS per particle (/usr/bin/time); with
-# several binaries, runs are interleaved and the ratio to the first binary is printed.
+# loop_seconds, the equilibration included), and the peak RSS per particle (/usr/bin/time), also
+# as growth over the same binary's 32-particle run (the executable and its libraries alone hold
+# ~50 MB, 500 B per particle at N = 97 556); with several binaries, runs are interleaved and the
+# ratio to the first binary is printed.
 #   bash bench/md_workloads.sh [REPS] BINARY [BINARY ...]
 #   WORKLOADS="10976:0.2" bash bench/md_workloads.sh 5 build/granshock /tmp/old/granshock
 set -euo pipefail
@@ -17,7 +19,12 @@ WORKLOADS=${WORKLOADS:-"10976:0.2:100 10976:0.05:100 97556:0.2:50"}
 CPU=${CPU:-0}
 mkdir -p "$OUT"
 here=$(cd "$(dirname "$0")/.." && pwd)
-declare -A rates rss
+declare -A rates rss base_kb
+for b in "${!BINS[@]}"; do
+  /usr/bin/time -f "%M" -o "$OUT/base-$b.rss" "${BINS[$b]}" md "$here/configs/box.toml" --set particles.count=32 \
+    --set run.collisions_per_particle=5 --quiet --force --out "$OUT/base-$b" > /dev/null
+  base_kb[$b]=$(cat "$OUT/base-$b.rss")
+done
 for r in $(seq 1 "$REPS"); do
   for w in $WORKLOADS; do
     IFS=: read -r n phi timed <<< "$w"
@@ -35,7 +42,7 @@ print(s["collisions_total"] / s["loop_seconds"])
 PY
 )
       rates[$w,$b]+="$rate "
-      rss[$w,$b]+="$(( $(cat "$d.rss") * 1024 / n )) "
+      rss[$w,$b]+="$(( $(cat "$d.rss") * 1024 / n )):$(( ($(cat "$d.rss") - ${base_kb[$b]}) * 1024 / n )) "
     done
   done
 done
@@ -44,12 +51,14 @@ for w in $WORKLOADS; do
     /usr/bin/python3 - "$w" "${BINS[$b]}" "${rates[$w,$b]}" "${rss[$w,$b]}" "${rates[$w,0]}" <<'PY'
 import statistics, sys
 w, binary, rates, rss, base = sys.argv[1:6]
-rates = [float(x) for x in rates.split()]; rss = [float(x) for x in rss.split()]
+rates = [float(x) for x in rates.split()]
+growth = [float(x.split(":")[1]) for x in rss.split()]; rss = [float(x.split(":")[0]) for x in rss.split()]
 base = [float(x) for x in base.split()]
 n, phi, _ = w.split(":")
 m = statistics.median(rates)
 print(f"N = {n:>6}, phi = {phi:>4}  {binary:40s} {m/1e3:7.0f} k collisions/s "
       f"(runs {', '.join(f'{x/1e3:.0f}' for x in rates)})  peak RSS {statistics.median(rss):5.0f} B/particle"
+      f" (growth over 32 particles {statistics.median(growth):4.0f})"
       f"  ratio to first {m / statistics.median(base):.3f}")
 PY
   done
