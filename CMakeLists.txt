@@ -16,6 +16,15 @@ option(GRANSHOCK_WERROR "Treat warnings as errors" OFF)
 if(GRANSHOCK_WERROR)
   add_compile_options(-Werror)
 endif()
+# AddressSanitizer + UndefinedBehaviorSanitizer for the engine's tests (`make test-sanitize`, part
+# of `make test`): any report aborts the test
+option(GRANSHOCK_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(GRANSHOCK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # GCC 12's -Wmaybe-uninitialized misfires inside libstdc++ (std::regex, std::function) under ASan
+  add_compile_options(-Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
 
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)

@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps configure build install paper paper-quick demo test bench clean
+.PHONY: deps configure build install paper paper-quick demo test test-sanitize bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -41,9 +41,17 @@ demo: configure
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+	@$(MAKE) --no-print-directory test-sanitize
+
+# The engine's tests (md_tests) built with AddressSanitizer + UndefinedBehaviorSanitizer in
+# build-asan/; any report fails (about 3 minutes on 2 cores)
+test-sanitize: deps
+	@cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DGRANSHOCK_SANITIZE=ON $(CMAKE_FLAGS) > build-asan.configure.log 2>&1 || (cat build-asan.configure.log; exit 1)
+	@cmake --build build-asan -j $(JOBS) --target md_tests
+	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ./build-asan/tests/md_tests
 
 bench: build
 	./$(BUILD)/bench/md_throughput --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log out
+	rm -rf $(BUILD) $(BUILD).configure.log build-asan build-asan.configure.log out

@@ -24,6 +24,19 @@ granshock_test(integration_tests
   integration/restart_test.cpp integration/wedge_test.cpp integration/continuum_test.cpp
   integration/wall_flux_test.cpp integration/dsmc_test.cpp)
 
+# The MD engine's own tests (queue, prediction, contact laws, prism, reference engine, conservation,
+# EOS, cooling, bounce, restart) linked against the engine alone: the target the sanitizer build
+# (GRANSHOCK_SANITIZE, `make test-sanitize`) builds and runs. Not part of the default build (the
+# same tests run in unit_tests and integration_tests).
+add_executable(md_tests EXCLUDE_FROM_ALL
+  unit/queue_test.cpp unit/predict_test.cpp unit/contact_law_test.cpp unit/prism_test.cpp
+  integration/reference_engine_test.cpp integration/conservation_test.cpp integration/eos_test.cpp
+  integration/cooling_test.cpp integration/bounce_test.cpp integration/restart_test.cpp)
+target_link_libraries(md_tests PRIVATE granshock_md GTest::gtest GTest::gtest_main)
+target_include_directories(md_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(md_tests PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
+                                            GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
 # The command line: bad input must give a clear error naming the key, never a crash.
 add_test(NAME cli_unknown_key
   COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
