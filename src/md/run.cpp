@@ -26,6 +26,9 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 namespace {
+// A thermo row audits all pairs for overlaps when the run has passed another this many pair
+// collisions per particle since the previous row (see sample() in run_md).
+constexpr double kOverlapAuditSpacing = 4.0;
 
 constexpr const char* kThermoHeader =
     "time,collisions_per_particle,T_trans,T_rot,Z_interval,energy_mechanical,energy_dissipated,"
@@ -292,7 +295,15 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     r.energy = e.mechanical_energy();
     r.dissipated = st.dissipated;
     r.balance = r.energy + st.dissipated - st.wall_work + st.removed_energy - st.inserted_energy;
-    r.overlap = e.max_overlap();
+    // The overlap audit is an O(N) scan over all pairs, as costly as N predictions: a row runs it
+    // when the run has passed another kOverlapAuditSpacing collisions per particle since the
+    // previous row (every row at phi 0.2 with 1 tau rows; every third or so at phi 0.05, where
+    // the audit at every row took 12 % of the run), else the column is NaN (not audited). A
+    // function of the rows alone, so a resumed run writes the same table; the summary's
+    // max_overlap adds a last audit at the end.
+    const bool audit = rows.empty() || std::floor(r.cpp / kOverlapAuditSpacing) >
+                                           std::floor(rows.back().cpp / kOverlapAuditSpacing);
+    r.overlap = audit ? e.max_overlap() : std::numeric_limits<double>::quiet_NaN();
     max_overlap_seen = std::max(max_overlap_seen, r.overlap);
     const double scale = std::max(std::abs(E0), 1e-300);
     max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / scale);
@@ -358,6 +369,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   progress.finish();
   engine.compact_and_resync();
   if (rows.empty() || rows.back().time < engine.time()) sample(engine);
+  max_overlap_seen = std::max(max_overlap_seen, engine.max_overlap());  // the end state is always audited
 
   if (traj) traj->close();  // checked
   write_snapshot(opt.out / "snapshot.h5", engine, cfg);

@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
@@ -112,4 +114,28 @@ TEST(Restart, CorruptCheckpointIsAClearError) {
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("not an HDF5 file"), std::string::npos) << e.what();
   }
+}
+
+// The thermo rows' overlap audit: it runs at the first row and whenever the run has passed another
+// 4 collisions per particle since the previous row, and the column is NaN (not audited) on the
+// other rows; a run that is resumed writes the same table (the rule depends on the rows alone).
+TEST(Restart, OverlapAuditRowsFollowTheCollisionCount) {
+  const std::string a = test::scratch("audit-a").string(), b = test::scratch("audit-b").string();
+  run(a, {"run.end_time=12.0"}, false);
+  const auto rows = md::read_thermo(a + "/thermo.csv");
+  ASSERT_GT(rows.size(), 20u);
+  int audited = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const bool expect = k == 0 || std::floor(rows[k].cpp / 4.0) > std::floor(rows[k - 1].cpp / 4.0);
+    EXPECT_EQ(std::isnan(rows[k].overlap), !expect) << "row " << k << " at " << rows[k].cpp << " collisions per particle";
+    if (expect) {
+      ++audited;
+      EXPECT_LT(rows[k].overlap, 1e-9) << "row " << k;
+    }
+  }
+  EXPECT_GE(audited, 3);                              // the rule fired several times ...
+  EXPECT_LT(audited, static_cast<int>(rows.size()));  // ... and skipped rows
+  run(b, {"run.end_time=4.0"}, false);  // stopped at t = 4 (a checkpoint), then resumed to t = 12
+  run(b, {"run.end_time=12.0"}, true, read_text(b + "/config.effective.toml"));
+  EXPECT_EQ(read_text(a + "/thermo.csv"), read_text(b + "/thermo.csv"));
 }
