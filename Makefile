@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps configure build install paper paper-quick demo test test-sanitize bench clean
+.PHONY: deps configure build install paper paper-quick demo test test-sanitize test-clang bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -42,6 +42,7 @@ demo: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 	@$(MAKE) --no-print-directory test-sanitize
+	@$(MAKE) --no-print-directory test-clang
 
 # The engine's tests (md_tests) built with AddressSanitizer + UndefinedBehaviorSanitizer in
 # build-asan/; any report fails (about 3 minutes on 2 cores)
@@ -50,8 +51,14 @@ test-sanitize: deps
 	@cmake --build build-asan -j $(JOBS) --target md_tests
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 ./build-asan/tests/md_tests
 
+# The same tests built by the second compiler, clang, warnings as errors, in build-clang/ (about a minute)
+test-clang: deps
+	@CC=clang CXX=clang++ cmake -S . -B build-clang -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > build-clang.configure.log 2>&1 || (cat build-clang.configure.log; exit 1)
+	@cmake --build build-clang -j $(JOBS) --target md_tests
+	./build-clang/tests/md_tests
+
 bench: build
 	./$(BUILD)/bench/md_throughput --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log build-asan build-asan.configure.log out
+	rm -rf $(BUILD) $(BUILD).configure.log build-asan build-asan.configure.log build-clang build-clang.configure.log out

@@ -60,7 +60,6 @@ void apply_override(toml::table& root, const std::string& ov, const std::string&
       throw ConfigError(fmt::format("--set '{}': '{}' in {} is not a table", ov, parts[k], source));
     t = n->as_table();
   }
-  toml::node_view<toml::node> parsed;
   toml::table tmp;
   try {
     tmp = toml::parse("v = " + value);
