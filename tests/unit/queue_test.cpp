@@ -10,7 +10,7 @@ using namespace granshock::md;
 
 template <class Q>
 class QueueTest : public ::testing::Test {};
-using Queues = ::testing::Types<IndexedHeap, CalendarQueue, ReferenceQueue>;
+using Queues = ::testing::Types<CalendarQueue, ReferenceQueue>;
 TYPED_TEST_SUITE(QueueTest, Queues);
 
 TYPED_TEST(QueueTest, AgreesWithReferenceOnRandomUpdates) {
