@@ -109,7 +109,7 @@ void Engine::grow(std::size_t cap) {
   slow_walls_.resize(cap, 0);
   event_.resize(cap);
   cache_.resize(cap);
-  if (!spec_.obstacles.empty()) wall_.resize(cap);  // boxes without walls need no obstacle cache
+  wall_.resize(cap);
   cidx_.resize(cap);
   cell_.resize(cap, -1);
   prev_.resize(cap, -1);
@@ -431,27 +431,25 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best, bool same_
   if (best.j >= 0) ev = {best.t, best.j, best.count, EventKind::pair, 0};
   const Body& b = body_[s];
   const Vec3& g = spec_.gravity;
+  const std::uint8_t near = near_[cell_[s]];
   // The earliest obstacle contact is a property of the flight: after a cell crossing (the same
   // parabola) the cached one stands, and only prisms that have just come within reach are
   // tested (an edge of the wedge is a quartic root search; most predictions near it follow a
   // crossing). A new flight (collision, stale re-prediction, resync) tests them all.
-  if (!spec_.obstacles.empty()) {
-    const std::uint8_t near = near_[cell_[s]];
-    WallCache& wc = wall_[s];
-    std::uint8_t test = near;
-    if (!same_flight) wc = WallCache{};
-    else test = static_cast<std::uint8_t>(near & ~wc.tested);
-    for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
-      if (local_index_[w] >= 0 ? !(test & (1u << local_index_[w])) : same_flight) continue;
-      const double dt = std::visit(
-          [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
-          spec_.obstacles[w]);
-      const double t = time_ + dt;
-      if (t < wc.t) wc.t = t, wc.obstacle = static_cast<std::uint8_t>(w);
-    }
-    wc.tested |= near;
-    if (wc.t < ev.t) ev = {wc.t, -1, 0, EventKind::wall, wc.obstacle};
+  WallCache& wc = wall_[s];
+  std::uint8_t test = near;
+  if (!same_flight) wc = WallCache{};
+  else test = static_cast<std::uint8_t>(near & ~wc.tested);
+  for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
+    if (local_index_[w] >= 0 ? !(test & (1u << local_index_[w])) : same_flight) continue;
+    const double dt = std::visit(
+        [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
+        spec_.obstacles[w]);
+    const double t = time_ + dt;
+    if (t < wc.t) wc.t = t, wc.obstacle = static_cast<std::uint8_t>(w);
   }
+  wc.tested |= near;
+  if (wc.t < ev.t) ev = {wc.t, -1, 0, EventKind::wall, wc.obstacle};
   const auto& ci = cidx_[s];
   for (int k = 0; k < 3; ++k) {
     // Bounded dimensions keep their boundary events too: a particle that escapes the walls is
