@@ -109,7 +109,6 @@ void Engine::grow(std::size_t cap) {
   slow_walls_.resize(cap, 0);
   event_.resize(cap);
   cache_.resize(cap);
-  wall_.resize(cap);
   cidx_.resize(cap);
   cell_.resize(cap, -1);
   prev_.resize(cap, -1);
@@ -423,33 +422,23 @@ void Engine::predict_after_crossing(std::int32_t s, int dim, int dir) {
   }
   scan_neighbourhood(s, best, dim, dir);  // only the slab of cells that just became neighbours
   cache_[s] = best;
-  finish_prediction(s, best, true);
+  finish_prediction(s, best);
 }
 
-void Engine::finish_prediction(std::int32_t s, const PairCache& best, bool same_flight) {
+void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
   Event ev;
   if (best.j >= 0) ev = {best.t, best.j, best.count, EventKind::pair, 0};
   const Body& b = body_[s];
   const Vec3& g = spec_.gravity;
   const std::uint8_t near = near_[cell_[s]];
-  // The earliest obstacle contact is a property of the flight: after a cell crossing (the same
-  // parabola) the cached one stands, and only prisms that have just come within reach are
-  // tested (an edge of the wedge is a quartic root search; most predictions near it follow a
-  // crossing). A new flight (collision, stale re-prediction, resync) tests them all.
-  WallCache& wc = wall_[s];
-  std::uint8_t test = near;
-  if (!same_flight) wc = WallCache{};
-  else test = static_cast<std::uint8_t>(near & ~wc.tested);
   for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
-    if (local_index_[w] >= 0 ? !(test & (1u << local_index_[w])) : same_flight) continue;
+    if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
     const double dt = std::visit(
         [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
         spec_.obstacles[w]);
     const double t = time_ + dt;
-    if (t < wc.t) wc.t = t, wc.obstacle = static_cast<std::uint8_t>(w);
+    if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
   }
-  wc.tested |= near;
-  if (wc.t < ev.t) ev = {wc.t, -1, 0, EventKind::wall, wc.obstacle};
   const auto& ci = cidx_[s];
   for (int k = 0; k < 3; ++k) {
     // Bounded dimensions keep their boundary events too: a particle that escapes the walls is
@@ -798,7 +787,7 @@ void Engine::renumber_and_resync(bool by_cell) {
 std::size_t Engine::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return bytes(body_) + bytes(w_) + bytes(id_) + bytes(last_coll_) + bytes(event_) +
-         bytes(cache_) + bytes(wall_) + bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) +
+         bytes(cache_) + bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) +
          bytes(free_) + bytes(head_) + queue_.memory_bytes();
 }
 

@@ -188,11 +188,6 @@ class Engine {
     EventKind kind = EventKind::none;
     std::uint8_t aux = 0;  ///< wall: index into spec.obstacles; cell: the Face crossed
   };
-  /// A flight's earliest obstacle contact, and which local obstacles (prism bits) were tested.
-  struct WallCache {
-    double t = kNever;
-    std::uint8_t obstacle = 0, tested = 0;
-  };
   struct PairCache {
     double t = kNever;
     std::int32_t j = -1;
@@ -234,9 +229,8 @@ class Engine {
   void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi, PairCache& best) const;
   /// scan_cell over s's 27 neighbour cells (only_dim >= 0: the 9 at offset only_dir along it).
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
-  /// Combine the pair result with obstacle and cell-face times, and schedule the earliest;
-  /// same_flight: s only crossed a cell face since its last prediction (its obstacle cache holds).
-  void finish_prediction(std::int32_t s, const PairCache& best, bool same_flight = false);
+  /// Combine the pair result with wall and cell-face times, and schedule the earliest.
+  void finish_prediction(std::int32_t s, const PairCache& best);
   /// Store s's event and give its queue slot the event time (after check_event_time).
   void schedule(std::int32_t s, const Event& ev);
   /// Resolve the pair collision of i and j now (Walton's operator), notify, re-predict both.
@@ -285,7 +279,6 @@ class Engine {
   std::vector<double> last_coll_;
   std::vector<Event> event_;
   std::vector<PairCache> cache_;
-  std::vector<WallCache> wall_;
   std::vector<std::array<std::int32_t, 3>> cidx_;  // cell index per dimension
   std::vector<std::int32_t> cell_, prev_;
   std::vector<std::uint8_t> active_;
