@@ -267,7 +267,13 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
     const double enskog3d = th::enskog_rate(nu, th::g0_cs(nu), 1.0);
     std::printf("thin slab nu %.3f: MD rate %.4f, DSMC %.4f (ratio %.3f), 3-D Enskog %.4f\n", nu, md_rate, ds_rate,
                 ds_rate / md_rate, enskog3d);
-    EXPECT_NEAR(ds_rate / md_rate, 1.0, 0.03) << "nu " << nu;
+    // tolerance: 3 standard errors of the ratio from the two collision counts (Poisson), plus 2 %
+    // for the DSMC's own discretisation (time step and 13-sigma cells; 0.97-0.98 measured at this
+    // nu on two MD round-off paths)
+    const double n_md = static_cast<double>(e.stats().pair_collisions - c0);
+    const double n_ds = static_cast<double>(d.stats().pair_collisions - k0) * ds.weight;
+    const double tol = 0.02 + 3.0 * std::sqrt(1.0 / n_md + 1.0 / std::max(n_ds, 1.0));
+    EXPECT_NEAR(ds_rate / md_rate, 1.0, tol) << "nu " << nu << ", " << n_md << " MD and " << n_ds << " DSMC collisions";
     EXPECT_GT(enskog3d / md_rate, 1.15);  // the restriction matters: without it the test would fail
   }
 }
