@@ -35,7 +35,11 @@ struct TangentialMoments {
 inline TangentialMoments tangential_moments(const WallCoefficients& w, double theta, double slip) {
   const double a = w.sliding(), b = w.sticking() * std::abs(slip);
   if (!(a > 0) || !(b > 0) || !(theta > 0)) return {};
-  const double st = std::sqrt(theta), S = b / (a * st), E = std::exp(-0.5 * S * S);
+  const double st = std::sqrt(theta), S = b / (a * st);
+  // beyond S = 9 every contact slides to round-off: e^{-S^2/2} < 3e-18 and erf(S/sqrt 2) = 1 in
+  // double precision (the fast stream between the plates: S ~ 10-20), so skip exp and erf
+  if (S > 9.0) return {a * st * std::sqrt(0.5 * std::numbers::pi), 2.0 * a * a * theta};
+  const double E = std::exp(-0.5 * S * S);
   return {a * st * (std::sqrt(0.5 * std::numbers::pi) * std::erf(S / std::sqrt(2.0)) - S * E) + b * E,
           a * a * theta * (2.0 - (S * S + 2.0) * E) + b * b * E};
 }

@@ -108,6 +108,33 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
   }
 }
 
+// walton_wall.hpp's closed forms of <min(a v, b)> and <min(a v, b)^2> over the flux-weighted
+// speeds p(v) = (v/theta) exp(-v^2/2 theta), against the integrals done numerically (Simpson on
+// each side of the kink v = b/a, 20 000 panels each, error ~1e-12), on both sides of the S = 9
+// switch to the all-sliding form (exp and erf skipped): relative agreement to 1e-11.
+TEST(KineticWall, TangentialMomentsMatchTheirIntegrals) {
+  const WallCoefficients w{0.97, 0.15, 0.35, 0.4};
+  const double theta = 0.8, a = w.sliding();
+  for (double S : {0.3, 2.0, 8.99, 9.01, 15.0}) {
+    const double slip = S * a * std::sqrt(theta) / w.sticking(), b = w.sticking() * slip;
+    auto simpson = [&](double lo, double hi, int power) {
+      const int n = 20000;
+      const double h = (hi - lo) / n;
+      double sum = 0;
+      for (int k = 0; k <= n; ++k) {
+        const double v = lo + k * h, c = (k == 0 || k == n) ? 1 : (k % 2 ? 4 : 2);
+        sum += c * (v / theta) * std::exp(-v * v / (2 * theta)) * std::pow(std::min(a * v, b), power);
+      }
+      return sum * h / 3;
+    };
+    const double kink = b / a, top = kink + 60 * std::sqrt(theta);
+    const double m1 = simpson(0, kink, 1) + simpson(kink, top, 1), m2 = simpson(0, kink, 2) + simpson(kink, top, 2);
+    const TangentialMoments t = tangential_moments(w, theta, slip);
+    EXPECT_NEAR(t.mean / m1, 1.0, 1e-11) << "S = " << S;
+    EXPECT_NEAR(t.square / m2, 1.0, 1e-11) << "S = " << S;
+  }
+}
+
 // The plates of the thin cell (plates.hpp, docs/theory.md 3.5), far in the sliding regime
 // (|u| = 50 >> thermal): drag rho mu (1 + e) theta_z / w (1 - theta_p / 2u^2) along -u (the grains'
 // own velocities spread the friction's direction), f = sqrt(2 theta_z / pi)/w collisions per grain,
