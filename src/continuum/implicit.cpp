@@ -53,6 +53,7 @@ struct Slab {
   DM da_jac = nullptr;  // the Jacobian's stencil (1: first order, 2: full)
   Vec local = nullptr;
   int nx = 0, ny = 0, j0 = 0, nyl = 0;
+  int nq = 4;  // unknowns per cell: rho, rho u, rho v, E, and E_z with the plates (vars_of)
   std::unique_ptr<Solver> solver;
   std::uint64_t evaluations = 0;
   bool first_order = false;  // the residual the FD Jacobian differentiates
@@ -77,7 +78,11 @@ void load(Slab& sl, Vec U) {
     const bool own = lj >= 0 && lj < sl.nyl;
     const Boundary side = lj < 0 ? sl.solver->spec().bc[2] : sl.solver->spec().bc[3];
     if (!own && side != Boundary::exchange) continue;  // the domain's own boundary: the solver fills it
-    for (int i = 0; i < sl.nx; ++i) sl.solver->set_cons(i, lj, {a[j][i][0], a[j][i][1], a[j][i][2], a[j][i][3]});
+    for (int i = 0; i < sl.nx; ++i) {
+      Cons c{};
+      for (int q = 0; q < sl.nq; ++q) c[q] = a[j][i][q];
+      sl.solver->set_cons(i, lj, c);
+    }
   }
   GS_PETSC(DMDAVecRestoreArrayDOFRead(sl.da, sl.local, &a));
 }
@@ -92,7 +97,7 @@ void rates(Slab& sl, Vec U, Vec F, bool first_order) {
   for (int lj = 0; lj < sl.nyl; ++lj)
     for (int i = 0; i < sl.nx; ++i) {
       const auto& r = sl.solver->rate(i, lj);
-      for (int q = 0; q < 4; ++q) f[sl.j0 + lj][i][q] = r[q];
+      for (int q = 0; q < sl.nq; ++q) f[sl.j0 + lj][i][q] = r[q];
     }
   GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, F, &f));
 }
@@ -148,8 +153,10 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
     PetscCall(VecGetArrayRead(sh->U, &u));
     PetscCall(VecGetArrayRead(x, &v));
     double cap = h;
-    for (PetscInt k = 0; k + 3 < n; k += 4) {
-      for (int q : {0, 3}) {
+    const int nq = sh->slab->nq;  // the capped unknowns: rho, E (and E_z)
+    for (PetscInt k = 0; k + nq - 1 < n; k += nq) {
+      for (int q = 0; q < nq; ++q) {
+        if (q == 1 || q == 2) continue;
         const double a = std::abs(v[k + q]);
         if (a > 0 && u[k + q] > 0) cap = std::min(cap, 1e-6 * u[k + q] / a);
       }
@@ -184,13 +191,16 @@ void implicit_finalize() {
   }
 }
 
-double residual_norm(Solver& s, const std::array<double, 4>& scale) {
+int vars_of(const SolverSpec& spec) { return spec.plates.on ? kVars : 4; }
+
+double residual_norm(Solver& s, const Cons& scale) {
   s.evaluate_rates(false);
+  const int nq = vars_of(s.spec());
   double ss = 0;
   for (int j = 0; j < s.spec().ny; ++j)
     for (int i = 0; i < s.spec().nx; ++i) {
       if (s.solid(i, j)) continue;
-      for (int q = 0; q < 4; ++q) ss += std::pow(s.rate(i, j)[q] / scale[q], 2);
+      for (int q = 0; q < nq; ++q) ss += std::pow(s.rate(i, j)[q] / scale[q], 2);
     }
   return std::sqrt(ss / (static_cast<double>(s.spec().nx) * s.spec().ny));
 }
@@ -223,6 +233,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   Slab sl;
   sl.nx = gs.nx;
   sl.ny = gs.ny;
+  sl.nq = vars_of(gs);
+  const int nq = sl.nq;
   const bool px = gs.bc[0] == Boundary::periodic && gs.bc[1] == Boundary::periodic;
   const bool py = gs.bc[2] == Boundary::periodic && gs.bc[3] == Boundary::periodic;
   if ((gs.bc[0] == Boundary::periodic) != (gs.bc[1] == Boundary::periodic) ||
@@ -235,7 +247,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   if (py && gs.ny < 5) throw ConfigError("continuum (implicit): periodic y sides need at least 5 rows");
   const DMBoundaryType bx = dm_px ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, by = py ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
   // slabs of whole rows: one process in x
-  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, PETSC_DECIDE, 4, 2, nullptr, nullptr, &sl.da));
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, PETSC_DECIDE, nq, 2, nullptr, nullptr, &sl.da));
   GS_PETSC(DMSetUp(sl.da));
   PetscInt xs, ys, xm, ym;
   GS_PETSC(DMDAGetCorners(sl.da, &xs, &ys, nullptr, &xm, &ym, nullptr));
@@ -243,7 +255,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   sl.nyl = static_cast<int>(ym);
   const PetscInt *lx = nullptr, *ly = nullptr;
   GS_PETSC(DMDAGetOwnershipRanges(sl.da, &lx, &ly, nullptr));
-  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, size, 4, w_jac, lx, ly, &sl.da_jac));
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, size, nq, w_jac, lx, ly, &sl.da_jac));
   // the DMDA's lattice colouring needs a periodic length divisible by the stencil period; other
   // lengths are coloured greedily, which PETSc does on AIJ matrices
   const int period = 2 * w_jac + 1;
@@ -279,7 +291,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     for (int lj = 0; lj < sl.nyl; ++lj)
       for (int i = 0; i < sl.nx; ++i) {
         const auto c = s.cons(i, sl.j0 + lj);
-        for (int q = 0; q < 4; ++q) u[sl.j0 + lj][i][q] = c[q];
+        for (int q = 0; q < nq; ++q) u[sl.j0 + lj][i][q] = c[q];
       }
     GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, U, &u));
   }
@@ -362,7 +374,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       double dflux = 0, flux = 0;
       for (int i = 0; i < sl.nx; ++i) {
         if (ls.solid(i, lj)) continue;
-        for (int q = 0; q < 4; ++q) {
+        for (int q = 0; q < nq; ++q) {
           const double v = r[sl.j0 + lj][i][q] / opt.scale[q];
           ss += v * v;
         }
@@ -404,8 +416,10 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     // one process in x: the global (PETSc) ordering is the natural one, rows of whole width
     for (int j = 0; j < gs.ny; ++j)
       for (int i = 0; i < gs.nx; ++i) {
-        const std::size_t k = (static_cast<std::size_t>(j) * gs.nx + i) * 4;
-        target.set_cons(i, j, {a[k], a[k + 1], a[k + 2], a[k + 3]});
+        const std::size_t k = (static_cast<std::size_t>(j) * gs.nx + i) * nq;
+        Cons c{};
+        for (int q = 0; q < nq; ++q) c[q] = a[k + q];
+        target.set_cons(i, j, c);
       }
     GS_PETSC(VecRestoreArrayRead(all, &a));
     GS_PETSC(VecScatterDestroy(&sc));
@@ -505,7 +519,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
             const double k = ls.solid(i, lj) ? 1.0
                            : closed ? uniform / cfl
                                     : ls.stiffness(i, lj) / (cfl * damp[static_cast<std::size_t>(lj) * sl.nx + i]);
-            for (int q = 0; q < 4; ++q) d[sl.j0 + lj][i][q] = k;
+            for (int q = 0; q < nq; ++q) d[sl.j0 + lj][i][q] = k;
           }
         GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, D, &d));
       }
@@ -556,14 +570,22 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
             if (ls.solid(i, lj)) continue;
             PetscScalar* c = u[sl.j0 + lj][i];
             const PetscScalar* dc = du[sl.j0 + lj][i];
-            const Primitive p0 = ls.to_prim({c[0], c[1], c[2], c[3]});
+            Cons c0{}, dc0{};
+            for (int q = 0; q < nq; ++q) {
+              c0[q] = c[q];
+              dc0[q] = dc[q];
+            }
+            const Primitive p0 = ls.to_prim(c0);
             const double vmax = dmax * (std::hypot(p0.u, p0.v) + ls.sound_speed(p0.n, p0.T));
             double alpha = std::abs(dc[0]) > dmax * c[0] ? dmax * c[0] / std::abs(dc[0]) : 1.0;
             for (int tries = 0; tries < 30; ++tries) {
-              const Solver::Cons t{c[0] + alpha * dc[0], c[1] + alpha * dc[1], c[2] + alpha * dc[2], c[3] + alpha * dc[3]};
+              Cons t = c0;
+              for (int q = 0; q < nq; ++q) t[q] += alpha * dc0[q];
               const Primitive p = ls.to_prim(t);
+              // with the plates T_zz too (the fifth unknown) changes by at most max_change
+              const bool tz_ok = nq < kVars || (std::isfinite(p.Tz) && p.Tz >= 0 && (!(p0.Tz > 0) || std::abs(p.Tz - p0.Tz) <= dmax * p0.Tz));
               if (std::isfinite(p.T) && std::isfinite(p.u) && std::isfinite(p.v) && p.n > 0 &&
-                  std::abs(p.T - p0.T) <= dmax * p0.T && std::hypot(p.u - p0.u, p.v - p0.v) <= vmax)
+                  std::abs(p.T - p0.T) <= dmax * p0.T && std::hypot(p.u - p0.u, p.v - p0.v) <= vmax && tz_ok)
                 break;
               alpha *= 0.5;
               if (tries == 29) alpha = 0.0;
@@ -578,7 +600,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
             } else {
               dmp = std::min(1.0, 1.2 * dmp);
             }
-            for (int q = 0; q < 4; ++q) c[q] += alpha * dc[q];
+            for (int q = 0; q < nq; ++q) c[q] += alpha * dc[q];
           }
         GS_PETSC(DMDAVecRestoreArrayDOFRead(sl.da, dU, &du));
         GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, U, &u));

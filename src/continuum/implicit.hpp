@@ -82,7 +82,7 @@ struct ImplicitOptions {
   double linear_rtol = 1e-2;
   int linear_max_iterations = 200;
   double max_change = 0.3;   ///< a cell's n and T may change by at most this fraction per step
-  std::array<double, 4> scale{1, 1, 1, 1};  ///< scales of (rho, rho u, rho v, E) in the norm
+  Cons scale{1, 1, 1, 1, 1};  ///< scales of (rho, rho u, rho v, E, E_z) in the norm (E_z's with the plates only)
   bool distributed = false;  ///< slabs over MPI_COMM_WORLD (all ranks call); else this process alone
   /// The residual the drop `rtol` is measured from; 0: the starting state's. A solve started from
   /// a coarse grid's solution measures from the uniform start's (`residual_norm`), so that every
@@ -106,7 +106,11 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt);
 
 /// The scaled residual norm of a state, as solve_steady measures it (rates of `s`'s current
 /// state; sqrt of the mean over all cells of sum_q (R_q / scale_q)^2). One process.
-double residual_norm(Solver& s, const std::array<double, 4>& scale);
+double residual_norm(Solver& s, const Cons& scale);
+
+/// The unknowns per cell the implicit path solves for: rho, rho u, rho v, E, and E_z (the
+/// out-of-plane energy, state.hpp) when the plates are on.
+int vars_of(const SolverSpec& spec);
 
 /// Finalise PETSc if this process initialised it (call before MPI_Finalize; idempotent).
 void implicit_finalize();

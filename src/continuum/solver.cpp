@@ -522,7 +522,7 @@ void interpolate_state(const Solver& from, Solver& to) {
       const double fx = (to.xc(i) - a.x0) / a.dx - 0.5, fy = (to.yc(j) - a.y0) / a.dy - 0.5;
       const int i0 = static_cast<int>(std::floor(fx)), j0 = static_cast<int>(std::floor(fy));
       const double tx = fx - i0, ty = fy - j0;
-      Primitive q{0, 0, 0, 0};
+      Primitive q{0, 0, 0, 0, 0};
       double wsum = 0;
       for (int dj = 0; dj < 2; ++dj)
         for (int di = 0; di < 2; ++di) {
@@ -531,11 +531,11 @@ void interpolate_state(const Solver& from, Solver& to) {
           const double w = (di ? tx : 1 - tx) * (dj ? ty : 1 - ty);
           if (!(w > 0)) continue;
           const Primitive p = from.get(ii, jj);
-          q.n += w * p.n; q.u += w * p.u; q.v += w * p.v; q.T += w * p.T;
+          q.n += w * p.n; q.u += w * p.u; q.v += w * p.v; q.T += w * p.T; q.Tz += w * p.Tz;
           wsum += w;
         }
       if (!(wsum > 0)) continue;
-      to.set(i, j, {q.n / wsum, q.u / wsum, q.v / wsum, q.T / wsum});
+      to.set(i, j, {q.n / wsum, q.u / wsum, q.v / wsum, q.T / wsum, q.Tz / wsum});
     }
 }
 

@@ -103,9 +103,6 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   plate_spec.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
   plate_spec.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
   plate_spec.alpha = plates.get_double("alpha", 0.8, "-", 0.0, 10.0);
-  if (plate_spec.on && implicit)
-    plates.fail("enabled", "continuum.solver = \"explicit\" with the plates (the implicit path does not yet carry "
-                           "T_zz, the fifth variable)", "solver = \"implicit\"");
   const double half_base = H * std::tan(angle * std::numbers::pi / 180.0);
   if (std::abs(apex_x) + half_base + h > 0.5 * width)
     w.fail("half_angle_deg", fmt::format("a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
@@ -532,7 +529,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     iopt.check_time = check_s / tau;
     iopt.distributed = distributed;
     const double rho = n_in, mom = n_in * std::max(U, 1e-12), E = 0.5 * n_in * U * U + 1.5 * n_in * T_in;
-    iopt.scale = {rho, mom, mom, E};
+    iopt.scale = {rho, mom, mom, E, 0.5 * n_in * T_in};  // the last: E_z = n T_zz / 2, with the plates
     std::vector<std::pair<double, double>> trend;  // (wall s, log10 residual), for the ETA
     std::string level_label;  // which grid of the sequence is being solved
     iopt.on_iteration = [&](const cs::ImplicitStatus& st) {

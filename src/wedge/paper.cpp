@@ -254,11 +254,10 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       {"continuum", "md_no_wall_friction", cell, {}, "smooth spheres, e = 0.97"},
       {"continuum_coarse", "md_no_wall_friction", coarse_cell, {}, "the same on the coarser grid"},
       {"continuum_matched", "md_matched", cell, {}, "smooth spheres against the theory-matched MD"},
-      // the thin cell's plates (docs/theory.md 3.5; explicit path, 4 sigma) against the MD with
+      // the thin cell's plates (docs/theory.md 3.5; the grid of the frictionless comparison) against the MD with
       // wall friction, whose inlet it takes: the paper's missing "two-dimensional model for frictional drag"
-      {"continuum_plates", "md_wall_friction", coarse_cell,
-       {"plates.enabled=true", "plates.friction=0.15", "plates.restitution=0.97", "plates.tangential_restitution=0.35",
-        "continuum.solver=explicit"},
+      {"continuum_plates", "md_wall_friction", cell,
+       {"plates.enabled=true", "plates.friction=0.15", "plates.restitution=0.97", "plates.tangential_restitution=0.35"},
        "with the depth-averaged plates (drag, plate collisions, T_zz), against the MD with wall friction"},
       {"continuum_kinetic", "md_no_wall_friction", cell, {"wedge.slip=kinetic"},
        "the kinetic-theory wedge wall (its stress and heat flux from the wedge's Walton coefficients)"},
@@ -505,7 +504,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                                  "free-stream acceleration with wall friction: continuum with the plate model vs the MD",
                                  a_md, a_c, 0.02, " m/s²", "{:.2f}",
                                  "The 'paper' column here is the MD with wall friction (mu = 0.15 on the plates) measured in "
-                                 "this run; the continuum (4 sigma, explicit) has the depth-averaged plates of docs/theory.md "
+                                 "this run; the continuum (2 sigma, implicit) has the depth-averaged plates of docs/theory.md "
                                  "3.5 with the same coefficients and takes its inlet and g from that MD; both accelerations "
                                  "are the same fit of the free stream's mean vertical speed. Nothing is fitted to the wedge."));
     const Cmp pb = compare_runs(F["md_wall_friction"], F["continuum_plates"], bulk);
@@ -515,7 +514,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                                      cmp_detail(pb, false)),
                          pct(pb.worst_rms - 0.01), at_most(pb.worst_rms, 0.01),
                          "as md_vs_continuum_bulk, for the paper's experiment stand-in (the MD with plate friction) "
-                         "against the continuum with the plate model (4 sigma cells, slip reading A, C_w measured "
+                         "against the continuum with the plate model (2 sigma cells, slip reading A, C_w measured "
                          "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag." +
                              energy_text(summary["continuum_plates"]),
                          0.01, pb.worst_rms));
