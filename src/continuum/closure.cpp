@@ -13,7 +13,10 @@ double sqrt_pi() { return std::sqrt(kPi); }
 
 double g0(RadialDistribution rd, double nu, double nu_max) {
   switch (rd) {
-    case RadialDistribution::carnahan_starling: return (1.0 - 0.5 * nu) / std::pow(1.0 - nu, 3);
+    case RadialDistribution::carnahan_starling: {
+      const double h = 1.0 - nu;  // integer powers as products: std::pow is 20 % of a residual
+      return (1.0 - 0.5 * nu) / (h * h * h);
+    }
     case RadialDistribution::bougie: return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
     case RadialDistribution::lun_savage: return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
   }
@@ -22,10 +25,13 @@ double g0(RadialDistribution rd, double nu, double nu_max) {
 
 double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
   switch (rd) {
-    case RadialDistribution::carnahan_starling: return (2.5 - nu) / std::pow(1.0 - nu, 4);
+    case RadialDistribution::carnahan_starling: {
+      const double h2 = (1.0 - nu) * (1.0 - nu);
+      return (2.5 - nu) / (h2 * h2);
+    }
     case RadialDistribution::bougie: {
       const double a = 4.0 * nu_max / 3.0, x = std::pow(nu / nu_max, a);
-      return nu > 0 ? a * x / nu / std::pow(1.0 - x, 2) : 0.0;
+      return nu > 0 ? a * x / nu / ((1.0 - x) * (1.0 - x)) : 0.0;
     }
     case RadialDistribution::lun_savage:
       return 2.5 * std::pow(1.0 - nu / nu_max, -2.5 * nu_max - 1.0);
@@ -44,7 +50,7 @@ Transport transport_a(double n, double T, double e, double g0v, double m, double
   t.conductivity = (25.0 * sqrt_pi() / 128.0) * sigma * n * std::sqrt(T / m) *
                    (1.0 / G + 24.0 / 5.0 + (144.0 / 25.0) * (1.0 + 32.0 / (9.0 * kPi)) * G);
   t.mu_n = 0.0;
-  t.cooling = (12.0 / sqrt_pi()) * (1.0 - e * e) * n * std::pow(T, 1.5) * G / (sigma * std::sqrt(m));
+  t.cooling = (12.0 / sqrt_pi()) * (1.0 - e * e) * n * (T * std::sqrt(T)) * G / (sigma * std::sqrt(m));
   return t;
 }
 

@@ -77,7 +77,8 @@ inline Primitive mirror_state(const Primitive& q, double nx, double ny) {
 
 /// Heat into the solid through a face carrying `surface` of wall per unit face length.
 inline double wall_heat_flux(double coefficient, const Primitive& q, double mass, double surface) {
-  return coefficient * q.n * std::pow(std::max(q.T, 0.0), 1.5) / std::sqrt(mass) * surface;
+  const double T = std::max(q.T, 0.0);
+  return coefficient * q.n * (T * std::sqrt(T)) / std::sqrt(mass) * surface;
 }
 
 /// The slip law's wall shear stress tau at the fluid cell q (normal velocity un, downstream

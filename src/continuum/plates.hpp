@@ -74,7 +74,8 @@ inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mas
   double jx = 0, jy = 0, loss = 0;
   for (int a = 0; a < 8; ++a)
     for (int b = 0; b < 8; ++b) {
-      const double vx = q.u + st * kHermiteNode[a], vy = q.v + st * kHermiteNode[b], c = std::hypot(vx, vy);
+      const double vx = q.u + st * kHermiteNode[a], vy = q.v + st * kHermiteNode[b];
+      const double c = std::sqrt(vx * vx + vy * vy);  // not hypot: 15 % of the run, and no overflow here
       if (!(c > 0)) continue;
       const double wgt = kHermiteWeight[a] * kHermiteWeight[b];
       const TangentialMoments m = tangential_moments(p.law, theta_z, c);

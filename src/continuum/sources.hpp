@@ -23,7 +23,7 @@ inline void add_gravity(Cons& rate, const Cons& c, double gx, double gy) {
 
 /// T after a step dt of pure cooling at rate gamma (the current cooling power per volume).
 inline double cooled_temperature(double n, double T, double gamma, double dt) {
-  const double C = gamma / std::pow(T, 1.5);
+  const double C = gamma / (T * std::sqrt(T));
   const double s = std::sqrt(T) / (1.0 + C * dt * std::sqrt(T) / (3.0 * n));
   return s * s;
 }
