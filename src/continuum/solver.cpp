@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -278,22 +279,33 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   // 4. the thin cell's plates (plates.hpp): drag and plate collisions' energy, in fluid cells
   if (spec_.plates.on) {
     const double h = std::min(spec_.dx, spec_.ny > 1 ? spec_.dy : spec_.dx);
+    // the plate terms depend on the cell's own state alone (64 quadrature nodes each): a cell
+    // whose primitive state is bit for bit the one of the previous evaluation reuses its terms
+    // (the implicit solver's coloured Jacobian perturbs one cell in nine per evaluation)
+    plate_cache_.resize(U.size());
+#pragma omp parallel for schedule(static) if (par)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = idx(i, j);
         if (solid_[k]) continue;
-        const PlateRates pr = plate_rates(spec_.plates, P[k], spec_.mass, spec_.diameter);
-        R[k][1] += pr.fx;
-        R[k][2] += pr.fy;
-        R[k][3] += pr.energy;
-        // E_z: the plates' normal loss, and the pair collisions' relaxation toward isotropy at
-        // the Maxwell rate p / eta (the traceless pressure tensor's relaxation time eta / p)
         const Primitive& q = P[k];
-        const double relax = eos_.pressure(q.n, q.T) / std::max(transport_at(q).shear, 1e-300);
-        R[k][4] += pr.z_energy - 0.5 * q.n * (q.Tz - q.T) * relax;
-        md = std::max(md, relax * h * h);
-        md = std::max(md, pr.stick_rate * h * h);  // a relaxation rate, as a diffusivity over h^2
+        PlateCache& c = plate_cache_[k];
+        if (!c.valid || std::memcmp(&c.key, &q, sizeof q) != 0) {
+          const PlateRates pr = plate_rates(spec_.plates, q, spec_.mass, spec_.diameter);
+          // E_z: the plates' normal loss, and the pair collisions' relaxation toward isotropy at
+          // the Maxwell rate p / eta (the traceless pressure tensor's relaxation time eta / p)
+          const double relax = eos_.pressure(q.n, q.T) / std::max(transport_at(q).shear, 1e-300);
+          c.key = q;
+          c.valid = true;
+          c.rate = {0.0, pr.fx, pr.fy, pr.energy, pr.z_energy - 0.5 * q.n * (q.Tz - q.T) * relax};
+          // relaxation rates, as diffusivities over h^2
+          c.diffusivity = std::max(relax * h * h, pr.stick_rate * h * h);
+        }
+        for (int v = 1; v < kVars; ++v) R[k][v] += c.rate[v];
       }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (!solid_[idx(i, j)]) md = std::max(md, plate_cache_[idx(i, j)].diffusivity);
   }
   max_speed_out = ms;
   max_diff_out = md;

@@ -187,6 +187,15 @@ class Solver {
   std::vector<Cons> U_, U1_, R_;
   mutable std::vector<Primitive> prim_;  // rhs workspace: primitive states
   mutable std::vector<Cons> yflux_;      // rhs workspace: fluxes through the y faces
+  /// The plate terms of each cell at the state they were last computed for (rhs reuses them
+  /// while the state is bit for bit the same).
+  struct PlateCache {
+    Primitive key;
+    bool valid = false;
+    Cons rate{};
+    double diffusivity = 0;
+  };
+  mutable std::vector<PlateCache> plate_cache_;
   std::vector<std::uint8_t> solid_;
   std::vector<std::uint8_t> thermal_;  ///< side + 1 for ghost cells of thermal walls, else 0
   double time_ = 0;
