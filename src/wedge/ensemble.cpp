@@ -23,6 +23,7 @@
 #include "md/run.hpp"
 #include "parallel/parallel.hpp"
 #include "wedge/continuum_run.hpp"
+#include "wedge/dsmc_run.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::wedge {
@@ -36,11 +37,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Run any config (wedge MD, continuum or homogeneous MD) into `out`.
+// Run any config (wedge MD, DSMC, continuum or homogeneous MD) into `out`.
 json run_any(const std::string& config, const std::vector<std::string>& sets, const fs::path& out, bool quiet,
              bool resume) {
   Config cfg = Config::load(config, sets);
   if (is_continuum_config(cfg)) return json::parse(run_continuum(cfg, out, quiet).dump());  // it has [cell] too
+  if (is_dsmc_config(cfg))  // a wedge config plus [dsmc]
+    return json::parse(run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).dump());
   if (is_wedge_config(cfg)) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};

@@ -4,7 +4,8 @@
 # booked to round-off; the free-stream acceleration agrees with the MD's; and over the paper's
 # window MD and DSMC differ by at most twice the MD's noise floor per field (the issue's target:
 # molecular chaos holds at the paper's conditions); bad [dsmc] values are refused naming the key;
-# a run killed with -9 resumes to the uninterrupted run's fields bit for bit.
+# a run killed with -9 resumes to the uninterrupted run's fields bit for bit; a DSMC config runs
+# as a `sweep` point.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
@@ -38,6 +39,14 @@ before=$(md5sum < "$OUT/killed/fields.h5")
 "$GS" dsmc --resume "$OUT/killed" > /dev/null 2> "$OUT/err.txt"
 grep -q "complete; nothing to resume" "$OUT/err.txt" && [ "$(md5sum < "$OUT/killed/fields.h5")" = "$before" ] || {
   echo "FAIL: resuming a finished DSMC run changed it"; exit 1; }
+# a DSMC config is a sweep point like any other: the point's fields equal a direct run's bit for bit
+"$GS" sweep "$SRC/configs/paper/dsmc_no_wall_friction.toml" --param dsmc.weight=0.5 --set sample.window=0.3 \
+  --quiet --out "$OUT/sweep" > /dev/null
+"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set dsmc.weight=0.5 --set sample.window=0.3 \
+  --quiet --out "$OUT/direct" > /dev/null
+h5diff "$OUT/direct/fields.h5" "$OUT/sweep/point-000/fields.h5" > "$OUT/diff.txt" || {
+  echo "FAIL: the DSMC sweep point differs from the direct run"; head "$OUT/diff.txt"; exit 1; }
+grep -q '^0,done,' "$OUT/sweep/sweep.csv" || { echo "FAIL: the DSMC sweep point did not finish"; cat "$OUT/sweep/sweep.csv"; exit 1; }
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, math, sys
 import h5py
