@@ -11,34 +11,6 @@ constexpr double kPi = std::numbers::pi;
 double sqrt_pi() { return std::sqrt(kPi); }
 }  // namespace
 
-double g0(RadialDistribution rd, double nu, double nu_max) {
-  switch (rd) {
-    case RadialDistribution::carnahan_starling: {
-      const double h = 1.0 - nu;  // integer powers as products: std::pow is 20 % of a residual
-      return (1.0 - 0.5 * nu) / (h * h * h);
-    }
-    case RadialDistribution::bougie: return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
-    case RadialDistribution::lun_savage: return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
-  }
-  return 1.0;
-}
-
-double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
-  switch (rd) {
-    case RadialDistribution::carnahan_starling: {
-      const double h2 = (1.0 - nu) * (1.0 - nu);
-      return (2.5 - nu) / (h2 * h2);
-    }
-    case RadialDistribution::bougie: {
-      const double a = 4.0 * nu_max / 3.0, x = std::pow(nu / nu_max, a);
-      return nu > 0 ? a * x / nu / ((1.0 - x) * (1.0 - x)) : 0.0;
-    }
-    case RadialDistribution::lun_savage:
-      return 2.5 * std::pow(1.0 - nu / nu_max, -2.5 * nu_max - 1.0);
-  }
-  return 0.0;
-}
-
 Transport transport_a(double n, double T, double e, double g0v, double m, double sigma) {
   // docs/theory.md 3.3; nu = n pi sigma^3 / 6, G = nu g0
   const double nu = n * kPi * sigma * sigma * sigma / 6.0, G = nu * g0v;

@@ -8,14 +8,15 @@
 /// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B (docs/theory.md 3.4).
 /// - Carnahan & Starling (1969); Torquato (1995) / Bougie et al. form; Lun & Savage (1986): g0.
 #pragma once
+#include <cmath>
 
 namespace granshock::continuum {
 
 enum class RadialDistribution { carnahan_starling, bougie, lun_savage };
 
-/// Pair correlation at contact g0(nu) and its derivative.
-double g0(RadialDistribution rd, double nu, double nu_max = 0.65);
-double dg0_dnu(RadialDistribution rd, double nu, double nu_max = 0.65);
+/// Pair correlation at contact g0(nu) and its derivative (inline: several per face of every residual).
+inline double g0(RadialDistribution rd, double nu, double nu_max = 0.65);
+inline double dg0_dnu(RadialDistribution rd, double nu, double nu_max = 0.65);
 
 /// Transport and source coefficients at one state.
 struct Transport {
@@ -35,5 +36,33 @@ Transport transport_b(double n, double T, double e, double g0, double dg0, doubl
 
 /// Sonine coefficient c* (= a2) of the homogeneous cooling state used by set B.
 double garzo_dufty_cstar(double e);
+
+inline double g0(RadialDistribution rd, double nu, double nu_max) {
+  switch (rd) {
+    case RadialDistribution::carnahan_starling: {
+      const double h = 1.0 - nu;  // integer powers as products: std::pow is 20 % of a residual
+      return (1.0 - 0.5 * nu) / (h * h * h);
+    }
+    case RadialDistribution::bougie: return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
+    case RadialDistribution::lun_savage: return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
+  }
+  return 1.0;
+}
+
+inline double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
+  switch (rd) {
+    case RadialDistribution::carnahan_starling: {
+      const double h2 = (1.0 - nu) * (1.0 - nu);
+      return (2.5 - nu) / (h2 * h2);
+    }
+    case RadialDistribution::bougie: {
+      const double a = 4.0 * nu_max / 3.0, x = std::pow(nu / nu_max, a);
+      return nu > 0 ? a * x / nu / ((1.0 - x) * (1.0 - x)) : 0.0;
+    }
+    case RadialDistribution::lun_savage:
+      return 2.5 * std::pow(1.0 - nu / nu_max, -2.5 * nu_max - 1.0);
+  }
+  return 0.0;
+}
 
 }  // namespace granshock::continuum

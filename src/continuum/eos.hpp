@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "continuum/closure.hpp"
 
@@ -26,11 +27,15 @@ struct Eos {
     const double nu = volume_fraction(n);
     return n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g0(g0_form, nu));
   }
-  double sound_speed(double n, double T) const {
+  double sound_speed(double n, double T) const { return pressure_and_sound_speed(n, T).second; }
+  /// Both at once, from one evaluation of g0 and its derivative (a Riemann flux needs both on
+  /// each side of every face); the same values as pressure() and sound_speed() bit for bit.
+  std::pair<double, double> pressure_and_sound_speed(double n, double T) const {
     const double nu = volume_fraction(n);
     const double g = g0(g0_form, nu), dg = dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
     const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
-    return std::sqrt(std::max(T, 0.0) / mass * (Z + nudZ + (2.0 / 3.0) * Z * Z));
+    const double p = n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g);
+    return {p, std::sqrt(std::max(T, 0.0) / mass * (Z + nudZ + (2.0 / 3.0) * Z * Z))};
   }
 };
 

@@ -20,6 +20,7 @@
 /// - E. F. Toro, M. Spruce & W. Speares, Shock Waves 4, 25 (1994); E. F. Toro, Riemann Solvers and
 ///   Numerical Methods for Fluid Dynamics, 3rd ed. (2009), 10.4: HLLC.
 #pragma once
+#include <tuple>
 #include <algorithm>
 #include <cmath>
 
@@ -39,10 +40,9 @@ struct FaceSide {
 inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
   FaceSide s;
   s.q = q;
-  s.p = eos.pressure(q.n, q.T);
+  std::tie(s.p, s.c) = eos.pressure_and_sound_speed(q.n, q.T);
   const double rho = eos.mass * q.n;
   s.un = dir == 0 ? q.u : q.v;
-  s.c = eos.sound_speed(q.n, q.T);
   const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
   s.F = {rho * s.un, rho * q.u * s.un + (dir == 0 ? s.p : 0.0), rho * q.v * s.un + (dir == 1 ? s.p : 0.0),
          (E + s.p) * s.un, 0.5 * q.n * q.Tz * s.un};
