@@ -95,6 +95,12 @@ add_test(NAME cli_regime_map
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/regime-map)
 set_tests_properties(cli_regime_map PROPERTIES PASS_REGULAR_EXPRESSION "regime map OK")
 
+# MD, DSMC and the continuum over e x nu (issue #15 item 4): the driver on one point.
+add_test(NAME cli_three_way
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/three_way.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/three-way)
+set_tests_properties(cli_three_way PROPERTIES PASS_REGULAR_EXPRESSION "three way OK")
+
 # Usage errors: exit 2 with the granshock prefix, named (issue #18).
 add_test(NAME cli_usage_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage_errors.sh $<TARGET_FILE:granshock>
