@@ -264,12 +264,12 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       {"continuum_effective", "md_no_wall_friction", cell,
        {"collision.model=effective_restitution", "collision.friction=0.15", "collision.tangential_restitution=0.35"},
        "the rough grains of the MD through e_eff (Jenkins & Zhang)"}};
-  // full mode: the grid change down to 1 sigma, with slip reading B (reading A, the default, has
-  // no steady state at 1 sigma: its prescribed traction accelerates the face layer without bound)
-  if (!opt.quick) {
-    cont_runs.push_back({"continuum_slip_b", "md_no_wall_friction", cell, {"wedge.slip=B"}, "slip reading B"});
-    cont_runs.push_back({"continuum_slip_b_fine", "md_no_wall_friction", 1.0, {"wedge.slip=B"}, "slip reading B, 1 sigma"});
-  }
+  // full mode: the grid change down to 1 sigma, with the kinetic wall (reading A, the default, has
+  // no steady state at 1 sigma: its prescribed traction accelerates the face layer without bound;
+  // reading B with the measured C_w runs away at 2 and 1 sigma, docs/paper.md)
+  if (!opt.quick)
+    cont_runs.push_back({"continuum_kinetic_fine", "md_no_wall_friction", 1.0, {"wedge.slip=kinetic"},
+                         "the kinetic-theory wedge wall, 1 sigma"});
   const int nstages = static_cast<int>(md_runs.size() + cont_runs.size()) + 3;
   int stage = 0;
   std::map<std::string, json> summary;
@@ -678,16 +678,16 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
       detail += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", detail.empty() ? "" : ", ", n, 100 * cg.rms.at(n),
                             100 * cn.floor.at(n));
     }
-    std::string fine_b;  // full mode: reading B from 2 to 1 sigma
-    if (F.count("continuum_slip_b_fine")) {
-      const Cmp cgb = compare_runs(F["continuum_slip_b"], F["continuum_slip_b_fine"], bulk);
-      const Cmp cnb = compare_runs(F["md_no_wall_friction"], F["continuum_slip_b"], bulk);
-      fine_b = "; with slip reading B (A has no steady state at 1 sigma), 2 -> 1 sigma: ";
+    std::string fine_b;  // full mode: the kinetic wall from 2 to 1 sigma
+    if (F.count("continuum_kinetic_fine")) {
+      const Cmp cgb = compare_runs(F["continuum_kinetic"], F["continuum_kinetic_fine"], bulk);
+      const Cmp cnb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk);
+      fine_b = "; with the kinetic wall (A has no steady state at 1 sigma), 2 -> 1 sigma: ";
       for (const auto& n : kCompared)
         if (cgb.rms.count(n) && cnb.floor.count(n))
           fine_b += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", n == kCompared.front() ? "" : ", ", n, 100 * cgb.rms.at(n),
                                 100 * cnb.floor.at(n));
-      for (const char* st : {"continuum_slip_b", "continuum_slip_b_fine"})
+      for (const char* st : {"continuum_kinetic", "continuum_kinetic_fine"})
         if (summary[st].value("state", std::string()) == "diverged")
           fine_b += fmt::format(" ({} diverged: its last finite state is compared)", st);
     }
@@ -699,9 +699,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          fmt::format("rms relative change |B-A|_2/|A|_2 over the window between the continuum on {} sigma (A) and "
                                      "on {} sigma cells (B, coarse-grained conservatively onto A), against the MD's noise floor "
                                      "on the {} sigma cells; converged when every field's change is below its floor (the verdict "
-                                     "is on the default reading A). Full mode adds slip reading B on 2 and 1 sigma: reading A "
+                                     "is on the default reading A). Full mode adds the kinetic-theory wall from 2 to 1 sigma: reading A "
                                      "prescribes a wall traction from the normal strain alone and at 1 sigma accelerates the "
-                                     "face layer without bound (no steady state), B is bounded by the pressure.",
+                                     "face layer without bound (no steady state); the kinetic wall's slip is bounded.",
                                      coarse_cell, cell, coarse_cell),
                          true, cg.worst_rms));
   }
