@@ -135,6 +135,7 @@ struct Shell {
   Slab* slab = nullptr;
   Vec U = nullptr, R = nullptr, D = nullptr, work = nullptr, Rw = nullptr;
   double unorm = 0;
+  std::uint64_t nonfinite = 0;  // product entries whose probe rate was not finite (taken as 0)
 };
 
 PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
@@ -172,6 +173,24 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
     rates(*sh->slab, sh->work, sh->Rw, false);
   } catch (...) {
     return PETSC_ERR_FP;
+  }
+  {
+    // a probe that leaves a rate non-finite (a near-vacuum cell pushed past what its closures
+    // take) gives no derivative there: that entry of the product is taken as 0, as the coloured
+    // preconditioner does, instead of handing GMRES a NaN (counted in `nonfinite_probes`)
+    PetscScalar* w = nullptr;
+    const PetscScalar* r = nullptr;
+    PetscInt n = 0;
+    PetscCall(VecGetLocalSize(sh->Rw, &n));
+    PetscCall(VecGetArray(sh->Rw, &w));
+    PetscCall(VecGetArrayRead(sh->R, &r));
+    for (PetscInt k = 0; k < n; ++k)
+      if (!std::isfinite(w[k])) {
+        w[k] = r[k];
+        ++sh->nonfinite;
+      }
+    PetscCall(VecRestoreArrayRead(sh->R, &r));
+    PetscCall(VecRestoreArray(sh->Rw, &w));
   }
   PetscCall(VecAXPY(sh->Rw, -1.0, sh->R));          // R(U + h x) - R(U)
   PetscCall(VecPointwiseMult(y, sh->D, x));         // D x
@@ -334,7 +353,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   if (mf) {
     GS_PETSC(VecDuplicate(U, &work));
     GS_PETSC(VecDuplicate(U, &Rw));
-    shell = {&sl, U, R, D, work, Rw, 0.0};
+    shell = {&sl, U, R, D, work, Rw, 0.0, 0};
     PetscInt nloc = 0, nglob = 0;
     GS_PETSC(VecGetLocalSize(U, &nloc));
     GS_PETSC(VecGetSize(U, &nglob));
@@ -639,6 +658,7 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       st.mass_flux_change = flux_change;
       st.cfl = cfl;
       st.residual_evaluations = sl.evaluations;
+      st.nonfinite_probes = shell.nonfinite;
       if (rank == 0 && opt.on_iteration && !opt.on_iteration(st)) stopped_by_caller = true;
       int stop = stopped_by_caller ? 1 : 0;
       MPI_Bcast(&stop, 1, MPI_INT, 0, comm);

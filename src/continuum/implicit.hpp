@@ -56,6 +56,7 @@ struct ImplicitStatus {
   std::uint64_t limited_cells = 0;         ///< cell updates shortened by max_change (total)
   std::uint64_t limited_last = 0;          ///< cell updates shortened in the last step
   int failed_solves = 0;                   ///< linear solves that failed (the step was retried shorter)
+  std::uint64_t nonfinite_probes = 0;      ///< matrix-free product entries without a finite probe (taken as 0; this rank)
   // what a resume needs to continue bit for bit (filled for on_checkpoint, read from `resume`)
   std::vector<double> damp;       ///< per-cell pseudo-step factors of the whole grid, row-major
   std::vector<double> recent;     ///< the last residuals (the stall test)

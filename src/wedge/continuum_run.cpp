@@ -658,6 +658,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                      {"jacobians", st.jacobians},             {"jacobian", jac}, {"jacobian_lag", iopt.jacobian_lag},
                      {"linear_iterations", st.linear_iterations_total}, {"residual_evaluations", st.residual_evaluations},
                      {"limited_cell_updates", st.limited_cells}, {"final_cfl", st.cfl},
+                     {"failed_linear_solves", st.failed_solves}, {"nonfinite_probes", st.nonfinite_probes},
                      {"grid_sequence", level_log}};
   } else {
     residuals = "# time [s], residual = max over rows |F(t) - F(t - dt_check)| / mean |F|\ntime_s,residual,steps\n";
