@@ -33,6 +33,9 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
   if (!(spec_.dt > 0) || !std::isfinite(spec_.dt)) throw ConfigError(fmt::format("dsmc: time step {} tau; > 0 expected", spec_.dt));
   if (!(spec_.weight > 0) || !std::isfinite(spec_.weight))
     throw ConfigError(fmt::format("dsmc: weight {}; > 0 expected", spec_.weight));
+  if (spec_.position_shift && !(s.pair_law.e >= 0.5))
+    throw ConfigError(fmt::format("dsmc: the position shift needs a restitution of at least 0.5 (its displacement "
+                                  "sigma (1 + e) / (2 e) grows without bound as e -> 0); found {}", s.pair_law.e));
   const Vec3 L = s.box_hi - s.box_lo;
   const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);
@@ -185,7 +188,9 @@ void Dsmc::fly(std::size_t i, double dt) {
     if (!(gn < 0)) continue;  // grazing: not approaching along the normal
     const md::ContactLaw& law = md::law_of(o);
     const double ke = 0.5 * s.mass * norm2(v - vw) + 0.5 * inertia_ * norm2(w_[i]);
+    const Vec3 v_before = v;
     md::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
+    wall_impulse_ += spec_.weight * s.mass * dot(v - v_before, n);
     stats_.dissipated += spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
     ++stats_.wall_collisions;
   }
@@ -202,6 +207,32 @@ void Dsmc::fly(std::size_t i, double dt) {
       return;
     }
   }
+}
+
+bool Dsmc::shifted(const Vec3& r, const Vec3& d, Vec3& out) const {
+  const md::SystemSpec& s = spec_.system;
+  out = r + d;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = s.box_lo[k], hi = s.box_hi[k], L = hi - lo;
+    if (k == 2 && slab_) {  // reflected into the slab of centres (|d| is about sigma: a few reflections)
+      for (int bounce = 0; bounce < 8 && (out.z < z_lo_ || out.z > z_hi_); ++bounce)
+        out.z = out.z < z_lo_ ? 2 * z_lo_ - out.z : 2 * z_hi_ - out.z;
+      if (out.z < z_lo_ || out.z > z_hi_) return false;
+    } else if (s.periodic[static_cast<std::size_t>(k)]) {
+      out[k] -= L * std::floor((out[k] - lo) / L);
+      if (out[k] >= hi) out[k] = lo;
+    } else if (out[k] < lo || out[k] >= hi) {
+      return false;
+    }
+  }
+  for (const auto& o : s.obstacles) {
+    const double gap = std::visit([&](const auto& w) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(out.x, out.y) - radius_;
+      else return w.gap(out, radius_, time_);
+    }, o);
+    if (gap < 0) return false;
+  }
+  return true;
 }
 
 std::size_t Dsmc::cell_of(const Vec3& r) const {
@@ -236,7 +267,18 @@ void Dsmc::collide_cells(Rng& rng) {
     const double V = cell_volume_ * fluid_[c];  // the geometric volume: nu as the fields report it
     const double nu = std::min(0.6, N * spec_.weight * sphere / V);
     const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
-    const double V_centres = slab_ ? V * (z_hi_ - z_lo_) / (spec_.system.box_hi.z - spec_.system.box_lo.z) : V;
+    // between plates: the part of the cell where centres can be (the whole cell for interior
+    // cells of a slab several cells deep; z_hi - z_lo over the gap for one cell across it)
+    double V_centres = V;
+    if (slab_) {
+      const int nz = spec_.cells[2];
+      const std::size_t iz = c / (static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1]);
+      const double dz = (s.box_hi.z - s.box_lo.z) / nz;
+      const double c_lo = nz == 1 ? s.box_lo.z : s.box_lo.z + static_cast<double>(iz) * dz;
+      const double c_hi = nz == 1 ? s.box_hi.z : c_lo + dz;
+      const double inside = std::min(c_hi, z_hi_) - std::max(c_lo, z_lo_);
+      V_centres = nz == 1 ? V * (z_hi_ - z_lo_) / (s.box_hi.z - s.box_lo.z) : V * std::max(inside, 1e-3 * dz) / dz;
+    }
     double& gmax = g_max_[c];
     if (gmax == 0) {  // a first estimate from a few pairs; raised whenever a larger |g| is drawn
       for (int k = 0; k < 10; ++k) {
@@ -274,8 +316,15 @@ void Dsmc::collide_cells(Rng& rng) {
       const double gn = dot(g, k);
       if (!(gn < 0) || rng.uniform() * gmax >= -gn) continue;
       const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
-      const md::ContactResult res = md::collide_pair(s.pair_law, s.pair_law.restitution(-gn), k, v_[i], w_[i], v_[j],
+      const double e = s.pair_law.restitution(-gn);
+      const md::ContactResult res = md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j],
                                                      w_[j], s.mass, s.mass, radius_, radius_, inertia_, inertia_);
+      if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or neither
+        const Vec3 d = (sigma * (1.0 + e) / (2.0 * e)) * k;
+        Vec3 ri, rj;
+        if (shifted(r_[i], d, ri) && shifted(r_[j], -1.0 * d, rj)) r_[i] = ri, r_[j] = rj;
+        else ++shifts_skipped_;
+      }
       const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
       stats_.dissipated += spec_.weight * (before - after);
       last_[i] = id_[j];

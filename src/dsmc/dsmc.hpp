@@ -21,14 +21,24 @@
 /// prohibited: two particles whose last collision was with each other do not collide again until
 /// one of them has met another (hard spheres separate after colliding; in cells holding a few
 /// particles a fast pair would otherwise collide several times in one step, and the rate grew with
-/// the cell count). The Enskog position shift of the collisional transfer (Alexander,
-/// Garcia & Alder's CBA, Montanero & Santos's ESMC) is not applied: the equation of state and the
-/// collision rate are Enskog's, the collisional transfer of momentum and energy across space is
-/// not (the dense-gas viscosity and conductivity are the dilute ones).
+/// the cell count). The collisional transfer of momentum and energy across the contact distance
+/// (the part of the dense gas's pressure and transport that point particles lack) is off by
+/// default: the equation of state and the collision rate are Enskog's, the transfer is not.
+/// `position_shift` adds it in the manner of Alexander, Garcia & Alder's consistent Boltzmann
+/// algorithm: after a collision with contact direction k (from j to i) and impulse J on i, i
+/// moves by +a k and j by -a k. Carrying their momenta p_i', p_j' that far adds a k (p_i' - p_j')
+/// to the first moment sum p r, whose trace is a m e |g.k| for relative normal speed |g.k|; the
+/// Enskog collision transfers sigma k . J = sigma (m/2)(1 + e)|g.k|: equal for
+/// a = sigma (1 + e) / (2 e) (sigma for elastic spheres, CBA's value). The traceless remainder
+/// vanishes for an isotropic distribution of relative velocities (docs/theory.md 11). In a slab
+/// the z component is reflected into the slab of centres; a displacement that would cross a
+/// closed face or enter an obstacle is skipped for both particles (counted).
 ///
 /// REFERENCES
 /// - G. A. Bird, Molecular Gas Dynamics and the Direct Simulation of Gas Flows (Oxford, 1994):
 ///   the no-time-counter scheme.
+/// - F. J. Alexander, A. L. Garcia & B. J. Alder, Phys. Rev. Lett. 74, 5212 (1995): the
+///   consistent Boltzmann algorithm (the displacement after a collision).
 /// - J. M. Montanero & A. Santos, Phys. Rev. E 54, 438 (1996): Monte Carlo of the Enskog
 ///   equation for inelastic hard spheres (chi in the selection).
 /// - J. J. Brey, M. J. Ruiz-Montero & D. Cubero, Phys. Rev. E 54, 3664 (1996): DSMC of the
@@ -53,6 +63,10 @@ struct DsmcSpec {
   std::array<int, 3> cells{1, 1, 1};  ///< collision cells per dimension
   double dt = 0.01;            ///< time step [tau]
   bool enskog = true;          ///< the Enskog factor chi = g0(nu); false: the Boltzmann equation
+  /// The collisional transfer (dsmc.hpp's file comment): after each pair collision the two
+  /// particles are displaced by +-a k, a = sigma (1 + e) / (2 e), so that the momentum they carry
+  /// over that distance is on average the Enskog collisional virial sigma k . J. Needs e >= 0.5.
+  bool position_shift = false;
   std::uint64_t seed = 1;
 };
 
@@ -107,10 +121,19 @@ class Dsmc {
   const std::vector<double>& fluid_fraction() const { return fluid_; }
   /// Pair collision rates need at least two particles per cell: the mean over occupied cells.
   double mean_per_cell() const { return mean_per_cell_; }
+  /// Diagnostics of this process's steps (not checkpointed): the sum of the normal impulse the
+  /// walls gave (weight included; the pressure on the walls is its rate per area), and the pair
+  /// collisions whose position shift was skipped (a displaced particle would have left the box
+  /// through a closed face or entered an obstacle).
+  double wall_normal_impulse() const { return wall_impulse_; }
+  std::uint64_t shifts_skipped() const { return shifts_skipped_; }
 
  private:
   void fly(std::size_t i, double dt);  // returns after the particle was moved (or marked for removal)
   void collide_cells(Rng& rng);
+  /// r + d where a particle may be: periodic sides wrapped, z reflected into the slab of centres;
+  /// false if it would cross a closed face or lie inside an obstacle.
+  bool shifted(const Vec3& r, const Vec3& d, Vec3& out) const;
   std::size_t cell_of(const Vec3& r) const;
 
   DsmcSpec spec_;
@@ -124,6 +147,8 @@ class Dsmc {
   std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms
   std::vector<std::uint32_t> start_, order_, cell_, fill_;  ///< the per-step counting sort by cell
   double mean_per_cell_ = 0;
+  double wall_impulse_ = 0;
+  std::uint64_t shifts_skipped_ = 0;
   DsmcStats stats_;
   PairObserver observer_;
 };

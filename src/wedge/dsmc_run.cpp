@@ -128,6 +128,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const double cell = ds.get_double("cell", 2.0, "sigma", 0.25, 50.0);
   const double dt_s = ds.get_double("dt", 5e-4, "s", 1e-7, 0.1);
   const bool enskog = ds.get_bool("enskog", true);
+  const bool position_shift = ds.get_bool("position_shift", false);
   const WedgeConfig c = parse_wedge_config(cfg);
   if (c.trajectory_interval_s > 0)
     throw ConfigError("output.trajectory_interval: DSMC runs write no trajectory yet (set it to 0)");
@@ -142,6 +143,10 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   spec.system = sp;
   spec.weight = weight;
   spec.enskog = enskog;
+  spec.position_shift = position_shift;
+  if (position_shift && !(c.spec.pair_law.e >= 0.5))
+    ds.fail("position_shift", "collision.restitution >= 0.5 with the position shift (its displacement sigma (1 + e) / (2 e) "
+                              "grows without bound as e -> 0)", fmt::format("{}", c.spec.pair_law.e));
   spec.seed = c.seed;
   spec.dt = c.to_tau(dt_s);
   const Vec3 L = sp.box_hi - sp.box_lo;
@@ -277,7 +282,10 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   j["method"] = {{"equation", enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},
                  {"collision_selection", "Bird's no-time-counter, contact directions uniform on the sphere"},
                  {"collision_operator", "Walton's (md::collide_pair), the MD's coefficients"},
-                 {"position_shift", "none (collisional transfer not represented)"},
+                 {"position_shift", position_shift ? "sigma (1 + e) / (2 e) along the contact direction after each "
+                                                     "collision (the collisional transfer, consistent Boltzmann algorithm)"
+                                                   : "none (collisional transfer not represented)"},
+                 {"position_shifts_skipped", d.shifts_skipped()},
                  {"weight", weight}, {"cell_sigma", {cell_x, cell_y, L.z}}, {"dt_s", dt_s}};
   j["time_final_s"] = d.time() * tau;
   j["steady_state_time_s"] = dv.steady * tau;

@@ -277,3 +277,80 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
     EXPECT_GT(enskog3d / md_rate, 1.15);  // the restriction matters: without it the test would fail
   }
 }
+
+// The collisional transfer (dsmc.hpp, position_shift): an elastic gas between two smooth walls
+// 12 sigma apart (periodic in x and y). The momentum flux is uniform in a gas at rest, so the
+// pressure on the walls is the bulk pressure n_b T Z: Carnahan-Starling's Z with the shift (the
+// displaced particles carry the collisional virial across space; the gas piles up against the
+// walls until their contact density is n_b Z, the hard-wall contact theorem), the ideal gas's 1
+// without (point particles transfer momentum only by moving). n_b from the central 4 sigma, T of
+// all particles (elastic: the gas stays at its start temperature); Z_CS at the bulk's own volume
+// fraction (0.096: the walls' layers hold the rest). Blocks give the standard error. Tolerance 4
+// standard errors plus 0.5 % (1 sigma cells against a mean free path of 0.9 sigma; measured: 1.4984
+// +- 0.0049 against 1.4969 with the shift, 1.0116 +- 0.0058 without). With each interior cell's
+// partner density taken over the whole slab's centre fraction (the one-cell-across-the-gap rule
+// applied to every cell) the shift gave 1.532 against 1.485, which this test refuses.
+TEST(Dsmc, PositionShiftGivesTheWallTheEnskogPressure) {
+  const double phi = 0.1, gap = 12.0, z_lo = 0.5, z_hi = gap - 0.5;
+  const int N = 6000;
+  const double area = N * std::numbers::pi / 6.0 / phi / (z_hi - z_lo), L = std::sqrt(area);
+  const double gamma = th::enskog_rate(phi, th::g0_cs(phi), 1.0);
+  for (bool shift : {false, true}) {
+    dsmc::DsmcSpec sp;
+    sp.system.box_lo = {0, 0, 0};
+    sp.system.box_hi = {L, L, gap};
+    sp.system.periodic = {true, true, false};
+    md::PlaneWall lo, hi;
+    lo.normal = {0, 0, 1};
+    lo.offset = 0;
+    hi.normal = {0, 0, -1};
+    hi.offset = -gap;
+    sp.system.obstacles = {lo, hi};
+    sp.cells = {1, 1, 12};
+    sp.dt = 1.0 / (40.0 * gamma);
+    sp.seed = 41;
+    sp.position_shift = shift;
+    Rng rng(RngPurpose::initial_positions, 41, 0);
+    std::vector<md::ParticleState> ps;
+    for (int i = 0; i < N; ++i) {
+      md::ParticleState p;
+      p.r = {rng.uniform() * L, rng.uniform() * L, z_lo + rng.uniform() * (z_hi - z_lo)};
+      p.v = {rng.normal(), rng.normal(), rng.normal()};
+      p.id = static_cast<std::uint64_t>(i);
+      ps.push_back(p);
+    }
+    dsmc::Dsmc d(sp, ps);
+    const double E0 = d.mechanical_energy();
+    while (d.time() < 20.0 / gamma) d.step();  // 20 collision times: the wall layers form
+    std::vector<double> zs;
+    double nb_all = 0;
+    for (int block = 0; block < 8; ++block) {
+      const double J0 = d.wall_normal_impulse(), t0 = d.time();
+      double nb = 0, T = 0;
+      int n = 0;
+      while (d.time() < t0 + 10.0 / gamma) {
+        d.step();
+        int mid = 0;
+        for (const auto& r : d.positions()) mid += std::abs(r.z - 0.5 * gap) < 2.0;
+        nb += mid / (4.0 * area);
+        T += temperatures(d).trans;
+        ++n;
+      }
+      nb /= n, T /= n;
+      nb_all += nb / 8;
+      const double p_wall = (d.wall_normal_impulse() - J0) / (2.0 * area * (d.time() - t0));
+      zs.push_back(p_wall / (nb * T));
+    }
+    const double zm = std::accumulate(zs.begin(), zs.end(), 0.0) / zs.size();
+    double s2 = 0;
+    for (double z : zs) s2 += (z - zm) * (z - zm);
+    const double ze = std::sqrt(s2 / (zs.size() - 1) / zs.size());
+    const double nu_b = nb_all * std::numbers::pi / 6.0;  // the bulk's volume fraction
+    std::printf("DSMC walls, position shift %s: p_wall / (n_b T) = %.4f +- %.4f (CS at the bulk's phi %.4f: %.4f), "
+                "%llu shifts skipped\n", shift ? "on" : "off", zm, ze, nu_b, th::z_cs(nu_b),
+                static_cast<unsigned long long>(d.shifts_skipped()));
+    const double expect = shift ? th::z_cs(nu_b) : 1.0;
+    EXPECT_NEAR(zm, expect, 4 * ze + 0.005 * expect) << "position shift " << shift;
+    EXPECT_NEAR(d.mechanical_energy(), E0, 1e-9 * E0);
+  }
+}
