@@ -20,6 +20,9 @@ for bad in "dsmc.weight=0" "dsmc.cell=0.1" "dsmc.dt=-1"; do
   [ "$rc" -eq 2 ] || { echo "FAIL: dsmc --set $bad exited $rc"; exit 1; }
   grep -q "${bad%%=*}" "$OUT/err.txt" || { echo "FAIL: dsmc --set $bad:"; cat "$OUT/err.txt"; exit 1; }
 done
+rc=0; "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set dsmc.position_shift=true \
+  --set collision.restitution=0.3 --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "dsmc.position_shift" "$OUT/err.txt" || { echo "FAIL: the position shift at e = 0.3 ran ($rc)"; exit 1; }
 rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "\[dsmc\] table" "$OUT/err.txt" || { echo "FAIL: a config without [dsmc] ran ($rc)"; exit 1; }
 # kill -9 mid-run and resume: the same fields bit for bit as an uninterrupted run; the kill must
