@@ -14,7 +14,7 @@ compare --region bulk, as `granshock paper`'s rows):
 usage:
   /usr/bin/python3 python/granshock/three_way.py --out runs/three_way [--granshock build/granshock]
       [--e 0.97,0.90,0.80] [--nu 0.018,0.05,0.1] [--window 3] [--cell 2] [--wall kinetic]
-      [--weight 0.5] [--tc-time 0.01] [--position-shift] [--mpirun "mpirun -n 2"] [--resume]
+      [--weight 0.5] [--tc-time 0.01] [--no-position-shift] [--mpirun "mpirun -n 2"] [--resume]
 
 steps (each a granshock command, printed as it runs):
   1. granshock sweep configs/paper/wedge_no_wall_friction.toml --param collision.restitution=...
@@ -87,8 +87,8 @@ def main():
     ap.add_argument("--wall", default="kinetic", choices=["kinetic", "A", "B", "C", "free"], help="continuum wedge wall law")
     ap.add_argument("--weight", type=float, default=0.5, help="DSMC grains per simulated particle")
     ap.add_argument("--tc-time", type=float, default=0.01, help="the MD's TC model time [tau]; 0: off")
-    ap.add_argument("--position-shift", action="store_true",
-                    help="DSMC with the collisional transfer (dsmc.position_shift = true)")
+    ap.add_argument("--no-position-shift", action="store_true",
+                    help="DSMC without the collisional transfer (dsmc.position_shift = false)")
     ap.add_argument("--mpirun", default="", help='e.g. "mpirun -n 2" to spread the MD and DSMC sweeps over ranks')
     ap.add_argument("--resume", action="store_true", help="keep finished points and runs")
     a = ap.parse_args()
@@ -111,7 +111,7 @@ def main():
     dirs = {m: os.path.join(a.out, m) for m in ("md", "dsmc")}
     for m, cfg, extra in (("md", "wedge_no_wall_friction.toml", ["--set", f"collision.tc_time={a.tc_time}"]),
                           ("dsmc", "dsmc_no_wall_friction.toml", ["--set", f"dsmc.weight={a.weight}",
-                                                                  "--set", f"dsmc.position_shift={str(a.position_shift).lower()}"])):
+                                                                  "--set", f"dsmc.position_shift={str(not a.no_position_shift).lower()}"])):
         rc = sweep(a, gs, os.path.join(paper, cfg), dirs[m], extra)
         if rc != 0 and not os.path.exists(os.path.join(dirs[m], "sweep.json")):
             sys.exit(f"three_way: the {m} sweep failed (exit {rc}); see {dirs[m]}.log")
@@ -161,7 +161,7 @@ def main():
                              "--region bulk) for the pairs md_dsmc, dsmc_continuum, md_continuum; *_floor_*: the noise "
                              "floor of those bins (rms block error over rms value) from the pair's block errors; MD "
                              f"and DSMC window {a.window} s, DSMC weight {a.weight} (position shift "
-                             f"{'on' if a.position_shift else 'off'}), MD TC time {a.tc_time} tau, "
+                             f"{'off' if a.no_position_shift else 'on'}), MD TC time {a.tc_time} tau, "
                              f"continuum on {a.cell} sigma cells with wedge wall '{a.wall}'",
                "points": rows}, open(os.path.join(a.out, "three_way.json"), "w"), indent=1)
     figure(rows, a, os.path.join(a.out, "three_way.png"))

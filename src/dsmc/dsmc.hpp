@@ -22,8 +22,9 @@
 /// one of them has met another (hard spheres separate after colliding; in cells holding a few
 /// particles a fast pair would otherwise collide several times in one step, and the rate grew with
 /// the cell count). The collisional transfer of momentum and energy across the contact distance
-/// (the part of the dense gas's pressure and transport that point particles lack) is off by
-/// default: the equation of state and the collision rate are Enskog's, the transfer is not.
+/// (the part of the dense gas's pressure and transport that point particles lack) is off in this
+/// class's default spec (the wedge driver's `dsmc.position_shift` defaults to on): without it the
+/// equation of state and the collision rate are Enskog's, the transfer is not.
 /// `position_shift` adds it in the manner of Alexander, Garcia & Alder's consistent Boltzmann
 /// algorithm: after a collision with contact direction k (from j to i) and impulse J on i, i
 /// moves by +a k and j by -a k. Carrying their momenta p_i', p_j' that far adds a k (p_i' - p_j')

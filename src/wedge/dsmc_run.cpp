@@ -128,7 +128,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const double cell = ds.get_double("cell", 2.0, "sigma", 0.25, 50.0);
   const double dt_s = ds.get_double("dt", 5e-4, "s", 1e-7, 0.1);
   const bool enskog = ds.get_bool("enskog", true);
-  const bool position_shift = ds.get_bool("position_shift", false);
+  const bool position_shift = ds.get_bool("position_shift", true);  // the Enskog equation's collisional transfer
   const WedgeConfig c = parse_wedge_config(cfg);
   if (c.trajectory_interval_s > 0)
     throw ConfigError("output.trajectory_interval: DSMC runs write no trajectory yet (set it to 0)");
