@@ -1,12 +1,14 @@
 #!/usr/bin/python3
 """The paper's figure set from granshock run directories (fields.h5, snapshot.h5, summary.json).
 
-usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out FIG_DIR
+usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out FIG_DIR [--methods DIR ...]
 
   fig1_snapshot.png    particles near the tip with velocity arrows (Fig. 1 analogue, first run)
   fig2_ux.png          u_x with streamlines, one panel per run, shared colour scale, 130 x 104 sigma
   fig3_fan.png         the expansion fans below the wedge (first run), 55 sigma tall
   fig4_profiles.png    u_x and volume fraction along the cut y = -40 sigma, runs overlaid, error bands
+  fig_methods_cut.png  with --methods DIR ...: u_x, volume fraction and T along y = -40 sigma for the
+                       given runs (MD, DSMC, continuum of one case), error bands where they have them
   maps.png             Mach number, temperature and volume fraction of the first run
   mach_freestream.png  Mach number along the free stream from the inlet to the tip at several |x|
                        (first run): the paper's free stream, bins whose |u_x| is within 2 standard
@@ -203,6 +205,31 @@ def fig4(runs, out, ycut=-40.0):
     return out
 
 
+def fig_methods(runs, out, ycut=-40.0):
+    """One case by several methods (MD, DSMC, continuum) along the cut y = ycut: u_x, volume
+    fraction and T, with +-2 block standard errors where the run has them (the continuum has none)."""
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.8), constrained_layout=True)
+    for run in runs:
+        y = run.f["y"]
+        j = int(np.argmin(np.abs(y - ycut)))
+        x = run.f["x"]
+        for ax, name, unit in ((axes[0], "ux", "u_x [m/s]"), (axes[1], "volume_fraction", "volume fraction"),
+                               (axes[2], "T", "T [m²/s²]")):
+            v = run.f[name][j]
+            line, = ax.plot(x, v, lw=1.2, label=run.short())
+            e = run.f.get(name + "_stderr")
+            if isinstance(e, np.ndarray) and np.any(np.nan_to_num(e[j]) > 0):
+                ax.fill_between(x, v - 2 * e[j], v + 2 * e[j], color=line.get_color(), alpha=0.25, lw=0)
+            ax.set_ylabel(unit)
+    for ax in axes:
+        ax.set_xlabel("x [σ]")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"one case, three methods: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
+    fig.savefig(out, dpi=150)
+    plt.close(fig)
+    return out
+
+
 def maps(run, out):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.6), constrained_layout=True)
     for ax, (name, label, cmap, log) in zip(axes, [("mach", "Mach number (dense JR sound speed)", "cividis", False),
@@ -263,19 +290,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--methods", nargs="+", default=[], help="runs of one case by several methods (fig_methods_cut.png)")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
-    runs = []
-    for d in a.runs:
+    for d in a.runs + a.methods:
         if not os.path.exists(os.path.join(d, "fields.h5")):
             sys.exit(f"figures: '{d}' has no fields.h5 (expected a granshock wedge run directory)")
-        runs.append(Run(d))
+    runs = [Run(d) for d in a.runs]
     made = [fig1(runs[0], os.path.join(a.out, "fig1_snapshot.png")),
             fig2(runs, os.path.join(a.out, "fig2_ux.png")),
             fig3(runs[0], os.path.join(a.out, "fig3_fan.png")),
             fig4(runs, os.path.join(a.out, "fig4_profiles.png")),
             maps(runs[0], os.path.join(a.out, "maps.png")),
             mach_freestream(runs[0], os.path.join(a.out, "mach_freestream.png"))]
+    if a.methods:
+        made.append(fig_methods([Run(d) for d in a.methods], os.path.join(a.out, "fig_methods_cut.png")))
     for m in made:
         if m:
             print(m)

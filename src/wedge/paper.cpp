@@ -730,8 +730,13 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     std::vector<std::string> dirs;
     for (const char* n : {"md_wall_friction", "md_no_wall_friction", "continuum", "md_elastic", "md_e090"})
       dirs.push_back((opt.out / n).string());
-    run_figures(dirs, (opt.out / "figures").string());
-    for (const char* f : {"fig2_ux.png", "fig4_profiles.png", "fig3_fan.png", "fig1_snapshot.png", "maps.png", "mach_freestream.png"})
+    // the frictionless case by the three methods (MD, DSMC, continuum with reading A and the kinetic wall)
+    std::vector<std::string> methods;
+    for (const char* n : {"md_no_wall_friction", "dsmc_no_wall_friction", "continuum", "continuum_kinetic"})
+      methods.push_back((opt.out / n).string());
+    run_figures(dirs, (opt.out / "figures").string(), methods);
+    for (const char* f : {"fig2_ux.png", "fig4_profiles.png", "fig_methods_cut.png", "fig3_fan.png", "fig1_snapshot.png",
+                          "maps.png", "mach_freestream.png"})
       if (fs::exists(opt.out / "figures" / f)) figs.push_back(std::string("figures/") + f);
   }
 
@@ -859,12 +864,16 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
   if (rc != 0) throw IoError(fmt::format("paper: the regime map failed (exit {}); see {}.log", rc, out));
 }
 
-std::vector<std::string> run_figures(const std::vector<std::string>& dirs, const std::string& out) {
+std::vector<std::string> run_figures(const std::vector<std::string>& dirs, const std::string& out,
+                                     const std::vector<std::string>& methods) {
   std::string cmd = std::string("/usr/bin/python3 '") + python_dir().string() + "/granshock/figures.py'";
-  for (const auto& r : dirs) {
+  auto quoted = [](const std::string& r) {
     if (r.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
-    cmd += " '" + r + "'";
-  }
+    return " '" + r + "'";
+  };
+  for (const auto& r : dirs) cmd += quoted(r);
+  if (!methods.empty()) cmd += " --methods";
+  for (const auto& r : methods) cmd += quoted(r);
   if (out.find('\'') != std::string::npos) throw ConfigError(fmt::format("figures: unsupported path '{}'", out));
   fs::create_directories(out);
   const fs::path log = fs::path(out) / "figures.log";

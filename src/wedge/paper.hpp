@@ -38,7 +38,8 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
 
 /// Draw the figure set (python/granshock/figures.py); returns the files written. IoError with the
 /// script's exit code and the end of its output (DIR/figures.log) when it fails.
-std::vector<std::string> run_figures(const std::vector<std::string>& run_dirs, const std::string& out);
+std::vector<std::string> run_figures(const std::vector<std::string>& run_dirs, const std::string& out,
+                                     const std::vector<std::string>& methods = {});
 
 /// Verdict strings: "agrees", "disagrees", "not_measured".
 std::string verdict_within(double ours, double paper, double rel_tol);
