@@ -101,6 +101,11 @@ add_test(NAME cli_three_way
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/three-way)
 set_tests_properties(cli_three_way PROPERTIES PASS_REGULAR_EXPRESSION "three way OK")
 
+# Every document the code and docs cite is in the repository, section numbers included (issue #19).
+add_test(NAME docs_citations
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/citations)
+set_tests_properties(docs_citations PROPERTIES PASS_REGULAR_EXPRESSION "citations OK")
+
 # Usage errors: exit 2 with the granshock prefix, named (issue #18).
 add_test(NAME cli_usage_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage_errors.sh $<TARGET_FILE:granshock>
