@@ -558,7 +558,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          measured ? (within ? "agrees" : "disagrees") : "not_measured",
                          "rms relative difference over the md_vs_continuum_bulk window between the MD without wall friction "
                          "and the DSMC of the inelastic Enskog-Boltzmann equation on the same config (docs/theory.md 11: the "
-                         "same grains, plates, wedge and inflow; molecular chaos assumed, no Navier-Stokes closure), each "
+                         "same grains, plates, wedge and inflow; molecular chaos assumed, no Navier-Stokes closure; the "
+                         "collisional transfer by the position shift unless dsmc.position_shift = false), each "
                          "field against twice the MD's noise floor on the compared bins. Where the squared T difference "
                          "lives: " + shares_text(md_ds, parts_nf, "T") + ".",
                          nullptr, measured ? json(worst_ratio) : json()));
