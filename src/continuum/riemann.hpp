@@ -21,6 +21,7 @@
 ///   Numerical Methods for Fluid Dynamics, 3rd ed. (2009), 10.4: HLLC.
 #pragma once
 #include <tuple>
+#include <utility>
 #include <algorithm>
 #include <cmath>
 
@@ -37,10 +38,11 @@ struct FaceSide {
   double un, c, p;
 };
 
-inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
+/// With the state's pressure and sound speed given (the same values `eos` would compute).
+inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir, std::pair<double, double> p_c) {
   FaceSide s;
   s.q = q;
-  std::tie(s.p, s.c) = eos.pressure_and_sound_speed(q.n, q.T);
+  std::tie(s.p, s.c) = p_c;
   const double rho = eos.mass * q.n;
   s.un = dir == 0 ? q.u : q.v;
   const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
@@ -48,6 +50,10 @@ inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
          (E + s.p) * s.un, 0.5 * q.n * q.Tz * s.un};
   s.U = to_cons(q, eos.mass);
   return s;
+}
+
+inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
+  return face_side(eos, q, dir, eos.pressure_and_sound_speed(q.n, q.T));
 }
 
 inline Cons central_flux(const FaceSide& L, const FaceSide& R) {

@@ -125,6 +125,7 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
   // 1. the two face states: against the immersed wall's mirror, a thermal wall's free-slip
   //    mirror, the cell values (first order) or the MUSCL reconstruction
   Primitive L, R;
+  bool cell_values = false;                // L, R are the cells' own states (their p, c may be cached)
   std::pair<double, double> wn{0.0, 0.0};  // the immersed wall's normal at the fluid cell
   std::pair<double, double> fc{0.0, 0.0};  // and the fluid cell's centre
   const std::size_t f = sa ? b : a;        // the fluid cell of a wall face
@@ -146,6 +147,7 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
   } else if (first_order || solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
     L = P[a];  // first order next to a wall; the paper's central scheme uses the cell values
     R = P[b];
+    cell_values = true;
   } else {
     L = muscl_face(P[aa], P[a], P[b], +1.0);
     R = muscl_face(P[a], P[b], P[bb], -1.0);
@@ -153,7 +155,9 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
   // 2. the inviscid flux (riemann.hpp)
   const FluxKind kind = spec_.scheme == SolverSpec::Scheme::paper ? FluxKind::central
                       : spec_.riemann == SolverSpec::Riemann::hllc ? FluxKind::hllc : FluxKind::hlle;
-  Cons F = riemann_flux(kind, face_side(eos_, L, dir), face_side(eos_, R, dir), dir, max_speed);
+  Cons F = cell_values && cell_eos_valid_
+               ? riemann_flux(kind, face_side(eos_, L, dir, cell_eos_[a]), face_side(eos_, R, dir, cell_eos_[b]), dir, max_speed)
+               : riemann_flux(kind, face_side(eos_, L, dir), face_side(eos_, R, dir), dir, max_speed);
   if (wall) {
     // 3. the immersed wall's heat sink and slip traction (immersed_wall.hpp); positive toward b:
     //    heat into a solid b is +q, into a solid a is -q
@@ -226,6 +230,14 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     // finite-difference probes of a near-vacuum cell (T/KE ~ 1e-9) may not: floor T as the
     // fallback does, so that a probe gives a finite rate
     if (!(P[k].T >= 1e-12)) P[k].T = std::isnan(P[k].T) ? P[k].T : 1e-12;
+  }
+  // a first-order residual (the implicit solver's Jacobian) or the paper's scheme uses the cells'
+  // own states on every face: their pressure and sound speed once per cell, not once per face side
+  cell_eos_valid_ = first_order || spec_.scheme == SolverSpec::Scheme::paper;
+  if (cell_eos_valid_) {
+    cell_eos_.resize(U.size());
+#pragma omp parallel for schedule(static) if (par)
+    for (std::size_t k = 0; k < U.size(); ++k) cell_eos_[k] = eos_.pressure_and_sound_speed(P[k].n, P[k].T);
   }
   for (auto& r : R) r = Cons{};
   // 2. face fluxes: x faces added at once, y faces stored (face row r lies below cell row r) and

@@ -187,6 +187,8 @@ class Solver {
   std::vector<Cons> U_, U1_, R_;
   mutable std::vector<Primitive> prim_;  // rhs workspace: primitive states
   mutable std::vector<Cons> yflux_;      // rhs workspace: fluxes through the y faces
+  mutable std::vector<std::pair<double, double>> cell_eos_;  // rhs workspace: each cell's p and c
+  mutable bool cell_eos_valid_ = false;  // cell_eos_ holds the current residual's cells
   /// The plate terms of each cell at the state they were last computed for (rhs reuses them
   /// while the state is bit for bit the same).
   struct PlateCache {
