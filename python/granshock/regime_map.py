@@ -34,6 +34,17 @@ ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 FIELDS = ["volume_fraction", "ux", "uy", "T"]
 
 
+def default_paths():
+    """The executable and the shipped configs: the checkout's (ROOT/build/granshock, ROOT/configs),
+    or, for an installed package (PREFIX/lib/python3/dist-packages/granshock), PREFIX/bin/granshock
+    and PREFIX/share/granshock/configs."""
+    exe, configs = os.path.join(ROOT, "build", "granshock"), os.path.join(ROOT, "configs")
+    if not os.path.isdir(configs):
+        prefix = os.path.abspath(os.path.join(HERE, "..", "..", "..", ".."))
+        exe, configs = os.path.join(prefix, "bin", "granshock"), os.path.join(prefix, "share", "granshock", "configs")
+    return exe, configs
+
+
 def run(cmd, log):
     print("+ " + " ".join(shlex.quote(c) for c in cmd), flush=True)
     with open(log, "w") as f:
@@ -48,8 +59,8 @@ def floats(s):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--granshock", default=os.path.join(ROOT, "build", "granshock"))
-    ap.add_argument("--configs", default=os.path.join(ROOT, "configs"))
+    ap.add_argument("--granshock", default=default_paths()[0])
+    ap.add_argument("--configs", default=default_paths()[1])
     ap.add_argument("--mach", default="2,4,7")
     ap.add_argument("--nu", default="0.018,0.05,0.1")
     ap.add_argument("--e", default="0.97,0.90")

@@ -42,13 +42,11 @@ import sys
 import numpy as np
 
 try:  # run as a module of the package or as a script beside regime_map.py
-    from .regime_map import floats, run
+    from .regime_map import default_paths, floats, run
 except ImportError:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from regime_map import floats, run
+    from regime_map import default_paths, floats, run
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 FIELDS = ["volume_fraction", "ux", "uy", "T"]
 PAIRS = (("md_dsmc", "md", "dsmc"), ("dsmc_continuum", "dsmc", "continuum"), ("md_continuum", "md", "continuum"))
 
@@ -78,8 +76,8 @@ def points_of(d):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--granshock", default=os.path.join(ROOT, "build", "granshock"))
-    ap.add_argument("--configs", default=os.path.join(ROOT, "configs"))
+    ap.add_argument("--granshock", default=default_paths()[0])
+    ap.add_argument("--configs", default=default_paths()[1])
     ap.add_argument("--e", default="0.97,0.90,0.80", help="restitution values")
     ap.add_argument("--nu", default="0.018,0.05,0.1", help="inflow volume fractions")
     ap.add_argument("--window", type=float, default=3.0, help="MD and DSMC averaging window [s]")
