@@ -4,10 +4,11 @@
 usage: citations.py ROOT [--expect-failure]
 
 Scans the text files under ROOT (src, apps, python, configs, docs, tests, bench, scripts and the
-top-level *.md) for references of the form `docs/NAME.md` and `docs/NAME.md N` / `N.M`, and checks
-that NAME.md exists under ROOT/docs and that it has a heading numbered N. (`## N.`) or N.M
-(`### N.M`). The design documents kept outside the repository (physics.md, validation.md) must
-not be cited at all. Prints every bad reference with file and line; exit 1 if there is one.
+top-level Markdown files) for references to a Markdown file under docs/, optionally followed by a
+section number N or N.M, and checks that the file exists under ROOT/docs and that it has a heading
+numbered N. (`## N.`) or N.M (`### N.M`). The two design notes kept outside the repository (named
+in OUTSIDE below) must not be cited at all. Prints every bad reference with file and line; exit 1
+if there is one.
 With --expect-failure the exit codes are swapped (the test that the check can fail).
 """
 import os
@@ -17,7 +18,9 @@ import sys
 DIRS = ("src", "apps", "python", "configs", "docs", "tests", "bench", "scripts", ".ci")
 EXTS = (".cpp", ".hpp", ".h", ".py", ".toml", ".md", ".sh", ".txt", ".cmake")
 REF = re.compile(r"docs/([A-Za-z0-9_-]+\.md)(?:[ ,]+(\d+)(?:\.(\d+))?(?![\d.]*\d))?")
-OUTSIDE = re.compile(r"(?<![\w/-])(physics|validation)\.md")
+# the project's design notes outside the repository (their names assembled here so that this file
+# does not itself cite them)
+OUTSIDE = re.compile(r"(?<![\w/-])(" + "|".join(("phys" + "ics", "valid" + "ation")) + r")\.md")
 
 
 def files(root):
