@@ -185,49 +185,40 @@ def fig3(run, out):
     return out
 
 
-def fig4(runs, out, ycut=-40.0):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), constrained_layout=True)
-    for run in runs:
-        y = run.f["y"]
-        j = int(np.argmin(np.abs(y - ycut)))
-        x = run.f["x"]
-        for ax, name, unit in ((axes[0], "ux", "u_x [m/s]"), (axes[1], "volume_fraction", "volume fraction")):
-            v, e = run.f[name][j], run.f[name + "_stderr"][j]
-            line, = ax.plot(x, v, lw=1.2, label=run.short())
-            ax.fill_between(x, v - 2 * e, v + 2 * e, color=line.get_color(), alpha=0.25, lw=0)
-            ax.set_ylabel(unit)
-    for ax in axes:
-        ax.set_xlabel("x [σ]")
-        ax.legend(fontsize=7)
-    fig.suptitle(f"Fig. 4/5 analogue: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
-    fig.savefig(out, dpi=150)
-    plt.close(fig)
-    return out
+CUT_FIELDS = {"ux": "u_x [m/s]", "volume_fraction": "volume fraction", "T": "T [m²/s²]"}
 
 
-def fig_methods(runs, out, ycut=-40.0):
-    """One case by several methods (MD, DSMC, continuum) along the cut y = ycut: u_x, volume
-    fraction and T, with +-2 block standard errors where the run has them (the continuum has none)."""
-    fig, axes = plt.subplots(1, 3, figsize=(15, 3.8), constrained_layout=True)
+def cut_profiles(runs, out, names, title, ycut=-40.0):
+    """The fields `names` along the cut y = ycut, runs overlaid, with +-2 block standard errors
+    where a run has them (a continuum run has none)."""
+    fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 3.8), constrained_layout=True, squeeze=False)
+    axes = axes[0]
     for run in runs:
-        y = run.f["y"]
-        j = int(np.argmin(np.abs(y - ycut)))
+        j = int(np.argmin(np.abs(run.f["y"] - ycut)))
         x = run.f["x"]
-        for ax, name, unit in ((axes[0], "ux", "u_x [m/s]"), (axes[1], "volume_fraction", "volume fraction"),
-                               (axes[2], "T", "T [m²/s²]")):
+        for ax, name in zip(axes, names):
             v = run.f[name][j]
             line, = ax.plot(x, v, lw=1.2, label=run.short())
             e = run.f.get(name + "_stderr")
             if isinstance(e, np.ndarray) and np.any(np.nan_to_num(e[j]) > 0):
                 ax.fill_between(x, v - 2 * e[j], v + 2 * e[j], color=line.get_color(), alpha=0.25, lw=0)
-            ax.set_ylabel(unit)
+            ax.set_ylabel(CUT_FIELDS[name])
     for ax in axes:
         ax.set_xlabel("x [σ]")
         ax.legend(fontsize=7)
-    fig.suptitle(f"one case, three methods: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
+    fig.suptitle(f"{title}: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
     fig.savefig(out, dpi=150)
     plt.close(fig)
     return out
+
+
+def fig4(runs, out):
+    return cut_profiles(runs, out, ("ux", "volume_fraction"), "Fig. 4/5 analogue")
+
+
+def fig_methods(runs, out):
+    """One case by several methods (MD, DSMC, continuum): u_x, volume fraction and T."""
+    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "one case, three methods")
 
 
 def maps(run, out):

@@ -144,6 +144,17 @@ def main():
     print(f"regime_map: {len(rows)} points; wrote {a.out}/regime.csv, regime.json, regime_map.png")
 
 
+def grid_panel(fig, ax, grid, xs, nus, xlabel, title, cmap, vmin, vmax, **colorbar):
+    """One heat map of a sweep: grid[i, j] over inflow volume fraction nus[i] and xs[j]."""
+    im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=vmin, vmax=vmax, aspect="auto")
+    ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
+    ax.set_yticks(range(len(nus)), [f"{n:g}" for n in nus])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("inflow volume fraction")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(im, ax=ax, **colorbar)
+
+
 def figure(rows, a, path):
     import matplotlib
     matplotlib.use("Agg")
@@ -169,13 +180,9 @@ def figure(rows, a, path):
                     txt = f"no bin with\nKn < {a.kn_max:g}" if tag and steady else str(r.get("continuum_state", "?"))
                 dark = np.isfinite(grid[i, j]) and grid[i, j] > 100
                 ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w" if dark else "k")
-            im = ax.imshow(grid, origin="lower", cmap="magma_r", vmin=0, vmax=150, aspect="auto")
-            ax.set_xticks(range(len(machs)), [f"{m:g}" for m in machs])
-            ax.set_yticks(range(len(nus)), [f"{n:g}" for n in nus])
-            ax.set_xlabel("inflow Mach number")
-            ax.set_ylabel("inflow volume fraction")
-            ax.set_title(f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {a.kn_max:g}"), fontsize=9)
-            fig.colorbar(im, ax=ax, label="largest rms difference [%]")
+            grid_panel(fig, ax, grid, machs, nus, "inflow Mach number",
+                       f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {a.kn_max:g}"),
+                       "magma_r", 0, 150, label="largest rms difference [%]")
     fig.suptitle("theory-matched MD vs Jenkins-Richman continuum: rms relative difference [%] per field", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -42,10 +42,10 @@ import sys
 import numpy as np
 
 try:  # run as a module of the package or as a script beside regime_map.py
-    from .regime_map import default_paths, floats, run
+    from .regime_map import default_paths, floats, grid_panel, run
 except ImportError:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from regime_map import default_paths, floats, run
+    from regime_map import default_paths, floats, grid_panel, run
 
 FIELDS = ["volume_fraction", "ux", "uy", "T"]
 PAIRS = (("md_dsmc", "md", "dsmc"), ("dsmc_continuum", "dsmc", "continuum"), ("md_continuum", "md", "continuum"))
@@ -200,13 +200,7 @@ def figure(rows, a, path):
             txt = fmt.format(scale * v) if v is not None else (r.get("continuum_state") if fn is closure_rms else r.get("dsmc_state"))
             ax.text(j, i, str(txt), ha="center", va="center", fontsize=8,
                     color="w" if np.isfinite(grid[i, j]) and (grid[i, j] > 0.6 * hi) == dark_high else "k")
-        im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=lo, vmax=hi, aspect="auto")
-        ax.set_xticks(range(len(es)), [f"{e:g}" for e in es])
-        ax.set_yticks(range(len(nus)), [f"{n:g}" for n in nus])
-        ax.set_xlabel("restitution e")
-        ax.set_ylabel("inflow volume fraction")
-        ax.set_title(title, fontsize=9)
-        fig.colorbar(im, ax=ax, extend="max")
+        grid_panel(fig, ax, grid, es, nus, "restitution e", title, cmap, lo, hi, extend="max")
     fig.suptitle("the paper's frictionless wedge by MD, DSMC and the Jenkins-Richman continuum (bulk region)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -85,13 +85,7 @@ bool Dsmc::insert(const md::ParticleState& p) {
   const md::SystemSpec& s = spec_.system;
   for (int d = 0; d < 3; ++d)
     if (!(p.r[d] >= s.box_lo[d] && p.r[d] < s.box_hi[d])) return false;
-  for (const auto& o : s.obstacles) {
-    const double gap = std::visit([&](const auto& w) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(p.r.x, p.r.y) - radius_;
-      else return w.gap(p.r, radius_, time_);
-    }, o);
-    if (gap < 0) return false;
-  }
+  if (!clear_of_obstacles(p.r)) return false;
   ++stats_.inserted;
   stats_.inserted_energy += spec_.weight * (0.5 * s.mass * norm2(p.v) + 0.5 * inertia_ * norm2(p.w) -
                                             s.mass * dot(s.gravity, p.r));
@@ -225,10 +219,14 @@ bool Dsmc::shifted(const Vec3& r, const Vec3& d, Vec3& out) const {
       return false;
     }
   }
-  for (const auto& o : s.obstacles) {
+  return clear_of_obstacles(out);
+}
+
+bool Dsmc::clear_of_obstacles(const Vec3& r) const {
+  for (const auto& o : spec_.system.obstacles) {
     const double gap = std::visit([&](const auto& w) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(out.x, out.y) - radius_;
-      else return w.gap(out, radius_, time_);
+      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(r.x, r.y) - radius_;
+      else return w.gap(r, radius_, time_);
     }, o);
     if (gap < 0) return false;
   }

@@ -135,6 +135,8 @@ class Dsmc {
   /// r + d where a particle may be: periodic sides wrapped, z reflected into the slab of centres;
   /// false if it would cross a closed face or lie inside an obstacle.
   bool shifted(const Vec3& r, const Vec3& d, Vec3& out) const;
+  /// True if a sphere centred at r overlaps no obstacle (a prism's full height, a wall).
+  bool clear_of_obstacles(const Vec3& r) const;
   std::size_t cell_of(const Vec3& r) const;
 
   DsmcSpec spec_;
