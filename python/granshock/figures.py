@@ -188,10 +188,10 @@ def fig3(run, out):
 CUT_FIELDS = {"ux": "u_x [m/s]", "volume_fraction": "volume fraction", "T": "T [m²/s²]"}
 
 
-def cut_profiles(runs, out, names, title, ycut=-40.0):
+def cut_profiles(runs, out, names, title, width, ycut=-40.0):
     """The fields `names` along the cut y = ycut, runs overlaid, with +-2 block standard errors
     where a run has them (a continuum run has none)."""
-    fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 3.8), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1, len(names), figsize=(width, 3.8), constrained_layout=True, squeeze=False)
     axes = axes[0]
     for run in runs:
         j = int(np.argmin(np.abs(run.f["y"] - ycut)))
@@ -213,12 +213,12 @@ def cut_profiles(runs, out, names, title, ycut=-40.0):
 
 
 def fig4(runs, out):
-    return cut_profiles(runs, out, ("ux", "volume_fraction"), "Fig. 4/5 analogue")
+    return cut_profiles(runs, out, ("ux", "volume_fraction"), "Fig. 4/5 analogue", 11)
 
 
 def fig_methods(runs, out):
     """One case by several methods (MD, DSMC, continuum): u_x, volume fraction and T."""
-    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "one case, three methods")
+    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "one case, three methods", 15)
 
 
 def maps(run, out):
