@@ -61,7 +61,8 @@ void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::
 }
 
 struct Schedule {  // how many times each system event has fired (restored on resume)
-  std::int64_t thermo_k = 0, checkpoint_k = 0;
+  double origin = 0;  ///< the simulated time the run started from (a snapshot's, or 0): the events' grid
+  std::int64_t thermo_k = 0, checkpoint_k = 0, progress_k = -1;  ///< progress_k -1: not recorded (older checkpoints)
   std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next frame's step (-1: none yet)
 };
 
@@ -75,6 +76,8 @@ void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg
     write_engine_stats(f, e.stats());
     f.attr("engine", "thermo_k", sch.thermo_k);
     f.attr("engine", "checkpoint_k", sch.checkpoint_k);
+    f.attr("engine", "progress_k", sch.progress_k);
+    f.attr("engine", "schedule_origin", sch.origin);
     f.attr("engine", "trajectory_frames", sch.trajectory_frames);
     f.attr("engine", "trajectory_step", sch.trajectory_step);
     std::vector<double> t;
@@ -101,6 +104,10 @@ Loaded load_state(const fs::path& path, bool need_checkpoint) {
   if (!L.full) return L;
   L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
   L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
+  if (f.has_attr("engine", "progress_k")) {  // checkpoints from before the schedule's origin was kept have neither
+    L.sch.progress_k = f.read_attr_int64("engine", "progress_k");
+    L.sch.origin = f.read_attr_double("engine", "schedule_origin");
+  }
   if (f.has_attr("engine", "trajectory_frames")) {  // checkpoints from before trajectories have none
     L.sch.trajectory_frames = f.read_attr_int64("engine", "trajectory_frames");
     L.sch.trajectory_step = f.read_attr_int64("engine", "trajectory_step");
@@ -317,19 +324,24 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   // The virial starts exactly at the equilibration collision (engine-side), or at once.
   if (!opt.resume) engine.start_virial_after(eq_collisions);
 
-  const double t_origin = opt.resume ? 0.0 : engine.time();
-  engine.add_periodic(t_origin + sch.thermo_k * thermo_dt, thermo_dt, [&](Engine& e) {
+  // every periodic event sits on the grid origin + k x interval, origin the fresh run's start, so
+  // that a resumed run fires the same events at the same times (a snapshot start at t != 0 used to
+  // put the resumed rows on a grid from 0; the progress events, counted in events_total, were
+  // one short after each resume when a progress event shared its time with the checkpoint)
+  if (!opt.resume) sch.origin = engine.time();
+  const double t_origin = sch.origin;
+  engine.add_periodic(t_origin, thermo_dt, [&](Engine& e) {
     ++sch.thermo_k;
     sample(e);
-  });
+  }, static_cast<std::uint64_t>(sch.thermo_k));  // fired k times: the next is origin + k dt exactly
   if (cfg.run.checkpoint_interval > 0) {
     const double cdt = cfg.run.checkpoint_interval;
-    engine.add_periodic(t_origin + (sch.checkpoint_k + 1) * cdt, cdt, [&](Engine& e) {
+    engine.add_periodic(t_origin + cdt, cdt, [&](Engine& e) {
       ++sch.checkpoint_k;
       e.compact_and_resync();
       write_checkpoint(ckpt, e, cfg, rows, sch);
       write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
-    });
+    }, static_cast<std::uint64_t>(sch.checkpoint_k));
   }
   // the trajectory (H5MD, md/trajectory.hpp): a frame every output.trajectory_interval on the grid
   // t = step x interval, continued after a resume where the checkpoint left it
@@ -344,8 +356,9 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
                               ? cfg.run.collisions_per_particle * N / 2.0 : kNever;
   const double progress_dt = thermo_dt / 4;
-  const double progress_first =
-      opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : engine.time();
+  if (!opt.resume) sch.progress_k = 0;
+  if (sch.progress_k < 0)  // a checkpoint from before progress_k was kept: the next point of the grid
+    sch.progress_k = static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
   // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
   // a dense system may advance simulated time slowly)
   auto report = [&](Engine& e) {
@@ -356,7 +369,10 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
                                    double(e.stats().pair_collisions), e.stats().events / el));
   };
-  engine.add_periodic(progress_first, progress_dt, report);
+  engine.add_periodic(t_origin, progress_dt, [&](Engine& e) {
+    ++sch.progress_k;
+    report(e);
+  }, static_cast<std::uint64_t>(sch.progress_k));
   engine.set_heartbeat(report);
 
   auto total_events = [](const EngineStats& x) { return x.events + x.stale_events + x.system_events; };

@@ -49,7 +49,8 @@ for f in ("snapshot.h5", "fields.h5"):
 if os.path.exists(f"{ref}/thermo.csv"):
     assert open(f"{ref}/thermo.csv").read() == open(f"{run}/thermo.csv").read(), "thermo.csv differs"
 sa, sb = json.load(open(f"{ref}/summary.json")), json.load(open(f"{run}/summary.json"))
-skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "events", "stale", "system", "resumed")
+# the event counts must agree too (issue #18 M2: events_total was one short per resume)
+skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
 for k, v in sa.items():
     if isinstance(v, (int, float)) and not any(s in k for s in skip):
         assert k in sb and (v == sb[k] or (v != v and sb[k] != sb[k])), f"summary {k}: {v} vs {sb.get(k)}"
@@ -59,6 +60,12 @@ PY
 # the box run lasts ~5 s: long enough that all 10 kills (0.05-0.55 s after each start) land
 campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=400 \
   --set run.checkpoint_interval=5 --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
+# a run started from a snapshot at t = 3.37 tau, off the thermo grid: a resume must keep the
+# fresh run's grid of rows (origin + k dt), not one from t = 0
+"$GS" md "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=3.37 --quiet --out "$OUT/snap" > /dev/null
+campaign box-from-snapshot 0.3 "$SRC/configs/box.toml" --set particles.count=2000 --set initial.lattice=\"snapshot\" \
+  --set initial.snapshot=\"$OUT/snap/snapshot.h5\" --set run.end_time=200 --set run.checkpoint_interval=3 \
+  --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
 campaign wedge 0.5 "$SRC/configs/paper/wedge.toml" --set sample.window=4.0 --set run.warmup_time=0.5 \
   --set run.checkpoint_interval=0.25
 echo "kill campaign OK"
