@@ -184,6 +184,24 @@ Tracks read_tracks(const fs::path& path) {
     if (v->size() != n)
       throw IoError(fmt::format("'{}': datasets disagree in length ({} frames rows, another has {})", path.string(), n, v->size()));
   if (t.id.size() != n) throw IoError(fmt::format("'{}': 'id' has {} rows, 'frame' {}", path.string(), t.id.size(), n));
+  // a crafted or damaged file must not hang a consumer (issue #18 L2: frame 2^62 made `fields`
+  // loop over 2^62 frames): frame numbers count camera frames, at most 2^31 of them
+  constexpr std::int64_t kMaxFrame = (std::int64_t{1} << 31) - 1;
+  for (std::size_t k = 0; k < n; ++k)
+    if (t.frame[k] < 0 || t.frame[k] > kMaxFrame)
+      throw IoError(fmt::format("'{}': dataset 'frame', row {}: expected a frame number in [0, {}], found {}",
+                                path.string(), k, kMaxFrame, t.frame[k]));
+  for (const auto& [name, v] : {std::pair{"x", &t.x}, {"y", &t.y}, {"x_px", &t.x_px}, {"y_px", &t.y_px}})
+    for (std::size_t k = 0; k < n; ++k)
+      if (!std::isfinite((*v)[k]))
+        throw IoError(fmt::format("'{}': dataset '{}', row {}: expected a finite position, found {}", path.string(),
+                                  name, k, (*v)[k]));
+  if (!(t.frame_interval_s > 0) || !std::isfinite(t.frame_interval_s))
+    throw IoError(fmt::format("'{}': attribute 'frame_interval_s': expected a finite time > 0 s, found {}",
+                              path.string(), t.frame_interval_s));
+  if (!(t.sigma_m > 0) || !std::isfinite(t.sigma_m))
+    throw IoError(fmt::format("'{}': attribute 'sigma_m': expected a finite length > 0 m, found {}", path.string(),
+                              t.sigma_m));
   return t;
 }
 

@@ -35,6 +35,22 @@ for bad in "--gap -1" "--bin nan"; do
   [ "$rc" -eq 2 ] || { echo "FAIL: fields $bad exited $rc"; exit 1; }
   grep -q "expected a positive size" "$OUT/err-fields.txt"
 done
+# a crafted tracks file (issue #18 L2: a frame number of 2^62 made fields loop for ever; a NaN
+# position poisoned the grid's extent) is refused naming the dataset and the row, in bounded time
+for craft in "frame:2**62" "frame:-1" "x:float('nan')"; do
+  cp "$OUT/track2/tracks.h5" "$OUT/crafted.h5"
+  $PY - "$OUT/crafted.h5" "$craft" <<'PY'
+import h5py, sys
+name, value = sys.argv[2].split(":")
+with h5py.File(sys.argv[1], "r+") as f:
+    d = f[name][()]
+    d[len(d) // 2] = eval(value)
+    f[name][...] = d
+PY
+  rc=0; timeout 60 "$GS" fields "$OUT/crafted.h5" --out "$OUT/bad-fields" 2> "$OUT/err-crafted.txt" || rc=$?
+  [ "$rc" -eq 2 ] || { echo "FAIL: fields on a tracks file with $craft exited $rc"; cat "$OUT/err-crafted.txt"; exit 1; }
+  grep -q "dataset '${craft%%:*}', row" "$OUT/err-crafted.txt" || { echo "FAIL: $craft:"; cat "$OUT/err-crafted.txt"; exit 1; }
+done
 # 3
 "$GS" render "$OUT/md" --frames 2 --set camera.width=256 --set camera.height=256 --out "$OUT/small" --quiet > /dev/null
 if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --frame-interval 0.001 --pixel-size 0.1 \
