@@ -177,6 +177,12 @@ add_test(NAME fuzz_config_parser
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-config 20 config)
 set_tests_properties(fuzz_config_parser PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
+# the HDF5 readers (fields, merge sums, tracks, snapshots/checkpoints) on well-formed files with
+# the wrong content (issue #18); about 90 s of instrumented compilation, then 30 s of inputs
+add_test(NAME fuzz_h5_readers
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${CMAKE_BINARY_DIR}/test-out/fuzz-h5 30 h5)
+set_tests_properties(fuzz_h5_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK" TIMEOUT 600)
 
 # Replicas and sweeps under mpirun -n 2 (issue #7); needs Open MPI (scripts/install-deps.sh).
 add_test(NAME cli_mpi_ensemble

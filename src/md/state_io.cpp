@@ -116,6 +116,13 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
       throw IoError(fmt::format("'{}': the particle data do not match their checksum: the file was changed or damaged "
                                 "after it was written", path));
   }
+  // a finite state, or nothing (issue #18: a snapshot made by hand with a NaN position was
+  // accepted; the digest protects only files granshock wrote)
+  for (const auto& [name, a] : {std::pair{"position", &r}, {"velocity", &v}, {"angular_velocity", &w}})
+    for (std::size_t k = 0; k < a->size(); ++k)
+      if (!std::isfinite((*a)[k]))
+        throw IoError(fmt::format("'{}': dataset 'particles/{}', particle {}: expected finite values, found {}", path,
+                                  name, k / 3, (*a)[k]));
   for (std::size_t i = 0; i < n; ++i) {
     ParticleState p;
     p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};

@@ -32,7 +32,8 @@ void compute_velocities(Tracks& t, double kink) {
   std::map<std::int64_t, std::vector<std::size_t>> by_id;
   for (std::size_t k = 0; k < n; ++k) by_id[t.id[k]].push_back(k);
   const double dt = t.frame_interval_s;
-  for (auto& [id, rows] : by_id) {
+  for (auto& entry : by_id) {
+    auto& rows = entry.second;  // a reference, not a structured binding: clang 14 cannot capture those
     std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
     const std::size_t m = rows.size();
     // displacement per frame over the interval (q-1, q), q = 1..m-1 (frames may be skipped: none here)

@@ -49,4 +49,18 @@ expect 2 "more than 16 MB, not a config" -- /dev/zero
 # M11: a given start must be a hard-sphere state
 expect 2 "initial particles overlap" -- "$C/bounce.toml" --set 'initial.positions=[[2,2,1.5],[2.5,2,1.5]]' \
   --set 'initial.velocities=[[0,0,0],[0,0,0]]'
+# a snapshot made by hand (no digest, no checksum, as h5py writes it) with a NaN velocity is
+# refused naming the dataset and the particle (found by the HDF5 reader fuzz target's recipes)
+/usr/bin/python3 - "$OUT/hand_snapshot.h5" << 'PY'
+import h5py, numpy as np, sys
+with h5py.File(sys.argv[1], "w") as f:
+    f.attrs["format"] = "granshock-snapshot-1"
+    f.attrs["time"] = 0.0
+    f["particles/position"] = np.array([[2.0, 2.0, 1.5], [4.0, 2.0, 1.5]])
+    f["particles/velocity"] = np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]])
+    f["particles/angular_velocity"] = np.zeros((2, 3))
+    f["particles/id"] = np.arange(2, dtype=np.int64)
+PY
+expect 2 "dataset 'particles/velocity', particle 1: expected finite values, found nan" -- "$C/bounce.toml" \
+  --set 'initial.lattice="snapshot"' --set "initial.snapshot=\"$OUT/hand_snapshot.h5\""
 exit $fail
