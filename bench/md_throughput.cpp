@@ -5,7 +5,8 @@
 /// N = 10976 (4*14^3) and 97556 (4*29^3), equilibrated for 5 collisions per particle before
 /// timing; plus rough spheres under gravity between walls. Reports pair collisions per second,
 /// all events per second, ns per collision and the engine's resident bytes per particle.
-/// Run: ./build/bench/md_throughput --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+/// Run: ./build/bench/md_throughput --benchmark_repetitions=5
+/// --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -65,10 +66,12 @@ void BM_md(benchmark::State& state) {
     coll += e.stats().pair_collisions - c0;
     events += e.stats().events + e.stats().stale_events - e0;
   }
-  state.counters["collisions_per_s"] = benchmark::Counter(static_cast<double>(coll), benchmark::Counter::kIsRate);
-  state.counters["events_per_s"] = benchmark::Counter(static_cast<double>(events), benchmark::Counter::kIsRate);
-  state.counters["ns_per_collision"] =
-      benchmark::Counter(static_cast<double>(coll) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["collisions_per_s"] =
+      benchmark::Counter(static_cast<double>(coll), benchmark::Counter::kIsRate);
+  state.counters["events_per_s"] =
+      benchmark::Counter(static_cast<double>(events), benchmark::Counter::kIsRate);
+  state.counters["ns_per_collision"] = benchmark::Counter(
+      static_cast<double>(coll) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["bytes_per_particle"] = bytes;
   state.counters["rss_bytes_per_particle"] = rss_bytes;
   state.counters["N"] = N;

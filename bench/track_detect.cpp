@@ -36,7 +36,8 @@ void BM_Detect(benchmark::State& state) {
     found = f.size();
     benchmark::DoNotOptimize(f.data());
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["features"] = static_cast<double>(found);
   state.SetLabel(p.refine);
 }

@@ -39,28 +39,38 @@ std::pair<double, double> parse_point(const std::string& s, const char* opt) {
 
 // The wedge: from --wedge HEIGHT,HALF_ANGLE_DEG,APEX_X when given (fields made elsewhere: a user's
 // own data), else the [wedge] table of the file's stored config.
-std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/, const std::string& given = "") {
+std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/,
+                                      const std::string& given = "") {
   if (given.empty()) return wedge::wedge_of_config(config);
-  const char* expected = "HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; e.g. 100,15,0)";
+  const char* expected =
+      "HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; e.g. 100,15,0)";
   const auto v = parse_numbers(given, 3, "--wedge", expected);
-  if (!(v[0] > 0) || !(v[1] > 0.5 && v[1] < 80)) throw ConfigError(fmt::format("--wedge: expected {}, found '{}'", expected, given));
-  return std::make_unique<md::Prism2D>(md::make_wedge({v[2], 0.0}, v[0], v[1] * std::numbers::pi / 180.0, {}));
+  if (!(v[0] > 0) || !(v[1] > 0.5 && v[1] < 80))
+    throw ConfigError(fmt::format("--wedge: expected {}, found '{}'", expected, given));
+  return std::make_unique<md::Prism2D>(
+      md::make_wedge({v[2], 0.0}, v[0], v[1] * std::numbers::pi / 180.0, {}));
 }
 
 }  // namespace
 
 void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
   {  // profile
-    struct Opts { std::string in, from, to, cut, config, out; int points = 200; };
+    struct Opts {
+      std::string in, from, to, cut, config, out;
+      int points = 200;
+    };
     auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
+    auto* c =
+        app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
     c->add_option("fields", o->in, "fields.h5")->required();
     c->add_option("--from", o->from, "start X0,Y0 [sigma from the wedge tip]");
     c->add_option("--to", o->to, "end X1,Y1 [sigma]");
-    c->add_option("--cut", o->cut, "a named cut instead of --from/--to: from --config [cuts], or built in "
-                                   "(row10 ... row100: horizontal, every 10 sigma below the tip; fig4a: y = -40; "
-                                   "fan: 15 sigma below the wedge base)");
-    c->add_option("--config", o->config, "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
+    c->add_option("--cut", o->cut,
+                  "a named cut instead of --from/--to: from --config [cuts], or built in "
+                  "(row10 ... row100: horizontal, every 10 sigma below the tip; fig4a: y = -40; "
+                  "fan: 15 sigma below the wedge base)");
+    c->add_option("--config", o->config,
+                  "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
     c->add_option("--points", o->points, "number of points (default 200)");
     c->add_option("--out", o->out, "output CSV")->required();
     c->callback([o, &run] {
@@ -69,10 +79,12 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         const auto fs = fields::read_fields(o->in, &cfg_text);
         double x0, y0, x1, y1;
         if (!o->cut.empty()) {
-          if (!o->from.empty() || !o->to.empty()) throw ConfigError("profile: give --cut or --from/--to, not both");
+          if (!o->from.empty() || !o->to.empty())
+            throw ConfigError("profile: give --cut or --from/--to, not both");
           const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
           std::map<std::string, std::array<double, 4>> cuts;
-          for (int k = 1; k <= 10; ++k) cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
+          for (int k = 1; k <= 10; ++k)
+            cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
           cuts["fig4a"] = {xl, -40, xr, -40};
           if (const auto w = wedge_of(cfg_text, o->in)) {
             const double yb = w->vertices[1].y;
@@ -84,7 +96,9 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
               Section s = cc.section("cuts");
               if (s.has(name)) {
                 const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
-                if (pts.size() != 2) s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]", fmt::format("{} points", pts.size()));
+                if (pts.size() != 2)
+                  s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]",
+                         fmt::format("{} points", pts.size()));
                 cuts[name] = {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
               }
             }
@@ -93,37 +107,50 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
           if (it == cuts.end()) {
             std::string known;
             for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
-            throw ConfigError(fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
+            throw ConfigError(
+                fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
           }
-          std::tie(x0, y0, x1, y1) = std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
+          std::tie(x0, y0, x1, y1) =
+              std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
         } else {
-          if (o->from.empty() || o->to.empty()) throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
+          if (o->from.empty() || o->to.empty())
+            throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
           std::tie(x0, y0) = parse_point(o->from, "--from");
           std::tie(x1, y1) = parse_point(o->to, "--to");
         }
         write_text_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
-        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points, x0, y0, x1,
-                   y1, o->out);
+        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points,
+                   x0, y0, x1, y1, o->out);
       };
     });
   }
   {  // compare
-    struct Opts { std::string a, b, region = "all", out, wedge; double distance = 5.0, tip = 5.0, kn_max = 0.0; };
+    struct Opts {
+      std::string a, b, region = "all", out, wedge;
+      double distance = 5.0, tip = 5.0, kn_max = 0.0;
+    };
     auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
+    auto* c =
+        app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
     c->add_option("a", o->a, "reference fields.h5")->required();
     c->add_option("b", o->b, "compared fields.h5")->required();
     c->add_option("--region", o->region,
-                  "all | bulk (the whole cell beyond 5 sigma of the wedge, wake included) | tip | window (the bulk "
+                  "all | bulk (the whole cell beyond 5 sigma of the wedge, wake included) | tip | "
+                  "window (the bulk "
                   "inside the paper's Fig. 2 window: what granshock paper compares)")
         ->check(CLI::IsMember({"bulk", "tip", "all", "window"}));
-    c->add_option("--distance", o->distance, "bulk: minimum distance from the wedge surface [sigma]");
+    c->add_option("--distance", o->distance,
+                  "bulk: minimum distance from the wedge surface [sigma]");
     c->add_option("--tip-radius", o->tip, "tip: radius around the tip [sigma]");
-    c->add_option("--wedge", o->wedge, "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
-    c->add_option("--kn-max", o->kn_max,
-                  "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)")
+    c->add_option(
+        "--wedge", o->wedge,
+        "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
+    c->add_option(
+         "--kn-max", o->kn_max,
+         "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)")
         ->check(CLI::NonNegativeNumber);
-    c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")->required();
+    c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
+        ->required();
     c->callback([o, &run] {
       run = [o] {
         std::string cfg;
@@ -131,28 +158,41 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         const auto b = fields::read_fields(o->b);
         const auto w = wedge_of(cfg, o->a, o->wedge);
         if (o->region != "all" && !w)
-          throw ConfigError(fmt::format("compare --region {}: '{}' does not record a wedge geometry "
-                                        "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X", o->region, o->a));
-        fields::Region region = w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
+          throw ConfigError(fmt::format(
+              "compare --region {}: '{}' does not record a wedge geometry "
+              "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X",
+              o->region, o->a));
+        fields::Region region =
+            w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
         if (o->kn_max > 0) {
           for (const auto* f : {&a, &b})
             if (!f->find("kn_strain"))
-              throw IoError(fmt::format("compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
-                                        "granshock 0.2? rerun it", f == &a ? o->a : o->b));
+              throw IoError(fmt::format(
+                  "compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
+                  "granshock 0.2? rerun it",
+                  f == &a ? o->a : o->b));
           region = wedge::below_knudsen(region, a, b, o->kn_max);
         }
         const auto cmp = fields::compare(a, b, region);
         // where the squared difference lives: parts of the flow around the reference's shock
-        const std::vector<wedge::FlowPart> parts = w ? wedge::flow_parts(a, *w) : std::vector<wedge::FlowPart>{};
+        const std::vector<wedge::FlowPart> parts =
+            w ? wedge::flow_parts(a, *w) : std::vector<wedge::FlowPart>{};
         nlohmann::ordered_json j;
         j["a"] = o->a;
         j["b"] = o->b;
         j["region"] = o->region;
         j["kn_max"] = o->kn_max > 0 ? nlohmann::ordered_json(o->kn_max) : nlohmann::ordered_json();
-        j["grid"] = {{"dx_sigma", cmp.grid.dx}, {"dy_sigma", cmp.grid.dy}, {"nx", cmp.grid.nx}, {"ny", cmp.grid.ny},
-                     {"coarse_grained", cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
+        j["grid"] = {{"dx_sigma", cmp.grid.dx},
+                     {"dy_sigma", cmp.grid.dy},
+                     {"nx", cmp.grid.nx},
+                     {"ny", cmp.grid.ny},
+                     {"coarse_grained",
+                      cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
         j["definitions"] = wedge::kComparisonDefinitions;
-        if (w) j["parts"] = "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file (see definitions)";
+        if (w)
+          j["parts"] =
+              "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
+              "(see definitions)";
         j["fields"] = wedge::comparison_json(cmp, parts);
         std::filesystem::path h5p(o->out);
         h5p.replace_extension(".h5");
@@ -165,7 +205,9 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
             for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
             f.write("x", x, 1, "sigma");
             f.write("y", y, 1, "sigma");
-            for (const auto& fd : cmp.fields) f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
+            for (const auto& fd : cmp.fields)
+              f.write(fd.name + "_difference", fd.difference,
+                      static_cast<std::size_t>(cmp.grid.nx));
             f.attr("/", "format", "granshock-compare-1");
             f.close();  // checked: a failed final write is an error, not a rename
           }
@@ -174,19 +216,27 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         j["difference_maps"] = h5p.string();
         write_text_atomic(o->out, j.dump(2) + "\n");
         for (const auto& f : cmp.fields)
-          if (f.name == "ux" || f.name == "uy" || f.name == "volume_fraction" || f.name == "T" || f.name == "T_inplane")
-            fmt::print("{:>16}: rms {:.4f} (noise floor {:.4f}), max {:.4f} relative over {} bins\n", f.name,
-                       f.rms_relative, f.noise_floor, f.max_relative, f.bins);
+          if (f.name == "ux" || f.name == "uy" || f.name == "volume_fraction" || f.name == "T" ||
+              f.name == "T_inplane")
+            fmt::print(
+                "{:>16}: rms {:.4f} (noise floor {:.4f}), max {:.4f} relative over {} bins\n",
+                f.name, f.rms_relative, f.noise_floor, f.max_relative, f.bins);
         fmt::print("granshock compare: wrote {}\n", o->out);
       };
     });
   }
   {  // shock
-    struct Opts { std::string in, out, wedge; double y0 = -70, y1 = -20, gamma = 5.0 / 3.0; };
+    struct Opts {
+      std::string in, out, wedge;
+      double y0 = -70, y1 = -20, gamma = 5.0 / 3.0;
+    };
     auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("shock", "Shock fronts, angles, jumps and expansion fans of wedge fields");
+    auto* c = app.add_subcommand("shock",
+                                 "Shock fronts, angles, jumps and expansion fans of wedge fields");
     c->add_option("fields", o->in, "fields.h5 of a wedge run")->required();
-    c->add_option("--wedge", o->wedge, "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
+    c->add_option(
+        "--wedge", o->wedge,
+        "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
     c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
     c->add_option("--out", o->out, "shock.json")->required();
     c->callback([o, &run] {
@@ -195,37 +245,53 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
         const auto fs = fields::read_fields(o->in, &cfg);
         const auto w = wedge_of(cfg, o->in, o->wedge);
         if (!w)
-          throw IoError(fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
-                                    "HEIGHT,HALF_ANGLE_DEG,APEX_X", o->in));
+          throw IoError(fmt::format(
+              "'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
+              "HEIGHT,HALF_ANGLE_DEG,APEX_X",
+              o->in));
         // the fitted rows must exist (issue #18 L4: --rows 1e9 gave all-NaN fits and exit 0)
         const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
         if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
-          throw ConfigError(fmt::format("--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
-                                        "(from {:.4g} sigma) to fit, found {}", std::min(o->y1, grid_y1), grid_y0, o->y0));
+          throw ConfigError(fmt::format(
+              "--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
+              "(from {:.4g} sigma) to fit, found {}",
+              std::min(o->y1, grid_y1), grid_y0, o->y0));
         nlohmann::ordered_json j;
         j["fields"] = o->in;
         j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));
-        auto num = [&](const char* k) { return j[k].is_number() ? j[k].get<double>() : std::nan(""); };
+        auto num = [&](const char* k) {
+          return j[k].is_number() ? j[k].get<double>() : std::nan("");
+        };
         write_text_atomic(o->out, j.dump(2) + "\n");
-        fmt::print("granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density x{:.2f}, "
-                   "T x{:.2f}, fans {}; wrote {}\n", num("angle_left_deg"), num("angle_right_deg"),
-                   num("ideal_gas_angle_deg"), num("mach_upstream"), num("density_ratio"), num("temperature_ratio"),
-                   j["fan_found"].get<bool>() ? "found" : "not found", o->out);
+        fmt::print(
+            "granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density "
+            "x{:.2f}, "
+            "T x{:.2f}, fans {}; wrote {}\n",
+            num("angle_left_deg"), num("angle_right_deg"), num("ideal_gas_angle_deg"),
+            num("mach_upstream"), num("density_ratio"), num("temperature_ratio"),
+            j["fan_found"].get<bool>() ? "found" : "not found", o->out);
       };
     });
   }
   {  // streamlines
-    struct Opts { std::string in, out; int count = 24; double step = 0.25; };
+    struct Opts {
+      std::string in, out;
+      int count = 24;
+      double step = 0.25;
+    };
     auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("streamlines", "Streamlines (RK4) seeded across the top row, as CSV");
+    auto* c =
+        app.add_subcommand("streamlines", "Streamlines (RK4) seeded across the top row, as CSV");
     c->add_option("fields", o->in, "fields.h5")->required();
-    c->add_option("--count", o->count, "number of streamlines (default 24)")->check(CLI::Range(1, 100000));
+    c->add_option("--count", o->count, "number of streamlines (default 24)")
+        ->check(CLI::Range(1, 100000));
     c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
     c->add_option("--out", o->out, "streamlines.csv")->required();
     c->callback([o, &run] {
       run = [o] {
         if (!(o->step > 0) || !std::isfinite(o->step))  // NaN passes any range check
-          throw ConfigError(fmt::format("streamlines --step: expected a positive step [sigma], found {}", o->step));
+          throw ConfigError(fmt::format(
+              "streamlines --step: expected a positive step [sigma], found {}", o->step));
         const auto fs = fields::read_fields(o->in);
         const auto& g = fs.grid;
         std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
@@ -246,15 +312,20 @@ void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
 namespace granshock::app {
 
 namespace {
-// `CMD CONFIG --out DIR` or `CMD --resume DIR` (which continues DIR with DIR/config.effective.toml):
-// checks that exactly one form was given, fills config and out for a resume; true for a resume
-bool resume_or_fresh(const char* cmd, const std::string& resume_dir, std::string& config, std::string& out) {
+// `CMD CONFIG --out DIR` or `CMD --resume DIR` (which continues DIR with
+// DIR/config.effective.toml): checks that exactly one form was given, fills config and out for a
+// resume; true for a resume
+bool resume_or_fresh(const char* cmd, const std::string& resume_dir, std::string& config,
+                     std::string& out) {
   const bool resume = !resume_dir.empty();
   if (resume && (!config.empty() || !out.empty()))
-    throw ConfigError(fmt::format("{} --resume DIR takes no CONFIG or --out (it continues DIR with "
-                                  "DIR/config.effective.toml)", cmd));
+    throw ConfigError(
+        fmt::format("{} --resume DIR takes no CONFIG or --out (it continues DIR with "
+                    "DIR/config.effective.toml)",
+                    cmd));
   if (!resume && (config.empty() || out.empty()))
-    throw ConfigError(fmt::format("{}: a CONFIG and --out DIR are required (or --resume DIR)", cmd));
+    throw ConfigError(
+        fmt::format("{}: a CONFIG and --out DIR are required (or --resume DIR)", cmd));
   if (resume) {
     config = (std::filesystem::path(resume_dir) / "config.effective.toml").string();
     out = resume_dir;
@@ -264,13 +335,23 @@ bool resume_or_fresh(const char* cmd, const std::string& resume_dir, std::string
 }  // namespace
 
 void add_continuum_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false, force = false; };
+  struct Opts {
+    std::string config, out, resume;
+    std::vector<std::string> sets;
+    bool quiet = false, force = false;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("continuum", "Jenkins-Richman granular Navier-Stokes on the wedge, to steady state");
-  c->add_option("config", o->config, "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)");
-  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")->expected(1)->take_all()->allow_extra_args(false);
+  auto* c = app.add_subcommand(
+      "continuum", "Jenkins-Richman granular Navier-Stokes on the wedge, to steady state");
+  c->add_option("config", o->config,
+                "TOML config (configs/paper/continuum.toml, configs/continuum/*.toml)");
+  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")
+      ->expected(1)
+      ->take_all()
+      ->allow_extra_args(false);
   c->add_option("--out", o->out, "Output directory");
-  c->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
+  c->add_option("--resume", o->resume,
+                "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
@@ -278,31 +359,43 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       const bool resume = resume_or_fresh("continuum", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
-        throw ConfigError(fmt::format("{}: a continuum config needs a [continuum] table", o->config));
+        throw ConfigError(
+            fmt::format("{}: a continuum config needs a [continuum] table", o->config));
       if (parallel::rank() == 0)  // one claim for all ranks of a distributed solve
-        claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
+        claim_run_directory(o->out, resume     ? RunDirMode::resume
+                                    : o->force ? RunDirMode::force
+                                               : RunDirMode::fresh);
       // under mpirun the implicit solver spans every rank; rank 0 reports
       const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true, resume);
       if (parallel::rank() != 0) return;
       const double res = s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN;
       if (s.contains("implicit"))
-        fmt::print("granshock continuum: {} after {} implicit steps on {} rank(s) ({}), mass-flux criterion {:.2e}, "
-                   "residual drop {:.2e}, {:.1f} s wall; wrote {}/fields.h5\n",
-                   s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
-                   s["ranks"].get<int>(), s["implicit"]["stop_reason"].get<std::string>(), res,
-                   s["implicit"]["residual_relative"].get<double>(), s["wall_seconds"].get<double>(), o->out);
+        fmt::print(
+            "granshock continuum: {} after {} implicit steps on {} rank(s) ({}), mass-flux "
+            "criterion {:.2e}, "
+            "residual drop {:.2e}, {:.1f} s wall; wrote {}/fields.h5\n",
+            s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
+            s["ranks"].get<int>(), s["implicit"]["stop_reason"].get<std::string>(), res,
+            s["implicit"]["residual_relative"].get<double>(), s["wall_seconds"].get<double>(),
+            o->out);
       else
-        fmt::print("granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} cell-updates/s, "
-                   "{} positivity fallbacks; wrote {}/fields.h5\n",
-                   s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
-                   s["time_final_s"].get<double>(), res, s["cell_updates_per_second"].get<double>(),
-                   s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
+        fmt::print(
+            "granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} "
+            "cell-updates/s, "
+            "{} positivity fallbacks; wrote {}/fields.h5\n",
+            s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
+            s["time_final_s"].get<double>(), res, s["cell_updates_per_second"].get<double>(),
+            s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
       if (const auto& a = s["energy_audit"]; a["created_energy"].get<bool>())
         fmt::print(stderr,
-                   "granshock: warning: the continuum created energy: a cell at (x, y) = ({:.3g}, {:.3g}) sigma holds "
-                   "{:.3g} m^2/s^2 per unit mass, {:.3g} x the inflow's total enthalpy plus gravity's work ({:.3g} "
-                   "m^2/s^2); walls, cooling and plates only remove energy, so the wall law is injecting it (a negative "
-                   "wedge.heat_flux_coefficient, or slip-law work against the slip); see docs/theory.md 5.5\n",
+                   "granshock: warning: the continuum created energy: a cell at (x, y) = ({:.3g}, "
+                   "{:.3g}) sigma holds "
+                   "{:.3g} m^2/s^2 per unit mass, {:.3g} x the inflow's total enthalpy plus "
+                   "gravity's work ({:.3g} "
+                   "m^2/s^2); walls, cooling and plates only remove energy, so the wall law is "
+                   "injecting it (a negative "
+                   "wedge.heat_flux_coefficient, or slip-law work against the slip); see "
+                   "docs/theory.md 5.5\n",
                    a["at_sigma"][0].get<double>(), a["at_sigma"][1].get<double>(),
                    a["max_specific_energy_m2s2"].get<double>(), a["max_ratio"].get<double>(),
                    a["supply_m2s2"].get<double>());
@@ -311,13 +404,23 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
 }
 
 void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::string config, out, resume; std::vector<std::string> sets; bool quiet = false, force = false; };
+  struct Opts {
+    std::string config, out, resume;
+    std::vector<std::string> sets;
+    bool quiet = false, force = false;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("dsmc", "Monte Carlo (DSMC) of the inelastic Enskog-Boltzmann equation on the wedge");
-  c->add_option("config", o->config, "TOML config with a [dsmc] table (configs/paper/dsmc_no_wall_friction.toml)");
-  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")->expected(1)->take_all()->allow_extra_args(false);
+  auto* c = app.add_subcommand(
+      "dsmc", "Monte Carlo (DSMC) of the inelastic Enskog-Boltzmann equation on the wedge");
+  c->add_option("config", o->config,
+                "TOML config with a [dsmc] table (configs/paper/dsmc_no_wall_friction.toml)");
+  c->add_option("--set", o->sets, "Override a config key: section.key=value (repeatable)")
+      ->expected(1)
+      ->take_all()
+      ->allow_extra_args(false);
   c->add_option("--out", o->out, "Output directory");
-  c->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
+  c->add_option("--resume", o->resume,
+                "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
@@ -325,35 +428,55 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
       const bool resume = resume_or_fresh("dsmc", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
-        throw ConfigError(fmt::format("{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",
-                                      o->config));
-      claim_run_directory(o->out, resume ? RunDirMode::resume : o->force ? RunDirMode::force : RunDirMode::fresh);
+        throw ConfigError(fmt::format(
+            "{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",
+            o->config));
+      claim_run_directory(o->out, resume     ? RunDirMode::resume
+                                  : o->force ? RunDirMode::force
+                                             : RunDirMode::fresh);
       const auto s = wedge::run_dsmc(cfg, o->out, o->quiet, resume);
-      fmt::print("granshock dsmc: {:.3g} s of flow averaged after {:.3g} s, {:.0f} grains in the cell, {:.3g} pair "
-                 "collisions ({:.3g}/s), free-stream acceleration {:.3f} m/s^2; wrote {}/fields.h5\n",
-                 s["averaging_window_s"].get<double>(), s["steady_state_time_s"].get<double>(),
-                 s["grains_in_cell_mean"].get<double>(), static_cast<double>(s["collisions_total"].get<std::uint64_t>()),
-                 s["collisions_per_second"].get<double>(),
-                 s["free_stream_acceleration_ms2"].is_number() ? s["free_stream_acceleration_ms2"].get<double>() : NAN,
-                 o->out);
+      fmt::print(
+          "granshock dsmc: {:.3g} s of flow averaged after {:.3g} s, {:.0f} grains in the cell, "
+          "{:.3g} pair "
+          "collisions ({:.3g}/s), free-stream acceleration {:.3f} m/s^2; wrote {}/fields.h5\n",
+          s["averaging_window_s"].get<double>(), s["steady_state_time_s"].get<double>(),
+          s["grains_in_cell_mean"].get<double>(),
+          static_cast<double>(s["collisions_total"].get<std::uint64_t>()),
+          s["collisions_per_second"].get<double>(),
+          s["free_stream_acceleration_ms2"].is_number()
+              ? s["free_stream_acceleration_ms2"].get<double>()
+              : NAN,
+          o->out);
       const auto& r = s["resolution"];
       const double coarse = r["mass_in_cells_coarser_than_mean_free_path"].get<double>();
       const double slow = r["mass_where_dt_exceeds_half_the_collision_time"].get<double>();
       if (coarse > 0.05 || slow > 0.05)
-        fmt::print(stderr, "granshock: warning: dsmc resolution: {:.0f} % of the mass sits in collision cells coarser than "
-                   "its mean free path (smallest {:.3g} sigma; dsmc.cell), {:.0f} % where dsmc.dt exceeds half the collision "
-                   "time (shortest {:.3g} s)\n", 100 * coarse, r["mean_free_path_min_sigma"].is_number() ?
-                   r["mean_free_path_min_sigma"].get<double>() : NAN, 100 * slow,
-                   r["collision_time_min_s"].is_number() ? r["collision_time_min_s"].get<double>() : NAN);
+        fmt::print(
+            stderr,
+            "granshock: warning: dsmc resolution: {:.0f} % of the mass sits in collision cells "
+            "coarser than "
+            "its mean free path (smallest {:.3g} sigma; dsmc.cell), {:.0f} % where dsmc.dt exceeds "
+            "half the collision "
+            "time (shortest {:.3g} s)\n",
+            100 * coarse,
+            r["mean_free_path_min_sigma"].is_number() ? r["mean_free_path_min_sigma"].get<double>()
+                                                      : NAN,
+            100 * slow,
+            r["collision_time_min_s"].is_number() ? r["collision_time_min_s"].get<double>() : NAN);
     };
   });
 }
 
 void add_figures_command(CLI::App& app, std::function<void()>& run) {
-  struct Opts { std::vector<std::string> runs; std::string out; };
+  struct Opts {
+    std::vector<std::string> runs;
+    std::string out;
+  };
   auto o = std::make_shared<Opts>();
-  auto* c = app.add_subcommand("figures", "Draw the paper's figure set from run directories (Python/matplotlib)");
-  c->add_option("runs", o->runs, "run directories with fields.h5 (the first is the main run)")->required();
+  auto* c = app.add_subcommand(
+      "figures", "Draw the paper's figure set from run directories (Python/matplotlib)");
+  c->add_option("runs", o->runs, "run directories with fields.h5 (the first is the main run)")
+      ->required();
   c->add_option("--out", o->out, "figure directory")->required();
   c->callback([o, &run] {
     run = [o] {
@@ -367,13 +490,20 @@ void add_figures_command(CLI::App& app, std::function<void()>& run) {
 
 void add_paper_command(CLI::App& app, std::function<void()>& run) {
   auto o = std::make_shared<wedge::PaperOptions>();
-  auto* c = app.add_subcommand("paper", "Reproduce Rericha et al. (2002) end to end: runs, analysis, figures, report");
+  auto* c = app.add_subcommand(
+      "paper", "Reproduce Rericha et al. (2002) end to end: runs, analysis, figures, report");
   c->add_option("--out", o->out, "output directory (default out/paper)");
   c->add_flag("--quick", o->quick, "short averaging (3 s), no regime map: under 2 minutes");
-  c->add_flag("--resume", o->resume, "reuse stages already finished with the same inputs; continue a killed MD run");
-  c->add_option("--configs", o->configs, "directory holding paper/*.toml (default: the source tree's configs/)");
-  c->add_flag("--no-figures", [o](std::int64_t) { o->figures = false; }, "skip the figures (no Python needed)");
-  c->add_flag("--no-regime", [o](std::int64_t) { o->regime = false; }, "full mode: skip the regime map (18 MD + continuum points)");
+  c->add_flag("--resume", o->resume,
+              "reuse stages already finished with the same inputs; continue a killed MD run");
+  c->add_option("--configs", o->configs,
+                "directory holding paper/*.toml (default: the source tree's configs/)");
+  c->add_flag(
+      "--no-figures", [o](std::int64_t) { o->figures = false; },
+      "skip the figures (no Python needed)");
+  c->add_flag(
+      "--no-regime", [o](std::int64_t) { o->regime = false; },
+      "full mode: skip the regime map (18 MD + continuum points)");
   c->add_flag("--quiet", o->quiet, "no progress lines from the runs");
   c->callback([o, &run] { run = [o] { wedge::run_paper(*o); }; });
 }

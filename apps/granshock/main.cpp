@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
   const int rc = run_main(argc, argv);
   // An error on one rank of several: stop them all rather than leave the others waiting.
-  if (rc != 0 && granshock::parallel::active() && granshock::parallel::size() > 1) granshock::parallel::abort_all(rc);
+  if (rc != 0 && granshock::parallel::active() && granshock::parallel::size() > 1)
+    granshock::parallel::abort_all(rc);
   granshock::continuum::implicit_finalize();  // PETSc before MPI
   granshock::parallel::finalize();
   return rc;
@@ -52,8 +53,8 @@ namespace {
 int run_main(int argc, char** argv) {
   CLI::App app{"granshock: event-driven MD, continuum and analysis of supersonic granular flows"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", fmt::format("granshock {} ({})", granshock::kVersion,
-                                                granshock::kGitDescribe));
+  app.set_version_flag(
+      "--version", fmt::format("granshock {} ({})", granshock::kVersion, granshock::kGitDescribe));
   std::function<void()> run;
   granshock::app::add_md_command(app, run);
   granshock::app::add_analysis_commands(app, run);
@@ -73,7 +74,9 @@ int run_main(int argc, char** argv) {
       list += (list.empty() ? "" : ", ") + sub->get_name();
     }
     if (!known) {
-      fmt::print(stderr, "granshock: error: unknown command '{}'; the commands are {} (granshock --help)\n", argv[1], list);
+      fmt::print(stderr,
+                 "granshock: error: unknown command '{}'; the commands are {} (granshock --help)\n",
+                 argv[1], list);
       return 2;
     }
   }

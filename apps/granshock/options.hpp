@@ -15,17 +15,19 @@ namespace granshock::app {
 
 /// Exactly `count` finite numbers separated by commas, each token consumed whole; otherwise a
 /// ConfigError naming the option, what it expects and what was given.
-inline std::vector<double> parse_numbers(const std::string& text, std::size_t count, const char* option,
-                                         const char* expected) {
+inline std::vector<double> parse_numbers(const std::string& text, std::size_t count,
+                                         const char* option, const char* expected) {
   std::vector<double> v;
   std::size_t start = 0;
   try {
     while (true) {
       const auto comma = text.find(',', start);
-      const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      const std::string part =
+          text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
       std::size_t used = 0;
       const double x = std::stod(part, &used);
-      if (used != part.size() || !std::isfinite(x)) throw std::invalid_argument("not a whole finite number");
+      if (used != part.size() || !std::isfinite(x))
+        throw std::invalid_argument("not a whole finite number");
       v.push_back(x);
       if (comma == std::string::npos) break;
       start = comma + 1;
@@ -33,7 +35,8 @@ inline std::vector<double> parse_numbers(const std::string& text, std::size_t co
   } catch (const std::exception&) {
     v.clear();
   }
-  if (v.size() != count) throw ConfigError(fmt::format("{}: expected {}, found '{}'", option, expected, text));
+  if (v.size() != count)
+    throw ConfigError(fmt::format("{}: expected {}, found '{}'", option, expected, text));
   return v;
 }
 

@@ -41,14 +41,19 @@ namespace py = pybind11;
 using namespace granshock;
 
 namespace {
-py::object to_py(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+py::object to_py(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
 
-nlohmann::json run_md(const std::string& config, const std::string& out, const std::vector<std::string>& sets,
-                      bool quiet, bool resume) {
+nlohmann::json run_md(const std::string& config, const std::string& out,
+                      const std::vector<std::string>& sets, bool quiet, bool resume) {
   Config cfg = Config::load(config, sets);
   if (wedge::is_continuum_config(cfg))
-    throw ConfigError(fmt::format("{}: a continuum config (it has a [continuum] table): use granshock.continuum.solve", config));
-  if (wedge::is_wedge_config(cfg)) return wedge::run_wedge(wedge::parse_wedge_config(cfg), {out, quiet, resume, {}});
+    throw ConfigError(fmt::format(
+        "{}: a continuum config (it has a [continuum] table): use granshock.continuum.solve",
+        config));
+  if (wedge::is_wedge_config(cfg))
+    return wedge::run_wedge(wedge::parse_wedge_config(cfg), {out, quiet, resume, {}});
   const md::MdConfig mc = md::parse_md_config(cfg);
   md::RunOptions ro;
   ro.out = out;
@@ -62,12 +67,16 @@ nlohmann::json run_md(const std::string& config, const std::string& out, const s
 class Simulation {
  public:
   Simulation(const std::string& config, bool is_text, const std::vector<std::string>& sets) {
-    Config cfg = is_text ? Config::parse(config, "<dict given to granshock.md.Simulation>", sets) : Config::load(config, sets);
+    Config cfg = is_text ? Config::parse(config, "<dict given to granshock.md.Simulation>", sets)
+                         : Config::load(config, sets);
     if (wedge::is_continuum_config(cfg))
-      throw ConfigError(fmt::format("{}: a continuum config; granshock.continuum.solve runs it", is_text ? "<dict>" : config));
+      throw ConfigError(fmt::format("{}: a continuum config; granshock.continuum.solve runs it",
+                                    is_text ? "<dict>" : config));
     if (wedge::is_wedge_config(cfg))
-      throw ConfigError(fmt::format("{}: a wedge config; granshock.md.run(config, out) runs it (its inflow, sampling "
-                                    "and outlet belong to the wedge driver)", is_text ? "<dict>" : config));
+      throw ConfigError(fmt::format(
+          "{}: a wedge config; granshock.md.run(config, out) runs it (its inflow, sampling "
+          "and outlet belong to the wedge driver)",
+          is_text ? "<dict>" : config));
     cfg_ = md::parse_md_config(cfg);
     std::vector<md::ParticleState> particles;
     double t0 = 0;
@@ -82,23 +91,31 @@ class Simulation {
     engine_->resync();
     const double overlap = engine_->max_overlap();
     if (overlap > 1e-9)
-      throw ConfigError(fmt::format("initial: the initial particles overlap by up to {:.3g} sigma; a hard-sphere start "
-                                    "needs every pair at least one diameter apart", overlap));
+      throw ConfigError(fmt::format(
+          "initial: the initial particles overlap by up to {:.3g} sigma; a hard-sphere start "
+          "needs every pair at least one diameter apart",
+          overlap));
   }
   /// Advance to simulated time `until` [tau] or by `collisions` pair collisions per particle,
   /// whichever comes first; Ctrl-C stops at the next heartbeat and raises KeyboardInterrupt.
   void run(double until, double collisions) {
     if (std::isnan(until) || std::isnan(collisions) || collisions < 0)
-      throw ConfigError(fmt::format("Simulation.run: until must be a time and collisions >= 0 (got until = {}, "
-                                    "collisions = {})", until, collisions));
+      throw ConfigError(
+          fmt::format("Simulation.run: until must be a time and collisions >= 0 (got until = {}, "
+                      "collisions = {})",
+                      until, collisions));
     if (until < engine_->time())
-      throw ConfigError(fmt::format("Simulation.run: until = {} tau is before the current time {} tau", until,
-                                    engine_->time()));
+      throw ConfigError(
+          fmt::format("Simulation.run: until = {} tau is before the current time {} tau", until,
+                      engine_->time()));
     if (std::isinf(until) && std::isinf(collisions))
-      throw ConfigError("Simulation.run: give until (a time in tau) or collisions (per particle); with neither it never ends");
+      throw ConfigError(
+          "Simulation.run: give until (a time in tau) or collisions (per particle); with neither "
+          "it never ends");
     const double n = static_cast<double>(engine_->count());
     const double limit = std::isfinite(collisions)
-                             ? static_cast<double>(engine_->stats().pair_collisions) + std::ceil(collisions * n / 2.0)
+                             ? static_cast<double>(engine_->stats().pair_collisions) +
+                                   std::ceil(collisions * n / 2.0)
                              : std::numeric_limits<double>::infinity();
     engine_->set_collision_limit(limit < 1.8e19 ? static_cast<std::uint64_t>(limit)
                                                 : std::numeric_limits<std::uint64_t>::max());
@@ -122,7 +139,8 @@ class Simulation {
   std::size_t count() const { return engine_->count(); }
   /// One (N, 3) array of the active particles' positions, velocities or spins, in slot order.
   py::array_t<double> vectors(int which) const {
-    py::array_t<double> a({static_cast<py::ssize_t>(engine_->count()), static_cast<py::ssize_t>(3)});
+    py::array_t<double> a(
+        {static_cast<py::ssize_t>(engine_->count()), static_cast<py::ssize_t>(3)});
     auto m = a.mutable_unchecked<2>();
     py::ssize_t k = 0;
     for (std::size_t s = 0; s < engine_->capacity(); ++s) {
@@ -140,7 +158,8 @@ class Simulation {
     auto m = a.mutable_unchecked<1>();
     py::ssize_t k = 0;
     for (std::size_t s = 0; s < engine_->capacity(); ++s)
-      if (engine_->active(static_cast<std::int32_t>(s))) m(k++) = engine_->state(static_cast<std::int32_t>(s)).id;
+      if (engine_->active(static_cast<std::int32_t>(s)))
+        m(k++) = engine_->state(static_cast<std::int32_t>(s)).id;
     return a;
   }
   py::dict thermo() const {
@@ -179,15 +198,17 @@ class Simulation {
 
 track::Image image_of(py::array_t<float, py::array::c_style | py::array::forcecast> a) {
   if (a.ndim() != 2)
-    throw ConfigError(fmt::format("granshock.track.locate: a frame is a 2-D array (rows, columns); got {} dimensions",
-                                  a.ndim()));
+    throw ConfigError(fmt::format(
+        "granshock.track.locate: a frame is a 2-D array (rows, columns); got {} dimensions",
+        a.ndim()));
   track::Image img;
   img.height = static_cast<int>(a.shape(0));
   img.width = static_cast<int>(a.shape(1));
   img.bits = 16;
   img.pixels.assign(a.data(), a.data() + a.size());
   for (float v : img.pixels)
-    if (!std::isfinite(v)) throw ConfigError("granshock.track.locate: the frame holds a NaN or infinite pixel");
+    if (!std::isfinite(v))
+      throw ConfigError("granshock.track.locate: the frame holds a NaN or infinite pixel");
   return img;
 }
 }  // namespace
@@ -209,7 +230,8 @@ PYBIND11_MODULE(_granshock, m) {
   m.attr("git") = kGitDescribe;
   m.def(
       "run_md",
-      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets, bool quiet, bool resume) {
+      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
+         bool quiet, bool resume) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
@@ -217,37 +239,44 @@ PYBIND11_MODULE(_granshock, m) {
         }
         return to_py(s);
       },
-      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{}, py::arg("quiet") = true,
-      py::arg("resume") = false, "`granshock md CONFIG --out OUT --set ...`: returns summary.json as a dict");
+      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
+      py::arg("quiet") = true, py::arg("resume") = false,
+      "`granshock md CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "run_continuum",
-      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets, bool quiet, bool resume) {
+      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
+         bool quiet, bool resume) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
           Config cfg = Config::load(config, sets);
           if (!wedge::is_continuum_config(cfg))
-            throw ConfigError(fmt::format("{}: not a continuum config (no [continuum] table): use granshock.md.run", config));
+            throw ConfigError(fmt::format(
+                "{}: not a continuum config (no [continuum] table): use granshock.md.run", config));
           s = wedge::run_continuum(cfg, out, quiet, false, resume);
         }
         return to_py(s);
       },
-      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{}, py::arg("quiet") = true,
-      py::arg("resume") = false, "`granshock continuum CONFIG --out OUT --set ...`: returns summary.json as a dict");
+      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
+      py::arg("quiet") = true, py::arg("resume") = false,
+      "`granshock continuum CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "run_dsmc",
-      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets, bool quiet) {
+      [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
+         bool quiet) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
           Config cfg = Config::load(config, sets);
           if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
-            throw ConfigError(fmt::format("{}: a DSMC config is a wedge config with a [dsmc] table", config));
+            throw ConfigError(
+                fmt::format("{}: a DSMC config is a wedge config with a [dsmc] table", config));
           s = wedge::run_dsmc(cfg, out, quiet);
         }
         return to_py(s);
       },
-      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{}, py::arg("quiet") = true,
+      py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
+      py::arg("quiet") = true,
       "`granshock dsmc CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "compare",
@@ -260,7 +289,8 @@ PYBIND11_MODULE(_granshock, m) {
           const auto fb = fields::read_fields(b);
           const auto w = wedge::wedge_of_config(cfg);
           if (region != "all" && !w)
-            throw ConfigError(fmt::format("compare: region '{}' needs a wedge; '{}' records none", region, a));
+            throw ConfigError(
+                fmt::format("compare: region '{}' needs a wedge; '{}' records none", region, a));
           fields::Region r = w ? wedge::region(*w, region) : fields::Region{};
           if (kn_max > 0) r = wedge::below_knudsen(r, fa, fb, kn_max);
           const auto c = fields::compare(fa, fb, r);
@@ -284,8 +314,9 @@ PYBIND11_MODULE(_granshock, m) {
         d["samples"] = r.samples;
         return d;
       },
-      py::arg("restitution"), py::arg("friction"), py::arg("tangential_restitution"), py::arg("samples") = 200000,
-      py::arg("seed") = 2002, "e_eff of rough frictional grains (docs/theory.md 10)");
+      py::arg("restitution"), py::arg("friction"), py::arg("tangential_restitution"),
+      py::arg("samples") = 200000, py::arg("seed") = 2002,
+      "e_eff of rough frictional grains (docs/theory.md 10)");
   py::class_<Simulation>(m, "Simulation")
       .def(py::init<const std::string&, bool, const std::vector<std::string>&>(), py::arg("config"),
            py::arg("is_text"), py::arg("sets"))
@@ -302,8 +333,9 @@ PYBIND11_MODULE(_granshock, m) {
       .def_property_readonly("effective_config", &Simulation::effective_config);
   m.def(
       "locate",
-      [](py::array_t<float, py::array::c_style | py::array::forcecast> frame, int diameter, double noise_size,
-         int smoothing, int separation, double threshold, double min_mass, bool invert, const std::string& refine) {
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> frame, int diameter,
+         double noise_size, int smoothing, int separation, double threshold, double min_mass,
+         bool invert, const std::string& refine) {
         const track::Image img = image_of(frame);
         track::DetectParams p;
         p.diameter = diameter;
@@ -338,28 +370,33 @@ PYBIND11_MODULE(_granshock, m) {
                               py::arg("threshold") = st.threshold, py::arg("maxima") = st.maxima);
         return d;
       },
-      py::arg("frame"), py::arg("diameter"), py::arg("noise_size"), py::arg("smoothing"), py::arg("separation"),
-      py::arg("threshold"), py::arg("min_mass"), py::arg("invert"), py::arg("refine"),
+      py::arg("frame"), py::arg("diameter"), py::arg("noise_size"), py::arg("smoothing"),
+      py::arg("separation"), py::arg("threshold"), py::arg("min_mass"), py::arg("invert"),
+      py::arg("refine"),
       "features of one frame (the detection of `granshock track`) as a dict of columns");
   m.def(
       "link",
-      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& frames, double search_radius,
-         double flow_cell, double first_radius) {
-        if (!(search_radius > 0) || !std::isfinite(search_radius) || !(flow_cell > 0) || !std::isfinite(flow_cell) ||
-            !(first_radius >= 0) || !std::isfinite(first_radius))
-          throw ConfigError(fmt::format("granshock.track.link: search_range and flow_cell must be finite and > 0, "
-                                        "first_range finite and >= 0 (got {}, {}, {})", search_radius, flow_cell, first_radius));
+      [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& frames,
+         double search_radius, double flow_cell, double first_radius) {
+        if (!(search_radius > 0) || !std::isfinite(search_radius) || !(flow_cell > 0) ||
+            !std::isfinite(flow_cell) || !(first_radius >= 0) || !std::isfinite(first_radius))
+          throw ConfigError(fmt::format(
+              "granshock.track.link: search_range and flow_cell must be finite and > 0, "
+              "first_range finite and >= 0 (got {}, {}, {})",
+              search_radius, flow_cell, first_radius));
         std::vector<std::vector<track::Feature>> feats(frames.size());
         for (std::size_t k = 0; k < frames.size(); ++k) {
           const auto& a = frames[k];
           if (a.ndim() != 2 || a.shape(1) != 2)
-            throw ConfigError(fmt::format("granshock.track.link: frame {} must be an (n, 2) array of x, y", k));
+            throw ConfigError(
+                fmt::format("granshock.track.link: frame {} must be an (n, 2) array of x, y", k));
           feats[k].resize(static_cast<std::size_t>(a.shape(0)));
           for (py::ssize_t i = 0; i < a.shape(0); ++i) {
             feats[k][static_cast<std::size_t>(i)].x = a.at(i, 0);
             feats[k][static_cast<std::size_t>(i)].y = a.at(i, 1);
             if (!std::isfinite(a.at(i, 0)) || !std::isfinite(a.at(i, 1)))
-              throw ConfigError(fmt::format("granshock.track.link: feature {} of frame {} has a non-finite position", i, k));
+              throw ConfigError(fmt::format(
+                  "granshock.track.link: feature {} of frame {} has a non-finite position", i, k));
           }
         }
         track::LinkParams p;
@@ -375,5 +412,7 @@ PYBIND11_MODULE(_granshock, m) {
       },
       py::arg("frames"), py::arg("search_radius"), py::arg("flow_cell"), py::arg("first_radius"),
       "track ids of every feature of every frame (the linker of `granshock track`)");
-  m.def("_finalize", [] { continuum::implicit_finalize(); }, "release PETSc (called at interpreter exit)");
+  m.def(
+      "_finalize", [] { continuum::implicit_finalize(); },
+      "release PETSc (called at interpreter exit)");
 }

@@ -17,12 +17,14 @@ Transport transport_a(double n, double T, double e, double g0v, double m, double
   const double s = sigma * n * std::sqrt(m * T);
   Transport t;
   t.pressure = n * T * (1.0 + 2.0 * (1.0 + e) * G);
-  t.shear = (5.0 * sqrt_pi() / 96.0) * s * (1.0 / G + 16.0 / 5.0 + (64.0 / 25.0) * (1.0 + 12.0 / kPi) * G);
+  t.shear = (5.0 * sqrt_pi() / 96.0) * s *
+            (1.0 / G + 16.0 / 5.0 + (64.0 / 25.0) * (1.0 + 12.0 / kPi) * G);
   t.bulk = (8.0 / (3.0 * sqrt_pi())) * s * G * (0.5 * (1.0 + e));
   t.conductivity = (25.0 * sqrt_pi() / 128.0) * sigma * n * std::sqrt(T / m) *
                    (1.0 / G + 24.0 / 5.0 + (144.0 / 25.0) * (1.0 + 32.0 / (9.0 * kPi)) * G);
   t.mu_n = 0.0;
-  t.cooling = (12.0 / sqrt_pi()) * (1.0 - e * e) * n * (T * std::sqrt(T)) * G / (sigma * std::sqrt(m));
+  t.cooling =
+      (12.0 / sqrt_pi()) * (1.0 - e * e) * n * (T * std::sqrt(T)) * G / (sigma * std::sqrt(m));
   return t;
 }
 
@@ -30,8 +32,10 @@ double garzo_dufty_cstar(double a) {
   return 32.0 * (1.0 - a) * (1.0 - 2.0 * a * a) / (81.0 - 17.0 * a + 30.0 * a * a * (1.0 - a));
 }
 
-Transport transport_b(double n, double T, double a, double chi, double dchi, double m, double sigma) {
-  // docs/theory.md 3.4 (Garzo & Dufty 1999 as MFIX implements them, gt_pde_gd); phi = nu, chi = g0, alpha = e.
+Transport transport_b(double n, double T, double a, double chi, double dchi, double m,
+                      double sigma) {
+  // docs/theory.md 3.4 (Garzo & Dufty 1999 as MFIX implements them, gt_pde_gd); phi = nu, chi = g0,
+  // alpha = e.
   const double phi = n * kPi * sigma * sigma * sigma / 6.0;
   const double eta0 = (5.0 / (16.0 * sigma * sigma)) * std::sqrt(m * T / kPi);
   const double kappa0 = 15.0 * eta0 / (4.0 * m);
@@ -40,17 +44,20 @@ Transport transport_b(double n, double T, double a, double chi, double dchi, dou
   const double zeta0 = (5.0 / 12.0) * chi * (1.0 - a * a) * (1.0 + 3.0 * c / 32.0);
   const double nu_eta = chi * (1.0 - 0.25 * (1.0 - a) * (1.0 - a)) * (1.0 - c / 64.0);
   const double lambda_s = (128.0 / (5.0 * kPi)) * phi * phi * chi * (1.0 + a) * (1.0 - c / 32.0);
-  const double eta_k = (1.0 - 0.4 * (1.0 + a) * (1.0 - 3.0 * a) * phi * chi) / (nu_eta - 0.5 * zeta0);
+  const double eta_k =
+      (1.0 - 0.4 * (1.0 + a) * (1.0 - 3.0 * a) * phi * chi) / (nu_eta - 0.5 * zeta0);
   const double eta_s = eta_k * (1.0 + 0.8 * phi * chi * (1.0 + a)) + 0.6 * lambda_s;
-  const double nu_kappa = (chi / 3.0) * (1.0 + a) * (1.0 + (33.0 / 16.0) * (1.0 - a) + ((19.0 - 3.0 * a) / 1024.0) * c);
+  const double nu_kappa =
+      (chi / 3.0) * (1.0 + a) * (1.0 + (33.0 / 16.0) * (1.0 - a) + ((19.0 - 3.0 * a) / 1024.0) * c);
   const double p_s = 1.0 + 2.0 * (1.0 + a) * phi * chi;
   const double kappa_k = (2.0 / 3.0) *
                          (1.0 + 0.5 * (1.0 + p_s) * c +
                           0.6 * phi * chi * (1.0 + a) * (1.0 + a) *
                               (2.0 * a - 1.0 + (0.5 * (1.0 + a) - 5.0 / (3.0 * (1.0 + a))) * c)) /
                          (nu_kappa - 2.0 * zeta0);
-  const double kappa_s = kappa_k * (1.0 + 1.2 * phi * chi * (1.0 + a)) +
-                         (256.0 / (25.0 * kPi)) * phi * phi * chi * (1.0 + a) * (1.0 + 7.0 * c / 32.0);
+  const double kappa_s =
+      kappa_k * (1.0 + 1.2 * phi * chi * (1.0 + a)) +
+      (256.0 / (25.0 * kPi)) * phi * phi * chi * (1.0 + a) * (1.0 + 7.0 * c / 32.0);
   const double dlnchi = phi * dchi / chi;
   const double mu_k = 2.0 *
                       ((1.0 + dlnchi) * zeta0 * kappa_k +

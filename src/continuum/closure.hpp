@@ -5,7 +5,8 @@
 /// REFERENCES
 /// - J. T. Jenkins & M. W. Richman, Phys. Fluids 28, 3485 (1985); C. K. K. Lun et al., JFM 140,
 ///   223 (1984); Bougie et al., PRE 66, 051301 (2002): set A (docs/theory.md 3.3).
-/// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B (docs/theory.md 3.4).
+/// - V. Garzo & J. W. Dufty, PRE 59, 5895 (1999), as implemented in MFIX: set B
+/// (docs/theory.md 3.4).
 /// - Carnahan & Starling (1969); Torquato (1995) / Bougie et al. form; Lun & Savage (1986): g0.
 #pragma once
 #include <cmath>
@@ -14,7 +15,8 @@ namespace granshock::continuum {
 
 enum class RadialDistribution { carnahan_starling, bougie, lun_savage };
 
-/// Pair correlation at contact g0(nu) and its derivative (inline: several per face of every residual).
+/// Pair correlation at contact g0(nu) and its derivative (inline: several per face of every
+/// residual).
 inline double g0(RadialDistribution rd, double nu, double nu_max = 0.65);
 inline double dg0_dnu(RadialDistribution rd, double nu, double nu_max = 0.65);
 
@@ -43,8 +45,10 @@ inline double g0(RadialDistribution rd, double nu, double nu_max) {
       const double h = 1.0 - nu;  // integer powers as products: std::pow is 20 % of a residual
       return (1.0 - 0.5 * nu) / (h * h * h);
     }
-    case RadialDistribution::bougie: return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
-    case RadialDistribution::lun_savage: return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
+    case RadialDistribution::bougie:
+      return 1.0 / (1.0 - std::pow(nu / nu_max, 4.0 * nu_max / 3.0));
+    case RadialDistribution::lun_savage:
+      return std::pow(1.0 - nu / nu_max, -2.5 * nu_max);
   }
   return 1.0;
 }

@@ -38,8 +38,9 @@ enum class WallSlip { free, A, B, C, kinetic };
 /// What a flat wall of Walton coefficients does to the gas next to it (docs/theory.md 5.4).
 struct KineticWall {
   double stress = 0;  ///< tangential stress on the wall along u_t (the gas receives -stress)
-  double heat = 0;    ///< energy flux into the wall beyond the stress's work (negative: the wall heats the gas)
-  double drag = 0;    ///< d stress / d u_t at u_t = 0 (the sticking regime's stiffness)
+  double heat =
+      0;  ///< energy flux into the wall beyond the stress's work (negative: the wall heats the gas)
+  double drag = 0;  ///< d stress / d u_t at u_t = 0 (the sticking regime's stiffness)
 };
 
 /// The kinetic wall. Grains arrive as a Maxwellian at the gas's temperature T, with number flux
@@ -47,15 +48,18 @@ struct KineticWall {
 /// hard spheres at a hard wall), and slide or
 /// stick against the wall with contact velocity u_t (thermal in-plane fluctuations of the
 /// contact velocity neglected), receiving per collision the tangential impulse m min(a v, b)
-/// whose moments walton_wall.hpp gives. stress = Gamma m <min>; the translational energy the wall takes is stress |u_t| (the work on
-/// the slipping gas) plus heat = Gamma m [(1 - e^2) theta - <min^2> / 2]: the normal loss less
-/// the fluctuation energy the random tangential kicks give the gas. Elastic and frictionless
-/// (e = 1, mu = 0 or beta0 = -1): stress = heat = 0, a specular (free-slip, adiabatic) wall.
-inline KineticWall kinetic_wall(const WallCoefficients& w, const Eos& eos, const Primitive& q, double ut) {
+/// whose moments walton_wall.hpp gives. stress = Gamma m <min>; the translational energy the wall
+/// takes is stress |u_t| (the work on the slipping gas) plus heat = Gamma m [(1 - e^2) theta -
+/// <min^2> / 2]: the normal loss less the fluctuation energy the random tangential kicks give the
+/// gas. Elastic and frictionless (e = 1, mu = 0 or beta0 = -1): stress = heat = 0, a specular
+/// (free-slip, adiabatic) wall.
+inline KineticWall kinetic_wall(const WallCoefficients& w, const Eos& eos, const Primitive& q,
+                                double ut) {
   KineticWall r;
   if (!(q.n > 0) || !(q.T > 0)) return r;
   const double theta = q.T / eos.mass, st = std::sqrt(theta);
-  Eos elastic = eos;  // the contact density is structural: the elastic contact theorem n_c = p_el / T
+  Eos elastic =
+      eos;  // the contact density is structural: the elastic contact theorem n_c = p_el / T
   elastic.restitution = 1.0;
   const double nc = elastic.pressure(q.n, q.T) / q.T;
   const double flux = nc * st / std::sqrt(2.0 * std::numbers::pi);
@@ -84,10 +88,12 @@ inline double wall_heat_flux(double coefficient, const Primitive& q, double mass
 /// The slip law's wall shear stress tau at the fluid cell q (normal velocity un, downstream
 /// tangential ut, distance d from the surface, cell size h), with shear viscosity eta.
 /// max_diff takes the explicit step limit of the drag where the law has one (C).
-inline double slip_stress(WallSlip law, double ratio, double length, const Eos& eos, const Primitive& q, double eta,
-                          double un, double ut, double d, double h, double& max_diff) {
+inline double slip_stress(WallSlip law, double ratio, double length, const Eos& eos,
+                          const Primitive& q, double eta, double un, double ut, double d, double h,
+                          double& max_diff) {
   switch (law) {
-    case WallSlip::A: return eta * ratio * un / std::max(d, 0.5 * h);
+    case WallSlip::A:
+      return eta * ratio * un / std::max(d, 0.5 * h);
     case WallSlip::B: {
       const double eps = 0.01 * std::sqrt(std::max(q.T, 0.0) / eos.mass);
       return ratio * eos.pressure(q.n, q.T) * ut / std::max(std::abs(ut), eps);
@@ -101,7 +107,8 @@ inline double slip_stress(WallSlip law, double ratio, double length, const Eos& 
       return eta * ut / l;
     }
     case WallSlip::free:
-    case WallSlip::kinetic: break;  // kinetic_wall gives its own stress
+    case WallSlip::kinetic:
+      break;  // kinetic_wall gives its own stress
   }
   return 0.0;
 }

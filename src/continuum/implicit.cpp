@@ -25,7 +25,8 @@ void check(PetscErrorCode ierr, const char* what) {
   if (ierr == 0) return;
   const char* text = nullptr;
   PetscErrorMessage(ierr, &text, nullptr);
-  throw SimulationError(fmt::format("continuum (implicit): PETSc failed in {}: {}", what, text ? text : "unknown error"));
+  throw SimulationError(fmt::format("continuum (implicit): PETSc failed in {}: {}", what,
+                                    text ? text : "unknown error"));
 }
 #define GS_PETSC(call) check((call), #call)
 
@@ -38,8 +39,10 @@ void ensure_petsc(bool distributed) {
   // a sweep runs one continuum point per rank: PETSc must not span the ranks then
   if (mpi_up && !distributed) PETSC_COMM_WORLD = MPI_COMM_SELF;
   // PETSC_OPTIONS (environment) still applies: e.g. -ksp_monitor, -ksp_type bcgs
-  if (PetscInitializeNoArguments() != 0) throw SimulationError("continuum (implicit): PETSc failed to initialise");
-  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // errors come back as codes, not tracebacks
+  if (PetscInitializeNoArguments() != 0)
+    throw SimulationError("continuum (implicit): PETSc failed to initialise");
+  PetscPushErrorHandler(PetscReturnErrorHandler,
+                        nullptr);  // errors come back as codes, not tracebacks
   g_petsc_ours = true;
   std::atexit(implicit_finalize);
 }
@@ -77,7 +80,8 @@ void load(Slab& sl, Vec U) {
     if (lj < -2 || lj >= sl.nyl + 2) continue;
     const bool own = lj >= 0 && lj < sl.nyl;
     const Boundary side = lj < 0 ? sl.solver->spec().bc[2] : sl.solver->spec().bc[3];
-    if (!own && side != Boundary::exchange) continue;  // the domain's own boundary: the solver fills it
+    if (!own && side != Boundary::exchange)
+      continue;  // the domain's own boundary: the solver fills it
     for (int i = 0; i < sl.nx; ++i) {
       Cons c{};
       for (int q = 0; q < sl.nq; ++q) c[q] = a[j][i][q];
@@ -165,7 +169,8 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
     PetscCall(VecRestoreArrayRead(x, &v));
     PetscCall(VecRestoreArrayRead(sh->U, &u));
     double cap_all = cap;
-    MPI_Allreduce(&cap, &cap_all, 1, MPI_DOUBLE, MPI_MIN, PetscObjectComm(reinterpret_cast<PetscObject>(x)));
+    MPI_Allreduce(&cap, &cap_all, 1, MPI_DOUBLE, MPI_MIN,
+                  PetscObjectComm(reinterpret_cast<PetscObject>(x)));
     h = cap_all;
   }
   PetscCall(VecWAXPY(sh->work, h, x, sh->U));
@@ -192,9 +197,9 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
     PetscCall(VecRestoreArrayRead(sh->R, &r));
     PetscCall(VecRestoreArray(sh->Rw, &w));
   }
-  PetscCall(VecAXPY(sh->Rw, -1.0, sh->R));          // R(U + h x) - R(U)
-  PetscCall(VecPointwiseMult(y, sh->D, x));         // D x
-  return VecAXPY(y, -1.0 / h, sh->Rw);               // D x - dR/dU x
+  PetscCall(VecAXPY(sh->Rw, -1.0, sh->R));   // R(U + h x) - R(U)
+  PetscCall(VecPointwiseMult(y, sh->D, x));  // D x
+  return VecAXPY(y, -1.0 / h, sh->Rw);       // D x - dR/dU x
 }
 
 }  // namespace
@@ -244,11 +249,14 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   MPI_Comm_size(comm, &size);
   const SolverSpec& gs = s.spec();
   if (gs.scheme == SolverSpec::Scheme::paper)
-    throw ConfigError("continuum.solver = \"implicit\" discretises with MUSCL-HLLE; the paper's scheme is explicit "
-                      "(use solver = \"explicit\" with scheme = \"paper\")");
+    throw ConfigError(
+        "continuum.solver = \"implicit\" discretises with MUSCL-HLLE; the paper's scheme is "
+        "explicit "
+        "(use solver = \"explicit\" with scheme = \"paper\")");
   if (size > 1 && gs.ny < 4 * size)
-    throw ConfigError(fmt::format("continuum (implicit): {} rows cannot be split over {} ranks (at least 4 rows each)",
-                                  gs.ny, size));
+    throw ConfigError(fmt::format(
+        "continuum (implicit): {} rows cannot be split over {} ranks (at least 4 rows each)", gs.ny,
+        size));
   Slab sl;
   sl.nx = gs.nx;
   sl.ny = gs.ny;
@@ -258,15 +266,19 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   const bool py = gs.bc[2] == Boundary::periodic && gs.bc[3] == Boundary::periodic;
   if ((gs.bc[0] == Boundary::periodic) != (gs.bc[1] == Boundary::periodic) ||
       (gs.bc[2] == Boundary::periodic) != (gs.bc[3] == Boundary::periodic))
-    throw ConfigError("continuum: periodic boundaries come in pairs (both x sides or both y sides)");
+    throw ConfigError(
+        "continuum: periodic boundaries come in pairs (both x sides or both y sides)");
   // A periodic side narrower than the stencil (a one-column channel) is wrapped by the slab
   // solver itself; the DMDA then sees no wrap (its couplings fall inside the stencil anyway).
   const int w_jac = opt.full_jacobian ? 2 : 1;
   const bool dm_px = px && gs.nx >= 2 * w_jac + 1 && gs.nx >= 5;
-  if (py && gs.ny < 5) throw ConfigError("continuum (implicit): periodic y sides need at least 5 rows");
-  const DMBoundaryType bx = dm_px ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE, by = py ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
+  if (py && gs.ny < 5)
+    throw ConfigError("continuum (implicit): periodic y sides need at least 5 rows");
+  const DMBoundaryType bx = dm_px ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE,
+                       by = py ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
   // slabs of whole rows: one process in x
-  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, PETSC_DECIDE, nq, 2, nullptr, nullptr, &sl.da));
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, PETSC_DECIDE, nq, 2,
+                        nullptr, nullptr, &sl.da));
   GS_PETSC(DMSetUp(sl.da));
   PetscInt xs, ys, xm, ym;
   GS_PETSC(DMDAGetCorners(sl.da, &xs, &ys, nullptr, &xm, &ym, nullptr));
@@ -274,7 +286,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   sl.nyl = static_cast<int>(ym);
   const PetscInt *lx = nullptr, *ly = nullptr;
   GS_PETSC(DMDAGetOwnershipRanges(sl.da, &lx, &ly, nullptr));
-  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, size, nq, w_jac, lx, ly, &sl.da_jac));
+  GS_PETSC(DMDACreate2d(comm, bx, by, DMDA_STENCIL_BOX, gs.nx, gs.ny, 1, size, nq, w_jac, lx, ly,
+                        &sl.da_jac));
   // the DMDA's lattice colouring needs a periodic length divisible by the stencil period; other
   // lengths are coloured greedily, which PETSc does on AIJ matrices
   const int period = 2 * w_jac + 1;
@@ -302,7 +315,12 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   GS_PETSC(VecDuplicate(U, &Ubest));
   GS_PETSC(VecDuplicate(U, &Gbase));
   auto destroy_vecs = [&] {
-    VecDestroy(&U); VecDestroy(&R); VecDestroy(&dU); VecDestroy(&D); VecDestroy(&Ubest); VecDestroy(&Gbase);
+    VecDestroy(&U);
+    VecDestroy(&R);
+    VecDestroy(&dU);
+    VecDestroy(&D);
+    VecDestroy(&Ubest);
+    VecDestroy(&Gbase);
   };
   {
     PetscScalar*** u = nullptr;
@@ -345,8 +363,10 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   // coloured matrix is the operator (lagged: a copy of J plus the current diagonal)
   const bool mf = opt.matrix_free;
   const bool lagged = !mf && opt.jacobian_lag > 1;
-  if (lagged) GS_PETSC(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &A));
-  else A = J;
+  if (lagged)
+    GS_PETSC(MatDuplicate(J, MAT_DO_NOT_COPY_VALUES, &A));
+  else
+    A = J;
   Shell shell;
   Mat Amf = nullptr;
   Vec work = nullptr, Rw = nullptr;
@@ -358,7 +378,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     GS_PETSC(VecGetLocalSize(U, &nloc));
     GS_PETSC(VecGetSize(U, &nglob));
     GS_PETSC(MatCreateShell(comm, nloc, nloc, nglob, nglob, &shell, &Amf));
-    GS_PETSC(MatShellSetOperation(Amf, MATOP_MULT, reinterpret_cast<void (*)(void)>(reinterpret_cast<void*>(&shell_mult))));
+    GS_PETSC(MatShellSetOperation(
+        Amf, MATOP_MULT, reinterpret_cast<void (*)(void)>(reinterpret_cast<void*>(&shell_mult))));
   }
   KSP ksp;
   GS_PETSC(KSPCreate(comm, &ksp));
@@ -368,7 +389,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   {
     PC pc;
     GS_PETSC(KSPGetPC(ksp, &pc));
-    GS_PETSC(PCSetType(pc, size > 1 ? PCBJACOBI : PCILU));  // block Jacobi over ranks, ILU(0) inside
+    GS_PETSC(
+        PCSetType(pc, size > 1 ? PCBJACOBI : PCILU));  // block Jacobi over ranks, ILU(0) inside
   }
   GS_PETSC(KSPSetTolerances(ksp, opt.linear_rtol, 1e-50, 1e10, opt.linear_max_iterations));
   GS_PETSC(KSPSetFromOptions(ksp));
@@ -445,13 +467,15 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     GS_PETSC(VecDestroy(&all));
   };
 
-  std::vector<double> damp(static_cast<std::size_t>(sl.nx) * sl.nyl, 1.0);  // per-cell pseudo-step factor
+  std::vector<double> damp(static_cast<std::size_t>(sl.nx) * sl.nyl,
+                           1.0);  // per-cell pseudo-step factor
   const bool closed = std::none_of(gs.bc.begin(), gs.bc.end(), [](Boundary b) {
     return b == Boundary::inflow || b == Boundary::outflow;
   });
   std::vector<double> best_recent = opt.resume.recent;  // the last stall_window residuals
   if (opt.resume.iteration > 0 && opt.resume.damp.size() == static_cast<std::size_t>(gs.nx) * gs.ny)
-    std::copy_n(opt.resume.damp.begin() + static_cast<std::ptrdiff_t>(sl.j0) * sl.nx, damp.size(), damp.begin());
+    std::copy_n(opt.resume.damp.begin() + static_cast<std::ptrdiff_t>(sl.j0) * sl.nx, damp.size(),
+                damp.begin());
   // the whole grid's damp on every rank (rows in rank order), for a checkpoint
   auto gather_damp = [&] {
     std::vector<double> all(static_cast<std::size_t>(gs.nx) * gs.ny);
@@ -459,7 +483,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
     const int mine = static_cast<int>(damp.size());
     MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
     for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-    MPI_Allgatherv(damp.data(), mine, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm);
+    MPI_Allgatherv(damp.data(), mine, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                   MPI_DOUBLE, comm);
     return all;
   };
   int since_checkpoint = 0;
@@ -493,10 +518,13 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       // hold a Newton iteration in a cycle at a small residual): steady by the paper's rule, and
       // said so
       best_recent.push_back(st.residual);
-      if (best_recent.size() > static_cast<std::size_t>(opt.stall_window)) best_recent.erase(best_recent.begin());
-      if (st.mass_flux_change < opt.mass_flux_tol && best_recent.size() == static_cast<std::size_t>(opt.stall_window) &&
+      if (best_recent.size() > static_cast<std::size_t>(opt.stall_window))
+        best_recent.erase(best_recent.begin());
+      if (st.mass_flux_change < opt.mass_flux_tol &&
+          best_recent.size() == static_cast<std::size_t>(opt.stall_window) &&
           *std::min_element(best_recent.begin() + opt.stall_window / 2, best_recent.end()) >
-              0.5 * *std::min_element(best_recent.begin(), best_recent.begin() + opt.stall_window / 2)) {
+              0.5 * *std::min_element(best_recent.begin(),
+                                      best_recent.begin() + opt.stall_window / 2)) {
         st.converged = true;
         st.stop_reason = "mass_flux_criterion_residual_stalled";
         break;
@@ -536,8 +564,9 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
         for (int lj = 0; lj < sl.nyl; ++lj)
           for (int i = 0; i < sl.nx; ++i) {
             const double k = ls.solid(i, lj) ? 1.0
-                           : closed ? uniform / cfl
-                                    : ls.stiffness(i, lj) / (cfl * damp[static_cast<std::size_t>(lj) * sl.nx + i]);
+                             : closed        ? uniform / cfl
+                                             : ls.stiffness(i, lj) /
+                                            (cfl * damp[static_cast<std::size_t>(lj) * sl.nx + i]);
             for (int q = 0; q < nq; ++q) d[sl.j0 + lj][i][q] = k;
           }
         GS_PETSC(DMDAVecRestoreArrayDOF(sl.da, D, &d));
@@ -564,8 +593,10 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       if (reason == KSP_DIVERGED_NANORINF || reason == KSP_DIVERGED_PC_FAILED) {
         // no usable direction: a shorter pseudo step (a stronger diagonal) and a fresh Jacobian
         if (cfl <= opt.cfl_start * 1e-3)
-          throw SimulationError(fmt::format("continuum (implicit): the linear solve failed ({}) at pseudo step {} "
-                                            "even with cfl {:.3g}", KSPConvergedReasons[reason], st.iteration, cfl));
+          throw SimulationError(
+              fmt::format("continuum (implicit): the linear solve failed ({}) at pseudo step {} "
+                          "even with cfl {:.3g}",
+                          KSPConvergedReasons[reason], st.iteration, cfl));
         cfl *= 0.25;
         st.cfl = cfl;
         since_jacobian = opt.jacobian_lag;
@@ -602,9 +633,12 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
               for (int q = 0; q < nq; ++q) t[q] += alpha * dc0[q];
               const Primitive p = ls.to_prim(t);
               // with the plates T_zz too (the fifth unknown) changes by at most max_change
-              const bool tz_ok = nq < kVars || (std::isfinite(p.Tz) && p.Tz >= 0 && (!(p0.Tz > 0) || std::abs(p.Tz - p0.Tz) <= dmax * p0.Tz));
+              const bool tz_ok =
+                  nq < kVars || (std::isfinite(p.Tz) && p.Tz >= 0 &&
+                                 (!(p0.Tz > 0) || std::abs(p.Tz - p0.Tz) <= dmax * p0.Tz));
               if (std::isfinite(p.T) && std::isfinite(p.u) && std::isfinite(p.v) && p.n > 0 &&
-                  std::abs(p.T - p0.T) <= dmax * p0.T && std::hypot(p.u - p0.u, p.v - p0.v) <= vmax && tz_ok)
+                  std::abs(p.T - p0.T) <= dmax * p0.T &&
+                  std::hypot(p.u - p0.u, p.v - p0.v) <= vmax && tz_ok)
                 break;
               alpha *= 0.5;
               if (tries == 29) alpha = 0.0;
@@ -632,7 +666,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
       // 5. the new residual
       rates(sl, U, R, false);
       stop_if_nonfinite(fmt::format("at pseudo step {}", st.iteration).c_str());
-      {  // the run-away guard: a pseudo-time transient may pass the limit, a run-away stays above it
+      {  // the run-away guard: a pseudo-time transient may pass the limit, a run-away stays above
+         // it
         const std::string away = ls.find_runaway();
         int mine = away.empty() ? size : rank, first = size;
         MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
@@ -641,19 +676,25 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
           char buf[600] = {0};
           if (rank == first) std::snprintf(buf, sizeof buf, "%s", away.c_str());
           MPI_Bcast(buf, sizeof buf, MPI_CHAR, first, comm);
-          throw SimulationError(fmt::format("continuum (implicit) diverged at pseudo step {} ({} steps in a row above "
-                                            "the limit): {}", st.iteration, opt.runaway_steps, buf));
+          throw SimulationError(fmt::format(
+              "continuum (implicit) diverged at pseudo step {} ({} steps in a row above "
+              "the limit): {}",
+              st.iteration, opt.runaway_steps, buf));
         }
       }
       measure(norm, flux_change);
       const double rel = norm / st.residual0;
       // 6. the CFL ramp (see implicit.hpp): grow after a clean step, shrink after a bad one
       const double ratio = st.residual / std::max(rel, 1e-300);
-      // (a few limited cells, in the wake or at the wedge's corners, do not hold the whole grid back)
+      // (a few limited cells, in the wake or at the wedge's corners, do not hold the whole grid
+      // back)
       const bool many_limited = static_cast<double>(limited_all) > 0.01 * gs.nx * gs.ny;
-      if (many_limited || ratio < 0.1) cfl = std::max(0.5 * cfl, 1e-3 * opt.cfl_start);
-      else if (limited_all == 0 || ratio > 1) cfl = std::min(opt.cfl_max, cfl * opt.cfl_growth);
-      else if (ratio < 0.7) cfl = std::max(0.7 * cfl, 1e-3 * opt.cfl_start);
+      if (many_limited || ratio < 0.1)
+        cfl = std::max(0.5 * cfl, 1e-3 * opt.cfl_start);
+      else if (limited_all == 0 || ratio > 1)
+        cfl = std::min(opt.cfl_max, cfl * opt.cfl_growth);
+      else if (ratio < 0.7)
+        cfl = std::max(0.7 * cfl, 1e-3 * opt.cfl_start);
       st.residual = rel;
       st.mass_flux_change = flux_change;
       st.cfl = cfl;
@@ -667,8 +708,8 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
         break;
       }
       ++since_checkpoint;
-      if (opt.on_checkpoint && opt.checkpoint_every > 0 && since_checkpoint >= opt.checkpoint_every &&
-          since_jacobian >= opt.jacobian_lag) {
+      if (opt.on_checkpoint && opt.checkpoint_every > 0 &&
+          since_checkpoint >= opt.checkpoint_every && since_jacobian >= opt.jacobian_lag) {
         gather_into(U, s);
         st.damp = gather_damp();
         st.recent = best_recent;
@@ -682,7 +723,10 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
   } catch (...) {
     // every rank throws together (stop_if_nonfinite agrees on it): the state before the failing
     // step goes back to the caller, which writes it marked as diverged
-    try { gather_into(Ubest, s); } catch (...) {}
+    try {
+      gather_into(Ubest, s);
+    } catch (...) {
+    }
     cleanup();
     throw;
   }

@@ -33,34 +33,38 @@ namespace granshock::continuum {
 
 struct PlateSpec {
   bool on = false;
-  double gap = 1.6;        ///< plate separation h [sigma]: the centres' slab is h - diameter wide
-  WallCoefficients law;    ///< the plates' e, mu, beta0
-  double alpha = 0.8;      ///< T_zz / T_inplane of the inlet (the imposed states)
+  double gap = 1.6;      ///< plate separation h [sigma]: the centres' slab is h - diameter wide
+  WallCoefficients law;  ///< the plates' e, mu, beta0
+  double alpha = 0.8;    ///< T_zz / T_inplane of the inlet (the imposed states)
 };
 
 /// The plates' sources per unit volume at a cell state (reduced units).
 struct PlateRates {
-  double fx = 0, fy = 0;       ///< force on the momentum
-  double energy = 0;           ///< rate of change of the total energy E
-  double drag_work = 0;        ///< -(f . u) >= 0: the part of -energy that is the drag's work
-  double z_energy = 0;         ///< the out-of-plane energy E_z's part: the normal loss
-  double collision_rate = 0;   ///< plate collisions per grain and unit time
-  double stick_rate = 0;       ///< the sticking regime's relaxation rate of |u| (explicit limit)
+  double fx = 0, fy = 0;      ///< force on the momentum
+  double energy = 0;          ///< rate of change of the total energy E
+  double drag_work = 0;       ///< -(f . u) >= 0: the part of -energy that is the drag's work
+  double z_energy = 0;        ///< the out-of-plane energy E_z's part: the normal loss
+  double collision_rate = 0;  ///< plate collisions per grain and unit time
+  double stick_rate = 0;      ///< the sticking regime's relaxation rate of |u| (explicit limit)
 };
 
-/// T_zz of a state with T_zz = alpha T_inplane: T = (2 T_inplane + T_zz)/3 gives 3 alpha T / (2 + alpha).
-inline double closure_Tz(double alpha, double T) { return 3.0 * alpha * std::max(T, 0.0) / (2.0 + alpha); }
+/// T_zz of a state with T_zz = alpha T_inplane: T = (2 T_inplane + T_zz)/3 gives 3 alpha T / (2 +
+/// alpha).
+inline double closure_Tz(double alpha, double T) {
+  return 3.0 * alpha * std::max(T, 0.0) / (2.0 + alpha);
+}
 
 /// Gauss-Hermite rule for a standard normal variable (8 nodes, exact for polynomials to degree 15;
 /// numpy.polynomial.hermite_e.hermegauss(8), weights over sqrt(2 pi)).
-inline constexpr double kHermiteNode[8] = {-4.1445471861258945, -2.8024858612875416, -1.636519042435108,
-                                           -0.5390798113513751, 0.5390798113513751, 1.636519042435108,
-                                           2.8024858612875416, 4.1445471861258945};
-inline constexpr double kHermiteWeight[8] = {1.1261453837536777e-04, 9.6352201207882662e-03, 1.1723990766175905e-01,
-                                             3.7301225767907736e-01, 3.7301225767907736e-01, 1.1723990766175905e-01,
-                                             9.6352201207882662e-03, 1.1261453837536777e-04};
+inline constexpr double kHermiteNode[8] = {
+    -4.1445471861258945, -2.8024858612875416, -1.636519042435108, -0.5390798113513751,
+    0.5390798113513751,  1.636519042435108,   2.8024858612875416, 4.1445471861258945};
+inline constexpr double kHermiteWeight[8] = {
+    1.1261453837536777e-04, 9.6352201207882662e-03, 1.1723990766175905e-01, 3.7301225767907736e-01,
+    3.7301225767907736e-01, 1.1723990766175905e-01, 9.6352201207882662e-03, 1.1261453837536777e-04};
 
-inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mass, double diameter) {
+inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mass,
+                              double diameter) {
   PlateRates r;
   if (!p.on || !(q.n > 0) || !(q.T > 0)) return r;
   const double theta_z = std::max(q.Tz, 0.0) / mass, w = p.gap - diameter;
@@ -75,7 +79,8 @@ inline PlateRates plate_rates(const PlateSpec& p, const Primitive& q, double mas
   for (int a = 0; a < 8; ++a)
     for (int b = 0; b < 8; ++b) {
       const double vx = q.u + st * kHermiteNode[a], vy = q.v + st * kHermiteNode[b];
-      const double c = std::sqrt(vx * vx + vy * vy);  // not hypot: 15 % of the run, and no overflow here
+      const double c =
+          std::sqrt(vx * vx + vy * vy);  // not hypot: 15 % of the run, and no overflow here
       if (!(c > 0)) continue;
       const double wgt = kHermiteWeight[a] * kHermiteWeight[b];
       const TangentialMoments m = tangential_moments(p.law, theta_z, c);

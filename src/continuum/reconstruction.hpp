@@ -17,10 +17,13 @@
 
 namespace granshock::continuum {
 
-inline double minmod(double a, double b) { return a * b <= 0 ? 0.0 : (std::abs(a) < std::abs(b) ? a : b); }
+inline double minmod(double a, double b) {
+  return a * b <= 0 ? 0.0 : (std::abs(a) < std::abs(b) ? a : b);
+}
 
 /// The state of cell c at its face toward r (sgn = +1) or toward l (sgn = -1).
-inline Primitive muscl_face(const Primitive& l, const Primitive& c, const Primitive& r, double sgn) {
+inline Primitive muscl_face(const Primitive& l, const Primitive& c, const Primitive& r,
+                            double sgn) {
   Primitive q;
   q.n = c.n + 0.5 * sgn * minmod(c.n - l.n, r.n - c.n);
   q.u = c.u + 0.5 * sgn * minmod(c.u - l.u, r.u - c.u);

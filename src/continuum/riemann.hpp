@@ -39,15 +39,16 @@ struct FaceSide {
 };
 
 /// With the state's pressure and sound speed given (the same values `eos` would compute).
-inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir, std::pair<double, double> p_c) {
+inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir,
+                          std::pair<double, double> p_c) {
   FaceSide s;
   s.q = q;
   std::tie(s.p, s.c) = p_c;
   const double rho = eos.mass * q.n;
   s.un = dir == 0 ? q.u : q.v;
   const double E = 0.5 * rho * (q.u * q.u + q.v * q.v) + 1.5 * q.n * q.T;
-  s.F = {rho * s.un, rho * q.u * s.un + (dir == 0 ? s.p : 0.0), rho * q.v * s.un + (dir == 1 ? s.p : 0.0),
-         (E + s.p) * s.un, 0.5 * q.n * q.Tz * s.un};
+  s.F = {rho * s.un, rho * q.u * s.un + (dir == 0 ? s.p : 0.0),
+         rho * q.v * s.un + (dir == 1 ? s.p : 0.0), (E + s.p) * s.un, 0.5 * q.n * q.Tz * s.un};
   s.U = to_cons(q, eos.mass);
   return s;
 }
@@ -65,7 +66,8 @@ inline Cons central_flux(const FaceSide& L, const FaceSide& R) {
 /// The HLL flux between the waves sL < 0 < sR.
 inline Cons hlle_flux(const FaceSide& L, const FaceSide& R, double sL, double sR) {
   Cons F;
-  for (int k = 0; k < kVars; ++k) F[k] = (sR * L.F[k] - sL * R.F[k] + sL * sR * (R.U[k] - L.U[k])) / (sR - sL);
+  for (int k = 0; k < kVars; ++k)
+    F[k] = (sR * L.F[k] - sL * R.F[k] + sL * sR * (R.U[k] - L.U[k])) / (sR - sL);
   return F;
 }
 
@@ -91,7 +93,8 @@ inline Cons hllc_flux(const FaceSide& L, const FaceSide& R, double sL, double sR
 enum class FluxKind { hlle, hllc, central };
 
 /// The face flux of the chosen kind; max_speed takes the largest wave speed seen (|sL|, |sR|).
-inline Cons riemann_flux(FluxKind kind, const FaceSide& L, const FaceSide& R, int dir, double& max_speed) {
+inline Cons riemann_flux(FluxKind kind, const FaceSide& L, const FaceSide& R, int dir,
+                         double& max_speed) {
   const double sL = std::min(L.un - L.c, R.un - R.c), sR = std::max(L.un + L.c, R.un + R.c);
   max_speed = std::max({max_speed, std::abs(sL), std::abs(sR)});
   if (kind == FluxKind::central) return central_flux(L, R);

@@ -22,18 +22,20 @@
 
 namespace granshock::continuum {
 
-Solver::Solver(SolverSpec spec) : spec_(spec), eos_{spec.mass, spec.diameter, spec.restitution, spec.g0} {
+Solver::Solver(SolverSpec spec)
+    : spec_(spec), eos_{spec.mass, spec.diameter, spec.restitution, spec.g0} {
   if (spec_.nx < 1 || spec_.ny < 1 || !(spec_.dx > 0) || !(spec_.dy > 0))
-    throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid", spec_.nx,
-                                  spec_.ny, spec_.dx, spec_.dy));
+    throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid",
+                                  spec_.nx, spec_.ny, spec_.dx, spec_.dy));
   if (spec_.bc[0] == Boundary::exchange || spec_.bc[1] == Boundary::exchange)
     throw ConfigError("continuum: exchange boundaries are for the y sides only (slabs in y)");
   for (int side = 0; side < 4; ++side) {
     const auto& prof = spec_.inflow_profile[side];
     const std::size_t want = static_cast<std::size_t>(side < 2 ? spec_.ny : spec_.nx);
     if (!prof.empty() && prof.size() != want)
-      throw ConfigError(fmt::format("continuum: the inflow profile of side {} has {} states, the grid needs {}", side,
-                                    prof.size(), want));
+      throw ConfigError(
+          fmt::format("continuum: the inflow profile of side {} has {} states, the grid needs {}",
+                      side, prof.size(), want));
   }
   const std::size_t n = static_cast<std::size_t>(spec_.nx + 4) * (spec_.ny + 4);
   U_.assign(n, to_cons(Primitive{}));
@@ -52,7 +54,8 @@ Solver::Solver(SolverSpec spec) : spec_(spec), eos_{spec.mass, spec.diameter, sp
       const bool ghost = i < 0 || j < 0 || i >= spec_.nx || j >= spec_.ny;
       if (!ghost) continue;
       const int side = i < 0 ? 0 : i >= spec_.nx ? 1 : j < 0 ? 2 : 3;
-      if (spec_.bc[side] == Boundary::thermal_wall) thermal_[idx(i, j)] = static_cast<std::uint8_t>(side + 1);
+      if (spec_.bc[side] == Boundary::thermal_wall)
+        thermal_[idx(i, j)] = static_cast<std::uint8_t>(side + 1);
     }
 }
 
@@ -70,8 +73,12 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
     // (gi, gj) ghost; (ii, jj) periodic partner; (mi, mj) mirror/nearest interior cell
     Cons& g = U[idx(gi, gj)];
     switch (spec_.bc[side]) {
-      case Boundary::periodic: g = U[idx(ii, jj)]; break;
-      case Boundary::outflow: g = U[idx(mi, mj)]; break;
+      case Boundary::periodic:
+        g = U[idx(ii, jj)];
+        break;
+      case Boundary::outflow:
+        g = U[idx(mi, mj)];
+        break;
       case Boundary::wall:
         g = U[idx(mi, mj)];
         g[side < 2 ? 1 : 2] = -g[side < 2 ? 1 : 2];
@@ -86,7 +93,8 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
         }
         break;
       }
-      case Boundary::exchange: break;  // filled from the neighbouring subdomain
+      case Boundary::exchange:
+        break;  // filled from the neighbouring subdomain
       case Boundary::thermal_wall: {
         // mirror density; velocity and temperature reflected about the wall values, so that the
         // face (midway between cell and ghost) has exactly the wall velocity and temperature
@@ -116,16 +124,16 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
     }
 }
 
-Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a, std::size_t b,
-                               std::size_t bb, int dir, std::size_t a_lo, std::size_t a_hi, std::size_t b_lo,
-                               std::size_t b_hi, double h_t, bool first_order, double& max_speed,
-                               double& max_diff) const {
+Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a,
+                               std::size_t b, std::size_t bb, int dir, std::size_t a_lo,
+                               std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t,
+                               bool first_order, double& max_speed, double& max_diff) const {
   const bool sa = solid_[a] != 0, sb = solid_[b] != 0;
   const bool wall = sa || sb;
   // 1. the two face states: against the immersed wall's mirror, a thermal wall's free-slip
   //    mirror, the cell values (first order) or the MUSCL reconstruction
   Primitive L, R;
-  bool cell_values = false;                // L, R are the cells' own states (their p, c may be cached)
+  bool cell_values = false;  // L, R are the cells' own states (their p, c may be cached)
   std::pair<double, double> wn{0.0, 0.0};  // the immersed wall's normal at the fluid cell
   std::pair<double, double> fc{0.0, 0.0};  // and the fluid cell's centre
   const std::size_t f = sa ? b : a;        // the fluid cell of a wall face
@@ -141,7 +149,10 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     const bool ghost_b = thermal_[b] != 0;
     const Primitive& q = ghost_b ? P[a] : P[b];
     Primitive mq = q;
-    if (dir == 0) mq.u = -q.u; else mq.v = -q.v;
+    if (dir == 0)
+      mq.u = -q.u;
+    else
+      mq.v = -q.v;
     L = ghost_b ? q : mq;
     R = ghost_b ? mq : q;
   } else if (first_order || solid_[aa] || solid_[bb] || spec_.scheme == SolverSpec::Scheme::paper) {
@@ -153,11 +164,14 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     R = muscl_face(P[a], P[b], P[bb], -1.0);
   }
   // 2. the inviscid flux (riemann.hpp)
-  const FluxKind kind = spec_.scheme == SolverSpec::Scheme::paper ? FluxKind::central
-                      : spec_.riemann == SolverSpec::Riemann::hllc ? FluxKind::hllc : FluxKind::hlle;
-  Cons F = cell_values && cell_eos_valid_
-               ? riemann_flux(kind, face_side(eos_, L, dir, cell_eos_[a]), face_side(eos_, R, dir, cell_eos_[b]), dir, max_speed)
-               : riemann_flux(kind, face_side(eos_, L, dir), face_side(eos_, R, dir), dir, max_speed);
+  const FluxKind kind = spec_.scheme == SolverSpec::Scheme::paper    ? FluxKind::central
+                        : spec_.riemann == SolverSpec::Riemann::hllc ? FluxKind::hllc
+                                                                     : FluxKind::hlle;
+  Cons F =
+      cell_values && cell_eos_valid_
+          ? riemann_flux(kind, face_side(eos_, L, dir, cell_eos_[a]),
+                         face_side(eos_, R, dir, cell_eos_[b]), dir, max_speed)
+          : riemann_flux(kind, face_side(eos_, L, dir), face_side(eos_, R, dir), dir, max_speed);
   if (wall) {
     // 3. the immersed wall's heat sink and slip traction (immersed_wall.hpp); positive toward b:
     //    heat into a solid b is +q, into a solid a is -q
@@ -174,7 +188,8 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
       F[1] += s * (-kw.stress * tx);
       F[2] += s * (-kw.stress * ty);
       F[3] += s * (-kw.stress * ut) - s * kw.heat;  // the stress's power and the heat into the wall
-      // the sticking regime relaxes u_t at rate drag / (rho h): an explicit limit like a diffusivity
+      // the sticking regime relaxes u_t at rate drag / (rho h): an explicit limit like a
+      // diffusivity
       const double h = std::min(spec_.dx, spec_.dy);
       max_diff = std::max(max_diff, kw.drag * h * surface / (spec_.mass * q.n));
       return F;
@@ -184,8 +199,9 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
       const double un = q.u * nxs + q.v * nys;
       Transport t = transport_at(q);
       damp_in_vacuum(t, q.n, spec_.vacuum_density);
-      const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q, t.shear, un, ut,
-                                     spec_.solid_distance(fc.first, fc.second), std::min(spec_.dx, spec_.dy), max_diff);
+      const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q,
+                                     t.shear, un, ut, spec_.solid_distance(fc.first, fc.second),
+                                     std::min(spec_.dx, spec_.dy), max_diff);
       // traction -tau t on the fluid; a fluid b gains +F, a fluid a -F
       const double s = (sa ? 1.0 : -1.0) * surface;
       F[1] += s * (-tau * tx);
@@ -196,7 +212,8 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     // 4. viscous and heat fluxes (viscous.hpp) at the mean state of the two cells
     const Primitive& pa = P[a];
     const Primitive& pb = P[b];
-    const Primitive fs{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v), 0.5 * (pa.T + pb.T)};
+    const Primitive fs{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v),
+                       0.5 * (pa.T + pb.T)};
     Transport t = transport_at(fs);
     damp_in_vacuum(t, fs.n, spec_.vacuum_density);
     const double hn = dir == 0 ? spec_.dx : spec_.dy;
@@ -207,15 +224,24 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     FaceGradient g;
     g.dn_T = (pb.T - pa.T) / hn;
     g.dn_n = (pb.n - pa.n) / hn;
-    if (dir == 0) { g.ux = dn_u; g.vx = dn_v; g.uy = tang(&Primitive::u); g.vy = tang(&Primitive::v); }
-    else { g.uy = dn_u; g.vy = dn_v; g.ux = tang(&Primitive::u); g.vx = tang(&Primitive::v); }
+    if (dir == 0) {
+      g.ux = dn_u;
+      g.vx = dn_v;
+      g.uy = tang(&Primitive::u);
+      g.vy = tang(&Primitive::v);
+    } else {
+      g.uy = dn_u;
+      g.vy = dn_v;
+      g.ux = tang(&Primitive::u);
+      g.vx = tang(&Primitive::v);
+    }
     max_diff = std::max(max_diff, add_viscous_flux(F, dir, fs, t, g, spec_.mass));
   }
   return F;
 }
 
-void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out, double& max_diff_out,
-                 bool first_order) const {
+void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_speed_out,
+                 double& max_diff_out, bool first_order) const {
   const int nx = spec_.nx, ny = spec_.ny;
   std::vector<Primitive>& P = prim_;
   P.resize(U.size());
@@ -237,7 +263,8 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   if (cell_eos_valid_) {
     cell_eos_.resize(U.size());
 #pragma omp parallel for schedule(static) if (par)
-    for (std::size_t k = 0; k < U.size(); ++k) cell_eos_[k] = eos_.pressure_and_sound_speed(P[k].n, P[k].T);
+    for (std::size_t k = 0; k < U.size(); ++k)
+      cell_eos_[k] = eos_.pressure_and_sound_speed(P[k].n, P[k].T);
   }
   for (auto& r : R) r = Cons{};
   // 2. face fluxes: x faces added at once, y faces stored (face row r lies below cell row r) and
@@ -253,9 +280,9 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     for (int j = 0; j < ny; ++j)
       for (int i = -1; i < nx; ++i) {
         if (solid_[idx(i, j)] && solid_[idx(i + 1, j)]) continue;
-        const Cons F = face_flux(P, idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0, idx(i, j - 1),
-                                 idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1), spec_.dy, first_order, ms_t,
-                                 md_t);
+        const Cons F = face_flux(P, idx(i - 1, j), idx(i, j), idx(i + 1, j), idx(i + 2, j), 0,
+                                 idx(i, j - 1), idx(i, j + 1), idx(i + 1, j - 1), idx(i + 1, j + 1),
+                                 spec_.dy, first_order, ms_t, md_t);
         for (int k = 0; k < kVars; ++k) {
           if (i >= 0) R[idx(i, j)][k] -= F[k] / spec_.dx;
           if (i + 1 < nx) R[idx(i + 1, j)][k] += F[k] / spec_.dx;
@@ -267,8 +294,9 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
         for (int i = 0; i < nx; ++i) {
           if (solid_[idx(i, j)] && solid_[idx(i, j + 1)]) continue;
           G[static_cast<std::size_t>(j + 1) * nx + i] =
-              face_flux(P, idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j), idx(i + 1, j),
-                        idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx, first_order, ms_t, md_t);
+              face_flux(P, idx(i, j - 1), idx(i, j), idx(i, j + 1), idx(i, j + 2), 1, idx(i - 1, j),
+                        idx(i + 1, j), idx(i - 1, j + 1), idx(i + 1, j + 1), spec_.dx, first_order,
+                        ms_t, md_t);
         }
 #pragma omp for schedule(static)
       for (int j = 0; j < ny; ++j)
@@ -352,8 +380,10 @@ double Solver::step(double dt_max) {
   if (!(dt > 0) || !std::isfinite(dt)) {
     // name the first cell whose state is not finite and positive
     const std::string bad = find_nonfinite(false);
-    if (!bad.empty()) throw SimulationError(fmt::format("continuum diverged at t = {:.6g} tau: {}", time_, bad));
-    throw SimulationError(fmt::format("continuum: non-finite time step at t = {} (max wave speed {})", time_, smax));
+    if (!bad.empty())
+      throw SimulationError(fmt::format("continuum diverged at t = {:.6g} tau: {}", time_, bad));
+    throw SimulationError(
+        fmt::format("continuum: non-finite time step at t = {} (max wave speed {})", time_, smax));
   }
   const int nx = spec_.nx, ny = spec_.ny;
   const bool euler = spec_.scheme == SolverSpec::Scheme::paper;
@@ -363,11 +393,11 @@ double Solver::step(double dt_max) {
     if (spec_.scheme == SolverSpec::Scheme::paper) {
       // the paper's scheme has no positivity safeguard: a non-physical state is its divergence
       const int i = static_cast<int>(k % (nx + 4)) - 2, j = static_cast<int>(k / (nx + 4)) - 2;
-      throw SimulationError(fmt::format("continuum (scheme = \"paper\") diverged at t = {:.6g} tau: {} = (n {}, u {}, "
-                                        "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma; the central "
-                                        "scheme is unstable at this resolution (use scheme = \"muscl_hlle\")",
-                                        time_, !(p.n > 0) ? "density" : "temperature", p.n, p.u, p.v, p.T, i, j,
-                                        xc(i), yc(j)));
+      throw SimulationError(fmt::format(
+          "continuum (scheme = \"paper\") diverged at t = {:.6g} tau: {} = (n {}, u {}, "
+          "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma; the central "
+          "scheme is unstable at this resolution (use scheme = \"muscl_hlle\")",
+          time_, !(p.n > 0) ? "density" : "temperature", p.n, p.u, p.v, p.T, i, j, xc(i), yc(j)));
     }
     ++fixes_;  // positivity fallback: keep mass and momentum, floor the temperature
     if (fix_cell_.empty()) fix_cell_.assign(U_.size(), 0);
@@ -397,7 +427,8 @@ double Solver::step(double dt_max) {
       if (euler)  // forward Euler (the paper's time stepping)
         for (int q = 0; q < kVars; ++q) U_[k][q] += dt * R_[k][q];
       else  // SSP-RK2 (Heun)
-        for (int q = 0; q < kVars; ++q) U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
+        for (int q = 0; q < kVars; ++q)
+          U_[k][q] = 0.5 * U_[k][q] + 0.5 * (U1_[k][q] + dt * R_[k][q]);
       positive(U_[k], k);
       if (spec_.cooling && spec_.restitution < 1.0) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
@@ -414,7 +445,8 @@ double Solver::step(double dt_max) {
 
 void Solver::check_finite_rates(const std::vector<Cons>* stage) const {
   // std::max drops NaN, so a NaN wave speed never reaches the time step: sum the rates instead
-  // (one NaN or a pair of opposite infinities makes the sum NaN) and name the cell if it is not finite
+  // (one NaN or a pair of opposite infinities makes the sum NaN) and name the cell if it is not
+  // finite
   double sum = 0;
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
@@ -434,18 +466,20 @@ std::string Solver::find_nonfinite(bool check_rates, const std::vector<Cons>* st
       if (solid_[idx(i, j)]) continue;
       const Primitive p = to_prim(U[idx(i, j)]);
       const char* bad = !(std::isfinite(p.n) && p.n > 0) ? "density not finite and positive"
-                      : !(std::isfinite(p.u) && std::isfinite(p.v)) ? "velocity not finite"
-                      : !(std::isfinite(p.T) && p.T > 0) ? "temperature not finite and positive" : nullptr;
+                        : !(std::isfinite(p.u) && std::isfinite(p.v)) ? "velocity not finite"
+                        : !(std::isfinite(p.T) && p.T > 0) ? "temperature not finite and positive"
+                                                           : nullptr;
       if (!bad && check_rates) {
         const Cons& r = R_[idx(i, j)];
-        const char* names[] = {"mass rate not finite", "x-momentum rate not finite", "y-momentum rate not finite",
-                               "energy rate not finite"};
+        const char* names[] = {"mass rate not finite", "x-momentum rate not finite",
+                               "y-momentum rate not finite", "energy rate not finite"};
         for (int q = 0; q < 4 && !bad; ++q)
           if (!std::isfinite(r[q])) bad = names[q];
       }
       if (bad)
-        return fmt::format("{}: (n {}, u {}, v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma", bad, p.n,
-                           p.u, p.v, p.T, i, j, xc(i), yc(j));
+        return fmt::format(
+            "{}: (n {}, u {}, v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma", bad,
+            p.n, p.u, p.v, p.T, i, j, xc(i), yc(j));
     }
   return {};
 }
@@ -458,10 +492,13 @@ std::string Solver::find_runaway() const {
       const Cons& c = U_[idx(i, j)];
       const Primitive p = to_prim(c);
       if (p.n >= spec_.energy_check_density && c[3] > spec_.energy_limit * c[0])
-        return fmt::format("ran away: specific energy E/rho = {:.4g} (sigma/tau)^2, above the limit {:.4g} (1000 x the "
-                           "inflow's total enthalpy plus gravity's work across the grid; docs/theory.md 5.5), (n {}, u {}, "
-                           "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma",
-                           c[3] / c[0], spec_.energy_limit, p.n, p.u, p.v, p.T, i, j, xc(i), yc(j));
+        return fmt::format(
+            "ran away: specific energy E/rho = {:.4g} (sigma/tau)^2, above the limit {:.4g} (1000 "
+            "x the "
+            "inflow's total enthalpy plus gravity's work across the grid; docs/theory.md 5.5), (n "
+            "{}, u {}, "
+            "v {}, T {}) in cell ({}, {}) at x = {:.3g}, y = {:.3g} sigma",
+            c[3] / c[0], spec_.energy_limit, p.n, p.u, p.v, p.T, i, j, xc(i), yc(j));
     }
   return {};
 }
@@ -489,9 +526,10 @@ void Solver::evaluate_rates(bool first_order) {
 
 Transport Solver::transport_at(const Primitive& p) const {
   const double nu = eos_.volume_fraction(p.n);
-  return spec_.transport_b ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), dg0_dnu(spec_.g0, nu),
-                                         spec_.mass, spec_.diameter)
-                           : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass, spec_.diameter);
+  return spec_.transport_b ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu),
+                                         dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
+                           : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass,
+                                         spec_.diameter);
 }
 
 double Solver::stiffness(int i, int j) const {
@@ -501,7 +539,8 @@ double Solver::stiffness(int i, int j) const {
   if (spec_.viscous) {
     Transport t = transport_at(p);
     damp_in_vacuum(t, p.n, spec_.vacuum_density);
-    const double D = std::max(((4.0 / 3.0) * t.shear + t.bulk) / (spec_.mass * p.n), t.conductivity / (1.5 * p.n));
+    const double D = std::max(((4.0 / 3.0) * t.shear + t.bulk) / (spec_.mass * p.n),
+                              t.conductivity / (1.5 * p.n));
     rate += 2 * D * (1 / (spec_.dx * spec_.dx) + 1 / (spec_.dy * spec_.dy));
   }
   return rate;
@@ -555,7 +594,11 @@ void interpolate_state(const Solver& from, Solver& to) {
           const double w = (di ? tx : 1 - tx) * (dj ? ty : 1 - ty);
           if (!(w > 0)) continue;
           const Primitive p = from.get(ii, jj);
-          q.n += w * p.n; q.u += w * p.u; q.v += w * p.v; q.T += w * p.T; q.Tz += w * p.Tz;
+          q.n += w * p.n;
+          q.u += w * p.u;
+          q.v += w * p.v;
+          q.T += w * p.T;
+          q.Tz += w * p.Tz;
           wsum += w;
         }
       if (!(wsum > 0)) continue;
@@ -563,8 +606,8 @@ void interpolate_state(const Solver& from, Solver& to) {
     }
 }
 
-std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur, double pr,
-                                    double g, double s) {
+std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur,
+                                    double pr, double g, double s) {
   // Toro (2009) chapter 4: pressure function, Newton iteration for p*, then sampling.
   const double cl = std::sqrt(g * pl / rl), cr = std::sqrt(g * pr / rr);
   auto fk = [&](double p, double rk, double pk, double ck, double& df) {
@@ -582,7 +625,10 @@ std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, 
     double dl, dr;
     const double f = fk(p, rl, pl, cl, dl) + fk(p, rr, pr, cr, dr) + (ur - ul);
     const double pn = std::max(1e-12, p - f / (dl + dr));
-    if (std::abs(pn - p) < 1e-14 * p) { p = pn; break; }
+    if (std::abs(pn - p) < 1e-14 * p) {
+      p = pn;
+      break;
+    }
     p = pn;
   }
   double dl, dr;
@@ -598,7 +644,8 @@ std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, 
     if (s <= ul - cl) return {rl, ul, pl};
     if (s >= us - csl) return {rl * std::pow(p / pl, 1 / g), us, p};
     const double r = rl * std::pow(2 / (g + 1) + gm / cl * (ul - s), 2 / (g - 1));
-    return {r, 2 / (g + 1) * (cl + (g - 1) / 2 * ul + s), pl * std::pow(2 / (g + 1) + gm / cl * (ul - s), 2 * g / (g - 1))};
+    return {r, 2 / (g + 1) * (cl + (g - 1) / 2 * ul + s),
+            pl * std::pow(2 / (g + 1) + gm / cl * (ul - s), 2 * g / (g - 1))};
   }
   if (p > pr) {
     const double sr = ur + cr * std::sqrt((g + 1) / (2 * g) * p / pr + (g - 1) / (2 * g));
@@ -609,7 +656,8 @@ std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, 
   if (s >= ur + cr) return {rr, ur, pr};
   if (s <= us + csr) return {rr * std::pow(p / pr, 1 / g), us, p};
   const double r = rr * std::pow(2 / (g + 1) - gm / cr * (ur - s), 2 / (g - 1));
-  return {r, 2 / (g + 1) * (-cr + (g - 1) / 2 * ur + s), pr * std::pow(2 / (g + 1) - gm / cr * (ur - s), 2 * g / (g - 1))};
+  return {r, 2 / (g + 1) * (-cr + (g - 1) / 2 * ur + s),
+          pr * std::pow(2 / (g + 1) - gm / cr * (ur - s), 2 * g / (g - 1))};
 }
 
 }  // namespace granshock::continuum

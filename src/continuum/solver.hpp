@@ -6,10 +6,12 @@
 /// immersed_wall.hpp (the wedge: mirror faces, heat sink, slip readings), sources.hpp (gravity,
 /// cooling), with eos.hpp's equation of state; each file states its method and references.
 /// Time stepping here: SSP-RK2 (or the paper's forward Euler) with cooling integrated exactly per
-/// cell; the implicit steady path is implicit.hpp. The `continuum` command is src/wedge/continuum_run.
+/// cell; the implicit steady path is implicit.hpp. The `continuum` command is
+/// src/wedge/continuum_run.
 ///
 /// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, thermal wall
-/// (no-slip, isothermal), inflow (fixed state or profile) or exchange (MPI slabs); OpenMP over rows.
+/// (no-slip, isothermal), inflow (fixed state or profile) or exchange (MPI slabs); OpenMP over
+/// rows.
 ///
 /// REFERENCES
 /// - E. F. Toro, Riemann Solvers and Numerical Methods for Fluid Dynamics (2009): MUSCL, SSP-RK2,
@@ -46,7 +48,7 @@ struct SolverSpec {
   bool transport_b = false;  ///< Garzo-Dufty (set B) instead of set A
   bool viscous = true;       ///< viscous and heat fluxes (false: granular Euler)
   bool cooling = true;
-  double gx = 0, gy = 0;     ///< gravity [sigma/tau^2]
+  double gx = 0, gy = 0;  ///< gravity [sigma/tau^2]
   double cfl = 0.4;
   /// muscl_hlle: MUSCL-minmod + HLLE + SSP-RK2 (the robust default). paper: the paper's method,
   /// second-order central differences of the fluxes (no limiter, no upwinding) and forward Euler;
@@ -61,12 +63,12 @@ struct SolverSpec {
   Riemann riemann = Riemann::hlle;
   std::array<Boundary, 4> bc{Boundary::periodic, Boundary::periodic, Boundary::periodic,
                              Boundary::periodic};  ///< -x, +x, -y, +y
-  std::array<Primitive, 4> inflow{};                  ///< state for inflow boundaries
+  std::array<Primitive, 4> inflow{};               ///< state for inflow boundaries
   /// A profile inflow: per column (y sides, nx states) or per row (x sides, ny states); where a
   /// side's vector is non-empty it replaces the uniform `inflow` state (corner ghosts take the
   /// nearest entry).
   std::array<std::vector<Primitive>, 4> inflow_profile{};
-  std::array<Primitive, 4> wall_state{};              ///< velocity and temperature of thermal walls
+  std::array<Primitive, 4> wall_state{};  ///< velocity and temperature of thermal walls
   /// Immersed solid (the wedge): signed distance to its surface (< 0 inside) and the outward unit
   /// normal at a point. Cells whose centre is inside are solid; faces between fluid and solid
   /// cells are impermeable, free-slip and adiabatic walls along the solid's true normal (the
@@ -91,9 +93,11 @@ struct SolverSpec {
   Slip slip = Slip::free;
   double slip_ratio = 1.0, slip_length = 0.0;
   WallCoefficients wall;
-  /// The thin cell's glass plates (plates.hpp, docs/theory.md 3.5): off by default (the paper's 2-D model).
+  /// The thin cell's glass plates (plates.hpp, docs/theory.md 3.5): off by default (the paper's 2-D
+  /// model).
   PlateSpec plates;
-  /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2); 0: adiabatic.
+  /// Wall heat flux into the solid, C_w n T^{3/2} / sqrt(m) per unit surface (docs/theory.md 5.2);
+  /// 0: adiabatic.
   double wall_heat_coefficient = 0.0;
   /// Below this number density the transport coefficients are scaled by (n / n_vacuum)^2: where
   /// the mean free path exceeds the grid the continuum fluxes are meaningless, and their explicit
@@ -130,8 +134,11 @@ class Solver {
   PlateRates plate_totals() const;
   std::uint64_t positivity_fixes() const { return fixes_; }
   /// Positivity fallbacks in one interior cell (summed over both RK stages and all steps).
-  std::uint64_t positivity_fixes_at(int i, int j) const { return fix_cell_.empty() ? 0 : fix_cell_[idx(i, j)]; }
-  /// The equation of state p = n T [1 + 2(1+e) nu g0] and its adiabatic sound speed (docs/theory.md 4).
+  std::uint64_t positivity_fixes_at(int i, int j) const {
+    return fix_cell_.empty() ? 0 : fix_cell_[idx(i, j)];
+  }
+  /// The equation of state p = n T [1 + 2(1+e) nu g0] and its adiabatic sound speed (docs/theory.md
+  /// 4).
   double pressure(double n, double T) const;
   double sound_speed(double n, double T) const;
   /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.
@@ -172,15 +179,19 @@ class Solver {
   /// the primitive states P; aa and bb are the next cells outward (the limited slopes), a_lo ..
   /// b_hi the cells beside a and b across the face (tangential derivatives), h_t their spacing.
   /// Positive toward b. max_speed and max_diff take the face's wave speed and diffusivity.
-  Cons face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a, std::size_t b, std::size_t bb,
-                 int dir, std::size_t a_lo, std::size_t a_hi, std::size_t b_lo, std::size_t b_hi, double h_t,
-                 bool first_order, double& max_speed, double& max_diff) const;
+  Cons face_flux(const std::vector<Primitive>& P, std::size_t aa, std::size_t a, std::size_t b,
+                 std::size_t bb, int dir, std::size_t a_lo, std::size_t a_hi, std::size_t b_lo,
+                 std::size_t b_hi, double h_t, bool first_order, double& max_speed,
+                 double& max_diff) const;
   /// Centre of the cell at index k of the ghost layout.
   std::pair<double, double> centre_of(std::size_t k) const {
-    return {xc(static_cast<int>(k % (spec_.nx + 4)) - 2), yc(static_cast<int>(k / (spec_.nx + 4)) - 2)};
+    return {xc(static_cast<int>(k % (spec_.nx + 4)) - 2),
+            yc(static_cast<int>(k / (spec_.nx + 4)) - 2)};
   }
   void check_finite_rates(const std::vector<Cons>* stage = nullptr) const;
-  std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2); }
+  std::size_t idx(int i, int j) const {
+    return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2);
+  }
 
   SolverSpec spec_;
   Eos eos_;
@@ -202,7 +213,8 @@ class Solver {
   std::vector<std::uint8_t> thermal_;  ///< side + 1 for ghost cells of thermal walls, else 0
   double time_ = 0;
   std::uint64_t fixes_ = 0;
-  std::vector<std::uint64_t> fix_cell_;  ///< per cell (ghost layout), allocated at the first fallback
+  std::vector<std::uint64_t>
+      fix_cell_;  ///< per cell (ghost layout), allocated at the first fallback
 };
 
 /// Under MPI with several ranks on a node, OpenMP threads in every rank oversubscribe the cores
@@ -218,7 +230,7 @@ void interpolate_state(const Solver& from, Solver& to);
 
 /// Exact solution of the 1-D Riemann problem for an ideal gas with ratio gamma (Toro ch. 4):
 /// density, velocity and pressure at x/t = s for left state (rl, ul, pl) and right (rr, ur, pr).
-std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur, double pr,
-                                    double gamma, double s);
+std::array<double, 3> exact_riemann(double rl, double ul, double pl, double rr, double ur,
+                                    double pr, double gamma, double s);
 
 }  // namespace granshock::continuum

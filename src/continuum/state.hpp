@@ -17,11 +17,13 @@ struct Primitive {
 };
 
 constexpr int kVars = 5;  ///< rho, rho u, rho v, E, E_z
-using Cons = std::array<double, kVars>;  ///< rho, rho u, rho v, E, E_z (per unit area, reduced units)
+using Cons =
+    std::array<double, kVars>;  ///< rho, rho u, rho v, E, E_z (per unit area, reduced units)
 
 inline Cons to_cons(const Primitive& p, double mass) {
   const double rho = mass * p.n;
-  return {rho, rho * p.u, rho * p.v, 0.5 * rho * (p.u * p.u + p.v * p.v) + 1.5 * p.n * p.T, 0.5 * p.n * p.Tz};
+  return {rho, rho * p.u, rho * p.v, 0.5 * rho * (p.u * p.u + p.v * p.v) + 1.5 * p.n * p.T,
+          0.5 * p.n * p.Tz};
 }
 
 inline Primitive to_prim(const Cons& c, double mass) {

@@ -4,7 +4,8 @@
 ///   q = -kappa grad T - mu_n grad n   (mu_n: Garzo-Dufty's density-gradient term, set B; 0 in A),
 /// with the transport coefficients at the mean of the two cells' states, the normal derivatives
 /// across the face and the tangential ones averaged from both cells (second-order central
-/// differences on the uniform grid). The flux of momentum is -tau . n, of energy -(tau . u) . n + q . n.
+/// differences on the uniform grid). The flux of momentum is -tau . n, of energy -(tau . u) . n + q
+/// . n.
 ///
 /// Where the gas is so dilute that its mean free path exceeds the grid (the near-vacuum wake),
 /// the coefficients are scaled by (n / n_vacuum)^2 (`damp_in_vacuum`): the continuum fluxes are
@@ -37,17 +38,21 @@ struct FaceGradient {
 
 /// Adds the viscous and heat flux of a face with normal dir (0: x, 1: y) to F, at face state f;
 /// returns the largest diffusivity there (momentum or heat), for the explicit step limit.
-inline double add_viscous_flux(Cons& F, int dir, const Primitive& f, const Transport& t, const FaceGradient& g,
-                               double mass) {
+inline double add_viscous_flux(Cons& F, int dir, const Primitive& f, const Transport& t,
+                               const FaceGradient& g, double mass) {
   const double div = g.ux + g.vy;
   const double txx = t.shear * (2 * g.ux - (2.0 / 3.0) * div) + t.bulk * div;
   const double tyy = t.shear * (2 * g.vy - (2.0 / 3.0) * div) + t.bulk * div;
   const double txy = t.shear * (g.uy + g.vx);
   const double qn = -t.conductivity * g.dn_T - t.mu_n * g.dn_n;
   if (dir == 0) {
-    F[1] -= txx; F[2] -= txy; F[3] += -(txx * f.u + txy * f.v) + qn;
+    F[1] -= txx;
+    F[2] -= txy;
+    F[3] += -(txx * f.u + txy * f.v) + qn;
   } else {
-    F[1] -= txy; F[2] -= tyy; F[3] += -(txy * f.u + tyy * f.v) + qn;
+    F[1] -= txy;
+    F[2] -= tyy;
+    F[3] += -(txy * f.u + tyy * f.v) + qn;
   }
   const double rho = mass * f.n;
   return std::max(((4.0 / 3.0) * t.shear + t.bulk) / rho, t.conductivity / (1.5 * f.n));

@@ -40,8 +40,9 @@ inline TangentialMoments tangential_moments(const WallCoefficients& w, double th
   // double precision (the fast stream between the plates: S ~ 10-20), so skip exp and erf
   if (S > 9.0) return {a * st * std::sqrt(0.5 * std::numbers::pi), 2.0 * a * a * theta};
   const double E = std::exp(-0.5 * S * S);
-  return {a * st * (std::sqrt(0.5 * std::numbers::pi) * std::erf(S / std::sqrt(2.0)) - S * E) + b * E,
-          a * a * theta * (2.0 - (S * S + 2.0) * E) + b * b * E};
+  return {
+      a * st * (std::sqrt(0.5 * std::numbers::pi) * std::erf(S / std::sqrt(2.0)) - S * E) + b * E,
+      a * a * theta * (2.0 - (S * S + 2.0) * E) + b * b * E};
 }
 
 }  // namespace granshock::continuum

@@ -20,13 +20,27 @@ std::string describe(const toml::node* n) {
   if (!n) return "nothing";
   std::ostringstream os;
   switch (n->type()) {
-    case toml::node_type::string: os << "string \"" << n->as_string()->get() << "\""; break;
-    case toml::node_type::integer: os << "integer " << *n->as_integer(); break;
-    case toml::node_type::floating_point: os << "float " << *n->as_floating_point(); break;
-    case toml::node_type::boolean: os << "boolean " << (**n->as_boolean() ? "true" : "false"); break;
-    case toml::node_type::array: os << "array of " << n->as_array()->size(); break;
-    case toml::node_type::table: os << "table"; break;
-    default: os << "value"; break;
+    case toml::node_type::string:
+      os << "string \"" << n->as_string()->get() << "\"";
+      break;
+    case toml::node_type::integer:
+      os << "integer " << *n->as_integer();
+      break;
+    case toml::node_type::floating_point:
+      os << "float " << *n->as_floating_point();
+      break;
+    case toml::node_type::boolean:
+      os << "boolean " << (**n->as_boolean() ? "true" : "false");
+      break;
+    case toml::node_type::array:
+      os << "array of " << n->as_array()->size();
+      break;
+    case toml::node_type::table:
+      os << "table";
+      break;
+    default:
+      os << "value";
+      break;
   }
   return os.str();
 }
@@ -84,15 +98,15 @@ Config Config::parse(std::string_view text, const std::string& source_name,
     const auto at = text.find(tag);
     if (text.rfind("# Effective configuration", 0) == 0 && at != std::string_view::npos) {
       const auto end = text.find('\n', at + tag.size());
-      c.provenance_ = std::string(text.substr(at + tag.size(), end == std::string_view::npos ? end : end - at - tag.size()));
+      c.provenance_ = std::string(text.substr(
+          at + tag.size(), end == std::string_view::npos ? end : end - at - tag.size()));
     }
   }
   try {
     *c.src_ = toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {
     throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name,
-                                  e.source().begin.line, e.source().begin.column,
-                                  e.description()));
+                                  e.source().begin.line, e.source().begin.column, e.description()));
   }
   for (const auto& ov : overrides) {
     apply_override(*c.src_, ov, source_name);
@@ -113,7 +127,8 @@ Config Config::load(const std::string& path, const std::vector<std::string>& ove
   std::string text(kMax + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   const auto got = static_cast<std::size_t>(in.gcount());
-  if (got > kMax) throw IoError(fmt::format("config file '{}': more than 16 MB, not a config", path));
+  if (got > kMax)
+    throw IoError(fmt::format("config file '{}': more than 16 MB, not a config", path));
   text.resize(got);
   return parse(text, path, overrides);
 }
@@ -123,8 +138,8 @@ Section Config::section(std::string_view name) {
   const toml::table* s = nullptr;
   if (const toml::node* n = src_->get(name)) {
     if (!n->is_table())
-      throw ConfigError(fmt::format("{}: '{}' must be a table [{}], found {}", source_, name,
-                                    name, describe(n)));
+      throw ConfigError(
+          fmt::format("{}: '{}' must be a table [{}], found {}", source_, name, name, describe(n)));
     s = n->as_table();
   }
   if (!eff_->get(name)) eff_->insert(name, toml::table{});
@@ -138,8 +153,8 @@ std::vector<Section> Config::table_array(std::string_view name) {
   if (!n) return out;
   const toml::array* arr = n->as_array();
   if (!arr || !arr->is_array_of_tables())
-    throw ConfigError(fmt::format("{}: '{}' must be an array of tables [[{}]], found {}",
-                                  source_, name, name, describe(n)));
+    throw ConfigError(fmt::format("{}: '{}' must be an array of tables [[{}]], found {}", source_,
+                                  name, name, describe(n)));
   eff_->insert_or_assign(name, toml::array{});
   toml::array* earr = eff_->get(name)->as_array();
   for (std::size_t i = 0; i < arr->size(); ++i) earr->push_back(toml::table{});
@@ -154,7 +169,8 @@ void Config::check_unknown() const {
   std::vector<std::string> unknown;
   auto walk = [&](auto&& self, const toml::table& t, const std::string& prefix) -> void {
     for (const auto& [k, v] : t) {
-      const std::string p = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      const std::string p =
+          prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       if (!used_.count(p)) {
         unknown.push_back(p);
         continue;
@@ -195,7 +211,9 @@ void Config::check_unknown() const {
     for (const auto& k : used_) {
       const std::size_t dk = distance(u, k);
       if (dk < best_d) best_d = dk, best = k;
-      if (table_of(k) == table_of(u)) siblings += (siblings.empty() ? "" : ", ") + k.substr(table_of(k).empty() ? 0 : table_of(k).size() + 1);
+      if (table_of(k) == table_of(u))
+        siblings += (siblings.empty() ? "" : ", ") +
+                    k.substr(table_of(k).empty() ? 0 : table_of(k).size() + 1);
     }
     bool from_set = false;  // the key itself, or a table that only a --set key created
     for (const auto& o : overridden_) from_set = from_set || o == u || o.rfind(u + ".", 0) == 0;
@@ -213,7 +231,8 @@ namespace {
 // float outside strings in the shortest form that reads back to the same double (fmt's "{}"),
 // keeping a decimal point so that it stays a TOML float.
 std::string shortest_floats(const std::string& text) {
-  static const std::regex number(R"([-+]?[0-9]+\.[0-9]+(?:[eE][-+]?[0-9]+)?|[-+]?[0-9]+[eE][-+]?[0-9]+)");
+  static const std::regex number(
+      R"([-+]?[0-9]+\.[0-9]+(?:[eE][-+]?[0-9]+)?|[-+]?[0-9]+[eE][-+]?[0-9]+)");
   std::string out;
   out.reserve(text.size());
   std::size_t i = 0;
@@ -221,7 +240,8 @@ std::string shortest_floats(const std::string& text) {
     if (text[i] == '"' || text[i] == '\'') {  // copy a string literal as it is
       const char q = text[i];
       std::size_t j = i + 1;
-      while (j < text.size() && text[j] != q && text[j] != '\n') j += (text[j] == '\\' && q == '"') ? 2 : 1;
+      while (j < text.size() && text[j] != q && text[j] != '\n')
+        j += (text[j] == '\\' && q == '"') ? 2 : 1;
       out.append(text, i, std::min(j + 1, text.size()) - i);
       i = j + 1;
       continue;
@@ -233,9 +253,10 @@ std::string shortest_floats(const std::string& text) {
       continue;
     }
     std::smatch m;
-    const bool start = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) || text[i - 1] == '_' ||
-                                   text[i - 1] == '.');
-    if (start && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '-' || text[i] == '+') &&
+    const bool start = i == 0 || !(std::isalnum(static_cast<unsigned char>(text[i - 1])) ||
+                                   text[i - 1] == '_' || text[i - 1] == '.');
+    if (start &&
+        (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '-' || text[i] == '+') &&
         std::regex_search(text.begin() + static_cast<std::ptrdiff_t>(i), text.end(), m, number,
                           std::regex_constants::match_continuous)) {
       const std::string tok = m.str();
@@ -292,8 +313,14 @@ static std::string range_text(double min, double max, std::string_view unit) {
 }
 
 static bool as_number(const toml::node* n, double& out) {
-  if (auto v = n->as_floating_point()) { out = v->get(); return true; }
-  if (auto v = n->as_integer()) { out = static_cast<double>(v->get()); return true; }
+  if (auto v = n->as_floating_point()) {
+    out = v->get();
+    return true;
+  }
+  if (auto v = n->as_integer()) {
+    out = static_cast<double>(v->get());
+    return true;
+  }
   return false;
 }
 
@@ -319,11 +346,13 @@ std::int64_t Section::get_int(std::string_view key, std::int64_t def, std::int64
   std::int64_t v = def;
   const std::string expected = fmt::format("an integer in [{}, {}]", min, max);
   if (n) {
-    if (auto iv = n->as_integer()) v = iv->get();
-    else if (auto fv = n->as_floating_point(); fv && std::floor(fv->get()) == fv->get() &&
-                                                 std::abs(fv->get()) < 9e15)
+    if (auto iv = n->as_integer())
+      v = iv->get();
+    else if (auto fv = n->as_floating_point();
+             fv && std::floor(fv->get()) == fv->get() && std::abs(fv->get()) < 9e15)
       v = static_cast<std::int64_t>(fv->get());
-    else fail(key, expected, describe(n));
+    else
+      fail(key, expected, describe(n));
   }
   if (v < min || v > max) fail(key, expected, std::to_string(v));
   record(key, toml::value<std::int64_t>(v), "");
@@ -334,8 +363,10 @@ bool Section::get_bool(std::string_view key, bool def) {
   const toml::node* n = lookup(key);
   bool v = def;
   if (n) {
-    if (auto b = n->as_boolean()) v = b->get();
-    else fail(key, "true or false", describe(n));
+    if (auto b = n->as_boolean())
+      v = b->get();
+    else
+      fail(key, "true or false", describe(n));
   }
   record(key, toml::value<bool>(v), "");
   return v;
@@ -345,8 +376,10 @@ std::string Section::get_string(std::string_view key, std::string_view def) {
   const toml::node* n = lookup(key);
   std::string v(def);
   if (n) {
-    if (auto s = n->as_string()) v = s->get();
-    else fail(key, "a string", describe(n));
+    if (auto s = n->as_string())
+      v = s->get();
+    else
+      fail(key, "a string", describe(n));
   }
   record(key, toml::value<std::string>(v), "");
   return v;
@@ -359,8 +392,10 @@ std::string Section::get_choice(std::string_view key, std::string_view def,
   const toml::node* n = lookup(key);
   std::string v(def);
   if (n) {
-    if (auto s = n->as_string()) v = s->get();
-    else fail(key, "one of " + list, describe(n));
+    if (auto s = n->as_string())
+      v = s->get();
+    else
+      fail(key, "one of " + list, describe(n));
   }
   bool ok = false;
   for (const auto& c : choices) ok = ok || c == v;
@@ -413,7 +448,8 @@ std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view 
   toml::array rec;
   for (std::size_t i = 0; i < a->size(); ++i) {
     const toml::array* e = a->get(i)->as_array();
-    if (!e || e->size() != 3) fail(key, expected, fmt::format("entry {}: {}", i, describe(a->get(i))));
+    if (!e || e->size() != 3)
+      fail(key, expected, fmt::format("entry {}: {}", i, describe(a->get(i))));
     Vec3 v;
     for (int k = 0; k < 3; ++k)
       if (!as_number(e->get(k), v[k])) fail(key, expected, describe(e->get(k)));
@@ -425,18 +461,23 @@ std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view 
 }
 
 namespace {
-void flatten(const toml::table& t, const std::string& prefix, std::map<std::string, std::string>& out) {
+void flatten(const toml::table& t, const std::string& prefix,
+             std::map<std::string, std::string>& out) {
   for (const auto& [k, node] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const auto* sub = node.as_table()) {
       flatten(*sub, key, out);
     } else if (const auto* arr = node.as_array(); arr && arr->is_array_of_tables()) {
-      for (std::size_t n = 0; n < arr->size(); ++n) flatten(*arr->get(n)->as_table(), key + "." + std::to_string(n), out);
+      for (std::size_t n = 0; n < arr->size(); ++n)
+        flatten(*arr->get(n)->as_table(), key + "." + std::to_string(n), out);
     } else {
       std::ostringstream ss;
       node.visit([&](const auto& v) {
-        if constexpr (toml::is_floating_point<decltype(v)>) ss << fmt::format("{}", v.get());  // shortest form
-        else ss << v;
+        if constexpr (toml::is_floating_point<decltype(v)>)
+          ss << fmt::format("{}", v.get());  // shortest form
+        else
+          ss << v;
       });
       out[key] = ss.str();
     }
@@ -454,26 +495,33 @@ std::map<std::string, std::string> flat_toml(const std::string& text, const char
 }
 }  // namespace
 
-std::vector<ConfigChange> config_changes(const std::string& before_toml, const std::string& after_toml) {
+std::vector<ConfigChange> config_changes(const std::string& before_toml,
+                                         const std::string& after_toml) {
   const auto a = flat_toml(before_toml, "checkpointed"), b = flat_toml(after_toml, "current");
   std::vector<ConfigChange> out;
   for (const auto& [k, v] : a) {
     const auto it = b.find(k);
-    if (it == b.end()) out.push_back({k, v, "(absent)"});
-    else if (it->second != v) out.push_back({k, v, it->second});
+    if (it == b.end())
+      out.push_back({k, v, "(absent)"});
+    else if (it->second != v)
+      out.push_back({k, v, it->second});
   }
   for (const auto& [k, v] : b)
     if (!a.count(k)) out.push_back({k, "(absent)", v});
-  std::sort(out.begin(), out.end(), [](const ConfigChange& x, const ConfigChange& y) { return x.key < y.key; });
+  std::sort(out.begin(), out.end(),
+            [](const ConfigChange& x, const ConfigChange& y) { return x.key < y.key; });
   return out;
 }
 
-std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml, const std::string& now_toml,
-                                              const std::vector<std::string>& safe, const std::string& what) {
+std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml,
+                                              const std::string& now_toml,
+                                              const std::vector<std::string>& safe,
+                                              const std::string& what) {
   auto is_safe = [&](const std::string& key) {
     for (const auto& s : safe) {
       if (s == key) return true;
-      if (s.size() > 2 && s.ends_with(".*") && key.rfind(s.substr(0, s.size() - 1), 0) == 0) return true;
+      if (s.size() > 2 && s.ends_with(".*") && key.rfind(s.substr(0, s.size() - 1), 0) == 0)
+        return true;
     }
     return false;
   };
@@ -483,15 +531,17 @@ std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml
     if (is_safe(c.key)) {
       ok.push_back(c);
     } else {
-      refused += fmt::format("{}{} = {} in the checkpoint, {} now", refused.empty() ? "" : "; ", c.key, c.before, c.after);
+      refused += fmt::format("{}{} = {} in the checkpoint, {} now", refused.empty() ? "" : "; ",
+                             c.key, c.before, c.after);
     }
   }
   if (!refused.empty()) {
     std::string allowed;
     for (const auto& s : safe) allowed += (allowed.empty() ? "" : ", ") + s;
-    throw ConfigError(fmt::format("--resume refused: {} was written with another physics or sampling ({}). A resume "
-                                  "may change only {}; start a new run for the rest",
-                                  what, refused, allowed.empty() ? "nothing" : allowed));
+    throw ConfigError(fmt::format(
+        "--resume refused: {} was written with another physics or sampling ({}). A resume "
+        "may change only {}; start a new run for the rest",
+        what, refused, allowed.empty() ? "nothing" : allowed));
   }
   return ok;
 }

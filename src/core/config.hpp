@@ -95,7 +95,8 @@ class Config {
   std::unique_ptr<toml::table> eff_ = std::make_unique<toml::table>();
   std::set<std::string> used_;
   std::set<std::string> overridden_;
-  std::string provenance_;  ///< the file the config was first made from (kept through resumes)  ///< keys given with --set (named as such in errors)
+  std::string provenance_;  ///< the file the config was first made from (kept through resumes) ///<
+                            ///< keys given with --set (named as such in errors)
   std::map<std::string, std::string> units_;
 };
 
@@ -105,11 +106,14 @@ struct ConfigChange {
   std::string key, before, after;
 };
 /// The keys that differ between two TOML texts, in key order. ConfigError if either is not TOML.
-std::vector<ConfigChange> config_changes(const std::string& before_toml, const std::string& after_toml);
+std::vector<ConfigChange> config_changes(const std::string& before_toml,
+                                         const std::string& after_toml);
 /// A resume may change only the keys in `safe` (exact keys, or "section.*"): any other change
 /// would mix two physics in one result, so it is refused with a ConfigError listing each change
 /// (`what` names the checkpoint). Returns the safe changes made.
-std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml, const std::string& now_toml,
-                                              const std::vector<std::string>& safe, const std::string& what);
+std::vector<ConfigChange> check_resume_config(const std::string& checkpoint_toml,
+                                              const std::string& now_toml,
+                                              const std::vector<std::string>& safe,
+                                              const std::string& what);
 
 }  // namespace granshock

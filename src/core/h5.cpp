@@ -123,8 +123,10 @@ void File::close() {
     readable = f >= 0 && H5Fclose(f) >= 0;
   }
   if (!readable)
-    throw IoError(fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
-                              "nothing was renamed over an earlier result", path_));
+    throw IoError(
+        fmt::format("'{}': HDF5 could not write the file out (disk full or a file-size limit?); "
+                    "nothing was renamed over an earlier result",
+                    path_));
   if (digest_) {
     const auto d = digest_of(path_);
     const std::string head = fmt::format("{}{:016x}\n", kDigestTag, d);
@@ -153,8 +155,10 @@ void File::verify_digest(const std::string& path) {
     throw IoError(fmt::format("'{}': its digest '{}' is damaged", path, hex));
   }
   if ((words ? digest_of(path) : digest_of_bytes(path)) != stored)
-    throw IoError(fmt::format("'{}': the file does not match its digest: it was changed or damaged after it was "
-                              "written", path));
+    throw IoError(fmt::format(
+        "'{}': the file does not match its digest: it was changed or damaged after it was "
+        "written",
+        path));
 }
 
 void File::make_dimension_scale(const std::string& name, const std::string& dim) {
@@ -206,7 +210,8 @@ static void write_impl(hid_t file, const std::string& path, const std::string& n
 void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols,
                  const std::string& unit) {
   write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE, compression_);
-  if (!unit.empty()) attr(name, "units", unit);  // the CF / netCDF name, as on every field (issue #17)
+  if (!unit.empty())
+    attr(name, "units", unit);  // the CF / netCDF name, as on every field (issue #17)
 }
 void File::write(const std::string& name, const std::vector<std::int64_t>& data) {
   write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64, 0);
@@ -283,7 +288,8 @@ hid_t File::open_dataset(const std::string& name, std::size_t cols, std::size_t*
   // a crafted file may declare any size: refuse what cannot fit before allocating it
   try {
     require_memory(8.0 * static_cast<double>(dims[0]) * static_cast<double>(nd == 2 ? dims[1] : 1),
-                   fmt::format("dataset '{}' of '{}' ({} x {} values)", name, path_, dims[0], nd == 2 ? dims[1] : 1));
+                   fmt::format("dataset '{}' of '{}' ({} x {} values)", name, path_, dims[0],
+                               nd == 2 ? dims[1] : 1));
   } catch (const ConfigError& e) {
     H5Dclose(ds);
     throw IoError(e.what());
@@ -338,21 +344,24 @@ std::string File::read_attr_string(const std::string& obj, const std::string& na
   // and an ASCII memory type makes H5Aread fail on them
   const H5T_cset_t cset = H5Tget_cset(type.id);
   if (H5Sget_simple_extent_npoints(Handle{H5Aget_space(a.id), H5Sclose}.id) != 1)
-    throw IoError(fmt::format("'{}': attribute '{}' of '{}' is not a single string", path_, name, obj));
+    throw IoError(
+        fmt::format("'{}': attribute '{}' of '{}' is not a single string", path_, name, obj));
   if (H5Tis_variable_str(type.id) > 0) {
     char* buf = nullptr;
     Handle mt{H5Tcopy(H5T_C_S1), H5Tclose};
     H5Tset_size(mt.id, H5T_VARIABLE);
     H5Tset_cset(mt.id, cset);
     if (H5Aread(a.id, mt.id, &buf) < 0)
-      throw IoError(fmt::format("'{}': attribute '{}' of '{}' could not be read as a string", path_, name, obj));
+      throw IoError(fmt::format("'{}': attribute '{}' of '{}' could not be read as a string", path_,
+                                name, obj));
     std::string s = buf ? buf : "";
     H5free_memory(buf);
     return s;
   }
   std::string s(H5Tget_size(type.id), '\0');
   if (H5Aread(a.id, type.id, s.data()) < 0)
-    throw IoError(fmt::format("'{}': attribute '{}' of '{}' could not be read as a string", path_, name, obj));
+    throw IoError(fmt::format("'{}': attribute '{}' of '{}' could not be read as a string", path_,
+                              name, obj));
   while (!s.empty() && s.back() == '\0') s.pop_back();
   return s;
 }

@@ -31,11 +31,13 @@ void AtomicPath::commit() {
   {
     const int fd = ::open(tmp_.c_str(), O_RDONLY);
     if (fd < 0)
-      throw IoError(fmt::format("cannot reopen '{}' to sync it: {}", tmp_.string(), std::strerror(errno)));
+      throw IoError(
+          fmt::format("cannot reopen '{}' to sync it: {}", tmp_.string(), std::strerror(errno)));
     const int rc = ::fsync(fd);
     const int err = errno;
     ::close(fd);
-    if (rc != 0) throw IoError(fmt::format("cannot sync '{}': {}", tmp_.string(), std::strerror(err)));
+    if (rc != 0)
+      throw IoError(fmt::format("cannot sync '{}': {}", tmp_.string(), std::strerror(err)));
   }
   std::error_code ec;
   std::filesystem::rename(tmp_, target_, ec);
@@ -53,7 +55,8 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
     out << text;
     out.flush();
     out.close();
-    if (!out) throw IoError(fmt::format("error while writing '{}' (disk full?)", ap.tmp().string()));
+    if (!out)
+      throw IoError(fmt::format("error while writing '{}' (disk full?)", ap.tmp().string()));
   }
   ap.commit();
 }

@@ -9,7 +9,9 @@
 namespace granshock {
 
 Progress::Progress(bool enabled, double delay_s, double period_s)
-    : enabled_(enabled), delay_(delay_s), period_(period_s),
+    : enabled_(enabled),
+      delay_(delay_s),
+      period_(period_s),
       start_(std::chrono::steady_clock::now()) {}
 
 double Progress::elapsed() const {
@@ -22,7 +24,8 @@ void Progress::update(double fraction, const std::string& text) {
   if (t < delay_ || t - last_ < period_) return;
   last_ = t;
   std::string eta = "ETA ?";
-  if (fraction > 1e-9 && fraction <= 1.0) eta = fmt::format("ETA {:.0f} s", t * (1 - fraction) / fraction);
+  if (fraction > 1e-9 && fraction <= 1.0)
+    eta = fmt::format("ETA {:.0f} s", t * (1 - fraction) / fraction);
   const bool tty = ::isatty(2);
   fmt::print(stderr, "{}[granshock] {:5.1f}% {} | {:.0f} s elapsed, {}{}", tty ? "\r" : "",
              fraction >= 0 ? 100 * fraction : 0.0, text, t, eta, tty ? "  " : "\n");
@@ -37,7 +40,8 @@ void Progress::update_eta(const std::string& text, double eta_s) {
   last_ = t;
   const bool tty = ::isatty(2);
   fmt::print(stderr, "{}[granshock] {} | {:.0f} s elapsed, {}{}", tty ? "\r" : "", text, t,
-             eta_s >= 0 ? fmt::format("ETA {:.0f} s", eta_s) : std::string("ETA ?"), tty ? "  " : "\n");
+             eta_s >= 0 ? fmt::format("ETA {:.0f} s", eta_s) : std::string("ETA ?"),
+             tty ? "  " : "\n");
   std::fflush(stderr);
   printed_ = true;
 }

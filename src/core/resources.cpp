@@ -19,8 +19,8 @@ double physical_memory_bytes() {
 void require_memory(double bytes, std::string_view what) {
   const double have = physical_memory_bytes();
   if (!(bytes <= 0.9 * have))
-    throw ConfigError(fmt::format("{} needs about {:.3g} GB of memory; this machine has {:.3g} GB", what, bytes / 1e9,
-                                  have / 1e9));
+    throw ConfigError(fmt::format("{} needs about {:.3g} GB of memory; this machine has {:.3g} GB",
+                                  what, bytes / 1e9, have / 1e9));
 }
 
 }  // namespace granshock

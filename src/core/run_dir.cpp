@@ -24,21 +24,27 @@ int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
   const fs::path lock = dir / ".granshock.lock";
   // the descriptor stays open (and the lock held) until the process ends
   const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) throw IoError(fmt::format("cannot create '{}': {}", lock.string(), std::strerror(errno)));
+  if (fd < 0)
+    throw IoError(fmt::format("cannot create '{}': {}", lock.string(), std::strerror(errno)));
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {0};
     const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
     ::close(fd);
-    throw ConfigError(fmt::format("another granshock run (pid {}) is writing into '{}'; wait for it or choose another "
-                                  "--out", n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "?", dir.string()));
+    throw ConfigError(fmt::format(
+        "another granshock run (pid {}) is writing into '{}'; wait for it or choose another "
+        "--out",
+        n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "?", dir.string()));
   }
   const std::string pid = std::to_string(static_cast<long>(::getpid()));
-  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
     throw IoError(fmt::format("cannot write '{}': {}", lock.string(), std::strerror(errno)));
   const fs::path summary = dir / "summary.json";
   if (mode == RunDirMode::fresh && fs::exists(summary))
-    throw ConfigError(fmt::format("'{}' holds a finished run (summary.json); give --force to replace it, --resume to "
-                                  "continue it, or another --out", dir.string()));
+    throw ConfigError(fmt::format(
+        "'{}' holds a finished run (summary.json); give --force to replace it, --resume to "
+        "continue it, or another --out",
+        dir.string()));
   if (mode == RunDirMode::force) fs::remove(summary);
   // temporary files of killed runs: nobody else writes here while the lock is held
   int removed = 0;

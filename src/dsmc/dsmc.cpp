@@ -18,9 +18,10 @@
 namespace granshock::dsmc {
 
 namespace {
-constexpr int kMaxContactsPerStep = 1000;  // wall contacts of one particle in one step before it is a stall
-constexpr std::uint64_t kNobody = ~0ULL;   // no last collision partner
-}
+constexpr int kMaxContactsPerStep =
+    1000;  // wall contacts of one particle in one step before it is a stall
+constexpr std::uint64_t kNobody = ~0ULL;  // no last collision partner
+}  // namespace
 
 Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, double time)
     : spec_(std::move(spec)), time_(time) {
@@ -29,13 +30,17 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
   inertia_ = s.inertia_factor * s.mass * radius_ * radius_;
   for (int d = 0; d < 3; ++d)
     if (spec_.cells[static_cast<std::size_t>(d)] < 1)
-      throw ConfigError(fmt::format("dsmc: {} collision cells along axis {}; at least 1", spec_.cells[static_cast<std::size_t>(d)], d));
-  if (!(spec_.dt > 0) || !std::isfinite(spec_.dt)) throw ConfigError(fmt::format("dsmc: time step {} tau; > 0 expected", spec_.dt));
+      throw ConfigError(fmt::format("dsmc: {} collision cells along axis {}; at least 1",
+                                    spec_.cells[static_cast<std::size_t>(d)], d));
+  if (!(spec_.dt > 0) || !std::isfinite(spec_.dt))
+    throw ConfigError(fmt::format("dsmc: time step {} tau; > 0 expected", spec_.dt));
   if (!(spec_.weight > 0) || !std::isfinite(spec_.weight))
     throw ConfigError(fmt::format("dsmc: weight {}; > 0 expected", spec_.weight));
   if (spec_.position_shift && !(s.pair_law.e >= 0.5))
-    throw ConfigError(fmt::format("dsmc: the position shift needs a restitution of at least 0.5 (its displacement "
-                                  "sigma (1 + e) / (2 e) grows without bound as e -> 0); found {}", s.pair_law.e));
+    throw ConfigError(fmt::format(
+        "dsmc: the position shift needs a restitution of at least 0.5 (its displacement "
+        "sigma (1 + e) / (2 e) grows without bound as e -> 0); found {}",
+        s.pair_law.e));
   const Vec3 L = s.box_hi - s.box_lo;
   const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);
@@ -47,7 +52,8 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
     z_lo_ = s.box_lo.z + radius_;
     z_hi_ = s.box_hi.z - radius_;
     if (!(z_hi_ > z_lo_))
-      throw ConfigError(fmt::format("dsmc: the gap {} sigma leaves no room for a sphere of diameter {}", L.z, s.diameter));
+      throw ConfigError(fmt::format(
+          "dsmc: the gap {} sigma leaves no room for a sphere of diameter {}", L.z, s.diameter));
   }
   // the part of each cell outside the wedge (sampled on a 6 x 6 grid of the cell's x-y square;
   // the prism spans the gap), at least 5 % so that a sliver cell does not get a huge density
@@ -65,20 +71,22 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
             inside += p.signed_distance(x, y) < 0;
           }
         for (int iz = 0; iz < spec_.cells[2]; ++iz) {
-          double& f = fluid_[(static_cast<std::size_t>(iz) * spec_.cells[1] + iy) * spec_.cells[0] + ix];
+          double& f =
+              fluid_[(static_cast<std::size_t>(iz) * spec_.cells[1] + iy) * spec_.cells[0] + ix];
           f = std::max(0.05, f - inside / 36.0);
         }
       }
   }
   for (const auto& o : s.obstacles)
     bounds_.push_back(std::holds_alternative<md::Prism2D>(o) ? std::get<md::Prism2D>(o).bounds()
-                                                              : std::pair<md::Vec2, md::Vec2>{});
+                                                             : std::pair<md::Vec2, md::Vec2>{});
   g_max_.assign(nc, 0.0);
   remainder_.assign(nc, 0.0);
   for (const auto& p : particles)
     if (!insert(p))
-      throw ConfigError(fmt::format("dsmc: initial particle {} at ({}, {}, {}) is outside the box or inside an obstacle",
-                                    p.id, p.r.x, p.r.y, p.r.z));
+      throw ConfigError(fmt::format(
+          "dsmc: initial particle {} at ({}, {}, {}) is outside the box or inside an obstacle",
+          p.id, p.r.x, p.r.y, p.r.z));
 }
 
 bool Dsmc::insert(const md::ParticleState& p) {
@@ -87,8 +95,9 @@ bool Dsmc::insert(const md::ParticleState& p) {
     if (!(p.r[d] >= s.box_lo[d] && p.r[d] < s.box_hi[d])) return false;
   if (!clear_of_obstacles(p.r)) return false;
   ++stats_.inserted;
-  stats_.inserted_energy += spec_.weight * (0.5 * s.mass * norm2(p.v) + 0.5 * inertia_ * norm2(p.w) -
-                                            s.mass * dot(s.gravity, p.r));
+  stats_.inserted_energy +=
+      spec_.weight *
+      (0.5 * s.mass * norm2(p.v) + 0.5 * inertia_ * norm2(p.w) - s.mass * dot(s.gravity, p.r));
   r_.push_back(p.r);
   last_.push_back(kNobody);
   v_.push_back(p.v);
@@ -104,8 +113,9 @@ bool Dsmc::inject(const md::ParticleState& p, double flight) {
   fly(i, flight);
   if (gone_[i]) {  // left again at once (an upward inflow particle through the top)
     const md::SystemSpec& s = spec_.system;
-    stats_.removed_energy += spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
-                                             s.mass * dot(s.gravity, r_[i]));
+    stats_.removed_energy +=
+        spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
+                        s.mass * dot(s.gravity, r_[i]));
     ++stats_.removed;
     r_.pop_back(), v_.pop_back(), w_.pop_back(), id_.pop_back(), gone_.pop_back(), last_.pop_back();
   }
@@ -124,11 +134,15 @@ DsmcState Dsmc::state() const {
 }
 
 void Dsmc::restore(const DsmcState& s) {
-  if (s.g_max.size() != g_max_.size() || s.remainder.size() != remainder_.size() || s.last.size() != s.particles.size())
-    throw IoError(fmt::format("dsmc: a checkpoint with {} cells and {} particles ({} partner records) does not fit "
-                              "this run's {} cells", s.g_max.size(), s.particles.size(), s.last.size(), g_max_.size()));
+  if (s.g_max.size() != g_max_.size() || s.remainder.size() != remainder_.size() ||
+      s.last.size() != s.particles.size())
+    throw IoError(fmt::format(
+        "dsmc: a checkpoint with {} cells and {} particles ({} partner records) does not fit "
+        "this run's {} cells",
+        s.g_max.size(), s.particles.size(), s.last.size(), g_max_.size()));
   r_.clear(), v_.clear(), w_.clear(), id_.clear(), gone_.clear();
-  for (const auto& p : s.particles) r_.push_back(p.r), v_.push_back(p.v), w_.push_back(p.w), id_.push_back(p.id);
+  for (const auto& p : s.particles)
+    r_.push_back(p.r), v_.push_back(p.v), w_.push_back(p.w), id_.push_back(p.id);
   gone_.assign(r_.size(), 0);
   last_ = s.last;
   g_max_ = s.g_max;
@@ -141,7 +155,8 @@ double Dsmc::mechanical_energy() const {
   const md::SystemSpec& s = spec_.system;
   double e = 0;
   for (std::size_t i = 0; i < r_.size(); ++i)
-    e += 0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) - s.mass * dot(s.gravity, r_[i]);
+    e += 0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
+         s.mass * dot(s.gravity, r_[i]);
   return spec_.weight * e;
 }
 
@@ -153,21 +168,26 @@ void Dsmc::fly(std::size_t i, double dt) {
   int last = -1;  // the obstacle just hit: a contact at zero time is a graze, not a new collision
   for (int contacts = 0;; ++contacts) {
     if (contacts > kMaxContactsPerStep)
-      throw SimulationError(fmt::format("dsmc: particle {} had {} wall contacts in one step at t = {:.6g} tau (at rest "
-                                        "on a wall? a smaller dsmc.dt or a wall restitution < 1 at low speed helps)",
-                                        id_[i], contacts, time_));
+      throw SimulationError(fmt::format(
+          "dsmc: particle {} had {} wall contacts in one step at t = {:.6g} tau (at rest "
+          "on a wall? a smaller dsmc.dt or a wall restitution < 1 at low speed helps)",
+          id_[i], contacts, time_));
     double t_hit = left;
     int hit = -1;
     // the reach of this flight (a prism farther than that from its bounding box cannot be hit)
-    const double reach = std::sqrt(norm2(v)) * left + 0.5 * std::sqrt(norm2(s.gravity)) * left * left + radius_;
+    const double reach =
+        std::sqrt(norm2(v)) * left + 0.5 * std::sqrt(norm2(s.gravity)) * left * left + radius_;
     for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
       if (std::holds_alternative<md::Prism2D>(s.obstacles[k])) {
         const auto& [lo, hi] = bounds_[k];
-        if (r.x < lo.x - reach || r.x > hi.x + reach || r.y < lo.y - reach || r.y > hi.y + reach) continue;
+        if (r.x < lo.x - reach || r.x > hi.x + reach || r.y < lo.y - reach || r.y > hi.y + reach)
+          continue;
       }
-      const double t = std::visit([&](const auto& o) { return o.time_to_contact(r, v, s.gravity, radius_, t_now); },
-                                  s.obstacles[k]);
-      if (t < t_hit && !(t <= 0 && static_cast<int>(k) == last)) t_hit = t, hit = static_cast<int>(k);
+      const double t = std::visit(
+          [&](const auto& o) { return o.time_to_contact(r, v, s.gravity, radius_, t_now); },
+          s.obstacles[k]);
+      if (t < t_hit && !(t <= 0 && static_cast<int>(k) == last))
+        t_hit = t, hit = static_cast<int>(k);
     }
     r += v * t_hit + 0.5 * t_hit * t_hit * s.gravity;
     v += t_hit * s.gravity;
@@ -185,7 +205,8 @@ void Dsmc::fly(std::size_t i, double dt) {
     const Vec3 v_before = v;
     md::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
     wall_impulse_ += spec_.weight * s.mass * dot(v - v_before, n);
-    stats_.dissipated += spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
+    stats_.dissipated +=
+        spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
     ++stats_.wall_collisions;
   }
   for (int d = 0; d < 3; ++d) {
@@ -195,8 +216,10 @@ void Dsmc::fly(std::size_t i, double dt) {
       if (r[d] >= hi) r[d] = lo;  // round-off of the wrap
     } else if (r[d] < lo || r[d] >= hi) {
       if (!s.remove_on_exit[static_cast<std::size_t>(d)])
-        throw SimulationError(fmt::format("dsmc: particle {} left the box along axis {} at t = {:.6g} tau (a closed "
-                                          "face needs a wall)", id_[i], d, time_ + dt));
+        throw SimulationError(
+            fmt::format("dsmc: particle {} left the box along axis {} at t = {:.6g} tau (a closed "
+                        "face needs a wall)",
+                        id_[i], d, time_ + dt));
       gone_[i] = 1;
       return;
     }
@@ -208,7 +231,8 @@ bool Dsmc::shifted(const Vec3& r, const Vec3& d, Vec3& out) const {
   out = r + d;
   for (int k = 0; k < 3; ++k) {
     const double lo = s.box_lo[k], hi = s.box_hi[k], L = hi - lo;
-    if (k == 2 && slab_) {  // reflected into the slab of centres (|d| is about sigma: a few reflections)
+    if (k == 2 &&
+        slab_) {  // reflected into the slab of centres (|d| is about sigma: a few reflections)
       for (int bounce = 0; bounce < 8 && (out.z < z_lo_ || out.z > z_hi_); ++bounce)
         out.z = out.z < z_lo_ ? 2 * z_lo_ - out.z : 2 * z_hi_ - out.z;
       if (out.z < z_lo_ || out.z > z_hi_) return false;
@@ -224,10 +248,14 @@ bool Dsmc::shifted(const Vec3& r, const Vec3& d, Vec3& out) const {
 
 bool Dsmc::clear_of_obstacles(const Vec3& r) const {
   for (const auto& o : spec_.system.obstacles) {
-    const double gap = std::visit([&](const auto& w) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>) return w.signed_distance(r.x, r.y) - radius_;
-      else return w.gap(r, radius_, time_);
-    }, o);
+    const double gap = std::visit(
+        [&](const auto& w) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(w)>, md::Prism2D>)
+            return w.signed_distance(r.x, r.y) - radius_;
+          else
+            return w.gap(r, radius_, time_);
+        },
+        o);
     if (gap < 0) return false;
   }
   return true;
@@ -251,7 +279,8 @@ void Dsmc::collide_cells(Rng& rng) {
   // counting sort of the particles by cell
   start_.assign(nc + 1, 0);
   cell_.resize(n);  // workspaces kept between steps: no allocation per step
-  for (std::size_t i = 0; i < n; ++i) ++start_[(cell_[i] = static_cast<std::uint32_t>(cell_of(r_[i]))) + 1];
+  for (std::size_t i = 0; i < n; ++i)
+    ++start_[(cell_[i] = static_cast<std::uint32_t>(cell_of(r_[i]))) + 1];
   for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
   order_.resize(n);
   fill_.assign(start_.begin(), start_.end() - 1);
@@ -275,7 +304,8 @@ void Dsmc::collide_cells(Rng& rng) {
       const double c_lo = nz == 1 ? s.box_lo.z : s.box_lo.z + static_cast<double>(iz) * dz;
       const double c_hi = nz == 1 ? s.box_hi.z : c_lo + dz;
       const double inside = std::min(c_hi, z_hi_) - std::max(c_lo, z_lo_);
-      V_centres = nz == 1 ? V * (z_hi_ - z_lo_) / (s.box_hi.z - s.box_lo.z) : V * std::max(inside, 1e-3 * dz) / dz;
+      V_centres = nz == 1 ? V * (z_hi_ - z_lo_) / (s.box_hi.z - s.box_lo.z)
+                          : V * std::max(inside, 1e-3 * dz) / dz;
     }
     double& gmax = g_max_[c];
     if (gmax == 0) {  // a first estimate from a few pairs; raised whenever a larger |g| is drawn
@@ -286,8 +316,9 @@ void Dsmc::collide_cells(Rng& rng) {
       }
       if (!(gmax > 0)) gmax = 1e-12;
     }
-    const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * 4.0 * std::numbers::pi * sigma * sigma * gmax *
-                              spec_.dt / V_centres + remainder_[c];
+    const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * 4.0 * std::numbers::pi *
+                              sigma * sigma * gmax * spec_.dt / V_centres +
+                          remainder_[c];
     const auto M = static_cast<std::uint64_t>(expect);
     remainder_[c] = expect - static_cast<double>(M);
     stats_.candidates += M;
@@ -313,17 +344,23 @@ void Dsmc::collide_cells(Rng& rng) {
       if (gabs > gmax) gmax = gabs;
       const double gn = dot(g, k);
       if (!(gn < 0) || rng.uniform() * gmax >= -gn) continue;
-      const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+      const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
+                            0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
       const double e = s.pair_law.restitution(-gn);
-      const md::ContactResult res = md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j],
-                                                     w_[j], s.mass, s.mass, radius_, radius_, inertia_, inertia_);
-      if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or neither
+      const md::ContactResult res =
+          md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
+                           radius_, inertia_, inertia_);
+      if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or
+                                   // neither
         const Vec3 d = (sigma * (1.0 + e) / (2.0 * e)) * k;
         Vec3 ri, rj;
-        if (shifted(r_[i], d, ri) && shifted(r_[j], -1.0 * d, rj)) r_[i] = ri, r_[j] = rj;
-        else ++shifts_skipped_;
+        if (shifted(r_[i], d, ri) && shifted(r_[j], -1.0 * d, rj))
+          r_[i] = ri, r_[j] = rj;
+        else
+          ++shifts_skipped_;
       }
-      const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) + 0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+      const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
+                           0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
       stats_.dissipated += spec_.weight * (before - after);
       last_[i] = id_[j];
       last_[j] = id_[i];
@@ -343,8 +380,9 @@ void Dsmc::step() {
   const md::SystemSpec& s = spec_.system;
   for (std::size_t i = 0; i < r_.size(); ++i) {
     if (gone_[i]) {
-      stats_.removed_energy += spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
-                                               s.mass * dot(s.gravity, r_[i]));
+      stats_.removed_energy +=
+          spec_.weight * (0.5 * s.mass * norm2(v_[i]) + 0.5 * inertia_ * norm2(w_[i]) -
+                          s.mass * dot(s.gravity, r_[i]));
       ++stats_.removed;
       continue;
     }

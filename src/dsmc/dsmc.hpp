@@ -59,11 +59,11 @@
 namespace granshock::dsmc {
 
 struct DsmcSpec {
-  md::SystemSpec system;       ///< box, periodicity, open faces, gravity, pair law, obstacles (the MD's)
-  double weight = 1.0;         ///< grains per simulated particle (F_N)
+  md::SystemSpec system;  ///< box, periodicity, open faces, gravity, pair law, obstacles (the MD's)
+  double weight = 1.0;    ///< grains per simulated particle (F_N)
   std::array<int, 3> cells{1, 1, 1};  ///< collision cells per dimension
-  double dt = 0.01;            ///< time step [tau]
-  bool enskog = true;          ///< the Enskog factor chi = g0(nu); false: the Boltzmann equation
+  double dt = 0.01;                   ///< time step [tau]
+  bool enskog = true;  ///< the Enskog factor chi = g0(nu); false: the Boltzmann equation
   /// The collisional transfer (dsmc.hpp's file comment): after each pair collision the two
   /// particles are displaced by +-a k, a = sigma (1 + e) / (2 e), so that the momentum they carry
   /// over that distance is on average the Enskog collisional virial sigma k . J. Needs e >= 0.5.
@@ -72,12 +72,14 @@ struct DsmcSpec {
 };
 
 struct DsmcStats {
-  std::uint64_t steps = 0, candidates = 0, pair_collisions = 0, wall_collisions = 0, removed = 0, inserted = 0;
-  double dissipated = 0;       ///< energy lost in collisions, per grain units (weight included)
-  double virial = 0;           ///< sum of sigma k . J over collisions (weight included) [m sigma^2 / tau]
-  double virial_time = 0;      ///< time over which the virial was summed [tau]
-  double removed_energy = 0, inserted_energy = 0;  ///< mechanical energy carried out / in (weight included;
-                                                   ///< the initial particles count as inserted)
+  std::uint64_t steps = 0, candidates = 0, pair_collisions = 0, wall_collisions = 0, removed = 0,
+                inserted = 0;
+  double dissipated = 0;  ///< energy lost in collisions, per grain units (weight included)
+  double virial = 0;  ///< sum of sigma k . J over collisions (weight included) [m sigma^2 / tau]
+  double virial_time = 0;  ///< time over which the virial was summed [tau]
+  double removed_energy = 0,
+         inserted_energy = 0;  ///< mechanical energy carried out / in (weight included;
+                               ///< the initial particles count as inserted)
 };
 
 /// Everything a step depends on, for checkpoints: restoring it continues the run bit for bit.
@@ -101,7 +103,8 @@ class Dsmc {
   /// it at the inlet and fly it for `flight` at once (walls included), so that it is where it
   /// would be now. Returns false if it could not be inserted.
   bool inject(const md::ParticleState& p, double flight);
-  /// Called for every pair collision with both positions and the virial sigma k . J (weight included).
+  /// Called for every pair collision with both positions and the virial sigma k . J (weight
+  /// included).
   using PairObserver = std::function<void(const Vec3& ri, const Vec3& rj, double virial)>;
   void set_pair_observer(PairObserver f) { observer_ = std::move(f); }
   double time() const { return time_; }
@@ -130,7 +133,8 @@ class Dsmc {
   std::uint64_t shifts_skipped() const { return shifts_skipped_; }
 
  private:
-  void fly(std::size_t i, double dt);  // returns after the particle was moved (or marked for removal)
+  void fly(std::size_t i,
+           double dt);  // returns after the particle was moved (or marked for removal)
   void collide_cells(Rng& rng);
   /// r + d where a particle may be: periodic sides wrapped, z reflected into the slab of centres;
   /// false if it would cross a closed face or lie inside an obstacle.
@@ -141,7 +145,7 @@ class Dsmc {
 
   DsmcSpec spec_;
   double time_ = 0, radius_ = 0.5, inertia_ = 0.1, cell_volume_ = 1;
-  bool slab_ = false;       ///< z bounded by plates: the restricted collision geometry
+  bool slab_ = false;           ///< z bounded by plates: the restricted collision geometry
   double z_lo_ = 0, z_hi_ = 0;  ///< where centres can be, between the plates
   std::vector<Vec3> r_, v_, w_;
   std::vector<std::uint64_t> id_, last_;  ///< ids, and each particle's last collision partner's id

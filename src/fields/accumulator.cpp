@@ -25,16 +25,16 @@ const Field* FieldSet::find(const std::string& name) const {
 Accumulator::Accumulator(Grid2D grid, int blocks, Kernel kernel, double width)
     : grid_(grid), blocks_(blocks), kernel_(kernel), width_(width) {
   if (grid.nx < 1 || grid.ny < 1 || !(grid.dx > 0) || !(grid.dy > 0))
-    throw ConfigError(fmt::format("fields grid: {} x {} bins of {} x {} sigma is not a grid", grid.nx,
-                                  grid.ny, grid.dx, grid.dy));
+    throw ConfigError(fmt::format("fields grid: {} x {} bins of {} x {} sigma is not a grid",
+                                  grid.nx, grid.ny, grid.dx, grid.dy));
   if (blocks < 1) throw ConfigError("fields: at least one averaging block is needed");
   if (kernel != Kernel::bin && !(width > 0))
     throw ConfigError("fields: a Gaussian or Lucy kernel needs a positive width [sigma]");
   // the sums, their per-block copies and the finished fields: about 4x the sums, measured (2.3 kB
   // per bin with 10 blocks at sample.bin = 0.25); refuse what cannot fit (issue #18 M10)
   require_memory(4.0 * 8.0 * blocks * kQuantities * static_cast<double>(grid.nx) * grid.ny,
-                 fmt::format("a fields grid of {} x {} bins ({} x {} sigma) with {} blocks", grid.nx, grid.ny, grid.dx,
-                             grid.dy, blocks));
+                 fmt::format("a fields grid of {} x {} bins ({} x {} sigma) with {} blocks",
+                             grid.nx, grid.ny, grid.dx, grid.dy, blocks));
   sums_.assign(static_cast<std::size_t>(blocks) * kQuantities * grid.size(), 0.0);
   samples_.assign(blocks, 0.0);
   times_.assign(blocks, 0.0);
@@ -112,7 +112,8 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   const double sphere_a = std::numbers::pi * p.diameter * p.diameter / 4.0;
   constexpr int NF = kAccumulated;  // the schema's first NF fields, in its order
   // Fields from sums over a set of blocks [b0, b1).
-  auto compute = [&](int b0, int b1, std::vector<std::vector<double>>& out, std::vector<double>& count) {
+  auto compute = [&](int b0, int b1, std::vector<std::vector<double>>& out,
+                     std::vector<double>& count) {
     out.assign(NF, std::vector<double>(nb, nan));
     count.assign(nb, 0.0);
     double K = 0, T = 0;
@@ -127,18 +128,31 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
       count[i] = s[0];
       const double nbar = p.weight * s[0] / K;  // grains in the bin, on average
       const double ux = s[1] / s[0], uy = s[2] / s[0], uz = s[3] / s[0];
-      const double txx = std::max(0.0, s[4] / s[0] - ux * ux), tyy = std::max(0.0, s[5] / s[0] - uy * uy),
+      const double txx = std::max(0.0, s[4] / s[0] - ux * ux),
+                   tyy = std::max(0.0, s[5] / s[0] - uy * uy),
                    tzz = std::max(0.0, s[6] / s[0] - uz * uz);
       const double T3 = (txx + tyy + tzz) / 3.0;
       const double nu = nbar * sphere_v / V;
-      const double c = std::sqrt(T3 / p.mass) * sound_speed_factor(std::min(nu, 0.6), p.restitution);
-      const double v[NF] = {nu, nbar * sphere_a / A, ux * vu, uy * vu, uz * vu, txx * vu2, tyy * vu2,
-                            tzz * vu2, 0.5 * (txx + tyy) * vu2, T3 * vu2,
-                            nbar / V * p.mass * T3 * p.pressure_unit,
-                            T > 0 ? s[7] / (3.0 * V * T) * p.pressure_unit : nan, c * vu,
-                            std::sqrt(5.0 * T3 / (3.0 * p.mass)) * vu,
-                            c > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / c : nan,
-                            T3 > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / std::sqrt(5.0 * T3 / (3.0 * p.mass)) : nan};
+      const double c =
+          std::sqrt(T3 / p.mass) * sound_speed_factor(std::min(nu, 0.6), p.restitution);
+      const double v[NF] = {
+          nu,
+          nbar * sphere_a / A,
+          ux * vu,
+          uy * vu,
+          uz * vu,
+          txx * vu2,
+          tyy * vu2,
+          tzz * vu2,
+          0.5 * (txx + tyy) * vu2,
+          T3 * vu2,
+          nbar / V * p.mass * T3 * p.pressure_unit,
+          T > 0 ? s[7] / (3.0 * V * T) * p.pressure_unit : nan,
+          c * vu,
+          std::sqrt(5.0 * T3 / (3.0 * p.mass)) * vu,
+          c > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / c : nan,
+          T3 > 0 ? std::sqrt(ux * ux + uy * uy + uz * uz) / std::sqrt(5.0 * T3 / (3.0 * p.mass))
+                 : nan};
       for (int f = 0; f < NF; ++f) out[f][i] = v[f];
     }
   };
@@ -150,7 +164,8 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   std::vector<double> dummy;
   for (int b = 0; b < blocks_; ++b) compute(b, b + 1, per[b], dummy);
   for (int f = 0; f < NF; ++f) {
-    Field fl{std::string(kSchema[f].name), std::string(kSchema[f].units), all[f], std::vector<double>(nb, nan)};
+    Field fl{std::string(kSchema[f].name), std::string(kSchema[f].units), all[f],
+             std::vector<double>(nb, nan)};
     for (std::size_t i = 0; i < nb; ++i) {
       double m = 0, s2 = 0;
       int n = 0;
@@ -167,8 +182,9 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   return fs;
 }
 
-void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
-                  const std::string& source, double window_s, double samples, const WriteExtras& extras) {
+void write_fields(const std::string& h5_path, const FieldSet& fs,
+                  const std::string& provenance_toml, const std::string& source, double window_s,
+                  double samples, const WriteExtras& extras) {
   const Grid2D& g = fs.grid;
   {
     AtomicPath ap(h5_path);
@@ -183,7 +199,8 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
       f.write("y", y, 1, "sigma");
       f.attr("y", "long_name", "bin centre along the cell (up), from the wedge tip");
       f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
-      f.attr("count", "long_name", "particle samples in the bin over the window (continuum: 1 per fluid cell)");
+      f.attr("count", "long_name",
+             "particle samples in the bin over the window (continuum: 1 per fluid cell)");
       auto long_name = [&](const std::string& n) {
         const FieldInfo* info = field_info(n);
         return info ? std::string(info->long_name) : n;
@@ -194,10 +211,12 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         f.attr(fl.name, "units", fl.units);
         f.attr(fl.name, "long_name", long_name(fl.name));
         gridded.push_back(fl.name);
-        if (fl.stderr_.empty()) continue;  // derived fields (the Knudsen numbers) carry no block errors
+        if (fl.stderr_.empty())
+          continue;  // derived fields (the Knudsen numbers) carry no block errors
         f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
         f.attr(fl.name + "_stderr", "units", fl.units);
-        f.attr(fl.name + "_stderr", "long_name", "standard error (block averages) of the " + long_name(fl.name));
+        f.attr(fl.name + "_stderr", "long_name",
+               "standard error (block averages) of the " + long_name(fl.name));
         gridded.push_back(fl.name + "_stderr");
         with_stderr.push_back(fl.name);
       }
@@ -207,7 +226,8 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         std::vector<double> solid(g.size(), 0.0);
         for (int j = 0; j < g.ny; ++j)
           for (int i = 0; i < g.nx; ++i)
-            solid[static_cast<std::size_t>(j) * g.nx + i] = extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
+            solid[static_cast<std::size_t>(j) * g.nx + i] =
+                extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
         f.write("solid", solid, static_cast<std::size_t>(g.nx), "1");
         f.attr("solid", "long_name", long_name("solid"));
         gridded.push_back("solid");
@@ -222,13 +242,15 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
       }
       f.attr("/", "format", "granshock-fields-1");
       f.attr("/", "source", source);
-      f.attr("/", "layout", "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
+      f.attr("/", "layout",
+             "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
       f.attr("/", "averaging_window_s", window_s);
       f.attr("/", "samples", samples);
       f.attr("/", "config", provenance_toml);
       f.attr("/", "bin_dx_sigma", g.dx);
       f.attr("/", "bin_dy_sigma", g.dy);
-      if (extras.params && extras.params->sigma_m > 0) f.attr("/", "sigma_m", extras.params->sigma_m);
+      if (extras.params && extras.params->sigma_m > 0)
+        f.attr("/", "sigma_m", extras.params->sigma_m);
       for (const auto& [k, v] : extras.attrs) f.attr("/", k, v);
       for (const auto& [k, v] : extras.numbers) f.attr("/", k, v);
       if (extras.raw) {
@@ -241,11 +263,13 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
         std::vector<double> solid(g.size(), 0.0);
         if (p.solid)
           for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) solid[static_cast<std::size_t>(j) * g.nx + i] = p.solid(g.xc(i), g.yc(j)) ? 1 : 0;
+            for (int i = 0; i < g.nx; ++i)
+              solid[static_cast<std::size_t>(j) * g.nx + i] = p.solid(g.xc(i), g.yc(j)) ? 1 : 0;
         f.write("raw/solid", solid, static_cast<std::size_t>(g.nx));
         f.attr("raw", "blocks", static_cast<std::int64_t>(a.blocks()));
-        f.attr("raw", "quantities", "rows: block-major [block][q][bin], q = n, vx, vy, vz, vxx, vyy, vzz, virial; "
-                                    "kernel weights applied");
+        f.attr("raw", "quantities",
+               "rows: block-major [block][q][bin], q = n, vx, vy, vz, vxx, vyy, vzz, virial; "
+               "kernel weights applied");
         f.attr("raw", "grid_x0", g.x0);
         f.attr("raw", "grid_y0", g.y0);
         f.attr("raw", "grid_dx", g.dx);
@@ -268,14 +292,19 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
       "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"fields\" "
       "GridType=\"Uniform\">\n   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{0} {1}\"/>\n"
       "   <Geometry GeometryType=\"VXVY\">\n"
-      "    <DataItem Dimensions=\"{1}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{2}:/x</DataItem>\n"
-      "    <DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{2}:/y</DataItem>\n"
+      "    <DataItem Dimensions=\"{1}\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"HDF\">{2}:/x</DataItem>\n"
+      "    <DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"HDF\">{2}:/y</DataItem>\n"
       "   </Geometry>\n",
       g.ny, g.nx, h5name);
   auto attr = [&](const std::string& n) {
-    x += fmt::format("   <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem "
-                     "Dimensions=\"{1} {2}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{3}:/{0}</DataItem>\n"
-                     "   </Attribute>\n", n, g.ny, g.nx, h5name);
+    x += fmt::format(
+        "   <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem "
+        "Dimensions=\"{1} {2}\" NumberType=\"Float\" Precision=\"8\" "
+        "Format=\"HDF\">{3}:/{0}</DataItem>\n"
+        "   </Attribute>\n",
+        n, g.ny, g.nx, h5name);
   };
   attr("count");
   for (const auto& fl : fs.fields) {
@@ -286,12 +315,16 @@ void write_fields(const std::string& h5_path, const FieldSet& fs, const std::str
   if (fs.find("ux") && fs.find("uy")) {  // ParaView's glyphs and stream tracers want a vector
     const bool uz = fs.find("uz") != nullptr;
     auto item = [&](const char* n) {
-      return fmt::format("     <DataItem Dimensions=\"{} {}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/{}"
-                         "</DataItem>\n", g.ny, g.nx, h5name, n);
+      return fmt::format(
+          "     <DataItem Dimensions=\"{} {}\" NumberType=\"Float\" Precision=\"8\" "
+          "Format=\"HDF\">{}:/{}"
+          "</DataItem>\n",
+          g.ny, g.nx, h5name, n);
     };
-    x += fmt::format("   <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n    <DataItem "
-                     "ItemType=\"Function\" Function=\"JOIN($0, $1, {})\" Dimensions=\"{} {} 3\">\n",
-                     uz ? "$2" : "0 * $0", g.ny, g.nx);
+    x += fmt::format(
+        "   <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n    <DataItem "
+        "ItemType=\"Function\" Function=\"JOIN($0, $1, {})\" Dimensions=\"{} {} 3\">\n",
+        uz ? "$2" : "0 * $0", g.ny, g.nx);
     x += item("ux") + item("uy") + (uz ? item("uz") : std::string());
     x += "    </DataItem>\n   </Attribute>\n";
   }

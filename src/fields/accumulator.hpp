@@ -45,14 +45,14 @@ struct FieldSet {
 
 /// What `finalize` needs to turn sums into physical fields.
 struct FinalizeParams {
-  double gap = 1.6;          ///< cell depth h [sigma]: bin volume is dx dy h
-  double diameter = 1.0;     ///< [sigma]
-  double mass = 1.0;         ///< [m]
-  double restitution = 1.0;  ///< e in the Jenkins-Richman equation of state (sound speed)
+  double gap = 1.6;            ///< cell depth h [sigma]: bin volume is dx dy h
+  double diameter = 1.0;       ///< [sigma]
+  double mass = 1.0;           ///< [m]
+  double restitution = 1.0;    ///< e in the Jenkins-Richman equation of state (sound speed)
   double velocity_unit = 1.0;  ///< sigma/tau in m/s: velocities are reported in SI
   double pressure_unit = 1.0;  ///< m/(sigma tau^2) in Pa
-  double sigma_m = 0.0;        ///< diameter in metres, for the Knudsen fields of a merge (0: unknown)
-  double weight = 1.0;         ///< grains per sampled particle (DSMC's F_N; the MD samples grains)
+  double sigma_m = 0.0;  ///< diameter in metres, for the Knudsen fields of a merge (0: unknown)
+  double weight = 1.0;   ///< grains per sampled particle (DSMC's F_N; the MD samples grains)
   std::function<bool(double, double)> solid;  ///< true inside obstacles: reported as NaN
 };
 
@@ -84,8 +84,12 @@ class Accumulator {
  private:
   template <class F>
   void spread(double x, double y, F&& f) const;
-  double* at(int block, int q) { return &sums_[(static_cast<std::size_t>(block) * kQuantities + q) * grid_.size()]; }
-  const double* at(int block, int q) const { return &sums_[(static_cast<std::size_t>(block) * kQuantities + q) * grid_.size()]; }
+  double* at(int block, int q) {
+    return &sums_[(static_cast<std::size_t>(block) * kQuantities + q) * grid_.size()];
+  }
+  const double* at(int block, int q) const {
+    return &sums_[(static_cast<std::size_t>(block) * kQuantities + q) * grid_.size()];
+  }
   Grid2D grid_;
   int blocks_;
   Kernel kernel_;
@@ -106,9 +110,11 @@ struct WriteExtras {
   std::vector<std::pair<std::string, std::string>> attrs;
   const Accumulator* raw = nullptr;
   const FinalizeParams* params = nullptr;  ///< required with raw
-  std::vector<std::pair<std::string, double>> numbers;  ///< numeric root attributes (the wedge's geometry)
+  std::vector<std::pair<std::string, double>>
+      numbers;  ///< numeric root attributes (the wedge's geometry)
 };
-void write_fields(const std::string& h5_path, const FieldSet& fs, const std::string& provenance_toml,
-                  const std::string& source, double window_s, double samples, const WriteExtras& extras = {});
+void write_fields(const std::string& h5_path, const FieldSet& fs,
+                  const std::string& provenance_toml, const std::string& source, double window_s,
+                  double samples, const WriteExtras& extras = {});
 
 }  // namespace granshock::fields

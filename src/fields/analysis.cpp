@@ -13,7 +13,6 @@
 
 namespace granshock::fields {
 
-
 FieldSet read_fields(const std::string& path, std::string* config) {
   h5::File f(path, h5::File::Mode::read);
   std::string format;
@@ -23,13 +22,15 @@ FieldSet read_fields(const std::string& path, std::string* config) {
     format = "";
   }
   if (format.rfind("granshock-fields", 0) != 0)
-    throw IoError(fmt::format("'{}': not a granshock fields file (root attribute 'format' is '{}', "
-                              "expected 'granshock-fields-1')", path, format));
+    throw IoError(
+        fmt::format("'{}': not a granshock fields file (root attribute 'format' is '{}', "
+                    "expected 'granshock-fields-1')",
+                    path, format));
   FieldSet fs;
   const auto x = f.read_double("x"), y = f.read_double("y");
   if (x.size() < 2 || y.size() < 2)
-    throw IoError(fmt::format("'{}': x and y need at least 2 bin centres each, found {} and {}", path,
-                              x.size(), y.size()));
+    throw IoError(fmt::format("'{}': x and y need at least 2 bin centres each, found {} and {}",
+                              path, x.size(), y.size()));
   Grid2D& g = fs.grid;
   g.nx = static_cast<int>(x.size());
   g.ny = static_cast<int>(y.size());
@@ -41,7 +42,8 @@ FieldSet read_fields(const std::string& path, std::string* config) {
   g.y0 = y[0] - 0.5 * g.dy;
   fs.count = f.read_double("count", x.size());
   if (fs.count.size() != g.size())
-    throw IoError(fmt::format("'{}': 'count' has {} values, expected {} x {}", path, fs.count.size(), g.ny, g.nx));
+    throw IoError(fmt::format("'{}': 'count' has {} values, expected {} x {}", path,
+                              fs.count.size(), g.ny, g.nx));
   for (const FieldInfo& info : kSchema) {
     const std::string n(info.name);
     if (n == "solid" || !f.exists(n)) continue;  // tracked experiments lack out-of-plane fields
@@ -53,7 +55,8 @@ FieldSet read_fields(const std::string& path, std::string* config) {
                                 fl.value.size(), g.ny, g.nx));
     fl.units = f.read_attr_string(n, "units");
     const std::string se = n + "_stderr";
-    fl.stderr_ = f.exists(se) ? f.read_double(se, x.size()) : std::vector<double>(g.size(), std::nan(""));
+    fl.stderr_ =
+        f.exists(se) ? f.read_double(se, x.size()) : std::vector<double>(g.size(), std::nan(""));
     fs.fields.push_back(std::move(fl));
   }
   if (config) {
@@ -71,7 +74,8 @@ double sample(const FieldSet& fs, const Field& f, double x, double y) {
   if (!std::isfinite(x) || !std::isfinite(y)) return std::nan("");  // never a bin index from NaN
   const double fx = (x - g.x0) / g.dx - 0.5, fy = (y - g.y0) / g.dy - 0.5;
   if (fx < 0 || fy < 0 || fx > g.nx - 1 || fy > g.ny - 1) return std::nan("");
-  const int i = std::min(static_cast<int>(fx), g.nx - 2), j = std::min(static_cast<int>(fy), g.ny - 2);
+  const int i = std::min(static_cast<int>(fx), g.nx - 2),
+            j = std::min(static_cast<int>(fy), g.ny - 2);
   const double tx = fx - i, ty = fy - j;
   auto v = [&](int a, int b) { return f.value[static_cast<std::size_t>(b) * g.nx + a]; };
   return (1 - tx) * (1 - ty) * v(i, j) + tx * (1 - ty) * v(i + 1, j) + (1 - tx) * ty * v(i, j + 1) +
@@ -88,17 +92,22 @@ std::string profile_csv(const FieldSet& fs, double x0, double y0, double x1, dou
   out += "\n";
   const double L = std::hypot(x1 - x0, y1 - y0);
   // a segment that never enters the grid is a mistake, not a profile of NaN (issue #18)
-  const double gx1 = fs.grid.x0 + fs.grid.nx * fs.grid.dx, gy1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
+  const double gx1 = fs.grid.x0 + fs.grid.nx * fs.grid.dx,
+               gy1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
   bool inside = false;
   for (int k = 0; k < n && !inside; ++k) {
-    const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
+    const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0),
+                 y = y0 + t * (y1 - y0);
     inside = x >= fs.grid.x0 && x <= gx1 && y >= fs.grid.y0 && y <= gy1;
   }
   if (!inside)
-    throw ConfigError(fmt::format("profile: the segment ({}, {}) -> ({}, {}) lies outside the fields grid, x in [{:.4g}, "
-                                  "{:.4g}], y in [{:.4g}, {:.4g}] sigma", x0, y0, x1, y1, fs.grid.x0, gx1, fs.grid.y0, gy1));
+    throw ConfigError(fmt::format(
+        "profile: the segment ({}, {}) -> ({}, {}) lies outside the fields grid, x in [{:.4g}, "
+        "{:.4g}], y in [{:.4g}, {:.4g}] sigma",
+        x0, y0, x1, y1, fs.grid.x0, gx1, fs.grid.y0, gy1));
   for (int k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
+    const double t = static_cast<double>(k) / (n - 1), x = x0 + t * (x1 - x0),
+                 y = y0 + t * (y1 - y0);
     out += fmt::format("{:.12g},{:.12g},{:.12g}", t * L, x, y);
     for (const auto& f : fs.fields) {
       Field se{f.name, f.units, f.stderr_, {}};
@@ -114,8 +123,8 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
   const Grid2D& g = (a_coarse ? a : b).grid;
   auto same = [](const Grid2D& p, const Grid2D& q) {
     auto eq = [](double u, double v, double h) { return std::abs(u - v) <= 1e-9 * h; };
-    return p.nx == q.nx && p.ny == q.ny && eq(p.dx, q.dx, p.dx) && eq(p.dy, q.dy, p.dy) && eq(p.x0, q.x0, p.dx) &&
-           eq(p.y0, q.y0, p.dy);
+    return p.nx == q.nx && p.ny == q.ny && eq(p.dx, q.dx, p.dx) && eq(p.dy, q.dy, p.dy) &&
+           eq(p.x0, q.x0, p.dx) && eq(p.y0, q.y0, p.dy);
   };
   // the finer fields, conservatively coarse-grained onto the coarser grid (not interpolated)
   FieldSet fine_on_coarse;
@@ -129,14 +138,17 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
   const Field *ax = A.find("ux"), *ay = A.find("uy");
   std::vector<double> speed2(g.size(), std::nan(""));  // |u_A|^2, for the speed-normalised metric
   if (ax && ay)
-    for (std::size_t k = 0; k < g.size(); ++k) speed2[k] = ax->value[k] * ax->value[k] + ay->value[k] * ay->value[k];
+    for (std::size_t k = 0; k < g.size(); ++k)
+      speed2[k] = ax->value[k] * ax->value[k] + ay->value[k] * ay->value[k];
   for (const auto& fa : A.fields) {
     const Field* fb = B.find(fa.name);
     if (!fb) continue;
     // the same quantity in other units would compare as a huge difference without a word
     if (!fa.units.empty() && !fb->units.empty() && fa.units != fb->units)
-      throw IoError(fmt::format("compare: field '{}' is in '{}' in the first file and in '{}' in the second; convert "
-                                "one of them (granshock writes SI: docs/architecture.md)", fa.name, fa.units, fb->units));
+      throw IoError(fmt::format(
+          "compare: field '{}' is in '{}' in the first file and in '{}' in the second; convert "
+          "one of them (granshock writes SI: docs/architecture.md)",
+          fa.name, fa.units, fb->units));
     FieldDifference d;
     d.name = fa.name;
     d.difference.assign(g.size(), std::nan(""));
@@ -148,7 +160,8 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
         if (region && !region(x, y)) continue;
         const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
         const double va = fa.value[k], vb = fb->value[k];
-        if (!std::isfinite(va) || !std::isfinite(vb) || !(A.count[k] > 0) || !(B.count[k] > 0)) continue;
+        if (!std::isfinite(va) || !std::isfinite(vb) || !(A.count[k] > 0) || !(B.count[k] > 0))
+          continue;
         d.difference[k] = vb - va;
         const double ea = fa.stderr_.empty() ? std::nan("") : fa.stderr_[k];
         const double eb = fb->stderr_.empty() ? std::nan("") : fb->stderr_[k];
@@ -165,9 +178,14 @@ Comparison compare(const FieldSet& a, const FieldSet& b, const Region& region) {
         maxa = std::max(maxa, std::abs(va));
         ++d.bins;
       }
-    d.rms_relative = d.bins == 0 ? std::nan("") : s2a > 0 ? std::sqrt(s2d / s2a) : (s2d > 0 ? INFINITY : 0.0);
-    d.max_relative = d.bins == 0 ? std::nan("") : maxa > 0 ? maxd / maxa : (maxd > 0 ? INFINITY : 0.0);
-    d.significant_fraction = with_errors ? static_cast<double>(significant) / with_errors : std::nan("");
+    d.rms_relative = d.bins == 0 ? std::nan("")
+                     : s2a > 0   ? std::sqrt(s2d / s2a)
+                                 : (s2d > 0 ? INFINITY : 0.0);
+    d.max_relative = d.bins == 0 ? std::nan("")
+                     : maxa > 0  ? maxd / maxa
+                                 : (maxd > 0 ? INFINITY : 0.0);
+    d.significant_fraction =
+        with_errors ? static_cast<double>(significant) / with_errors : std::nan("");
     d.noise_floor = with_errors && s2a > 0 ? std::sqrt(s2e / s2a) : std::nan("");
     if (fa.name == "ux" || fa.name == "uy" || fa.name == "uz")
       d.speed_normalised = s2u > 0 ? std::sqrt(s2d / s2u) : std::nan("");
@@ -199,8 +217,10 @@ PlaneValues values_at_plane(const FieldSet& fs, const Field& f, double y_plane, 
   const double face = (y_plane - g.y0) / g.dy;  // the plane as a row-face index
   const int top = static_cast<int>(std::lround(face));
   if (rows < 1 || std::abs(face - top) > 1e-6 || top - rows < 0 || top > g.ny)
-    throw IoError(fmt::format("the plane y = {} sigma is not a row face of the fields grid with {} rows below it "
-                              "(rows of {} sigma from y = {} to {})", y_plane, rows, g.dy, g.y0, g.y0 + g.ny * g.dy));
+    throw IoError(fmt::format(
+        "the plane y = {} sigma is not a row face of the fields grid with {} rows below it "
+        "(rows of {} sigma from y = {} to {})",
+        y_plane, rows, g.dy, g.y0, g.y0 + g.ny * g.dy));
   // least-squares line through (y_j, v_j), evaluated at the plane: v* = sum_j a_j v_j
   std::vector<double> a(static_cast<std::size_t>(rows));
   double ym = 0, sxx = 0;
@@ -221,8 +241,10 @@ PlaneValues values_at_plane(const FieldSet& fs, const Field& f, double y_plane, 
       ok = std::isfinite(f.value[k]) && fs.count[k] > 0;
       v += a[r] * f.value[k];
       c += fs.count[k];
-      if (errors && std::isfinite(f.stderr_[k])) e2 += a[r] * a[r] * f.stderr_[k] * f.stderr_[k];
-      else errors = false;
+      if (errors && std::isfinite(f.stderr_[k]))
+        e2 += a[r] * a[r] * f.stderr_[k] * f.stderr_[k];
+      else
+        errors = false;
     }
     if (!ok) continue;
     pv.value[i] = v;
@@ -243,7 +265,8 @@ FieldSet coarse_grain(const FieldSet& fine, const Grid2D& coarse) {
     std::vector<std::vector<std::pair<int, double>>> o(static_cast<std::size_t>(fn));
     for (int i = 0; i < fn; ++i) {
       const double a = f0 + i * fd, b = a + fd;
-      const int I0 = std::max(0, static_cast<int>(std::floor((a - c0) / cd))), I1 = std::min(cn - 1, static_cast<int>(std::floor((b - c0) / cd)));
+      const int I0 = std::max(0, static_cast<int>(std::floor((a - c0) / cd))),
+                I1 = std::min(cn - 1, static_cast<int>(std::floor((b - c0) / cd)));
       for (int I = I0; I <= I1; ++I) {
         const double lo = std::max(a, c0 + I * cd), hi = std::min(b, c0 + (I + 1) * cd);
         if (hi > lo) o[i].push_back({I, (hi - lo) / fd});
@@ -262,7 +285,8 @@ FieldSet coarse_grain(const FieldSet& fine, const Grid2D& coarse) {
       const double c = fine.count[static_cast<std::size_t>(j) * f.nx + i];
       if (!(c > 0)) continue;
       for (const auto& [J, wy] : oy[j])
-        for (const auto& [I, wx] : ox[i]) out.count[static_cast<std::size_t>(J) * coarse.nx + I] += wx * wy * c;
+        for (const auto& [I, wx] : ox[i])
+          out.count[static_cast<std::size_t>(J) * coarse.nx + I] += wx * wy * c;
     }
   for (const auto& fl : fine.fields) {
     // intensive fields per unit volume (volume fraction, pressures): area weights, so that the
@@ -282,11 +306,14 @@ FieldSet coarse_grain(const FieldSet& fine, const Grid2D& coarse) {
             const double w = wx * wy * f.dx * f.dy * m;
             sw[K] += w;
             swv[K] += w * v;
-            if (std::isfinite(e)) sw2e2[K] += w * w * e * e;
-            else errors[K] = 0;
+            if (std::isfinite(e))
+              sw2e2[K] += w * w * e * e;
+            else
+              errors[K] = 0;
           }
       }
-    Field o{fl.name, fl.units, std::vector<double>(nc, std::nan("")), std::vector<double>(nc, std::nan(""))};
+    Field o{fl.name, fl.units, std::vector<double>(nc, std::nan("")),
+            std::vector<double>(nc, std::nan(""))};
     for (std::size_t K = 0; K < nc; ++K) {
       if (sw[K] == 0) continue;  // nothing (or zero mass) fell here
       o.value[K] = swv[K] / sw[K];
@@ -316,7 +343,8 @@ std::vector<std::pair<double, double>> streamline(const FieldSet& fs, double x, 
   for (int k = 0; k < max_steps; ++k) {
     double k1x, k1y, k2x, k2y, k3x, k3y, k4x, k4y;
     if (!dir(x, y, k1x, k1y) || !dir(x + 0.5 * ds * k1x, y + 0.5 * ds * k1y, k2x, k2y) ||
-        !dir(x + 0.5 * ds * k2x, y + 0.5 * ds * k2y, k3x, k3y) || !dir(x + ds * k3x, y + ds * k3y, k4x, k4y))
+        !dir(x + 0.5 * ds * k2x, y + 0.5 * ds * k2y, k3x, k3y) ||
+        !dir(x + ds * k3x, y + ds * k3y, k4x, k4y))
       break;
     x += ds / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
     y += ds / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y);

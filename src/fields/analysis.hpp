@@ -43,8 +43,9 @@ struct FieldDifference {
   std::vector<double> difference;  ///< B - A on the comparison grid (NaN where not compared)
 };
 struct Comparison {
-  Grid2D grid;  ///< the coarser of the two grids
-  std::string coarse_grained;  ///< "a" or "b": the file coarse-grained onto the other's grid; "" if the grids agree
+  Grid2D grid;                 ///< the coarser of the two grids
+  std::string coarse_grained;  ///< "a" or "b": the file coarse-grained onto the other's grid; "" if
+                               ///< the grids agree
   std::vector<FieldDifference> fields;
 };
 /// Compare every field present in both: rms_relative = |B-A|_2/|A|_2 and max_relative =

@@ -10,7 +10,8 @@
 namespace granshock::fields {
 
 bool add_knudsen_fields(FieldSet& fs, const KnudsenParams& p) {
-  const Field *fnu = fs.find("volume_fraction"), *fux = fs.find("ux"), *fuy = fs.find("uy"), *fT = fs.find("T");
+  const Field *fnu = fs.find("volume_fraction"), *fux = fs.find("ux"), *fuy = fs.find("uy"),
+              *fT = fs.find("T");
   if (!fT) fT = fs.find("T_inplane");  // tracked experiments measure the in-plane temperature only
   if (!fnu || !fux || !fuy || !fT) return false;
   const Grid2D& g = fs.grid;
@@ -48,15 +49,18 @@ bool add_knudsen_fields(FieldSet& fs, const KnudsenParams& p) {
       const double dnx = deriv(nu, i, j, 0), dny = deriv(nu, i, j, 1);
       kg[k] = mfp[k] * std::hypot(dnx, dny) / nu[k];
       // velocity gradient [1/s]: (m/s) per sigma, over sigma in m
-      const double a = deriv(ux, i, j, 0) / p.sigma_m, b = deriv(ux, i, j, 1) / p.sigma_m;  // du_x/dx, du_x/dy
-      const double c = deriv(uy, i, j, 0) / p.sigma_m, d = deriv(uy, i, j, 1) / p.sigma_m;  // du_y/dx, du_y/dy
+      const double a = deriv(ux, i, j, 0) / p.sigma_m,
+                   b = deriv(ux, i, j, 1) / p.sigma_m;  // du_x/dx, du_x/dy
+      const double c = deriv(uy, i, j, 0) / p.sigma_m,
+                   d = deriv(uy, i, j, 1) / p.sigma_m;  // du_y/dx, du_y/dy
       ks[k] = tc[k] * std::sqrt(a * a + b * b + c * c + d * d);
       // Navier-Stokes stress over pressure, in units of m = 1, sigma = 1 m (the ratio is unitless:
       // lengths in metres, T in m^2/s^2)
       const double nm = n / (p.sigma_m * p.sigma_m * p.sigma_m);
       const auto tr = continuum::transport_a(nm, T[k], p.restitution, g0, 1.0, p.sigma_m);
       const double div = a + d, dev = -(2.0 / 3.0) * div;
-      const double txx = tr.shear * (2 * a + dev) + tr.bulk * div, tyy = tr.shear * (2 * d + dev) + tr.bulk * div;
+      const double txx = tr.shear * (2 * a + dev) + tr.bulk * div,
+                   tyy = tr.shear * (2 * d + dev) + tr.bulk * div;
       const double tzz = tr.shear * dev + tr.bulk * div, txy = tr.shear * (b + c);
       ns[k] = std::sqrt(txx * txx + tyy * tyy + tzz * tzz + 2 * txy * txy) / tr.pressure;
     }

@@ -14,11 +14,14 @@
 namespace granshock::fields {
 
 RawFields read_raw(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw IoError(fmt::format("fields file '{}': no such file", path));
+  if (!std::filesystem::exists(path))
+    throw IoError(fmt::format("fields file '{}': no such file", path));
   h5::File f(path, h5::File::Mode::read);
   if (!f.exists("raw/sums"))
-    throw IoError(fmt::format("'{}': no raw sums (group 'raw'); only MD fields written by granshock 0.1 after "
-                              "issue #7 can be merged exactly", path));
+    throw IoError(fmt::format(
+        "'{}': no raw sums (group 'raw'); only MD fields written by granshock 0.1 after "
+        "issue #7 can be merged exactly",
+        path));
   RawFields r;
   r.path = path;
   const auto blocks = f.read_attr_int64("raw", "blocks");
@@ -30,20 +33,26 @@ RawFields read_raw(const std::string& path) {
   const auto x = f.read_double("x"), y = f.read_double("y");
   g.nx = static_cast<int>(x.size());
   g.ny = static_cast<int>(y.size());
-  if (blocks < 1 || g.nx < 1 || g.ny < 1) throw IoError(fmt::format("'{}': raw group with {} blocks, {} x {} bins", path, blocks, g.nx, g.ny));
+  if (blocks < 1 || g.nx < 1 || g.ny < 1)
+    throw IoError(
+        fmt::format("'{}': raw group with {} blocks, {} x {} bins", path, blocks, g.nx, g.ny));
   r.acc = Accumulator(g, static_cast<int>(blocks));
   const auto sums = f.read_double("raw/sums", g.size());
   if (sums.size() != r.acc.raw().size())
-    throw IoError(fmt::format("'{}': raw/sums has {} values, expected {} ({} blocks x {} quantities x {} bins)", path,
-                              sums.size(), r.acc.raw().size(), blocks, Accumulator::kQuantities, g.size()));
+    throw IoError(fmt::format(
+        "'{}': raw/sums has {} values, expected {} ({} blocks x {} quantities x {} bins)", path,
+        sums.size(), r.acc.raw().size(), blocks, Accumulator::kQuantities, g.size()));
   r.acc.raw() = sums;
   const auto samples = f.read_double("raw/samples"), times = f.read_double("raw/times");
-  if (samples.size() != static_cast<std::size_t>(blocks) || times.size() != static_cast<std::size_t>(blocks))
-    throw IoError(fmt::format("'{}': raw/samples or raw/times does not have {} blocks", path, blocks));
+  if (samples.size() != static_cast<std::size_t>(blocks) ||
+      times.size() != static_cast<std::size_t>(blocks))
+    throw IoError(
+        fmt::format("'{}': raw/samples or raw/times does not have {} blocks", path, blocks));
   r.acc.samples() = samples;
   r.acc.times() = times;
   r.solid = f.read_double("raw/solid", static_cast<std::size_t>(g.nx));
-  if (r.solid.size() != g.size()) throw IoError(fmt::format("'{}': raw/solid does not match the grid", path));
+  if (r.solid.size() != g.size())
+    throw IoError(fmt::format("'{}': raw/solid does not match the grid", path));
   r.params.gap = f.read_attr_double("raw", "gap");
   r.params.diameter = f.read_attr_double("raw", "diameter");
   r.params.mass = f.read_attr_double("raw", "mass");
@@ -54,7 +63,8 @@ RawFields read_raw(const std::string& path) {
     r.params.sigma_m = f.read_attr_double("raw", "sigma_m");
   } catch (const Error&) {  // written before the Knudsen fields: the merge has none
   }
-  if (f.has_attr("raw", "weight")) r.params.weight = f.read_attr_double("raw", "weight");  // DSMC's F_N
+  if (f.has_attr("raw", "weight"))
+    r.params.weight = f.read_attr_double("raw", "weight");  // DSMC's F_N
   r.config = f.read_attr_string("/", "config");
   r.source = f.read_attr_string("/", "source");
   r.window_s = f.read_attr_double("/", "averaging_window_s");
@@ -74,22 +84,27 @@ Accumulator merge_by_input(const std::vector<RawFields>& in) {
   for (std::size_t k = 0; k < in.size(); ++k) {
     const auto& r = in[k];
     const Grid2D& h = r.acc.grid();
-    if (h.nx != g.nx || h.ny != g.ny || h.x0 != g.x0 || h.y0 != g.y0 || h.dx != g.dx || h.dy != g.dy)
-      throw IoError(fmt::format("fields --merge: '{}' has a {} x {} grid at ({}, {}) with {} sigma bins, '{}' {} x {} at "
-                                "({}, {}) with {}: only identical grids merge", r.path, h.nx, h.ny, h.x0, h.y0, h.dx,
-                                in[0].path, g.nx, g.ny, g.x0, g.y0, g.dx));
+    if (h.nx != g.nx || h.ny != g.ny || h.x0 != g.x0 || h.y0 != g.y0 || h.dx != g.dx ||
+        h.dy != g.dy)
+      throw IoError(fmt::format(
+          "fields --merge: '{}' has a {} x {} grid at ({}, {}) with {} sigma bins, '{}' {} x {} at "
+          "({}, {}) with {}: only identical grids merge",
+          r.path, h.nx, h.ny, h.x0, h.y0, h.dx, in[0].path, g.nx, g.ny, g.x0, g.y0, g.dx));
     const auto& p = r.params;
     const auto& q = in[0].params;
-    if (p.gap != q.gap || p.diameter != q.diameter || p.mass != q.mass || p.restitution != q.restitution ||
-        p.velocity_unit != q.velocity_unit || p.pressure_unit != q.pressure_unit || p.weight != q.weight ||
-        r.solid != in[0].solid)
-      throw IoError(fmt::format("fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
-                                "(gap, diameter, mass, restitution, units, DSMC weight, wedge must agree)", r.path, in[0].path));
+    if (p.gap != q.gap || p.diameter != q.diameter || p.mass != q.mass ||
+        p.restitution != q.restitution || p.velocity_unit != q.velocity_unit ||
+        p.pressure_unit != q.pressure_unit || p.weight != q.weight || r.solid != in[0].solid)
+      throw IoError(fmt::format(
+          "fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
+          "(gap, diameter, mass, restitution, units, DSMC weight, wedge must agree)",
+          r.path, in[0].path));
     for (std::size_t j = 0; j < k; ++j)
       if (in[j].acc.raw() == r.acc.raw())
-        throw IoError(fmt::format("fields --merge: '{}' holds exactly the samples of '{}' (the same run twice?); the "
-                                  "merged standard errors come from the spread between independent inputs",
-                                  r.path, in[j].path));
+        throw IoError(fmt::format(
+            "fields --merge: '{}' holds exactly the samples of '{}' (the same run twice?); the "
+            "merged standard errors come from the spread between independent inputs",
+            r.path, in[j].path));
     double* dst = m.raw().data() + k * per_block;
     for (int b = 0; b < r.acc.blocks(); ++b) {
       const double* src = r.acc.raw().data() + static_cast<std::size_t>(b) * per_block;
@@ -107,7 +122,8 @@ void write_merged(const std::string& h5_path, const Accumulator& acc, const RawF
   const Grid2D g = acc.grid();
   const std::vector<double> solid = like.solid;
   p.solid = [g, solid](double x, double y) {
-    const int i = static_cast<int>(std::floor((x - g.x0) / g.dx)), j = static_cast<int>(std::floor((y - g.y0) / g.dy));
+    const int i = static_cast<int>(std::floor((x - g.x0) / g.dx)),
+              j = static_cast<int>(std::floor((y - g.y0) / g.dy));
     if (i < 0 || j < 0 || i >= g.nx || j >= g.ny) return false;
     return solid[static_cast<std::size_t>(j) * g.nx + i] != 0;
   };
@@ -122,14 +138,18 @@ void write_merged(const std::string& h5_path, const Accumulator& acc, const RawF
   std::string list;
   for (const auto& s : sources) list += (list.empty() ? "" : "\n") + s;
   WriteExtras ex;
-  ex.attrs = {{"merged_from", list},
-              {"lacks", like.lacks},
-              {"merge", fmt::format("exact sum of raw moments of {} inputs; one block per input (standard errors from "
-                                    "the spread between them)", sources.size())}};
+  ex.attrs = {
+      {"merged_from", list},
+      {"lacks", like.lacks},
+      {"merge",
+       fmt::format(
+           "exact sum of raw moments of {} inputs; one block per input (standard errors from "
+           "the spread between them)",
+           sources.size())}};
   ex.raw = &acc;
   ex.params = &p;
-  write_fields(h5_path, fs, like.config, fmt::format("granshock merge of {} inputs", sources.size()),
-               window_s, samples, ex);
+  write_fields(h5_path, fs, like.config,
+               fmt::format("granshock merge of {} inputs", sources.size()), window_s, samples, ex);
 }
 
 }  // namespace granshock::fields

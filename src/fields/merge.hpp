@@ -17,7 +17,8 @@ struct RawFields {
   FinalizeParams params;
   std::vector<double> solid;  ///< 1 inside obstacles, per bin
   std::string config, source, path;
-  std::string lacks;  ///< comma-separated fields the source could not measure (tracks: no v_z); dropped on merging
+  std::string lacks;  ///< comma-separated fields the source could not measure (tracks: no v_z);
+                      ///< dropped on merging
   double window_s = 0, samples = 0;
 };
 

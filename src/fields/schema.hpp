@@ -14,7 +14,8 @@ struct FieldInfo {
 
 /// The first kAccumulated entries are, in order, what Accumulator::finalize computes.
 inline constexpr std::array<FieldInfo, 22> kSchema{{
-    {"volume_fraction", "1", "solid volume fraction n pi sigma^3 / 6 (three-dimensional, over the gap)"},
+    {"volume_fraction", "1",
+     "solid volume fraction n pi sigma^3 / 6 (three-dimensional, over the gap)"},
     {"area_fraction", "1", "area fraction of the grains' discs in the plane of the cell"},
     {"ux", "m/s", "mean velocity across the cell (x)"},
     {"uy", "m/s", "mean velocity along the cell, up (y)"},
@@ -25,7 +26,8 @@ inline constexpr std::array<FieldInfo, 22> kSchema{{
     {"T_inplane", "m^2/s^2", "in-plane temperature (T_xx + T_yy) / 2"},
     {"T", "m^2/s^2", "granular temperature (T_xx + T_yy + T_zz) / 3"},
     {"pressure_kinetic", "Pa", "kinetic pressure n m T"},
-    {"pressure_collisional", "Pa", "collisional pressure (the collisions' virial per volume and time)"},
+    {"pressure_collisional", "Pa",
+     "collisional pressure (the collisions' virial per volume and time)"},
     {"sound_speed", "m/s", "sound speed of the dense (Jenkins-Richman) equation of state"},
     {"sound_speed_ideal", "m/s", "ideal-gas sound speed (5 T / 3)^(1/2)"},
     {"mach", "1", "Mach number |u| / sound_speed"},
@@ -41,7 +43,8 @@ inline constexpr int kAccumulated = 16;
 
 /// The schema's entry for `name` (a `<field>_stderr` name gives its field's), or nullptr.
 constexpr const FieldInfo* field_info(std::string_view name) {
-  if (name.size() > 7 && name.substr(name.size() - 7) == "_stderr") name = name.substr(0, name.size() - 7);
+  if (name.size() > 7 && name.substr(name.size() - 7) == "_stderr")
+    name = name.substr(0, name.size() - 7);
   for (const auto& f : kSchema)
     if (f.name == name) return &f;
   return nullptr;

@@ -24,8 +24,10 @@ double beta_at_max(double M, double g) {
   const double r = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int it = 0; it < 200; ++it) {
     const double c = b - r * (b - a), d = a + r * (b - a);
-    if (theta_of_beta(M, c, g) > theta_of_beta(M, d, g)) b = d;
-    else a = c;
+    if (theta_of_beta(M, c, g) > theta_of_beta(M, d, g))
+      b = d;
+    else
+      a = c;
   }
   return 0.5 * (a + b);
 }
@@ -128,8 +130,12 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
         if (n) m_up = ms_sum / n;
         // jumps: behind = toward the wedge (-side), ahead = outward (+side)
         const int i0 = *it;
-        auto ahead = [&](const Field* f) { return side > 0 ? row_mean(f, j, i0, 3, 7) : row_mean(f, j, i0, -7, -3); };
-        auto behind = [&](const Field* f) { return side > 0 ? row_mean(f, j, i0, -7, -3) : row_mean(f, j, i0, 3, 7); };
+        auto ahead = [&](const Field* f) {
+          return side > 0 ? row_mean(f, j, i0, 3, 7) : row_mean(f, j, i0, -7, -3);
+        };
+        auto behind = [&](const Field* f) {
+          return side > 0 ? row_mean(f, j, i0, -7, -3) : row_mean(f, j, i0, 3, 7);
+        };
         rn.push_back(behind(nu) / ahead(nu));
         rt.push_back(behind(T) / ahead(T));
         const double sa = std::hypot(ahead(ux), ahead(uy)), sb = std::hypot(behind(ux), behind(uy));
@@ -149,11 +155,15 @@ ShockFit locate_shock(const FieldSet& fs, const std::string& mach_field, double 
   double sy = 0, sx = 0, syy = 0, sxy = 0, mm = 0;
   int nm = 0;
   for (int k = 0; k < f.rows; ++k) {
-    sy += ys[k]; sx += xs[k]; syy += ys[k] * ys[k]; sxy += ys[k] * xs[k];
+    sy += ys[k];
+    sx += xs[k];
+    syy += ys[k] * ys[k];
+    sxy += ys[k] * xs[k];
     if (!std::isnan(ms[k])) mm += ms[k], ++nm;
   }
   const double n = f.rows;
-  const double slope = (n * sxy - sy * sx) / (n * syy - sy * sy);  // dx/dy (negative: widens downward)
+  const double slope =
+      (n * sxy - sy * sx) / (n * syy - sy * sy);  // dx/dy (negative: widens downward)
   f.intercept = (sx - slope * sy) / n;
   f.angle = std::atan(std::abs(slope));
   double r2 = 0;

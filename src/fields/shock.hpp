@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-/// @file Gas-dynamics relations for the analysis (docs/validation-cases.md D1-D3) and a shock locator for
-/// wedge fields: along each row, the shock is where ux, coming in from the free stream, first
-/// reaches half of the row's post-shock maximum; a straight-line fit of those positions gives the
-/// shock angle to the flow direction (y).
+/// @file Gas-dynamics relations for the analysis (docs/validation-cases.md D1-D3) and a shock
+/// locator for wedge fields: along each row, the shock is where ux, coming in from the free stream,
+/// first reaches half of the row's post-shock maximum; a straight-line fit of those positions gives
+/// the shock angle to the flow direction (y).
 #pragma once
 #include <cmath>
 #include <vector>
@@ -32,7 +32,8 @@ struct ShockFit {
   double intercept = std::nan("");  ///< x of the fitted line at y = 0 relative to the apex [sigma]
   double rms = std::nan("");        ///< rms residual of the fitted positions [sigma]
   int rows = 0;                     ///< rows used
-  double mach_upstream = std::nan("");  ///< mean free-stream Mach just outside the shock on those rows
+  double mach_upstream =
+      std::nan("");  ///< mean free-stream Mach just outside the shock on those rows
   /// Mean ratios across the front (bins 3-7 behind over bins 3-7 ahead, along each row).
   double density_ratio = std::nan(""), temperature_ratio = std::nan(""), speed_ratio = std::nan(""),
          mach_ratio = std::nan("");

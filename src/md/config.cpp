@@ -11,9 +11,7 @@
 
 namespace granshock::md {
 
-double UnitsParams::time_unit() const {
-  return time_s > 0 ? time_s : std::sqrt(sigma_m / g_m_s2);
-}
+double UnitsParams::time_unit() const { return time_s > 0 ? time_s : std::sqrt(sigma_m / g_m_s2); }
 
 std::string parse_meta(Config& cfg) {
   Section meta = cfg.section("meta");
@@ -38,7 +36,8 @@ ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
   law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
   const std::string def_law = def.law == RestitutionLaw::bizon ? "bizon" : "constant";
   law.law = s.get_choice("restitution_law", def_law, {"constant", "bizon"}) == "bizon"
-                ? RestitutionLaw::bizon : RestitutionLaw::constant;
+                ? RestitutionLaw::bizon
+                : RestitutionLaw::constant;
   law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 0.0);
   if (law.law == RestitutionLaw::bizon && !(law.v0 > 0))
     s.fail("bizon_v0", "a positive speed [sigma/tau] for restitution_law = \"bizon\"", "0");
@@ -58,9 +57,12 @@ MdConfig parse_md_config(Config& cfg) {
   Section init = cfg.section("initial");
   {
     using L = InitialParams::Lattice;
-    const std::string lattice = init.get_choice("lattice", "fcc", {"fcc", "random", "explicit", "snapshot"});
-    c.initial.lattice = lattice == "fcc" ? L::fcc : lattice == "random" ? L::random : lattice == "explicit" ? L::listed
-                                                                                                        : L::snapshot;
+    const std::string lattice =
+        init.get_choice("lattice", "fcc", {"fcc", "random", "explicit", "snapshot"});
+    c.initial.lattice = lattice == "fcc"        ? L::fcc
+                        : lattice == "random"   ? L::random
+                        : lattice == "explicit" ? L::listed
+                                                : L::snapshot;
   }
   c.initial.temperature = init.get_double("temperature", 1.0, "m sigma^2/tau^2", 0.0);
   c.initial.rotational_temperature =
@@ -74,7 +76,8 @@ MdConfig parse_md_config(Config& cfg) {
     if (c.initial.positions.empty())
       init.fail("positions", "a non-empty list of [x, y, z] for lattice = \"explicit\"", "nothing");
     if (c.initial.velocities.size() != c.initial.positions.size())
-      init.fail("velocities", fmt::format("{} entries (one per position)", c.initial.positions.size()),
+      init.fail("velocities",
+                fmt::format("{} entries (one per position)", c.initial.positions.size()),
                 fmt::format("{}", c.initial.velocities.size()));
     if (!c.initial.angular_velocities.empty() &&
         c.initial.angular_velocities.size() != c.initial.positions.size())
@@ -84,30 +87,35 @@ MdConfig parse_md_config(Config& cfg) {
   if (c.initial.lattice == InitialParams::Lattice::snapshot && c.initial.snapshot.empty())
     init.fail("snapshot", "an HDF5 snapshot path for lattice = \"snapshot\"", "nothing");
 
-  const std::int64_t default_count =
-      c.initial.lattice == InitialParams::Lattice::listed ? static_cast<std::int64_t>(c.initial.positions.size()) : 0;
+  const std::int64_t default_count = c.initial.lattice == InitialParams::Lattice::listed
+                                         ? static_cast<std::int64_t>(c.initial.positions.size())
+                                         : 0;
   c.count = p.get_int("count", default_count, 0, 100000000);
   // about 640 B of engine state per particle (bench/RESULTS.md, issue #16), plus the outputs
-  require_memory(1000.0 * static_cast<double>(c.count), fmt::format("particles.count = {}", c.count));
+  require_memory(1000.0 * static_cast<double>(c.count),
+                 fmt::format("particles.count = {}", c.count));
   if (c.initial.lattice == InitialParams::Lattice::listed && c.count != default_count)
     p.fail("count", fmt::format("{} (the number of initial.positions)", default_count),
            std::to_string(c.count));
-  if ((c.initial.lattice == InitialParams::Lattice::fcc || c.initial.lattice == InitialParams::Lattice::random) && c.count < 1) p.fail("count", "an integer >= 1", std::to_string(c.count));
+  if ((c.initial.lattice == InitialParams::Lattice::fcc ||
+       c.initial.lattice == InitialParams::Lattice::random) &&
+      c.count < 1)
+    p.fail("count", "an integer >= 1", std::to_string(c.count));
 
   Section box = cfg.section("box");
   const bool has_size = box.has("size");
   const bool has_phi = p.has("packing_fraction");
   if (has_size && has_phi)
-    p.fail("packing_fraction", "either particles.packing_fraction or box.size, not both",
-           "both");
+    p.fail("packing_fraction", "either particles.packing_fraction or box.size, not both", "both");
   sp.box_lo = box.get_vec3("origin", {0, 0, 0}, "sigma");
   Vec3 size;
   if (has_size) {
     size = box.get_vec3("size", {}, "sigma");
     for (int k = 0; k < 3; ++k)
-      if (!(size[k] > 0)) box.fail("size", "three positive lengths [sigma]", fmt::format("{}", size[k]));
-    c.packing_fraction = c.count * std::numbers::pi * std::pow(sp.diameter, 3) / 6.0 /
-                         (size.x * size.y * size.z);
+      if (!(size[k] > 0))
+        box.fail("size", "three positive lengths [sigma]", fmt::format("{}", size[k]));
+    c.packing_fraction =
+        c.count * std::numbers::pi * std::pow(sp.diameter, 3) / 6.0 / (size.x * size.y * size.z);
   } else {
     c.packing_fraction = p.get_double("packing_fraction", 0.1, "-", 1e-9, 0.7);
     const double l = std::cbrt(c.count * std::numbers::pi * std::pow(sp.diameter, 3) /
@@ -153,20 +161,30 @@ MdConfig parse_md_config(Config& cfg) {
   // a collision-limited run needs collisions: at T = 0 without gravity none ever happens, and the
   // thermo rows would pile up forever (issue #18 M9)
   if (std::isinf(c.run.end_time) && !(c.initial.temperature > 0) && norm(sp.gravity) == 0.0 &&
-      c.initial.lattice != InitialParams::Lattice::snapshot && c.initial.lattice != InitialParams::Lattice::listed)
-    init.fail("temperature", "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
-              "no collision ever happens)", "0");
+      c.initial.lattice != InitialParams::Lattice::snapshot &&
+      c.initial.lattice != InitialParams::Lattice::listed)
+    init.fail("temperature",
+              "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
+              "no collision ever happens)",
+              "0");
   if (std::isfinite(c.run.end_time)) {
     if (c.run.thermo_interval > 0 && c.run.end_time / c.run.thermo_interval > 1e6)
-      run.fail("thermo_interval", fmt::format("at most 1e6 thermo rows over end_time = {} tau (an interval of at "
-                                              "least {} tau, or 0 for end_time / 200)", c.run.end_time, c.run.end_time / 1e6),
-               fmt::format("{} tau: {:.3g} rows", c.run.thermo_interval, c.run.end_time / c.run.thermo_interval));
+      run.fail("thermo_interval",
+               fmt::format("at most 1e6 thermo rows over end_time = {} tau (an interval of at "
+                           "least {} tau, or 0 for end_time / 200)",
+                           c.run.end_time, c.run.end_time / 1e6),
+               fmt::format("{} tau: {:.3g} rows", c.run.thermo_interval,
+                           c.run.end_time / c.run.thermo_interval));
     if (c.run.checkpoint_interval > 0 && c.run.end_time / c.run.checkpoint_interval > 1e5)
-      run.fail("checkpoint_interval", fmt::format("at most 1e5 checkpoints over end_time = {} tau (0 for none)", c.run.end_time),
-               fmt::format("{} tau: {:.3g} checkpoints", c.run.checkpoint_interval, c.run.end_time / c.run.checkpoint_interval));
+      run.fail("checkpoint_interval",
+               fmt::format("at most 1e5 checkpoints over end_time = {} tau (0 for none)",
+                           c.run.end_time),
+               fmt::format("{} tau: {:.3g} checkpoints", c.run.checkpoint_interval,
+                           c.run.end_time / c.run.checkpoint_interval));
   }
   c.run.progress = run.get_bool("progress", true);
-  c.output.trajectory_interval = cfg.section("output").get_double("trajectory_interval", 0.0, "tau", 0.0);
+  c.output.trajectory_interval =
+      cfg.section("output").get_double("trajectory_interval", 0.0, "tau", 0.0);
   c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
   if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};
 

@@ -24,7 +24,7 @@ struct InitialParams {
   /// initial.lattice: fcc | random | explicit (`listed`: initial.positions) | snapshot
   enum class Lattice { fcc, random, listed, snapshot };
   Lattice lattice = Lattice::fcc;
-  double temperature = 1.0;     ///< [m sigma^2/tau^2]
+  double temperature = 1.0;  ///< [m sigma^2/tau^2]
   double rotational_temperature = 0.0;
   std::vector<Vec3> positions, velocities, angular_velocities;
   std::string snapshot;
@@ -34,7 +34,7 @@ struct RunParams {
   std::uint64_t seed = 1;
   double end_time = kNever;                 ///< [tau]
   double collisions_per_particle = kNever;  ///< stop after this many (2 N_coll / N)
-  double equilibration = 0.0;  ///< collisions per particle before the virial is accumulated
+  double equilibration = 0.0;        ///< collisions per particle before the virial is accumulated
   double thermo_interval = 0.0;      ///< [tau]; 0: automatic
   double checkpoint_interval = 0.0;  ///< [tau]; 0: none (a final checkpoint is always written)
   bool progress = true;

@@ -24,7 +24,7 @@ struct ContactLaw {
   double mu = 0.0;      ///< Coulomb friction coefficient [-]
   double beta0 = -1.0;  ///< tangential restitution of sticking contacts [-]: -1 smooth, +1 rough
   RestitutionLaw law = RestitutionLaw::constant;
-  double v0 = 1.0;      ///< Bizon crossover speed [sigma/tau]; docs/theory.md 2.3 uses sqrt(g sigma)
+  double v0 = 1.0;  ///< Bizon crossover speed [sigma/tau]; docs/theory.md 2.3 uses sqrt(g sigma)
 
   /// True when no tangential impulse can arise (beta0 = -1 or mu = 0).
   bool smooth() const { return beta0 == -1.0 || mu == 0.0; }
@@ -34,10 +34,10 @@ struct ContactLaw {
 
 /// What a collision did, for observers and bookkeeping.
 struct ContactResult {
-  Vec3 impulse;          ///< impulse on particle i (on the sphere, for walls) [m sigma/tau]
-  double e_used = 1.0;   ///< normal restitution applied
-  double beta_used = -1; ///< effective tangential restitution applied
-  bool sliding = false;  ///< Coulomb limit reached
+  Vec3 impulse;           ///< impulse on particle i (on the sphere, for walls) [m sigma/tau]
+  double e_used = 1.0;    ///< normal restitution applied
+  double beta_used = -1;  ///< effective tangential restitution applied
+  bool sliding = false;   ///< Coulomb limit reached
 };
 
 /// Sphere-sphere collision. n points from j to i; g_n = (v_i - v_j).n must be < 0 (approaching).
@@ -49,7 +49,7 @@ ContactResult collide_pair(const ContactLaw& law, double e, const Vec3& n, Vec3&
 
 /// Sphere-wall collision against an infinite-mass wall moving with velocity `vw`, n pointing
 /// from the wall toward the sphere centre.
-ContactResult collide_wall(const ContactLaw& law, double e, const Vec3& n, const Vec3& vw,
-                           Vec3& v, Vec3& w, double m, double R, double I);
+ContactResult collide_wall(const ContactLaw& law, double e, const Vec3& n, const Vec3& vw, Vec3& v,
+                           Vec3& w, double m, double R, double I);
 
 }  // namespace granshock::md

@@ -19,7 +19,9 @@ EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, s
   }
   // unit draws, reused for every trial rotational temperature (common random numbers: the
   // balance is a smooth function of r and the bisection converges)
-  struct Draw { Vec3 n, vi, vj, wi, wj; };
+  struct Draw {
+    Vec3 n, vi, vj, wi, wj;
+  };
   std::vector<Draw> d(static_cast<std::size_t>(samples));
   Rng rng(RngPurpose::effective_restitution, seed);
   auto gauss = [&] { return Vec3{rng.normal(), rng.normal(), rng.normal()}; };
@@ -30,14 +32,17 @@ EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, s
     if (dot(x.vi - x.vj, n) > 0) x.n = -1.0 * n;  // approaching: (v_i - v_j).n < 0
   }
   const double m = 1.0, R = 0.5, I = 0.4 * m * R * R;  // T_trans = 1: velocities ~ N(0, 1)
-  struct Moments { double rot = 0, trans = 0, gn2 = 0; };
+  struct Moments {
+    double rot = 0, trans = 0, gn2 = 0;
+  };
   auto moments = [&](double r, std::size_t k0, std::size_t k1) {
     const double ws = std::sqrt(r / I);  // angular velocity scale at T_rot = r
     Moments mo;
     for (std::size_t k = k0; k < k1; ++k) {
       Vec3 vi = d[k].vi, vj = d[k].vj, wi = ws * d[k].wi, wj = ws * d[k].wj;
       const double gn = dot(vi - vj, d[k].n), w = std::abs(gn);  // collision-rate weight
-      const double et = 0.5 * m * (dot(vi, vi) + dot(vj, vj)), er = 0.5 * I * (dot(wi, wi) + dot(wj, wj));
+      const double et = 0.5 * m * (dot(vi, vi) + dot(vj, vj)),
+                   er = 0.5 * I * (dot(wi, wi) + dot(wj, wj));
       collide_pair(law, law.e, d[k].n, vi, wi, vj, wj, m, m, R, R, I, I);
       mo.trans += w * (0.5 * m * (dot(vi, vi) + dot(vj, vj)) - et);
       mo.rot += w * (0.5 * I * (dot(wi, wi) + dot(wj, wj)) - er);
@@ -48,14 +53,17 @@ EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, s
   const std::size_t N = d.size();
   double lo = 1e-6, hi = 20.0;  // rotation gains energy at lo, loses at hi
   if (moments(lo, 0, N).rot <= 0 || moments(hi, 0, N).rot >= 0)
-    throw SimulationError("effective_restitution: no rotational balance between T_rot/T = 1e-6 and 20");
+    throw SimulationError(
+        "effective_restitution: no rotational balance between T_rot/T = 1e-6 and 20");
   for (int it = 0; it < 60 && hi - lo > 1e-10 * hi; ++it) {
     const double mid = std::sqrt(lo * hi);
     (moments(mid, 0, N).rot > 0 ? lo : hi) = mid;
   }
   const double r = std::sqrt(lo * hi);
   out.rotational_ratio = r;
-  auto e_of = [&](const Moments& mo) { return std::sqrt(std::max(0.0, 1.0 + mo.trans / (0.25 * m * mo.gn2))); };
+  auto e_of = [&](const Moments& mo) {
+    return std::sqrt(std::max(0.0, 1.0 + mo.trans / (0.25 * m * mo.gn2)));
+  };
   out.e_eff = e_of(moments(r, 0, N));
   // standard error from 20 batches at the balance point
   const int B = 20;

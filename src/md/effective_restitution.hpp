@@ -26,14 +26,15 @@
 namespace granshock::md {
 
 struct EffectiveRestitution {
-  double e_eff = 1.0;            ///< effective normal restitution for a smooth-sphere theory
-  double rotational_ratio = 0;   ///< T_rot / T_trans at the rotational balance
-  double stderr_ = 0;            ///< Monte Carlo standard error of e_eff (batch means)
+  double e_eff = 1.0;           ///< effective normal restitution for a smooth-sphere theory
+  double rotational_ratio = 0;  ///< T_rot / T_trans at the rotational balance
+  double stderr_ = 0;           ///< Monte Carlo standard error of e_eff (batch means)
   int samples = 0;
 };
 
 /// e_eff of `law` (constant restitution; solid spheres, I = m sigma^2 / 10) from `samples`
 /// Maxwellian pairs drawn with `seed` (deterministic).
-EffectiveRestitution effective_restitution(const ContactLaw& law, int samples = 200000, std::uint64_t seed = 2002);
+EffectiveRestitution effective_restitution(const ContactLaw& law, int samples = 200000,
+                                           std::uint64_t seed = 2002);
 
 }  // namespace granshock::md

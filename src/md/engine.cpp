@@ -21,17 +21,20 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   double total_cells = 1.0;
   for (int k = 0; k < 3; ++k) {
     if (!(L_[k] > 0))
-      throw ConfigError(fmt::format("box: extent along {} must be positive, found {}", axis[k], L_[k]));
+      throw ConfigError(
+          fmt::format("box: extent along {} must be positive, found {}", axis[k], L_[k]));
     if (spec_.periodic[k] && L_[k] < 2.0 * spec_.diameter)
       throw ConfigError(fmt::format(
           "box: periodic length along {} is {} sigma; it must be at least two diameters ({}) so "
           "that the touching image is the nearest one. Use walls for thinner gaps.",
           axis[k], L_[k], 2.0 * spec_.diameter));
     int n = spec_.cells[k];
-    if (n <= 0) n = std::max(1, static_cast<int>(std::floor(L_[k] / (spec_.diameter * (1.0 + 1e-12)))));
+    if (n <= 0)
+      n = std::max(1, static_cast<int>(std::floor(L_[k] / (spec_.diameter * (1.0 + 1e-12)))));
     if (L_[k] / n < spec_.diameter && n > 1)
-      throw ConfigError(fmt::format("cells along {}: {} cells of {} sigma are narrower than a diameter",
-                                    axis[k], n, L_[k] / n));
+      throw ConfigError(
+          fmt::format("cells along {}: {} cells of {} sigma are narrower than a diameter", axis[k],
+                      n, L_[k] / n));
     ncell_[k] = n;
     total_cells *= n;
   }
@@ -59,7 +62,8 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        if ((flat_[0] && dx) || (flat_[1] && dy) || (flat_[2] && dz)) continue;  // one bounded layer
+        if ((flat_[0] && dx) || (flat_[1] && dy) || (flat_[2] && dz))
+          continue;  // one bounded layer
         const std::int32_t o = (dz * ncell_[1] + dy) * ncell_[0] + dx;
         offsets_all_.push_back(o);
         const int d[3] = {dx, dy, dz};
@@ -85,7 +89,8 @@ Engine::Engine(SystemSpec spec, const std::vector<ParticleState>& particles, dou
         const double y0 = spec_.box_lo.y + iy * cell_size_.y, y1 = y0 + cell_size_.y;
         if (x1 + m < blo.x || x0 - m > bhi.x || y1 + m < blo.y || y0 - m > bhi.y) continue;
         for (int iz = 0; iz < ncell_[2]; ++iz)
-          near_[(static_cast<std::size_t>(iz) * ncell_[1] + iy) * ncell_[0] + ix] |= std::uint8_t(1u << nlocal);
+          near_[(static_cast<std::size_t>(iz) * ncell_[1] + iy) * ncell_[0] + ix] |=
+              std::uint8_t(1u << nlocal);
       }
     local_index_.push_back(nlocal++);
   }
@@ -146,12 +151,16 @@ void Engine::for_each_near(const std::array<int, 3>& ci, F&& f) const {
         for (int k = 0; k < 3; ++k) {
           c[k] = ci[k] + d[k];
           if (c[k] < 0 || c[k] >= ncell_[k]) {
-            if (!spec_.periodic[k]) ok = false;
-            else c[k] = (c[k] + ncell_[k]) % ncell_[k];
+            if (!spec_.periodic[k])
+              ok = false;
+            else
+              c[k] = (c[k] + ncell_[k]) % ncell_[k];
           }
         }
         if (!ok) continue;
-        for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0; j = body_[j].next) f(j);
+        for (std::int32_t j = head_[(c[2] * ncell_[1] + c[1]) * ncell_[0] + c[0]]; j >= 0;
+             j = body_[j].next)
+          f(j);
       }
 }
 
@@ -199,8 +208,10 @@ double Engine::mechanical_energy() const {
 Vec3 Engine::min_image(Vec3 d) const {
   for (int k = 0; k < 3; ++k) {
     if (!spec_.periodic[k]) continue;
-    if (d[k] > 0.5 * L_[k]) d[k] -= L_[k];
-    else if (d[k] < -0.5 * L_[k]) d[k] += L_[k];
+    if (d[k] > 0.5 * L_[k])
+      d[k] -= L_[k];
+    else if (d[k] < -0.5 * L_[k])
+      d[k] += L_[k];
   }
   return d;
 }
@@ -225,8 +236,10 @@ void Engine::cell_insert(std::int32_t s, std::int32_t c) {
 
 void Engine::cell_remove(std::int32_t s) {
   const std::int32_t c = cell_[s];
-  if (prev_[s] >= 0) body_[prev_[s]].next = body_[s].next;
-  else head_[c] = body_[s].next;
+  if (prev_[s] >= 0)
+    body_[prev_[s]].next = body_[s].next;
+  else
+    head_[c] = body_[s].next;
   if (body_[s].next >= 0) prev_[body_[s].next] = prev_[s];
   cell_[s] = -1;
 }
@@ -247,8 +260,10 @@ std::int32_t Engine::insert(const ParticleState& p) {
     if (spec_.periodic[k]) {
       // one wrap by the whole number of periods (a loop of r -= L never ends where r - L == r,
       // issue #18 M8: a position of 1e17 sigma hung the run); fmod is exact
-      if (r[k] < spec_.box_lo[k]) r[k] += L_[k];  // the common case: one period out
-      else if (r[k] >= spec_.box_hi[k]) r[k] -= L_[k];
+      if (r[k] < spec_.box_lo[k])
+        r[k] += L_[k];  // the common case: one period out
+      else if (r[k] >= spec_.box_hi[k])
+        r[k] -= L_[k];
       if (r[k] < spec_.box_lo[k] || r[k] >= spec_.box_hi[k]) {
         double d = std::fmod(p.r[k] - spec_.box_lo[k], L_[k]);
         if (d < 0) d += L_[k];
@@ -257,16 +272,17 @@ std::int32_t Engine::insert(const ParticleState& p) {
       }
     } else if (r[k] < spec_.box_lo[k] || r[k] > spec_.box_hi[k]) {
       free_.push_back(s);
-      throw ConfigError(fmt::format("particle id {}: position {} = {} lies outside the box [{}, {}]",
-                                    p.id, axis[k], r[k], spec_.box_lo[k], spec_.box_hi[k]));
+      throw ConfigError(
+          fmt::format("particle id {}: position {} = {} lies outside the box [{}, {}]", p.id,
+                      axis[k], r[k], spec_.box_lo[k], spec_.box_hi[k]));
     }
   }
   for (const auto& o : spec_.obstacles) {
     const double gap = std::visit([&](const auto& w) { return w.gap(r, radius_, time_); }, o);
     if (gap < -1e-9 * spec_.diameter) {
       free_.push_back(s);
-      throw ConfigError(fmt::format("particle id {} at ({}, {}, {}) overlaps '{}' by {} sigma", p.id,
-                                    r.x, r.y, r.z, name_of(o), -gap));
+      throw ConfigError(fmt::format("particle id {} at ({}, {}, {}) overlaps '{}' by {} sigma",
+                                    p.id, r.x, r.y, r.z, name_of(o), -gap));
     }
   }
   body_[s].r = r;
@@ -313,8 +329,9 @@ void Engine::advance(std::int32_t s, double t) {
 }
 
 // The inner loop of every prediction: the earliest contact of s with any particle of one cell's
-// list, from its first particle (the images shifted by `shift`). Partners are brought to the current time on the fly; with
-// kGravity = false (g = 0, the box workloads) the drift terms are left out, which is exact.
+// list, from its first particle (the images shifted by `shift`). Partners are brought to the
+// current time on the fly; with kGravity = false (g = 0, the box workloads) the drift terms are
+// left out, which is exact.
 template <bool kGravity>
 void Engine::scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
                        PairCache& best) const {
@@ -341,7 +358,8 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
   // loop's order below (ties go to the first found)
   if (interior(ci)) {
     const std::int32_t c0 = cell_[s];
-    const auto& offsets = only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
+    const auto& offsets =
+        only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
     // first the cells' first particles, each prefetched, so that their cache misses overlap
     // instead of queueing behind one another in the list walks (the scan is memory-bound)
     std::int32_t first[27];
@@ -353,8 +371,10 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
     const Vec3 none{};
     for (int k = 0; k < n; ++k) {
       if (first[k] < 0) continue;
-      if (gravity_) scan_cell<true>(s, first[k], none, bi, best);
-      else scan_cell<false>(s, first[k], none, bi, best);
+      if (gravity_)
+        scan_cell<true>(s, first[k], none, bi, best);
+      else
+        scan_cell<false>(s, first[k], none, bi, best);
     }
     return;
   }
@@ -396,8 +416,10 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
         shift[n++] = Vec3{sh[0][c], sh[1][b], sh[2][a]};
       }
   for (int k = 0; k < n; ++k) {
-    if (gravity_) scan_cell<true>(s, first[k], shift[k], bi, best);
-    else scan_cell<false>(s, first[k], shift[k], bi, best);
+    if (gravity_)
+      scan_cell<true>(s, first[k], shift[k], bi, best);
+    else
+      scan_cell<false>(s, first[k], shift[k], bi, best);
   }
 }
 
@@ -433,9 +455,9 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
   const std::uint8_t near = near_[cell_[s]];
   for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
     if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
-    const double dt = std::visit(
-        [&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
-        spec_.obstacles[w]);
+    const double dt =
+        std::visit([&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
+                   spec_.obstacles[w]);
     const double t = time_ + dt;
     if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
   }
@@ -454,8 +476,10 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
       t_up = downward_root(hi - x, -v, -a);
       t_dn = downward_root(x - lo, v, a);
     }
-    if (time_ + t_up < ev.t) ev = {time_ + t_up, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
-    if (time_ + t_dn < ev.t) ev = {time_ + t_dn, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
+    if (time_ + t_up < ev.t)
+      ev = {time_ + t_up, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
+    if (time_ + t_dn < ev.t)
+      ev = {time_ + t_dn, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
   }
   schedule(s, ev);
 }
@@ -491,7 +515,8 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
   // that a pair found not approaching here is not predicted to collide again at once; the
   // normalised gn of a nearly tangent pair could disagree in sign with it (issue #18 H2: an
   // e = 0 run livelocked, the same pair 2000 times per step, the clock stopped)
-  if (!(dot(dr, bi.v - bj.v) < 0.0)) {  // grazing: round-off says they no longer approach; nothing to do
+  if (!(dot(dr, bi.v - bj.v) <
+        0.0)) {  // grazing: round-off says they no longer approach; nothing to do
     ++stats_.grazing;
     predict_full(i);
     predict_full(j);
@@ -546,12 +571,15 @@ void Engine::do_wall(std::int32_t i, int w) {
   }
   if (-gn < slow_impact_) {
     if (++slow_walls_[i] > stall_limit_)
-      throw SimulationError(fmt::format(
-          "particle id {} came to rest on '{}' at t = {:.17g} tau: {} wall collisions in a row at impact speeds "
-          "below 1e-6 sqrt(g sigma) (last {:.3g} sigma/tau). A resting contact cannot be resolved by event-driven "
-          "dynamics: use a wall restitution > 0 with the TC model (collision.tc_time > 0), or a restitution_law that "
-          "tends to 1 at low speed",
-          id_[i], name_of(obs), time_, slow_walls_[i], -gn));
+      throw SimulationError(
+          fmt::format("particle id {} came to rest on '{}' at t = {:.17g} tau: {} wall collisions "
+                      "in a row at impact speeds "
+                      "below 1e-6 sqrt(g sigma) (last {:.3g} sigma/tau). A resting contact cannot "
+                      "be resolved by event-driven "
+                      "dynamics: use a wall restitution > 0 with the TC model (collision.tc_time > "
+                      "0), or a restitution_law that "
+                      "tends to 1 at low speed",
+                      id_[i], name_of(obs), time_, slow_walls_[i], -gn));
   } else {
     slow_walls_[i] = 0;
   }
@@ -605,8 +633,10 @@ void Engine::do_cell(std::int32_t i, int face) {
   ci[k] = c;
   cell_remove(i);
   cell_insert(i, (ci[2] * ncell_[1] + ci[1]) * ncell_[0] + ci[0]);
-  if (ncell_[k] < 3) predict_full(i);  // the new slab may wrap onto cells already scanned
-  else predict_after_crossing(i, k, dir);
+  if (ncell_[k] < 3)
+    predict_full(i);  // the new slab may wrap onto cells already scanned
+  else
+    predict_after_crossing(i, k, dir);
 }
 
 // ---------------------------------------------------------------- the loop
@@ -628,7 +658,8 @@ void Engine::run_until(double t_end) {
         queue_.update(slot, kNever);
         const double next = sys.next_cb(*this);
         if (std::isnan(next) || next < time_)
-          throw SimulationError(fmt::format("system event {} asked for its next firing at {} < now {}", slot, next, time_));
+          throw SimulationError(fmt::format(
+              "system event {} asked for its next firing at {} < now {}", slot, next, time_));
         systems_[slot].next_time = next;
         queue_.update(slot, next);
       } else {
@@ -650,18 +681,27 @@ void Engine::run_until(double t_end) {
     //    leave it where it was
     //    (or move it by less than 1e-12 of t: a ball coming to rest on a floor bounces ever
     //    faster while the clock creeps forward by a few ulps)
-    if (t - time_ > 1e-12 * std::max(std::abs(time_), 1.0)) stalled_events_ = 0;
-    else if (++stalled_events_ > stall_limit_) report_stall(i, ev);
+    if (t - time_ > 1e-12 * std::max(std::abs(time_), 1.0))
+      stalled_events_ = 0;
+    else if (++stalled_events_ > stall_limit_)
+      report_stall(i, ev);
     time_ = t;
     ++stats_.events;
     if (heartbeat_ && (++heartbeat_count_ & 0xFFFF) == 0) heartbeat_(*this);
     const std::uint64_t collisions_before = stats_.pair_collisions;
     switch (ev.kind) {  // 4. apply, notify observers, re-predict the particles involved
-      case EventKind::pair: do_pair(i, ev.partner); break;
-      case EventKind::wall: do_wall(i, ev.aux); break;
-      case EventKind::cell: do_cell(i, ev.aux); break;
+      case EventKind::pair:
+        do_pair(i, ev.partner);
+        break;
+      case EventKind::wall:
+        do_wall(i, ev.aux);
+        break;
+      case EventKind::cell:
+        do_cell(i, ev.aux);
+        break;
       case EventKind::none:
-        throw SimulationError(fmt::format("particle slot {} popped with no event at time {}", i, t));
+        throw SimulationError(
+            fmt::format("particle slot {} popped with no event at time {}", i, t));
     }
     if (stats_.pair_collisions >= collision_limit_) break;
     if (spec_.sort_interval && stats_.pair_collisions != collisions_before &&
@@ -676,18 +716,23 @@ void Engine::run_until(double t_end) {
 }
 
 void Engine::report_stall(std::int32_t i, const Event& ev) const {
-  const char* what = ev.kind == EventKind::pair ? "pair collision" : ev.kind == EventKind::wall ? "wall collision"
-                                                                                                  : "cell crossing";
-  const std::string with = ev.kind == EventKind::pair  ? fmt::format(" with particle id {}", id_[ev.partner])
-                         : ev.kind == EventKind::wall ? fmt::format(" with '{}'", name_of(spec_.obstacles[ev.aux]))
-                                                      : std::string();
-  throw SimulationError(fmt::format(
-      "simulated time stopped advancing at t = {:.17g} tau: {} events in a row moved the clock by less than 1e-12 "
-      "of t, the last a {} of "
-      "particle id {}{} ({} pair collisions so far). This is inelastic collapse or a resting contact, which "
-      "event-driven dynamics cannot resolve: switch on the TC model (collision.tc_time > 0, Luding & McNamara 1998) "
-      "or use restitution_law = \"bizon\" (e -> 1 at low impact speed)",
-      time_, stalled_events_, what, id_[i], with, stats_.pair_collisions));
+  const char* what = ev.kind == EventKind::pair   ? "pair collision"
+                     : ev.kind == EventKind::wall ? "wall collision"
+                                                  : "cell crossing";
+  const std::string with =
+      ev.kind == EventKind::pair   ? fmt::format(" with particle id {}", id_[ev.partner])
+      : ev.kind == EventKind::wall ? fmt::format(" with '{}'", name_of(spec_.obstacles[ev.aux]))
+                                   : std::string();
+  throw SimulationError(
+      fmt::format("simulated time stopped advancing at t = {:.17g} tau: {} events in a row moved "
+                  "the clock by less than 1e-12 "
+                  "of t, the last a {} of "
+                  "particle id {}{} ({} pair collisions so far). This is inelastic collapse or a "
+                  "resting contact, which "
+                  "event-driven dynamics cannot resolve: switch on the TC model (collision.tc_time "
+                  "> 0, Luding & McNamara 1998) "
+                  "or use restitution_law = \"bizon\" (e -> 1 at low impact speed)",
+                  time_, stalled_events_, what, id_[i], with, stats_.pair_collisions));
 }
 
 void Engine::sync_and_wrap(std::int32_t i) {
@@ -705,14 +750,18 @@ void Engine::sync_and_wrap(std::int32_t i) {
   }
 }
 
-void Engine::restore(const std::vector<std::uint64_t>& counters, const std::vector<double>& last_collision,
-                     const EngineStats& stats) {
+void Engine::restore(const std::vector<std::uint64_t>& counters,
+                     const std::vector<double>& last_collision, const EngineStats& stats) {
   if (counters.size() != active_count_ || last_collision.size() != active_count_)
-    throw SimulationError(fmt::format("restore: {} counters and {} collision times for {} particles", counters.size(),
-                                      last_collision.size(), active_count_));
+    throw SimulationError(
+        fmt::format("restore: {} counters and {} collision times for {} particles", counters.size(),
+                    last_collision.size(), active_count_));
   for (std::size_t s = 0; s < counters.size(); ++s) {
-    if (!active_[s]) throw SimulationError(fmt::format("restore: slot {} is empty (the engine must hold the "
-                                                       "checkpoint's particles in slots 0..n-1)", s));
+    if (!active_[s])
+      throw SimulationError(
+          fmt::format("restore: slot {} is empty (the engine must hold the "
+                      "checkpoint's particles in slots 0..n-1)",
+                      s));
     body_[s].counter = static_cast<std::uint32_t>(counters[s]);
     last_coll_[s] = last_collision[s];
   }
@@ -786,9 +835,9 @@ void Engine::renumber_and_resync(bool by_cell) {
 
 std::size_t Engine::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(body_) + bytes(w_) + bytes(id_) + bytes(last_coll_) + bytes(event_) +
-         bytes(cache_) + bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) +
-         bytes(free_) + bytes(head_) + queue_.memory_bytes();
+  return bytes(body_) + bytes(w_) + bytes(id_) + bytes(last_coll_) + bytes(event_) + bytes(cache_) +
+         bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) + bytes(free_) + bytes(head_) +
+         queue_.memory_bytes();
 }
 
 double Engine::max_overlap() const {
@@ -803,7 +852,8 @@ double Engine::max_overlap() const {
 // occupied cell is checked against itself and its 13 forward neighbours (a half shell: each pair
 // once; where a periodic dimension has fewer than 3 cells a pair may be seen twice, harmless for
 // a maximum). A distance is square-rooted only for a pair closer than the worst so far.
-void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, std::int32_t& wo) const {
+void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj,
+                           std::int32_t& wo) const {
   const std::size_t ncells = head_.size();
   std::vector<std::int32_t> start(ncells + 1, 0), slot(active_count_);
   std::vector<Vec3> r(active_count_);
@@ -819,7 +869,8 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
       slot[k] = i;
       r[k] = position_at(i, time_);
       for (std::size_t o = 0; o < spec_.obstacles.size(); ++o) {
-        const double gap = std::visit([&](const auto& w) { return w.gap(r[k], radius_, time_); }, spec_.obstacles[o]);
+        const double gap = std::visit([&](const auto& w) { return w.gap(r[k], radius_, time_); },
+                                      spec_.obstacles[o]);
         if (-gap > worst) worst = -gap, wi = i, wj = -1, wo = static_cast<std::int32_t>(o);
       }
     }
@@ -828,7 +879,8 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
   // conservative, and the comparison of d with worst decides
   const double limit = spec_.diameter - worst;
   double limit2 = limit > 0.0 ? limit * limit * (1.0 + 1e-9) : -1.0;
-  const Vec3 period{spec_.periodic[0] ? L_.x : 0.0, spec_.periodic[1] ? L_.y : 0.0, spec_.periodic[2] ? L_.z : 0.0};
+  const Vec3 period{spec_.periodic[0] ? L_.x : 0.0, spec_.periodic[1] ? L_.y : 0.0,
+                    spec_.periodic[2] ? L_.z : 0.0};
   auto image = [&](double d, double p) {  // min_image's rule along one dimension (p = 0: bounded)
     if (d > 0.5 * p) return d - p;
     if (d < -0.5 * p) return d + p;
@@ -853,8 +905,8 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
         nb[k][3 * c + d + 1] = n;
       }
   }
-  static constexpr int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
-                                       {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+  static constexpr int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0}, {-1, -1, 1},
+                                       {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1}, {1, 0, 1},
                                        {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
   for (int cz = 0; cz < ncell_[2]; ++cz)
     for (int cy = 0; cy < ncell_[1]; ++cy)
@@ -865,7 +917,8 @@ void Engine::scan_overlaps(double& worst, std::int32_t& wi, std::int32_t& wj, st
         for (std::int32_t a = b0; a < b1; ++a)
           for (std::int32_t b = a + 1; b < b1; ++b) check(a, b);
         for (const auto& d : kHalf) {
-          const int x = nb[0][3 * cx + d[0] + 1], y = nb[1][3 * cy + d[1] + 1], z = nb[2][3 * cz + d[2] + 1];
+          const int x = nb[0][3 * cx + d[0] + 1], y = nb[1][3 * cy + d[1] + 1],
+                    z = nb[2][3 * cz + d[2] + 1];
           if (x < 0 || y < 0 || z < 0) continue;
           const std::int32_t c2 = (z * ncell_[1] + y) * ncell_[0] + x;
           if (c2 == c) continue;  // a dimension of one cell: the pairs within c are done above
@@ -881,9 +934,12 @@ std::string Engine::describe_max_overlap() const {
   scan_overlaps(worst, wi, wj, wo);
   if (wi < 0) return {};
   const Vec3 r = position_at(wi, time_);
-  const std::string other = wj >= 0 ? fmt::format("particle id {}", id_[wj]) : fmt::format("'{}'", name_of(spec_.obstacles[wo]));
-  return fmt::format("{:.3g} sigma between particle id {} and {} at ({:.4g}, {:.4g}, {:.4g}) sigma, t = {:.17g} tau",
-                     worst / spec_.diameter, id_[wi], other, r.x, r.y, r.z, time_);
+  const std::string other = wj >= 0 ? fmt::format("particle id {}", id_[wj])
+                                    : fmt::format("'{}'", name_of(spec_.obstacles[wo]));
+  return fmt::format(
+      "{:.3g} sigma between particle id {} and {} at ({:.4g}, {:.4g}, {:.4g}) sigma, t = {:.17g} "
+      "tau",
+      worst / spec_.diameter, id_[wi], other, r.x, r.y, r.z, time_);
 }
 
 }  // namespace granshock::md

@@ -63,8 +63,8 @@ struct CollisionRecord {
   EventKind kind;
   std::int32_t i, j;  ///< j = obstacle index for walls
   double time;
-  Vec3 r_ij;      ///< r_i - r_j (minimum image) at contact; for walls r_i - contact point
-  Vec3 impulse;   ///< impulse on i
+  Vec3 r_ij;           ///< r_i - r_j (minimum image) at contact; for walls r_i - contact point
+  Vec3 impulse;        ///< impulse on i
   double energy_loss;  ///< mechanical energy dissipated [m sigma^2/tau^2], >= 0 for e <= 1
 };
 
@@ -75,9 +75,9 @@ enum class Face : std::uint8_t { x_lower = 0, x_upper, y_lower, y_upper, z_lower
 struct EngineStats {
   std::uint64_t events = 0, pair_collisions = 0, wall_collisions = 0, cell_crossings = 0,
                 stale_events = 0, system_events = 0, grazing = 0, inserted = 0, removed = 0;
-  double dissipated = 0.0;      ///< energy lost in collisions
-  double wall_work = 0.0;       ///< work done on particles by moving walls
-  double wrap_correction = 0.0; ///< potential energy bookkeeping across periodic wraps
+  double dissipated = 0.0;       ///< energy lost in collisions
+  double wall_work = 0.0;        ///< work done on particles by moving walls
+  double wrap_correction = 0.0;  ///< potential energy bookkeeping across periodic wraps
   double inserted_energy = 0.0, removed_energy = 0.0;
   std::uint64_t removed_face[6] = {0, 0, 0, 0, 0, 0};  ///< removals at open faces, indexed by Face
   std::uint64_t removed_through(Face f) const { return removed_face[static_cast<int>(f)]; }
@@ -138,8 +138,8 @@ class Engine {
   /// Continue a checkpointed run: the engine was built from the checkpoint's particles (slots
   /// 0..n-1 in its order); their collision counters and last collision times, and the running
   /// totals, are set as they were, then `resync()`. The only way to set them from outside.
-  void restore(const std::vector<std::uint64_t>& counters, const std::vector<double>& last_collision,
-               const EngineStats& stats);
+  void restore(const std::vector<std::uint64_t>& counters,
+               const std::vector<double>& last_collision, const EngineStats& stats);
   /// Accumulate the collisional virial from the pair collision after `pair_collisions` on
   /// (0: from now on). For equilibration before measuring the pressure.
   void start_virial_after(std::uint64_t pair_collisions);
@@ -176,8 +176,8 @@ class Engine {
   struct alignas(64) Body {
     Vec3 r, v;
     double t = 0;
-    std::int32_t next = -1;      // next particle in the same cell
-    std::uint32_t counter = 0;   // collisions so far: invalidates predictions naming it
+    std::int32_t next = -1;     // next particle in the same cell
+    std::uint32_t counter = 0;  // collisions so far: invalidates predictions naming it
   };
   /// A particle's one scheduled event (Smallenburg's scheme): its time, and for a pair the
   /// partner and the partner's collision counter at prediction (stale once it moves).
@@ -226,7 +226,8 @@ class Engine {
   void predict_after_crossing(std::int32_t s, int dim, int dir);
   /// The earliest contact of s with the particles of one cell list (from `first`), into best.
   template <bool kGravity>
-  void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi, PairCache& best) const;
+  void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
+                 PairCache& best) const;
   /// scan_cell over s's 27 neighbour cells (only_dim >= 0: the 9 at offset only_dir along it).
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
   /// Combine the pair result with wall and cell-face times, and schedule the earliest.
@@ -284,9 +285,9 @@ class Engine {
   std::vector<std::uint8_t> active_;
   std::vector<std::int32_t> free_;
   std::size_t active_count_ = 0;
-  std::vector<std::int32_t> head_;  // per cell
-  std::array<bool, 3> flat_{};  // a bounded dimension one cell thick (a thin cell's gap)
-  std::vector<std::int32_t> offsets_all_;                 // the 27 neighbours of an interior cell
+  std::vector<std::int32_t> head_;         // per cell
+  std::array<bool, 3> flat_{};             // a bounded dimension one cell thick (a thin cell's gap)
+  std::vector<std::int32_t> offsets_all_;  // the 27 neighbours of an interior cell
   std::array<std::vector<std::int32_t>, 6> offsets_face_;  // the 9 beyond each face (2*dim + up)
   std::vector<std::uint8_t> near_;  // per cell: bit k set if local obstacle k is within reach
   std::vector<int> local_index_;    // per obstacle: its bit in near_, or -1 for global ones

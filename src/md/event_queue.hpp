@@ -38,8 +38,9 @@ class CalendarQueue {
   double key(std::int32_t s) const { return key_[s]; }
   std::size_t memory_bytes() const {
     return key_.capacity() * sizeof(double) +
-           (where_.capacity() + link_.capacity() + prev_.capacity() + hpos_.capacity() + heap_.capacity() +
-            ring_.capacity()) * sizeof(std::int32_t);
+           (where_.capacity() + link_.capacity() + prev_.capacity() + hpos_.capacity() +
+            heap_.capacity() + ring_.capacity()) *
+               sizeof(std::int32_t);
   }
   /// The slot with the smallest (key, slot); a slot with key +inf when nothing is scheduled.
   std::int32_t top() {
@@ -77,7 +78,9 @@ class CalendarQueue {
   static constexpr double kPerBucket = 16.0;
 
   /// Bucket number of key k relative to the origin (monotone in k); huge for far keys.
-  double bucket(double k) const { return std::isinf(width_) ? 0.0 : std::floor((k - t0_) * inv_width_); }
+  double bucket(double k) const {
+    return std::isinf(width_) ? 0.0 : std::floor((k - t0_) * inv_width_);
+  }
   void place(std::int32_t s) {
     const double k = key_[s];
     if (k == kInf) {
@@ -88,7 +91,8 @@ class CalendarQueue {
     if (!(b > cur_)) {
       heap_push(s);
     } else if (b < cur_ + static_cast<double>(ring_.size())) {
-      list_push(s, static_cast<std::int32_t>(static_cast<std::int64_t>(b) % static_cast<std::int64_t>(ring_.size())));
+      list_push(s, static_cast<std::int32_t>(static_cast<std::int64_t>(b) %
+                                             static_cast<std::int64_t>(ring_.size())));
       ++in_ring_;
     } else {
       list_push(s, kOverflow);
@@ -96,12 +100,15 @@ class CalendarQueue {
   }
   void unlink(std::int32_t s) {
     const std::int32_t w = where_[s];
-    if (w == kHeap) heap_erase(s);
+    if (w == kHeap)
+      heap_erase(s);
     else {
       if (w >= 0) --in_ring_;
       const std::int32_t n = link_[s], p = prev_[s];
-      if (p >= 0) link_[p] = n;
-      else (w == kOverflow ? overflow_ : ring_[w]) = n;
+      if (p >= 0)
+        link_[p] = n;
+      else
+        (w == kOverflow ? overflow_ : ring_[w]) = n;
       if (n >= 0) prev_[n] = p;
     }
     where_[s] = kNowhere;
@@ -135,7 +142,8 @@ class CalendarQueue {
         s = n;
       }
     }
-    const auto r = static_cast<std::int32_t>(static_cast<std::int64_t>(cur_) % static_cast<std::int64_t>(ring_.size()));
+    const auto r = static_cast<std::int32_t>(static_cast<std::int64_t>(cur_) %
+                                             static_cast<std::int64_t>(ring_.size()));
     std::int32_t s = ring_[r];
     ring_[r] = -1;
     while (s >= 0) {
@@ -173,7 +181,9 @@ class CalendarQueue {
   }
 
   // the current bucket's indexed binary heap, ordered by (key, slot)
-  bool less(std::int32_t a, std::int32_t b) const { return key_[a] < key_[b] || (key_[a] == key_[b] && a < b); }
+  bool less(std::int32_t a, std::int32_t b) const {
+    return key_[a] < key_[b] || (key_[a] == key_[b] && a < b);
+  }
   void heap_push(std::int32_t s) {
     where_[s] = kHeap;
     heap_.push_back(s);
@@ -219,7 +229,7 @@ class CalendarQueue {
   }
 
   std::vector<double> key_;
-  std::vector<std::int32_t> where_;  // kNowhere, kHeap, kOverflow or a ring index
+  std::vector<std::int32_t> where_;        // kNowhere, kHeap, kOverflow or a ring index
   std::vector<std::int32_t> link_, prev_;  // intrusive lists (ring buckets, overflow)
   std::vector<std::int32_t> hpos_, heap_;
   std::vector<std::int32_t> ring_;

@@ -41,7 +41,8 @@ std::vector<ParticleState> random_positions(const MdConfig& cfg) {
     const double margin = sp.periodic[k] ? 0.0 : 0.5 * d * (1.0 + 1e-9);
     lo[k] = sp.box_lo[k] + margin;
     len[k] = L[k] - 2 * margin;
-    if (!(len[k] > 0)) throw ConfigError(fmt::format("box: no room for a sphere along {}", "xyz"[k]));
+    if (!(len[k] > 0))
+      throw ConfigError(fmt::format("box: no room for a sphere along {}", "xyz"[k]));
     nc[k] = std::max(1, static_cast<int>(L[k] / d));
     nc[k] = std::min(nc[k], 512);
   }
@@ -58,7 +59,8 @@ std::vector<ParticleState> random_positions(const MdConfig& cfg) {
     if (++attempts > max_attempts)
       throw ConfigError(fmt::format(
           "initial.lattice = \"random\": placed only {} of {} particles without overlap (packing "
-          "fraction {:.3f}); random insertion jams near 0.38, use lattice = \"fcc\" for dense states",
+          "fraction {:.3f}); random insertion jams near 0.38, use lattice = \"fcc\" for dense "
+          "states",
           ps.size(), N, cfg.packing_fraction));
     Vec3 r;
     for (int k = 0; k < 3; ++k) r[k] = lo[k] + rng.uniform() * len[k];
@@ -72,22 +74,31 @@ std::vector<ParticleState> random_positions(const MdConfig& cfg) {
           bool in = true;
           for (int k = 0; k < 3; ++k)
             if (q[k] < 0 || q[k] >= nc[k]) {
-              if (sp.periodic[k]) q[k] = (q[k] + nc[k]) % nc[k];
-              else in = false;
+              if (sp.periodic[k])
+                q[k] = (q[k] + nc[k]) % nc[k];
+              else
+                in = false;
             }
           if (!in) continue;
-          for (std::int32_t j : grid[(static_cast<std::size_t>(q[2]) * nc[1] + q[1]) * nc[0] + q[0]]) {
+          for (std::int32_t j :
+               grid[(static_cast<std::size_t>(q[2]) * nc[1] + q[1]) * nc[0] + q[0]]) {
             Vec3 dr = r - ps[j].r;
             for (int k = 0; k < 3; ++k)
               if (sp.periodic[k]) {
-                if (dr[k] > 0.5 * L[k]) dr[k] -= L[k];
-                else if (dr[k] < -0.5 * L[k]) dr[k] += L[k];
+                if (dr[k] > 0.5 * L[k])
+                  dr[k] -= L[k];
+                else if (dr[k] < -0.5 * L[k])
+                  dr[k] += L[k];
               }
-            if (norm2(dr) < d * d * (1.0 + 1e-9)) { ok = false; break; }
+            if (norm2(dr) < d * d * (1.0 + 1e-9)) {
+              ok = false;
+              break;
+            }
           }
         }
     if (!ok) continue;
-    grid[(static_cast<std::size_t>(c[2]) * nc[1] + c[1]) * nc[0] + c[0]].push_back(static_cast<std::int32_t>(ps.size()));
+    grid[(static_cast<std::size_t>(c[2]) * nc[1] + c[1]) * nc[0] + c[0]].push_back(
+        static_cast<std::int32_t>(ps.size()));
     ParticleState p;
     p.r = r;
     p.id = ps.size();
@@ -157,7 +168,8 @@ std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
     lo[k] = sp.box_lo[k] + margin;
     len[k] = (sp.box_hi[k] - sp.box_lo[k]) - 2.0 * margin;
     if (!(len[k] > 0))
-      throw ConfigError(fmt::format("box: no room for a sphere along {} between the walls", "xyz"[k]));
+      throw ConfigError(
+          fmt::format("box: no room for a sphere along {} between the walls", "xyz"[k]));
   }
   const double vol = len.x * len.y * len.z;
   const double scale = std::cbrt(static_cast<double>(N) / (4.0 * vol));
@@ -181,10 +193,14 @@ std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
             const double a = len[k] / n[k];
             // Periodic: quarter-cell offset keeps sites off the faces. Walled: sites span the
             // usable length exactly (a single layer sits in the middle).
-            if (sp.periodic[k]) p.r[k] = lo[k] + (cell[k] + b[k] + 0.25) * a;
-            else if (n[k] == 1 && b[k] == 0.0) p.r[k] = lo[k] + 0.25 * len[k];
-            else if (n[k] == 1) p.r[k] = lo[k] + 0.75 * len[k];
-            else p.r[k] = lo[k] + (cell[k] + b[k]) * len[k] / (n[k] - 0.5);
+            if (sp.periodic[k])
+              p.r[k] = lo[k] + (cell[k] + b[k] + 0.25) * a;
+            else if (n[k] == 1 && b[k] == 0.0)
+              p.r[k] = lo[k] + 0.25 * len[k];
+            else if (n[k] == 1)
+              p.r[k] = lo[k] + 0.75 * len[k];
+            else
+              p.r[k] = lo[k] + (cell[k] + b[k]) * len[k] / (n[k] - 0.5);
           }
           p.id = ps.size();
           ps.push_back(p);
@@ -195,8 +211,7 @@ std::vector<ParticleState> initial_particles(const MdConfig& cfg) {
   };
   double dmin = 1e300;
   for (int k = 0; k < 3; ++k)
-    for (int l = k + 1; l < 3; ++l)
-      dmin = std::min(dmin, 0.5 * std::hypot(spacing(k), spacing(l)));
+    for (int l = k + 1; l < 3; ++l) dmin = std::min(dmin, 0.5 * std::hypot(spacing(k), spacing(l)));
   if (dmin < sp.diameter * (1.0 + 1e-9) && N > 1)
     throw ConfigError(fmt::format(
         "initial.lattice = \"fcc\": {} particles do not fit this box without overlap (nearest "

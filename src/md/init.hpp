@@ -17,7 +17,7 @@ std::vector<ParticleState> fcc_lattice(int k, double L);
 
 /// Draw Maxwellian velocities (and angular velocities) at exactly temperatures T and T_rot,
 /// with zero total momentum and zero total spin (when there are at least two particles).
-void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass,
-                double inertia, std::uint64_t seed);
+void maxwellian(std::vector<ParticleState>& ps, double T, double T_rot, double mass, double inertia,
+                std::uint64_t seed);
 
 }  // namespace granshock::md

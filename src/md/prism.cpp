@@ -57,8 +57,10 @@ int roots_in(const double* c, int deg, double T, double* out) {
   for (int k = 0; k <= ncrit; ++k) {
     const double a = pts[k], b = pts[k + 1];
     const double fa = f(a), fb = f(b);
-    if (fa == 0.0 && a > 0) out[n++] = a;
-    else if ((fa < 0) != (fb < 0) && fb != 0.0) out[n++] = bisect(f, a, b);
+    if (fa == 0.0 && a > 0)
+      out[n++] = a;
+    else if ((fa < 0) != (fb < 0) && fb != 0.0)
+      out[n++] = bisect(f, a, b);
   }
   return n;
 }
@@ -104,7 +106,9 @@ double Prism2D::signed_distance(double x, double y) const {
   return inside ? -best : best;
 }
 
-double Prism2D::gap(const Vec3& r, double R, double /*t*/) const { return signed_distance(r.x, r.y) - R; }
+double Prism2D::gap(const Vec3& r, double R, double /*t*/) const {
+  return signed_distance(r.x, r.y) - R;
+}
 
 Vec3 Prism2D::contact_normal(const Vec3& r) const {
   double best = std::numeric_limits<double>::infinity();
@@ -145,7 +149,8 @@ double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, dou
     const double b = nx * v.x + ny * v.y, a = nx * g.x + ny * g.y;
     const double tf = sd > 0.0 ? downward_root(sd - R, b, a) : downward_crossing(sd - R, b, a);
     if (tf < best) {
-      const double px = r.x + v.x * tf + 0.5 * g.x * tf * tf, py = r.y + v.y * tf + 0.5 * g.y * tf * tf;
+      const double px = r.x + v.x * tf + 0.5 * g.x * tf * tf,
+                   py = r.y + v.y * tf + 0.5 * g.y * tf * tf;
       const double lam = ((px - P.x) * ex + (py - P.y) * ey) / (len * len);
       if (lam >= 0.0 && lam <= 1.0) best = tf;
     }
@@ -172,7 +177,8 @@ std::pair<Vec2, Vec2> Prism2D::bounds() const {
   return {lo, hi};
 }
 
-Prism2D make_wedge(Vec2 tip, double height, double half_angle, const ContactLaw& law, std::string name) {
+Prism2D make_wedge(Vec2 tip, double height, double half_angle, const ContactLaw& law,
+                   std::string name) {
   const double w = height * std::tan(half_angle);
   Prism2D p;
   p.name = std::move(name);

@@ -35,15 +35,17 @@ constexpr const char* kThermoHeader =
     "energy_balance,max_overlap,virial_cumulative,virial_time";
 
 std::string thermo_csv(const std::vector<ThermoRow>& rows) {
-  std::string s = std::string("# units: time [tau], T [m sigma^2/tau^2], energies [m sigma^2/tau^2], "
-                              "overlap [sigma]\n") + kThermoHeader + "\n";
+  std::string s = std::string(
+                      "# units: time [tau], T [m sigma^2/tau^2], energies [m sigma^2/tau^2], "
+                      "overlap [sigma]\n") +
+                  kThermoHeader + "\n";
   for (const auto& r : rows)
-    s += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-                     r.time, r.cpp, r.T_trans, r.T_rot, r.Z_interval, r.energy, r.dissipated,
-                     r.balance, r.overlap, r.virial, r.virial_time);
+    s += fmt::format(
+        "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+        r.time, r.cpp, r.T_trans, r.T_rot, r.Z_interval, r.energy, r.dissipated, r.balance,
+        r.overlap, r.virial, r.virial_time);
   return s;
 }
-
 
 void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::string& format) {
   f.attr("/", "format", format);
@@ -61,9 +63,12 @@ void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::
 }
 
 struct Schedule {  // how many times each system event has fired (restored on resume)
-  double origin = 0;  ///< the simulated time the run started from (a snapshot's, or 0): the events' grid
-  std::int64_t thermo_k = 0, checkpoint_k = 0, progress_k = -1;  ///< progress_k -1: not recorded (older checkpoints)
-  std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next frame's step (-1: none yet)
+  double origin =
+      0;  ///< the simulated time the run started from (a snapshot's, or 0): the events' grid
+  std::int64_t thermo_k = 0, checkpoint_k = 0,
+               progress_k = -1;  ///< progress_k -1: not recorded (older checkpoints)
+  std::int64_t trajectory_frames = 0,
+               trajectory_step = -1;  ///< frames written; the next frame's step (-1: none yet)
 };
 
 void write_checkpoint(const fs::path& path, const Engine& e, const MdConfig& cfg,
@@ -104,11 +109,14 @@ Loaded load_state(const fs::path& path, bool need_checkpoint) {
   if (!L.full) return L;
   L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
   L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
-  if (f.has_attr("engine", "progress_k")) {  // checkpoints from before the schedule's origin was kept have neither
+  if (f.has_attr(
+          "engine",
+          "progress_k")) {  // checkpoints from before the schedule's origin was kept have neither
     L.sch.progress_k = f.read_attr_int64("engine", "progress_k");
     L.sch.origin = f.read_attr_double("engine", "schedule_origin");
   }
-  if (f.has_attr("engine", "trajectory_frames")) {  // checkpoints from before trajectories have none
+  if (f.has_attr("engine",
+                 "trajectory_frames")) {  // checkpoints from before trajectories have none
     L.sch.trajectory_frames = f.read_attr_int64("engine", "trajectory_frames");
     L.sch.trajectory_step = f.read_attr_int64("engine", "trajectory_step");
   }
@@ -123,8 +131,9 @@ double auto_duration(const MdConfig& cfg) {
   if (std::isfinite(cfg.run.end_time)) return cfg.run.end_time;
   // Collision-limited: estimate the duration from the Enskog rate at the initial state.
   const double T = std::max(cfg.initial.temperature, 1e-300);
-  const double gamma = theory::enskog_rate(cfg.packing_fraction, theory::g0_cs(cfg.packing_fraction),
-                                           T, cfg.spec.mass, cfg.spec.diameter);
+  const double gamma =
+      theory::enskog_rate(cfg.packing_fraction, theory::g0_cs(cfg.packing_fraction), T,
+                          cfg.spec.mass, cfg.spec.diameter);
   const double d = cfg.run.collisions_per_particle / gamma;
   return std::isfinite(d) && d > 0 ? d : 1.0;
 }
@@ -137,7 +146,8 @@ Temperatures temperatures(const Engine& e) {
   if (n == 0) return t;
   Vec3 sum;
   for (std::size_t s = 0; s < e.capacity(); ++s)
-    if (e.active(static_cast<std::int32_t>(s))) sum += e.velocity_at(static_cast<std::int32_t>(s), e.time());
+    if (e.active(static_cast<std::int32_t>(s)))
+      sum += e.velocity_at(static_cast<std::int32_t>(s), e.time());
   t.mean_v = sum / static_cast<double>(n);
   double s2 = 0, w2 = 0;
   for (std::size_t s = 0; s < e.capacity(); ++s) {
@@ -152,18 +162,24 @@ Temperatures temperatures(const Engine& e) {
 }
 
 ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n, int blocks) {
-  struct Interval { double dv, tdt; };
+  struct Interval {
+    double dv, tdt;
+  };
   std::vector<Interval> iv;
   for (std::size_t k = 1; k < rows.size(); ++k) {
     const double dt = rows[k].virial_time - rows[k - 1].virial_time;
     if (!(dt > 0)) continue;
-    iv.push_back({rows[k].virial - rows[k - 1].virial, 0.5 * (rows[k].T_trans + rows[k - 1].T_trans) * dt});
+    iv.push_back(
+        {rows[k].virial - rows[k - 1].virial, 0.5 * (rows[k].T_trans + rows[k - 1].T_trans) * dt});
   }
   ZEstimate z;
   if (iv.empty() || n == 0) return z;
   auto zof = [&](std::size_t a, std::size_t b) {
     double dv = 0, tdt = 0;
-    for (std::size_t k = a; k < b; ++k) { dv += iv[k].dv; tdt += iv[k].tdt; }
+    for (std::size_t k = a; k < b; ++k) {
+      dv += iv[k].dv;
+      tdt += iv[k].tdt;
+    }
     return 1.0 + dv / (3.0 * static_cast<double>(n) * tdt);
   };
   z.z = zof(0, iv.size());
@@ -187,8 +203,8 @@ std::vector<ThermoRow> read_thermo(const fs::path& csv) {
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#' || line[0] == 't') continue;
     ThermoRow r{};
-    double* f[] = {&r.time, &r.cpp, &r.T_trans, &r.T_rot, &r.Z_interval, &r.energy, &r.dissipated,
-                   &r.balance, &r.overlap, &r.virial, &r.virial_time};
+    double* f[] = {&r.time,       &r.cpp,     &r.T_trans, &r.T_rot,  &r.Z_interval, &r.energy,
+                   &r.dissipated, &r.balance, &r.overlap, &r.virial, &r.virial_time};
     std::istringstream ls(line);
     std::string cell;
     int k = 0;
@@ -221,10 +237,12 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
       throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
     // only the stopping rule and the bookkeeping may change: anything else would continue
     // another system (issue #18 H6: particles.count = 500 squeezed 4000 particles into 1/8)
-    check_resume_config(h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
-                        cfg.effective_toml, {"meta.*", "run.end_time", "run.collisions_per_particle",
-                                             "run.checkpoint_interval", "run.progress"},
-                        ckpt.string());
+    check_resume_config(
+        h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
+        cfg.effective_toml,
+        {"meta.*", "run.end_time", "run.collisions_per_particle", "run.checkpoint_interval",
+         "run.progress"},
+        ckpt.string());
     L = load_state(ckpt, true);
   } else if (cfg.initial.lattice == InitialParams::Lattice::snapshot) {
     L = load_state(cfg.initial.snapshot, false);
@@ -236,14 +254,17 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
   const std::size_t N = engine.count();
-  if (!opt.resume && (cfg.initial.lattice == InitialParams::Lattice::listed || cfg.initial.lattice == InitialParams::Lattice::snapshot)) {
+  if (!opt.resume && (cfg.initial.lattice == InitialParams::Lattice::listed ||
+                      cfg.initial.lattice == InitialParams::Lattice::snapshot)) {
     // a given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
     // snapshot of another box, were accepted and ran with overlapping pairs)
     const double overlap = engine.max_overlap();
     if (overlap > 1e-9)
-      throw ConfigError(fmt::format("initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
-                                    "sigma; a hard-sphere start needs every pair at least one diameter apart",
-                                    cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot", overlap));
+      throw ConfigError(fmt::format(
+          "initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
+          "sigma; a hard-sphere start needs every pair at least one diameter apart",
+          cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot",
+          overlap));
   }
   if (opt.resume && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
@@ -254,7 +275,9 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                                    std::ceil(cfg.run.collisions_per_particle * N / 2.0);
     if (by_time || by_collisions) {
       if (!opt.quiet)
-        fmt::print(stderr, "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing to resume\n",
+        fmt::print(stderr,
+                   "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing "
+                   "to resume\n",
                    opt.out.string(), engine.time(), engine.stats().pair_collisions);
       return nlohmann::json::parse(read_text(opt.out / "summary.json"));
     }
@@ -265,23 +288,28 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
 
   // Stop and equilibration thresholds in pair collisions (2 N_coll / N collisions per particle).
   if (std::isfinite(cfg.run.collisions_per_particle))
-    engine.set_collision_limit(static_cast<std::uint64_t>(std::ceil(cfg.run.collisions_per_particle * N / 2.0)));
+    engine.set_collision_limit(
+        static_cast<std::uint64_t>(std::ceil(cfg.run.collisions_per_particle * N / 2.0)));
   const auto eq_collisions = static_cast<std::uint64_t>(std::ceil(cfg.run.equilibration * N / 2.0));
 
   const double duration = auto_duration(cfg);
   const double thermo_dt = cfg.run.thermo_interval > 0 ? cfg.run.thermo_interval : duration / 200.0;
   if (cfg.run.checkpoint_interval > 0 && duration / cfg.run.checkpoint_interval > 1e5)
-    throw ConfigError(fmt::format("run.checkpoint_interval: at most 1e5 checkpoints over the run's estimated {:.4g} "
-                                  "tau (0 for none), found {} tau", duration, cfg.run.checkpoint_interval));
+    throw ConfigError(fmt::format(
+        "run.checkpoint_interval: at most 1e5 checkpoints over the run's estimated {:.4g} "
+        "tau (0 for none), found {} tau",
+        duration, cfg.run.checkpoint_interval));
   if (duration / thermo_dt > 1e6)
-    throw ConfigError(fmt::format("run.thermo_interval: at most 1e6 thermo rows over the run's estimated {:.4g} tau "
-                                  "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
-                                  duration, duration / 1e6, thermo_dt));
+    throw ConfigError(fmt::format(
+        "run.thermo_interval: at most 1e6 thermo rows over the run's estimated {:.4g} tau "
+        "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
+        duration, duration / 1e6, thermo_dt));
   double max_overlap_seen = 0.0, max_balance_error = 0.0;
   // the audits cover the whole run: a resume starts from the rows it restored (issue #18 M2)
   for (const ThermoRow& r : rows) {
     max_overlap_seen = std::max(max_overlap_seen, r.overlap);
-    max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / std::max(std::abs(E0), 1e-300));
+    max_balance_error =
+        std::max(max_balance_error, std::abs(r.balance - E0) / std::max(std::abs(E0), 1e-300));
   }
 
   auto sample = [&](Engine& e) {
@@ -317,9 +345,10 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     rows.push_back(r);
     // a collision-limited run whose collisions stopped (everything at rest) would add rows forever
     if (rows.size() > 2000000)
-      throw SimulationError(fmt::format("2e6 thermo rows written by t = {:.6g} tau with {} of the {} pair collisions "
-                                        "asked for: the run is not approaching its end (particles at rest?)",
-                                        e.time(), st.pair_collisions, cfg.run.collisions_per_particle * N / 2.0));
+      throw SimulationError(
+          fmt::format("2e6 thermo rows written by t = {:.6g} tau with {} of the {} pair collisions "
+                      "asked for: the run is not approaching its end (particles at rest?)",
+                      e.time(), st.pair_collisions, cfg.run.collisions_per_particle * N / 2.0));
   };
   // The virial starts exactly at the equilibration collision (engine-side), or at once.
   if (!opt.resume) engine.start_virial_after(eq_collisions);
@@ -330,18 +359,25 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   // one short after each resume when a progress event shared its time with the checkpoint)
   if (!opt.resume) sch.origin = engine.time();
   const double t_origin = sch.origin;
-  engine.add_periodic(t_origin, thermo_dt, [&](Engine& e) {
-    ++sch.thermo_k;
-    sample(e);
-  }, static_cast<std::uint64_t>(sch.thermo_k));  // fired k times: the next is origin + k dt exactly
+  engine.add_periodic(
+      t_origin, thermo_dt,
+      [&](Engine& e) {
+        ++sch.thermo_k;
+        sample(e);
+      },
+      static_cast<std::uint64_t>(
+          sch.thermo_k));  // fired k times: the next is origin + k dt exactly
   if (cfg.run.checkpoint_interval > 0) {
     const double cdt = cfg.run.checkpoint_interval;
-    engine.add_periodic(t_origin + cdt, cdt, [&](Engine& e) {
-      ++sch.checkpoint_k;
-      e.compact_and_resync();
-      write_checkpoint(ckpt, e, cfg, rows, sch);
-      write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
-    }, static_cast<std::uint64_t>(sch.checkpoint_k));
+    engine.add_periodic(
+        t_origin + cdt, cdt,
+        [&](Engine& e) {
+          ++sch.checkpoint_k;
+          e.compact_and_resync();
+          write_checkpoint(ckpt, e, cfg, rows, sch);
+          write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
+        },
+        static_cast<std::uint64_t>(sch.checkpoint_k));
   }
   // the trajectory (H5MD, md/trajectory.hpp): a frame every output.trajectory_interval on the grid
   // t = step x interval, continued after a resume where the checkpoint left it
@@ -349,16 +385,20 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const double traj_dt = cfg.output.trajectory_interval;
   if (traj_dt > 0)
     traj = attach_trajectory(engine, opt.out,
-                             {kVersion, cfg.effective_toml, cfg.units.sigma_m, cfg.units.time_unit(), cfg.units.mass_kg, traj_dt},
+                             {kVersion, cfg.effective_toml, cfg.units.sigma_m,
+                              cfg.units.time_unit(), cfg.units.mass_kg, traj_dt},
                              duration, opt.resume, sch.trajectory_frames, sch.trajectory_step,
                              "output.trajectory_interval");
   Progress progress(!opt.quiet && cfg.run.progress);
   const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
-                              ? cfg.run.collisions_per_particle * N / 2.0 : kNever;
+                              ? cfg.run.collisions_per_particle * N / 2.0
+                              : kNever;
   const double progress_dt = thermo_dt / 4;
   if (!opt.resume) sch.progress_k = 0;
-  if (sch.progress_k < 0)  // a checkpoint from before progress_k was kept: the next point of the grid
-    sch.progress_k = static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
+  if (sch.progress_k <
+      0)  // a checkpoint from before progress_k was kept: the next point of the grid
+    sch.progress_k =
+        static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
   // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
   // a dense system may advance simulated time slowly)
   auto report = [&](Engine& e) {
@@ -369,13 +409,18 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
                                    double(e.stats().pair_collisions), e.stats().events / el));
   };
-  engine.add_periodic(t_origin, progress_dt, [&](Engine& e) {
-    ++sch.progress_k;
-    report(e);
-  }, static_cast<std::uint64_t>(sch.progress_k));
+  engine.add_periodic(
+      t_origin, progress_dt,
+      [&](Engine& e) {
+        ++sch.progress_k;
+        report(e);
+      },
+      static_cast<std::uint64_t>(sch.progress_k));
   engine.set_heartbeat(report);
 
-  auto total_events = [](const EngineStats& x) { return x.events + x.stale_events + x.system_events; };
+  auto total_events = [](const EngineStats& x) {
+    return x.events + x.stale_events + x.system_events;
+  };
   const std::uint64_t events0 = total_events(engine.stats());
   const std::uint64_t coll0 = engine.stats().pair_collisions;
   const auto loop_start = std::chrono::steady_clock::now();
@@ -385,7 +430,8 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   progress.finish();
   engine.compact_and_resync();
   if (rows.empty() || rows.back().time < engine.time()) sample(engine);
-  max_overlap_seen = std::max(max_overlap_seen, engine.max_overlap());  // the end state is always audited
+  max_overlap_seen =
+      std::max(max_overlap_seen, engine.max_overlap());  // the end state is always audited
 
   if (traj) traj->close();  // checked
   write_snapshot(opt.out / "snapshot.h5", engine, cfg);
@@ -406,17 +452,20 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   s["resumed"] = opt.resume;
   s["particles"] = N;
   s["packing_fraction"] = phi;
-  s["box"] = {engine.spec().box_hi.x - engine.spec().box_lo.x, engine.spec().box_hi.y - engine.spec().box_lo.y,
+  s["box"] = {engine.spec().box_hi.x - engine.spec().box_lo.x,
+              engine.spec().box_hi.y - engine.spec().box_lo.y,
               engine.spec().box_hi.z - engine.spec().box_lo.z};
   s["cells"] = engine.cell_counts();
-  const std::uint64_t virtual_events = st.cell_crossings + st.stale_events + st.system_events + st.grazing;
+  const std::uint64_t virtual_events =
+      st.cell_crossings + st.stale_events + st.system_events + st.grazing;
   s["events_total"] = total_events(st);
   s["collisions_total"] = st.pair_collisions;
   s["wall_collisions_total"] = st.wall_collisions;
   s["virtual_events_total"] = virtual_events;
   s["cell_crossings_total"] = st.cell_crossings;
   s["stale_events_total"] = st.stale_events;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   s["wall_seconds"] = wall;
   s["loop_seconds"] = loop_seconds;
   s["events_per_second"] = double(total_events(st) - events0) / std::max(loop_seconds, 1e-12);
@@ -429,23 +478,28 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   s["mean_velocity"] = {T.mean_v.x, T.mean_v.y, T.mean_v.z};
   if (z.blocks > 0) {
     s["compressibility_factor"] = z.z;
-    if (z.blocks >= 2) s["compressibility_factor_stderr"] = z.stderr_;
-    else s["compressibility_factor_stderr"] = nullptr;  // one block: no spread to estimate it from
+    if (z.blocks >= 2)
+      s["compressibility_factor_stderr"] = z.stderr_;
+    else
+      s["compressibility_factor_stderr"] = nullptr;  // one block: no spread to estimate it from
   } else {
     // not measured is null, not 0 (issue #18 L5): no virial interval was sampled (the run ended
     // before run.equilibration_collisions_per_particle, or had no collisions)
     s["compressibility_factor"] = nullptr;
     s["compressibility_factor_stderr"] = nullptr;
-    s["compressibility_not_measured"] = "no thermo interval after the equilibration collisions had virial data";
+    s["compressibility_not_measured"] =
+        "no thermo interval after the equilibration collisions had virial data";
   }
   s["compressibility_blocks"] = z.blocks;
   if (st.virial_on && st.virial_collisions > 0 && T.trans > 0) {
     const double tp = engine.time() - st.virial_start_time;
     const double gamma = 2.0 * st.virial_collisions / (N * tp);
     s["collision_rate"] = gamma;
-    // Exact equilibrium identity (docs/validation-cases.md A2): Z - 1 = (sigma Gamma/6) sqrt(pi m / T).
+    // Exact equilibrium identity (docs/validation-cases.md A2): Z - 1 = (sigma Gamma/6) sqrt(pi m /
+    // T).
     s["compressibility_factor_from_rate"] =
-        1.0 + cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
+        1.0 +
+        cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
   }
   s["energy_initial"] = E0;
   s["energy_final"] = engine.mechanical_energy();
@@ -453,23 +507,32 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   s["energy_wall_work"] = st.wall_work;
   s["energy_balance_error_max"] = max_balance_error;
   s["max_overlap"] = max_overlap_seen;
-  s["theory"] = {{"note", "homogeneous elastic hard-sphere references at this packing fraction"},
-                 {"Z_carnahan_starling", theory::z_cs(phi)},
-                 {"Z_hansen_goos", theory::z_hg(phi)},
-                 {"Z_jenkins_richman", 1.0 + 2.0 * (1.0 + cfg.spec.pair_law.e) * phi * theory::g0_cs(phi)},
-                 {"enskog_collision_rate", theory::enskog_rate(phi, theory::g0_hg(phi), T.trans, cfg.spec.mass, cfg.spec.diameter)}};
+  s["theory"] = {
+      {"note", "homogeneous elastic hard-sphere references at this packing fraction"},
+      {"Z_carnahan_starling", theory::z_cs(phi)},
+      {"Z_hansen_goos", theory::z_hg(phi)},
+      {"Z_jenkins_richman", 1.0 + 2.0 * (1.0 + cfg.spec.pair_law.e) * phi * theory::g0_cs(phi)},
+      {"enskog_collision_rate",
+       theory::enskog_rate(phi, theory::g0_hg(phi), T.trans, cfg.spec.mass, cfg.spec.diameter)}};
   const double tu = cfg.units.time_unit(), vu = cfg.units.velocity_unit();
-  s["units"] = {{"sigma_m", cfg.units.sigma_m}, {"time_unit_s", tu}, {"velocity_unit_m_s", vu},
+  s["units"] = {{"sigma_m", cfg.units.sigma_m},
+                {"time_unit_s", tu},
+                {"velocity_unit_m_s", vu},
                 {"mass_kg", cfg.units.mass_kg}};
   s["si"] = {{"time_final_s", engine.time() * tu},
              {"temperature_translational_m2_s2", T.trans / cfg.spec.mass * vu * vu},
              {"temperature_rotational_J", T.rot * cfg.units.mass_kg * vu * vu / cfg.spec.mass},
-             {"box_m", {s["box"][0].get<double>() * cfg.units.sigma_m, s["box"][1].get<double>() * cfg.units.sigma_m,
-                        s["box"][2].get<double>() * cfg.units.sigma_m}}};
-  s["outputs"] = {"summary.json", "thermo.csv", "config.effective.toml", "snapshot.h5", "checkpoint.h5"};
+             {"box_m",
+              {s["box"][0].get<double>() * cfg.units.sigma_m,
+               s["box"][1].get<double>() * cfg.units.sigma_m,
+               s["box"][2].get<double>() * cfg.units.sigma_m}}};
+  s["outputs"] = {"summary.json", "thermo.csv", "config.effective.toml", "snapshot.h5",
+                  "checkpoint.h5"};
   if (traj) {
     s["outputs"].push_back("trajectory.h5");
-    s["trajectory"] = {{"file", "trajectory.h5"}, {"format", "H5MD 1.1"}, {"frames", sch.trajectory_frames},
+    s["trajectory"] = {{"file", "trajectory.h5"},
+                       {"format", "H5MD 1.1"},
+                       {"frames", sch.trajectory_frames},
                        {"interval_tau", traj_dt}};
   }
   write_text_atomic(opt.out / "summary.json", s.dump(2) + "\n");

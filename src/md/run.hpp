@@ -32,7 +32,8 @@ struct ZEstimate {
   double z = 0, stderr_ = 0;
   int blocks = 0;
 };
-ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n_particles, int blocks = 10);
+ZEstimate compressibility(const std::vector<ThermoRow>& rows, std::size_t n_particles,
+                          int blocks = 10);
 
 /// Translational and rotational granular temperatures about the mean velocity, at the engine's
 /// current time: T = m <|v - <v>|^2> / 3, T_rot = I <|w|^2> / 3 [m sigma^2 / tau^2].
@@ -48,7 +49,8 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt);
 /// Read thermo.csv written by a run.
 std::vector<ThermoRow> read_thermo(const std::filesystem::path& csv);
 
-/// Write a snapshot: particle states at the engine's current time (HDF5, docs/architecture.md, "Files a run writes").
+/// Write a snapshot: particle states at the engine's current time (HDF5, docs/architecture.md,
+/// "Files a run writes").
 void write_snapshot(const std::filesystem::path& path, const class Engine& engine,
                     const MdConfig& cfg);
 

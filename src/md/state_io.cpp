@@ -57,7 +57,9 @@ void write_particles(h5::File& f, const Engine& e) {
 
 void write_engine_stats(h5::File& f, const EngineStats& s) {
   f.create_group("engine");
-  auto ai = [&](const char* n, std::uint64_t v) { f.attr("engine", n, static_cast<std::int64_t>(v)); };
+  auto ai = [&](const char* n, std::uint64_t v) {
+    f.attr("engine", n, static_cast<std::int64_t>(v));
+  };
   ai("events", s.events);
   ai("pair_collisions", s.pair_collisions);
   ai("wall_collisions", s.wall_collisions);
@@ -77,7 +79,8 @@ void write_engine_stats(h5::File& f, const EngineStats& s) {
   f.attr("engine", "removed_energy", s.removed_energy);
   f.attr("engine", "virial_sum", s.virial_sum);
   f.attr("engine", "virial_start_time", s.virial_start_time);
-  f.write("engine/removed_face", std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
+  f.write("engine/removed_face",
+          std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
 }
 
 LoadedState read_state(const h5::File& f, bool need_checkpoint) {
@@ -85,8 +88,10 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   const std::string format = f.read_attr_string("/", "format");
   const std::string path = f.path();
   if (format.rfind("granshock-", 0) != 0)
-    throw IoError(fmt::format("'{}': attribute 'format' is '{}', expected a granshock snapshot or "
-                              "checkpoint", path, format));
+    throw IoError(
+        fmt::format("'{}': attribute 'format' is '{}', expected a granshock snapshot or "
+                    "checkpoint",
+                    path, format));
   L.full = format.rfind("granshock-checkpoint", 0) == 0;
   if (need_checkpoint && !L.full)
     throw IoError(fmt::format("'{}': is a '{}', not a checkpoint", path, format));
@@ -97,9 +102,10 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   const auto id = f.read_int64("particles/id");
   const std::size_t n = id.size();
   if (r.size() != 3 * n || v.size() != 3 * n || w.size() != 3 * n)
-    throw IoError(fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
-                              "velocities, {} angular velocities)", path, n, r.size() / 3,
-                              v.size() / 3, w.size() / 3));
+    throw IoError(
+        fmt::format("'{}': particle datasets disagree in length ({} ids, {} positions, {} "
+                    "velocities, {} angular velocities)",
+                    path, n, r.size() / 3, v.size() / 3, w.size() / 3));
   if (!std::isfinite(L.time))
     throw IoError(fmt::format("'{}': attribute 'time' is {}, not a finite time", path, L.time));
   std::int64_t stored = 0;
@@ -113,16 +119,20 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
     const auto cnt = f.read_uint64("particles/counter");
     const auto tl = f.read_double("particles/last_collision_time");
     if (particles_checksum(r, v, w, id, cnt, tl) != stored)
-      throw IoError(fmt::format("'{}': the particle data do not match their checksum: the file was changed or damaged "
-                                "after it was written", path));
+      throw IoError(fmt::format(
+          "'{}': the particle data do not match their checksum: the file was changed or damaged "
+          "after it was written",
+          path));
   }
   // a finite state, or nothing (issue #18: a snapshot made by hand with a NaN position was
   // accepted; the digest protects only files granshock wrote)
-  for (const auto& [name, a] : {std::pair{"position", &r}, {"velocity", &v}, {"angular_velocity", &w}})
+  for (const auto& [name, a] :
+       {std::pair{"position", &r}, {"velocity", &v}, {"angular_velocity", &w}})
     for (std::size_t k = 0; k < a->size(); ++k)
       if (!std::isfinite((*a)[k]))
-        throw IoError(fmt::format("'{}': dataset 'particles/{}', particle {}: expected finite values, found {}", path,
-                                  name, k / 3, (*a)[k]));
+        throw IoError(fmt::format(
+            "'{}': dataset 'particles/{}', particle {}: expected finite values, found {}", path,
+            name, k / 3, (*a)[k]));
   for (std::size_t i = 0; i < n; ++i) {
     ParticleState p;
     p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
@@ -134,7 +144,9 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   if (!L.full) return L;
   L.counters = f.read_uint64("particles/counter");
   L.last_coll = f.read_double("particles/last_collision_time");
-  auto gi = [&](const char* nm) { return static_cast<std::uint64_t>(f.read_attr_int64("engine", nm)); };
+  auto gi = [&](const char* nm) {
+    return static_cast<std::uint64_t>(f.read_attr_int64("engine", nm));
+  };
   EngineStats& s = L.stats;
   s.events = gi("events");
   s.pair_collisions = gi("pair_collisions");
@@ -163,6 +175,8 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   return L;
 }
 
-void restore_engine(Engine& e, const LoadedState& L) { e.restore(L.counters, L.last_coll, L.stats); }
+void restore_engine(Engine& e, const LoadedState& L) {
+  e.restore(L.counters, L.last_coll, L.stats);
+}
 
 }  // namespace granshock::md

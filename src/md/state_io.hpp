@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 /// @file Engine state in HDF5: particles (positions, velocities, angular velocities, ids,
 /// collision counters, TC memory) and the engine totals, shared by every checkpointing driver.
-/// A checkpoint restored with `restore_engine` continues bitwise identically (docs/architecture.md).
+/// A checkpoint restored with `restore_engine` continues bitwise identically
+/// (docs/architecture.md).
 #pragma once
 #include <vector>
 

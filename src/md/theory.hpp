@@ -42,7 +42,8 @@ inline double number_density(double phi, double sigma = 1.0) {
 }
 /// Enskog collision frequency per particle, Gamma_E = 4 n sigma^2 g0 sqrt(pi T/m).
 inline double enskog_rate(double phi, double g0, double T, double m = 1.0, double sigma = 1.0) {
-  return 4.0 * number_density(phi, sigma) * sigma * sigma * g0 * std::sqrt(std::numbers::pi * T / m);
+  return 4.0 * number_density(phi, sigma) * sigma * sigma * g0 *
+         std::sqrt(std::numbers::pi * T / m);
 }
 /// Sonine coefficient a2 of the homogeneous cooling state (van Noije & Ernst 1998).
 inline double sonine_a2(double e) {

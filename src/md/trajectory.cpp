@@ -49,7 +49,8 @@ void need_ok(herr_t e, const std::string& path, const std::string& what) {
 }
 
 // fixed-length strings, as H5MD asks for its metadata
-void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& v, bool scalar, const std::string& path) {
+void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& v, bool scalar,
+                  const std::string& path) {
   std::size_t len = 1;
   for (const auto& s : v) len = std::max(len, s.size() + 1);
   Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -58,18 +59,22 @@ void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& v
   H5Tset_cset(t.id, H5T_CSET_UTF8);
   const hsize_t n = v.size();
   Handle s(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle a(need(H5Acreate2(obj, name, t.id, s.id, H5P_DEFAULT, H5P_DEFAULT), path, fmt::format("create attribute {}", name)),
+  Handle a(need(H5Acreate2(obj, name, t.id, s.id, H5P_DEFAULT, H5P_DEFAULT), path,
+                fmt::format("create attribute {}", name)),
            H5Aclose);
   std::vector<char> buf(len * v.size(), '\0');
-  for (std::size_t k = 0; k < v.size(); ++k) std::copy(v[k].begin(), v[k].end(), buf.begin() + static_cast<long>(k * len));
+  for (std::size_t k = 0; k < v.size(); ++k)
+    std::copy(v[k].begin(), v[k].end(), buf.begin() + static_cast<long>(k * len));
   need_ok(H5Awrite(a.id, t.id, buf.data()), path, fmt::format("write attribute {}", name));
 }
 
 template <class T>
-void attr_numbers(hid_t obj, const char* name, hid_t type, const std::vector<T>& v, bool scalar, const std::string& path) {
+void attr_numbers(hid_t obj, const char* name, hid_t type, const std::vector<T>& v, bool scalar,
+                  const std::string& path) {
   const hsize_t n = v.size();
   Handle s(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle a(need(H5Acreate2(obj, name, type, s.id, H5P_DEFAULT, H5P_DEFAULT), path, fmt::format("create attribute {}", name)),
+  Handle a(need(H5Acreate2(obj, name, type, s.id, H5P_DEFAULT, H5P_DEFAULT), path,
+                fmt::format("create attribute {}", name)),
            H5Aclose);
   need_ok(H5Awrite(a.id, type, v.data()), path, fmt::format("write attribute {}", name));
 }
@@ -78,19 +83,21 @@ std::string read_attr_text(hid_t obj, const char* name) {
   if (H5Aexists(obj, name) <= 0) return {};
   Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   Handle t(H5Aget_type(a.id), H5Tclose);
-  if (a.id < 0 || t.id < 0 || H5Tget_class(t.id) != H5T_STRING || H5Tis_variable_str(t.id) > 0) return {};
+  if (a.id < 0 || t.id < 0 || H5Tget_class(t.id) != H5T_STRING || H5Tis_variable_str(t.id) > 0)
+    return {};
   std::string s(H5Tget_size(t.id), '\0');
   if (H5Aread(a.id, t.id, s.data()) < 0) return {};
   return s.substr(0, s.find('\0'));
 }
 
 hid_t make_group(hid_t parent, const char* name, const std::string& path) {
-  return need(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path, fmt::format("create group {}", name));
+  return need(H5Gcreate2(parent, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path,
+              fmt::format("create group {}", name));
 }
 
 // an extendible dataset [0][width][3] (rank 3), [0][width] (rank 2) or [0] (rank 1)
-hid_t make_series(hid_t group, const char* name, hid_t type, int rank, std::int64_t width, const void* fill,
-                  const char* units, const std::string& path) {
+hid_t make_series(hid_t group, const char* name, hid_t type, int rank, std::int64_t width,
+                  const void* fill, const char* units, const std::string& path) {
   const hsize_t w = static_cast<hsize_t>(width);
   const std::array<hsize_t, 3> cur{0, w, 3}, max{H5S_UNLIMITED, H5S_UNLIMITED, 3};
   const hsize_t cw = width > 0 ? std::min<hsize_t>(w, 4096) : 1024;
@@ -103,8 +110,8 @@ hid_t make_series(hid_t group, const char* name, hid_t type, int rank, std::int6
     H5Pset_shuffle(dcpl.id);
     H5Pset_deflate(dcpl.id, 1);
   }
-  const hid_t d = need(H5Dcreate2(group, name, type, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT), path,
-                       fmt::format("create dataset {}", name));
+  const hid_t d = need(H5Dcreate2(group, name, type, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
+                       path, fmt::format("create dataset {}", name));
   if (units) attr_strings(d, "units", {units}, true, path);
   return d;
 }
@@ -118,64 +125,76 @@ std::vector<hsize_t> dims_of(hid_t d) {
 }
 
 // write row `frame` of a series whose other dimensions are `rest` (empty for a 1-D series)
-void write_row(hid_t d, hid_t type, std::int64_t frame, const std::vector<hsize_t>& rest, const void* data,
-               const std::string& path) {
+void write_row(hid_t d, hid_t type, std::int64_t frame, const std::vector<hsize_t>& rest,
+               const void* data, const std::string& path) {
   std::vector<hsize_t> start{static_cast<hsize_t>(frame)}, count{1};
   for (hsize_t r : rest) start.push_back(0), count.push_back(r);
   Handle fs(H5Dget_space(d), H5Sclose);
-  need_ok(H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), path, "select a frame");
+  need_ok(H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+          path, "select a frame");
   hsize_t n = 1;
   for (hsize_t c : count) n *= c;
   Handle ms(H5Screate_simple(1, &n, nullptr), H5Sclose);
   need_ok(H5Dwrite(d, type, ms.id, fs.id, H5P_DEFAULT, data), path, "write a frame");
 }
 
-void read_row(hid_t d, hid_t type, std::int64_t frame, const std::vector<hsize_t>& rest, void* data, const std::string& path) {
+void read_row(hid_t d, hid_t type, std::int64_t frame, const std::vector<hsize_t>& rest, void* data,
+              const std::string& path) {
   std::vector<hsize_t> start{static_cast<hsize_t>(frame)}, count{1};
   for (hsize_t r : rest) start.push_back(0), count.push_back(r);
   Handle fs(H5Dget_space(d), H5Sclose);
   hsize_t n = 1;
   for (hsize_t c : count) n *= c;
   Handle ms(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  if (H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0 ||
+  if (H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) <
+          0 ||
       H5Dread(d, type, ms.id, fs.id, H5P_DEFAULT, data) < 0)
     fail(path, fmt::format("cannot read frame {}", frame));
 }
 
 }  // namespace
 
-TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engine& e, const TrajectoryMeta& meta,
-                                   std::int64_t keep_frames)
+TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engine& e,
+                                   const TrajectoryMeta& meta, std::int64_t keep_frames)
     : path_(path.string()) {
   try {
     if (keep_frames >= 0) {  // continue the run's own file
       if (H5Fis_hdf5(path_.c_str()) <= 0)
-        fail(path_, fmt::format("missing or not HDF5; the checkpoint recorded {} frames in it (a resume continues the "
-                                "trajectory it was writing)", keep_frames));
-      file_ = need(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), path_, "open it for appending");
+        fail(path_, fmt::format("missing or not HDF5; the checkpoint recorded {} frames in it (a "
+                                "resume continues the "
+                                "trajectory it was writing)",
+                                keep_frames));
+      file_ =
+          need(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), path_, "open it for appending");
       open_elements();
       Handle params(H5Gopen2(file_, "parameters", H5P_DEFAULT), H5Gclose);
       if (params.id < 0) fail(path_, "has no /parameters group (not a granshock trajectory)");
       // the run's stopping rule and intervals may have changed on resume (the driver checked the
       // rest against its checkpoint); any other difference means another run wrote the file
-      for (const ConfigChange& ch : config_changes(read_attr_text(params.id, "config"), meta.config))
+      for (const ConfigChange& ch :
+           config_changes(read_attr_text(params.id, "config"), meta.config))
         if (ch.key.rfind("run.", 0) != 0 && ch.key.rfind("meta.", 0) != 0)
-          fail(path_, fmt::format("written by another run: {} = {} there, {} in this run", ch.key, ch.before, ch.after));
+          fail(path_, fmt::format("written by another run: {} = {} there, {} in this run", ch.key,
+                                  ch.before, ch.after));
       const auto d = dims_of(pos_);
       if (d.size() != 3 || static_cast<std::int64_t>(d[0]) < keep_frames)
-        fail(path_, fmt::format("holds {} frames, the checkpoint recorded {}", d.empty() ? 0 : d[0], keep_frames));
+        fail(path_, fmt::format("holds {} frames, the checkpoint recorded {}", d.empty() ? 0 : d[0],
+                                keep_frames));
       width_ = static_cast<std::int64_t>(d[1]);
       frames_ = keep_frames;
       const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width_);
       const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
-      for (hid_t v : {pos_, vel_, spin_}) need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
+      for (hid_t v : {pos_, vel_, spin_})
+        need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
       need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
-      for (hid_t v : {step_, time_}) need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
+      for (hid_t v : {step_, time_})
+        need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
       need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
       return;
     }
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    H5Pset_libver_bounds(fapl.id, H5F_LIBVER_V18, H5F_LIBVER_V18);  // dense attributes: a long config
+    H5Pset_libver_bounds(fapl.id, H5F_LIBVER_V18,
+                         H5F_LIBVER_V18);  // dense attributes: a long config
     file_ = need(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), path_, "create it");
     {  // h5md: version, author, creator
       Handle h(make_group(file_, "h5md", path_), H5Gclose);
@@ -184,7 +203,11 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
       const char* user = std::getenv("USER");
       if (!user || !*user) user = std::getenv("LOGNAME");
       const passwd* pw = (!user || !*user) ? getpwuid(getuid()) : nullptr;
-      attr_strings(au.id, "name", {user && *user ? user : pw && pw->pw_name ? pw->pw_name : "unknown"}, true, path_);
+      attr_strings(au.id, "name",
+                   {user && *user       ? user
+                    : pw && pw->pw_name ? pw->pw_name
+                                        : "unknown"},
+                   true, path_);
       Handle cr(make_group(h.id, "creator", path_), H5Gclose);
       attr_strings(cr.id, "name", {"granshock"}, true, path_);
       attr_strings(cr.id, "version", {meta.creator_version}, true, path_);
@@ -195,9 +218,12 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
       attr_numbers<double>(p.id, "sigma_m", H5T_NATIVE_DOUBLE, {meta.sigma_m}, true, path_);
       attr_numbers<double>(p.id, "tau_s", H5T_NATIVE_DOUBLE, {meta.tau_s}, true, path_);
       attr_numbers<double>(p.id, "mass_kg", H5T_NATIVE_DOUBLE, {meta.mass_kg}, true, path_);
-      attr_numbers<double>(p.id, "frame_interval_tau", H5T_NATIVE_DOUBLE, {meta.interval}, true, path_);
-      attr_strings(p.id, "units", {"reduced: lengths in sigma (the grain diameter), times in tau, masses in m; "
-                                   "sigma_m, tau_s and mass_kg give them in SI (0: not set)"}, true, path_);
+      attr_numbers<double>(p.id, "frame_interval_tau", H5T_NATIVE_DOUBLE, {meta.interval}, true,
+                           path_);
+      attr_strings(p.id, "units",
+                   {"reduced: lengths in sigma (the grain diameter), times in tau, masses in m; "
+                    "sigma_m, tau_s and mass_kg give them in SI (0: not set)"},
+                   true, path_);
     }
     Handle parts(make_group(file_, "particles", path_), H5Gclose);
     Handle all(make_group(parts.id, "all", path_), H5Gclose);
@@ -206,15 +232,21 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
       Handle box(make_group(all.id, "box", path_), H5Gclose);
       attr_numbers<std::int32_t>(box.id, "dimension", H5T_NATIVE_INT32, {3}, true, path_);
       std::vector<std::string> b;
-      for (int k = 0; k < 3; ++k) b.push_back(sp.periodic[static_cast<std::size_t>(k)] ? "periodic" : "none");
+      for (int k = 0; k < 3; ++k)
+        b.push_back(sp.periodic[static_cast<std::size_t>(k)] ? "periodic" : "none");
       attr_strings(box.id, "boundary", b, false, path_);
-      attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE, {sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, false, path_);
-      const std::vector<double> edges{sp.box_hi.x - sp.box_lo.x, sp.box_hi.y - sp.box_lo.y, sp.box_hi.z - sp.box_lo.z};
+      attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE,
+                           {sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, false, path_);
+      const std::vector<double> edges{sp.box_hi.x - sp.box_lo.x, sp.box_hi.y - sp.box_lo.y,
+                                      sp.box_hi.z - sp.box_lo.z};
       const hsize_t three = 3;
       Handle s(H5Screate_simple(1, &three, nullptr), H5Sclose);
-      Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), path_,
-                    "create box/edges"), H5Dclose);
-      need_ok(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()), path_, "write box/edges");
+      Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT,
+                               H5P_DEFAULT),
+                    path_, "create box/edges"),
+               H5Dclose);
+      need_ok(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()), path_,
+              "write box/edges");
       attr_strings(d.id, "units", {"sigma"}, true, path_);
     }
     // the time-dependent elements: position owns step and time, the others link to them
@@ -222,10 +254,14 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
     const double nan = kNaN;
     const std::int64_t none = -1;
     Handle pos(make_group(all.id, "position", path_), H5Gclose);
-    Handle st(make_series(pos.id, "step", H5T_NATIVE_INT64, 1, 0, nullptr, nullptr, path_), H5Dclose);
-    Handle tm(make_series(pos.id, "time", H5T_NATIVE_DOUBLE, 1, 0, nullptr, "tau", path_), H5Dclose);
-    Handle pv(make_series(pos.id, "value", H5T_NATIVE_DOUBLE, 3, width_, &nan, "sigma", path_), H5Dclose);
-    auto element = [&](const char* name, hid_t type, int rank, const void* fill, const char* units) {
+    Handle st(make_series(pos.id, "step", H5T_NATIVE_INT64, 1, 0, nullptr, nullptr, path_),
+              H5Dclose);
+    Handle tm(make_series(pos.id, "time", H5T_NATIVE_DOUBLE, 1, 0, nullptr, "tau", path_),
+              H5Dclose);
+    Handle pv(make_series(pos.id, "value", H5T_NATIVE_DOUBLE, 3, width_, &nan, "sigma", path_),
+              H5Dclose);
+    auto element = [&](const char* name, hid_t type, int rank, const void* fill,
+                       const char* units) {
       Handle g(make_group(all.id, name, path_), H5Gclose);
       for (const char* link : {"step", "time"})
         need_ok(H5Lcreate_hard(pos.id, link, g.id, link, H5P_DEFAULT, H5P_DEFAULT), path_,
@@ -272,9 +308,11 @@ void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
     const auto i = static_cast<std::int32_t>(s);
     if (!e.active(i)) continue;
     const ParticleState p = e.state(i);
-    ps.emplace_back(static_cast<std::int64_t>(p.id), e.position_at(i, e.time()), e.velocity_at(i, e.time()), p.w);
+    ps.emplace_back(static_cast<std::int64_t>(p.id), e.position_at(i, e.time()),
+                    e.velocity_at(i, e.time()), p.w);
   }
-  std::sort(ps.begin(), ps.end(), [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
+  std::sort(ps.begin(), ps.end(),
+            [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
   if (static_cast<std::int64_t>(ps.size()) > width_) widen(static_cast<std::int64_t>(ps.size()));
   const std::size_t w = static_cast<std::size_t>(width_);
   std::vector<double> r(3 * w, kNaN), v(3 * w, kNaN), sp(3 * w, kNaN);
@@ -318,33 +356,43 @@ void TrajectoryWriter::close() {
   }
   closed = H5Fclose(file_) >= 0 && closed;
   file_ = -1;
-  if (!flushed || !closed) fail(path_, "HDF5 could not write it out (disk full or a file-size limit?)");
+  if (!flushed || !closed)
+    fail(path_, "HDF5 could not write it out (disk full or a file-size limit?)");
 }
 
 TrajectoryWriter::~TrajectoryWriter() { release(); }
 
 std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesystem::path& dir,
-                                                    const TrajectoryMeta& meta, double duration, bool resume,
-                                                    std::int64_t& frames, std::int64_t& next_step, const char* key) {
+                                                    const TrajectoryMeta& meta, double duration,
+                                                    bool resume, std::int64_t& frames,
+                                                    std::int64_t& next_step, const char* key) {
   const double dt = meta.interval, expected = duration / dt;
   if (expected > 1e5)
-    throw ConfigError(fmt::format("{}: at most 1e5 frames over the run's {:.4g} tau, found an interval of {} tau "
-                                  "({:.3g} frames)", key, duration, dt, expected));
+    throw ConfigError(
+        fmt::format("{}: at most 1e5 frames over the run's {:.4g} tau, found an interval of {} tau "
+                    "({:.3g} frames)",
+                    key, duration, dt, expected));
   // disk: 3 vectors of 3 doubles and an id per particle and frame (before compression)
-  const double bytes = (expected + 1) * static_cast<double>(std::max<std::size_t>(e.count(), 1)) * 80.0;
+  const double bytes =
+      (expected + 1) * static_cast<double>(std::max<std::size_t>(e.count(), 1)) * 80.0;
   std::error_code ec;
   const auto space = std::filesystem::space(dir, ec);
   if (!ec && bytes > static_cast<double>(space.available))
-    throw ConfigError(fmt::format("{}: {:.3g} frames of {} particles need about {:.3g} GB, '{}' has {:.3g} GB free", key,
-                                  expected, e.count(), bytes / 1e9, dir.string(), static_cast<double>(space.available) / 1e9));
+    throw ConfigError(fmt::format(
+        "{}: {:.3g} frames of {} particles need about {:.3g} GB, '{}' has {:.3g} GB free", key,
+        expected, e.count(), bytes / 1e9, dir.string(),
+        static_cast<double>(space.available) / 1e9));
   if (next_step < 0) next_step = static_cast<std::int64_t>(std::ceil(e.time() / dt - 1e-9));
   auto w = std::make_unique<TrajectoryWriter>(dir / "trajectory.h5", e, meta, resume ? frames : -1);
   TrajectoryWriter* tw = w.get();
-  e.add_periodic(0.0, dt, [tw, &frames, &next_step](Engine& en) {
-    tw->append(en, next_step);
-    ++next_step;
-    frames = tw->frames();
-  }, static_cast<std::uint64_t>(next_step));
+  e.add_periodic(
+      0.0, dt,
+      [tw, &frames, &next_step](Engine& en) {
+        tw->append(en, next_step);
+        ++next_step;
+        frames = tw->frames();
+      },
+      static_cast<std::uint64_t>(next_step));
   return w;
 }
 
@@ -353,9 +401,11 @@ std::int64_t trajectory_frames(const std::filesystem::path& path) {
   if (H5Fis_hdf5(p.c_str()) <= 0) fail(p, "missing or not an HDF5 file");
   Handle f(need(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), p, "open it"), H5Fclose);
   Handle d(need(H5Dopen2(f.id, "particles/all/position/value", H5P_DEFAULT), p,
-                "find particles/all/position/value (not an H5MD trajectory of granshock's layout)"), H5Dclose);
+                "find particles/all/position/value (not an H5MD trajectory of granshock's layout)"),
+           H5Dclose);
   const auto dims = dims_of(d.id);
-  if (dims.size() != 3 || dims[2] != 3) fail(p, "particles/all/position/value is not [frames][N][3]");
+  if (dims.size() != 3 || dims[2] != 3)
+    fail(p, "particles/all/position/value is not [frames][N][3]");
   return static_cast<std::int64_t>(dims[0]);
 }
 
@@ -365,11 +415,12 @@ TrajectoryFrame read_trajectory_frame(const std::filesystem::path& path, std::in
   if (k < 0 || k >= n) fail(p, fmt::format("has {} frames, frame {} asked for", n, k));
   Handle f(need(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), p, "open it"), H5Fclose);
   auto open = [&](const char* name) {
-    return need(H5Dopen2(f.id, (std::string(kGroup) + "/" + name).c_str(), H5P_DEFAULT), p, std::string("find ") + name);
+    return need(H5Dopen2(f.id, (std::string(kGroup) + "/" + name).c_str(), H5P_DEFAULT), p,
+                std::string("find ") + name);
   };
   Handle pos(open("position/value"), H5Dclose), vel(open("velocity/value"), H5Dclose),
-      spin(open("angular_velocity/value"), H5Dclose), ids(open("id/value"), H5Dclose), st(open("position/step"), H5Dclose),
-      tm(open("position/time"), H5Dclose);
+      spin(open("angular_velocity/value"), H5Dclose), ids(open("id/value"), H5Dclose),
+      st(open("position/step"), H5Dclose), tm(open("position/time"), H5Dclose);
   const hsize_t w = dims_of(pos.id)[1];
   std::vector<double> r(3 * w), v(3 * w), s(3 * w);
   std::vector<std::int64_t> id(w);

@@ -7,9 +7,9 @@
 ///     particles/all/box         +-- dimension = 3, boundary = periodic | none per axis;
 ///                               \-- edges [3] (hi - lo), +-- granshock_origin [3] (lo)
 ///     particles/all/position    \-- step [T], time [T], value [T][N][3]   (sigma)
-///     particles/all/velocity    \-- step, time (hard links to position's), value [T][N][3] (sigma/tau)
-///     particles/all/angular_velocity  the same, [T][N][3] (1/tau; granshock's own element)
-///     particles/all/id          \-- step, time, value [T][N] (int64, fill value -1)
+///     particles/all/velocity    \-- step, time (hard links to position's), value [T][N][3]
+///     (sigma/tau) particles/all/angular_velocity  the same, [T][N][3] (1/tau; granshock's own
+///     element) particles/all/id          \-- step, time, value [T][N] (int64, fill value -1)
 ///     parameters                +-- config (TOML), sigma_m, tau_s, mass_kg, time_unit
 ///
 /// Rows are the particles present at each frame, in id order; N grows when more particles are
@@ -38,7 +38,7 @@ struct TrajectoryMeta {
   std::string creator_version;  ///< granshock's version
   std::string config;           ///< the effective config (TOML), stored in /parameters
   double sigma_m = 0, tau_s = 0, mass_kg = 0;  ///< the reduced units in SI (0: not set)
-  double interval = 0;          ///< between frames [tau]
+  double interval = 0;                         ///< between frames [tau]
 };
 
 class TrajectoryWriter {
@@ -72,8 +72,9 @@ class TrajectoryWriter {
 /// t = step x meta.interval from `next_step` on (-1: the first grid time at or after e.time()).
 /// `frames` and `next_step` are the caller's checkpointed counters, kept up to date.
 std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesystem::path& dir,
-                                                    const TrajectoryMeta& meta, double duration, bool resume,
-                                                    std::int64_t& frames, std::int64_t& next_step, const char* key);
+                                                    const TrajectoryMeta& meta, double duration,
+                                                    bool resume, std::int64_t& frames,
+                                                    std::int64_t& next_step, const char* key);
 
 /// One frame read back: the particles present, in id order.
 struct TrajectoryFrame {

@@ -76,8 +76,8 @@ void reduce_sum_to_root(std::vector<double>& data) {
 #ifdef GRANSHOCK_HAVE_MPI
   if (!g_active || g_size == 1) return;
   std::vector<double> out(g_rank == 0 ? data.size() : 0);
-  MPI_Reduce(data.data(), g_rank == 0 ? out.data() : nullptr, static_cast<int>(data.size()), MPI_DOUBLE, MPI_SUM, 0,
-             MPI_COMM_WORLD);
+  MPI_Reduce(data.data(), g_rank == 0 ? out.data() : nullptr, static_cast<int>(data.size()),
+             MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
   if (g_rank == 0) data.swap(out);
 #else
   (void)data;
@@ -100,8 +100,8 @@ SharedCounter::SharedCounter() {
 #ifdef GRANSHOCK_HAVE_MPI
   if (g_active && g_size > 1) {
     auto* w = new MPI_Win;
-    MPI_Win_allocate(g_rank == 0 ? static_cast<MPI_Aint>(sizeof(std::int64_t)) : 0, sizeof(std::int64_t), MPI_INFO_NULL,
-                     MPI_COMM_WORLD, &base_, w);
+    MPI_Win_allocate(g_rank == 0 ? static_cast<MPI_Aint>(sizeof(std::int64_t)) : 0,
+                     sizeof(std::int64_t), MPI_INFO_NULL, MPI_COMM_WORLD, &base_, w);
     if (g_rank == 0) {
       MPI_Win_lock(MPI_LOCK_EXCLUSIVE, 0, 0, *w);
       *base_ = 0;

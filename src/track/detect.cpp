@@ -17,13 +17,17 @@ namespace granshock::track {
 
 void validate(const DetectParams& p, const std::string& prefix) {
   if (p.diameter < 3 || p.diameter % 2 == 0 || p.diameter > 101)
-    throw ConfigError(fmt::format("{}diameter: expected an odd number of pixels in [3, 101], found {}", prefix, p.diameter));
+    throw ConfigError(fmt::format(
+        "{}diameter: expected an odd number of pixels in [3, 101], found {}", prefix, p.diameter));
   if (!(p.noise_size > 0 && p.noise_size < p.diameter))
-    throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}", prefix, p.noise_size));
+    throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}",
+                                  prefix, p.noise_size));
   if (p.smoothing < 0 || p.separation < 0 || p.threshold < 0 || p.min_mass < 0)
-    throw ConfigError(fmt::format("{}smoothing, separation, threshold, min_mass: expected values >= 0", prefix));
+    throw ConfigError(
+        fmt::format("{}smoothing, separation, threshold, min_mass: expected values >= 0", prefix));
   if (p.refine != "centroid" && p.refine != "gaussian")
-    throw ConfigError(fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"", prefix, p.refine));
+    throw ConfigError(fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"",
+                                  prefix, p.refine));
 }
 
 namespace {
@@ -37,11 +41,13 @@ namespace {
 #define GRANSHOCK_CLONES
 #endif
 
-GRANSHOCK_CLONES void gaussian_blur(const std::vector<float>& in, std::vector<float>& out, int w, int h, double s) {
+GRANSHOCK_CLONES void gaussian_blur(const std::vector<float>& in, std::vector<float>& out, int w,
+                                    int h, double s) {
   const int r = std::max(1, static_cast<int>(std::ceil(3 * s)));
   std::vector<float> k(2 * r + 1);
   double sum = 0;
-  for (int i = -r; i <= r; ++i) sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (s * s)));
+  for (int i = -r; i <= r; ++i)
+    sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (s * s)));
   for (auto& v : k) v = static_cast<float>(v / sum);
   thread_local std::vector<float> tmp, row;
   tmp.resize(in.size());
@@ -76,7 +82,8 @@ GRANSHOCK_CLONES void gaussian_blur(const std::vector<float>& in, std::vector<fl
 // 65535), so every sum is an exact integer: horizontal box sums from a row prefix sum, then a
 // running sum down the columns; 32-bit when the largest sum fits, else 64-bit.
 template <class I>
-GRANSHOCK_CLONES void boxcar_t(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r) {
+GRANSHOCK_CLONES void boxcar_t(const std::vector<float>& in, std::vector<float>& out, int w, int h,
+                               int r) {
   thread_local std::vector<I> tmp, acc, prefix;
   tmp.resize(in.size());
   prefix.resize(static_cast<std::size_t>(w + 2 * r + 2));
@@ -111,8 +118,10 @@ GRANSHOCK_CLONES void boxcar_t(const std::vector<float>& in, std::vector<float>&
 
 void boxcar(const std::vector<float>& in, std::vector<float>& out, int w, int h, int r) {
   const double largest = 65535.0 * (w + 2.0 * r + 1) * (2.0 * r + 1);
-  if (largest < 2.0e9) boxcar_t<std::int32_t>(in, out, w, h, r);
-  else boxcar_t<std::int64_t>(in, out, w, h, r);
+  if (largest < 2.0e9)
+    boxcar_t<std::int32_t>(in, out, w, h, r);
+  else
+    boxcar_t<std::int64_t>(in, out, w, h, r);
 }
 
 GRANSHOCK_CLONES void band_pass(std::vector<float>& lo, const std::vector<float>& box) {
@@ -178,7 +187,8 @@ bool fit_gaussian(const std::vector<float>& data, int w, int x0, int x1, int y0,
         const double e = std::exp(-r2 / (2 * sp.s * sp.s));
         const double m = sp.A * e + sp.B;
         const double res = data[static_cast<std::size_t>(y) * w + x] - m;
-        const std::array<double, 5> J{e, sp.A * e * dx / (sp.s * sp.s), sp.A * e * dy / (sp.s * sp.s),
+        const std::array<double, 5> J{e, sp.A * e * dx / (sp.s * sp.s),
+                                      sp.A * e * dy / (sp.s * sp.s),
                                       sp.A * e * r2 / (sp.s * sp.s * sp.s), 1.0};
         for (int a = 0; a < 5; ++a) {
           g[a] += J[a] * res;
@@ -200,7 +210,10 @@ bool fit_gaussian(const std::vector<float>& data, int w, int x0, int x1, int y0,
         int piv = c;
         for (int r = c + 1; r < 5; ++r)
           if (std::abs(M[r][c]) > std::abs(M[piv][c])) piv = r;
-        if (std::abs(M[piv][c]) < 1e-300) { singular = true; break; }
+        if (std::abs(M[piv][c]) < 1e-300) {
+          singular = true;
+          break;
+        }
         std::swap(M[c], M[piv]);
         for (int r = c + 1; r < 5; ++r) {
           const double f = M[r][c] / M[c][c];
@@ -239,7 +252,8 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
   validate(p, "detect.");
   const int w = img.width, h = img.height;
   if (w < p.diameter || h < p.diameter)
-    throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w, h, p.diameter));
+    throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w,
+                              h, p.diameter));
   const int R = p.diameter / 2;
   const int smooth = p.smoothing > 0 ? p.smoothing : R + 1;
   const int sep = p.separation > 0 ? p.separation : R + 1;
@@ -263,7 +277,10 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
   const double filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
   const double thr = p.threshold > 0 ? p.threshold : 5 * filtered_noise;
   // local maxima: above threshold and the largest within the separation square (ties: first)
-  struct Max { int x, y; float v; };
+  struct Max {
+    int x, y;
+    float v;
+  };
   std::vector<Max> maxima;
   const float thr_f = static_cast<float>(thr);
   for (int y = 0; y < h; ++y) {
@@ -274,25 +291,29 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
       int above = 0;
       for (int x = x0; x < xe; ++x) above += brow[x] > thr_f ? 1 : 0;
       if (!above) continue;
-    for (int x = x0; x < xe; ++x) {
-      const float v = brow[x];
-      if (v <= thr_f) continue;
-      // quick rejection against the 8 neighbours before the full separation square
-      if (x > 0 && x + 1 < w && y > 0 && y + 1 < h) {
-        const float* r0 = bp.data() + static_cast<std::size_t>(y - 1) * w + x;
-        const float* r1 = r0 + w;
-        const float* r2 = r1 + w;
-        if (r0[-1] >= v || r0[0] >= v || r0[1] >= v || r1[-1] >= v || r1[1] > v || r2[-1] > v || r2[0] > v || r2[1] > v)
-          continue;
-      }
-      bool is_max = true;
-      for (int yy = std::max(0, y - sep); yy <= std::min(h - 1, y + sep) && is_max; ++yy)
-        for (int xx = std::max(0, x - sep); xx <= std::min(w - 1, x + sep); ++xx) {
-          const float u = bp[static_cast<std::size_t>(yy) * w + xx];
-          if (u > v || (u == v && (yy < y || (yy == y && xx < x)))) { is_max = false; break; }
+      for (int x = x0; x < xe; ++x) {
+        const float v = brow[x];
+        if (v <= thr_f) continue;
+        // quick rejection against the 8 neighbours before the full separation square
+        if (x > 0 && x + 1 < w && y > 0 && y + 1 < h) {
+          const float* r0 = bp.data() + static_cast<std::size_t>(y - 1) * w + x;
+          const float* r1 = r0 + w;
+          const float* r2 = r1 + w;
+          if (r0[-1] >= v || r0[0] >= v || r0[1] >= v || r1[-1] >= v || r1[1] > v || r2[-1] > v ||
+              r2[0] > v || r2[1] > v)
+            continue;
         }
-      if (is_max) maxima.push_back({x, y, v});
-    }
+        bool is_max = true;
+        for (int yy = std::max(0, y - sep); yy <= std::min(h - 1, y + sep) && is_max; ++yy)
+          for (int xx = std::max(0, x - sep); xx <= std::min(w - 1, x + sep); ++xx) {
+            const float u = bp[static_cast<std::size_t>(yy) * w + xx];
+            if (u > v || (u == v && (yy < y || (yy == y && xx < x)))) {
+              is_max = false;
+              break;
+            }
+          }
+        if (is_max) maxima.push_back({x, y, v});
+      }
     }
   }
   // centroid refinement on the filtered image, circular mask of radius R, recentred while the
@@ -311,63 +332,92 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
           const int x = cx + dx, y = cy + dy;
           if (x < 0 || y < 0 || x >= w || y >= h) continue;
           const double v = bp[static_cast<std::size_t>(y) * w + x];
-          s += v; sx += v * dx; sy += v * dy; sr += v * (dx * dx + dy * dy);
+          s += v;
+          sx += v * dx;
+          sy += v * dy;
+          sr += v * (dx * dx + dy * dy);
           mx = std::max(mx, v);
         }
       if (!(s > 0)) break;
-      ox = sx / s; oy = sy / s; mass = s; rg2 = sr / s - ox * ox - oy * oy; signal = mx;
+      ox = sx / s;
+      oy = sy / s;
+      mass = s;
+      rg2 = sr / s - ox * ox - oy * oy;
+      signal = mx;
       const int shx = std::abs(ox) > 0.6 ? static_cast<int>(std::lround(ox)) : 0;
       const int shy = std::abs(oy) > 0.6 ? static_cast<int>(std::lround(oy)) : 0;
-      if ((shx == 0 && shy == 0) || cx + shx < 0 || cy + shy < 0 || cx + shx >= w || cy + shy >= h) break;
-      cx += shx; cy += shy;
+      if ((shx == 0 && shy == 0) || cx + shx < 0 || cy + shy < 0 || cx + shx >= w || cy + shy >= h)
+        break;
+      cx += shx;
+      cy += shy;
     }
     if (mass < p.min_mass) continue;
     // a spot cut by the frame's edge has a biased centroid: only features whose mask lies
     // wholly inside the frame are kept
     if (cx + ox < R || cy + oy < R || cx + ox > w - 1 - R || cy + oy > h - 1 - R) continue;
     Feature f;
-    f.x = cx + ox; f.y = cy + oy; f.mass = mass; f.size = std::sqrt(std::max(rg2, 0.0)); f.signal = signal;
+    f.x = cx + ox;
+    f.y = cy + oy;
+    f.mass = mass;
+    f.size = std::sqrt(std::max(rg2, 0.0));
+    f.signal = signal;
     out.push_back(f);
   }
   // the refinement can make two maxima converge: keep the brighter of pairs closer than 1 px
-  std::sort(out.begin(), out.end(), [](const Feature& a, const Feature& b) { return a.mass > b.mass; });
+  std::sort(out.begin(), out.end(),
+            [](const Feature& a, const Feature& b) { return a.mass > b.mass; });
   std::vector<Feature> kept;
   for (const auto& f : out) {
     bool dup = false;
     for (const auto& k : kept)
-      if (std::abs(k.x - f.x) < 1 && std::abs(k.y - f.y) < 1) { dup = true; break; }
+      if (std::abs(k.x - f.x) < 1 && std::abs(k.y - f.y) < 1) {
+        dup = true;
+        break;
+      }
     if (!dup) kept.push_back(f);
   }
-  std::sort(kept.begin(), kept.end(), [](const Feature& a, const Feature& b) { return a.y < b.y || (a.y == b.y && a.x < b.x); });
+  std::sort(kept.begin(), kept.end(), [](const Feature& a, const Feature& b) {
+    return a.y < b.y || (a.y == b.y && a.x < b.x);
+  });
   if (p.refine == "gaussian" && !kept.empty()) {
     // Fit each spot on the raw frame with its neighbours' current fits subtracted; two sweeps.
     std::vector<Spot> sp(kept.size());
     for (std::size_t k = 0; k < kept.size(); ++k)
-      sp[k] = {std::max(kept[k].signal, 1.0), kept[k].x, kept[k].y, std::max(kept[k].size / std::sqrt(2.0), 0.8), bg};
+      sp[k] = {std::max(kept[k].signal, 1.0), kept[k].x, kept[k].y,
+               std::max(kept[k].size / std::sqrt(2.0), 0.8), bg};
     // neighbours within two mask diameters, by a bucket grid
     const int cell = 2 * p.diameter;
     const int gx = w / cell + 1, gy = h / cell + 1;
     std::vector<std::vector<int>> grid(static_cast<std::size_t>(gx) * gy);
     for (std::size_t k = 0; k < kept.size(); ++k)
-      grid[static_cast<std::size_t>(std::clamp(static_cast<int>(kept[k].y) / cell, 0, gy - 1)) * gx +
-           std::clamp(static_cast<int>(kept[k].x) / cell, 0, gx - 1)].push_back(static_cast<int>(k));
+      grid[static_cast<std::size_t>(std::clamp(static_cast<int>(kept[k].y) / cell, 0, gy - 1)) *
+               gx +
+           std::clamp(static_cast<int>(kept[k].x) / cell, 0, gx - 1)]
+          .push_back(static_cast<int>(k));
     std::vector<float> win;
     for (int sweep = 0; sweep < 2; ++sweep)
       for (std::size_t k = 0; k < kept.size(); ++k) {
-        const int x0 = std::max(0, static_cast<int>(std::lround(sp[k].x)) - R), x1 = std::min(w - 1, static_cast<int>(std::lround(sp[k].x)) + R);
-        const int y0 = std::max(0, static_cast<int>(std::lround(sp[k].y)) - R), y1 = std::min(h - 1, static_cast<int>(std::lround(sp[k].y)) + R);
-        // local copy of the raw window minus the neighbours' spots (the copy is indexed like the frame)
+        const int x0 = std::max(0, static_cast<int>(std::lround(sp[k].x)) - R),
+                  x1 = std::min(w - 1, static_cast<int>(std::lround(sp[k].x)) + R);
+        const int y0 = std::max(0, static_cast<int>(std::lround(sp[k].y)) - R),
+                  y1 = std::min(h - 1, static_cast<int>(std::lround(sp[k].y)) + R);
+        // local copy of the raw window minus the neighbours' spots (the copy is indexed like the
+        // frame)
         const int ww = x1 - x0 + 1, wh = y1 - y0 + 1;
         win.resize(static_cast<std::size_t>(ww) * wh);
         for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x) win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] = raw[static_cast<std::size_t>(y) * w + x];
-        const int cxg = std::clamp(static_cast<int>(sp[k].x) / cell, 0, gx - 1), cyg = std::clamp(static_cast<int>(sp[k].y) / cell, 0, gy - 1);
+          for (int x = x0; x <= x1; ++x)
+            win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] =
+                raw[static_cast<std::size_t>(y) * w + x];
+        const int cxg = std::clamp(static_cast<int>(sp[k].x) / cell, 0, gx - 1),
+                  cyg = std::clamp(static_cast<int>(sp[k].y) / cell, 0, gy - 1);
         for (int by = std::max(0, cyg - 1); by <= std::min(gy - 1, cyg + 1); ++by)
           for (int bx = std::max(0, cxg - 1); bx <= std::min(gx - 1, cxg + 1); ++bx)
             for (int j : grid[static_cast<std::size_t>(by) * gx + bx]) {
               if (j == static_cast<int>(k)) continue;
               const Spot& q = sp[j];
-              if (std::abs(q.x - sp[k].x) > R + 4 * q.s || std::abs(q.y - sp[k].y) > R + 4 * q.s) continue;
+              if (std::abs(q.x - sp[k].x) > R + 4 * q.s || std::abs(q.y - sp[k].y) > R + 4 * q.s)
+                continue;
               for (int y = y0; y <= y1; ++y)
                 for (int x = x0; x <= x1; ++x) {
                   const double dx = x - q.x, dy = y - q.y;
@@ -376,9 +426,12 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
                 }
             }
         Spot s = sp[k];
-        s.x -= x0; s.y -= y0;
-        if (fit_gaussian(win, ww, 0, ww - 1, 0, wh - 1, s) && std::hypot(s.x + x0 - kept[k].x, s.y + y0 - kept[k].y) < R) {
-          s.x += x0; s.y += y0;
+        s.x -= x0;
+        s.y -= y0;
+        if (fit_gaussian(win, ww, 0, ww - 1, 0, wh - 1, s) &&
+            std::hypot(s.x + x0 - kept[k].x, s.y + y0 - kept[k].y) < R) {
+          s.x += x0;
+          s.y += y0;
           sp[k] = s;
         }
       }

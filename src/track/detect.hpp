@@ -17,20 +17,21 @@
 namespace granshock::track {
 
 struct DetectParams {
-  int diameter = 11;          ///< feature mask diameter [px], odd
-  double noise_size = 1.0;    ///< Gaussian low-pass width [px]
-  int smoothing = 0;          ///< boxcar half-width for the background [px]; 0: diameter/2 + 1
-  int separation = 0;         ///< minimum distance between maxima [px]; 0: diameter/2 + 1
-  double threshold = 0.0;     ///< on the filtered image [counts]; 0: 5 x its estimated noise
-  double min_mass = 0.0;      ///< drop features with a smaller mass [counts]
-  bool invert = false;        ///< dark particles on a bright background
+  int diameter = 11;        ///< feature mask diameter [px], odd
+  double noise_size = 1.0;  ///< Gaussian low-pass width [px]
+  int smoothing = 0;        ///< boxcar half-width for the background [px]; 0: diameter/2 + 1
+  int separation = 0;       ///< minimum distance between maxima [px]; 0: diameter/2 + 1
+  double threshold = 0.0;   ///< on the filtered image [counts]; 0: 5 x its estimated noise
+  double min_mass = 0.0;    ///< drop features with a smaller mass [counts]
+  bool invert = false;      ///< dark particles on a bright background
   std::string refine = "centroid";  ///< centroid | gaussian
 };
 
 struct Feature {
-  double x = 0, y = 0;  ///< pixel coordinates: x along columns, y along rows, origin at the centre of pixel (0, 0)
+  double x = 0, y = 0;  ///< pixel coordinates: x along columns, y along rows, origin at the centre
+                        ///< of pixel (0, 0)
   double mass = 0, size = 0, signal = 0;
-  double width = 0;     ///< fitted Gaussian width [px] (gaussian refinement), else 0
+  double width = 0;  ///< fitted Gaussian width [px] (gaussian refinement), else 0
 };
 
 struct DetectStats {

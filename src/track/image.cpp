@@ -23,16 +23,20 @@ namespace {
 
 // A frame cannot hold more samples than its bytes can encode: deflate (PNG, TIFF) compresses at
 // most ~1032:1, so a header declaring more is corrupt (and must not make us allocate gigabytes).
-void check_declared_size(const std::string& where, double w, double h, int bits, std::size_t file_bytes) {
+void check_declared_size(const std::string& where, double w, double h, int bits,
+                         std::size_t file_bytes) {
   const double bytes = w * h * (bits / 8.0);
   if (bytes > 1100.0 * static_cast<double>(file_bytes) + 65536.0)
-    throw IoError(fmt::format("{}: declares {} x {} pixels of {} bits, more than its {} bytes can hold (corrupt or "
-                              "truncated)", where, w, h, bits, file_bytes));
+    throw IoError(fmt::format(
+        "{}: declares {} x {} pixels of {} bits, more than its {} bytes can hold (corrupt or "
+        "truncated)",
+        where, w, h, bits, file_bytes));
 }
 
 bool is_png(const std::uint8_t* d, std::size_t n) { return n >= 8 && png_sig_cmp(d, 0, 8) == 0; }
 bool is_tiff(const std::uint8_t* d, std::size_t n) {
-  return n >= 4 && ((d[0] == 'I' && d[1] == 'I' && d[2] == 42 && d[3] == 0) || (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42));
+  return n >= 4 && ((d[0] == 'I' && d[1] == 'I' && d[2] == 42 && d[3] == 0) ||
+                    (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42));
 }
 
 // ---- PNG from memory (libpng's simplified API, which reports errors without longjmp) ----------
@@ -51,7 +55,8 @@ Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& 
   }
   if (depth != 8 && depth != 16) {
     png_image_free(&im);
-    throw IoError(fmt::format("'{}': expected an 8- or 16-bit grayscale PNG, found {} bits per sample", name, depth));
+    throw IoError(fmt::format(
+        "'{}': expected an 8- or 16-bit grayscale PNG, found {} bits per sample", name, depth));
   }
   if (im.width == 0 || im.height == 0 || im.width > 65536 || im.height > 65536 ||
       static_cast<double>(im.width) * im.height > 1.0e9) {
@@ -70,7 +75,8 @@ Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& 
   out.bits = depth;
   const std::size_t n = static_cast<std::size_t>(im.width) * im.height;
   if (depth == 16) {
-    im.format = PNG_FORMAT_LINEAR_Y;  // 16-bit linear: libpng leaves the samples as stored (no gamma for gAMA-less files)
+    im.format = PNG_FORMAT_LINEAR_Y;  // 16-bit linear: libpng leaves the samples as stored (no
+                                      // gamma for gAMA-less files)
     std::vector<std::uint16_t> buf(n);
     if (!png_image_finish_read(&im, nullptr, buf.data(), 0, nullptr))
       throw IoError(fmt::format("'{}': truncated or corrupt PNG ({})", name, im.message));
@@ -92,7 +98,8 @@ struct MemFile {
 };
 tsize_t mem_read(thandle_t h, tdata_t buf, tsize_t n) {
   auto* m = static_cast<MemFile*>(h);
-  const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(n), m->size - std::min(m->pos, m->size));
+  const std::size_t k =
+      std::min<std::size_t>(static_cast<std::size_t>(n), m->size - std::min(m->pos, m->size));
   std::memcpy(buf, m->data + m->pos, k);
   m->pos += k;
   return static_cast<tsize_t>(k);
@@ -117,14 +124,19 @@ void tiff_error_handler(const char* module, const char* fmt_s, va_list ap) {
 }
 void tiff_warning_handler(const char*, const char*, va_list) {}
 
-std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size, const std::string& name) {
+std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size,
+                               const std::string& name) {
   TIFFSetErrorHandler(tiff_error_handler);
   TIFFSetWarningHandler(tiff_warning_handler);
   tiff_error.clear();
   MemFile mf{data, size};
-  TIFF* tif = TIFFClientOpen(name.c_str(), "rm", &mf, mem_read, mem_write, mem_seek, mem_close, mem_size, mem_map, mem_unmap);
+  TIFF* tif = TIFFClientOpen(name.c_str(), "rm", &mf, mem_read, mem_write, mem_seek, mem_close,
+                             mem_size, mem_map, mem_unmap);
   if (!tif) throw IoError(fmt::format("'{}': not a readable TIFF ({})", name, tiff_error));
-  struct Closer { TIFF* t; ~Closer() { TIFFClose(t); } } closer{tif};
+  struct Closer {
+    TIFF* t;
+    ~Closer() { TIFFClose(t); }
+  } closer{tif};
   std::vector<Image> pages;
   int page = 0;
   do {
@@ -137,13 +149,18 @@ std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size, const
     TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLEFORMAT, &fmt_s);
     TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
     const std::string where = fmt::format("'{}' page {}", name, page);
-    if (spp != 1) throw IoError(fmt::format("{}: expected a grayscale TIFF (1 sample per pixel), found {}", where, spp));
-    if (bps != 8 && bps != 16) throw IoError(fmt::format("{}: expected 8 or 16 bits per sample, found {}", where, bps));
-    if (fmt_s != SAMPLEFORMAT_UINT) throw IoError(fmt::format("{}: expected unsigned integer samples", where));
+    if (spp != 1)
+      throw IoError(
+          fmt::format("{}: expected a grayscale TIFF (1 sample per pixel), found {}", where, spp));
+    if (bps != 8 && bps != 16)
+      throw IoError(fmt::format("{}: expected 8 or 16 bits per sample, found {}", where, bps));
+    if (fmt_s != SAMPLEFORMAT_UINT)
+      throw IoError(fmt::format("{}: expected unsigned integer samples", where));
     if (w == 0 || h == 0 || w > 65536 || h > 65536 || static_cast<double>(w) * h > 1.0e9)
       throw IoError(fmt::format("{}: unsupported size {} x {}", where, w, h));
     check_declared_size(where, w, h, bps, size);
-    if (TIFFIsTiled(tif)) throw IoError(fmt::format("{}: tiled TIFFs are not supported (expected strips)", where));
+    if (TIFFIsTiled(tif))
+      throw IoError(fmt::format("{}: tiled TIFFs are not supported (expected strips)", where));
     Image img;
     img.width = static_cast<int>(w);
     img.height = static_cast<int>(h);
@@ -176,14 +193,16 @@ std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size, const
 
 }  // namespace
 
-std::vector<Image> decode_image(const std::uint8_t* data, std::size_t size, const std::string& name) {
+std::vector<Image> decode_image(const std::uint8_t* data, std::size_t size,
+                                const std::string& name) {
   if (is_png(data, size)) {
     std::vector<Image> one;
     one.push_back(decode_png(data, size, name));  // moved: an initializer list would copy the frame
     return one;
   }
   if (is_tiff(data, size)) return decode_tiff(data, size, name);
-  throw IoError(fmt::format("'{}': expected a PNG or TIFF image, found neither signature ({} bytes)", name, size));
+  throw IoError(fmt::format(
+      "'{}': expected a PNG or TIFF image, found neither signature ({} bytes)", name, size));
 }
 
 std::vector<Image> read_image(const std::filesystem::path& path) {
@@ -208,7 +227,8 @@ void png_error_fn(png_structp png, png_const_charp msg) {
 void png_warning_fn(png_structp, png_const_charp) {}
 
 bool write_png_file(FILE* fp, const Image& img, std::string& err) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, png_error_fn, png_warning_fn);
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, png_error_fn, png_warning_fn);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
   const int bytes = img.bits == 16 ? 2 : 1;
@@ -220,8 +240,9 @@ bool write_png_file(FILE* fp, const Image& img, std::string& err) {
   png_init_io(png, fp);
   png_set_compression_level(png, 1);
   png_set_filter(png, 0, PNG_FILTER_NONE);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height), img.bits,
-               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height),
+               img.bits, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   const long top = img.bits == 16 ? 65535L : 255L;
   for (int y = 0; y < img.height; ++y) {
@@ -245,14 +266,17 @@ bool write_png_file(FILE* fp, const Image& img, std::string& err) {
 
 void write_png(const std::filesystem::path& path, const Image& img) {
   if (img.bits != 8 && img.bits != 16)
-    throw IoError(fmt::format("'{}': can only write 8- or 16-bit PNGs, asked for {} bits", path.string(), img.bits));
+    throw IoError(fmt::format("'{}': can only write 8- or 16-bit PNGs, asked for {} bits",
+                              path.string(), img.bits));
   AtomicPath ap(path);
   FILE* fp = std::fopen(ap.str().c_str(), "wb");
   if (!fp) throw IoError(fmt::format("'{}': cannot be created", path.string()));
   std::string err;
   const bool ok = write_png_file(fp, img, err);
   const bool closed = std::fclose(fp) == 0;
-  if (!ok || !closed) throw IoError(fmt::format("'{}': cannot write PNG ({})", path.string(), err.empty() ? "write error" : err));
+  if (!ok || !closed)
+    throw IoError(fmt::format("'{}': cannot write PNG ({})", path.string(),
+                              err.empty() ? "write error" : err));
   ap.commit();
 }
 
@@ -261,7 +285,8 @@ std::vector<std::filesystem::path> expand_frame_args(const std::vector<std::stri
   std::vector<fs::path> out;
   auto frame_ext = [](const fs::path& p) {
     std::string e = p.extension().string();
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(e.begin(), e.end(), e.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return e == ".png" || e == ".tif" || e == ".tiff";
   };
   for (const auto& a : args) {
@@ -269,7 +294,8 @@ std::vector<std::filesystem::path> expand_frame_args(const std::vector<std::stri
       std::vector<fs::path> d;
       for (const auto& e : fs::directory_iterator(a))
         if (e.is_regular_file() && frame_ext(e.path())) d.push_back(e.path());
-      if (d.empty()) throw IoError(fmt::format("frames: directory '{}' holds no .png, .tif or .tiff files", a));
+      if (d.empty())
+        throw IoError(fmt::format("frames: directory '{}' holds no .png, .tif or .tiff files", a));
       std::sort(d.begin(), d.end());
       out.insert(out.end(), d.begin(), d.end());
     } else if (a.find_first_of("*?[") != std::string::npos) {

@@ -14,13 +14,14 @@ namespace granshock::track {
 
 struct Image {
   int width = 0, height = 0;
-  int bits = 16;                ///< 8 or 16 (the stored depth)
-  std::vector<float> pixels;    ///< row-major, value in counts
+  int bits = 16;              ///< 8 or 16 (the stored depth)
+  std::vector<float> pixels;  ///< row-major, value in counts
   float at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 
 /// Every page of a PNG or TIFF held in memory (`name` is used in messages).
-std::vector<Image> decode_image(const std::uint8_t* data, std::size_t size, const std::string& name);
+std::vector<Image> decode_image(const std::uint8_t* data, std::size_t size,
+                                const std::string& name);
 /// Every page of a PNG or TIFF file.
 std::vector<Image> read_image(const std::filesystem::path& path);
 /// Write a 16-bit (or 8-bit) grayscale PNG; values are rounded and clamped to the depth.

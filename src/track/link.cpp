@@ -15,18 +15,24 @@ namespace {
 struct Bucket {
   double cell;
   std::unordered_map<std::int64_t, std::vector<int>> map;
-  static std::int64_t key(int i, int j) { return (static_cast<std::int64_t>(i) << 32) ^ static_cast<std::uint32_t>(j); }
+  static std::int64_t key(int i, int j) {
+    return (static_cast<std::int64_t>(i) << 32) ^ static_cast<std::uint32_t>(j);
+  }
   Bucket(const std::vector<Feature>& f, double c) : cell(c) {
     for (int k = 0; k < static_cast<int>(f.size()); ++k)
-      map[key(static_cast<int>(std::floor(f[k].x / cell)), static_cast<int>(std::floor(f[k].y / cell)))].push_back(k);
+      map[key(static_cast<int>(std::floor(f[k].x / cell)),
+              static_cast<int>(std::floor(f[k].y / cell)))]
+          .push_back(k);
   }
   template <class F>
   void near(double x, double y, F&& fn) const {
-    const int i = static_cast<int>(std::floor(x / cell)), j = static_cast<int>(std::floor(y / cell));
+    const int i = static_cast<int>(std::floor(x / cell)),
+              j = static_cast<int>(std::floor(y / cell));
     for (int a = i - 1; a <= i + 1; ++a)
       for (int b = j - 1; b <= j + 1; ++b) {
         const auto it = map.find(key(a, b));
-        if (it != map.end()) for (int k : it->second) fn(k);
+        if (it != map.end())
+          for (int k : it->second) fn(k);
       }
   }
 };
@@ -35,26 +41,37 @@ struct FlowGrid {
   double cell;
   std::unordered_map<std::int64_t, std::array<double, 3>> sum;  // dx, dy, n
   void add(double x, double y, double dx, double dy) {
-    auto& s = sum[Bucket::key(static_cast<int>(std::floor(x / cell)), static_cast<int>(std::floor(y / cell)))];
-    s[0] += dx; s[1] += dy; s[2] += 1;
-    total[0] += dx; total[1] += dy; total[2] += 1;
+    auto& s = sum[Bucket::key(static_cast<int>(std::floor(x / cell)),
+                              static_cast<int>(std::floor(y / cell)))];
+    s[0] += dx;
+    s[1] += dy;
+    s[2] += 1;
+    total[0] += dx;
+    total[1] += dy;
+    total[2] += 1;
   }
   bool predict(double x, double y, double& dx, double& dy) const {
-    const int i = static_cast<int>(std::floor(x / cell)), j = static_cast<int>(std::floor(y / cell));
+    const int i = static_cast<int>(std::floor(x / cell)),
+              j = static_cast<int>(std::floor(y / cell));
     double sx = 0, sy = 0, n = 0;
     for (int a = i - 1; a <= i + 1; ++a)
       for (int b = j - 1; b <= j + 1; ++b) {
         const auto it = sum.find(Bucket::key(a, b));
         if (it == sum.end()) continue;
         const double wgt = (a == i && b == j) ? 2.0 : 1.0;
-        sx += wgt * it->second[0]; sy += wgt * it->second[1]; n += wgt * it->second[2];
+        sx += wgt * it->second[0];
+        sy += wgt * it->second[1];
+        n += wgt * it->second[2];
       }
     if (n >= 3) {
-      dx = sx / n; dy = sy / n;
+      dx = sx / n;
+      dy = sy / n;
       return true;
     }
-    if (total[2] >= 3) {  // too few links nearby (an edge, a dilute region): the mean flow of the frame
-      dx = total[0] / total[2]; dy = total[1] / total[2];
+    if (total[2] >=
+        3) {  // too few links nearby (an edge, a dilute region): the mean flow of the frame
+      dx = total[0] / total[2];
+      dy = total[1] / total[2];
       return true;
     }
     return false;
@@ -62,19 +79,22 @@ struct FlowGrid {
   std::array<double, 3> total{0, 0, 0};
   /// Older links count half as much at each frame: a few frames of memory.
   void decay() {
-    for (auto& [k, v] : sum) for (auto& c : v) c *= 0.5;
+    for (auto& [k, v] : sum)
+      for (auto& c : v) c *= 0.5;
     for (auto& c : total) c *= 0.5;
   }
 };
 
 // Greedy assignment of a -> b by increasing distance between prediction and candidate.
-std::vector<int> assign(const std::vector<std::array<double, 2>>& pred, const std::vector<double>& radius,
-                        const std::vector<Feature>& b, const Bucket& bb) {
+std::vector<int> assign(const std::vector<std::array<double, 2>>& pred,
+                        const std::vector<double>& radius, const std::vector<Feature>& b,
+                        const Bucket& bb) {
   std::vector<std::tuple<double, int, int>> cand;
   for (int i = 0; i < static_cast<int>(pred.size()); ++i) {
     const double r2 = radius[i] * radius[i];
     bb.near(pred[i][0], pred[i][1], [&](int j) {
-      const double d2 = (b[j].x - pred[i][0]) * (b[j].x - pred[i][0]) + (b[j].y - pred[i][1]) * (b[j].y - pred[i][1]);
+      const double d2 = (b[j].x - pred[i][0]) * (b[j].x - pred[i][0]) +
+                        (b[j].y - pred[i][1]) * (b[j].y - pred[i][1]);
       if (d2 <= r2) cand.emplace_back(d2, i, j);
     });
   }
@@ -88,8 +108,8 @@ std::vector<int> assign(const std::vector<std::array<double, 2>>& pred, const st
 
 }  // namespace
 
-std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Feature>>& frames, const LinkParams& p,
-                                            LinkStats* stats) {
+std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Feature>>& frames,
+                                            const LinkParams& p, LinkStats* stats) {
   LinkStats st;
   std::vector<std::vector<std::int64_t>> ids(frames.size());
   if (frames.empty()) return ids;
@@ -116,11 +136,13 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
         bb.near(a[i].x, a[i].y, [&](int j) {
           const double dx = b[j].x - a[i].x, dy = b[j].y - a[i].y;
           if (dx * dx + dy * dy > r_first * r_first) return;
-          const int ix = static_cast<int>(std::lround(dx)) + R, iy = static_cast<int>(std::lround(dy)) + R;
+          const int ix = static_cast<int>(std::lround(dx)) + R,
+                    iy = static_cast<int>(std::lround(dy)) + R;
           for (int u = -1; u <= 1; ++u)
             for (int v = -1; v <= 1; ++v)
               if (ix + u >= 0 && ix + u < nb && iy + v >= 0 && iy + v < nb)
-                hist[static_cast<std::size_t>(iy + v) * nb + ix + u] += (u == 0 && v == 0) ? 2.0 : 1.0;
+                hist[static_cast<std::size_t>(iy + v) * nb + ix + u] +=
+                    (u == 0 && v == 0) ? 2.0 : 1.0;
         });
       const auto peak = static_cast<int>(std::max_element(hist.begin(), hist.end()) - hist.begin());
       const double gx = peak % nb - R, gy = peak / nb - R;
@@ -136,7 +158,8 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
     for (std::size_t i = 0; i < a.size(); ++i) {
       double dx = 0, dy = 0;
       if (std::isfinite(last_disp[i][0])) {
-        dx = last_disp[i][0]; dy = last_disp[i][1];
+        dx = last_disp[i][0];
+        dy = last_disp[i][1];
         ++st.predicted_by_track;
       } else if (flow.predict(a[i].x, a[i].y, dx, dy)) {
         ++st.predicted_by_flow;
@@ -149,7 +172,8 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
     {  // second chance for the unlinked (a collision changed the course): twice the radius
        // around both the track and the flow prediction, among the features still free
       std::vector<char> used(b.size(), 0);
-      for (int j : to) if (j >= 0) used[j] = 1;
+      for (int j : to)
+        if (j >= 0) used[j] = 1;
       std::vector<std::array<double, 2>> p2;
       std::vector<int> owner;
       for (std::size_t i = 0; i < a.size(); ++i) {

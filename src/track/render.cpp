@@ -38,10 +38,11 @@ Calibration Calibration::parse(Section s, double pixel_size_default) {
 }
 
 std::string Calibration::toml() const {
-  return fmt::format("[calibration]\npixel_size   = {:.10g}   # [mm/px]\nsigma        = {:.10g}   # [mm]\n"
-                     "origin_px    = [{:.10g}, {:.10g}, 0.0]   # [px] the wedge tip in pixel coordinates\n"
-                     "rotation_deg = {:.10g}\n",
-                     pixel_size_mm, sigma_mm, origin_x_px, origin_y_px, rotation_deg);
+  return fmt::format(
+      "[calibration]\npixel_size   = {:.10g}   # [mm/px]\nsigma        = {:.10g}   # [mm]\n"
+      "origin_px    = [{:.10g}, {:.10g}, 0.0]   # [px] the wedge tip in pixel coordinates\n"
+      "rotation_deg = {:.10g}\n",
+      pixel_size_mm, sigma_mm, origin_x_px, origin_y_px, rotation_deg);
 }
 
 CameraParams CameraParams::parse(Config& cfg, double pixel_size_mm, double sigma_mm) {
@@ -78,7 +79,8 @@ CameraParams CameraParams::parse(Config& cfg, double pixel_size_mm, double sigma
   return c;
 }
 
-Image render_frame(const std::vector<CameraParticle>& particles, const CameraParams& cam, Rng& rng) {
+Image render_frame(const std::vector<CameraParticle>& particles, const CameraParams& cam,
+                   Rng& rng) {
   Image img;
   img.width = cam.width;
   img.height = cam.height;
@@ -86,7 +88,8 @@ Image render_frame(const std::vector<CameraParticle>& particles, const CameraPar
   std::vector<float> sig(static_cast<std::size_t>(cam.width) * cam.height, 0.0f);
   const double s = cam.cal.px_per_sigma();
   const bool disk = cam.spot == "disk";
-  const double wg = disk ? cam.blur : std::hypot(cam.spot_width * s, cam.blur);  // Gaussian width [px]
+  const double wg =
+      disk ? cam.blur : std::hypot(cam.spot_width * s, cam.blur);  // Gaussian width [px]
   const double rdisk = 0.5 * s;
   const int reach = static_cast<int>(std::ceil((disk ? rdisk : 0.0) + 4.5 * std::max(wg, 0.3))) + 1;
   // supersampled disk edge (4 x 4 per pixel), optionally blurred by the Gaussian below
@@ -97,7 +100,9 @@ Image render_frame(const std::vector<CameraParticle>& particles, const CameraPar
     const double streak = std::hypot(x1 - x0, y1 - y0);
     const int nsub = std::max(1, static_cast<int>(std::ceil(streak / 0.2)));
     const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-    if (cx < -reach - streak || cy < -reach - streak || cx > cam.width + reach + streak || cy > cam.height + reach + streak) continue;
+    if (cx < -reach - streak || cy < -reach - streak || cx > cam.width + reach + streak ||
+        cy > cam.height + reach + streak)
+      continue;
     const int ia = std::max(0, static_cast<int>(std::floor(std::min(x0, x1))) - reach),
               ib = std::min(cam.width - 1, static_cast<int>(std::ceil(std::max(x0, x1))) + reach);
     const int ja = std::max(0, static_cast<int>(std::floor(std::min(y0, y1))) - reach),
@@ -119,7 +124,8 @@ Image render_frame(const std::vector<CameraParticle>& particles, const CameraPar
               for (int w = 0; w < 4; ++w) {
                 const double dx = i - 0.375 + 0.25 * u - sx, dy = j - 0.375 + 0.25 * w - sy;
                 const double r = std::sqrt(dx * dx + dy * dy);
-                cov += wg > 0 ? 0.5 * std::erfc((r - rdisk) / (std::sqrt(2.0) * wg)) : (r <= rdisk ? 1.0 : 0.0);
+                cov += wg > 0 ? 0.5 * std::erfc((r - rdisk) / (std::sqrt(2.0) * wg))
+                              : (r <= rdisk ? 1.0 : 0.0);
               }
             v = a * cov / 16;
           }
@@ -133,7 +139,8 @@ Image render_frame(const std::vector<CameraParticle>& particles, const CameraPar
     double mean = cam.dark_particles ? cam.background - sig[k] : cam.background + sig[k];
     mean = std::max(mean, 0.0);
     double v = mean;
-    if (cam.gain > 0) v += std::sqrt(cam.gain * mean) * rng.normal();  // shot noise (Gaussian limit of Poisson)
+    if (cam.gain > 0)
+      v += std::sqrt(cam.gain * mean) * rng.normal();  // shot noise (Gaussian limit of Poisson)
     if (cam.read_noise > 0) v += cam.read_noise * rng.normal();
     img.pixels[k] = static_cast<float>(std::clamp(std::round(v), 0.0, top));
   }

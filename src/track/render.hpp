@@ -18,10 +18,11 @@ namespace granshock::track {
 /// Pixel coordinates (x along columns, y along rows, origin at the centre of pixel (0, 0)) to
 /// physical coordinates in sigma (origin at the wedge tip, y up), and back.
 struct Calibration {
-  double pixel_size_mm = 0.1;   ///< [mm/px]
-  double sigma_mm = 1.2;        ///< particle diameter [mm]
-  double origin_x_px = 0, origin_y_px = 0;  ///< pixel position of the physical origin (the wedge tip)
-  double rotation_deg = 0;      ///< camera rotation: physical axes turned by this angle in the image
+  double pixel_size_mm = 0.1;  ///< [mm/px]
+  double sigma_mm = 1.2;       ///< particle diameter [mm]
+  double origin_x_px = 0,
+         origin_y_px = 0;   ///< pixel position of the physical origin (the wedge tip)
+  double rotation_deg = 0;  ///< camera rotation: physical axes turned by this angle in the image
   double px_per_sigma() const { return sigma_mm / pixel_size_mm; }
   void to_pixel(double x, double y, double& px, double& py) const;
   void to_sigma(double px, double py, double& x, double& y) const;
@@ -33,15 +34,15 @@ struct Calibration {
 struct CameraParams {
   int width = 1024, height = 1024, bits = 16;
   double center_x = -45.0, center_y = -35.0;  ///< the physical point at the image centre [sigma]
-  std::string spot = "gaussian";   ///< gaussian | disk (the particle's projected disk)
-  double spot_width = 0.2;         ///< Gaussian spot width [sigma]
-  double blur = 0.5;               ///< optical blur, Gaussian width [px]
-  double peak = 20000;             ///< spot peak above the background [counts]
-  double background = 400;         ///< [counts]
-  double gain = 1.0;               ///< counts per photoelectron (shot noise); 0: none
-  double read_noise = 8.0;         ///< [counts rms]
-  double exposure_s = 5e-5;        ///< motion blur: the spot is averaged over the exposure [s]
-  bool dark_particles = false;     ///< shadows on a bright background
+  std::string spot = "gaussian";              ///< gaussian | disk (the particle's projected disk)
+  double spot_width = 0.2;                    ///< Gaussian spot width [sigma]
+  double blur = 0.5;                          ///< optical blur, Gaussian width [px]
+  double peak = 20000;                        ///< spot peak above the background [counts]
+  double background = 400;                    ///< [counts]
+  double gain = 1.0;                          ///< counts per photoelectron (shot noise); 0: none
+  double read_noise = 8.0;                    ///< [counts rms]
+  double exposure_s = 5e-5;     ///< motion blur: the spot is averaged over the exposure [s]
+  bool dark_particles = false;  ///< shadows on a bright background
   Calibration cal;
   static CameraParams parse(Config& cfg, double pixel_size_mm, double sigma_mm);
 };

@@ -33,10 +33,13 @@ void compute_velocities(Tracks& t, double kink) {
   for (std::size_t k = 0; k < n; ++k) by_id[t.id[k]].push_back(k);
   const double dt = t.frame_interval_s;
   for (auto& entry : by_id) {
-    auto& rows = entry.second;  // a reference, not a structured binding: clang 14 cannot capture those
-    std::sort(rows.begin(), rows.end(), [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
+    auto& rows =
+        entry.second;  // a reference, not a structured binding: clang 14 cannot capture those
+    std::sort(rows.begin(), rows.end(),
+              [&](std::size_t a, std::size_t b) { return t.frame[a] < t.frame[b]; });
     const std::size_t m = rows.size();
-    // displacement per frame over the interval (q-1, q), q = 1..m-1 (frames may be skipped: none here)
+    // displacement per frame over the interval (q-1, q), q = 1..m-1 (frames may be skipped: none
+    // here)
     auto disp = [&](std::size_t q, double& dx, double& dy) {
       const double span = static_cast<double>(t.frame[rows[q]] - t.frame[rows[q - 1]]);
       dx = (t.x[rows[q]] - t.x[rows[q - 1]]) / span;
@@ -63,8 +66,10 @@ void compute_velocities(Tracks& t, double kink) {
           if (q + 2 < m) disp(q + 2, gx, gy);
           const double back_ok = std::isfinite(ex) ? std::hypot(bx - ex, by - ey) : INFINITY;
           const double fwd_ok = std::isfinite(gx) ? std::hypot(fx - gx, fy - gy) : INFINITY;
-          if (back_ok < fwd_ok) vx = bx, vy = by;
-          else if (fwd_ok < back_ok) vx = fx, vy = fy;
+          if (back_ok < fwd_ok)
+            vx = bx, vy = by;
+          else if (fwd_ok < back_ok)
+            vx = fx, vy = fy;
         }
       }
       t.vx[rows[q]] = vx / dt;
@@ -147,15 +152,17 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.attr("/", "frame_interval_s", t.frame_interval_s);
     f.attr("/", "sigma_m", t.sigma_m);
     f.attr("/", "calibration", t.calibration_toml);
-    f.attr("/", "coordinates", "x_px along image columns, y_px along rows, origin at the centre of the first pixel; "
-                               "x, y in sigma from the calibration origin, y up");
+    f.attr("/", "coordinates",
+           "x_px along image columns, y_px along rows, origin at the centre of the first pixel; "
+           "x, y in sigma from the calibration origin, y up");
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
 }
 
 Tracks read_tracks(const fs::path& path) {
-  if (!fs::exists(path)) throw IoError(fmt::format("tracks file '{}': no such file", path.string()));
+  if (!fs::exists(path))
+    throw IoError(fmt::format("tracks file '{}': no such file", path.string()));
   h5::File f(path.string(), h5::File::Mode::read);
   std::string format;
   try {
@@ -163,8 +170,10 @@ Tracks read_tracks(const fs::path& path) {
   } catch (const Error&) {
   }
   if (format != "granshock-tracks-1")
-    throw IoError(fmt::format("'{}': not a granshock tracks file (attribute 'format' is '{}', expected "
-                              "'granshock-tracks-1')", path.string(), format));
+    throw IoError(
+        fmt::format("'{}': not a granshock tracks file (attribute 'format' is '{}', expected "
+                    "'granshock-tracks-1')",
+                    path.string(), format));
   Tracks t;
   t.frame = f.read_int64("frame");
   t.id = f.read_int64("id");
@@ -183,30 +192,38 @@ Tracks read_tracks(const fs::path& path) {
   const std::size_t n = t.frame.size();
   for (const auto* v : {&t.x_px, &t.y_px, &t.x, &t.y, &t.vx, &t.vy, &t.mass, &t.size, &t.signal})
     if (v->size() != n)
-      throw IoError(fmt::format("'{}': datasets disagree in length ({} frames rows, another has {})", path.string(), n, v->size()));
-  if (t.id.size() != n) throw IoError(fmt::format("'{}': 'id' has {} rows, 'frame' {}", path.string(), t.id.size(), n));
+      throw IoError(
+          fmt::format("'{}': datasets disagree in length ({} frames rows, another has {})",
+                      path.string(), n, v->size()));
+  if (t.id.size() != n)
+    throw IoError(fmt::format("'{}': 'id' has {} rows, 'frame' {}", path.string(), t.id.size(), n));
   // a crafted or damaged file must not hang a consumer (issue #18 L2: frame 2^62 made `fields`
   // loop over 2^62 frames): frame numbers count camera frames, at most 2^31 of them
   constexpr std::int64_t kMaxFrame = (std::int64_t{1} << 31) - 1;
   for (std::size_t k = 0; k < n; ++k)
     if (t.frame[k] < 0 || t.frame[k] > kMaxFrame)
-      throw IoError(fmt::format("'{}': dataset 'frame', row {}: expected a frame number in [0, {}], found {}",
-                                path.string(), k, kMaxFrame, t.frame[k]));
-  for (const auto& [name, v] : {std::pair{"x", &t.x}, {"y", &t.y}, {"x_px", &t.x_px}, {"y_px", &t.y_px}})
+      throw IoError(
+          fmt::format("'{}': dataset 'frame', row {}: expected a frame number in [0, {}], found {}",
+                      path.string(), k, kMaxFrame, t.frame[k]));
+  for (const auto& [name, v] :
+       {std::pair{"x", &t.x}, {"y", &t.y}, {"x_px", &t.x_px}, {"y_px", &t.y_px}})
     for (std::size_t k = 0; k < n; ++k)
       if (!std::isfinite((*v)[k]))
-        throw IoError(fmt::format("'{}': dataset '{}', row {}: expected a finite position, found {}", path.string(),
-                                  name, k, (*v)[k]));
+        throw IoError(
+            fmt::format("'{}': dataset '{}', row {}: expected a finite position, found {}",
+                        path.string(), name, k, (*v)[k]));
   if (!(t.frame_interval_s > 0) || !std::isfinite(t.frame_interval_s))
-    throw IoError(fmt::format("'{}': attribute 'frame_interval_s': expected a finite time > 0 s, found {}",
-                              path.string(), t.frame_interval_s));
+    throw IoError(
+        fmt::format("'{}': attribute 'frame_interval_s': expected a finite time > 0 s, found {}",
+                    path.string(), t.frame_interval_s));
   if (!(t.sigma_m > 0) || !std::isfinite(t.sigma_m))
-    throw IoError(fmt::format("'{}': attribute 'sigma_m': expected a finite length > 0 m, found {}", path.string(),
-                              t.sigma_m));
+    throw IoError(fmt::format("'{}': attribute 'sigma_m': expected a finite length > 0 m, found {}",
+                              path.string(), t.sigma_m));
   return t;
 }
 
-nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt, const fs::path& out) {
+nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
+                         const fs::path& out) {
 #ifdef __GLIBC__
   // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
   // fresh mmap (and its page faults) every time.
@@ -214,7 +231,9 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
 #endif
   validate(opt.detect, "detect.");
-  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
+  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s))
+    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
+                                  opt.frame_interval_s));
   fs::create_directories(out);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Feature>> feats;
@@ -228,15 +247,21 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
     const auto pages = read_image(frames[fi]);
     for (std::size_t pg = 0; pg < pages.size(); ++pg) {
       const Image& img = pages[pg];
-      const std::string name = pages.size() > 1 ? fmt::format("{} page {}", frames[fi].string(), pg) : frames[fi].string();
+      const std::string name = pages.size() > 1 ? fmt::format("{} page {}", frames[fi].string(), pg)
+                                                : frames[fi].string();
       if (W < 0) {
-        W = img.width; H = img.height; bits = img.bits; first_name = name;
+        W = img.width;
+        H = img.height;
+        bits = img.bits;
+        first_name = name;
       } else if (img.width != W || img.height != H) {
-        throw IoError(fmt::format("frame '{}': {} x {} px, but '{}' is {} x {} px (all frames must have one size)", name,
-                                  img.width, img.height, first_name, W, H));
+        throw IoError(fmt::format(
+            "frame '{}': {} x {} px, but '{}' is {} x {} px (all frames must have one size)", name,
+            img.width, img.height, first_name, W, H));
       } else if (img.bits != bits) {
-        throw IoError(fmt::format("frame '{}': {} bits per pixel, but '{}' has {} (all frames must have one depth)", name,
-                                  img.bits, first_name, bits));
+        throw IoError(fmt::format(
+            "frame '{}': {} bits per pixel, but '{}' has {} (all frames must have one depth)", name,
+            img.bits, first_name, bits));
       }
       const auto d0 = std::chrono::steady_clock::now();
       DetectStats ds;
@@ -250,9 +275,10 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
       bg.push_back(ds.background);
       noise.push_back(ds.noise);
     }
-    progress.update(static_cast<double>(fi + 1) / frames.size(),
-                    fmt::format("frame {} of {}, {} features, {:.0f} frames/s detection", fi + 1, frames.size(),
-                                feats.back().size(), feats.size() / std::max(detect_s, 1e-9)));
+    progress.update(
+        static_cast<double>(fi + 1) / frames.size(),
+        fmt::format("frame {} of {}, {} features, {:.0f} frames/s detection", fi + 1, frames.size(),
+                    feats.back().size(), feats.size() / std::max(detect_s, 1e-9)));
   }
   progress.finish();
   LinkStats ls;
@@ -283,9 +309,10 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   // kink threshold: 5 standard deviations of the second difference of positions (sqrt(6) eps)
   // plus the free-fall change of displacement per frame, g dt^2
   const double g_sigma = 9.81 / t.sigma_m;
-  const double kink = std::isfinite(eps) ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
-                                               2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
-                                         : 0.0;
+  const double kink = std::isfinite(eps)
+                          ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
+                                2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
+                          : 0.0;
   compute_velocities(t, kink);
   write_tracks(out / "tracks.h5", t);
   std::map<std::int64_t, int> len;
@@ -304,25 +331,37 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   j["frame_interval_s"] = opt.frame_interval_s;
   j["features_total"] = t.size_rows();
   j["features_per_frame"] = per_frame;
-  j["features_per_frame_mean"] = feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / feats.size();
-  j["background_counts_mean"] = bg.empty() ? 0.0 : std::accumulate(bg.begin(), bg.end(), 0.0) / bg.size();
-  j["noise_counts_mean"] = noise.empty() ? 0.0 : std::accumulate(noise.begin(), noise.end(), 0.0) / noise.size();
-  j["linking"] = {{"links", ls.links}, {"tracks", ls.tracks}, {"predicted_by_track", ls.predicted_by_track},
-                  {"predicted_by_flow", ls.predicted_by_flow}, {"second_chance", ls.second_chance},
+  j["features_per_frame_mean"] =
+      feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / feats.size();
+  j["background_counts_mean"] =
+      bg.empty() ? 0.0 : std::accumulate(bg.begin(), bg.end(), 0.0) / bg.size();
+  j["noise_counts_mean"] =
+      noise.empty() ? 0.0 : std::accumulate(noise.begin(), noise.end(), 0.0) / noise.size();
+  j["linking"] = {{"links", ls.links},
+                  {"tracks", ls.tracks},
+                  {"predicted_by_track", ls.predicted_by_track},
+                  {"predicted_by_flow", ls.predicted_by_flow},
+                  {"second_chance", ls.second_chance},
                   {"median_track_length_frames", lengths.empty() ? 0 : lengths[lengths.size() / 2]},
                   {"search_radius_px", opt.link.search_radius}};
   j["localisation_error_px"] = std::isfinite(eps) ? nlohmann::json(eps) : nlohmann::json();
-  j["localisation_error_sigma"] = std::isfinite(eps) ? nlohmann::json(eps / opt.cal.px_per_sigma()) : nlohmann::json();
-  j["localisation_error_definition"] = "robust rms of the second differences of pixel positions along tracks / sqrt(6); "
-                                       "includes real accelerations (collisions are rejected by the MAD)";
+  j["localisation_error_sigma"] =
+      std::isfinite(eps) ? nlohmann::json(eps / opt.cal.px_per_sigma()) : nlohmann::json();
+  j["localisation_error_definition"] =
+      "robust rms of the second differences of pixel positions along tracks / sqrt(6); "
+      "includes real accelerations (collisions are rejected by the MAD)";
   j["velocity_kink_threshold_sigma_per_frame"] = kink;
-  j["velocity_definition"] = "central difference over the neighbouring frames; where the two one-sided displacements differ "
-                             "by more than the kink threshold (a collision), the side that agrees with its own neighbour";
+  j["velocity_definition"] =
+      "central difference over the neighbouring frames; where the two one-sided displacements "
+      "differ "
+      "by more than the kink threshold (a collision), the side that agrees with its own neighbour";
   j["detect"] = {{"diameter_px", opt.detect.diameter}, {"noise_size_px", opt.detect.noise_size},
-                 {"refine", opt.detect.refine}, {"invert", opt.detect.invert}, {"threshold", opt.detect.threshold},
-                 {"min_mass", opt.detect.min_mass}};
-  j["calibration"] = {{"pixel_size_mm", opt.cal.pixel_size_mm}, {"sigma_mm", opt.cal.sigma_mm},
-                      {"px_per_sigma", opt.cal.px_per_sigma()}, {"origin_px", {opt.cal.origin_x_px, opt.cal.origin_y_px}},
+                 {"refine", opt.detect.refine},        {"invert", opt.detect.invert},
+                 {"threshold", opt.detect.threshold},  {"min_mass", opt.detect.min_mass}};
+  j["calibration"] = {{"pixel_size_mm", opt.cal.pixel_size_mm},
+                      {"sigma_mm", opt.cal.sigma_mm},
+                      {"px_per_sigma", opt.cal.px_per_sigma()},
+                      {"origin_px", {opt.cal.origin_x_px, opt.cal.origin_y_px}},
                       {"rotation_deg", opt.cal.rotation_deg}};
   j["detection_frames_per_second"] = feats.size() / std::max(detect_s, 1e-9);
   j["wall_seconds"] = wall;
@@ -331,27 +370,38 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   return j;
 }
 
-nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions& opt, const fs::path& dir) {
+nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions& opt,
+                            const fs::path& dir) {
   const Tracks t = read_tracks(tracks_h5);
-  if (t.size_rows() == 0) throw IoError(fmt::format("'{}': no tracked features", tracks_h5.string()));
-  if (!(opt.bin > 0)) throw ConfigError(fmt::format("--bin: expected > 0 sigma, found {}", opt.bin));
+  if (t.size_rows() == 0)
+    throw IoError(fmt::format("'{}': no tracked features", tracks_h5.string()));
+  if (!(opt.bin > 0))
+    throw ConfigError(fmt::format("--bin: expected > 0 sigma, found {}", opt.bin));
   double x0 = opt.x0, x1 = opt.x1, y0 = opt.y0, y1 = opt.y1;
   if (std::isnan(x0)) {
     x0 = *std::min_element(t.x.begin(), t.x.end());
     x1 = *std::max_element(t.x.begin(), t.x.end());
     y0 = *std::min_element(t.y.begin(), t.y.end());
     y1 = *std::max_element(t.y.begin(), t.y.end());
-    x0 = std::floor(x0 / opt.bin) * opt.bin; y0 = std::floor(y0 / opt.bin) * opt.bin;
-    x1 = std::ceil(x1 / opt.bin) * opt.bin; y1 = std::ceil(y1 / opt.bin) * opt.bin;
+    x0 = std::floor(x0 / opt.bin) * opt.bin;
+    y0 = std::floor(y0 / opt.bin) * opt.bin;
+    x1 = std::ceil(x1 / opt.bin) * opt.bin;
+    y1 = std::ceil(y1 / opt.bin) * opt.bin;
   }
-  if (!(x1 > x0 && y1 > y0)) throw ConfigError(fmt::format("--extent: expected X0 < X1 and Y0 < Y1, found {},{},{},{}", x0, x1, y0, y1));
+  if (!(x1 > x0 && y1 > y0))
+    throw ConfigError(
+        fmt::format("--extent: expected X0 < X1 and Y0 < Y1, found {},{},{},{}", x0, x1, y0, y1));
   fields::Grid2D g;
-  g.x0 = x0; g.y0 = y0; g.dx = g.dy = opt.bin;
+  g.x0 = x0;
+  g.y0 = y0;
+  g.dx = g.dy = opt.bin;
   g.nx = std::max(1, static_cast<int>(std::round((x1 - x0) / opt.bin)));
   g.ny = std::max(1, static_cast<int>(std::round((y1 - y0) / opt.bin)));
   fields::Accumulator acc(g, opt.blocks);
   const std::int64_t nframes = *std::max_element(t.frame.begin(), t.frame.end()) + 1;
-  auto block = [&](std::int64_t f) { return static_cast<int>(std::min<std::int64_t>(f * opt.blocks / nframes, opt.blocks - 1)); };
+  auto block = [&](std::int64_t f) {
+    return static_cast<int>(std::min<std::int64_t>(f * opt.blocks / nframes, opt.blocks - 1));
+  };
   for (std::int64_t f = 0; f < nframes; ++f) {
     acc.add_sample(block(f));
     acc.add_time(block(f), t.frame_interval_s);
@@ -368,9 +418,18 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   fp.sigma_m = t.sigma_m;
   fields::FieldSet fs = acc.finalize(fp);
   // Only in-plane quantities are measured: drop what needs v_z or the collisional stress.
-  const std::vector<std::string> lacks{"uz", "T_zz", "T", "pressure_kinetic", "pressure_collisional", "sound_speed",
-                                       "sound_speed_ideal", "mach", "mach_ideal"};
-  std::erase_if(fs.fields, [&](const fields::Field& f) { return std::find(lacks.begin(), lacks.end(), f.name) != lacks.end(); });
+  const std::vector<std::string> lacks{"uz",
+                                       "T_zz",
+                                       "T",
+                                       "pressure_kinetic",
+                                       "pressure_collisional",
+                                       "sound_speed",
+                                       "sound_speed_ideal",
+                                       "mach",
+                                       "mach_ideal"};
+  std::erase_if(fs.fields, [&](const fields::Field& f) {
+    return std::find(lacks.begin(), lacks.end(), f.name) != lacks.end();
+  });
   fields::add_knudsen_fields(fs, {t.sigma_m, 1.0});
   fs::create_directories(dir);
   std::string lack_list;
@@ -378,11 +437,13 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   std::string provenance = t.calibration_toml;
   if (!opt.solid_config.empty()) provenance = opt.solid_config;
   fields::WriteExtras ex;
-  ex.attrs = {{"lacks", lack_list}, {"lacks_reason", "a camera measures in-plane positions and velocities only"}};
+  ex.attrs = {{"lacks", lack_list},
+              {"lacks_reason", "a camera measures in-plane positions and velocities only"}};
   ex.raw = &acc;  // sequences of several cameras or runs merge exactly with fields --merge
   ex.params = &fp;
-  fields::write_fields((dir / "fields.h5").string(), fs, provenance, "granshock track: " + tracks_h5.string(),
-                       static_cast<double>(nframes) * t.frame_interval_s, static_cast<double>(nframes), ex);
+  fields::write_fields(
+      (dir / "fields.h5").string(), fs, provenance, "granshock track: " + tracks_h5.string(),
+      static_cast<double>(nframes) * t.frame_interval_s, static_cast<double>(nframes), ex);
   nlohmann::ordered_json j;
   j["granshock_version"] = kVersion;
   j["command"] = "fields (tracks)";
@@ -392,7 +453,8 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   j["grid"] = {{"x0", g.x0}, {"y0", g.y0}, {"bin", opt.bin}, {"nx", g.nx}, {"ny", g.ny}};
   j["gap_sigma"] = opt.gap;
   j["lacks"] = lacks;
-  j["lacks_reason"] = "a camera measures in-plane positions and velocities only: no v_z, no collisional stress";
+  j["lacks_reason"] =
+      "a camera measures in-plane positions and velocities only: no v_z, no collisional stress";
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json"};
   write_text_atomic(dir / "summary.json", j.dump(2) + "\n");
   return j;

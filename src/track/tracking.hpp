@@ -25,7 +25,8 @@ struct TrackOptions {
 /// One row per feature per frame, ordered by frame.
 struct Tracks {
   std::vector<std::int64_t> frame, id;
-  std::vector<double> x_px, y_px, x, y, vx, vy, mass, size, signal;  ///< x, y [sigma]; vx, vy [sigma/s]
+  std::vector<double> x_px, y_px, x, y, vx, vy, mass, size,
+      signal;  ///< x, y [sigma]; vx, vy [sigma/s]
   double frame_interval_s = 0, sigma_m = 0;
   std::string calibration_toml;
   std::size_t size_rows() const { return frame.size(); }
@@ -51,11 +52,11 @@ void write_tracks(const std::filesystem::path& path, const Tracks& t);
 Tracks read_tracks(const std::filesystem::path& path);
 
 struct TrackFieldsOptions {
-  double bin = 1.0;                              ///< [sigma]
-  double x0 = NAN, x1 = NAN, y0 = NAN, y1 = NAN; ///< extent [sigma]; NaN: the tracks' bounding box
-  double gap = 1.6;                              ///< cell depth [sigma] for the volume fraction
+  double bin = 1.0;                               ///< [sigma]
+  double x0 = NAN, x1 = NAN, y0 = NAN, y1 = NAN;  ///< extent [sigma]; NaN: the tracks' bounding box
+  double gap = 1.6;                               ///< cell depth [sigma] for the volume fraction
   int blocks = 10;
-  std::string solid_config;                      ///< TOML text with a [wedge] table: solid bins masked
+  std::string solid_config;  ///< TOML text with a [wedge] table: solid bins masked
 };
 /// Accumulate the tracked velocities into fields.h5 (+ .xdmf) in dir; only in-plane quantities
 /// are written and the file's `lacks` attribute lists the rest.

@@ -38,35 +38,38 @@ struct FlowPart {
   std::string name;
   fields::Region region;
 };
-std::vector<FlowPart> flow_parts(const md::Prism2D& w, double angle_left_deg, double angle_right_deg,
-                                 double band = 4.0, double tip_radius = 20.0);
-/// The same, around the fronts `analyse_shock` fits on `reference` (what `compare` uses: A's fronts).
+std::vector<FlowPart> flow_parts(const md::Prism2D& w, double angle_left_deg,
+                                 double angle_right_deg, double band = 4.0,
+                                 double tip_radius = 20.0);
+/// The same, around the fronts `analyse_shock` fits on `reference` (what `compare` uses: A's
+/// fronts).
 std::vector<FlowPart> flow_parts(const fields::FieldSet& reference, const md::Prism2D& w);
 
 /// What `compare` and `paper` report of a comparison, per field: rms_relative, max_relative,
 /// bins, significant_fraction, noise_floor, speed_normalised (velocity components) and, with
 /// `parts`, `squared_difference_share` per part (and "other"); `definitions` says what each is.
-nlohmann::ordered_json comparison_json(const fields::Comparison& c, const std::vector<FlowPart>& parts);
+nlohmann::ordered_json comparison_json(const fields::Comparison& c,
+                                       const std::vector<FlowPart>& parts);
 extern const char* const kComparisonDefinitions;
 
 /// A region restricted to bins where every Knudsen number (kn_gradient, kn_strain) of both
 /// field sets, where present, is below `kn_max`.
-fields::Region below_knudsen(const fields::Region& base, const fields::FieldSet& a, const fields::FieldSet& b,
-                             double kn_max);
+fields::Region below_knudsen(const fields::Region& base, const fields::FieldSet& a,
+                             const fields::FieldSet& b, double kn_max);
 
 /// The shock analysis of wedge fields: angles left/right fitted on rows y in [y0, y1] below the
 /// tip (clamped to [-0.7 H, -0.2 H]), fit rms, stand-off, upstream Mach, density/temperature/
 /// speed/Mach ratios across the front, the ideal-gas (gamma) angle and detachment angle at the
 /// measured Mach, and the expansion fans at the base corners. Non-finite numbers become null.
-nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism2D& w, double y0 = -70,
-                                     double y1 = -20, double gamma = 5.0 / 3.0);
+nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism2D& w,
+                                     double y0 = -70, double y1 = -20, double gamma = 5.0 / 3.0);
 
 /// The free stream's acceleration [m/s^2] from v^2 = v0^2 + 2 a (y0 - y) fitted to the
 /// count-weighted mean u_y of the outer columns (W/4 < |x - x_apex| <= W/2: the centreline above
 /// the tip also holds grains scattered back up from the shock) on rows 4 sigma above the tip to 4
 /// sigma below the inlet; y in sigma, sigma_m in metres. NaN with fewer than three rows.
-double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, double width, double inlet_height,
-                                double sigma_m);
+double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, double width,
+                                double inlet_height, double sigma_m);
 
 /// Maximum |ux| along the horizontal row y (sigma below the tip, negative), over the fluid.
 double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points = 400);

@@ -18,7 +18,7 @@ bool is_continuum_config(const Config& cfg);
 /// every rank calls, rank 0 writes); false: this process alone (sweep points, paper stages).
 /// `resume`: continue from out/checkpoint.h5 (written every run.checkpoint_every implicit steps;
 /// the config must be the checkpoint's); the result is the uninterrupted run's, bit for bit.
-nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet, bool distributed = false,
-                             bool resume = false);
+nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet,
+                             bool distributed = false, bool resume = false);
 
 }  // namespace granshock::wedge

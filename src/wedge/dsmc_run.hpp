@@ -19,6 +19,7 @@ bool is_dsmc_config(const Config& cfg);
 /// Run (or, with `resume`, continue from out/checkpoint.h5, bit for bit; a changed config is
 /// refused) and return the summary written to out/summary.json; fields.h5 (+ .xdmf) in the MD
 /// schema; checkpoint.h5 every run.checkpoint_interval and at the end.
-nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume = false);
+nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet,
+                        bool resume = false);
 
 }  // namespace granshock::wedge

@@ -38,12 +38,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Run any config (wedge MD, DSMC, continuum or homogeneous MD) into `out`.
-json run_any(const std::string& config, const std::vector<std::string>& sets, const fs::path& out, bool quiet,
-             bool resume) {
+json run_any(const std::string& config, const std::vector<std::string>& sets, const fs::path& out,
+             bool quiet, bool resume) {
   Config cfg = Config::load(config, sets);
-  if (is_continuum_config(cfg)) return json::parse(run_continuum(cfg, out, quiet).dump());  // it has [cell] too
-  if (is_dsmc_config(cfg))  // a wedge config plus [dsmc]
-    return json::parse(run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).dump());
+  if (is_continuum_config(cfg))
+    return json::parse(run_continuum(cfg, out, quiet).dump());  // it has [cell] too
+  if (is_dsmc_config(cfg))                                      // a wedge config plus [dsmc]
+    return json::parse(
+        run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).dump());
   if (is_wedge_config(cfg)) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};
@@ -72,8 +74,10 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   if (K < 1) throw ConfigError(fmt::format("--replicas: expected at least 1, found {}", K));
   Config probe = Config::load(opt.config, opt.sets);
   if (!is_wedge_config(probe))
-    throw ConfigError(fmt::format("--replicas: '{}' is not a wedge config (no [cell] table); replicas merge the "
-                                  "wedge's time-averaged fields", opt.config));
+    throw ConfigError(
+        fmt::format("--replicas: '{}' is not a wedge config (no [cell] table); replicas merge the "
+                    "wedge's time-averaged fields",
+                    opt.config));
   const WedgeConfig base = parse_wedge_config(probe);
   const int R = parallel::rank(), S = parallel::size();
   if (R == 0) fs::create_directories(opt.out);
@@ -91,8 +95,8 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
     } else {
       run_any(opt.config, sets, dir, opt.quiet || R != 0, opt.resume);
     }
-    json rj = {{"replica", k}, {"seed", seed}, {"base_seed", base.seed}, {"rank", R}, {"ranks", S},
-               {"wall_seconds", seconds_since(r0)}};
+    json rj = {{"replica", k}, {"seed", seed}, {"base_seed", base.seed},
+               {"rank", R},    {"ranks", S},   {"wall_seconds", seconds_since(r0)}};
     write_text_atomic(dir / "replica.json", rj.dump(2) + "\n");
     std::fflush(stdout);
   }
@@ -101,13 +105,16 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   std::string sizes;
   if (R == 0) {
     const auto r = fields::read_raw((opt.out / "replica-0" / "fields.h5").string());
-    sizes = fmt::format("{}", static_cast<std::size_t>(fields::Accumulator::kQuantities) * r.acc.grid().size());
+    sizes = fmt::format(
+        "{}", static_cast<std::size_t>(fields::Accumulator::kQuantities) * r.acc.grid().size());
   }
   parallel::broadcast(sizes);
   const std::size_t per_block = std::stoull(sizes);
-  std::vector<double> buf(static_cast<std::size_t>(K) * per_block + 2 * static_cast<std::size_t>(K), 0.0);
+  std::vector<double> buf(static_cast<std::size_t>(K) * per_block + 2 * static_cast<std::size_t>(K),
+                          0.0);
   for (int k : mine) {
-    const auto r = fields::read_raw((opt.out / fmt::format("replica-{}", k) / "fields.h5").string());
+    const auto r =
+        fields::read_raw((opt.out / fmt::format("replica-{}", k) / "fields.h5").string());
     if (r.acc.raw().size() != static_cast<std::size_t>(r.acc.blocks()) * per_block)
       throw IoError(fmt::format("replica {}: its grid differs from replica 0's", k));
     double* dst = buf.data() + static_cast<std::size_t>(k) * per_block;
@@ -122,13 +129,16 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   if (R != 0) return {};
   const auto like = fields::read_raw((opt.out / "replica-0" / "fields.h5").string());
   fields::Accumulator m(like.acc.grid(), K);
-  std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(K) * per_block), m.raw().begin());
+  std::copy(buf.begin(),
+            buf.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(K) * per_block),
+            m.raw().begin());
   for (int k = 0; k < K; ++k) {
     m.samples()[k] = buf[static_cast<std::size_t>(K) * per_block + k];
     m.times()[k] = buf[static_cast<std::size_t>(K) * per_block + K + k];
   }
   std::vector<std::string> sources;
-  for (int k = 0; k < K; ++k) sources.push_back((opt.out / fmt::format("replica-{}", k) / "fields.h5").string());
+  for (int k = 0; k < K; ++k)
+    sources.push_back((opt.out / fmt::format("replica-{}", k) / "fields.h5").string());
   fields::write_merged((opt.out / "fields.h5").string(), m, like, sources, like.window_s * K);
   // summary: per-replica numbers, their mean and the standard error between replicas
   json reps = json::array();
@@ -137,10 +147,14 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
     const fs::path dir = opt.out / fmt::format("replica-{}", k);
     const json s = json::parse(read_text(dir / "summary.json"));
     const json rj = json::parse(read_text(dir / "replica.json"));
-    reps.push_back({{"replica", k}, {"dir", dir.string()}, {"seed", rj["seed"]}, {"rank", rj["rank"]},
+    reps.push_back({{"replica", k},
+                    {"dir", dir.string()},
+                    {"seed", rj["seed"]},
+                    {"rank", rj["rank"]},
                     {"wall_seconds", rj["wall_seconds"]}});
-    for (const char* key : {"free_stream_acceleration_ms2", "mach_inlet", "mach_tip", "max_horizontal_velocity_ms",
-                            "shock_angle_left_deg", "shock_angle_right_deg", "particles_in_cell_mean"})
+    for (const char* key :
+         {"free_stream_acceleration_ms2", "mach_inlet", "mach_tip", "max_horizontal_velocity_ms",
+          "shock_angle_left_deg", "shock_angle_right_deg", "particles_in_cell_mean"})
       if (s.contains(key) && s[key].is_number()) vals[key].push_back(s[key].get<double>());
   }
   json stats = json::object();
@@ -149,7 +163,9 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
     for (double x : v) m1 += x / v.size();
     double s2 = 0;
     for (double x : v) s2 += (x - m1) * (x - m1);
-    stats[key] = {{"mean", m1}, {"stderr", v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN}, {"n", v.size()}};
+    stats[key] = {{"mean", m1},
+                  {"stderr", v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN},
+                  {"n", v.size()}};
   }
   json j;
   j["granshock_version"] = kVersion;
@@ -162,8 +178,10 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   j["mpi"] = parallel::active();
   j["replica_runs"] = reps;
   j["between_replica_statistics"] = stats;
-  j["merge"] = "fields.h5: exact sum of the replicas' raw moments (MPI_Reduce), one block per replica; *_stderr from "
-               "the spread between replicas";
+  j["merge"] =
+      "fields.h5: exact sum of the replicas' raw moments (MPI_Reduce), one block per replica; "
+      "*_stderr from "
+      "the spread between replicas";
   j["wall_seconds"] = seconds_since(t0);
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json", "replica-K/"};
   null_non_finite(j);
@@ -177,7 +195,8 @@ std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string
   std::set<std::string> seen;
   for (const auto& p : params) {
     const auto eq = p.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == p.size() || p.substr(0, eq).find('.') == std::string::npos)
+    if (eq == std::string::npos || eq == 0 || eq + 1 == p.size() ||
+        p.substr(0, eq).find('.') == std::string::npos)
       throw ConfigError(fmt::format("--param '{}': expected section.key=v1,v2,...", p));
     const std::string key = p.substr(0, eq);
     if (!seen.insert(key).second) throw ConfigError(fmt::format("--param {}: given twice", key));
@@ -229,10 +248,14 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
     }
   };
   if (R == 0) {
-    // every point's config must parse before anything runs (TOML syntax; values are checked by the run,
-    // and a point whose value is refused is recorded as failed)
+    // every point's config must parse before anything runs (TOML syntax; values are checked by the
+    // run, and a point whose value is refused is recorded as failed)
     for (const auto& pt : points) {
-      Config c = Config::load(opt.config, [&] { auto s = opt.sets; s.insert(s.end(), pt.begin(), pt.end()); return s; }());
+      Config c = Config::load(opt.config, [&] {
+        auto s = opt.sets;
+        s.insert(s.end(), pt.begin(), pt.end());
+        return s;
+      }());
       (void)c;
     }
     fs::create_directories(opt.out);
@@ -244,17 +267,21 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
         try {
           was = json::parse(read_text(dir_of(i) / "point.json"));
         } catch (const std::exception&) {
-          throw IoError(fmt::format("sweep --resume: '{}' is not readable JSON", (dir_of(i) / "point.json").string()));
+          throw IoError(fmt::format("sweep --resume: '{}' is not readable JSON",
+                                    (dir_of(i) / "point.json").string()));
         }
         const json now_set = i < N ? json(points[i]) : json(nullptr);
-        if (i >= N || was.value("set", json()) != now_set || was.value("common_set", json()) != json(opt.sets) ||
+        if (i >= N || was.value("set", json()) != now_set ||
+            was.value("common_set", json()) != json(opt.sets) ||
             was.value("config", std::string()) != opt.config)
           throw ConfigError(fmt::format(
-              "sweep --resume refused: {} was run with {} (config {}, --set {}), the new plan {}; resume with the same "
+              "sweep --resume refused: {} was run with {} (config {}, --set {}), the new plan {}; "
+              "resume with the same "
               "config, --set and --param list, or choose another --out",
-              dir_of(i).string(), was.value("set", json()).dump(), was.value("config", std::string("?")),
-              was.value("common_set", json()).dump(),
-              i < N ? fmt::format("puts {} there", now_set.dump()) : fmt::format("has only {} points", N)));
+              dir_of(i).string(), was.value("set", json()).dump(),
+              was.value("config", std::string("?")), was.value("common_set", json()).dump(),
+              i < N ? fmt::format("puts {} there", now_set.dump())
+                    : fmt::format("has only {} points", N)));
       }
     }
     if (opt.resume)
@@ -264,16 +291,19 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
         for (const auto& s : points[i]) desc += (desc.empty() ? "" : ", ") + s;
         if (st == "running") {
           const json sj = json::parse(read_text(dir_of(i) / "status.json"));
-          fmt::print("[sweep] point {} ({}) was started by rank {} (pid {} on {}) and never finished (lost): running it "
-                     "again\n", i, desc, sj.value("rank", -1), sj.value("pid", -1), sj.value("host", "?"));
-        }
-        else if (st == "failed")
+          fmt::print(
+              "[sweep] point {} ({}) was started by rank {} (pid {} on {}) and never finished "
+              "(lost): running it "
+              "again\n",
+              i, desc, sj.value("rank", -1), sj.value("pid", -1), sj.value("host", "?"));
+        } else if (st == "failed")
           fmt::print("[sweep] point {} ({}) failed before: running it again\n", i, desc);
         else if (st == "done")
           fmt::print("[sweep] point {} ({}) finished before: kept\n", i, desc);
       }
     json plan = json::array();
-    for (std::int64_t i = 0; i < N; ++i) plan.push_back({{"index", i}, {"set", points[i]}, {"dir", dir_of(i).string()}});
+    for (std::int64_t i = 0; i < N; ++i)
+      plan.push_back({{"index", i}, {"set", points[i]}, {"dir", dir_of(i).string()}});
     write_text_atomic(opt.out / "sweep.plan.json", plan.dump(2) + "\n");
   }
   std::fflush(stdout);
@@ -287,25 +317,34 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
       const fs::path dir = dir_of(i);
       if (opt.resume && state_of(i) == "done") continue;
       fs::create_directories(dir);
-      json pj = {{"index", i}, {"set", points[i]}, {"config", opt.config}, {"common_set", opt.sets}};
+      json pj = {
+          {"index", i}, {"set", points[i]}, {"config", opt.config}, {"common_set", opt.sets}};
       write_text_atomic(dir / "point.json", pj.dump(2) + "\n");
-      write_text_atomic(dir / "status.json", json{{"state", "running"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}}.dump(2) + "\n");
+      write_text_atomic(
+          dir / "status.json",
+          json{{"state", "running"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}}.dump(2) +
+              "\n");
       auto sets = opt.sets;
       sets.insert(sets.end(), points[i].begin(), points[i].end());
       const auto p0 = std::chrono::steady_clock::now();
       json st;
       try {
         run_any(opt.config, sets, dir, true, opt.resume);
-        st = {{"state", "done"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}, {"wall_seconds", seconds_since(p0)}};
-      } catch (const Error& e) {
-        st = {{"state", "failed"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}, {"error", e.what()},
+        st = {{"state", "done"},
+              {"rank", R},
+              {"pid", ::getpid()},
+              {"host", host},
               {"wall_seconds", seconds_since(p0)}};
+      } catch (const Error& e) {
+        st = {{"state", "failed"}, {"rank", R},         {"pid", ::getpid()},
+              {"host", host},      {"error", e.what()}, {"wall_seconds", seconds_since(p0)}};
       }
       write_text_atomic(dir / "status.json", st.dump(2) + "\n");
       std::string desc;
       for (const auto& s : points[i]) desc += (desc.empty() ? "" : ", ") + s;
-      fmt::print("[sweep] rank {}: point {} ({} of {}: {}) {} in {:.1f} s{}\n", R, i, i + 1, N, desc, st["state"].get<std::string>(),
-                 st["wall_seconds"].get<double>(), st.contains("error") ? ": " + st["error"].get<std::string>() : "");
+      fmt::print("[sweep] rank {}: point {} ({} of {}: {}) {} in {:.1f} s{}\n", R, i, i + 1, N,
+                 desc, st["state"].get<std::string>(), st["wall_seconds"].get<double>(),
+                 st.contains("error") ? ": " + st["error"].get<std::string>() : "");
       std::fflush(stdout);
     }
   }
@@ -317,7 +356,8 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   int done = 0, failed = 0, lost = 0;
   for (std::int64_t i = 0; i < N; ++i) {
     const fs::path dir = dir_of(i);
-    json st = fs::exists(dir / "status.json") ? json::parse(read_text(dir / "status.json")) : json{{"state", "lost"}};
+    json st = fs::exists(dir / "status.json") ? json::parse(read_text(dir / "status.json"))
+                                              : json{{"state", "lost"}};
     json row = {{"index", i}, {"dir", dir.string()}, {"state", st.value("state", "lost")}};
     json ps = json::object();
     for (const auto& s : points[i]) ps[s.substr(0, s.find('='))] = s.substr(s.find('=') + 1);

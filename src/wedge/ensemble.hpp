@@ -12,8 +12,8 @@
 namespace granshock::wedge {
 
 struct EnsembleOptions {
-  std::string config;               ///< TOML config path
-  std::vector<std::string> sets;    ///< --set overrides applied to every replica / point
+  std::string config;             ///< TOML config path
+  std::vector<std::string> sets;  ///< --set overrides applied to every replica / point
   std::filesystem::path out;
   bool quiet = false, resume = false;
 };

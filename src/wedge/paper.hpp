@@ -14,9 +14,10 @@ namespace granshock::wedge {
 
 struct PaperOptions {
   std::filesystem::path out = "out/paper";
-  std::filesystem::path configs;  ///< directory holding paper/*.toml (default: the source tree's configs/)
-  bool quick = false;             ///< short averaging and a coarse continuum grid (CI, first look)
-  bool resume = false;            ///< reuse finished stages run with the same inputs
+  std::filesystem::path
+      configs;          ///< directory holding paper/*.toml (default: the source tree's configs/)
+  bool quick = false;   ///< short averaging and a coarse continuum grid (CI, first look)
+  bool resume = false;  ///< reuse finished stages run with the same inputs
   bool quiet = false;
   bool figures = true;
   /// full mode: also the regime map (python/granshock/regime_map.py: theory-matched MD against the
@@ -38,7 +39,8 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
 
 /// Draw the figure set (python/granshock/figures.py); returns the files written. IoError with the
 /// script's exit code and the end of its output (DIR/figures.log) when it fails.
-std::vector<std::string> run_figures(const std::vector<std::string>& run_dirs, const std::string& out,
+std::vector<std::string> run_figures(const std::vector<std::string>& run_dirs,
+                                     const std::string& out,
                                      const std::vector<std::string>& methods = {});
 
 /// Verdict strings: "agrees", "disagrees", "not_measured".

@@ -23,42 +23,57 @@ namespace fs = std::filesystem;
 nlohmann::json run_render(const RenderOptions& opt) {
   const fs::path cfg_path = opt.md_run / "config.effective.toml";
   if (!fs::exists(cfg_path))
-    throw IoError(fmt::format("render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
-                              opt.md_run.string()));
-  if (opt.frames < 1) throw ConfigError(fmt::format("--frames: expected at least 1, found {}", opt.frames));
-  if (!(opt.frame_interval_s >= 0) || !std::isfinite(opt.frame_interval_s)) throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}", opt.frame_interval_s));
-  if (!(opt.pixel_size_mm > 0)) throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
-  // the frames: the run's own trajectory.h5 (--trajectory), or the run again with a sample per frame
+    throw IoError(fmt::format(
+        "render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
+        opt.md_run.string()));
+  if (opt.frames < 1)
+    throw ConfigError(fmt::format("--frames: expected at least 1, found {}", opt.frames));
+  if (!(opt.frame_interval_s >= 0) || !std::isfinite(opt.frame_interval_s))
+    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
+                                  opt.frame_interval_s));
+  if (!(opt.pixel_size_mm > 0))
+    throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
+  // the frames: the run's own trajectory.h5 (--trajectory), or the run again with a sample per
+  // frame
   const fs::path traj_path = opt.md_run / "trajectory.h5";
   std::int64_t traj_frames = 0;
   double interval_s = opt.frame_interval_s > 0 ? opt.frame_interval_s : 1e-3;
   if (opt.from_trajectory) {
     if (!fs::exists(traj_path))
-      throw IoError(fmt::format("render --trajectory: '{}' does not exist (run the wedge with output.trajectory_interval)",
-                                traj_path.string()));
+      throw IoError(
+          fmt::format("render --trajectory: '{}' does not exist (run the wedge with "
+                      "output.trajectory_interval)",
+                      traj_path.string()));
     traj_frames = md::trajectory_frames(traj_path);
     if (opt.frames > traj_frames)
-      throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for", traj_path.string(), traj_frames, opt.frames));
+      throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for",
+                                    traj_path.string(), traj_frames, opt.frames));
     h5::File tf(traj_path.string(), h5::File::Mode::read);
-    const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") * tf.read_attr_double("parameters", "tau_s");
+    const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") *
+                          tf.read_attr_double("parameters", "tau_s");
     if (opt.frame_interval_s > 0 && std::abs(opt.frame_interval_s - file_s) > 1e-9 * file_s)
-      throw ConfigError(fmt::format("--frame-interval: {} s, but '{}' has frames {} s apart (leave it out with --trajectory)",
-                                    opt.frame_interval_s, traj_path.string(), file_s));
+      throw ConfigError(fmt::format(
+          "--frame-interval: {} s, but '{}' has frames {} s apart (leave it out with --trajectory)",
+          opt.frame_interval_s, traj_path.string(), file_s));
     interval_s = file_s;
   }
   Config md_cfg = Config::load(cfg_path.string(),
                                {fmt::format("sample.window={:.17g}", opt.frames * interval_s),
-                                fmt::format("sample.interval={:.17g}", interval_s), "run.checkpoint_interval=0.0",
-                                "output.trajectory_interval=0.0"});
-  if (!is_wedge_config(md_cfg)) throw ConfigError(fmt::format("render: '{}' is not a wedge run's config", cfg_path.string()));
+                                fmt::format("sample.interval={:.17g}", interval_s),
+                                "run.checkpoint_interval=0.0", "output.trajectory_interval=0.0"});
+  if (!is_wedge_config(md_cfg))
+    throw ConfigError(fmt::format("render: '{}' is not a wedge run's config", cfg_path.string()));
   WedgeConfig wc = parse_wedge_config(md_cfg);
-  Config cam_cfg = opt.camera_config.empty() ? Config::parse("", "camera settings", opt.camera_sets)
-                                             : Config::load(opt.camera_config.string(), opt.camera_sets);
-  const track::CameraParams cam = track::CameraParams::parse(cam_cfg, opt.pixel_size_mm, wc.units.sigma_m * 1e3);
+  Config cam_cfg = opt.camera_config.empty()
+                       ? Config::parse("", "camera settings", opt.camera_sets)
+                       : Config::load(opt.camera_config.string(), opt.camera_sets);
+  const track::CameraParams cam =
+      track::CameraParams::parse(cam_cfg, opt.pixel_size_mm, wc.units.sigma_m * 1e3);
   cam_cfg.check_unknown();
   fs::create_directories(opt.out);
-  write_text_atomic(opt.out / "calibration.toml",
-                    "# written by granshock render: use with granshock track --config\n" + cam.cal.toml());
+  write_text_atomic(
+      opt.out / "calibration.toml",
+      "# written by granshock render: use with granshock track --config\n" + cam.cal.toml());
   write_text_atomic(opt.out / "camera.effective.toml", cam_cfg.effective_toml());
   Rng rng(RngPurpose::camera_noise, wc.seed, 0);
   std::vector<std::int64_t> t_frame;
@@ -80,9 +95,13 @@ nlohmann::json run_render(const RenderOptions& opt) {
       if (px < -0.5 || py < -0.5 || px > cam.width - 0.5 || py > cam.height - 0.5) continue;
       t_frame.push_back(frame);
       t_id.push_back(p.id);
-      t_x.push_back(p.x); t_y.push_back(p.y); t_z.push_back(p.z);
-      t_vx.push_back(p.vx); t_vy.push_back(p.vy);
-      t_px.push_back(px); t_py.push_back(py);
+      t_x.push_back(p.x);
+      t_y.push_back(p.y);
+      t_z.push_back(p.z);
+      t_vx.push_back(p.vx);
+      t_vy.push_back(p.vy);
+      t_px.push_back(px);
+      t_py.push_back(py);
     }
     ++frame;
     render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
@@ -105,7 +124,8 @@ nlohmann::json run_render(const RenderOptions& opt) {
       std::vector<track::CameraParticle> ps;
       ps.reserve(fr.id.size());
       for (std::size_t i = 0; i < fr.id.size(); ++i)
-        ps.push_back({fr.r[i].x, fr.r[i].y, fr.r[i].z, fr.v[i].x / tau, fr.v[i].y / tau, static_cast<std::uint64_t>(fr.id[i])});
+        ps.push_back({fr.r[i].x, fr.r[i].y, fr.r[i].z, fr.v[i].x / tau, fr.v[i].y / tau,
+                      static_cast<std::uint64_t>(fr.id[i])});
       draw(ps);
     }
   } else {
@@ -150,11 +170,13 @@ nlohmann::json run_render(const RenderOptions& opt) {
   if (opt.from_trajectory) {
     j["trajectory"] = traj_path.string();
     j["trajectory_frames"] = {traj_frames - opt.frames, traj_frames - 1};
-    j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "summary.json"};
+    j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml",
+                    "summary.json"};
   } else {
     j["md_fields"] = (opt.out / "md" / "fields.h5").string();
     j["md_events_per_second"] = md_summary.value("events_per_second", 0.0);
-    j["outputs"] = {"frame_*.png", "truth.h5", "calibration.toml", "camera.effective.toml", "md/", "summary.json"};
+    j["outputs"] = {"frame_*.png",           "truth.h5", "calibration.toml",
+                    "camera.effective.toml", "md/",      "summary.json"};
   }
   write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
   return j;

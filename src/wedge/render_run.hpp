@@ -18,7 +18,8 @@ struct RenderOptions {
   std::vector<std::string> camera_sets;              ///< --set camera.key=value
   int frames = 100;
   double frame_interval_s = 0;  ///< [s]; 0: 1e-3, or the trajectory's with from_trajectory
-  bool from_trajectory = false;  ///< draw the last `frames` frames of md_run/trajectory.h5 instead of re-running
+  bool from_trajectory =
+      false;  ///< draw the last `frames` frames of md_run/trajectory.h5 instead of re-running
   double pixel_size_mm = 0.1;
   bool quiet = false;
 };

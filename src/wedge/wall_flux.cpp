@@ -16,14 +16,18 @@ namespace {
 constexpr int kHead = WallFluxMeter::kHead, kLayer = WallFluxMeter::kLayer;
 }
 
-WallFluxMeter::WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> faces, const WallFluxSpec& spec)
+WallFluxMeter::WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> faces,
+                             const WallFluxSpec& spec)
     : spec_(spec), faces_(std::move(faces)) {
   const std::size_t nv = prism.vertices.size();
   if (faces_.size() != nv)
-    throw ConfigError(fmt::format("wall meter: '{}' has {} faces, {} names given", prism.name, nv, faces_.size()));
-  if (!(spec_.segment > 0) || !(spec_.layer > 0) || spec_.sublayers < 1 || spec_.blocks < 1 || !(spec_.depth > 0))
-    throw ConfigError(fmt::format("wall meter: segment {} and layer {} must be > 0, sublayers {} and blocks {} >= 1",
-                                  spec_.segment, spec_.layer, spec_.sublayers, spec_.blocks));
+    throw ConfigError(fmt::format("wall meter: '{}' has {} faces, {} names given", prism.name, nv,
+                                  faces_.size()));
+  if (!(spec_.segment > 0) || !(spec_.layer > 0) || spec_.sublayers < 1 || spec_.blocks < 1 ||
+      !(spec_.depth > 0))
+    throw ConfigError(fmt::format(
+        "wall meter: segment {} and layer {} must be > 0, sublayers {} and blocks {} >= 1",
+        spec_.segment, spec_.layer, spec_.sublayers, spec_.blocks));
   for (std::size_t k = 0; k < nv; ++k) {
     const md::Vec2 a = prism.vertices[k], b = prism.vertices[(k + 1) % nv];
     const double dx = b.x - a.x, dy = b.y - a.y, L = std::hypot(dx, dy);
@@ -60,8 +64,8 @@ bool WallFluxMeter::locate(double x, double y, int& face, int& segment, double& 
   return best < HUGE_VAL;
 }
 
-void WallFluxMeter::add_collision(int block, double x, double y, double energy, double translational,
-                                  const Vec3& impulse) {
+void WallFluxMeter::add_collision(int block, double x, double y, double energy,
+                                  double translational, const Vec3& impulse) {
   int f = 0, s = 0;
   double d = 0;
   if (!locate(x, y, f, s, d)) return;
@@ -98,13 +102,13 @@ namespace {
 
 // Per-segment values from sums S (one segment's numbers) over `time` and `samples`.
 struct SegmentValues {
-  double q_mech = NAN, q_tr = NAN, tau = NAN, q_heat = NAN, n = NAN, theta = NAN, slip = NAN, u_n = NAN,
-         ratio = NAN, collisions = 0, count0 = 0;
+  double q_mech = NAN, q_tr = NAN, tau = NAN, q_heat = NAN, n = NAN, theta = NAN, slip = NAN,
+         u_n = NAN, ratio = NAN, collisions = 0, count0 = 0;
   bool has_gas() const { return count0 > 1 && std::isfinite(theta); }
 };
 
-SegmentValues evaluate(const double* S, int sublayers, double time, double samples, double L, double layer,
-                       double depth) {
+SegmentValues evaluate(const double* S, int sublayers, double time, double samples, double L,
+                       double layer, double depth) {
   SegmentValues v;
   v.collisions = S[1];
   if (time > 0) {
@@ -132,7 +136,13 @@ SegmentValues evaluate(const double* S, int sublayers, double time, double sampl
     const double* lk = S + kHead + kLayer * k;
     if (!(lk[0] > 0)) continue;
     const double d = (k + 0.5) * layer, ut = lk[1] / lk[0], un = lk[2] / lk[0];
-    sw += 1; sd += d; sdd += d * d; st += ut; sdt += d * ut; sn += un; sdn += d * un;
+    sw += 1;
+    sd += d;
+    sdd += d * d;
+    st += ut;
+    sdt += d * ut;
+    sn += un;
+    sdn += d * un;
   }
   if (sw >= 2) {
     v.ratio = (sw * sdt - sd * st) / (sw * sdn - sd * sn);  // the ratio of the two slopes
@@ -157,9 +167,11 @@ struct Pooled {
 // sum_b t_b num_b / sum_b t_b den_b: the ratio of the time averages of q and of n T^{3/2}, each
 // block's n T^{3/2} from its own means. In a steady state the same as the ratio of the totals; in a
 // gas that cools during the run it avoids the bias of (mean T)^{3/2} < mean(T^{3/2}).
-double time_weighted(const std::vector<Pooled>& pb, const std::vector<double>& times, double Pooled::*num) {
+double time_weighted(const std::vector<Pooled>& pb, const std::vector<double>& times,
+                     double Pooled::*num) {
   double a = 0, d = 0;
-  for (std::size_t b = 0; b < pb.size(); ++b) a += times[b] * (pb[b].*num), d += times[b] * pb[b].den;
+  for (std::size_t b = 0; b < pb.size(); ++b)
+    a += times[b] * (pb[b].*num), d += times[b] * pb[b].den;
   return d > 0 ? a / d : NAN;
 }
 
@@ -213,7 +225,8 @@ WallFluxResult WallFluxMeter::result() const {
       const int gs = e.offset + s;
       const double* S = &total[static_cast<std::size_t>(gs) * ps];
       for (int k = 0; k < ps; ++k) face_sum[k] += S[k];
-      const SegmentValues v = evaluate(S, spec_.sublayers, time, samples, L, spec_.layer, spec_.depth);
+      const SegmentValues v =
+          evaluate(S, spec_.sublayers, time, samples, L, spec_.layer, spec_.depth);
       WallSegmentResult sr;
       const double t_along = (s + 0.5) * L;
       sr.s = faces_[f].from_end ? e.length - t_along : t_along;
@@ -231,8 +244,8 @@ WallFluxResult WallFluxMeter::result() const {
       std::vector<Pooled> seg_b(B);
       std::vector<double> slips(B), qs(B);
       for (int b = 0; b < B; ++b) {
-        const SegmentValues vb = evaluate(at(b, gs), spec_.sublayers, times_[b], samples_[b], L, spec_.layer,
-                                          spec_.depth);
+        const SegmentValues vb = evaluate(at(b, gs), spec_.sublayers, times_[b], samples_[b], L,
+                                          spec_.layer, spec_.depth);
         seg_b[b].add(vb, 1.0, spec_.mass);
         face_b[b].add(vb, L, spec_.mass);
         slips[b] = vb.slip;
@@ -244,8 +257,8 @@ WallFluxResult WallFluxMeter::result() const {
       sr.q_stderr = stderr_of(qs);
       fr.segments.push_back(sr);
     }
-    const SegmentValues fv = evaluate(face_sum.data(), spec_.sublayers, time, samples, e.length, spec_.layer,
-                                      spec_.depth);
+    const SegmentValues fv = evaluate(face_sum.data(), spec_.sublayers, time, samples, e.length,
+                                      spec_.layer, spec_.depth);
     fr.collisions = fv.collisions;
     fr.strain_ratio = fv.ratio;
     double heat_t = 0;
@@ -258,12 +271,14 @@ WallFluxResult WallFluxMeter::result() const {
     fr.C_w_mechanical = time_weighted(face_b, times_, &Pooled::mech);
     fr.C_w_stderr = stderr_of(block_ratios(face_b));
     std::vector<double> slips(B);
-    for (int b = 0; b < B; ++b) slips[b] = face_b[b].slip_n > 0 ? face_b[b].slip_sum / face_b[b].slip_n : NAN;
+    for (int b = 0; b < B; ++b)
+      slips[b] = face_b[b].slip_n > 0 ? face_b[b].slip_sum / face_b[b].slip_n : NAN;
     fr.slip = fv.slip;
     fr.slip_stderr = stderr_of(slips);
     if (fr.pooled)
       for (int b = 0; b < B; ++b) {
-        all_b[b].heat += face_b[b].heat, all_b[b].tr += face_b[b].tr, all_b[b].mech += face_b[b].mech;
+        all_b[b].heat += face_b[b].heat, all_b[b].tr += face_b[b].tr,
+            all_b[b].mech += face_b[b].mech;
         all_b[b].den += face_b[b].den;
       }
     r.faces.push_back(std::move(fr));
@@ -277,9 +292,11 @@ WallFluxResult WallFluxMeter::result() const {
 
 nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double vu, double qu) {
   nlohmann::ordered_json j;
-  j["definition"] = "C_w = q sqrt(m) / (n T^{3/2}): q the heat flux into the face per unit area (translational "
-                    "energy taken by the wall less the work tau u_t of its friction on the slipping gas), n and T "
-                    "of the gas within one layer of contact; pooled over the inclined faces (docs/theory.md 5.3)";
+  j["definition"] =
+      "C_w = q sqrt(m) / (n T^{3/2}): q the heat flux into the face per unit area (translational "
+      "energy taken by the wall less the work tau u_t of its friction on the slipping gas), n and "
+      "T "
+      "of the gas within one layer of contact; pooled over the inclined faces (docs/theory.md 5.3)";
   j["C_w"] = r.C_w;
   j["C_w_stderr"] = r.C_w_stderr;
   j["C_w_translational"] = r.C_w_translational;  // the whole translational loss over n T^{3/2}
@@ -306,19 +323,25 @@ nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double vu, dou
 
 std::string wall_flux_csv(const WallFluxResult& r, double vu, double qu) {
   std::string csv =
-      "# the wedge's faces from the MD: heat flux into the wall, the adjacent gas, its slip (docs/theory.md 5.3)\n"
-      "# s: distance along the face from its origin (the tip for the inclined faces) [sigma]; SI otherwise\n"
-      "face,s_sigma,heat_flux_W_m2,heat_flux_stderr_W_m2,translational_loss_W_m2,mechanical_loss_W_m2,"
-      "shear_stress_Pa,volume_fraction,T_m2s2,C_w,C_w_stderr,slip_ms,slip_stderr_ms,u_n_ms,strain_rate_ratio,"
+      "# the wedge's faces from the MD: heat flux into the wall, the adjacent gas, its slip "
+      "(docs/theory.md 5.3)\n"
+      "# s: distance along the face from its origin (the tip for the inclined faces) [sigma]; SI "
+      "otherwise\n"
+      "face,s_sigma,heat_flux_W_m2,heat_flux_stderr_W_m2,translational_loss_W_m2,mechanical_loss_W_"
+      "m2,"
+      "shear_stress_Pa,volume_fraction,T_m2s2,C_w,C_w_stderr,slip_ms,slip_stderr_ms,u_n_ms,strain_"
+      "rate_ratio,"
       "collisions\n";
   const double stress_unit = qu / vu;
   for (const auto& f : r.faces)
     for (const auto& s : f.segments)
-      csv += fmt::format("{},{:.6g},{:.8g},{:.4g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.6g},{:.4g},{:.8g},{:.4g},{:.6g},"
-                         "{:.6g},{:.0f}\n",
-                         f.name, s.s, s.q * qu, s.q_stderr * qu, s.q_translational * qu, s.q_mechanical * qu,
-                         s.tau * stress_unit, s.n * std::numbers::pi / 6.0, s.T * vu * vu, s.C_w, s.C_w_stderr,
-                         s.slip * vu, s.slip_stderr * vu, s.u_n * vu, s.strain_ratio, s.collisions);
+      csv += fmt::format(
+          "{},{:.6g},{:.8g},{:.4g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.6g},{:.4g},{:.8g},{:.4g},{"
+          ":.6g},"
+          "{:.6g},{:.0f}\n",
+          f.name, s.s, s.q * qu, s.q_stderr * qu, s.q_translational * qu, s.q_mechanical * qu,
+          s.tau * stress_unit, s.n * std::numbers::pi / 6.0, s.T * vu * vu, s.C_w, s.C_w_stderr,
+          s.slip * vu, s.slip_stderr * vu, s.u_n * vu, s.strain_ratio, s.collisions);
   return csv;
 }
 

@@ -63,8 +63,8 @@ struct WallSegmentResult {
   /// work tau u_t of the wall friction on the slipping gas: the continuum's C_w n T^{3/2}), the
   /// translational loss, and the mechanical loss (rotation included).
   double q = 0, q_stderr = 0, q_translational = 0, q_mechanical = 0;
-  double tau = 0;  ///< tangential stress of the gas on the wall, downstream [m/(sigma tau^2)]
-  double n = 0, T = 0;         ///< adjacent gas: number density [sigma^-3], temperature [m sigma^2/tau^2]
+  double tau = 0;       ///< tangential stress of the gas on the wall, downstream [m/(sigma tau^2)]
+  double n = 0, T = 0;  ///< adjacent gas: number density [sigma^-3], temperature [m sigma^2/tau^2]
   double C_w = 0, C_w_stderr = 0;
   double slip = 0, slip_stderr = 0;  ///< u_t of the first layer [sigma/tau]
   double u_n = 0;                    ///< normal velocity of the first layer [sigma/tau]
@@ -77,7 +77,8 @@ struct WallFaceResult {
   double length = 0;
   bool pooled = true;
   double C_w = 0, C_w_stderr = 0, C_w_translational = 0, C_w_mechanical = 0;
-  double q = 0, q_translational = 0, tau = 0, slip = 0, slip_stderr = 0, strain_ratio = 0, collisions = 0;
+  double q = 0, q_translational = 0, tau = 0, slip = 0, slip_stderr = 0, strain_ratio = 0,
+         collisions = 0;
   std::vector<WallSegmentResult> segments;
 };
 
@@ -96,7 +97,8 @@ class WallFluxMeter {
   /// A wall collision at in-plane contact point (x, y) that dissipated `energy` of mechanical
   /// energy, `translational` of it translational kinetic energy [m sigma^2/tau^2], with `impulse`
   /// on the particle [m sigma/tau].
-  void add_collision(int block, double x, double y, double energy, double translational, const Vec3& impulse);
+  void add_collision(int block, double x, double y, double energy, double translational,
+                     const Vec3& impulse);
   /// A particle centre at (x, y) with velocity v, seen in a sample of `block`.
   void add_particle(int block, double x, double y, const Vec3& v);
   void add_sample(int block);
@@ -118,7 +120,9 @@ class WallFluxMeter {
     int segments, offset;  ///< segment count, index of its first segment
   };
   int per_segment() const { return kHead + kLayer * spec_.sublayers; }
-  double* at(int block, int segment) { return sums_.data() + (static_cast<std::size_t>(block) * nseg_ + segment) * per_segment(); }
+  double* at(int block, int segment) {
+    return sums_.data() + (static_cast<std::size_t>(block) * nseg_ + segment) * per_segment();
+  }
   const double* at(int block, int segment) const {
     return sums_.data() + (static_cast<std::size_t>(block) * nseg_ + segment) * per_segment();
   }
@@ -137,7 +141,8 @@ class WallFluxMeter {
 
 /// The summary.json numbers (reduced and SI) and the per-segment profile as CSV text.
 /// `energy_flux_unit` converts m/tau^3 to W/m^2, `velocity_unit` sigma/tau to m/s.
-nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double velocity_unit, double energy_flux_unit);
+nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double velocity_unit,
+                                         double energy_flux_unit);
 std::string wall_flux_csv(const WallFluxResult& r, double velocity_unit, double energy_flux_unit);
 
 }  // namespace granshock::wedge

@@ -30,7 +30,6 @@ using md::kNever;
 
 bool is_wedge_config(const Config& cfg) { return cfg.has_table("cell"); }
 
-
 double inflow_flux_speed(double U, double s) {
   if (s <= 0) return U;
   const double x = U / s;
@@ -71,7 +70,8 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   // stream: fewer cell-crossing events for a few more candidate pairs (bench/RESULTS.md).
   c.grid_cell = cell.get_double("grid_cell", 4.0, "sigma", 1.0);
   if (c.gap < 1.0 + 1e-9)
-    cell.fail("gap", "a gap of at least one diameter (1 sigma) so that spheres fit between the plates",
+    cell.fail("gap",
+              "a gap of at least one diameter (1 sigma) so that spheres fit between the plates",
               fmt::format("{}", c.gap));
 
   Section col = cfg.section("collision");
@@ -91,12 +91,14 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   const double half_base = c.wedge_height * std::tan(c.half_angle_deg * std::numbers::pi / 180.0);
   if (std::abs(c.apex_x) + half_base + 1.0 > 0.5 * c.width)
     w.fail("half_angle_deg",
-           fmt::format("a wedge inside the cell: wedge.apex_x ({}) +/- base half-width {:.2f} (from "
-                       "wedge.height and wedge.half_angle_deg) must stay 1 sigma inside cell.width/2 = {}",
-                       c.apex_x, half_base, 0.5 * c.width),
+           fmt::format(
+               "a wedge inside the cell: wedge.apex_x ({}) +/- base half-width {:.2f} (from "
+               "wedge.height and wedge.half_angle_deg) must stay 1 sigma inside cell.width/2 = {}",
+               c.apex_x, half_base, 0.5 * c.width),
            "a wedge wider than the cell");
   if (c.inlet_height < 2.0)
-    cell.fail("inlet_height", "an inlet at least 2 sigma above the wedge tip (the wedge must not cut the inlet)",
+    cell.fail("inlet_height",
+              "an inlet at least 2 sigma above the wedge tip (the wedge must not cut the inlet)",
               fmt::format("{}", c.inlet_height));
 
   Section grav = cfg.section("gravity");
@@ -113,7 +115,8 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   const double mach = in.get_double("mach", 0.0, "-", 0.0);
   if (mach > 0) {
     const double e_pair = c.spec.pair_law.e;
-    const double c_over_sqrtT = fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), e_pair);
+    const double c_over_sqrtT =
+        fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), e_pair);
     const double T3 = std::pow(c.inflow_speed_ms / (mach * c_over_sqrtT), 2);
     c.inflow_temperature_m2s2 = 3.0 * T3 / (2.0 + c.alpha);
   }
@@ -130,7 +133,8 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
   c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
   c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
-  // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along them
+  // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along
+  // them
   c.wall_layer = smp.get_double("wall_layer", 1.0, "sigma", 0.05, 20.0);
   c.wall_segment = smp.get_double("wall_segment", 5.0, "sigma", 0.5);
 
@@ -144,12 +148,17 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   // (issue #18 M9: sample.interval = 1e-9 s ran forever)
   const double span_s = c.warmup_time_s + c.window_s;
   if (span_s / c.sample_interval_s > 1e7)
-    smp.fail("interval", fmt::format("at most 1e7 samples over warmup + window = {} s (an interval of at least {} s)",
-                                     span_s, span_s / 1e7),
-             fmt::format("{} s: {:.3g} samples", c.sample_interval_s, span_s / c.sample_interval_s));
+    smp.fail(
+        "interval",
+        fmt::format(
+            "at most 1e7 samples over warmup + window = {} s (an interval of at least {} s)",
+            span_s, span_s / 1e7),
+        fmt::format("{} s: {:.3g} samples", c.sample_interval_s, span_s / c.sample_interval_s));
   if (c.checkpoint_interval_s > 0 && span_s / c.checkpoint_interval_s > 1e5)
-    run.fail("checkpoint_interval", fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
-             fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s, span_s / c.checkpoint_interval_s));
+    run.fail("checkpoint_interval",
+             fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
+             fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s,
+                         span_s / c.checkpoint_interval_s));
   c.trajectory_interval_s = cfg.section("output").get_double("trajectory_interval", 0.0, "s", 0.0);
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
@@ -164,7 +173,9 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   // Cells of about one diameter in the plane and one layer across the gap, fixed here (not from
   // the particle count, which starts at zero and varies) so that a resumed run has the same grid.
   sp.cells = {std::max(1, static_cast<int>(std::floor(c.width / c.grid_cell * (1 - 1e-12)))),
-              std::max(1, static_cast<int>(std::floor((sp.box_hi.y - sp.box_lo.y) / c.grid_cell * (1 - 1e-12)))), 1};
+              std::max(1, static_cast<int>(
+                              std::floor((sp.box_hi.y - sp.box_lo.y) / c.grid_cell * (1 - 1e-12)))),
+              1};
   sp.obstacles.push_back(md::PlaneWall{"front plate", {0, 0, 1}, 0.0, {}, plate_law});
   sp.obstacles.push_back(md::PlaneWall{"back plate", {0, 0, -1}, -c.gap, {}, plate_law});
   if (!c.periodic_sides) {
@@ -180,7 +191,8 @@ namespace {
 // The obstacle that is the wedge (the prism named "wedge").
 std::size_t wedge_obstacle_index(const md::SystemSpec& sp) {
   for (std::size_t k = 0; k < sp.obstacles.size(); ++k)
-    if (const auto* p = std::get_if<md::Prism2D>(&sp.obstacles[k]); p && p->name == "wedge") return k;
+    if (const auto* p = std::get_if<md::Prism2D>(&sp.obstacles[k]); p && p->name == "wedge")
+      return k;
   throw SimulationError("wedge run: the system has no prism named 'wedge'");
 }
 
@@ -191,12 +203,14 @@ struct DriverState {
   std::uint64_t last_out = 0, in0 = 0, out0 = 0, coll0 = 0;
   double samples = 0, count_sum = 0, max_overlap = 0;
   std::string max_overlap_where;  ///< where the audit saw the largest overlap (empty: none)
-  bool finished = false;  ///< the run's end state (the final checkpoint)
-  std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next frame's step
+  bool finished = false;          ///< the run's end state (the final checkpoint)
+  std::int64_t trajectory_frames = 0,
+               trajectory_step = -1;  ///< frames written; the next frame's step
 };
 
-void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e, const WedgeConfig& c,
-                            const DriverState& d, const fields::Accumulator& acc, const WallFluxMeter& wall) {
+void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e,
+                            const WedgeConfig& c, const DriverState& d,
+                            const fields::Accumulator& acc, const WallFluxMeter& wall) {
   AtomicPath ap(path);
   {
     h5::File f(ap.str(), h5::File::Mode::truncate_digest);
@@ -207,13 +221,26 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     md::write_particles(f, e);
     md::write_engine_stats(f, e.stats());
     f.create_group("driver");
-    auto ai = [&](const char* n, std::uint64_t v) { f.attr("driver", n, static_cast<std::int64_t>(v)); };
-    ai("inflow_k", d.inflow_k); ai("inflow_rejected", d.inflow_rejected); ai("check_k", d.check_k);
-    ai("sample_k", d.sample_k); ai("checkpoint_k", d.checkpoint_k); ai("last_out", d.last_out);
-    ai("in0", d.in0); ai("out0", d.out0); ai("coll0", d.coll0); ai("finished", d.finished ? 1 : 0);
-    for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next}, {"steady_time", d.steady_time},
-                        {"last_count", d.last_count}, {"last_out_rate", d.last_out_rate},
-                        {"samples", d.samples}, {"count_sum", d.count_sum}, {"max_overlap", d.max_overlap}})
+    auto ai = [&](const char* n, std::uint64_t v) {
+      f.attr("driver", n, static_cast<std::int64_t>(v));
+    };
+    ai("inflow_k", d.inflow_k);
+    ai("inflow_rejected", d.inflow_rejected);
+    ai("check_k", d.check_k);
+    ai("sample_k", d.sample_k);
+    ai("checkpoint_k", d.checkpoint_k);
+    ai("last_out", d.last_out);
+    ai("in0", d.in0);
+    ai("out0", d.out0);
+    ai("coll0", d.coll0);
+    ai("finished", d.finished ? 1 : 0);
+    for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next},
+                        {"steady_time", d.steady_time},
+                        {"last_count", d.last_count},
+                        {"last_out_rate", d.last_out_rate},
+                        {"samples", d.samples},
+                        {"count_sum", d.count_sum},
+                        {"max_overlap", d.max_overlap}})
       f.attr("driver", n, v);
     if (!d.max_overlap_where.empty()) f.attr("driver", "max_overlap_where", d.max_overlap_where);
     f.attr("driver", "trajectory_frames", d.trajectory_frames);
@@ -231,13 +258,25 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
 
 DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMeter& wall) {
   DriverState d;
-  auto gi = [&](const char* n) { return static_cast<std::uint64_t>(f.read_attr_int64("driver", n)); };
+  auto gi = [&](const char* n) {
+    return static_cast<std::uint64_t>(f.read_attr_int64("driver", n));
+  };
   auto gd = [&](const char* n) { return f.read_attr_double("driver", n); };
-  d.inflow_k = gi("inflow_k"); d.inflow_rejected = gi("inflow_rejected"); d.check_k = gi("check_k");
-  d.sample_k = gi("sample_k"); d.checkpoint_k = gi("checkpoint_k"); d.last_out = gi("last_out");
-  d.in0 = gi("in0"); d.out0 = gi("out0"); d.coll0 = gi("coll0");
-  d.inflow_next = gd("inflow_next"); d.steady_time = gd("steady_time"); d.last_count = gd("last_count");
-  d.last_out_rate = gd("last_out_rate"); d.samples = gd("samples"); d.count_sum = gd("count_sum");
+  d.inflow_k = gi("inflow_k");
+  d.inflow_rejected = gi("inflow_rejected");
+  d.check_k = gi("check_k");
+  d.sample_k = gi("sample_k");
+  d.checkpoint_k = gi("checkpoint_k");
+  d.last_out = gi("last_out");
+  d.in0 = gi("in0");
+  d.out0 = gi("out0");
+  d.coll0 = gi("coll0");
+  d.inflow_next = gd("inflow_next");
+  d.steady_time = gd("steady_time");
+  d.last_count = gd("last_count");
+  d.last_out_rate = gd("last_out_rate");
+  d.samples = gd("samples");
+  d.count_sum = gd("count_sum");
   d.max_overlap = gd("max_overlap");
   try {
     d.max_overlap_where = f.read_attr_string("driver", "max_overlap_where");
@@ -248,25 +287,30 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
   } catch (const IoError&) {
     d.finished = false;  // a checkpoint written before the final one existed
   }
-  if (f.has_attr("driver", "trajectory_frames")) {  // checkpoints from before trajectories have none
+  if (f.has_attr("driver",
+                 "trajectory_frames")) {  // checkpoints from before trajectories have none
     d.trajectory_frames = f.read_attr_int64("driver", "trajectory_frames");
     d.trajectory_step = f.read_attr_int64("driver", "trajectory_step");
   }
   const auto raw = f.read_double("driver/accumulator");
   const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size())
-    throw IoError(fmt::format("'{}': the accumulator has {} sums and {} blocks, the config asks for {} and {}"
-                              " (sample.bin, sample.blocks and the cell size must not change on --resume)",
-                              f.path(), raw.size(), smp.size(), acc.raw().size(), acc.samples().size()));
+    throw IoError(
+        fmt::format("'{}': the accumulator has {} sums and {} blocks, the config asks for {} and {}"
+                    " (sample.bin, sample.blocks and the cell size must not change on --resume)",
+                    f.path(), raw.size(), smp.size(), acc.raw().size(), acc.samples().size()));
   acc.raw() = raw;
   // the wall meter's sums (a checkpoint written before the meter existed restarts them)
   if (f.exists("driver/wall_meter")) {
     const auto wr = f.read_double("driver/wall_meter");
-    const auto ws = f.read_double("driver/wall_meter_samples"), wt = f.read_double("driver/wall_meter_times");
-    if (wr.size() != wall.raw().size() || ws.size() != wall.samples().size() || wt.size() != wall.times().size())
-      throw IoError(fmt::format("'{}': the wall meter has {} sums, the config asks for {} (sample.wall_layer, "
-                                "sample.wall_segment and the wedge must not change on --resume)",
-                                f.path(), wr.size(), wall.raw().size()));
+    const auto ws = f.read_double("driver/wall_meter_samples"),
+               wt = f.read_double("driver/wall_meter_times");
+    if (wr.size() != wall.raw().size() || ws.size() != wall.samples().size() ||
+        wt.size() != wall.times().size())
+      throw IoError(fmt::format(
+          "'{}': the wall meter has {} sums, the config asks for {} (sample.wall_layer, "
+          "sample.wall_segment and the wedge must not change on --resume)",
+          f.path(), wr.size(), wall.raw().size()));
     wall.raw() = wr;
     wall.samples() = ws;
     wall.times() = wt;
@@ -281,14 +325,17 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
 
 double steady_check_interval(const WedgeConfig& c) {
   const double U = c.inflow_speed_ms / c.vel();
-  const double transit = (c.inlet_height + c.wedge_height + c.outlet_depth) /
-                         std::max(U, std::sqrt(2.0 * std::abs(c.spec.gravity.y) * (c.inlet_height + c.wedge_height)));
+  const double transit =
+      (c.inlet_height + c.wedge_height + c.outlet_depth) /
+      std::max(U, std::sqrt(2.0 * std::abs(c.spec.gravity.y) * (c.inlet_height + c.wedge_height)));
   return std::max(transit, 1.0);
 }
 
-bool flow_settled(double n, double last_count, double out_rate, double last_out_rate, double check_dt, double tol) {
+bool flow_settled(double n, double last_count, double out_rate, double last_out_rate,
+                  double check_dt, double tol) {
   return last_count > 0 && std::abs(n - last_count) <= tol * last_count && last_out_rate > 0 &&
-         std::abs(out_rate - last_out_rate) <= 3 * tol * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
+         std::abs(out_rate - last_out_rate) <=
+             3 * tol * last_out_rate + 3 * std::sqrt(out_rate / check_dt);
 }
 
 const md::Prism2D& wedge_prism(const md::SystemSpec& sp) {
@@ -298,7 +345,8 @@ const md::Prism2D& wedge_prism(const md::SystemSpec& sp) {
 InflowSampler inflow_sampler(const WedgeConfig& c) {
   const double vu = c.vel(), R = 0.5 * c.spec.diameter;
   const double U = c.inflow_speed_ms / vu, s = std::sqrt(c.inflow_temperature_m2s2) / vu;
-  const double s_rot = std::sqrt(c.inflow_rotational_temperature) / vu;  // per unit mass, in sigma/tau
+  const double s_rot =
+      std::sqrt(c.inflow_rotational_temperature) / vu;  // per unit mass, in sigma/tau
   const double x_lo = c.periodic_sides ? -0.5 * c.width : -0.5 * c.width + R;
   const double x_hi = c.periodic_sides ? 0.5 * c.width : 0.5 * c.width - R;
   return {U, s, c.alpha, s_rot / R, x_lo, x_hi, c.inlet_height, R, c.gap - R};
@@ -307,7 +355,9 @@ InflowSampler inflow_sampler(const WedgeConfig& c) {
 double inflow_rate(const WedgeConfig& c) {
   const double vu = c.vel();
   const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
-  return n_in * inflow_flux_speed(c.inflow_speed_ms / vu, std::sqrt(c.inflow_temperature_m2s2) / vu) * c.width * c.gap;
+  return n_in *
+         inflow_flux_speed(c.inflow_speed_ms / vu, std::sqrt(c.inflow_temperature_m2s2) / vu) *
+         c.width * c.gap;
 }
 
 fields::Accumulator wedge_accumulator(const WedgeConfig& c) {
@@ -317,9 +367,11 @@ fields::Accumulator wedge_accumulator(const WedgeConfig& c) {
   grid.x0 = sp.box_lo.x;
   grid.nx = std::max(1, static_cast<int>(std::floor(c.width / c.bin + 1e-9)));
   grid.y0 = sp.box_lo.y;
-  grid.ny = std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
+  grid.ny =
+      std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
   const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
-                              : c.kernel == "lucy" ? fields::Kernel::lucy : fields::Kernel::bin;
+                                : c.kernel == "lucy"   ? fields::Kernel::lucy
+                                                       : fields::Kernel::bin;
   return fields::Accumulator(grid, c.blocks, kernel, c.kernel_width);
 }
 
@@ -336,16 +388,23 @@ fields::FinalizeParams wedge_finalize_params(const WedgeConfig& c) {
 }
 
 std::vector<std::pair<std::string, double>> wedge_geometry_attrs(const WedgeConfig& c) {
-  return {{"wedge_height_sigma", c.wedge_height}, {"wedge_half_angle_deg", c.half_angle_deg},
+  return {{"wedge_height_sigma", c.wedge_height},
+          {"wedge_half_angle_deg", c.half_angle_deg},
           {"wedge_apex_x_sigma", c.apex_x}};
 }
 
 nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
   const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
-  const double cs_in = std::sqrt(T3) * fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
-  return {{"volume_fraction", c.inflow_volume_fraction}, {"speed_ms", c.inflow_speed_ms},
-          {"temperature_inplane_m2s2", c.inflow_temperature_m2s2}, {"alpha", c.alpha},
-          {"sound_speed_ms", cs_in}, {"mach", c.inflow_speed_ms / cs_in}, {"plane_sigma", c.inlet_height}};
+  const double cs_in =
+      std::sqrt(T3) *
+      fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
+  return {{"volume_fraction", c.inflow_volume_fraction},
+          {"speed_ms", c.inflow_speed_ms},
+          {"temperature_inplane_m2s2", c.inflow_temperature_m2s2},
+          {"alpha", c.alpha},
+          {"sound_speed_ms", cs_in},
+          {"mach", c.inflow_speed_ms / cs_in},
+          {"plane_sigma", c.inlet_height}};
 }
 
 nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
@@ -356,8 +415,9 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   if (opt.resume && fs::exists(ckpt))
     // the averages so far were taken with the checkpoint's physics, sampling and window (its
     // blocks are fractions of the window): none of that may change (issue #18 H7, M3)
-    check_resume_config(h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
-                        c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
+    check_resume_config(
+        h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
+        c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
   write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
   const md::SystemSpec& sp = c.spec;
   const double vu = c.vel();
@@ -374,7 +434,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   wspec.radius = 0.5 * sp.diameter;
   wspec.mass = sp.mass;
   wspec.blocks = c.blocks;
-  WallFluxMeter wall(wedge, {{"left", false, true}, {"base", false, false}, {"right", true, true}}, wspec);
+  WallFluxMeter wall(wedge, {{"left", false, true}, {"base", false, false}, {"right", true, true}},
+                     wspec);
 
   DriverState d;
   md::LoadedState L;
@@ -421,11 +482,12 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   engine.add_collision_observer([&](const md::Engine& e, const md::CollisionRecord& r) {
     if (d.steady_time < 0) return;
     if (r.kind == md::EventKind::wall && r.j == wedge_slot) {
-      const md::ParticleState p = e.state(r.i);   // after the collision
-      const Vec3 contact = p.r - r.r_ij;            // r_ij = r_i - contact point for walls
+      const md::ParticleState p = e.state(r.i);  // after the collision
+      const Vec3 contact = p.r - r.r_ij;         // r_ij = r_i - contact point for walls
       const Vec3 before = p.v - r.impulse / sp.mass;
       const double translational = 0.5 * sp.mass * (dot(before, before) - dot(p.v, p.v));
-      wall.add_collision(block_of(e.time()), contact.x, contact.y, r.energy_loss, translational, r.impulse);
+      wall.add_collision(block_of(e.time()), contact.x, contact.y, r.energy_loss, translational,
+                         r.impulse);
       return;
     }
     if (r.kind != md::EventKind::pair) return;
@@ -455,67 +517,80 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     if (opt.on_sample) opt.on_sample(e, (e.time() - d.steady_time) * c.tau());
   };
   Progress progress(!opt.quiet && c.progress);
-  engine.add_periodic(check_dt, check_dt, [&](md::Engine& e) {
-    ++d.check_k;
-    const double overlap = e.max_overlap();  // audit: particles, plates, wedge
-    if (overlap > d.max_overlap) {
-      d.max_overlap = overlap;
-      d.max_overlap_where = e.describe_max_overlap();  // where, for whoever debugs it
-    }
-    if (d.steady_time >= 0) return;
-    const double n = static_cast<double>(e.count());
-    const std::uint64_t out = e.stats().removed_through(md::Face::y_lower);
-    const double out_rate = (out - d.last_out) / check_dt;
-    const bool settled = flow_settled(n, d.last_count, out_rate, d.last_out_rate, check_dt, c.steady_tolerance);
-    d.last_count = n;
-    d.last_out = out;
-    d.last_out_rate = out_rate;
-    if (settled || e.time() + check_dt > warmup_max) {
-      d.steady_time = e.time();
-      d.in0 = e.stats().inserted;
-      d.out0 = out;
-      d.coll0 = e.stats().pair_collisions;
-      e.add_periodic(d.steady_time, dt_sample, sample);
-    }
-  }, d.check_k);
+  engine.add_periodic(
+      check_dt, check_dt,
+      [&](md::Engine& e) {
+        ++d.check_k;
+        const double overlap = e.max_overlap();  // audit: particles, plates, wedge
+        if (overlap > d.max_overlap) {
+          d.max_overlap = overlap;
+          d.max_overlap_where = e.describe_max_overlap();  // where, for whoever debugs it
+        }
+        if (d.steady_time >= 0) return;
+        const double n = static_cast<double>(e.count());
+        const std::uint64_t out = e.stats().removed_through(md::Face::y_lower);
+        const double out_rate = (out - d.last_out) / check_dt;
+        const bool settled =
+            flow_settled(n, d.last_count, out_rate, d.last_out_rate, check_dt, c.steady_tolerance);
+        d.last_count = n;
+        d.last_out = out;
+        d.last_out_rate = out_rate;
+        if (settled || e.time() + check_dt > warmup_max) {
+          d.steady_time = e.time();
+          d.in0 = e.stats().inserted;
+          d.out0 = out;
+          d.coll0 = e.stats().pair_collisions;
+          e.add_periodic(d.steady_time, dt_sample, sample);
+        }
+      },
+      d.check_k);
   const double progress_dt = check_dt / 8;
   // progress in simulated time and, through the heartbeat, in wall time (slow simulated time)
   auto report = [&](md::Engine& e) {
     const double f = d.steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
                                        : 0.2 + 0.8 * (e.time() - d.steady_time) / window;
-    progress.update(f, fmt::format("t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(),
-                                   e.count(), (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
-                                   d.steady_time < 0 ? " (warming up)" : ""));
+    progress.update(
+        f, fmt::format(
+               "t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(), e.count(),
+               (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
+               d.steady_time < 0 ? " (warming up)" : ""));
   };
-  engine.add_periodic(opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
-                      progress_dt, report);
+  engine.add_periodic(
+      opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0, progress_dt,
+      report);
   engine.set_heartbeat(report);
   if (c.checkpoint_interval_s > 0) {
     const double cdt = c.to_tau(c.checkpoint_interval_s);
-    engine.add_periodic(cdt, cdt, [&](md::Engine& e) {
-      ++d.checkpoint_k;
-      e.compact_and_resync();
-      write_wedge_checkpoint(ckpt, e, c, d, acc, wall);
-    }, d.checkpoint_k);
+    engine.add_periodic(
+        cdt, cdt,
+        [&](md::Engine& e) {
+          ++d.checkpoint_k;
+          e.compact_and_resync();
+          write_wedge_checkpoint(ckpt, e, c, d, acc, wall);
+        },
+        d.checkpoint_k);
   }
-  if (opt.resume && d.steady_time >= 0) engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
+  if (opt.resume && d.steady_time >= 0)
+    engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
   if (opt.resume && d.finished && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is: a resume would rewrite its outputs (issue #18 M3)
     if (!opt.quiet)
-      fmt::print(stderr, "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",
+      fmt::print(stderr,
+                 "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",
                  opt.out.string(), d.samples * c.sample_interval_s);
     return nlohmann::json::parse(read_text(opt.out / "summary.json"));
   }
   std::unique_ptr<md::TrajectoryWriter> traj;
   if (c.trajectory_interval_s > 0)
     traj = md::attach_trajectory(engine, opt.out,
-                                 {kVersion, c.effective_toml, c.units.sigma_m, c.tau(), c.units.mass_kg,
-                                  c.to_tau(c.trajectory_interval_s)},
-                                 warmup_max + window, opt.resume, d.trajectory_frames, d.trajectory_step,
-                                 "output.trajectory_interval");
+                                 {kVersion, c.effective_toml, c.units.sigma_m, c.tau(),
+                                  c.units.mass_kg, c.to_tau(c.trajectory_interval_s)},
+                                 warmup_max + window, opt.resume, d.trajectory_frames,
+                                 d.trajectory_step, "output.trajectory_interval");
   const auto loop_start = std::chrono::steady_clock::now();
   engine.run_until(warmup_max + window + 2 * check_dt);
-  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  const double loop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();
   if (traj) traj->close();  // checked
   if (c.checkpoint_interval_s > 0) {
@@ -524,15 +599,17 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     write_wedge_checkpoint(ckpt, engine, c, d, acc, wall);
   }
   const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
-  const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0, inflow_rejected = d.inflow_rejected;
+  const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0,
+                      inflow_rejected = d.inflow_rejected;
 
   const fields::FinalizeParams fp = wedge_finalize_params(c);
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
-  fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
-                       fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
-                       samples * c.sample_interval_s, samples,
-                       fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
+  fields::write_fields(
+      (opt.out / "fields.h5").string(), fset, c.effective_toml,
+      fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
+      samples * c.sample_interval_s, samples,
+      fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
 
   // Final particle snapshot (the Fig. 1 analogue draws it).
   {
@@ -554,8 +631,9 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
 
   // Profiles along horizontal cuts every 10 sigma below the tip (issue #5's default cuts), as CSV.
   {
-    std::string csv = "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
-                      "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach\n";
+    std::string csv =
+        "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
+        "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach\n";
     const char* cols[] = {"volume_fraction", "ux", "uy", "T", "T_inplane", "mach"};
     for (double ycut = 0.0; ycut >= sp.box_lo.y + 0.5 * c.bin; ycut -= 10.0) {
       const int j = static_cast<int>(std::floor((ycut - fset.grid.y0) / fset.grid.dy));
@@ -571,16 +649,20 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   }
   // The wall coefficients measured from this run (the paper's C_w = 0.2 came from its MD this way).
   const WallFluxResult wall_result = wall.result();
-  const double energy_flux_unit = c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
-  write_text_atomic(opt.out / "wall_profiles.csv", wall_flux_csv(wall_result, vu, energy_flux_unit));
+  const double energy_flux_unit =
+      c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
+  write_text_atomic(opt.out / "wall_profiles.csv",
+                    wall_flux_csv(wall_result, vu, energy_flux_unit));
 
   // ---- summary numbers from the fields
   const auto& g = fset.grid;
   auto field = [&](const char* n) { return fset.find(n)->value; };
-  const auto ux = field("ux"), uy = field("uy"), nu = field("volume_fraction"), mach = field("mach"),
-             cs = field("sound_speed");
-  // Count-weighted mean of a field over rows [ylo, yhi] and columns with |x - apex| in [xmin, xmax].
-  auto band_mean = [&](const std::vector<double>& f, double ylo, double yhi, double xmax, double xmin = 0.0) {
+  const auto ux = field("ux"), uy = field("uy"), nu = field("volume_fraction"),
+             mach = field("mach"), cs = field("sound_speed");
+  // Count-weighted mean of a field over rows [ylo, yhi] and columns with |x - apex| in [xmin,
+  // xmax].
+  auto band_mean = [&](const std::vector<double>& f, double ylo, double yhi, double xmax,
+                       double xmin = 0.0) {
     double sum = 0, w = 0;
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
@@ -600,7 +682,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       max_ux = std::isnan(max_ux) ? std::abs(ux[k]) : std::max(max_ux, std::abs(ux[k]));
   const md::EngineStats& st = engine.stats();
   const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
   nlohmann::ordered_json out;
   out["granshock_version"] = kVersion;
@@ -618,7 +701,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["cells"] = engine.cell_counts();
   out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
   out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
-  out["outflow_rate"] = win_done > 0 ? (st.removed_through(md::Face::y_lower) - out0) / win_done : 0.0;
+  out["outflow_rate"] =
+      win_done > 0 ? (st.removed_through(md::Face::y_lower) - out0) / win_done : 0.0;
   out["inflow_rate_expected"] = rate / c.tau();
   out["rate_units"] = "particles/s";
   out["inserted_total"] = st.inserted;
@@ -632,23 +716,30 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["cell_crossings_total"] = st.cell_crossings;
   out["collisions_in_window"] = st.pair_collisions - coll0;
   out["wall_seconds"] = wall_s;
-  out["events_per_second"] = (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
+  out["events_per_second"] =
+      (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
   out["inflow"] = inflow_summary(c);
   out["gravity_ms2"] = c.g_ms2;  // the true g of the run (what a continuum of this flow takes)
-  out["free_stream_acceleration_ms2"] = free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
-  out["volume_fraction_inlet"] = band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
-  out["sound_speed_inlet_ms"] = band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["free_stream_acceleration_ms2"] =
+      free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
+  out["volume_fraction_inlet"] =
+      band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["sound_speed_inlet_ms"] =
+      band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
   out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
-  // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is upstream).
+  // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is
+  // upstream).
   out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
   out["max_horizontal_velocity_ms"] = max_ux;
   if (std::isnan(max_ux))
-    out["max_horizontal_velocity_not_measured"] = "no bin has 50 particle samples (and 2 % of the samples) in the window";
+    out["max_horizontal_velocity_not_measured"] =
+        "no bin has 50 particle samples (and 2 % of the samples) in the window";
   // Shock angles away from the tip (rows 20..70 sigma below it), and the ideal-gas (gamma = 5/3)
   // oblique-shock angle at the upstream Mach number measured with the ideal sound speed.
   const double theta = c.half_angle_deg * std::numbers::pi / 180.0;
-  const double y_lo = -std::min(70.0, 0.7 * c.wedge_height), y_hi = -std::min(20.0, 0.2 * c.wedge_height);
+  const double y_lo = -std::min(70.0, 0.7 * c.wedge_height),
+               y_hi = -std::min(20.0, 0.2 * c.wedge_height);
   const fields::ShockFit right = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, +1);
   const fields::ShockFit left = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, -1);
   const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
@@ -657,19 +748,23 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   out["shock_fit_rows"] = right.rows + left.rows;
   out["shock_fit_rms_sigma"] = 0.5 * (right.rms + left.rms);
   out["shock_mach_upstream_ideal"] = m_up;
-  out["shock_angle_ideal_gas_deg"] = fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
+  out["shock_angle_ideal_gas_deg"] =
+      fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
   out["wall_heat_flux_coefficient"] = wall_result.C_w;
   out["wall_heat_flux_coefficient_stderr"] = wall_result.C_w_stderr;
   out["wall"] = wall_flux_summary(wall_result, vu, energy_flux_unit);
   out["max_overlap"] = max_overlap;
   if (!d.max_overlap_where.empty()) out["max_overlap_where"] = d.max_overlap_where;
-  out["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "profiles.csv", "wall_profiles.csv", "snapshot.h5",
-                    "config.effective.toml"};
+  out["units"] = {
+      {"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
+  out["outputs"] = {"summary.json",      "fields.h5",   "fields.xdmf",          "profiles.csv",
+                    "wall_profiles.csv", "snapshot.h5", "config.effective.toml"};
   if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
   if (traj) {
     out["outputs"].push_back("trajectory.h5");
-    out["trajectory"] = {{"file", "trajectory.h5"}, {"format", "H5MD 1.1"}, {"frames", d.trajectory_frames},
+    out["trajectory"] = {{"file", "trajectory.h5"},
+                         {"format", "H5MD 1.1"},
+                         {"frames", d.trajectory_frames},
                          {"interval_s", c.trajectory_interval_s}};
   }
   null_non_finite(out);  // NaN is not JSON: write null

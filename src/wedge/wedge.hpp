@@ -24,7 +24,8 @@ namespace granshock::wedge {
 struct WedgeConfig {
   std::string description;
   md::UnitsParams units;
-  double width = 160, gap = 1.6, grid_cell = 4.0, inlet_height = 42, outlet_depth = 10, top_margin = 1;
+  double width = 160, gap = 1.6, grid_cell = 4.0, inlet_height = 42, outlet_depth = 10,
+         top_margin = 1;
   bool periodic_sides = true;
   double wedge_height = 100, half_angle_deg = 15, apex_x = 0;
   double g_ms2 = 9.8;
@@ -36,13 +37,14 @@ struct WedgeConfig {
   int blocks = 10;
   std::uint64_t seed = 1;
   double warmup_time_s = 3.0, steady_tolerance = 0.03, checkpoint_interval_s = 0;
-  double trajectory_interval_s = 0;  ///< [output] trajectory_interval: H5MD frames (md/trajectory.hpp); 0: none
+  double trajectory_interval_s =
+      0;  ///< [output] trajectory_interval: H5MD frames (md/trajectory.hpp); 0: none
   bool progress = true;
   md::SystemSpec spec;  ///< engine geometry and laws, in reduced units
   std::string effective_toml;
 
-  double tau() const { return units.time_unit(); }         ///< [s]
-  double vel() const { return units.velocity_unit(); }     ///< sigma/tau in m/s
+  double tau() const { return units.time_unit(); }      ///< [s]
+  double vel() const { return units.velocity_unit(); }  ///< sigma/tau in m/s
   double to_tau(double s) const { return s / tau(); }
 };
 
@@ -75,8 +77,10 @@ nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 /// The wedge flow's steady-state rule, checked once per transit time check_dt: the particle count n
 /// changed by at most tol since the last check, and the outflux rate by at most 3 tol plus three
 /// standard deviations of its Poisson count (MD and DSMC alike; the first check never settles).
-bool flow_settled(double n, double last_count, double out_rate, double last_out_rate, double check_dt, double tol);
-/// The interval of those checks [tau]: one transit of the cell at the inflow speed (or free fall), at least 1 tau.
+bool flow_settled(double n, double last_count, double out_rate, double last_out_rate,
+                  double check_dt, double tol);
+/// The interval of those checks [tau]: one transit of the cell at the inflow speed (or free fall),
+/// at least 1 tau.
 double steady_check_interval(const WedgeConfig& c);
 /// The wedge's prism in the system (the obstacle named "wedge").
 const md::Prism2D& wedge_prism(const md::SystemSpec& sp);
@@ -84,7 +88,8 @@ const md::Prism2D& wedge_prism(const md::SystemSpec& sp);
 /// and the arrival rate [grains per tau].
 InflowSampler inflow_sampler(const WedgeConfig& c);
 double inflow_rate(const WedgeConfig& c);
-/// The fields accumulator of a wedge config (`sample.bin`, `blocks`, `kernel`) over the cell below the inlet.
+/// The fields accumulator of a wedge config (`sample.bin`, `blocks`, `kernel`) over the cell below
+/// the inlet.
 fields::Accumulator wedge_accumulator(const WedgeConfig& c);
 /// What finalizes a wedge run's sums into fields (cell depth, e, units, the wedge as the solid).
 fields::FinalizeParams wedge_finalize_params(const WedgeConfig& c);

@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // the last line, if it looks like one, is also tried as an override
   std::vector<std::string> sets;
   const auto nl = all.rfind('\n');
-  if (nl != std::string::npos && all.find('=', nl) != std::string::npos) sets.push_back(all.substr(nl + 1));
+  if (nl != std::string::npos && all.find('=', nl) != std::string::npos)
+    sets.push_back(all.substr(nl + 1));
   for (const auto& overrides : {std::vector<std::string>{}, sets}) {
     try {
       granshock::Config cfg = granshock::Config::parse(all, "fuzz.toml", overrides);

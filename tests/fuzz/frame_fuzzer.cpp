@@ -13,7 +13,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const auto pages = granshock::track::decode_image(data, size, "fuzz");
     for (const auto& p : pages)
-      if (p.pixels.size() != static_cast<std::size_t>(p.width) * p.height || (p.bits != 8 && p.bits != 16)) std::abort();
+      if (p.pixels.size() != static_cast<std::size_t>(p.width) * p.height ||
+          (p.bits != 8 && p.bits != 16))
+        std::abort();
   } catch (const granshock::IoError&) {
   }
   return 0;

@@ -54,9 +54,18 @@ class Recipe {
   }
 
   double special() {
-    static const double v[] = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-                               -std::numeric_limits<double>::infinity(), -0.0, 1e308, -1e308, 4.611686018427388e18,
-                               -1.0, 0.0, 1e-320, 2147483648.0, -2147483649.0};
+    static const double v[] = {std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::infinity(),
+                               -std::numeric_limits<double>::infinity(),
+                               -0.0,
+                               1e308,
+                               -1e308,
+                               4.611686018427388e18,
+                               -1.0,
+                               0.0,
+                               1e-320,
+                               2147483648.0,
+                               -2147483649.0};
     return v[p_.ConsumeIntegralInRange<std::size_t>(0, sizeof v / sizeof v[0] - 1)];
   }
 
@@ -69,7 +78,8 @@ class Recipe {
   /// A dataset of `dims` whose values are value(i), as doubles, int64 or uint64 (`type`), then
   /// mutated. `units`: a units attribute, when not empty.
   template <class F>
-  void dataset(const std::string& name, std::vector<hsize_t> dims, hid_t type, F value, const std::string& units = "") {
+  void dataset(const std::string& name, std::vector<hsize_t> dims, hid_t type, F value,
+               const std::string& units = "") {
     Mut m = pick();
     if (m == Mut::omit) return;
     hid_t mem = type, file_type = type;
@@ -95,14 +105,20 @@ class Recipe {
     std::vector<std::int64_t> i64(n);
     for (std::size_t k = 0; k < n; ++k) {
       d[k] = (m == Mut::special && p_.ConsumeBool()) ? special() : value(k);
-      i64[k] = std::isfinite(d[k]) && std::fabs(d[k]) < 9e18 ? static_cast<std::int64_t>(d[k])
-                                                              : std::numeric_limits<std::int64_t>::min();
+      i64[k] = std::isfinite(d[k]) && std::fabs(d[k]) < 9e18
+                   ? static_cast<std::int64_t>(d[k])
+                   : std::numeric_limits<std::int64_t>::min();
     }
     const bool is_int = type == H5T_NATIVE_INT64 || type == H5T_NATIVE_UINT64;
-    hid_t space = dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
-    hid_t ds = H5Dcreate2(file_, name.c_str(), is_int ? type : file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t space = dims.empty()
+                      ? H5Screate(H5S_SCALAR)
+                      : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+    hid_t ds = H5Dcreate2(file_, name.c_str(), is_int ? type : file_type, space, H5P_DEFAULT,
+                          H5P_DEFAULT, H5P_DEFAULT);
     if (ds >= 0) {
-      if (n > 0) H5Dwrite(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, is_int ? static_cast<const void*>(i64.data()) : d.data());
+      if (n > 0)
+        H5Dwrite(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+                 is_int ? static_cast<const void*>(i64.data()) : d.data());
       if (!units.empty()) attr_string(name, "units", units);
       H5Dclose(ds);
     }
@@ -121,16 +137,20 @@ class Recipe {
   void attr_number(const std::string& obj, const std::string& name, double value, bool is_int) {
     Mut m = pick();
     if (m == Mut::omit) return;
-    if (m == Mut::other_type) return write_string_attr(obj, name, p_.ConsumeRandomLengthString(24), p_.ConsumeBool());
+    if (m == Mut::other_type)
+      return write_string_attr(obj, name, p_.ConsumeRandomLengthString(24), p_.ConsumeBool());
     if (m == Mut::special || m == Mut::other_shape || m == Mut::huge) value = special();
     hid_t o = H5Oopen(file_, obj.c_str(), H5P_DEFAULT);
     if (o < 0) return;
     hid_t space = H5Screate(H5S_SCALAR);
-    const std::int64_t iv = std::isfinite(value) && std::fabs(value) < 9e18 ? static_cast<std::int64_t>(value) : -1;
+    const std::int64_t iv =
+        std::isfinite(value) && std::fabs(value) < 9e18 ? static_cast<std::int64_t>(value) : -1;
     if (H5Aexists(o, name.c_str()) > 0) H5Adelete(o, name.c_str());
-    hid_t a = H5Acreate2(o, name.c_str(), is_int ? H5T_STD_I64LE : H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t a = H5Acreate2(o, name.c_str(), is_int ? H5T_STD_I64LE : H5T_IEEE_F64LE, space,
+                         H5P_DEFAULT, H5P_DEFAULT);
     if (a >= 0) {
-      H5Awrite(a, is_int ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, is_int ? static_cast<const void*>(&iv) : &value);
+      H5Awrite(a, is_int ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE,
+               is_int ? static_cast<const void*>(&iv) : &value);
       H5Aclose(a);
     }
     H5Sclose(space);
@@ -140,7 +160,8 @@ class Recipe {
   FuzzedDataProvider& p() { return p_; }
 
  private:
-  void write_string_attr(const std::string& obj, const std::string& name, const std::string& v, bool variable_utf8) {
+  void write_string_attr(const std::string& obj, const std::string& name, const std::string& v,
+                         bool variable_utf8) {
     hid_t o = H5Oopen(file_, obj.c_str(), H5P_DEFAULT);
     if (o < 0) return;
     hid_t t = H5Tcopy(H5T_C_S1);
@@ -195,19 +216,27 @@ class Recipe {
 };
 
 const std::string kWedgeToml =
-    "[cell]\nwidth = 140.0\nheight = 320.0\ngap = 1.6\n[wedge]\nheight = 77.0\nhalf_angle_deg = 30.0\n"
+    "[cell]\nwidth = 140.0\nheight = 320.0\ngap = 1.6\n[wedge]\nheight = 77.0\nhalf_angle_deg = "
+    "30.0\n"
     "apex_x = 70.0\n";
 
 void fields_file(Recipe& r, int nx, int ny) {
   auto& p = r.p();
   const double dx = p.ConsumeBool() ? 2.0 : p.ConsumeFloatingPoint<double>();
-  r.dataset("x", {hsize_t(nx)}, H5T_NATIVE_DOUBLE, [&](std::size_t i) { return -20.0 + (i + 0.5) * dx; }, "sigma");
-  r.dataset("y", {hsize_t(ny)}, H5T_NATIVE_DOUBLE, [&](std::size_t i) { return -40.0 + (i + 0.5) * dx; }, "sigma");
+  r.dataset(
+      "x", {hsize_t(nx)}, H5T_NATIVE_DOUBLE, [&](std::size_t i) { return -20.0 + (i + 0.5) * dx; },
+      "sigma");
+  r.dataset(
+      "y", {hsize_t(ny)}, H5T_NATIVE_DOUBLE, [&](std::size_t i) { return -40.0 + (i + 0.5) * dx; },
+      "sigma");
   const hsize_t g = hsize_t(nx) * hsize_t(ny);
-  r.dataset("count", {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE, [](std::size_t i) { return double(i % 7); });
-  for (const char* f : {"volume_fraction", "ux", "uy", "T", "mach", "solid", "T_stderr", "ux_stderr"})
-    r.dataset(f, {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE, [](std::size_t i) { return 0.01 * double(i + 1); },
-              f[0] == 'T' ? "m^2/s^2" : "m/s");
+  r.dataset("count", {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE,
+            [](std::size_t i) { return double(i % 7); });
+  for (const char* f :
+       {"volume_fraction", "ux", "uy", "T", "mach", "solid", "T_stderr", "ux_stderr"})
+    r.dataset(
+        f, {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE,
+        [](std::size_t i) { return 0.01 * double(i + 1); }, f[0] == 'T' ? "m^2/s^2" : "m/s");
   r.attr_string("/", "format", "granshock-fields-1");
   r.attr_string("/", "config", kWedgeToml);
   r.attr_string("/", "source", "fuzz");
@@ -222,13 +251,15 @@ void fields_file(Recipe& r, int nx, int ny) {
   r.attr_number("raw", "grid_y0", -40.0, false);
   r.attr_number("raw", "grid_dx", dx, false);
   r.attr_number("raw", "grid_dy", dx, false);
-  for (const char* a : {"gap", "diameter", "mass", "restitution", "velocity_unit", "pressure_unit", "sigma_m", "weight"})
+  for (const char* a : {"gap", "diameter", "mass", "restitution", "velocity_unit", "pressure_unit",
+                        "sigma_m", "weight"})
     r.attr_number("raw", a, 1.0, false);
   r.dataset("raw/sums", {hsize_t(blocks) * fields::Accumulator::kQuantities, g}, H5T_NATIVE_DOUBLE,
             [](std::size_t i) { return double(i % 5); });
   r.dataset("raw/samples", {hsize_t(blocks)}, H5T_NATIVE_DOUBLE, [](std::size_t) { return 10.0; });
   r.dataset("raw/times", {hsize_t(blocks)}, H5T_NATIVE_DOUBLE, [](std::size_t) { return 0.1; });
-  r.dataset("raw/solid", {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE, [](std::size_t i) { return double(i % 2); });
+  r.dataset("raw/solid", {hsize_t(ny), hsize_t(nx)}, H5T_NATIVE_DOUBLE,
+            [](std::size_t i) { return double(i % 2); });
 }
 
 void tracks_file(Recipe& r, int rows) {
@@ -247,21 +278,27 @@ void state_file(Recipe& r, int n) {
   const auto N = hsize_t(n);
   r.group("particles");
   r.group("engine");
-  r.dataset("particles/position", {N, 3}, H5T_NATIVE_DOUBLE, [](std::size_t i) { return 1.5 * double(i); }, "sigma");
-  r.dataset("particles/velocity", {N, 3}, H5T_NATIVE_DOUBLE, [](std::size_t i) { return 0.1 * double(i); });
-  r.dataset("particles/angular_velocity", {N, 3}, H5T_NATIVE_DOUBLE, [](std::size_t) { return 0.0; });
+  r.dataset(
+      "particles/position", {N, 3}, H5T_NATIVE_DOUBLE,
+      [](std::size_t i) { return 1.5 * double(i); }, "sigma");
+  r.dataset("particles/velocity", {N, 3}, H5T_NATIVE_DOUBLE,
+            [](std::size_t i) { return 0.1 * double(i); });
+  r.dataset("particles/angular_velocity", {N, 3}, H5T_NATIVE_DOUBLE,
+            [](std::size_t) { return 0.0; });
   r.dataset("particles/id", {N}, H5T_NATIVE_INT64, [](std::size_t i) { return double(i); });
   r.dataset("particles/counter", {N}, H5T_NATIVE_UINT64, [](std::size_t) { return 0.0; });
-  r.dataset("particles/last_collision_time", {N}, H5T_NATIVE_DOUBLE, [](std::size_t) { return 0.0; });
+  r.dataset("particles/last_collision_time", {N}, H5T_NATIVE_DOUBLE,
+            [](std::size_t) { return 0.0; });
   r.dataset("engine/removed_face", {6}, H5T_NATIVE_UINT64, [](std::size_t) { return 0.0; });
-  r.attr_string("/", "format", r.p().ConsumeBool() ? "granshock-checkpoint-1" : "granshock-snapshot-1");
+  r.attr_string("/", "format",
+                r.p().ConsumeBool() ? "granshock-checkpoint-1" : "granshock-snapshot-1");
   r.attr_number("/", "time", 3.5, false);
-  for (const char* a : {"events", "pair_collisions", "wall_collisions", "cell_crossings", "stale_events",
-                        "system_events", "grazing", "inserted", "removed", "virial_on", "virial_collisions",
-                        "virial_after"})
+  for (const char* a : {"events", "pair_collisions", "wall_collisions", "cell_crossings",
+                        "stale_events", "system_events", "grazing", "inserted", "removed",
+                        "virial_on", "virial_collisions", "virial_after"})
     r.attr_number("engine", a, 1.0, true);
-  for (const char* a : {"dissipated", "wall_work", "wrap_correction", "inserted_energy", "removed_energy",
-                        "virial_sum", "virial_start_time"})
+  for (const char* a : {"dissipated", "wall_work", "wrap_correction", "inserted_energy",
+                        "removed_energy", "virial_sum", "virial_start_time"})
     r.attr_number("engine", a, 0.5, false);
 }
 
@@ -273,7 +310,8 @@ const std::string& scratch() {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // HDF5's own error stack printing: the readers report errors
+  H5Eset_auto2(H5E_DEFAULT, nullptr,
+               nullptr);  // HDF5's own error stack printing: the readers report errors
   return 0;
 }
 

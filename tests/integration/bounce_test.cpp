@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// A sphere bouncing on a floor under gravity (docs/validation-cases.md F1): exact flight times, rebound
-// heights falling by e^2 per bounce, and rest without an infinite cascade.
+// A sphere bouncing on a floor under gravity (docs/validation-cases.md F1): exact flight times,
+// rebound heights falling by e^2 per bounce, and rest without an infinite cascade.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -17,7 +17,8 @@ SystemSpec ball_spec(double e) {
   sp.box_hi = {4.0, 4.0, 50.0};
   sp.periodic = {true, true, false};
   sp.gravity = {0, 0, -1.0};
-  sp.obstacles = {PlaneWall{"floor", {0, 0, 1}, 0.0, {}, {e, 0.0, -1.0, RestitutionLaw::constant, 1.0}}};
+  sp.obstacles = {
+      PlaneWall{"floor", {0, 0, 1}, 0.0, {}, {e, 0.0, -1.0, RestitutionLaw::constant, 1.0}}};
   return sp;
 }
 struct Bounce {
@@ -42,14 +43,16 @@ TEST(Bounce, ImpactTimesAndHeightsAreExact) {
       const double v = std::pow(e, k + 1) * t1;  // rebound speed after impact k+1
       // Speeds come from O(1) positions and times, each good to ~1e-16: an absolute bound.
       EXPECT_NEAR(b[k].vz_after, v, 1e-13);
-      EXPECT_NEAR(0.5 * b[k].vz_after * b[k].vz_after, std::pow(e, 2 * (k + 1)), 2e-13);  // apex h e^2k
+      EXPECT_NEAR(0.5 * b[k].vz_after * b[k].vz_after, std::pow(e, 2 * (k + 1)),
+                  2e-13);  // apex h e^2k
       t += 2.0 * std::pow(e, k + 1) * t1;
     }
   }
   const auto ref = test::data("theory_reference.json")["bounce_e09_impact_times"];
   Engine eng(ball_spec(0.9), {ParticleState{{2, 2, 1.5}, {}, {}, 0}});
   std::vector<double> times;
-  eng.add_collision_observer([&](const Engine&, const CollisionRecord& r) { times.push_back(r.time); });
+  eng.add_collision_observer(
+      [&](const Engine&, const CollisionRecord& r) { times.push_back(r.time); });
   eng.run_until(12.0);
   ASSERT_GE(times.size(), ref.size());
   for (std::size_t k = 0; k < ref.size(); ++k) EXPECT_NEAR(times[k], ref[k].get<double>(), 1e-6);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Exact conservation (docs/validation-cases.md F3): event-driven dynamics has no integration error, so any
-// drift beyond round-off signals a bug.
+// Exact conservation (docs/validation-cases.md F3): event-driven dynamics has no integration error,
+// so any drift beyond round-off signals a bug.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -126,8 +126,9 @@ TEST(Conservation, PistonWork) {
   SystemSpec sp;
   sp.box_hi = {8.0, 8.0, 16.0};
   sp.periodic = {true, true, false};
-  sp.obstacles = {PlaneWall{"piston", {0, 0, 1}, 0.0, {0, 0, 0.3}, {0.95, 0, -1, RestitutionLaw::constant, 1}},
-                  PlaneWall{"end", {0, 0, -1}, -16.0, {}, {}}};
+  sp.obstacles = {
+      PlaneWall{"piston", {0, 0, 1}, 0.0, {0, 0, 0.3}, {0.95, 0, -1, RestitutionLaw::constant, 1}},
+      PlaneWall{"end", {0, 0, -1}, -16.0, {}, {}}};
   std::vector<ParticleState> ps;
   for (auto& p : fcc(4, 8.0, 1.0, 0.0, 6)) {
     p.r.z = p.r.z * 1.5 + 3.0;
@@ -137,7 +138,8 @@ TEST(Conservation, PistonWork) {
   const double E0 = e.mechanical_energy();
   e.run_until(15.0);
   EXPECT_GT(e.stats().wall_work, 0.05 * E0);
-  EXPECT_NEAR((e.mechanical_energy() + e.stats().dissipated - e.stats().wall_work) / E0, 1.0, 1e-11);
+  EXPECT_NEAR((e.mechanical_energy() + e.stats().dissipated - e.stats().wall_work) / E0, 1.0,
+              1e-11);
   EXPECT_LT(e.max_overlap(), 1e-10);
 }
 
@@ -155,7 +157,8 @@ TEST(Conservation, OverlapAuditNamesThePair) {
   Engine e(sp, ps);
   EXPECT_NEAR(e.max_overlap(), 0.3, 1e-12);
   const std::string where = e.describe_max_overlap();
-  EXPECT_NE(where.find("0.3 sigma between particle id 7 and particle id 9"), std::string::npos) << where;
+  EXPECT_NE(where.find("0.3 sigma between particle id 7 and particle id 9"), std::string::npos)
+      << where;
   ps[1].r = {7.0, 5.0, 5.0};
   Engine apart(sp, ps);
   EXPECT_EQ(apart.describe_max_overlap(), "");
@@ -171,9 +174,9 @@ TEST(Conservation, OverlapAuditEqualsAllPairs) {
     std::array<int, 3> cells;
   };
   const Case cases[] = {{{7.0, 6.0, 9.0}, {true, true, true}, {0, 0, 0}},
-                        {{7.0, 2.5, 3.2}, {true, true, true}, {0, 0, 0}},   // 2 and 3 cells
-                        {{7.0, 6.0, 9.0}, {true, true, true}, {1, 1, 1}},   // one cell: all pairs
-                        {{7.0, 6.0, 1.6}, {true, true, false}, {0, 0, 0}}}; // a thin bounded gap
+                        {{7.0, 2.5, 3.2}, {true, true, true}, {0, 0, 0}},    // 2 and 3 cells
+                        {{7.0, 6.0, 9.0}, {true, true, true}, {1, 1, 1}},    // one cell: all pairs
+                        {{7.0, 6.0, 1.6}, {true, true, false}, {0, 0, 0}}};  // a thin bounded gap
   std::uint64_t seed = 11;
   for (const auto& c : cases) {
     SystemSpec sp;
@@ -202,27 +205,31 @@ TEST(Conservation, OverlapAuditEqualsAllPairs) {
       if (!c.periodic[2]) worst = std::max(worst, 0.5 - ps[a].r.z);
     }
     EXPECT_GT(worst, 0.1);  // the random start does overlap
-    EXPECT_NEAR(e.max_overlap(), worst, 1e-12) << "box " << c.box.x << " x " << c.box.y << " x " << c.box.z;
+    EXPECT_NEAR(e.max_overlap(), worst, 1e-12)
+        << "box " << c.box.x << " x " << c.box.y << " x " << c.box.z;
     // one overlapping pair (0.1 sigma) in every direction and across every periodic face: a
     // neighbour cell the search missed would show as 0
     for (int trial = 0; trial < 300; ++trial) {
       std::vector<ParticleState> two(2);
       const double ct = 2.0 * rng.uniform() - 1.0, ph = 2.0 * M_PI * rng.uniform();
-      const Vec3 u{std::sqrt(1 - ct * ct) * std::cos(ph), std::sqrt(1 - ct * ct) * std::sin(ph), ct};
+      const Vec3 u{std::sqrt(1 - ct * ct) * std::cos(ph), std::sqrt(1 - ct * ct) * std::sin(ph),
+                   ct};
       bool inside = true;
       for (int d = 0; d < 3; ++d) {
         const double lo = c.periodic[d] ? 0.0 : 0.5, hi = c.periodic[d] ? c.box[d] : c.box[d] - 0.5;
         two[0].r[d] = lo + (hi - lo) * rng.uniform();
         two[1].r[d] = two[0].r[d] + 0.9 * u[d];
-        if (c.periodic[d]) two[1].r[d] -= c.box[d] * std::floor(two[1].r[d] / c.box[d]);
-        else inside = inside && two[1].r[d] >= lo && two[1].r[d] <= hi;
+        if (c.periodic[d])
+          two[1].r[d] -= c.box[d] * std::floor(two[1].r[d] / c.box[d]);
+        else
+          inside = inside && two[1].r[d] >= lo && two[1].r[d] <= hi;
       }
       if (!inside) continue;
       two[1].id = 1;
       Engine pair(sp, two);
-      ASSERT_NEAR(pair.max_overlap(), 0.1, 1e-12) << "trial " << trial << ": (" << two[0].r.x << ", " << two[0].r.y
-                                                  << ", " << two[0].r.z << ") and direction (" << u.x << ", " << u.y
-                                                  << ", " << u.z << ")";
+      ASSERT_NEAR(pair.max_overlap(), 0.1, 1e-12)
+          << "trial " << trial << ": (" << two[0].r.x << ", " << two[0].r.y << ", " << two[0].r.z
+          << ") and direction (" << u.x << ", " << u.y << ", " << u.z << ")";
     }
   }
 }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The continuum solver core (issue #4, in progress): homogeneous cooling (docs/validation-cases.md G2),
-// the dilute inviscid shock tube against the exact Riemann solution, and exact conservation.
+// The continuum solver core (issue #4, in progress): homogeneous cooling (docs/validation-cases.md
+// G2), the dilute inviscid shock tube against the exact Riemann solution, and exact conservation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,8 +20,8 @@ namespace th = granshock::md::theory;
 namespace {
 // A uniform flow `in` coming down onto the immersed wedge `w` (which must outlive the spec):
 // grid of nx x ny cells of h sigma from (x0, y0), outflow on three sides, inflow on top.
-SolverSpec wedge_flow(const granshock::md::Prism2D& w, double h, double x0, double y0, int nx, int ny,
-                      const Primitive& in) {
+SolverSpec wedge_flow(const granshock::md::Prism2D& w, double h, double x0, double y0, int nx,
+                      int ny, const Primitive& in) {
   SolverSpec sp;
   sp.dx = sp.dy = h;
   sp.x0 = x0;
@@ -50,7 +50,8 @@ double wall_layer_slip(const Solver& s, const granshock::md::Prism2D& w) {
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) {
       if (s.solid(i, j) || s.yc(j) > -4 || s.yc(j) < -14) continue;
-      const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) || (i + 1 < sp.nx && s.solid(i + 1, j)) ||
+      const bool next_to_wall = (i > 0 && s.solid(i - 1, j)) ||
+                                (i + 1 < sp.nx && s.solid(i + 1, j)) ||
                                 (j > 0 && s.solid(i, j - 1));
       if (!next_to_wall) continue;
       const Vec3 nrm = w.contact_normal({s.xc(i), s.yc(j), 0.0});
@@ -121,11 +122,13 @@ TEST(Continuum, DiluteShockTubeMatchesExactRiemann) {
   // HLLC: the same convergence, and the contact (a density jump at rest in pressure) no more
   // smeared than by HLLE
   const double c200 = l1(200, SolverSpec::Riemann::hllc), c400 = l1(400, SolverSpec::Riemann::hllc);
-  std::printf("Sod L1(density): HLLE %.4g / %.4g, HLLC %.4g / %.4g (200 / 400 cells)\n", e200, e400, c200, c400);
+  std::printf("Sod L1(density): HLLE %.4g / %.4g, HLLC %.4g / %.4g (200 / 400 cells)\n", e200, e400,
+              c200, c400);
   EXPECT_LT(c400, 0.006) << c400;
   EXPECT_GT(c200 / c400, 1.3) << c200 << " " << c400;
   EXPECT_LE(c400, e400) << "HLLC should not be more diffusive than HLLE";
-  // the exact solver itself: the star state of Sod's problem with gamma = 5/3 (p* = 0.2930..., u* = 0.8864...)
+  // the exact solver itself: the star state of Sod's problem with gamma = 5/3 (p* = 0.2930..., u* =
+  // 0.8864...)
   const auto star = exact_riemann(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 5.0 / 3.0, 0.8);
   EXPECT_GT(star[2], 0.28);
   EXPECT_LT(star[2], 0.31);
@@ -141,9 +144,11 @@ TEST(Continuum, PeriodicConservation) {
   Solver s(sp);
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) {
-      const double x = 2 * std::numbers::pi * (i + 0.5) / sp.nx, y = 2 * std::numbers::pi * (j + 0.5) / sp.ny;
-      s.set(i, j, {0.1 * (1 + 0.3 * std::sin(x) * std::cos(y)), 0.5 * std::sin(y), 0.3 * std::cos(x),
-                   1.0 + 0.2 * std::cos(x + y)});
+      const double x = 2 * std::numbers::pi * (i + 0.5) / sp.nx,
+                   y = 2 * std::numbers::pi * (j + 0.5) / sp.ny;
+      s.set(i, j,
+            {0.1 * (1 + 0.3 * std::sin(x) * std::cos(y)), 0.5 * std::sin(y), 0.3 * std::cos(x),
+             1.0 + 0.2 * std::cos(x + y)});
     }
   const auto t0 = s.totals();
   for (int k = 0; k < 50; ++k) s.step(1.0);
@@ -176,20 +181,23 @@ TEST(Continuum, LinearSoundWaveConvergesAtSecondOrder) {
     s.run_until(1.0 / c);
     double err = 0;
     for (int i = 0; i < nx; ++i)
-      err += std::abs(s.get(i, 0).n - n0 * (1 + eps * std::sin(2 * std::numbers::pi * (i + 0.5) / nx))) / nx;
+      err += std::abs(s.get(i, 0).n -
+                      n0 * (1 + eps * std::sin(2 * std::numbers::pi * (i + 0.5) / nx))) /
+             nx;
     return err / eps;
   };
   const double e32 = error(32), e64 = error(64), e128 = error(128);
   const double order = std::log2(e64 / e128);
   EXPECT_GT(order, 1.6) << e32 << " " << e64 << " " << e128;
-  std::printf("sound wave L1 errors (relative to amplitude): %.3e %.3e %.3e, order %.2f\n", e32, e64, e128, order);
+  std::printf("sound wave L1 errors (relative to amplitude): %.3e %.3e %.3e, order %.2f\n", e32,
+              e64, e128, order);
   EXPECT_GT(std::log2(e32 / e64), 1.4);
   EXPECT_LT(e128, 0.01);
 }
 
-// docs/validation-cases.md D2 in the continuum: uniform dilute elastic inviscid inflow at Mach 8 onto a 15
-// degree wedge (an immersed solid on the Cartesian grid, free-slip walls). The attached oblique
-// shock's angle, fitted 10-40 sigma below the tip, against theta-beta-M.
+// docs/validation-cases.md D2 in the continuum: uniform dilute elastic inviscid inflow at Mach 8
+// onto a 15 degree wedge (an immersed solid on the Cartesian grid, free-slip walls). The attached
+// oblique shock's angle, fitted 10-40 sigma below the tip, against theta-beta-M.
 TEST(Continuum, ObliqueShockOnImmersedWedge) {
   const double theta = 15.0 * std::numbers::pi / 180.0, M = 8.0, T = 1.0;
   const double c = std::sqrt(5.0 / 3.0 * T), U = M * c;
@@ -205,8 +213,8 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
   granshock::fields::FieldSet fs;
   fs.grid = {sp.x0, sp.y0, sp.dx, sp.dy, sp.nx, sp.ny};
   fs.count.assign(fs.grid.size(), 1.0);
-  granshock::fields::Field ux{"ux", "", {}, {}}, uy{"uy", "", {}, {}}, nu{"volume_fraction", "", {}, {}},
-      Tf{"T", "", {}, {}}, mach{"mach_ideal", "", {}, {}};
+  granshock::fields::Field ux{"ux", "", {}, {}}, uy{"uy", "", {}, {}},
+      nu{"volume_fraction", "", {}, {}}, Tf{"T", "", {}, {}}, mach{"mach_ideal", "", {}, {}};
   for (int j = 0; j < sp.ny; ++j)
     for (int i = 0; i < sp.nx; ++i) {
       const auto p = s.get(i, j);
@@ -220,13 +228,16 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
       if (solid) fs.count[static_cast<std::size_t>(j) * sp.nx + i] = 0;
     }
   fs.fields = {ux, uy, nu, Tf, mach};
-  const double beta = granshock::fields::oblique_shock_beta(M, theta, 5.0 / 3.0) * 180 / std::numbers::pi;
-  const auto n_rh = granshock::fields::normal_shock(M * std::sin(beta * std::numbers::pi / 180), 5.0 / 3.0);
+  const double beta =
+      granshock::fields::oblique_shock_beta(M, theta, 5.0 / 3.0) * 180 / std::numbers::pi;
+  const auto n_rh =
+      granshock::fields::normal_shock(M * std::sin(beta * std::numbers::pi / 180), 5.0 / 3.0);
   for (int side : {1, -1}) {
     const auto f = granshock::fields::locate_shock(fs, "mach_ideal", 0.0, -40.0, -10.0, side);
     const double angle = f.angle * 180 / std::numbers::pi;
-    std::printf("side %d: shock angle %.3f deg (theory %.3f), density ratio %.3f (RH %.3f), rms %.2f\n", side,
-                angle, beta, f.density_ratio, n_rh.density_ratio, f.rms);
+    std::printf(
+        "side %d: shock angle %.3f deg (theory %.3f), density ratio %.3f (RH %.3f), rms %.2f\n",
+        side, angle, beta, f.density_ratio, n_rh.density_ratio, f.rms);
     EXPECT_NEAR(angle, beta, 0.5);  // the issue's band; measured 22.83 vs 22.87 degrees
     // The jump is sampled 1.5-3.5 sigma behind a front smeared over ~3 cells, in a layer only
     // ~8 cells wide next to the staircase wall: a 10 % band (measured -5.6 %). The exact jump is
@@ -236,11 +247,12 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
   EXPECT_EQ(s.positivity_fixes(), 0u);
 }
 
-// docs/validation-cases.md D1: a shock reflected from a wall brings gas arriving at u = (2 c1/(gamma+1))
-// (M - 1/M) to rest; the shocked state obeys Rankine-Hugoniot at Mach M within 0.5 %.
+// docs/validation-cases.md D1: a shock reflected from a wall brings gas arriving at u = (2
+// c1/(gamma+1)) (M - 1/M) to rest; the shocked state obeys Rankine-Hugoniot at Mach M within 0.5 %.
 TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
   for (double M : {2.0, 3.0, 7.0}) {
-    const double g = 5.0 / 3.0, T1 = 1.0, c1 = std::sqrt(g * T1), u = 2 * c1 / (g + 1) * (M - 1 / M);
+    const double g = 5.0 / 3.0, T1 = 1.0, c1 = std::sqrt(g * T1),
+                 u = 2 * c1 / (g + 1) * (M - 1 / M);
     SolverSpec sp;
     sp.nx = 400;
     sp.dx = 0.05;
@@ -261,7 +273,9 @@ TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
     int n = 0;
     for (int i = 0; i < sp.nx; ++i) {
       const double x = (i + 0.5) * sp.dx;
-      if (x < x_front + 0.25 * (sp.nx * sp.dx - x_front) || x > sp.nx * sp.dx - 0.25 * (sp.nx * sp.dx - x_front)) continue;
+      if (x < x_front + 0.25 * (sp.nx * sp.dx - x_front) ||
+          x > sp.nx * sp.dx - 0.25 * (sp.nx * sp.dx - x_front))
+        continue;
       rho += s.get(i, 0).n, T += s.get(i, 0).T, ++n;
     }
     rho /= n, T /= n;
@@ -283,71 +297,79 @@ TEST(Continuum, NormalShockJumpsMatchRankineHugoniot) {
 // must meet the same assertions: it solves for the steady state of the same discretisation.
 TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
   for (const int path : {0, 1, 2, 3}) {
-  const auto scheme = path == 1 ? SolverSpec::Scheme::paper : SolverSpec::Scheme::muscl_hlle;
-  const bool implicit = path == 2, hllc = path == 3;
-  SolverSpec sp;
-  sp.scheme = scheme;
-  if (hllc) sp.riemann = SolverSpec::Riemann::hllc;
-  sp.nx = 1;
-  sp.ny = 20;
-  sp.dx = sp.dy = 0.5;
-  sp.restitution = 1.0;
-  sp.cooling = false;
-  sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall, Boundary::thermal_wall};
-  const double U = 0.3, Tw = 1.0, L = sp.ny * sp.dy, n0 = 6 * 0.01 / std::numbers::pi;
-  sp.wall_state[2] = {0, -U, 0, Tw};
-  sp.wall_state[3] = {0, +U, 0, Tw};
-  Solver s(sp);
-  for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, U * (2 * s.yc(j) / L - 1), 0, Tw});
-  if (implicit) {
-    ImplicitOptions opt;
-    opt.rtol = 1e-10;
-    const ImplicitStatus st = solve_steady(s, opt);
-    ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
-    std::printf("Couette (implicit): steady after %d pseudo steps\n", st.iteration);
-  } else {
-    s.run_until(200.0);  // ~20 viscous diffusion times L^2 eta / rho
-  }
-  const auto ta = [&](const Primitive& p) {
-    const double nu = p.n * std::numbers::pi / 6;
-    return transport_a(p.n, p.T, 1.0, g0(RadialDistribution::carnahan_starling, nu));
-  };
-  std::vector<double> tau;
-  for (int j = 0; j + 1 < sp.ny; ++j) {
-    const Primitive a = s.get(0, j), b = s.get(0, j + 1);
-    const Primitive f{0.5 * (a.n + b.n), 0.5 * (a.u + b.u), 0, 0.5 * (a.T + b.T)};
-    tau.push_back(ta(f).shear * (b.u - a.u) / sp.dy);
-  }
-  const double tau0 = tau[tau.size() / 2];
-  // The physical shear stress is uniform to 1e-4: the total momentum flux is exactly uniform, and
-  // HLLE's own dissipation of the shear wave (proportional to rho c) takes the rest (measured
-  // 1.8e-5; HLLC and the central scheme 2e-13 and 2e-9).
-  // HLLC keeps the shear wave: no numerical shear stress, uniform as the central scheme's
-  const bool central = scheme == SolverSpec::Scheme::paper || hllc;
-  double spread = 0;
-  for (double t : tau) spread = std::max(spread, std::abs(t / tau0 - 1.0));
-  for (double t : tau) EXPECT_NEAR(t / tau0, 1.0, central ? 1e-6 : 1e-4) << (hllc ? "hllc" : "");
-  const Primitive wall{s.get(0, 0).n, 0, 0, Tw};
-  const Transport tw = ta(wall);
-  double worst_u = 0, worst_T = 0;
-  const double tau_a = tw.shear * 2 * U / L, rise = tau_a * tau_a * L * L / (8 * tw.shear * tw.conductivity);
-  for (int j = 0; j < sp.ny; ++j) {
-    const double y = s.yc(j);
-    worst_u = std::max(worst_u, std::abs(s.get(0, j).u - U * (2 * y / L - 1)) / U);
-    const double T_exact = Tw + tau_a * tau_a * y * (L - y) / (2 * tw.shear * tw.conductivity);
-    worst_T = std::max(worst_T, std::abs(s.get(0, j).T - T_exact) / rise);
-  }
-  std::printf("Couette (%s): u within %.2e U of linear, T within %.2e of the analytic rise %.4f, shear stress "
-              "uniform to %.1e, tau / (eta 2U/L) = %.5f\n",
-              implicit ? "implicit" : hllc ? "muscl_hllc" : scheme == SolverSpec::Scheme::paper ? "paper" : "muscl_hlle",
-              worst_u, worst_T, rise, spread, tau0 / tau_a);
-  EXPECT_LT(worst_u, 2e-3);
-  EXPECT_LT(worst_T, 0.03);
-  // heat out through both walls (Fourier at the faces, Dirichlet T_w there) = work of the walls
-  const Primitive c0 = s.get(0, 0), c1 = s.get(0, sp.ny - 1);
-  const double q_out = ta({c0.n, 0, 0, 0.5 * (c0.T + Tw)}).conductivity * (c0.T - Tw) / (0.5 * sp.dy) +
-                       ta({c1.n, 0, 0, 0.5 * (c1.T + Tw)}).conductivity * (c1.T - Tw) / (0.5 * sp.dy);
-  EXPECT_NEAR(q_out / (2 * tau0 * U), 1.0, 0.02);
+    const auto scheme = path == 1 ? SolverSpec::Scheme::paper : SolverSpec::Scheme::muscl_hlle;
+    const bool implicit = path == 2, hllc = path == 3;
+    SolverSpec sp;
+    sp.scheme = scheme;
+    if (hllc) sp.riemann = SolverSpec::Riemann::hllc;
+    sp.nx = 1;
+    sp.ny = 20;
+    sp.dx = sp.dy = 0.5;
+    sp.restitution = 1.0;
+    sp.cooling = false;
+    sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall,
+             Boundary::thermal_wall};
+    const double U = 0.3, Tw = 1.0, L = sp.ny * sp.dy, n0 = 6 * 0.01 / std::numbers::pi;
+    sp.wall_state[2] = {0, -U, 0, Tw};
+    sp.wall_state[3] = {0, +U, 0, Tw};
+    Solver s(sp);
+    for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, U * (2 * s.yc(j) / L - 1), 0, Tw});
+    if (implicit) {
+      ImplicitOptions opt;
+      opt.rtol = 1e-10;
+      const ImplicitStatus st = solve_steady(s, opt);
+      ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
+      std::printf("Couette (implicit): steady after %d pseudo steps\n", st.iteration);
+    } else {
+      s.run_until(200.0);  // ~20 viscous diffusion times L^2 eta / rho
+    }
+    const auto ta = [&](const Primitive& p) {
+      const double nu = p.n * std::numbers::pi / 6;
+      return transport_a(p.n, p.T, 1.0, g0(RadialDistribution::carnahan_starling, nu));
+    };
+    std::vector<double> tau;
+    for (int j = 0; j + 1 < sp.ny; ++j) {
+      const Primitive a = s.get(0, j), b = s.get(0, j + 1);
+      const Primitive f{0.5 * (a.n + b.n), 0.5 * (a.u + b.u), 0, 0.5 * (a.T + b.T)};
+      tau.push_back(ta(f).shear * (b.u - a.u) / sp.dy);
+    }
+    const double tau0 = tau[tau.size() / 2];
+    // The physical shear stress is uniform to 1e-4: the total momentum flux is exactly uniform, and
+    // HLLE's own dissipation of the shear wave (proportional to rho c) takes the rest (measured
+    // 1.8e-5; HLLC and the central scheme 2e-13 and 2e-9).
+    // HLLC keeps the shear wave: no numerical shear stress, uniform as the central scheme's
+    const bool central = scheme == SolverSpec::Scheme::paper || hllc;
+    double spread = 0;
+    for (double t : tau) spread = std::max(spread, std::abs(t / tau0 - 1.0));
+    for (double t : tau) EXPECT_NEAR(t / tau0, 1.0, central ? 1e-6 : 1e-4) << (hllc ? "hllc" : "");
+    const Primitive wall{s.get(0, 0).n, 0, 0, Tw};
+    const Transport tw = ta(wall);
+    double worst_u = 0, worst_T = 0;
+    const double tau_a = tw.shear * 2 * U / L,
+                 rise = tau_a * tau_a * L * L / (8 * tw.shear * tw.conductivity);
+    for (int j = 0; j < sp.ny; ++j) {
+      const double y = s.yc(j);
+      worst_u = std::max(worst_u, std::abs(s.get(0, j).u - U * (2 * y / L - 1)) / U);
+      const double T_exact = Tw + tau_a * tau_a * y * (L - y) / (2 * tw.shear * tw.conductivity);
+      worst_T = std::max(worst_T, std::abs(s.get(0, j).T - T_exact) / rise);
+    }
+    std::printf(
+        "Couette (%s): u within %.2e U of linear, T within %.2e of the analytic rise %.4f, shear "
+        "stress "
+        "uniform to %.1e, tau / (eta 2U/L) = %.5f\n",
+        implicit                              ? "implicit"
+        : hllc                                ? "muscl_hllc"
+        : scheme == SolverSpec::Scheme::paper ? "paper"
+                                              : "muscl_hlle",
+        worst_u, worst_T, rise, spread, tau0 / tau_a);
+    EXPECT_LT(worst_u, 2e-3);
+    EXPECT_LT(worst_T, 0.03);
+    // heat out through both walls (Fourier at the faces, Dirichlet T_w there) = work of the walls
+    const Primitive c0 = s.get(0, 0), c1 = s.get(0, sp.ny - 1);
+    const double q_out =
+        ta({c0.n, 0, 0, 0.5 * (c0.T + Tw)}).conductivity * (c0.T - Tw) / (0.5 * sp.dy) +
+        ta({c1.n, 0, 0, 0.5 * (c1.T + Tw)}).conductivity * (c1.T - Tw) / (0.5 * sp.dy);
+    EXPECT_NEAR(q_out / (2 * tau0 * U), 1.0, 0.02);
   }
 }
 
@@ -362,47 +384,51 @@ TEST(Continuum, CouetteFlowMatchesAnalyticProfiles) {
 // solves let it drift: asserted to stay within 1e-6.
 TEST(Continuum, FourierConductionMatchesAnalyticProfile) {
   for (const bool implicit : {false, true}) {
-  SolverSpec sp;
-  sp.nx = 1;
-  sp.ny = 40;
-  sp.dx = sp.dy = 0.5;
-  sp.restitution = 1.0;
-  sp.cooling = false;
-  sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall, Boundary::thermal_wall};
-  const double T1 = 1.0, T2 = 2.0, L = sp.ny * sp.dy, n0 = 6 * 1e-3 / std::numbers::pi;
-  sp.wall_state[2] = {0, 0, 0, T1};
-  sp.wall_state[3] = {0, 0, 0, T2};
-  Solver s(sp);
-  for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, 0, 0, T1 + (T2 - T1) * s.yc(j) / L});
-  const double m0 = s.totals()[0];
-  if (implicit) {
-    ImplicitOptions opt;
-    opt.rtol = 1e-10;
-    const ImplicitStatus st = solve_steady(s, opt);
-    ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
-    EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-6);
-    // (the pressure of this steady state is not uniform: HLLE's dissipation carries mass down a
-    // density gradient even at rest, which a small steady velocity balances; at this Knudsen
-    // number, mean free path ~ 100 sigma, the discrete steady state differs from p = const by ~10 %)
-  } else {
-    s.run_until(15.0);
-    EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-13);
-  }
-  double worst = 0;
-  for (int j = 0; j < sp.ny; ++j) {
-    const double y = s.yc(j);
-    const double T_exact = std::pow(std::pow(T1, 1.5) + (std::pow(T2, 1.5) - std::pow(T1, 1.5)) * y / L, 2.0 / 3.0);
-    worst = std::max(worst, std::abs(s.get(0, j).T / T_exact - 1));
-  }
-  std::printf("Fourier (%s): T within %.2e of the T^{3/2}-linear profile\n", implicit ? "implicit" : "explicit", worst);
-  EXPECT_LT(worst, 5e-3);
+    SolverSpec sp;
+    sp.nx = 1;
+    sp.ny = 40;
+    sp.dx = sp.dy = 0.5;
+    sp.restitution = 1.0;
+    sp.cooling = false;
+    sp.bc = {Boundary::periodic, Boundary::periodic, Boundary::thermal_wall,
+             Boundary::thermal_wall};
+    const double T1 = 1.0, T2 = 2.0, L = sp.ny * sp.dy, n0 = 6 * 1e-3 / std::numbers::pi;
+    sp.wall_state[2] = {0, 0, 0, T1};
+    sp.wall_state[3] = {0, 0, 0, T2};
+    Solver s(sp);
+    for (int j = 0; j < sp.ny; ++j) s.set(0, j, {n0, 0, 0, T1 + (T2 - T1) * s.yc(j) / L});
+    const double m0 = s.totals()[0];
+    if (implicit) {
+      ImplicitOptions opt;
+      opt.rtol = 1e-10;
+      const ImplicitStatus st = solve_steady(s, opt);
+      ASSERT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration;
+      EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-6);
+      // (the pressure of this steady state is not uniform: HLLE's dissipation carries mass down a
+      // density gradient even at rest, which a small steady velocity balances; at this Knudsen
+      // number, mean free path ~ 100 sigma, the discrete steady state differs from p = const by ~10
+      // %)
+    } else {
+      s.run_until(15.0);
+      EXPECT_NEAR(s.totals()[0] / m0, 1.0, 1e-13);
+    }
+    double worst = 0;
+    for (int j = 0; j < sp.ny; ++j) {
+      const double y = s.yc(j);
+      const double T_exact =
+          std::pow(std::pow(T1, 1.5) + (std::pow(T2, 1.5) - std::pow(T1, 1.5)) * y / L, 2.0 / 3.0);
+      worst = std::max(worst, std::abs(s.get(0, j).T / T_exact - 1));
+    }
+    std::printf("Fourier (%s): T within %.2e of the T^{3/2}-linear profile\n",
+                implicit ? "implicit" : "explicit", worst);
+    EXPECT_LT(worst, 5e-3);
   }
 }
 
-// docs/validation-cases.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0 = 2.4): a
-// shock reflected from a wall. The dense Hugoniot is solved here independently of the solver
-// (bisection on the shocked density, with p = n T (1 + 4 nu g0_CS) and internal energy 3/2 n T
-// per unit volume, as for hard spheres): the solver's shocked plateau matches it within 0.5 %.
+// docs/validation-cases.md D1 with the dense equation of state (e = 1, nu = 0.2, Z = 1 + 4 nu g0
+// = 2.4): a shock reflected from a wall. The dense Hugoniot is solved here independently of the
+// solver (bisection on the shocked density, with p = n T (1 + 4 nu g0_CS) and internal energy 3/2 n
+// T per unit volume, as for hard spheres): the solver's shocked plateau matches it within 0.5 %.
 TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
   const double nu1 = 0.2, n1 = 6 * nu1 / std::numbers::pi, T1 = 1.0;
   auto p_of = [](double n, double T) {
@@ -427,7 +453,8 @@ TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
       const double p2 = n1 * (u + s) * (u + s) + p_of(n1, T1) - n2 * s * s;
       const double nu2 = n2 * std::numbers::pi / 6;
       T2 = p2 / (n2 * (1 + 4 * nu2 * (1 - nu2 / 2) / std::pow(1 - nu2, 3)));
-      return (1.5 * T1 + p_of(n1, T1) / n1 + 0.5 * (u + s) * (u + s)) - (1.5 * T2 + p2 / n2 + 0.5 * s * s);
+      return (1.5 * T1 + p_of(n1, T1) / n1 + 0.5 * (u + s) * (u + s)) -
+             (1.5 * T2 + p2 / n2 + 0.5 * s * s);
     };
     double lo = n1 * (1 + 1e-6), hi = 0.6 * 6 / std::numbers::pi, s_sh = 0, T2 = 0;
     for (int it = 0; it < 200; ++it) {
@@ -450,18 +477,19 @@ TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
       n += s.get(i, 0).n, T += s.get(i, 0).T, ++k;
     }
     n /= k, T /= k;
-    std::printf("dense shock, inflow Mach %.1f: n2/n1 %.4f (Hugoniot %.4f), T2/T1 %.4f (Hugoniot %.4f)\n", mach_in,
-                n / n1, n2 / n1, T / T1, T2 / T1);
+    std::printf(
+        "dense shock, inflow Mach %.1f: n2/n1 %.4f (Hugoniot %.4f), T2/T1 %.4f (Hugoniot %.4f)\n",
+        mach_in, n / n1, n2 / n1, T / T1, T2 / T1);
     EXPECT_NEAR(n / n2, 1.0, 0.005);
     EXPECT_NEAR(T / T2, 1.0, 0.005);
   }
 }
 
-// docs/validation-cases.md D2 beyond detachment: at Mach 8 (gamma = 5/3) no attached shock exists on a
-// wedge of half-angle 50 deg (detachment at 35.5 deg): a bow shock stands off ahead of the tip.
-// The stand-off (where the density on the centreline first reaches 1.5x the free stream) is more
-// than 2 sigma ahead of the tip; on the 15 deg wedge, with the same grid (1 sigma cells), it is
-// within a cell.
+// docs/validation-cases.md D2 beyond detachment: at Mach 8 (gamma = 5/3) no attached shock exists
+// on a wedge of half-angle 50 deg (detachment at 35.5 deg): a bow shock stands off ahead of the
+// tip. The stand-off (where the density on the centreline first reaches 1.5x the free stream) is
+// more than 2 sigma ahead of the tip; on the 15 deg wedge, with the same grid (1 sigma cells), it
+// is within a cell.
 TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
   const double M = 8.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T);
   const double det = granshock::fields::detachment_angle(M, 5.0 / 3.0) * 180 / std::numbers::pi;
@@ -488,8 +516,8 @@ TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
         break;
       }
     }
-    std::printf("half-angle %.0f deg (detachment %.1f): density 1.5x at %.2f sigma above the tip\n", half_angle, det,
-                standoff[k]);
+    std::printf("half-angle %.0f deg (detachment %.1f): density 1.5x at %.2f sigma above the tip\n",
+                half_angle, det, standoff[k]);
     ++k;
   }
   EXPECT_GT(standoff[0], 2.0);
@@ -507,7 +535,8 @@ TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
 //   about the literal reading, recorded in docs/paper.md; the sign is what is asserted.)
 TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
   const double M = 2.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T), n0 = 6 * 0.01 / std::numbers::pi;
-  const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
+  const granshock::md::Prism2D w =
+      granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
   auto run = [&](SolverSpec::Slip slip, double ratio, double length) {
     SolverSpec sp = wedge_flow(w, 2.0, -20, -26, 20, 18, {n0, 0.0, -U, T});
     sp.restitution = 1.0;
@@ -515,7 +544,8 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
     sp.slip = slip;
     sp.slip_ratio = ratio;
     sp.slip_length = length;
-    sp.vacuum_density = 0.2 * n0;  // as granshock continuum does: the lee's near-vacuum would stall the step
+    sp.vacuum_density =
+        0.2 * n0;  // as granshock continuum does: the lee's near-vacuum would stall the step
     Solver s(sp);
     fill(s, {n0, 0.0, -U, T});
     s.run_until(2.0 * 35.0 / U);
@@ -525,7 +555,8 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
   const double a = run(SolverSpec::Slip::A, 1.0, 0.0);
   const double b = run(SolverSpec::Slip::B, 0.5, 0.0);
   const double c = run(SolverSpec::Slip::C, 1.0, 0.3);
-  std::printf("wall-layer slip speed: free %.3f, A %.3f, B %.3f, C %.3f (inflow speed %.3f)\n", free, a, b, c, U);
+  std::printf("wall-layer slip speed: free %.3f, A %.3f, B %.3f, C %.3f (inflow speed %.3f)\n",
+              free, a, b, c, U);
   EXPECT_GT(free, 0.3 * U);
   EXPECT_GT(a, free);
   EXPECT_LT(b, free);
@@ -541,9 +572,11 @@ TEST(Continuum, WedgeSlipReadingsActWithTheRightSign) {
 // - grid-convergent: the change 1 -> 0.5 sigma is smaller than the change 2 -> 1 sigma.
 TEST(Continuum, KineticWallSlipIsBoundedAndConvergesWithTheGrid) {
   const double M = 2.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T), n0 = 6 * 0.01 / std::numbers::pi;
-  const granshock::md::Prism2D w = granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
+  const granshock::md::Prism2D w =
+      granshock::md::make_wedge({0.0, 0.0}, 20.0, 20.0 * std::numbers::pi / 180.0, {});
   auto run = [&](SolverSpec::Slip slip, double h) {
-    SolverSpec sp = wedge_flow(w, h, -20, -26, static_cast<int>(40 / h), static_cast<int>(36 / h), {n0, 0.0, -U, T});
+    SolverSpec sp = wedge_flow(w, h, -20, -26, static_cast<int>(40 / h), static_cast<int>(36 / h),
+                               {n0, 0.0, -U, T});
     sp.restitution = 1.0;
     sp.cooling = false;
     sp.slip = slip;
@@ -556,8 +589,9 @@ TEST(Continuum, KineticWallSlipIsBoundedAndConvergesWithTheGrid) {
     const ImplicitStatus st = solve_steady(s, opt);
     EXPECT_TRUE(st.converged) << st.stop_reason << " after " << st.iteration << " at h = " << h;
     const double slip_speed = wall_layer_slip(s, w);
-    std::printf("h = %.1f sigma, %s: %d pseudo steps, wall-layer slip %.4f (inflow speed %.3f)\n", h,
-                slip == SolverSpec::Slip::kinetic ? "kinetic" : "free", st.iteration, slip_speed, U);
+    std::printf("h = %.1f sigma, %s: %d pseudo steps, wall-layer slip %.4f (inflow speed %.3f)\n",
+                h, slip == SolverSpec::Slip::kinetic ? "kinetic" : "free", st.iteration, slip_speed,
+                U);
     return slip_speed;
   };
   const double free = run(SolverSpec::Slip::free, 1.0);

@@ -44,9 +44,10 @@ std::pair<double, double> linfit(const std::vector<double>& x, const std::vector
 }  // namespace
 
 // B1. Smooth spheres, e = 0.95, phi = 0.05, N = 4000: L = 34.7 sigma is below L_c/2 = 35.7 sigma
-// (docs/validation-cases.md B: L_c = 34.5 lambda, lambda = 2.07 sigma), so the gas stays homogeneous.
-// T^(-1/2) is fitted as T0^(-1/2)(1 + t/t0) over 2 collisions per particle .. 3 t0; t0 must be
-// within 3 % of the Sonine-corrected Enskog value (the tolerance docs/validation-cases.md gives for phi <= 0.1).
+// (docs/validation-cases.md B: L_c = 34.5 lambda, lambda = 2.07 sigma), so the gas stays
+// homogeneous. T^(-1/2) is fitted as T0^(-1/2)(1 + t/t0) over 2 collisions per particle .. 3 t0; t0
+// must be within 3 % of the Sonine-corrected Enskog value (the tolerance docs/validation-cases.md
+// gives for phi <= 0.1).
 TEST(Cooling, HaffLawSmoothSpheres) {
   const double phi = 0.05, e = 0.95;
   const double t0_theory = th::haff_t0(e, th::enskog_rate(phi, th::g0_hg(phi), 1.0), true);
@@ -61,7 +62,8 @@ seed = 1983
 end_time = {}
 thermo_interval = 2.0
 progress = false
-)", phi, e, 3 * t0_theory));
+)",
+                                            phi, e, 3 * t0_theory));
   std::vector<double> t, y;
   for (const auto& r : rows) {
     if (r.cpp < 2.0) continue;
@@ -74,18 +76,21 @@ progress = false
   EXPECT_NEAR(t0 / t0_theory, 1.0, 0.03) << "t0 = " << t0 << ", Enskog+Sonine " << t0_theory;
   // Linearity of T^(-1/2) in t is itself the check of the t^-2 law: residuals stay small.
   double worst = 0;
-  for (std::size_t k = 0; k < t.size(); ++k) worst = std::max(worst, std::abs(y[k] - (a + b * t[k])) / y[k]);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    worst = std::max(worst, std::abs(y[k] - (a + b * t[k])) / y[k]);
   EXPECT_LT(worst, 0.01);
   EXPECT_NEAR(rows.front().T_trans, 1.0, 1e-12);
   // B4: the inelastic virial pressure follows the Jenkins-Richman EOS Z = 1 + 2(1+e) phi g0
-  // within 2 % (docs/validation-cases.md B4; g0 of the cooling state differs slightly from equilibrium).
+  // within 2 % (docs/validation-cases.md B4; g0 of the cooling state differs slightly from
+  // equilibrium).
   const double z = last_summary()["compressibility_factor"];
   EXPECT_NEAR(z / (1 + 2 * (1 + e) * phi * th::g0_hg(phi)), 1.0, 0.02) << "Z = " << z;
 }
 
 // B2. Rough spheres with constant tangential restitution beta = 0.35 (mu huge, so every contact
 // sticks), e = 0.9. At phi = 0.02, N = 2916 (fcc 4 * 9^3) gives L = 42.4 sigma, about L_c/2 =
-// 41.8 sigma for this dissipation (lambda = 5.6 sigma, L_c = 14.9 lambda; docs/validation-cases.md B).
+// 41.8 sigma for this dissipation (lambda = 5.6 sigma, L_c = 14.9 lambda; docs/validation-cases.md
+// B).
 TEST(Cooling, RoughSpheresAsymptoticRatioAndDecay) {
   const double phi = 0.02, e = 0.9, beta = 0.35;
   const auto c = th::rough_cooling(e, beta);
@@ -107,7 +112,8 @@ seed = 1997
 end_time = {}
 thermo_interval = 0.5
 progress = false
-)", phi, e, beta, 4 * t0_est));
+)",
+                                             phi, e, beta, 4 * t0_est));
   // R(t) settles to R_inf (5 % tolerance, docs/validation-cases.md B2): mean over t in [1, 4] t0.
   double rsum = 0;
   int rn = 0;
@@ -125,14 +131,15 @@ progress = false
   EXPECT_NEAR(rsum / rn / c.r_inf(), 1.0, 0.05) << "R = " << rsum / rn << " vs " << c.r_inf();
   // Late-time Haff decay with 1/t0 = (2/3) Gamma_E(T_tr1) (A - B R_inf), within 5 %.
   const auto [a, b] = linfit(t, y);
-  const double rate = b / a, rate_theory = c.rate_factor() * th::enskog_rate(phi, th::g0_hg(phi), T1);
+  const double rate = b / a,
+               rate_theory = c.rate_factor() * th::enskog_rate(phi, th::g0_hg(phi), T1);
   EXPECT_NEAR(rate / rate_theory, 1.0, 0.05) << rate << " vs " << rate_theory;
 }
 
 // B2 early-time slopes from an equipartitioned Maxwellian start, where the closure is exact up
 // to statistics (random positions: a lattice start has no pairs near contact, and too few
-// collisions at first): dT_tr/dt = (4/3) Gamma_E (B - A), dT_rot/dt = (4/3) Gamma_E (B - C) at t = 0.
-// Four independent replicas (different seeds); the tolerance is max(3 %, 3 standard errors of
+// collisions at first): dT_tr/dt = (4/3) Gamma_E (B - A), dT_rot/dt = (4/3) Gamma_E (B - C) at t =
+// 0. Four independent replicas (different seeds); the tolerance is max(3 %, 3 standard errors of
 // the replica mean).
 TEST(Cooling, RoughSpheresEarlySlopes) {
   const double phi = 0.02, e = 0.9, beta = 0.35;
@@ -157,13 +164,18 @@ seed = {}
 end_time = 2.0
 thermo_interval = 0.1
 progress = false
-)", phi, e, beta, 100 + rep));
+)",
+                                                                          phi, e, beta, 100 + rep));
     // quadratic fit T = 1 + s t + q t^2 (T(0) = 1 exactly): linear least squares in (t, t^2)
     auto slope = [&](auto get) {
       double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
       for (const auto& r : rows) {
         const double x = r.time, d = get(r) - 1.0;
-        a11 += x * x; a12 += x * x * x; a22 += x * x * x * x; b1 += x * d; b2 += x * x * d;
+        a11 += x * x;
+        a12 += x * x * x;
+        a22 += x * x * x * x;
+        b1 += x * d;
+        b2 += x * x * d;
       }
       return (b1 * a22 - b2 * a12) / (a11 * a22 - a12 * a12);
     };

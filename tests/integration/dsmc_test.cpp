@@ -23,8 +23,10 @@ struct Box {
   std::vector<md::ParticleState> particles;
 };
 
-// N particles in a periodic cube at volume fraction phi, Maxwellian at T (and T_rot), cells per side
-Box periodic_gas(int N, double phi, double T, double T_rot, int cells, double dt, std::uint64_t seed) {
+// N particles in a periodic cube at volume fraction phi, Maxwellian at T (and T_rot), cells per
+// side
+Box periodic_gas(int N, double phi, double T, double T_rot, int cells, double dt,
+                 std::uint64_t seed) {
   Box b;
   const double L = std::cbrt(N * std::numbers::pi / 6.0 / phi);
   b.spec.system.box_lo = {0, 0, 0};
@@ -38,7 +40,8 @@ Box periodic_gas(int N, double phi, double T, double T_rot, int cells, double dt
     md::ParticleState p;
     p.r = {rng.uniform() * L, rng.uniform() * L, rng.uniform() * L};
     p.v = {rng.normal() * std::sqrt(T), rng.normal() * std::sqrt(T), rng.normal() * std::sqrt(T)};
-    p.w = {rng.normal() * std::sqrt(T_rot / I), rng.normal() * std::sqrt(T_rot / I), rng.normal() * std::sqrt(T_rot / I)};
+    p.w = {rng.normal() * std::sqrt(T_rot / I), rng.normal() * std::sqrt(T_rot / I),
+           rng.normal() * std::sqrt(T_rot / I)};
     p.id = static_cast<std::uint64_t>(i);
     b.particles.push_back(p);
   }
@@ -53,7 +56,8 @@ Temps temperatures(const dsmc::Dsmc& d) {
   for (const auto& v : d.velocities()) mean += v;
   mean = mean / static_cast<double>(d.count());
   double s = 0, w = 0;
-  for (std::size_t i = 0; i < d.count(); ++i) s += norm2(d.velocities()[i] - mean), w += norm2(d.spins()[i]);
+  for (std::size_t i = 0; i < d.count(); ++i)
+    s += norm2(d.velocities()[i] - mean), w += norm2(d.spins()[i]);
   return {s / (3.0 * d.count()), 0.1 * w / (3.0 * d.count())};
 }
 }  // namespace
@@ -88,10 +92,11 @@ TEST_P(DsmcHaff, CoolsAtTheSonineCorrectedEnskogRate) {
   const double n = t.size(), mx = std::accumulate(t.begin(), t.end(), 0.0) / n,
                my = std::accumulate(y.begin(), y.end(), 0.0) / n;
   double sxy = 0, sxx = 0;
-  for (std::size_t k = 0; k < t.size(); ++k) sxy += (t[k] - mx) * (y[k] - my), sxx += (t[k] - mx) * (t[k] - mx);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    sxy += (t[k] - mx) * (y[k] - my), sxx += (t[k] - mx) * (t[k] - mx);
   const double slope = sxy / sxx, fitted_t0 = (my - slope * mx) / slope;
-  std::printf("DSMC Haff phi %.2f: t0 %.4f vs %.4f (%+.2f %%), worst T deviation %.2f %%\n", phi, fitted_t0, t0,
-              100 * (fitted_t0 / t0 - 1), 100 * worst);
+  std::printf("DSMC Haff phi %.2f: t0 %.4f vs %.4f (%+.2f %%), worst T deviation %.2f %%\n", phi,
+              fitted_t0, t0, 100 * (fitted_t0 / t0 - 1), 100 * worst);
   EXPECT_NEAR(fitted_t0 / t0, 1.0, 0.015) << "phi " << phi << ": t0 " << fitted_t0 << " vs " << t0;
   EXPECT_LT(worst, 0.02) << "phi " << phi;
   // energy: what the collisions dissipated is what the gas lost, to round-off
@@ -127,8 +132,8 @@ TEST_P(DsmcEquilibrium, CollisionRateAndPressureAreEnskogs) {
     }
     const double T = Tsum / n, dt = d.time() - t_start;
     z.push_back(1.0 + (d.stats().virial - s0.virial) / (3.0 * d.count() * T * dt));
-    rate.push_back(2.0 * static_cast<double>(d.stats().pair_collisions - s0.pair_collisions) / (d.count() * dt) /
-                   th::enskog_rate(phi, th::g0_cs(phi), T));
+    rate.push_back(2.0 * static_cast<double>(d.stats().pair_collisions - s0.pair_collisions) /
+                   (d.count() * dt) / th::enskog_rate(phi, th::g0_cs(phi), T));
   }
   auto mean_err = [](const std::vector<double>& v) {
     const double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
@@ -138,9 +143,10 @@ TEST_P(DsmcEquilibrium, CollisionRateAndPressureAreEnskogs) {
   };
   const auto [zm, ze] = mean_err(z);
   const auto [rm, re] = mean_err(rate);
-  std::printf("DSMC equilibrium phi %.2f: Z %.4f +- %.4f (CS %.4f), rate/Enskog %.4f +- %.4f\n", phi, zm, ze,
-              th::z_cs(phi), rm, re);
-  EXPECT_NEAR(zm, th::z_cs(phi), 4 * ze) << "phi " << phi << ": Z " << zm << " +- " << ze << " vs CS " << th::z_cs(phi);
+  std::printf("DSMC equilibrium phi %.2f: Z %.4f +- %.4f (CS %.4f), rate/Enskog %.4f +- %.4f\n",
+              phi, zm, ze, th::z_cs(phi), rm, re);
+  EXPECT_NEAR(zm, th::z_cs(phi), 4 * ze)
+      << "phi " << phi << ": Z " << zm << " +- " << ze << " vs CS " << th::z_cs(phi);
   EXPECT_NEAR(rm, 1.0, 4 * re) << "phi " << phi << ": rate / Enskog " << rm << " +- " << re;
   EXPECT_LT(ze, 0.01 * zm);  // the test has the power to see a 1 % error
   EXPECT_NEAR(d.mechanical_energy(), E0, 1e-9 * E0);
@@ -240,7 +246,10 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
       for (const auto& q : ps) {
         Vec3 d = p.r - q.r;
         d.x -= L * std::round(d.x / L), d.y -= L * std::round(d.y / L);
-        if (norm2(d) < 1.0) { ok = false; break; }
+        if (norm2(d) < 1.0) {
+          ok = false;
+          break;
+        }
       }
       if (!ok) continue;
       p.v = {rng.normal(), rng.normal(), rng.normal()};
@@ -253,7 +262,8 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
     e.run_until(20.0);
     const auto c0 = e.stats().pair_collisions;
     e.run_until(t_end);
-    const double md_rate = 2.0 * static_cast<double>(e.stats().pair_collisions - c0) / (N * (t_end - 20.0));
+    const double md_rate =
+        2.0 * static_cast<double>(e.stats().pair_collisions - c0) / (N * (t_end - 20.0));
     dsmc::DsmcSpec ds;
     ds.system = sp;
     ds.cells = {8, 8, 1};  // 13 sigma cells, ~30 particles each
@@ -263,17 +273,19 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
     const auto k0 = d.stats().pair_collisions;
     const double t0 = d.time();
     while (d.time() < t_end) d.step();
-    const double ds_rate = 2.0 * static_cast<double>(d.stats().pair_collisions - k0) / (N * (d.time() - t0));
+    const double ds_rate =
+        2.0 * static_cast<double>(d.stats().pair_collisions - k0) / (N * (d.time() - t0));
     const double enskog3d = th::enskog_rate(nu, th::g0_cs(nu), 1.0);
-    std::printf("thin slab nu %.3f: MD rate %.4f, DSMC %.4f (ratio %.3f), 3-D Enskog %.4f\n", nu, md_rate, ds_rate,
-                ds_rate / md_rate, enskog3d);
+    std::printf("thin slab nu %.3f: MD rate %.4f, DSMC %.4f (ratio %.3f), 3-D Enskog %.4f\n", nu,
+                md_rate, ds_rate, ds_rate / md_rate, enskog3d);
     // tolerance: 3 standard errors of the ratio from the two collision counts (Poisson), plus 2 %
     // for the DSMC's own discretisation (time step and 13-sigma cells; 0.97-0.98 measured at this
     // nu on two MD round-off paths)
     const double n_md = static_cast<double>(e.stats().pair_collisions - c0);
     const double n_ds = static_cast<double>(d.stats().pair_collisions - k0) * ds.weight;
     const double tol = 0.02 + 3.0 * std::sqrt(1.0 / n_md + 1.0 / std::max(n_ds, 1.0));
-    EXPECT_NEAR(ds_rate / md_rate, 1.0, tol) << "nu " << nu << ", " << n_md << " MD and " << n_ds << " DSMC collisions";
+    EXPECT_NEAR(ds_rate / md_rate, 1.0, tol)
+        << "nu " << nu << ", " << n_md << " MD and " << n_ds << " DSMC collisions";
     EXPECT_GT(enskog3d / md_rate, 1.15);  // the restriction matters: without it the test would fail
   }
 }
@@ -346,9 +358,12 @@ TEST(Dsmc, PositionShiftGivesTheWallTheEnskogPressure) {
     for (double z : zs) s2 += (z - zm) * (z - zm);
     const double ze = std::sqrt(s2 / (zs.size() - 1) / zs.size());
     const double nu_b = nb_all * std::numbers::pi / 6.0;  // the bulk's volume fraction
-    std::printf("DSMC walls, position shift %s: p_wall / (n_b T) = %.4f +- %.4f (CS at the bulk's phi %.4f: %.4f), "
-                "%llu shifts skipped\n", shift ? "on" : "off", zm, ze, nu_b, th::z_cs(nu_b),
-                static_cast<unsigned long long>(d.shifts_skipped()));
+    std::printf(
+        "DSMC walls, position shift %s: p_wall / (n_b T) = %.4f +- %.4f (CS at the bulk's phi "
+        "%.4f: %.4f), "
+        "%llu shifts skipped\n",
+        shift ? "on" : "off", zm, ze, nu_b, th::z_cs(nu_b),
+        static_cast<unsigned long long>(d.shifts_skipped()));
     const double expect = shift ? th::z_cs(nu_b) : 1.0;
     EXPECT_NEAR(zm, expect, 4 * ze + 0.005 * expect) << "position shift " << shift;
     EXPECT_NEAR(d.mechanical_energy(), E0, 1e-9 * E0);

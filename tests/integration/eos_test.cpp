@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Equation of state of elastic hard spheres (docs/validation-cases.md A1, A2) through the full `md` driver.
-// Tolerances: |Z/Z_ref - 1| <= max(0.15 %, 3 block standard errors) against Hansen-Goos (the
-// reference is good to 1e-4), and max(0.3 %, 3 SE) against Carnahan-Starling (which itself is
+// Equation of state of elastic hard spheres (docs/validation-cases.md A1, A2) through the full `md`
+// driver. Tolerances: |Z/Z_ref - 1| <= max(0.15 %, 3 block standard errors) against Hansen-Goos
+// (the reference is good to 1e-4), and max(0.3 %, 3 SE) against Carnahan-Starling (which itself is
 // off by up to 0.3 %). The collision-rate estimate of Z must agree with the virial one within 3
 // combined standard errors (two estimators of one number).
 #include <fmt/format.h>
@@ -19,10 +19,10 @@ class Eos : public ::testing::TestWithParam<double> {};
 
 TEST_P(Eos, VirialMatchesHansenGoosAndCarnahanStarling) {
   const double phi = GetParam();
-  Config cfg = Config::load(std::string(GRANSHOCK_SOURCE_DIR) + "/configs/box.toml",
-                            {fmt::format("particles.packing_fraction={}", phi),
-                             "run.collisions_per_particle=550", "run.progress=false",
-                             "run.seed=424242"});
+  Config cfg =
+      Config::load(std::string(GRANSHOCK_SOURCE_DIR) + "/configs/box.toml",
+                   {fmt::format("particles.packing_fraction={}", phi),
+                    "run.collisions_per_particle=550", "run.progress=false", "run.seed=424242"});
   const auto mc = md::parse_md_config(cfg);
   md::RunOptions ro;
   ro.out = test::scratch(fmt::format("eos-{}", phi));
@@ -33,7 +33,8 @@ TEST_P(Eos, VirialMatchesHansenGoosAndCarnahanStarling) {
   ASSERT_GT(se, 0.0);
   EXPECT_LT(se / z, 0.002) << "run too short for a meaningful test";
   const double z_hg = md::theory::z_hg(phi), z_cs = md::theory::z_cs(phi);
-  EXPECT_LE(std::abs(z / z_hg - 1), std::max(0.0015, 3 * se / z)) << "Z = " << z << " +/- " << se << ", HG " << z_hg;
+  EXPECT_LE(std::abs(z / z_hg - 1), std::max(0.0015, 3 * se / z))
+      << "Z = " << z << " +/- " << se << ", HG " << z_hg;
   EXPECT_LE(std::abs(z / z_cs - 1), std::max(0.003, 3 * se / z)) << "Z = " << z << ", CS " << z_cs;
   // Both estimators fluctuate together (same collisions); 3 SE of one is a conservative bound.
   EXPECT_LE(std::abs(z - z_rate), 3 * std::sqrt(2.0) * se) << z << " vs " << z_rate;

@@ -115,11 +115,13 @@ std::vector<ParticleState> random_gas(const SystemSpec& sp, int n, std::uint64_t
   return ps;
 }
 
-std::vector<Ev> engine_run(const SystemSpec& sp, const std::vector<ParticleState>& ps, int n_events) {
+std::vector<Ev> engine_run(const SystemSpec& sp, const std::vector<ParticleState>& ps,
+                           int n_events) {
   std::vector<Ev> out;
   Engine e(sp, ps);
   e.add_collision_observer([&](const Engine& eng, const CollisionRecord& r) {
-    out.push_back({r.kind == EventKind::pair ? 0 : 1, std::min(r.i, r.j), std::max(r.i, r.j), r.time});
+    out.push_back(
+        {r.kind == EventKind::pair ? 0 : 1, std::min(r.i, r.j), std::max(r.i, r.j), r.time});
     if (r.kind == EventKind::wall) out.back().a = r.i, out.back().b = r.j;
     if (static_cast<int>(out.size()) >= n_events) const_cast<Engine&>(eng).stop();
   });
@@ -158,7 +160,8 @@ TEST(ReferenceEngine, RoughInelasticWithGravityWallsAndPiston) {
   sp.gravity = {0.1, 0.0, -1.0};
   sp.pair_law = {0.9, 0.3, 0.35, RestitutionLaw::bizon, 1.0};
   PlaneWall floor{"floor", {0, 0, 1}, 0.0, {}, {0.8, 0.2, 0.0, RestitutionLaw::constant, 1.0}};
-  PlaneWall lid{"lid", {0, 0, -1}, -8.0, {0, 0, -0.05}, {1.0, 0.0, -1.0, RestitutionLaw::constant, 1.0}};
+  PlaneWall lid{
+      "lid", {0, 0, -1}, -8.0, {0, 0, -0.05}, {1.0, 0.0, -1.0, RestitutionLaw::constant, 1.0}};
   sp.obstacles = {floor, lid};
   for (std::uint64_t seed : {4u, 5u}) {
     const auto ps = random_gas(sp, 60, seed);
@@ -175,7 +178,8 @@ TEST(ReferenceEngine, WedgeInThinCell) {
   sp.gravity = {0.0, -1.0, 0.0};
   const ContactLaw law{0.9, 0.15, 0.35, RestitutionLaw::constant, 1.0};
   sp.pair_law = law;
-  sp.obstacles = {PlaneWall{"front", {0, 0, 1}, 0.0, {}, law}, PlaneWall{"back", {0, 0, -1}, -1.6, {}, law},
+  sp.obstacles = {PlaneWall{"front", {0, 0, 1}, 0.0, {}, law},
+                  PlaneWall{"back", {0, 0, -1}, -1.6, {}, law},
                   make_wedge({0.0, 0.0}, 8.0, 0.3, law)};
   auto ps = random_gas(sp, 80, 17);
   std::vector<ParticleState> outside;

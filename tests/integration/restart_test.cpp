@@ -58,7 +58,8 @@ std::vector<double> positions(const std::string& dir) {
 }  // namespace
 
 TEST(Restart, ResumeEqualsUninterruptedRun) {
-  const std::string a = test::scratch("restart-a").string(), b = test::scratch("restart-b").string();
+  const std::string a = test::scratch("restart-a").string(),
+                    b = test::scratch("restart-b").string();
   const auto sa = run(a, {}, false);
   run(b, {"run.end_time=4.0"}, false);  // "killed" at t = 4, just after a checkpoint
   // --resume reads the effective config of the stopped run, with the end time extended
@@ -88,7 +89,8 @@ TEST(Restart, SnapshotStartContinuesTrajectory) {
   text.replace(text.find("tc_time = 1e-4"), 14, "tc_time = 0.0");
   run(a + "-notc", {}, false, text);
   run(b + "-notc", {"run.end_time=4.0"}, false, text);
-  run(c, {"initial.lattice=\"snapshot\"", "initial.snapshot=\"" + b + "-notc/snapshot.h5\""}, false, text);
+  run(c, {"initial.lattice=\"snapshot\"", "initial.snapshot=\"" + b + "-notc/snapshot.h5\""}, false,
+      text);
   const auto pa = positions(a + "-notc"), pc = positions(c);
   ASSERT_EQ(pa.size(), pc.size());
   for (std::size_t k = 0; k < pa.size(); ++k) ASSERT_EQ(pa[k], pc[k]) << k;
@@ -100,7 +102,8 @@ TEST(Restart, ResumeWithoutCheckpointIsAClearError) {
     run(d, {}, true);
     FAIL() << "expected an error";
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("checkpoint.h5' does not exist"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checkpoint.h5' does not exist"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -127,7 +130,8 @@ TEST(Restart, OverlapAuditRowsFollowTheCollisionCount) {
   int audited = 0;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const bool expect = k == 0 || std::floor(rows[k].cpp / 4.0) > std::floor(rows[k - 1].cpp / 4.0);
-    EXPECT_EQ(std::isnan(rows[k].overlap), !expect) << "row " << k << " at " << rows[k].cpp << " collisions per particle";
+    EXPECT_EQ(std::isnan(rows[k].overlap), !expect)
+        << "row " << k << " at " << rows[k].cpp << " collisions per particle";
     if (expect) {
       ++audited;
       EXPECT_LT(rows[k].overlap, 1e-9) << "row " << k;

@@ -29,7 +29,8 @@ Prism2D square(double x0, double y0, double a, ContactLaw law) {
   return p;
 }
 std::vector<WallFace> square_faces() {
-  return {{"bottom", false, true}, {"right", false, true}, {"top", false, true}, {"left", false, true}};
+  return {
+      {"bottom", false, true}, {"right", false, true}, {"top", false, true}, {"left", false, true}};
 }
 }  // namespace
 
@@ -51,11 +52,14 @@ TEST(WallFlux, SyntheticStreamGivesTheKnownCoefficientExactly) {
   WallFluxMeter m(square(0, 0, 10, {}), square_faces(), spec);
   const Vec3 v1{2, -1, 0}, v2{0, 1, 2};
   for (int b = 0; b < 4; ++b) {
-    for (int k = 0; k < 3; ++k) m.add_collision(b, 1.0 + k, 0.0, 0.25, 0.25, {-0.1, 0.5, 0});  // contact points on the bottom face
+    for (int k = 0; k < 3; ++k)
+      m.add_collision(b, 1.0 + k, 0.0, 0.25, 0.25,
+                      {-0.1, 0.5, 0});  // contact points on the bottom face
     for (int s = 0; s < 2; ++s) {
       m.add_sample(b);
       m.add_time(b, 0.25);
-      m.add_particle(b, 2.0, -0.9, v1);  // surface distance 0.9: the first layer (0.4 beyond contact)
+      m.add_particle(b, 2.0, -0.9,
+                     v1);  // surface distance 0.9: the first layer (0.4 beyond contact)
       m.add_particle(b, 3.0, -1.2, v2);
       m.add_particle(b, 20.0, -0.9, v1);  // outside every face's strip: ignored
     }
@@ -110,7 +114,8 @@ TEST(WallFlux, DiluteGasAtASmoothInelasticWallGivesTheKnudsenLayerCoefficient) {
     if (prism.signed_distance(r.x, r.y) < 0.6) continue;
     bool ok = true;
     for (const auto& p : ps) {
-      const double dx = std::remainder(r.x - p.r.x, Lbox), dy = std::remainder(r.y - p.r.y, Lbox), dz = r.z - p.r.z;
+      const double dx = std::remainder(r.x - p.r.x, Lbox), dy = std::remainder(r.y - p.r.y, Lbox),
+                   dz = r.z - p.r.z;
       if (dx * dx + dy * dy + dz * dz < 1.1 * 1.1) ok = false;
     }
     if (ok) ps.push_back({r, {rng.normal(), rng.normal(), rng.normal()}, {}, ps.size()});
@@ -133,7 +138,8 @@ TEST(WallFlux, DiluteGasAtASmoothInelasticWallGivesTheKnudsenLayerCoefficient) {
     ++prism_collisions;
     const ParticleState p = e.state(r.i);
     const Vec3 c = p.r - r.r_ij, before = p.v - r.impulse;
-    m.add_collision(block(e.time()), c.x, c.y, r.energy_loss, 0.5 * (dot(before, before) - dot(p.v, p.v)), r.impulse);
+    m.add_collision(block(e.time()), c.x, c.y, r.energy_loss,
+                    0.5 * (dot(before, before) - dot(p.v, p.v)), r.impulse);
   });
   eng.add_periodic(0.5 * dt, dt, [&](Engine& e) {
     const int b = block(e.time());
@@ -150,17 +156,20 @@ TEST(WallFlux, DiluteGasAtASmoothInelasticWallGivesTheKnudsenLayerCoefficient) {
   const auto res = m.result();
   // bookkeeping: sum over faces of q L h t is the energy the collisions dissipated
   double E = 0, coll = 0;
-  for (const auto& f : res.faces) E += f.q_translational * f.length * gap * t_end, coll += f.collisions;
+  for (const auto& f : res.faces)
+    E += f.q_translational * f.length * gap * t_end, coll += f.collisions;
   EXPECT_NEAR(E / eng.stats().dissipated, 1.0, 1e-12);
   EXPECT_EQ(coll, prism_collisions);  // every contact point found its face (vertices included)
-  const double theory = 2 * ew * (1 - ew) * std::pow(3 / (2 + ew), 1.5) / std::sqrt(2 * std::numbers::pi);
+  const double theory =
+      2 * ew * (1 - ew) * std::pow(3 / (2 + ew), 1.5) / std::sqrt(2 * std::numbers::pi);
   EXPECT_NEAR(theory, 0.14158, 5e-5);
   // Tolerance: 3 block standard errors (statistics, ~4000 wall collisions), plus 12 % for what the
   // collisionless layer leaves out at this density: the contact value of the density (measured in
-  // this cell: the wall collision rate is 5 % above the collisionless n sqrt(T/2 pi m) of the layer;
-  // between 1.6 sigma plates the centres' local volume fraction is 2.7 nu) and pair collisions
-  // inside the 1 sigma layer (layer / mean free path ~ 1/25), which make the loss per collision
-  // 4 % above (1 - e_w^2)-weighted collisionless value. Measured here: +9.5 % (docs/theory.md 5.3).
+  // this cell: the wall collision rate is 5 % above the collisionless n sqrt(T/2 pi m) of the
+  // layer; between 1.6 sigma plates the centres' local volume fraction is 2.7 nu) and pair
+  // collisions inside the 1 sigma layer (layer / mean free path ~ 1/25), which make the loss per
+  // collision 4 % above (1 - e_w^2)-weighted collisionless value. Measured here: +9.5 %
+  // (docs/theory.md 5.3).
   const double tol = 3 * res.C_w_stderr + 0.12 * theory;
   EXPECT_GT(coll, 2000);
   EXPECT_NEAR(res.C_w, theory, tol) << "stderr " << res.C_w_stderr;

@@ -81,8 +81,8 @@ TEST(Wedge, BadGeometryIsRefusedWithTheKeysNamed) {
 // except at the outlet, no overlap, a shock at the tip (ux of opposite signs beside the two faces,
 // denser and hotter behind it) and a free-stream acceleration of g = 9.8 m/s^2 within 1 %.
 TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
-  const auto cfg = load("wedge_no_wall_friction.toml", {"sample.window=2.0", "run.warmup_time=0.6",
-                                                        "run.progress=false"});
+  const auto cfg = load("wedge_no_wall_friction.toml",
+                        {"sample.window=2.0", "run.warmup_time=0.6", "run.progress=false"});
   const auto out = test::scratch("wedge-short");
   const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
   const double win = s["averaging_window_s"];
@@ -140,9 +140,11 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
 
 // The elastic hard-sphere reference (the paper's Fig. 2d): away from the tip the shock angle is
 // within 2 degrees of the gamma = 5/3 oblique-shock relation at the measured upstream Mach number
-// (docs/theory.md 7.1, docs/validation-cases.md D2; the 2-degree band is the issue's, engineering judgement).
+// (docs/theory.md 7.1, docs/validation-cases.md D2; the 2-degree band is the issue's, engineering
+// judgement).
 TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
-  const auto cfg = load("wedge_elastic.toml", {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
+  const auto cfg = load("wedge_elastic.toml",
+                        {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
   const auto s = wedge::run_wedge(cfg, {test::scratch("wedge-elastic"), true, false, {}});
   const double theory = s["shock_angle_ideal_gas_deg"];
   EXPECT_GT(s["shock_mach_upstream_ideal"].get<double>(), 5.0);

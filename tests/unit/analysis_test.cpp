@@ -15,14 +15,17 @@ using namespace granshock::fields;
 
 namespace {
 // A FieldSet on a grid with the given fields f(x, y) and count 1 everywhere.
-FieldSet synthetic(Grid2D g, const std::vector<std::pair<std::string, std::function<double(double, double)>>>& fs) {
+FieldSet synthetic(
+    Grid2D g,
+    const std::vector<std::pair<std::string, std::function<double(double, double)>>>& fs) {
   FieldSet out;
   out.grid = g;
   out.count.assign(g.size(), 1.0);
   for (const auto& [name, f] : fs) {
     Field fl{name, "1", std::vector<double>(g.size()), std::vector<double>(g.size(), 0.0)};
     for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) fl.value[static_cast<std::size_t>(j) * g.nx + i] = f(g.xc(i), g.yc(j));
+      for (int i = 0; i < g.nx; ++i)
+        fl.value[static_cast<std::size_t>(j) * g.nx + i] = f(g.xc(i), g.yc(j));
     out.fields.push_back(fl);
   }
   return out;
@@ -31,8 +34,9 @@ FieldSet synthetic(Grid2D g, const std::vector<std::pair<std::string, std::funct
 
 TEST(Analysis, ProfileOfBilinearFieldIsExactAfterRoundTrip) {
   const Grid2D g{-10, -8, 0.5, 0.5, 40, 32};
-  auto fs = synthetic(g, {{"ux", [](double x, double y) { return 1.0 + 2 * x - 3 * y + 0.5 * x * y; }},
-                          {"volume_fraction", [](double x, double) { return 0.01 * x + 0.2; }}});
+  auto fs =
+      synthetic(g, {{"ux", [](double x, double y) { return 1.0 + 2 * x - 3 * y + 0.5 * x * y; }},
+                    {"volume_fraction", [](double x, double) { return 0.01 * x + 0.2; }}});
   const auto dir = test::scratch("analysis-profile");
   std::filesystem::create_directories(dir);
   write_fields((dir / "f.h5").string(), fs, "", "synthetic", 1, 1);
@@ -55,8 +59,9 @@ TEST(Analysis, ProfileOfBilinearFieldIsExactAfterRoundTrip) {
 
 TEST(Analysis, CompareSelfIsZeroAndScaledIsOnePercent) {
   const Grid2D g{0, 0, 1, 1, 30, 20};
-  auto a = synthetic(g, {{"ux", [](double x, double y) { return std::sin(0.3 * x) + 0.1 * y - 1.0; }},
-                         {"T", [](double x, double y) { return 1.0 + 0.01 * x * y; }}});
+  auto a =
+      synthetic(g, {{"ux", [](double x, double y) { return std::sin(0.3 * x) + 0.1 * y - 1.0; }},
+                    {"T", [](double x, double y) { return 1.0 + 0.01 * x * y; }}});
   const auto self = compare(a, a, nullptr);
   for (const auto& f : self.fields) {
     EXPECT_EQ(f.rms_relative, 0.0);
@@ -76,7 +81,8 @@ TEST(Analysis, CompareSelfIsZeroAndScaledIsOnePercent) {
   EXPECT_EQ(half.fields[0].bins, g.size() / 2);
   const Grid2D fine{0, 0, 0.5, 0.5, 60, 40};
   auto c = synthetic(fine, {{"T", [](double x, double y) { return 1.01 * (1.0 + 0.01 * x * y); }}});
-  const auto cross = compare(a, c, [](double x, double y) { return x > 1 && x < 29 && y > 1 && y < 19; });
+  const auto cross =
+      compare(a, c, [](double x, double y) { return x > 1 && x < 29 && y > 1 && y < 19; });
   ASSERT_EQ(cross.fields.size(), 1u);
   // the mean of a bilinear field over a coarse bin is its centre value: exact to round-off
   EXPECT_NEAR(cross.fields[0].rms_relative, 0.01, 1e-12);
@@ -88,10 +94,13 @@ TEST(Analysis, CompareSelfIsZeroAndScaledIsOnePercent) {
 // (integral of volume fraction x u) are kept to round-off; counts are summed.
 TEST(Analysis, CoarseGrainKeepsIntegralsExactly) {
   const Grid2D fine{-3.0, -2.0, 0.5, 0.25, 36, 48};  // [-3, 15] x [-2, 10]
-  auto f = synthetic(fine, {{"volume_fraction", [](double x, double y) { return 0.02 + 0.01 * std::sin(x) * std::cos(0.5 * y); }},
-                            {"ux", [](double x, double y) { return std::exp(-0.1 * x) + y * y; }}});
+  auto f = synthetic(
+      fine, {{"volume_fraction",
+              [](double x, double y) { return 0.02 + 0.01 * std::sin(x) * std::cos(0.5 * y); }},
+             {"ux", [](double x, double y) { return std::exp(-0.1 * x) + y * y; }}});
   for (std::size_t k = 0; k < f.count.size(); ++k) f.count[k] = 1.0 + static_cast<double>(k % 7);
-  const Grid2D coarse{-3.0, -2.0, 1.5, 1.2, 12, 10};  // [-3, 15] x [-2, 10], bins straddle fine bins
+  const Grid2D coarse{-3.0, -2.0, 1.5,
+                      1.2,  12,   10};  // [-3, 15] x [-2, 10], bins straddle fine bins
   const auto c = coarse_grain(f, coarse);
   auto integral = [](const FieldSet& s, bool momentum) {
     const Field* nu = s.find("volume_fraction");
@@ -123,23 +132,26 @@ TEST(Analysis, ValuesAtPlaneExtrapolateLinearFieldsExactly) {
   for (int i = 0; i < g.nx; ++i) EXPECT_NEAR(pv.value[i], -1.0 - 0.5 + 0.01 * g.xc(i), 1e-12);
   EXPECT_NEAR(pv.stderr_[0], 0.0, 1e-15);  // the synthetic errors are 0
   EXPECT_THROW(values_at_plane(f, f.fields[0], 9.5, 4), IoError);
-  EXPECT_THROW(values_at_plane(f, f.fields[0], 3.0, 4), IoError);  // rows 2, 1, 0, -1: too few below
+  EXPECT_THROW(values_at_plane(f, f.fields[0], 3.0, 4),
+               IoError);  // rows 2, 1, 0, -1: too few below
 }
 
 // The noise floor of a comparison is sqrt(Sum se^2 / Sum A^2); the speed-normalised velocity
 // difference divides by the flow speed; the regional shares of the squared difference add to 1.
 TEST(Analysis, CompareNoiseFloorSpeedNormalisedAndShares) {
   const Grid2D g{0, 0, 1, 1, 10, 10};
-  auto a = synthetic(g, {{"ux", [](double, double) { return 0.0 + 1e-3; }}, {"uy", [](double, double) { return -2.0; }}});
+  auto a = synthetic(g, {{"ux", [](double, double) { return 0.0 + 1e-3; }},
+                         {"uy", [](double, double) { return -2.0; }}});
   for (auto& fl : a.fields) fl.stderr_.assign(g.size(), 0.01);
   auto b = a;
   for (auto& v : b.fields[0].value) v += 0.02;  // u_x off by 1 % of the speed
   const auto c = compare(a, b, nullptr);
   const auto& ux = c.fields[0];
   EXPECT_NEAR(ux.speed_normalised, 0.02 / std::hypot(1e-3, 2.0), 1e-12);
-  EXPECT_NEAR(c.fields[1].noise_floor, std::sqrt(2.0) * 0.01 / 2.0, 1e-12);  // se_A and se_B combined
-  const auto shares = squared_difference_shares(ux, c.grid, {[](double x, double) { return x < 3; },
-                                                              [](double x, double) { return x < 5; }});
+  EXPECT_NEAR(c.fields[1].noise_floor, std::sqrt(2.0) * 0.01 / 2.0,
+              1e-12);  // se_A and se_B combined
+  const auto shares = squared_difference_shares(
+      ux, c.grid, {[](double x, double) { return x < 3; }, [](double x, double) { return x < 5; }});
   ASSERT_EQ(shares.size(), 3u);
   EXPECT_NEAR(shares[0], 0.3, 1e-12);
   EXPECT_NEAR(shares[1], 0.2, 1e-12);
@@ -152,11 +164,12 @@ TEST(Analysis, ShockDetectionOnSyntheticFront) {
   const double beta = 23.0 * std::acos(-1.0) / 180.0;
   const Grid2D g{-80, -100, 1, 1, 160, 140};
   auto inside = [&](double x, double y) { return y < 0 && std::abs(x) < std::tan(beta) * -y; };
-  auto fs = synthetic(g, {{"ux", [&](double x, double y) { return inside(x, y) ? (x > 0 ? 0.4 : -0.4) : 0.0; }},
-                          {"uy", [&](double x, double y) { return inside(x, y) ? -0.8 : -1.0; }},
-                          {"volume_fraction", [&](double x, double y) { return inside(x, y) ? 0.03 : 0.01; }},
-                          {"T", [&](double x, double y) { return inside(x, y) ? 5.0 : 1.0; }},
-                          {"mach_ideal", [&](double x, double y) { return inside(x, y) ? 2.0 : 10.0; }}});
+  auto fs = synthetic(
+      g, {{"ux", [&](double x, double y) { return inside(x, y) ? (x > 0 ? 0.4 : -0.4) : 0.0; }},
+          {"uy", [&](double x, double y) { return inside(x, y) ? -0.8 : -1.0; }},
+          {"volume_fraction", [&](double x, double y) { return inside(x, y) ? 0.03 : 0.01; }},
+          {"T", [&](double x, double y) { return inside(x, y) ? 5.0 : 1.0; }},
+          {"mach_ideal", [&](double x, double y) { return inside(x, y) ? 2.0 : 10.0; }}});
   for (int side : {1, -1}) {
     const ShockFit f = locate_shock(fs, "mach_ideal", 0.0, -70, -20, side);
     EXPECT_NEAR(f.angle * 180 / std::acos(-1.0), 23.0, 0.5) << side;
@@ -170,11 +183,14 @@ TEST(Analysis, ShockDetectionOnSyntheticFront) {
 
 TEST(Analysis, StreamlinesOfUniformAndRotatingFlows) {
   const Grid2D g{-10, -10, 0.5, 0.5, 40, 40};
-  auto uni = synthetic(g, {{"ux", [](double, double) { return 0.6; }}, {"uy", [](double, double) { return -0.8; }}});
+  auto uni = synthetic(
+      g, {{"ux", [](double, double) { return 0.6; }}, {"uy", [](double, double) { return -0.8; }}});
   const auto line = streamline(uni, -5, 5, 0.1, 80);
   ASSERT_GT(line.size(), 50u);
-  for (const auto& [x, y] : line) EXPECT_NEAR(0.8 * (x + 5) + 0.6 * (y - 5), 0.0, 1e-12);  // straight
-  auto rot = synthetic(g, {{"ux", [](double, double y) { return -y; }}, {"uy", [](double x, double) { return x; }}});
+  for (const auto& [x, y] : line)
+    EXPECT_NEAR(0.8 * (x + 5) + 0.6 * (y - 5), 0.0, 1e-12);  // straight
+  auto rot = synthetic(
+      g, {{"ux", [](double, double y) { return -y; }}, {"uy", [](double x, double) { return x; }}});
   const auto circle = streamline(rot, 4.0, 0.0, 0.05, 600);
   ASSERT_EQ(circle.size(), 601u);
   for (const auto& [x, y] : circle) EXPECT_NEAR(std::hypot(x, y), 4.0, 1e-6);

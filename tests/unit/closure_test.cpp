@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Jenkins-Richman closures (issue #4) against docs/validation-cases.md G1-G2 and docs/theory.md 3.2-3.4.
+// Jenkins-Richman closures (issue #4) against docs/validation-cases.md G1-G2 and
+// docs/theory.md 3.2-3.4.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,10 +20,13 @@ double n_of(double nu) { return 6.0 * nu / kPi; }
 // G1: at e = 1 set A is the Enskog table (scaled by n sigma sqrt(mT); kappa by n sigma sqrt(T/m)),
 // evaluated with the Hansen-Goos g0 the table used. Six printed digits: 1e-5 relative.
 TEST(Closure, ElasticLimitMatchesEnskogTable) {
-  struct Row { double phi, p, mu, bulk, kappa; } rows[] = {
-      {0.05, 1.22749, 1.98342, 0.08556, 7.99054}, {0.10, 1.52165, 1.15183, 0.19620, 4.87056},
-      {0.20, 2.40939, 0.95874, 0.53011, 4.14193}, {0.30, 3.98388, 1.26884, 1.12232, 5.29669},
-      {0.40, 6.94503, 2.05042, 2.23608, 8.21234}};
+  struct Row {
+    double phi, p, mu, bulk, kappa;
+  } rows[] = {{0.05, 1.22749, 1.98342, 0.08556, 7.99054},
+              {0.10, 1.52165, 1.15183, 0.19620, 4.87056},
+              {0.20, 2.40939, 0.95874, 0.53011, 4.14193},
+              {0.30, 3.98388, 1.26884, 1.12232, 5.29669},
+              {0.40, 6.94503, 2.05042, 2.23608, 8.21234}};
   for (const auto& r : rows) {
     const double n = n_of(r.phi), T = 1.7, m = 1.3;
     const auto t = transport_a(n, T, 1.0, th::g0_hg(r.phi), m, 1.0);
@@ -62,8 +66,9 @@ TEST(Closure, GarzoDuftyReducesToSetAAtElasticLimit) {
 
 // docs/theory.md 3.4 table at nu = 0.018 (Carnahan-Starling g0), three printed digits.
 TEST(Closure, GarzoDuftyTable) {
-  struct Row { double e, eta, kappa, mu, c; } rows[] = {{0.97, 1.028, 1.058, 0.033, -0.013},
-                                                        {0.90, 1.054, 1.102, 0.120, -0.029}};
+  struct Row {
+    double e, eta, kappa, mu, c;
+  } rows[] = {{0.97, 1.028, 1.058, 0.033, -0.013}, {0.90, 1.054, 1.102, 0.120, -0.029}};
   const double nu = 0.018, n = n_of(nu), T = 1.0;
   const RadialDistribution cs = RadialDistribution::carnahan_starling;
   for (const auto& r : rows) {
@@ -89,7 +94,8 @@ TEST(Closure, CoolingEqualsHaffRate) {
   }
 }
 
-// docs/theory.md 3.2: Carnahan-Starling vs the Bougie form (nu_max = 0.65); derivatives by differences.
+// docs/theory.md 3.2: Carnahan-Starling vs the Bougie form (nu_max = 0.65); derivatives by
+// differences.
 TEST(Closure, RadialDistributions) {
   const auto cs = RadialDistribution::carnahan_starling, bo = RadialDistribution::bougie;
   EXPECT_NEAR(g0(cs, 0.018), 1.0465, 1e-4);
@@ -101,6 +107,7 @@ TEST(Closure, RadialDistributions) {
   for (auto rd : {cs, bo, RadialDistribution::lun_savage})
     for (double nu : {0.02, 0.1, 0.3, 0.5}) {
       const double h = 1e-6;
-      EXPECT_NEAR(dg0_dnu(rd, nu), (g0(rd, nu + h) - g0(rd, nu - h)) / (2 * h), 1e-5 * (1 + dg0_dnu(rd, nu)));
+      EXPECT_NEAR(dg0_dnu(rd, nu), (g0(rd, nu + h) - g0(rd, nu - h)) / (2 * h),
+                  1e-5 * (1 + dg0_dnu(rd, nu)));
     }
 }

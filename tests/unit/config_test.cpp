@@ -44,10 +44,12 @@ TEST(Config, ParsesAndFillsDefaults) {
 // (at most 3 edits away), else the keys its table takes; the message stays one short line.
 TEST(Config, UnknownKeyIsNamed) {
   const auto msg = error_of(std::string(kBox) + "[gravity]\ng = [0,0,0]\ngg = 1\n");
-  EXPECT_NE(msg.find("unknown config key 'gravity.gg' (in test.toml), did you mean 'gravity.g'?"), std::string::npos)
+  EXPECT_NE(msg.find("unknown config key 'gravity.gg' (in test.toml), did you mean 'gravity.g'?"),
+            std::string::npos)
       << msg;
   const auto msg2 = error_of(kBox, {"colision.restitution=0.5"});
-  EXPECT_NE(msg2.find("'colision' (from --set), did you mean 'collision'?"), std::string::npos) << msg2;
+  EXPECT_NE(msg2.find("'colision' (from --set), did you mean 'collision'?"), std::string::npos)
+      << msg2;
   const auto msg3 = error_of(kBox, {"run.qqqqqqqqq=1"});
   EXPECT_NE(msg3.find("[run] takes: "), std::string::npos) << msg3;
   EXPECT_NE(msg3.find("end_time"), std::string::npos) << msg3;
@@ -73,8 +75,8 @@ TEST(Config, WrongTypeAndRangeAreNamed) {
 }
 
 TEST(Config, OverridesAndEffectiveRoundTrip) {
-  Config c = Config::parse(kBox, "test.toml", {"collision.friction=0.15", "run.seed=99",
-                                                 "gravity.g=[0, -1, 0]"});
+  Config c = Config::parse(kBox, "test.toml",
+                           {"collision.friction=0.15", "run.seed=99", "gravity.g=[0, -1, 0]"});
   const auto m = md::parse_md_config(c);
   EXPECT_DOUBLE_EQ(m.spec.pair_law.mu, 0.15);
   EXPECT_EQ(m.run.seed, 99u);
@@ -87,11 +89,12 @@ TEST(Config, OverridesAndEffectiveRoundTrip) {
 }
 
 TEST(Config, WallsArray) {
-  Config c = Config::parse(std::string(kBox) +
-                               "[box]\nperiodic=[true,true,false]\n[[walls]]\nname='floor'\nnormal=[0,0,2]\n"
-                               "offset=0\nrestitution=0.5\n[[walls]]\nname='lid'\nnormal=[0,0,-1]\n"
-                               "offset=-5\nfriction=0.3\nvelocity=[0,0,-0.1]\n",
-                           "walls.toml");
+  Config c = Config::parse(
+      std::string(kBox) +
+          "[box]\nperiodic=[true,true,false]\n[[walls]]\nname='floor'\nnormal=[0,0,2]\n"
+          "offset=0\nrestitution=0.5\n[[walls]]\nname='lid'\nnormal=[0,0,-1]\n"
+          "offset=-5\nfriction=0.3\nvelocity=[0,0,-0.1]\n",
+      "walls.toml");
   const auto m = md::parse_md_config(c);
   ASSERT_EQ(m.spec.obstacles.size(), 2u);
   const auto& floor = std::get<md::PlaneWall>(m.spec.obstacles[0]);
@@ -108,9 +111,11 @@ TEST(Config, WallsArray) {
 // an added and a removed key are each found; numbers compare by value, not by spelling; a key
 // on the safe list (exact or "section.*") passes, any other change is refused naming it.
 TEST(Config, ResumeChangesAreFoundAndRefused) {
-  const std::string a = "[run]\nseed = 1\nend_time = 2.0\n[[walls]]\nrestitution = 0.9\n[meta]\nnote = \"x\"\n";
-  const std::string b = "[run]\nseed = 1\nend_time = 3.0\nextra = true\n[[walls]]\nrestitution = 0.8\n"
-                        "[meta]\nnote = \"y\"\n";
+  const std::string a =
+      "[run]\nseed = 1\nend_time = 2.0\n[[walls]]\nrestitution = 0.9\n[meta]\nnote = \"x\"\n";
+  const std::string b =
+      "[run]\nseed = 1\nend_time = 3.0\nextra = true\n[[walls]]\nrestitution = 0.8\n"
+      "[meta]\nnote = \"y\"\n";
   const auto ch = config_changes(a, b);
   ASSERT_EQ(ch.size(), 4u);
   EXPECT_EQ(ch[0].key, "meta.note");
@@ -120,14 +125,18 @@ TEST(Config, ResumeChangesAreFoundAndRefused) {
   EXPECT_EQ(ch[2].key, "run.extra");
   EXPECT_EQ(ch[2].before, "(absent)");
   EXPECT_EQ(ch[3].key, "walls.0.restitution");
-  EXPECT_TRUE(config_changes(a, "[run]\nseed = 1\nend_time = 2.00\n[[walls]]\nrestitution = 9e-1\n[meta]\nnote = \"x\"\n")
-                  .empty());
+  EXPECT_TRUE(
+      config_changes(
+          a,
+          "[run]\nseed = 1\nend_time = 2.00\n[[walls]]\nrestitution = 9e-1\n[meta]\nnote = \"x\"\n")
+          .empty());
   try {
     check_resume_config(a, b, {"meta.*", "run.end_time", "run.extra"}, "ck.h5");
     FAIL() << "a changed wall restitution was accepted";
   } catch (const ConfigError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("walls.0.restitution = 0.9 in the checkpoint, 0.8 now"), std::string::npos) << what;
+    EXPECT_NE(what.find("walls.0.restitution = 0.9 in the checkpoint, 0.8 now"), std::string::npos)
+        << what;
     EXPECT_EQ(what.find("run.end_time ="), std::string::npos) << what;
   }
   EXPECT_EQ(check_resume_config(a, b, {"meta.*", "run.*", "walls.*"}, "ck.h5").size(), 4u);
@@ -138,11 +147,12 @@ TEST(Config, ResumeChangesAreFoundAndRefused) {
 // its decimal point (it must stay a TOML float), and strings are not touched; every value reads
 // back to the identical double.
 TEST(Config, EffectiveFloatsAreShortestAndExact) {
-  Config c = Config::parse("[a]\nx = 1.6\ny = 0.30000000000000004\nz = 2.0\nw = 1e-300\ns = \"1.50 and 2.0\"\n",
-                           "t.toml");
+  Config c = Config::parse(
+      "[a]\nx = 1.6\ny = 0.30000000000000004\nz = 2.0\nw = 1e-300\ns = \"1.50 and 2.0\"\n",
+      "t.toml");
   Section a = c.section("a");
-  const double x = a.get_double("x", 0, "-"), y = a.get_double("y", 0, "-"), z = a.get_double("z", 0, "-"),
-               w = a.get_double("w", 0, "-");
+  const double x = a.get_double("x", 0, "-"), y = a.get_double("y", 0, "-"),
+               z = a.get_double("z", 0, "-"), w = a.get_double("w", 0, "-");
   const std::string s = a.get_string("s", "");
   const std::string eff = c.effective_toml();
   EXPECT_NE(eff.find("x = 1.6\n"), std::string::npos) << eff;

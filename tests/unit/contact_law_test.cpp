@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Walton's operator: golden outcomes computed independently (tests/data/collision_reference.json,
-// made by tests/data/make_collision_reference.py and checked there against docs/validation-cases.md C),
-// plus conservation laws and the energy-loss formula of docs/theory.md 2.1 for random states.
+// made by tests/data/make_collision_reference.py and checked there against docs/validation-cases.md
+// C), plus conservation laws and the energy-loss formula of docs/theory.md 2.1 for random states.
 #include <gtest/gtest.h>
 
 #include "core/rng.hpp"
@@ -12,7 +12,9 @@ using namespace granshock;
 using namespace granshock::md;
 
 namespace {
-Vec3 v3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+Vec3 v3(const nlohmann::json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 constexpr double m = 1.0, R = 0.5, I = 0.4 * m * R * R;
 
 void expect_vec(const Vec3& a, const Vec3& b, double tol, const std::string& what) {
@@ -97,7 +99,8 @@ TEST(ContactLaw, ConservationAndEnergyLossRandom) {
     expect_vec(L(contact, vi, vj, wi, wj), Lc0, 1e-11 * scale, "L about contact");
     expect_vec(L({}, vi, vj, wi, wj), Lo0, 1e-11 * scale, "L about origin");
     const double beta = law.smooth() ? -1.0 : res.beta_used;
-    const double dE = -(m / 4) * (1 - law.e * law.e) * norm2(gn) - (m / 14) * (1 - beta * beta) * norm2(gt);
+    const double dE =
+        -(m / 4) * (1 - law.e * law.e) * norm2(gn) - (m / 14) * (1 - beta * beta) * norm2(gt);
     EXPECT_NEAR(E1 - E0, dE, 1e-11 * scale);
     EXPECT_LE(E1 - E0, 1e-12 * scale);
     // post-collision contact velocity: g_n' = -e g_n, g_t' = -beta g_t
@@ -134,13 +137,17 @@ TEST(ContactLaw, ContinuousAtStickSlideSwitch) {
   }
 }
 
-// Smooth limit (beta0 = -1 or mu = 0): the textbook rule v_i' = v_i - (1+e)/2 (g.n) n, spins untouched.
+// Smooth limit (beta0 = -1 or mu = 0): the textbook rule v_i' = v_i - (1+e)/2 (g.n) n, spins
+// untouched.
 TEST(ContactLaw, SmoothLimitIsTextbookRule) {
   Rng rng(RngPurpose::bootstrap, 11);
   for (int trial = 0; trial < 1000; ++trial) {
     ContactLaw law;
     law.e = rng.uniform();
-    if (trial % 2) law.beta0 = -1.0, law.mu = 0.7; else law.beta0 = 0.4, law.mu = 0.0;
+    if (trial % 2)
+      law.beta0 = -1.0, law.mu = 0.7;
+    else
+      law.beta0 = 0.4, law.mu = 0.0;
     Vec3 n{rng.normal(), rng.normal(), rng.normal()};
     n = n / norm(n);
     Vec3 vi{rng.normal(), rng.normal(), rng.normal()}, vj{rng.normal(), rng.normal(), rng.normal()};
@@ -162,7 +169,8 @@ TEST(ContactLaw, RollingAndSpinSign) {
   law.mu = 0.5;
   law.beta0 = 0.35;
   const Vec3 n{0, 0, 1};
-  Vec3 v{1.0, 0, -0.5}, w{0, 1.0 / R, 0};  // rolling: v_x = R w_y, contact point at rest tangentially
+  Vec3 v{1.0, 0, -0.5},
+      w{0, 1.0 / R, 0};  // rolling: v_x = R w_y, contact point at rest tangentially
   collide_wall(law, law.e, n, {}, v, w, m, R, I);
   EXPECT_NEAR(v.x, 1.0, 1e-15);
   EXPECT_NEAR(w.y, 1.0 / R, 1e-15);
@@ -177,7 +185,7 @@ TEST(ContactLaw, BizonRestitution) {
   law.law = RestitutionLaw::bizon;
   law.v0 = 2.0;
   EXPECT_DOUBLE_EQ(law.restitution(5.0), 0.7);
-  EXPECT_DOUBLE_EQ(law.restitution(2.0), 0.7);           // continuous at v0
+  EXPECT_DOUBLE_EQ(law.restitution(2.0), 0.7);  // continuous at v0
   EXPECT_NEAR(law.restitution(1.0), 1 - 0.3 * std::pow(0.5, 0.75), 1e-15);
-  EXPECT_DOUBLE_EQ(law.restitution(0.0), 1.0);           // elastic in the limit of slow impacts
+  EXPECT_DOUBLE_EQ(law.restitution(0.0), 1.0);  // elastic in the limit of slow impacts
 }

@@ -25,9 +25,10 @@ TEST(EffectiveRestitution, SmallFrictionFollowsTheSlidingExpansion) {
   const auto r = effective_restitution({e, mu, 0.35}, 400000);
   const double first = std::numbers::pi / 2 * mu * std::sqrt(1 + 2.5 * r.rotational_ratio);
   // the O(mu^2) remainder (7 mu^2 for sliding contacts, docs/theory.md 10) plus 4 standard errors
-  EXPECT_NEAR(1 - r.e_eff, first, 7 * mu * mu + 4 * r.stderr_) << "e_eff " << r.e_eff << " r " << r.rotational_ratio;
-  std::printf("mu = %g: 1 - e_eff = %.6f +- %.6f, first order %.6f, T_rot/T = %.4f\n", mu, 1 - r.e_eff, r.stderr_, first,
-              r.rotational_ratio);
+  EXPECT_NEAR(1 - r.e_eff, first, 7 * mu * mu + 4 * r.stderr_)
+      << "e_eff " << r.e_eff << " r " << r.rotational_ratio;
+  std::printf("mu = %g: 1 - e_eff = %.6f +- %.6f, first order %.6f, T_rot/T = %.4f\n", mu,
+              1 - r.e_eff, r.stderr_, first, r.rotational_ratio);
 }
 
 TEST(EffectiveRestitution, PaperGrainsAndMonotoneInFriction) {
@@ -41,5 +42,6 @@ TEST(EffectiveRestitution, PaperGrainsAndMonotoneInFriction) {
     EXPECT_LT(ee, prev) << mu;
     prev = ee;
   }
-  std::printf("e_eff(0.97, 0.15, 0.35) = %.4f +- %.4f, T_rot/T = %.4f\n", a.e_eff, a.stderr_, a.rotational_ratio);
+  std::printf("e_eff(0.97, 0.15, 0.35) = %.4f +- %.4f, T_rot/T = %.4f\n", a.e_eff, a.stderr_,
+              a.rotational_ratio);
 }

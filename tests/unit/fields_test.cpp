@@ -29,7 +29,7 @@ TEST(Fields, KnownMomentsVolumeFractionAndPressure) {
     acc.add_collision(b, -0.5, -0.5, 6.0);
   }
   FinalizeParams fp;
-  fp.gap = 16.0;  // deep bins: nu ~ 0.1
+  fp.gap = 16.0;           // deep bins: nu ~ 0.1
   fp.velocity_unit = 2.0;  // sigma/tau in m/s
   fp.pressure_unit = 10.0;
   const FieldSet fs = acc.finalize(fp);
@@ -58,7 +58,8 @@ TEST(Fields, KnownMomentsVolumeFractionAndPressure) {
               std::hypot(2.5, 0.5) / (std::sqrt(T3) * sound_speed_factor(nu, 1.0)), 1e-12);
 }
 
-// docs/theory.md section 4 table: c/sqrt(T/m) for e = 0.97 with Carnahan-Starling (and docs/validation-cases.md D6).
+// docs/theory.md section 4 table: c/sqrt(T/m) for e = 0.97 with Carnahan-Starling (and
+// docs/validation-cases.md D6).
 TEST(Fields, SoundSpeedFactorTable) {
   const double nu[] = {0.01, 0.018, 0.05, 0.10, 0.20, 0.30};
   const double c[] = {1.343, 1.386, 1.574, 1.923, 2.907, 4.517};
@@ -139,7 +140,9 @@ TEST(Fields, CheckpointDigestCurrentAndEarlierFormat) {
     std::ifstream in(path, std::ios::binary);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   };
-  auto put = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  auto put = [&](const std::string& b) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << b;
+  };
   const std::string good = bytes();
   ASSERT_EQ(good.compare(0, 20, "granshock-fnv1a64x4:"), 0) << good.substr(0, 40);
   std::string bad = good;
@@ -149,7 +152,8 @@ TEST(Fields, CheckpointDigestCurrentAndEarlierFormat) {
   // the earlier format: FNV-1a 64 over every byte after the 512-byte user block
   auto old_format = [](std::string b) {
     std::uint64_t h = 14695981039346656037ULL;
-    for (std::size_t i = 512; i < b.size(); ++i) h = (h ^ static_cast<unsigned char>(b[i])) * 1099511628211ULL;
+    for (std::size_t i = 512; i < b.size(); ++i)
+      h = (h ^ static_cast<unsigned char>(b[i])) * 1099511628211ULL;
     const std::string head = fmt::format("granshock-fnv1a64:{:016x}\n", h);
     std::fill(b.begin(), b.begin() + 64, '\0');
     std::copy(head.begin(), head.end(), b.begin());

@@ -20,10 +20,14 @@ FieldSet uniform(double nu, double T, double gamma_per_s, double sigma_m) {
   fs.grid = {0, 0, 1, 1, 8, 6};
   const std::size_t n = fs.grid.size();
   fs.count.assign(n, 1.0);
-  Field fnu{"volume_fraction", "1", std::vector<double>(n, nu), {}}, fT{"T", "m^2/s^2", std::vector<double>(n, T), {}};
-  Field fux{"ux", "m/s", std::vector<double>(n), {}}, fuy{"uy", "m/s", std::vector<double>(n, 0.0), {}};
+  Field fnu{"volume_fraction", "1", std::vector<double>(n, nu), {}},
+      fT{"T", "m^2/s^2", std::vector<double>(n, T), {}};
+  Field fux{"ux", "m/s", std::vector<double>(n), {}},
+      fuy{"uy", "m/s", std::vector<double>(n, 0.0), {}};
   for (int j = 0; j < fs.grid.ny; ++j)
-    for (int i = 0; i < fs.grid.nx; ++i) fux.value[static_cast<std::size_t>(j) * fs.grid.nx + i] = gamma_per_s * fs.grid.yc(j) * sigma_m;
+    for (int i = 0; i < fs.grid.nx; ++i)
+      fux.value[static_cast<std::size_t>(j) * fs.grid.nx + i] =
+          gamma_per_s * fs.grid.yc(j) * sigma_m;
   fs.fields = {fnu, fux, fuy, fT};
   return fs;
 }
@@ -54,8 +58,10 @@ TEST(Knudsen, LinearShearGivesCollisionTimeTimesShearRate) {
   const double g0 = (1 - 0.5 * nu) / std::pow(1 - nu, 3);
   const auto tr = continuum::transport_a(n, 0.004, e, g0, 1.0, sigma);
   for (std::size_t k = 0; k < ks.size(); ++k) {
-    EXPECT_NEAR(ks[k], tc[k] * gamma, 1e-12 * tc[k] * gamma);  // one-sided at the edges: still exact
-    EXPECT_NEAR(ns[k], std::sqrt(2.0) * tr.shear * gamma / tr.pressure, 1e-10 * ns[k]);  // tau_xy = tau_yx
+    EXPECT_NEAR(ks[k], tc[k] * gamma,
+                1e-12 * tc[k] * gamma);  // one-sided at the edges: still exact
+    EXPECT_NEAR(ns[k], std::sqrt(2.0) * tr.shear * gamma / tr.pressure,
+                1e-10 * ns[k]);  // tau_xy = tau_yx
     EXPECT_EQ(fs.find("kn_gradient")->value[k], 0.0);
   }
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Event-time prediction against brute force and against exact relations (docs/validation-cases.md F2).
+// Event-time prediction against brute force and against exact relations (docs/validation-cases.md
+// F2).
 #include <gtest/gtest.h>
 
 #include "core/rng.hpp"
@@ -50,7 +51,7 @@ TEST(Predict, DownwardRootMatchesBruteForce) {
 }
 
 TEST(Predict, OverlapResolvedAtOnceButSeparatingIgnored) {
-  EXPECT_EQ(downward_root(-1e-14, -1.0, 0.0), 0.0);  // overlapping and approaching: now
+  EXPECT_EQ(downward_root(-1e-14, -1.0, 0.0), 0.0);          // overlapping and approaching: now
   EXPECT_TRUE(std::isinf(downward_root(-1e-14, 1.0, 0.0)));  // overlapping but separating
   EXPECT_TRUE(std::isinf(downward_root(1.0, 1.0, 0.0)));
   EXPECT_NEAR(downward_root(0.0, 1.0, -2.0), 1.0, 1e-15);  // thrown up from the face, falls back
@@ -63,7 +64,8 @@ TEST(Predict, PairTimeIndependentOfGravity) {
   int hits = 0;
   for (int trial = 0; trial < 2000; ++trial) {
     const Vec3 ri{rng.normal() * 2, rng.normal() * 2, rng.normal() * 2}, rj{};
-    const Vec3 vi{rng.normal(), rng.normal(), rng.normal()}, vj{rng.normal(), rng.normal(), rng.normal()};
+    const Vec3 vi{rng.normal(), rng.normal(), rng.normal()},
+        vj{rng.normal(), rng.normal(), rng.normal()};
     if (norm(ri - rj) <= 1.0) continue;
     const double t = pair_time(ri - rj, vi - vj, 1.0);
     const Vec3 g{0.3, -1.0, 0.7};
@@ -83,7 +85,8 @@ TEST(Predict, PlaneWallWithGravityAndPiston) {
   floor.normal = {0, 0, 1};
   floor.offset = 0.0;
   // sphere of radius 0.5 at height 1.5 (gap 1), at rest, g = -1: t = sqrt(2)
-  EXPECT_NEAR(floor.time_to_contact({0, 0, 1.5}, {0, 0, 0}, {0, 0, -1}, 0.5, 0.0), std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(floor.time_to_contact({0, 0, 1.5}, {0, 0, 0}, {0, 0, -1}, 0.5, 0.0), std::sqrt(2.0),
+              1e-15);
   // piston moving up at speed 1 toward a resting sphere with gap 2: t = 2
   PlaneWall piston = floor;
   piston.velocity = {0, 0, 1};

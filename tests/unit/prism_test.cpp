@@ -13,7 +13,8 @@ namespace {
 // First time the centre comes within R of the polygon, by fine stepping and bisection.
 double brute_force(const Prism2D& p, Vec3 r, Vec3 v, Vec3 g, double R, double tmax) {
   auto f = [&](double t) {
-    return p.signed_distance(r.x + v.x * t + 0.5 * g.x * t * t, r.y + v.y * t + 0.5 * g.y * t * t) - R;
+    return p.signed_distance(r.x + v.x * t + 0.5 * g.x * t * t, r.y + v.y * t + 0.5 * g.y * t * t) -
+           R;
   };
   if (f(0) <= 0) return 0;
   const int steps = 100000;
@@ -40,7 +41,7 @@ TEST(Prism, QuarticRootFinder) {
   const double root = 2.0 - 0.1 / std::sqrt(5.0);
   EXPECT_NEAR(first_downward_root({4 - 0.01, -4, 5, -4, 1}), root, 1e-3);
   EXPECT_TRUE(std::isinf(first_downward_root({1, 0, 1, 0, 1})));  // never zero
-  EXPECT_EQ(first_downward_root({-1e-15, -1, 0, 0, 1}), 0.0);      // overlapping, approaching
+  EXPECT_EQ(first_downward_root({-1e-15, -1, 0, 0, 1}), 0.0);     // overlapping, approaching
 }
 
 TEST(Prism, ContactTimesMatchBruteForce) {
@@ -67,9 +68,13 @@ TEST(Prism, ContactTimesMatchBruteForce) {
     EXPECT_LT(dot(v + t * g, n), 0.0) << "approaching along the normal";
     // classify by the nearest feature
     const double dn = std::hypot(p.x, p.y);
-    if (dn < R + 1e-6) ++apex;
-    else if (std::abs(p.y + 10) < R + 1e-6 && std::abs(std::abs(p.x) - 10 * std::tan(15 * std::acos(-1.0) / 180)) < R + 1e-6) ++corners;
-    else ++faces;
+    if (dn < R + 1e-6)
+      ++apex;
+    else if (std::abs(p.y + 10) < R + 1e-6 &&
+             std::abs(std::abs(p.x) - 10 * std::tan(15 * std::acos(-1.0) / 180)) < R + 1e-6)
+      ++corners;
+    else
+      ++faces;
   }
   EXPECT_GT(faces, 100);
   EXPECT_GT(apex, 5);
@@ -79,9 +84,9 @@ TEST(Prism, ContactTimesMatchBruteForce) {
 
 TEST(Prism, NormalsAndDistance) {
   const Prism2D w = make_wedge({0, 0}, 10.0, std::atan(0.5), {});
-  EXPECT_NEAR(w.signed_distance(0, 1), 1.0, 1e-15);       // above the apex
-  EXPECT_NEAR(w.signed_distance(0, -11), 1.0, 1e-15);     // below the base
-  EXPECT_LT(w.signed_distance(0, -5), 0.0);               // inside
+  EXPECT_NEAR(w.signed_distance(0, 1), 1.0, 1e-15);    // above the apex
+  EXPECT_NEAR(w.signed_distance(0, -11), 1.0, 1e-15);  // below the base
+  EXPECT_LT(w.signed_distance(0, -5), 0.0);            // inside
   const Vec3 n = w.contact_normal({0, 2, 0});
   EXPECT_NEAR(n.y, 1.0, 1e-15);
   const Vec3 nb = w.contact_normal({0, -12, 0});

@@ -75,14 +75,19 @@ TYPED_TEST(QueueTest, AgreesWithReferenceInAnEventLoop) {
       const double scale = (op / 15000) % 2 ? 0.01 : 1.0;  // the rate changes 100-fold
       const auto r = rng.next() % 100;
       double k = now - scale * std::log(1.0 - rng.uniform());
-      if (r == 0) k = std::numeric_limits<double>::infinity();
-      else if (r < 5) k = now;                      // simultaneous: ties broken by slot
-      else if (r < 8) k = now + 1e3 * scale;        // far future
+      if (r == 0)
+        k = std::numeric_limits<double>::infinity();
+      else if (r < 5)
+        k = now;  // simultaneous: ties broken by slot
+      else if (r < 8)
+        k = now + 1e3 * scale;  // far future
       q.update(s, k);
       ref.update(s, k);
       if (r == 9) {  // an unrelated slot moves too (a partner's re-prediction)
         const auto o = static_cast<std::int32_t>(rng.next() % size);
-        const double ko = std::max(now, ref.key(o) == std::numeric_limits<double>::infinity() ? now + scale : now + 0.5 * scale);
+        const double ko = std::max(now, ref.key(o) == std::numeric_limits<double>::infinity()
+                                            ? now + scale
+                                            : now + 0.5 * scale);
         q.update(o, ko);
         ref.update(o, ko);
       }

@@ -25,10 +25,13 @@ namespace {
 
 Image ramp(int w, int h, int bits) {
   Image im;
-  im.width = w; im.height = h; im.bits = bits;
+  im.width = w;
+  im.height = h;
+  im.bits = bits;
   const int top = bits == 16 ? 65535 : 255;
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) im.pixels.push_back(static_cast<float>((x * 977 + y * 131) % (top + 1)));
+    for (int x = 0; x < w; ++x)
+      im.pixels.push_back(static_cast<float>((x * 977 + y * 131) % (top + 1)));
   return im;
 }
 
@@ -53,9 +56,14 @@ void write_tiff(const std::filesystem::path& p, const std::vector<Image>& pages,
     for (int y = 0; y < im.height; ++y) {
       for (int x = 0; x < im.width; ++x) {
         const auto v = static_cast<std::uint32_t>(im.at(x, y));
-        if (b == 8) row[x] = static_cast<std::uint8_t>(v);
-        else if (b == 16) { const std::uint16_t s = static_cast<std::uint16_t>(v); std::memcpy(&row[2 * x], &s, 2); }
-        else { std::memcpy(&row[4 * x], &v, 4); }
+        if (b == 8)
+          row[x] = static_cast<std::uint8_t>(v);
+        else if (b == 16) {
+          const std::uint16_t s = static_cast<std::uint16_t>(v);
+          std::memcpy(&row[2 * x], &s, 2);
+        } else {
+          std::memcpy(&row[4 * x], &v, 4);
+        }
       }
       TIFFWriteScanline(t, row.data(), static_cast<std::uint32_t>(y), 0);
     }
@@ -110,7 +118,8 @@ TEST(TrackImage, BadFramesGiveClearErrorsNamingTheFile) {
   auto png = bytes_of(dir / "ok.png");
   {  // truncated
     std::ofstream f(dir / "cut.png", std::ios::binary);
-    f.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size() / 2));
+    f.write(reinterpret_cast<const char*>(png.data()),
+            static_cast<std::streamsize>(png.size() / 2));
   }
   const std::string e1 = error_of([&] { read_image(dir / "cut.png"); });
   EXPECT_NE(e1.find("cut.png"), std::string::npos) << e1;
@@ -124,7 +133,9 @@ TEST(TrackImage, BadFramesGiveClearErrorsNamingTheFile) {
   {  // colour PNG
     png_image im{};
     im.version = PNG_IMAGE_VERSION;
-    im.width = 4; im.height = 4; im.format = PNG_FORMAT_RGB;
+    im.width = 4;
+    im.height = 4;
+    im.format = PNG_FORMAT_RGB;
     std::vector<std::uint8_t> rgb(48, 100);
     ASSERT_TRUE(png_image_write_to_file(&im, (dir / "rgb.png").c_str(), 0, rgb.data(), 0, nullptr));
   }
@@ -138,7 +149,8 @@ TEST(TrackImage, BadFramesGiveClearErrorsNamingTheFile) {
   EXPECT_NE(e5.find("holds no .png"), std::string::npos) << e5;
   // a header declaring far more pixels than the file can hold (found by the fuzzer: it made the
   // reader allocate 2 GB) is refused before any allocation
-  const auto huge = bytes_of(std::filesystem::path(GRANSHOCK_TEST_DATA) / "fuzz" / "regression_huge_declared_size.tif");
+  const auto huge = bytes_of(std::filesystem::path(GRANSHOCK_TEST_DATA) / "fuzz" /
+                             "regression_huge_declared_size.tif");
   const std::string e7 = error_of([&] { decode_image(huge.data(), huge.size(), "huge.tif"); });
   EXPECT_NE(e7.find("more than its"), std::string::npos) << e7;
   // truncated TIFF: half the bytes
@@ -150,7 +162,11 @@ TEST(TrackImage, BadFramesGiveClearErrorsNamingTheFile) {
 
 TEST(TrackCalibration, PixelsAndSigmaRoundTripWithRotation) {
   Calibration c;
-  c.pixel_size_mm = 0.0937; c.sigma_mm = 1.2; c.origin_x_px = 511.3; c.origin_y_px = 40.2; c.rotation_deg = 7.5;
+  c.pixel_size_mm = 0.0937;
+  c.sigma_mm = 1.2;
+  c.origin_x_px = 511.3;
+  c.origin_y_px = 40.2;
+  c.rotation_deg = 7.5;
   for (double x : {-40.0, 0.0, 13.7})
     for (double y : {-80.0, -3.3, 2.0}) {
       double px, py, x2, y2;
@@ -170,9 +186,13 @@ namespace {
 // A frame at the paper's likely optics (12 px per sigma, default camera noise) of particles on a
 // jittered lattice 2 sigma apart, with every fourth one given a partner 0.8-1.0 sigma away (spots
 // that touch: particles overlapping through the 1.6 sigma gap). No motion.
-struct Truth { std::vector<CameraParticle> ps; CameraParams cam; };
+struct Truth {
+  std::vector<CameraParticle> ps;
+  CameraParams cam;
+};
 Truth lattice_frame(std::uint64_t seed) {
-  Config cfg = Config::parse("", "test", {"camera.width=384", "camera.height=384", "camera.exposure=0.0"});
+  Config cfg =
+      Config::parse("", "test", {"camera.width=384", "camera.height=384", "camera.exposure=0.0"});
   Truth t{{}, CameraParams::parse(cfg, 0.1, 1.2)};
   Rng rng(RngPurpose::camera_noise, seed, 1);
   double x0, y0, x1, y1;
@@ -192,14 +212,18 @@ Truth lattice_frame(std::uint64_t seed) {
         bool free = true;
         for (std::size_t k = 0; k + 1 < t.ps.size(); ++k)
           free = free && std::hypot(t.ps[k].x - px, t.ps[k].y - py) >= 0.8;
-        if (free) t.ps.push_back({px, py, 1.1, 0, 0, id++});
-        else ++id;
+        if (free)
+          t.ps.push_back({px, py, 1.1, 0, 0, id++});
+        else
+          ++id;
       }
     }
   return t;
 }
 
-struct Score { double found, rms_sigma, close_found, rms_isolated; };
+struct Score {
+  double found, rms_sigma, close_found, rms_isolated;
+};
 Score score(const Truth& t, const std::vector<Feature>& f) {
   std::size_t found = 0, close = 0, close_found = 0, iso = 0;
   double e2 = 0, e2_iso = 0;
@@ -220,7 +244,8 @@ Score score(const Truth& t, const std::vector<Feature>& f) {
     }
   }
   return {static_cast<double>(found) / t.ps.size(), std::sqrt(e2 / std::max<std::size_t>(found, 1)),
-          close ? static_cast<double>(close_found) / close : 1.0, std::sqrt(e2_iso / std::max<std::size_t>(iso, 1))};
+          close ? static_cast<double>(close_found) / close : 1.0,
+          std::sqrt(e2_iso / std::max<std::size_t>(iso, 1))};
 }
 }  // namespace
 
@@ -241,13 +266,17 @@ TEST(TrackDetect, PaperOpticsPrecisionAndTouchingSpots) {
       DetectParams p;
       p.refine = refine;
       const Score s = score(t, detect(img, p));
-      found += s.found / 3; close += s.close_found / 3;
-      e2 += s.rms_sigma * s.rms_sigma / 3; e2_iso += s.rms_isolated * s.rms_isolated / 3;
+      found += s.found / 3;
+      close += s.close_found / 3;
+      e2 += s.rms_sigma * s.rms_sigma / 3;
+      e2_iso += s.rms_isolated * s.rms_isolated / 3;
       n += t.ps.size();
     }
     const double rms = std::sqrt(e2), rms_iso = std::sqrt(e2_iso);
-    std::printf("%s: %zu particles, found %.4f, touching pairs found %.4f, rms %.5f sigma (isolated %.5f)\n", refine, n,
-                found, close, rms, rms_iso);
+    std::printf(
+        "%s: %zu particles, found %.4f, touching pairs found %.4f, rms %.5f sigma (isolated "
+        "%.5f)\n",
+        refine, n, found, close, rms, rms_iso);
     EXPECT_GE(found, 0.99) << refine;
     EXPECT_GE(close, 0.99) << refine;
     EXPECT_LE(rms_iso, 0.005) << refine;
@@ -290,16 +319,21 @@ TEST(TrackVelocity, CentralDifferencesAndCollisionKinks) {
   // displacement from frame 5 to 6 is the mixed 0.5 * 1 + 0.5 * (-0.5) = 0.25
   double x = 0;
   for (int k = 0; k < 10; ++k) {
-    t.frame.push_back(k); t.id.push_back(3); t.x.push_back(x); t.y.push_back(0.0);
+    t.frame.push_back(k);
+    t.id.push_back(3);
+    t.x.push_back(x);
+    t.y.push_back(0.0);
     x += k < 5 ? 1.0 : k == 5 ? 0.25 : -0.5;
   }
-  t.x_px = t.x; t.y_px = t.y;
+  t.x_px = t.x;
+  t.y_px = t.y;
   compute_velocities(t, 0.0);
   EXPECT_DOUBLE_EQ(t.vx[2], 1000.0);
-  EXPECT_DOUBLE_EQ(t.vx[5], 625.0);   // central difference across the collision: neither velocity
+  EXPECT_DOUBLE_EQ(t.vx[5], 625.0);  // central difference across the collision: neither velocity
   compute_velocities(t, 0.1);
   EXPECT_DOUBLE_EQ(t.vx[2], 1000.0);
-  EXPECT_DOUBLE_EQ(t.vx[5], 1000.0);   // before the collision: the side that agrees with its neighbour
-  EXPECT_DOUBLE_EQ(t.vx[6], -500.0);   // after it
-  EXPECT_DOUBLE_EQ(t.vx[9], -500.0);   // one-sided at the end
+  EXPECT_DOUBLE_EQ(t.vx[5],
+                   1000.0);  // before the collision: the side that agrees with its neighbour
+  EXPECT_DOUBLE_EQ(t.vx[6], -500.0);  // after it
+  EXPECT_DOUBLE_EQ(t.vx[9], -500.0);  // one-sided at the end
 }
