@@ -14,14 +14,23 @@ inline constexpr double kNever = std::numeric_limits<double>::infinity();
 /// Earliest tau >= 0 at which f(tau) = c + b tau + a tau^2 / 2 crosses zero going down (f' < 0),
 /// where f > 0 means "inside" (separated, inside the cell, in front of the wall). If f <= 0
 /// already and f is decreasing (or flat and accelerating down), the answer is 0: an overlap from
-/// round-off is resolved at once. Returns +inf when there is no such crossing.
+/// round-off is resolved at once. If f <= 0 and f is increasing, the contact is now and the next
+/// one is when f comes back down to where it is (c taken as 0: tau = -2b/a). Solving for f = 0
+/// instead fails when the rise b^2/(2|a|) is smaller than the overlap |c|: no root, and a grain
+/// bouncing off a wall or the wedge with a small speed against gravity sinks into it unseen
+/// (the soak run's 0.016 sigma overlap with the wedge face after 1e9 events; the same holds for
+/// a cell face, where the grain would leave its cell without a crossing). Returns +inf when
+/// there is no such crossing.
 ///
 /// The downward root of a quadratic is unique, tau = (-b - sqrt(D))/a with D = b^2 - 2ac; it is
 /// evaluated in the cancellation-free form 2c/(-b + sqrt(D)) when b <= 0.
 inline double downward_crossing(double c, double b, double a);
 
 inline double downward_root(double c, double b, double a) {
-  if (c <= 0.0 && (b < 0.0 || (b == 0.0 && a < 0.0))) return 0.0;
+  if (c <= 0.0) {
+    if (b < 0.0 || (b == 0.0 && a < 0.0)) return 0.0;
+    c = 0.0;  // separating from a (round-off) overlap: measured from here, see above
+  }
   return downward_crossing(c, b, a);
 }
 

@@ -67,11 +67,15 @@ int roots_in(const double* c, int deg, double T, double* out) {
 
 }  // namespace
 
-double first_downward_root(const std::array<double, 5>& c) {
+double first_downward_root(const std::array<double, 5>& c_in) {
+  std::array<double, 5> c = c_in;
   int deg = 4;
   while (deg > 0 && c[deg] == 0.0) --deg;
   if (deg <= 2) return downward_root(c[0], c[1], 2.0 * c[2]);
   if (c[0] <= 0.0 && c[1] < 0.0) return 0.0;
+  // separating from a (round-off) overlap at an edge: as downward_root, the next contact is when
+  // p comes back to where it is now (p(0) taken as 0), else a slow grain sinks in unseen
+  if (c[0] < 0.0) c[0] = 0.0;
   // Cauchy bound: every real root lies below 1 + max |c_k / c_deg|.
   double bound = 0;
   for (int k = 0; k < deg; ++k) bound = std::max(bound, std::abs(c[k] / c[deg]));
@@ -142,12 +146,17 @@ double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, dou
     const double ex = Q.x - P.x, ey = Q.y - P.y, len = std::hypot(ex, ey);
     const double nx = ey / len, ny = -ex / len;
     // Face: n.(p(t) - P) - R, quadratic in t; valid if the contact point lies on the segment.
-    // A centre on the outer side of the face's line within R overlaps by round-off (resolved at
-    // once); one on the inner side (outside the polygon, e.g. beside the other face) can still
-    // fly round the apex and land on this face: then only a genuine later crossing counts.
+    // A centre on the outer side of the face's line within R, beside the segment, overlaps the
+    // face: by round-off, resolved at once, or leaving it slowly, to come back (downward_root).
+    // Anywhere else (on the inner side, outside the polygon, e.g. beside the other face; or
+    // within R of the line beyond the segment's ends, where the edge is what it touches) only a
+    // genuine later crossing of the line at R counts: it can still fly round the apex and land
+    // on this face.
     const double sd = nx * (r.x - P.x) + ny * (r.y - P.y);
+    const double lam0 = ((r.x - P.x) * ex + (r.y - P.y) * ey) / (len * len);
     const double b = nx * v.x + ny * v.y, a = nx * g.x + ny * g.y;
-    const double tf = sd > 0.0 ? downward_root(sd - R, b, a) : downward_crossing(sd - R, b, a);
+    const bool beside_face = sd > 0.0 && lam0 >= 0.0 && lam0 <= 1.0;
+    const double tf = beside_face ? downward_root(sd - R, b, a) : downward_crossing(sd - R, b, a);
     if (tf < best) {
       const double px = r.x + v.x * tf + 0.5 * g.x * tf * tf,
                    py = r.y + v.y * tf + 0.5 * g.y * tf * tf;

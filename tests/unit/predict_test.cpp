@@ -57,6 +57,23 @@ TEST(Predict, OverlapResolvedAtOnceButSeparatingIgnored) {
   EXPECT_NEAR(downward_root(0.0, 1.0, -2.0), 1.0, 1e-15);  // thrown up from the face, falls back
 }
 
+// A grain separating slowly from a (round-off or small) overlap against gravity must come back:
+// the next contact is when f returns to its present value, tau = -2b/a. Solving f = 0 has no
+// root when the rise b^2/(2|a|) is below the overlap, and the grain used to sink through the
+// wall unseen (the soak run: 0.016 sigma into the wedge face after 1.15e9 events; these are
+// the numbers of the grain that did it, from a trace of that run).
+TEST(Predict, SlowSeparationFromAnOverlapComesBack) {
+  const double a = -std::sin(15.0 * M_PI / 180.0);  // gravity along the wedge face's normal
+  for (const auto& [c, b] : {std::pair{-7e-15, 5e-8}, {-1.07e-3, 0.012}, {-2e-15, 1e-9}}) {
+    ASSERT_LT(b * b, 2.0 * a * c) << "the case must have no root of f = 0";
+    const double t = downward_root(c, b, a);
+    EXPECT_NEAR(t, -2.0 * b / a, 1e-12 * (-2.0 * b / a)) << c << " " << b;
+  }
+  // a separating overlap with nothing to pull it back still never returns
+  EXPECT_TRUE(std::isinf(downward_root(-1e-3, 0.01, 0.0)));
+  EXPECT_TRUE(std::isinf(downward_root(-1e-3, 0.01, 0.5)));
+}
+
 // Gravity cancels in the relative motion: predicting with both particles under gravity, using
 // their positions at a common time, equals the force-free prediction (F2), to round-off.
 TEST(Predict, PairTimeIndependentOfGravity) {

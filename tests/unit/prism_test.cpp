@@ -82,6 +82,27 @@ TEST(Prism, ContactTimesMatchBruteForce) {
   EXPECT_GT(misses, 50);
 }
 
+// The soak run's grain (docs in md/predict.hpp): on the paper wedge's right face, 1.07e-3 sigma
+// inside after a bounce, leaving at 0.012 sigma/tau along the normal under gravity (0, -1, 0).
+// The face must be hit again, when the grain is back at this depth; so must an edge (the apex),
+// left from an overlap as slowly. Both used to give +inf, and the grain sank into the wedge.
+TEST(Prism, SlowSeparationFromAFaceOrEdgeComesBack) {
+  const Prism2D p = make_wedge({0.0, 0.0}, 100.0, 15.0 * M_PI / 180.0, ContactLaw{}, "wedge");
+  const double th = 15.0 * M_PI / 180.0, R = 0.5;
+  const Vec3 n{std::cos(th), std::sin(th), 0.0}, along{std::sin(th), -std::cos(th), 0.0};
+  const Vec3 g{0.0, -1.0, 0.0};
+  const double depth = 1.07e-3, vn = 0.012;
+  const Vec3 r = along * 30.0 + n * (R - depth), v = n * vn + along * 1.5;
+  ASSERT_NEAR(p.gap(r, R, 0.0), -depth, 1e-12);
+  const double a = dot(n, g);
+  ASSERT_LT(vn * vn, 2.0 * a * -depth) << "the case must have no root of gap = 0";
+  EXPECT_NEAR(p.time_to_contact(r, v, g, R, 0.0), -2.0 * vn / a, 1e-9);
+  // the apex edge: the centre R - depth from the tip, straight above it, rising slowly
+  const Vec3 ra{0.0, R - depth, 0.5}, va{0.0, 0.01, 0.0};
+  const double ta = p.time_to_contact(ra, va, g, R, 0.0);
+  EXPECT_NEAR(ta, 0.02, 1e-9);  // back at the same height after 2 v / g
+}
+
 TEST(Prism, NormalsAndDistance) {
   const Prism2D w = make_wedge({0, 0}, 10.0, std::atan(0.5), {});
   EXPECT_NEAR(w.signed_distance(0, 1), 1.0, 1e-15);    // above the apex
