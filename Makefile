@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps configure build install paper paper-quick demo test test-sanitize test-clang bench clean
+.PHONY: deps configure build install paper paper-quick demo test test-sanitize test-clang format format-check tidy bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -40,6 +40,7 @@ demo: configure
 	@/usr/bin/python3 python/granshock/report_box.py out/box
 
 test: build
+	@bash scripts/check-format.sh
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 	@$(MAKE) --no-print-directory test-sanitize
 	@$(MAKE) --no-print-directory test-clang
@@ -56,6 +57,17 @@ test-clang: deps
 	@CC=clang CXX=clang++ cmake -S . -B build-clang -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > build-clang.configure.log 2>&1 || (cat build-clang.configure.log; exit 1)
 	@cmake --build build-clang -j $(JOBS) --target md_tests
 	./build-clang/tests/md_tests
+
+# Style: .clang-format (checked by `make test`: scripts/check-format.sh) and .clang-tidy
+format: deps
+	git ls-files '*.cpp' '*.hpp' '*.h' '*.cc' | xargs clang-format -i
+
+format-check: deps
+	@bash scripts/check-format.sh
+
+# clang-tidy with .clang-tidy's checks over src/ and apps/ (about 10 minutes on 2 cores; not in CI)
+tidy: configure
+	run-clang-tidy -p $(BUILD) -j $(JOBS) -quiet 'src/|apps/'
 
 bench: build
 	./$(BUILD)/bench/md_throughput --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

@@ -4,7 +4,7 @@ set -euo pipefail
 PKGS=(build-essential cmake ninja-build pkg-config git
       libtomlplusplus-dev libcli11-dev libhdf5-dev libfmt-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev hdf5-tools
-      libtiff-dev libpng-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev
+      libtiff-dev libpng-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev clang-format clang-tidy
       petsc-dev python3-numpy python3-h5py python3-matplotlib
       pybind11-dev python3-dev python3-pybind11 python3-pytest python3-xarray python3-h5netcdf
       python3-pandas python3-pil)
