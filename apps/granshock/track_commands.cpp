@@ -37,7 +37,8 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
                   "multi-page TIFF too)")
         ->required();
     c->add_option("--pixel-size", o->pixel,
-                  "pixel size [mm/px] (overrides [calibration] pixel_size)");
+                  "pixel size [mm/px] (overrides [calibration] pixel_size); without it and without "
+                  "a [calibration], positions are in pixels");
     c->add_option("--frame-interval", o->interval, "time between frames [s]")->required();
     c->add_option("--origin-px", o->origin,
                   "X,Y: pixel position of the wedge tip (overrides [calibration] origin_px)");
@@ -58,9 +59,8 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
       run = [o] {
         Config cfg = o->config.empty() ? Config::parse("", "track settings", o->sets)
                                        : Config::load(o->config, o->sets);
-        if (!std::isfinite(o->pixel) && !cfg.has_table("calibration"))
-          throw ConfigError(
-              "track: give --pixel-size MM or a --config with [calibration] pixel_size");
+        // no pixel size at all: track in pixels, as trackpy does (x, y in px, nothing in metres)
+        const bool in_pixels = !std::isfinite(o->pixel) && !cfg.has_table("calibration");
         track::TrackOptions opt =
             track::parse_track_config(cfg, std::isfinite(o->pixel) ? o->pixel : 0.1, o->interval);
         if (std::isfinite(o->pixel)) {
@@ -78,6 +78,10 @@ void add_track_commands(CLI::App& app, std::function<void()>& run) {
           if (!(o->sigma > 0))
             throw ConfigError(fmt::format("--sigma: expected > 0 mm, found {}", o->sigma));
           opt.cal.sigma_mm = o->sigma;
+        }
+        if (in_pixels) {
+          opt.cal.in_pixels = true;
+          opt.cal.pixel_size_mm = opt.cal.sigma_mm;  // px_per_sigma() = 1: "sigma" reads as px
         }
         cfg.check_unknown();
         opt.quiet = o->quiet;

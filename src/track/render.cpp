@@ -38,6 +38,11 @@ Calibration Calibration::parse(Section s, double pixel_size_default) {
 }
 
 std::string Calibration::toml() const {
+  if (in_pixels)
+    return fmt::format(
+        "[calibration]\n# no pixel size given: x, y in px from origin_px (y up), nothing in "
+        "metres\norigin_px    = [{:.10g}, {:.10g}, 0.0]   # [px]\nrotation_deg = {:.10g}\n",
+        origin_x_px, origin_y_px, rotation_deg);
   return fmt::format(
       "[calibration]\npixel_size   = {:.10g}   # [mm/px]\nsigma        = {:.10g}   # [mm]\n"
       "origin_px    = [{:.10g}, {:.10g}, 0.0]   # [px] the wedge tip in pixel coordinates\n"

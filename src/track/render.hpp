@@ -23,6 +23,9 @@ struct Calibration {
   double origin_x_px = 0,
          origin_y_px = 0;   ///< pixel position of the physical origin (the wedge tip)
   double rotation_deg = 0;  ///< camera rotation: physical axes turned by this angle in the image
+  /// no pixel size given (as trackpy works): x, y in px from origin_px (y up), nothing in metres;
+  /// pixel_size_mm is then sigma_mm, so that px_per_sigma() = 1
+  bool in_pixels = false;
   double px_per_sigma() const { return sigma_mm / pixel_size_mm; }
   void to_pixel(double x, double y, double& px, double& py) const;
   void to_sigma(double px, double py, double& x, double& y) const;

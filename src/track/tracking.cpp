@@ -132,10 +132,11 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.write("id", t.id);
     f.write("x_px", t.x_px, 1, "px");
     f.write("y_px", t.y_px, 1, "px");
-    f.write("x", t.x, 1, "sigma");
-    f.write("y", t.y, 1, "sigma");
-    f.write("vx", t.vx, 1, "sigma/s");
-    f.write("vy", t.vy, 1, "sigma/s");
+    const char* len = t.in_pixels ? "px" : "sigma";  // tracked without a pixel size: pixels
+    f.write("x", t.x, 1, len);
+    f.write("y", t.y, 1, len);
+    f.write("vx", t.vx, 1, t.in_pixels ? "px/s" : "sigma/s");
+    f.write("vy", t.vy, 1, t.in_pixels ? "px/s" : "sigma/s");
     auto scaled = [](const std::vector<double>& v, double s) {
       std::vector<double> o(v);
       for (auto& x : o) x *= s;
@@ -152,9 +153,12 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.attr("/", "frame_interval_s", t.frame_interval_s);
     f.attr("/", "sigma_m", t.sigma_m);
     f.attr("/", "calibration", t.calibration_toml);
+    f.attr("/", "calibrated", std::int64_t{t.in_pixels ? 0 : 1});
     f.attr("/", "coordinates",
-           "x_px along image columns, y_px along rows, origin at the centre of the first pixel; "
-           "x, y in sigma from the calibration origin, y up");
+           std::string("x_px along image columns, y_px along rows, origin at the centre of the "
+                       "first pixel; x, y in ") +
+               (t.in_pixels ? "px (no pixel size given; the metre columns are NaN)" : "sigma") +
+               " from the calibration origin, y up");
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
@@ -189,6 +193,7 @@ Tracks read_tracks(const fs::path& path) {
   t.frame_interval_s = f.read_attr_double("/", "frame_interval_s");
   t.sigma_m = f.read_attr_double("/", "sigma_m");
   t.calibration_toml = f.read_attr_string("/", "calibration");
+  t.in_pixels = f.has_attr("/", "calibrated") && f.read_attr_int64("/", "calibrated") == 0;
   const std::size_t n = t.frame.size();
   for (const auto* v : {&t.x_px, &t.y_px, &t.x, &t.y, &t.vx, &t.vy, &t.mass, &t.size, &t.signal})
     if (v->size() != n)
@@ -216,7 +221,7 @@ Tracks read_tracks(const fs::path& path) {
     throw IoError(
         fmt::format("'{}': attribute 'frame_interval_s': expected a finite time > 0 s, found {}",
                     path.string(), t.frame_interval_s));
-  if (!(t.sigma_m > 0) || !std::isfinite(t.sigma_m))
+  if (!t.in_pixels && (!(t.sigma_m > 0) || !std::isfinite(t.sigma_m)))
     throw IoError(fmt::format("'{}': attribute 'sigma_m': expected a finite length > 0 m, found {}",
                               path.string(), t.sigma_m));
   return t;
@@ -285,7 +290,8 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   const auto ids = link(feats, opt.link, &ls);
   Tracks t;
   t.frame_interval_s = opt.frame_interval_s;
-  t.sigma_m = opt.cal.sigma_mm * 1e-3;
+  t.in_pixels = opt.cal.in_pixels;
+  t.sigma_m = t.in_pixels ? std::nan("") : opt.cal.sigma_mm * 1e-3;
   t.calibration_toml = opt.cal.toml();
   std::vector<std::int64_t> per_frame;
   for (std::size_t k = 0; k < feats.size(); ++k) {
@@ -308,7 +314,8 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   const double eps = localisation_error_px(t);
   // kink threshold: 5 standard deviations of the second difference of positions (sqrt(6) eps)
   // plus the free-fall change of displacement per frame, g dt^2
-  const double g_sigma = 9.81 / t.sigma_m;
+  // (in pixels the free-fall term is unknown and left out)
+  const double g_sigma = t.in_pixels ? 0.0 : 9.81 / t.sigma_m;
   const double kink = std::isfinite(eps)
                           ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
                                 2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
@@ -358,9 +365,13 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   j["detect"] = {{"diameter_px", opt.detect.diameter}, {"noise_size_px", opt.detect.noise_size},
                  {"refine", opt.detect.refine},        {"invert", opt.detect.invert},
                  {"threshold", opt.detect.threshold},  {"min_mass", opt.detect.min_mass}};
-  j["calibration"] = {{"pixel_size_mm", opt.cal.pixel_size_mm},
-                      {"sigma_mm", opt.cal.sigma_mm},
-                      {"px_per_sigma", opt.cal.px_per_sigma()},
+  const auto unless_pixels = [&](double v) {
+    return opt.cal.in_pixels ? nlohmann::json() : nlohmann::json(v);
+  };
+  j["calibration"] = {{"in_pixels", opt.cal.in_pixels},
+                      {"pixel_size_mm", unless_pixels(opt.cal.pixel_size_mm)},
+                      {"sigma_mm", unless_pixels(opt.cal.sigma_mm)},
+                      {"px_per_sigma", unless_pixels(opt.cal.px_per_sigma())},
                       {"origin_px", {opt.cal.origin_x_px, opt.cal.origin_y_px}},
                       {"rotation_deg", opt.cal.rotation_deg}};
   j["detection_frames_per_second"] = feats.size() / std::max(detect_s, 1e-9);
@@ -375,6 +386,12 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   const Tracks t = read_tracks(tracks_h5);
   if (t.size_rows() == 0)
     throw IoError(fmt::format("'{}': no tracked features", tracks_h5.string()));
+  if (t.in_pixels)
+    throw ConfigError(fmt::format(
+        "'{}': the tracks are in pixels (tracked without --pixel-size or a [calibration] "
+        "pixel_size); fields need the pixel size and the grain diameter: track again with "
+        "--pixel-size MM (and --sigma MM)",
+        tracks_h5.string()));
   if (!(opt.bin > 0))
     throw ConfigError(fmt::format("--bin: expected > 0 sigma, found {}", opt.bin));
   double x0 = opt.x0, x1 = opt.x1, y0 = opt.y0, y1 = opt.y1;

@@ -56,6 +56,21 @@ done
 if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --frame-interval 0.001 --pixel-size 0.1 \
      --out "$OUT/bad" 2> "$OUT/err1.txt"; then echo "FAIL: frames of different sizes accepted"; exit 1; fi
 grep -q "all frames must have one size" "$OUT/err1.txt"
+# without --pixel-size or a [calibration], tracking works in pixels, as trackpy does: x, y are
+# the pixel positions from the origin (y up), nothing in metres, and fields refuses such tracks
+"$GS" track "$OUT/small" --frame-interval 0.001 --quiet --out "$OUT/track-px" > /dev/null
+$PY - "$OUT/track-px/tracks.h5" <<'PY'
+import h5py, numpy as np, sys
+with h5py.File(sys.argv[1]) as f:
+    assert f.attrs["calibrated"] == 0 and np.isnan(f.attrs["sigma_m"]), dict(f.attrs)
+    assert f["x"].attrs["units"] in (b"px", "px") and f["vx"].attrs["units"] in (b"px/s", "px/s")
+    x, y, xp, yp = (f[k][()] for k in ("x", "y", "x_px", "y_px"))
+    assert len(x) > 0 and np.allclose(x, xp, rtol=0, atol=1e-9) and np.allclose(y, -yp, rtol=0, atol=1e-9)
+    assert np.all(np.isnan(f["x_m"][()]))
+PY
+rc=0; "$GS" fields "$OUT/track-px/tracks.h5" --out "$OUT/bad-fields" 2> "$OUT/err-px.txt" || rc=$?
+[ "$rc" -eq 2 ] || { echo "FAIL: fields on pixel tracks exited $rc"; exit 1; }
+grep -q "the tracks are in pixels" "$OUT/err-px.txt"
 # strict numeric options (issue #18): trailing garbage and an infinite frame interval are refused
 for bad in "--frame-interval 0.001 --origin-px 1051.5,91.5xyz" "--frame-interval inf"; do
   rc=0
