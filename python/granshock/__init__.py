@@ -162,6 +162,23 @@ class Simulation:
         """time, T_trans, T_rot, energy_mechanical, energy_dissipated, collisions, max_overlap (reduced units)."""
         return self._sim.thermo()
 
+    def fields(self, bin=1.0, path=None):
+        """The present state coarse-grained on x-y bins of about `bin` [sigma] over the box's whole
+        depth (one sample, the fields schema of every run: volume_fraction, ux, uy, uz [m/s],
+        T_xx ... T [m^2/s^2], pressure_kinetic [Pa], ...; no collisional pressure, which needs a
+        time average) as an xarray.Dataset with dims (y, x). The library writes it as fields.h5
+        (and fields.xdmf) at `path`, or in a temporary directory that is removed."""
+        import tempfile
+        import xarray as xr
+        if path is not None:
+            self._sim.write_fields(os.fspath(path), float(bin))
+            return open_fields(path)
+        with tempfile.TemporaryDirectory(prefix="granshock-fields-") as d:
+            p = os.path.join(d, "fields.h5")
+            self._sim.write_fields(p, float(bin))
+            with xr.open_dataset(p, engine="h5netcdf") as ds:
+                return ds.load()
+
     def write_snapshot(self, path):
         """snapshot.h5 as `granshock md` writes it (initial.lattice = "snapshot" starts from it)."""
         self._sim.write_snapshot(os.fspath(path))

@@ -24,6 +24,8 @@
 #include "fields/analysis.hpp"
 #include "granshock/version.hpp"
 #include "core/h5.hpp"
+#include "core/resources.hpp"
+#include "fields/accumulator.hpp"
 #include "md/effective_restitution.hpp"
 #include "md/engine.hpp"
 #include "md/init.hpp"
@@ -189,6 +191,59 @@ class Simulation {
     return d;
   }
   void write_snapshot(const std::string& path) const { md::write_snapshot(path, *engine_, cfg_); }
+  /// The present state coarse-grained on square x-y bins of about `bin` sigma (the box's x and y
+  /// lengths divided into whole bins, at least 2 each way) over the box's whole depth in z: one
+  /// sample, binned as `granshock md` and the wedge bin theirs (fields::Accumulator, the same
+  /// schema), written to `path` (fields.h5 and fields.xdmf beside it) by the library's writer. The
+  /// collisional pressure is a flux over time and not in one sample: left out, and named in
+  /// `lacks`.
+  void write_fields(const std::string& path, double bin) const {
+    if (!(bin > 0) || !std::isfinite(bin))
+      throw ConfigError(
+          fmt::format("Simulation.fields: bin: expected a finite size > 0 sigma, found {}", bin));
+    const Vec3 lo = cfg_.spec.box_lo, hi = cfg_.spec.box_hi;
+    fields::Grid2D g;
+    const double nx = std::ceil((hi.x - lo.x) / bin - 1e-9),
+                 ny = std::ceil((hi.y - lo.y) / bin - 1e-9);
+    require_memory(
+        std::max(nx, 1.0) * std::max(ny, 1.0) * fields::Accumulator::kQuantities * 8.0 * 3,
+        fmt::format("Simulation.fields(bin = {}): a {} x {} grid", bin, nx, ny));
+    g.nx = std::max(2, static_cast<int>(nx));  // a fields file has at least 2 bins each way
+    g.ny = std::max(2, static_cast<int>(ny));
+    g.x0 = lo.x;
+    g.y0 = lo.y;
+    g.dx = (hi.x - lo.x) / g.nx;
+    g.dy = (hi.y - lo.y) / g.ny;
+    fields::Accumulator acc(g, 1);
+    acc.add_sample(0);
+    for (std::size_t s = 0; s < engine_->capacity(); ++s) {
+      const auto i = static_cast<std::int32_t>(s);
+      if (!engine_->active(i)) continue;
+      const Vec3 r = engine_->position_at(i, engine_->time()),
+                 v = engine_->velocity_at(i, engine_->time());
+      acc.add_particle(0, r.x, r.y, v);
+    }
+    fields::FinalizeParams fp;
+    fp.gap = hi.z - lo.z;
+    fp.diameter = cfg_.spec.diameter;
+    fp.mass = cfg_.spec.mass;
+    fp.restitution = cfg_.spec.pair_law.e;
+    fp.velocity_unit = cfg_.units.velocity_unit();
+    const double tau = cfg_.units.time_unit();
+    fp.pressure_unit = cfg_.units.mass_kg / (cfg_.units.sigma_m * tau * tau);
+    fp.sigma_m = cfg_.units.sigma_m;
+    fields::FieldSet fs = acc.finalize(fp);
+    std::erase_if(fs.fields,
+                  [](const fields::Field& f) { return f.name == "pressure_collisional"; });
+    fields::WriteExtras ex;
+    ex.attrs = {
+        {"lacks", "pressure_collisional"},
+        {"lacks_reason", "one sample of the state: the collisional stress is a flux over time"}};
+    fields::write_fields(
+        path, fs, cfg_.effective_toml,
+        fmt::format("granshock.md.Simulation.fields at t = {:.17g} tau", engine_->time()), 0.0, 1.0,
+        ex);
+  }
   const std::string& effective_config() const { return cfg_.effective_toml; }
 
  private:
@@ -330,6 +385,7 @@ PYBIND11_MODULE(_granshock, m) {
       .def("thermo", &Simulation::thermo)
       .def("box", &Simulation::box)
       .def("write_snapshot", &Simulation::write_snapshot, py::arg("path"))
+      .def("write_fields", &Simulation::write_fields, py::arg("path"), py::arg("bin"))
       .def_property_readonly("effective_config", &Simulation::effective_config);
   m.def(
       "locate",

@@ -200,6 +200,39 @@ def test_simulation_from_a_dict_and_by_collisions(tmp_path):
         granshock.md.Simulation(os.path.join(CONFIGS, "paper", "wedge.toml"))
 
 
+def test_simulation_fields_coarse_grain_the_state(tmp_path):
+    # Simulation.fields(): the present state on x-y bins, the schema every run writes
+    sim = granshock.md.Simulation({"particles": {"count": 500, "packing_fraction": 0.2},
+                                   "initial": {"lattice": "random", "temperature": 1.0},
+                                   "collision": {"restitution": 0.9}, "run": {"seed": 11}})
+    sim.run(collisions=5)
+    lo, hi = np.array(sim.box["lo"]), np.array(sim.box["hi"])
+    ds = sim.fields(bin=2.0, path=tmp_path / "f.h5")
+    assert ds["volume_fraction"].dims == ("y", "x") and ds.sizes["x"] == int(np.ceil((hi[0] - lo[0]) / 2.0 - 1e-9))
+    assert "pressure_collisional" not in ds and ds.attrs["lacks"] == "pressure_collisional"
+    # every grain in one bin, and the bins' volume fractions average to the box's (equal bins)
+    assert float(ds["count"].sum()) == 500
+    assert abs(float(ds["volume_fraction"].fillna(0).mean()) - 0.2) < 1e-12
+    # 2 x 2 bins (the fewest a fields file has): each bin's mean velocity and temperature are
+    # those of the particles in it, in SI through one velocity unit (u = vu <v>, T_xx = vu^2 var v_x)
+    q = sim.fields(bin=float(np.max(hi - lo)) * 2)
+    assert q.sizes["x"] == 2 and q.sizes["y"] == 2
+    r, v = sim.positions, sim.velocities
+    mid = 0.5 * (lo + hi)
+    vu = None
+    for iy in range(2):
+        for ix in range(2):
+            sel = ((r[:, 0] >= mid[0]) == bool(ix)) & ((r[:, 1] >= mid[1]) == bool(iy))
+            assert float(q["count"][iy, ix]) == sel.sum()
+            vu = vu or float(q["ux"][iy, ix]) / v[sel, 0].mean()
+            assert abs(float(q["ux"][iy, ix]) - vu * v[sel, 0].mean()) < 1e-10 * abs(vu)
+            for k, name in enumerate(("T_xx", "T_yy", "T_zz")):
+                want = vu * vu * v[sel, k].var()
+                assert abs(float(q[name][iy, ix]) - want) < 1e-10 * want, name
+    with pytest.raises(ValueError, match="bin: expected a finite size > 0 sigma"):
+        sim.fields(bin=0.0)
+
+
 def test_simulation_stops_on_a_signal_and_stays_usable():
     # Ctrl-C in a notebook: the engine polls Python's signal handlers at its heartbeat (every 65 536
     # events); the handler's exception stops the run, which ends at a consistent state
