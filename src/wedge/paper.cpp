@@ -23,6 +23,7 @@
 #include "wedge/analysis.hpp"
 #include "wedge/continuum_run.hpp"
 #include "wedge/dsmc_run.hpp"
+#include "wedge/report.hpp"
 #include "wedge/wedge.hpp"
 
 namespace granshock::wedge {
@@ -40,7 +41,6 @@ using json = nlohmann::ordered_json;
 double num(const json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan("");
 }
-std::string pct(double r) { return std::isfinite(r) ? fmt::format("{:+.1f} %", 100 * r) : "—"; }
 
 struct Stage {
   std::string name, config;
@@ -83,22 +83,51 @@ json run_stage(const Stage& st, const fs::path& dir, Method method, const PaperO
   return json::parse(s.dump());
 }
 
+// A verdict and the tolerance it was judged by (report column "tolerance").
+struct Verdict {
+  std::string verdict, tolerance;
+};
+// a qualitative claim: agrees when the criteria under "how measured" hold
+Verdict qualitative(bool ok, bool measured = true) {
+  return {measured ? (ok ? "agrees" : "disagrees") : "not_measured",
+          "qualitative (the criteria under how measured)"};
+}
+
+// `diff`: granshock minus the paper's value in the paper's unit, "—" where the paper gives a bound
+// or no number (the granshock column then holds the measured value, the tolerance the bound)
 Claim row(std::string id, std::string quantity, std::string paper, std::string ours,
-          std::string diff, std::string verdict, std::string definition,
-          nlohmann::json pv = nullptr, nlohmann::json gv = nullptr) {
-  return Claim{std::move(id),         std::move(quantity), std::move(paper),
-               std::move(ours),       std::move(diff),     std::move(verdict),
-               std::move(definition), std::move(pv),       std::move(gv)};
+          std::string diff, Verdict v, std::string definition, nlohmann::json pv = nullptr,
+          nlohmann::json gv = nullptr) {
+  Claim c;
+  c.id = std::move(id);
+  c.quantity = std::move(quantity);
+  c.paper = std::move(paper);
+  c.granshock = std::move(ours);
+  c.difference = std::move(diff);
+  c.verdict = std::move(v.verdict);
+  c.tolerance = std::move(v.tolerance);
+  c.definition = std::move(definition);
+  c.paper_value = std::move(pv);
+  c.granshock_value = std::move(gv);
+  return c;
+}
+
+// the signed difference ours - paper in the paper's unit, formatted as the values are
+std::string signed_difference(double ours, double paper, const char* fmt_s, const char* unit) {
+  if (!std::isfinite(ours)) return "—";
+  const std::string d = fmt::format(fmt::runtime(fmt_s), ours - paper);
+  return (d[0] == '-' ? d : "+" + d) + unit;
 }
 
 Claim numeric_row(std::string id, std::string quantity, double paper, double ours, double tol,
                   const char* unit, const char* fmt_s, std::string definition) {
   const std::string o =
       std::isfinite(ours) ? fmt::format(fmt::runtime(fmt_s), ours) + unit : "not measured";
-  return row(std::move(id), std::move(quantity), fmt::format(fmt::runtime(fmt_s), paper) + unit, o,
-             pct(ours / paper - 1), verdict_within(ours, paper, tol),
-             std::move(definition) + fmt::format(" Agrees within ±{:.0f} %.", 100 * tol), paper,
-             std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
+  return row(
+      std::move(id), std::move(quantity), fmt::format(fmt::runtime(fmt_s), paper) + unit, o,
+      signed_difference(ours, paper, fmt_s, unit),
+      {verdict_within(ours, paper, tol), fmt::format("±{:.0f} % of the paper's value", 100 * tol)},
+      std::move(definition), paper, std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
 }
 
 struct Cmp {
@@ -173,9 +202,11 @@ std::string energy_text(const json& summary) {
                    r);
 }
 
-// "agrees" when a measured difference is at most `tol`; "not_measured" when it is not a number
-std::string at_most(double v, double tol) {
-  return std::isfinite(v) ? (v <= tol ? "agrees" : "disagrees") : "not_measured";
+// a bound claim ("within 1 %"): agrees when the measured relative difference is at most `tol`;
+// "not_measured" when it is not a number
+Verdict at_most(double v, double tol) {
+  return {std::isfinite(v) ? (v <= tol ? "agrees" : "disagrees") : "not_measured",
+          fmt::format("≤ {:g} % (the paper's bound)", 100 * tol)};
 }
 
 std::string shares_text(const Cmp& c, const std::vector<FlowPart>& parts,
@@ -203,35 +234,6 @@ double region_mean(const fields::FieldSet& f, const std::string& name,
       ++c;
     }
   return c > 0 ? s / c : std::nan("");
-}
-
-std::string base64(const std::string& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) |
-                       (static_cast<unsigned char>(in[i + 1]) << 8) |
-                       static_cast<unsigned char>(in[i + 2]);
-    for (int s : {18, 12, 6, 0}) out += t[(v >> s) & 63];
-  }
-  if (i < in.size()) {
-    unsigned v = static_cast<unsigned char>(in[i]) << 16;
-    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
-    out += t[(v >> 18) & 63];
-    out += t[(v >> 12) & 63];
-    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
-
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s)
-    o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-  return o;
 }
 
 // Where the shipped configs and the Python package are: beside an installed executable
@@ -514,8 +516,10 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         std::isfinite(cw)
             ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f})", cw, se, cw_tr)
             : "not measured",
-        std::isfinite(cw) ? fmt::format("{:+.3f}", cw - 0.2) : "",
-        std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
+        signed_difference(cw, 0.2, "{:.3f}", ""),
+        Verdict{std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
+                std::isfinite(se) ? fmt::format("3 standard errors (±{:.3f})", 3 * se)
+                                  : "3 standard errors"},
         "MD without wall friction (the wedge keeps the grains' e, mu, beta0): heat flux into the "
         "inclined faces per "
         "unit area (the translational energy the wedge takes, less the work of its friction on the "
@@ -541,7 +545,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
             fmt::format("{}: M = {:.1f} upstream; shock at {:.1f}° / {:.1f}° to the flow, "
                         "density ×{:.2f}, T ×{:.2f}, speed ×{:.2f}",
                         ok ? "yes" : "no", num(s, "mach_upstream"), al, ar, dr, tr, sr),
-            "—", ok ? "agrees" : "disagrees",
+            "—", qualitative(ok),
             "MD with wall friction: front located on each row 20-70 sigma below the tip (steepest "
             "rise of u_x), "
             "straight-line fit; ratios of bins 3-7 behind over 3-7 ahead of the front.",
@@ -563,7 +567,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                         num(fl, "mach_ratio"), num(fr, "mach_ratio"), num(fl, "mach_change_sigmas"),
                         num(fr, "mach_change_sigmas"), num(fl, "angular_extent_deg"),
                         num(fr, "angular_extent_deg")),
-            "—", ok ? "agrees" : "disagrees",
+            "—", qualitative(ok),
             "MD with wall friction: below each base corner (10-25 sigma down) against the face "
             "layer above it; "
             "a fan is found where the density falls and the Mach number rises, each by at least 10 "
@@ -590,7 +594,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "md_vs_continuum_bulk", "MD vs continuum without wall friction, bulk", "within 1 %",
         fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cb.worst_rms, cb.worst_rms_field,
                     cmp_detail(cb, false)),
-        pct(cb.worst_rms - 0.01), at_most(cb.worst_rms, 0.01),
+        "—", at_most(cb.worst_rms, 0.01),
         "rms relative difference |B-A|_2/|A|_2 of volume fraction, u_x, u_y and T over bins more "
         "than "
         "5 sigma from the wedge and 10 sigma from the tip, inside the paper's Fig. 2 window (|x| "
@@ -604,7 +608,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                          "MD vs continuum without wall friction, near the tip", "at most 10 %",
                          fmt::format("{:.1f} % (largest max, {}; all: {})", 100 * ct.worst_max,
                                      ct.worst_max_field, cmp_detail(ct, true)),
-                         pct(ct.worst_max - 0.10), at_most(ct.worst_max, 0.10),
+                         "—", at_most(ct.worst_max, 0.10),
                          "maximum relative difference max|B-A|/max|A| of the same four fields "
                          "within 5 sigma of the tip.",
                          0.10, ct.worst_max));
@@ -630,7 +634,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "MD with wall friction vs continuum with the plate model, bulk", "within 1 %",
         fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * pb.worst_rms, pb.worst_rms_field,
                     cmp_detail(pb, false)),
-        pct(pb.worst_rms - 0.01), at_most(pb.worst_rms, 0.01),
+        "—", at_most(pb.worst_rms, 0.01),
         "as md_vs_continuum_bulk, for the paper's experiment stand-in (the MD with plate friction) "
         "against the continuum with the plate model (2 sigma cells, slip reading A, C_w measured "
         "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag." +
@@ -645,7 +649,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "MD vs continuum with the kinetic-theory wedge wall, bulk", "within 1 %",
         fmt::format("{:.1f} % (largest rms, {}; all: {}); reading A: {:.1f} %", 100 * kb.worst_rms,
                     kb.worst_rms_field, cmp_detail(kb, false), 100 * cb.worst_rms),
-        pct(kb.worst_rms - 0.01), at_most(kb.worst_rms, 0.01),
+        "—", at_most(kb.worst_rms, 0.01),
         "as md_vs_continuum_bulk, the continuum with wedge.slip = kinetic: the wedge's stress and "
         "heat "
         "flux from one kinetic-theory derivation with the MD wedge's e = 0.97, mu = 0.15, beta0 = "
@@ -659,7 +663,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "MD vs continuum with the kinetic-theory wedge wall, near the tip", "at most 10 %",
         fmt::format("{:.1f} % (largest max, {}; all: {}); reading A: {:.1f} %", 100 * kt.worst_max,
                     kt.worst_max_field, cmp_detail(kt, true), 100 * ct.worst_max),
-        pct(kt.worst_max - 0.10), at_most(kt.worst_max, 0.10),
+        "—", at_most(kt.worst_max, 0.10),
         "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall.", 0.10,
         kt.worst_max));
   }
@@ -683,7 +687,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         row("md_vs_dsmc_bulk", "MD vs DSMC without wall friction, bulk (molecular chaos)",
             "— (not in the paper; target: within 2x the MD noise floor per field)",
             measured ? detail : "not measured", "—",
-            measured ? (within ? "agrees" : "disagrees") : "not_measured",
+            Verdict{measured ? (within ? "agrees" : "disagrees") : "not_measured",
+                    "≤ 2 × the MD noise floor, each field"},
             "rms relative difference over the md_vs_continuum_bulk window between the MD without "
             "wall friction "
             "and the DSMC of the inelastic Enskog-Boltzmann equation on the same config "
@@ -706,7 +711,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
                     "kinetic-wall continuum: {:.1f} % ({})",
                     100 * ds_c.worst_rms, ds_c.worst_rms_field, cmp_detail(ds_c, false),
                     100 * cb.worst_rms, 100 * ds_k.worst_rms, cmp_detail(ds_k, false)),
-        pct(ds_c.worst_rms - 0.01), at_most(ds_c.worst_rms, 0.01),
+        "—", at_most(ds_c.worst_rms, 0.01),
         "as md_vs_continuum_bulk with the DSMC in place of the MD: the same kinetic equation's "
         "solution "
         "against its Navier-Stokes closure (the paper's continuum stage), so the difference is the "
@@ -724,7 +729,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
             fmt::format("{}: mean bulk rms {:.1f} % against the friction MD, {:.1f} % against the "
                         "frictionless MD",
                         ok ? "yes" : "no", 100 * cf.mean_rms, 100 * cb.mean_rms),
-            "—", ok ? "agrees" : "disagrees",
+            "—", qualitative(ok),
             "mean over volume fraction, u_x, u_y and T of the bulk rms relative differences (same "
             "region as above).",
             true, ok));
@@ -732,21 +737,24 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   {
     const double u97 = num(summary["md_wall_friction"], "max_horizontal_velocity_ms");
     const double u90 = num(summary["md_e090"], "max_horizontal_velocity_ms");
-    const double drop = 1 - u90 / u97;
+    // the relative change of the largest |u_x| (the paper: -27 %, "decreases by 27 %")
+    const double change = u90 / u97 - 1;
     const double r97 = max_abs_ux_on_row(F["md_wall_friction"], -40),
                  r90 = max_abs_ux_on_row(F["md_e090"], -40);
-    const bool ok = std::isfinite(drop) && std::abs(drop - 0.27) <= 0.05;
+    const bool ok = std::isfinite(change) && std::abs(change + 0.27) <= 0.05;
     claims.push_back(
         row("e090_max_ux_drop",
-            "lowering e from 0.97 to 0.90 lowers the maximum horizontal velocity", "by 27 %",
-            fmt::format("by {:.1f} % ({:.3f} → {:.3f} m/s); on the cut y = -40 sigma: by {:.1f} % "
+            "lowering e from 0.97 to 0.90: change of the maximum horizontal velocity", "-27 %",
+            fmt::format("{:+.1f} % ({:.3f} → {:.3f} m/s); on the cut y = -40 sigma: {:+.1f} % "
                         "({:.3f} → {:.3f} m/s)",
-                        100 * drop, u97, u90, 100 * (1 - r90 / r97), r97, r90),
-            fmt::format("{:+.1f} points", 100 * (drop - 0.27)), ok ? "agrees" : "disagrees",
+                        100 * change, u97, u90, 100 * (r90 / r97 - 1), r97, r90),
+            std::isfinite(change) ? fmt::format("{:+.1f} percentage points", 100 * (change + 0.27))
+                                  : "—",
+            Verdict{std::isfinite(change) ? (ok ? "agrees" : "disagrees") : "not_measured",
+                    "±5 percentage points"},
             "MD with wall friction at e = 0.97 and 0.90: largest |u_x| over bins with at least 50 "
-            "samples; "
-            "agrees within ±5 percentage points.",
-            0.27, drop));
+            "samples, its relative change from e = 0.97 to 0.90.",
+            -0.27, change));
   }
   {
     const json& s = shock["md_elastic"];
@@ -768,7 +776,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
             "(elastic) and {:.1f}° (inelastic) smaller 45-70 sigma below the tip than 20-45 sigma "
             "below",
             ok ? "yes" : "no", al, ar, num(s, "density_ratio"), be, bi),
-        "—", ok ? "agrees" : "disagrees",
+        "—", qualitative(ok),
         "elastic frictionless MD: the same shock locator; curvature toward the wedge = the fitted "
         "angle on the "
         "lower rows is smaller than on the upper rows, in both the elastic and the wall-friction "
@@ -787,7 +795,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "within 1 %",
         fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cm.worst_rms, cm.worst_rms_field,
                     cmp_detail(cm, false)),
-        pct(cm.worst_rms - 0.01), at_most(cm.worst_rms, 0.01),
+        "—", at_most(cm.worst_rms, 0.01),
         fmt::format(
             "configs/paper/wedge_matched.toml (smooth spheres, smooth wedge, elastic smooth "
             "plates, "
@@ -806,7 +814,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         fmt::format("{:.1f} % (largest rms, {}; all: {}); with smooth e = 0.97: {:.1f} %",
                     100 * ce.worst_rms, ce.worst_rms_field, cmp_detail(ce, false),
                     100 * cb.worst_rms),
-        pct(ce.worst_rms - 0.01), at_most(ce.worst_rms, 0.01),
+        "—", at_most(ce.worst_rms, 0.01),
         fmt::format(
             "the paper's claim of md_vs_continuum_bulk with the grains' friction in the theory: "
             "the "
@@ -829,8 +837,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
             "MD vs continuum, velocity difference relative to the flow speed "
             "(a candidate reading of the paper's 1 %)",
             "within 1 %",
-            fmt::format("{:.1f} % (u_x {:.1f} %, u_y {:.1f} %)", 100 * sn, 100 * su, 100 * sv),
-            pct(sn - 0.01), at_most(sn, 0.01),
+            fmt::format("{:.1f} % (u_x {:.1f} %, u_y {:.1f} %)", 100 * sn, 100 * su, 100 * sv), "—",
+            at_most(sn, 0.01),
             "|B-A|_2 / |u_A|_2 for u_x and u_y over the md_vs_continuum_bulk window (A: MD without "
             "wall friction, "
             "B: the smooth e = 0.97 continuum), |u_A| the local flow speed; the larger of the two "
@@ -869,29 +877,30 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         if (summary[st].value("state", std::string()) == "diverged")
           fine_b += fmt::format(" ({} diverged: its last finite state is compared)", st);
     }
-    claims.push_back(
-        row("continuum_grid_change",
-            "the continuum is grid-converged (change between the two finest grids "
-            "below the MD noise floor)",
-            "converged (the paper: 'second order accurate', grid not stated)",
-            fmt::format("{}: largest change {:.1f} % ({}), {} -> {} sigma; {}{}",
-                        converged ? "yes" : "no", 100 * cg.worst_rms, cg.worst_rms_field,
-                        coarse_cell, cell, detail, fine_b),
-            "—", converged ? "agrees" : "disagrees",
-            fmt::format(
-                "rms relative change |B-A|_2/|A|_2 over the window between the continuum on {} "
-                "sigma (A) and "
-                "on {} sigma cells (B, coarse-grained conservatively onto A), against the MD's "
-                "noise floor "
-                "on the {} sigma cells; converged when every field's change is below its floor "
-                "(the verdict "
-                "is on the default reading A). Full mode adds the kinetic-theory wall from 2 to 1 "
-                "sigma: reading A "
-                "prescribes a wall traction from the normal strain alone and at 1 sigma "
-                "accelerates the "
-                "face layer without bound (no steady state); the kinetic wall's slip is bounded.",
-                coarse_cell, cell, coarse_cell),
-            true, cg.worst_rms));
+    claims.push_back(row(
+        "continuum_grid_change",
+        "the continuum is grid-converged (change between the two finest grids "
+        "below the MD noise floor)",
+        "converged (the paper: 'second order accurate', grid not stated)",
+        fmt::format("{}: largest change {:.1f} % ({}), {} -> {} sigma; {}{}",
+                    converged ? "yes" : "no", 100 * cg.worst_rms, cg.worst_rms_field, coarse_cell,
+                    cell, detail, fine_b),
+        "—",
+        Verdict{converged ? "agrees" : "disagrees", "each field's change below its MD noise floor"},
+        fmt::format(
+            "rms relative change |B-A|_2/|A|_2 over the window between the continuum on {} "
+            "sigma (A) and "
+            "on {} sigma cells (B, coarse-grained conservatively onto A), against the MD's "
+            "noise floor "
+            "on the {} sigma cells; converged when every field's change is below its floor "
+            "(the verdict "
+            "is on the default reading A). Full mode adds the kinetic-theory wall from 2 to 1 "
+            "sigma: reading A "
+            "prescribes a wall traction from the normal strain alone and at 1 sigma "
+            "accelerates the "
+            "face layer without bound (no steady state); the kinetic wall's slip is bounded.",
+            coarse_cell, cell, coarse_cell),
+        true, cg.worst_rms));
   }
   {  // the strain Knudsen number of the free stream at tip height
     const double tipx = w->vertices[0].x, tipy = w->vertices[0].y;
@@ -907,7 +916,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
             "Navier-Stokes continuum)",
             fmt::format("{:.2f} (MD); continuum {:.2f}, its Navier-Stokes |tau|/p {:.2f}", kn_md,
                         kn_c, ns_c),
-            "—", std::isfinite(kn_md) ? (kn_md < 0.1 ? "agrees" : "disagrees") : "not_measured",
+            "—",
+            Verdict{std::isfinite(kn_md) ? (kn_md < 0.1 ? "agrees" : "disagrees") : "not_measured",
+                    "< 0.1 (a convention)"},
             "kn_strain = collision time x |grad u| (docs/theory.md 8) averaged over the bins 3 "
             "sigma above and "
             "below the tip height with 5 < |x| <= 56 sigma (the band of mach_tip), MD without wall "
@@ -958,17 +969,6 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int agree = 0;
   for (const auto& c : claims) agree += c.verdict == "agrees";
-  json rows = json::array();
-  for (const auto& c : claims)
-    rows.push_back({{"id", c.id},
-                    {"quantity", c.quantity},
-                    {"paper", c.paper},
-                    {"granshock", c.granshock},
-                    {"difference", c.difference},
-                    {"verdict", c.verdict},
-                    {"paper_value", c.paper_value},
-                    {"granshock_value", c.granshock_value},
-                    {"definition", c.definition}});
   const json& sc = summary["continuum"];
   const std::vector<std::string> defaults{
       fmt::format("Mode: {} (MD averaged over {} s of flow; continuum cells {} sigma).",
@@ -1001,66 +1001,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
           num(sc, "gravity_ms2"), sc.value("steady", false) ? "steady" : "NOT steady",
           num(sc, "time_final_s"), num(sc, "final_residual"))};
 
-  std::string md = fmt::format(
-      "# Shocks in Supersonic Sand, reproduced by granshock\n\n"
-      "Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002). granshock {} ({}), `granshock "
-      "paper{}`, "
-      "{:.0f} s wall time. **{} of {} claims agree.**\n\n"
-      "| quantity | paper | granshock | difference | verdict |\n|---|---|---|---|---|\n",
-      kVersion, kGitDescribe, opt.quick ? " --quick" : "", wall, agree, claims.size());
-  for (const auto& c : claims)
-    md += fmt::format("| {} | {} | {} | {} | **{}** |\n", c.quantity, c.paper, c.granshock,
-                      c.difference, c.verdict);
-  md += "\n## How each row is measured\n\n";
-  for (const auto& c : claims)
-    md += fmt::format("- **{}** (`{}`): {}\n", c.quantity, c.id, c.definition);
-  md += "\n## Parameters the paper does not state, and the defaults used\n\n";
-  for (const auto& d : defaults) md += "- " + d + "\n";
-  md +=
-      "\nSweeps of the uncertain parameters (wall friction, beta0, wedge half-angle) are in "
-      "docs/paper.md. "
-      "No parameter was tuned to make a row agree.\n\n## Runs\n\n| run | config | wall time [s] "
-      "|\n|---|---|---|\n";
-  for (const auto& r : runs_json)
-    md += fmt::format("| {} | `{}` | {:.1f} |\n", r["name"].get<std::string>(),
-                      r["config"].get<std::string>(), r["wall_seconds"].get<double>());
-  if (!figs.empty()) {
-    md += "\n## Figures\n\n";
-    for (const auto& f : figs) md += fmt::format("![{}]({})\n\n", f, f);
-  }
-  write_text_atomic(opt.out / "report.md", md);
-
-  std::string html =
-      "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>granshock paper</title><style>"
-      "body{font-family:sans-serif;max-width:1200px;margin:auto}table{border-collapse:collapse}"
-      "td,th{border:1px solid #999;padding:4px 8px;vertical-align:top}.agrees{background:#d8f5d0}"
-      ".disagrees{background:#f8d0d0}.not_measured{background:#eee}img{max-width:100%}</style></"
-      "head><body>";
-  html += fmt::format(
-      "<h1>Shocks in Supersonic Sand, reproduced by granshock</h1><p>Rericha, Bizon, Shattuck "
-      "&amp; "
-      "Swinney, PRL 88, 014302 (2002). granshock {} ({}), mode {}, {:.0f} s wall time. <b>{} of {} "
-      "claims "
-      "agree.</b></p><table><tr><th>quantity</th><th>paper</th><th>granshock</th><th>difference</"
-      "th>"
-      "<th>verdict</th></tr>",
-      kVersion, kGitDescribe, opt.quick ? "--quick" : "full", wall, agree, claims.size());
-  for (const auto& c : claims)
-    html += fmt::format(
-        "<tr class=\"{}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td><b>{}</b></td></tr>",
-        c.verdict, html_escape(c.quantity), html_escape(c.paper), html_escape(c.granshock),
-        html_escape(c.difference), c.verdict);
-  html += "</table><h2>How each row is measured</h2><ul>";
-  for (const auto& c : claims)
-    html += "<li><b>" + html_escape(c.quantity) + "</b>: " + html_escape(c.definition) + "</li>";
-  html += "</ul><h2>Parameters the paper does not state</h2><ul>";
-  for (const auto& d : defaults) html += "<li>" + html_escape(d) + "</li>";
-  html += "</ul><h2>Figures</h2>";
-  for (const auto& f : figs)
-    html += "<p><img alt=\"" + f + "\" src=\"data:image/png;base64," +
-            base64(read_text(opt.out / f)) + "\"></p>";
-  html += "</body></html>\n";
-  write_text_atomic(opt.out / "report.html", html);
+  figs = in_paper_order(figs);
+  write_report(opt.out, Report{opt.quick, wall, claims, defaults, runs_json, figs});
 
   json report;
   report["paper"] = "Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002)";
@@ -1068,7 +1010,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   report["git"] = kGitDescribe;
   report["mode"] = opt.quick ? "quick" : "full";
   report["wall_seconds"] = wall;
-  report["claims"] = rows;
+  report["claims"] = claims_json(claims);
   report["defaults"] = defaults;
   report["runs"] = runs_json;
   report["shock_analysis"] = shock;

@@ -27,7 +27,12 @@ struct PaperOptions {
 
 /// One claim of the paper set beside granshock's measurement.
 struct Claim {
-  std::string id, quantity, paper, granshock, difference, verdict, definition;
+  std::string id, quantity, paper, granshock;
+  std::string
+      difference;  ///< granshock - paper in the paper's unit; "—" for bounds and yes/no claims
+  std::string verdict;     ///< agrees | disagrees | not_measured
+  std::string tolerance;   ///< what "agrees" means for this row (a bound, a band, a criterion)
+  std::string definition;  ///< how granshock measures it
   nlohmann::json paper_value, granshock_value;  ///< numbers where the claim is numeric (else null)
 };
 

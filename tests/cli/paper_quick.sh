@@ -13,6 +13,8 @@ for f in report.md report.html report.json paper.json figures/fig2_ux.png figure
   test -s "$OUT/$f" || { echo "FAIL: $OUT/$f missing"; exit 1; }
 done
 grep -q "data:image/png;base64," "$OUT/report.html"
+# the reports with figures (the --no-figures resume below rewrites them without)
+cp "$OUT/report.md" "$OUT.first.md"; cp "$OUT/report.html" "$OUT.first.html"
 "$GS" paper --quick --quiet --resume --no-figures --out "$OUT" > "$OUT.resume.log"
 test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 12  # 5 MD runs, 1 DSMC run, 6 continuum runs
 /usr/bin/python3 - "$OUT" <<'PY'
@@ -29,7 +31,7 @@ want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_n
 assert ids == want, ids
 by = {r["id"]: r for r in rows}
 for r in rows:
-    for k in ("quantity", "paper", "granshock", "difference", "verdict"):
+    for k in ("quantity", "paper", "granshock", "difference", "tolerance", "verdict"):
         assert r.get(k) not in (None, ""), (r["id"], k)
     assert r["verdict"] in ("agrees", "disagrees", "not_measured"), r
     assert r["verdict"] != "not_measured", r
@@ -49,6 +51,26 @@ eff = open(f"{sys.argv[1]}/continuum/config.effective.toml").read()
 import re
 m = re.search(r"heat_flux_coefficient\s*=\s*(\S+)", eff)
 assert m and abs(float(m.group(1)) - cw) <= 1e-12 * max(1, abs(cw)), (m and m.group(1), cw)
+# one meaning per column: the difference is granshock minus the paper's value in the paper's
+# unit (checked on the numeric rows against their values), "—" for bounds and yes/no claims
+for r in rows:
+    pv, gv = r["paper_value"], r["granshock_value"]
+    if r["paper"].startswith(("within", "at most", "yes", "—", "converged", "≪")):
+        assert r["difference"] == "—", r
+    elif r["id"] != "e090_max_ux_drop":
+        d = float(r["difference"].split()[0].replace("+", ""))
+        assert abs(d - (gv - pv)) <= 0.006 * max(1, abs(pv)), (r["id"], d, gv - pv)
+e = by["e090_max_ux_drop"]
+assert e["paper"] == "-27 %" and e["difference"].endswith("percentage points"), e
+assert abs(float(e["difference"].split()[0]) - 100 * (e["granshock_value"] + 0.27)) < 0.06, e
+# the report: six columns, and the figures in the paper's order, each with a caption
+md = open(f"{sys.argv[1]}.first.md").read()
+assert "| quantity | paper | granshock | difference | tolerance | verdict |" in md
+order = [md.find(f"figures/{f}") for f in ("fig1_snapshot.png", "fig2_ux.png", "fig3_fan.png", "fig4_profiles.png")]
+assert all(o > 0 for o in order) and order == sorted(order), order
+assert "Fig. 4: u_x, volume fraction and T along the cut" in md
+html = open(f"{sys.argv[1]}.first.html").read()
+assert "<figcaption>Fig. 2: the horizontal velocity" in html and 'alt="Fig. 1 (the paper' in html
 g = by["accel_no_wall_friction"]["granshock_value"]
 assert abs(g / 9.8 - 1) < 0.02, g
 print(f"paper --quick OK: {sum(r['verdict'] == 'agrees' for r in rows)} of {len(rows)} agree; g_eff {g:.3f} m/s^2")
