@@ -569,22 +569,33 @@ void Engine::do_wall(std::int32_t i, int w) {
     predict_full(i);
     return;
   }
-  if (-gn < slow_impact_) {
+  // Impacts slower than slow_impact_ (1e-6 sqrt(g sigma)) are elastic. A grain in lasting
+  // contact with a wall under gravity (sliding down the wedge's face) bounces with ever smaller
+  // normal speed at constant e: infinitely many impacts in a finite time, which an event-driven
+  // engine cannot pass. Elastic micro-bounces at this speed carry the contact instead: the
+  // Coulomb impulses mu (1 + e) m |v_n| per bounce, one bounce per 2 |v_n| / |g_n|, add up to the
+  // sliding friction mu m |g_n| (e = 1), and the energy they keep is below 1e-12 g sigma.
+  // (Without them the soak run's grain, on the face with 7.65e-12 sigma/tau of normal speed after
+  // 1e6 impacts, stopped the run.) A grain that has come to rest (normal and tangential speeds
+  // both below slow_impact_: a ball on a floor) cannot be carried this way and stops the run
+  // after stall_limit_ such impacts, naming it.
+  const Vec3 u_rel = b.v - vw;
+  const bool slow = -gn < slow_impact_;
+  const bool resting = slow && norm(u_rel - gn * n) < slow_impact_;
+  if (resting) {
     if (++slow_walls_[i] > stall_limit_)
-      throw SimulationError(
-          fmt::format("particle id {} came to rest on '{}' at t = {:.17g} tau: {} wall collisions "
-                      "in a row at impact speeds "
-                      "below 1e-6 sqrt(g sigma) (last {:.3g} sigma/tau). A resting contact cannot "
-                      "be resolved by event-driven "
-                      "dynamics: use a wall restitution > 0 with the TC model (collision.tc_time > "
-                      "0), or a restitution_law that "
-                      "tends to 1 at low speed",
-                      id_[i], name_of(obs), time_, slow_walls_[i], -gn));
+      throw SimulationError(fmt::format(
+          "particle id {} came to rest on '{}' at t = {:.17g} tau: {} wall collisions in a row at "
+          "impact and sliding speeds below 1e-6 sqrt(g sigma) (last {:.3g} sigma/tau). A resting "
+          "contact cannot be resolved by event-driven dynamics: use a wall restitution > 0 with "
+          "the TC model (collision.tc_time > 0), or a restitution_law that tends to 1 at low "
+          "speed",
+          id_[i], name_of(obs), time_, slow_walls_[i], -gn));
   } else {
     slow_walls_[i] = 0;
   }
   const ContactLaw& law = law_of(obs);
-  double e = law.restitution(-gn);
+  double e = slow ? 1.0 : law.restitution(-gn);
   if (spec_.tc_time > 0.0 && time_ - last_coll_[i] < spec_.tc_time) e = 1.0;
   const Vec3 u = b.v - vw;
   const double ke_frame = 0.5 * spec_.mass * norm2(u) + 0.5 * inertia_ * norm2(w_[i]);

@@ -264,8 +264,8 @@ class Engine {
   std::uint64_t collision_limit_ = UINT64_MAX;
   std::uint64_t stall_limit_ = 1000000, stalled_events_ = 0, heartbeat_count_ = 0;
   Callback heartbeat_;
-  /// per slot: consecutive wall collisions at impact speeds below slow_impact_ (a particle
-  /// "resting" on a wall under gravity bounces ever more often, issue #18 M12)
+  /// per slot: consecutive wall collisions with impact and sliding speeds below slow_impact_ (a
+  /// particle resting on a wall under gravity; impacts below slow_impact_ are elastic, do_wall)
   std::vector<std::uint32_t> slow_walls_;
   double slow_impact_ = 0.0;
   /// The stall watchdog's error: simulated time stopped advancing (collapse, resting contact).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "md/engine.hpp"
+#include "md/prism.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
@@ -98,4 +99,39 @@ TEST(Bounce, BizonLawSlowsButDoesNotStopCollapse) {
   const double limit = std::pow(4.0 / (3.0 * 0.5), 4.0 / 3.0);
   EXPECT_NEAR(std::pow(20000.0, 4.0 / 3.0) * v.back() / limit, 1.0, 0.02);
   EXPECT_LT(eng.time(), 30.0);  // 20000 impacts in finite time, and the sum converges
+}
+
+// A grain sliding down the paper wedge's right face (15 deg from the vertical, Walton law
+// e = 0.97, mu = 0.15, beta0 = 0.35), started in contact with a normal speed below 1e-6
+// sqrt(g sigma): its impacts are elastic micro-bounces (Engine::do_wall), whose Coulomb impulses
+// add up to the sliding friction mu m g_n. On a face this steep the contact keeps slipping (the
+// slip grows at g_t - 3.5 mu g_n > 0 for a solid sphere), so along the face
+//   s(t) = s0 + v0 t + (g_t - mu g_n) t^2 / 2,  g_t = g cos 15, g_n = g sin 15,
+// and the grain never enters the face (the soak run's grain sank 0.016 sigma into it before the
+// prediction fix, and then stopped the run as "at rest" before this rule).
+TEST(Bounce, SlidingDownTheWedgeFaceIsCoulombFriction) {
+  const double th = 15.0 * M_PI / 180.0, R = 0.5, mu = 0.15;
+  SystemSpec sp;
+  sp.box_lo = {-80.0, -160.0, 0.0};
+  sp.box_hi = {80.0, 40.0, 2.0};
+  sp.periodic = {true, true, true};
+  sp.gravity = {0, -1.0, 0};
+  sp.obstacles = {
+      make_wedge({0.0, 0.0}, 100.0, th, {0.97, mu, 0.35, RestitutionLaw::constant, 1.0}, "wedge")};
+  const Vec3 n{std::cos(th), std::sin(th), 0.0}, along{std::sin(th), -std::cos(th), 0.0};
+  const double s0 = 20.0, v0 = 1.5, T = 8.0;
+  Engine eng(sp,
+             {ParticleState{along * s0 + n * R + Vec3{0, 0, 1.0}, along * v0 + n * 0.9e-6, {}, 0}});
+  double worst_gap = 0.0;
+  eng.add_periodic(0.01, 0.01,
+                   [&](Engine& e) { worst_gap = std::min(worst_gap, -e.max_overlap()); });
+  ASSERT_NO_THROW(eng.run_until(T));
+  const auto st = eng.state(0);
+  const double gt = std::cos(th), gn = std::sin(th);
+  const double s = dot(st.r - Vec3{0, 0, 1.0}, along), d = dot(st.r, n) - R;
+  EXPECT_NEAR(s, s0 + v0 * T + 0.5 * (gt - mu * gn) * T * T, 1e-6 * s);
+  EXPECT_NEAR(dot(st.v, along), v0 + (gt - mu * gn) * T, 1e-6 * (v0 + gt * T));
+  EXPECT_NEAR(d, 0.0, 1e-9);  // still on the face, within the micro-bounces' height
+  EXPECT_GE(worst_gap, -1e-9);
+  EXPECT_GT(eng.stats().wall_collisions, 100000u);  // the contact was carried by micro-bounces
 }
