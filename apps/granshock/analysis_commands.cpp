@@ -53,258 +53,270 @@ std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::stri
 
 }  // namespace
 
-void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
-  {  // profile
-    struct Opts {
-      std::string in, from, to, cut, config, out;
-      int points = 200;
-    };
-    auto o = std::make_shared<Opts>();
-    auto* c =
-        app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
-    c->add_option("fields", o->in, "fields.h5")->required();
-    c->add_option("--from", o->from, "start X0,Y0 [sigma from the wedge tip]");
-    c->add_option("--to", o->to, "end X1,Y1 [sigma]");
-    c->add_option("--cut", o->cut,
-                  "a named cut instead of --from/--to: from --config [cuts], or built in "
-                  "(row10 ... row100: horizontal, every 10 sigma below the tip; fig4a: y = -40; "
-                  "fan: 15 sigma below the wedge base)");
-    c->add_option("--config", o->config,
-                  "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
-    c->add_option("--points", o->points, "number of points (default 200)");
-    c->add_option("--out", o->out, "output CSV")->required();
-    c->callback([o, &run] {
-      run = [o] {
-        std::string cfg_text;
-        const auto fs = fields::read_fields(o->in, &cfg_text);
-        double x0, y0, x1, y1;
-        if (!o->cut.empty()) {
-          if (!o->from.empty() || !o->to.empty())
-            throw ConfigError("profile: give --cut or --from/--to, not both");
-          const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
-          std::map<std::string, std::array<double, 4>> cuts;
-          for (int k = 1; k <= 10; ++k)
-            cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
-          cuts["fig4a"] = {xl, -40, xr, -40};
-          if (const auto w = wedge_of(cfg_text, o->in)) {
-            const double yb = w->vertices[1].y;
-            cuts["fan"] = {xl, yb - 15, xr, yb - 15};
-          }
-          if (!o->config.empty()) {
-            Config cc = Config::load(o->config);
-            for (auto& name : std::vector<std::string>{o->cut}) {
-              Section s = cc.section("cuts");
-              if (s.has(name)) {
-                const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
-                if (pts.size() != 2)
-                  s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]",
-                         fmt::format("{} points", pts.size()));
-                cuts[name] = {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
-              }
+namespace {
+
+// granshock profile
+void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string in, from, to, cut, config, out;
+    int points = 200;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = app.add_subcommand("profile", "Sample every field along a segment (bilinear), as CSV");
+  c->add_option("fields", o->in, "fields.h5")->required();
+  c->add_option("--from", o->from, "start X0,Y0 [sigma from the wedge tip]");
+  c->add_option("--to", o->to, "end X1,Y1 [sigma]");
+  c->add_option("--cut", o->cut,
+                "a named cut instead of --from/--to: from --config [cuts], or built in "
+                "(row10 ... row100: horizontal, every 10 sigma below the tip; fig4a: y = -40; "
+                "fan: 15 sigma below the wedge base)");
+  c->add_option("--config", o->config,
+                "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
+  c->add_option("--points", o->points, "number of points (default 200)");
+  c->add_option("--out", o->out, "output CSV")->required();
+  c->callback([o, &run] {
+    run = [o] {
+      std::string cfg_text;
+      const auto fs = fields::read_fields(o->in, &cfg_text);
+      double x0, y0, x1, y1;
+      if (!o->cut.empty()) {
+        if (!o->from.empty() || !o->to.empty())
+          throw ConfigError("profile: give --cut or --from/--to, not both");
+        const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
+        std::map<std::string, std::array<double, 4>> cuts;
+        for (int k = 1; k <= 10; ++k)
+          cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
+        cuts["fig4a"] = {xl, -40, xr, -40};
+        if (const auto w = wedge_of(cfg_text, o->in)) {
+          const double yb = w->vertices[1].y;
+          cuts["fan"] = {xl, yb - 15, xr, yb - 15};
+        }
+        if (!o->config.empty()) {
+          Config cc = Config::load(o->config);
+          for (auto& name : std::vector<std::string>{o->cut}) {
+            Section s = cc.section("cuts");
+            if (s.has(name)) {
+              const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
+              if (pts.size() != 2)
+                s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]",
+                       fmt::format("{} points", pts.size()));
+              cuts[name] = {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
             }
           }
-          const auto it = cuts.find(o->cut);
-          if (it == cuts.end()) {
-            std::string known;
-            for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
-            throw ConfigError(
-                fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
-          }
-          std::tie(x0, y0, x1, y1) =
-              std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
-        } else {
-          if (o->from.empty() || o->to.empty())
-            throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
-          std::tie(x0, y0) = parse_point(o->from, "--from");
-          std::tie(x1, y1) = parse_point(o->to, "--to");
         }
-        write_text_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
-        fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points,
-                   x0, y0, x1, y1, o->out);
-      };
-    });
-  }
-  {  // compare
-    struct Opts {
-      std::string a, b, region = "all", out, wedge;
-      double distance = 5.0, tip = 5.0, kn_max = 0.0;
+        const auto it = cuts.find(o->cut);
+        if (it == cuts.end()) {
+          std::string known;
+          for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
+          throw ConfigError(
+              fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
+        }
+        std::tie(x0, y0, x1, y1) =
+            std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
+      } else {
+        if (o->from.empty() || o->to.empty())
+          throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
+        std::tie(x0, y0) = parse_point(o->from, "--from");
+        std::tie(x1, y1) = parse_point(o->to, "--to");
+      }
+      write_text_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
+      fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points,
+                 x0, y0, x1, y1, o->out);
     };
-    auto o = std::make_shared<Opts>();
-    auto* c =
-        app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
-    c->add_option("a", o->a, "reference fields.h5")->required();
-    c->add_option("b", o->b, "compared fields.h5")->required();
-    c->add_option("--region", o->region,
-                  "all | bulk (the whole cell beyond 5 sigma of the wedge, wake included) | tip | "
-                  "window (the bulk "
-                  "inside the paper's Fig. 2 window: what granshock paper compares)")
-        ->check(CLI::IsMember({"bulk", "tip", "all", "window"}));
-    c->add_option("--distance", o->distance,
-                  "bulk: minimum distance from the wedge surface [sigma]");
-    c->add_option("--tip-radius", o->tip, "tip: radius around the tip [sigma]");
-    c->add_option(
-        "--wedge", o->wedge,
-        "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
-    c->add_option(
-         "--kn-max", o->kn_max,
-         "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)")
-        ->check(CLI::NonNegativeNumber);
-    c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
-        ->required();
-    c->callback([o, &run] {
-      run = [o] {
-        std::string cfg;
-        const auto a = fields::read_fields(o->a, &cfg);
-        const auto b = fields::read_fields(o->b);
-        const auto w = wedge_of(cfg, o->a, o->wedge);
-        if (o->region != "all" && !w)
-          throw ConfigError(fmt::format(
-              "compare --region {}: '{}' does not record a wedge geometry "
-              "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X",
-              o->region, o->a));
-        fields::Region region =
-            w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
-        if (o->kn_max > 0) {
-          for (const auto* f : {&a, &b})
-            if (!f->find("kn_strain"))
-              throw IoError(fmt::format(
-                  "compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
-                  "granshock 0.2? rerun it",
-                  f == &a ? o->a : o->b));
-          region = wedge::below_knudsen(region, a, b, o->kn_max);
-        }
-        const auto cmp = fields::compare(a, b, region);
-        // where the squared difference lives: parts of the flow around the reference's shock
-        const std::vector<wedge::FlowPart> parts =
-            w ? wedge::flow_parts(a, *w) : std::vector<wedge::FlowPart>{};
-        nlohmann::ordered_json j;
-        j["a"] = o->a;
-        j["b"] = o->b;
-        j["region"] = o->region;
-        j["kn_max"] = o->kn_max > 0 ? nlohmann::ordered_json(o->kn_max) : nlohmann::ordered_json();
-        j["grid"] = {{"dx_sigma", cmp.grid.dx},
-                     {"dy_sigma", cmp.grid.dy},
-                     {"nx", cmp.grid.nx},
-                     {"ny", cmp.grid.ny},
-                     {"coarse_grained",
-                      cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
-        j["definitions"] = wedge::kComparisonDefinitions;
-        if (w)
-          j["parts"] =
-              "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
-              "(see definitions)";
-        j["fields"] = wedge::comparison_json(cmp, parts);
-        std::filesystem::path h5p(o->out);
-        h5p.replace_extension(".h5");
+  });
+}
+
+// granshock compare
+void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string a, b, region = "all", out, wedge;
+    double distance = 5.0, tip = 5.0, kn_max = 0.0;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c =
+      app.add_subcommand("compare", "RMS and maximum relative differences of two fields files");
+  c->add_option("a", o->a, "reference fields.h5")->required();
+  c->add_option("b", o->b, "compared fields.h5")->required();
+  c->add_option("--region", o->region,
+                "all | bulk (the whole cell beyond 5 sigma of the wedge, wake included) | tip | "
+                "window (the bulk "
+                "inside the paper's Fig. 2 window: what granshock paper compares)")
+      ->check(CLI::IsMember({"bulk", "tip", "all", "window"}));
+  c->add_option("--distance", o->distance, "bulk: minimum distance from the wedge surface [sigma]");
+  c->add_option("--tip-radius", o->tip, "tip: radius around the tip [sigma]");
+  c->add_option(
+      "--wedge", o->wedge,
+      "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
+  c->add_option(
+       "--kn-max", o->kn_max,
+       "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)")
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
+      ->required();
+  c->callback([o, &run] {
+    run = [o] {
+      std::string cfg;
+      const auto a = fields::read_fields(o->a, &cfg);
+      const auto b = fields::read_fields(o->b);
+      const auto w = wedge_of(cfg, o->a, o->wedge);
+      if (o->region != "all" && !w)
+        throw ConfigError(
+            fmt::format("compare --region {}: '{}' does not record a wedge geometry "
+                        "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X",
+                        o->region, o->a));
+      fields::Region region =
+          w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
+      if (o->kn_max > 0) {
+        for (const auto* f : {&a, &b})
+          if (!f->find("kn_strain"))
+            throw IoError(fmt::format(
+                "compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
+                "granshock 0.2? rerun it",
+                f == &a ? o->a : o->b));
+        region = wedge::below_knudsen(region, a, b, o->kn_max);
+      }
+      const auto cmp = fields::compare(a, b, region);
+      // where the squared difference lives: parts of the flow around the reference's shock
+      const std::vector<wedge::FlowPart> parts =
+          w ? wedge::flow_parts(a, *w) : std::vector<wedge::FlowPart>{};
+      nlohmann::ordered_json j;
+      j["a"] = o->a;
+      j["b"] = o->b;
+      j["region"] = o->region;
+      j["kn_max"] = o->kn_max > 0 ? nlohmann::ordered_json(o->kn_max) : nlohmann::ordered_json();
+      j["grid"] = {
+          {"dx_sigma", cmp.grid.dx},
+          {"dy_sigma", cmp.grid.dy},
+          {"nx", cmp.grid.nx},
+          {"ny", cmp.grid.ny},
+          {"coarse_grained", cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
+      j["definitions"] = wedge::kComparisonDefinitions;
+      if (w)
+        j["parts"] =
+            "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
+            "(see definitions)";
+      j["fields"] = wedge::comparison_json(cmp, parts);
+      std::filesystem::path h5p(o->out);
+      h5p.replace_extension(".h5");
+      {
+        AtomicPath ap(h5p);
         {
-          AtomicPath ap(h5p);
-          {
-            h5::File f(ap.str(), h5::File::Mode::truncate);
-            std::vector<double> x(cmp.grid.nx), y(cmp.grid.ny);
-            for (int i = 0; i < cmp.grid.nx; ++i) x[i] = cmp.grid.xc(i);
-            for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
-            f.write("x", x, 1, "sigma");
-            f.write("y", y, 1, "sigma");
-            for (const auto& fd : cmp.fields)
-              f.write(fd.name + "_difference", fd.difference,
-                      static_cast<std::size_t>(cmp.grid.nx));
-            f.attr("/", "format", "granshock-compare-1");
-            f.close();  // checked: a failed final write is an error, not a rename
-          }
-          ap.commit();
+          h5::File f(ap.str(), h5::File::Mode::truncate);
+          std::vector<double> x(cmp.grid.nx), y(cmp.grid.ny);
+          for (int i = 0; i < cmp.grid.nx; ++i) x[i] = cmp.grid.xc(i);
+          for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
+          f.write("x", x, 1, "sigma");
+          f.write("y", y, 1, "sigma");
+          for (const auto& fd : cmp.fields)
+            f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
+          f.attr("/", "format", "granshock-compare-1");
+          f.close();  // checked: a failed final write is an error, not a rename
         }
-        j["difference_maps"] = h5p.string();
-        write_text_atomic(o->out, j.dump(2) + "\n");
-        for (const auto& f : cmp.fields)
-          if (f.name == "ux" || f.name == "uy" || f.name == "volume_fraction" || f.name == "T" ||
-              f.name == "T_inplane")
-            fmt::print(
-                "{:>16}: rms {:.4f} (noise floor {:.4f}), max {:.4f} relative over {} bins\n",
-                f.name, f.rms_relative, f.noise_floor, f.max_relative, f.bins);
-        fmt::print("granshock compare: wrote {}\n", o->out);
-      };
-    });
-  }
-  {  // shock
-    struct Opts {
-      std::string in, out, wedge;
-      double y0 = -70, y1 = -20, gamma = 5.0 / 3.0;
+        ap.commit();
+      }
+      j["difference_maps"] = h5p.string();
+      write_text_atomic(o->out, j.dump(2) + "\n");
+      for (const auto& f : cmp.fields)
+        if (f.name == "ux" || f.name == "uy" || f.name == "volume_fraction" || f.name == "T" ||
+            f.name == "T_inplane")
+          fmt::print("{:>16}: rms {:.4f} (noise floor {:.4f}), max {:.4f} relative over {} bins\n",
+                     f.name, f.rms_relative, f.noise_floor, f.max_relative, f.bins);
+      fmt::print("granshock compare: wrote {}\n", o->out);
     };
-    auto o = std::make_shared<Opts>();
-    auto* c = app.add_subcommand("shock",
-                                 "Shock fronts, angles, jumps and expansion fans of wedge fields");
-    c->add_option("fields", o->in, "fields.h5 of a wedge run")->required();
-    c->add_option(
-        "--wedge", o->wedge,
-        "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
-    c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
-    c->add_option("--out", o->out, "shock.json")->required();
-    c->callback([o, &run] {
-      run = [o] {
-        std::string cfg;
-        const auto fs = fields::read_fields(o->in, &cfg);
-        const auto w = wedge_of(cfg, o->in, o->wedge);
-        if (!w)
-          throw IoError(fmt::format(
-              "'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
-              "HEIGHT,HALF_ANGLE_DEG,APEX_X",
-              o->in));
-        // the fitted rows must exist (issue #18 L4: --rows 1e9 gave all-NaN fits and exit 0)
-        const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
-        if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
-          throw ConfigError(fmt::format(
-              "--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
-              "(from {:.4g} sigma) to fit, found {}",
-              std::min(o->y1, grid_y1), grid_y0, o->y0));
-        nlohmann::ordered_json j;
-        j["fields"] = o->in;
-        j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));
-        auto num = [&](const char* k) {
-          return j[k].is_number() ? j[k].get<double>() : std::nan("");
-        };
-        write_text_atomic(o->out, j.dump(2) + "\n");
-        fmt::print(
-            "granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density "
-            "x{:.2f}, "
-            "T x{:.2f}, fans {}; wrote {}\n",
-            num("angle_left_deg"), num("angle_right_deg"), num("ideal_gas_angle_deg"),
-            num("mach_upstream"), num("density_ratio"), num("temperature_ratio"),
-            j["fan_found"].get<bool>() ? "found" : "not found", o->out);
+  });
+}
+
+// granshock shock
+void add_shock_subcommand(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string in, out, wedge;
+    double y0 = -70, y1 = -20, gamma = 5.0 / 3.0;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c =
+      app.add_subcommand("shock", "Shock fronts, angles, jumps and expansion fans of wedge fields");
+  c->add_option("fields", o->in, "fields.h5 of a wedge run")->required();
+  c->add_option(
+      "--wedge", o->wedge,
+      "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
+  c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
+  c->add_option("--out", o->out, "shock.json")->required();
+  c->callback([o, &run] {
+    run = [o] {
+      std::string cfg;
+      const auto fs = fields::read_fields(o->in, &cfg);
+      const auto w = wedge_of(cfg, o->in, o->wedge);
+      if (!w)
+        throw IoError(
+            fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
+                        "HEIGHT,HALF_ANGLE_DEG,APEX_X",
+                        o->in));
+      // the fitted rows must exist (issue #18 L4: --rows 1e9 gave all-NaN fits and exit 0)
+      const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
+      if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
+        throw ConfigError(fmt::format(
+            "--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
+            "(from {:.4g} sigma) to fit, found {}",
+            std::min(o->y1, grid_y1), grid_y0, o->y0));
+      nlohmann::ordered_json j;
+      j["fields"] = o->in;
+      j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));
+      auto num = [&](const char* k) {
+        return j[k].is_number() ? j[k].get<double>() : std::nan("");
       };
-    });
-  }
-  {  // streamlines
-    struct Opts {
-      std::string in, out;
-      int count = 24;
-      double step = 0.25;
+      write_text_atomic(o->out, j.dump(2) + "\n");
+      fmt::print(
+          "granshock shock: angles {:.2f} / {:.2f} deg (ideal gas {:.2f} at M = {:.2f}), density "
+          "x{:.2f}, "
+          "T x{:.2f}, fans {}; wrote {}\n",
+          num("angle_left_deg"), num("angle_right_deg"), num("ideal_gas_angle_deg"),
+          num("mach_upstream"), num("density_ratio"), num("temperature_ratio"),
+          j["fan_found"].get<bool>() ? "found" : "not found", o->out);
     };
-    auto o = std::make_shared<Opts>();
-    auto* c =
-        app.add_subcommand("streamlines", "Streamlines (RK4) seeded across the top row, as CSV");
-    c->add_option("fields", o->in, "fields.h5")->required();
-    c->add_option("--count", o->count, "number of streamlines (default 24)")
-        ->check(CLI::Range(1, 100000));
-    c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
-    c->add_option("--out", o->out, "streamlines.csv")->required();
-    c->callback([o, &run] {
-      run = [o] {
-        if (!(o->step > 0) || !std::isfinite(o->step))  // NaN passes any range check
-          throw ConfigError(fmt::format(
-              "streamlines --step: expected a positive step [sigma], found {}", o->step));
-        const auto fs = fields::read_fields(o->in);
-        const auto& g = fs.grid;
-        std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
-        for (int k = 0; k < o->count; ++k) {
-          const double x = g.x0 + (k + 0.5) * g.nx * g.dx / o->count, y = g.yc(g.ny - 2);
-          for (const auto& [px, py] : fields::streamline(fs, x, y, o->step, 100000))
-            csv += fmt::format("{},{:.6g},{:.6g}\n", k, px, py);
-        }
-        write_text_atomic(o->out, csv);
-        fmt::print("granshock streamlines: {} lines; wrote {}\n", o->count, o->out);
-      };
-    });
-  }
+  });
+}
+
+// granshock streamlines
+void add_streamlines_subcommand(CLI::App& app, std::function<void()>& run) {
+  struct Opts {
+    std::string in, out;
+    int count = 24;
+    double step = 0.25;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c =
+      app.add_subcommand("streamlines", "Streamlines (RK4) seeded across the top row, as CSV");
+  c->add_option("fields", o->in, "fields.h5")->required();
+  c->add_option("--count", o->count, "number of streamlines (default 24)")
+      ->check(CLI::Range(1, 100000));
+  c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
+  c->add_option("--out", o->out, "streamlines.csv")->required();
+  c->callback([o, &run] {
+    run = [o] {
+      if (!(o->step > 0) || !std::isfinite(o->step))  // NaN passes any range check
+        throw ConfigError(
+            fmt::format("streamlines --step: expected a positive step [sigma], found {}", o->step));
+      const auto fs = fields::read_fields(o->in);
+      const auto& g = fs.grid;
+      std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
+      for (int k = 0; k < o->count; ++k) {
+        const double x = g.x0 + (k + 0.5) * g.nx * g.dx / o->count, y = g.yc(g.ny - 2);
+        for (const auto& [px, py] : fields::streamline(fs, x, y, o->step, 100000))
+          csv += fmt::format("{},{:.6g},{:.6g}\n", k, px, py);
+      }
+      write_text_atomic(o->out, csv);
+      fmt::print("granshock streamlines: {} lines; wrote {}\n", o->count, o->out);
+    };
+  });
+}
+
+}  // namespace
+
+void add_analysis_commands(CLI::App& app, std::function<void()>& run) {
+  add_profile_subcommand(app, run);
+  add_compare_subcommand(app, run);
+  add_shock_subcommand(app, run);
+  add_streamlines_subcommand(app, run);
 }
 
 }  // namespace granshock::app
