@@ -156,6 +156,12 @@ void read_row(hid_t d, hid_t type, std::int64_t frame, const std::vector<hsize_t
 
 TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engine& e,
                                    const TrajectoryMeta& meta, std::int64_t keep_frames)
+    : TrajectoryWriter(path, TrajectoryBox{e.spec().box_lo, e.spec().box_hi, e.spec().periodic},
+                       e.count(), meta, keep_frames) {}
+
+TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const TrajectoryBox& sp,
+                                   std::size_t count, const TrajectoryMeta& meta,
+                                   std::int64_t keep_frames)
     : path_(path.string()) {
   try {
     if (keep_frames >= 0) {  // continue the run's own file
@@ -228,7 +234,6 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
     Handle parts(make_group(file_, "particles", path_), H5Gclose);
     Handle all(make_group(parts.id, "all", path_), H5Gclose);
     {  // the box (fixed in time)
-      const SystemSpec& sp = e.spec();
       Handle box(make_group(all.id, "box", path_), H5Gclose);
       attr_numbers<std::int32_t>(box.id, "dimension", H5T_NATIVE_INT32, {3}, true, path_);
       std::vector<std::string> b;
@@ -236,9 +241,8 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
         b.push_back(sp.periodic[static_cast<std::size_t>(k)] ? "periodic" : "none");
       attr_strings(box.id, "boundary", b, false, path_);
       attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE,
-                           {sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, false, path_);
-      const std::vector<double> edges{sp.box_hi.x - sp.box_lo.x, sp.box_hi.y - sp.box_lo.y,
-                                      sp.box_hi.z - sp.box_lo.z};
+                           {sp.lo.x, sp.lo.y, sp.lo.z}, false, path_);
+      const std::vector<double> edges{sp.hi.x - sp.lo.x, sp.hi.y - sp.lo.y, sp.hi.z - sp.lo.z};
       const hsize_t three = 3;
       Handle s(H5Screate_simple(1, &three, nullptr), H5Sclose);
       Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT,
@@ -250,7 +254,7 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Engi
       attr_strings(d.id, "units", {"sigma"}, true, path_);
     }
     // the time-dependent elements: position owns step and time, the others link to them
-    width_ = static_cast<std::int64_t>(e.count());
+    width_ = static_cast<std::int64_t>(count);
     const double nan = kNaN;
     const std::int64_t none = -1;
     Handle pos(make_group(all.id, "position", path_), H5Gclose);
@@ -301,16 +305,28 @@ void TrajectoryWriter::widen(std::int64_t width) {
 }
 
 void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
-  if (file_ < 0) fail(path_, "written after it was closed");
-  std::vector<std::tuple<std::int64_t, Vec3, Vec3, Vec3>> ps;
-  ps.reserve(e.count());
+  std::vector<std::uint64_t> ids;
+  std::vector<Vec3> r, v, w;
   for (std::size_t s = 0; s < e.capacity(); ++s) {
     const auto i = static_cast<std::int32_t>(s);
     if (!e.active(i)) continue;
     const ParticleState p = e.state(i);
-    ps.emplace_back(static_cast<std::int64_t>(p.id), e.position_at(i, e.time()),
-                    e.velocity_at(i, e.time()), p.w);
+    ids.push_back(p.id);
+    r.push_back(e.position_at(i, e.time()));
+    v.push_back(e.velocity_at(i, e.time()));
+    w.push_back(p.w);
   }
+  append(e.time(), step, ids, r, v, w);
+}
+
+void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std::uint64_t>& ids,
+                              const std::vector<Vec3>& rs, const std::vector<Vec3>& vs,
+                              const std::vector<Vec3>& ws) {
+  if (file_ < 0) fail(path_, "written after it was closed");
+  std::vector<std::tuple<std::int64_t, Vec3, Vec3, Vec3>> ps;
+  ps.reserve(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    ps.emplace_back(static_cast<std::int64_t>(ids[k]), rs[k], vs[k], ws[k]);
   std::sort(ps.begin(), ps.end(),
             [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
   if (static_cast<std::int64_t>(ps.size()) > width_) widen(static_cast<std::int64_t>(ps.size()));
@@ -329,7 +345,6 @@ void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
   for (hid_t d : {pos_, vel_, spin_}) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "extend it");
   for (hid_t d : {step_, time_}) need_ok(H5Dset_extent(d, e1.data()), path_, "extend it");
-  const double t = e.time();
   write_row(step_, H5T_NATIVE_INT64, frames_, {}, &step, path_);
   write_row(time_, H5T_NATIVE_DOUBLE, frames_, {}, &t, path_);
   write_row(pos_, H5T_NATIVE_DOUBLE, frames_, {hw, 3}, r.data(), path_);
@@ -362,26 +377,30 @@ void TrajectoryWriter::close() {
 
 TrajectoryWriter::~TrajectoryWriter() { release(); }
 
-std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesystem::path& dir,
-                                                    const TrajectoryMeta& meta, double duration,
-                                                    bool resume, std::int64_t& frames,
-                                                    std::int64_t& next_step, const char* key) {
-  const double dt = meta.interval, expected = duration / dt;
+void check_trajectory_budget(double duration, double dt, std::size_t count,
+                             const std::filesystem::path& dir, const char* key) {
+  const double expected = duration / dt;
   if (expected > 1e5)
     throw ConfigError(
         fmt::format("{}: at most 1e5 frames over the run's {:.4g} tau, found an interval of {} tau "
                     "({:.3g} frames)",
                     key, duration, dt, expected));
   // disk: 3 vectors of 3 doubles and an id per particle and frame (before compression)
-  const double bytes =
-      (expected + 1) * static_cast<double>(std::max<std::size_t>(e.count(), 1)) * 80.0;
+  const double bytes = (expected + 1) * static_cast<double>(std::max<std::size_t>(count, 1)) * 80.0;
   std::error_code ec;
   const auto space = std::filesystem::space(dir, ec);
   if (!ec && bytes > static_cast<double>(space.available))
     throw ConfigError(fmt::format(
         "{}: {:.3g} frames of {} particles need about {:.3g} GB, '{}' has {:.3g} GB free", key,
-        expected, e.count(), bytes / 1e9, dir.string(),
-        static_cast<double>(space.available) / 1e9));
+        expected, count, bytes / 1e9, dir.string(), static_cast<double>(space.available) / 1e9));
+}
+
+std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesystem::path& dir,
+                                                    const TrajectoryMeta& meta, double duration,
+                                                    bool resume, std::int64_t& frames,
+                                                    std::int64_t& next_step, const char* key) {
+  check_trajectory_budget(duration, meta.interval, e.count(), dir, key);
+  const double dt = meta.interval;
   if (next_step < 0) next_step = static_cast<std::int64_t>(std::ceil(e.time() / dt - 1e-9));
   auto w = std::make_unique<TrajectoryWriter>(dir / "trajectory.h5", e, meta, resume ? frames : -1);
   TrajectoryWriter* tw = w.get();

@@ -22,6 +22,7 @@
 #pragma once
 #include <hdf5.h>
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -41,10 +42,20 @@ struct TrajectoryMeta {
   double interval = 0;                         ///< between frames [tau]
 };
 
+/// The fixed box of a trajectory: lower and upper corner [sigma], periodic axes.
+struct TrajectoryBox {
+  Vec3 lo, hi;
+  std::array<bool, 3> periodic{};
+};
+
 class TrajectoryWriter {
  public:
   /// A new file (keep_frames < 0) or `path` continued after its first keep_frames frames (a
-  /// resume: IoError naming the file if it is missing, unreadable or shorter).
+  /// resume: IoError naming the file if it is missing, unreadable or shorter). `count`: the
+  /// particles expected in a frame (the initial width of the arrays).
+  TrajectoryWriter(const std::filesystem::path& path, const TrajectoryBox& box, std::size_t count,
+                   const TrajectoryMeta& meta, std::int64_t keep_frames = -1);
+  /// The MD engine's box and particle count.
   TrajectoryWriter(const std::filesystem::path& path, const Engine& e, const TrajectoryMeta& meta,
                    std::int64_t keep_frames = -1);
   ~TrajectoryWriter();
@@ -52,6 +63,10 @@ class TrajectoryWriter {
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
   /// One frame of every active particle at e.time(), then a flush.
   void append(const Engine& e, std::int64_t step);
+  /// One frame of the given particles (any order; written in id order) at time `t` [tau] (the
+  /// DSMC's, whose state exists at its steps only), then a flush.
+  void append(double t, std::int64_t step, const std::vector<std::uint64_t>& ids,
+              const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w);
   std::int64_t frames() const { return frames_; }
   /// Flush and close, checked (IoError naming the file).
   void close();
@@ -65,6 +80,11 @@ class TrajectoryWriter {
   hid_t file_ = -1, step_ = -1, time_ = -1, pos_ = -1, vel_ = -1, spin_ = -1, id_ = -1;
   std::int64_t frames_ = 0, width_ = 0;
 };
+
+/// The frame count (at most 1e5 over `duration` tau) and the free disk under `dir` a trajectory
+/// of `count` particles at `interval` tau needs: ConfigError naming `key` when over.
+void check_trajectory_budget(double duration, double interval, std::size_t count,
+                             const std::filesystem::path& dir, const char* key);
 
 /// The trajectory of a run: checks the frame count (at most 1e5 over `duration` tau) and the free
 /// disk under `dir` (ConfigError naming `key`), opens `dir`/trajectory.h5 (new, or continued at

@@ -31,6 +31,7 @@
 #include "fields/knudsen.hpp"
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
+#include "md/trajectory.hpp"
 #include "wedge/analysis.hpp"
 #include "wedge/wedge.hpp"
 
@@ -48,6 +49,7 @@ struct Driver {
   std::uint64_t last_out = 0, in_window0 = 0, out_window0 = 0, coll_window0 = 0, next_id = 0,
                 rejected = 0;
   bool finished = false;
+  std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next's step
 };
 
 void write_checkpoint(const std::filesystem::path& path, const dsmc::Dsmc& d, const Driver& dv,
@@ -84,6 +86,8 @@ void write_checkpoint(const std::filesystem::path& path, const dsmc::Dsmc& d, co
     f.write("driver/counts",
             std::vector<std::uint64_t>{dv.last_out, dv.in_window0, dv.out_window0, dv.coll_window0,
                                        dv.next_id, dv.rejected, dv.finished ? 1u : 0u});
+    f.write("driver/trajectory",
+            std::vector<std::int64_t>{dv.trajectory_frames, dv.trajectory_step});
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
@@ -118,6 +122,12 @@ void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accum
   d.restore(s);
   dv = {dvv[0], dvv[1], dvv[2], dvv[3], dvv[4], dvv[5], dvv[6], dvv[7],
         dvv[8], dvc[0], dvc[1], dvc[2], dvc[3], dvc[4], dvc[5], dvc[6] != 0};
+  if (f.exists("driver/trajectory")) {  // checkpoints from before DSMC trajectories have none
+    const auto tr = f.read_int64("driver/trajectory");
+    if (tr.size() != 2)
+      throw IoError(fmt::format("'{}': driver/trajectory is not 2 numbers", f.path()));
+    dv.trajectory_frames = tr[0], dv.trajectory_step = tr[1];
+  }
   const auto raw = f.read_double("driver/accumulator"), smp = f.read_double("driver/samples"),
              tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size() ||
@@ -142,9 +152,6 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const bool position_shift =
       ds.get_bool("position_shift", true);  // the Enskog equation's collisional transfer
   const WedgeConfig c = parse_wedge_config(cfg);
-  if (c.trajectory_interval_s > 0)
-    throw ConfigError(
-        "output.trajectory_interval: DSMC runs write no trajectory yet (set it to 0)");
   if (c.checkpoint_interval_s > 0 && c.to_tau(c.checkpoint_interval_s) < 10 * c.to_tau(dt_s))
     throw ConfigError(fmt::format(
         "run.checkpoint_interval: at least 10 DSMC steps ({} s) or 0 for none, found {} s",
@@ -222,6 +229,25 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
     if (!sampling) return;
     acc.add_collision(block_of(d.time()), 0.5 * (ri.x + rj.x), 0.5 * (ri.y + rj.y), virial);
   });
+  // the trajectory (H5MD, md/trajectory.hpp): a frame at the first step at or after each
+  // t = step x interval, at that step's time (the DSMC's state exists at its steps only)
+  std::unique_ptr<md::TrajectoryWriter> traj;
+  const double traj_dt = c.to_tau(c.trajectory_interval_s);
+  if (traj_dt > 0) {
+    if (traj_dt < spec.dt * (1 - 1e-9))
+      throw ConfigError(fmt::format(
+          "output.trajectory_interval: at least dsmc.dt = {} s for a DSMC run, found {} s", dt_s,
+          c.trajectory_interval_s));
+    md::check_trajectory_budget(warmup + window, traj_dt, d.count(), out,
+                                "output.trajectory_interval");
+    traj = std::make_unique<md::TrajectoryWriter>(
+        out / "trajectory.h5", md::TrajectoryBox{sp.box_lo, sp.box_hi, sp.periodic}, d.count(),
+        md::TrajectoryMeta{kVersion, c.effective_toml, c.units.sigma_m, tau, c.units.mass_kg,
+                           traj_dt},
+        resume ? dv.trajectory_frames : -1);
+    if (dv.trajectory_step < 0)
+      dv.trajectory_step = static_cast<std::int64_t>(std::ceil(d.time() / traj_dt - 1e-9));
+  }
   Progress progress(!quiet && c.progress);
   const auto loop_start = std::chrono::steady_clock::now();
   while (dv.steady < 0 || d.time() < dv.steady + window - 1e-12) {
@@ -263,6 +289,11 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
         acc.add_particle(b, d.positions()[i].x, d.positions()[i].y, d.velocities()[i]);
       dv.next_sample += dt_sample;
     }
+    if (traj && d.time() >= static_cast<double>(dv.trajectory_step) * traj_dt - 1e-9 * spec.dt) {
+      traj->append(d.time(), dv.trajectory_step, d.ids(), d.positions(), d.velocities(), d.spins());
+      dv.trajectory_frames = traj->frames();
+      dv.trajectory_step = static_cast<std::int64_t>(std::floor(d.time() / traj_dt + 1e-9)) + 1;
+    }
     if (ckpt_dt > 0 &&
         d.time() >= dv.next_checkpoint - 1e-9) {  // between steps: the whole state is here
       dv.next_checkpoint += ckpt_dt;
@@ -274,6 +305,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
                                 dv.steady < 0 ? " (warming up)" : ""));
   }
   progress.finish();
+  if (traj) traj->close();  // checked
   const double loop_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
 
@@ -377,6 +409,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
     dv.finished = true;
     write_checkpoint(ckpt, d, dv, acc, c.effective_toml);
     j["outputs"].push_back("checkpoint.h5");
+    if (traj) j["outputs"].push_back("trajectory.h5");
   }
   null_non_finite(j);
   write_text_atomic(out / "summary.json", j.dump(2) + "\n");

@@ -28,7 +28,7 @@ rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/ba
 # kill -9 mid-run and resume: the same fields bit for bit as an uninterrupted run; the kill must
 # have happened (no summary.json, a checkpoint); a finished run resumes as a no-op; a resume with
 # other physics is refused naming the key
-K=(--set sample.window=1 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --quiet)
+K=(--set sample.window=1 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --set output.trajectory_interval=0.05 --quiet)
 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
 rc=0; timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/killed" \
   > /dev/null 2>&1 || rc=$?
@@ -38,6 +38,9 @@ rc=0; "$GS" dsmc --resume "$OUT/killed" --set collision.restitution=0.9 --quiet 
 [ "$rc" -eq 2 ] && grep -q "collision.restitution" "$OUT/err.txt" || { echo "FAIL: a resume with other physics ran"; exit 1; }
 "$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
 h5diff "$OUT/whole/fields.h5" "$OUT/killed/fields.h5" > "$OUT/diff.txt" || { echo "FAIL: resumed fields differ"; head "$OUT/diff.txt"; exit 1; }
+# the trajectory (H5MD) of the killed and resumed run is the uninterrupted run's, frame for frame
+h5diff "$OUT/whole/trajectory.h5" "$OUT/killed/trajectory.h5" /particles /particles > "$OUT/diff.txt" || {
+  echo "FAIL: the resumed DSMC trajectory differs"; head "$OUT/diff.txt"; exit 1; }
 before=$(md5sum < "$OUT/killed/fields.h5")
 "$GS" dsmc --resume "$OUT/killed" > /dev/null 2> "$OUT/err.txt"
 grep -q "complete; nothing to resume" "$OUT/err.txt" && [ "$(md5sum < "$OUT/killed/fields.h5")" = "$before" ] || {
@@ -50,12 +53,27 @@ grep -q "complete; nothing to resume" "$OUT/err.txt" && [ "$(md5sum < "$OUT/kill
 h5diff "$OUT/direct/fields.h5" "$OUT/sweep/point-000/fields.h5" > "$OUT/diff.txt" || {
   echo "FAIL: the DSMC sweep point differs from the direct run"; head "$OUT/diff.txt"; exit 1; }
 grep -q '^0,done,' "$OUT/sweep/sweep.csv" || { echo "FAIL: the DSMC sweep point did not finish"; cat "$OUT/sweep/sweep.csv"; exit 1; }
-/usr/bin/python3 - "$OUT" <<'PY'
+PYTHONPATH="$SRC/tests/cli" /usr/bin/python3 - "$OUT" <<'PY'
 import json, math, sys
 import h5py
+import numpy as np
+from h5md_check import check_h5md
 out = sys.argv[1]
 s = json.load(open(f"{out}/dsmc/summary.json"))
 m = json.load(open(f"{out}/md/summary.json"))
+# the DSMC's trajectory: H5MD 1.1's structure; a frame at the first step at or after each
+# t = k x 0.05 s (steps of dsmc.dt = 0.5 ms), its particles inside the box, ids unique
+ws = json.load(open(f"{out}/whole/summary.json"))
+t = check_h5md(f"{out}/whole/trajectory.h5")
+tau = ws["units"]["time_unit_s"]
+st, tm = t["particles/all/position/step"][()], t["particles/all/position/time"][()]
+assert "trajectory.h5" in ws["outputs"] and len(st) >= int(ws["time_final_s"] / 0.05), (len(st), ws["time_final_s"])
+assert np.all((tm * tau >= st * 0.05 - 1e-9) & (tm * tau < st * 0.05 + 5e-4 + 1e-9)), (st[:5], tm[:5] * tau)
+edges, lo = t["particles/all/box/edges"][()], t["particles/all/box"].attrs["granshock_origin"]
+ids, pos = t["particles/all/id/value"][-1], t["particles/all/position/value"][-1]
+live = ids >= 0
+assert live.sum() > 100 and len(np.unique(ids[live])) == live.sum()
+assert np.all(pos[live] >= lo - 1e-9) and np.all(pos[live] <= lo + edges + 1e-9)
 with h5py.File(f"{out}/dsmc/fields.h5", "r") as f:
     assert f.attrs["format"] in (b"granshock-fields-1", "granshock-fields-1")
     assert f.attrs["method"] in (b"dsmc", "dsmc") and f.attrs["dsmc_weight"] == 0.5
