@@ -10,6 +10,8 @@ usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out 
   fig_methods_cut.png  with --methods DIR ...: u_x, volume fraction and T along y = -40 sigma for the
                        given runs (MD, DSMC, continuum of one case), error bands where they have them
   maps.png             Mach number, temperature and volume fraction of the first run
+  fig_free_fall.png    the free stream's <u_y>^2 against height, first two MD runs, with each run's
+                       fitted g_eff and the paper's (8.9 m/s^2 with plate friction, 9.8 without)
   mach_freestream.png  Mach number along the free stream from the inlet to the tip at several |x|
                        (first run): the paper's free stream, bins whose |u_x| is within 2 standard
                        errors of 0 (open symbols: the other bins)
@@ -31,7 +33,8 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 
 # The paper's numbers, drawn where the paper gives them (Rericha et al. 2002; docs/paper.md)
-PAPER = {"mach_entry": 7.0, "mach_tip": 12.0, "max_ux_drop_e090": 0.27}
+PAPER = {"mach_entry": 7.0, "mach_tip": 12.0, "max_ux_drop_e090": 0.27,
+         "g_eff_plate_friction": 8.9, "g_eff_no_plate_friction": 9.8}
 
 
 def wedge_polygon(cfg):
@@ -70,6 +73,7 @@ class Run:
         import tomllib
         with open(os.path.join(d, "config.effective.toml"), "rb") as fh:
             cfg = tomllib.load(fh)
+        self.cfg = cfg
         self.wedge, self.height, self.angle = wedge_polygon(cfg)
         self.label = self.s.get("description") or os.path.basename(d.rstrip("/"))
         self.physics = physics_label(cfg, str(self.f["attrs"].get("source", "")))
@@ -127,6 +131,21 @@ def fig1(run, out):
     return out
 
 
+def e097_reference(runs, run):
+    """For an MD run at e = 0.90: the largest |u_x| of the MD run at e = 0.97 with the same plate
+    friction among `runs` (the paper's comparison), else None."""
+    def coeffs(r):
+        return (r.cfg.get("collision", {}).get("restitution"), r.cfg.get("plates", {}).get("friction"))
+    e, mu = coeffs(run)
+    if e != 0.9 or not run.physics.startswith("MD"):
+        return None
+    for r in runs:
+        u = r.s.get("max_horizontal_velocity_ms")
+        if r.physics.startswith("MD") and coeffs(r) == (0.97, mu) and isinstance(u, (int, float)):
+            return u
+    return None
+
+
 def fig2(runs, out):
     xlim, ylim = (-65, 65), (-94, 10)
 
@@ -152,6 +171,12 @@ def fig2(runs, out):
             mach = (f"Mach {run.s['mach_inlet']:.1f} below the inlet" if "mach_inlet" in run.s
                     else f"injected Mach {run.s.get('inflow', {}).get('mach', float('nan')):.1f}")
             sub = f"{mach}, g_eff {run.s.get('free_stream_acceleration_ms2', float('nan')):.2f} m/s²"
+            u = run.s.get("max_horizontal_velocity_ms")
+            if isinstance(u, (int, float)):
+                sub += f"\nmax |u_x| {u:.3f} m/s"
+                ref = e097_reference(runs, run)
+                if ref is not None:  # the paper: lowering e from 0.97 to 0.90 lowers it by 27 %
+                    sub += f" (paper: 27 % below e = 0.97's, {(1 - PAPER['max_ux_drop_e090']) * ref:.3f})"
         else:
             sub = f"g = {run.s.get('gravity_ms2', float('nan')):.2f} m/s²"
         ax.set_title(f"{run.short()}\n{sub}", fontsize=8)
@@ -277,6 +302,54 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
     return out
 
 
+def free_fall(runs, out):
+    """The free stream's mean u_y^2 against height for the first two MD runs: free fall with an acceleration
+    g_eff is a line of slope -2 g_eff. The points are the rows the MD's fit uses (4 sigma above the
+    tip to 4 sigma below the inlet, 0.25 to 0.5 of the cell width from the axis, count-weighted);
+    drawn through their centroid: the run's own fit (summary free_stream_acceleration_ms2) and the
+    paper's g_eff (8.9 m/s^2 with plate friction, 9.8 without)."""
+    # the first two MD runs: the paper's two cases (with and without plate friction)
+    md = [r for r in runs if r.physics.startswith("MD") and "free_stream_acceleration_ms2" in r.s][:2]
+    if not md:
+        return None
+    fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
+    for k, r in enumerate(md):
+        cell = r.cfg.get("cell", {})
+        width, inlet = float(cell.get("width", 160.0)), float(cell.get("inlet_height", 42.0))
+        apex = float(r.cfg.get("wedge", {}).get("apex_x", 0.0))
+        sigma_m = r.s["units"]["sigma_m"]
+        x, y, uy, c = r.f["x"], r.f["y"], r.f["uy"], r.f["count"]
+        cols = (np.abs(x - apex) >= 0.25 * width) & (np.abs(x - apex) <= 0.5 * width)
+        h, v2 = [], []
+        for j in np.where((y >= 4.0) & (y <= inlet - 4.0))[0]:
+            u, w = uy[j, cols], c[j, cols]
+            ok = np.isfinite(u) & (w > 0)
+            if ok.any():
+                h.append(y[j] * sigma_m)
+                v2.append((np.sum(u[ok] * w[ok]) / np.sum(w[ok])) ** 2)
+        if len(h) < 3:
+            continue
+        h, v2 = np.array(h), np.array(v2)
+        col = f"C{k}"
+        g_fit = r.s["free_stream_acceleration_ms2"]
+        g_paper = PAPER["g_eff_plate_friction"] if float(r.cfg.get("plates", {}).get("friction", 0.0)) > 0 \
+            else PAPER["g_eff_no_plate_friction"]
+        hh = np.array([h.min(), h.max()])
+        ax.plot(h * 1e3, v2, "o", ms=4, color=col, label=r.short())
+        ax.plot(hh * 1e3, v2.mean() - 2 * g_fit * (hh - h.mean()), "-", color=col,
+                label=f"its fit: g_eff = {g_fit:.2f} m/s²")
+        ax.plot(hh * 1e3, v2.mean() - 2 * g_paper * (hh - h.mean()), ":", lw=2, color=col,
+                label=f"paper: g_eff = {g_paper:g} m/s²")
+    ax.set_xlabel("height above the wedge tip [mm]")
+    ax.set_ylabel("free-stream ⟨u_y⟩² [m²/s²]")
+    ax.invert_xaxis()
+    ax.legend(fontsize=8)
+    ax.set_title("free fall of the free stream: slope −2 g_eff (the flow runs left to right)", fontsize=9)
+    fig.savefig(out, dpi=130)
+    plt.close(fig)
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+")
@@ -293,7 +366,8 @@ def main(argv=None):
             fig3(runs[0], os.path.join(a.out, "fig3_fan.png")),
             fig4(runs, os.path.join(a.out, "fig4_profiles.png")),
             maps(runs[0], os.path.join(a.out, "maps.png")),
-            mach_freestream(runs[0], os.path.join(a.out, "mach_freestream.png"))]
+            mach_freestream(runs[0], os.path.join(a.out, "mach_freestream.png")),
+            free_fall(runs, os.path.join(a.out, "fig_free_fall.png"))]
     if a.methods:
         made.append(fig_methods([Run(d) for d in a.methods], os.path.join(a.out, "fig_methods_cut.png")))
     for m in made:

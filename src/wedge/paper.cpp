@@ -943,8 +943,9 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
          {"md_no_wall_friction", "dsmc_no_wall_friction", "continuum", "continuum_kinetic"})
       methods.push_back((opt.out / n).string());
     run_figures(dirs, (opt.out / "figures").string(), methods);
-    for (const char* f : {"fig2_ux.png", "fig4_profiles.png", "fig_methods_cut.png", "fig3_fan.png",
-                          "fig1_snapshot.png", "maps.png", "mach_freestream.png"})
+    for (const char* f :
+         {"fig2_ux.png", "fig4_profiles.png", "fig_methods_cut.png", "fig3_fan.png",
+          "fig1_snapshot.png", "maps.png", "mach_freestream.png", "fig_free_fall.png"})
       if (fs::exists(opt.out / "figures" / f)) figs.push_back(std::string("figures/") + f);
   }
 

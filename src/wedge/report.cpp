@@ -57,7 +57,8 @@ const std::vector<std::pair<std::string, std::string>>& figure_table() {
       {"fig2_ux.png",
        "Fig. 2: the horizontal velocity u_x with streamlines in the paper's 130 x 104 sigma "
        "window, for the MD with and without wall friction, the continuum, the elastic gas and "
-       "e = 0.90; the dashed line is the cut of Fig. 4."},
+       "e = 0.90; the dashed line is the cut of Fig. 4; each MD panel gives its largest |u_x|, "
+       "the e = 0.90 panel also the paper's 27 % below the e = 0.97 run's."},
       {"fig3_fan.png",
        "Fig. 3: the expansion fans at the wedge's base corners: u_x with streamlines, MD with wall "
        "friction (white: too few particles; a colour bar with arrows is clipped)."},
@@ -71,6 +72,10 @@ const std::vector<std::pair<std::string, std::string>>& figure_table() {
       {"maps.png",
        "Beyond the paper: the Mach number, T (log scale) and volume fraction of the MD with wall "
        "friction over the whole cell."},
+      {"fig_free_fall.png",
+       "The free-stream acceleration: the free stream's mean u_y squared against height for the MD "
+       "with and without plate friction; solid: each run's fit, dotted: the paper's g_eff (8.9 and "
+       "9.8 m/s^2) through the same points."},
       {"mach_freestream.png",
        "The free-stream Mach number from the inlet to the tip (MD with wall friction) at several "
        "distances from the axis; the paper's Mach 7 at entry and 12 at the tip are drawn."},

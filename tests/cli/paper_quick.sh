@@ -9,7 +9,7 @@ GS=$1; OUT=$2
 rm -rf "$OUT"
 "$GS" paper --quick --quiet --out "$OUT" > "$OUT.log"
 grep -q "granshock paper:" "$OUT.log"
-for f in report.md report.html report.json paper.json figures/fig2_ux.png figures/fig4_profiles.png figures/fig_methods_cut.png; do
+for f in report.md report.html report.json paper.json figures/fig2_ux.png figures/fig4_profiles.png figures/fig_methods_cut.png figures/fig_free_fall.png; do
   test -s "$OUT/$f" || { echo "FAIL: $OUT/$f missing"; exit 1; }
 done
 grep -q "data:image/png;base64," "$OUT/report.html"
