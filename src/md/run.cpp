@@ -226,11 +226,13 @@ void write_snapshot(const fs::path& path, const Engine& engine, const MdConfig& 
   ap.commit();
 }
 
-nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  fs::create_directories(opt.out);
-  const fs::path ckpt = opt.out / "checkpoint.h5";
+namespace {
 
+// ---- the stages of run_md ------------------------------------------------------------------
+
+// Stage 1: the state to start from: the checkpoint (a resume, whose config may differ only in
+// the stopping rule and the bookkeeping), a snapshot, or the config's initial particles.
+Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& ckpt) {
   Loaded L;
   if (opt.resume) {
     if (!fs::exists(ckpt))
@@ -249,70 +251,58 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   } else {
     L.particles = initial_particles(cfg);
   }
-  write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
-  Engine engine(cfg.spec, L.particles, L.time);
-  engine.resync();  // predictions depend only on the particle states from here on
-  if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
-  const std::size_t N = engine.count();
-  if (!opt.resume && (cfg.initial.lattice == InitialParams::Lattice::listed ||
-                      cfg.initial.lattice == InitialParams::Lattice::snapshot)) {
-    // a given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
-    // snapshot of another box, were accepted and ran with overlapping pairs)
-    const double overlap = engine.max_overlap();
-    if (overlap > 1e-9)
-      throw ConfigError(fmt::format(
-          "initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
-          "sigma; a hard-sphere start needs every pair at least one diameter apart",
-          cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot",
-          overlap));
-  }
-  if (opt.resume && fs::exists(opt.out / "summary.json")) {
-    // a finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
-    // rewrote every output)
-    const bool by_time = std::isfinite(cfg.run.end_time) && engine.time() >= cfg.run.end_time;
-    const bool by_collisions = std::isfinite(cfg.run.collisions_per_particle) &&
-                               static_cast<double>(engine.stats().pair_collisions) >=
-                                   std::ceil(cfg.run.collisions_per_particle * N / 2.0);
-    if (by_time || by_collisions) {
-      if (!opt.quiet)
-        fmt::print(stderr,
-                   "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing "
-                   "to resume\n",
-                   opt.out.string(), engine.time(), engine.stats().pair_collisions);
-      return nlohmann::json::parse(read_text(opt.out / "summary.json"));
+  return L;
+}
+
+// A given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
+// snapshot of another box, were accepted and ran with overlapping pairs).
+void check_hard_sphere_start(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
+  if (opt.resume || (cfg.initial.lattice != InitialParams::Lattice::listed &&
+                     cfg.initial.lattice != InitialParams::Lattice::snapshot))
+    return;
+  const double overlap = engine.max_overlap();
+  if (overlap > 1e-9)
+    throw ConfigError(fmt::format(
+        "initial.{}: the initial particles overlap (each other or a wall) by up to {:.3g} "
+        "sigma; a hard-sphere start needs every pair at least one diameter apart",
+        cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot", overlap));
+}
+
+// A finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
+// rewrote every output): true when a resume finds the run complete.
+bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
+  if (!opt.resume || !fs::exists(opt.out / "summary.json")) return false;
+  const double N = static_cast<double>(engine.count());
+  const bool by_time = std::isfinite(cfg.run.end_time) && engine.time() >= cfg.run.end_time;
+  const bool by_collisions = std::isfinite(cfg.run.collisions_per_particle) &&
+                             static_cast<double>(engine.stats().pair_collisions) >=
+                                 std::ceil(cfg.run.collisions_per_particle * N / 2.0);
+  if ((by_time || by_collisions) && !opt.quiet)
+    fmt::print(stderr,
+               "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing "
+               "to resume\n",
+               opt.out.string(), engine.time(), engine.stats().pair_collisions);
+  return by_time || by_collisions;
+}
+
+// Stage 2: the thermo table and the audits over it (energy balance, overlaps); a resume
+// continues the rows it restored, so the audits cover the whole run (issue #18 M2).
+struct ThermoLog {
+  const MdConfig& cfg;
+  std::size_t N;
+  std::vector<ThermoRow> rows;
+  double E0 = 0, max_overlap = 0, max_balance_error = 0;
+
+  ThermoLog(const MdConfig& c, std::size_t n, std::vector<ThermoRow> restored, double e0)
+      : cfg(c), N(n), rows(std::move(restored)), E0(e0) {
+    for (const ThermoRow& r : rows) {
+      max_overlap = std::max(max_overlap, r.overlap);
+      max_balance_error =
+          std::max(max_balance_error, std::abs(r.balance - E0) / std::max(std::abs(E0), 1e-300));
     }
   }
-  std::vector<ThermoRow> rows = L.rows;
-  Schedule sch = L.sch;
-  const double E0 = opt.resume && !rows.empty() ? rows.front().energy : engine.mechanical_energy();
 
-  // Stop and equilibration thresholds in pair collisions (2 N_coll / N collisions per particle).
-  if (std::isfinite(cfg.run.collisions_per_particle))
-    engine.set_collision_limit(
-        static_cast<std::uint64_t>(std::ceil(cfg.run.collisions_per_particle * N / 2.0)));
-  const auto eq_collisions = static_cast<std::uint64_t>(std::ceil(cfg.run.equilibration * N / 2.0));
-
-  const double duration = auto_duration(cfg);
-  const double thermo_dt = cfg.run.thermo_interval > 0 ? cfg.run.thermo_interval : duration / 200.0;
-  if (cfg.run.checkpoint_interval > 0 && duration / cfg.run.checkpoint_interval > 1e5)
-    throw ConfigError(fmt::format(
-        "run.checkpoint_interval: at most 1e5 checkpoints over the run's estimated {:.4g} "
-        "tau (0 for none), found {} tau",
-        duration, cfg.run.checkpoint_interval));
-  if (duration / thermo_dt > 1e6)
-    throw ConfigError(fmt::format(
-        "run.thermo_interval: at most 1e6 thermo rows over the run's estimated {:.4g} tau "
-        "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
-        duration, duration / 1e6, thermo_dt));
-  double max_overlap_seen = 0.0, max_balance_error = 0.0;
-  // the audits cover the whole run: a resume starts from the rows it restored (issue #18 M2)
-  for (const ThermoRow& r : rows) {
-    max_overlap_seen = std::max(max_overlap_seen, r.overlap);
-    max_balance_error =
-        std::max(max_balance_error, std::abs(r.balance - E0) / std::max(std::abs(E0), 1e-300));
-  }
-
-  auto sample = [&](Engine& e) {
+  void sample(Engine& e) {
     const EngineStats& st = e.stats();
     const Temperatures T = temperatures(e);
     ThermoRow r{};
@@ -339,7 +329,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
     const bool audit = rows.empty() || std::floor(r.cpp / kOverlapAuditSpacing) >
                                            std::floor(rows.back().cpp / kOverlapAuditSpacing);
     r.overlap = audit ? e.max_overlap() : std::numeric_limits<double>::quiet_NaN();
-    max_overlap_seen = std::max(max_overlap_seen, r.overlap);
+    max_overlap = std::max(max_overlap, r.overlap);
     const double scale = std::max(std::abs(E0), 1e-300);
     max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / scale);
     rows.push_back(r);
@@ -349,99 +339,43 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
           fmt::format("2e6 thermo rows written by t = {:.6g} tau with {} of the {} pair collisions "
                       "asked for: the run is not approaching its end (particles at rest?)",
                       e.time(), st.pair_collisions, cfg.run.collisions_per_particle * N / 2.0));
-  };
-  // The virial starts exactly at the equilibration collision (engine-side), or at once.
-  if (!opt.resume) engine.start_virial_after(eq_collisions);
-
-  // every periodic event sits on the grid origin + k x interval, origin the fresh run's start, so
-  // that a resumed run fires the same events at the same times (a snapshot start at t != 0 used to
-  // put the resumed rows on a grid from 0; the progress events, counted in events_total, were
-  // one short after each resume when a progress event shared its time with the checkpoint)
-  if (!opt.resume) sch.origin = engine.time();
-  const double t_origin = sch.origin;
-  engine.add_periodic(
-      t_origin, thermo_dt,
-      [&](Engine& e) {
-        ++sch.thermo_k;
-        sample(e);
-      },
-      static_cast<std::uint64_t>(
-          sch.thermo_k));  // fired k times: the next is origin + k dt exactly
-  if (cfg.run.checkpoint_interval > 0) {
-    const double cdt = cfg.run.checkpoint_interval;
-    engine.add_periodic(
-        t_origin + cdt, cdt,
-        [&](Engine& e) {
-          ++sch.checkpoint_k;
-          e.compact_and_resync();
-          write_checkpoint(ckpt, e, cfg, rows, sch);
-          write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
-        },
-        static_cast<std::uint64_t>(sch.checkpoint_k));
   }
-  // the trajectory (H5MD, md/trajectory.hpp): a frame every output.trajectory_interval on the grid
-  // t = step x interval, continued after a resume where the checkpoint left it
-  std::unique_ptr<TrajectoryWriter> traj;
-  const double traj_dt = cfg.output.trajectory_interval;
-  if (traj_dt > 0)
-    traj = attach_trajectory(engine, opt.out,
-                             {kVersion, cfg.effective_toml, cfg.units.sigma_m,
-                              cfg.units.time_unit(), cfg.units.mass_kg, traj_dt},
-                             duration, opt.resume, sch.trajectory_frames, sch.trajectory_step,
-                             "output.trajectory_interval");
-  Progress progress(!opt.quiet && cfg.run.progress);
-  const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
-                              ? cfg.run.collisions_per_particle * N / 2.0
-                              : kNever;
-  const double progress_dt = thermo_dt / 4;
-  if (!opt.resume) sch.progress_k = 0;
-  if (sch.progress_k <
-      0)  // a checkpoint from before progress_k was kept: the next point of the grid
-    sch.progress_k =
-        static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
-  // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
-  // a dense system may advance simulated time slowly)
-  auto report = [&](Engine& e) {
-    double f = -1;
-    if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
-    if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);
-    const double el = std::max(progress.elapsed(), 1e-9);
-    progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
-                                   double(e.stats().pair_collisions), e.stats().events / el));
-  };
-  engine.add_periodic(
-      t_origin, progress_dt,
-      [&](Engine& e) {
-        ++sch.progress_k;
-        report(e);
-      },
-      static_cast<std::uint64_t>(sch.progress_k));
-  engine.set_heartbeat(report);
+};
 
-  auto total_events = [](const EngineStats& x) {
-    return x.events + x.stale_events + x.system_events;
-  };
-  const std::uint64_t events0 = total_events(engine.stats());
-  const std::uint64_t coll0 = engine.stats().pair_collisions;
-  const auto loop_start = std::chrono::steady_clock::now();
-  engine.run_until(cfg.run.end_time);
-  const double loop_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-  progress.finish();
-  engine.compact_and_resync();
-  if (rows.empty() || rows.back().time < engine.time()) sample(engine);
-  max_overlap_seen =
-      std::max(max_overlap_seen, engine.max_overlap());  // the end state is always audited
+// The thermo interval, with the limits on the number of rows and checkpoints a run may ask for.
+double checked_thermo_interval(const MdConfig& cfg, double duration) {
+  const double thermo_dt = cfg.run.thermo_interval > 0 ? cfg.run.thermo_interval : duration / 200.0;
+  if (cfg.run.checkpoint_interval > 0 && duration / cfg.run.checkpoint_interval > 1e5)
+    throw ConfigError(fmt::format(
+        "run.checkpoint_interval: at most 1e5 checkpoints over the run's estimated {:.4g} "
+        "tau (0 for none), found {} tau",
+        duration, cfg.run.checkpoint_interval));
+  if (duration / thermo_dt > 1e6)
+    throw ConfigError(fmt::format(
+        "run.thermo_interval: at most 1e6 thermo rows over the run's estimated {:.4g} tau "
+        "(an interval of at least {:.3g} tau, or 0 for duration / 200), found {} tau",
+        duration, duration / 1e6, thermo_dt));
+  return thermo_dt;
+}
 
-  if (traj) traj->close();  // checked
-  write_snapshot(opt.out / "snapshot.h5", engine, cfg);
-  write_checkpoint(ckpt, engine, cfg, rows, sch);
-  write_text_atomic(opt.out / "thermo.csv", thermo_csv(rows));
+std::uint64_t total_events(const EngineStats& x) {
+  return x.events + x.stale_events + x.system_events;
+}
 
-  // ---- summary
+// What the loop measured, for the summary.
+struct LoopMeasure {
+  std::uint64_t events0 = 0, coll0 = 0;  ///< counters when this run (or resume) started
+  double loop_seconds = 0, wall_seconds = 0;
+};
+
+// Stage 5: summary.json's content.
+ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOptions& opt,
+                        const ThermoLog& log, const LoopMeasure& m, const Schedule& sch,
+                        bool trajectory) {
+  const std::size_t N = log.N;
   const EngineStats& st = engine.stats();
   const Temperatures T = temperatures(engine);
-  const ZEstimate z = compressibility(rows, N);
+  const ZEstimate z = compressibility(log.rows, N);
   const double phi = cfg.packing_fraction;
   ordered_json s;
   s["granshock_version"] = kVersion;
@@ -464,12 +398,11 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   s["virtual_events_total"] = virtual_events;
   s["cell_crossings_total"] = st.cell_crossings;
   s["stale_events_total"] = st.stale_events;
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  s["wall_seconds"] = wall;
-  s["loop_seconds"] = loop_seconds;
-  s["events_per_second"] = double(total_events(st) - events0) / std::max(loop_seconds, 1e-12);
-  s["collisions_per_second"] = double(st.pair_collisions - coll0) / std::max(loop_seconds, 1e-12);
+  s["wall_seconds"] = m.wall_seconds;
+  s["loop_seconds"] = m.loop_seconds;
+  s["events_per_second"] = double(total_events(st) - m.events0) / std::max(m.loop_seconds, 1e-12);
+  s["collisions_per_second"] =
+      double(st.pair_collisions - m.coll0) / std::max(m.loop_seconds, 1e-12);
   s["time_final"] = engine.time();
   s["time_unit"] = "tau";
   s["collisions_per_particle"] = N ? 2.0 * st.pair_collisions / double(N) : 0.0;
@@ -501,12 +434,12 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
         1.0 +
         cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
   }
-  s["energy_initial"] = E0;
+  s["energy_initial"] = log.E0;
   s["energy_final"] = engine.mechanical_energy();
   s["energy_dissipated"] = st.dissipated;
   s["energy_wall_work"] = st.wall_work;
-  s["energy_balance_error_max"] = max_balance_error;
-  s["max_overlap"] = max_overlap_seen;
+  s["energy_balance_error_max"] = log.max_balance_error;
+  s["max_overlap"] = log.max_overlap;
   s["theory"] = {
       {"note", "homogeneous elastic hard-sphere references at this packing fraction"},
       {"Z_carnahan_starling", theory::z_cs(phi)},
@@ -528,13 +461,133 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                s["box"][2].get<double>() * cfg.units.sigma_m}}};
   s["outputs"] = {"summary.json", "thermo.csv", "config.effective.toml", "snapshot.h5",
                   "checkpoint.h5"};
-  if (traj) {
+  if (trajectory) {
     s["outputs"].push_back("trajectory.h5");
     s["trajectory"] = {{"file", "trajectory.h5"},
                        {"format", "H5MD 1.1"},
                        {"frames", sch.trajectory_frames},
-                       {"interval_tau", traj_dt}};
+                       {"interval_tau", cfg.output.trajectory_interval}};
   }
+  return s;
+}
+
+}  // namespace
+
+// The MD driver of box, Haff and wall runs, in numbered stages (each a function above).
+nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  fs::create_directories(opt.out);
+  const fs::path ckpt = opt.out / "checkpoint.h5";
+
+  // 1. the start: checkpoint, snapshot or the config's particles; a finished run stays as it is
+  const Loaded L = start_state(cfg, opt, ckpt);
+  write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
+  Engine engine(cfg.spec, L.particles, L.time);
+  engine.resync();  // predictions depend only on the particle states from here on
+  if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
+  const std::size_t N = engine.count();
+  check_hard_sphere_start(engine, cfg, opt);
+  if (already_complete(engine, cfg, opt))
+    return nlohmann::json::parse(read_text(opt.out / "summary.json"));
+  Schedule sch = L.sch;
+
+  // 2. the thermo table and its audits; the stopping rule and the virial's start in pair
+  //    collisions (2 N_coll / N collisions per particle)
+  ThermoLog log(cfg, N, L.rows,
+                opt.resume && !L.rows.empty() ? L.rows.front().energy : engine.mechanical_energy());
+  if (std::isfinite(cfg.run.collisions_per_particle))
+    engine.set_collision_limit(
+        static_cast<std::uint64_t>(std::ceil(cfg.run.collisions_per_particle * N / 2.0)));
+  const auto eq_collisions = static_cast<std::uint64_t>(std::ceil(cfg.run.equilibration * N / 2.0));
+  if (!opt.resume) engine.start_virial_after(eq_collisions);  // exactly at that collision
+  const double duration = auto_duration(cfg);
+  const double thermo_dt = checked_thermo_interval(cfg, duration);
+
+  // 3. the periodic events: each on the grid origin + k x interval, origin the fresh run's start,
+  //    fired counts restored on resume, so that a resumed run fires the same events at the same
+  //    times (a snapshot start at t != 0 used to put the resumed rows on a grid from 0; the
+  //    progress events, counted in events_total, were one short after each resume when one
+  //    shared its time with the checkpoint)
+  if (!opt.resume) sch.origin = engine.time();
+  const double t_origin = sch.origin;
+  engine.add_periodic(
+      t_origin, thermo_dt,
+      [&](Engine& e) {
+        ++sch.thermo_k;
+        log.sample(e);
+      },
+      static_cast<std::uint64_t>(sch.thermo_k));  // fired k times: the next is origin + k dt
+  if (cfg.run.checkpoint_interval > 0) {
+    const double cdt = cfg.run.checkpoint_interval;
+    engine.add_periodic(
+        t_origin + cdt, cdt,
+        [&](Engine& e) {
+          ++sch.checkpoint_k;
+          e.compact_and_resync();
+          write_checkpoint(ckpt, e, cfg, log.rows, sch);
+          write_text_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
+        },
+        static_cast<std::uint64_t>(sch.checkpoint_k));
+  }
+  // the trajectory (H5MD, md/trajectory.hpp): a frame every output.trajectory_interval on the grid
+  // t = step x interval, continued after a resume where the checkpoint left it
+  std::unique_ptr<TrajectoryWriter> traj;
+  const double traj_dt = cfg.output.trajectory_interval;
+  if (traj_dt > 0)
+    traj = attach_trajectory(engine, opt.out,
+                             {kVersion, cfg.effective_toml, cfg.units.sigma_m,
+                              cfg.units.time_unit(), cfg.units.mass_kg, traj_dt},
+                             duration, opt.resume, sch.trajectory_frames, sch.trajectory_step,
+                             "output.trajectory_interval");
+  // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
+  // a dense system may advance simulated time slowly)
+  Progress progress(!opt.quiet && cfg.run.progress);
+  const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
+                              ? cfg.run.collisions_per_particle * N / 2.0
+                              : kNever;
+  const double progress_dt = thermo_dt / 4;
+  if (!opt.resume) sch.progress_k = 0;
+  if (sch.progress_k < 0)  // a checkpoint from before progress_k was kept: the next grid point
+    sch.progress_k =
+        static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
+  auto report = [&](Engine& e) {
+    double f = -1;
+    if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
+    if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);
+    const double el = std::max(progress.elapsed(), 1e-9);
+    progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
+                                   double(e.stats().pair_collisions), e.stats().events / el));
+  };
+  engine.add_periodic(
+      t_origin, progress_dt,
+      [&](Engine& e) {
+        ++sch.progress_k;
+        report(e);
+      },
+      static_cast<std::uint64_t>(sch.progress_k));
+  engine.set_heartbeat(report);
+
+  // 4. the run, then the end state: a last thermo row and audit, snapshot, checkpoint, table
+  LoopMeasure m;
+  m.events0 = total_events(engine.stats());
+  m.coll0 = engine.stats().pair_collisions;
+  const auto loop_start = std::chrono::steady_clock::now();
+  engine.run_until(cfg.run.end_time);
+  m.loop_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  progress.finish();
+  engine.compact_and_resync();
+  if (log.rows.empty() || log.rows.back().time < engine.time()) log.sample(engine);
+  log.max_overlap = std::max(log.max_overlap, engine.max_overlap());  // always audited
+  if (traj) traj->close();                                            // checked
+  write_snapshot(opt.out / "snapshot.h5", engine, cfg);
+  write_checkpoint(ckpt, engine, cfg, log.rows, sch);
+  write_text_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
+
+  // 5. the summary
+  m.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const ordered_json s = md_summary(engine, cfg, opt, log, m, sch, traj != nullptr);
   write_text_atomic(opt.out / "summary.json", s.dump(2) + "\n");
   return nlohmann::json::parse(s.dump());
 }
