@@ -407,6 +407,178 @@ nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
           {"plane_sigma", c.inlet_height}};
 }
 
+namespace {
+
+// The final particle snapshot (the Fig. 1 analogue draws it).
+void write_wedge_snapshot(const std::filesystem::path& out, const md::Engine& engine,
+                          const WedgeConfig& c) {
+  const md::SystemSpec& sp = c.spec;
+  AtomicPath ap(out / "snapshot.h5");
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate_digest);
+    f.attr("/", "format", "granshock-snapshot-1");
+    f.attr("/", "time", engine.time());
+    f.attr("/", "units.time_s", c.tau());
+    f.attr("/", "units.sigma_m", c.units.sigma_m);
+    f.attr("/", "config", c.effective_toml);
+    md::write_particles(f, engine);
+    f.write("box/lo", std::vector<double>{sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, 1, "sigma");
+    f.write("box/hi", std::vector<double>{sp.box_hi.x, sp.box_hi.y, sp.box_hi.z}, 1, "sigma");
+    f.close();  // checked: a failed final write is an error, not a rename
+  }
+  ap.commit();
+}
+
+// Profiles along horizontal cuts every 10 sigma below the tip, as CSV.
+void write_wedge_profiles(const std::filesystem::path& out, const fields::FieldSet& fset,
+                          const WedgeConfig& c) {
+  const md::SystemSpec& sp = c.spec;
+  std::string csv =
+      "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
+      "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach\n";
+  const char* cols[] = {"volume_fraction", "ux", "uy", "T", "T_inplane", "mach"};
+  for (double ycut = 0.0; ycut >= sp.box_lo.y + 0.5 * c.bin; ycut -= 10.0) {
+    const int j = static_cast<int>(std::floor((ycut - fset.grid.y0) / fset.grid.dy));
+    if (j < 0 || j >= fset.grid.ny) continue;
+    for (int i = 0; i < fset.grid.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(j) * fset.grid.nx + i;
+      csv += fmt::format("{:.6g},{:.6g},{:.6g}", fset.grid.yc(j), fset.grid.xc(i), fset.count[k]);
+      for (const char* n : cols) csv += fmt::format(",{:.8g}", fset.find(n)->value[k]);
+      csv += "\n";
+    }
+  }
+  write_text_atomic(out / "profiles.csv", csv);
+}
+
+// What the run measured (summary.json): the fields' free stream, inlet and tip, the shock fit,
+// the wall coefficients, the counts and the timings.
+nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& engine,
+                                     const DriverState& d, const fields::FieldSet& fset,
+                                     const WallFluxResult& wall_result, double rate, double loop_s,
+                                     double wall_s, bool trajectory) {
+  const double vu = c.vel();
+  const double energy_flux_unit =
+      c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
+  const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
+  const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0,
+                      inflow_rejected = d.inflow_rejected;
+  // ---- summary numbers from the fields
+  const auto& g = fset.grid;
+  auto field = [&](const char* n) { return fset.find(n)->value; };
+  const auto ux = field("ux"), uy = field("uy"), nu = field("volume_fraction"),
+             mach = field("mach"), cs = field("sound_speed");
+  // Count-weighted mean of a field over rows [ylo, yhi] and columns with |x - apex| in [xmin,
+  // xmax].
+  auto band_mean = [&](const std::vector<double>& f, double ylo, double yhi, double xmax,
+                       double xmin = 0.0) {
+    double sum = 0, w = 0;
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
+        const double ax = std::abs(g.xc(i) - c.apex_x);
+        if (g.yc(j) < ylo || g.yc(j) > yhi || ax > xmax || ax < xmin || std::isnan(f[k])) continue;
+        sum += f[k] * fset.count[k];
+        w += fset.count[k];
+      }
+    return w > 0 ? sum / w : std::nan("");
+  };
+  // the largest |u_x| over bins with enough samples; not measured (null, not 0: issue #18 L5) when
+  // no bin has them (a short window)
+  double max_ux = std::nan("");
+  for (std::size_t k = 0; k < ux.size(); ++k)
+    if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples))
+      max_ux = std::isnan(max_ux) ? std::abs(ux[k]) : std::max(max_ux, std::abs(ux[k]));
+  const md::EngineStats& st = engine.stats();
+  const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
+  const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
+  nlohmann::ordered_json out;
+  out["granshock_version"] = kVersion;
+  out["git"] = kGitDescribe;
+  out["command"] = "md (wedge)";
+  out["description"] = c.description;
+  out["seed"] = c.seed;
+  out["time_final"] = engine.time();
+  out["time_final_s"] = engine.time() * c.tau();
+  out["steady_state_time"] = steady_time;
+  out["steady_state_time_s"] = steady_time * c.tau();
+  out["averaging_window_s"] = win_done;
+  out["samples"] = samples;
+  out["particles"] = engine.count();
+  out["cells"] = engine.cell_counts();
+  out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
+  out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
+  out["outflow_rate"] =
+      win_done > 0 ? (st.removed_through(md::Face::y_lower) - out0) / win_done : 0.0;
+  out["inflow_rate_expected"] = rate / c.tau();
+  out["rate_units"] = "particles/s";
+  out["inserted_total"] = st.inserted;
+  out["removed_outlet_total"] = st.removed_through(md::Face::y_lower);
+  out["removed_other_total"] = st.removed - st.removed_through(md::Face::y_lower);
+  out["inflow_rejected_total"] = inflow_rejected;
+  out["events_total"] = st.events + st.stale_events + st.system_events;
+  out["collisions_total"] = st.pair_collisions;
+  out["wall_collisions_total"] = st.wall_collisions;
+  out["virtual_events_total"] = st.cell_crossings + st.stale_events + st.system_events + st.grazing;
+  out["cell_crossings_total"] = st.cell_crossings;
+  out["collisions_in_window"] = st.pair_collisions - coll0;
+  out["wall_seconds"] = wall_s;
+  out["events_per_second"] =
+      (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
+  out["inflow"] = inflow_summary(c);
+  out["gravity_ms2"] = c.g_ms2;  // the true g of the run (what a continuum of this flow takes)
+  out["free_stream_acceleration_ms2"] =
+      free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
+  out["volume_fraction_inlet"] =
+      band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["sound_speed_inlet_ms"] =
+      band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is
+  // upstream).
+  out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
+  out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
+  out["max_horizontal_velocity_ms"] = max_ux;
+  if (std::isnan(max_ux))
+    out["max_horizontal_velocity_not_measured"] =
+        "no bin has 50 particle samples (and 2 % of the samples) in the window";
+  // Shock angles away from the tip (rows 20..70 sigma below it), and the ideal-gas (gamma = 5/3)
+  // oblique-shock angle at the upstream Mach number measured with the ideal sound speed.
+  const double theta = c.half_angle_deg * std::numbers::pi / 180.0;
+  const double y_lo = -std::min(70.0, 0.7 * c.wedge_height),
+               y_hi = -std::min(20.0, 0.2 * c.wedge_height);
+  const fields::ShockFit right = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, +1);
+  const fields::ShockFit left = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, -1);
+  const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
+  out["shock_angle_right_deg"] = right.angle * 180.0 / std::numbers::pi;
+  out["shock_angle_left_deg"] = left.angle * 180.0 / std::numbers::pi;
+  out["shock_fit_rows"] = right.rows + left.rows;
+  out["shock_fit_rms_sigma"] = 0.5 * (right.rms + left.rms);
+  out["shock_mach_upstream_ideal"] = m_up;
+  out["shock_angle_ideal_gas_deg"] =
+      fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
+  out["wall_heat_flux_coefficient"] = wall_result.C_w;
+  out["wall_heat_flux_coefficient_stderr"] = wall_result.C_w_stderr;
+  out["wall"] = wall_flux_summary(wall_result, vu, energy_flux_unit);
+  out["max_overlap"] = max_overlap;
+  if (!d.max_overlap_where.empty()) out["max_overlap_where"] = d.max_overlap_where;
+  out["units"] = {
+      {"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
+  out["outputs"] = {"summary.json",      "fields.h5",   "fields.xdmf",          "profiles.csv",
+                    "wall_profiles.csv", "snapshot.h5", "config.effective.toml"};
+  if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
+  if (trajectory) {
+    out["outputs"].push_back("trajectory.h5");
+    out["trajectory"] = {{"file", "trajectory.h5"},
+                         {"format", "H5MD 1.1"},
+                         {"frames", d.trajectory_frames},
+                         {"interval_s", c.trajectory_interval_s}};
+  }
+  null_non_finite(out);  // NaN is not JSON: write null
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
@@ -598,55 +770,17 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     d.finished = true;
     write_wedge_checkpoint(ckpt, engine, c, d, acc, wall);
   }
-  const double steady_time = d.steady_time, samples = d.samples, count_sum = d.count_sum;
-  const std::uint64_t in0 = d.in0, out0 = d.out0, coll0 = d.coll0,
-                      inflow_rejected = d.inflow_rejected;
-
   const fields::FinalizeParams fp = wedge_finalize_params(c);
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
   fields::write_fields(
       (opt.out / "fields.h5").string(), fset, c.effective_toml,
       fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
-      samples * c.sample_interval_s, samples,
+      d.samples * c.sample_interval_s, d.samples,
       fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
 
-  // Final particle snapshot (the Fig. 1 analogue draws it).
-  {
-    AtomicPath ap(opt.out / "snapshot.h5");
-    {
-      h5::File f(ap.str(), h5::File::Mode::truncate_digest);
-      f.attr("/", "format", "granshock-snapshot-1");
-      f.attr("/", "time", engine.time());
-      f.attr("/", "units.time_s", c.tau());
-      f.attr("/", "units.sigma_m", c.units.sigma_m);
-      f.attr("/", "config", c.effective_toml);
-      md::write_particles(f, engine);
-      f.write("box/lo", std::vector<double>{sp.box_lo.x, sp.box_lo.y, sp.box_lo.z}, 1, "sigma");
-      f.write("box/hi", std::vector<double>{sp.box_hi.x, sp.box_hi.y, sp.box_hi.z}, 1, "sigma");
-      f.close();  // checked: a failed final write is an error, not a rename
-    }
-    ap.commit();
-  }
-
-  // Profiles along horizontal cuts every 10 sigma below the tip (issue #5's default cuts), as CSV.
-  {
-    std::string csv =
-        "# horizontal cuts through the time-averaged fields; x, y in sigma from the wedge tip\n"
-        "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach\n";
-    const char* cols[] = {"volume_fraction", "ux", "uy", "T", "T_inplane", "mach"};
-    for (double ycut = 0.0; ycut >= sp.box_lo.y + 0.5 * c.bin; ycut -= 10.0) {
-      const int j = static_cast<int>(std::floor((ycut - fset.grid.y0) / fset.grid.dy));
-      if (j < 0 || j >= fset.grid.ny) continue;
-      for (int i = 0; i < fset.grid.nx; ++i) {
-        const std::size_t k = static_cast<std::size_t>(j) * fset.grid.nx + i;
-        csv += fmt::format("{:.6g},{:.6g},{:.6g}", fset.grid.yc(j), fset.grid.xc(i), fset.count[k]);
-        for (const char* n : cols) csv += fmt::format(",{:.8g}", fset.find(n)->value[k]);
-        csv += "\n";
-      }
-    }
-    write_text_atomic(opt.out / "profiles.csv", csv);
-  }
+  write_wedge_snapshot(opt.out, engine, c);
+  write_wedge_profiles(opt.out, fset, c);
   // The wall coefficients measured from this run (the paper's C_w = 0.2 came from its MD this way).
   const WallFluxResult wall_result = wall.result();
   const double energy_flux_unit =
@@ -654,120 +788,10 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   write_text_atomic(opt.out / "wall_profiles.csv",
                     wall_flux_csv(wall_result, vu, energy_flux_unit));
 
-  // ---- summary numbers from the fields
-  const auto& g = fset.grid;
-  auto field = [&](const char* n) { return fset.find(n)->value; };
-  const auto ux = field("ux"), uy = field("uy"), nu = field("volume_fraction"),
-             mach = field("mach"), cs = field("sound_speed");
-  // Count-weighted mean of a field over rows [ylo, yhi] and columns with |x - apex| in [xmin,
-  // xmax].
-  auto band_mean = [&](const std::vector<double>& f, double ylo, double yhi, double xmax,
-                       double xmin = 0.0) {
-    double sum = 0, w = 0;
-    for (int j = 0; j < g.ny; ++j)
-      for (int i = 0; i < g.nx; ++i) {
-        const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
-        const double ax = std::abs(g.xc(i) - c.apex_x);
-        if (g.yc(j) < ylo || g.yc(j) > yhi || ax > xmax || ax < xmin || std::isnan(f[k])) continue;
-        sum += f[k] * fset.count[k];
-        w += fset.count[k];
-      }
-    return w > 0 ? sum / w : std::nan("");
-  };
-  // the largest |u_x| over bins with enough samples; not measured (null, not 0: issue #18 L5) when
-  // no bin has them (a short window)
-  double max_ux = std::nan("");
-  for (std::size_t k = 0; k < ux.size(); ++k)
-    if (!std::isnan(ux[k]) && fset.count[k] >= std::max(50.0, 0.02 * samples))
-      max_ux = std::isnan(max_ux) ? std::abs(ux[k]) : std::max(max_ux, std::abs(ux[k]));
-  const md::EngineStats& st = engine.stats();
-  const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
-  nlohmann::ordered_json out;
-  out["granshock_version"] = kVersion;
-  out["git"] = kGitDescribe;
-  out["command"] = "md (wedge)";
-  out["description"] = c.description;
-  out["seed"] = c.seed;
-  out["time_final"] = engine.time();
-  out["time_final_s"] = engine.time() * c.tau();
-  out["steady_state_time"] = steady_time;
-  out["steady_state_time_s"] = steady_time * c.tau();
-  out["averaging_window_s"] = win_done;
-  out["samples"] = samples;
-  out["particles"] = engine.count();
-  out["cells"] = engine.cell_counts();
-  out["particles_in_cell_mean"] = samples > 0 ? count_sum / samples : 0.0;
-  out["inflow_rate"] = win_done > 0 ? (st.inserted - in0) / win_done : 0.0;
-  out["outflow_rate"] =
-      win_done > 0 ? (st.removed_through(md::Face::y_lower) - out0) / win_done : 0.0;
-  out["inflow_rate_expected"] = rate / c.tau();
-  out["rate_units"] = "particles/s";
-  out["inserted_total"] = st.inserted;
-  out["removed_outlet_total"] = st.removed_through(md::Face::y_lower);
-  out["removed_other_total"] = st.removed - st.removed_through(md::Face::y_lower);
-  out["inflow_rejected_total"] = inflow_rejected;
-  out["events_total"] = st.events + st.stale_events + st.system_events;
-  out["collisions_total"] = st.pair_collisions;
-  out["wall_collisions_total"] = st.wall_collisions;
-  out["virtual_events_total"] = st.cell_crossings + st.stale_events + st.system_events + st.grazing;
-  out["cell_crossings_total"] = st.cell_crossings;
-  out["collisions_in_window"] = st.pair_collisions - coll0;
-  out["wall_seconds"] = wall_s;
-  out["events_per_second"] =
-      (st.events + st.stale_events + st.system_events) / std::max(loop_s, 1e-12);
-  out["inflow"] = inflow_summary(c);
-  out["gravity_ms2"] = c.g_ms2;  // the true g of the run (what a continuum of this flow takes)
-  out["free_stream_acceleration_ms2"] =
-      free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
-  out["volume_fraction_inlet"] =
-      band_mean(nu, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
-  out["sound_speed_inlet_ms"] =
-      band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
-  out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
-  // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is
-  // upstream).
-  out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);
-  out["sound_speed_tip_ms"] = band_mean(cs, -3.0, 3.0, 0.35 * c.width, 5.0);
-  out["max_horizontal_velocity_ms"] = max_ux;
-  if (std::isnan(max_ux))
-    out["max_horizontal_velocity_not_measured"] =
-        "no bin has 50 particle samples (and 2 % of the samples) in the window";
-  // Shock angles away from the tip (rows 20..70 sigma below it), and the ideal-gas (gamma = 5/3)
-  // oblique-shock angle at the upstream Mach number measured with the ideal sound speed.
-  const double theta = c.half_angle_deg * std::numbers::pi / 180.0;
-  const double y_lo = -std::min(70.0, 0.7 * c.wedge_height),
-               y_hi = -std::min(20.0, 0.2 * c.wedge_height);
-  const fields::ShockFit right = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, +1);
-  const fields::ShockFit left = fields::locate_shock(fset, "mach_ideal", c.apex_x, y_lo, y_hi, -1);
-  const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
-  out["shock_angle_right_deg"] = right.angle * 180.0 / std::numbers::pi;
-  out["shock_angle_left_deg"] = left.angle * 180.0 / std::numbers::pi;
-  out["shock_fit_rows"] = right.rows + left.rows;
-  out["shock_fit_rms_sigma"] = 0.5 * (right.rms + left.rms);
-  out["shock_mach_upstream_ideal"] = m_up;
-  out["shock_angle_ideal_gas_deg"] =
-      fields::oblique_shock_beta(m_up, theta, 5.0 / 3.0) * 180.0 / std::numbers::pi;
-  out["wall_heat_flux_coefficient"] = wall_result.C_w;
-  out["wall_heat_flux_coefficient_stderr"] = wall_result.C_w_stderr;
-  out["wall"] = wall_flux_summary(wall_result, vu, energy_flux_unit);
-  out["max_overlap"] = max_overlap;
-  if (!d.max_overlap_where.empty()) out["max_overlap_where"] = d.max_overlap_where;
-  out["units"] = {
-      {"sigma_m", c.units.sigma_m}, {"time_unit_s", c.tau()}, {"velocity_unit_m_s", vu}};
-  out["outputs"] = {"summary.json",      "fields.h5",   "fields.xdmf",          "profiles.csv",
-                    "wall_profiles.csv", "snapshot.h5", "config.effective.toml"};
-  if (c.checkpoint_interval_s > 0) out["outputs"].push_back("checkpoint.h5");
-  if (traj) {
-    out["outputs"].push_back("trajectory.h5");
-    out["trajectory"] = {{"file", "trajectory.h5"},
-                         {"format", "H5MD 1.1"},
-                         {"frames", d.trajectory_frames},
-                         {"interval_s", c.trajectory_interval_s}};
-  }
-  null_non_finite(out);  // NaN is not JSON: write null
+  const nlohmann::ordered_json out =
+      wedge_summary(c, engine, d, fset, wall_result, rate, loop_s, wall_s, traj != nullptr);
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());
 }
