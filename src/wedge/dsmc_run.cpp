@@ -409,8 +409,8 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
     dv.finished = true;
     write_checkpoint(ckpt, d, dv, acc, c.effective_toml);
     j["outputs"].push_back("checkpoint.h5");
-    if (traj) j["outputs"].push_back("trajectory.h5");
   }
+  if (traj) j["outputs"].push_back("trajectory.h5");
   null_non_finite(j);
   write_text_atomic(out / "summary.json", j.dump(2) + "\n");
   return nlohmann::json::parse(j.dump());

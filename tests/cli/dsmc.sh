@@ -46,6 +46,12 @@ before=$(md5sum < "$OUT/killed/fields.h5")
 grep -q "complete; nothing to resume" "$OUT/err.txt" && [ "$(md5sum < "$OUT/killed/fields.h5")" = "$before" ] || {
   echo "FAIL: resuming a finished DSMC run changed it"; exit 1; }
 # a DSMC config is a sweep point like any other: the point's fields equal a direct run's bit for bit
+# a trajectory without checkpoints is listed among the outputs too
+"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set dsmc.weight=0.5 --set sample.window=0.2 \
+  --set run.warmup_time=0.2 --set run.checkpoint_interval=0 --set output.trajectory_interval=0.1 --quiet \
+  --out "$OUT/traj-only" > /dev/null
+grep -q '"trajectory.h5"' "$OUT/traj-only/summary.json" && test -s "$OUT/traj-only/trajectory.h5" || {
+  echo "FAIL: a DSMC trajectory without checkpoints is missing from the outputs"; exit 1; }
 "$GS" sweep "$SRC/configs/paper/dsmc_no_wall_friction.toml" --param dsmc.weight=0.5 --set sample.window=0.3 \
   --quiet --out "$OUT/sweep" > /dev/null
 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set dsmc.weight=0.5 --set sample.window=0.3 \
