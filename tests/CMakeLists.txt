@@ -39,88 +39,86 @@ target_compile_definitions(md_tests PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TES
 
 # The command line: bad input must give a clear error naming the key, never a crash.
 add_test(NAME cli_unknown_key
-  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 2 "unknown config key.*collision.restitutoin" --
+          $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
           --set collision.restitutoin=0.9 --out ${CMAKE_BINARY_DIR}/test-out/cli)
-set_tests_properties(cli_unknown_key PROPERTIES PASS_REGULAR_EXPRESSION "unknown config key.*collision.restitutoin")
 add_test(NAME cli_bad_value
-  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 2 "collision.restitution.*expected a number in \\[0, 1\\].*found 1.5" --
+          $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml
           --set collision.restitution=1.5 --out ${CMAKE_BINARY_DIR}/test-out/cli-bad-value)
-set_tests_properties(cli_bad_value PROPERTIES PASS_REGULAR_EXPRESSION "collision.restitution.*expected a number in \\[0, 1\\].*found 1.5")
 add_test(NAME cli_missing_config
-  COMMAND $<TARGET_FILE:granshock> md /nonexistent.toml --out ${CMAKE_BINARY_DIR}/test-out/cli)
-set_tests_properties(cli_missing_config PROPERTIES PASS_REGULAR_EXPRESSION "config file '/nonexistent.toml': cannot be opened")
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 2 "config file '/nonexistent.toml': cannot be opened" --
+          $<TARGET_FILE:granshock> md /nonexistent.toml --out ${CMAKE_BINARY_DIR}/test-out/cli)
 add_test(NAME cli_box_quick
-  COMMAND $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml --quiet
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "500 particles, 5000 collisions" --
+          $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml --quiet
           --set particles.count=500 --set run.collisions_per_particle=20
           --set run.equilibration_collisions_per_particle=5 --force --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
-set_tests_properties(cli_box_quick PROPERTIES PASS_REGULAR_EXPRESSION "500 particles, 5000 collisions")
 
 # Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
 add_test(NAME cli_kill_and_resume
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resumed run identical" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume)
-set_tests_properties(cli_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed run identical")
 
 # The same for a wedge run: fields bit-identical after SIGKILL and --resume.
 add_test(NAME cli_wedge_kill_and_resume
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume_wedge.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resumed wedge fields identical" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume_wedge.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR}/configs/paper/wedge.toml ${CMAKE_BINARY_DIR}/test-out/kill_resume_wedge)
-set_tests_properties(cli_wedge_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "resumed wedge fields identical")
 
 # profile / compare / shock / streamlines and the wedge figure on a tiny run.
 add_test(NAME cli_analysis_commands
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_commands.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "analysis commands and figure OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/analysis_commands.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/analysis)
-set_tests_properties(cli_analysis_commands PROPERTIES PASS_REGULAR_EXPRESSION "analysis commands and figure OK")
 
 # A killed implicit continuum run resumes to the uninterrupted result, bit for bit.
 add_test(NAME cli_continuum_kill_and_resume
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_resume.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "continuum resume OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_resume.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum-resume)
-set_tests_properties(cli_continuum_kill_and_resume PROPERTIES PASS_REGULAR_EXPRESSION "continuum resume OK")
 # granshock continuum on the oblique-shock case, analysed by granshock shock.
 add_test(NAME cli_continuum_oblique_shock
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "continuum oblique shock OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum)
-set_tests_properties(cli_continuum_oblique_shock PROPERTIES PASS_REGULAR_EXPRESSION "continuum oblique shock OK")
 # The continuum's inlet is the MD state at the continuum's own inlet plane (issue #12).
 add_test(NAME cli_continuum_inlet
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_inlet.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "continuum inlet checks OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_inlet.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum-inlet)
-set_tests_properties(cli_continuum_inlet PROPERTIES PASS_REGULAR_EXPRESSION "continuum inlet checks OK")
 
 # The regime-map driver (theory-matched MD vs continuum over Mach x volume fraction x e).
 add_test(NAME cli_regime_map
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regime_map.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "regime map OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regime_map.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/regime-map)
-set_tests_properties(cli_regime_map PROPERTIES PASS_REGULAR_EXPRESSION "regime map OK")
 
 # MD, DSMC and the continuum over e x nu (issue #15 item 4): the driver on one point.
 add_test(NAME cli_three_way
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/three_way.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "three way OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/three_way.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/three-way)
-set_tests_properties(cli_three_way PROPERTIES PASS_REGULAR_EXPRESSION "three way OK")
 
 # Every document the code and docs cite is in the repository, section numbers included (issue #19).
 add_test(NAME docs_citations
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/citations)
-set_tests_properties(docs_citations PROPERTIES PASS_REGULAR_EXPRESSION "citations OK")
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "citations OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/citations)
 
 # Usage errors: exit 2 with the granshock prefix, named (issue #18).
 add_test(NAME cli_usage_errors
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage_errors.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "usage errors OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage_errors.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/usage-errors)
-set_tests_properties(cli_usage_errors PROPERTIES PASS_REGULAR_EXPRESSION "usage errors OK")
 
 # A CLI test script: bash tests/cli/SCRIPT GRANSHOCK SRC OUT; passes on exit 0 and, when REGEX is
-# not empty, on REGEX in its output.
+# not empty, on a line matching REGEX in its output (tests/cli/expect.sh checks both).
 function(granshock_cli_test name script out regex)
   add_test(NAME ${name}
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script} $<TARGET_FILE:granshock>
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "${regex}" --
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script} $<TARGET_FILE:granshock>
             ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/${out})
-  if(NOT regex STREQUAL "")
-    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
-  endif()
 endfunction()
 
 # A write that runs out of space is an error and replaces nothing (issue #18 H1)
@@ -158,34 +156,36 @@ set_tests_properties(python_api PROPERTIES
 
 # granshock paper --quick: the whole reproduction with its report (issue #6).
 add_test(NAME cli_paper_quick
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_quick.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "paper --quick OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_quick.sh $<TARGET_FILE:granshock>
           ${CMAKE_BINARY_DIR}/test-out/paper-quick)
-set_tests_properties(cli_paper_quick PROPERTIES PASS_REGULAR_EXPRESSION "paper --quick OK")
 
 # Particle tracking against the synthetic camera's truth, and the MD -> render -> track -> fields
 # round trip (issue #8).
 add_test(NAME cli_track_roundtrip
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track_roundtrip.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "track round trip OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track_roundtrip.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/track)
-set_tests_properties(cli_track_roundtrip PROPERTIES PASS_REGULAR_EXPRESSION "track round trip OK")
 # The frame readers under libFuzzer for a bounded time (clang).
 add_test(NAME fuzz_frame_readers
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "fuzz OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz 20)
-set_tests_properties(fuzz_frame_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
 add_test(NAME fuzz_config_parser
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "fuzz OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-config 20 config)
-set_tests_properties(fuzz_config_parser PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK")
 # the HDF5 readers (fields, merge sums, tracks, snapshots/checkpoints) on well-formed files with
 # the wrong content (issue #18); about 90 s of instrumented compilation, then 30 s of inputs
 add_test(NAME fuzz_h5_readers
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "fuzz OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-h5 30 h5)
-set_tests_properties(fuzz_h5_readers PROPERTIES PASS_REGULAR_EXPRESSION "fuzz OK" TIMEOUT 600)
+set_tests_properties(fuzz_h5_readers PROPERTIES TIMEOUT 600)
 
 # Replicas and sweeps under mpirun -n 2 (issue #7); needs Open MPI (scripts/install-deps.sh).
 add_test(NAME cli_mpi_ensemble
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ensemble.sh $<TARGET_FILE:granshock>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "mpi ensemble OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ensemble.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/mpi)
-set_tests_properties(cli_mpi_ensemble PROPERTIES PASS_REGULAR_EXPRESSION "mpi ensemble OK" RUN_SERIAL TRUE)
+set_tests_properties(cli_mpi_ensemble PROPERTIES RUN_SERIAL TRUE)
