@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Macro benchmark of the EDMD engine (a benchmark, not a test: nothing here asserts a
-/// timing). Workloads of issue #2: elastic smooth, inelastic (e = 0.97) and rough Walton spheres
+/// timing). Workloads: elastic smooth, inelastic (e = 0.97) and rough Walton spheres
 /// (e = 0.97, mu = 0.15, beta0 = 0.35) in periodic boxes at packing 0.05 and 0.2 with
 /// N = 10976 (4*14^3) and 97556 (4*29^3), equilibrated for 5 collisions per particle before
 /// timing; plus rough spheres under gravity between walls. Reports pair collisions per second,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Detection and refinement speed (issue #8 target: 200 frames/s of 1024 x 1024 16-bit
+/// @file Detection and refinement speed (target: 200 frames/s of 1024 x 1024 16-bit
 /// frames with about 400 particles, one core). The frame is a synthetic-camera frame (default
 /// camera: 12 px per sigma, Gaussian spots of 2.4 px, shot and read noise) of 400 particles at
 /// random positions, rendered once; only detect() is timed.

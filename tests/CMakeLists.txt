@@ -83,7 +83,7 @@ add_test(NAME cli_continuum_oblique_shock
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "continuum oblique shock OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_commands.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum)
-# The continuum's inlet is the MD state at the continuum's own inlet plane (issue #12).
+# The continuum's inlet is the MD state at the continuum's own inlet plane.
 add_test(NAME cli_continuum_inlet
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "continuum inlet checks OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_inlet.sh $<TARGET_FILE:granshock>
@@ -95,18 +95,18 @@ add_test(NAME cli_regime_map
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regime_map.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/regime-map)
 
-# MD, DSMC and the continuum over e x nu (issue #15 item 4): the driver on one point.
+# MD, DSMC and the continuum over e x nu: the driver on one point.
 add_test(NAME cli_three_way
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "three way OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/three_way.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/three-way)
 
-# Every document the code and docs cite is in the repository, section numbers included (issue #19).
+# Every document the code and docs cite is in the repository, section numbers included.
 add_test(NAME docs_citations
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "citations OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/citations)
 
-# Usage errors: exit 2 with the granshock prefix, named (issue #18).
+# Usage errors: exit 2 with the granshock prefix, named.
 add_test(NAME cli_usage_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "usage errors OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/usage_errors.sh $<TARGET_FILE:granshock>
@@ -121,31 +121,31 @@ function(granshock_cli_test name script out regex)
             ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/${out})
 endfunction()
 
-# A write that runs out of space is an error and replaces nothing (issue #18 H1)
+# A write that runs out of space is an error and replaces nothing
 granshock_cli_test(cli_disk_full disk_full.sh disk-full "disk full OK")
 
-# A resume continues the checkpointed system or nothing (issue #18 H6, H7, M1, M3)
+# A resume continues the checkpointed system or nothing
 granshock_cli_test(cli_resume_checks resume_checks.sh resume-checks "resume checks OK")
 
-# One run per directory, finished runs kept unless --force, stale temporaries cleaned (issue #18)
+# One run per directory, finished runs kept unless --force, stale temporaries cleaned
 granshock_cli_test(cli_run_directory run_directory.sh run-directory "run directory OK")
 
-# kill -9 at 10 seeded moments each, box and wedge: identical results, no temporary files (issue #18)
+# kill -9 at 10 seeded moments each, box and wedge: identical results, no temporary files
 granshock_cli_test(cli_kill_campaign kill_campaign.sh kill-campaign "kill campaign OK")
 
-# 40 random bit flips of a checkpoint: refused, never resumed silently (issue #18 L2)
+# 40 random bit flips of a checkpoint: refused, never resumed silently
 granshock_cli_test(cli_corrupt_checkpoint corrupt_checkpoint.sh corrupt-checkpoint "corrupt checkpoints OK")
 
-# Runs that never ended (stall watchdog, resting contacts, endless intervals): issue #18
+# Runs that never ended (stall watchdog, resting contacts, endless intervals)
 granshock_cli_test(cli_stalls_and_limits stalls_and_limits.sh stalls "")
 
-# DSMC of the wedge against the MD of the same config (issue #15)
+# DSMC of the wedge against the MD of the same config
 granshock_cli_test(cli_dsmc dsmc.sh dsmc "dsmc OK")
 
-# cmake --install: the installed executable and package find their configs and scripts (issue #17)
+# cmake --install: the installed executable and package find their configs and scripts
 granshock_cli_test(cli_install install.sh install "install OK")
 
-# H5MD trajectories: the specification's structure, resume continuity, energy (issue #17 item 2)
+# H5MD trajectories: the specification's structure, resume continuity, energy
 granshock_cli_test(cli_trajectory trajectory.sh trajectory "trajectory OK")
 
 # The Python API (pybind11 module + package) with pytest, Debian's interpreter.
@@ -154,14 +154,14 @@ add_test(NAME python_api
 set_tests_properties(python_api PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/python;GRANSHOCK_BUILD=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1")
 
-# granshock paper --quick: the whole reproduction with its report (issue #6).
+# granshock paper --quick: the whole reproduction with its report.
 add_test(NAME cli_paper_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "paper --quick OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_quick.sh $<TARGET_FILE:granshock>
           ${CMAKE_BINARY_DIR}/test-out/paper-quick)
 
 # Particle tracking against the synthetic camera's truth, and the MD -> render -> track -> fields
-# round trip (issue #8).
+# round trip.
 add_test(NAME cli_track_roundtrip
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "track round trip OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/track_roundtrip.sh $<TARGET_FILE:granshock>
@@ -176,14 +176,14 @@ add_test(NAME fuzz_config_parser
           bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-config 20 config)
 # the HDF5 readers (fields, merge sums, tracks, snapshots/checkpoints) on well-formed files with
-# the wrong content (issue #18); about 90 s of instrumented compilation, then 30 s of inputs
+# the wrong content; about 90 s of instrumented compilation, then 30 s of inputs
 add_test(NAME fuzz_h5_readers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "fuzz OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-h5 30 h5)
 set_tests_properties(fuzz_h5_readers PROPERTIES TIMEOUT 600)
 
-# Replicas and sweeps under mpirun -n 2 (issue #7); needs Open MPI (scripts/install-deps.sh).
+# Replicas and sweeps under mpirun -n 2; needs Open MPI (scripts/install-deps.sh).
 add_test(NAME cli_mpi_ensemble
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "mpi ensemble OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ensemble.sh $<TARGET_FILE:granshock>

@@ -251,7 +251,7 @@ void add_shock_subcommand(CLI::App& app, std::function<void()>& run) {
             fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
                         "HEIGHT,HALF_ANGLE_DEG,APEX_X",
                         o->in));
-      // the fitted rows must exist (issue #18 L4: --rows 1e9 gave all-NaN fits and exit 0)
+      // the fitted rows must exist (--rows 1e9 gave all-NaN fits and exit 0)
       const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
       if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
         throw ConfigError(fmt::format(

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Strict parsing of comma-separated numeric options ("X,Y", "X0,X1,Y0,Y1,BIN", ...), one
-/// helper for every command (issue #18: sscanf accepted "1051.5,91.5xyz" and NaN reached grids).
+/// helper for every command (sscanf accepted "1051.5,91.5xyz" and NaN reached grids).
 #pragma once
 #include <fmt/format.h>
 

@@ -133,8 +133,8 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--out", o->out, "output directory")->required();
   c->callback([o, &run] {
     run = [o] {
-      // NaN, inf and non-positive sizes pass CLI11's parsing: refuse them here (issue #18 L3:
-      // a negative gap wrote negative volume fractions)
+      // NaN, inf and non-positive sizes pass CLI11's parsing: refuse them here (a
+      // negative gap wrote negative volume fractions)
       for (const auto& [name, v] : {std::pair{"--bin", o->bin}, std::pair{"--gap", o->gap}})
         if (!(v > 0) || !std::isfinite(v))
           throw ConfigError(
@@ -153,8 +153,7 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
         }
         const auto acc = fields::merge_by_input(raws);
         std::filesystem::create_directories(o->out);
-        double window =
-            0;  // the inputs' windows add up (issue #18 M5: a 2 s and a 0.2 s run gave 4.0 s)
+        double window = 0;  // the inputs' windows add up (a 2 s and a 0.2 s run gave 4.0 s)
         for (const auto& r : raws) window += r.window_s;
         fields::write_merged((std::filesystem::path(o->out) / "fields.h5").string(), acc, raws[0],
                              sources, window);
@@ -277,7 +276,7 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
             "{}/sweep.json, sweep.csv\n",
             s["points"].get<std::int64_t>(), s["done"].get<int>(), s["failed"].get<int>(),
             s["lost"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(), o->out);
-      // a sweep that produced nothing is a failure (issue #18 L8); partial failures are in
+      // a sweep that produced nothing is a failure; partial failures are in
       // sweep.json
       if (!s.empty() && s["done"].get<int>() == 0 && s["points"].get<std::int64_t>() > 0)
         throw SimulationError(fmt::format(

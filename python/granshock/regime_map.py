@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Where does the kinetic-theory continuum hold for supersonic granular flow? (issue #12, item 6)
+"""Where does the kinetic-theory continuum hold for supersonic granular flow?
 
 The theory-matched MD (configs/paper/wedge_matched.toml: smooth spheres, smooth wedge, elastic
 smooth plates) against the Jenkins-Richman continuum, each continuum run with its inlet and g from

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Where does molecular chaos fail, and where does the Navier-Stokes closure fail? (issue #15, item 4)
+"""Where does molecular chaos fail, and where does the Navier-Stokes closure fail?
 
 The paper's frictionless-plate wedge by three methods over restitution x inflow volume fraction:
 the event-driven MD (configs/paper/wedge_no_wall_friction.toml), DSMC of the inelastic

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file The compiled core of the Python package `granshock` (issue #17): the same library
+/// @file The compiled core of the Python package `granshock`: the same library
 /// functions the CLI calls, with the GIL released while they run. Results come back as Python
 /// objects (summary.json's content as a dict); granshock's errors become ValueError (bad config
 /// or input: the CLI's exit 2), OSError (files) and RuntimeError (a simulation that failed).

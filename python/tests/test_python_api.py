@@ -1,4 +1,4 @@
-"""The Python API over granshock's library (issue #17, item 1): the same functions as the CLI,
+"""The Python API over granshock's library: the same functions as the CLI,
 the same results, the same errors. Run by ctest (`make test`) with Debian's /usr/bin/python3."""
 import json
 import os
@@ -38,7 +38,7 @@ def test_continuum_solve_equals_the_cli(tmp_path):
 
 
 def test_fields_open_in_xarray_with_named_dimensions(tmp_path):
-    # issue #17: HDF5 dimension scales make x and y the coordinates of every field, so xarray
+    # HDF5 dimension scales make x and y the coordinates of every field, so xarray
     # (and netCDF-4 tools) see (y, x) instead of phony dimensions; units and root attributes kept
     subprocess.run([GS, "continuum", os.path.join(CONFIGS, "paper", "continuum.toml"), "--set", "continuum.cell=4",
                     "--quiet", "--out", str(tmp_path / "c")], check=True, stdout=subprocess.DEVNULL)
@@ -102,7 +102,7 @@ def test_import_from_any_directory(tmp_path):
 
 
 def test_a_fields_file_written_by_h5py_is_read(tmp_path):
-    """Bringing one's own data (issue #17): a fields file written with h5py's ordinary str attributes
+    """Bringing one's own data: a fields file written with h5py's ordinary str attributes
     (variable-length UTF-8) reads as granshock's own; it used to be refused ("format is ''")."""
     import h5py
     src = tmp_path / "c"
@@ -144,7 +144,7 @@ def test_a_fields_file_written_by_h5py_is_read(tmp_path):
         granshock.compare(src / "fields.h5", mine)
 
 
-# ---- granshock.md.Simulation: the engine in memory (issue #17 item 1) ----
+# ---- granshock.md.Simulation: the engine in memory ----
 
 def test_simulation_is_the_cli_engine_bit_for_bit(tmp_path):
     # the same config run by `granshock md` and driven from Python: identical particles at t = 3 tau
@@ -261,7 +261,7 @@ def test_simulation_stops_on_a_signal_and_stays_usable():
     assert sim.time == t + 1.0
 
 
-# ---- granshock.track: locate / batch / link, trackpy's column names (issue #17 item 1) ----
+# ---- granshock.track: locate / batch / link, trackpy's column names ----
 
 def _spot_frames(nf=8, seed=7):
     """36 Gaussian spots (width 2 px, peak 2000 counts over 100, Poisson noise) drifting by (3, -2) px per
@@ -317,7 +317,7 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
         granshock.track.link(f.drop(columns="frame"), search_range=6)
 
 
-# ---- the fields schema (issue #17 item 3; docs/formats.md) ----
+# ---- the fields schema (docs/formats.md) ----
 
 def _check_schema(path, method):
     import xml.etree.ElementTree as ET

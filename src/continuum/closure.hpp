@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Closures of the Jenkins-Richman granular Navier-Stokes equations (issue #4): pure
+/// @file Closures of the Jenkins-Richman granular Navier-Stokes equations: pure
 /// functions of (n, T) for smooth inelastic spheres. T is in energy units (k_B = 1).
 ///
 /// REFERENCES

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file The 2-D granular Navier-Stokes solver core (issue #4): conservative variables (mass
+/// @file The 2-D granular Navier-Stokes solver core: conservative variables (mass
 /// density, momentum, total energy) of smooth inelastic spheres on a uniform Cartesian grid, two
 /// ghost layers per side. The residual (`rhs`) composes one method per file: reconstruction.hpp
 /// (MUSCL-minmod), riemann.hpp (HLLE, HLLC, central), viscous.hpp (stress and heat flux),

@@ -91,8 +91,8 @@ Config Config::parse(std::string_view text, const std::string& source_name,
   Config c;
   c.source_ = source_name;
   c.provenance_ = source_name;
-  // an effective config read back (a resume) keeps the source it was first made from (issue #18
-  // L7: the provenance named DIR/config.effective.toml after a resume)
+  // an effective config read back (a resume) keeps the source it was first made from (a
+  // regression: the provenance named DIR/config.effective.toml after a resume)
   {
     const std::string_view tag = "\n# Source: ";
     const auto at = text.find(tag);

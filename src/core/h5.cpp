@@ -210,8 +210,7 @@ static void write_impl(hid_t file, const std::string& path, const std::string& n
 void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols,
                  const std::string& unit) {
   write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE, compression_);
-  if (!unit.empty())
-    attr(name, "units", unit);  // the CF / netCDF name, as on every field (issue #17)
+  if (!unit.empty()) attr(name, "units", unit);  // the CF / netCDF name, as on every field
 }
 void File::write(const std::string& name, const std::vector<std::int64_t>& data) {
   write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64, 0);

@@ -13,7 +13,7 @@ namespace granshock::h5 {
 /// An open HDF5 file. Writing goes to `path` directly: use core/io.hpp's AtomicPath to write to a
 /// temporary file and rename it into place.
 /// For the executable only, first thing in main (before any other HDF5 call): HDF5's exit hook
-/// is not installed, because it crashes on a file whose last write failed (issue #18 H1); every
+/// is not installed, because it crashes on a file whose last write failed; every
 /// file is closed by its owner, checked (`File::close`).
 void own_the_exit();
 

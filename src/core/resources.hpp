@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Resource estimates before big allocations (issue #18 M10): a request that cannot fit in
+/// @file Resource estimates before big allocations: a request that cannot fit in
 /// this machine's memory is refused with what asked for it and the estimate, instead of ending
 /// in std::bad_alloc or swapping for hours.
 #pragma once

@@ -64,7 +64,7 @@ class Rng {
   }
 
  public:
-  /// The seed of replica `k` of a run with seed `seed` (issue #7): a splitmix64 hash of both,
+  /// The seed of replica `k` of a run with seed `seed`: a splitmix64 hash of both,
   /// kept to 62 bits so that it is a valid TOML integer. Replica streams are therefore
   /// independent xoshiro streams (different keys), not overlapping sub-sequences.
   static std::uint64_t replica_seed(std::uint64_t seed, std::uint64_t k) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file The run-directory contract (issue #18 M6, M7, L7): one run writes into a directory at
+/// @file The run-directory contract: one run writes into a directory at
 /// a time, a finished run is not overwritten by accident, and a killed run leaves no temporary
 /// files behind for the next one.
 ///

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Direct simulation Monte Carlo of the inelastic Enskog-Boltzmann equation for rough
-/// spheres (issue #15; docs/theory.md 11).
+/// spheres (docs/theory.md 11).
 ///
 /// Simulated particles carry 3-D position, velocity and spin; each stands for `weight` grains.
 /// A time step is (1) free flight under gravity, with every wall, plate and wedge contact inside

@@ -31,7 +31,7 @@ Accumulator::Accumulator(Grid2D grid, int blocks, Kernel kernel, double width)
   if (kernel != Kernel::bin && !(width > 0))
     throw ConfigError("fields: a Gaussian or Lucy kernel needs a positive width [sigma]");
   // the sums, their per-block copies and the finished fields: about 4x the sums, measured (2.3 kB
-  // per bin with 10 blocks at sample.bin = 0.25); refuse what cannot fit (issue #18 M10)
+  // per bin with 10 blocks at sample.bin = 0.25); refuse what cannot fit
   require_memory(4.0 * 8.0 * blocks * kQuantities * static_cast<double>(grid.nx) * grid.ny,
                  fmt::format("a fields grid of {} x {} bins ({} x {} sigma) with {} blocks",
                              grid.nx, grid.ny, grid.dx, grid.dy, blocks));

@@ -91,7 +91,7 @@ std::string profile_csv(const FieldSet& fs, double x0, double y0, double x1, dou
   for (const auto& f : fs.fields) out += "," + f.name + "," + f.name + "_stderr";
   out += "\n";
   const double L = std::hypot(x1 - x0, y1 - y0);
-  // a segment that never enters the grid is a mistake, not a profile of NaN (issue #18)
+  // a segment that never enters the grid is a mistake, not a profile of NaN
   const double gx1 = fs.grid.x0 + fs.grid.nx * fs.grid.dx,
                gy1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
   bool inside = false;

@@ -18,10 +18,10 @@ RawFields read_raw(const std::string& path) {
     throw IoError(fmt::format("fields file '{}': no such file", path));
   h5::File f(path, h5::File::Mode::read);
   if (!f.exists("raw/sums"))
-    throw IoError(fmt::format(
-        "'{}': no raw sums (group 'raw'); only MD fields written by granshock 0.1 after "
-        "issue #7 can be merged exactly",
-        path));
+    throw IoError(
+        fmt::format("'{}': no raw sums (group 'raw'); only fields that keep their raw sums (as MD "
+                    "runs write them) can be merged exactly",
+                    path));
   RawFields r;
   r.path = path;
   const auto blocks = f.read_attr_int64("raw", "blocks");

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Exact merging of time-averaged fields (issue #7): every MD fields.h5 keeps the raw sums
+/// @file Exact merging of time-averaged fields: every MD fields.h5 keeps the raw sums
 /// it was made from (group `raw`: counts and raw moments per block, samples and sampled time per
 /// block, the solid mask and the finalize parameters). Merging K files adds sums, never averages:
 /// the merged accumulator has one block per input (block k = all of input k's blocks), so the

@@ -91,7 +91,7 @@ MdConfig parse_md_config(Config& cfg) {
                                          ? static_cast<std::int64_t>(c.initial.positions.size())
                                          : 0;
   c.count = p.get_int("count", default_count, 0, 100000000);
-  // about 640 B of engine state per particle (bench/RESULTS.md, issue #16), plus the outputs
+  // about 640 B of engine state per particle (bench/RESULTS.md), plus the outputs
   require_memory(1000.0 * static_cast<double>(c.count),
                  fmt::format("particles.count = {}", c.count));
   if (c.initial.lattice == InitialParams::Lattice::listed && c.count != default_count)
@@ -159,7 +159,7 @@ MdConfig parse_md_config(Config& cfg) {
   c.run.thermo_interval = run.get_double("thermo_interval", 0.0, "tau", 0.0);
   c.run.checkpoint_interval = run.get_double("checkpoint_interval", 0.0, "tau", 0.0);
   // a collision-limited run needs collisions: at T = 0 without gravity none ever happens, and the
-  // thermo rows would pile up forever (issue #18 M9)
+  // thermo rows would pile up forever
   if (std::isinf(c.run.end_time) && !(c.initial.temperature > 0) && norm(sp.gravity) == 0.0 &&
       c.initial.lattice != InitialParams::Lattice::snapshot &&
       c.initial.lattice != InitialParams::Lattice::listed)

@@ -259,7 +259,7 @@ std::int32_t Engine::insert(const ParticleState& p) {
   for (int k = 0; k < 3; ++k) {
     if (spec_.periodic[k]) {
       // one wrap by the whole number of periods (a loop of r -= L never ends where r - L == r,
-      // issue #18 M8: a position of 1e17 sigma hung the run); fmod is exact
+      // a position of 1e17 sigma hung the run); fmod is exact
       if (r[k] < spec_.box_lo[k])
         r[k] += L_[k];  // the common case: one period out
       else if (r[k] >= spec_.box_hi[k])
@@ -513,7 +513,7 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
   const Vec3 dr = min_image(bi.r - bj.r);
   // the approach test is the predictor's own (scan_cell: dr . dv < 0 on the same positions), so
   // that a pair found not approaching here is not predicted to collide again at once; the
-  // normalised gn of a nearly tangent pair could disagree in sign with it (issue #18 H2: an
+  // normalised gn of a nearly tangent pair could disagree in sign with it (an
   // e = 0 run livelocked, the same pair 2000 times per step, the clock stopped)
   if (!(dot(dr, bi.v - bj.v) <
         0.0)) {  // grazing: round-off says they no longer approach; nothing to do

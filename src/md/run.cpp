@@ -238,7 +238,7 @@ Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& c
     if (!fs::exists(ckpt))
       throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
     // only the stopping rule and the bookkeeping may change: anything else would continue
-    // another system (issue #18 H6: particles.count = 500 squeezed 4000 particles into 1/8)
+    // another system (particles.count = 500 squeezed 4000 particles into 1/8)
     check_resume_config(
         h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
         cfg.effective_toml,
@@ -254,7 +254,7 @@ Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& c
   return L;
 }
 
-// A given start must be a hard-sphere state (issue #18 M11: positions 0.5 sigma apart, or a
+// A given start must be a hard-sphere state (positions 0.5 sigma apart, or a
 // snapshot of another box, were accepted and ran with overlapping pairs).
 void check_hard_sphere_start(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
   if (opt.resume || (cfg.initial.lattice != InitialParams::Lattice::listed &&
@@ -268,7 +268,7 @@ void check_hard_sphere_start(const Engine& engine, const MdConfig& cfg, const Ru
         cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot", overlap));
 }
 
-// A finished run stays as it is (issue #18 M1: each resume advanced it by one collision and
+// A finished run stays as it is (each resume advanced it by one collision and
 // rewrote every output): true when a resume finds the run complete.
 bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
   if (!opt.resume || !fs::exists(opt.out / "summary.json")) return false;
@@ -286,7 +286,7 @@ bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOption
 }
 
 // Stage 2: the thermo table and the audits over it (energy balance, overlaps); a resume
-// continues the rows it restored, so the audits cover the whole run (issue #18 M2).
+// continues the rows it restored, so the audits cover the whole run.
 struct ThermoLog {
   const MdConfig& cfg;
   std::size_t N;
@@ -416,7 +416,7 @@ ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOpti
     else
       s["compressibility_factor_stderr"] = nullptr;  // one block: no spread to estimate it from
   } else {
-    // not measured is null, not 0 (issue #18 L5): no virial interval was sampled (the run ended
+    // not measured is null, not 0: no virial interval was sampled (the run ended
     // before run.equilibration_collisions_per_particle, or had no collisions)
     s["compressibility_factor"] = nullptr;
     s["compressibility_factor_stderr"] = nullptr;

@@ -11,7 +11,7 @@ namespace granshock::md {
 
 namespace {
 // FNV-1a over the bytes of the particle arrays: a checkpoint or snapshot changed or damaged after
-// it was written is refused on reading (issue #18 L2: 31 of 40 random byte corruptions of a
+// it was written is refused on reading (31 of 40 random byte corruptions of a
 // checkpoint resumed silently, one with T = NaN)
 std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t bytes) {
   const auto* b = static_cast<const unsigned char*>(data);
@@ -124,7 +124,7 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
           "after it was written",
           path));
   }
-  // a finite state, or nothing (issue #18: a snapshot made by hand with a NaN position was
+  // a finite state, or nothing (a snapshot made by hand with a NaN position was
   // accepted; the digest protects only files granshock wrote)
   for (const auto& [name, a] :
        {std::pair{"position", &r}, {"velocity", &v}, {"angular_velocity", &w}})

@@ -202,7 +202,7 @@ Tracks read_tracks(const fs::path& path) {
                       path.string(), n, v->size()));
   if (t.id.size() != n)
     throw IoError(fmt::format("'{}': 'id' has {} rows, 'frame' {}", path.string(), t.id.size(), n));
-  // a crafted or damaged file must not hang a consumer (issue #18 L2: frame 2^62 made `fields`
+  // a crafted or damaged file must not hang a consumer (frame 2^62 made `fields`
   // loop over 2^62 frames): frame numbers count camera frames, at most 2^31 of them
   constexpr std::int64_t kMaxFrame = (std::int64_t{1} << 31) - 1;
   for (std::size_t k = 0; k < n; ++k)

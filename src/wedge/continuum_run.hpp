@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file `granshock continuum CONFIG.toml --out DIR` (issue #4): the 2-D
+/// @file `granshock continuum CONFIG.toml --out DIR`: the 2-D
 /// Jenkins-Richman solver on the paper's wedge geometry, run to a steady state (horizontally
 /// averaged mass flux constant to a tolerance, 1e-4 by default: the paper's criterion), writing
 /// fields.h5 in the MD schema, residuals.csv and summary.json.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file `granshock dsmc CONFIG --out DIR`: the thin-cell wedge by DSMC (src/dsmc) with the MD's
-/// geometry, inflow, sampling and outputs (issue #15). A DSMC config is a wedge config (the same
+/// geometry, inflow, sampling and outputs. A DSMC config is a wedge config (the same
 /// [cell], [wedge], [inflow], [plates], [collision], [sample], [run], [units] keys) plus a [dsmc]
 /// table: `weight` (grains per simulated particle), `cell` [sigma] (collision cells in x and y;
 /// one across the gap), `dt` [s], `enskog`.

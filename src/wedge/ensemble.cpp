@@ -261,7 +261,7 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
     fs::create_directories(opt.out);
     if (opt.resume) {
       // a point directory belongs to the point it was run for: a different --param list or
-      // --set would keep old results under new labels (issue #18 M4)
+      // --set would keep old results under new labels
       for (std::int64_t i = 0; fs::exists(dir_of(i) / "point.json"); ++i) {
         json was;
         try {

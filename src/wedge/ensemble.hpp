@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file Beyond one machine (issue #7): K replicas of a wedge run with exactly merged fields,
+/// @file Beyond one machine: K replicas of a wedge run with exactly merged fields,
 /// and parameter sweeps with dynamic load balancing, on Open MPI ranks when launched through
 /// mpirun/srun and serially otherwise. Output directories must be on a filesystem all ranks see.
 #pragma once

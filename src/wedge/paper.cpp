@@ -667,7 +667,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall.", 0.10,
         kt.worst_max));
   }
-  {  // the three-way comparison (issue #15): molecular chaos (MD vs DSMC), the closure (DSMC vs
+  {  // the three-way comparison: molecular chaos (MD vs DSMC), the closure (DSMC vs
      // continuum)
     const Cmp md_ds =
         compare_runs(F["md_no_wall_friction"], F["dsmc_no_wall_friction"], bulk, parts_nf);
@@ -784,7 +784,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
         true, ok));
   }
 
-  // ---- the fair comparison (issue #12): the same physics, the speed-normalised reading, the
+  // ---- the fair comparison: the same physics, the speed-normalised reading, the
   // grid change and the Knudsen number of the free stream --------------------------------------
   {
     const auto parts_m = parts_of("md_matched");

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-/// @file `granshock paper`: the paper end to end (issue #6). Runs the MD series (wall friction,
+/// @file `granshock paper`: the paper end to end. Runs the MD series (wall friction,
 /// no wall friction, elastic, e = 0.90) and the continuum solver (inlet and gravity from the
 /// no-wall-friction MD), analyses them, draws the figures and writes report.md, report.html and
 /// report.json: one row per claim of Rericha et al., PRL 88, 014302 (2002), beside our number.

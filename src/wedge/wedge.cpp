@@ -145,7 +145,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.progress = run.get_bool("progress", true);
   c.checkpoint_interval_s = run.get_double("checkpoint_interval", 1.0, "s", 0.0);
   // counts that would make the run endless or its memory unbounded are refused up front
-  // (issue #18 M9: sample.interval = 1e-9 s ran forever)
+  // (sample.interval = 1e-9 s ran forever)
   const double span_s = c.warmup_time_s + c.window_s;
   if (span_s / c.sample_interval_s > 1e7)
     smp.fail(
@@ -482,7 +482,7 @@ nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& eng
       }
     return w > 0 ? sum / w : std::nan("");
   };
-  // the largest |u_x| over bins with enough samples; not measured (null, not 0: issue #18 L5) when
+  // the largest |u_x| over bins with enough samples; not measured (null, not 0) when
   // no bin has them (a short window)
   double max_ux = std::nan("");
   for (std::size_t k = 0; k < ux.size(); ++k)
@@ -586,7 +586,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const fs::path ckpt = opt.out / "checkpoint.h5";
   if (opt.resume && fs::exists(ckpt))
     // the averages so far were taken with the checkpoint's physics, sampling and window (its
-    // blocks are fractions of the window): none of that may change (issue #18 H7, M3)
+    // blocks are fractions of the window): none of that may change
     check_resume_config(
         h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
         c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
@@ -745,7 +745,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   if (opt.resume && d.steady_time >= 0)
     engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
   if (opt.resume && d.finished && fs::exists(opt.out / "summary.json")) {
-    // a finished run stays as it is: a resume would rewrite its outputs (issue #18 M3)
+    // a finished run stays as it is: a resume would rewrite its outputs
     if (!opt.quiet)
       fmt::print(stderr,
                  "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",

@@ -13,7 +13,7 @@ test "$(grep -vc '^#' "$OUT/profile.csv")" -eq 122
 printf '[cuts]\nmine = [[-50.0, -30.0, 0.0], [50.0, -60.0, 0.0]]\n' > "$OUT/cuts.toml"
 "$GS" profile "$F" --cut mine --config "$OUT/cuts.toml" --points 30 --out "$OUT/mine.csv" > /dev/null
 test "$(grep -vc '^#' "$OUT/mine.csv")" -eq 31
-# hostile arguments (issue #18 H5, L1): NaN points and steps are refused with exit 2 naming the
+# hostile arguments: NaN points and steps are refused with exit 2 naming the
 # option (they used to reach the grid as a bin index: a crash); a summary that is not JSON is
 # named, not an internal error
 expect2() { local rc=0; "$@" > /dev/null 2> "$OUT/err.txt" || rc=$?; [ "$rc" -eq 2 ] || { echo "FAIL: exit $rc: $*"; exit 1; }; }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The continuum takes the MD state at its own inlet plane (issue #12, item 1):
+# The continuum takes the MD state at its own inlet plane:
 #  1. the inflow state the continuum imposes at y = inlet_height equals the MD state there, as
 #     estimated independently here (numpy polyfit of the MD row means below the plane), to one
 #     MD standard error;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A damaged checkpoint never resumes silently (issue #18 L2: 31 of 40 random byte corruptions of
+# A damaged checkpoint never resumes silently (31 of 40 random byte corruptions of
 # checkpoint.h5 resumed, one with T = NaN). 40 single-bit flips at seeded random offsets: each
 # resume must be refused (exit 2, naming the file) or, where the flipped bit is not read (the
 # padding of the digest block), end bit for bit like the resume of the undamaged checkpoint.

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # A write that fails for lack of space (here a file-size limit, SIGXFSZ ignored so that write()
 # returns EFBIG as on a full disk) is an error, exit 2, naming the file; nothing is renamed over
-# the previous good result, no temporary file is left, and there is no crash at exit (issue #18
-# H1: exit 139, unreadable snapshot.h5 under its final name, summary.json claiming success).
+# the previous good result, no temporary file is left, and there is no crash at exit (it
+# gave exit 139, unreadable snapshot.h5 under its final name, summary.json claiming success).
 # The rerun replaces the earlier run on purpose (--force), so its summary.json (the manifest of a
 # complete run) is gone at once: the directory no longer claims a complete run.
 set -euo pipefail

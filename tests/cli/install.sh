@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# cmake --install (issue #17 item 5): PREFIX/bin/granshock, PREFIX/share/granshock/configs and the
+# cmake --install: PREFIX/bin/granshock, PREFIX/share/granshock/configs and the
 # Python package in PREFIX/lib/python3/dist-packages; the installed executable finds the configs
 # and figure scripts beside itself (not in the source tree), and `import granshock` from PREFIX
 # works with Debian's python3, runs the engine and finds the installed configs.
@@ -23,7 +23,7 @@ cd "$OUT"
   --set run.warmup_time=0.5 --quiet --out "$OUT/run" > /dev/null
 "$P/bin/granshock" figures "$OUT/run" --out "$OUT/figs" > "$OUT/figs.log"
 ls "$OUT"/figs/*.png > /dev/null
-# figures says what it wrote, and a failing script's own exit code and message (issue #17: it printed
+# figures says what it wrote, and a failing script's own exit code and message (it printed
 # nothing on success and "exit 256" on failure)
 grep -Eq "granshock figures: wrote [1-9][0-9]* figures to .*fig2_ux.png" "$OUT/figs.log" || { cat "$OUT/figs.log"; exit 1; }
 rc=0; "$P/bin/granshock" figures "$OUT" --out "$OUT/figs-bad" > /dev/null 2> "$OUT/figs-err.txt" || rc=$?

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# kill -9 campaign (issue #18): a box run and a wedge run are each killed at 10 pseudo-random
+# kill -9 campaign: a box run and a wedge run are each killed at 10 pseudo-random
 # moments (a fixed seed, so the campaign is the same every time) and continued with --resume (or
 # started again where no checkpoint existed yet); every kill is proven (the process was alive
 # when SIGKILL was sent). The finished runs must equal the uninterrupted ones bit for bit (every
@@ -49,7 +49,7 @@ for f in ("snapshot.h5", "fields.h5"):
 if os.path.exists(f"{ref}/thermo.csv"):
     assert open(f"{ref}/thermo.csv").read() == open(f"{run}/thermo.csv").read(), "thermo.csv differs"
 sa, sb = json.load(open(f"{ref}/summary.json")), json.load(open(f"{run}/summary.json"))
-# the event counts must agree too (issue #18 M2: events_total was one short per resume)
+# the event counts must agree too (events_total was one short per resume)
 skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
 for k, v in sa.items():
     if isinstance(v, (int, float)) and not any(s in k for s in skip):

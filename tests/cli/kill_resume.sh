@@ -11,7 +11,7 @@ SETS=(--set particles.count=4000 --set run.end_time=100 --set run.checkpoint_int
 pid=$!
 while [ ! -f "$OUT/run/checkpoint.h5" ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done
 sleep 0.3
-# the kill must happen, or the test proves nothing (issue #19: it used to pass either way)
+# the kill must happen, or the test proves nothing (it used to pass either way)
 kill -9 $pid 2>/dev/null || { echo "FAIL: the run finished before it could be killed"; exit 1; }
 echo "killed the run after its first checkpoint"
 wait $pid 2>/dev/null || true

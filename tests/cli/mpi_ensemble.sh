@@ -48,7 +48,7 @@ mpirun -n 2 "$GS" sweep "$CFG" --param sample.window=1,8,8 --quiet --resume --ou
 grep -q "never finished (lost)" "$OUT/resume.log"
 grep -q "point 0 (sample.window=1) finished before: kept" "$OUT/resume.log"
 test "$(stat -c %Y "$OUT/kill/point-000/summary.json")" = "$(cat "$OUT/mtime0")"
-# a resume with another --param list is refused (issue #18 M4: old points kept under new labels)
+# a resume with another --param list is refused (old points kept under new labels)
 rc=0; "$GS" sweep "$CFG" --param sample.window=2,8,8 --quiet --resume --out "$OUT/kill" > /dev/null 2> "$OUT/m4.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "sweep --resume refused" "$OUT/m4.txt" || { echo "FAIL: a changed --param list on resume exited $rc"; cat "$OUT/m4.txt"; exit 1; }
 test "$(stat -c %Y "$OUT/kill/point-000/summary.json")" = "$(cat "$OUT/mtime0")"

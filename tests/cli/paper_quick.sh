@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# `granshock paper --quick` end to end (issue #6): the report, its JSON and HTML exist; every
+# `granshock paper --quick` end to end: the report, its JSON and HTML exist; every
 # claim has a value and a verdict; the shock and fan rows hold; the no-wall-friction free-stream
 # acceleration is within 2 % of the paper's 9.8 m/s^2 (the MD reproduces free fall to 0.6 %
-# at this averaging: bench/ and docs/paper.md). The fair-comparison rows of issue #12 are measured
+# at this averaging: bench/ and docs/paper.md). The fair-comparison rows are measured
 # (numbers, not null), the grid-change row on two grids. A second run with --resume reuses every stage.
 set -euo pipefail
 GS=$1; OUT=$2

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The regime-map driver (issue #12 item 6) end to end on two points (Mach 4 and 7, one volume
+# The regime-map driver end to end on two points (Mach 4 and 7, one volume
 # fraction and e; short MD window, 4 sigma continuum): every point has an MD run, a steady
 # continuum run and measured window differences; Mach 7 at injection is Mach 7 in the MD summary;
 # the figure exists; bad arguments are refused with exit status != 0 naming the option.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A resume continues the checkpointed system or nothing (issue #18 H6, H7, M1, M3):
+# A resume continues the checkpointed system or nothing:
 # - a change of any key that defines the system or the sampling is refused (exit 2), naming the
 #   key and both values, and leaves config.effective.toml as it was;
 # - the keys declared safe (the stopping rule of a box run) are accepted and extend the run;

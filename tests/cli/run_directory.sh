@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The run-directory contract (issue #18 M6, M7, L7): a finished run is not overwritten without
+# The run-directory contract: a finished run is not overwritten without
 # --force; two runs never write into one directory at once; a killed rerun does not leave the old
 # summary.json beside the new config; temporary files of killed runs are removed by the next run.
 set -euo pipefail

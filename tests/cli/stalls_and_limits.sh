@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs that used to never end (issue #18 H2, H3, M8, M9, M12) now end: each command runs under a
+# Runs that used to never end now end: each command runs under a
 # timeout, so a hang fails the test (timeout's exit 124 is not the expected code), and each
 # stopped run is checked for the one-line error that names the cause.
 set -uo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The three-way driver (issue #15 item 4) end to end on one point (the paper's e and volume
+# The three-way driver end to end on one point (the paper's e and volume
 # fraction; 0.5 s windows, 4 sigma continuum): MD and DSMC sweeps finish, the continuum reaches a
 # steady state from the MD's inlet, all three pairs are compared over the bulk region, and MD vs
 # DSMC stays within 3x the pair's noise floor per field (the issue's 2x target, plus 50 % for a

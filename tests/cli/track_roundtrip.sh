@@ -22,20 +22,20 @@ $PY "$SRC/python/granshock/track_eval.py" "$OUT/frames/truth.h5" "$OUT/track/tra
 "$GS" track "$OUT/frames2" --frame-interval 0.001 --config "$OUT/frames2/calibration.toml" --quiet --out "$OUT/track2" > /dev/null
 "$GS" fields "$OUT/track2/tracks.h5" --extent -50,-10,-65,-25 --out "$OUT/fields2" > /dev/null
 "$GS" compare "$OUT/frames2/md/fields.h5" "$OUT/fields2/fields.h5" --region bulk --out "$OUT/compare2.json" > /dev/null
-# shock analysis of tracked fields, which have no Mach number (issue #18 H4: it segfaulted): the
+# shock analysis of tracked fields, which have no Mach number (it segfaulted): the
 # in-plane ideal-gas Mach number is used and labelled; the side the camera did not see is null
 "$GS" fields "$OUT/track2/tracks.h5" --extent -50,-10,-65,-25 --wedge-from "$OUT/frames2/md/config.effective.toml" \
   --out "$OUT/fields3" > /dev/null
 "$GS" shock "$OUT/fields3/fields.h5" --out "$OUT/shock3.json" > /dev/null
 grep -q '"mach_definition": "mach_ideal from T_inplane' "$OUT/shock3.json"
 grep -q '"angle_right_deg": null' "$OUT/shock3.json"
-# a negative gap or a NaN bin is refused (issue #18 L3: negative volume fractions were written)
+# a negative gap or a NaN bin is refused (negative volume fractions were written)
 for bad in "--gap -1" "--bin nan"; do
   rc=0; "$GS" fields "$OUT/track2/tracks.h5" $bad --out "$OUT/bad-fields" 2> "$OUT/err-fields.txt" || rc=$?
   [ "$rc" -eq 2 ] || { echo "FAIL: fields $bad exited $rc"; exit 1; }
   grep -q "expected a positive size" "$OUT/err-fields.txt"
 done
-# a crafted tracks file (issue #18 L2: a frame number of 2^62 made fields loop for ever; a NaN
+# a crafted tracks file (a frame number of 2^62 made fields loop for ever; a NaN
 # position poisoned the grid's extent) is refused naming the dataset and the row, in bounded time
 for craft in "frame:2**62" "frame:-1" "x:float('nan')"; do
   cp "$OUT/track2/tracks.h5" "$OUT/crafted.h5"
@@ -71,7 +71,7 @@ PY
 rc=0; "$GS" fields "$OUT/track-px/tracks.h5" --out "$OUT/bad-fields" 2> "$OUT/err-px.txt" || rc=$?
 [ "$rc" -eq 2 ] || { echo "FAIL: fields on pixel tracks exited $rc"; exit 1; }
 grep -q "the tracks are in pixels" "$OUT/err-px.txt"
-# strict numeric options (issue #18): trailing garbage and an infinite frame interval are refused
+# strict numeric options: trailing garbage and an infinite frame interval are refused
 for bad in "--frame-interval 0.001 --origin-px 1051.5,91.5xyz" "--frame-interval inf"; do
   rc=0
   "$GS" track "$OUT/frames" --pixel-size 0.1 $bad --out "$OUT/bad" > /dev/null 2> "$OUT/err4.txt" || rc=$?

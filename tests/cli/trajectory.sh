@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# H5MD trajectories (issue #17 item 2): `[output] trajectory_interval` writes trajectory.h5 with
+# H5MD trajectories: `[output] trajectory_interval` writes trajectory.h5 with
 # the structure H5MD 1.1 requires (checked below against the specification's required groups,
 # attributes, shapes and links); writing it does not change the run; a run resumed twice (the
 # second time from an older checkpoint, so that the file holds frames beyond it, as after a kill)
@@ -86,7 +86,7 @@ for k in range(ids.shape[0]):
     row = ids[k][present[k]]
     assert len(np.unique(row)) == len(row) and np.all(np.diff(row) > 0)  # unique, in id order
 # a window too short for any bin to have 50 samples: the largest |u_x| is not measured, so null
-# with the reason, not 0 (issue #18 L5)
+# with the reason, not 0
 ws = json.load(open(f"{out}/w/summary.json"))
 assert ws["max_horizontal_velocity_ms"] is None and "max_horizontal_velocity_not_measured" in ws, ws["max_horizontal_velocity_ms"]
 lo = w["particles/all/box"].attrs["granshock_origin"]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Usage errors are bad input like any other (issue #18, the CLI items, and L8): one line with the
+# Usage errors are bad input like any other: one line with the
 # "granshock: error:" prefix and exit status 2 — an unknown command is named with the list of
 # commands, an unknown flag is named; --set no longer swallows the config positional after it; a
 # sweep none of whose points finished exits 2. --help and --version still exit 0.
@@ -22,11 +22,11 @@ expect2 "$GS"
 # --set before the positional config
 "$GS" md --set run.end_time=0.2 "$SRC/configs/box.toml" --set particles.count=108 --quiet --out "$OUT/box" > /dev/null
 grep -q '"particles": 108' "$OUT/box/summary.json"
-# --out naming an existing file (issue #18 L1: an internal error, exit 3)
+# --out naming an existing file (an internal error, exit 3)
 touch "$OUT/a-file"
 expect2 "$GS" md "$SRC/configs/box.toml" --set particles.count=108 --set run.end_time=0.1 --quiet --out "$OUT/a-file"
 grep -q "a-file" "$OUT/err.txt"
-# a directory as the config (issue #18 L6: it was read as an empty file)
+# a directory as the config (it was read as an empty file)
 expect2 "$GS" md "$SRC/configs" --out "$OUT/dir"
 grep -q "is a directory" "$OUT/err.txt"
 # a sweep that produced nothing

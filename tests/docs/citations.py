@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Every document the code and docs cite lives in the repository (issue #19).
+"""Every document the code and docs cite lives in the repository.
 
 usage: citations.py ROOT [--expect-failure]
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The continuum solver core (issue #4, in progress): homogeneous cooling (docs/validation-cases.md
+// The continuum solver core: homogeneous cooling (docs/validation-cases.md
 // G2), the dilute inviscid shock tube against the exact Riemann solution, and exact conservation.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// DSMC of the inelastic Enskog-Boltzmann equation (issue #15, docs/theory.md 11): the homogeneous
+// DSMC of the inelastic Enskog-Boltzmann equation (docs/theory.md 11): the homogeneous
 // gas, where the equation's answers are known: Haff cooling with the Sonine-corrected Enskog rate
 // at two densities, the equation of state of the elastic gas, rough-sphere cooling, the collision
 // rate, and the collisionless limit between plates.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The paper's wedge experiment (issue #3): inflow statistics, refused geometry, and short runs
+// The paper's wedge experiment: inflow statistics, refused geometry, and short runs
 // that check the mass balance, overlaps, the shock at the tip and the free-stream acceleration.
 #include <fmt/format.h>
 #include <gtest/gtest.h>

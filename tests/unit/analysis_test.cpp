@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Field analysis on synthetic fields with known answers (issue #5 tests 1-4).
+// Field analysis on synthetic fields with known answers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -89,7 +89,7 @@ TEST(Analysis, CompareSelfIsZeroAndScaledIsOnePercent) {
   EXPECT_EQ(cross.coarse_grained, "b");
 }
 
-// Conservative coarse-graining (issue #12): onto a coarser grid that is neither aligned nor an
+// Conservative coarse-graining: onto a coarser grid that is neither aligned nor an
 // integer multiple, the integral of volume fraction over the covered area and the momentum
 // (integral of volume fraction x u) are kept to round-off; counts are summed.
 TEST(Analysis, CoarseGrainKeepsIntegralsExactly) {

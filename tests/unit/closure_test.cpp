@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Jenkins-Richman closures (issue #4) against docs/validation-cases.md G1-G2 and
+// Jenkins-Richman closures against docs/validation-cases.md G1-G2 and
 // docs/theory.md 3.2-3.4.
 #include <gtest/gtest.h>
 

@@ -142,7 +142,7 @@ TEST(Config, ResumeChangesAreFoundAndRefused) {
   EXPECT_EQ(check_resume_config(a, b, {"meta.*", "run.*", "walls.*"}, "ck.h5").size(), 4u);
 }
 
-// The effective config prints each float in its shortest exact form (issue #17: gap =
+// The effective config prints each float in its shortest exact form (gap =
 // 1.6000000000000001): 1.6 stays 1.6, 0.1 + 0.2 keeps every digit it needs, a whole float keeps
 // its decimal point (it must stay a TOML float), and strings are not touched; every value reads
 // back to the identical double.

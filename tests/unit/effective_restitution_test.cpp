@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The effective restitution of rough frictional spheres (issue #12 item 4; docs/theory.md 10):
+// The effective restitution of rough frictional spheres (docs/theory.md 10):
 // exact for smooth spheres; for small friction the first-order term derived in docs/theory.md 10
 // for sliding contacts, 1 - e_eff = (1 - e) + (pi/2) mu sqrt(1 + 5 r/2), r = T_rot/T_trans at the
 // balance (r = O(mu): the rotation is nearly cold, and the term is Jenkins & Zhang's (pi/2) mu);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The Knudsen fields on cases with known answers (issue #12, item 3; docs/theory.md 8): a uniform
+// The Knudsen fields on cases with known answers (docs/theory.md 8): a uniform
 // gas at rest has kn_gradient = kn_strain = ns_stress_ratio = 0; a prescribed linear shear
 // u_x = gamma y has kn_strain = collision time x gamma exactly (central differences are exact on
 // linear fields) and |tau| / p = sqrt(2) eta gamma / p; the mean free path is the Enskog one.
