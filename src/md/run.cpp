@@ -9,6 +9,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/provenance.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
@@ -49,7 +50,7 @@ std::string thermo_csv(const std::vector<ThermoRow>& rows) {
 
 void write_header(h5::File& f, const Engine& e, const MdConfig& cfg, const std::string& format) {
   f.attr("/", "format", format);
-  f.attr("/", "granshock_version", std::string(kVersion) + " (" + kGitDescribe + ")");
+  f.attr("/", "granshock_version", provenance_text());
   f.attr("/", "time", e.time());
   f.attr("/", "time_unit", "tau (reduced; see units.time_s)");
   f.attr("/", "units.time_s", cfg.units.time_unit());
@@ -377,12 +378,7 @@ ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOpti
   const Temperatures T = temperatures(engine);
   const ZEstimate z = compressibility(log.rows, N);
   const double phi = cfg.packing_fraction;
-  ordered_json s;
-  s["granshock_version"] = kVersion;
-  s["git"] = kGitDescribe;
-  s["command"] = "md";
-  s["description"] = cfg.description;
-  s["seed"] = cfg.run.seed;
+  ordered_json s = provenance("md", cfg.description, cfg.run.seed);
   s["resumed"] = opt.resume;
   s["particles"] = N;
   s["packing_fraction"] = phi;

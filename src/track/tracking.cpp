@@ -13,6 +13,7 @@
 #include <map>
 #include <numeric>
 
+#include "core/provenance.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
@@ -328,10 +329,7 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   for (auto& [id, n] : len) lengths.push_back(n);
   std::sort(lengths.begin(), lengths.end());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  nlohmann::ordered_json j;
-  j["granshock_version"] = kVersion;
-  j["git"] = kGitDescribe;
-  j["command"] = "track";
+  nlohmann::ordered_json j = provenance("track");
   j["frames"] = feats.size();
   j["frame_size_px"] = {W, H};
   j["bits"] = bits;
@@ -451,19 +449,17 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   fs::create_directories(dir);
   std::string lack_list;
   for (const auto& l : lacks) lack_list += (lack_list.empty() ? "" : ", ") + l;
-  std::string provenance = t.calibration_toml;
-  if (!opt.solid_config.empty()) provenance = opt.solid_config;
+  std::string config_text = t.calibration_toml;
+  if (!opt.solid_config.empty()) config_text = opt.solid_config;
   fields::WriteExtras ex;
   ex.attrs = {{"lacks", lack_list},
               {"lacks_reason", "a camera measures in-plane positions and velocities only"}};
   ex.raw = &acc;  // sequences of several cameras or runs merge exactly with fields --merge
   ex.params = &fp;
   fields::write_fields(
-      (dir / "fields.h5").string(), fs, provenance, "granshock track: " + tracks_h5.string(),
+      (dir / "fields.h5").string(), fs, config_text, "granshock track: " + tracks_h5.string(),
       static_cast<double>(nframes) * t.frame_interval_s, static_cast<double>(nframes), ex);
-  nlohmann::ordered_json j;
-  j["granshock_version"] = kVersion;
-  j["command"] = "fields (tracks)";
+  nlohmann::ordered_json j = granshock::provenance("fields (tracks)");
   j["tracks"] = tracks_h5.string();
   j["frames"] = nframes;
   j["features_used"] = used;

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/provenance.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
@@ -316,8 +317,8 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
   fields::write_fields(
       (out / "fields.h5").string(), fset, c.effective_toml,
-      fmt::format("granshock {} ({}) dsmc wedge, seed {}", kVersion, kGitDescribe, c.seed),
-      dv.samples * c.sample_interval_s, dv.samples, [&] {
+      provenance_text(fmt::format("dsmc wedge, seed {}", c.seed)), dv.samples * c.sample_interval_s,
+      dv.samples, [&] {
         fields::WriteExtras ex{{{"method", "dsmc"}}, &acc, &fp, wedge_geometry_attrs(c)};
         ex.numbers.push_back({"dsmc_weight", weight});
         return ex;
@@ -339,12 +340,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   }
   const dsmc::DsmcStats& st = d.stats();
   const double win_s = window * tau;
-  nlohmann::ordered_json j;
-  j["granshock_version"] = kVersion;
-  j["git"] = kGitDescribe;
-  j["command"] = "dsmc (wedge)";
-  j["description"] = c.description;
-  j["seed"] = c.seed;
+  nlohmann::ordered_json j = provenance("dsmc (wedge)", c.description, c.seed);
   j["method"] = {
       {"equation",
        enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},

@@ -12,6 +12,7 @@
 #include <map>
 #include <set>
 
+#include "core/provenance.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -167,10 +168,7 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
                   {"stderr", v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN},
                   {"n", v.size()}};
   }
-  json j;
-  j["granshock_version"] = kVersion;
-  j["git"] = kGitDescribe;
-  j["command"] = "md --replicas";
+  json j = provenance("md --replicas");
   j["config"] = opt.config;
   j["base_seed"] = base.seed;
   j["replicas"] = K;
@@ -376,10 +374,7 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
     }
     rows.push_back(row);
   }
-  json j;
-  j["granshock_version"] = kVersion;
-  j["git"] = kGitDescribe;
-  j["command"] = "sweep";
+  json j = provenance("sweep");
   j["config"] = opt.config;
   j["params"] = params;
   j["ranks"] = S;

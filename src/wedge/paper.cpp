@@ -14,6 +14,7 @@
 
 #include <sys/wait.h>
 
+#include "core/provenance.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -1005,10 +1006,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   figs = in_paper_order(figs);
   write_report(opt.out, Report{opt.quick, wall, claims, defaults, runs_json, figs});
 
-  json report;
+  json report = provenance("paper");
   report["paper"] = "Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002)";
-  report["granshock_version"] = kVersion;
-  report["git"] = kGitDescribe;
   report["mode"] = opt.quick ? "quick" : "full";
   report["wall_seconds"] = wall;
   report["claims"] = claims_json(claims);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/provenance.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
@@ -151,12 +152,8 @@ nlohmann::json run_render(const RenderOptions& opt) {
     }
     ap.commit();
   }
-  nlohmann::ordered_json j;
-  j["granshock_version"] = kVersion;
-  j["git"] = kGitDescribe;
-  j["command"] = "render";
+  nlohmann::ordered_json j = provenance("render", std::nullopt, wc.seed);
   j["md_run"] = opt.md_run.string();
-  j["seed"] = wc.seed;
   j["frames"] = frame;
   j["source"] = opt.from_trajectory ? "trajectory" : "rerun";
   j["frame_interval_s"] = interval_s;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/provenance.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
@@ -491,12 +492,7 @@ nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& eng
   const md::EngineStats& st = engine.stats();
   const double max_overlap = std::max(d.max_overlap, engine.max_overlap());
   const double win_done = steady_time >= 0 ? (engine.time() - steady_time) * c.tau() : 0.0;
-  nlohmann::ordered_json out;
-  out["granshock_version"] = kVersion;
-  out["git"] = kGitDescribe;
-  out["command"] = "md (wedge)";
-  out["description"] = c.description;
-  out["seed"] = c.seed;
+  nlohmann::ordered_json out = provenance("md (wedge)", c.description, c.seed);
   out["time_final"] = engine.time();
   out["time_final_s"] = engine.time() * c.tau();
   out["steady_state_time"] = steady_time;
@@ -773,11 +769,10 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const fields::FinalizeParams fp = wedge_finalize_params(c);
   fields::FieldSet fset = acc.finalize(fp);
   fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
-  fields::write_fields(
-      (opt.out / "fields.h5").string(), fset, c.effective_toml,
-      fmt::format("granshock {} ({}) md wedge, seed {}", kVersion, kGitDescribe, c.seed),
-      d.samples * c.sample_interval_s, d.samples,
-      fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
+  fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
+                       provenance_text(fmt::format("md wedge, seed {}", c.seed)),
+                       d.samples * c.sample_interval_s, d.samples,
+                       fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
 
   write_wedge_snapshot(opt.out, engine, c);
   write_wedge_profiles(opt.out, fset, c);
