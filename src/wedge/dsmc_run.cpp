@@ -139,197 +139,253 @@ void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accum
   acc.samples() = smp;
   acc.times() = tim;
 }
-}  // namespace
 
-nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume) {
-  namespace fs = std::filesystem;
-  const auto wall_start = std::chrono::steady_clock::now();
+// ---- 1. the config: [dsmc] and the wedge config it extends
+
+struct DsmcRunConfig {
+  double weight = 1.0;  ///< grains per simulated particle
+  double cell = 2.0;    ///< collision cells [sigma]
+  double dt_s = 5e-4;   ///< [s]
+  bool enskog = true;
+  bool position_shift = true;  ///< the Enskog equation's collisional transfer
+  WedgeConfig c;
+};
+
+DsmcRunConfig parse_dsmc_run_config(Config& cfg) {
+  DsmcRunConfig rc;
   // [dsmc] first: parse_wedge_config refuses keys nobody read
   Section ds = cfg.section("dsmc");
-  const double weight = ds.get_double("weight", 1.0, "grains per simulated particle", 1e-3, 1e3);
-  const double cell = ds.get_double("cell", 2.0, "sigma", 0.25, 50.0);
-  const double dt_s = ds.get_double("dt", 5e-4, "s", 1e-7, 0.1);
-  const bool enskog = ds.get_bool("enskog", true);
-  const bool position_shift =
-      ds.get_bool("position_shift", true);  // the Enskog equation's collisional transfer
-  const WedgeConfig c = parse_wedge_config(cfg);
-  if (c.checkpoint_interval_s > 0 && c.to_tau(c.checkpoint_interval_s) < 10 * c.to_tau(dt_s))
+  rc.weight = ds.get_double("weight", 1.0, "grains per simulated particle", 1e-3, 1e3);
+  rc.cell = ds.get_double("cell", 2.0, "sigma", 0.25, 50.0);
+  rc.dt_s = ds.get_double("dt", 5e-4, "s", 1e-7, 0.1);
+  rc.enskog = ds.get_bool("enskog", true);
+  rc.position_shift = ds.get_bool("position_shift", true);
+  rc.c = parse_wedge_config(cfg);
+  const WedgeConfig& c = rc.c;
+  if (c.checkpoint_interval_s > 0 && c.to_tau(c.checkpoint_interval_s) < 10 * c.to_tau(rc.dt_s))
     throw ConfigError(fmt::format(
         "run.checkpoint_interval: at least 10 DSMC steps ({} s) or 0 for none, found {} s",
-        10 * dt_s, c.checkpoint_interval_s));
-  std::filesystem::create_directories(out);
-
-  const md::SystemSpec& sp = c.spec;
-  const double tau = c.tau(), vu = c.vel();
-  dsmc::DsmcSpec spec;
-  spec.system = sp;
-  spec.weight = weight;
-  spec.enskog = enskog;
-  spec.position_shift = position_shift;
-  if (position_shift && !(c.spec.pair_law.e >= 0.5))
+        10 * rc.dt_s, c.checkpoint_interval_s));
+  if (rc.position_shift && !(c.spec.pair_law.e >= 0.5))
     ds.fail("position_shift",
             "collision.restitution >= 0.5 with the position shift (its displacement sigma (1 + e) "
             "/ (2 e) "
             "grows without bound as e -> 0)",
             fmt::format("{}", c.spec.pair_law.e));
-  spec.seed = c.seed;
-  spec.dt = c.to_tau(dt_s);
-  const Vec3 L = sp.box_hi - sp.box_lo;
-  spec.cells = {std::max(1, static_cast<int>(std::round(L.x / cell))),
-                std::max(1, static_cast<int>(std::round(L.y / cell))), 1};
-  dsmc::Dsmc d(spec, {});
-
-  // the inflow: the MD's sampler, arrivals at the MD's rate over the weight (simulated particles
-  // per tau)
-  const double rate = inflow_rate(c) / weight;
-  const InflowSampler sampler = inflow_sampler(c);
-  fields::Accumulator acc = wedge_accumulator(c);
-
-  const double warmup = c.to_tau(c.warmup_time_s), window = c.to_tau(c.window_s),
-               dt_sample = c.to_tau(c.sample_interval_s);
-  if (dt_sample < spec.dt * (1 - 1e-9))
+  if (c.sample_interval_s < rc.dt_s * (1 - 1e-9))
     throw ConfigError(
-        fmt::format("sample.interval: at least dsmc.dt = {} s for a DSMC run, found {} s", dt_s,
+        fmt::format("sample.interval: at least dsmc.dt = {} s for a DSMC run, found {} s", rc.dt_s,
                     c.sample_interval_s));
-  // steady state by the MD's rule (flow_settled, once per transit), at the latest after
-  // run.warmup_time
-  const double check_dt = steady_check_interval(c);
-  Driver dv;
-  dv.next_check = check_dt;
-  const fs::path ckpt = out / "checkpoint.h5";
-  const double ckpt_dt = c.to_tau(c.checkpoint_interval_s);
-  if (resume) {
-    if (!fs::exists(ckpt))
+  if (c.trajectory_interval_s > 0 && c.trajectory_interval_s < rc.dt_s * (1 - 1e-9))
+    throw ConfigError(fmt::format(
+        "output.trajectory_interval: at least dsmc.dt = {} s for a DSMC run, found {} s", rc.dt_s,
+        c.trajectory_interval_s));
+  return rc;
+}
+
+dsmc::DsmcSpec make_dsmc_spec(const DsmcRunConfig& rc) {
+  const WedgeConfig& c = rc.c;
+  dsmc::DsmcSpec spec;
+  spec.system = c.spec;
+  spec.weight = rc.weight;
+  spec.enskog = rc.enskog;
+  spec.position_shift = rc.position_shift;
+  spec.seed = c.seed;
+  spec.dt = c.to_tau(rc.dt_s);
+  const Vec3 L = c.spec.box_hi - c.spec.box_lo;
+  spec.cells = {std::max(1, static_cast<int>(std::round(L.x / rc.cell))),
+                std::max(1, static_cast<int>(std::round(L.y / rc.cell))), 1};
+  return spec;
+}
+
+// ---- 2.-3. the run: the DSMC, its driver state, the accumulator, the inflow, the trajectory
+
+class WedgeDsmc {
+ public:
+  WedgeDsmc(const DsmcRunConfig& rc, const std::filesystem::path& out)
+      : rc_(rc),
+        c_(rc.c),
+        d_(make_dsmc_spec(rc), {}),
+        // the inflow: the MD's sampler, arrivals at the MD's rate over the weight (simulated
+        // particles per tau)
+        rate_(inflow_rate(rc.c) / rc.weight),
+        sampler_(inflow_sampler(rc.c)),
+        acc_(wedge_accumulator(rc.c)),
+        warmup_(c_.to_tau(c_.warmup_time_s)),
+        window_(c_.to_tau(c_.window_s)),
+        dt_sample_(c_.to_tau(c_.sample_interval_s)),
+        // steady state by the MD's rule (flow_settled, once per transit), at the latest after
+        // run.warmup_time
+        check_dt_(steady_check_interval(rc.c)),
+        ckpt_dt_(c_.to_tau(c_.checkpoint_interval_s)),
+        traj_dt_(c_.to_tau(c_.trajectory_interval_s)),
+        ckpt_(out / "checkpoint.h5") {
+    dv_.next_check = check_dt_;
+    d_.set_pair_observer([this](const Vec3& ri, const Vec3& rj, double virial) {
+      if (!sampling_) return;
+      acc_.add_collision(block_of(d_.time()), 0.5 * (ri.x + rj.x), 0.5 * (ri.y + rj.y), virial);
+    });
+  }
+  WedgeDsmc(const WedgeDsmc&) = delete;
+  WedgeDsmc& operator=(const WedgeDsmc&) = delete;
+
+  /// Continue the checkpoint of exactly this run; true when that run had finished.
+  bool resume_from_checkpoint() {
+    namespace fs = std::filesystem;
+    if (!fs::exists(ckpt_))
       throw IoError(
-          fmt::format("dsmc --resume: '{}' does not exist; nothing to resume", ckpt.string()));
-    h5::File f(ckpt.string(), h5::File::Mode::read);
+          fmt::format("dsmc --resume: '{}' does not exist; nothing to resume", ckpt_.string()));
+    h5::File f(ckpt_.string(), h5::File::Mode::read);
     if (f.read_attr_string("/", "format") != kCheckpointFormat)
-      throw IoError(fmt::format("dsmc --resume: '{}' is not a DSMC checkpoint", ckpt.string()));
+      throw IoError(fmt::format("dsmc --resume: '{}' is not a DSMC checkpoint", ckpt_.string()));
     // the averages so far were taken with the checkpoint's physics and sampling: none of it may
     // change
-    check_resume_config(f.read_attr_string("/", "config"), c.effective_toml,
-                        {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
-    read_checkpoint(f, d, dv, acc);
-    if (dv.finished && fs::exists(out / "summary.json")) {
-      if (!quiet)
-        fmt::print(stderr, "[granshock] the DSMC run in {} is complete; nothing to resume\n",
-                   out.string());
-      return nlohmann::json::parse(read_text(out / "summary.json"));
-    }
-  } else {
-    Rng first(RngPurpose::dsmc_inflow, c.seed, ~0ULL);
-    dv.t_arrival = -std::log(1.0 - first.uniform()) / rate;
+    check_resume_config(f.read_attr_string("/", "config"), c_.effective_toml,
+                        {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt_.string());
+    read_checkpoint(f, d_, dv_, acc_);
+    return dv_.finished;
   }
-  if (dv.next_checkpoint == 0) dv.next_checkpoint = ckpt_dt;
-  write_text_atomic(out / "config.effective.toml", c.effective_toml);
-  auto block_of = [&](double t) {
-    return std::clamp(static_cast<int>((t - dv.steady) / window * c.blocks), 0, c.blocks - 1);
-  };
-  bool sampling = false;
-  d.set_pair_observer([&](const Vec3& ri, const Vec3& rj, double virial) {
-    if (!sampling) return;
-    acc.add_collision(block_of(d.time()), 0.5 * (ri.x + rj.x), 0.5 * (ri.y + rj.y), virial);
-  });
-  // the trajectory (H5MD, md/trajectory.hpp): a frame at the first step at or after each
-  // t = step x interval, at that step's time (the DSMC's state exists at its steps only)
-  std::unique_ptr<md::TrajectoryWriter> traj;
-  const double traj_dt = c.to_tau(c.trajectory_interval_s);
-  if (traj_dt > 0) {
-    if (traj_dt < spec.dt * (1 - 1e-9))
-      throw ConfigError(fmt::format(
-          "output.trajectory_interval: at least dsmc.dt = {} s for a DSMC run, found {} s", dt_s,
-          c.trajectory_interval_s));
-    md::check_trajectory_budget(warmup + window, traj_dt, d.count(), out,
+  /// A fresh run: the first arrival.
+  void start() {
+    Rng first(RngPurpose::dsmc_inflow, c_.seed, ~0ULL);
+    dv_.t_arrival = -std::log(1.0 - first.uniform()) / rate_;
+  }
+  /// The trajectory (H5MD, md/trajectory.hpp): a frame at the first step at or after each
+  /// t = step x interval, at that step's time (the DSMC's state exists at its steps only).
+  void open_trajectory(const std::filesystem::path& out, bool resume) {
+    if (dv_.next_checkpoint == 0) dv_.next_checkpoint = ckpt_dt_;
+    if (!(traj_dt_ > 0)) return;
+    md::check_trajectory_budget(warmup_ + window_, traj_dt_, d_.count(), out,
                                 "output.trajectory_interval");
-    traj = std::make_unique<md::TrajectoryWriter>(
-        out / "trajectory.h5", md::TrajectoryBox{sp.box_lo, sp.box_hi, sp.periodic}, d.count(),
-        md::TrajectoryMeta{kVersion, c.effective_toml, c.units.sigma_m, tau, c.units.mass_kg,
-                           traj_dt},
-        resume ? dv.trajectory_frames : -1);
-    if (dv.trajectory_step < 0)
-      dv.trajectory_step = static_cast<std::int64_t>(std::ceil(d.time() / traj_dt - 1e-9));
+    const md::SystemSpec& sp = c_.spec;
+    traj_ = std::make_unique<md::TrajectoryWriter>(
+        out / "trajectory.h5", md::TrajectoryBox{sp.box_lo, sp.box_hi, sp.periodic}, d_.count(),
+        md::TrajectoryMeta{kVersion, c_.effective_toml, c_.units.sigma_m, c_.tau(),
+                           c_.units.mass_kg, traj_dt_},
+        resume ? dv_.trajectory_frames : -1);
+    if (dv_.trajectory_step < 0)
+      dv_.trajectory_step = static_cast<std::int64_t>(std::ceil(d_.time() / traj_dt_ - 1e-9));
   }
-  Progress progress(!quiet && c.progress);
-  const auto loop_start = std::chrono::steady_clock::now();
-  while (dv.steady < 0 || d.time() < dv.steady + window - 1e-12) {
-    sampling = dv.steady >= 0;
-    d.step();  // 1.
-    // 2. arrivals in (t - dt, t]: each flown from its arrival to now
-    Rng rng(RngPurpose::dsmc_inflow, c.seed, d.stats().steps);
-    while (dv.t_arrival <= d.time()) {
-      md::ParticleState p = sampler.velocity(rng);
-      p.r = sampler.position(rng);
-      p.id = dv.next_id++;
-      if (!d.inject(p, d.time() - dv.t_arrival)) ++dv.rejected;
-      dv.t_arrival += -std::log(1.0 - rng.uniform()) / rate;
+
+  bool running() const { return dv_.steady < 0 || d_.time() < dv_.steady + window_ - 1e-12; }
+
+  /// One step of the loop (dsmc_run.cpp's banner): 1. the DSMC step, 2. the inflow, the steady
+  /// test, 3. the window's samples, the trajectory frame and the checkpoint when due.
+  void step() {
+    sampling_ = dv_.steady >= 0;
+    d_.step();
+    inflow();
+    if (dv_.steady < 0 && d_.time() >= dv_.next_check - 1e-9) check_steady();
+    sample();
+    if (traj_ &&
+        d_.time() >= static_cast<double>(dv_.trajectory_step) * traj_dt_ - 1e-9 * d_.spec().dt) {
+      traj_->append(d_.time(), dv_.trajectory_step, d_.ids(), d_.positions(), d_.velocities(),
+                    d_.spins());
+      dv_.trajectory_frames = traj_->frames();
+      dv_.trajectory_step = static_cast<std::int64_t>(std::floor(d_.time() / traj_dt_ + 1e-9)) + 1;
     }
-    if (dv.steady < 0 && d.time() >= dv.next_check - 1e-9) {
-      const double n = static_cast<double>(d.count());
-      const std::uint64_t out_now = d.stats().removed;
-      const double out_rate = static_cast<double>(out_now - dv.last_out) / check_dt;
-      const bool settled =
-          flow_settled(n, dv.last_count, out_rate, dv.last_out_rate, check_dt, c.steady_tolerance);
-      dv.last_count = n, dv.last_out = out_now, dv.last_out_rate = out_rate;
-      dv.next_check += check_dt;
-      if (settled || d.time() + check_dt > warmup) {
-        dv.steady = d.time();
-        dv.next_sample = dv.steady;
-        dv.in_window0 = d.stats().inserted, dv.out_window0 = d.stats().removed,
-        dv.coll_window0 = d.stats().pair_collisions;
-      }
+    if (ckpt_dt_ > 0 && d_.time() >= dv_.next_checkpoint - 1e-9) {  // between steps: all here
+      dv_.next_checkpoint += ckpt_dt_;
+      write_checkpoint(ckpt_, d_, dv_, acc_, c_.effective_toml);
     }
-    // 3. samples of the window
-    while (dv.steady >= 0 && d.time() >= dv.next_sample - 1e-9 * dt_sample &&
-           dv.next_sample < dv.steady + window - 1e-9 * dt_sample) {
-      const int b = block_of(dv.next_sample);
-      acc.add_sample(b);
-      acc.add_time(b, dt_sample);
-      dv.samples += 1;
-      dv.count_sum += static_cast<double>(d.count());
-      for (std::size_t i = 0; i < d.count(); ++i)
-        acc.add_particle(b, d.positions()[i].x, d.positions()[i].y, d.velocities()[i]);
-      dv.next_sample += dt_sample;
-    }
-    if (traj && d.time() >= static_cast<double>(dv.trajectory_step) * traj_dt - 1e-9 * spec.dt) {
-      traj->append(d.time(), dv.trajectory_step, d.ids(), d.positions(), d.velocities(), d.spins());
-      dv.trajectory_frames = traj->frames();
-      dv.trajectory_step = static_cast<std::int64_t>(std::floor(d.time() / traj_dt + 1e-9)) + 1;
-    }
-    if (ckpt_dt > 0 &&
-        d.time() >= dv.next_checkpoint - 1e-9) {  // between steps: the whole state is here
-      dv.next_checkpoint += ckpt_dt;
-      write_checkpoint(ckpt, d, dv, acc, c.effective_toml);
-    }
-    progress.update(dv.steady < 0 ? 0.2 * std::min(1.0, d.time() / std::max(warmup, 1e-9))
-                                  : 0.2 + 0.8 * (d.time() - dv.steady) / window,
-                    fmt::format("t = {:.3f} s, {} particles{}", d.time() * tau, d.count(),
-                                dv.steady < 0 ? " (warming up)" : ""));
   }
-  progress.finish();
-  if (traj) traj->close();  // checked
-  const double loop_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  double progress_fraction() const {
+    return dv_.steady < 0 ? 0.2 * std::min(1.0, d_.time() / std::max(warmup_, 1e-9))
+                          : 0.2 + 0.8 * (d_.time() - dv_.steady) / window_;
+  }
+  std::string progress_text() const {
+    return fmt::format("t = {:.3f} s, {} particles{}", d_.time() * c_.tau(), d_.count(),
+                       dv_.steady < 0 ? " (warming up)" : "");
+  }
+  /// After the loop: the trajectory closed (checked).
+  void close_trajectory() {
+    if (traj_) traj_->close();
+  }
+  /// With checkpoints, the final one: the run's end, marked finished (a later resume is a
+  /// no-op). True if one was written.
+  bool final_checkpoint() {
+    if (!(ckpt_dt_ > 0)) return false;
+    dv_.finished = true;
+    write_checkpoint(ckpt_, d_, dv_, acc_, c_.effective_toml);
+    return true;
+  }
 
-  // 4. the fields, in the MD's schema
-  fields::FinalizeParams fp = wedge_finalize_params(c);
-  fp.weight = weight;
-  fields::FieldSet fset = acc.finalize(fp);
-  fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
-  fields::write_fields(
-      (out / "fields.h5").string(), fset, c.effective_toml,
-      provenance_text(fmt::format("dsmc wedge, seed {}", c.seed)), dv.samples * c.sample_interval_s,
-      dv.samples, [&] {
-        fields::WriteExtras ex{{{"method", "dsmc"}}, &acc, &fp, wedge_geometry_attrs(c)};
-        ex.numbers.push_back({"dsmc_weight", weight});
-        return ex;
-      }());
+  const dsmc::Dsmc& dsmc() const { return d_; }
+  const Driver& driver() const { return dv_; }
+  const fields::Accumulator& accumulator() const { return acc_; }
+  double window() const { return window_; }
+  double rate() const { return rate_; }
+  bool has_trajectory() const { return traj_ != nullptr; }
 
-  // the resolution check: where does the mass sit in cells coarser than its mean free path, or
-  // in steps longer than half its collision time?
+ private:
+  int block_of(double t) const {
+    return std::clamp(static_cast<int>((t - dv_.steady) / window_ * c_.blocks), 0, c_.blocks - 1);
+  }
+  // 2. arrivals in (t - dt, t]: each flown from its arrival to now
+  void inflow() {
+    Rng rng(RngPurpose::dsmc_inflow, c_.seed, d_.stats().steps);
+    while (dv_.t_arrival <= d_.time()) {
+      md::ParticleState p = sampler_.velocity(rng);
+      p.r = sampler_.position(rng);
+      p.id = dv_.next_id++;
+      if (!d_.inject(p, d_.time() - dv_.t_arrival)) ++dv_.rejected;
+      dv_.t_arrival += -std::log(1.0 - rng.uniform()) / rate_;
+    }
+  }
+  // the MD's steady-state rule, once per transit; the window opens when it holds (or at the
+  // end of the warm-up)
+  void check_steady() {
+    const double n = static_cast<double>(d_.count());
+    const std::uint64_t out_now = d_.stats().removed;
+    const double out_rate = static_cast<double>(out_now - dv_.last_out) / check_dt_;
+    const bool settled = flow_settled(n, dv_.last_count, out_rate, dv_.last_out_rate, check_dt_,
+                                      c_.steady_tolerance);
+    dv_.last_count = n, dv_.last_out = out_now, dv_.last_out_rate = out_rate;
+    dv_.next_check += check_dt_;
+    if (settled || d_.time() + check_dt_ > warmup_) {
+      dv_.steady = d_.time();
+      dv_.next_sample = dv_.steady;
+      dv_.in_window0 = d_.stats().inserted, dv_.out_window0 = d_.stats().removed,
+      dv_.coll_window0 = d_.stats().pair_collisions;
+    }
+  }
+  // 3. samples of the window
+  void sample() {
+    while (dv_.steady >= 0 && d_.time() >= dv_.next_sample - 1e-9 * dt_sample_ &&
+           dv_.next_sample < dv_.steady + window_ - 1e-9 * dt_sample_) {
+      const int b = block_of(dv_.next_sample);
+      acc_.add_sample(b);
+      acc_.add_time(b, dt_sample_);
+      dv_.samples += 1;
+      dv_.count_sum += static_cast<double>(d_.count());
+      for (std::size_t i = 0; i < d_.count(); ++i)
+        acc_.add_particle(b, d_.positions()[i].x, d_.positions()[i].y, d_.velocities()[i]);
+      dv_.next_sample += dt_sample_;
+    }
+  }
+
+  const DsmcRunConfig& rc_;
+  const WedgeConfig& c_;
+  dsmc::Dsmc d_;
+  Driver dv_;
+  const double rate_;
+  const InflowSampler sampler_;
+  fields::Accumulator acc_;
+  const double warmup_, window_, dt_sample_, check_dt_, ckpt_dt_, traj_dt_;
+  const std::filesystem::path ckpt_;
+  std::unique_ptr<md::TrajectoryWriter> traj_;
+  bool sampling_ = false;
+};
+
+// ---- 4. the outputs
+
+// the resolution check: where does the mass sit in cells coarser than its mean free path, or in
+// steps longer than half its collision time?
+nlohmann::ordered_json resolution_summary(const fields::FieldSet& fset, double cell_x,
+                                          double cell_y, double dt_s) {
   double mass = 0, coarse = 0, long_step = 0, mfp_min = INFINITY, tc_min = INFINITY;
   const auto* mfp = fset.find("mean_free_path");
   const auto* tcol = fset.find("collision_time");
-  const double cell_x = L.x / spec.cells[0], cell_y = L.y / spec.cells[1];
   for (std::size_t k = 0; mfp && tcol && k < fset.count.size(); ++k) {
     if (!(fset.count[k] > 0) || !std::isfinite(mfp->value[k])) continue;
     mass += fset.count[k];
@@ -338,22 +394,39 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
     mfp_min = std::min(mfp_min, mfp->value[k]);
     tc_min = std::min(tc_min, tcol->value[k]);
   }
+  return {{"mean_free_path_min_sigma", mfp_min},
+          {"collision_time_min_s", tc_min},
+          {"mass_in_cells_coarser_than_mean_free_path", mass > 0 ? coarse / mass : 0.0},
+          {"mass_where_dt_exceeds_half_the_collision_time", mass > 0 ? long_step / mass : 0.0},
+          {"note",
+           "Bird's rule: collision cells below the local mean free path and steps below the "
+           "collision time; the fractions are of the sampled mass"}};
+}
+
+nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& rc,
+                                    const fields::FieldSet& fset, bool resume, double wall_s,
+                                    double loop_s) {
+  const WedgeConfig& c = rc.c;
+  const dsmc::Dsmc& d = run.dsmc();
+  const Driver& dv = run.driver();
   const dsmc::DsmcStats& st = d.stats();
-  const double win_s = window * tau;
+  const double tau = c.tau(), win_s = run.window() * tau, weight = rc.weight;
+  const Vec3 L = c.spec.box_hi - c.spec.box_lo;
+  const double cell_x = L.x / d.spec().cells[0], cell_y = L.y / d.spec().cells[1];
   nlohmann::ordered_json j = provenance("dsmc (wedge)", c.description, c.seed);
   j["method"] = {
       {"equation",
-       enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},
+       rc.enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},
       {"collision_selection", "Bird's no-time-counter, contact directions uniform on the sphere"},
       {"collision_operator", "Walton's (md::collide_pair), the MD's coefficients"},
       {"position_shift",
-       position_shift ? "sigma (1 + e) / (2 e) along the contact direction after each "
-                        "collision (the collisional transfer, consistent Boltzmann algorithm)"
-                      : "none (collisional transfer not represented)"},
+       rc.position_shift ? "sigma (1 + e) / (2 e) along the contact direction after each "
+                           "collision (the collisional transfer, consistent Boltzmann algorithm)"
+                         : "none (collisional transfer not represented)"},
       {"position_shifts_skipped", d.shifts_skipped()},
       {"weight", weight},
       {"cell_sigma", {cell_x, cell_y, L.z}},
-      {"dt_s", dt_s}};
+      {"dt_s", rc.dt_s}};
   j["time_final_s"] = d.time() * tau;
   j["steady_state_time_s"] = dv.steady * tau;
   j["averaging_window_s"] = dv.samples * c.sample_interval_s;
@@ -366,7 +439,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
       win_s > 0 ? weight * static_cast<double>(st.inserted - dv.in_window0) / win_s : 0.0;
   j["outflow_rate"] =
       win_s > 0 ? weight * static_cast<double>(st.removed - dv.out_window0) / win_s : 0.0;
-  j["inflow_rate_expected"] = rate * weight / tau;
+  j["inflow_rate_expected"] = run.rate() * weight / tau;
   j["rate_units"] = "grains/s";
   j["inflow_rejected_total"] = dv.rejected;
   j["steps"] = st.steps;
@@ -376,37 +449,77 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
       win_s > 0 ? weight * static_cast<double>(st.pair_collisions - dv.coll_window0) / win_s : 0.0;
   j["collision_candidates_total"] = st.candidates;
   j["wall_collisions_total"] = st.wall_collisions;
+  // mechanical energy now + dissipated + carried out - brought in
+  const double in = st.inserted_energy;
   j["energy_balance_error"] =
-      [&] {  // mechanical energy now + dissipated + carried out - brought in
-        const double in = st.inserted_energy;
-        return in > 0 ? (d.mechanical_energy() + st.dissipated + st.removed_energy - in) / in : 0.0;
-      }();
-  j["wall_seconds"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      in > 0 ? (d.mechanical_energy() + st.dissipated + st.removed_energy - in) / in : 0.0;
+  j["wall_seconds"] = wall_s;
   j["loop_seconds"] = loop_s;
   j["collisions_per_second"] = static_cast<double>(st.pair_collisions) / std::max(loop_s, 1e-12);
   j["inflow"] = inflow_summary(c);
   j["gravity_ms2"] = c.g_ms2;
   j["free_stream_acceleration_ms2"] =
       free_stream_acceleration(fset, c.apex_x, c.width, c.inlet_height, c.units.sigma_m);
-  j["resolution"] = {
-      {"mean_free_path_min_sigma", mfp_min},
-      {"collision_time_min_s", tc_min},
-      {"mass_in_cells_coarser_than_mean_free_path", mass > 0 ? coarse / mass : 0.0},
-      {"mass_where_dt_exceeds_half_the_collision_time", mass > 0 ? long_step / mass : 0.0},
-      {"note",
-       "Bird's rule: collision cells below the local mean free path and steps below the "
-       "collision time; the fractions are of the sampled mass"}};
-  j["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", tau}, {"velocity_unit_m_s", vu}};
+  j["resolution"] = resolution_summary(fset, cell_x, cell_y, rc.dt_s);
+  j["units"] = {{"sigma_m", c.units.sigma_m}, {"time_unit_s", tau}, {"velocity_unit_m_s", c.vel()}};
   j["resumed"] = resume;
   j["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "config.effective.toml"};
-  if (ckpt_dt >
-      0) {  // the final checkpoint: the run's end, marked finished (a later resume is a no-op)
-    dv.finished = true;
-    write_checkpoint(ckpt, d, dv, acc, c.effective_toml);
-    j["outputs"].push_back("checkpoint.h5");
+  return j;
+}
+
+}  // namespace
+
+// The DSMC run in four stages: 1. the config; 2. the run's state, fresh or from the checkpoint;
+// 3. the loop (the file banner's steps); 4. fields.h5 in the MD's schema and summary.json.
+nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume) {
+  namespace fs = std::filesystem;
+  const auto wall_start = std::chrono::steady_clock::now();
+  // 1. the config
+  const DsmcRunConfig rc = parse_dsmc_run_config(cfg);
+  const WedgeConfig& c = rc.c;
+  fs::create_directories(out);
+  // 2. the run's state
+  WedgeDsmc run(rc, out);
+  if (resume) {
+    if (run.resume_from_checkpoint() && fs::exists(out / "summary.json")) {
+      if (!quiet)
+        fmt::print(stderr, "[granshock] the DSMC run in {} is complete; nothing to resume\n",
+                   out.string());
+      return nlohmann::json::parse(read_text(out / "summary.json"));
+    }
+  } else {
+    run.start();
   }
-  if (traj) j["outputs"].push_back("trajectory.h5");
+  write_text_atomic(out / "config.effective.toml", c.effective_toml);
+  run.open_trajectory(out, resume);
+  // 3. the loop
+  Progress progress(!quiet && c.progress);
+  const auto loop_start = std::chrono::steady_clock::now();
+  while (run.running()) {
+    run.step();
+    progress.update(run.progress_fraction(), run.progress_text());
+  }
+  progress.finish();
+  run.close_trajectory();
+  const double loop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+  // 4. the fields, in the MD's schema, and the summary
+  fields::FinalizeParams fp = wedge_finalize_params(c);
+  fp.weight = rc.weight;
+  const fields::Accumulator& acc = run.accumulator();
+  fields::FieldSet fset = acc.finalize(fp);
+  fields::add_knudsen_fields(fset, {c.units.sigma_m, c.spec.pair_law.e});
+  const double samples = run.driver().samples;
+  fields::WriteExtras ex{{{"method", "dsmc"}}, &acc, &fp, wedge_geometry_attrs(c)};
+  ex.numbers.push_back({"dsmc_weight", rc.weight});
+  fields::write_fields((out / "fields.h5").string(), fset, c.effective_toml,
+                       provenance_text(fmt::format("dsmc wedge, seed {}", c.seed)),
+                       samples * c.sample_interval_s, samples, ex);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  nlohmann::ordered_json j = dsmc_summary(run, rc, fset, resume, wall_s, loop_s);
+  if (run.final_checkpoint()) j["outputs"].push_back("checkpoint.h5");
+  if (run.has_trajectory()) j["outputs"].push_back("trajectory.h5");
   null_non_finite(j);
   write_text_atomic(out / "summary.json", j.dump(2) + "\n");
   return nlohmann::json::parse(j.dump());
