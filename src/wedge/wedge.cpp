@@ -573,11 +573,232 @@ nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& eng
   return out;
 }
 
+// The MD wedge run's driver: the inflow, the steady-state test, the window's samples (particles
+// into the fields accumulator and the wedge's wall meter, pair virials and wedge impacts from the
+// collision observer), progress and checkpoints, as events of the engine. `d` is what a
+// checkpoint keeps beyond the engine's state.
+class WedgeRun {
+ public:
+  WedgeRun(const WedgeConfig& c, const WedgeRunOptions& opt)
+      : c_(c),
+        opt_(opt),
+        rate_(inflow_rate(c)),
+        sampler_(inflow_sampler(c)),
+        acc_(wedge_accumulator(c)),
+        wedge_slot_(static_cast<std::int32_t>(wedge_obstacle_index(c.spec))),
+        wall_(make_wall_meter(c, wedge_slot_)),
+        check_dt_(steady_check_interval(c)),
+        warmup_max_(c.to_tau(c.warmup_time_s)),
+        window_(c.to_tau(c.window_s)),
+        dt_sample_(c.to_tau(c.sample_interval_s)),
+        ckpt_(opt.out / "checkpoint.h5"),
+        progress_(!opt.quiet && c.progress) {}
+  WedgeRun(const WedgeRun&) = delete;
+  WedgeRun& operator=(const WedgeRun&) = delete;
+
+  /// The start: a fresh run's first arrival, or the checkpoint's engine and driver state.
+  md::LoadedState start() {
+    md::LoadedState L;
+    if (opt_.resume) {
+      if (!std::filesystem::exists(ckpt_))
+        throw IoError(
+            fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt_.string()));
+      h5::File f(ckpt_.string(), h5::File::Mode::read);
+      L = md::read_state(f, true);
+      d_ = read_driver(f, acc_, wall_);
+    } else {
+      Rng first(RngPurpose::inflow, c_.seed, ~0ULL);
+      d_.inflow_next = next_arrival(first);
+    }
+    return L;
+  }
+
+  /// The driver's events on the engine.
+  void attach(md::Engine& engine) {
+    // Inflow: a Poisson stream, event k drawing from its own keyed stream (restartable from k).
+    engine.add_event(d_.inflow_next, [this](md::Engine& e) { return inflow(e); });
+    engine.add_collision_observer(
+        [this](const md::Engine& e, const md::CollisionRecord& r) { observe(e, r); });
+    // Steady state: the particle count and the outflux settle. Checked every transit time.
+    engine.add_periodic(
+        check_dt_, check_dt_, [this](md::Engine& e) { check(e); }, d_.check_k);
+    const double progress_dt = check_dt_ / 8;
+    // progress in simulated time and, through the heartbeat, in wall time (slow simulated time)
+    engine.add_periodic(
+        opt_.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
+        progress_dt, [this](md::Engine& e) { report(e); });
+    engine.set_heartbeat([this](md::Engine& e) { report(e); });
+    if (c_.checkpoint_interval_s > 0) {
+      const double cdt = c_.to_tau(c_.checkpoint_interval_s);
+      engine.add_periodic(
+          cdt, cdt,
+          [this](md::Engine& e) {
+            ++d_.checkpoint_k;
+            e.compact_and_resync();
+            write_wedge_checkpoint(ckpt_, e, c_, d_, acc_, wall_);
+          },
+          d_.checkpoint_k);
+    }
+    if (opt_.resume && d_.steady_time >= 0)
+      engine.add_periodic(
+          d_.steady_time, dt_sample_, [this](md::Engine& e) { sample(e); }, d_.sample_k);
+  }
+
+  bool finished() const { return d_.finished; }
+  double horizon() const { return warmup_max_ + window_; }
+  double end_time() const { return warmup_max_ + window_ + 2 * check_dt_; }
+  void finish_progress() { progress_.finish(); }
+  /// With checkpoints, the final one: the run's end state, marked finished (a later resume is a
+  /// no-op).
+  void final_checkpoint(md::Engine& engine) {
+    if (!(c_.checkpoint_interval_s > 0)) return;
+    d_.finished = true;
+    write_wedge_checkpoint(ckpt_, engine, c_, d_, acc_, wall_);
+  }
+  DriverState& driver() { return d_; }
+  const fields::Accumulator& accumulator() const { return acc_; }
+  const WallFluxMeter& wall() const { return wall_; }
+  double rate() const { return rate_; }
+
+ private:
+  // the wedge's faces: vertices tip, lower left, lower right (md::make_wedge)
+  static WallFluxMeter make_wall_meter(const WedgeConfig& c, std::int32_t slot) {
+    const md::SystemSpec& sp = c.spec;
+    WallFluxSpec wspec;
+    wspec.segment = c.wall_segment;
+    wspec.layer = c.wall_layer;
+    wspec.depth = c.gap;
+    wspec.radius = 0.5 * sp.diameter;
+    wspec.mass = sp.mass;
+    wspec.blocks = c.blocks;
+    return WallFluxMeter(std::get<md::Prism2D>(sp.obstacles[slot]),
+                         {{"left", false, true}, {"base", false, false}, {"right", true, true}},
+                         wspec);
+  }
+  double next_arrival(Rng& rng) const { return -std::log(1.0 - rng.uniform()) / rate_; }
+  int block_of(double t) const {
+    return std::clamp(static_cast<int>((t - d_.steady_time) / window_ * c_.blocks), 0,
+                      c_.blocks - 1);
+  }
+
+  double inflow(md::Engine& e) {
+    Rng rng(RngPurpose::inflow, c_.seed, d_.inflow_k++);
+    md::ParticleState p = sampler_.velocity(rng);
+    bool placed = false;
+    for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
+      p.r = sampler_.position(rng);
+      if (e.can_insert(p.r)) placed = true;
+    }
+    if (placed) {
+      p.id = e.stats().inserted;
+      e.insert(p);
+    } else {
+      ++d_.inflow_rejected;
+    }
+    d_.inflow_next = e.time() + next_arrival(rng);
+    return d_.inflow_next;
+  }
+
+  // in the window: wedge impacts into the wall meter, pair virials into the accumulator
+  void observe(const md::Engine& e, const md::CollisionRecord& r) {
+    if (d_.steady_time < 0) return;
+    if (r.kind == md::EventKind::wall && r.j == wedge_slot_) {
+      const md::ParticleState p = e.state(r.i);  // after the collision
+      const Vec3 contact = p.r - r.r_ij;         // r_ij = r_i - contact point for walls
+      const Vec3 before = p.v - r.impulse / c_.spec.mass;
+      const double translational = 0.5 * c_.spec.mass * (dot(before, before) - dot(p.v, p.v));
+      wall_.add_collision(block_of(e.time()), contact.x, contact.y, r.energy_loss, translational,
+                          r.impulse);
+      return;
+    }
+    if (r.kind != md::EventKind::pair) return;
+    const Vec3 mid = e.state(r.i).r - 0.5 * r.r_ij;
+    acc_.add_collision(block_of(e.time()), mid.x, mid.y, dot(r.r_ij, r.impulse));
+  }
+
+  void sample(md::Engine& e) {
+    ++d_.sample_k;
+    if (e.time() >= d_.steady_time + window_) {
+      e.stop();
+      return;
+    }
+    const int b = block_of(e.time());
+    acc_.add_sample(b);
+    acc_.add_time(b, dt_sample_);
+    wall_.add_sample(b);
+    wall_.add_time(b, dt_sample_);
+    d_.samples += 1;
+    d_.count_sum += static_cast<double>(e.count());
+    for (std::size_t k = 0; k < e.capacity(); ++k) {
+      const auto i = static_cast<std::int32_t>(k);
+      if (!e.active(i)) continue;
+      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
+      acc_.add_particle(b, r.x, r.y, v);
+      wall_.add_particle(b, r.x, r.y, v);
+    }
+    if (opt_.on_sample) opt_.on_sample(e, (e.time() - d_.steady_time) * c_.tau());
+  }
+
+  // the overlap audit every transit; until steady, the steady-state test, which opens the window
+  void check(md::Engine& e) {
+    ++d_.check_k;
+    const double overlap = e.max_overlap();  // audit: particles, plates, wedge
+    if (overlap > d_.max_overlap) {
+      d_.max_overlap = overlap;
+      d_.max_overlap_where = e.describe_max_overlap();  // where, for whoever debugs it
+    }
+    if (d_.steady_time >= 0) return;
+    const double n = static_cast<double>(e.count());
+    const std::uint64_t out = e.stats().removed_through(md::Face::y_lower);
+    const double out_rate = (out - d_.last_out) / check_dt_;
+    const bool settled =
+        flow_settled(n, d_.last_count, out_rate, d_.last_out_rate, check_dt_, c_.steady_tolerance);
+    d_.last_count = n;
+    d_.last_out = out;
+    d_.last_out_rate = out_rate;
+    if (settled || e.time() + check_dt_ > warmup_max_) {
+      d_.steady_time = e.time();
+      d_.in0 = e.stats().inserted;
+      d_.out0 = out;
+      d_.coll0 = e.stats().pair_collisions;
+      e.add_periodic(d_.steady_time, dt_sample_, [this](md::Engine& en) { sample(en); });
+    }
+  }
+
+  void report(md::Engine& e) {
+    const double f = d_.steady_time < 0
+                         ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max_, 1e-9))
+                         : 0.2 + 0.8 * (e.time() - d_.steady_time) / window_;
+    progress_.update(
+        f, fmt::format(
+               "t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c_.tau(), e.count(),
+               (e.stats().events + e.stats().stale_events) / std::max(progress_.elapsed(), 1e-9),
+               d_.steady_time < 0 ? " (warming up)" : ""));
+  }
+
+  const WedgeConfig& c_;
+  const WedgeRunOptions& opt_;
+  const double rate_;  // particles per tau
+  const InflowSampler sampler_;
+  fields::Accumulator acc_;
+  const std::int32_t wedge_slot_;
+  WallFluxMeter wall_;
+  const double check_dt_, warmup_max_, window_, dt_sample_;
+  const std::filesystem::path ckpt_;
+  Progress progress_;
+  DriverState d_;
+};
+
 }  // namespace
 
+// The MD wedge run in four stages: 1. the run directory (a resume must match the checkpoint's
+// config); 2. the engine and the driver's events (WedgeRun), fresh or from the checkpoint; 3. the
+// run (docs/architecture.md's MD loop); 4. fields.h5, snapshot, profiles, wall profiles and
+// summary.json.
 nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
+  // 1. the run directory
   fs::create_directories(opt.out);
   const fs::path ckpt = opt.out / "checkpoint.h5";
   if (opt.resume && fs::exists(ckpt))
@@ -587,206 +808,57 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
         h5::File(ckpt.string(), h5::File::Mode::read).read_attr_string("/", "config"),
         c.effective_toml, {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt.string());
   write_text_atomic(opt.out / "config.effective.toml", c.effective_toml);
-  const md::SystemSpec& sp = c.spec;
-  const double vu = c.vel();
-  const double rate = inflow_rate(c);  // particles per tau
-  const InflowSampler sampler = inflow_sampler(c);
-  fields::Accumulator acc = wedge_accumulator(c);
-  // the wedge's faces: vertices tip, lower left, lower right (md::make_wedge)
-  const auto wedge_slot = static_cast<std::int32_t>(wedge_obstacle_index(sp));
-  const md::Prism2D& wedge = std::get<md::Prism2D>(sp.obstacles[wedge_slot]);
-  WallFluxSpec wspec;
-  wspec.segment = c.wall_segment;
-  wspec.layer = c.wall_layer;
-  wspec.depth = c.gap;
-  wspec.radius = 0.5 * sp.diameter;
-  wspec.mass = sp.mass;
-  wspec.blocks = c.blocks;
-  WallFluxMeter wall(wedge, {{"left", false, true}, {"base", false, false}, {"right", true, true}},
-                     wspec);
-
-  DriverState d;
-  md::LoadedState L;
-  auto next_arrival = [&](Rng& rng) { return -std::log(1.0 - rng.uniform()) / rate; };
-  if (opt.resume) {
-    if (!fs::exists(ckpt))
-      throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
-    h5::File f(ckpt.string(), h5::File::Mode::read);
-    L = md::read_state(f, true);
-    d = read_driver(f, acc, wall);
-  } else {
-    Rng first(RngPurpose::inflow, c.seed, ~0ULL);
-    d.inflow_next = next_arrival(first);
-  }
-  md::Engine engine(sp, L.particles, L.time);
+  // 2. the engine and the driver
+  WedgeRun run(c, opt);
+  const md::LoadedState L = run.start();
+  md::Engine engine(c.spec, L.particles, L.time);
   if (opt.resume) md::restore_engine(engine, L);
-
-  // Inflow: a Poisson stream, event k drawing from its own keyed stream (restartable from k).
-  engine.add_event(d.inflow_next, [&](md::Engine& e) {
-    Rng rng(RngPurpose::inflow, c.seed, d.inflow_k++);
-    md::ParticleState p = sampler.velocity(rng);
-    bool placed = false;
-    for (int attempt = 0; attempt < 20 && !placed; ++attempt) {
-      p.r = sampler.position(rng);
-      if (e.can_insert(p.r)) placed = true;
-    }
-    if (placed) {
-      p.id = e.stats().inserted;
-      e.insert(p);
-    } else {
-      ++d.inflow_rejected;
-    }
-    d.inflow_next = e.time() + next_arrival(rng);
-    return d.inflow_next;
-  });
-
-  // Steady state: the particle count and the outflux settle. Checked every transit time.
-  const double check_dt = steady_check_interval(c);
-  const double warmup_max = c.to_tau(c.warmup_time_s);
-  const double window = c.to_tau(c.window_s), dt_sample = c.to_tau(c.sample_interval_s);
-  auto block_of = [&](double t) {
-    return std::clamp(static_cast<int>((t - d.steady_time) / window * c.blocks), 0, c.blocks - 1);
-  };
-  engine.add_collision_observer([&](const md::Engine& e, const md::CollisionRecord& r) {
-    if (d.steady_time < 0) return;
-    if (r.kind == md::EventKind::wall && r.j == wedge_slot) {
-      const md::ParticleState p = e.state(r.i);  // after the collision
-      const Vec3 contact = p.r - r.r_ij;         // r_ij = r_i - contact point for walls
-      const Vec3 before = p.v - r.impulse / sp.mass;
-      const double translational = 0.5 * sp.mass * (dot(before, before) - dot(p.v, p.v));
-      wall.add_collision(block_of(e.time()), contact.x, contact.y, r.energy_loss, translational,
-                         r.impulse);
-      return;
-    }
-    if (r.kind != md::EventKind::pair) return;
-    const Vec3 mid = e.state(r.i).r - 0.5 * r.r_ij;
-    acc.add_collision(block_of(e.time()), mid.x, mid.y, dot(r.r_ij, r.impulse));
-  });
-  auto sample = [&](md::Engine& e) {
-    ++d.sample_k;
-    if (e.time() >= d.steady_time + window) {
-      e.stop();
-      return;
-    }
-    const int b = block_of(e.time());
-    acc.add_sample(b);
-    acc.add_time(b, dt_sample);
-    wall.add_sample(b);
-    wall.add_time(b, dt_sample);
-    d.samples += 1;
-    d.count_sum += static_cast<double>(e.count());
-    for (std::size_t k = 0; k < e.capacity(); ++k) {
-      const auto i = static_cast<std::int32_t>(k);
-      if (!e.active(i)) continue;
-      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
-      acc.add_particle(b, r.x, r.y, v);
-      wall.add_particle(b, r.x, r.y, v);
-    }
-    if (opt.on_sample) opt.on_sample(e, (e.time() - d.steady_time) * c.tau());
-  };
-  Progress progress(!opt.quiet && c.progress);
-  engine.add_periodic(
-      check_dt, check_dt,
-      [&](md::Engine& e) {
-        ++d.check_k;
-        const double overlap = e.max_overlap();  // audit: particles, plates, wedge
-        if (overlap > d.max_overlap) {
-          d.max_overlap = overlap;
-          d.max_overlap_where = e.describe_max_overlap();  // where, for whoever debugs it
-        }
-        if (d.steady_time >= 0) return;
-        const double n = static_cast<double>(e.count());
-        const std::uint64_t out = e.stats().removed_through(md::Face::y_lower);
-        const double out_rate = (out - d.last_out) / check_dt;
-        const bool settled =
-            flow_settled(n, d.last_count, out_rate, d.last_out_rate, check_dt, c.steady_tolerance);
-        d.last_count = n;
-        d.last_out = out;
-        d.last_out_rate = out_rate;
-        if (settled || e.time() + check_dt > warmup_max) {
-          d.steady_time = e.time();
-          d.in0 = e.stats().inserted;
-          d.out0 = out;
-          d.coll0 = e.stats().pair_collisions;
-          e.add_periodic(d.steady_time, dt_sample, sample);
-        }
-      },
-      d.check_k);
-  const double progress_dt = check_dt / 8;
-  // progress in simulated time and, through the heartbeat, in wall time (slow simulated time)
-  auto report = [&](md::Engine& e) {
-    const double f = d.steady_time < 0 ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max, 1e-9))
-                                       : 0.2 + 0.8 * (e.time() - d.steady_time) / window;
-    progress.update(
-        f, fmt::format(
-               "t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c.tau(), e.count(),
-               (e.stats().events + e.stats().stale_events) / std::max(progress.elapsed(), 1e-9),
-               d.steady_time < 0 ? " (warming up)" : ""));
-  };
-  engine.add_periodic(
-      opt.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0, progress_dt,
-      report);
-  engine.set_heartbeat(report);
-  if (c.checkpoint_interval_s > 0) {
-    const double cdt = c.to_tau(c.checkpoint_interval_s);
-    engine.add_periodic(
-        cdt, cdt,
-        [&](md::Engine& e) {
-          ++d.checkpoint_k;
-          e.compact_and_resync();
-          write_wedge_checkpoint(ckpt, e, c, d, acc, wall);
-        },
-        d.checkpoint_k);
-  }
-  if (opt.resume && d.steady_time >= 0)
-    engine.add_periodic(d.steady_time, dt_sample, sample, d.sample_k);
-  if (opt.resume && d.finished && fs::exists(opt.out / "summary.json")) {
+  run.attach(engine);
+  if (opt.resume && run.finished() && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is: a resume would rewrite its outputs
     if (!opt.quiet)
       fmt::print(stderr,
                  "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",
-                 opt.out.string(), d.samples * c.sample_interval_s);
+                 opt.out.string(), run.driver().samples * c.sample_interval_s);
     return nlohmann::json::parse(read_text(opt.out / "summary.json"));
   }
+  DriverState& d = run.driver();
   std::unique_ptr<md::TrajectoryWriter> traj;
   if (c.trajectory_interval_s > 0)
     traj = md::attach_trajectory(engine, opt.out,
                                  {kVersion, c.effective_toml, c.units.sigma_m, c.tau(),
                                   c.units.mass_kg, c.to_tau(c.trajectory_interval_s)},
-                                 warmup_max + window, opt.resume, d.trajectory_frames,
-                                 d.trajectory_step, "output.trajectory_interval");
+                                 run.horizon(), opt.resume, d.trajectory_frames, d.trajectory_step,
+                                 "output.trajectory_interval");
+  // 3. the run
   const auto loop_start = std::chrono::steady_clock::now();
-  engine.run_until(warmup_max + window + 2 * check_dt);
+  engine.run_until(run.end_time());
   const double loop_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-  progress.finish();
+  run.finish_progress();
   if (traj) traj->close();  // checked
-  if (c.checkpoint_interval_s > 0) {
-    // the final checkpoint: the run's end state, marked finished (a later resume is a no-op)
-    d.finished = true;
-    write_wedge_checkpoint(ckpt, engine, c, d, acc, wall);
-  }
+  run.final_checkpoint(engine);
+  // 4. the outputs
   const fields::FinalizeParams fp = wedge_finalize_params(c);
+  const fields::Accumulator& acc = run.accumulator();
   fields::FieldSet fset = acc.finalize(fp);
-  fields::add_knudsen_fields(fset, {c.units.sigma_m, sp.pair_law.e});
+  fields::add_knudsen_fields(fset, {c.units.sigma_m, c.spec.pair_law.e});
   fields::write_fields((opt.out / "fields.h5").string(), fset, c.effective_toml,
                        provenance_text(fmt::format("md wedge, seed {}", c.seed)),
                        d.samples * c.sample_interval_s, d.samples,
                        fields::WriteExtras{{}, &acc, &fp, wedge_geometry_attrs(c)});
-
   write_wedge_snapshot(opt.out, engine, c);
   write_wedge_profiles(opt.out, fset, c);
   // The wall coefficients measured from this run (the paper's C_w = 0.2 came from its MD this way).
-  const WallFluxResult wall_result = wall.result();
+  const WallFluxResult wall_result = run.wall().result();
   const double energy_flux_unit =
       c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
   write_text_atomic(opt.out / "wall_profiles.csv",
-                    wall_flux_csv(wall_result, vu, energy_flux_unit));
-
+                    wall_flux_csv(wall_result, c.vel(), energy_flux_unit));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const nlohmann::ordered_json out =
-      wedge_summary(c, engine, d, fset, wall_result, rate, loop_s, wall_s, traj != nullptr);
+      wedge_summary(c, engine, d, fset, wall_result, run.rate(), loop_s, wall_s, traj != nullptr);
   write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());
 }
