@@ -246,41 +246,14 @@ bool fit_gaussian(const std::vector<float>& data, int w, int x0, int x1, int y0,
   return true;
 }
 
-}  // namespace
+struct Max {
+  int x, y;
+  float v;
+};
 
-std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats* stats) {
-  validate(p, "detect.");
-  const int w = img.width, h = img.height;
-  if (w < p.diameter || h < p.diameter)
-    throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w,
-                              h, p.diameter));
-  const int R = p.diameter / 2;
-  const int smooth = p.smoothing > 0 ? p.smoothing : R + 1;
-  const int sep = p.separation > 0 ? p.separation : R + 1;
-  thread_local std::vector<float> inverted;
-  if (p.invert) {
-    const float top = static_cast<float>((1 << img.bits) - 1);
-    inverted.resize(img.pixels.size());
-    for (std::size_t k = 0; k < inverted.size(); ++k) inverted[k] = top - img.pixels[k];
-  }
-  const std::vector<float>& raw = p.invert ? inverted : img.pixels;
-  // background level and noise of the raw frame, from every 7th pixel (robust: median and MAD)
-  const auto [bg, mad] = median_mad(raw, 7);
-  const double noise = std::max(1.4826 * mad, 0.5);
-  // band pass: Gaussian low-pass minus boxcar background, clipped at zero
-  thread_local std::vector<float> lo, box;
-  gaussian_blur(raw, lo, w, h, p.noise_size);
-  boxcar(raw, box, w, h, smooth);
-  std::vector<float>& bp = lo;
-  band_pass(bp, box);
-  // noise of the filtered image: white noise through the Gaussian (sum of squared weights)
-  const double filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
-  const double thr = p.threshold > 0 ? p.threshold : 5 * filtered_noise;
-  // local maxima: above threshold and the largest within the separation square (ties: first)
-  struct Max {
-    int x, y;
-    float v;
-  };
+// local maxima of the band-passed frame: above threshold and the largest within the separation
+// square (ties: the first in reading order)
+std::vector<Max> local_maxima(const std::vector<float>& bp, int w, int h, double thr, int sep) {
   std::vector<Max> maxima;
   const float thr_f = static_cast<float>(thr);
   for (int y = 0; y < h; ++y) {
@@ -316,8 +289,14 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
       }
     }
   }
-  // centroid refinement on the filtered image, circular mask of radius R, recentred while the
-  // offset exceeds 0.6 px (at most 10 times)
+  return maxima;
+}
+
+// centroid refinement on the filtered image, circular mask of radius R, recentred while the
+// offset exceeds 0.6 px (at most 10 times); features lighter than min_mass, or whose mask leaves
+// the frame, are dropped
+std::vector<Feature> centroids(const std::vector<float>& bp, int w, int h,
+                               const std::vector<Max>& maxima, int R, double min_mass) {
   std::vector<Feature> out;
   out.reserve(maxima.size());
   const double R2 = (R + 0.5) * (R + 0.5);
@@ -351,7 +330,7 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
       cx += shx;
       cy += shy;
     }
-    if (mass < p.min_mass) continue;
+    if (mass < min_mass) continue;
     // a spot cut by the frame's edge has a biased centroid: only features whose mask lies
     // wholly inside the frame are kept
     if (cx + ox < R || cy + oy < R || cx + ox > w - 1 - R || cy + oy > h - 1 - R) continue;
@@ -363,7 +342,12 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
     f.signal = signal;
     out.push_back(f);
   }
-  // the refinement can make two maxima converge: keep the brighter of pairs closer than 1 px
+  return out;
+}
+
+// the refinement can make two maxima converge: keep the brighter of pairs closer than 1 px; the
+// result in reading order
+std::vector<Feature> without_duplicates(std::vector<Feature> out) {
   std::sort(out.begin(), out.end(),
             [](const Feature& a, const Feature& b) { return a.mass > b.mass; });
   std::vector<Feature> kept;
@@ -379,68 +363,111 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
   std::sort(kept.begin(), kept.end(), [](const Feature& a, const Feature& b) {
     return a.y < b.y || (a.y == b.y && a.x < b.x);
   });
-  if (p.refine == "gaussian" && !kept.empty()) {
-    // Fit each spot on the raw frame with its neighbours' current fits subtracted; two sweeps.
-    std::vector<Spot> sp(kept.size());
-    for (std::size_t k = 0; k < kept.size(); ++k)
-      sp[k] = {std::max(kept[k].signal, 1.0), kept[k].x, kept[k].y,
-               std::max(kept[k].size / std::sqrt(2.0), 0.8), bg};
-    // neighbours within two mask diameters, by a bucket grid
-    const int cell = 2 * p.diameter;
-    const int gx = w / cell + 1, gy = h / cell + 1;
-    std::vector<std::vector<int>> grid(static_cast<std::size_t>(gx) * gy);
-    for (std::size_t k = 0; k < kept.size(); ++k)
-      grid[static_cast<std::size_t>(std::clamp(static_cast<int>(kept[k].y) / cell, 0, gy - 1)) *
-               gx +
-           std::clamp(static_cast<int>(kept[k].x) / cell, 0, gx - 1)]
-          .push_back(static_cast<int>(k));
-    std::vector<float> win;
-    for (int sweep = 0; sweep < 2; ++sweep)
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        const int x0 = std::max(0, static_cast<int>(std::lround(sp[k].x)) - R),
-                  x1 = std::min(w - 1, static_cast<int>(std::lround(sp[k].x)) + R);
-        const int y0 = std::max(0, static_cast<int>(std::lround(sp[k].y)) - R),
-                  y1 = std::min(h - 1, static_cast<int>(std::lround(sp[k].y)) + R);
-        // local copy of the raw window minus the neighbours' spots (the copy is indexed like the
-        // frame)
-        const int ww = x1 - x0 + 1, wh = y1 - y0 + 1;
-        win.resize(static_cast<std::size_t>(ww) * wh);
-        for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x)
-            win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] =
-                raw[static_cast<std::size_t>(y) * w + x];
-        const int cxg = std::clamp(static_cast<int>(sp[k].x) / cell, 0, gx - 1),
-                  cyg = std::clamp(static_cast<int>(sp[k].y) / cell, 0, gy - 1);
-        for (int by = std::max(0, cyg - 1); by <= std::min(gy - 1, cyg + 1); ++by)
-          for (int bx = std::max(0, cxg - 1); bx <= std::min(gx - 1, cxg + 1); ++bx)
-            for (int j : grid[static_cast<std::size_t>(by) * gx + bx]) {
-              if (j == static_cast<int>(k)) continue;
-              const Spot& q = sp[j];
-              if (std::abs(q.x - sp[k].x) > R + 4 * q.s || std::abs(q.y - sp[k].y) > R + 4 * q.s)
-                continue;
-              for (int y = y0; y <= y1; ++y)
-                for (int x = x0; x <= x1; ++x) {
-                  const double dx = x - q.x, dy = y - q.y;
-                  win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] -=
-                      static_cast<float>(q.A * std::exp(-(dx * dx + dy * dy) / (2 * q.s * q.s)));
-                }
-            }
-        Spot s = sp[k];
-        s.x -= x0;
-        s.y -= y0;
-        if (fit_gaussian(win, ww, 0, ww - 1, 0, wh - 1, s) &&
-            std::hypot(s.x + x0 - kept[k].x, s.y + y0 - kept[k].y) < R) {
-          s.x += x0;
-          s.y += y0;
-          sp[k] = s;
-        }
-      }
+  return kept;
+}
+
+// Fit each spot on the raw frame with its neighbours' current fits subtracted; two sweeps. A fit
+// that moves by a mask radius or more from the centroid is not taken.
+void refine_gaussian(const std::vector<float>& raw, int w, int h, int R, int diameter, double bg,
+                     std::vector<Feature>& kept) {
+  std::vector<Spot> sp(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k)
+    sp[k] = {std::max(kept[k].signal, 1.0), kept[k].x, kept[k].y,
+             std::max(kept[k].size / std::sqrt(2.0), 0.8), bg};
+  // neighbours within two mask diameters, by a bucket grid
+  const int cell = 2 * diameter;
+  const int gx = w / cell + 1, gy = h / cell + 1;
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(gx) * gy);
+  for (std::size_t k = 0; k < kept.size(); ++k)
+    grid[static_cast<std::size_t>(std::clamp(static_cast<int>(kept[k].y) / cell, 0, gy - 1)) * gx +
+         std::clamp(static_cast<int>(kept[k].x) / cell, 0, gx - 1)]
+        .push_back(static_cast<int>(k));
+  std::vector<float> win;
+  for (int sweep = 0; sweep < 2; ++sweep)
     for (std::size_t k = 0; k < kept.size(); ++k) {
-      kept[k].x = sp[k].x;
-      kept[k].y = sp[k].y;
-      kept[k].width = sp[k].s;
+      const int x0 = std::max(0, static_cast<int>(std::lround(sp[k].x)) - R),
+                x1 = std::min(w - 1, static_cast<int>(std::lround(sp[k].x)) + R);
+      const int y0 = std::max(0, static_cast<int>(std::lround(sp[k].y)) - R),
+                y1 = std::min(h - 1, static_cast<int>(std::lround(sp[k].y)) + R);
+      // local copy of the raw window minus the neighbours' spots (the copy is indexed like the
+      // frame)
+      const int ww = x1 - x0 + 1, wh = y1 - y0 + 1;
+      win.resize(static_cast<std::size_t>(ww) * wh);
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] =
+              raw[static_cast<std::size_t>(y) * w + x];
+      const int cxg = std::clamp(static_cast<int>(sp[k].x) / cell, 0, gx - 1),
+                cyg = std::clamp(static_cast<int>(sp[k].y) / cell, 0, gy - 1);
+      for (int by = std::max(0, cyg - 1); by <= std::min(gy - 1, cyg + 1); ++by)
+        for (int bx = std::max(0, cxg - 1); bx <= std::min(gx - 1, cxg + 1); ++bx)
+          for (int j : grid[static_cast<std::size_t>(by) * gx + bx]) {
+            if (j == static_cast<int>(k)) continue;
+            const Spot& q = sp[j];
+            if (std::abs(q.x - sp[k].x) > R + 4 * q.s || std::abs(q.y - sp[k].y) > R + 4 * q.s)
+              continue;
+            for (int y = y0; y <= y1; ++y)
+              for (int x = x0; x <= x1; ++x) {
+                const double dx = x - q.x, dy = y - q.y;
+                win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] -=
+                    static_cast<float>(q.A * std::exp(-(dx * dx + dy * dy) / (2 * q.s * q.s)));
+              }
+          }
+      Spot s = sp[k];
+      s.x -= x0;
+      s.y -= y0;
+      if (fit_gaussian(win, ww, 0, ww - 1, 0, wh - 1, s) &&
+          std::hypot(s.x + x0 - kept[k].x, s.y + y0 - kept[k].y) < R) {
+        s.x += x0;
+        s.y += y0;
+        sp[k] = s;
+      }
     }
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    kept[k].x = sp[k].x;
+    kept[k].y = sp[k].y;
+    kept[k].width = sp[k].s;
   }
+}
+
+}  // namespace
+
+// Crocker & Grier's steps: 1. background and noise of the raw frame; 2. the band pass;
+// 3. local maxima above the threshold; 4. centroids (and merged duplicates); 5. optionally the
+// neighbour-subtracted Gaussian fit.
+std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats* stats) {
+  validate(p, "detect.");
+  const int w = img.width, h = img.height;
+  if (w < p.diameter || h < p.diameter)
+    throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w,
+                              h, p.diameter));
+  const int R = p.diameter / 2;
+  const int smooth = p.smoothing > 0 ? p.smoothing : R + 1;
+  const int sep = p.separation > 0 ? p.separation : R + 1;
+  thread_local std::vector<float> inverted;
+  if (p.invert) {
+    const float top = static_cast<float>((1 << img.bits) - 1);
+    inverted.resize(img.pixels.size());
+    for (std::size_t k = 0; k < inverted.size(); ++k) inverted[k] = top - img.pixels[k];
+  }
+  const std::vector<float>& raw = p.invert ? inverted : img.pixels;
+  // 1. background level and noise of the raw frame, from every 7th pixel (robust: median and MAD)
+  const auto [bg, mad] = median_mad(raw, 7);
+  const double noise = std::max(1.4826 * mad, 0.5);
+  // 2. band pass: Gaussian low-pass minus boxcar background, clipped at zero
+  thread_local std::vector<float> lo, box;
+  gaussian_blur(raw, lo, w, h, p.noise_size);
+  boxcar(raw, box, w, h, smooth);
+  std::vector<float>& bp = lo;
+  band_pass(bp, box);
+  // noise of the filtered image: white noise through the Gaussian (sum of squared weights)
+  const double filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
+  const double thr = p.threshold > 0 ? p.threshold : 5 * filtered_noise;
+  // 3.-4.
+  const std::vector<Max> maxima = local_maxima(bp, w, h, thr, sep);
+  std::vector<Feature> kept = without_duplicates(centroids(bp, w, h, maxima, R, p.min_mass));
+  // 5.
+  if (p.refine == "gaussian" && !kept.empty()) refine_gaussian(raw, w, h, R, p.diameter, bg, kept);
   if (stats) {
     stats->background = bg;
     stats->noise = noise;
