@@ -106,6 +106,88 @@ std::vector<int> assign(const std::vector<std::array<double, 2>>& pred,
   return to;
 }
 
+// Without any flow knowledge yet (the first pair): nearest neighbours about the common
+// displacement build the flow grid; then everything is linked again with the flow predictor.
+void seed_flow(const std::vector<Feature>& a, const std::vector<Feature>& b, const Bucket& bb,
+               double r_first, double search_radius, FlowGrid& flow) {
+  // The common displacement first, as in PIV: the peak of the histogram of all displacement
+  // vectors shorter than r_first (1 px bins, 3 x 3 smoothed). Random pairs spread out; the
+  // true motion piles up.
+  const int R = static_cast<int>(std::ceil(r_first));
+  const int nb = 2 * R + 1;
+  std::vector<double> hist(static_cast<std::size_t>(nb) * nb, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    bb.near(a[i].x, a[i].y, [&](int j) {
+      const double dx = b[j].x - a[i].x, dy = b[j].y - a[i].y;
+      if (dx * dx + dy * dy > r_first * r_first) return;
+      const int ix = static_cast<int>(std::lround(dx)) + R,
+                iy = static_cast<int>(std::lround(dy)) + R;
+      for (int u = -1; u <= 1; ++u)
+        for (int v = -1; v <= 1; ++v)
+          if (ix + u >= 0 && ix + u < nb && iy + v >= 0 && iy + v < nb)
+            hist[static_cast<std::size_t>(iy + v) * nb + ix + u] += (u == 0 && v == 0) ? 2.0 : 1.0;
+    });
+  const auto peak = static_cast<int>(std::max_element(hist.begin(), hist.end()) - hist.begin());
+  const double gx = peak % nb - R, gy = peak / nb - R;
+  std::vector<std::array<double, 2>> pred(a.size());
+  std::vector<double> rad(a.size(), search_radius + 1.5);
+  for (std::size_t i = 0; i < a.size(); ++i) pred[i] = {a[i].x + gx, a[i].y + gy};
+  const auto to = assign(pred, rad, b, bb);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (to[i] >= 0) flow.add(a[i].x, a[i].y, b[to[i]].x - a[i].x, b[to[i]].y - a[i].y);
+}
+
+// A second chance for the unlinked (a collision changed the course): twice the radius around both
+// the track and the flow prediction, among the features still free; a feature without a track of
+// its own moving against the local flow (thrown off the wedge) may take any free feature within
+// r_first of where it is.
+void second_chance(const std::vector<Feature>& a, const std::vector<Feature>& b,
+                   const std::vector<std::array<double, 2>>& pred,
+                   const std::vector<std::array<double, 2>>& last_disp, const FlowGrid& flow,
+                   double search_radius, double r_first, std::vector<int>& to, LinkStats& st) {
+  // around both the track and the flow prediction, among the features still free
+  std::vector<char> used(b.size(), 0);
+  for (int j : to)
+    if (j >= 0) used[j] = 1;
+  std::vector<std::array<double, 2>> p2;
+  std::vector<int> owner;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (to[i] >= 0) continue;
+    p2.push_back(pred[i]);
+    owner.push_back(static_cast<int>(i));
+    double dx, dy;
+    if (flow.predict(a[i].x, a[i].y, dx, dy)) {
+      p2.push_back({a[i].x + dx, a[i].y + dy});
+      owner.push_back(static_cast<int>(i));
+    }
+  }
+  if (!p2.empty()) {
+    std::vector<Feature> free_b;
+    std::vector<int> free_idx;
+    for (std::size_t j = 0; j < b.size(); ++j)
+      if (!used[j]) free_b.push_back(b[j]), free_idx.push_back(static_cast<int>(j));
+    const Bucket fb(free_b, std::max(r_first, 2 * search_radius) + 1);
+    std::vector<double> r2(p2.size(), 2 * search_radius);
+    // a feature without a track of its own moving against the local flow (thrown off the
+    // wedge): any free feature within r_first of where it is
+    const std::size_t n2 = p2.size();
+    for (std::size_t q = 0; q < n2; ++q)
+      if (!std::isfinite(last_disp[owner[q]][0]) && (q == 0 || owner[q - 1] != owner[q])) {
+        p2.push_back({a[owner[q]].x, a[owner[q]].y});
+        owner.push_back(owner[q]);
+        r2.push_back(r_first);
+      }
+    const auto to2 = assign(p2, r2, free_b, fb);
+    std::vector<char> taken(free_b.size(), 0);
+    for (std::size_t q = 0; q < p2.size(); ++q)
+      if (to2[q] >= 0 && to[owner[q]] < 0 && !taken[to2[q]]) {
+        to[owner[q]] = free_idx[to2[q]];
+        taken[to2[q]] = 1;
+        ++st.second_chance;
+      }
+  }
+}
+
 }  // namespace
 
 std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Feature>>& frames,
@@ -125,34 +207,7 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
     const Bucket bb(b, std::max(r_first, p.search_radius) + 1);
     // Without any flow knowledge yet (first pair): nearest neighbours within r_first build the
     // flow grid, then everything is linked again with the flow predictor.
-    if (flow.total[2] < 3) {
-      // The common displacement first, as in PIV: the peak of the histogram of all displacement
-      // vectors shorter than r_first (1 px bins, 3 x 3 smoothed). Random pairs spread out; the
-      // true motion piles up.
-      const int R = static_cast<int>(std::ceil(r_first));
-      const int nb = 2 * R + 1;
-      std::vector<double> hist(static_cast<std::size_t>(nb) * nb, 0.0);
-      for (std::size_t i = 0; i < a.size(); ++i)
-        bb.near(a[i].x, a[i].y, [&](int j) {
-          const double dx = b[j].x - a[i].x, dy = b[j].y - a[i].y;
-          if (dx * dx + dy * dy > r_first * r_first) return;
-          const int ix = static_cast<int>(std::lround(dx)) + R,
-                    iy = static_cast<int>(std::lround(dy)) + R;
-          for (int u = -1; u <= 1; ++u)
-            for (int v = -1; v <= 1; ++v)
-              if (ix + u >= 0 && ix + u < nb && iy + v >= 0 && iy + v < nb)
-                hist[static_cast<std::size_t>(iy + v) * nb + ix + u] +=
-                    (u == 0 && v == 0) ? 2.0 : 1.0;
-        });
-      const auto peak = static_cast<int>(std::max_element(hist.begin(), hist.end()) - hist.begin());
-      const double gx = peak % nb - R, gy = peak / nb - R;
-      std::vector<std::array<double, 2>> pred(a.size());
-      std::vector<double> rad(a.size(), p.search_radius + 1.5);
-      for (std::size_t i = 0; i < a.size(); ++i) pred[i] = {a[i].x + gx, a[i].y + gy};
-      const auto to = assign(pred, rad, b, bb);
-      for (std::size_t i = 0; i < a.size(); ++i)
-        if (to[i] >= 0) flow.add(a[i].x, a[i].y, b[to[i]].x - a[i].x, b[to[i]].y - a[i].y);
-    }
+    if (flow.total[2] < 3) seed_flow(a, b, bb, r_first, p.search_radius, flow);
     std::vector<std::array<double, 2>> pred(a.size());
     std::vector<double> rad(a.size(), p.search_radius);
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -169,49 +224,7 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
       pred[i] = {a[i].x + dx, a[i].y + dy};
     }
     auto to = assign(pred, rad, b, bb);
-    {  // second chance for the unlinked (a collision changed the course): twice the radius
-       // around both the track and the flow prediction, among the features still free
-      std::vector<char> used(b.size(), 0);
-      for (int j : to)
-        if (j >= 0) used[j] = 1;
-      std::vector<std::array<double, 2>> p2;
-      std::vector<int> owner;
-      for (std::size_t i = 0; i < a.size(); ++i) {
-        if (to[i] >= 0) continue;
-        p2.push_back(pred[i]);
-        owner.push_back(static_cast<int>(i));
-        double dx, dy;
-        if (flow.predict(a[i].x, a[i].y, dx, dy)) {
-          p2.push_back({a[i].x + dx, a[i].y + dy});
-          owner.push_back(static_cast<int>(i));
-        }
-      }
-      if (!p2.empty()) {
-        std::vector<Feature> free_b;
-        std::vector<int> free_idx;
-        for (std::size_t j = 0; j < b.size(); ++j)
-          if (!used[j]) free_b.push_back(b[j]), free_idx.push_back(static_cast<int>(j));
-        const Bucket fb(free_b, std::max(r_first, 2 * p.search_radius) + 1);
-        std::vector<double> r2(p2.size(), 2 * p.search_radius);
-        // a feature without a track of its own moving against the local flow (thrown off the
-        // wedge): any free feature within r_first of where it is
-        const std::size_t n2 = p2.size();
-        for (std::size_t q = 0; q < n2; ++q)
-          if (!std::isfinite(last_disp[owner[q]][0]) && (q == 0 || owner[q - 1] != owner[q])) {
-            p2.push_back({a[owner[q]].x, a[owner[q]].y});
-            owner.push_back(owner[q]);
-            r2.push_back(r_first);
-          }
-        const auto to2 = assign(p2, r2, free_b, fb);
-        std::vector<char> taken(free_b.size(), 0);
-        for (std::size_t q = 0; q < p2.size(); ++q)
-          if (to2[q] >= 0 && to[owner[q]] < 0 && !taken[to2[q]]) {
-            to[owner[q]] = free_idx[to2[q]];
-            taken[to2[q]] = 1;
-            ++st.second_chance;
-          }
-      }
-    }
+    second_chance(a, b, pred, last_disp, flow, p.search_radius, r_first, to, st);
     ids[k].assign(b.size(), -1);
     std::vector<std::array<double, 2>> disp(b.size(), {NAN, NAN});
     flow.decay();
