@@ -228,26 +228,23 @@ Tracks read_tracks(const fs::path& path) {
   return t;
 }
 
-nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
-                         const fs::path& out) {
-#ifdef __GLIBC__
-  // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
-  // fresh mmap (and its page faults) every time.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
-  validate(opt.detect, "detect.");
-  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s))
-    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
-                                  opt.frame_interval_s));
-  fs::create_directories(out);
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// ---- the stages of run_track
+
+/// Every frame's features, and what the summary reports of the frames.
+struct Detected {
   std::vector<std::vector<Feature>> feats;
   std::vector<std::string> source;
   std::vector<double> bg, noise;
   int W = -1, H = -1, bits = -1;
-  std::string first_name;
   double detect_s = 0;
+};
+
+// 1. detection, frame by frame (multi-page TIFFs page by page); every frame one size and depth
+Detected detect_frames(const std::vector<fs::path>& frames, const TrackOptions& opt) {
+  Detected dt;
+  std::string first_name;
   Progress progress(!opt.quiet);
   for (std::size_t fi = 0; fi < frames.size(); ++fi) {
     const auto pages = read_image(frames[fi]);
@@ -255,48 +252,50 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
       const Image& img = pages[pg];
       const std::string name = pages.size() > 1 ? fmt::format("{} page {}", frames[fi].string(), pg)
                                                 : frames[fi].string();
-      if (W < 0) {
-        W = img.width;
-        H = img.height;
-        bits = img.bits;
+      if (dt.W < 0) {
+        dt.W = img.width;
+        dt.H = img.height;
+        dt.bits = img.bits;
         first_name = name;
-      } else if (img.width != W || img.height != H) {
+      } else if (img.width != dt.W || img.height != dt.H) {
         throw IoError(fmt::format(
             "frame '{}': {} x {} px, but '{}' is {} x {} px (all frames must have one size)", name,
-            img.width, img.height, first_name, W, H));
-      } else if (img.bits != bits) {
+            img.width, img.height, first_name, dt.W, dt.H));
+      } else if (img.bits != dt.bits) {
         throw IoError(fmt::format(
             "frame '{}': {} bits per pixel, but '{}' has {} (all frames must have one depth)", name,
-            img.bits, first_name, bits));
+            img.bits, first_name, dt.bits));
       }
       const auto d0 = std::chrono::steady_clock::now();
       DetectStats ds;
       try {
-        feats.push_back(detect(img, opt.detect, &ds));
+        dt.feats.push_back(detect(img, opt.detect, &ds));
       } catch (const IoError& e) {
         throw IoError(fmt::format("frame '{}': {}", name, e.what()));
       }
-      detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
-      source.push_back(name);
-      bg.push_back(ds.background);
-      noise.push_back(ds.noise);
+      dt.detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - d0).count();
+      dt.source.push_back(name);
+      dt.bg.push_back(ds.background);
+      dt.noise.push_back(ds.noise);
     }
     progress.update(
         static_cast<double>(fi + 1) / frames.size(),
         fmt::format("frame {} of {}, {} features, {:.0f} frames/s detection", fi + 1, frames.size(),
-                    feats.back().size(), feats.size() / std::max(detect_s, 1e-9)));
+                    dt.feats.back().size(), dt.feats.size() / std::max(dt.detect_s, 1e-9)));
   }
   progress.finish();
-  LinkStats ls;
-  const auto ids = link(feats, opt.link, &ls);
+  return dt;
+}
+
+// 3. the table of features with their track ids, in pixels and in the calibrated frame
+Tracks tracks_of(const std::vector<std::vector<Feature>>& feats,
+                 const std::vector<std::vector<std::int64_t>>& ids, const TrackOptions& opt) {
   Tracks t;
   t.frame_interval_s = opt.frame_interval_s;
   t.in_pixels = opt.cal.in_pixels;
   t.sigma_m = t.in_pixels ? std::nan("") : opt.cal.sigma_mm * 1e-3;
   t.calibration_toml = opt.cal.toml();
-  std::vector<std::int64_t> per_frame;
-  for (std::size_t k = 0; k < feats.size(); ++k) {
-    per_frame.push_back(static_cast<std::int64_t>(feats[k].size()));
+  for (std::size_t k = 0; k < feats.size(); ++k)
     for (std::size_t i = 0; i < feats[k].size(); ++i) {
       const Feature& f = feats[k][i];
       double x, y;
@@ -311,37 +310,34 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
       t.size.push_back(f.size);
       t.signal.push_back(f.signal);
     }
-  }
-  const double eps = localisation_error_px(t);
-  // kink threshold: 5 standard deviations of the second difference of positions (sqrt(6) eps)
-  // plus the free-fall change of displacement per frame, g dt^2
-  // (in pixels the free-fall term is unknown and left out)
-  const double g_sigma = t.in_pixels ? 0.0 : 9.81 / t.sigma_m;
-  const double kink = std::isfinite(eps)
-                          ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
-                                2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
-                          : 0.0;
-  compute_velocities(t, kink);
-  write_tracks(out / "tracks.h5", t);
+  return t;
+}
+
+// 5. summary.json
+nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const LinkStats& ls,
+                                     const TrackOptions& opt, double eps, double kink,
+                                     double wall) {
+  std::vector<std::int64_t> per_frame;
+  for (const auto& f : dt.feats) per_frame.push_back(static_cast<std::int64_t>(f.size()));
   std::map<std::int64_t, int> len;
   for (auto id : t.id) ++len[id];
   std::vector<int> lengths;
   for (auto& [id, n] : len) lengths.push_back(n);
   std::sort(lengths.begin(), lengths.end());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto mean = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  };
   nlohmann::ordered_json j = provenance("track");
-  j["frames"] = feats.size();
-  j["frame_size_px"] = {W, H};
-  j["bits"] = bits;
+  j["frames"] = dt.feats.size();
+  j["frame_size_px"] = {dt.W, dt.H};
+  j["bits"] = dt.bits;
   j["frame_interval_s"] = opt.frame_interval_s;
   j["features_total"] = t.size_rows();
   j["features_per_frame"] = per_frame;
   j["features_per_frame_mean"] =
-      feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / feats.size();
-  j["background_counts_mean"] =
-      bg.empty() ? 0.0 : std::accumulate(bg.begin(), bg.end(), 0.0) / bg.size();
-  j["noise_counts_mean"] =
-      noise.empty() ? 0.0 : std::accumulate(noise.begin(), noise.end(), 0.0) / noise.size();
+      dt.feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / dt.feats.size();
+  j["background_counts_mean"] = mean(dt.bg);
+  j["noise_counts_mean"] = mean(dt.noise);
   j["linking"] = {{"links", ls.links},
                   {"tracks", ls.tracks},
                   {"predicted_by_track", ls.predicted_by_track},
@@ -372,9 +368,49 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
                       {"px_per_sigma", unless_pixels(opt.cal.px_per_sigma())},
                       {"origin_px", {opt.cal.origin_x_px, opt.cal.origin_y_px}},
                       {"rotation_deg", opt.cal.rotation_deg}};
-  j["detection_frames_per_second"] = feats.size() / std::max(detect_s, 1e-9);
+  j["detection_frames_per_second"] = dt.feats.size() / std::max(dt.detect_s, 1e-9);
   j["wall_seconds"] = wall;
   j["outputs"] = {"tracks.h5", "summary.json"};
+  return j;
+}
+
+}  // namespace
+
+// The pipeline: 1. detection per frame; 2. linking; 3. the table of tracks; 4. velocities (kink-
+// aware) into tracks.h5; 5. summary.json.
+nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
+                         const fs::path& out) {
+#ifdef __GLIBC__
+  // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
+  // fresh mmap (and its page faults) every time.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+  validate(opt.detect, "detect.");
+  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s))
+    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
+                                  opt.frame_interval_s));
+  fs::create_directories(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  // 1.-3.
+  const Detected dt = detect_frames(frames, opt);
+  LinkStats ls;
+  const auto ids = link(dt.feats, opt.link, &ls);
+  Tracks t = tracks_of(dt.feats, ids, opt);
+  // 4. kink threshold: 5 standard deviations of the second difference of positions (sqrt(6) eps)
+  // plus the free-fall change of displacement per frame, g dt^2 (in pixels the free-fall term is
+  // unknown and left out)
+  const double eps = localisation_error_px(t);
+  const double g_sigma = t.in_pixels ? 0.0 : 9.81 / t.sigma_m;
+  const double kink = std::isfinite(eps)
+                          ? 5 * std::sqrt(6.0) * eps / opt.cal.px_per_sigma() +
+                                2 * g_sigma * opt.frame_interval_s * opt.frame_interval_s
+                          : 0.0;
+  compute_velocities(t, kink);
+  write_tracks(out / "tracks.h5", t);
+  // 5.
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::ordered_json j = track_summary(dt, t, ls, opt, eps, kink, wall);
   write_text_atomic(out / "summary.json", j.dump(2) + "\n");
   return j;
 }
