@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/provenance.hpp"
+#include "core/rng.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
@@ -21,8 +22,12 @@ namespace granshock::wedge {
 
 namespace fs = std::filesystem;
 
-nlohmann::json run_render(const RenderOptions& opt) {
-  const fs::path cfg_path = opt.md_run / "config.effective.toml";
+namespace {
+
+// the options' checks, and the frames' interval: the run's own trajectory.h5 (--trajectory, its
+// interval) or the run again with a sample per frame (--frame-interval, 1 ms by default)
+double frame_interval(const RenderOptions& opt, const fs::path& cfg_path, const fs::path& traj_path,
+                      std::int64_t& traj_frames) {
   if (!fs::exists(cfg_path))
     throw IoError(fmt::format(
         "render: '{}' has no config.effective.toml (expected a granshock wedge run directory)",
@@ -34,30 +39,107 @@ nlohmann::json run_render(const RenderOptions& opt) {
                                   opt.frame_interval_s));
   if (!(opt.pixel_size_mm > 0))
     throw ConfigError(fmt::format("--pixel-size: expected > 0 mm, found {}", opt.pixel_size_mm));
-  // the frames: the run's own trajectory.h5 (--trajectory), or the run again with a sample per
-  // frame
+  traj_frames = 0;
+  if (!opt.from_trajectory) return opt.frame_interval_s > 0 ? opt.frame_interval_s : 1e-3;
+  if (!fs::exists(traj_path))
+    throw IoError(
+        fmt::format("render --trajectory: '{}' does not exist (run the wedge with "
+                    "output.trajectory_interval)",
+                    traj_path.string()));
+  traj_frames = md::trajectory_frames(traj_path);
+  if (opt.frames > traj_frames)
+    throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for",
+                                  traj_path.string(), traj_frames, opt.frames));
+  h5::File tf(traj_path.string(), h5::File::Mode::read);
+  const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") *
+                        tf.read_attr_double("parameters", "tau_s");
+  if (opt.frame_interval_s > 0 && std::abs(opt.frame_interval_s - file_s) > 1e-9 * file_s)
+    throw ConfigError(fmt::format(
+        "--frame-interval: {} s, but '{}' has frames {} s apart (leave it out with --trajectory)",
+        opt.frame_interval_s, traj_path.string(), file_s));
+  return file_s;
+}
+
+/// The synthetic camera's frames and the truth table of every particle in view.
+class Camera {
+ public:
+  Camera(const track::CameraParams& cam, const fs::path& out, std::uint64_t seed)
+      : cam_(cam), out_(out), rng_(RngPurpose::camera_noise, seed, 0) {}
+
+  /// One frame: frame_NNNNNN.png, and each particle inside it into the truth table.
+  void draw(const std::vector<track::CameraParticle>& ps) {
+    const auto r0 = std::chrono::steady_clock::now();
+    const track::Image img = track::render_frame(ps, cam_, rng_);
+    track::write_png(out_ / fmt::format("frame_{:06d}.png", frame_), img);
+    for (const auto& p : ps) {
+      double px, py;
+      cam_.cal.to_pixel(p.x, p.y, px, py);
+      if (px < -0.5 || py < -0.5 || px > cam_.width - 0.5 || py > cam_.height - 0.5) continue;
+      t_frame_.push_back(frame_);
+      t_id_.push_back(p.id);
+      t_x_.push_back(p.x);
+      t_y_.push_back(p.y);
+      t_z_.push_back(p.z);
+      t_vx_.push_back(p.vx);
+      t_vy_.push_back(p.vy);
+      t_px_.push_back(px);
+      t_py_.push_back(py);
+    }
+    ++frame_;
+    render_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+  }
+
+  /// truth.h5: frame, id, position [sigma], velocity [sigma/s], pixel position of each particle
+  void write_truth(double interval_s) const {
+    AtomicPath ap(out_ / "truth.h5");
+    {
+      h5::File f(ap.str(), h5::File::Mode::truncate);
+      f.write("frame", t_frame_);
+      f.write("id", t_id_);
+      f.write("x", t_x_, 1, "sigma");
+      f.write("y", t_y_, 1, "sigma");
+      f.write("z", t_z_, 1, "sigma");
+      f.write("vx", t_vx_, 1, "sigma/s");
+      f.write("vy", t_vy_, 1, "sigma/s");
+      f.write("x_px", t_px_, 1, "px");
+      f.write("y_px", t_py_, 1, "px");
+      f.attr("/", "format", "granshock-truth-1");
+      f.attr("/", "frame_interval_s", interval_s);
+      f.attr("/", "calibration", cam_.cal.toml());
+      f.close();  // checked: a failed final write is an error, not a rename
+    }
+    ap.commit();
+  }
+
+  int frames() const { return frame_; }
+  double render_seconds() const { return render_s_; }
+  double in_view_per_frame() const {
+    return frame_ ? static_cast<double>(t_frame_.size()) / frame_ : 0.0;
+  }
+
+ private:
+  const track::CameraParams& cam_;
+  fs::path out_;
+  Rng rng_;
+  std::vector<std::int64_t> t_frame_;
+  std::vector<std::uint64_t> t_id_;
+  std::vector<double> t_x_, t_y_, t_z_, t_vx_, t_vy_, t_px_, t_py_;
+  int frame_ = 0;
+  double render_s_ = 0;
+};
+
+}  // namespace
+
+// 1. the frames' source and interval; 2. the wedge config (a window of exactly the frames) and
+// the camera; 3. the frames, from the trajectory or from the run again; 4. truth.h5 and
+// summary.json.
+nlohmann::json run_render(const RenderOptions& opt) {
+  // 1.
+  const fs::path cfg_path = opt.md_run / "config.effective.toml";
   const fs::path traj_path = opt.md_run / "trajectory.h5";
   std::int64_t traj_frames = 0;
-  double interval_s = opt.frame_interval_s > 0 ? opt.frame_interval_s : 1e-3;
-  if (opt.from_trajectory) {
-    if (!fs::exists(traj_path))
-      throw IoError(
-          fmt::format("render --trajectory: '{}' does not exist (run the wedge with "
-                      "output.trajectory_interval)",
-                      traj_path.string()));
-    traj_frames = md::trajectory_frames(traj_path);
-    if (opt.frames > traj_frames)
-      throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for",
-                                    traj_path.string(), traj_frames, opt.frames));
-    h5::File tf(traj_path.string(), h5::File::Mode::read);
-    const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") *
-                          tf.read_attr_double("parameters", "tau_s");
-    if (opt.frame_interval_s > 0 && std::abs(opt.frame_interval_s - file_s) > 1e-9 * file_s)
-      throw ConfigError(fmt::format(
-          "--frame-interval: {} s, but '{}' has frames {} s apart (leave it out with --trajectory)",
-          opt.frame_interval_s, traj_path.string(), file_s));
-    interval_s = file_s;
-  }
+  const double interval_s = frame_interval(opt, cfg_path, traj_path, traj_frames);
+  // 2.
   Config md_cfg = Config::load(cfg_path.string(),
                                {fmt::format("sample.window={:.17g}", opt.frames * interval_s),
                                 fmt::format("sample.interval={:.17g}", interval_s),
@@ -76,47 +158,9 @@ nlohmann::json run_render(const RenderOptions& opt) {
       opt.out / "calibration.toml",
       "# written by granshock render: use with granshock track --config\n" + cam.cal.toml());
   write_text_atomic(opt.out / "camera.effective.toml", cam_cfg.effective_toml());
-  Rng rng(RngPurpose::camera_noise, wc.seed, 0);
-  std::vector<std::int64_t> t_frame;
-  std::vector<std::uint64_t> t_id;
-  std::vector<double> t_x, t_y, t_z, t_vx, t_vy, t_px, t_py;
-  int frame = 0;
-  double render_s = 0;
+  // 3.
+  Camera camera(cam, opt.out, wc.seed);
   const double tau = wc.tau();
-  WedgeRunOptions wo;
-  wo.out = opt.out / "md";
-  wo.quiet = opt.quiet;
-  auto draw = [&](const std::vector<track::CameraParticle>& ps) {
-    const auto r0 = std::chrono::steady_clock::now();
-    const track::Image img = track::render_frame(ps, cam, rng);
-    track::write_png(opt.out / fmt::format("frame_{:06d}.png", frame), img);
-    for (const auto& p : ps) {
-      double px, py;
-      cam.cal.to_pixel(p.x, p.y, px, py);
-      if (px < -0.5 || py < -0.5 || px > cam.width - 0.5 || py > cam.height - 0.5) continue;
-      t_frame.push_back(frame);
-      t_id.push_back(p.id);
-      t_x.push_back(p.x);
-      t_y.push_back(p.y);
-      t_z.push_back(p.z);
-      t_vx.push_back(p.vx);
-      t_vy.push_back(p.vy);
-      t_px.push_back(px);
-      t_py.push_back(py);
-    }
-    ++frame;
-    render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
-  };
-  wo.on_sample = [&](const md::Engine& e, double) {
-    std::vector<track::CameraParticle> ps;
-    for (std::size_t k = 0; k < e.capacity(); ++k) {
-      const auto i = static_cast<std::int32_t>(k);
-      if (!e.active(i)) continue;
-      const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
-      ps.push_back({r.x, r.y, r.z, v.x / tau, v.y / tau, e.state(i).id});
-    }
-    draw(ps);
-  };
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json md_summary;
   if (opt.from_trajectory) {  // the last --frames frames of the trajectory
@@ -127,42 +171,37 @@ nlohmann::json run_render(const RenderOptions& opt) {
       for (std::size_t i = 0; i < fr.id.size(); ++i)
         ps.push_back({fr.r[i].x, fr.r[i].y, fr.r[i].z, fr.v[i].x / tau, fr.v[i].y / tau,
                       static_cast<std::uint64_t>(fr.id[i])});
-      draw(ps);
+      camera.draw(ps);
     }
   } else {
+    WedgeRunOptions wo;
+    wo.out = opt.out / "md";
+    wo.quiet = opt.quiet;
+    wo.on_sample = [&](const md::Engine& e, double) {
+      std::vector<track::CameraParticle> ps;
+      for (std::size_t k = 0; k < e.capacity(); ++k) {
+        const auto i = static_cast<std::int32_t>(k);
+        if (!e.active(i)) continue;
+        const Vec3 r = e.position_at(i, e.time()), v = e.velocity_at(i, e.time());
+        ps.push_back({r.x, r.y, r.z, v.x / tau, v.y / tau, e.state(i).id});
+      }
+      camera.draw(ps);
+    };
     md_summary = run_wedge(wc, wo);
   }
-  {
-    AtomicPath ap(opt.out / "truth.h5");
-    {
-      h5::File f(ap.str(), h5::File::Mode::truncate);
-      f.write("frame", t_frame);
-      f.write("id", t_id);
-      f.write("x", t_x, 1, "sigma");
-      f.write("y", t_y, 1, "sigma");
-      f.write("z", t_z, 1, "sigma");
-      f.write("vx", t_vx, 1, "sigma/s");
-      f.write("vy", t_vy, 1, "sigma/s");
-      f.write("x_px", t_px, 1, "px");
-      f.write("y_px", t_py, 1, "px");
-      f.attr("/", "format", "granshock-truth-1");
-      f.attr("/", "frame_interval_s", interval_s);
-      f.attr("/", "calibration", cam.cal.toml());
-      f.close();  // checked: a failed final write is an error, not a rename
-    }
-    ap.commit();
-  }
+  // 4.
+  camera.write_truth(interval_s);
   nlohmann::ordered_json j = provenance("render", std::nullopt, wc.seed);
   j["md_run"] = opt.md_run.string();
-  j["frames"] = frame;
+  j["frames"] = camera.frames();
   j["source"] = opt.from_trajectory ? "trajectory" : "rerun";
   j["frame_interval_s"] = interval_s;
   j["frame_size_px"] = {cam.width, cam.height};
   j["bits"] = cam.bits;
   j["pixel_size_mm"] = opt.pixel_size_mm;
   j["px_per_sigma"] = cam.cal.px_per_sigma();
-  j["particles_in_view_per_frame"] = frame ? static_cast<double>(t_frame.size()) / frame : 0.0;
-  j["render_seconds"] = render_s;
+  j["particles_in_view_per_frame"] = camera.in_view_per_frame();
+  j["render_seconds"] = camera.render_seconds();
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.from_trajectory) {
     j["trajectory"] = traj_path.string();
