@@ -230,13 +230,13 @@ std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string
   return pts;
 }
 
-nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto points = sweep_points(params);
-  const int R = parallel::rank(), S = parallel::size();
-  const auto N = static_cast<std::int64_t>(points.size());
-  auto dir_of = [&](std::int64_t i) { return opt.out / fmt::format("point-{:03d}", i); };
-  auto state_of = [&](std::int64_t i) -> std::string {
+namespace {
+
+/// Where the sweep's points live and what state each is in (status.json).
+struct SweepDirs {
+  fs::path out;
+  fs::path dir_of(std::int64_t i) const { return out / fmt::format("point-{:03d}", i); }
+  std::string state_of(std::int64_t i) const {
     const fs::path p = dir_of(i) / "status.json";
     if (!fs::exists(p)) return "";
     try {
@@ -244,116 +244,166 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
     } catch (const std::exception&) {
       return "";
     }
-  };
-  if (R == 0) {
-    // every point's config must parse before anything runs (TOML syntax; values are checked by the
-    // run, and a point whose value is refused is recorded as failed)
-    for (const auto& pt : points) {
-      Config c = Config::load(opt.config, [&] {
-        auto s = opt.sets;
-        s.insert(s.end(), pt.begin(), pt.end());
-        return s;
-      }());
-      (void)c;
-    }
-    fs::create_directories(opt.out);
-    if (opt.resume) {
-      // a point directory belongs to the point it was run for: a different --param list or
-      // --set would keep old results under new labels
-      for (std::int64_t i = 0; fs::exists(dir_of(i) / "point.json"); ++i) {
-        json was;
-        try {
-          was = json::parse(read_text(dir_of(i) / "point.json"));
-        } catch (const std::exception&) {
-          throw IoError(fmt::format("sweep --resume: '{}' is not readable JSON",
-                                    (dir_of(i) / "point.json").string()));
-        }
-        const json now_set = i < N ? json(points[i]) : json(nullptr);
-        if (i >= N || was.value("set", json()) != now_set ||
-            was.value("common_set", json()) != json(opt.sets) ||
-            was.value("config", std::string()) != opt.config)
-          throw ConfigError(fmt::format(
-              "sweep --resume refused: {} was run with {} (config {}, --set {}), the new plan {}; "
-              "resume with the same "
-              "config, --set and --param list, or choose another --out",
-              dir_of(i).string(), was.value("set", json()).dump(),
-              was.value("config", std::string("?")), was.value("common_set", json()).dump(),
-              i < N ? fmt::format("puts {} there", now_set.dump())
-                    : fmt::format("has only {} points", N)));
-      }
-    }
-    if (opt.resume)
-      for (std::int64_t i = 0; i < N; ++i) {
-        const std::string st = state_of(i);
-        std::string desc;
-        for (const auto& s : points[i]) desc += (desc.empty() ? "" : ", ") + s;
-        if (st == "running") {
-          const json sj = json::parse(read_text(dir_of(i) / "status.json"));
-          fmt::print(
-              "[sweep] point {} ({}) was started by rank {} (pid {} on {}) and never finished "
-              "(lost): running it "
-              "again\n",
-              i, desc, sj.value("rank", -1), sj.value("pid", -1), sj.value("host", "?"));
-        } else if (st == "failed")
-          fmt::print("[sweep] point {} ({}) failed before: running it again\n", i, desc);
-        else if (st == "done")
-          fmt::print("[sweep] point {} ({}) finished before: kept\n", i, desc);
-      }
-    json plan = json::array();
-    for (std::int64_t i = 0; i < N; ++i)
-      plan.push_back({{"index", i}, {"set", points[i]}, {"dir", dir_of(i).string()}});
-    write_text_atomic(opt.out / "sweep.plan.json", plan.dump(2) + "\n");
   }
-  std::fflush(stdout);
-  parallel::barrier();
+};
+
+std::string describe_point(const std::vector<std::string>& point) {
+  std::string desc;
+  for (const auto& s : point) desc += (desc.empty() ? "" : ", ") + s;
+  return desc;
+}
+
+// 1. (rank 0) every point's config parses; a resume continues the same plan or nothing; the plan
+// written as sweep.plan.json
+void plan_sweep(const EnsembleOptions& opt, const std::vector<std::vector<std::string>>& points,
+                const SweepDirs& sd) {
+  const auto N = static_cast<std::int64_t>(points.size());
+  // every point's config must parse before anything runs (TOML syntax; values are checked by the
+  // run, and a point whose value is refused is recorded as failed)
+  for (const auto& pt : points) {
+    auto sets = opt.sets;
+    sets.insert(sets.end(), pt.begin(), pt.end());
+    Config c = Config::load(opt.config, sets);
+    (void)c;
+  }
+  fs::create_directories(opt.out);
+  if (opt.resume) {
+    // a point directory belongs to the point it was run for: a different --param list or
+    // --set would keep old results under new labels
+    for (std::int64_t i = 0; fs::exists(sd.dir_of(i) / "point.json"); ++i) {
+      json was;
+      try {
+        was = json::parse(read_text(sd.dir_of(i) / "point.json"));
+      } catch (const std::exception&) {
+        throw IoError(fmt::format("sweep --resume: '{}' is not readable JSON",
+                                  (sd.dir_of(i) / "point.json").string()));
+      }
+      const json now_set = i < N ? json(points[i]) : json(nullptr);
+      if (i >= N || was.value("set", json()) != now_set ||
+          was.value("common_set", json()) != json(opt.sets) ||
+          was.value("config", std::string()) != opt.config)
+        throw ConfigError(fmt::format(
+            "sweep --resume refused: {} was run with {} (config {}, --set {}), the new plan {}; "
+            "resume with the same "
+            "config, --set and --param list, or choose another --out",
+            sd.dir_of(i).string(), was.value("set", json()).dump(),
+            was.value("config", std::string("?")), was.value("common_set", json()).dump(),
+            i < N ? fmt::format("puts {} there", now_set.dump())
+                  : fmt::format("has only {} points", N)));
+    }
+    for (std::int64_t i = 0; i < N; ++i) {
+      const std::string st = sd.state_of(i);
+      const std::string desc = describe_point(points[i]);
+      if (st == "running") {
+        const json sj = json::parse(read_text(sd.dir_of(i) / "status.json"));
+        fmt::print(
+            "[sweep] point {} ({}) was started by rank {} (pid {} on {}) and never finished "
+            "(lost): running it "
+            "again\n",
+            i, desc, sj.value("rank", -1), sj.value("pid", -1), sj.value("host", "?"));
+      } else if (st == "failed")
+        fmt::print("[sweep] point {} ({}) failed before: running it again\n", i, desc);
+      else if (st == "done")
+        fmt::print("[sweep] point {} ({}) finished before: kept\n", i, desc);
+    }
+  }
+  json plan = json::array();
+  for (std::int64_t i = 0; i < N; ++i)
+    plan.push_back({{"index", i}, {"set", points[i]}, {"dir", sd.dir_of(i).string()}});
+  write_text_atomic(opt.out / "sweep.plan.json", plan.dump(2) + "\n");
+}
+
+// 2. (every rank) points taken from the shared counter until none is left; each point's
+// status.json says running, then done or failed (with the error)
+void run_points(const EnsembleOptions& opt, const std::vector<std::vector<std::string>>& points,
+                const SweepDirs& sd) {
+  const int R = parallel::rank();
+  const auto N = static_cast<std::int64_t>(points.size());
   std::string host(256, '\0');
   if (::gethostname(host.data(), host.size()) != 0) host = "unknown";
   host.resize(std::strlen(host.c_str()));
-  {
-    parallel::SharedCounter next;
-    for (std::int64_t i = next.fetch_add(1); i < N; i = next.fetch_add(1)) {
-      const fs::path dir = dir_of(i);
-      if (opt.resume && state_of(i) == "done") continue;
-      fs::create_directories(dir);
-      json pj = {
-          {"index", i}, {"set", points[i]}, {"config", opt.config}, {"common_set", opt.sets}};
-      write_text_atomic(dir / "point.json", pj.dump(2) + "\n");
-      write_text_atomic(
-          dir / "status.json",
-          json{{"state", "running"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}}.dump(2) +
-              "\n");
-      auto sets = opt.sets;
-      sets.insert(sets.end(), points[i].begin(), points[i].end());
-      const auto p0 = std::chrono::steady_clock::now();
-      json st;
-      try {
-        run_any(opt.config, sets, dir, true, opt.resume);
-        st = {{"state", "done"},
-              {"rank", R},
-              {"pid", ::getpid()},
-              {"host", host},
-              {"wall_seconds", seconds_since(p0)}};
-      } catch (const Error& e) {
-        st = {{"state", "failed"}, {"rank", R},         {"pid", ::getpid()},
-              {"host", host},      {"error", e.what()}, {"wall_seconds", seconds_since(p0)}};
-      }
-      write_text_atomic(dir / "status.json", st.dump(2) + "\n");
-      std::string desc;
-      for (const auto& s : points[i]) desc += (desc.empty() ? "" : ", ") + s;
-      fmt::print("[sweep] rank {}: point {} ({} of {}: {}) {} in {:.1f} s{}\n", R, i, i + 1, N,
-                 desc, st["state"].get<std::string>(), st["wall_seconds"].get<double>(),
-                 st.contains("error") ? ": " + st["error"].get<std::string>() : "");
-      std::fflush(stdout);
+  parallel::SharedCounter next;
+  for (std::int64_t i = next.fetch_add(1); i < N; i = next.fetch_add(1)) {
+    const fs::path dir = sd.dir_of(i);
+    if (opt.resume && sd.state_of(i) == "done") continue;
+    fs::create_directories(dir);
+    json pj = {{"index", i}, {"set", points[i]}, {"config", opt.config}, {"common_set", opt.sets}};
+    write_text_atomic(dir / "point.json", pj.dump(2) + "\n");
+    write_text_atomic(
+        dir / "status.json",
+        json{{"state", "running"}, {"rank", R}, {"pid", ::getpid()}, {"host", host}}.dump(2) +
+            "\n");
+    auto sets = opt.sets;
+    sets.insert(sets.end(), points[i].begin(), points[i].end());
+    const auto p0 = std::chrono::steady_clock::now();
+    json st;
+    try {
+      run_any(opt.config, sets, dir, true, opt.resume);
+      st = {{"state", "done"},
+            {"rank", R},
+            {"pid", ::getpid()},
+            {"host", host},
+            {"wall_seconds", seconds_since(p0)}};
+    } catch (const Error& e) {
+      st = {{"state", "failed"}, {"rank", R},         {"pid", ::getpid()},
+            {"host", host},      {"error", e.what()}, {"wall_seconds", seconds_since(p0)}};
     }
+    write_text_atomic(dir / "status.json", st.dump(2) + "\n");
+    fmt::print("[sweep] rank {}: point {} ({} of {}: {}) {} in {:.1f} s{}\n", R, i, i + 1, N,
+               describe_point(points[i]), st["state"].get<std::string>(),
+               st["wall_seconds"].get<double>(),
+               st.contains("error") ? ": " + st["error"].get<std::string>() : "");
+    std::fflush(stdout);
   }
+}
+
+// sweep.csv: one row per point, its parameters and every number of its summary
+std::string sweep_csv(const json& rows, const std::vector<std::string>& first_point,
+                      const std::vector<std::string>& cols) {
+  std::string csv = "index,state";
+  std::vector<std::string> pkeys;
+  for (const auto& s : first_point) pkeys.push_back(s.substr(0, s.find('=')));
+  for (const auto& k : pkeys) csv += "," + k;
+  for (const auto& c : cols) csv += "," + c;
+  csv += "\n";
+  for (const auto& r : rows) {
+    csv += fmt::format("{},{}", r["index"].get<std::int64_t>(), r["state"].get<std::string>());
+    for (const auto& k : pkeys) csv += "," + r["params"][k].get<std::string>();
+    for (const auto& c : cols) {
+      csv += ",";
+      if (r.contains("results") && r["results"].contains(c) && r["results"][c].is_number())
+        csv += fmt::format("{:.10g}", r["results"][c].get<double>());
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+}  // namespace
+
+// The sweep in three stages: 1. the plan (rank 0); 2. the points, dynamically balanced over the
+// ranks; 3. (rank 0) sweep.json and sweep.csv from every point's status and summary.
+nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto points = sweep_points(params);
+  const int R = parallel::rank(), S = parallel::size();
+  const auto N = static_cast<std::int64_t>(points.size());
+  const SweepDirs sd{opt.out};
+  // 1.
+  if (R == 0) plan_sweep(opt, points, sd);
+  std::fflush(stdout);
+  parallel::barrier();
+  // 2.
+  run_points(opt, points, sd);
   parallel::barrier();
   if (R != 0) return {};
+  // 3.
   json rows = json::array();
   std::vector<std::string> cols;
   std::set<std::string> colset;
   int done = 0, failed = 0, lost = 0;
   for (std::int64_t i = 0; i < N; ++i) {
-    const fs::path dir = dir_of(i);
+    const fs::path dir = sd.dir_of(i);
     json st = fs::exists(dir / "status.json") ? json::parse(read_text(dir / "status.json"))
                                               : json{{"state", "lost"}};
     json row = {{"index", i}, {"dir", dir.string()}, {"state", st.value("state", "lost")}};
@@ -387,23 +437,7 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   j["results"] = rows;
   null_non_finite(j);
   write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
-  std::string csv = "index,state";
-  std::vector<std::string> pkeys;
-  for (const auto& s : points[0]) pkeys.push_back(s.substr(0, s.find('=')));
-  for (const auto& k : pkeys) csv += "," + k;
-  for (const auto& c : cols) csv += "," + c;
-  csv += "\n";
-  for (const auto& r : rows) {
-    csv += fmt::format("{},{}", r["index"].get<std::int64_t>(), r["state"].get<std::string>());
-    for (const auto& k : pkeys) csv += "," + r["params"][k].get<std::string>();
-    for (const auto& c : cols) {
-      csv += ",";
-      if (r.contains("results") && r["results"].contains(c) && r["results"][c].is_number())
-        csv += fmt::format("{:.10g}", r["results"][c].get<double>());
-    }
-    csv += "\n";
-  }
-  write_text_atomic(opt.out / "sweep.csv", csv);
+  write_text_atomic(opt.out / "sweep.csv", sweep_csv(rows, points[0], cols));
   return j;
 }
 
