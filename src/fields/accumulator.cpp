@@ -182,112 +182,117 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   return fs;
 }
 
-void write_fields(const std::string& h5_path, const FieldSet& fs,
-                  const std::string& provenance_toml, const std::string& source, double window_s,
-                  double samples, const WriteExtras& extras) {
+namespace {
+
+// the [iy, ix] datasets: x and y (the dimension scales of all the others), count, every field with
+// its block standard error, the solid mask; units and long names on each
+void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& extras) {
   const Grid2D& g = fs.grid;
-  {
-    AtomicPath ap(h5_path);
-    {
-      h5::File f(ap.str(), h5::File::Mode::truncate);
-      f.set_compression(4);  // the [iy, ix] arrays: about a third smaller, shuffled and deflated
-      std::vector<double> x(g.nx), y(g.ny);
-      for (int i = 0; i < g.nx; ++i) x[i] = g.xc(i);
-      for (int j = 0; j < g.ny; ++j) y[j] = g.yc(j);
-      f.write("x", x, 1, "sigma");
-      f.attr("x", "long_name", "bin centre across the cell, from the wedge tip");
-      f.write("y", y, 1, "sigma");
-      f.attr("y", "long_name", "bin centre along the cell (up), from the wedge tip");
-      f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
-      f.attr("count", "long_name",
-             "particle samples in the bin over the window (continuum: 1 per fluid cell)");
-      auto long_name = [&](const std::string& n) {
-        const FieldInfo* info = field_info(n);
-        return info ? std::string(info->long_name) : n;
-      };
-      std::vector<std::string> gridded{"count"}, with_stderr;
-      for (const auto& fl : fs.fields) {
-        f.write(fl.name, fl.value, static_cast<std::size_t>(g.nx));
-        f.attr(fl.name, "units", fl.units);
-        f.attr(fl.name, "long_name", long_name(fl.name));
-        gridded.push_back(fl.name);
-        if (fl.stderr_.empty())
-          continue;  // derived fields (the Knudsen numbers) carry no block errors
-        f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
-        f.attr(fl.name + "_stderr", "units", fl.units);
-        f.attr(fl.name + "_stderr", "long_name",
-               "standard error (block averages) of the " + long_name(fl.name));
-        gridded.push_back(fl.name + "_stderr");
-        with_stderr.push_back(fl.name);
-      }
-      // every method's file marks the solid (the continuum's carries it as a field)
-      const bool add_solid = extras.params && extras.params->solid && !fs.find("solid");
-      if (add_solid) {
-        std::vector<double> solid(g.size(), 0.0);
-        for (int j = 0; j < g.ny; ++j)
-          for (int i = 0; i < g.nx; ++i)
-            solid[static_cast<std::size_t>(j) * g.nx + i] =
-                extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
-        f.write("solid", solid, static_cast<std::size_t>(g.nx), "1");
-        f.attr("solid", "long_name", long_name("solid"));
-        gridded.push_back("solid");
-      }
-      // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
-      // netCDF-4 tools then read named dimensions with coordinates instead of phony ones
-      f.make_dimension_scale("x", "x");
-      f.make_dimension_scale("y", "y");
-      for (const auto& name : gridded) {
-        f.attach_dimension_scale(name, "y", 0);
-        f.attach_dimension_scale(name, "x", 1);
-      }
-      f.attr("/", "format", "granshock-fields-1");
-      f.attr("/", "source", source);
-      f.attr("/", "layout",
-             "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
-      f.attr("/", "averaging_window_s", window_s);
-      f.attr("/", "samples", samples);
-      f.attr("/", "config", provenance_toml);
-      f.attr("/", "bin_dx_sigma", g.dx);
-      f.attr("/", "bin_dy_sigma", g.dy);
-      if (extras.params && extras.params->sigma_m > 0)
-        f.attr("/", "sigma_m", extras.params->sigma_m);
-      for (const auto& [k, v] : extras.attrs) f.attr("/", k, v);
-      for (const auto& [k, v] : extras.numbers) f.attr("/", k, v);
-      if (extras.raw) {
-        const Accumulator& a = *extras.raw;
-        const FinalizeParams& p = *extras.params;
-        f.create_group("raw");
-        f.write("raw/sums", a.raw(), g.size());
-        f.write("raw/samples", a.samples());
-        f.write("raw/times", a.times(), 1, "tau");
-        std::vector<double> solid(g.size(), 0.0);
-        if (p.solid)
-          for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i)
-              solid[static_cast<std::size_t>(j) * g.nx + i] = p.solid(g.xc(i), g.yc(j)) ? 1 : 0;
-        f.write("raw/solid", solid, static_cast<std::size_t>(g.nx));
-        f.attr("raw", "blocks", static_cast<std::int64_t>(a.blocks()));
-        f.attr("raw", "quantities",
-               "rows: block-major [block][q][bin], q = n, vx, vy, vz, vxx, vyy, vzz, virial; "
-               "kernel weights applied");
-        f.attr("raw", "grid_x0", g.x0);
-        f.attr("raw", "grid_y0", g.y0);
-        f.attr("raw", "grid_dx", g.dx);
-        f.attr("raw", "grid_dy", g.dy);
-        f.attr("raw", "gap", p.gap);
-        f.attr("raw", "diameter", p.diameter);
-        f.attr("raw", "mass", p.mass);
-        f.attr("raw", "restitution", p.restitution);
-        f.attr("raw", "velocity_unit", p.velocity_unit);
-        f.attr("raw", "pressure_unit", p.pressure_unit);
-        if (p.sigma_m > 0) f.attr("raw", "sigma_m", p.sigma_m);
-        if (p.weight != 1.0) f.attr("raw", "weight", p.weight);
-      }
-      f.close();  // checked: a failed final write is an error, not a rename
-    }
-    ap.commit();
+  f.set_compression(4);  // the [iy, ix] arrays: about a third smaller, shuffled and deflated
+  std::vector<double> x(g.nx), y(g.ny);
+  for (int i = 0; i < g.nx; ++i) x[i] = g.xc(i);
+  for (int j = 0; j < g.ny; ++j) y[j] = g.yc(j);
+  f.write("x", x, 1, "sigma");
+  f.attr("x", "long_name", "bin centre across the cell, from the wedge tip");
+  f.write("y", y, 1, "sigma");
+  f.attr("y", "long_name", "bin centre along the cell (up), from the wedge tip");
+  f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
+  f.attr("count", "long_name",
+         "particle samples in the bin over the window (continuum: 1 per fluid cell)");
+  auto long_name = [&](const std::string& n) {
+    const FieldInfo* info = field_info(n);
+    return info ? std::string(info->long_name) : n;
+  };
+  std::vector<std::string> gridded{"count"}, with_stderr;
+  for (const auto& fl : fs.fields) {
+    f.write(fl.name, fl.value, static_cast<std::size_t>(g.nx));
+    f.attr(fl.name, "units", fl.units);
+    f.attr(fl.name, "long_name", long_name(fl.name));
+    gridded.push_back(fl.name);
+    if (fl.stderr_.empty()) continue;  // derived fields (the Knudsen numbers) carry no block errors
+    f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
+    f.attr(fl.name + "_stderr", "units", fl.units);
+    f.attr(fl.name + "_stderr", "long_name",
+           "standard error (block averages) of the " + long_name(fl.name));
+    gridded.push_back(fl.name + "_stderr");
+    with_stderr.push_back(fl.name);
   }
-  const std::string h5name = std::filesystem::path(h5_path).filename().string();
+  // every method's file marks the solid (the continuum's carries it as a field)
+  const bool add_solid = extras.params && extras.params->solid && !fs.find("solid");
+  if (add_solid) {
+    std::vector<double> solid(g.size(), 0.0);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        solid[static_cast<std::size_t>(j) * g.nx + i] =
+            extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
+    f.write("solid", solid, static_cast<std::size_t>(g.nx), "1");
+    f.attr("solid", "long_name", long_name("solid"));
+    gridded.push_back("solid");
+  }
+  // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
+  // netCDF-4 tools then read named dimensions with coordinates instead of phony ones
+  f.make_dimension_scale("x", "x");
+  f.make_dimension_scale("y", "y");
+  for (const auto& name : gridded) {
+    f.attach_dimension_scale(name, "y", 0);
+    f.attach_dimension_scale(name, "x", 1);
+  }
+}
+
+// the file's attributes: format, provenance, averaging, bin size, sigma in metres and the extras
+void write_field_attributes(h5::File& f, const FieldSet& fs, const std::string& provenance_toml,
+                            const std::string& source, double window_s, double samples,
+                            const WriteExtras& extras) {
+  const Grid2D& g = fs.grid;
+  f.attr("/", "format", "granshock-fields-1");
+  f.attr("/", "source", source);
+  f.attr("/", "layout", "datasets [iy, ix]; x, y bin centres in sigma from the wedge tip, y up");
+  f.attr("/", "averaging_window_s", window_s);
+  f.attr("/", "samples", samples);
+  f.attr("/", "config", provenance_toml);
+  f.attr("/", "bin_dx_sigma", g.dx);
+  f.attr("/", "bin_dy_sigma", g.dy);
+  if (extras.params && extras.params->sigma_m > 0) f.attr("/", "sigma_m", extras.params->sigma_m);
+  for (const auto& [k, v] : extras.attrs) f.attr("/", k, v);
+  for (const auto& [k, v] : extras.numbers) f.attr("/", k, v);
+}
+
+// the raw sums (group "raw") from which fields --merge recomputes everything exactly
+void write_raw_sums(h5::File& f, const Grid2D& g, const WriteExtras& extras) {
+  const Accumulator& a = *extras.raw;
+  const FinalizeParams& p = *extras.params;
+  f.create_group("raw");
+  f.write("raw/sums", a.raw(), g.size());
+  f.write("raw/samples", a.samples());
+  f.write("raw/times", a.times(), 1, "tau");
+  std::vector<double> solid(g.size(), 0.0);
+  if (p.solid)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        solid[static_cast<std::size_t>(j) * g.nx + i] = p.solid(g.xc(i), g.yc(j)) ? 1 : 0;
+  f.write("raw/solid", solid, static_cast<std::size_t>(g.nx));
+  f.attr("raw", "blocks", static_cast<std::int64_t>(a.blocks()));
+  f.attr("raw", "quantities",
+         "rows: block-major [block][q][bin], q = n, vx, vy, vz, vxx, vyy, vzz, virial; "
+         "kernel weights applied");
+  f.attr("raw", "grid_x0", g.x0);
+  f.attr("raw", "grid_y0", g.y0);
+  f.attr("raw", "grid_dx", g.dx);
+  f.attr("raw", "grid_dy", g.dy);
+  f.attr("raw", "gap", p.gap);
+  f.attr("raw", "diameter", p.diameter);
+  f.attr("raw", "mass", p.mass);
+  f.attr("raw", "restitution", p.restitution);
+  f.attr("raw", "velocity_unit", p.velocity_unit);
+  f.attr("raw", "pressure_unit", p.pressure_unit);
+  if (p.sigma_m > 0) f.attr("raw", "sigma_m", p.sigma_m);
+  if (p.weight != 1.0) f.attr("raw", "weight", p.weight);
+}
+
+// fields.xdmf: every dataset of the file on its 2-D rectilinear grid, and a velocity vector, for
+// ParaView
+std::string xdmf_text(const std::string& h5name, const FieldSet& fs, const WriteExtras& extras) {
+  const Grid2D& g = fs.grid;
   std::string x = fmt::format(
       "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"fields\" "
       "GridType=\"Uniform\">\n   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{0} {1}\"/>\n"
@@ -329,9 +334,28 @@ void write_fields(const std::string& h5_path, const FieldSet& fs,
     x += "    </DataItem>\n   </Attribute>\n";
   }
   x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x;
+}
+
+}  // namespace
+
+void write_fields(const std::string& h5_path, const FieldSet& fs,
+                  const std::string& provenance_toml, const std::string& source, double window_s,
+                  double samples, const WriteExtras& extras) {
+  {
+    AtomicPath ap(h5_path);
+    {
+      h5::File f(ap.str(), h5::File::Mode::truncate);
+      write_field_datasets(f, fs, extras);
+      write_field_attributes(f, fs, provenance_toml, source, window_s, samples, extras);
+      if (extras.raw) write_raw_sums(f, fs.grid, extras);
+      f.close();  // checked: a failed final write is an error, not a rename
+    }
+    ap.commit();
+  }
   std::filesystem::path xp(h5_path);
   xp.replace_extension(".xdmf");
-  write_text_atomic(xp, x);
+  write_text_atomic(xp, xdmf_text(std::filesystem::path(h5_path).filename().string(), fs, extras));
 }
 
 }  // namespace granshock::fields
