@@ -160,6 +160,91 @@ double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points) {
   return m;
 }
 
+namespace {
+
+// mean of a field over a box and its standard error (bins taken as independent); NaN where the
+// field is missing or the box empty
+std::pair<double, double> box_mean(const fields::FieldSet& fs, const char* name, double xa,
+                                   double xb, double ya, double yb) {
+  const fields::Field* f = fs.find(name);
+  if (!f) return std::pair{std::nan(""), std::nan("")};
+  double s = 0, se2 = 0;
+  int n = 0;
+  for (int j = 0; j < fs.grid.ny; ++j)
+    for (int i = 0; i < fs.grid.nx; ++i) {
+      const double x = fs.grid.xc(i), y = fs.grid.yc(j);
+      const std::size_t k = static_cast<std::size_t>(j) * fs.grid.nx + i;
+      const double v = f->value[k];
+      if (x >= xa && x <= xb && y >= ya && y <= yb && std::isfinite(v)) {
+        s += v, ++n;
+        if (!f->stderr_.empty() && std::isfinite(f->stderr_[k]))
+          se2 += f->stderr_[k] * f->stderr_[k];
+      }
+    }
+  // mean over the box and its standard error (bins taken as independent)
+  return n ? std::pair{s / n, std::sqrt(se2) / n} : std::pair{std::nan(""), std::nan("")};
+}
+
+// the expansion fan below one base corner (side -1: left, +1: right) against the face layer above
+// it; `found` as the summary's fan_definition says
+nlohmann::ordered_json fan_at(const fields::FieldSet& fs, const char* mach, double tipx, double yb,
+                              double hb, int side, bool& found) {
+  auto box = [&](const char* name, double xa, double xb, double ya, double yb_) {
+    return box_mean(fs, name, xa, xb, ya, yb_);
+  };
+  auto rng = [&](double a, double b) {
+    return std::pair{std::min(tipx + side * a, tipx + side * b),
+                     std::max(tipx + side * a, tipx + side * b)};
+  };
+  const auto [fa, fb] = rng(hb - 5, hb + 3);
+  const auto [ga, gb] = rng(hb, hb + 10);
+  const auto [nu_face, se_nu_face] = box("volume_fraction", fa, fb, yb + 5, yb + 15);
+  const auto [nu_fan, se_nu_fan] = box("volume_fraction", ga, gb, yb - 25, yb - 10);
+  const auto [m_face, se_m_face] = box(mach, fa, fb, yb + 5, yb + 15);
+  const auto [m_fan, se_m_fan] = box(mach, ga, gb, yb - 25, yb - 10);
+  // A fan: density lower and Mach number higher by at least 10 % each, and each change larger
+  // than 3 combined standard errors of the box means (so that noise cannot make one).
+  found = nu_fan < 0.9 * nu_face && m_fan > 1.1 * m_face &&
+          nu_face - nu_fan > 3 * std::hypot(se_nu_face, se_nu_fan) &&
+          m_fan - m_face > 3 * std::hypot(se_m_face, se_m_fan);
+  // Angular extent: ux sampled on an arc of radius 10 sigma around the corner, angle psi
+  // from the downward vertical (positive away from the wedge). The fan spans the angles
+  // where ux falls from 90 % to 10 % of its drop between the face flow and the turned flow.
+  const fields::Field* ux = fs.find("ux");
+  const double cx = tipx + side * hb, rad = 10.0;
+  std::vector<std::pair<double, double>> arc;
+  for (double psi = 60; psi >= -60; psi -= 1.0) {
+    const double a = psi * std::numbers::pi / 180.0;
+    const double v = fields::sample(fs, *ux, cx + side * rad * std::sin(a), yb - rad * std::cos(a));
+    if (std::isfinite(v)) arc.emplace_back(psi, side * v);
+  }
+  double extent = std::nan(""), psi_hi = std::nan(""), psi_lo = std::nan("");
+  if (arc.size() > 10) {
+    // start at the face layer (largest ux, behind the shock), then go inward
+    std::size_t kmax = 0;
+    for (std::size_t k = 0; k < arc.size(); ++k)
+      if (arc[k].second > arc[kmax].second) kmax = k;
+    const double u1 = arc[kmax].second;
+    double u2 = u1;
+    for (std::size_t k = kmax; k < arc.size(); ++k) u2 = std::min(u2, arc[k].second);
+    for (std::size_t k = kmax; k < arc.size(); ++k) {
+      if (std::isnan(psi_hi) && arc[k].second < u1 - 0.1 * (u1 - u2)) psi_hi = arc[k].first;
+      if (std::isnan(psi_lo) && arc[k].second < u1 - 0.9 * (u1 - u2)) psi_lo = arc[k].first;
+    }
+    extent = psi_hi - psi_lo;
+  }
+  return {{"density_ratio", nu_fan / nu_face},
+          {"mach_ratio", m_fan / m_face},
+          {"density_change_sigmas", (nu_face - nu_fan) / std::hypot(se_nu_face, se_nu_fan)},
+          {"mach_change_sigmas", (m_fan - m_face) / std::hypot(se_m_face, se_m_fan)},
+          {"angular_extent_deg", extent},
+          {"from_deg", psi_hi},
+          {"to_deg", psi_lo},
+          {"found", found}};
+}
+
+}  // namespace
+
 nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs_in, const md::Prism2D& w,
                                      double y0_in, double y1_in, double gamma) {
   for (const char* need : {"ux", "uy", "volume_fraction"})
@@ -203,81 +288,13 @@ nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs_in, const md::Pr
       }
   }
   // expansion fans: below each base corner compared with the layer on the face above it
-  auto box = [&](const char* name, double xa, double xb, double ya, double yb) {
-    const fields::Field* f = fs.find(name);
-    if (!f) return std::pair{std::nan(""), std::nan("")};
-    double s = 0, se2 = 0;
-    int n = 0;
-    for (int j = 0; j < fs.grid.ny; ++j)
-      for (int i = 0; i < fs.grid.nx; ++i) {
-        const double x = fs.grid.xc(i), y = fs.grid.yc(j);
-        const std::size_t k = static_cast<std::size_t>(j) * fs.grid.nx + i;
-        const double v = f->value[k];
-        if (x >= xa && x <= xb && y >= ya && y <= yb && std::isfinite(v)) {
-          s += v, ++n;
-          if (!f->stderr_.empty() && std::isfinite(f->stderr_[k]))
-            se2 += f->stderr_[k] * f->stderr_[k];
-        }
-      }
-    // mean over the box and its standard error (bins taken as independent)
-    return n ? std::pair{s / n, std::sqrt(se2) / n} : std::pair{std::nan(""), std::nan("")};
-  };
   const double yb = tipy - H, hb = w.vertices[2].x - tipx;
   nlohmann::ordered_json fan;
   bool fan_found = true;
   for (int side : {-1, 1}) {
-    auto rng = [&](double a, double b) {
-      return std::pair{std::min(tipx + side * a, tipx + side * b),
-                       std::max(tipx + side * a, tipx + side * b)};
-    };
-    const auto [fa, fb] = rng(hb - 5, hb + 3);
-    const auto [ga, gb] = rng(hb, hb + 10);
-    const auto [nu_face, se_nu_face] = box("volume_fraction", fa, fb, yb + 5, yb + 15);
-    const auto [nu_fan, se_nu_fan] = box("volume_fraction", ga, gb, yb - 25, yb - 10);
-    const auto [m_face, se_m_face] = box(mach, fa, fb, yb + 5, yb + 15);
-    const auto [m_fan, se_m_fan] = box(mach, ga, gb, yb - 25, yb - 10);
-    // A fan: density lower and Mach number higher by at least 10 % each, and each change larger
-    // than 3 combined standard errors of the box means (so that noise cannot make one).
-    const bool found = nu_fan < 0.9 * nu_face && m_fan > 1.1 * m_face &&
-                       nu_face - nu_fan > 3 * std::hypot(se_nu_face, se_nu_fan) &&
-                       m_fan - m_face > 3 * std::hypot(se_m_face, se_m_fan);
+    bool found = false;
+    fan[side < 0 ? "left" : "right"] = fan_at(fs, mach, tipx, yb, hb, side, found);
     fan_found = fan_found && found;
-    // Angular extent: ux sampled on an arc of radius 10 sigma around the corner, angle psi
-    // from the downward vertical (positive away from the wedge). The fan spans the angles
-    // where ux falls from 90 % to 10 % of its drop between the face flow and the turned flow.
-    const fields::Field* ux = fs.find("ux");
-    const double cx = tipx + side * hb, rad = 10.0;
-    std::vector<std::pair<double, double>> arc;
-    for (double psi = 60; psi >= -60; psi -= 1.0) {
-      const double a = psi * std::numbers::pi / 180.0;
-      const double v =
-          fields::sample(fs, *ux, cx + side * rad * std::sin(a), yb - rad * std::cos(a));
-      if (std::isfinite(v)) arc.emplace_back(psi, side * v);
-    }
-    double extent = std::nan(""), psi_hi = std::nan(""), psi_lo = std::nan("");
-    if (arc.size() > 10) {
-      // start at the face layer (largest ux, behind the shock), then go inward
-      std::size_t kmax = 0;
-      for (std::size_t k = 0; k < arc.size(); ++k)
-        if (arc[k].second > arc[kmax].second) kmax = k;
-      const double u1 = arc[kmax].second;
-      double u2 = u1;
-      for (std::size_t k = kmax; k < arc.size(); ++k) u2 = std::min(u2, arc[k].second);
-      for (std::size_t k = kmax; k < arc.size(); ++k) {
-        if (std::isnan(psi_hi) && arc[k].second < u1 - 0.1 * (u1 - u2)) psi_hi = arc[k].first;
-        if (std::isnan(psi_lo) && arc[k].second < u1 - 0.9 * (u1 - u2)) psi_lo = arc[k].first;
-      }
-      extent = psi_hi - psi_lo;
-    }
-    fan[side < 0 ? "left" : "right"] = {
-        {"density_ratio", nu_fan / nu_face},
-        {"mach_ratio", m_fan / m_face},
-        {"density_change_sigmas", (nu_face - nu_fan) / std::hypot(se_nu_face, se_nu_fan)},
-        {"mach_change_sigmas", (m_fan - m_face) / std::hypot(se_m_face, se_m_fan)},
-        {"angular_extent_deg", extent},
-        {"from_deg", psi_hi},
-        {"to_deg", psi_lo},
-        {"found", found}};
   }
   const double m_up = 0.5 * (right.mach_upstream + left.mach_upstream);
   const double deg = 180.0 / std::numbers::pi;
