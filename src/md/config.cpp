@@ -44,17 +44,10 @@ ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
   return law;
 }
 
-MdConfig parse_md_config(Config& cfg) {
-  MdConfig c;
-  c.description = parse_meta(cfg);
-  c.units = parse_units(cfg, true);
-  SystemSpec& sp = c.spec;
-  Section p = cfg.section("particles");
-  sp.diameter = p.get_double("diameter", 1.0, "sigma", 1e-9);
-  sp.mass = p.get_double("mass", 1.0, "m", 1e-300);
-  sp.inertia_factor = p.get_double("inertia_factor", 0.4, "-", 1e-9, 2.0 / 3.0);
+namespace {
 
-  Section init = cfg.section("initial");
+// [initial]: the lattice (fcc, random, explicit positions, a snapshot) and its temperatures
+void parse_initial(Section init, MdConfig& c) {
   {
     using L = InitialParams::Lattice;
     const std::string lattice =
@@ -86,7 +79,10 @@ MdConfig parse_md_config(Config& cfg) {
   }
   if (c.initial.lattice == InitialParams::Lattice::snapshot && c.initial.snapshot.empty())
     init.fail("snapshot", "an HDF5 snapshot path for lattice = \"snapshot\"", "nothing");
+}
 
+// [particles] count: the explicit list's length, else required; bounded by the memory it needs
+void parse_count(Section p, MdConfig& c) {
   const std::int64_t default_count = c.initial.lattice == InitialParams::Lattice::listed
                                          ? static_cast<std::int64_t>(c.initial.positions.size())
                                          : 0;
@@ -101,8 +97,11 @@ MdConfig parse_md_config(Config& cfg) {
        c.initial.lattice == InitialParams::Lattice::random) &&
       c.count < 1)
     p.fail("count", "an integer >= 1", std::to_string(c.count));
+}
 
-  Section box = cfg.section("box");
+// [box]: origin, size or the packing fraction, periodic and open faces
+void parse_box(Section box, Section p, MdConfig& c) {
+  SystemSpec& sp = c.spec;
   const bool has_size = box.has("size");
   const bool has_phi = p.has("packing_fraction");
   if (has_size && has_phi)
@@ -129,14 +128,10 @@ MdConfig parse_md_config(Config& cfg) {
     sp.periodic[k] = per[k];
     sp.remove_on_exit[k] = rem[k];
   }
+}
 
-  Section col = cfg.section("collision");
-  sp.pair_law = parse_contact_law(col, ContactLaw{});
-  sp.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
-
-  Section grav = cfg.section("gravity");
-  sp.gravity = grav.get_vec3("g", {0, 0, 0}, "sigma/tau^2");
-
+// [[walls]]: plane walls with their own contact laws (the pair law by default)
+void parse_walls(Config& cfg, SystemSpec& sp) {
   for (Section& w : cfg.table_array("walls")) {
     PlaneWall pw;
     pw.name = w.get_string("name", "wall");
@@ -148,8 +143,11 @@ MdConfig parse_md_config(Config& cfg) {
     pw.law = parse_contact_law(w, sp.pair_law);
     sp.obstacles.emplace_back(pw);
   }
+}
 
-  Section run = cfg.section("run");
+// [run] and [output]: the end, the intervals, the seed, the neighbour search
+void parse_run(Section run, Config& cfg, MdConfig& c) {
+  SystemSpec& sp = c.spec;
   c.run.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
   c.run.end_time = run.get_double("end_time", kNever, "tau", 0.0);
   c.run.collisions_per_particle = run.get_double("collisions_per_particle", kNever, "-", 0.0);
@@ -163,10 +161,11 @@ MdConfig parse_md_config(Config& cfg) {
   if (std::isinf(c.run.end_time) && !(c.initial.temperature > 0) && norm(sp.gravity) == 0.0 &&
       c.initial.lattice != InitialParams::Lattice::snapshot &&
       c.initial.lattice != InitialParams::Lattice::listed)
-    init.fail("temperature",
-              "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
-              "no collision ever happens)",
-              "0");
+    cfg.section("initial").fail(
+        "temperature",
+        "> 0 for a run that ends after run.collisions_per_particle (at T = 0 without gravity "
+        "no collision ever happens)",
+        "0");
   if (std::isfinite(c.run.end_time)) {
     if (c.run.thermo_interval > 0 && c.run.end_time / c.run.thermo_interval > 1e6)
       run.fail("thermo_interval",
@@ -187,7 +186,28 @@ MdConfig parse_md_config(Config& cfg) {
       cfg.section("output").get_double("trajectory_interval", 0.0, "tau", 0.0);
   c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
   if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};
+}
 
+}  // namespace
+
+MdConfig parse_md_config(Config& cfg) {
+  MdConfig c;
+  c.description = parse_meta(cfg);
+  c.units = parse_units(cfg, true);
+  SystemSpec& sp = c.spec;
+  Section p = cfg.section("particles");
+  sp.diameter = p.get_double("diameter", 1.0, "sigma", 1e-9);
+  sp.mass = p.get_double("mass", 1.0, "m", 1e-300);
+  sp.inertia_factor = p.get_double("inertia_factor", 0.4, "-", 1e-9, 2.0 / 3.0);
+  parse_initial(cfg.section("initial"), c);
+  parse_count(p, c);
+  parse_box(cfg.section("box"), p, c);
+  Section col = cfg.section("collision");
+  sp.pair_law = parse_contact_law(col, ContactLaw{});
+  sp.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
+  sp.gravity = cfg.section("gravity").get_vec3("g", {0, 0, 0}, "sigma/tau^2");
+  parse_walls(cfg, sp);
+  parse_run(cfg.section("run"), cfg, c);
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
   return c;
