@@ -56,6 +56,98 @@ Vec3 InflowSampler::position(Rng& rng) const {
   return {x_lo + rng.uniform() * (x_hi - x_lo), y, z_lo + rng.uniform() * (z_hi - z_lo)};
 }
 
+namespace {
+
+// [inflow]: the injected stream (the temperature from a Mach number when given)
+void parse_inflow(Section in, WedgeConfig& c) {
+  c.inflow_volume_fraction = in.get_double("volume_fraction", 0.018, "-", 1e-9);
+  c.inflow_speed_ms = in.get_double("speed", 0.63, "m/s", 0.0);
+  c.inflow_temperature_m2s2 = in.get_double("temperature", 0.0045, "m^2/s^2", 0.0);
+  c.alpha = in.get_double("alpha", 0.8, "-", 0.0);
+  c.inflow_rotational_temperature = in.get_double("rotational_temperature", 0.0, "m^2/s^2", 0.0);
+  // mach > 0: the in-plane temperature that gives this Mach number with the dense sound speed of
+  // the 3-D temperature T = (2 + alpha)/3 T_inplane (docs/theory.md 4), replacing `temperature`
+  const double mach = in.get_double("mach", 0.0, "-", 0.0);
+  if (mach > 0) {
+    const double e_pair = c.spec.pair_law.e;
+    const double c_over_sqrtT =
+        fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), e_pair);
+    const double T3 = std::pow(c.inflow_speed_ms / (mach * c_over_sqrtT), 2);
+    c.inflow_temperature_m2s2 = 3.0 * T3 / (2.0 + c.alpha);
+  }
+  // A dilute stream is injected one particle at a time into a thin inlet layer; beyond random
+  // close packing's reach (~0.3 for sequential insertion) overlaps cannot be avoided.
+  if (c.inflow_volume_fraction > 0.25)
+    in.fail("volume_fraction", "at most 0.25: denser inflow cannot be injected without overlap",
+            fmt::format("{}", c.inflow_volume_fraction));
+}
+
+// [sample], [run] and [output]: bins, window, blocks, the wall meter, seed, warm-up, checkpoints
+void parse_sampling(Config& cfg, WedgeConfig& c) {
+  Section smp = cfg.section("sample");
+  c.bin = smp.get_double("bin", 1.0, "sigma", 0.05);
+  c.sample_interval_s = smp.get_double("interval", 0.001, "s", 1e-9);
+  c.window_s = smp.get_double("window", 16.0, "s", 0.0);
+  c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
+  c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
+  c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
+  // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along
+  // them
+  c.wall_layer = smp.get_double("wall_layer", 1.0, "sigma", 0.05, 20.0);
+  c.wall_segment = smp.get_double("wall_segment", 5.0, "sigma", 0.5);
+
+  Section run = cfg.section("run");
+  c.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
+  c.warmup_time_s = run.get_double("warmup_time", 3.0, "s", 0.0);
+  c.steady_tolerance = run.get_double("steady_tolerance", 0.03, "-", 0.0);
+  c.progress = run.get_bool("progress", true);
+  c.checkpoint_interval_s = run.get_double("checkpoint_interval", 1.0, "s", 0.0);
+  // counts that would make the run endless or its memory unbounded are refused up front
+  // (sample.interval = 1e-9 s ran forever)
+  const double span_s = c.warmup_time_s + c.window_s;
+  if (span_s / c.sample_interval_s > 1e7)
+    smp.fail(
+        "interval",
+        fmt::format(
+            "at most 1e7 samples over warmup + window = {} s (an interval of at least {} s)",
+            span_s, span_s / 1e7),
+        fmt::format("{} s: {:.3g} samples", c.sample_interval_s, span_s / c.sample_interval_s));
+  if (c.checkpoint_interval_s > 0 && span_s / c.checkpoint_interval_s > 1e5)
+    run.fail("checkpoint_interval",
+             fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
+             fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s,
+                         span_s / c.checkpoint_interval_s));
+  c.trajectory_interval_s = cfg.section("output").get_double("trajectory_interval", 0.0, "s", 0.0);
+}
+
+// the engine's system: box, cells, plates, side walls and the wedge, in reduced units
+void engine_geometry(WedgeConfig& c, const ContactLaw& plate_law, const ContactLaw& side_law,
+                     const ContactLaw& wedge_law) {
+  // Engine geometry, reduced units: tau = sqrt(sigma/g_units).
+  md::SystemSpec& sp = c.spec;
+  sp.box_lo = {-0.5 * c.width, -(c.wedge_height + c.outlet_depth), 0.0};
+  sp.box_hi = {0.5 * c.width, c.inlet_height + c.top_margin, c.gap};
+  sp.periodic = {c.periodic_sides, false, false};
+  sp.remove_on_exit = {false, true, false};
+  sp.gravity = {0.0, -c.g_ms2 / c.units.g_m_s2, 0.0};
+  // Cells of about one diameter in the plane and one layer across the gap, fixed here (not from
+  // the particle count, which starts at zero and varies) so that a resumed run has the same grid.
+  sp.cells = {std::max(1, static_cast<int>(std::floor(c.width / c.grid_cell * (1 - 1e-12)))),
+              std::max(1, static_cast<int>(
+                              std::floor((sp.box_hi.y - sp.box_lo.y) / c.grid_cell * (1 - 1e-12)))),
+              1};
+  sp.obstacles.push_back(md::PlaneWall{"front plate", {0, 0, 1}, 0.0, {}, plate_law});
+  sp.obstacles.push_back(md::PlaneWall{"back plate", {0, 0, -1}, -c.gap, {}, plate_law});
+  if (!c.periodic_sides) {
+    sp.obstacles.push_back(md::PlaneWall{"left wall", {1, 0, 0}, -0.5 * c.width, {}, side_law});
+    sp.obstacles.push_back(md::PlaneWall{"right wall", {-1, 0, 0}, -0.5 * c.width, {}, side_law});
+  }
+  sp.obstacles.push_back(md::make_wedge({c.apex_x, 0.0}, c.wedge_height,
+                                        c.half_angle_deg * std::numbers::pi / 180.0, wedge_law));
+}
+
+}  // namespace
+
 WedgeConfig parse_wedge_config(Config& cfg) {
   WedgeConfig c;
   c.description = md::parse_meta(cfg);
@@ -105,86 +197,11 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   Section grav = cfg.section("gravity");
   c.g_ms2 = grav.get_double("g", 9.8, "m/s^2", 0.0);
 
-  Section in = cfg.section("inflow");
-  c.inflow_volume_fraction = in.get_double("volume_fraction", 0.018, "-", 1e-9);
-  c.inflow_speed_ms = in.get_double("speed", 0.63, "m/s", 0.0);
-  c.inflow_temperature_m2s2 = in.get_double("temperature", 0.0045, "m^2/s^2", 0.0);
-  c.alpha = in.get_double("alpha", 0.8, "-", 0.0);
-  c.inflow_rotational_temperature = in.get_double("rotational_temperature", 0.0, "m^2/s^2", 0.0);
-  // mach > 0: the in-plane temperature that gives this Mach number with the dense sound speed of
-  // the 3-D temperature T = (2 + alpha)/3 T_inplane (docs/theory.md 4), replacing `temperature`
-  const double mach = in.get_double("mach", 0.0, "-", 0.0);
-  if (mach > 0) {
-    const double e_pair = c.spec.pair_law.e;
-    const double c_over_sqrtT =
-        fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), e_pair);
-    const double T3 = std::pow(c.inflow_speed_ms / (mach * c_over_sqrtT), 2);
-    c.inflow_temperature_m2s2 = 3.0 * T3 / (2.0 + c.alpha);
-  }
-  // A dilute stream is injected one particle at a time into a thin inlet layer; beyond random
-  // close packing's reach (~0.3 for sequential insertion) overlaps cannot be avoided.
-  if (c.inflow_volume_fraction > 0.25)
-    in.fail("volume_fraction", "at most 0.25: denser inflow cannot be injected without overlap",
-            fmt::format("{}", c.inflow_volume_fraction));
-
-  Section smp = cfg.section("sample");
-  c.bin = smp.get_double("bin", 1.0, "sigma", 0.05);
-  c.sample_interval_s = smp.get_double("interval", 0.001, "s", 1e-9);
-  c.window_s = smp.get_double("window", 16.0, "s", 0.0);
-  c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
-  c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
-  c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
-  // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along
-  // them
-  c.wall_layer = smp.get_double("wall_layer", 1.0, "sigma", 0.05, 20.0);
-  c.wall_segment = smp.get_double("wall_segment", 5.0, "sigma", 0.5);
-
-  Section run = cfg.section("run");
-  c.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
-  c.warmup_time_s = run.get_double("warmup_time", 3.0, "s", 0.0);
-  c.steady_tolerance = run.get_double("steady_tolerance", 0.03, "-", 0.0);
-  c.progress = run.get_bool("progress", true);
-  c.checkpoint_interval_s = run.get_double("checkpoint_interval", 1.0, "s", 0.0);
-  // counts that would make the run endless or its memory unbounded are refused up front
-  // (sample.interval = 1e-9 s ran forever)
-  const double span_s = c.warmup_time_s + c.window_s;
-  if (span_s / c.sample_interval_s > 1e7)
-    smp.fail(
-        "interval",
-        fmt::format(
-            "at most 1e7 samples over warmup + window = {} s (an interval of at least {} s)",
-            span_s, span_s / 1e7),
-        fmt::format("{} s: {:.3g} samples", c.sample_interval_s, span_s / c.sample_interval_s));
-  if (c.checkpoint_interval_s > 0 && span_s / c.checkpoint_interval_s > 1e5)
-    run.fail("checkpoint_interval",
-             fmt::format("at most 1e5 checkpoints over {} s (0 for none)", span_s),
-             fmt::format("{} s: {:.3g} checkpoints", c.checkpoint_interval_s,
-                         span_s / c.checkpoint_interval_s));
-  c.trajectory_interval_s = cfg.section("output").get_double("trajectory_interval", 0.0, "s", 0.0);
+  parse_inflow(cfg.section("inflow"), c);
+  parse_sampling(cfg, c);
   cfg.check_unknown();
   c.effective_toml = cfg.effective_toml();
-
-  // Engine geometry, reduced units: tau = sqrt(sigma/g_units).
-  md::SystemSpec& sp = c.spec;
-  sp.box_lo = {-0.5 * c.width, -(c.wedge_height + c.outlet_depth), 0.0};
-  sp.box_hi = {0.5 * c.width, c.inlet_height + c.top_margin, c.gap};
-  sp.periodic = {c.periodic_sides, false, false};
-  sp.remove_on_exit = {false, true, false};
-  sp.gravity = {0.0, -c.g_ms2 / c.units.g_m_s2, 0.0};
-  // Cells of about one diameter in the plane and one layer across the gap, fixed here (not from
-  // the particle count, which starts at zero and varies) so that a resumed run has the same grid.
-  sp.cells = {std::max(1, static_cast<int>(std::floor(c.width / c.grid_cell * (1 - 1e-12)))),
-              std::max(1, static_cast<int>(
-                              std::floor((sp.box_hi.y - sp.box_lo.y) / c.grid_cell * (1 - 1e-12)))),
-              1};
-  sp.obstacles.push_back(md::PlaneWall{"front plate", {0, 0, 1}, 0.0, {}, plate_law});
-  sp.obstacles.push_back(md::PlaneWall{"back plate", {0, 0, -1}, -c.gap, {}, plate_law});
-  if (!c.periodic_sides) {
-    sp.obstacles.push_back(md::PlaneWall{"left wall", {1, 0, 0}, -0.5 * c.width, {}, side_law});
-    sp.obstacles.push_back(md::PlaneWall{"right wall", {-1, 0, 0}, -0.5 * c.width, {}, side_law});
-  }
-  sp.obstacles.push_back(md::make_wedge({c.apex_x, 0.0}, c.wedge_height,
-                                        c.half_angle_deg * std::numbers::pi / 180.0, wedge_law));
+  engine_geometry(c, plate_law, side_law, wedge_law);
   return c;
 }
 
