@@ -164,123 +164,141 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Traj
                                    std::int64_t keep_frames)
     : path_(path.string()) {
   try {
-    if (keep_frames >= 0) {  // continue the run's own file
-      if (H5Fis_hdf5(path_.c_str()) <= 0)
-        fail(path_, fmt::format("missing or not HDF5; the checkpoint recorded {} frames in it (a "
-                                "resume continues the "
-                                "trajectory it was writing)",
-                                keep_frames));
-      file_ =
-          need(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), path_, "open it for appending");
-      open_elements();
-      Handle params(H5Gopen2(file_, "parameters", H5P_DEFAULT), H5Gclose);
-      if (params.id < 0) fail(path_, "has no /parameters group (not a granshock trajectory)");
-      // the run's stopping rule and intervals may have changed on resume (the driver checked the
-      // rest against its checkpoint); any other difference means another run wrote the file
-      for (const ConfigChange& ch :
-           config_changes(read_attr_text(params.id, "config"), meta.config))
-        if (ch.key.rfind("run.", 0) != 0 && ch.key.rfind("meta.", 0) != 0)
-          fail(path_, fmt::format("written by another run: {} = {} there, {} in this run", ch.key,
-                                  ch.before, ch.after));
-      const auto d = dims_of(pos_);
-      if (d.size() != 3 || static_cast<std::int64_t>(d[0]) < keep_frames)
-        fail(path_, fmt::format("holds {} frames, the checkpoint recorded {}", d.empty() ? 0 : d[0],
-                                keep_frames));
-      width_ = static_cast<std::int64_t>(d[1]);
-      frames_ = keep_frames;
-      const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width_);
-      const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
-      for (hid_t v : {pos_, vel_, spin_})
-        need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
-      need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
-      for (hid_t v : {step_, time_})
-        need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
-      need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
-      return;
-    }
-    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    H5Pset_libver_bounds(fapl.id, H5F_LIBVER_V18,
-                         H5F_LIBVER_V18);  // dense attributes: a long config
-    file_ = need(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), path_, "create it");
-    {  // h5md: version, author, creator
-      Handle h(make_group(file_, "h5md", path_), H5Gclose);
-      attr_numbers<std::int32_t>(h.id, "version", H5T_NATIVE_INT32, {1, 1}, false, path_);
-      Handle au(make_group(h.id, "author", path_), H5Gclose);
-      const char* user = std::getenv("USER");
-      if (!user || !*user) user = std::getenv("LOGNAME");
-      const passwd* pw = (!user || !*user) ? getpwuid(getuid()) : nullptr;
-      attr_strings(au.id, "name",
-                   {user && *user       ? user
-                    : pw && pw->pw_name ? pw->pw_name
-                                        : "unknown"},
-                   true, path_);
-      Handle cr(make_group(h.id, "creator", path_), H5Gclose);
-      attr_strings(cr.id, "name", {"granshock"}, true, path_);
-      attr_strings(cr.id, "version", {meta.creator_version}, true, path_);
-    }
-    {  // parameters: what the reduced units are, and the config
-      Handle p(make_group(file_, "parameters", path_), H5Gclose);
-      attr_strings(p.id, "config", {meta.config}, true, path_);
-      attr_numbers<double>(p.id, "sigma_m", H5T_NATIVE_DOUBLE, {meta.sigma_m}, true, path_);
-      attr_numbers<double>(p.id, "tau_s", H5T_NATIVE_DOUBLE, {meta.tau_s}, true, path_);
-      attr_numbers<double>(p.id, "mass_kg", H5T_NATIVE_DOUBLE, {meta.mass_kg}, true, path_);
-      attr_numbers<double>(p.id, "frame_interval_tau", H5T_NATIVE_DOUBLE, {meta.interval}, true,
-                           path_);
-      attr_strings(p.id, "units",
-                   {"reduced: lengths in sigma (the grain diameter), times in tau, masses in m; "
-                    "sigma_m, tau_s and mass_kg give them in SI (0: not set)"},
-                   true, path_);
-    }
-    Handle parts(make_group(file_, "particles", path_), H5Gclose);
-    Handle all(make_group(parts.id, "all", path_), H5Gclose);
-    {  // the box (fixed in time)
-      Handle box(make_group(all.id, "box", path_), H5Gclose);
-      attr_numbers<std::int32_t>(box.id, "dimension", H5T_NATIVE_INT32, {3}, true, path_);
-      std::vector<std::string> b;
-      for (int k = 0; k < 3; ++k)
-        b.push_back(sp.periodic[static_cast<std::size_t>(k)] ? "periodic" : "none");
-      attr_strings(box.id, "boundary", b, false, path_);
-      attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE,
-                           {sp.lo.x, sp.lo.y, sp.lo.z}, false, path_);
-      const std::vector<double> edges{sp.hi.x - sp.lo.x, sp.hi.y - sp.lo.y, sp.hi.z - sp.lo.z};
-      const hsize_t three = 3;
-      Handle s(H5Screate_simple(1, &three, nullptr), H5Sclose);
-      Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT,
-                               H5P_DEFAULT),
-                    path_, "create box/edges"),
-               H5Dclose);
-      need_ok(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()), path_,
-              "write box/edges");
-      attr_strings(d.id, "units", {"sigma"}, true, path_);
-    }
-    // the time-dependent elements: position owns step and time, the others link to them
-    width_ = static_cast<std::int64_t>(count);
-    const double nan = kNaN;
-    const std::int64_t none = -1;
-    Handle pos(make_group(all.id, "position", path_), H5Gclose);
-    Handle st(make_series(pos.id, "step", H5T_NATIVE_INT64, 1, 0, nullptr, nullptr, path_),
-              H5Dclose);
-    Handle tm(make_series(pos.id, "time", H5T_NATIVE_DOUBLE, 1, 0, nullptr, "tau", path_),
-              H5Dclose);
-    Handle pv(make_series(pos.id, "value", H5T_NATIVE_DOUBLE, 3, width_, &nan, "sigma", path_),
-              H5Dclose);
-    auto element = [&](const char* name, hid_t type, int rank, const void* fill,
-                       const char* units) {
-      Handle g(make_group(all.id, name, path_), H5Gclose);
-      for (const char* link : {"step", "time"})
-        need_ok(H5Lcreate_hard(pos.id, link, g.id, link, H5P_DEFAULT, H5P_DEFAULT), path_,
-                fmt::format("link {}/{}", name, link));
-      Handle v(make_series(g.id, "value", type, rank, width_, fill, units, path_), H5Dclose);
-    };
-    element("velocity", H5T_NATIVE_DOUBLE, 3, &nan, "sigma/tau");
-    element("angular_velocity", H5T_NATIVE_DOUBLE, 3, &nan, "1/tau");
-    element("id", H5T_NATIVE_INT64, 2, &none, nullptr);
-    open_elements();
-    need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
+    if (keep_frames >= 0)  // continue the run's own file
+      reopen(meta, keep_frames);
+    else
+      create(sp, count, meta);
   } catch (...) {
     release();
     throw;
   }
+}
+
+// a resume: the file this run was writing, cut back to the checkpoint's frames
+void TrajectoryWriter::reopen(const TrajectoryMeta& meta, std::int64_t keep_frames) {
+  if (H5Fis_hdf5(path_.c_str()) <= 0)
+    fail(path_, fmt::format("missing or not HDF5; the checkpoint recorded {} frames in it (a "
+                            "resume continues the "
+                            "trajectory it was writing)",
+                            keep_frames));
+  file_ = need(H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), path_, "open it for appending");
+  open_elements();
+  Handle params(H5Gopen2(file_, "parameters", H5P_DEFAULT), H5Gclose);
+  if (params.id < 0) fail(path_, "has no /parameters group (not a granshock trajectory)");
+  // the run's stopping rule and intervals may have changed on resume (the driver checked the
+  // rest against its checkpoint); any other difference means another run wrote the file
+  for (const ConfigChange& ch : config_changes(read_attr_text(params.id, "config"), meta.config))
+    if (ch.key.rfind("run.", 0) != 0 && ch.key.rfind("meta.", 0) != 0)
+      fail(path_, fmt::format("written by another run: {} = {} there, {} in this run", ch.key,
+                              ch.before, ch.after));
+  const auto d = dims_of(pos_);
+  if (d.size() != 3 || static_cast<std::int64_t>(d[0]) < keep_frames)
+    fail(path_, fmt::format("holds {} frames, the checkpoint recorded {}", d.empty() ? 0 : d[0],
+                            keep_frames));
+  width_ = static_cast<std::int64_t>(d[1]);
+  frames_ = keep_frames;
+  const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width_);
+  const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
+  for (hid_t v : {pos_, vel_, spin_})
+    need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
+  need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
+  for (hid_t v : {step_, time_})
+    need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
+  need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
+}
+
+// H5MD 1.1's required groups: h5md (version, author, creator), parameters (granshock's units and
+// config), particles/all with the box and the time series position, velocity, angular_velocity, id
+void TrajectoryWriter::create(const TrajectoryBox& sp, std::size_t count,
+                              const TrajectoryMeta& meta) {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_libver_bounds(fapl.id, H5F_LIBVER_V18,
+                       H5F_LIBVER_V18);  // dense attributes: a long config
+  file_ = need(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id), path_, "create it");
+  write_h5md_group(meta);
+  write_parameters(meta);
+  Handle parts(make_group(file_, "particles", path_), H5Gclose);
+  Handle all(make_group(parts.id, "all", path_), H5Gclose);
+  write_box(all.id, sp);
+  create_elements(all.id, count);
+  open_elements();
+  need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
+}
+
+// h5md: version, author, creator
+void TrajectoryWriter::write_h5md_group(const TrajectoryMeta& meta) {
+  Handle h(make_group(file_, "h5md", path_), H5Gclose);
+  attr_numbers<std::int32_t>(h.id, "version", H5T_NATIVE_INT32, {1, 1}, false, path_);
+  Handle au(make_group(h.id, "author", path_), H5Gclose);
+  const char* user = std::getenv("USER");
+  if (!user || !*user) user = std::getenv("LOGNAME");
+  const passwd* pw = (!user || !*user) ? getpwuid(getuid()) : nullptr;
+  attr_strings(au.id, "name",
+               {user && *user       ? user
+                : pw && pw->pw_name ? pw->pw_name
+                                    : "unknown"},
+               true, path_);
+  Handle cr(make_group(h.id, "creator", path_), H5Gclose);
+  attr_strings(cr.id, "name", {"granshock"}, true, path_);
+  attr_strings(cr.id, "version", {meta.creator_version}, true, path_);
+}
+
+// parameters: what the reduced units are, and the config
+void TrajectoryWriter::write_parameters(const TrajectoryMeta& meta) {
+  Handle p(make_group(file_, "parameters", path_), H5Gclose);
+  attr_strings(p.id, "config", {meta.config}, true, path_);
+  attr_numbers<double>(p.id, "sigma_m", H5T_NATIVE_DOUBLE, {meta.sigma_m}, true, path_);
+  attr_numbers<double>(p.id, "tau_s", H5T_NATIVE_DOUBLE, {meta.tau_s}, true, path_);
+  attr_numbers<double>(p.id, "mass_kg", H5T_NATIVE_DOUBLE, {meta.mass_kg}, true, path_);
+  attr_numbers<double>(p.id, "frame_interval_tau", H5T_NATIVE_DOUBLE, {meta.interval}, true, path_);
+  attr_strings(p.id, "units",
+               {"reduced: lengths in sigma (the grain diameter), times in tau, masses in m; "
+                "sigma_m, tau_s and mass_kg give them in SI (0: not set)"},
+               true, path_);
+}
+
+// the box (fixed in time)
+void TrajectoryWriter::write_box(hid_t all, const TrajectoryBox& sp) {
+  Handle box(make_group(all, "box", path_), H5Gclose);
+  attr_numbers<std::int32_t>(box.id, "dimension", H5T_NATIVE_INT32, {3}, true, path_);
+  std::vector<std::string> b;
+  for (int k = 0; k < 3; ++k)
+    b.push_back(sp.periodic[static_cast<std::size_t>(k)] ? "periodic" : "none");
+  attr_strings(box.id, "boundary", b, false, path_);
+  attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE, {sp.lo.x, sp.lo.y, sp.lo.z},
+                       false, path_);
+  const std::vector<double> edges{sp.hi.x - sp.lo.x, sp.hi.y - sp.lo.y, sp.hi.z - sp.lo.z};
+  const hsize_t three = 3;
+  Handle s(H5Screate_simple(1, &three, nullptr), H5Sclose);
+  Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT,
+                           H5P_DEFAULT),
+                path_, "create box/edges"),
+           H5Dclose);
+  need_ok(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()), path_,
+          "write box/edges");
+  attr_strings(d.id, "units", {"sigma"}, true, path_);
+}
+
+// the time-dependent elements: position owns step and time, the others link to them
+void TrajectoryWriter::create_elements(hid_t all, std::size_t count) {
+  width_ = static_cast<std::int64_t>(count);
+  const double nan = kNaN;
+  const std::int64_t none = -1;
+  Handle pos(make_group(all, "position", path_), H5Gclose);
+  Handle st(make_series(pos.id, "step", H5T_NATIVE_INT64, 1, 0, nullptr, nullptr, path_), H5Dclose);
+  Handle tm(make_series(pos.id, "time", H5T_NATIVE_DOUBLE, 1, 0, nullptr, "tau", path_), H5Dclose);
+  Handle pv(make_series(pos.id, "value", H5T_NATIVE_DOUBLE, 3, width_, &nan, "sigma", path_),
+            H5Dclose);
+  auto element = [&](const char* name, hid_t type, int rank, const void* fill, const char* units) {
+    Handle g(make_group(all, name, path_), H5Gclose);
+    for (const char* link : {"step", "time"})
+      need_ok(H5Lcreate_hard(pos.id, link, g.id, link, H5P_DEFAULT, H5P_DEFAULT), path_,
+              fmt::format("link {}/{}", name, link));
+    Handle v(make_series(g.id, "value", type, rank, width_, fill, units, path_), H5Dclose);
+  };
+  element("velocity", H5T_NATIVE_DOUBLE, 3, &nan, "sigma/tau");
+  element("angular_velocity", H5T_NATIVE_DOUBLE, 3, &nan, "1/tau");
+  element("id", H5T_NATIVE_INT64, 2, &none, nullptr);
 }
 
 void TrajectoryWriter::open_elements() {

@@ -72,6 +72,12 @@ class TrajectoryWriter {
   void close();
 
  private:
+  void reopen(const TrajectoryMeta& meta, std::int64_t keep_frames);
+  void create(const TrajectoryBox& box, std::size_t count, const TrajectoryMeta& meta);
+  void write_h5md_group(const TrajectoryMeta& meta);
+  void write_parameters(const TrajectoryMeta& meta);
+  void write_box(hid_t all, const TrajectoryBox& box);
+  void create_elements(hid_t all, std::size_t count);
   void open_elements();
   void widen(std::int64_t width);
   void release() noexcept;
