@@ -106,6 +106,12 @@ add_test(NAME docs_citations
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "citations OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/citations.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/citations)
 
+# No function in src/ or apps/ over 120 lines without a reason; the checker refuses synthetic
+# long functions and accepts a reasoned one.
+add_test(NAME docs_function_length
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "function length check OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/function_length.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/function-length)
+
 # Usage errors: exit 2 with the granshock prefix, named.
 add_test(NAME cli_usage_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "usage errors OK" --
