@@ -42,6 +42,7 @@ demo: configure
 test: build
 	@bash scripts/check-format.sh
 	@/usr/bin/python3 scripts/check-function-length.py .
+	@/usr/bin/python3 scripts/check-includes.py .
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 	@$(MAKE) --no-print-directory test-sanitize
 	@$(MAKE) --no-print-directory test-clang

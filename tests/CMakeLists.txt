@@ -112,6 +112,12 @@ add_test(NAME docs_function_length
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "function length check OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/function_length.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/function-length)
 
+# The module boundaries of docs/architecture.md: no include across them; the checker refuses
+# synthetic violations.
+add_test(NAME docs_module_boundaries
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "include check OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/includes.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/includes)
+
 # Usage errors: exit 2 with the granshock prefix, named.
 add_test(NAME cli_usage_errors
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "usage errors OK" --
