@@ -28,8 +28,9 @@ granshock::track::Image make_frame(int n) {
 
 void BM_Detect(benchmark::State& state) {
   const auto img = make_frame(static_cast<int>(state.range(0)));
-  granshock::track::DetectParams p;
-  p.refine = state.range(1) ? "gaussian" : "centroid";
+  using granshock::track::DetectParams;
+  DetectParams p;
+  p.refine = state.range(1) ? DetectParams::Refine::gaussian : DetectParams::Refine::centroid;
   std::size_t found = 0;
   for (auto _ : state) {
     auto f = granshock::track::detect(img, p);
@@ -39,7 +40,7 @@ void BM_Detect(benchmark::State& state) {
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["features"] = static_cast<double>(found);
-  state.SetLabel(p.refine);
+  state.SetLabel(granshock::track::refine_name(p.refine));
 }
 BENCHMARK(BM_Detect)->Args({400, 0})->Args({400, 1})->Unit(benchmark::kMillisecond);
 

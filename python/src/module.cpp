@@ -401,7 +401,7 @@ PYBIND11_MODULE(_granshock, m) {
         p.threshold = threshold;
         p.min_mass = min_mass;
         p.invert = invert;
-        p.refine = refine;
+        p.refine = track::parse_refine(refine, "granshock.track.locate: ");
         track::validate(p, "granshock.track.locate: ");
         std::vector<track::Feature> f;
         track::DetectStats st;

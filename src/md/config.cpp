@@ -184,8 +184,11 @@ void parse_run(Section run, Config& cfg, MdConfig& c) {
   c.run.progress = run.get_bool("progress", true);
   c.output.trajectory_interval =
       cfg.section("output").get_double("trajectory_interval", 0.0, "tau", 0.0);
-  c.run.neighbor_search = run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"});
-  if (c.run.neighbor_search == "all_pairs") sp.cells = {1, 1, 1};
+  c.run.neighbor_search =
+      run.get_choice("neighbor_search", "cells", {"cells", "all_pairs"}) == "all_pairs"
+          ? RunParams::NeighborSearch::all_pairs
+          : RunParams::NeighborSearch::cells;
+  if (c.run.neighbor_search == RunParams::NeighborSearch::all_pairs) sp.cells = {1, 1, 1};
 }
 
 }  // namespace

@@ -38,7 +38,9 @@ struct RunParams {
   double thermo_interval = 0.0;      ///< [tau]; 0: automatic
   double checkpoint_interval = 0.0;  ///< [tau]; 0: none (a final checkpoint is always written)
   bool progress = true;
-  std::string neighbor_search = "cells";
+  /// cells: the cell list; all_pairs: one cell (every pair a candidate: the reference for tests)
+  enum class NeighborSearch { cells, all_pairs };
+  NeighborSearch neighbor_search = NeighborSearch::cells;
 };
 
 struct OutputParams {

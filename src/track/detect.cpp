@@ -25,9 +25,17 @@ void validate(const DetectParams& p, const std::string& prefix) {
   if (p.smoothing < 0 || p.separation < 0 || p.threshold < 0 || p.min_mass < 0)
     throw ConfigError(
         fmt::format("{}smoothing, separation, threshold, min_mass: expected values >= 0", prefix));
-  if (p.refine != "centroid" && p.refine != "gaussian")
-    throw ConfigError(fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"",
-                                  prefix, p.refine));
+}
+
+DetectParams::Refine parse_refine(const std::string& text, const std::string& prefix) {
+  if (text == "centroid") return DetectParams::Refine::centroid;
+  if (text == "gaussian") return DetectParams::Refine::gaussian;
+  throw ConfigError(
+      fmt::format("{}refine: expected \"centroid\" or \"gaussian\", found \"{}\"", prefix, text));
+}
+
+const char* refine_name(DetectParams::Refine r) {
+  return r == DetectParams::Refine::gaussian ? "gaussian" : "centroid";
 }
 
 namespace {
@@ -467,7 +475,8 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
   const std::vector<Max> maxima = local_maxima(bp, w, h, thr, sep);
   std::vector<Feature> kept = without_duplicates(centroids(bp, w, h, maxima, R, p.min_mass));
   // 5.
-  if (p.refine == "gaussian" && !kept.empty()) refine_gaussian(raw, w, h, R, p.diameter, bg, kept);
+  if (p.refine == DetectParams::Refine::gaussian && !kept.empty())
+    refine_gaussian(raw, w, h, R, p.diameter, bg, kept);
   if (stats) {
     stats->background = bg;
     stats->noise = noise;

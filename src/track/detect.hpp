@@ -24,8 +24,15 @@ struct DetectParams {
   double threshold = 0.0;   ///< on the filtered image [counts]; 0: 5 x its estimated noise
   double min_mass = 0.0;    ///< drop features with a smaller mass [counts]
   bool invert = false;      ///< dark particles on a bright background
-  std::string refine = "centroid";  ///< centroid | gaussian
+  /// the sub-pixel refinement: the centroid of the filtered spot, or a Gaussian fitted to the raw
+  /// frame with the neighbours' fits subtracted
+  enum class Refine { centroid, gaussian };
+  Refine refine = Refine::centroid;
 };
+
+/// "centroid" or "gaussian" (a ConfigError naming `prefix`refine otherwise), and back.
+DetectParams::Refine parse_refine(const std::string& text, const std::string& prefix);
+const char* refine_name(DetectParams::Refine r);
 
 struct Feature {
   double x = 0, y = 0;  ///< pixel coordinates: x along columns, y along rows, origin at the centre

@@ -60,7 +60,8 @@ CameraParams CameraParams::parse(Config& cfg, double pixel_size_mm, double sigma
   const Vec3 ctr = s.get_vec3("center", {-45.0, -35.0, 0.0}, "sigma");
   c.center_x = ctr.x;
   c.center_y = ctr.y;
-  c.spot = s.get_choice("spot", "gaussian", {"gaussian", "disk"});
+  c.spot = s.get_choice("spot", "gaussian", {"gaussian", "disk"}) == "disk" ? Spot::disk
+                                                                            : Spot::gaussian;
   c.spot_width = s.get_double("spot_width", 0.2, "sigma", 1e-3, 2.0);
   c.blur = s.get_double("blur", 0.5, "px", 0.0, 50.0);
   const double top = std::pow(2.0, c.bits) - 1;
@@ -92,7 +93,7 @@ Image render_frame(const std::vector<CameraParticle>& particles, const CameraPar
   img.bits = cam.bits;
   std::vector<float> sig(static_cast<std::size_t>(cam.width) * cam.height, 0.0f);
   const double s = cam.cal.px_per_sigma();
-  const bool disk = cam.spot == "disk";
+  const bool disk = cam.spot == CameraParams::Spot::disk;
   const double wg =
       disk ? cam.blur : std::hypot(cam.spot_width * s, cam.blur);  // Gaussian width [px]
   const double rdisk = 0.5 * s;

@@ -37,13 +37,14 @@ struct Calibration {
 struct CameraParams {
   int width = 1024, height = 1024, bits = 16;
   double center_x = -45.0, center_y = -35.0;  ///< the physical point at the image centre [sigma]
-  std::string spot = "gaussian";              ///< gaussian | disk (the particle's projected disk)
-  double spot_width = 0.2;                    ///< Gaussian spot width [sigma]
-  double blur = 0.5;                          ///< optical blur, Gaussian width [px]
-  double peak = 20000;                        ///< spot peak above the background [counts]
-  double background = 400;                    ///< [counts]
-  double gain = 1.0;                          ///< counts per photoelectron (shot noise); 0: none
-  double read_noise = 8.0;                    ///< [counts rms]
+  enum class Spot { gaussian, disk };         ///< a Gaussian spot, or the particle's projected disk
+  Spot spot = Spot::gaussian;
+  double spot_width = 0.2;      ///< Gaussian spot width [sigma]
+  double blur = 0.5;            ///< optical blur, Gaussian width [px]
+  double peak = 20000;          ///< spot peak above the background [counts]
+  double background = 400;      ///< [counts]
+  double gain = 1.0;            ///< counts per photoelectron (shot noise); 0: none
+  double read_noise = 8.0;      ///< [counts rms]
   double exposure_s = 5e-5;     ///< motion blur: the spot is averaged over the exposure [s]
   bool dark_particles = false;  ///< shadows on a bright background
   Calibration cal;

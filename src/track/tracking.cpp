@@ -115,7 +115,7 @@ TrackOptions parse_track_config(Config& cfg, double pixel_size_mm, double frame_
   o.detect.threshold = d.get_double("threshold", 0.0, "counts", 0.0);
   o.detect.min_mass = d.get_double("min_mass", 0.0, "counts", 0.0);
   o.detect.invert = d.get_bool("invert", false);
-  o.detect.refine = d.get_choice("refine", "centroid", {"centroid", "gaussian"});
+  o.detect.refine = parse_refine(d.get_choice("refine", "centroid", {"centroid", "gaussian"}), "");
   validate(o.detect, "detect.");
   Section l = cfg.section("link");
   o.link.search_radius = l.get_double("search_radius", 6.0, "px", 0.1);
@@ -356,9 +356,10 @@ nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const 
       "central difference over the neighbouring frames; where the two one-sided displacements "
       "differ "
       "by more than the kink threshold (a collision), the side that agrees with its own neighbour";
-  j["detect"] = {{"diameter_px", opt.detect.diameter}, {"noise_size_px", opt.detect.noise_size},
-                 {"refine", opt.detect.refine},        {"invert", opt.detect.invert},
-                 {"threshold", opt.detect.threshold},  {"min_mass", opt.detect.min_mass}};
+  j["detect"] = {
+      {"diameter_px", opt.detect.diameter},       {"noise_size_px", opt.detect.noise_size},
+      {"refine", refine_name(opt.detect.refine)}, {"invert", opt.detect.invert},
+      {"threshold", opt.detect.threshold},        {"min_mass", opt.detect.min_mass}};
   const auto unless_pixels = [&](double v) {
     return opt.cal.in_pixels ? nlohmann::json() : nlohmann::json(v);
   };

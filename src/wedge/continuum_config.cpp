@@ -133,10 +133,14 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
 // evaluated on the MD's collision operator (src/md/effective_restitution.hpp)
 void parse_collision(Section col, ContinuumConfig& c) {
   c.e_grain = col.get_double("restitution", 0.97, "-", 0.0, 1.0);
-  c.collision_model = col.get_choice("model", "smooth", {"smooth", "effective_restitution"});
+  c.collision_model =
+      col.get_choice("model", "smooth", {"smooth", "effective_restitution"}) == "smooth"
+          ? ContinuumConfig::CollisionModel::smooth
+          : ContinuumConfig::CollisionModel::effective_restitution;
   c.mu_grain = col.get_double("friction", 0.0, "-", 0.0);
   c.beta0_grain = col.get_double("tangential_restitution", -1.0, "-", -1.0, 1.0);
-  if (c.collision_model == "smooth" && (c.mu_grain > 0 && c.beta0_grain > -1.0))
+  const bool smooth = c.collision_model == ContinuumConfig::CollisionModel::smooth;
+  if (smooth && (c.mu_grain > 0 && c.beta0_grain > -1.0))
     col.fail("model",
              "model = \"effective_restitution\" for frictional grains (friction > 0, "
              "tangential_restitution > -1): "
@@ -144,8 +148,7 @@ void parse_collision(Section col, ContinuumConfig& c) {
              "\"smooth\"");
   c.e_eff = md::EffectiveRestitution{};
   c.e_eff.e_eff = c.e_grain;
-  if (c.collision_model == "effective_restitution")
-    c.e_eff = md::effective_restitution({c.e_grain, c.mu_grain, c.beta0_grain});
+  if (!smooth) c.e_eff = md::effective_restitution({c.e_grain, c.mu_grain, c.beta0_grain});
 }
 
 // [gravity]: g, or a number of an MD run's summary: the true g the MD ran with (default), or its

@@ -66,7 +66,9 @@ struct ContinuumConfig {
   continuum::PlateSpec plates;
 
   // [collision]
-  std::string collision_model = "smooth";  ///< smooth | effective_restitution
+  /// smooth spheres with e, or rough grains through their effective restitution
+  enum class CollisionModel { smooth, effective_restitution };
+  CollisionModel collision_model = CollisionModel::smooth;
   double e_grain = 0.97, mu_grain = 0.0, beta0_grain = -1.0;
   md::EffectiveRestitution e_eff;  ///< e_eff.e_eff: the restitution the continuum uses
 

@@ -660,12 +660,14 @@ nlohmann::ordered_json energy_audit(const cs::Solver& s, const Setup& su, double
 }
 
 nlohmann::ordered_json collision_summary(const ContinuumConfig& c) {
-  nlohmann::ordered_json j = {{"model", c.collision_model},
+  const bool effective =
+      c.collision_model == ContinuumConfig::CollisionModel::effective_restitution;
+  nlohmann::ordered_json j = {{"model", effective ? "effective_restitution" : "smooth"},
                               {"restitution", c.e_grain},
                               {"friction", c.mu_grain},
                               {"tangential_restitution", c.beta0_grain},
                               {"restitution_used", c.restitution()}};
-  if (c.collision_model == "effective_restitution")
+  if (effective)
     j["effective"] = {{"e_eff", c.e_eff.e_eff},
                       {"stderr", c.e_eff.stderr_},
                       {"rotational_ratio", c.e_eff.rotational_ratio},

@@ -88,7 +88,12 @@ void parse_sampling(Config& cfg, WedgeConfig& c) {
   c.bin = smp.get_double("bin", 1.0, "sigma", 0.05);
   c.sample_interval_s = smp.get_double("interval", 0.001, "s", 1e-9);
   c.window_s = smp.get_double("window", 16.0, "s", 0.0);
-  c.kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
+  {
+    const std::string kernel = smp.get_choice("kernel", "bin", {"bin", "gaussian", "lucy"});
+    c.kernel = kernel == "gaussian" ? fields::Kernel::gaussian
+               : kernel == "lucy"   ? fields::Kernel::lucy
+                                    : fields::Kernel::bin;
+  }
   c.kernel_width = smp.get_double("kernel_width", 1.0, "sigma", 1e-6);
   c.blocks = static_cast<int>(smp.get_int("blocks", 10, 2, 1000));
   // the wall meter (docs/theory.md 5.3): layers of centres next to the wedge faces, segments along
@@ -387,10 +392,7 @@ fields::Accumulator wedge_accumulator(const WedgeConfig& c) {
   grid.y0 = sp.box_lo.y;
   grid.ny =
       std::max(1, static_cast<int>(std::floor((c.inlet_height - sp.box_lo.y) / c.bin + 1e-9)));
-  const fields::Kernel kernel = c.kernel == "gaussian" ? fields::Kernel::gaussian
-                                : c.kernel == "lucy"   ? fields::Kernel::lucy
-                                                       : fields::Kernel::bin;
-  return fields::Accumulator(grid, c.blocks, kernel, c.kernel_width);
+  return fields::Accumulator(grid, c.blocks, c.kernel, c.kernel_width);
 }
 
 fields::FinalizeParams wedge_finalize_params(const WedgeConfig& c) {

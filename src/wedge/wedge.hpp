@@ -33,7 +33,7 @@ struct WedgeConfig {
          alpha = 0.8, inflow_rotational_temperature = 0;
   double bin = 1.0, sample_interval_s = 0.001, window_s = 16.0, kernel_width = 1.0;
   double wall_layer = 1.0, wall_segment = 5.0;  ///< the wall meter's layer and segment [sigma]
-  std::string kernel = "bin";
+  fields::Kernel kernel = fields::Kernel::bin;
   int blocks = 10;
   std::uint64_t seed = 1;
   double warmup_time_s = 3.0, steady_tolerance = 0.03, checkpoint_interval_s = 0;

@@ -264,7 +264,7 @@ TEST(TrackDetect, PaperOpticsPrecisionAndTouchingSpots) {
       Rng rng(RngPurpose::camera_noise, seed, 2);
       const Image img = render_frame(t.ps, t.cam, rng);
       DetectParams p;
-      p.refine = refine;
+      p.refine = parse_refine(refine, "");
       const Score s = score(t, detect(img, p));
       found += s.found / 3;
       close += s.close_found / 3;
