@@ -33,6 +33,9 @@ struct Claim {
   std::string verdict;     ///< agrees | disagrees | not_measured
   std::string tolerance;   ///< what "agrees" means for this row (a bound, a band, a criterion)
   std::string definition;  ///< how granshock measures it
+  /// the paper's own sentence the row tests (quoted from Rericha et al. 2002), or why the row is
+  /// granshock's beyond the paper
+  std::string source;
   nlohmann::json paper_value, granshock_value;  ///< numbers where the claim is numeric (else null)
 };
 

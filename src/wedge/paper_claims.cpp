@@ -171,6 +171,82 @@ double region_mean(const fields::FieldSet& f, const std::string& name,
   return c > 0 ? s / c : std::nan("");
 }
 
+// The sentence of Rericha et al., PRL 88, 014302 (2002) each row tests, quoted; the rows granshock
+// adds say what they extend. One place, so that the report shows the paper's own words beside
+// every verdict.
+const char* paper_source(const std::string& id) {
+  static const std::map<std::string, const char*> kSource = {
+      {"mach_inlet",
+       "the paper: \"The flow enters the cell with a Mach number (ratio of the flow speed to the "
+       "sound speed) of 7\""},
+      {"mach_tip", "the paper: \"... and reaches a Mach number of 12 at the tip of the wedge.\""},
+      {"sound_speed",
+       "the paper: \"The typical sound speed, determined using our measured fields in the "
+       "continuum theory expression, is 0.09 m/s.\""},
+      {"accel_wall_friction",
+       "the paper: \"the measured average acceleration of the free stream inside the cell is "
+       "8.9 m/s²\" (the experiment; granshock's stand-in is the MD with plate friction)"},
+      {"accel_no_wall_friction",
+       "the paper: \"while a particle outside the cell falls with the expected downward "
+       "acceleration of 9.8 m/s²\""},
+      {"wall_heat_flux_coefficient",
+       "the paper: \"The proportionality constant is set to 0.2 by measuring the average heat "
+       "flux from the molecular dynamics simulations.\""},
+      {"shock_forms",
+       "the paper: \"As in supersonic gases, a granular flow forms a shock when it encounters an "
+       "obstacle\""},
+      {"expansion_fan",
+       "the paper: \"At the bottom of the wedge we observe an expansion fan ... In a fan the "
+       "density and temperature decrease and the Mach number increases.\""},
+      {"md_vs_continuum_bulk",
+       "the paper: \"The two simulations, one based on individual particles and the other based "
+       "on a continuous medium, agree to within 1% in the bulk\""},
+      {"md_vs_continuum_tip",
+       "the paper: \"... with a maximum error of 10% in a region a few sigma from the tip of the "
+       "wedge.\""},
+      {"accel_wall_friction_continuum",
+       "beyond the paper, which says: \"a two-dimensional model for frictional drag does not "
+       "exist\""},
+      {"md_friction_vs_continuum_drag_bulk",
+       "beyond the paper (its continuum had no frictional drag; it compared the experiment with "
+       "the continuum only through the frictionless MD)"},
+      {"md_vs_continuum_kinetic_wall_bulk",
+       "beyond the paper, which says: \"better boundary conditions should be developed at the "
+       "wedge tip\""},
+      {"md_vs_continuum_kinetic_wall_tip",
+       "beyond the paper, which says: \"better boundary conditions should be developed at the "
+       "wedge tip\""},
+      {"md_vs_dsmc_bulk",
+       "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
+       "equation should provide physical insight into the flow\""},
+      {"dsmc_vs_continuum_bulk",
+       "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
+       "equation should provide physical insight into the flow\""},
+      {"wall_friction_effect",
+       "the paper: \"The difference between the continuum simulation and the experiment is due "
+       "to wall friction\""},
+      {"e090_max_ux_drop",
+       "the paper: \"Reducing the coefficient of restitution from 0.97 to 0.90 reduces the "
+       "maximum horizontal velocity by 27%.\""},
+      {"elastic_shock",
+       "the paper: \"The shock does not require inelasticity to form ... Because of gravity, both "
+       "the inelastic and elastic gases do not extend out at a constant angle but curve toward "
+       "the wedge.\""},
+      {"md_vs_continuum_matched_bulk",
+       "granshock's fair test of the paper's 1 % claim (the same grains in both methods)"},
+      {"md_vs_continuum_effective_restitution",
+       "granshock's fair test of the paper's 1 % claim (the grains' friction in the theory)"},
+      {"md_vs_continuum_speed_normalised",
+       "granshock's reading of the paper's undefined \"within 1%\" (an inference)"},
+      {"continuum_grid_change",
+       "the paper: \"The equations are integrated using a second order accurate finite "
+       "difference scheme\" (the grid is not stated)"},
+      {"knudsen_tip",
+       "implied by the paper's Navier-Stokes continuum; the paper gives no Knudsen number"}};
+  const auto it = kSource.find(id);
+  return it == kSource.end() ? "not in the paper" : it->second;
+}
+
 // what every row reads: the stage runs, their shock analyses, and the comparisons several rows
 // share (the MD without wall friction against the continuum, over the bulk window and the tip)
 struct Ctx {
@@ -945,6 +1021,7 @@ std::vector<Claim> measure_claims(PaperRuns& runs) {
         three_way_rows, wall_friction_effect_row, e090_row, elastic_shock_row, matched_rows,
         speed_normalised_row, grid_change_row, knudsen_row})
     add(ctx, claims);
+  for (auto& c : claims) c.source = paper_source(c.id);
   return claims;
 }
 

@@ -119,7 +119,8 @@ nlohmann::ordered_json claims_json(const std::vector<Claim>& claims) {
                     {"verdict", c.verdict},
                     {"paper_value", c.paper_value},
                     {"granshock_value", c.granshock_value},
-                    {"definition", c.definition}});
+                    {"definition", c.definition},
+                    {"paper_source", c.source}});
   return rows;
 }
 
@@ -145,7 +146,8 @@ void write_report(const fs::path& out, const Report& r) {
                       c.difference, c.tolerance, c.verdict);
   md += "\n## How each row is measured\n\n";
   for (const auto& c : r.claims)
-    md += fmt::format("- **{}** (`{}`): {}\n", c.quantity, c.id, c.definition);
+    md +=
+        fmt::format("- **{}** (`{}`): {} *Source:* {}\n", c.quantity, c.id, c.definition, c.source);
   md += "\n## Parameters the paper does not state, and the defaults used\n\n";
   for (const auto& d : r.defaults) md += "- " + d + "\n";
   md +=
@@ -185,7 +187,8 @@ void write_report(const fs::path& out, const Report& r) {
         html_escape(c.difference), html_escape(c.tolerance), c.verdict);
   html += "</table><h2>How each row is measured</h2><ul>";
   for (const auto& c : r.claims)
-    html += "<li><b>" + html_escape(c.quantity) + "</b>: " + html_escape(c.definition) + "</li>";
+    html += "<li><b>" + html_escape(c.quantity) + "</b>: " + html_escape(c.definition) +
+            " <i>Source:</i> " + html_escape(c.source) + "</li>";
   html += "</ul><h2>Parameters the paper does not state</h2><ul>";
   for (const auto& d : r.defaults) html += "<li>" + html_escape(d) + "</li>";
   html += "</ul><h2>Figures</h2>";

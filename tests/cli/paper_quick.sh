@@ -36,6 +36,15 @@ for r in rows:
     assert r["verdict"] in ("agrees", "disagrees", "not_measured"), r
     assert r["verdict"] != "not_measured", r
     assert r["granshock_value"] is not None, r
+    assert r.get("paper_source"), (r["id"], "no paper_source")
+# the rows taken from the paper quote it (the sentence is in its text), the others say why they are
+# granshock's own
+quoted = {"mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_no_wall_friction",
+          "wall_heat_flux_coefficient", "shock_forms", "expansion_fan", "md_vs_continuum_bulk",
+          "md_vs_continuum_tip", "wall_friction_effect", "e090_max_ux_drop", "elastic_shock",
+          "continuum_grid_change"}
+for r in rows:
+    assert r["paper_source"].startswith("the paper: \"") == (r["id"] in quoted), (r["id"], r["paper_source"])
 assert by["shock_forms"]["verdict"] == "agrees", by["shock_forms"]
 assert by["expansion_fan"]["verdict"] == "agrees", by["expansion_fan"]
 assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]
