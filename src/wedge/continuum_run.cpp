@@ -13,6 +13,7 @@
 #include "continuum/solver.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
+#include "core/h5_struct.hpp"
 #include "core/io.hpp"
 #include "core/progress.hpp"
 #include "core/provenance.hpp"
@@ -223,6 +224,20 @@ struct Checkpoint {
   std::string residuals, levels;
 };
 
+// the solver's status in a checkpoint: attributes of /, one table for writing and reading
+const std::vector<h5::Field<cs::ImplicitStatus>>& status_fields() {
+  using S = cs::ImplicitStatus;
+  static const std::vector<h5::Field<S>> map = {
+      {"iteration", &S::iteration},
+      {"cfl", &S::cfl},
+      {"residual0", &S::residual0},
+      {"residual", &S::residual},
+      {"limited_cells", &S::limited_cells},
+      {"linear_iterations_total", &S::linear_iterations_total},
+      {"residual_evaluations", &S::residual_evaluations}};
+  return map;
+}
+
 Checkpoint read_checkpoint(const std::filesystem::path& path, const ContinuumConfig& c) {
   if (!c.implicit)
     throw ConfigError(
@@ -251,14 +266,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const ContinuumCon
   ck.state = f.read_double("state", ck_nx * cs::kVars);
   ck.damp = f.read_double("damp", ck_nx);
   ck.recent = f.read_double("recent", 1);
-  ck.status.iteration = static_cast<int>(f.read_attr_int64("/", "iteration"));
-  ck.status.cfl = f.read_attr_double("/", "cfl");
-  ck.status.residual0 = f.read_attr_double("/", "residual0");
-  ck.status.residual = f.read_attr_double("/", "residual");
-  ck.status.limited_cells = static_cast<std::uint64_t>(f.read_attr_int64("/", "limited_cells"));
-  ck.status.linear_iterations_total = f.read_attr_int64("/", "linear_iterations_total");
-  ck.status.residual_evaluations =
-      static_cast<std::uint64_t>(f.read_attr_int64("/", "residual_evaluations"));
+  h5::read_fields(f, "/", ck.status, status_fields());
   ck.residuals = f.read_attr_string("/", "residuals");
   ck.levels = f.read_attr_string("/", "levels");
   return ck;
@@ -285,13 +293,7 @@ void write_checkpoint(const std::filesystem::path& path, const cs::Solver& full,
     f.attr("/", "config", effective_toml);
     f.attr("/", "cell", level_cell);
     f.attr("/", "nx", static_cast<std::int64_t>(fsp.nx));
-    f.attr("/", "iteration", static_cast<std::int64_t>(st.iteration));
-    f.attr("/", "cfl", st.cfl);
-    f.attr("/", "residual0", st.residual0);
-    f.attr("/", "residual", st.residual);
-    f.attr("/", "limited_cells", static_cast<std::int64_t>(st.limited_cells));
-    f.attr("/", "linear_iterations_total", static_cast<std::int64_t>(st.linear_iterations_total));
-    f.attr("/", "residual_evaluations", static_cast<std::int64_t>(st.residual_evaluations));
+    h5::write_fields(f, "/", st, status_fields());
     f.attr("/", "residuals", residuals);
     f.attr("/", "levels", level_log.dump());
     f.close();  // checked: a failed final write is an error, not a rename

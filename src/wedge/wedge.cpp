@@ -10,6 +10,7 @@
 #include "core/provenance.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
+#include "core/h5_struct.hpp"
 #include "core/io.hpp"
 #include "core/json.hpp"
 #include "core/progress.hpp"
@@ -231,6 +232,33 @@ struct DriverState {
                trajectory_step = -1;  ///< frames written; the next frame's step
 };
 
+// the driver's state in a checkpoint: attributes of /driver, one table for writing and reading
+const std::vector<h5::Field<DriverState>>& driver_fields() {
+  using D = DriverState;
+  static const std::vector<h5::Field<D>> map = {
+      {"inflow_k", &D::inflow_k},
+      {"inflow_rejected", &D::inflow_rejected},
+      {"check_k", &D::check_k},
+      {"sample_k", &D::sample_k},
+      {"checkpoint_k", &D::checkpoint_k},
+      {"last_out", &D::last_out},
+      {"in0", &D::in0},
+      {"out0", &D::out0},
+      {"coll0", &D::coll0},
+      {"finished", &D::finished, true},  // optional: checkpoints before the final one existed
+      {"inflow_next", &D::inflow_next},
+      {"steady_time", &D::steady_time},
+      {"last_count", &D::last_count},
+      {"last_out_rate", &D::last_out_rate},
+      {"samples", &D::samples},
+      {"count_sum", &D::count_sum},
+      {"max_overlap", &D::max_overlap},
+      {"max_overlap_where", &D::max_overlap_where, true},  // written when an overlap was seen
+      {"trajectory_frames", &D::trajectory_frames, true},  // checkpoints before trajectories
+      {"trajectory_step", &D::trajectory_step, true}};
+  return map;
+}
+
 void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine& e,
                             const WedgeConfig& c, const DriverState& d,
                             const fields::Accumulator& acc, const WallFluxMeter& wall) {
@@ -244,30 +272,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     md::write_particles(f, e);
     md::write_engine_stats(f, e.stats());
     f.create_group("driver");
-    auto ai = [&](const char* n, std::uint64_t v) {
-      f.attr("driver", n, static_cast<std::int64_t>(v));
-    };
-    ai("inflow_k", d.inflow_k);
-    ai("inflow_rejected", d.inflow_rejected);
-    ai("check_k", d.check_k);
-    ai("sample_k", d.sample_k);
-    ai("checkpoint_k", d.checkpoint_k);
-    ai("last_out", d.last_out);
-    ai("in0", d.in0);
-    ai("out0", d.out0);
-    ai("coll0", d.coll0);
-    ai("finished", d.finished ? 1 : 0);
-    for (auto [n, v] : {std::pair{"inflow_next", d.inflow_next},
-                        {"steady_time", d.steady_time},
-                        {"last_count", d.last_count},
-                        {"last_out_rate", d.last_out_rate},
-                        {"samples", d.samples},
-                        {"count_sum", d.count_sum},
-                        {"max_overlap", d.max_overlap}})
-      f.attr("driver", n, v);
-    if (!d.max_overlap_where.empty()) f.attr("driver", "max_overlap_where", d.max_overlap_where);
-    f.attr("driver", "trajectory_frames", d.trajectory_frames);
-    f.attr("driver", "trajectory_step", d.trajectory_step);
+    h5::write_fields(f, "driver", d, driver_fields());
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
@@ -281,40 +286,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
 
 DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMeter& wall) {
   DriverState d;
-  auto gi = [&](const char* n) {
-    return static_cast<std::uint64_t>(f.read_attr_int64("driver", n));
-  };
-  auto gd = [&](const char* n) { return f.read_attr_double("driver", n); };
-  d.inflow_k = gi("inflow_k");
-  d.inflow_rejected = gi("inflow_rejected");
-  d.check_k = gi("check_k");
-  d.sample_k = gi("sample_k");
-  d.checkpoint_k = gi("checkpoint_k");
-  d.last_out = gi("last_out");
-  d.in0 = gi("in0");
-  d.out0 = gi("out0");
-  d.coll0 = gi("coll0");
-  d.inflow_next = gd("inflow_next");
-  d.steady_time = gd("steady_time");
-  d.last_count = gd("last_count");
-  d.last_out_rate = gd("last_out_rate");
-  d.samples = gd("samples");
-  d.count_sum = gd("count_sum");
-  d.max_overlap = gd("max_overlap");
-  try {
-    d.max_overlap_where = f.read_attr_string("driver", "max_overlap_where");
-  } catch (const IoError&) {
-  }
-  try {
-    d.finished = f.read_attr_int64("driver", "finished") != 0;
-  } catch (const IoError&) {
-    d.finished = false;  // a checkpoint written before the final one existed
-  }
-  if (f.has_attr("driver",
-                 "trajectory_frames")) {  // checkpoints from before trajectories have none
-    d.trajectory_frames = f.read_attr_int64("driver", "trajectory_frames");
-    d.trajectory_step = f.read_attr_int64("driver", "trajectory_step");
-  }
+  h5::read_fields(f, "driver", d, driver_fields());
   const auto raw = f.read_double("driver/accumulator");
   const auto smp = f.read_double("driver/samples"), tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size())
