@@ -57,4 +57,17 @@ int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
   return removed;
 }
 
+void require_checkpoint(const std::filesystem::path& checkpoint, const std::string& command) {
+  if (!std::filesystem::exists(checkpoint))
+    throw IoError(fmt::format("{}--resume: '{}' does not exist; nothing to resume",
+                              command.empty() ? "" : command + " ", checkpoint.string()));
+}
+
+void report_complete(bool quiet, const std::string& run, const std::filesystem::path& dir,
+                     const std::string& detail) {
+  if (quiet) return;
+  fmt::print(stderr, "[granshock] the {} in {} is complete{}; nothing to resume\n", run,
+             dir.string(), detail.empty() ? "" : " (" + detail + ")");
+}
+
 }  // namespace granshock

@@ -14,6 +14,7 @@
 ///   lock is held.
 #pragma once
 #include <filesystem>
+#include <string>
 
 namespace granshock {
 
@@ -22,5 +23,14 @@ enum class RunDirMode { fresh, resume, force };
 /// Claims DIR for this process (creating it) as described above; ConfigError or IoError naming
 /// the directory on refusal. Returns the number of stale temporary files removed.
 int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode);
+
+/// The resume skeleton every driver shares (md, wedge, DSMC): the checkpoint a `--resume`
+/// continues must exist (IoError "COMMAND--resume: 'PATH' does not exist; nothing to resume").
+void require_checkpoint(const std::filesystem::path& checkpoint, const std::string& command = {});
+
+/// A resume of a finished run leaves its outputs as they are and says so on stderr (unless
+/// quiet): "[granshock] the RUN in DIR is complete (DETAIL); nothing to resume".
+void report_complete(bool quiet, const std::string& run, const std::filesystem::path& dir,
+                     const std::string& detail = {});
 
 }  // namespace granshock

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
@@ -236,8 +237,7 @@ namespace {
 Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& ckpt) {
   Loaded L;
   if (opt.resume) {
-    if (!fs::exists(ckpt))
-      throw IoError(fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt.string()));
+    require_checkpoint(ckpt);
     // only the stopping rule and the bookkeeping may change: anything else would continue
     // another system (particles.count = 500 squeezed 4000 particles into 1/8)
     check_resume_config(
@@ -278,11 +278,10 @@ bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOption
   const bool by_collisions = std::isfinite(cfg.run.collisions_per_particle) &&
                              static_cast<double>(engine.stats().pair_collisions) >=
                                  std::ceil(cfg.run.collisions_per_particle * N / 2.0);
-  if ((by_time || by_collisions) && !opt.quiet)
-    fmt::print(stderr,
-               "[granshock] the run in {} is complete (t = {:.6g} tau, {} collisions); nothing "
-               "to resume\n",
-               opt.out.string(), engine.time(), engine.stats().pair_collisions);
+  if (by_time || by_collisions)
+    report_complete(opt.quiet, "run", opt.out,
+                    fmt::format("t = {:.6g} tau, {} collisions", engine.time(),
+                                engine.stats().pair_collisions));
   return by_time || by_collisions;
 }
 

@@ -17,6 +17,7 @@
 #include "core/io.hpp"
 #include "core/progress.hpp"
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "fields/accumulator.hpp"
 #include "fields/analysis.hpp"
 #include "fields/knudsen.hpp"
@@ -243,9 +244,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const ContinuumCon
     throw ConfigError(
         "continuum --resume: only the implicit solver checkpoints (continuum.solver = "
         "\"explicit\" found)");
-  if (!std::filesystem::exists(path))
-    throw IoError(fmt::format(
-        "continuum --resume: '{}' does not exist (no checkpoint was written yet)", path.string()));
+  require_checkpoint(path, "continuum");
   h5::File f(path.string(), h5::File::Mode::read);
   // the same keys and values (comment lines, such as the source path, may differ)
   auto keys_only = [](const std::string& text) {

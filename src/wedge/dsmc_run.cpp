@@ -20,6 +20,7 @@
 #include <numbers>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
@@ -232,9 +233,7 @@ class WedgeDsmc {
   /// Continue the checkpoint of exactly this run; true when that run had finished.
   bool resume_from_checkpoint() {
     namespace fs = std::filesystem;
-    if (!fs::exists(ckpt_))
-      throw IoError(
-          fmt::format("dsmc --resume: '{}' does not exist; nothing to resume", ckpt_.string()));
+    require_checkpoint(ckpt_, "dsmc");
     h5::File f(ckpt_.string(), h5::File::Mode::read);
     if (f.read_attr_string("/", "format") != kCheckpointFormat)
       throw IoError(fmt::format("dsmc --resume: '{}' is not a DSMC checkpoint", ckpt_.string()));
@@ -482,9 +481,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   WedgeDsmc run(rc, out);
   if (resume) {
     if (run.resume_from_checkpoint() && fs::exists(out / "summary.json")) {
-      if (!quiet)
-        fmt::print(stderr, "[granshock] the DSMC run in {} is complete; nothing to resume\n",
-                   out.string());
+      report_complete(quiet, "DSMC run", out);
       return nlohmann::json::parse(read_text(out / "summary.json"));
     }
   } else {

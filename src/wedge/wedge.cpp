@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/h5_struct.hpp"
@@ -591,9 +592,7 @@ class WedgeRun {
   md::LoadedState start() {
     md::LoadedState L;
     if (opt_.resume) {
-      if (!std::filesystem::exists(ckpt_))
-        throw IoError(
-            fmt::format("--resume: '{}' does not exist; nothing to resume", ckpt_.string()));
+      require_checkpoint(ckpt_);
       h5::File f(ckpt_.string(), h5::File::Mode::read);
       L = md::read_state(f, true);
       d_ = read_driver(f, acc_, wall_);
@@ -807,10 +806,8 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   run.attach(engine);
   if (opt.resume && run.finished() && fs::exists(opt.out / "summary.json")) {
     // a finished run stays as it is: a resume would rewrite its outputs
-    if (!opt.quiet)
-      fmt::print(stderr,
-                 "[granshock] the run in {} is complete ({:.3g} s averaged); nothing to resume\n",
-                 opt.out.string(), run.driver().samples * c.sample_interval_s);
+    report_complete(opt.quiet, "run", opt.out,
+                    fmt::format("{:.3g} s averaged", run.driver().samples * c.sample_interval_s));
     return nlohmann::json::parse(read_text(opt.out / "summary.json"));
   }
   DriverState& d = run.driver();
