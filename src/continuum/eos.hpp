@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "continuum/closure.hpp"
+#include "core/spheres.hpp"
 
 namespace granshock::continuum {
 
@@ -22,9 +23,7 @@ struct Eos {
   RadialDistribution g0_form = RadialDistribution::carnahan_starling;
 
   /// nu = n pi sigma^3 / 6
-  double volume_fraction(double n) const {
-    return n * std::numbers::pi * diameter * diameter * diameter / 6.0;
-  }
+  double volume_fraction(double n) const { return granshock::volume_fraction(n, diameter); }
   double pressure(double n, double T) const {
     const double nu = volume_fraction(n);
     return n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g0(g0_form, nu));

@@ -15,6 +15,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/spheres.hpp"
+
 namespace granshock::md::theory {
 
 /// Carnahan-Starling pair correlation at contact.
@@ -36,10 +38,7 @@ inline double z_hg(double phi) {
 /// Contact value implied by the Hansen-Goos EOS: g0 = (Z - 1)/(4 phi).
 inline double g0_hg(double phi) { return (z_hg(phi) - 1.0) / (4.0 * phi); }
 
-/// Number density from packing fraction, for diameter sigma.
-inline double number_density(double phi, double sigma = 1.0) {
-  return 6.0 * phi / (std::numbers::pi * sigma * sigma * sigma);
-}
+using granshock::number_density;  // n = 6 phi / (pi sigma^3), core/spheres.hpp
 /// Enskog collision frequency per particle, Gamma_E = 4 n sigma^2 g0 sqrt(pi T/m).
 inline double enskog_rate(double phi, double g0, double T, double m = 1.0, double sigma = 1.0) {
   return 4.0 * number_density(phi, sigma) * sigma * sigma * g0 *

@@ -18,6 +18,7 @@
 #include "core/progress.hpp"
 #include "core/provenance.hpp"
 #include "core/run_dir.hpp"
+#include "core/spheres.hpp"
 #include "fields/accumulator.hpp"
 #include "fields/analysis.hpp"
 #include "fields/knudsen.hpp"
@@ -84,8 +85,8 @@ std::vector<cs::Primitive> inflow_profile(const ContinuumConfig& c, double hh) {
           "inflow.profile: '{}' has no MD column with samples at the inlet plane in x = [{}, {}] "
           "sigma (MD bins of {} sigma, continuum cells of {})",
           c.from_fields, xl, xr, c.md_dx, hh));
-    prof.push_back(with_tz(
-        c, {6.0 * (nu / wc) / std::numbers::pi, u / m / vu, v / m / vu, T / m / (vu * vu)}));
+    prof.push_back(
+        with_tz(c, {number_density(nu / wc), u / m / vu, v / m / vu, T / m / (vu * vu)}));
   }
   return prof;
 }
@@ -104,7 +105,7 @@ Setup make_setup(const ContinuumConfig& c) {
   Setup su;
   const double vu = c.units.velocity_unit();
   cs::SolverSpec& sp = su.spec;
-  su.n_in = 6.0 * c.nu_in / std::numbers::pi;
+  su.n_in = number_density(c.nu_in);
   su.T_in = c.T_m2s2 / (vu * vu);
   sp.restitution = c.restitution();
   sp.transport_b = c.transport == "B";
@@ -181,7 +182,7 @@ void write_inflow_profile(const ContinuumConfig& c, const Setup& su,
   for (int i = 0; i < sp.nx; ++i) {
     const auto& q = sp.inflow_profile[3][static_cast<std::size_t>(i)];
     csv += fmt::format("{:.6g},{:.10g},{:.10g},{:.10g},{:.10g}\n", sp.x0 + (i + 0.5) * sp.dx,
-                       q.n * std::numbers::pi / 6.0, q.u * vu, q.v * vu, q.T * vu * vu);
+                       volume_fraction(q.n), q.u * vu, q.v * vu, q.T * vu * vu);
   }
   std::filesystem::create_directories(out);
   write_text_atomic(out / "inflow_profile.csv", csv);
@@ -210,7 +211,7 @@ int start_state(cs::Solver& s, const ContinuumConfig& c, const Setup& su) {
                    v = fields::sample(fs, *fv, x, y), T = fields::sample(fs, *fT, x, y);
       if (!(nu > 0) || !std::isfinite(u) || !std::isfinite(v) || !(T > 0))
         continue;  // outside, solid or empty
-      s.set(i, j, with_tz(c, {6.0 * nu / std::numbers::pi, u / vu, v / vu, T / (vu * vu)}));
+      s.set(i, j, with_tz(c, {number_density(nu), u / vu, v / vu, T / (vu * vu)}));
       ++taken;
     }
   return taken;
@@ -372,7 +373,7 @@ void write_continuum_fields(const cs::Solver& st, const ContinuumConfig& c,
       if (st.solid(i, j)) continue;
       const auto p = st.get(i, j);
       fs.count[k] = 1.0;
-      const double nu = p.n * std::numbers::pi / 6.0;
+      const double nu = volume_fraction(p.n);
       const double cs_ = st.sound_speed(p.n, p.T), Z = st.pressure(p.n, p.T) / (p.n * p.T);
       const double speed = std::hypot(p.u, p.v);
       // with the plates' closure T_zz = alpha T_inplane (plates.hpp); isotropic without plates

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/spheres.hpp"
 
 namespace granshock::wedge {
 
@@ -340,7 +341,7 @@ std::string wall_flux_csv(const WallFluxResult& r, double vu, double qu) {
           ":.6g},"
           "{:.6g},{:.0f}\n",
           f.name, s.s, s.q * qu, s.q_stderr * qu, s.q_translational * qu, s.q_mechanical * qu,
-          s.tau * stress_unit, s.n * std::numbers::pi / 6.0, s.T * vu * vu, s.C_w, s.C_w_stderr,
+          s.tau * stress_unit, volume_fraction(s.n), s.T * vu * vu, s.C_w, s.C_w_stderr,
           s.slip * vu, s.slip_stderr * vu, s.u_n * vu, s.strain_ratio, s.collisions);
   return csv;
 }

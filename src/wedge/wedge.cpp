@@ -9,6 +9,7 @@
 
 #include "core/provenance.hpp"
 #include "core/run_dir.hpp"
+#include "core/spheres.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/h5_struct.hpp"
@@ -350,7 +351,7 @@ InflowSampler inflow_sampler(const WedgeConfig& c) {
 
 double inflow_rate(const WedgeConfig& c) {
   const double vu = c.vel();
-  const double n_in = 6.0 * c.inflow_volume_fraction / std::numbers::pi;
+  const double n_in = number_density(c.inflow_volume_fraction);
   return n_in *
          inflow_flux_speed(c.inflow_speed_ms / vu, std::sqrt(c.inflow_temperature_m2s2) / vu) *
          c.width * c.gap;
