@@ -1,16 +1,19 @@
 // SPDX-License-Identifier: MIT
 /// @file The claims of `granshock paper` (paper_claims.hpp): each row measured from the stage
-/// runs by its own function, in the report's order. The paper's values are quoted from Rericha
-/// et al., PRL 88, 014302 (2002); each row states its tolerance beside its verdict.
+/// runs by its own function, in the report's order, against its entry in the paper's table
+/// (paper_table.cpp: the quantity, the value or bound quoted from Rericha et al., PRL 88, 014302
+/// (2002), the tolerance, the sentence). Each row states its tolerance beside its verdict.
 #include "wedge/paper_claims.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "fields/analysis.hpp"
 #include "wedge/analysis.hpp"
+#include "wedge/paper_table.hpp"
 
 namespace granshock::wedge {
 
@@ -28,21 +31,27 @@ Verdict qualitative(bool ok, bool measured = true) {
           "qualitative (the criteria under how measured)"};
 }
 
-// `diff`: granshock minus the paper's value in the paper's unit, "—" where the paper gives a bound
-// or no number (the granshock column then holds the measured value, the tolerance the bound)
-Claim row(std::string id, std::string quantity, std::string paper, std::string ours,
-          std::string diff, Verdict v, std::string definition, nlohmann::json pv = nullptr,
+// One row: its entry in the paper's table (paper_table.cpp: id, quantity, the paper's column and
+// value, the sentence it tests) and what granshock measured. `diff`: granshock minus the paper's
+// value in the paper's unit, "—" where the paper gives a bound or no number (the granshock column
+// then holds the measured value, the tolerance the bound).
+Claim row(const ClaimSpec& p, std::string ours, std::string diff, Verdict v, std::string definition,
           nlohmann::json gv = nullptr) {
   Claim c;
-  c.id = std::move(id);
-  c.quantity = std::move(quantity);
-  c.paper = std::move(paper);
+  c.id = p.id;
+  c.quantity = p.quantity;
+  c.paper = p.paper;
   c.granshock = std::move(ours);
   c.difference = std::move(diff);
   c.verdict = std::move(v.verdict);
   c.tolerance = std::move(v.tolerance);
   c.definition = std::move(definition);
-  c.paper_value = std::move(pv);
+  c.source = p.source;
+  using K = ClaimSpec::Kind;
+  if (p.kind == K::yes_no)
+    c.paper_value = true;
+  else if (p.kind == K::number || p.kind == K::stated)
+    c.paper_value = p.value;
   c.granshock_value = std::move(gv);
   return c;
 }
@@ -54,15 +63,23 @@ std::string signed_difference(double ours, double paper, const char* fmt_s, cons
   return (d[0] == '-' ? d : "+" + d) + unit;
 }
 
-Claim numeric_row(std::string id, std::string quantity, double paper, double ours, double tol,
-                  const char* unit, const char* fmt_s, std::string definition) {
+// a row against a number: agrees within p.tolerance of it (a fraction); the number is the
+// paper's (p.value) or, for a row whose reference this reproduction measures, `reference`
+Claim numeric_row(const ClaimSpec& p, double ours, const char* unit, const char* fmt_s,
+                  std::string definition, double reference = std::nan("")) {
+  const bool measured_ref = p.kind == ClaimSpec::Kind::measured;
+  const double paper = measured_ref ? reference : p.value;
   const std::string o =
       std::isfinite(ours) ? fmt::format(fmt::runtime(fmt_s), ours) + unit : "not measured";
-  return row(
-      std::move(id), std::move(quantity), fmt::format(fmt::runtime(fmt_s), paper) + unit, o,
-      signed_difference(ours, paper, fmt_s, unit),
-      {verdict_within(ours, paper, tol), fmt::format("±{:.0f} % of the paper's value", 100 * tol)},
-      std::move(definition), paper, std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
+  Claim c =
+      row(p, o, signed_difference(ours, paper, fmt_s, unit),
+          {verdict_within(ours, paper, p.tolerance),
+           fmt::format("±{:.0f} % of the {} value", 100 * p.tolerance,
+                       measured_ref ? "reference's" : "paper's")},
+          std::move(definition), std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
+  c.paper = fmt::format(fmt::runtime(fmt_s), paper) + unit;
+  c.paper_value = paper;
+  return c;
 }
 
 struct Cmp {
@@ -137,11 +154,13 @@ std::string energy_text(const json& summary) {
                    r);
 }
 
-// a bound claim ("within 1 %"): agrees when the measured relative difference is at most `tol`;
-// "not_measured" when it is not a number
-Verdict at_most(double v, double tol) {
-  return {std::isfinite(v) ? (v <= tol ? "agrees" : "disagrees") : "not_measured",
-          fmt::format("≤ {:g} % (the paper's bound)", 100 * tol)};
+// a bound claim ("within 1 %"): agrees when the measured relative difference `v` is at most the
+// bound p.tolerance; "not_measured" when it is not a number
+Claim bound_row(const ClaimSpec& p, double v, std::string ours, std::string definition) {
+  return row(p, std::move(ours), "—",
+             {std::isfinite(v) ? (v <= p.tolerance ? "agrees" : "disagrees") : "not_measured",
+              fmt::format("≤ {:g} % (the paper's bound)", 100 * p.tolerance)},
+             std::move(definition), v);
 }
 
 std::string shares_text(const Cmp& c, const std::vector<FlowPart>& parts,
@@ -171,82 +190,6 @@ double region_mean(const fields::FieldSet& f, const std::string& name,
   return c > 0 ? s / c : std::nan("");
 }
 
-// The sentence of Rericha et al., PRL 88, 014302 (2002) each row tests, quoted; the rows granshock
-// adds say what they extend. One place, so that the report shows the paper's own words beside
-// every verdict.
-const char* paper_source(const std::string& id) {
-  static const std::map<std::string, const char*> kSource = {
-      {"mach_inlet",
-       "the paper: \"The flow enters the cell with a Mach number (ratio of the flow speed to the "
-       "sound speed) of 7\""},
-      {"mach_tip", "the paper: \"... and reaches a Mach number of 12 at the tip of the wedge.\""},
-      {"sound_speed",
-       "the paper: \"The typical sound speed, determined using our measured fields in the "
-       "continuum theory expression, is 0.09 m/s.\""},
-      {"accel_wall_friction",
-       "the paper: \"the measured average acceleration of the free stream inside the cell is "
-       "8.9 m/s²\" (the experiment; granshock's stand-in is the MD with plate friction)"},
-      {"accel_no_wall_friction",
-       "the paper: \"while a particle outside the cell falls with the expected downward "
-       "acceleration of 9.8 m/s²\""},
-      {"wall_heat_flux_coefficient",
-       "the paper: \"The proportionality constant is set to 0.2 by measuring the average heat "
-       "flux from the molecular dynamics simulations.\""},
-      {"shock_forms",
-       "the paper: \"As in supersonic gases, a granular flow forms a shock when it encounters an "
-       "obstacle\""},
-      {"expansion_fan",
-       "the paper: \"At the bottom of the wedge we observe an expansion fan ... In a fan the "
-       "density and temperature decrease and the Mach number increases.\""},
-      {"md_vs_continuum_bulk",
-       "the paper: \"The two simulations, one based on individual particles and the other based "
-       "on a continuous medium, agree to within 1% in the bulk\""},
-      {"md_vs_continuum_tip",
-       "the paper: \"... with a maximum error of 10% in a region a few sigma from the tip of the "
-       "wedge.\""},
-      {"accel_wall_friction_continuum",
-       "beyond the paper, which says: \"a two-dimensional model for frictional drag does not "
-       "exist\""},
-      {"md_friction_vs_continuum_drag_bulk",
-       "beyond the paper (its continuum had no frictional drag; it compared the experiment with "
-       "the continuum only through the frictionless MD)"},
-      {"md_vs_continuum_kinetic_wall_bulk",
-       "beyond the paper, which says: \"better boundary conditions should be developed at the "
-       "wedge tip\""},
-      {"md_vs_continuum_kinetic_wall_tip",
-       "beyond the paper, which says: \"better boundary conditions should be developed at the "
-       "wedge tip\""},
-      {"md_vs_dsmc_bulk",
-       "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
-       "equation should provide physical insight into the flow\""},
-      {"dsmc_vs_continuum_bulk",
-       "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
-       "equation should provide physical insight into the flow\""},
-      {"wall_friction_effect",
-       "the paper: \"The difference between the continuum simulation and the experiment is due "
-       "to wall friction\""},
-      {"e090_max_ux_drop",
-       "the paper: \"Reducing the coefficient of restitution from 0.97 to 0.90 reduces the "
-       "maximum horizontal velocity by 27%.\""},
-      {"elastic_shock",
-       "the paper: \"The shock does not require inelasticity to form ... Because of gravity, both "
-       "the inelastic and elastic gases do not extend out at a constant angle but curve toward "
-       "the wedge.\""},
-      {"md_vs_continuum_matched_bulk",
-       "granshock's fair test of the paper's 1 % claim (the same grains in both methods)"},
-      {"md_vs_continuum_effective_restitution",
-       "granshock's fair test of the paper's 1 % claim (the grains' friction in the theory)"},
-      {"md_vs_continuum_speed_normalised",
-       "granshock's reading of the paper's undefined \"within 1%\" (an inference)"},
-      {"continuum_grid_change",
-       "the paper: \"The equations are integrated using a second order accurate finite "
-       "difference scheme\" (the grid is not stated)"},
-      {"knudsen_tip",
-       "implied by the paper's Navier-Stokes continuum; the paper gives no Knudsen number"}};
-  const auto it = kSource.find(id);
-  return it == kSource.end() ? "not in the paper" : it->second;
-}
-
 // what every row reads: the stage runs, their shock analyses, and the comparisons several rows
 // share (the MD without wall friction against the continuum, over the bulk window and the tip)
 struct Ctx {
@@ -271,12 +214,8 @@ struct Ctx {
 // Mach at entry: the MD state at the inlet plane itself (4 rows fitted to the plane, as the
 // continuum's inlet), beside the injected state and the band 2-8 sigma below
 void mach_inlet_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
+  auto& F = ctx.F;
+  const json& sw = ctx.summary["md_wall_friction"];
   const double inlet_h = num(sw["inflow"], "plane_sigma");
   double mach_plane = std::nan("");
   if (const fields::Field* fm = F["md_wall_friction"].find("mach"); fm && std::isfinite(inlet_h)) {
@@ -288,7 +227,7 @@ void mach_inlet_row(Ctx& ctx, std::vector<Claim>& claims) {
     mach_plane = c > 0 ? sm / c : std::nan("");
   }
   {
-    Claim r = numeric_row("mach_inlet", "Mach number at entry", 7.0, mach_plane, 0.15, "", "{:.1f}",
+    Claim r = numeric_row(claim_spec("mach_inlet"), mach_plane, "", "{:.1f}",
                           "MD with wall friction: mean Mach number (dense Jenkins-Richman sound "
                           "speed, 3-D T) at the inlet "
                           "plane, |x| <= 56 sigma (the 4 bin rows below the plane fitted by a line "
@@ -345,661 +284,489 @@ FreeStream paper_free_stream(const fields::FieldSet& f, const json& sh, const md
 }
 // Mach at the tip, in the paper's free stream (paper_free_stream above)
 void mach_tip_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {
-    const FreeStream fs_tip =
-        paper_free_stream(F["md_wall_friction"], shock["md_wall_friction"], w.get());
-    Claim r = numeric_row(
-        "mach_tip", "Mach number at the tip", 12.0, fs_tip.mach, 0.15, "", "{:.1f}",
-        fmt::format(
-            "MD with wall friction, the paper's free stream ('flow that is unaware of the obstacle "
-            "and consequently has no horizontal velocity'): bins within 3 sigma of the tip height, "
-            "upstream of the fitted fronts and outside 20 sigma of the tip, with |u_x| <= 2 "
-            "standard "
-            "errors and u_y within 2 standard errors of the outer columns' (45 <= |x| <= 56 sigma: "
-            "the precursor of grains reflected from the tip excluded); {} bins. Beside it, the "
-            "band "
-            "5 < |x| <= 56 sigma of earlier reports. figures/mach_freestream.png: Mach along the "
-            "free stream from the inlet to the tip.",
-            fs_tip.bins));
-    r.granshock += fmt::format(" ({} bins; band 5 < |x| <= 56 sigma: {:.1f})", fs_tip.bins,
-                               num(sw, "mach_tip"));
-    claims.push_back(r);
-  }
+  auto& F = ctx.F;
+  auto& shock = ctx.shock;
+  const auto& w = ctx.w;
+  const json& sw = ctx.summary["md_wall_friction"];
+  const FreeStream fs_tip =
+      paper_free_stream(F["md_wall_friction"], shock["md_wall_friction"], w.get());
+  Claim r = numeric_row(
+      claim_spec("mach_tip"), fs_tip.mach, "", "{:.1f}",
+      fmt::format(
+          "MD with wall friction, the paper's free stream ('flow that is unaware of the obstacle "
+          "and consequently has no horizontal velocity'): bins within 3 sigma of the tip height, "
+          "upstream of the fitted fronts and outside 20 sigma of the tip, with |u_x| <= 2 "
+          "standard "
+          "errors and u_y within 2 standard errors of the outer columns' (45 <= |x| <= 56 sigma: "
+          "the precursor of grains reflected from the tip excluded); {} bins. Beside it, the "
+          "band "
+          "5 < |x| <= 56 sigma of earlier reports. figures/mach_freestream.png: Mach along the "
+          "free stream from the inlet to the tip.",
+          fs_tip.bins));
+  r.granshock +=
+      fmt::format(" ({} bins; band 5 < |x| <= 56 sigma: {:.1f})", fs_tip.bins, num(sw, "mach_tip"));
+  claims.push_back(r);
 }
 
 // the sound speed and the free-stream accelerations with and without plate friction
 void free_fall_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
+  const json& sw = ctx.summary["md_wall_friction"];
+  const json& snf = ctx.summary["md_no_wall_friction"];
   claims.push_back(
-      numeric_row("sound_speed", "typical sound speed", 0.09, num(sw, "sound_speed_inlet_ms"), 0.15,
-                  " m/s", "{:.3f}",
+      numeric_row(claim_spec("sound_speed"), num(sw, "sound_speed_inlet_ms"), " m/s", "{:.3f}",
                   "MD with wall friction: Jenkins-Richman sound speed from the measured fields "
                   "near the inlet (the paper: 'determined using our measured fields in the "
                   "continuum theory expression')."));
-  claims.push_back(
-      numeric_row("accel_wall_friction", "free-stream acceleration, wall friction", 8.9,
-                  num(sw, "free_stream_acceleration_ms2"), 0.02, " m/s²", "{:.2f}",
-                  "MD with wall friction (mu = 0.15 on the plates): slope of the free-stream mean "
-                  "vertical speed against time of flight."));
-  claims.push_back(numeric_row("accel_no_wall_friction",
-                               "free-stream acceleration, no wall friction", 9.8,
-                               num(snf, "free_stream_acceleration_ms2"), 0.02, " m/s²", "{:.2f}",
+  claims.push_back(numeric_row(
+      claim_spec("accel_wall_friction"), num(sw, "free_stream_acceleration_ms2"), " m/s²", "{:.2f}",
+      "MD with wall friction (mu = 0.15 on the plates): slope of the free-stream mean "
+      "vertical speed against time of flight."));
+  claims.push_back(numeric_row(claim_spec("accel_no_wall_friction"),
+                               num(snf, "free_stream_acceleration_ms2"), " m/s²", "{:.2f}",
                                "MD without wall friction, as above."));
 }
 
 // the wedge's heat-flux coefficient, measured from the frictionless-plate MD the continuum
 // takes its inlet from
 void wall_heat_flux_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {  // the wedge's heat-flux coefficient, measured from the frictionless-plate MD the continuum
-     // takes its inlet from
-    const json wall = snf.value("wall", json::object());
-    const double cw = num(snf, "wall_heat_flux_coefficient"),
-                 se = num(snf, "wall_heat_flux_coefficient_stderr");
-    const double cw_tr = num(wall, "C_w_translational");
-    const bool agrees = std::isfinite(cw) && std::abs(cw - 0.2) <= 3 * se;
-    claims.push_back(row(
-        "wall_heat_flux_coefficient", "the wedge's heat-flux coefficient C_w, measured from the MD",
-        "0.2",
-        std::isfinite(cw)
-            ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f})", cw, se, cw_tr)
-            : "not measured",
-        signed_difference(cw, 0.2, "{:.3f}", ""),
-        Verdict{std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
-                std::isfinite(se) ? fmt::format("3 standard errors (±{:.3f})", 3 * se)
-                                  : "3 standard errors"},
-        "MD without wall friction (the wedge keeps the grains' e, mu, beta0): heat flux into the "
-        "inclined faces per "
-        "unit area (the translational energy the wedge takes, less the work of its friction on the "
-        "slipping gas: "
-        "what the continuum's C_w n T^{3/2} stands for, since its slip law books that work) over n "
-        "T^{3/2} of the gas "
-        "within 1 sigma of contact, time-averaged; ± one block standard error; negative: the wall "
-        "heats the gas. "
-        "The continuum stages use this value (docs/theory.md 5.3). Agrees within 3 standard "
-        "errors.",
-        0.2, std::isfinite(cw) ? json(cw) : json()));
-  }
+  const json& snf = ctx.summary["md_no_wall_friction"];
+  const json wall = snf.value("wall", json::object());
+  const double cw = num(snf, "wall_heat_flux_coefficient"),
+               se = num(snf, "wall_heat_flux_coefficient_stderr");
+  const double cw_tr = num(wall, "C_w_translational");
+  const ClaimSpec& p = claim_spec("wall_heat_flux_coefficient");  // tolerance in standard errors
+  const bool agrees = std::isfinite(cw) && std::abs(cw - p.value) <= p.tolerance * se;
+  claims.push_back(row(
+      p,
+      std::isfinite(cw)
+          ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f})", cw, se, cw_tr)
+          : "not measured",
+      signed_difference(cw, p.value, "{:.3f}", ""),
+      Verdict{std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
+              std::isfinite(se)
+                  ? fmt::format("{:g} standard errors (±{:.3f})", p.tolerance, p.tolerance * se)
+                  : fmt::format("{:g} standard errors", p.tolerance)},
+      "MD without wall friction (the wedge keeps the grains' e, mu, beta0): heat flux into the "
+      "inclined faces per "
+      "unit area (the translational energy the wedge takes, less the work of its friction on the "
+      "slipping gas: "
+      "what the continuum's C_w n T^{3/2} stands for, since its slip law books that work) over n "
+      "T^{3/2} of the gas "
+      "within 1 sigma of contact, time-averaged; ± one block standard error; negative: the wall "
+      "heats the gas. "
+      "The continuum stages use this value (docs/theory.md 5.3). Agrees within 3 standard "
+      "errors.",
+      std::isfinite(cw) ? json(cw) : json()));
 }
 
 // a shock forms at the tip: denser, hotter, slower behind
 void shock_forms_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {  // shock forms at the tip: denser, hotter, slower behind
-    const json& s = shock["md_wall_friction"];
-    const double dr = num(s, "density_ratio"), tr = num(s, "temperature_ratio"),
-                 sr = num(s, "speed_ratio");
-    const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
-    const double sup = num(sw, "mach_inlet");
-    const bool ok = std::isfinite(al) && std::isfinite(ar) && dr > 1 && tr > 1 && sr < 1 && sup > 1;
-    claims.push_back(
-        row("shock_forms",
-            "supersonic flow; a shock at the tip with denser, hotter, slower flow behind it", "yes",
-            fmt::format("{}: M = {:.1f} upstream; shock at {:.1f}° / {:.1f}° to the flow, "
-                        "density ×{:.2f}, T ×{:.2f}, speed ×{:.2f}",
-                        ok ? "yes" : "no", num(s, "mach_upstream"), al, ar, dr, tr, sr),
-            "—", qualitative(ok),
-            "MD with wall friction: front located on each row 20-70 sigma below the tip (steepest "
-            "rise of u_x), "
-            "straight-line fit; ratios of bins 3-7 behind over 3-7 ahead of the front.",
-            true, ok));
-  }
+  auto& shock = ctx.shock;
+  const json& sw = ctx.summary["md_wall_friction"];
+  const json& s = shock["md_wall_friction"];
+  const double dr = num(s, "density_ratio"), tr = num(s, "temperature_ratio"),
+               sr = num(s, "speed_ratio");
+  const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
+  const double sup = num(sw, "mach_inlet");
+  const bool ok = std::isfinite(al) && std::isfinite(ar) && dr > 1 && tr > 1 && sr < 1 && sup > 1;
+  claims.push_back(
+      row(claim_spec("shock_forms"),
+          fmt::format("{}: M = {:.1f} upstream; shock at {:.1f}° / {:.1f}° to the flow, "
+                      "density ×{:.2f}, T ×{:.2f}, speed ×{:.2f}",
+                      ok ? "yes" : "no", num(s, "mach_upstream"), al, ar, dr, tr, sr),
+          "—", qualitative(ok),
+          "MD with wall friction: front located on each row 20-70 sigma below the tip (steepest "
+          "rise of u_x), "
+          "straight-line fit; ratios of bins 3-7 behind over 3-7 ahead of the front.",
+          ok));
 }
 
 // an expansion fan at the base
 void expansion_fan_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {
-    const json& s = shock["md_wall_friction"];
-    const bool ok = s["fan_found"].is_boolean() && s["fan_found"].get<bool>();
-    const json& fl = s["fans"]["left"];
-    const json& fr = s["fans"]["right"];
-    claims.push_back(
-        row("expansion_fan", "an expansion fan forms at the base", "yes",
-            fmt::format("{}: density ×{:.2f} / ×{:.2f} ({:.0f} / {:.0f} standard errors), Mach "
-                        "×{:.2f} / ×{:.2f} "
-                        "({:.0f} / {:.0f} standard errors) (left / right corner), "
-                        "angular extent {:.0f}° / {:.0f}°",
-                        ok ? "yes" : "no", num(fl, "density_ratio"), num(fr, "density_ratio"),
-                        num(fl, "density_change_sigmas"), num(fr, "density_change_sigmas"),
-                        num(fl, "mach_ratio"), num(fr, "mach_ratio"), num(fl, "mach_change_sigmas"),
-                        num(fr, "mach_change_sigmas"), num(fl, "angular_extent_deg"),
-                        num(fr, "angular_extent_deg")),
-            "—", qualitative(ok),
-            "MD with wall friction: below each base corner (10-25 sigma down) against the face "
-            "layer above it; "
-            "a fan is found where the density falls and the Mach number rises, each by at least 10 "
-            "% and by "
-            "more than 3 standard errors of the box means.",
-            true, ok));
-  }
+  auto& shock = ctx.shock;
+  const json& s = shock["md_wall_friction"];
+  const bool ok = s["fan_found"].is_boolean() && s["fan_found"].get<bool>();
+  const json& fl = s["fans"]["left"];
+  const json& fr = s["fans"]["right"];
+  claims.push_back(
+      row(claim_spec("expansion_fan"),
+          fmt::format("{}: density ×{:.2f} / ×{:.2f} ({:.0f} / {:.0f} standard errors), Mach "
+                      "×{:.2f} / ×{:.2f} "
+                      "({:.0f} / {:.0f} standard errors) (left / right corner), "
+                      "angular extent {:.0f}° / {:.0f}°",
+                      ok ? "yes" : "no", num(fl, "density_ratio"), num(fr, "density_ratio"),
+                      num(fl, "density_change_sigmas"), num(fr, "density_change_sigmas"),
+                      num(fl, "mach_ratio"), num(fr, "mach_ratio"), num(fl, "mach_change_sigmas"),
+                      num(fr, "mach_change_sigmas"), num(fl, "angular_extent_deg"),
+                      num(fr, "angular_extent_deg")),
+          "—", qualitative(ok),
+          "MD with wall friction: below each base corner (10-25 sigma down) against the face "
+          "layer above it; "
+          "a fan is found where the density falls and the Mach number rises, each by at least 10 "
+          "% and by "
+          "more than 3 standard errors of the box means.",
+          ok));
 }
 
 // the paper's central claim: MD vs continuum without wall friction, bulk and tip
 void md_vs_continuum_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {
-    const std::string floor = floor_text(cb);
-    claims.push_back(row(
-        "md_vs_continuum_bulk", "MD vs continuum without wall friction, bulk", "within 1 %",
-        fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cb.worst_rms, cb.worst_rms_field,
-                    cmp_detail(cb, false)),
-        "—", at_most(cb.worst_rms, 0.01),
-        "rms relative difference |B-A|_2/|A|_2 of volume fraction, u_x, u_y and T over bins more "
-        "than "
-        "5 sigma from the wedge and 10 sigma from the tip, inside the paper's Fig. 2 window (|x| "
-        "<= 65, "
-        "-94 <= y <= 10 sigma) (A: MD, B: continuum); the largest of the four is "
-        "compared with 1 %. MD statistical noise floor (rms block error / rms value): " +
-            floor + ". Where the squared T difference lives: " + shares_text(cb, parts_nf, "T") +
-            "." + energy_text(summary["continuum"]),
-        0.01, cb.worst_rms));
-    claims.push_back(row("md_vs_continuum_tip",
-                         "MD vs continuum without wall friction, near the tip", "at most 10 %",
-                         fmt::format("{:.1f} % (largest max, {}; all: {})", 100 * ct.worst_max,
-                                     ct.worst_max_field, cmp_detail(ct, true)),
-                         "—", at_most(ct.worst_max, 0.10),
-                         "maximum relative difference max|B-A|/max|A| of the same four fields "
-                         "within 5 sigma of the tip.",
-                         0.10, ct.worst_max));
-  }
+  auto& summary = ctx.summary;
+  const auto& parts_nf = ctx.parts_nf;
+  const Cmp& cb = ctx.cb;
+  const Cmp& ct = ctx.ct;
+  const std::string floor = floor_text(cb);
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_bulk"), cb.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cb.worst_rms, cb.worst_rms_field,
+                  cmp_detail(cb, false)),
+      "rms relative difference |B-A|_2/|A|_2 of volume fraction, u_x, u_y and T over bins more "
+      "than "
+      "5 sigma from the wedge and 10 sigma from the tip, inside the paper's Fig. 2 window (|x| "
+      "<= 65, "
+      "-94 <= y <= 10 sigma) (A: MD, B: continuum); the largest of the four is "
+      "compared with 1 %. MD statistical noise floor (rms block error / rms value): " +
+          floor + ". Where the squared T difference lives: " + shares_text(cb, parts_nf, "T") +
+          "." + energy_text(summary["continuum"])));
+  claims.push_back(bound_row(claim_spec("md_vs_continuum_tip"), ct.worst_max,
+                             fmt::format("{:.1f} % (largest max, {}; all: {})", 100 * ct.worst_max,
+                                         ct.worst_max_field, cmp_detail(ct, true)),
+                             "maximum relative difference max|B-A|/max|A| of the same four fields "
+                             "within 5 sigma of the tip."));
 }
 
 // the plate model against the MD with wall friction (docs/theory.md 3.5)
 void plate_model_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {  // the plate model against the MD with wall friction (docs/theory.md 3.5)
-    const json& sp = summary["continuum_plates"];
-    const double a_md = num(sw, "free_stream_acceleration_ms2"),
-                 a_c = num(sp, "free_stream_acceleration_ms2");
-    claims.push_back(numeric_row(
-        "accel_wall_friction_continuum",
-        "free-stream acceleration with wall friction: continuum with the plate model vs the MD",
-        a_md, a_c, 0.02, " m/s²", "{:.2f}",
-        "The 'paper' column here is the MD with wall friction (mu = 0.15 on the plates) measured "
-        "in "
-        "this run; the continuum (2 sigma, implicit) has the depth-averaged plates of "
-        "docs/theory.md "
-        "3.5 with the same coefficients and takes its inlet and g from that MD; both accelerations "
-        "are the same fit of the free stream's mean vertical speed. Nothing is fitted to the "
-        "wedge."));
-    const Cmp pb = compare_runs(F["md_wall_friction"], F["continuum_plates"], bulk);
-    claims.push_back(row(
-        "md_friction_vs_continuum_drag_bulk",
-        "MD with wall friction vs continuum with the plate model, bulk", "within 1 %",
-        fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * pb.worst_rms, pb.worst_rms_field,
-                    cmp_detail(pb, false)),
-        "—", at_most(pb.worst_rms, 0.01),
-        "as md_vs_continuum_bulk, for the paper's experiment stand-in (the MD with plate friction) "
-        "against the continuum with the plate model (2 sigma cells, slip reading A, C_w measured "
-        "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag." +
-            energy_text(summary["continuum_plates"]),
-        0.01, pb.worst_rms));
-  }
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const json& sw = ctx.summary["md_wall_friction"];
+  const auto& bulk = ctx.bulk;
+  const json& sp = summary["continuum_plates"];
+  const double a_md = num(sw, "free_stream_acceleration_ms2"),
+               a_c = num(sp, "free_stream_acceleration_ms2");
+  claims.push_back(numeric_row(
+      claim_spec("accel_wall_friction_continuum"), a_c, " m/s²", "{:.2f}",
+      "The 'paper' column here is the MD with wall friction (mu = 0.15 on the plates) measured "
+      "in "
+      "this run; the continuum (2 sigma, implicit) has the depth-averaged plates of "
+      "docs/theory.md "
+      "3.5 with the same coefficients and takes its inlet and g from that MD; both accelerations "
+      "are the same fit of the free stream's mean vertical speed. Nothing is fitted to the "
+      "wedge.",
+      a_md));
+  const Cmp pb = compare_runs(F["md_wall_friction"], F["continuum_plates"], bulk);
+  claims.push_back(bound_row(
+      claim_spec("md_friction_vs_continuum_drag_bulk"), pb.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * pb.worst_rms, pb.worst_rms_field,
+                  cmp_detail(pb, false)),
+      "as md_vs_continuum_bulk, for the paper's experiment stand-in (the MD with plate friction) "
+      "against the continuum with the plate model (2 sigma cells, slip reading A, C_w measured "
+      "from that MD); closes the chain experiment ~ MD with friction ~ continuum with drag." +
+          energy_text(summary["continuum_plates"])));
 }
 
 // the same comparisons with the kinetic-theory wedge wall (docs/theory.md 5.4)
 void kinetic_wall_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {  // the same comparisons with the kinetic-theory wedge wall (docs/theory.md 5.4)
-    const Cmp kb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk, parts_nf);
-    const Cmp kt = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], tip);
-    claims.push_back(row(
-        "md_vs_continuum_kinetic_wall_bulk",
-        "MD vs continuum with the kinetic-theory wedge wall, bulk", "within 1 %",
-        fmt::format("{:.1f} % (largest rms, {}; all: {}); reading A: {:.1f} %", 100 * kb.worst_rms,
-                    kb.worst_rms_field, cmp_detail(kb, false), 100 * cb.worst_rms),
-        "—", at_most(kb.worst_rms, 0.01),
-        "as md_vs_continuum_bulk, the continuum with wedge.slip = kinetic: the wedge's stress and "
-        "heat "
-        "flux from one kinetic-theory derivation with the MD wedge's e = 0.97, mu = 0.15, beta0 = "
-        "0.35 "
-        "(docs/theory.md 5.4; the paper: 'better boundary conditions should be developed at the "
-        "wedge tip')." +
-            energy_text(summary["continuum_kinetic"]),
-        0.01, kb.worst_rms));
-    claims.push_back(row(
-        "md_vs_continuum_kinetic_wall_tip",
-        "MD vs continuum with the kinetic-theory wedge wall, near the tip", "at most 10 %",
-        fmt::format("{:.1f} % (largest max, {}; all: {}); reading A: {:.1f} %", 100 * kt.worst_max,
-                    kt.worst_max_field, cmp_detail(kt, true), 100 * ct.worst_max),
-        "—", at_most(kt.worst_max, 0.10),
-        "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall.", 0.10,
-        kt.worst_max));
-  }
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const auto& bulk = ctx.bulk;
+  const auto& tip = ctx.tip;
+  const auto& parts_nf = ctx.parts_nf;
+  const Cmp& cb = ctx.cb;
+  const Cmp& ct = ctx.ct;
+  const Cmp kb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk, parts_nf);
+  const Cmp kt = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], tip);
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_kinetic_wall_bulk"), kb.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {}); reading A: {:.1f} %", 100 * kb.worst_rms,
+                  kb.worst_rms_field, cmp_detail(kb, false), 100 * cb.worst_rms),
+      "as md_vs_continuum_bulk, the continuum with wedge.slip = kinetic: the wedge's stress and "
+      "heat "
+      "flux from one kinetic-theory derivation with the MD wedge's e = 0.97, mu = 0.15, beta0 = "
+      "0.35 "
+      "(docs/theory.md 5.4; the paper: 'better boundary conditions should be developed at the "
+      "wedge tip')." +
+          energy_text(summary["continuum_kinetic"])));
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_kinetic_wall_tip"), kt.worst_max,
+      fmt::format("{:.1f} % (largest max, {}; all: {}); reading A: {:.1f} %", 100 * kt.worst_max,
+                  kt.worst_max_field, cmp_detail(kt, true), 100 * ct.worst_max),
+      "as md_vs_continuum_tip, the continuum with the kinetic-theory wedge wall."));
 }
 
 // the three-way comparison: molecular chaos (MD vs DSMC), the closure (DSMC vs continuum)
 void three_way_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {  // the three-way comparison: molecular chaos (MD vs DSMC), the closure (DSMC vs
-     // continuum)
-    const Cmp md_ds =
-        compare_runs(F["md_no_wall_friction"], F["dsmc_no_wall_friction"], bulk, parts_nf);
-    bool within = true;
-    std::string detail;
-    double worst_ratio = 0;
-    for (const auto& n : kCompared) {
-      if (!md_ds.rms.count(n)) continue;
-      const double ratio = md_ds.rms.at(n) / md_ds.floor.at(n);
-      within = within && ratio <= 2.0;
-      worst_ratio = std::max(worst_ratio, ratio);
-      detail += fmt::format("{}{} {:.1f} % ({:.2f} x the floor)", detail.empty() ? "" : ", ", n,
-                            100 * md_ds.rms.at(n), ratio);
-    }
-    const bool measured = std::isfinite(md_ds.worst_rms);
-    claims.push_back(
-        row("md_vs_dsmc_bulk", "MD vs DSMC without wall friction, bulk (molecular chaos)",
-            "— (not in the paper; target: within 2x the MD noise floor per field)",
-            measured ? detail : "not measured", "—",
-            Verdict{measured ? (within ? "agrees" : "disagrees") : "not_measured",
-                    "≤ 2 × the MD noise floor, each field"},
-            "rms relative difference over the md_vs_continuum_bulk window between the MD without "
-            "wall friction "
-            "and the DSMC of the inelastic Enskog-Boltzmann equation on the same config "
-            "(docs/theory.md 11: the "
-            "same grains, plates, wedge and inflow; molecular chaos assumed, no Navier-Stokes "
-            "closure; the "
-            "collisional transfer by the position shift unless dsmc.position_shift = false), each "
-            "field against twice the MD's noise floor on the compared bins. Where the squared T "
-            "difference "
-            "lives: " +
-                shares_text(md_ds, parts_nf, "T") + ".",
-            nullptr, measured ? json(worst_ratio) : json()));
-    const Cmp ds_c = compare_runs(F["dsmc_no_wall_friction"], F["continuum"], bulk, parts_nf);
-    const Cmp ds_k = compare_runs(F["dsmc_no_wall_friction"], F["continuum_kinetic"], bulk);
-    claims.push_back(row(
-        "dsmc_vs_continuum_bulk",
-        "DSMC vs continuum without wall friction, bulk (the Navier-Stokes closure)",
-        "within 1 % (the paper's MD-continuum claim)",
-        fmt::format("{:.1f} % (largest rms, {}; all: {}); MD vs continuum: {:.1f} %; DSMC vs the "
-                    "kinetic-wall continuum: {:.1f} % ({})",
-                    100 * ds_c.worst_rms, ds_c.worst_rms_field, cmp_detail(ds_c, false),
-                    100 * cb.worst_rms, 100 * ds_k.worst_rms, cmp_detail(ds_k, false)),
-        "—", at_most(ds_c.worst_rms, 0.01),
-        "as md_vs_continuum_bulk with the DSMC in place of the MD: the same kinetic equation's "
-        "solution "
-        "against its Navier-Stokes closure (the paper's continuum stage), so the difference is the "
-        "closure's (and the wall laws'), not molecular chaos. DSMC noise floor: " +
-            floor_text(ds_c) + ". Where the squared T difference lives: " +
-            shares_text(ds_c, parts_nf, "T") + "." + energy_text(summary["continuum"]),
-        0.01, ds_c.worst_rms));
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const auto& bulk = ctx.bulk;
+  const auto& parts_nf = ctx.parts_nf;
+  const Cmp& cb = ctx.cb;
+  const Cmp md_ds =
+      compare_runs(F["md_no_wall_friction"], F["dsmc_no_wall_friction"], bulk, parts_nf);
+  const ClaimSpec& p = claim_spec("md_vs_dsmc_bulk");  // tolerance: a multiple of the floor
+  bool within = true;
+  std::string detail;
+  double worst_ratio = 0;
+  for (const auto& n : kCompared) {
+    if (!md_ds.rms.count(n)) continue;
+    const double ratio = md_ds.rms.at(n) / md_ds.floor.at(n);
+    within = within && ratio <= p.tolerance;
+    worst_ratio = std::max(worst_ratio, ratio);
+    detail += fmt::format("{}{} {:.1f} % ({:.2f} x the floor)", detail.empty() ? "" : ", ", n,
+                          100 * md_ds.rms.at(n), ratio);
   }
+  const bool measured = std::isfinite(md_ds.worst_rms);
+  claims.push_back(
+      row(p, measured ? detail : "not measured", "—",
+          Verdict{measured ? (within ? "agrees" : "disagrees") : "not_measured",
+                  fmt::format("≤ {:g} × the MD noise floor, each field", p.tolerance)},
+          "rms relative difference over the md_vs_continuum_bulk window between the MD without "
+          "wall friction "
+          "and the DSMC of the inelastic Enskog-Boltzmann equation on the same config "
+          "(docs/theory.md 11: the "
+          "same grains, plates, wedge and inflow; molecular chaos assumed, no Navier-Stokes "
+          "closure; the "
+          "collisional transfer by the position shift unless dsmc.position_shift = false), each "
+          "field against twice the MD's noise floor on the compared bins. Where the squared T "
+          "difference "
+          "lives: " +
+              shares_text(md_ds, parts_nf, "T") + ".",
+          measured ? json(worst_ratio) : json()));
+  const Cmp ds_c = compare_runs(F["dsmc_no_wall_friction"], F["continuum"], bulk, parts_nf);
+  const Cmp ds_k = compare_runs(F["dsmc_no_wall_friction"], F["continuum_kinetic"], bulk);
+  claims.push_back(bound_row(
+      claim_spec("dsmc_vs_continuum_bulk"), ds_c.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {}); MD vs continuum: {:.1f} %; DSMC vs the "
+                  "kinetic-wall continuum: {:.1f} % ({})",
+                  100 * ds_c.worst_rms, ds_c.worst_rms_field, cmp_detail(ds_c, false),
+                  100 * cb.worst_rms, 100 * ds_k.worst_rms, cmp_detail(ds_k, false)),
+      "as md_vs_continuum_bulk with the DSMC in place of the MD: the same kinetic equation's "
+      "solution "
+      "against its Navier-Stokes closure (the paper's continuum stage), so the difference is the "
+      "closure's (and the wall laws'), not molecular chaos. DSMC noise floor: " +
+          floor_text(ds_c) + ". Where the squared T difference lives: " +
+          shares_text(ds_c, parts_nf, "T") + "." + energy_text(summary["continuum"])));
 }
 
 // the continuum differs more from the friction MD than from the frictionless MD
 void wall_friction_effect_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {
-    const Cmp cf = compare_runs(F["md_wall_friction"], F["continuum"], bulk);
-    const bool ok = cf.mean_rms > cb.mean_rms;
-    claims.push_back(
-        row("wall_friction_effect",
-            "the continuum differs more from the friction MD than from the frictionless MD", "yes",
-            fmt::format("{}: mean bulk rms {:.1f} % against the friction MD, {:.1f} % against the "
-                        "frictionless MD",
-                        ok ? "yes" : "no", 100 * cf.mean_rms, 100 * cb.mean_rms),
-            "—", qualitative(ok),
-            "mean over volume fraction, u_x, u_y and T of the bulk rms relative differences (same "
-            "region as above).",
-            true, ok));
-  }
+  auto& F = ctx.F;
+  const auto& bulk = ctx.bulk;
+  const Cmp& cb = ctx.cb;
+  const Cmp cf = compare_runs(F["md_wall_friction"], F["continuum"], bulk);
+  const bool ok = cf.mean_rms > cb.mean_rms;
+  claims.push_back(
+      row(claim_spec("wall_friction_effect"),
+          fmt::format("{}: mean bulk rms {:.1f} % against the friction MD, {:.1f} % against the "
+                      "frictionless MD",
+                      ok ? "yes" : "no", 100 * cf.mean_rms, 100 * cb.mean_rms),
+          "—", qualitative(ok),
+          "mean over volume fraction, u_x, u_y and T of the bulk rms relative differences (same "
+          "region as above).",
+          ok));
 }
 
 // lowering e from 0.97 to 0.90: the change of the largest |u_x|
 void e090_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {
-    const double u97 = num(summary["md_wall_friction"], "max_horizontal_velocity_ms");
-    const double u90 = num(summary["md_e090"], "max_horizontal_velocity_ms");
-    // the relative change of the largest |u_x| (the paper: -27 %, "decreases by 27 %")
-    const double change = u90 / u97 - 1;
-    const double r97 = max_abs_ux_on_row(F["md_wall_friction"], -40),
-                 r90 = max_abs_ux_on_row(F["md_e090"], -40);
-    const bool ok = std::isfinite(change) && std::abs(change + 0.27) <= 0.05;
-    claims.push_back(
-        row("e090_max_ux_drop",
-            "lowering e from 0.97 to 0.90: change of the maximum horizontal velocity", "-27 %",
-            fmt::format("{:+.1f} % ({:.3f} → {:.3f} m/s); on the cut y = -40 sigma: {:+.1f} % "
-                        "({:.3f} → {:.3f} m/s)",
-                        100 * change, u97, u90, 100 * (r90 / r97 - 1), r97, r90),
-            std::isfinite(change) ? fmt::format("{:+.1f} percentage points", 100 * (change + 0.27))
-                                  : "—",
-            Verdict{std::isfinite(change) ? (ok ? "agrees" : "disagrees") : "not_measured",
-                    "±5 percentage points"},
-            "MD with wall friction at e = 0.97 and 0.90: largest |u_x| over bins with at least 50 "
-            "samples, its relative change from e = 0.97 to 0.90.",
-            -0.27, change));
-  }
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const double u97 = num(summary["md_wall_friction"], "max_horizontal_velocity_ms");
+  const double u90 = num(summary["md_e090"], "max_horizontal_velocity_ms");
+  // the relative change of the largest |u_x| (the paper: -27 %, "decreases by 27 %")
+  const double change = u90 / u97 - 1;
+  const double r97 = max_abs_ux_on_row(F["md_wall_friction"], -40),
+               r90 = max_abs_ux_on_row(F["md_e090"], -40);
+  const ClaimSpec& p = claim_spec("e090_max_ux_drop");  // value and tolerance as fractions
+  const bool ok = std::isfinite(change) && std::abs(change - p.value) <= p.tolerance;
+  claims.push_back(
+      row(p,
+          fmt::format("{:+.1f} % ({:.3f} → {:.3f} m/s); on the cut y = -40 sigma: {:+.1f} % "
+                      "({:.3f} → {:.3f} m/s)",
+                      100 * change, u97, u90, 100 * (r90 / r97 - 1), r97, r90),
+          std::isfinite(change) ? fmt::format("{:+.1f} percentage points", 100 * (change - p.value))
+                                : "—",
+          Verdict{std::isfinite(change) ? (ok ? "agrees" : "disagrees") : "not_measured",
+                  fmt::format("±{:g} percentage points", 100 * p.tolerance)},
+          "MD with wall friction at e = 0.97 and 0.90: largest |u_x| over bins with at least 50 "
+          "samples, its relative change from e = 0.97 to 0.90.",
+          change));
 }
 
 // the elastic gas also forms a shock; gravity curves the shocks
 void elastic_shock_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {
-    const json& s = shock["md_elastic"];
-    const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
-    const bool forms = std::isfinite(al) && std::isfinite(ar) && num(s, "density_ratio") > 1;
-    // curvature: the angle fitted on the lower rows is smaller than on the upper rows
-    auto bend = [&](const fields::FieldSet& f) {
-      const json up = analyse_shock(f, *w, -45, -20), lo = analyse_shock(f, *w, -70, -45);
-      return 0.5 * (num(up, "angle_left_deg") + num(up, "angle_right_deg")) -
-             0.5 * (num(lo, "angle_left_deg") + num(lo, "angle_right_deg"));
-    };
-    const double be = bend(F["md_elastic"]), bi = bend(F["md_wall_friction"]);
-    const bool ok = forms && be > 0 && bi > 0;
-    claims.push_back(row(
-        "elastic_shock",
-        "the elastic gas also forms a shock; gravity curves the shocks toward the wedge", "yes",
-        fmt::format(
-            "{}: elastic shock at {:.1f}° / {:.1f}°, density ×{:.2f}; the shock angle is {:.1f}° "
-            "(elastic) and {:.1f}° (inelastic) smaller 45-70 sigma below the tip than 20-45 sigma "
-            "below",
-            ok ? "yes" : "no", al, ar, num(s, "density_ratio"), be, bi),
-        "—", qualitative(ok),
-        "elastic frictionless MD: the same shock locator; curvature toward the wedge = the fitted "
-        "angle on the "
-        "lower rows is smaller than on the upper rows, in both the elastic and the wall-friction "
-        "runs.",
-        true, ok));
-  }
+  auto& F = ctx.F;
+  auto& shock = ctx.shock;
+  const auto& w = ctx.w;
+  const json& s = shock["md_elastic"];
+  const double al = num(s, "angle_left_deg"), ar = num(s, "angle_right_deg");
+  const bool forms = std::isfinite(al) && std::isfinite(ar) && num(s, "density_ratio") > 1;
+  // curvature: the angle fitted on the lower rows is smaller than on the upper rows
+  auto bend = [&](const fields::FieldSet& f) {
+    const json up = analyse_shock(f, *w, -45, -20), lo = analyse_shock(f, *w, -70, -45);
+    return 0.5 * (num(up, "angle_left_deg") + num(up, "angle_right_deg")) -
+           0.5 * (num(lo, "angle_left_deg") + num(lo, "angle_right_deg"));
+  };
+  const double be = bend(F["md_elastic"]), bi = bend(F["md_wall_friction"]);
+  const bool ok = forms && be > 0 && bi > 0;
+  claims.push_back(row(
+      claim_spec("elastic_shock"),
+      fmt::format(
+          "{}: elastic shock at {:.1f}° / {:.1f}°, density ×{:.2f}; the shock angle is {:.1f}° "
+          "(elastic) and {:.1f}° (inelastic) smaller 45-70 sigma below the tip than 20-45 sigma "
+          "below",
+          ok ? "yes" : "no", al, ar, num(s, "density_ratio"), be, bi),
+      "—", qualitative(ok),
+      "elastic frictionless MD: the same shock locator; curvature toward the wedge = the fitted "
+      "angle on the "
+      "lower rows is smaller than on the upper rows, in both the elastic and the wall-friction "
+      "runs.",
+      ok));
 }
 
 // the fair comparison: the theory-matched MD, and the rough grains through e_eff
 void matched_rows(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {
-    const auto parts_m = parts_of("md_matched");
-    const Cmp cm = compare_runs(F["md_matched"], F["continuum_matched"], bulk, parts_m);
-    const std::string floor = floor_text(cm);
-    claims.push_back(row(
-        "md_vs_continuum_matched_bulk", "theory-matched MD vs continuum, bulk (window)",
-        "within 1 %",
-        fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cm.worst_rms, cm.worst_rms_field,
-                    cmp_detail(cm, false)),
-        "—", at_most(cm.worst_rms, 0.01),
-        fmt::format(
-            "configs/paper/wedge_matched.toml (smooth spheres, smooth wedge, elastic smooth "
-            "plates, "
-            "alpha = 1: the grains the smooth-sphere theory assumes) against the continuum with "
-            "its inlet "
-            "and g from that run, {} sigma cells (the finest the implicit solver converges on; see "
-            "continuum_grid_change for whether it is converged); the window, metric and 1 % as in "
-            "md_vs_continuum_bulk. MD noise floor: {}. Where the squared T difference lives: {}.",
-            cell, floor, shares_text(cm, parts_m, "T")) +
-            energy_text(summary["continuum_matched"]),
-        0.01, cm.worst_rms));
-    const Cmp ce = compare_runs(F["md_no_wall_friction"], F["continuum_effective"], bulk, parts_nf);
-    claims.push_back(row(
-        "md_vs_continuum_effective_restitution",
-        "MD without wall friction vs continuum with e_eff, bulk (window)", "within 1 %",
-        fmt::format("{:.1f} % (largest rms, {}; all: {}); with smooth e = 0.97: {:.1f} %",
-                    100 * ce.worst_rms, ce.worst_rms_field, cmp_detail(ce, false),
-                    100 * cb.worst_rms),
-        "—", at_most(ce.worst_rms, 0.01),
-        fmt::format(
-            "the paper's claim of md_vs_continuum_bulk with the grains' friction in the theory: "
-            "the "
-            "no-wall-friction MD has rough grains (mu = 0.15, beta0 = 0.35); its continuum here "
-            "has "
-            "collision.model = effective_restitution, e_eff = {:.3f} (Jenkins & Zhang's definition "
-            "evaluated on Walton's operator, docs/theory.md 10). Same window and metric. Where the "
-            "squared T difference lives: {}.",
-            num(summary["continuum_effective"]["collision"], "restitution_used"),
-            shares_text(ce, parts_nf, "T")) +
-            energy_text(summary["continuum_effective"]),
-        0.01, ce.worst_rms));
-  }
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const auto& bulk = ctx.bulk;
+  const auto& parts_nf = ctx.parts_nf;
+  const Cmp& cb = ctx.cb;
+  const double cell = ctx.cell;
+  const auto parts_m = ctx.parts_of("md_matched");
+  const Cmp cm = compare_runs(F["md_matched"], F["continuum_matched"], bulk, parts_m);
+  const std::string floor = floor_text(cm);
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_matched_bulk"), cm.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {})", 100 * cm.worst_rms, cm.worst_rms_field,
+                  cmp_detail(cm, false)),
+      fmt::format(
+          "configs/paper/wedge_matched.toml (smooth spheres, smooth wedge, elastic smooth "
+          "plates, "
+          "alpha = 1: the grains the smooth-sphere theory assumes) against the continuum with "
+          "its inlet "
+          "and g from that run, {} sigma cells (the finest the implicit solver converges on; see "
+          "continuum_grid_change for whether it is converged); the window, metric and 1 % as in "
+          "md_vs_continuum_bulk. MD noise floor: {}. Where the squared T difference lives: {}.",
+          cell, floor, shares_text(cm, parts_m, "T")) +
+          energy_text(summary["continuum_matched"])));
+  const Cmp ce = compare_runs(F["md_no_wall_friction"], F["continuum_effective"], bulk, parts_nf);
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_effective_restitution"), ce.worst_rms,
+      fmt::format("{:.1f} % (largest rms, {}; all: {}); with smooth e = 0.97: {:.1f} %",
+                  100 * ce.worst_rms, ce.worst_rms_field, cmp_detail(ce, false),
+                  100 * cb.worst_rms),
+      fmt::format(
+          "the paper's claim of md_vs_continuum_bulk with the grains' friction in the theory: "
+          "the "
+          "no-wall-friction MD has rough grains (mu = 0.15, beta0 = 0.35); its continuum here "
+          "has "
+          "collision.model = effective_restitution, e_eff = {:.3f} (Jenkins & Zhang's definition "
+          "evaluated on Walton's operator, docs/theory.md 10). Same window and metric. Where the "
+          "squared T difference lives: {}.",
+          num(summary["continuum_effective"]["collision"], "restitution_used"),
+          shares_text(ce, parts_nf, "T")) +
+          energy_text(summary["continuum_effective"])));
 }
 
 // the velocity difference relative to the flow speed: a candidate reading of the paper's "1 %"
 void speed_normalised_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {  // the velocity difference relative to the flow speed: a candidate reading of the paper's "1 %"
-    const double su = cb.speed.count("ux") ? cb.speed.at("ux") : std::nan(""),
-                 sv = cb.speed.count("uy") ? cb.speed.at("uy") : std::nan("");
-    const double sn = std::isfinite(su) && std::isfinite(sv) ? std::max(su, sv) : std::nan("");
-    claims.push_back(
-        row("md_vs_continuum_speed_normalised",
-            "MD vs continuum, velocity difference relative to the flow speed "
-            "(a candidate reading of the paper's 1 %)",
-            "within 1 %",
-            fmt::format("{:.1f} % (u_x {:.1f} %, u_y {:.1f} %)", 100 * sn, 100 * su, 100 * sv), "—",
-            at_most(sn, 0.01),
-            "|B-A|_2 / |u_A|_2 for u_x and u_y over the md_vs_continuum_bulk window (A: MD without "
-            "wall friction, "
-            "B: the smooth e = 0.97 continuum), |u_A| the local flow speed; the larger of the two "
-            "is compared "
-            "with 1 %. The paper does not define its 1 %; this reading is an inference, reported "
-            "beside the field-relative rms of md_vs_continuum_bulk, not instead of it.",
-            0.01, sn));
-  }
+  const Cmp& cb = ctx.cb;
+  const double su = cb.speed.count("ux") ? cb.speed.at("ux") : std::nan(""),
+               sv = cb.speed.count("uy") ? cb.speed.at("uy") : std::nan("");
+  const double sn = std::isfinite(su) && std::isfinite(sv) ? std::max(su, sv) : std::nan("");
+  claims.push_back(bound_row(
+      claim_spec("md_vs_continuum_speed_normalised"), sn,
+      fmt::format("{:.1f} % (u_x {:.1f} %, u_y {:.1f} %)", 100 * sn, 100 * su, 100 * sv),
+      "|B-A|_2 / |u_A|_2 for u_x and u_y over the md_vs_continuum_bulk window (A: MD without "
+      "wall friction, "
+      "B: the smooth e = 0.97 continuum), |u_A| the local flow speed; the larger of the two "
+      "is compared "
+      "with 1 %. The paper does not define its 1 %; this reading is an inference, reported "
+      "beside the field-relative rms of md_vs_continuum_bulk, not instead of it."));
 }
 
 // grid convergence: the change between the two finest grids against the MD noise floor
 void grid_change_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  [[maybe_unused]] const auto& bulk = ctx.bulk;
-  [[maybe_unused]] const auto& tip = ctx.tip;
-  [[maybe_unused]] const auto& parts_nf = ctx.parts_nf;
-  [[maybe_unused]] const Cmp& cb = ctx.cb;
-  [[maybe_unused]] const Cmp& ct = ctx.ct;
-  [[maybe_unused]] const double cell = ctx.cell, coarse_cell = ctx.coarse_cell;
-  [[maybe_unused]] auto parts_of = [&](const char* md) { return ctx.parts_of(md); };
-  {  // grid convergence: the change between the two finest grids against the MD noise floor
-    const Cmp cg = compare_runs(F["continuum_coarse"], F["continuum"], bulk);
-    const Cmp cn = compare_runs(F["md_no_wall_friction"], F["continuum_coarse"],
-                                bulk);  // the MD's floor on those cells
-    bool converged = true;
-    std::string detail;
-    for (const auto& n : kCompared) {
-      if (!cg.rms.count(n) || !cn.floor.count(n)) {
-        converged = false;
-        continue;
-      }
-      converged = converged && cg.rms.at(n) < cn.floor.at(n);
-      detail += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", detail.empty() ? "" : ", ", n,
-                            100 * cg.rms.at(n), 100 * cn.floor.at(n));
+  auto& F = ctx.F;
+  auto& summary = ctx.summary;
+  const auto& bulk = ctx.bulk;
+  const double cell = ctx.cell;
+  const double coarse_cell = ctx.coarse_cell;
+  const Cmp cg = compare_runs(F["continuum_coarse"], F["continuum"], bulk);
+  const Cmp cn = compare_runs(F["md_no_wall_friction"], F["continuum_coarse"],
+                              bulk);  // the MD's floor on those cells
+  bool converged = true;
+  std::string detail;
+  for (const auto& n : kCompared) {
+    if (!cg.rms.count(n) || !cn.floor.count(n)) {
+      converged = false;
+      continue;
     }
-    std::string fine_b;  // full mode: the kinetic wall from 2 to 1 sigma
-    if (F.count("continuum_kinetic_fine")) {
-      const Cmp cgb = compare_runs(F["continuum_kinetic"], F["continuum_kinetic_fine"], bulk);
-      const Cmp cnb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk);
-      fine_b = "; with the kinetic wall (A has no steady state at 1 sigma), 2 -> 1 sigma: ";
-      for (const auto& n : kCompared)
-        if (cgb.rms.count(n) && cnb.floor.count(n))
-          fine_b +=
-              fmt::format("{}{} {:.1f} % (floor {:.1f} %)", n == kCompared.front() ? "" : ", ", n,
-                          100 * cgb.rms.at(n), 100 * cnb.floor.at(n));
-      for (const char* st : {"continuum_kinetic", "continuum_kinetic_fine"})
-        if (summary[st].value("state", std::string()) == "diverged")
-          fine_b += fmt::format(" ({} diverged: its last finite state is compared)", st);
-    }
-    claims.push_back(row(
-        "continuum_grid_change",
-        "the continuum is grid-converged (change between the two finest grids "
-        "below the MD noise floor)",
-        "converged (the paper: 'second order accurate', grid not stated)",
-        fmt::format("{}: largest change {:.1f} % ({}), {} -> {} sigma; {}{}",
-                    converged ? "yes" : "no", 100 * cg.worst_rms, cg.worst_rms_field, coarse_cell,
-                    cell, detail, fine_b),
-        "—",
-        Verdict{converged ? "agrees" : "disagrees", "each field's change below its MD noise floor"},
-        fmt::format(
-            "rms relative change |B-A|_2/|A|_2 over the window between the continuum on {} "
-            "sigma (A) and "
-            "on {} sigma cells (B, coarse-grained conservatively onto A), against the MD's "
-            "noise floor "
-            "on the {} sigma cells; converged when every field's change is below its floor "
-            "(the verdict "
-            "is on the default reading A). Full mode adds the kinetic-theory wall from 2 to 1 "
-            "sigma: reading A "
-            "prescribes a wall traction from the normal strain alone and at 1 sigma "
-            "accelerates the "
-            "face layer without bound (no steady state); the kinetic wall's slip is bounded.",
-            coarse_cell, cell, coarse_cell),
-        true, cg.worst_rms));
+    converged = converged && cg.rms.at(n) < cn.floor.at(n);
+    detail += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", detail.empty() ? "" : ", ", n,
+                          100 * cg.rms.at(n), 100 * cn.floor.at(n));
   }
+  std::string fine_b;  // full mode: the kinetic wall from 2 to 1 sigma
+  if (F.count("continuum_kinetic_fine")) {
+    const Cmp cgb = compare_runs(F["continuum_kinetic"], F["continuum_kinetic_fine"], bulk);
+    const Cmp cnb = compare_runs(F["md_no_wall_friction"], F["continuum_kinetic"], bulk);
+    fine_b = "; with the kinetic wall (A has no steady state at 1 sigma), 2 -> 1 sigma: ";
+    for (const auto& n : kCompared)
+      if (cgb.rms.count(n) && cnb.floor.count(n))
+        fine_b += fmt::format("{}{} {:.1f} % (floor {:.1f} %)", n == kCompared.front() ? "" : ", ",
+                              n, 100 * cgb.rms.at(n), 100 * cnb.floor.at(n));
+    for (const char* st : {"continuum_kinetic", "continuum_kinetic_fine"})
+      if (summary[st].value("state", std::string()) == "diverged")
+        fine_b += fmt::format(" ({} diverged: its last finite state is compared)", st);
+  }
+  claims.push_back(row(
+      claim_spec("continuum_grid_change"),
+      fmt::format("{}: largest change {:.1f} % ({}), {} -> {} sigma; {}{}",
+                  converged ? "yes" : "no", 100 * cg.worst_rms, cg.worst_rms_field, coarse_cell,
+                  cell, detail, fine_b),
+      "—",
+      Verdict{converged ? "agrees" : "disagrees", "each field's change below its MD noise floor"},
+      fmt::format(
+          "rms relative change |B-A|_2/|A|_2 over the window between the continuum on {} "
+          "sigma (A) and "
+          "on {} sigma cells (B, coarse-grained conservatively onto A), against the MD's "
+          "noise floor "
+          "on the {} sigma cells; converged when every field's change is below its floor "
+          "(the verdict "
+          "is on the default reading A). Full mode adds the kinetic-theory wall from 2 to 1 "
+          "sigma: reading A "
+          "prescribes a wall traction from the normal strain alone and at 1 sigma "
+          "accelerates the "
+          "face layer without bound (no steady state); the kinetic wall's slip is bounded.",
+          coarse_cell, cell, coarse_cell),
+      cg.worst_rms));
 }
 
 // the strain Knudsen number of the free stream at tip height
 void knudsen_row(Ctx& ctx, std::vector<Claim>& claims) {
-  [[maybe_unused]] auto& F = ctx.F;
-  [[maybe_unused]] auto& summary = ctx.summary;
-  [[maybe_unused]] auto& shock = ctx.shock;
-  [[maybe_unused]] const auto& w = ctx.w;
-  [[maybe_unused]] const json& sw = ctx.summary["md_wall_friction"];
-  [[maybe_unused]] const json& snf = ctx.summary["md_no_wall_friction"];
-  {  // the strain Knudsen number of the free stream at tip height
-    const double tipx = w->vertices[0].x, tipy = w->vertices[0].y;
-    const fields::Region band = [tipx, tipy](double x, double y) {
-      return std::abs(y - tipy) <= 3 && std::abs(x - tipx) > 5 && std::abs(x - tipx) <= 56;
-    };
-    const double kn_md = region_mean(F["md_no_wall_friction"], "kn_strain", band);
-    const double kn_c = region_mean(F["continuum"], "kn_strain", band);
-    const double ns_c = region_mean(F["continuum"], "ns_stress_ratio", band);
-    claims.push_back(
-        row("knudsen_tip", "strain Knudsen number of the free stream at the tip height",
-            "≪ 1 (implied: a "
-            "Navier-Stokes continuum)",
-            fmt::format("{:.2f} (MD); continuum {:.2f}, its Navier-Stokes |tau|/p {:.2f}", kn_md,
-                        kn_c, ns_c),
-            "—",
-            Verdict{std::isfinite(kn_md) ? (kn_md < 0.1 ? "agrees" : "disagrees") : "not_measured",
-                    "< 0.1 (a convention)"},
-            "kn_strain = collision time x |grad u| (docs/theory.md 8) averaged over the bins 3 "
-            "sigma above and "
-            "below the tip height with 5 < |x| <= 56 sigma (the band of mach_tip), MD without wall "
-            "friction; "
-            "agrees when below 0.1 (a convention: Navier-Stokes needs it small, the paper gives no "
-            "number).",
-            0.1, kn_md));
-  }
+  auto& F = ctx.F;
+  const auto& w = ctx.w;
+  const double tipx = w->vertices[0].x, tipy = w->vertices[0].y;
+  const fields::Region band = [tipx, tipy](double x, double y) {
+    return std::abs(y - tipy) <= 3 && std::abs(x - tipx) > 5 && std::abs(x - tipx) <= 56;
+  };
+  const double kn_md = region_mean(F["md_no_wall_friction"], "kn_strain", band);
+  const double kn_c = region_mean(F["continuum"], "kn_strain", band);
+  const double ns_c = region_mean(F["continuum"], "ns_stress_ratio", band);
+  const ClaimSpec& p = claim_spec("knudsen_tip");  // tolerance: the convention for "small"
+  claims.push_back(
+      row(p,
+          fmt::format("{:.2f} (MD); continuum {:.2f}, its Navier-Stokes |tau|/p {:.2f}", kn_md,
+                      kn_c, ns_c),
+          "—",
+          Verdict{std::isfinite(kn_md) ? (kn_md < p.tolerance ? "agrees" : "disagrees")
+                                       : "not_measured",
+                  fmt::format("< {:g} (a convention)", p.tolerance)},
+          "kn_strain = collision time x |grad u| (docs/theory.md 8) averaged over the bins 3 "
+          "sigma above and "
+          "below the tip height with 5 < |x| <= 56 sigma (the band of mach_tip), MD without wall "
+          "friction; "
+          "agrees when below 0.1 (a convention: Navier-Stokes needs it small, the paper gives no "
+          "number).",
+          kn_md));
 }
 
 }  // namespace
@@ -1021,7 +788,14 @@ std::vector<Claim> measure_claims(PaperRuns& runs) {
         three_way_rows, wall_friction_effect_row, e090_row, elastic_shock_row, matched_rows,
         speed_normalised_row, grid_change_row, knudsen_row})
     add(ctx, claims);
-  for (auto& c : claims) c.source = paper_source(c.id);
+  // the table (paper_table.cpp) is the list of rows and their order: a row in one but not the
+  // other is a programming error, not a result
+  const auto& table = claim_table();
+  for (std::size_t k = 0; k < std::max(claims.size(), table.size()); ++k)
+    if (k >= claims.size() || k >= table.size() || claims[k].id != table[k].id)
+      throw std::logic_error(fmt::format("paper: claim {} is '{}' but the table's row {} is '{}'",
+                                         k, k < claims.size() ? claims[k].id : "none", k,
+                                         k < table.size() ? std::string(table[k].id) : "none"));
   return claims;
 }
 
