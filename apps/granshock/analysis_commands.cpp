@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
-/// @file `granshock profile`, `compare`, `shock` and `streamlines`: thin shells over
-/// src/fields/analysis.* and shock.*, reading any fields.h5 (MD, continuum or experiment).
+/// @file `granshock profile`, `compare`, `shock` and `streamlines`: thin shells (parse the
+/// options, call, print) over src/fields/analysis.* and src/wedge/analysis.* (named cuts,
+/// compare_files, analyse_shock), reading any fields.h5 (MD, continuum or experiment).
 #include <fmt/format.h>
 
-#include <array>
 #include <cmath>
-#include <map>
 #include <memory>
 #include <tuple>
 #include <numbers>
@@ -82,37 +81,9 @@ void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
       if (!o->cut.empty()) {
         if (!o->from.empty() || !o->to.empty())
           throw ConfigError("profile: give --cut or --from/--to, not both");
-        const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
-        std::map<std::string, std::array<double, 4>> cuts;
-        for (int k = 1; k <= 10; ++k)
-          cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
-        cuts["fig4a"] = {xl, -40, xr, -40};
-        if (const auto w = wedge_of(cfg_text, o->in)) {
-          const double yb = w->vertices[1].y;
-          cuts["fan"] = {xl, yb - 15, xr, yb - 15};
-        }
-        if (!o->config.empty()) {
-          Config cc = Config::load(o->config);
-          for (auto& name : std::vector<std::string>{o->cut}) {
-            Section s = cc.section("cuts");
-            if (s.has(name)) {
-              const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
-              if (pts.size() != 2)
-                s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]",
-                       fmt::format("{} points", pts.size()));
-              cuts[name] = {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
-            }
-          }
-        }
-        const auto it = cuts.find(o->cut);
-        if (it == cuts.end()) {
-          std::string known;
-          for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
-          throw ConfigError(
-              fmt::format("profile --cut '{}': no such cut (known: {})", o->cut, known));
-        }
-        std::tie(x0, y0, x1, y1) =
-            std::tuple{it->second[0], it->second[1], it->second[2], it->second[3]};
+        const auto w = wedge_of(cfg_text, o->in);
+        const wedge::Cut cut = wedge::named_cut(fs, w.get(), o->cut, o->config);
+        std::tie(x0, y0, x1, y1) = std::tuple{cut.x0, cut.y0, cut.x1, cut.y1};
       } else {
         if (o->from.empty() || o->to.empty())
           throw ConfigError("profile: give --from X0,Y0 and --to X1,Y1, or --cut NAME");
@@ -159,62 +130,12 @@ void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
       const auto a = fields::read_fields(o->a, &cfg);
       const auto b = fields::read_fields(o->b);
       const auto w = wedge_of(cfg, o->a, o->wedge);
-      if (o->region != "all" && !w)
-        throw ConfigError(
-            fmt::format("compare --region {}: '{}' does not record a wedge geometry "
-                        "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X",
-                        o->region, o->a));
-      fields::Region region =
-          w ? wedge::region(*w, o->region, o->distance, o->tip) : fields::Region{};
-      if (o->kn_max > 0) {
-        for (const auto* f : {&a, &b})
-          if (!f->find("kn_strain"))
-            throw IoError(fmt::format(
-                "compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
-                "granshock 0.2? rerun it",
-                f == &a ? o->a : o->b));
-        region = wedge::below_knudsen(region, a, b, o->kn_max);
-      }
-      const auto cmp = fields::compare(a, b, region);
-      // where the squared difference lives: parts of the flow around the reference's shock
-      const std::vector<wedge::FlowPart> parts =
-          w ? wedge::flow_parts(a, *w) : std::vector<wedge::FlowPart>{};
-      nlohmann::ordered_json j;
-      j["a"] = o->a;
-      j["b"] = o->b;
-      j["region"] = o->region;
-      j["kn_max"] = o->kn_max > 0 ? nlohmann::ordered_json(o->kn_max) : nlohmann::ordered_json();
-      j["grid"] = {
-          {"dx_sigma", cmp.grid.dx},
-          {"dy_sigma", cmp.grid.dy},
-          {"nx", cmp.grid.nx},
-          {"ny", cmp.grid.ny},
-          {"coarse_grained", cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
-      j["definitions"] = wedge::kComparisonDefinitions;
-      if (w)
-        j["parts"] =
-            "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
-            "(see definitions)";
-      j["fields"] = wedge::comparison_json(cmp, parts);
       std::filesystem::path h5p(o->out);
       h5p.replace_extension(".h5");
-      {
-        AtomicPath ap(h5p);
-        {
-          h5::File f(ap.str(), h5::File::Mode::truncate);
-          std::vector<double> x(cmp.grid.nx), y(cmp.grid.ny);
-          for (int i = 0; i < cmp.grid.nx; ++i) x[i] = cmp.grid.xc(i);
-          for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
-          f.write("x", x, 1, "sigma");
-          f.write("y", y, 1, "sigma");
-          for (const auto& fd : cmp.fields)
-            f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
-          f.attr("/", "format", "granshock-compare-1");
-          f.close();  // checked: a failed final write is an error, not a rename
-        }
-        ap.commit();
-      }
-      j["difference_maps"] = h5p.string();
+      const auto r = wedge::compare_files(
+          {o->a, o->b, o->region, o->distance, o->tip, o->kn_max, h5p.string()}, w.get(), a, b);
+      const auto& cmp = r.comparison;
+      const auto& j = r.report;
       write_text_atomic(o->out, j.dump(2) + "\n");
       for (const auto& f : cmp.fields)
         if (f.name == "ux" || f.name == "uy" || f.name == "volume_fraction" || f.name == "T" ||
@@ -293,17 +214,8 @@ void add_streamlines_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--out", o->out, "streamlines.csv")->required();
   c->callback([o, &run] {
     run = [o] {
-      if (!(o->step > 0) || !std::isfinite(o->step))  // NaN passes any range check
-        throw ConfigError(
-            fmt::format("streamlines --step: expected a positive step [sigma], found {}", o->step));
-      const auto fs = fields::read_fields(o->in);
-      const auto& g = fs.grid;
-      std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
-      for (int k = 0; k < o->count; ++k) {
-        const double x = g.x0 + (k + 0.5) * g.nx * g.dx / o->count, y = g.yc(g.ny - 2);
-        for (const auto& [px, py] : fields::streamline(fs, x, y, o->step, 100000))
-          csv += fmt::format("{},{:.6g},{:.6g}\n", k, px, py);
-      }
+      const std::string csv =
+          fields::streamlines_csv(fields::read_fields(o->in), o->count, o->step);
       write_text_atomic(o->out, csv);
       fmt::print("granshock streamlines: {} lines; wrote {}\n", o->count, o->out);
     };

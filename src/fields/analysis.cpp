@@ -353,4 +353,18 @@ std::vector<std::pair<double, double>> streamline(const FieldSet& fs, double x, 
   return pts;
 }
 
+std::string streamlines_csv(const FieldSet& fs, int count, double step) {
+  if (!(step > 0) || !std::isfinite(step))  // NaN passes any range check
+    throw ConfigError(
+        fmt::format("streamlines --step: expected a positive step [sigma], found {}", step));
+  const auto& g = fs.grid;
+  std::string csv = "# streamlines through (ux, uy); x, y in sigma\nline,x,y\n";
+  for (int k = 0; k < count; ++k) {
+    const double x = g.x0 + (k + 0.5) * g.nx * g.dx / count, y = g.yc(g.ny - 2);
+    for (const auto& [px, py] : streamline(fs, x, y, step, 100000))
+      csv += fmt::format("{},{:.6g},{:.6g}\n", k, px, py);
+  }
+  return csv;
+}
+
 }  // namespace granshock::fields

@@ -87,4 +87,9 @@ FieldSet coarse_grain(const FieldSet& fine, const Grid2D& coarse);
 std::vector<std::pair<double, double>> streamline(const FieldSet& fs, double x, double y, double ds,
                                                   int max_steps);
 
+/// `granshock streamlines`: `count` streamlines (at most 100 000 steps each) seeded evenly across
+/// the second row from the top, as CSV (line, x, y in sigma). ConfigError when `step` is not a
+/// positive number.
+std::string streamlines_csv(const FieldSet& fs, int count, double step);
+
 }  // namespace granshock::fields

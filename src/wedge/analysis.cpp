@@ -6,12 +6,16 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <numbers>
 #include <utility>
 #include <vector>
 
+#include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/h5.hpp"
+#include "core/io.hpp"
 #include "core/json.hpp"
 #include "fields/shock.hpp"
 
@@ -356,6 +360,100 @@ double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, doubl
   }
   if (nfit <= 2) return std::nan("");
   return -0.5 * (nfit * sxy - sx * sy) / (nfit * sxx - sx * sx);
+}
+
+Cut named_cut(const fields::FieldSet& fs, const md::Prism2D* w, const std::string& name,
+              const std::string& cuts_toml) {
+  if (!cuts_toml.empty()) {
+    Config cc = Config::load(cuts_toml);
+    Section s = cc.section("cuts");
+    if (s.has(name)) {
+      const auto pts = s.get_vec3_list(name, "sigma");  // accepts [x, y, 0] triples
+      if (pts.size() != 2)
+        s.fail(name, "two points [[x0, y0, 0], [x1, y1, 0]]", fmt::format("{} points", pts.size()));
+      return {pts[0].x, pts[0].y, pts[1].x, pts[1].y};
+    }
+  }
+  const double xl = fs.grid.x0, xr = fs.grid.x0 + fs.grid.nx * fs.grid.dx;
+  std::map<std::string, Cut> cuts;
+  for (int k = 1; k <= 10; ++k) cuts[fmt::format("row{}", 10 * k)] = {xl, -10.0 * k, xr, -10.0 * k};
+  cuts["fig4a"] = {xl, -40, xr, -40};
+  if (w) {
+    const double yb = w->vertices[1].y;
+    cuts["fan"] = {xl, yb - 15, xr, yb - 15};
+  }
+  const auto it = cuts.find(name);
+  if (it == cuts.end()) {
+    std::string known;
+    for (const auto& [k, v] : cuts) known += (known.empty() ? "" : ", ") + k;
+    throw ConfigError(fmt::format("profile --cut '{}': no such cut (known: {})", name, known));
+  }
+  return it->second;
+}
+
+namespace {
+// x, y and one FIELD_difference dataset per field, written atomically
+void write_difference_maps(const fields::Comparison& cmp, const std::string& path) {
+  AtomicPath ap(path);
+  {
+    h5::File f(ap.str(), h5::File::Mode::truncate);
+    std::vector<double> x(cmp.grid.nx), y(cmp.grid.ny);
+    for (int i = 0; i < cmp.grid.nx; ++i) x[i] = cmp.grid.xc(i);
+    for (int k = 0; k < cmp.grid.ny; ++k) y[k] = cmp.grid.yc(k);
+    f.write("x", x, 1, "sigma");
+    f.write("y", y, 1, "sigma");
+    for (const auto& fd : cmp.fields)
+      f.write(fd.name + "_difference", fd.difference, static_cast<std::size_t>(cmp.grid.nx));
+    f.attr("/", "format", "granshock-compare-1");
+    f.close();  // checked: a failed final write is an error, not a rename
+  }
+  ap.commit();
+}
+}  // namespace
+
+CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
+                            const fields::FieldSet& a, const fields::FieldSet& b) {
+  if (req.region != "all" && !w)
+    throw ConfigError(
+        fmt::format("compare --region {}: '{}' does not record a wedge geometry "
+                    "(no wedge config in its 'config' attribute); give --wedge H,ANGLE,APEX_X",
+                    req.region, req.a));
+  fields::Region reg = w ? region(*w, req.region, req.distance, req.tip_radius) : fields::Region{};
+  if (req.kn_max > 0) {
+    for (const auto* f : {&a, &b})
+      if (!f->find("kn_strain"))
+        throw IoError(
+            fmt::format("compare --kn-max: '{}' has no Knudsen fields (kn_strain); written before "
+                        "granshock 0.2? rerun it",
+                        f == &a ? req.a : req.b));
+    reg = below_knudsen(reg, a, b, req.kn_max);
+  }
+  CompareResult r{fields::compare(a, b, reg), {}};
+  const fields::Comparison& cmp = r.comparison;
+  // where the squared difference lives: parts of the flow around the reference's shock
+  const std::vector<FlowPart> parts = w ? flow_parts(a, *w) : std::vector<FlowPart>{};
+  nlohmann::ordered_json& j = r.report;
+  j["a"] = req.a;
+  j["b"] = req.b;
+  j["region"] = req.region;
+  j["kn_max"] = req.kn_max > 0 ? nlohmann::ordered_json(req.kn_max) : nlohmann::ordered_json();
+  j["grid"] = {
+      {"dx_sigma", cmp.grid.dx},
+      {"dy_sigma", cmp.grid.dy},
+      {"nx", cmp.grid.nx},
+      {"ny", cmp.grid.ny},
+      {"coarse_grained", cmp.coarse_grained.empty() ? "none (same grid)" : cmp.coarse_grained}};
+  j["definitions"] = kComparisonDefinitions;
+  if (w)
+    j["parts"] =
+        "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
+        "(see definitions)";
+  j["fields"] = comparison_json(cmp, parts);
+  if (!req.difference_maps.empty()) {
+    write_difference_maps(cmp, req.difference_maps);
+    j["difference_maps"] = req.difference_maps;
+  }
+  return r;
 }
 
 }  // namespace granshock::wedge

@@ -71,6 +71,35 @@ nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs, const md::Prism
 double free_stream_acceleration(const fields::FieldSet& fs, double apex_x, double width,
                                 double inlet_height, double sigma_m);
 
+/// A straight cut through a fields file, from (x0, y0) to (x1, y1) [sigma from the wedge tip].
+struct Cut {
+  double x0, y0, x1, y1;
+};
+/// The cut `name` of `profile --cut`: built in, across the whole grid, row10 ... row100
+/// (horizontal, every 10 sigma below the tip), fig4a (y = -40, the paper's Fig. 4) and, when the
+/// wedge `w` is known, fan (15 sigma below its base); or the entry `name` of the [cuts] table of
+/// the TOML file `cuts_toml` (name = [[x0, y0], [x1, y1]]), which takes precedence. ConfigError
+/// naming the known cuts when there is none of that name.
+Cut named_cut(const fields::FieldSet& fs, const md::Prism2D* w, const std::string& name,
+              const std::string& cuts_toml = "");
+
+/// What `granshock compare` writes: compare.json's content (the files, region, grid, definitions,
+/// parts and per-field results of comparison_json) and the per-bin difference maps
+/// (`difference_maps`, an HDF5 file with x, y and one FIELD_difference per field, written
+/// atomically). `w` may be null (region "all" only); `kn_max` > 0 keeps bins below it.
+struct CompareRequest {
+  std::string a, b;  ///< reference and compared fields.h5
+  std::string region = "all";
+  double distance = 5.0, tip_radius = 5.0, kn_max = 0.0;
+  std::string difference_maps;  ///< path of the .h5 to write ("": none)
+};
+struct CompareResult {
+  fields::Comparison comparison;
+  nlohmann::ordered_json report;
+};
+CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
+                            const fields::FieldSet& a, const fields::FieldSet& b);
+
 /// Maximum |ux| along the horizontal row y (sigma below the tip, negative), over the fluid.
 double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points = 400);
 
