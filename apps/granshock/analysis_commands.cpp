@@ -371,22 +371,8 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
               ? s["free_stream_acceleration_ms2"].get<double>()
               : NAN,
           o->out);
-      const auto& r = s["resolution"];
-      const double coarse = r["mass_in_cells_coarser_than_mean_free_path"].get<double>();
-      const double slow = r["mass_where_dt_exceeds_half_the_collision_time"].get<double>();
-      if (coarse > 0.05 || slow > 0.05)
-        fmt::print(
-            stderr,
-            "granshock: warning: dsmc resolution: {:.0f} % of the mass sits in collision cells "
-            "coarser than "
-            "its mean free path (smallest {:.3g} sigma; dsmc.cell), {:.0f} % where dsmc.dt exceeds "
-            "half the collision "
-            "time (shortest {:.3g} s)\n",
-            100 * coarse,
-            r["mean_free_path_min_sigma"].is_number() ? r["mean_free_path_min_sigma"].get<double>()
-                                                      : NAN,
-            100 * slow,
-            r["collision_time_min_s"].is_number() ? r["collision_time_min_s"].get<double>() : NAN);
+      if (const std::string w = wedge::dsmc_resolution_warning(s); !w.empty())
+        fmt::print(stderr, "granshock: warning: {}\n", w);
     };
   });
 }

@@ -522,4 +522,17 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   return nlohmann::json::parse(j.dump());
 }
 
+std::string dsmc_resolution_warning(const nlohmann::json& s) {
+  const auto& r = s["resolution"];
+  const double coarse = r["mass_in_cells_coarser_than_mean_free_path"].get<double>();
+  const double slow = r["mass_where_dt_exceeds_half_the_collision_time"].get<double>();
+  if (!(coarse > 0.05 || slow > 0.05)) return "";
+  const auto number = [&](const char* k) { return r[k].is_number() ? r[k].get<double>() : NAN; };
+  return fmt::format(
+      "dsmc resolution: {:.0f} % of the mass sits in collision cells coarser than its mean free "
+      "path (smallest {:.3g} sigma; dsmc.cell), {:.0f} % where dsmc.dt exceeds half the "
+      "collision time (shortest {:.3g} s)",
+      100 * coarse, number("mean_free_path_min_sigma"), 100 * slow, number("collision_time_min_s"));
+}
+
 }  // namespace granshock::wedge

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <string>
 
 #include "core/config.hpp"
 
@@ -21,5 +22,10 @@ bool is_dsmc_config(const Config& cfg);
 /// schema; checkpoint.h5 every run.checkpoint_interval and at the end.
 nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet,
                         bool resume = false);
+
+/// The warning `granshock dsmc` prints when the run was under-resolved: more than 5 % of the mass
+/// in collision cells coarser than its mean free path (dsmc.cell), or where dsmc.dt exceeds half
+/// the collision time; "" when neither. From the summary's `resolution` block.
+std::string dsmc_resolution_warning(const nlohmann::json& summary);
 
 }  // namespace granshock::wedge

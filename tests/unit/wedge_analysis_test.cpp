@@ -12,6 +12,7 @@
 #include "core/io.hpp"
 #include "test_util.hpp"
 #include "wedge/analysis.hpp"
+#include "wedge/dsmc_run.hpp"
 
 using namespace granshock;
 
@@ -102,4 +103,19 @@ TEST(CompareFiles, RegionsNeedAWedgeAndKnudsenNeedsItsFields) {
                ConfigError);
   const auto w = paper_wedge();
   EXPECT_THROW(wedge::compare_files({"a.h5", "a.h5", "all", 5, 5, 0.1, ""}, &w, a, a), IoError);
+}
+
+TEST(DsmcResolution, WarnsAboveFivePercentOfTheMass) {
+  nlohmann::json s;
+  s["resolution"] = {{"mass_in_cells_coarser_than_mean_free_path", 0.04},
+                     {"mass_where_dt_exceeds_half_the_collision_time", 0.05},
+                     {"mean_free_path_min_sigma", 0.8},
+                     {"collision_time_min_s", 2e-4}};
+  EXPECT_EQ(wedge::dsmc_resolution_warning(s), "");  // 4 % and 5 %: not above 5 %
+  s["resolution"]["mass_in_cells_coarser_than_mean_free_path"] = 0.12;
+  const std::string w = wedge::dsmc_resolution_warning(s);
+  EXPECT_NE(w.find("12 % of the mass sits in collision cells coarser"), std::string::npos) << w;
+  EXPECT_NE(w.find("smallest 0.8 sigma"), std::string::npos) << w;
+  s["resolution"]["mean_free_path_min_sigma"] = nullptr;  // not measured: shown as nan
+  EXPECT_NE(wedge::dsmc_resolution_warning(s).find("smallest nan sigma"), std::string::npos);
 }
