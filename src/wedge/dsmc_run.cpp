@@ -24,6 +24,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
+#include "core/h5_struct.hpp"
 #include "core/io.hpp"
 #include "core/json.hpp"
 #include "core/progress.hpp"
@@ -42,7 +43,10 @@ namespace granshock::wedge {
 bool is_dsmc_config(const Config& cfg) { return cfg.has_table("dsmc"); }
 
 namespace {
-constexpr const char* kCheckpointFormat = "granshock-dsmc-checkpoint-1";
+// format 2: the driver's state and the DSMC's counters as named attributes (one mapping each,
+// below); format 1 kept them as positional vectors and is still read
+constexpr const char* kCheckpointFormat = "granshock-dsmc-checkpoint-2";
+constexpr const char* kCheckpointFormat1 = "granshock-dsmc-checkpoint-1";
 
 // what the driver adds to the DSMC's own state (checkpointed)
 struct Driver {
@@ -53,6 +57,47 @@ struct Driver {
   bool finished = false;
   std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next's step
 };
+
+// the driver's state in a checkpoint: attributes of /driver, one table for writing and reading
+const std::vector<h5::Field<Driver>>& driver_fields() {
+  using D = Driver;
+  static const std::vector<h5::Field<D>> map = {{"t_arrival", &D::t_arrival},
+                                                {"steady", &D::steady},
+                                                {"next_check", &D::next_check},
+                                                {"last_count", &D::last_count},
+                                                {"last_out_rate", &D::last_out_rate},
+                                                {"next_sample", &D::next_sample},
+                                                {"samples", &D::samples},
+                                                {"count_sum", &D::count_sum},
+                                                {"next_checkpoint", &D::next_checkpoint},
+                                                {"last_out", &D::last_out},
+                                                {"in_window0", &D::in_window0},
+                                                {"out_window0", &D::out_window0},
+                                                {"coll_window0", &D::coll_window0},
+                                                {"next_id", &D::next_id},
+                                                {"rejected", &D::rejected},
+                                                {"finished", &D::finished},
+                                                {"trajectory_frames", &D::trajectory_frames},
+                                                {"trajectory_step", &D::trajectory_step}};
+  return map;
+}
+
+// the DSMC's counters and sums: attributes of /stats
+const std::vector<h5::Field<dsmc::DsmcStats>>& stats_fields() {
+  using S = dsmc::DsmcStats;
+  static const std::vector<h5::Field<S>> map = {{"steps", &S::steps},
+                                                {"candidates", &S::candidates},
+                                                {"pair_collisions", &S::pair_collisions},
+                                                {"wall_collisions", &S::wall_collisions},
+                                                {"removed", &S::removed},
+                                                {"inserted", &S::inserted},
+                                                {"dissipated", &S::dissipated},
+                                                {"virial", &S::virial},
+                                                {"virial_time", &S::virial_time},
+                                                {"removed_energy", &S::removed_energy},
+                                                {"inserted_energy", &S::inserted_energy}};
+  return map;
+}
 
 void write_checkpoint(const std::filesystem::path& path, const dsmc::Dsmc& d, const Driver& dv,
                       const fields::Accumulator& acc, const std::string& config) {
@@ -76,26 +121,35 @@ void write_checkpoint(const std::filesystem::path& path, const dsmc::Dsmc& d, co
     f.write("particles/last_partner", s.last);
     f.write("cells/g_max", s.g_max);
     f.write("cells/remainder", s.remainder);
-    const auto& st = s.stats;
-    f.write("stats/counts",
-            std::vector<std::uint64_t>{st.steps, st.candidates, st.pair_collisions,
-                                       st.wall_collisions, st.removed, st.inserted});
-    f.write("stats/sums", std::vector<double>{st.dissipated, st.virial, st.virial_time,
-                                              st.removed_energy, st.inserted_energy});
-    f.write("driver/values", std::vector<double>{dv.t_arrival, dv.steady, dv.next_check,
-                                                 dv.last_count, dv.last_out_rate, dv.next_sample,
-                                                 dv.samples, dv.count_sum, dv.next_checkpoint});
-    f.write("driver/counts",
-            std::vector<std::uint64_t>{dv.last_out, dv.in_window0, dv.out_window0, dv.coll_window0,
-                                       dv.next_id, dv.rejected, dv.finished ? 1u : 0u});
-    f.write("driver/trajectory",
-            std::vector<std::int64_t>{dv.trajectory_frames, dv.trajectory_step});
+    f.create_group("stats");
+    h5::write_fields(f, "stats", s.stats, stats_fields());
+    f.create_group("driver");
+    h5::write_fields(f, "driver", dv, driver_fields());
     f.write("driver/accumulator", acc.raw());
     f.write("driver/samples", acc.samples());
     f.write("driver/times", acc.times());
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
+}
+
+// format 1's positional vectors (checkpoints written before format 2)
+void read_format1_counters(const h5::File& f, dsmc::DsmcStats& st, Driver& dv) {
+  const auto c = f.read_uint64("stats/counts");
+  const auto m = f.read_double("stats/sums");
+  const auto dvv = f.read_double("driver/values");
+  const auto dvc = f.read_uint64("driver/counts");
+  if (c.size() != 6 || m.size() != 5 || dvv.size() != 9 || dvc.size() != 7)
+    throw IoError(fmt::format("'{}': not a DSMC checkpoint of this version", f.path()));
+  st = {c[0], c[1], c[2], c[3], c[4], c[5], m[0], m[1], m[2], m[3], m[4]};
+  dv = {dvv[0], dvv[1], dvv[2], dvv[3], dvv[4], dvv[5], dvv[6], dvv[7],
+        dvv[8], dvc[0], dvc[1], dvc[2], dvc[3], dvc[4], dvc[5], dvc[6] != 0};
+  if (f.exists("driver/trajectory")) {  // checkpoints from before DSMC trajectories have none
+    const auto tr = f.read_int64("driver/trajectory");
+    if (tr.size() != 2)
+      throw IoError(fmt::format("'{}': driver/trajectory is not 2 numbers", f.path()));
+    dv.trajectory_frames = tr[0], dv.trajectory_step = tr[1];
+  }
 }
 
 void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accumulator& acc) {
@@ -114,22 +168,13 @@ void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accum
   s.last = f.read_uint64("particles/last_partner");
   s.g_max = f.read_double("cells/g_max");
   s.remainder = f.read_double("cells/remainder");
-  const auto c = f.read_uint64("stats/counts");
-  const auto m = f.read_double("stats/sums");
-  const auto dvv = f.read_double("driver/values");
-  const auto dvc = f.read_uint64("driver/counts");
-  if (c.size() != 6 || m.size() != 5 || dvv.size() != 9 || dvc.size() != 7)
-    throw IoError(fmt::format("'{}': not a DSMC checkpoint of this version", f.path()));
-  s.stats = {c[0], c[1], c[2], c[3], c[4], c[5], m[0], m[1], m[2], m[3], m[4]};
-  d.restore(s);
-  dv = {dvv[0], dvv[1], dvv[2], dvv[3], dvv[4], dvv[5], dvv[6], dvv[7],
-        dvv[8], dvc[0], dvc[1], dvc[2], dvc[3], dvc[4], dvc[5], dvc[6] != 0};
-  if (f.exists("driver/trajectory")) {  // checkpoints from before DSMC trajectories have none
-    const auto tr = f.read_int64("driver/trajectory");
-    if (tr.size() != 2)
-      throw IoError(fmt::format("'{}': driver/trajectory is not 2 numbers", f.path()));
-    dv.trajectory_frames = tr[0], dv.trajectory_step = tr[1];
+  if (f.read_attr_string("/", "format") == kCheckpointFormat1) {
+    read_format1_counters(f, s.stats, dv);
+  } else {
+    h5::read_fields(f, "stats", s.stats, stats_fields());
+    h5::read_fields(f, "driver", dv, driver_fields());
   }
+  d.restore(s);
   const auto raw = f.read_double("driver/accumulator"), smp = f.read_double("driver/samples"),
              tim = f.read_double("driver/times");
   if (raw.size() != acc.raw().size() || smp.size() != acc.samples().size() ||
@@ -235,7 +280,8 @@ class WedgeDsmc {
     namespace fs = std::filesystem;
     require_checkpoint(ckpt_, "dsmc");
     h5::File f(ckpt_.string(), h5::File::Mode::read);
-    if (f.read_attr_string("/", "format") != kCheckpointFormat)
+    if (const std::string fm = f.read_attr_string("/", "format");
+        fm != kCheckpointFormat && fm != kCheckpointFormat1)
       throw IoError(fmt::format("dsmc --resume: '{}' is not a DSMC checkpoint", ckpt_.string()));
     // the averages so far were taken with the checkpoint's physics and sampling: none of it may
     // change
