@@ -14,12 +14,14 @@ usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out 
                        fitted g_eff and the paper's (8.9 m/s^2 with plate friction, 9.8 without)
   mach_freestream.png  Mach number along the free stream from the inlet to the tip at several |x|
                        (first run): the paper's free stream, bins whose |u_x| is within 2 standard
-                       errors of 0 (open symbols: the other bins)
+                       errors of 0 (open symbols: the other bins); below it their sound speed
+                       against the paper's typical 0.09 m/s
 """
 import argparse
 import json
 import os
 import sys
+import warnings
 
 import numpy as np
 
@@ -33,7 +35,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 
 # The paper's numbers, drawn where the paper gives them (Rericha et al. 2002; docs/paper.md)
-PAPER = {"mach_entry": 7.0, "mach_tip": 12.0, "max_ux_drop_e090": 0.27,
+PAPER = {"mach_entry": 7.0, "mach_tip": 12.0, "max_ux_drop_e090": 0.27, "sound_speed_ms": 0.09,
          "g_eff_plate_friction": 8.9, "g_eff_no_plate_friction": 9.8}
 
 
@@ -271,7 +273,12 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
     if "mach" not in f or "ux_stderr" not in f:
         return None
     x, y = f["x"], f["y"]
-    fig, ax = plt.subplots(figsize=(7, 4.4), constrained_layout=True)
+    with_c = "sound_speed" in f
+    if with_c:
+        fig, (ax, axc) = plt.subplots(2, 1, figsize=(7, 6.6), sharex=True, constrained_layout=True,
+                                      gridspec_kw={"height_ratios": [3, 2]})
+    else:
+        fig, ax = plt.subplots(figsize=(7, 4.4), constrained_layout=True)
     for k, x0 in enumerate(xs):
         cols = np.abs(np.abs(x) - x0) <= 2.0
         rows = y > -5
@@ -279,23 +286,41 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
         ux, se = f["ux"][np.ix_(rows, cols)], f["ux_stderr"][np.ix_(rows, cols)]
         free = np.abs(ux) <= 2 * se
         mf = np.where(free, m, np.nan)
-        import warnings
         with warnings.catch_warnings():  # rows with no free-stream bin: NaN, not a warning
             warnings.simplefilter("ignore", RuntimeWarning)
             mean_free, mean_all = np.nanmean(mf, axis=1), np.nanmean(m, axis=1)
         c = f"C{k}"
         ax.plot(y[rows], mean_free, "-o", ms=3, color=c, label=f"|x| = {x0:g} sigma (|u_x| < 2 se)")
         ax.plot(y[rows], mean_all, "o", ms=3, mfc="none", color=c, alpha=0.5)
+        if with_c:
+            cf = np.where(free, f["sound_speed"][np.ix_(rows, cols)], np.nan)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                axc.plot(y[rows], np.nanmean(cf, axis=1), "-o", ms=3, color=c)
     ax.axvline(0, color="0.5", lw=0.8)
     ax.text(0.5, 0.02, "tip", transform=ax.get_xaxis_transform(), color="0.4")
     # the paper's values: Mach 7 where the grains enter, 12 in the free stream at the tip
     y_in = float(np.nanmax(y[y > -5]))
     ax.plot([y_in], [PAPER["mach_entry"]], "k*", ms=11, label="paper: Mach 7 at entry")
     ax.plot([0.0], [PAPER["mach_tip"]], "kD", ms=7, label="paper: Mach 12 at the tip")
-    ax.set_xlabel("height above the tip y [σ] (the flow runs left to right: inlet at the left)")
+    xlabel = "height above the tip y [σ] (the flow runs left to right: inlet at the left)"
     ax.set_ylabel("Mach number (dense sound speed)")
     ax.invert_xaxis()
     ax.legend(fontsize=8)
+    if with_c:
+        # the paper's "typical sound speed ... 0.09 m/s", beside the free stream's own
+        axc.axhline(PAPER["sound_speed_ms"], color="k", ls="--", lw=1,
+                    label=f"paper: typical sound speed {PAPER['sound_speed_ms']:g} m/s")
+        c_in = run.s.get("sound_speed_inlet_ms")
+        if isinstance(c_in, (int, float)) and np.isfinite(c_in):
+            axc.plot([y_in], [c_in], "k*", ms=11, mfc="none",
+                     label=f"granshock near the inlet: {c_in:.3f} m/s")
+        axc.set_ylabel("sound speed [m/s]")
+        axc.set_ylim(bottom=0)
+        axc.set_xlabel(xlabel)
+        axc.legend(fontsize=8)
+    else:
+        ax.set_xlabel(xlabel)
     ax.set_title(f"free-stream Mach number from the inlet to the tip: {run.short()}", fontsize=9)
     fig.savefig(out, dpi=130)
     plt.close(fig)

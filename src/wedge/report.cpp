@@ -78,7 +78,8 @@ const std::vector<std::pair<std::string, std::string>>& figure_table() {
        "9.8 m/s^2) through the same points."},
       {"mach_freestream.png",
        "The free-stream Mach number from the inlet to the tip (MD with wall friction) at several "
-       "distances from the axis; the paper's Mach 7 at entry and 12 at the tip are drawn."},
+       "distances from the axis; the paper's Mach 7 at entry and 12 at the tip are drawn; below, "
+       "the same bins' sound speed against the paper's typical 0.09 m/s."},
       {"regime_map.png",
        "Beyond the paper (full mode): where the continuum holds: the theory-matched MD against "
        "the continuum over Mach number, volume fraction and e."}};
