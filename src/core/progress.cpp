@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace granshock {
@@ -18,14 +19,14 @@ double Progress::elapsed() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
 }
 
-void Progress::update(double fraction, const std::string& text) {
+void Progress::update(double fraction, const std::string& text, double fraction_at_start) {
   if (!enabled_) return;
   const double t = elapsed();
   if (t < delay_ || t - last_ < period_) return;
   last_ = t;
   std::string eta = "ETA ?";
-  if (fraction > 1e-9 && fraction <= 1.0)
-    eta = fmt::format("ETA {:.0f} s", t * (1 - fraction) / fraction);
+  const double done = fraction - std::max(fraction_at_start, 0.0);  // by this process
+  if (done > 1e-9 && fraction <= 1.0) eta = fmt::format("ETA {:.0f} s", t * (1 - fraction) / done);
   const bool tty = ::isatty(2);
   fmt::print(stderr, "{}[granshock] {:5.1f}% {} | {:.0f} s elapsed, {}{}", tty ? "\r" : "",
              fraction >= 0 ? 100 * fraction : 0.0, text, t, eta, tty ? "  " : "\n");

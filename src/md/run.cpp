@@ -545,13 +545,24 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   if (sch.progress_k < 0)  // a checkpoint from before progress_k was kept: the next grid point
     sch.progress_k =
         static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
-  auto report = [&](Engine& e) {
+  // the fraction done: of the end time or of the collision budget, whichever is nearer; its
+  // value at this process's start (a resume) so that the ETA uses this process's own rate
+  auto fraction = [&](double t, double collisions) {
     double f = -1;
-    if (std::isfinite(cfg.run.end_time)) f = e.time() / cfg.run.end_time;
-    if (std::isfinite(limit_coll)) f = std::max(f, e.stats().pair_collisions / limit_coll);
+    if (std::isfinite(cfg.run.end_time)) f = t / cfg.run.end_time;
+    if (std::isfinite(limit_coll)) f = std::max(f, collisions / limit_coll);
+    return f;
+  };
+  const double f_start = fraction(engine.time(), double(engine.stats().pair_collisions));
+  const double events_start = double(engine.stats().events);
+  auto report = [&](Engine& e) {
+    const double f = fraction(e.time(), double(e.stats().pair_collisions));
     const double el = std::max(progress.elapsed(), 1e-9);
-    progress.update(f, fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
-                                   double(e.stats().pair_collisions), e.stats().events / el));
+    progress.update(f,
+                    fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
+                                double(e.stats().pair_collisions),
+                                (double(e.stats().events) - events_start) / el),
+                    f_start);
   };
   engine.add_periodic(
       t_origin, progress_dt,

@@ -334,10 +334,13 @@ class WedgeDsmc {
       write_checkpoint(ckpt_, d_, dv_, acc_, c_.effective_toml);
     }
   }
-  double progress_fraction() const {
-    return dv_.steady < 0 ? 0.2 * std::min(1.0, d_.time() / std::max(warmup_, 1e-9))
-                          : 0.2 + 0.8 * (d_.time() - dv_.steady) / window_;
+  /// The fraction of the run done at simulated time t: it ends a window after the steady state;
+  /// while warming up, at the latest a window after the longest warm-up (counted to that end).
+  double progress_fraction(double t) const {
+    const double end = (dv_.steady < 0 ? warmup_ : dv_.steady) + window_;
+    return std::min(t / std::max(end, 1e-9), 1.0);
   }
+  double time() const { return d_.time(); }
   std::string progress_text() const {
     return fmt::format("t = {:.3f} s, {} particles{}", d_.time() * c_.tau(), d_.count(),
                        dv_.steady < 0 ? " (warming up)" : "");
@@ -538,9 +541,12 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   // 3. the loop
   Progress progress(!quiet && c.progress);
   const auto loop_start = std::chrono::steady_clock::now();
+  const double t_start =
+      run.time();  // a resume's checkpoint time: the ETA from this process's rate
   while (run.running()) {
     run.step();
-    progress.update(run.progress_fraction(), run.progress_text());
+    progress.update(run.progress_fraction(run.time()), run.progress_text(),
+                    run.progress_fraction(t_start));
   }
   progress.finish();
   run.close_trajectory();

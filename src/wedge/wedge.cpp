@@ -619,6 +619,8 @@ class WedgeRun {
         opt_.resume ? progress_dt * (std::floor(engine.time() / progress_dt) + 1) : 0.0,
         progress_dt, [this](md::Engine& e) { report(e); });
     engine.set_heartbeat([this](md::Engine& e) { report(e); });
+    t_start_ = engine.time();
+    events_start_ = double(engine.stats().events + engine.stats().stale_events);
     if (c_.checkpoint_interval_s > 0) {
       const double cdt = c_.to_tau(c_.checkpoint_interval_s);
       engine.add_periodic(
@@ -757,14 +759,17 @@ class WedgeRun {
   }
 
   void report(md::Engine& e) {
-    const double f = d_.steady_time < 0
-                         ? 0.2 * std::min(1.0, e.time() / std::max(warmup_max_, 1e-9))
-                         : 0.2 + 0.8 * (e.time() - d_.steady_time) / window_;
+    // the run ends a window after the steady state; while warming up, at the latest a window
+    // after the longest warm-up (the ETA then counts to that latest end)
+    const double end = (d_.steady_time < 0 ? warmup_max_ : d_.steady_time) + window_;
+    const double f = e.time() / std::max(end, 1e-9);
     progress_.update(
-        f, fmt::format(
-               "t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c_.tau(), e.count(),
-               (e.stats().events + e.stats().stale_events) / std::max(progress_.elapsed(), 1e-9),
-               d_.steady_time < 0 ? " (warming up)" : ""));
+        std::min(f, 1.0),
+        fmt::format("t = {:.2f} s, {} particles, {:.3g} events/s{}", e.time() * c_.tau(), e.count(),
+                    (double(e.stats().events + e.stats().stale_events) - events_start_) /
+                        std::max(progress_.elapsed(), 1e-9),
+                    d_.steady_time < 0 ? " (warming up)" : ""),
+        t_start_ / std::max(end, 1e-9));
   }
 
   const WedgeConfig& c_;
@@ -775,6 +780,8 @@ class WedgeRun {
   const std::int32_t wedge_slot_;
   WallFluxMeter wall_;
   const double check_dt_, warmup_max_, window_, dt_sample_;
+  double t_start_ = 0;       ///< simulated time when this process began (a resume's checkpoint)
+  double events_start_ = 0;  ///< the engine's events then
   const std::filesystem::path ckpt_;
   Progress progress_;
   DriverState d_;
