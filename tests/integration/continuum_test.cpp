@@ -238,7 +238,21 @@ TEST(Continuum, ObliqueShockOnImmersedWedge) {
     std::printf(
         "side %d: shock angle %.3f deg (theory %.3f), density ratio %.3f (RH %.3f), rms %.2f\n",
         side, angle, beta, f.density_ratio, n_rh.density_ratio, f.rms);
-    EXPECT_NEAR(angle, beta, 0.5);  // the band; measured 22.83 vs 22.87 degrees
+    // Tolerance: the front is located to a cell on each row (an error uniform over a cell, sd
+    // dx/sqrt(12)), so the fitted slope has sd dx / sqrt(12 S_yy) over the fitted rows and the
+    // angle (x = |y| tan beta) cos^2(beta) times that; 4 sd (0.42 degrees here; measured 22.83 vs
+    // 22.87).
+    double syy = 0, ym = 0;
+    int rows = 0;
+    for (int j = 0; j < fs.grid.ny; ++j)
+      if (fs.grid.yc(j) >= -40.0 && fs.grid.yc(j) <= -10.0) ym += fs.grid.yc(j), ++rows;
+    ym /= rows;
+    for (int j = 0; j < fs.grid.ny; ++j)
+      if (fs.grid.yc(j) >= -40.0 && fs.grid.yc(j) <= -10.0)
+        syy += (fs.grid.yc(j) - ym) * (fs.grid.yc(j) - ym);
+    const double cb = std::cos(beta * std::numbers::pi / 180);
+    const double tol = 4 * cb * cb * fs.grid.dx / std::sqrt(12 * syy) * 180 / std::numbers::pi;
+    EXPECT_NEAR(angle, beta, tol) << "tolerance " << tol << " deg over " << rows << " rows";
     // The jump is sampled 1.5-3.5 sigma behind a front smeared over ~3 cells, in a layer only
     // ~8 cells wide next to the staircase wall: a 10 % band (measured -5.6 %). The exact jump is
     // tested in 1-D below.
