@@ -50,10 +50,9 @@ add_test(NAME cli_missing_config
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 2 "config file '/nonexistent.toml': cannot be opened" --
           $<TARGET_FILE:granshock> md /nonexistent.toml --out ${CMAKE_BINARY_DIR}/test-out/cli)
 add_test(NAME cli_box_quick
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "500 particles, 5000 collisions" --
-          $<TARGET_FILE:granshock> md ${CMAKE_SOURCE_DIR}/configs/box.toml --quiet
-          --set particles.count=500 --set run.collisions_per_particle=20
-          --set run.equilibration_collisions_per_particle=5 --force --out ${CMAKE_BINARY_DIR}/test-out/cli_box)
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "box quick OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/box_quick.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/cli_box)
 
 # Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
 add_test(NAME cli_kill_and_resume
