@@ -452,15 +452,9 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
   if (best.j >= 0) ev = {best.t, best.j, best.count, EventKind::pair, 0};
   const Body& b = body_[s];
   const Vec3& g = spec_.gravity;
-  const std::uint8_t near = near_[cell_[s]];
-  for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
-    if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
-    const double dt =
-        std::visit([&](const auto& o) { return o.time_to_contact(b.r, b.v, g, radius_, time_); },
-                   spec_.obstacles[w]);
-    const double t = time_ + dt;
-    if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
-  }
+  // the cell crossings first (applied after the obstacles, in the same order as ever): with the
+  // pair event they bound the time within which an obstacle contact can matter
+  double t_up[3], t_dn[3];
   const auto& ci = cidx_[s];
   for (int k = 0; k < 3; ++k) {
     // Bounded dimensions keep their boundary events too: a particle that escapes the walls is
@@ -468,18 +462,40 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
     const double lo = spec_.box_lo[k] + ci[k] * cell_size_[k];
     const double hi = (ci[k] == ncell_[k] - 1) ? spec_.box_hi[k] : lo + cell_size_[k];
     const double x = b.r[k], v = b.v[k], a = g[k];
-    double t_up, t_dn;
     if (a == 0.0) {
-      t_up = v > 0.0 ? std::max(0.0, (hi - x) / v) : kNever;
-      t_dn = v < 0.0 ? std::max(0.0, (lo - x) / v) : kNever;
+      t_up[k] = v > 0.0 ? std::max(0.0, (hi - x) / v) : kNever;
+      t_dn[k] = v < 0.0 ? std::max(0.0, (lo - x) / v) : kNever;
     } else {
-      t_up = downward_root(hi - x, -v, -a);
-      t_dn = downward_root(x - lo, v, a);
+      t_up[k] = downward_root(hi - x, -v, -a);
+      t_dn[k] = downward_root(x - lo, v, a);
     }
-    if (time_ + t_up < ev.t)
-      ev = {time_ + t_up, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
-    if (time_ + t_dn < ev.t)
-      ev = {time_ + t_dn, -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
+  }
+  // An obstacle contact after the earliest of these is never this particle's next event. The
+  // horizon carries a margin far above the round-off of time_ + dt (so a contact an ulp before
+  // the bound is still solved for).
+  double h = ev.t;
+  for (int k = 0; k < 3; ++k) h = std::min({h, time_ + t_up[k], time_ + t_dn[k]});
+  const double horizon =
+      h < kNever ? (h - time_) * (1.0 + 1e-9) + 1e-9 * (1.0 + std::abs(time_)) : kNever;
+  const std::uint8_t near = near_[cell_[s]];
+  for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
+    if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
+    const double dt = std::visit(
+        [&](const auto& o) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(o)>, Prism2D>)
+            return o.time_to_contact(b.r, b.v, g, radius_, time_, horizon);
+          else
+            return o.time_to_contact(b.r, b.v, g, radius_, time_);
+        },
+        spec_.obstacles[w]);
+    const double t = time_ + dt;
+    if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (time_ + t_up[k] < ev.t)
+      ev = {time_ + t_up[k], -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
+    if (time_ + t_dn[k] < ev.t)
+      ev = {time_ + t_dn[k], -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
   }
   schedule(s, ev);
 }

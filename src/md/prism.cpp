@@ -137,10 +137,16 @@ Vec3 Prism2D::contact_normal(const Vec3& r) const {
   return n;
 }
 
-double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, double R,
-                                double /*t*/) const {
+double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, double R, double /*t*/,
+                                double horizon) const {
   double best = kNever;
   const std::size_t m = vertices.size();
+  // the farthest the centre can get from where it is within the horizon, in the plane:
+  // |v| h + |g| h^2 / 2 (triangle inequality); infinite without a horizon
+  const double reach = horizon < kNever
+                           ? R + std::sqrt(v.x * v.x + v.y * v.y) * horizon +
+                                 0.5 * std::sqrt(g.x * g.x + g.y * g.y) * horizon * horizon
+                           : kNever;
   for (std::size_t k = 0; k < m; ++k) {
     const Vec2 P = vertices[k], Q = vertices[(k + 1) % m];
     const double ex = Q.x - P.x, ey = Q.y - P.y, len = std::hypot(ex, ey);
@@ -165,6 +171,7 @@ double Prism2D::time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, dou
     }
     // Edge of the prism (vertex P in the plane): |d0 + u t + a t^2|^2 - R^2, a quartic.
     const double cx = r.x - P.x, cy = r.y - P.y;
+    if (reach < kNever && cx * cx + cy * cy > reach * reach) continue;  // out of reach
     const double ax = 0.5 * g.x, ay = 0.5 * g.y;
     const std::array<double, 5> c{cx * cx + cy * cy - R * R, 2.0 * (cx * v.x + cy * v.y),
                                   v.x * v.x + v.y * v.y + 2.0 * (cx * ax + cy * ay),

@@ -32,7 +32,11 @@ struct Prism2D {
   Vec3 velocity{};  ///< static
 
   /// Time from `t` until a sphere of radius R at r with velocity v (acceleration g) touches.
-  double time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, double R, double t) const;
+  /// With a finite `horizon` the caller needs no contact later than it: an edge the centre cannot
+  /// come within R of by then is not solved for (its quartic is most of the cost), so a contact
+  /// later than `horizon` may be missed; any earlier one is found exactly as without it.
+  double time_to_contact(const Vec3& r, const Vec3& v, const Vec3& g, double R, double t,
+                         double horizon = kNever) const;
   /// Unit normal from the nearest boundary point toward the sphere centre (z component 0).
   Vec3 contact_normal(const Vec3& r) const;
   /// Signed gap between sphere surface and prism (negative = overlap).
