@@ -82,6 +82,36 @@ TEST(Prism, ContactTimesMatchBruteForce) {
   EXPECT_GT(misses, 50);
 }
 
+// A horizon (the engine's next pair event or cell crossing) changes nothing before it: every
+// contact earlier than the horizon is the one found without it, bit for bit; later ones may be
+// dropped. Edges and faces, with and without gravity, horizons from 0.001 to 10 time units.
+TEST(Prism, HorizonKeepsEveryEarlierContactExactly) {
+  const Prism2D w = make_wedge({0, 0}, 10.0, 15.0 * std::acos(-1.0) / 180.0, {});
+  Rng rng(RngPurpose::bootstrap, 22);
+  const double R = 0.5;
+  int kept = 0, dropped = 0, pruned = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Vec3 r{rng.uniform() * 16 - 8, rng.uniform() * 16 - 12, 0.8};
+    if (w.signed_distance(r.x, r.y) < R + 0.05) continue;
+    const Vec3 v{rng.normal() * 2, rng.normal() * 2 - 1, rng.normal()};
+    const Vec3 g = (trial % 4 == 0) ? Vec3{} : Vec3{0.2 * rng.normal(), -1.0, 0.0};
+    const double h = std::pow(10.0, -3.0 + 4.0 * rng.uniform());
+    const double full = w.time_to_contact(r, v, g, R, 0.0);
+    const double cut = w.time_to_contact(r, v, g, R, 0.0, h);
+    if (full <= h) {
+      ASSERT_EQ(cut, full) << "trial " << trial << ": a contact before the horizon changed";
+      ++kept;
+    } else {
+      EXPECT_GT(cut, h) << "trial " << trial << ": a contact appeared before the horizon";
+      ++dropped;
+      pruned += cut != full;
+    }
+  }
+  EXPECT_GT(kept, 200);
+  EXPECT_GT(dropped, 200);
+  EXPECT_GT(pruned, 50);  // the horizon did skip edges (else this tests nothing)
+}
+
 // The soak run's grain (docs in md/predict.hpp): on the paper wedge's right face, 1.07e-3 sigma
 // inside after a bounce, leaving at 0.012 sigma/tau along the normal under gravity (0, -1, 0).
 // The face must be hit again, when the grain is back at this depth; so must an edge (the apex),
