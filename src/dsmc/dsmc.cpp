@@ -183,8 +183,15 @@ void Dsmc::fly(std::size_t i, double dt) {
         if (r.x < lo.x - reach || r.x > hi.x + reach || r.y < lo.y - reach || r.y > hi.y + reach)
           continue;
       }
+      // only a contact within this step matters: a prism's edges out of reach by then are not
+      // solved for (any contact before `left` is found exactly as without the horizon)
       const double t = std::visit(
-          [&](const auto& o) { return o.time_to_contact(r, v, s.gravity, radius_, t_now); },
+          [&](const auto& o) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(o)>, md::Prism2D>)
+              return o.time_to_contact(r, v, s.gravity, radius_, t_now, left * (1.0 + 1e-9));
+            else
+              return o.time_to_contact(r, v, s.gravity, radius_, t_now);
+          },
           s.obstacles[k]);
       if (t < t_hit && !(t <= 0 && static_cast<int>(k) == last))
         t_hit = t, hit = static_cast<int>(k);
