@@ -214,8 +214,8 @@ def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshol
     """Features of one frame (a 2-D array of counts, rows = y), as a pandas DataFrame with trackpy's
     column names: x, y [px, origin at the centre of pixel (0, 0)], mass, size, signal (and width
     for refine="gaussian"; frame when frame_no is given). The parameters are `granshock track`'s
-    [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing and separation
-    (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
+    [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing (0: diameter/2),
+    separation (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
     import pandas as pd
     d = _need_core().locate(_frame_array(frame), int(diameter), float(noise_size), int(smoothing), int(separation),
                             float(threshold), float(minmass), bool(invert), str(refine))

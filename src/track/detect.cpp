@@ -450,7 +450,7 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
     throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w,
                               h, p.diameter));
   const int R = p.diameter / 2;
-  const int smooth = p.smoothing > 0 ? p.smoothing : R + 1;
+  const int smooth = p.smoothing > 0 ? p.smoothing : R;
   const int sep = p.separation > 0 ? p.separation : R + 1;
   thread_local std::vector<float> inverted;
   if (p.invert) {

@@ -19,7 +19,7 @@ namespace granshock::track {
 struct DetectParams {
   int diameter = 11;        ///< feature mask diameter [px], odd
   double noise_size = 1.0;  ///< Gaussian low-pass width [px]
-  int smoothing = 0;        ///< boxcar half-width for the background [px]; 0: diameter/2 + 1
+  int smoothing = 0;        ///< boxcar half-width for the background [px]; 0: diameter/2
   int separation = 0;       ///< minimum distance between maxima [px]; 0: diameter/2 + 1
   double threshold = 0.0;   ///< on the filtered image [counts]; 0: 5 x its estimated noise
   double min_mass = 0.0;    ///< drop features with a smaller mass [counts]
