@@ -5,6 +5,7 @@
 #include "wedge/paper.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -407,9 +408,12 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
 }
 
 void run_regime_map(const std::string& configs, const std::string& out, bool resume) {
-  std::error_code ec;
-  const auto self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw IoError("paper: cannot find this executable (/proc/self/exe) for the regime map");
+  // this very executable, through its /proc link: valid while this process runs, even when the
+  // file was rebuilt or removed meanwhile (read_symlink would then give "PATH (deleted)")
+  const fs::path self = fmt::format("/proc/{}/exe", static_cast<long>(::getpid()));
+  if (!fs::exists(self))
+    throw IoError(
+        fmt::format("paper: cannot find this executable ({}) for the regime map", self.string()));
   for (const auto& p : {self.string(), configs, out})
     if (p.find('\'') != std::string::npos)
       throw ConfigError(fmt::format("regime map: unsupported path '{}'", p));
