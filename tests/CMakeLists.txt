@@ -88,6 +88,12 @@ add_test(NAME cli_continuum_inlet
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/continuum_inlet.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/continuum-inlet)
 
+# The uniform-stream study (python/granshock/uniform_stream.py): MD against the plate model.
+add_test(NAME cli_uniform_stream
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "uniform stream OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/uniform_stream.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/uniform_stream)
+
 # The regime-map driver (theory-matched MD vs continuum over Mach x volume fraction x e).
 add_test(NAME cli_regime_map
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "regime map OK" --
