@@ -468,6 +468,45 @@ ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOpti
 
 }  // namespace
 
+namespace {
+// The progress line of an md run: the fraction done of the end time or of the collision budget,
+// whichever is nearer, and its value when this process began (a resume starts part-way), so
+// that the ETA and events/s are this process's own.
+class MdProgress {
+ public:
+  MdProgress(const MdConfig& cfg, const Engine& e, std::size_t n, bool enabled)
+      : cfg_(cfg),
+        limit_coll_(std::isfinite(cfg.run.collisions_per_particle)
+                        ? cfg.run.collisions_per_particle * double(n) / 2.0
+                        : kNever),
+        progress_(enabled),
+        f_start_(fraction(e)),
+        events_start_(double(e.stats().events)) {}
+  void report(const Engine& e) {
+    const double el = std::max(progress_.elapsed(), 1e-9);
+    progress_.update(fraction(e),
+                     fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
+                                 double(e.stats().pair_collisions),
+                                 (double(e.stats().events) - events_start_) / el),
+                     f_start_);
+  }
+  void finish() { progress_.finish(); }
+
+ private:
+  double fraction(const Engine& e) const {
+    double f = -1;
+    if (std::isfinite(cfg_.run.end_time)) f = e.time() / cfg_.run.end_time;
+    if (std::isfinite(limit_coll_))
+      f = std::max(f, double(e.stats().pair_collisions) / limit_coll_);
+    return f;
+  }
+  const MdConfig& cfg_;
+  const double limit_coll_;
+  Progress progress_;
+  const double f_start_, events_start_;
+};
+}  // namespace
+
 // The MD driver of box, Haff and wall runs, in numbered stages (each a function above).
 nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
@@ -536,34 +575,13 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
                              "output.trajectory_interval");
   // progress in simulated time and, through the heartbeat, in wall time (inelastic collapse or
   // a dense system may advance simulated time slowly)
-  Progress progress(!opt.quiet && cfg.run.progress);
-  const auto limit_coll = std::isfinite(cfg.run.collisions_per_particle)
-                              ? cfg.run.collisions_per_particle * N / 2.0
-                              : kNever;
+  MdProgress progress(cfg, engine, N, !opt.quiet && cfg.run.progress);
   const double progress_dt = thermo_dt / 4;
   if (!opt.resume) sch.progress_k = 0;
   if (sch.progress_k < 0)  // a checkpoint from before progress_k was kept: the next grid point
     sch.progress_k =
         static_cast<std::int64_t>(std::floor((engine.time() - t_origin) / progress_dt) + 1);
-  // the fraction done: of the end time or of the collision budget, whichever is nearer; its
-  // value at this process's start (a resume) so that the ETA uses this process's own rate
-  auto fraction = [&](double t, double collisions) {
-    double f = -1;
-    if (std::isfinite(cfg.run.end_time)) f = t / cfg.run.end_time;
-    if (std::isfinite(limit_coll)) f = std::max(f, collisions / limit_coll);
-    return f;
-  };
-  const double f_start = fraction(engine.time(), double(engine.stats().pair_collisions));
-  const double events_start = double(engine.stats().events);
-  auto report = [&](Engine& e) {
-    const double f = fraction(e.time(), double(e.stats().pair_collisions));
-    const double el = std::max(progress.elapsed(), 1e-9);
-    progress.update(f,
-                    fmt::format("t = {:.4g} tau, {:.3g} collisions, {:.3g} events/s", e.time(),
-                                double(e.stats().pair_collisions),
-                                (double(e.stats().events) - events_start) / el),
-                    f_start);
-  };
+  auto report = [&progress](Engine& e) { progress.report(e); };
   engine.add_periodic(
       t_origin, progress_dt,
       [&](Engine& e) {
