@@ -22,8 +22,8 @@ PREFIX ?= /usr/local
 install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)
 
-# The main job: the paper end to end (MD series, continuum, analysis, figures, report), about
-# 3 minutes; `make paper-quick` is the under-2-minute first look.
+# The main job: the paper end to end (MD series, continuum, analysis, figures, report, regime
+# map), about 5 minutes on 2 cores; `make paper-quick` is the under-1-minute first look.
 paper: build
 	./$(BUILD)/granshock paper --out out/paper
 	@echo "report: out/paper/report.html (and report.md, report.json)"

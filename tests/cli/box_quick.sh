@@ -7,6 +7,7 @@
 # the finite-size shift of Z is far below the 0.02 standard error of this short run).
 set -euo pipefail
 GS=$1; CFG=$2; OUT=$3
+mkdir -p "$(dirname "$OUT")"
 "$GS" md "$CFG" --quiet --set particles.count=500 --set run.collisions_per_particle=20 \
   --set run.equilibration_collisions_per_particle=5 --force --out "$OUT" > "$OUT.log"
 grep -q "500 particles, 5000 collisions" "$OUT.log" || { echo "FAIL: unexpected summary line:"; cat "$OUT.log"; exit 1; }
