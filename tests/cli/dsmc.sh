@@ -68,13 +68,15 @@ out = sys.argv[1]
 s = json.load(open(f"{out}/dsmc/summary.json"))
 m = json.load(open(f"{out}/md/summary.json"))
 # the DSMC's trajectory: H5MD 1.1's structure; a frame at the first step at or after each
-# t = k x 0.05 s (steps of dsmc.dt = 0.5 ms), its particles inside the box, ids unique
+# t = k x 0.05 s (steps of the config's dsmc.dt), its particles inside the box, ids unique
+import tomllib
 ws = json.load(open(f"{out}/whole/summary.json"))
+dt = tomllib.load(open(f"{out}/whole/config.effective.toml", "rb"))["dsmc"]["dt"]
 t = check_h5md(f"{out}/whole/trajectory.h5")
 tau = ws["units"]["time_unit_s"]
 st, tm = t["particles/all/position/step"][()], t["particles/all/position/time"][()]
 assert "trajectory.h5" in ws["outputs"] and len(st) >= int(ws["time_final_s"] / 0.05), (len(st), ws["time_final_s"])
-assert np.all((tm * tau >= st * 0.05 - 1e-9) & (tm * tau < st * 0.05 + 5e-4 + 1e-9)), (st[:5], tm[:5] * tau)
+assert np.all((tm * tau >= st * 0.05 - 1e-9) & (tm * tau < st * 0.05 + dt + 1e-9)), (st[:5], tm[:5] * tau, dt)
 edges, lo = t["particles/all/box/edges"][()], t["particles/all/box"].attrs["granshock_origin"]
 ids, pos = t["particles/all/id/value"][-1], t["particles/all/position/value"][-1]
 live = ids >= 0
