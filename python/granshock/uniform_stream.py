@@ -110,10 +110,12 @@ def main():
         if not np.isfinite(sig):
             sig = json.load(open(os.path.join(md, "summary.json")))["units"]["sigma_m"]
         state = json.load(open(os.path.join(co, "summary.json"))).get("state", "")
+        g = json.load(open(os.path.join(md, "summary.json")))["gravity_ms2"]
         a_md, a_c = acceleration(ym, pm["uy"], sig), acceleration(yc, pc["uy"], sig)
         row = {"mu": mu, "accel_md_ms2": a_md, "accel_continuum_ms2": a_c,
                "accel_difference": a_c / a_md - 1,
-               "drag_ratio": (9.8 - a_c) / (9.8 - a_md) if abs(9.8 - a_md) > 0.05 else float("nan"),
+               "g_ms2": g,
+               "drag_ratio": (g - a_c) / (g - a_md) if abs(g - a_md) > 0.05 else float("nan"),
                "T_inplane_rms_relative": rms_relative(ym, pm["T_inplane"], yc, pc["T_inplane"]),
                "T_zz_rms_relative": rms_relative(ym, pm["T_zz"], yc, pc["T_zz"]),
                "continuum_state": state}
@@ -127,7 +129,7 @@ def main():
         w.writeheader()
         w.writerows(rows)
     meta = {"rows_sigma_above_tip": list(ROWS), "geometry": GEOMETRY, "window_s": a.window,
-            "continuum_cell_sigma": a.cell, "g_ms2": 9.8,
+            "continuum_cell_sigma": a.cell,
             "definitions": "accel from <u_y>^2 = v0^2 + 2 a (y0 - y) on the rows, row means over the "
                            "whole width; drag_ratio = (g - a_continuum) / (g - a_MD); T rms relative "
                            "differences continuum - MD over the rows", "points": rows}

@@ -473,10 +473,12 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
   // An obstacle contact after the earliest of these is never this particle's next event. The
   // horizon carries a margin far above the round-off of time_ + dt (so a contact an ulp before
   // the bound is still solved for).
-  double h = ev.t;
-  for (int k = 0; k < 3; ++k) h = std::min({h, time_ + t_up[k], time_ + t_dn[k]});
-  const double horizon =
-      h < kNever ? (h - time_) * (1.0 + 1e-9) + 1e-9 * (1.0 + std::abs(time_)) : kNever;
+  double horizon = kNever;
+  if (!spec_.obstacles.empty()) {  // box runs have none: no work added to their hot path
+    double h = ev.t;
+    for (int k = 0; k < 3; ++k) h = std::min({h, time_ + t_up[k], time_ + t_dn[k]});
+    if (h < kNever) horizon = (h - time_) * (1.0 + 1e-9) + 1e-9 * (1.0 + std::abs(time_));
+  }
   const std::uint8_t near = near_[cell_[s]];
   for (std::size_t w = 0; w < spec_.obstacles.size(); ++w) {
     if (local_index_[w] >= 0 && !(near & (1u << local_index_[w]))) continue;
