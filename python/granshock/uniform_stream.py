@@ -76,6 +76,12 @@ def main():
     ap.add_argument("--mu", default="0,0.05,0.10,0.15", help="plate friction coefficients")
     ap.add_argument("--window", type=float, default=16.0, help="MD averaging window [s]")
     ap.add_argument("--cell", type=float, default=2.0, help="continuum cell [sigma]")
+    ap.add_argument("--continuum-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a further --set for the continuum runs (repeatable), e.g. "
+                         "plates.slab_collisions=false for the 3-D pair collisions")
+    ap.add_argument("--md-from", default=None, metavar="DIR",
+                    help="take the MD runs from an earlier study's OUT (DIR/md_mu*/) instead of "
+                         "running them")
     a = ap.parse_args()
     if not os.access(a.granshock, os.X_OK):
         sys.exit(f"uniform_stream: --granshock '{a.granshock}' is not an executable")
@@ -94,15 +100,20 @@ def main():
     for mu in mus:
         md, co = os.path.join(a.out, f"md_mu{mu:g}"), os.path.join(a.out, f"continuum_mu{mu:g}")
         plate = [f"plates.friction={mu:g}"]
-        rc = run([a.granshock, "md", wedge_cfg, "--quiet", "--force", "--out", md]
-                 + sets(GEOMETRY + plate + [f"sample.window={a.window:g}"]), md + ".log")
-        if rc != 0:
-            sys.exit(f"uniform_stream: the MD at mu = {mu:g} failed (exit {rc}); see {md}.log")
+        if a.md_from:
+            md = os.path.join(a.md_from, f"md_mu{mu:g}")
+            if not os.path.isfile(os.path.join(md, "fields.h5")):
+                sys.exit(f"uniform_stream: --md-from: expected an MD run in {md}, found no fields.h5")
+        else:
+            rc = run([a.granshock, "md", wedge_cfg, "--quiet", "--force", "--out", md]
+                     + sets(GEOMETRY + plate + [f"sample.window={a.window:g}"]), md + ".log")
+            if rc != 0:
+                sys.exit(f"uniform_stream: the MD at mu = {mu:g} failed (exit {rc}); see {md}.log")
         rc = run([a.granshock, "continuum", cont_cfg, "--quiet", "--force", "--out", co]
                  + sets(GEOMETRY + [f"continuum.cell={a.cell:g}", f"inflow.from_fields={md}/fields.h5",
                                     f"gravity.from_summary={md}/summary.json", "plates.enabled=true",
                                     "plates.restitution=0.97", "plates.tangential_restitution=0.35"]
-                        + plate), co + ".log")
+                        + plate + a.continuum_set), co + ".log")
         if rc != 0:
             sys.exit(f"uniform_stream: the continuum at mu = {mu:g} failed (exit {rc}); see {co}.log")
         ym, pm, sig = profiles(os.path.join(md, "fields.h5"))

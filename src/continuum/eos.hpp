@@ -3,6 +3,9 @@
 /// (docs/theory.md 4): p = n T Z with Z = 1 + 2 (1 + e) nu g0(nu), nu = n pi sigma^3 / 6, and the
 /// adiabatic sound speed c^2 = (T/m) [Z + nu dZ/dnu + (2/3) Z^2] of a gas with three
 /// translational degrees of freedom. The one place the volume fraction is computed from n.
+/// Between the thin cell's plates (`slab` set, docs/theory.md 3.6) the pressure that acts in the
+/// plane is the in-plane one of thin_cell.hpp, n T_in plus the slab's collisional transfer, and
+/// the sound speed that of in-plane compressions with T_zz carried with the flow.
 ///
 /// REFERENCES
 /// - J. T. Jenkins & M. W. Richman, Phys. Fluids 28, 3485 (1985): the equation of state.
@@ -14,6 +17,8 @@
 #include <utility>
 
 #include "continuum/closure.hpp"
+#include "continuum/state.hpp"
+#include "continuum/thin_cell.hpp"
 #include "core/spheres.hpp"
 
 namespace granshock::continuum {
@@ -21,6 +26,8 @@ namespace granshock::continuum {
 struct Eos {
   double mass = 1, diameter = 1, restitution = 1;
   RadialDistribution g0_form = RadialDistribution::carnahan_starling;
+  bool slab = false;      ///< the in-plane pressure of grains between plates (thin_cell.hpp)
+  SlabGeometry geometry;  ///< the plates' gap (with `slab`)
 
   /// nu = n pi sigma^3 / 6
   double volume_fraction(double n) const { return granshock::volume_fraction(n, diameter); }
@@ -37,6 +44,24 @@ struct Eos {
     const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
     const double p = n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g);
     return {p, std::sqrt(std::max(T, 0.0) / mass * (Z + nudZ + (2.0 / 3.0) * Z * Z))};
+  }
+  /// The pressure acting in the plane and the sound speed of a state: the 3-D ones above, or
+  /// between plates (`slab`) p = n T_in K + n T_zz L with K = 1 + a_in G, L = a_z G, G = 2 (1 + e)
+  /// nu g0, and for an in-plane compression at constant E_z / rho (two degrees of freedom, T_zz
+  /// frozen: dT_in / dn = p / n^2) c^2 = [T_in (K + nu dK/dnu) + K p / n + T_zz nu dL/dnu + T_zz L]
+  /// / m.
+  std::pair<double, double> pressure_and_sound_speed(const Primitive& q) const {
+    if (!slab) return pressure_and_sound_speed(q.n, q.T);
+    const double nu = volume_fraction(q.n);
+    const double g = g0(g0_form, nu), dg = dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
+    const double G = k * nu * g, nudG = k * nu * (g + nu * dg);
+    const double Tz = std::max(q.Tz, 0.0), Tin = std::max(0.5 * (3.0 * q.T - Tz), 0.0);
+    const double ai = geometry.pressure_weight_in(), az = geometry.pressure_weight_z();
+    const double K = 1.0 + ai * G, L = az * G;
+    const double p = q.n * (Tin * K + Tz * L);
+    const double c2 =
+        (Tin * (K + ai * nudG) + K * (Tin * K + Tz * L) + Tz * (L + az * nudG)) / mass;
+    return {p, std::sqrt(std::max(c2, 0.0))};
   }
 };
 

@@ -618,7 +618,7 @@ struct PseudoTransient {
           dc0[q] = dc[q];
         }
         const Primitive p0 = ls.to_prim(c0);
-        const double vmax = dmax * (std::hypot(p0.u, p0.v) + ls.sound_speed(p0.n, p0.T));
+        const double vmax = dmax * (std::hypot(p0.u, p0.v) + ls.sound_speed(p0));
         double alpha = std::abs(dc[0]) > dmax * c[0] ? dmax * c[0] / std::abs(dc[0]) : 1.0;
         for (int tries = 0; tries < 30; ++tries) {
           Cons t = c0;

@@ -36,6 +36,10 @@ struct PlateSpec {
   double gap = 1.6;      ///< plate separation h [sigma]: the centres' slab is h - diameter wide
   WallCoefficients law;  ///< the plates' e, mu, beta0
   double alpha = 0.8;    ///< T_zz / T_inplane of the inlet (the imposed states)
+  /// the pair collisions of the slab (thin_cell.hpp, docs/theory.md 3.6): the in-plane pressure,
+  /// the cooling and T_zz's exchange of grains between the plates; false: the 3-D pressure of
+  /// the mean T, 3-D cooling and T_zz relaxing at the Maxwell rate p / eta (the earlier model)
+  bool slab_collisions = true;
 };
 
 /// The plates' sources per unit volume at a cell state (reduced units).

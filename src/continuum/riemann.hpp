@@ -54,7 +54,7 @@ inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir,
 }
 
 inline FaceSide face_side(const Eos& eos, const Primitive& q, int dir) {
-  return face_side(eos, q, dir, eos.pressure_and_sound_speed(q.n, q.T));
+  return face_side(eos, q, dir, eos.pressure_and_sound_speed(q));
 }
 
 inline Cons central_flux(const FaceSide& L, const FaceSide& R) {

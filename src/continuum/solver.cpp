@@ -23,7 +23,13 @@
 namespace granshock::continuum {
 
 Solver::Solver(SolverSpec spec)
-    : spec_(spec), eos_{spec.mass, spec.diameter, spec.restitution, spec.g0} {
+    : spec_(spec),
+      eos_{spec.mass,
+           spec.diameter,
+           spec.restitution,
+           spec.g0,
+           spec.plates.on && spec.plates.slab_collisions,
+           {spec.plates.gap, spec.diameter}} {
   if (spec_.nx < 1 || spec_.ny < 1 || !(spec_.dx > 0) || !(spec_.dy > 0))
     throw ConfigError(fmt::format("continuum grid: {} x {} cells of {} x {} sigma is not a grid",
                                   spec_.nx, spec_.ny, spec_.dx, spec_.dy));
@@ -61,6 +67,9 @@ Solver::Solver(SolverSpec spec)
 
 double Solver::pressure(double n, double T) const { return eos_.pressure(n, T); }
 double Solver::sound_speed(double n, double T) const { return eos_.sound_speed(n, T); }
+double Solver::sound_speed(const Primitive& p) const {
+  return eos_.pressure_and_sound_speed(p).second;
+}
 Solver::Cons Solver::to_cons(const Primitive& p) const { return continuum::to_cons(p, spec_.mass); }
 Primitive Solver::to_prim(const Cons& c) const { return continuum::to_prim(c, spec_.mass); }
 
@@ -263,8 +272,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   if (cell_eos_valid_) {
     cell_eos_.resize(U.size());
 #pragma omp parallel for schedule(static) if (par)
-    for (std::size_t k = 0; k < U.size(); ++k)
-      cell_eos_[k] = eos_.pressure_and_sound_speed(P[k].n, P[k].T);
+    for (std::size_t k = 0; k < U.size(); ++k) cell_eos_[k] = eos_.pressure_and_sound_speed(P[k]);
   }
   for (auto& r : R) r = Cons{};
   // 2. face fluxes: x faces added at once, y faces stored (face row r lies below cell row r) and
@@ -332,12 +340,11 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
         PlateCache& c = plate_cache_[k];
         if (!c.valid || std::memcmp(&c.key, &q, sizeof q) != 0) {
           const PlateRates pr = plate_rates(spec_.plates, q, spec_.mass, spec_.diameter);
-          // E_z: the plates' normal loss, and the pair collisions' relaxation toward isotropy at
-          // the Maxwell rate p / eta (the traceless pressure tensor's relaxation time eta / p)
-          const double relax = eos_.pressure(q.n, q.T) / std::max(transport_at(q).shear, 1e-300);
+          // E_z: the plates' normal loss, and what the pair collisions give it
+          const auto [z_pairs, relax] = pair_z_rate(q);
           c.key = q;
           c.valid = true;
-          c.rate = {0.0, pr.fx, pr.fy, pr.energy, pr.z_energy - 0.5 * q.n * (q.Tz - q.T) * relax};
+          c.rate = {0.0, pr.fx, pr.fy, pr.energy, pr.z_energy + z_pairs};
           // relaxation rates, as diffusivities over h^2
           c.diffusivity = std::max(relax * h * h, pr.stick_rate * h * h);
         }
@@ -434,8 +441,10 @@ double Solver::step(double dt_max) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
         Primitive p = to_prim(U_[k]);
         const double T0 = p.T;
-        p.T = cooled_temperature(p.n, p.T, transport_at(p).cooling, dt);
-        p.Tz *= p.T / T0;  // each component loses the same fraction (plates; else Tz = 0)
+        p.T = cooled_temperature(p.n, p.T, pair_cooling(p), dt);
+        // each component loses the same fraction (the 3-D model; else Tz = 0); in the slab
+        // T_zz's share is in E_z's rate (pair_z_rate), and the in-plane motion takes the rest
+        if (!eos_.slab) p.Tz *= p.T / T0;
         U_[k] = to_cons(p);
       }
     }
@@ -516,12 +525,39 @@ void Solver::evaluate_rates(bool first_order) {
       }
       if (spec_.cooling && spec_.restitution < 1.0) {
         const Primitive p = to_prim(U_[k]);
-        const double gamma = transport_at(p).cooling;
+        const double gamma = pair_cooling(p);
         R_[k][3] -= gamma;
         // the pair collisions' loss shared by the three components: T_zz's part is T_zz / (3 T)
-        if (spec_.plates.on) R_[k][4] -= gamma * p.Tz / (3.0 * p.T);
+        // (the 3-D model; in the slab it is in E_z's rate, pair_z_rate)
+        if (spec_.plates.on && !eos_.slab) R_[k][4] -= gamma * p.Tz / (3.0 * p.T);
       }
     }
+}
+
+double Solver::pair_cooling(const Primitive& p) const {
+  const double gamma = transport_at(p).cooling;
+  if (!eos_.slab) return gamma;
+  const double Tz = std::max(p.Tz, 0.0);
+  return gamma * slab_pair_rates(eos_.geometry, p.n, std::max(0.5 * (3.0 * p.T - Tz), 0.0), Tz, 1.0,
+                                 1.0, spec_.mass)
+                     .cooling_factor;
+}
+
+std::pair<double, double> Solver::pair_z_rate(const Primitive& q) const {
+  if (!eos_.slab) {
+    // relaxation toward isotropy at the Maxwell rate p / eta (the traceless pressure tensor's
+    // relaxation time eta / p); the inelastic share is booked with the cooling
+    const double relax = eos_.pressure(q.n, q.T) / std::max(transport_at(q).shear, 1e-300);
+    return {-0.5 * q.n * (q.Tz - q.T) * relax, relax};
+  }
+  // the slab's Gaussian exchange (thin_cell.hpp) with the loss's out-of-plane share; no loss
+  // where the cooling is off
+  const double Tz = std::max(q.Tz, 0.0);
+  const double e = spec_.cooling ? spec_.restitution : 1.0;
+  const SlabPairRates r =
+      slab_pair_rates(eos_.geometry, q.n, std::max(0.5 * (3.0 * q.T - Tz), 0.0), Tz, e,
+                      g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
+  return {r.z, r.relax};
 }
 
 Transport Solver::transport_at(const Primitive& p) const {
@@ -534,7 +570,7 @@ Transport Solver::transport_at(const Primitive& p) const {
 
 double Solver::stiffness(int i, int j) const {
   const Primitive p = to_prim(U_[idx(i, j)]);
-  const double c = sound_speed(p.n, p.T);
+  const double c = sound_speed(p);
   double rate = (std::abs(p.u) + c) / spec_.dx + (std::abs(p.v) + c) / spec_.dy;
   if (spec_.viscous) {
     Transport t = transport_at(p);

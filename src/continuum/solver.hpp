@@ -141,6 +141,9 @@ class Solver {
   /// 4).
   double pressure(double n, double T) const;
   double sound_speed(double n, double T) const;
+  /// The sound speed a state's waves travel at: the 3-D one above, or between the plates with
+  /// the slab's collisions that of in-plane compressions (eos.hpp)
+  double sound_speed(const Primitive& p) const;
   /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.
   std::vector<double> row_mass_flux() const;
   const SolverSpec& spec() const { return spec_; }
@@ -170,6 +173,11 @@ class Solver {
   std::string find_runaway() const;
   /// The transport coefficients at one state (set A or B of the spec).
   Transport transport_at(const Primitive& p) const;
+  /// The pair collisions' cooling power per volume: the closure's, times the slab's factor
+  /// between the plates (thin_cell.hpp)
+  double pair_cooling(const Primitive& p) const;
+  /// With the plates on: the pair collisions' rate of change of E_z, and its relaxation rate
+  std::pair<double, double> pair_z_rate(const Primitive& q) const;
 
  private:
   void fill_ghosts(std::vector<Cons>& U) const;

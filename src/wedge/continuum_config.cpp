@@ -112,6 +112,8 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
   c.plates.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
   c.plates.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
   c.plates.alpha = plates.get_double("alpha", 0.8, "-", 0.0, 10.0);
+  // the pair collisions of grains between the plates (docs/theory.md 3.6), or the 3-D ones
+  c.plates.slab_collisions = plates.get_bool("slab_collisions", true);
   const double half_base = c.half_base();
   if (std::abs(c.apex_x) + half_base + c.cell > 0.5 * c.width)
     w.fail("half_angle_deg",

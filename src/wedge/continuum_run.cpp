@@ -149,7 +149,7 @@ Setup make_setup(const ContinuumConfig& c) {
   // total enthalpy plus gravity's work across the grid (conduction moves some about: the final
   // audit flags 1.5 x, the run stops at 1000 x as run away: the implicit solver's transients reach
   // 100 x in the wake's thinner cells on the way to a steady state)
-  const cs::Eos eos{sp.mass, sp.diameter, sp.restitution, sp.g0};
+  const cs::Eos eos{sp.mass, sp.diameter, sp.restitution, sp.g0, false, {}};
   auto enthalpy = [&](const cs::Primitive& q) {
     return 0.5 * (q.u * q.u + q.v * q.v) + (1.5 * q.T + eos.pressure(q.n, q.T) / q.n) / sp.mass;
   };
@@ -710,9 +710,13 @@ nlohmann::ordered_json plates_summary(const cs::Solver& s, const ContinuumConfig
           {"friction", c.plates.law.mu},
           {"tangential_restitution", c.plates.law.beta0},
           {"alpha", c.plates.alpha},
-          {"T_zz",
-           "carried (E_z = n T_zz / 2): plate loss, relaxation at p / eta; alpha sets the "
-           "inlet (docs/theory.md 3.5)"},
+          {"slab_collisions", c.plates.slab_collisions},
+          {"T_zz", c.plates.slab_collisions
+                       ? "carried (E_z = n T_zz / 2): plate loss, the slab's pair exchange; the "
+                         "in-plane pressure from T_inplane; alpha sets the inlet (docs/theory.md "
+                         "3.5, 3.6)"
+                       : "carried (E_z = n T_zz / 2): plate loss, relaxation at p / eta; alpha "
+                         "sets the inlet (docs/theory.md 3.5)"},
           {"energy_rate_W", pt.energy * watt},
           {"drag_work_W", pt.drag_work * watt}};
 }

@@ -642,10 +642,11 @@ TEST(Continuum, PlateSourcesAreBookedExactly) {
   EXPECT_NEAR(after[0], before[0], 1e-15 * before[0]);
 }
 
-// T_zz relaxes toward T by the pair collisions at the Maxwell rate p / eta (docs/theory.md 3.5):
-// a uniform gas at rest between elastic smooth plates (no plate loss, no drag), T_zz = 0.4 T at
-// first: (T_zz - T)(t) = (T_zz - T)(0) exp(-p t / eta), with T unchanged (the relaxation moves
-// energy between components only). SSP-RK2 steps of r dt ~ 1e-3: error ~ (r dt)^2 r t ~ 1e-6.
+// T_zz relaxes toward T by the pair collisions at the Maxwell rate p / eta (docs/theory.md 3.5,
+// the 3-D model, plates.slab_collisions = false): a uniform gas at rest between elastic smooth
+// plates (no plate loss, no drag), T_zz = 0.4 T at first: (T_zz - T)(t) = (T_zz - T)(0) exp(-p t /
+// eta), with T unchanged (the relaxation moves energy between components only). SSP-RK2 steps of
+// r dt ~ 1e-3: error ~ (r dt)^2 r t ~ 1e-6.
 TEST(Continuum, OutOfPlaneTemperatureRelaxesAtTheMaxwellRate) {
   SolverSpec sp;
   sp.nx = sp.ny = 4;
@@ -653,6 +654,7 @@ TEST(Continuum, OutOfPlaneTemperatureRelaxesAtTheMaxwellRate) {
   sp.cooling = false;
   sp.restitution = 1.0;
   sp.plates.on = true;
+  sp.plates.slab_collisions = false;
   sp.plates.law = {1.0, 0.0, -1.0, 0.4};
   Solver s(sp);
   const double n = 6 * 0.05 / std::numbers::pi, T = 1.0;
@@ -664,4 +666,51 @@ TEST(Continuum, OutOfPlaneTemperatureRelaxesAtTheMaxwellRate) {
   const Primitive p = s.get(1, 2);
   EXPECT_NEAR(p.T, T, 1e-12);
   EXPECT_NEAR((p.Tz - T) / ((0.4 - 1.0) * T * std::exp(-rate * s.time())), 1.0, 1e-5);
+}
+
+// Between the paper's plates (1.6 sigma, slab_collisions on, docs/theory.md 3.6) the pair
+// collisions exchange energy with T_zz at the slab's rate: the same uniform gas, inelastic pairs
+// (e = 0.9) with the cooling on, against dT_zz/dt = 2 z / n and (3/2) n dT/dt = energy of
+// slab_pair_rates integrated here by RK4 (1e4 steps). The solver's SSP-RK2 steps of r dt ~ 1e-3
+// with its cooling split off (Lie splitting, first order): error ~ r dt ~ 1e-3 of the change. The
+// slab exchanges 4x slower than the 3-D gas's Maxwell rate, and its pairs cool mostly the plane:
+// T_zz ends above T (1.09 T), where the 3-D model keeps T_zz / T -> 1.
+TEST(Continuum, OutOfPlaneTemperatureExchangesAtTheSlabRate) {
+  SolverSpec sp;
+  sp.nx = sp.ny = 4;
+  sp.dx = sp.dy = 1.0;
+  sp.restitution = 0.9;
+  sp.plates.on = true;
+  sp.plates.law = {1.0, 0.0, -1.0, 0.4};
+  Solver s(sp);
+  const double n = 6 * 0.05 / std::numbers::pi, T0 = 1.0, Tz0 = 0.4;
+  fill(s, {n, 0.0, 0.0, T0, Tz0});
+  const double g = g0(RadialDistribution::carnahan_starling, 0.05);
+  const SlabGeometry geo{sp.plates.gap, 1.0};
+  auto deriv = [&](double T, double Tz) {
+    const SlabPairRates r = slab_pair_rates(geo, n, 0.5 * (3 * T - Tz), Tz, 0.9, g, 1.0);
+    return std::pair{r.energy / (1.5 * n), 2 * r.z / n};
+  };
+  const double rate = slab_pair_rates(geo, n, 0.8, 1.4, 1.0, g, 1.0).relax, t_end = 2.0 / rate;
+  double T = T0, Tz = Tz0;
+  const int M = 10000;
+  const double h = t_end / M;
+  for (int k = 0; k < M; ++k) {
+    const auto [a1, b1] = deriv(T, Tz);
+    const auto [a2, b2] = deriv(T + 0.5 * h * a1, Tz + 0.5 * h * b1);
+    const auto [a3, b3] = deriv(T + 0.5 * h * a2, Tz + 0.5 * h * b2);
+    const auto [a4, b4] = deriv(T + h * a3, Tz + h * b3);
+    T += h / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+    Tz += h / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+  }
+  while (s.time() < t_end) s.step(std::min(1e-3 / rate, t_end - s.time()));
+  const Primitive p = s.get(1, 2);
+  EXPECT_NEAR((p.T - T0) / (T - T0), 1.0, 2e-3);
+  EXPECT_NEAR((p.Tz - Tz0) / (Tz - Tz0), 1.0, 2e-3);
+  const double maxwell = transport_a(n, T0, 1.0, g).pressure / transport_a(n, T0, 1.0, g).shear;
+  EXPECT_GT(maxwell / rate, 3.0);
+  std::printf(
+      "slab exchange: rate %.4g (Maxwell p/eta %.4g), T %.5f (ODE %.5f), T_zz %.5f (ODE "
+      "%.5f)\n",
+      rate, maxwell, p.T, T, p.Tz, Tz);
 }
