@@ -152,7 +152,8 @@ PaperPlan paper_plan(bool quick) {
        p.cell,
        {"plates.enabled=true", "plates.friction=0.15", "plates.restitution=0.97",
         "plates.tangential_restitution=0.35"},
-       "with the depth-averaged plates (drag, plate collisions, T_zz), against the MD with wall "
+       "with the depth-averaged plates (drag, plate collisions, T_zz, the slab's pairs), against "
+       "the MD with wall "
        "friction"},
       {"continuum_kinetic",
        "md_no_wall_friction",

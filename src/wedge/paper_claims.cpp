@@ -448,8 +448,8 @@ void plate_model_rows(Ctx& ctx, std::vector<Claim>& claims) {
       "The 'paper' column here is the MD with wall friction (mu = 0.15 on the plates) measured "
       "in "
       "this run; the continuum (2 sigma, implicit) has the depth-averaged plates of "
-      "docs/theory.md "
-      "3.5 with the same coefficients and takes its inlet and g from that MD; both accelerations "
+      "docs/theory.md 3.5 with the same coefficients and the slab's pair collisions of 3.6, and "
+      "takes its inlet and g from that MD; both accelerations "
       "are the same fit of the free stream's mean vertical speed. Nothing is fitted to the "
       "wedge.",
       a_md));
