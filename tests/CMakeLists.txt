@@ -171,6 +171,12 @@ add_test(NAME python_api
 set_tests_properties(python_api PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/python;GRANSHOCK_BUILD=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1")
 
+# granshock paper full mode: a failing stage stops the regime map running beside the stages.
+add_test(NAME cli_paper_regime_stop
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "paper regime stop OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paper_regime_stop.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/paper-regime-stop)
+
 # granshock paper --quick: the whole reproduction with its report.
 add_test(NAME cli_paper_quick
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "paper --quick OK" --

@@ -10,7 +10,7 @@ below --kn-max.
 usage:
   /usr/bin/python3 python/granshock/regime_map.py --out runs/regime [--granshock build/granshock]
       [--mach 2,4,7] [--nu 0.018,0.05,0.1] [--e 0.97,0.90] [--window 2] [--cell 2] [--kn-max 0.1]
-      [--mpirun "mpirun -n 2"] [--resume]
+      [--mpirun "mpirun -n 2"] [--jobs 2] [--resume]
 
 steps (each a granshock command, printed as it runs):
   1. granshock sweep configs/paper/wedge_matched.toml --param inflow.mach=... --param
@@ -21,9 +21,11 @@ steps (each a granshock command, printed as it runs):
 writes OUT/regime.csv, OUT/regime.json and OUT/regime_map.png.
 """
 import argparse
+import concurrent.futures
 import json
 import os
 import shlex
+import signal
 import subprocess
 import sys
 
@@ -45,11 +47,25 @@ def default_paths():
     return exe, configs
 
 
+_CHILD = []  # the granshock run in progress, stopped with this script on SIGTERM
+
+
+def _stop(signum, frame):
+    # the handler may interrupt a child.wait() that holds the child's wait lock: signal the runs
+    # and leave at once (waiting for them here would deadlock; they end on SIGTERM)
+    for c in list(_CHILD):
+        c.terminate()
+    os._exit(128 + signum)
+
+
 def run(cmd, log):
     print("+ " + " ".join(shlex.quote(c) for c in cmd), flush=True)
     with open(log, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-    return r.returncode
+        child = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
+        _CHILD.append(child)
+        rc = child.wait()
+        _CHILD.remove(child)
+    return rc
 
 
 def floats(s):
@@ -69,7 +85,12 @@ def main():
     ap.add_argument("--kn-max", type=float, default=0.1)
     ap.add_argument("--mpirun", default="", help='e.g. "mpirun -n 2" to spread the MD sweep over ranks')
     ap.add_argument("--resume", action="store_true", help="keep finished MD points and continuum runs")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="continuum runs and comparisons of the points at a time (default 1)")
     a = ap.parse_args()
+    signal.signal(signal.SIGTERM, _stop)
+    if a.jobs < 1:
+        sys.exit(f"regime_map: --jobs expects a positive number of processes, found {a.jobs}")
     gs = a.granshock
     if not os.access(gs, os.X_OK):
         sys.exit(f"regime_map: --granshock '{gs}' is not an executable")
@@ -92,8 +113,8 @@ def main():
     if rc != 0:  # failed points of a sweep that finished others are recorded and skipped below
         sys.exit(f"regime_map: the MD sweep failed (exit {rc}); see {a.out}/sweep.log")
     points = sorted(d for d in os.listdir(md_dir) if d.startswith("point-"))
-    rows = []
-    for p in points:
+
+    def point_row(p):
         pd = os.path.join(md_dir, p)
         params = dict(kv.split("=", 1) for kv in json.load(open(os.path.join(pd, "point.json")))["set"])
         st = json.load(open(os.path.join(pd, "status.json"))) if os.path.exists(os.path.join(pd, "status.json")) else {}
@@ -102,8 +123,7 @@ def main():
         md_fields = os.path.join(pd, "fields.h5")
         if not os.path.exists(md_fields):
             row["continuum_state"] = "no MD fields"
-            rows.append(row)
-            continue
+            return row
         cdir = os.path.join(a.out, "continuum", p)
         done = a.resume and os.path.exists(os.path.join(cdir, "summary.json"))
         if not done:
@@ -130,7 +150,12 @@ def main():
                     row[f"rms_{f}{tag}"] = c.get(f, {}).get("rms_relative")
                     row[f"noise_{f}{tag}"] = c.get(f, {}).get("noise_floor")
                     row[f"bins{tag}"] = c.get(f, {}).get("bins")
-        rows.append(row)
+        return row
+
+    # the points' continuum runs and comparisons are independent: --jobs of them at a time, the
+    # rows in point order whatever the order they finish in
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        rows = list(pool.map(point_row, points))
     keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("point", "mach", "volume_fraction", "restitution"), k))
     with open(os.path.join(a.out, "regime.csv"), "w") as f:
         f.write(",".join(keys) + "\n")

@@ -11,8 +11,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 
 #include "core/provenance.hpp"
@@ -292,13 +295,11 @@ std::vector<std::string> draw_figures(const fs::path& out) {
   return figs;
 }
 
-json regime_map_stage(const fs::path& cdir, const PaperOptions& opt,
-                      std::vector<std::string>& figs) {
-  fmt::print(
-      "[paper] regime map: theory-matched MD vs continuum over Mach x volume fraction x e "
-      "(several minutes)\n");
+json regime_map_stage(RegimeMapRun& map, const PaperOptions& opt, std::vector<std::string>& figs) {
+  fmt::print("[paper] regime map: waiting for it to finish (log: {}/regime.log)\n",
+             opt.out.string());
   std::fflush(stdout);
-  run_regime_map(cdir.string(), (opt.out / "regime").string(), opt.resume);
+  map.wait();
   json regime = json::parse(read_text(opt.out / "regime" / "regime.json"));
   if (opt.figures && fs::exists(opt.out / "regime" / "regime_map.png")) {
     fs::copy_file(opt.out / "regime" / "regime_map.png", opt.out / "figures" / "regime_map.png",
@@ -363,6 +364,18 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   fs::create_directories(opt.out);
   const PaperPlan plan = paper_plan(opt.quick);
   int stage = 0;
+  // the regime map (full mode) runs from the start in a process of its own, beside the stages:
+  // it shares none of their inputs or outputs, and on two cores the two finish together
+  std::unique_ptr<RegimeMapRun> regime_run;
+  if (!opt.quick && opt.regime) {
+    fmt::print(
+        "[paper] regime map: theory-matched MD vs continuum over Mach x volume fraction x e, "
+        "started beside the stages (several minutes; log: {}/regime.log)\n",
+        opt.out.string());
+    std::fflush(stdout);
+    regime_run =
+        std::make_unique<RegimeMapRun>(cdir.string(), (opt.out / "regime").string(), opt.resume);
+  }
   // 1. the stages
   StageResults res = run_stages(plan, cdir, opt, stage);
   // 2. their fields and shocks
@@ -377,7 +390,7 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
     figs = draw_figures(opt.out);
   }
   json regime;
-  if (!opt.quick && opt.regime) regime = regime_map_stage(cdir, opt, figs);
+  if (regime_run) regime = regime_map_stage(*regime_run, opt, figs);
   // 5. the report
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int agree = 0;
@@ -408,7 +421,8 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   return report;
 }
 
-void run_regime_map(const std::string& configs, const std::string& out, bool resume) {
+RegimeMapRun::RegimeMapRun(const std::string& configs, const std::string& out, bool resume)
+    : out_(out) {
   // this very executable, through its /proc link: valid while this process runs, even when the
   // file was rebuilt or removed meanwhile (read_symlink would then give "PATH (deleted)")
   const fs::path self = fmt::format("/proc/{}/exe", static_cast<long>(::getpid()));
@@ -418,13 +432,42 @@ void run_regime_map(const std::string& configs, const std::string& out, bool res
   for (const auto& p : {self.string(), configs, out})
     if (p.find('\'') != std::string::npos)
       throw ConfigError(fmt::format("regime map: unsupported path '{}'", p));
+  // its points' continuum runs two at a time where there are cores for them: the stages and the
+  // map then share the machine (the total work over two cores), on one core one at a time
+  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
+  const int jobs = cores >= 2 ? 2 : 1;
   const std::string cmd = fmt::format(
-      "/usr/bin/python3 '{}/granshock/regime_map.py' --granshock '{}' --configs '{}' --out '{}'{} "
-      "> '{}.log' 2>&1",
-      python_dir().string(), self.string(), configs, out, resume ? " --resume" : "", out);
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0)
-    throw IoError(fmt::format("paper: the regime map failed (exit {}); see {}.log", rc, out));
+      "exec /usr/bin/python3 '{}/granshock/regime_map.py' --granshock '{}' --configs '{}' --out "
+      "'{}' --jobs {}{} > '{}.log' 2>&1",
+      python_dir().string(), self.string(), configs, out, jobs, resume ? " --resume" : "", out);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw IoError(fmt::format("paper: cannot start the regime map (fork failed)"));
+  if (pid == 0) {
+    // the child: stop with the parent (SIGTERM, which the script passes on to its own run)
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(143);
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  pid_ = pid;
+}
+
+RegimeMapRun::~RegimeMapRun() {
+  if (pid_ <= 0) return;
+  ::kill(static_cast<pid_t>(pid_), SIGTERM);
+  int status = 0;
+  ::waitpid(static_cast<pid_t>(pid_), &status, 0);
+}
+
+void RegimeMapRun::wait() {
+  if (pid_ <= 0) return;
+  int status = 0;
+  const pid_t r = ::waitpid(static_cast<pid_t>(pid_), &status, 0);
+  pid_ = -1;
+  const int code = r < 0 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  if (code != 0)
+    throw IoError(fmt::format("paper: the regime map failed (exit {}); see {}.log", code, out_));
 }
 
 std::vector<std::string> run_figures(const std::vector<std::string>& dirs, const std::string& out,

@@ -42,8 +42,23 @@ struct Claim {
 /// Run everything and write the report; returns report.json's content.
 nlohmann::ordered_json run_paper(const PaperOptions& opt);
 
-/// The regime map into `out` (python/granshock/regime_map.py with `granshock` = this executable).
-void run_regime_map(const std::string& configs, const std::string& out, bool resume);
+/// The regime map into `out` (python/granshock/regime_map.py with `granshock` = this
+/// executable), run in a child process from construction on, beside whatever this process does
+/// meanwhile (the paper's stages: the map shares none of their inputs or outputs). `wait()`
+/// returns once it has finished, IoError if it failed; a map nobody waited for (an exception
+/// unwinding the paper) is stopped by the destructor. The child also stops if this process dies.
+class RegimeMapRun {
+ public:
+  RegimeMapRun(const std::string& configs, const std::string& out, bool resume);
+  ~RegimeMapRun();
+  RegimeMapRun(const RegimeMapRun&) = delete;
+  RegimeMapRun& operator=(const RegimeMapRun&) = delete;
+  void wait();
+
+ private:
+  long pid_ = -1;
+  std::string out_;
+};
 
 /// Draw the figure set (python/granshock/figures.py); returns the files written. IoError with the
 /// script's exit code and the end of its output (DIR/figures.log) when it fails.
