@@ -22,6 +22,13 @@
 
 namespace granshock::continuum {
 
+namespace {
+// T_inplane of a state with the plates: T = (2 T_inplane + T_zz) / 3
+double in_plane(const Primitive& q) {
+  return std::max(0.5 * (3.0 * q.T - std::max(q.Tz, 0.0)), 0.0);
+}
+}  // namespace
+
 Solver::Solver(SolverSpec spec)
     : spec_(spec),
       eos_{spec.mass,
@@ -345,6 +352,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
           c.key = q;
           c.valid = true;
           c.rate = {0.0, pr.fx, pr.fy, pr.energy, pr.z_energy + z_pairs};
+          if (eos_.slab) c.cooling_factor = slab_cooling_factor(eos_.geometry, in_plane(q), q.Tz);
           // relaxation rates, as diffusivities over h^2
           c.diffusivity = std::max(relax * h * h, pr.stick_rate * h * h);
         }
@@ -441,7 +449,7 @@ double Solver::step(double dt_max) {
         // (3/2) n dT/dt = -C T^{3/2} with C = gamma / T^{3/2} independent of T: integrated exactly.
         Primitive p = to_prim(U_[k]);
         const double T0 = p.T;
-        p.T = cooled_temperature(p.n, p.T, pair_cooling(p), dt);
+        p.T = cooled_temperature(p.n, p.T, pair_cooling(p, k), dt);
         // each component loses the same fraction (the 3-D model; else Tz = 0); in the slab
         // T_zz's share is in E_z's rate (pair_z_rate), and the in-plane motion takes the rest
         if (!eos_.slab) p.Tz *= p.T / T0;
@@ -525,7 +533,7 @@ void Solver::evaluate_rates(bool first_order) {
       }
       if (spec_.cooling && spec_.restitution < 1.0) {
         const Primitive p = to_prim(U_[k]);
-        const double gamma = pair_cooling(p);
+        const double gamma = pair_cooling(p, k);
         R_[k][3] -= gamma;
         // the pair collisions' loss shared by the three components: T_zz's part is T_zz / (3 T)
         // (the 3-D model; in the slab it is in E_z's rate, pair_z_rate)
@@ -534,13 +542,15 @@ void Solver::evaluate_rates(bool first_order) {
     }
 }
 
-double Solver::pair_cooling(const Primitive& p) const {
+double Solver::pair_cooling(const Primitive& p, std::size_t k) const {
   const double gamma = transport_at(p).cooling;
   if (!eos_.slab) return gamma;
-  const double Tz = std::max(p.Tz, 0.0);
-  return gamma * slab_pair_rates(eos_.geometry, p.n, std::max(0.5 * (3.0 * p.T - Tz), 0.0), Tz, 1.0,
-                                 1.0, spec_.mass)
-                     .cooling_factor;
+  // the residual's plate cache holds the factor of this very state (the implicit solver's
+  // finite-difference Jacobian evaluates the residual many times over)
+  if (k < plate_cache_.size() && plate_cache_[k].valid &&
+      std::memcmp(&plate_cache_[k].key, &p, sizeof p) == 0)
+    return gamma * plate_cache_[k].cooling_factor;
+  return gamma * slab_cooling_factor(eos_.geometry, in_plane(p), p.Tz);
 }
 
 std::pair<double, double> Solver::pair_z_rate(const Primitive& q) const {
@@ -552,11 +562,9 @@ std::pair<double, double> Solver::pair_z_rate(const Primitive& q) const {
   }
   // the slab's Gaussian exchange (thin_cell.hpp) with the loss's out-of-plane share; no loss
   // where the cooling is off
-  const double Tz = std::max(q.Tz, 0.0);
   const double e = spec_.cooling ? spec_.restitution : 1.0;
-  const SlabPairRates r =
-      slab_pair_rates(eos_.geometry, q.n, std::max(0.5 * (3.0 * q.T - Tz), 0.0), Tz, e,
-                      g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
+  const SlabPairRates r = slab_pair_rates(eos_.geometry, q.n, in_plane(q), q.Tz, e,
+                                          g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
   return {r.z, r.relax};
 }
 

@@ -175,7 +175,8 @@ class Solver {
   Transport transport_at(const Primitive& p) const;
   /// The pair collisions' cooling power per volume: the closure's, times the slab's factor
   /// between the plates (thin_cell.hpp)
-  double pair_cooling(const Primitive& p) const;
+  /// (of cell k's state p: its plate cache entry is used when it holds that state)
+  double pair_cooling(const Primitive& p, std::size_t k) const;
   /// With the plates on: the pair collisions' rate of change of E_z, and its relaxation rate
   std::pair<double, double> pair_z_rate(const Primitive& q) const;
 
@@ -215,6 +216,7 @@ class Solver {
     bool valid = false;
     Cons rate{};
     double diffusivity = 0;
+    double cooling_factor = 1;  ///< the slab's pair cooling factor (thin_cell.hpp) at `key`
   };
   mutable std::vector<PlateCache> plate_cache_;
   std::vector<std::uint8_t> solid_;

@@ -56,7 +56,9 @@ struct SlabGeometry {
   /// (h / w) (1 / (k + 1) - 1 / (a (k + 2))) for a wider gap.
   double moment(int k) const {
     const double a = depth() / diameter;
-    if (a <= 1.0) return gap / diameter * std::pow(a, k) / ((k + 1.0) * (k + 2.0));
+    double ak = 1.0;  // a^k by products: std::pow here was most of the slab's pressure cost
+    for (int i = 0; i < k; ++i) ak *= a;
+    if (a <= 1.0) return gap / diameter * ak / ((k + 1.0) * (k + 2.0));
     return gap / depth() * (1.0 / (k + 1.0) - 1.0 / (a * (k + 2.0)));
   }
   /// The in-plane collisional pressure's weights: p_c = 2 (1 + e) nu g0 n (a_in T_in + a_z T_zz)
@@ -94,6 +96,19 @@ struct SlabPairRates {
   /// Enskog rate 4 n sigma^2 g0 (pi T / m)^1/2 in a wide gap)
   double collision_rate = 0;
 };
+
+/// The pair cooling's factor over the 3-D isotropic gas's at T = (2 T_in + T_zz) / 3, alone:
+/// I[(k.T.k / T)^3/2] (SlabPairRates::cooling_factor without the other integrals).
+inline double slab_cooling_factor(const SlabGeometry& s, double T_in, double T_z) {
+  T_in = std::max(T_in, 0.0), T_z = std::max(T_z, 0.0);
+  const double T = (2.0 * T_in + T_z) / 3.0;
+  if (!(T > 0)) return s.moment(0);
+  const double loss = s.integral([&](double mu) {
+    const double kTk = T_in * (1.0 - mu * mu) + T_z * mu * mu;
+    return kTk * std::sqrt(kTk);
+  });
+  return loss / (T * std::sqrt(T));  // the same arithmetic as slab_pair_rates: the same bits
+}
 
 /// At number density n, temperatures T_in (per in-plane component) and T_zz, restitution e and
 /// contact value g0 (docs/theory.md 3.6).
