@@ -14,9 +14,10 @@
 ///   energy                    -rho f [<m1 |v_t| - m2/2> + (1 - e^2) theta_z]:
 /// friction always takes translational energy (m1 <= K c, K < 2); at rest it cools the in-plane
 /// motion without a net force. T_zz is the state's own
-/// (the fifth variable E_z = n T_zz / 2, state.hpp): the solver adds the normal loss to E_z and
-/// relaxes T_zz toward T at the rate p / eta of the pair collisions; `alpha` = T_zz / T_inplane
-/// only sets the inlet's T_zz.
+/// (the fifth variable E_z = n T_zz / 2, state.hpp): the solver adds the normal loss to E_z, and
+/// what the pair collisions give it: the slab's exchange (thin_cell.hpp, the default) or a
+/// relaxation toward T at the 3-D rate p / eta (`slab_collisions` false); `alpha` = T_zz /
+/// T_inplane only sets the inlet's T_zz.
 ///
 /// REFERENCES
 /// - docs/theory.md 3.5: the derivation, the closure, and the tests.
