@@ -89,25 +89,28 @@ struct SlabPairRates {
   double energy = 0;  ///< dE/dt of all components: the inelastic loss (<= 0)
   double z = 0;       ///< dE_z/dt: the out-of-plane share of the loss plus the exchange
   double relax = 0;   ///< -d(dE_z/dt)/dE_z at fixed T_in: an upper estimate of the exchange rate
-  /// the loss over the 3-D isotropic gas's at T = (2 T_in + T_zz) / 3: I[(k.T.k / T)^3/2] (h / (2
-  /// sigma) for an isotropic gas between close plates)
-  double cooling_factor = 1;
   /// pair collisions per grain and unit time: 4 n sigma^2 g0 (pi / m)^1/2 I[(k.T.k)^1/2] (the 3-D
   /// Enskog rate 4 n sigma^2 g0 (pi T / m)^1/2 in a wide gap)
   double collision_rate = 0;
 };
 
-/// The pair cooling's factor over the 3-D isotropic gas's at T = (2 T_in + T_zz) / 3, alone:
-/// I[(k.T.k / T)^3/2] (SlabPairRates::cooling_factor without the other integrals).
+/// k.T.k = T_in (1 - mu^2) + T_zz mu^2: the variance of the relative velocity along k, m / 2
+inline double normal_temperature(double T_in, double T_z, double mu) {
+  return T_in * (1.0 - mu * mu) + T_z * mu * mu;
+}
+
+/// The pair cooling's factor over the 3-D isotropic gas's at T = (2 T_in + T_zz) / 3:
+/// I[(k.T.k / T)^3/2] (h / (2 sigma) for an isotropic gas between close plates). The solver
+/// multiplies the closure's cooling by it.
 inline double slab_cooling_factor(const SlabGeometry& s, double T_in, double T_z) {
   T_in = std::max(T_in, 0.0), T_z = std::max(T_z, 0.0);
   const double T = (2.0 * T_in + T_z) / 3.0;
   if (!(T > 0)) return s.moment(0);
   const double loss = s.integral([&](double mu) {
-    const double kTk = T_in * (1.0 - mu * mu) + T_z * mu * mu;
+    const double kTk = normal_temperature(T_in, T_z, mu);
     return kTk * std::sqrt(kTk);
   });
-  return loss / (T * std::sqrt(T));  // the same arithmetic as slab_pair_rates: the same bits
+  return loss / (T * std::sqrt(T));
 }
 
 /// At number density n, temperatures T_in (per in-plane component) and T_zz, restitution e and
@@ -121,26 +124,22 @@ inline SlabPairRates slab_pair_rates(const SlabGeometry& s, double n, double T_i
       2.0 * std::sqrt(std::numbers::pi) * n * n * s.diameter * s.diameter * g0v / std::sqrt(mass);
   const double a = 1.0 + e;
   const double loss = s.integral([&](double mu) {
-    const double kTk = T_in * (1.0 - mu * mu) + T_z * mu * mu;
+    const double kTk = normal_temperature(T_in, T_z, mu);
     return kTk * std::sqrt(kTk);
   });
   const double z = s.integral([&](double mu) {
-    const double kTk = T_in * (1.0 - mu * mu) + T_z * mu * mu;
+    const double kTk = normal_temperature(T_in, T_z, mu);
     return mu * mu * std::sqrt(kTk) * (0.25 * a * a * kTk - 0.5 * a * T_z);
   });
-  const double zr = s.integral([&](double mu) {
-    const double kTk = T_in * (1.0 - mu * mu) + T_z * mu * mu;
-    return mu * mu * std::sqrt(kTk);
-  });
+  const double zr =
+      s.integral([&](double mu) { return mu * mu * std::sqrt(normal_temperature(T_in, T_z, mu)); });
+  const double rate =
+      s.integral([&](double mu) { return std::sqrt(normal_temperature(T_in, T_z, mu)); });
   r.energy = -c * (1.0 - e * e) * loss;
   r.z = 4.0 * c * z;
   // dE_z = n dT_z / 2: the exchange's linear part -4 c (a / 2) T_z I[mu^2 (k.T.k)^1/2] over E_z
   r.relax = 4.0 * c * a * zr / n;
-  r.collision_rate = 2.0 * c * s.integral([&](double mu) {
-    return std::sqrt(T_in * (1.0 - mu * mu) + T_z * mu * mu);
-  }) / n;
-  const double T = (2.0 * T_in + T_z) / 3.0;
-  r.cooling_factor = T > 0 ? loss / (T * std::sqrt(T)) : s.moment(0);
+  r.collision_rate = 2.0 * c * rate / n;
   return r;
 }
 

@@ -442,7 +442,7 @@ RegimeMapRun::RegimeMapRun(const std::string& configs, const std::string& out, b
       python_dir().string(), self.string(), configs, out, jobs, resume ? " --resume" : "", out);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
-  if (pid < 0) throw IoError(fmt::format("paper: cannot start the regime map (fork failed)"));
+  if (pid < 0) throw IoError("paper: cannot start the regime map (fork failed)");
   if (pid == 0) {
     // the child: stop with the parent (SIGTERM, which the script passes on to its own run)
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);

@@ -20,6 +20,7 @@
 #include "md/engine.hpp"
 #include "md/theory.hpp"
 #include "test_util.hpp"
+#include "thin_slab.hpp"
 
 using namespace granshock;
 namespace th = granshock::md::theory;
@@ -584,37 +585,10 @@ TEST(Dsmc, FreeFallBetweenPlatesIsExact) {
 // against the plates, which a uniform slab density does not know; docs/theory.md 11.)
 TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
   for (double nu : {0.018}) {
-    const double gap = 1.6, L = std::sqrt(2000 * std::numbers::pi / 6.0 / nu / gap);
-    md::SystemSpec sp;
-    sp.box_lo = {0, 0, 0};
-    sp.box_hi = {L, L, gap};
-    sp.periodic = {true, true, false};
-    md::PlaneWall lo, hi;
-    lo.normal = {0, 0, 1};
-    hi.normal = {0, 0, -1};
-    hi.offset = -gap;
-    sp.obstacles = {lo, hi};
-    Rng rng(RngPurpose::initial_positions, 5, 0);
-    std::vector<md::ParticleState> ps;
-    // random sequential addition between the plates (the MD needs no overlaps)
     const int N = 2000;
-    while (static_cast<int>(ps.size()) < N) {
-      md::ParticleState p;
-      p.r = {rng.uniform() * L, rng.uniform() * L, 0.5 + rng.uniform() * (gap - 1.0)};
-      bool ok = true;
-      for (const auto& q : ps) {
-        Vec3 d = p.r - q.r;
-        d.x -= L * std::round(d.x / L), d.y -= L * std::round(d.y / L);
-        if (norm2(d) < 1.0) {
-          ok = false;
-          break;
-        }
-      }
-      if (!ok) continue;
-      p.v = {rng.normal(), rng.normal(), rng.normal()};
-      p.id = ps.size();
-      ps.push_back(p);
-    }
+    const test::ThinSlab slab = test::thin_slab(N, nu, 1.6, 5);
+    const md::SystemSpec& sp = slab.spec;
+    const std::vector<md::ParticleState>& ps = slab.particles;
     md::Engine e(sp, ps);
     e.resync();
     const double t_end = 200.0;

@@ -13,8 +13,8 @@
 
 #include "continuum/closure.hpp"
 #include "continuum/thin_cell.hpp"
-#include "core/rng.hpp"
 #include "md/engine.hpp"
+#include "thin_slab.hpp"
 
 using namespace granshock;
 namespace cs = granshock::continuum;
@@ -28,37 +28,8 @@ struct SlabRun {
 };
 
 SlabRun run_slab(double nu, int N, std::uint64_t seed, double t_end, int samples) {
-  const double gap = 1.6, L = std::sqrt(N * std::numbers::pi / 6.0 / nu / gap);
-  md::SystemSpec sp;
-  sp.box_lo = {0, 0, 0};
-  sp.box_hi = {L, L, gap};
-  sp.periodic = {true, true, false};
-  md::PlaneWall lo, hi;
-  lo.normal = {0, 0, 1};
-  hi.normal = {0, 0, -1};
-  hi.offset = -gap;
-  sp.obstacles = {lo, hi};
-  Rng rng(RngPurpose::initial_positions, seed, 0);
-  std::vector<md::ParticleState> ps;
-  while (static_cast<int>(ps.size()) < N) {  // random sequential addition between the plates
-    md::ParticleState p;
-    p.r = {rng.uniform() * L, rng.uniform() * L, 0.5 + rng.uniform() * (gap - 1.0)};
-    bool ok = true;
-    for (const auto& q : ps) {
-      Vec3 d = p.r - q.r;
-      d.x -= L * std::round(d.x / L), d.y -= L * std::round(d.y / L);
-      if (norm2(d) < 1.0) {
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) continue;
-    p.v = {std::sqrt(1.3) * rng.normal(), std::sqrt(1.3) * rng.normal(),
-           std::sqrt(0.4) * rng.normal()};
-    p.id = ps.size();
-    ps.push_back(p);
-  }
-  md::Engine e(sp, ps);
+  const test::ThinSlab slab = test::thin_slab(N, nu, 1.6, seed, 1.3, 0.4);
+  md::Engine e(slab.spec, slab.particles);
   e.resync();
   SlabRun r;
   for (int k = 0; k <= samples; ++k) {

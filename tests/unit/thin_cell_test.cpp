@@ -64,7 +64,9 @@ TEST(ThinCell, WideGapIsTheThreeDimensionalGas) {
   const SlabPairRates r = slab_pair_rates(s, n, T, T, 0.9, g, m);
   const Transport t = transport_a(n, T, 0.9, g, m, 1.0);
   EXPECT_NEAR(-r.energy / t.cooling, 1.0, 2e-5);
-  EXPECT_NEAR(r.cooling_factor, 1.0, 2e-5);
+  EXPECT_NEAR(slab_cooling_factor(s, T, T), 1.0, 2e-5);
+  // between the paper's plates: h / (2 sigma) for an isotropic gas
+  EXPECT_NEAR(slab_cooling_factor(SlabGeometry{1.6, 1.0}, T, T), 0.8, 1e-12);
   EXPECT_NEAR(r.collision_rate / (4 * n * g * std::sqrt(kPi * T / m)), 1.0, 2e-5);
   // the elastic exchange, linearised about isotropy: T_in = T + eps, T_zz = T - 2 eps (T fixed)
   const double eps = 1e-6;
