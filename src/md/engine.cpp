@@ -529,6 +529,8 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
   Body& bi = body_[i];
   Body& bj = body_[j];
   const Vec3 dr = min_image(bi.r - bj.r);
+  const double dist = norm(dr);
+  stats_.overlap_seen = std::max(stats_.overlap_seen, (spec_.diameter - dist) / spec_.diameter);
   // the approach test is the predictor's own (scan_cell: dr . dv < 0 on the same positions), so
   // that a pair found not approaching here is not predicted to collide again at once; the
   // normalised gn of a nearly tangent pair could disagree in sign with it (an
@@ -540,7 +542,7 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
     predict_full(j);
     return;
   }
-  const Vec3 n = dr / norm(dr);
+  const Vec3 n = dr / dist;
   const double gn = dot(bi.v - bj.v, n);
   const ContactLaw& law = spec_.pair_law;
   double e = law.restitution(-std::min(gn, 0.0));
@@ -579,6 +581,8 @@ void Engine::do_wall(std::int32_t i, int w) {
   advance(i, time_);
   Body& b = body_[i];
   const Obstacle& obs = spec_.obstacles[w];
+  const double gap = std::visit([&](const auto& o) { return o.gap(b.r, radius_, time_); }, obs);
+  stats_.overlap_seen = std::max(stats_.overlap_seen, -gap / spec_.diameter);
   const Vec3 n = std::visit([&](const auto& o) { return o.contact_normal(b.r); }, obs);
   const Vec3 vw = std::visit([](const auto& o) { return o.velocity; }, obs);
   const double gn = dot(b.v - vw, n);
@@ -874,6 +878,18 @@ double Engine::max_overlap() const {
   std::int32_t wi = -1, wj = -1, wo = -1;
   scan_overlaps(worst, wi, wj, wo);
   return worst / spec_.diameter;
+}
+
+double Engine::audit_overlaps() {
+  const double worst = max_overlap();
+  stats_.overlap_seen = std::max(stats_.overlap_seen, worst);
+  return worst;
+}
+
+double Engine::take_overlap_seen() {
+  const double seen = stats_.overlap_seen;
+  stats_.overlap_seen = 0.0;
+  return seen;
 }
 
 // O(N): the particles are counting-sorted by their cell (each lies in its cell at the current

@@ -86,6 +86,9 @@ struct EngineStats {
   std::uint64_t virial_after = 0;  ///< the virial switches on after this many pair collisions
   double virial_sum = 0.0, virial_start_time = 0.0;
   std::uint64_t virial_collisions = 0;
+  /// The largest overlap [sigma] seen since `Engine::take_overlap_seen()` last reset it: at each
+  /// contact (a pair's sigma - |r_ij|, a wall's penetration) and in each `audit_overlaps()`.
+  double overlap_seen = 0.0;
 };
 
 class Engine {
@@ -165,6 +168,11 @@ class Engine {
   double mechanical_energy() const;
   /// Largest overlap between any two particles or a particle and a wall [sigma]; O(N).
   double max_overlap() const;
+  /// The all-pairs audit (max_overlap()), its result also kept in the stats' overlap_seen.
+  double audit_overlaps();
+  /// The largest overlap [sigma] at a contact or in an audit since the previous call, then 0:
+  /// the thermo rows' incremental audit (every colliding pair checked where it touches).
+  double take_overlap_seen();
   /// The same audit, with where the worst overlap is: "particles 12 and 40 at (x, y, z)" or
   /// "particle 12 and 'wedge' at (x, y, z)", and the time; empty where there is none.
   std::string describe_max_overlap() const;

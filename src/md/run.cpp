@@ -28,9 +28,9 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 namespace {
-// A thermo row audits all pairs for overlaps when the run has passed another this many pair
-// collisions per particle since the previous row (see sample() in run_md).
-constexpr double kOverlapAuditSpacing = 4.0;
+// A thermo row audits all pairs for overlaps when the run has passed another this many
+// collisions per particle since the previous row (see ThermoLog::sample).
+constexpr double kOverlapAuditSpacing = 50.0;
 
 constexpr const char* kThermoHeader =
     "time,collisions_per_particle,T_trans,T_rot,Z_interval,energy_mechanical,energy_dissipated,"
@@ -320,15 +320,17 @@ struct ThermoLog {
     r.energy = e.mechanical_energy();
     r.dissipated = st.dissipated;
     r.balance = r.energy + st.dissipated - st.wall_work + st.removed_energy - st.inserted_energy;
-    // The overlap audit is an O(N) scan over all pairs, as costly as N predictions: a row runs it
-    // when the run has passed another kOverlapAuditSpacing collisions per particle since the
-    // previous row (every row at phi 0.2 with 1 tau rows; every third or so at phi 0.05, where
-    // the audit at every row took 12 % of the run), else the column is NaN (not audited). A
-    // function of the rows alone, so a resumed run writes the same table; the summary's
-    // max_overlap adds a last audit at the end.
+    // The overlap audit is incremental: every pair and wall collision checks its own contact
+    // distance (Engine::take_overlap_seen), and the all-pairs scan, O(N) and as costly as N
+    // predictions (it took 15 % of a phi 0.2 box run at every row), runs at the first row, at
+    // every checkpoint and whenever the run has passed another kOverlapAuditSpacing collisions
+    // per particle since the previous row. A function of the rows and the checkpoint grid alone
+    // (the seen value is checkpointed), so a resumed run writes the same table; the summary's
+    // max_overlap adds a last full audit at the end.
     const bool audit = rows.empty() || std::floor(r.cpp / kOverlapAuditSpacing) >
                                            std::floor(rows.back().cpp / kOverlapAuditSpacing);
-    r.overlap = audit ? e.max_overlap() : std::numeric_limits<double>::quiet_NaN();
+    if (audit) e.audit_overlaps();
+    r.overlap = e.take_overlap_seen();
     max_overlap = std::max(max_overlap, r.overlap);
     const double scale = std::max(std::abs(E0), 1e-300);
     max_balance_error = std::max(max_balance_error, std::abs(r.balance - E0) / scale);
@@ -558,6 +560,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
         [&](Engine& e) {
           ++sch.checkpoint_k;
           e.compact_and_resync();
+          e.audit_overlaps();  // all pairs; the next thermo row reports it
           write_checkpoint(ckpt, e, cfg, log.rows, sch);
           write_text_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
         },

@@ -79,6 +79,7 @@ void write_engine_stats(h5::File& f, const EngineStats& s) {
   f.attr("engine", "removed_energy", s.removed_energy);
   f.attr("engine", "virial_sum", s.virial_sum);
   f.attr("engine", "virial_start_time", s.virial_start_time);
+  f.attr("engine", "overlap_seen", s.overlap_seen);
   f.write("engine/removed_face",
           std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
 }
@@ -167,6 +168,8 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   s.removed_energy = f.read_attr_double("engine", "removed_energy");
   s.virial_sum = f.read_attr_double("engine", "virial_sum");
   s.virial_start_time = f.read_attr_double("engine", "virial_start_time");
+  if (f.has_attr("engine", "overlap_seen"))  // checkpoints from before the incremental audit
+    s.overlap_seen = f.read_attr_double("engine", "overlap_seen");
   const auto rf = f.read_uint64("engine/removed_face");
   for (std::size_t k = 0; k < 6 && k < rf.size(); ++k) s.removed_face[k] = rf[k];
   if (L.counters.size() != n || L.last_coll.size() != n)

@@ -164,6 +164,45 @@ TEST(Conservation, OverlapAuditNamesThePair) {
   EXPECT_EQ(apart.describe_max_overlap(), "");
 }
 
+// The incremental audit of the thermo rows: a pair that collides 0.2 sigma inside contact is seen
+// at its contact (no all-pairs scan), a wall contact adds its round-off, an all-pairs audit joins
+// the value, and each take resets it.
+TEST(Conservation, IncrementalAuditSeesOverlapsAtContacts) {
+  SystemSpec sp;
+  sp.box_hi = {10.0, 10.0, 10.0};
+  sp.periodic = {true, true, false};
+  sp.obstacles = {PlaneWall{"floor", {0, 0, 1}, 0.0, {}, {}},
+                  PlaneWall{"lid", {0, 0, -1}, -10.0, {}, {}}};
+  std::vector<ParticleState> ps(3);
+  ps[0].r = {5.0, 5.0, 5.0};
+  ps[0].v = {1.0, 0.0, 0.0};
+  ps[1].r = {5.8, 5.0, 5.0};  // 0.2 sigma inside contact, approaching: they collide at once
+  ps[1].v = {-1.0, 0.0, 0.0};
+  ps[1].id = 1;
+  ps[2].r = {2.0, 2.0, 0.6};  // reaches the floor at t = 0.1
+  ps[2].v = {0.0, 0.0, -1.0};
+  ps[2].id = 2;
+  Engine e(sp, ps);
+  EXPECT_EQ(e.take_overlap_seen(), 0.0);  // nothing collided yet
+  e.run_until(0.05);
+  ASSERT_EQ(e.stats().pair_collisions, 1u);
+  EXPECT_NEAR(e.take_overlap_seen(), 0.2, 1e-12);
+  EXPECT_EQ(e.take_overlap_seen(), 0.0);  // reset by the take
+  e.run_until(0.2);
+  ASSERT_EQ(e.stats().wall_collisions, 1u);
+  const double wall = e.take_overlap_seen();
+  EXPECT_GE(wall, 0.0);
+  EXPECT_LT(wall, 1e-14);     // the wall's contact is exact to round-off
+  ps[1].r = {5.7, 5.0, 5.0};  // at rest, 0.3 sigma inside: never a contact, only the audit
+  ps[0].v = ps[1].v = ps[2].v = {};
+  Engine still(sp, ps);
+  still.run_until(1.0);
+  EXPECT_EQ(still.take_overlap_seen(), 0.0);
+  EXPECT_NEAR(still.audit_overlaps(), 0.3, 1e-12);
+  EXPECT_NEAR(still.take_overlap_seen(), 0.3, 1e-12);
+  EXPECT_EQ(still.take_overlap_seen(), 0.0);
+}
+
 // The audit's cell-sorted half-shell search against all pairs (minimum image): random overlapping
 // positions in boxes whose periodic dimensions have 1, 2, 3 and many cells (where the half shell
 // wraps onto itself), with and without a wall; the largest overlap must be the same number.

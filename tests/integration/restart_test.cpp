@@ -119,26 +119,21 @@ TEST(Restart, CorruptCheckpointIsAClearError) {
   }
 }
 
-// The thermo rows' overlap audit: it runs at the first row and whenever the run has passed another
-// 4 collisions per particle since the previous row, and the column is NaN (not audited) on the
-// other rows; a run that is resumed writes the same table (the rule depends on the rows alone).
+// The thermo rows' overlap audit: every row reports the largest overlap seen at a contact since
+// the previous row (each pair and wall collision checks its own distance) or in an all-pairs
+// audit (the first row, every checkpoint, every 50 collisions per particle), so no row is NaN and
+// every one is round-off; a run that is resumed writes the same table (the value seen since the
+// last row is checkpointed).
 TEST(Restart, OverlapAuditRowsFollowTheCollisionCount) {
   const std::string a = test::scratch("audit-a").string(), b = test::scratch("audit-b").string();
   run(a, {"run.end_time=12.0"}, false);
   const auto rows = md::read_thermo(a + "/thermo.csv");
   ASSERT_GT(rows.size(), 20u);
-  int audited = 0;
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    const bool expect = k == 0 || std::floor(rows[k].cpp / 4.0) > std::floor(rows[k - 1].cpp / 4.0);
-    EXPECT_EQ(std::isnan(rows[k].overlap), !expect)
-        << "row " << k << " at " << rows[k].cpp << " collisions per particle";
-    if (expect) {
-      ++audited;
-      EXPECT_LT(rows[k].overlap, 1e-9) << "row " << k;
-    }
+    EXPECT_GE(rows[k].overlap, 0.0) << "row " << k << " at " << rows[k].cpp;  // NaN fails too
+    EXPECT_LT(rows[k].overlap, 1e-9) << "row " << k;
   }
-  EXPECT_GE(audited, 3);                              // the rule fired several times ...
-  EXPECT_LT(audited, static_cast<int>(rows.size()));  // ... and skipped rows
+  EXPECT_GT(rows.back().cpp, 4.0);      // the rows saw collisions
   run(b, {"run.end_time=4.0"}, false);  // stopped at t = 4 (a checkpoint), then resumed to t = 12
   run(b, {"run.end_time=12.0"}, true, read_text(b + "/config.effective.toml"));
   EXPECT_EQ(read_text(a + "/thermo.csv"), read_text(b + "/thermo.csv"));
