@@ -26,21 +26,15 @@ namespace granshock::md {
 class CalendarQueue {
  public:
   void resize(std::size_t slots) {
-    key_.resize(slots, kInf);
-    where_.resize(slots, kNowhere);
-    link_.resize(slots, -1);
-    prev_.resize(slots, -1);
+    slot_.resize(slots);
     heap_.reserve(slots);
-    hpos_.resize(slots, -1);
     if (ring_.empty()) ring_.assign(kMinRing, -1);
   }
-  std::size_t size() const { return key_.size(); }
-  double key(std::int32_t s) const { return key_[s]; }
+  std::size_t size() const { return slot_.size(); }
+  double key(std::int32_t s) const { return slot_[s].key; }
   std::size_t memory_bytes() const {
-    return key_.capacity() * sizeof(double) +
-           (where_.capacity() + link_.capacity() + prev_.capacity() + hpos_.capacity() +
-            heap_.capacity() + ring_.capacity()) *
-               sizeof(std::int32_t);
+    return slot_.capacity() * sizeof(Slot) +
+           (heap_.capacity() + ring_.capacity()) * sizeof(std::int32_t);
   }
   /// The slot with the smallest (key, slot); a slot with key +inf when nothing is scheduled.
   std::int32_t top() {
@@ -49,13 +43,23 @@ class CalendarQueue {
     }
     return heap_[0];
   }
-  double top_key() { return key_[top()]; }
+  double top_key() { return key(top()); }
   /// How often the buckets were rebuilt, and the bucket width (+inf before the first estimate).
   std::uint64_t rebuilds() const { return rebuilds_; }
   double width() const { return width_; }
   void update(std::int32_t s, double k) {
-    if (where_[s] != kNowhere) unlink(s);
-    key_[s] = k;
+    Slot& sl = slot_[s];
+    if (sl.where == kHeap && k != kInf && !(bucket(k) > cur_)) {  // stays in the heap: re-sift
+      const bool later = k > sl.key;
+      sl.key = k;
+      if (later)
+        sift_down(sl.hpos);
+      else
+        sift_up(sl.hpos);
+      return;
+    }
+    if (sl.where != kNowhere) unlink(s);
+    sl.key = k;
     place(s);
   }
   /// Called by the owner with each popped event's time: the width estimate (deterministic: a
@@ -77,14 +81,22 @@ class CalendarQueue {
   static constexpr int kWindow = 4096;
   static constexpr double kPerBucket = 16.0;
 
+  /// Everything the queue keeps per slot, in one record (one cache line touched per update).
+  struct Slot {
+    double key = kInf;
+    std::int32_t where = kNowhere;      // kNowhere, kHeap, kOverflow or a ring index
+    std::int32_t link = -1, prev = -1;  // intrusive lists (ring buckets, overflow)
+    std::int32_t hpos = -1;             // position in the heap
+  };
+
   /// Bucket number of key k relative to the origin (monotone in k); huge for far keys.
   double bucket(double k) const {
     return std::isinf(width_) ? 0.0 : std::floor((k - t0_) * inv_width_);
   }
   void place(std::int32_t s) {
-    const double k = key_[s];
+    const double k = slot_[s].key;
     if (k == kInf) {
-      where_[s] = kNowhere;
+      slot_[s].where = kNowhere;
       return;
     }
     const double b = bucket(k);
@@ -99,26 +111,28 @@ class CalendarQueue {
     }
   }
   void unlink(std::int32_t s) {
-    const std::int32_t w = where_[s];
+    Slot& sl = slot_[s];
+    const std::int32_t w = sl.where;
     if (w == kHeap)
       heap_erase(s);
     else {
       if (w >= 0) --in_ring_;
-      const std::int32_t n = link_[s], p = prev_[s];
+      const std::int32_t n = sl.link, p = sl.prev;
       if (p >= 0)
-        link_[p] = n;
+        slot_[p].link = n;
       else
         (w == kOverflow ? overflow_ : ring_[w]) = n;
-      if (n >= 0) prev_[n] = p;
+      if (n >= 0) slot_[n].prev = p;
     }
-    where_[s] = kNowhere;
+    sl.where = kNowhere;
   }
   void list_push(std::int32_t s, std::int32_t w) {
     std::int32_t& head = (w == kOverflow) ? overflow_ : ring_[w];
-    where_[s] = w;
-    prev_[s] = -1;
-    link_[s] = head;
-    if (head >= 0) prev_[head] = s;
+    Slot& sl = slot_[s];
+    sl.where = w;
+    sl.prev = -1;
+    sl.link = head;
+    if (head >= 0) slot_[head].prev = s;
     head = s;
   }
   /// Moves to the next bucket (sweeping the overflow once per ring turn) and loads it into the
@@ -127,7 +141,7 @@ class CalendarQueue {
     if (in_ring_ == 0) {
       if (overflow_ < 0) return false;
       double m = kInf;
-      for (std::int32_t s = overflow_; s >= 0; s = link_[s]) m = std::min(m, key_[s]);
+      for (std::int32_t s = overflow_; s >= 0; s = slot_[s].link) m = std::min(m, slot_[s].key);
       rebuild_from(m);
       return true;
     }
@@ -137,7 +151,7 @@ class CalendarQueue {
       std::int32_t s = overflow_;
       overflow_ = -1;
       while (s >= 0) {
-        const std::int32_t n = link_[s];
+        const std::int32_t n = slot_[s].link;
         place(s);
         s = n;
       }
@@ -147,7 +161,7 @@ class CalendarQueue {
     std::int32_t s = ring_[r];
     ring_[r] = -1;
     while (s >= 0) {
-      const std::int32_t n = link_[s];
+      const std::int32_t n = slot_[s].link;
       --in_ring_;
       heap_push(s);
       s = n;
@@ -159,10 +173,10 @@ class CalendarQueue {
     width_ = w;
     inv_width_ = 1.0 / w;
     std::size_t ring = kMinRing;
-    while (ring < key_.size()) ring *= 2;
+    while (ring < slot_.size()) ring *= 2;
     ring_.assign(ring, -1);
     double m = kInf;
-    for (double k : key_) m = std::min(m, k);
+    for (const Slot& sl : slot_) m = std::min(m, sl.key);
     rebuild_from(m);
   }
   void rebuild_from(double origin) {
@@ -173,65 +187,64 @@ class CalendarQueue {
     std::fill(ring_.begin(), ring_.end(), -1);
     overflow_ = -1;
     in_ring_ = 0;
-    for (std::size_t s = 0; s < key_.size(); ++s) {
-      where_[s] = kNowhere;
-      hpos_[s] = -1;
+    for (Slot& sl : slot_) {
+      sl.where = kNowhere;
+      sl.hpos = -1;
     }
-    for (std::size_t s = 0; s < key_.size(); ++s) place(static_cast<std::int32_t>(s));
+    for (std::size_t s = 0; s < slot_.size(); ++s) place(static_cast<std::int32_t>(s));
   }
 
   // the current bucket's indexed binary heap, ordered by (key, slot)
   bool less(std::int32_t a, std::int32_t b) const {
-    return key_[a] < key_[b] || (key_[a] == key_[b] && a < b);
+    const double ka = slot_[a].key, kb = slot_[b].key;
+    return ka < kb || (ka == kb && a < b);
   }
   void heap_push(std::int32_t s) {
-    where_[s] = kHeap;
+    slot_[s].where = kHeap;
     heap_.push_back(s);
     sift_up(static_cast<std::int32_t>(heap_.size() - 1));
   }
   void heap_erase(std::int32_t s) {
-    const std::int32_t i = hpos_[s];
+    const std::int32_t i = slot_[s].hpos;
     const std::int32_t last = heap_.back();
     heap_.pop_back();
-    hpos_[s] = -1;
+    slot_[s].hpos = -1;
     if (last == s) return;
     heap_[i] = last;
-    hpos_[last] = i;
+    slot_[last].hpos = i;
     sift_up(i);
-    sift_down(hpos_[last]);
+    sift_down(slot_[last].hpos);
   }
   void sift_up(std::int32_t i) {
-    const std::int32_t s = heap_[i];
+    const std::int32_t e = heap_[i];
     while (i > 0) {
       const std::int32_t p = (i - 1) >> 1;
-      if (!less(s, heap_[p])) break;
+      if (!less(e, heap_[p])) break;
       heap_[i] = heap_[p];
-      hpos_[heap_[i]] = i;
+      slot_[heap_[i]].hpos = i;
       i = p;
     }
-    heap_[i] = s;
-    hpos_[s] = i;
+    heap_[i] = e;
+    slot_[e].hpos = i;
   }
   void sift_down(std::int32_t i) {
     const auto n = static_cast<std::int32_t>(heap_.size());
-    const std::int32_t s = heap_[i];
+    const std::int32_t e = heap_[i];
     while (true) {
       std::int32_t c = 2 * i + 1;
       if (c >= n) break;
       if (c + 1 < n && less(heap_[c + 1], heap_[c])) ++c;
-      if (!less(heap_[c], s)) break;
+      if (!less(heap_[c], e)) break;
       heap_[i] = heap_[c];
-      hpos_[heap_[i]] = i;
+      slot_[heap_[i]].hpos = i;
       i = c;
     }
-    heap_[i] = s;
-    hpos_[s] = i;
+    heap_[i] = e;
+    slot_[e].hpos = i;
   }
 
-  std::vector<double> key_;
-  std::vector<std::int32_t> where_;        // kNowhere, kHeap, kOverflow or a ring index
-  std::vector<std::int32_t> link_, prev_;  // intrusive lists (ring buckets, overflow)
-  std::vector<std::int32_t> hpos_, heap_;
+  std::vector<Slot> slot_;
+  std::vector<std::int32_t> heap_;  // the current bucket's slots
   std::vector<std::int32_t> ring_;
   std::int32_t overflow_ = -1;
   std::size_t in_ring_ = 0;
