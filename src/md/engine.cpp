@@ -329,12 +329,13 @@ void Engine::advance(std::int32_t s, double t) {
 }
 
 // The inner loop of every prediction: the earliest contact of s with any particle of one cell's
-// list, from its first particle (the images shifted by `shift`). Partners are brought to the
-// current time on the fly; with kGravity = false (g = 0, the box workloads) the drift terms are
-// left out, which is exact.
-template <bool kGravity>
-void Engine::scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
-                       PairCache& best) const {
+// list, from its first particle (with kShift, the images shifted by `shift`). Partners are
+// brought to the current time on the fly; with kGravity = false (g = 0, the box workloads) the
+// drift terms are left out, which is exact. Inlined into both loops of scan_neighbourhood.
+template <bool kGravity, bool kShift>
+[[gnu::always_inline]] inline void Engine::scan_cell(std::int32_t s, std::int32_t first,
+                                                     const Vec3& shift, const Body& bi,
+                                                     PairCache& best) const {
   const Vec3& g = spec_.gravity;
   for (std::int32_t j = first; j >= 0; j = body_[j].next) {
     if (j == s) continue;
@@ -345,37 +346,49 @@ void Engine::scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, co
       vj += dt * g;
       rj += (0.5 * dt * dt) * g;
     }
-    const double t = time_ + pair_time(bi.r - rj - shift, bi.v - vj, spec_.diameter);
+    Vec3 dr = bi.r - rj;
+    if constexpr (kShift) dr -= shift;
+    const double t = time_ + pair_time(dr, bi.v - vj, spec_.diameter);
     if (t < best.t) best = {t, j, bj.counter};
   }
 }
 
-void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir) {
+template <bool kGravity>
+void Engine::scan_lists(std::int32_t s, const std::int32_t* first, const Vec3* shift, int n,
+                        PairCache& best) const {
   const Body& bi = body_[s];
+  if (shift == nullptr) {
+    for (int k = 0; k < n; ++k) scan_cell<kGravity, false>(s, first[k], Vec3{}, bi, best);
+  } else {
+    for (int k = 0; k < n; ++k) scan_cell<kGravity, true>(s, first[k], shift[k], bi, best);
+  }
+}
+
+void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir) {
   const auto& ci = cidx_[s];
+  std::int32_t first[27];
   // a cell away from every domain face (or in the one layer of a bounded thin dimension): no
   // wrap and no image shift, the neighbours at fixed index offsets, visited in the general
   // loop's order below (ties go to the first found)
   if (interior(ci)) {
-    const std::int32_t c0 = cell_[s];
     const auto& offsets =
         only_dim < 0 ? offsets_all_ : offsets_face_[2 * only_dim + (only_dir > 0 ? 1 : 0)];
-    // first the cells' first particles, each prefetched, so that their cache misses overlap
-    // instead of queueing behind one another in the list walks (the scan is memory-bound)
-    std::int32_t first[27];
-    const auto n = static_cast<int>(offsets.size());
-    for (int k = 0; k < n; ++k) {
-      first[k] = head_[c0 + offsets[k]];
-      if (first[k] >= 0) __builtin_prefetch(&body_[first[k]]);
+    // first the occupied cells' first particles, in order and without branches, each
+    // prefetched (an empty cell prefetches particle 0: harmless), so that their cache misses
+    // overlap instead of queueing behind one another in the list walks
+    const std::int32_t* head = head_.data() + cell_[s];
+    const Body* body = body_.data();
+    int n = 0;
+    for (const std::int32_t o : offsets) {
+      const std::int32_t f = head[o];
+      __builtin_prefetch(body + std::max(f, 0));
+      first[n] = f;
+      n += f >= 0 ? 1 : 0;
     }
-    const Vec3 none{};
-    for (int k = 0; k < n; ++k) {
-      if (first[k] < 0) continue;
-      if (gravity_)
-        scan_cell<true>(s, first[k], none, bi, best);
-      else
-        scan_cell<false>(s, first[k], none, bi, best);
-    }
+    if (gravity_)
+      scan_lists<true>(s, first, nullptr, n, best);
+    else
+      scan_lists<false>(s, first, nullptr, n, best);
     return;
   }
   int idx[3][3];
@@ -403,7 +416,6 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
       ++cnt[k];
     }
   }
-  std::int32_t first[27];
   Vec3 shift[27];
   int n = 0;
   for (int a = 0; a < cnt[2]; ++a)
@@ -415,12 +427,10 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
         first[n] = h;
         shift[n++] = Vec3{sh[0][c], sh[1][b], sh[2][a]};
       }
-  for (int k = 0; k < n; ++k) {
-    if (gravity_)
-      scan_cell<true>(s, first[k], shift[k], bi, best);
-    else
-      scan_cell<false>(s, first[k], shift[k], bi, best);
-  }
+  if (gravity_)
+    scan_lists<true>(s, first, shift, n, best);
+  else
+    scan_lists<false>(s, first, shift, n, best);
 }
 
 void Engine::predict_full(std::int32_t s) {

@@ -233,9 +233,13 @@ class Engine {
   /// After s crossed into a new cell: the cached pair plus only the newly adjacent slab.
   void predict_after_crossing(std::int32_t s, int dim, int dir);
   /// The earliest contact of s with the particles of one cell list (from `first`), into best.
-  template <bool kGravity>
+  template <bool kGravity, bool kShift>
   void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
                  PairCache& best) const;
+  /// scan_cell over n lists (shift: per list, or nullptr for none).
+  template <bool kGravity>
+  void scan_lists(std::int32_t s, const std::int32_t* first, const Vec3* shift, int n,
+                  PairCache& best) const;
   /// scan_cell over s's 27 neighbour cells (only_dim >= 0: the 9 at offset only_dir along it).
   void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
   /// Combine the pair result with wall and cell-face times, and schedule the earliest.
