@@ -422,10 +422,10 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
     for (int b = 0; b < cnt[1]; ++b)
       for (int c = 0; c < cnt[0]; ++c) {
         const std::int32_t h = head_[(idx[2][a] * ncell_[1] + idx[1][b]) * ncell_[0] + idx[0][c]];
-        if (h < 0) continue;
-        __builtin_prefetch(&body_[h]);
+        __builtin_prefetch(body_.data() + std::max(h, 0));  // as above: no branch per cell
         first[n] = h;
-        shift[n++] = Vec3{sh[0][c], sh[1][b], sh[2][a]};
+        shift[n] = Vec3{sh[0][c], sh[1][b], sh[2][a]};
+        n += h >= 0 ? 1 : 0;
       }
   if (gravity_)
     scan_lists<true>(s, first, shift, n, best);
