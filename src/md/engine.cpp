@@ -335,7 +335,7 @@ void Engine::advance(std::int32_t s, double t) {
 template <bool kGravity, bool kShift>
 [[gnu::always_inline]] inline void Engine::scan_cell(std::int32_t s, std::int32_t first,
                                                      const Vec3& shift, const Body& bi,
-                                                     PairCache& best) const {
+                                                     Candidates& best) const {
   const Vec3& g = spec_.gravity;
   for (std::int32_t j = first; j >= 0; j = body_[j].next) {
     if (j == s) continue;
@@ -349,13 +349,18 @@ template <bool kGravity, bool kShift>
     Vec3 dr = bi.r - rj;
     if constexpr (kShift) dr -= shift;
     const double t = time_ + pair_time(dr, bi.v - vj, spec_.diameter);
-    if (t < best.t) best = {t, j, bj.counter};
+    if (t < best.first.t) {
+      best.second = best.first;
+      best.first = {t, j, bj.counter};
+    } else if (t < best.second.t) {
+      best.second = {t, j, bj.counter};
+    }
   }
 }
 
 template <bool kGravity>
 void Engine::scan_lists(std::int32_t s, const std::int32_t* first, const Vec3* shift, int n,
-                        PairCache& best) const {
+                        Candidates& best) const {
   const Body& bi = body_[s];
   if (shift == nullptr) {
     for (int k = 0; k < n; ++k) scan_cell<kGravity, false>(s, first[k], Vec3{}, bi, best);
@@ -364,7 +369,7 @@ void Engine::scan_lists(std::int32_t s, const std::int32_t* first, const Vec3* s
   }
 }
 
-void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir) {
+void Engine::scan_neighbourhood(std::int32_t s, Candidates& best, int only_dim, int only_dir) {
   const auto& ci = cidx_[s];
   std::int32_t first[27];
   // a cell away from every domain face (or in the one layer of a bounded thin dimension): no
@@ -434,10 +439,22 @@ void Engine::scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, i
 }
 
 void Engine::predict_full(std::int32_t s) {
-  PairCache best;
+  Candidates best;
   scan_neighbourhood(s, best, -1, 0);
   cache_[s] = best;
-  finish_prediction(s, best);
+  finish_prediction(s, best.first);
+}
+
+bool Engine::promote_candidate(std::int32_t s) {
+  Candidates& c = cache_[s];
+  if (c.second.j == -1) {  // the scans found no other contact: there is none
+    c.first = {};
+    return true;
+  }
+  if (c.second.j < 0 || !current(c.second)) return false;
+  c.first = c.second;
+  c.second = {-kNever, kUnknown, 0};  // below every time: a scan never replaces it
+  return true;
 }
 
 bool Engine::interior(const std::array<int, 3>& c) const {
@@ -447,14 +464,14 @@ bool Engine::interior(const std::array<int, 3>& c) const {
 }
 
 void Engine::predict_after_crossing(std::int32_t s, int dim, int dir) {
-  PairCache best = cache_[s];
-  if (best.j >= 0 && (!active_[best.j] || body_[best.j].counter != best.count)) {
-    predict_full(s);  // the cached partner has changed course: its prediction is void
+  if (cache_[s].first.j >= 0 && !current(cache_[s].first) && !promote_candidate(s)) {
+    predict_full(s);  // the cached partners have changed course: their predictions are void
     return;
   }
+  Candidates best = cache_[s];
   scan_neighbourhood(s, best, dim, dir);  // only the slab of cells that just became neighbours
   cache_[s] = best;
-  finish_prediction(s, best);
+  finish_prediction(s, best.first);
 }
 
 void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
@@ -717,7 +734,10 @@ void Engine::run_until(double t_end) {
         (!active_[ev.partner] || body_[ev.partner].counter != ev.partner_count)) {
       ++stats_.stale_events;
       advance(i, time_);
-      predict_full(i);
+      if (promote_candidate(i))
+        finish_prediction(i, cache_[i].first);  // the next contact was already known
+      else
+        predict_full(i);
       continue;
     }
     // 3. advance the clock (particles catch up lazily); the stall watchdog counts events that

@@ -196,10 +196,19 @@ class Engine {
     EventKind kind = EventKind::none;
     std::uint8_t aux = 0;  ///< wall: index into spec.obstacles; cell: the Face crossed
   };
+  /// A predicted pair contact: the time, the partner and the partner's collision counter then.
   struct PairCache {
     double t = kNever;
-    std::int32_t j = -1;
+    std::int32_t j = -1;  // -1: no contact; kUnknown: not known (the second after a promotion)
     std::uint32_t count = 0;
+  };
+  static constexpr std::int32_t kUnknown = -2;
+  /// The two earliest pair contacts of s's last neighbourhood scan (and the crossings' scans
+  /// since). The first is s's pair event; when its partner changes course the second, if still
+  /// current, takes its place without a rescan: every other contact in the scanned cells is
+  /// later, and a neighbour that changed course predicted its own contact with s.
+  struct Candidates {
+    PairCache first, second;
   };
   /// A system event (sampling, checkpoint, audit, inflow): a periodic schedule (`cb` at first +
   /// k * period) or an irregular one (`next_cb` returns its next time). Queue slot = its index.
@@ -235,13 +244,18 @@ class Engine {
   /// The earliest contact of s with the particles of one cell list (from `first`), into best.
   template <bool kGravity, bool kShift>
   void scan_cell(std::int32_t s, std::int32_t first, const Vec3& shift, const Body& bi,
-                 PairCache& best) const;
+                 Candidates& best) const;
   /// scan_cell over n lists (shift: per list, or nullptr for none).
   template <bool kGravity>
   void scan_lists(std::int32_t s, const std::int32_t* first, const Vec3* shift, int n,
-                  PairCache& best) const;
+                  Candidates& best) const;
   /// scan_cell over s's 27 neighbour cells (only_dim >= 0: the 9 at offset only_dir along it).
-  void scan_neighbourhood(std::int32_t s, PairCache& best, int only_dim, int only_dir);
+  void scan_neighbourhood(std::int32_t s, Candidates& best, int only_dim, int only_dir);
+  /// The partner of a cached contact has not collided or left since the prediction.
+  bool current(const PairCache& p) const { return active_[p.j] && body_[p.j].counter == p.count; }
+  /// s's first candidate is void (its partner changed course): the second takes its place if it
+  /// is known and current (or there was none); false when only a rescan can tell.
+  bool promote_candidate(std::int32_t s);
   /// Combine the pair result with wall and cell-face times, and schedule the earliest.
   void finish_prediction(std::int32_t s, const PairCache& best);
   /// Store s's event and give its queue slot the event time (after check_event_time).
@@ -291,7 +305,7 @@ class Engine {
   std::vector<std::uint64_t> id_;
   std::vector<double> last_coll_;
   std::vector<Event> event_;
-  std::vector<PairCache> cache_;
+  std::vector<Candidates> cache_;
   std::vector<std::array<std::int32_t, 3>> cidx_;  // cell index per dimension
   std::vector<std::int32_t> cell_, prev_;
   std::vector<std::uint8_t> active_;
