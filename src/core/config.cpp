@@ -122,14 +122,18 @@ Config Config::load(const std::string& path, const std::vector<std::string>& ove
     throw IoError(fmt::format("config file '{}': is a directory, expected a TOML file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("config file '{}': cannot be opened", path));
-  // a config is a few kB: read at most 16 MB (`md /dev/zero` read forever)
-  constexpr std::size_t kMax = 16u << 20;
-  std::string text(kMax + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  const auto got = static_cast<std::size_t>(in.gcount());
-  if (got > kMax)
+  // a config is a few kB: read at most 16 MB (`md /dev/zero` read forever), in 64 kB pieces (a
+  // zero-filled 16 MB buffer was the largest allocation of a 10^5-particle MD run)
+  constexpr std::size_t kMax = 16u << 20, kChunk = 64u << 10;
+  std::string text;
+  while (in && text.size() <= kMax) {
+    const std::size_t at = text.size();
+    text.resize(at + kChunk);
+    in.read(text.data() + at, static_cast<std::streamsize>(kChunk));
+    text.resize(at + static_cast<std::size_t>(in.gcount()));
+  }
+  if (text.size() > kMax)
     throw IoError(fmt::format("config file '{}': more than 16 MB, not a config", path));
-  text.resize(got);
   return parse(text, path, overrides);
 }
 

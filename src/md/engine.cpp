@@ -867,24 +867,17 @@ void Engine::renumber_and_resync(bool by_cell) {
     order.emplace_back(by_cell ? cell_of_position(b.r, idx) : 0, i);
   }
   std::sort(order.begin(), order.end());  // by (cell, slot), or by slot alone
-  std::vector<Body> body(body_.size());
-  std::vector<Vec3> w(w_.size());
-  std::vector<std::uint64_t> id(id_.size());
-  std::vector<double> last(last_coll_.size(), -kNever);
-  std::vector<std::uint32_t> slow(slow_walls_.size(), 0);
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const auto old = order[k].second;
-    body[k] = body_[old];
-    w[k] = w_[old];
-    id[k] = id_[old];
-    last[k] = last_coll_[old];
-    slow[k] = slow_walls_[old];
-  }
-  slow_walls_.swap(slow);
-  body_.swap(body);
-  w_.swap(w);
-  id_.swap(id);
-  last_coll_.swap(last);
+  // one array at a time, so that the peak memory holds one array's copy, not all of them
+  auto permute = [&order](auto& v, const auto& empty) {
+    std::remove_reference_t<decltype(v)> out(v.size(), empty);
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k].second];
+    v.swap(out);
+  };
+  permute(body_, Body{});
+  permute(w_, Vec3{});
+  permute(id_, std::uint64_t{0});
+  permute(last_coll_, -kNever);
+  permute(slow_walls_, std::uint32_t{0});
   std::fill(active_.begin(), active_.end(), 0);
   std::fill(active_.begin(), active_.begin() + static_cast<std::ptrdiff_t>(order.size()), 1);
   free_.clear();

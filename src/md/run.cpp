@@ -516,11 +516,15 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const fs::path ckpt = opt.out / "checkpoint.h5";
 
   // 1. the start: checkpoint, snapshot or the config's particles; a finished run stays as it is
-  const Loaded L = start_state(cfg, opt, ckpt);
+  Loaded L = start_state(cfg, opt, ckpt);
   write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
   Engine engine(cfg.spec, L.particles, L.time);
   engine.resync();  // predictions depend only on the particle states from here on
   if (L.full) restore_engine(engine, L);  // counters and totals, then predict afresh
+  // the start's particles now live in the engine: their ~100 B per particle freed before the run
+  std::vector<ParticleState>().swap(L.particles);
+  std::vector<std::uint64_t>().swap(L.counters);
+  std::vector<double>().swap(L.last_coll);
   const std::size_t N = engine.count();
   check_hard_sphere_start(engine, cfg, opt);
   if (already_complete(engine, cfg, opt))

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <type_traits>
 
 #include "core/error.hpp"
 
@@ -21,38 +22,54 @@ std::uint64_t fnv1a(std::uint64_t h, const void* data, std::size_t bytes) {
   }
   return h;
 }
+constexpr std::uint64_t kFnvBasis = 14695981039346656037ULL;
 template <class... V>
 std::int64_t particles_checksum(const V&... v) {
-  std::uint64_t h = 14695981039346656037ULL;
+  std::uint64_t h = kFnvBasis;
   ((h = fnv1a(h, v.data(), v.size() * sizeof(typename V::value_type))), ...);
   return static_cast<std::int64_t>(h);
 }
 }  // namespace
 
+// The arrays one at a time, each gathered, written, hashed (FNV-1a runs on over the arrays in
+// this order, as particles_checksum does) and freed: the peak memory holds one array's copy, not
+// all six (at 10^5 particles the snapshot at the end of a run was the largest allocation).
 void write_particles(h5::File& f, const Engine& e) {
-  std::vector<double> r, v, w, tl;
-  std::vector<std::int64_t> id;
-  std::vector<std::uint64_t> cnt;
-  for (std::size_t s = 0; s < e.capacity(); ++s) {
-    const auto i = static_cast<std::int32_t>(s);
-    if (!e.active(i)) continue;
-    const ParticleState p = e.state(i);
-    for (int k = 0; k < 3; ++k) {
-      r.push_back(p.r[k]);
-      v.push_back(p.v[k]);
-      w.push_back(p.w[k]);
+  std::vector<std::int32_t> slots;
+  slots.reserve(e.count());
+  for (std::size_t s = 0; s < e.capacity(); ++s)
+    if (e.active(static_cast<std::int32_t>(s))) slots.push_back(static_cast<std::int32_t>(s));
+  std::uint64_t h = kFnvBasis;
+  auto vec3 = [&](const char* name, const char* unit, auto value) {
+    std::vector<double> a;
+    a.reserve(3 * slots.size());
+    for (const std::int32_t i : slots) {
+      const Vec3 x = value(i);
+      a.insert(a.end(), {x.x, x.y, x.z});
     }
-    id.push_back(static_cast<std::int64_t>(p.id));
-    cnt.push_back(e.counter(i));
-    tl.push_back(e.last_collision_time(i));
-  }
-  f.write("particles/position", r, 3, "sigma");
-  f.write("particles/velocity", v, 3, "sigma/tau");
-  f.write("particles/angular_velocity", w, 3, "1/tau");
-  f.write("particles/id", id);
-  f.write("particles/counter", cnt);
-  f.write("particles/last_collision_time", tl, 1, "tau");
-  f.attr("particles", "fnv1a64", particles_checksum(r, v, w, id, cnt, tl));
+    f.write(name, a, 3, unit);
+    h = fnv1a(h, a.data(), a.size() * sizeof(double));
+  };
+  auto scalar = [&](const char* name, const char* unit, auto value) {
+    std::vector<decltype(value(0))> a;
+    a.reserve(slots.size());
+    for (const std::int32_t i : slots) a.push_back(value(i));
+    if constexpr (std::is_same_v<decltype(value(0)), double>)
+      f.write(name, a, 1, unit);
+    else
+      f.write(name, a);
+    h = fnv1a(h, a.data(), a.size() * sizeof(a[0]));
+  };
+  vec3("particles/position", "sigma", [&](std::int32_t i) { return e.state(i).r; });
+  vec3("particles/velocity", "sigma/tau", [&](std::int32_t i) { return e.state(i).v; });
+  vec3("particles/angular_velocity", "1/tau", [&](std::int32_t i) { return e.state(i).w; });
+  scalar("particles/id", nullptr,
+         [&](std::int32_t i) { return static_cast<std::int64_t>(e.state(i).id); });
+  scalar("particles/counter", nullptr,
+         [&](std::int32_t i) { return static_cast<std::uint64_t>(e.counter(i)); });
+  scalar("particles/last_collision_time", "tau",
+         [&](std::int32_t i) { return e.last_collision_time(i); });
+  f.attr("particles", "fnv1a64", static_cast<std::int64_t>(h));
 }
 
 void write_engine_stats(h5::File& f, const EngineStats& s) {
