@@ -89,9 +89,17 @@ class CalendarQueue {
     std::int32_t hpos = -1;             // position in the heap
   };
 
-  /// Bucket number of key k relative to the origin (monotone in k); huge for far keys.
+  /// Bucket number of key k relative to the origin (monotone in k); huge for far keys. Keys
+  /// before the origin (none after a rebuild) go to bucket 0 or below, floor's rule.
   double bucket(double k) const {
-    return std::isinf(width_) ? 0.0 : std::floor((k - t0_) * inv_width_);
+    if (std::isinf(width_)) return 0.0;
+    const double x = (k - t0_) * inv_width_;
+    // trunc = floor for x >= 0, and the cast is one instruction where floor is a libm sequence
+    return x >= 0.0 && x < 9e15 ? static_cast<double>(static_cast<std::int64_t>(x)) : std::floor(x);
+  }
+  /// The ring bucket of bucket number b >= 0 (the ring's size is a power of two).
+  std::int32_t ring_index(double b) const {
+    return static_cast<std::int32_t>(static_cast<std::uint64_t>(b) & (ring_.size() - 1));
   }
   void place(std::int32_t s) {
     const double k = slot_[s].key;
@@ -103,8 +111,7 @@ class CalendarQueue {
     if (!(b > cur_)) {
       heap_push(s);
     } else if (b < cur_ + static_cast<double>(ring_.size())) {
-      list_push(s, static_cast<std::int32_t>(static_cast<std::int64_t>(b) %
-                                             static_cast<std::int64_t>(ring_.size())));
+      list_push(s, ring_index(b));
       ++in_ring_;
     } else {
       list_push(s, kOverflow);
@@ -156,8 +163,7 @@ class CalendarQueue {
         s = n;
       }
     }
-    const auto r = static_cast<std::int32_t>(static_cast<std::int64_t>(cur_) %
-                                             static_cast<std::int64_t>(ring_.size()));
+    const std::int32_t r = ring_index(cur_);
     std::int32_t s = ring_[r];
     ring_[r] = -1;
     while (s >= 0) {
