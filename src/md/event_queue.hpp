@@ -79,7 +79,7 @@ class CalendarQueue {
   static constexpr std::int32_t kNowhere = -1, kHeap = -2, kOverflow = -3;  // else: ring index
   static constexpr std::size_t kMinRing = 256;
   static constexpr int kWindow = 4096;
-  static constexpr double kPerBucket = 16.0;
+  static constexpr double kPerBucket = 6.0;  // 16: phi 0.05 4 % slower, phi 0.2 1 %
 
   /// Everything the queue keeps per slot, in one record (one cache line touched per update).
   struct Slot {
