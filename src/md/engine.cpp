@@ -489,9 +489,10 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
     const double lo = spec_.box_lo[k] + ci[k] * cell_size_[k];
     const double hi = (ci[k] == ncell_[k] - 1) ? spec_.box_hi[k] : lo + cell_size_[k];
     const double x = b.r[k], v = b.v[k], a = g[k];
-    if (a == 0.0) {
-      t_up[k] = v > 0.0 ? std::max(0.0, (hi - x) / v) : kNever;
-      t_dn[k] = v < 0.0 ? std::max(0.0, (lo - x) / v) : kNever;
+    if (a == 0.0) {  // one division, towards the face the velocity points at; no branches
+      const double t = v != 0.0 ? std::max(0.0, ((v > 0.0 ? hi : lo) - x) / v) : kNever;
+      t_up[k] = v > 0.0 ? t : kNever;
+      t_dn[k] = v < 0.0 ? t : kNever;
     } else {
       t_up[k] = downward_root(hi - x, -v, -a);
       t_dn[k] = downward_root(x - lo, v, a);
@@ -520,12 +521,19 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
     const double t = time_ + dt;
     if (t < ev.t) ev = {t, -1, 0, EventKind::wall, static_cast<std::uint8_t>(w)};
   }
+  // the earliest face (the first of equal ones, in the order x up, x down, y up, ...), then
+  // against the pair or wall event, which keeps a tie: the same choice as comparing each face
+  // with the event in turn, with selects instead of unpredictable branches
+  double t_cell = kNever;
+  int face = 0;
   for (int k = 0; k < 3; ++k) {
-    if (time_ + t_up[k] < ev.t)
-      ev = {time_ + t_up[k], -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k + 1)};
-    if (time_ + t_dn[k] < ev.t)
-      ev = {time_ + t_dn[k], -1, 0, EventKind::cell, static_cast<std::uint8_t>(2 * k)};
+    const double tu = time_ + t_up[k], td = time_ + t_dn[k];
+    face = tu < t_cell ? 2 * k + 1 : face;
+    t_cell = std::min(tu, t_cell);
+    face = td < t_cell ? 2 * k : face;
+    t_cell = std::min(td, t_cell);
   }
+  if (t_cell < ev.t) ev = {t_cell, -1, 0, EventKind::cell, static_cast<std::uint8_t>(face)};
   schedule(s, ev);
 }
 
