@@ -164,6 +164,40 @@ TEST(Conservation, OverlapAuditNamesThePair) {
   EXPECT_EQ(apart.describe_max_overlap(), "");
 }
 
+// Every pair collision happens at contact, |r_ij| = sigma to round-off, in a dense box (phi ~
+// 0.35) and with rough grains under gravity between walls. A collision applied at a distance (a
+// stale prediction taken for a current one) conserves energy and momentum and passes the overlap
+// audits; one applied too late (a cached second candidate that was not the second earliest: the
+// mutant gave 0.69 sigma here) overlaps.
+TEST(Conservation, EveryPairCollisionHappensAtContact) {
+  for (const bool rough : {false, true}) {
+    SystemSpec sp;
+    const double L = 12.0;  // 864 spheres
+    sp.box_hi = {L, L, L};
+    std::vector<ParticleState> ps = fcc(6, L, 1.0, rough ? 1.0 : 0.0, 7);
+    if (rough) {
+      sp.pair_law = {0.9, 0.2, 0.4, RestitutionLaw::constant, 1.0};
+      sp.gravity = {0.0, 0.0, -0.5};
+      sp.periodic = {true, true, false};
+      sp.obstacles = {PlaneWall{"floor", {0, 0, 1}, -0.01, {}, {}},
+                      PlaneWall{"lid", {0, 0, -1}, -L - 0.01, {}, {}}};
+    }
+    Engine e(sp, ps);
+    double worst = 0.0;
+    std::uint64_t seen = 0;
+    e.add_collision_observer([&](const Engine& en, const CollisionRecord& c) {
+      if (c.kind != EventKind::pair) return;
+      ++seen;
+      worst = std::max(worst, std::abs(norm(c.r_ij) - en.spec().diameter));
+    });
+    e.set_collision_limit(60000);
+    e.run_until(kNever);
+    ASSERT_EQ(seen, 60000u);
+    EXPECT_GT(e.stats().stale_events, 2000u);  // the stale path was exercised many times
+    EXPECT_LT(worst, 1e-10) << (rough ? "rough, gravity, walls" : "smooth");
+  }
+}
+
 // The incremental audit of the thermo rows: a pair that collides 0.2 sigma inside contact is seen
 // at its contact (no all-pairs scan), a wall contact adds its round-off, an all-pairs audit joins
 // the value, and each take resets it.
