@@ -164,8 +164,8 @@ TEST(Conservation, OverlapAuditNamesThePair) {
   EXPECT_EQ(apart.describe_max_overlap(), "");
 }
 
-// Every pair collision happens at contact, |r_ij| = sigma to round-off, in a dense box (phi ~
-// 0.35) and with rough grains under gravity between walls. A collision applied at a distance (a
+// Every pair collision happens at contact, |r_ij| = sigma to round-off, in a dense box (phi =
+// 0.26) and with rough grains under gravity between walls. A collision applied at a distance (a
 // stale prediction taken for a current one) conserves energy and momentum and passes the overlap
 // audits; one applied too late (a cached second candidate that was not the second earliest: the
 // mutant gave 0.69 sigma here) overlaps.
