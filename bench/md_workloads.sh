@@ -6,7 +6,7 @@
 # the pair collisions per second of the event loop (summary.json: collisions_total /
 # loop_seconds, the equilibration included), and the peak RSS per particle (/usr/bin/time), also
 # as growth over the same binary's 32-particle run (the executable and its libraries alone hold
-# ~50 MB, 500 B per particle at N = 97 556); with several binaries, runs are interleaved and the
+# ~37 MB, 377 B per particle at N = 97 556); with several binaries, runs are interleaved and the
 # ratio to the first binary is printed.
 #   bash bench/md_workloads.sh [REPS] BINARY [BINARY ...]
 #   WORKLOADS="10976:0.2" bash bench/md_workloads.sh 5 build/granshock /tmp/old/granshock
