@@ -7,7 +7,7 @@
 # loop_seconds, the equilibration included), and the peak RSS per particle (/usr/bin/time), also
 # as growth over the same binary's 32-particle run (the executable and its libraries alone hold
 # ~37 MB, 377 B per particle at N = 97 556); with several binaries, runs are interleaved and the
-# ratio to the first binary is printed.
+# ratio to the first binary is printed, of the medians and as the median of each round's ratio.
 #   bash bench/md_workloads.sh [REPS] BINARY [BINARY ...]
 #   WORKLOADS="10976:0.2" bash bench/md_workloads.sh 5 build/granshock /tmp/old/granshock
 set -euo pipefail
@@ -56,10 +56,13 @@ growth = [float(x.split(":")[1]) for x in rss.split()]; rss = [float(x.split(":"
 base = [float(x) for x in base.split()]
 n, phi, _ = w.split(":")
 m = statistics.median(rates)
+# the ratio within each round (the binaries ran one after the other) is robust to the machine's
+# drift between rounds, which moves both; the ratio of the medians is printed beside it
+per_round = statistics.median(r / b for r, b in zip(rates, base))
 print(f"N = {n:>6}, phi = {phi:>4}  {binary:40s} {m/1e3:7.0f} k collisions/s "
       f"(runs {', '.join(f'{x/1e3:.0f}' for x in rates)})  peak RSS {statistics.median(rss):5.0f} B/particle"
       f" (growth over 32 particles {statistics.median(growth):4.0f})"
-      f"  ratio to first {m / statistics.median(base):.3f}")
+      f"  ratio to first {m / statistics.median(base):.3f} (median of per-round ratios {per_round:.3f})")
 PY
   done
 done
