@@ -386,9 +386,10 @@ void Engine::scan_neighbourhood(std::int32_t s, Candidates& best, int only_dim, 
     int n = 0;
     for (const std::int32_t o : offsets) {
       const std::int32_t f = head[o];
-      __builtin_prefetch(body + std::max(f, 0));
+      const std::int32_t empty = f >> 31;  // -1 for an empty cell, else 0: masks, not a branch
+      __builtin_prefetch(body + (f & ~empty));
       first[n] = f;
-      n += f >= 0 ? 1 : 0;
+      n += 1 + empty;
     }
     if (gravity_)
       scan_lists<true>(s, first, nullptr, n, best);
