@@ -491,7 +491,8 @@ void Engine::finish_prediction(std::int32_t s, const PairCache& best) {
     const double hi = (ci[k] == ncell_[k] - 1) ? spec_.box_hi[k] : lo + cell_size_[k];
     const double x = b.r[k], v = b.v[k], a = g[k];
     if (a == 0.0) {  // one division, towards the face the velocity points at; no branches
-      const double t = v != 0.0 ? std::max(0.0, ((v > 0.0 ? hi : lo) - x) / v) : kNever;
+      const double face[2] = {lo, hi};  // indexed, which the compiler keeps free of a branch
+      const double t = v != 0.0 ? std::max(0.0, (face[v > 0.0 ? 1 : 0] - x) / v) : kNever;
       t_up[k] = v > 0.0 ? t : kNever;
       t_dn[k] = v < 0.0 ? t : kNever;
     } else {
