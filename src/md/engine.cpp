@@ -739,6 +739,13 @@ void Engine::run_until(double t_end) {
       continue;
     }
     const std::int32_t i = slot - kSys;
+    // the next event's particle, fetched while this one runs (at 10^5 particles every event
+    // starts with cache misses on its particle's state)
+    if (const std::int32_t next = queue_.likely_next() - kSys; next >= 0) {
+      __builtin_prefetch(&body_[next]);
+      __builtin_prefetch(&event_[next]);
+      __builtin_prefetch(&cache_[next]);
+    }
     const Event& ev = event_[i];
     if (ev.kind == EventKind::pair &&  // 2. stale: the partner changed course since prediction
         (!active_[ev.partner] || body_[ev.partner].counter != ev.partner_count)) {

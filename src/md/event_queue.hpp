@@ -44,6 +44,14 @@ class CalendarQueue {
     return heap_[0];
   }
   double top_key() { return key(top()); }
+  /// The slot likely to be on top after the current one (the smaller child of the heap's root),
+  /// or -1: for prefetching its data while the current event runs. No effect on the order.
+  std::int32_t likely_next() const {
+    const std::size_t n = heap_.size();
+    if (n < 2) return -1;
+    if (n == 2 || less(heap_[1], heap_[2])) return heap_[1];
+    return heap_[2];
+  }
   /// How often the buckets were rebuilt, and the bucket width (+inf before the first estimate).
   std::uint64_t rebuilds() const { return rebuilds_; }
   double width() const { return width_; }
