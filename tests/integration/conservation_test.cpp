@@ -199,8 +199,9 @@ TEST(Conservation, EveryPairCollisionHappensAtContact) {
 }
 
 // The incremental audit of the thermo rows: a pair that collides 0.2 sigma inside contact is seen
-// at its contact (no all-pairs scan), a wall contact adds its round-off, an all-pairs audit joins
-// the value, and each take resets it.
+// at its contact (no all-pairs scan), a wall contact adds its round-off, a grain started 5e-10
+// sigma into the floor (inside the start's 1e-9 tolerance) is seen at its wall contact, an
+// all-pairs audit joins the value, and each take resets it.
 TEST(Conservation, IncrementalAuditSeesOverlapsAtContacts) {
   SystemSpec sp;
   sp.box_hi = {10.0, 10.0, 10.0};
@@ -226,7 +227,16 @@ TEST(Conservation, IncrementalAuditSeesOverlapsAtContacts) {
   ASSERT_EQ(e.stats().wall_collisions, 1u);
   const double wall = e.take_overlap_seen();
   EXPECT_GE(wall, 0.0);
-  EXPECT_LT(wall, 1e-14);     // the wall's contact is exact to round-off
+  EXPECT_LT(wall, 1e-14);  // the wall's contact is exact to round-off
+  {
+    std::vector<ParticleState> one(1);
+    one[0].r = {2.0, 2.0, 0.5 - 5e-10};
+    one[0].v = {0.0, 0.0, -1.0};
+    Engine floor(sp, one);
+    floor.run_until(0.05);
+    ASSERT_EQ(floor.stats().wall_collisions, 1u);
+    EXPECT_NEAR(floor.take_overlap_seen(), 5e-10, 1e-15);
+  }
   ps[1].r = {5.7, 5.0, 5.0};  // at rest, 0.3 sigma inside: never a contact, only the audit
   ps[0].v = ps[1].v = ps[2].v = {};
   Engine still(sp, ps);

@@ -124,7 +124,7 @@ TEST(Restart, CorruptCheckpointIsAClearError) {
 // audit (the first row, every checkpoint, every 50 collisions per particle), so no row is NaN and
 // every one is round-off; a run that is resumed writes the same table (the value seen since the
 // last row is checkpointed).
-TEST(Restart, OverlapAuditRowsFollowTheCollisionCount) {
+TEST(Restart, OverlapAuditOnEveryRowAndTheSameAfterAResume) {
   const std::string a = test::scratch("audit-a").string(), b = test::scratch("audit-b").string();
   run(a, {"run.end_time=12.0"}, false);
   const auto rows = md::read_thermo(a + "/thermo.csv");
