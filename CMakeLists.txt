@@ -54,7 +54,7 @@ include(GNUInstallDirs)
 # `cmake --install BUILD --prefix PREFIX`: PREFIX/bin/granshock, PREFIX/share/granshock/configs,
 # PREFIX/lib/python3/dist-packages/granshock (the package, its compiled core and the figure
 # scripts), the docs in PREFIX/share/doc/granshock; the executable finds its configs and scripts
-# there (src/wedge/paper.cpp)
+# there (src/paper/paper.cpp)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/granshock/configs)
 install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
@@ -66,7 +66,10 @@ add_subdirectory(src/dsmc)
 add_subdirectory(src/continuum)
 add_subdirectory(src/track)
 add_subdirectory(src/parallel)
-add_subdirectory(src/wedge)
+add_subdirectory(src/setups/wedge)
+add_subdirectory(src/analysis)
+add_subdirectory(src/drivers)
+add_subdirectory(src/paper)
 add_subdirectory(apps/granshock)
 add_subdirectory(python)
 

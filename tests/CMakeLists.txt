@@ -5,7 +5,7 @@ find_package(PNG REQUIRED)
 find_package(TIFF REQUIRED)
 function(granshock_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE granshock_wedge granshock_dsmc granshock_continuum granshock_track PNG::PNG TIFF::TIFF
+  target_link_libraries(${name} PRIVATE granshock_paper granshock_dsmc granshock_continuum granshock_track PNG::PNG TIFF::TIFF
                         GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
@@ -117,7 +117,7 @@ add_test(NAME docs_function_length
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "function length check OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/function_length.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/function-length)
 
-# The module boundaries of docs/architecture.md: no include across them; the checker refuses
+# The module boundaries of src/modules.toml: no include or link across them; the checker refuses
 # synthetic violations.
 add_test(NAME docs_module_boundaries
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "include check OK" --

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file `granshock profile`, `compare`, `shock` and `streamlines`: thin shells (parse the
-/// options, call, print) over src/fields/analysis.* and src/wedge/analysis.* (named cuts,
+/// options, call, print) over src/fields/analysis.* and src/analysis/wedge_analysis.* (named cuts,
 /// compare_files, analyse_shock), reading any fields.h5 (MD, continuum or experiment).
 #include <fmt/format.h>
 
@@ -21,11 +21,11 @@
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
 #include "parallel/parallel.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/continuum_run.hpp"
-#include "wedge/dsmc_run.hpp"
-#include "wedge/paper.hpp"
-#include "wedge/wedge.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/continuum_run.hpp"
+#include "drivers/dsmc_run.hpp"
+#include "paper/paper.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::app {
 

@@ -14,9 +14,10 @@
 #include "md/config.hpp"
 #include "md/run.hpp"
 #include "parallel/parallel.hpp"
-#include "wedge/continuum_run.hpp"
-#include "wedge/ensemble.hpp"
-#include "wedge/wedge.hpp"
+#include "drivers/continuum_run.hpp"
+#include "drivers/ensemble.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::app {
 

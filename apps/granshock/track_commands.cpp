@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file `granshock track`, `fields` and `render`: thin shells over src/track and
-/// src/wedge/render_run.
+/// src/drivers/render_run.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -16,8 +16,8 @@
 #include "fields/merge.hpp"
 #include "track/image.hpp"
 #include "track/tracking.hpp"
-#include "wedge/ensemble.hpp"
-#include "wedge/render_run.hpp"
+#include "drivers/ensemble.hpp"
+#include "drivers/render_run.hpp"
 
 namespace granshock::app {
 

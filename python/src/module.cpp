@@ -34,10 +34,11 @@
 #include "track/detect.hpp"
 #include "track/image.hpp"
 #include "track/link.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/continuum_run.hpp"
-#include "wedge/dsmc_run.hpp"
-#include "wedge/wedge.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/continuum_run.hpp"
+#include "drivers/dsmc_run.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace py = pybind11;
 using namespace granshock;

@@ -7,7 +7,7 @@
 /// cooling), with eos.hpp's equation of state; each file states its method and references.
 /// Time stepping here: SSP-RK2 (or the paper's forward Euler) with cooling integrated exactly per
 /// cell; the implicit steady path is implicit.hpp. The `continuum` command is
-/// src/wedge/continuum_run.
+/// src/drivers/continuum_run.
 ///
 /// Boundaries per side: periodic, outflow (zero gradient), reflecting wall, thermal wall
 /// (no-slip, isothermal), inflow (fixed state or profile) or exchange (MPI slabs); OpenMP over

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# granshock paper's regime map runs in a child process beside the stages (src/wedge/paper.cpp,
+# granshock paper's regime map runs in a child process beside the stages (src/paper/paper.cpp,
 # RegimeMapRun). When a stage fails, the paper must stop the map and its runs, not leave them
 # running or hang waiting for them: a continuum config with an unknown key fails stage 7 after
 # the MD and DSMC stages (~25 s), by which time the map's MD sweep is running. Checked: exit 2

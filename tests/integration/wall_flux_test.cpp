@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The wall-coefficient meter (src/wedge/wall_flux.hpp, docs/theory.md 5.3): exact on a synthetic
+// The wall-coefficient meter (src/setups/wedge/wall_flux.hpp, docs/theory.md 5.3): exact on a synthetic
 // stream with a known energy flux, its energy bookkeeping equal to the engine's to round-off, and
 // the collisionless (Knudsen-layer) C_w of a smooth inelastic wall in a dilute gas at rest.
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include "core/rng.hpp"
 #include "md/engine.hpp"
 #include "md/prism.hpp"
-#include "wedge/wall_flux.hpp"
+#include "setups/wedge/wall_flux.hpp"
 
 using namespace granshock;
 using namespace granshock::md;

@@ -12,8 +12,9 @@
 #include "core/h5.hpp"
 #include "test_util.hpp"
 #include "fields/analysis.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/wedge.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 using namespace granshock;
 

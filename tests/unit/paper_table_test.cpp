@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The paper's claims table (src/wedge/paper_table.cpp) against the numbers of the paper typed
+// The paper's claims table (src/paper/paper_table.cpp) against the numbers of the paper typed
 // independently into tests/data/paper_values.json, and the table's own consistency.
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "test_util.hpp"
-#include "wedge/paper_table.hpp"
+#include "paper/paper_table.hpp"
 
 using granshock::wedge::claim_spec;
 using granshock::wedge::claim_table;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The wedge analysis behind `profile --cut` and `compare` (src/wedge/analysis.*), called directly
+// The wedge analysis behind `profile --cut` and `compare` (src/analysis/wedge_analysis.*), called directly
 // on synthetic fields with known answers.
 #include <gtest/gtest.h>
 
@@ -11,8 +11,8 @@
 #include "core/h5.hpp"
 #include "core/io.hpp"
 #include "test_util.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/dsmc_run.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/dsmc_run.hpp"
 
 using namespace granshock;
 

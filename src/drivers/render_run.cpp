@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The synthetic camera over a wedge run (see render_run.hpp).
-#include "wedge/render_run.hpp"
+#include "drivers/render_run.hpp"
 
 #include <fmt/format.h>
 
@@ -16,7 +16,8 @@
 #include "granshock/version.hpp"
 #include "md/trajectory.hpp"
 #include "track/render.hpp"
-#include "wedge/wedge.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::wedge {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "wedge/continuum_run.hpp"
+#include "drivers/continuum_run.hpp"
 
 #include <fmt/format.h>
 
@@ -25,8 +25,8 @@
 #include "fields/schema.hpp"
 #include "md/prism.hpp"
 #include "parallel/parallel.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/continuum_config.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/continuum_config.hpp"
 
 namespace granshock::wedge {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "wedge/paper.hpp"
+#include "paper/paper.hpp"
 
 namespace granshock::wedge {
 

@@ -10,7 +10,7 @@
 ///    window;
 /// 4. at the end of the window: fields.h5 in the MD's schema, the resolution check (collision
 ///    cells against the local mean free path, the step against the collision time), summary.json.
-#include "wedge/dsmc_run.hpp"
+#include "drivers/dsmc_run.hpp"
 
 #include <fmt/format.h>
 
@@ -35,8 +35,8 @@
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
 #include "md/trajectory.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/wedge.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::wedge {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "wedge/continuum_config.hpp"
+#include "drivers/continuum_config.hpp"
 
 #include <fmt/format.h>
 

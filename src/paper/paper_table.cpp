@@ -3,7 +3,7 @@
 /// sentences are quoted from Rericha, Bizon, Shattuck & Swinney, PRL 88, 014302 (2002); the
 /// tolerances are granshock's, and each row's tolerance text in the report says what it is
 /// (docs/paper.md).
-#include "wedge/paper_table.hpp"
+#include "paper/paper_table.hpp"
 
 #include <limits>
 #include <stdexcept>

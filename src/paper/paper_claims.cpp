@@ -3,7 +3,7 @@
 /// runs by its own function, in the report's order, against its entry in the paper's table
 /// (paper_table.cpp: the quantity, the value or bound quoted from Rericha et al., PRL 88, 014302
 /// (2002), the tolerance, the sentence). Each row states its tolerance beside its verdict.
-#include "wedge/paper_claims.hpp"
+#include "paper/paper_claims.hpp"
 
 #include <fmt/format.h>
 
@@ -12,8 +12,8 @@
 #include <stdexcept>
 
 #include "fields/analysis.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/paper_table.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "paper/paper_table.hpp"
 
 namespace granshock::wedge {
 

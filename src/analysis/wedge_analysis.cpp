@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Wedge-flow analysis (see analysis.hpp).
-#include "wedge/analysis.hpp"
+#include "analysis/wedge_analysis.hpp"
 
 #include <fmt/format.h>
 #include <toml++/toml.h>

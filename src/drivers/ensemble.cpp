@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Replicas and sweeps (see ensemble.hpp).
-#include "wedge/ensemble.hpp"
+#include "drivers/ensemble.hpp"
 
 #include <fmt/format.h>
 
@@ -23,9 +23,10 @@
 #include "md/config.hpp"
 #include "md/run.hpp"
 #include "parallel/parallel.hpp"
-#include "wedge/continuum_run.hpp"
-#include "wedge/dsmc_run.hpp"
-#include "wedge/wedge.hpp"
+#include "drivers/continuum_run.hpp"
+#include "drivers/dsmc_run.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::wedge {
 

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <functional>
 #include <string>
 
 #include "core/config.hpp"
@@ -65,15 +64,6 @@ struct InflowSampler {
   Vec3 position(Rng& rng) const;
 };
 
-struct WedgeRunOptions {
-  std::filesystem::path out;
-  bool quiet = false;
-  bool resume = false;  ///< continue from out/checkpoint.h5
-  /// Called at every sample of the averaging window (after the accumulator took it), with the
-  /// time since the start of the window [s]: the synthetic camera's hook.
-  std::function<void(const md::Engine&, double window_time_s)> on_sample;
-};
-nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 /// The wedge flow's steady-state rule, checked once per transit time check_dt: the particle count n
 /// changed by at most tol since the last check, and the outflux rate by at most 3 tol plus three
 /// standard deviations of its Poisson count (MD and DSMC alike; the first check never settles).
@@ -82,6 +72,8 @@ bool flow_settled(double n, double last_count, double out_rate, double last_out_
 /// The interval of those checks [tau]: one transit of the cell at the inflow speed (or free fall),
 /// at least 1 tau.
 double steady_check_interval(const WedgeConfig& c);
+/// The index of the wedge among the system's obstacles (the prism named "wedge").
+std::size_t wedge_obstacle_index(const md::SystemSpec& sp);
 /// The wedge's prism in the system (the obstacle named "wedge").
 const md::Prism2D& wedge_prism(const md::SystemSpec& sp);
 /// The inflow of a wedge config, shared by the MD and DSMC drivers: the sampler at the inlet plane

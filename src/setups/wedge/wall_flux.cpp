@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The wall-coefficient meter (see wall_flux.hpp).
-#include "wedge/wall_flux.hpp"
+#include "setups/wedge/wall_flux.hpp"
 
 #include <fmt/format.h>
 

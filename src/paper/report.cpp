@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "wedge/report.hpp"
+#include "paper/report.hpp"
 
 #include <fmt/format.h>
 

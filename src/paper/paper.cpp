@@ -2,7 +2,7 @@
 /// @file `granshock paper` (see paper.hpp). Every number in the report is measured by the runs
 /// made here; the paper's values are quoted from Rericha et al., PRL 88, 014302 (2002)
 /// (Rericha et al., PRL 88, 014302, 2002) and the verdict tolerances are stated beside each row.
-#include "wedge/paper.hpp"
+#include "paper/paper.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -25,12 +25,13 @@
 #include "core/json.hpp"
 #include "fields/analysis.hpp"
 #include "granshock/version.hpp"
-#include "wedge/analysis.hpp"
-#include "wedge/continuum_run.hpp"
-#include "wedge/dsmc_run.hpp"
-#include "wedge/paper_claims.hpp"
-#include "wedge/report.hpp"
-#include "wedge/wedge.hpp"
+#include "analysis/wedge_analysis.hpp"
+#include "drivers/continuum_run.hpp"
+#include "drivers/dsmc_run.hpp"
+#include "paper/paper_claims.hpp"
+#include "paper/report.hpp"
+#include "drivers/md_wedge.hpp"
+#include "setups/wedge/wedge.hpp"
 
 namespace granshock::wedge {
 

@@ -13,7 +13,7 @@
 
 #include "fields/accumulator.hpp"
 #include "md/prism.hpp"
-#include "wedge/paper.hpp"
+#include "paper/paper.hpp"
 
 namespace granshock::wedge {
 
