@@ -57,14 +57,15 @@ for k, v in sa.items():
 PY
   echo "ok: $name identical after $kills kills ($starts starts)"
 }
-# the box run lasts ~5 s: long enough that all 10 kills (0.05-0.55 s after each start) land
-campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=400 \
+# the box run lasts ~5.5 s (2.2 s per 400 tau on this engine): long enough that all 10 kills
+# (0.05-0.55 s after each start, about 3 s in all) land
+campaign box 0.5 "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=1000 \
   --set run.checkpoint_interval=5 --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
 # a run started from a snapshot at t = 3.37 tau, off the thermo grid: a resume must keep the
 # fresh run's grid of rows (origin + k dt), not one from t = 0
 "$GS" md "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=3.37 --quiet --out "$OUT/snap" > /dev/null
 campaign box-from-snapshot 0.3 "$SRC/configs/box.toml" --set particles.count=2000 --set initial.lattice=\"snapshot\" \
-  --set initial.snapshot=\"$OUT/snap/snapshot.h5\" --set run.end_time=200 --set run.checkpoint_interval=3 \
+  --set initial.snapshot=\"$OUT/snap/snapshot.h5\" --set run.end_time=600 --set run.checkpoint_interval=3 \
   --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
 campaign wedge 0.5 "$SRC/configs/paper/wedge.toml" --set sample.window=4.0 --set run.warmup_time=0.5 \
   --set run.checkpoint_interval=0.25
