@@ -77,8 +77,14 @@ std::vector<FlowPart> flow_parts(const md::Prism2D& w, double angle_left_deg,
                    }});
   parts.push_back(
       {"post_shock", [=](double x, double y) { return y < tipy && y > base && front(x, y) < 0; }});
-  parts.push_back(
-      {"free_stream", [=](double x, double y) { return y >= tipy || front(x, y) > 0; }});
+  // upstream of the fronts (or above the tip), split at 30 sigma from them: the near part holds
+  // the continuum's preheated precursor, the far part the undisturbed stream
+  parts.push_back({"upstream_4_30", [=](double x, double y) {
+                     return (y >= tipy || front(x, y) > 0) && front(x, y) <= 30.0;
+                   }});
+  parts.push_back({"far_upstream", [=](double x, double y) {
+                     return (y >= tipy || front(x, y) > 0) && front(x, y) > 30.0;
+                   }});
   return parts;
 }
 
@@ -103,8 +109,9 @@ const char* const kComparisonDefinitions =
     "squared_difference_share = "
     "the part's share of Sum (B-A)^2 (parts: tip within 20 sigma of the tip, shock_band within 4 "
     "sigma of A's fitted "
-    "fronts, post_shock between the fronts and the wedge, free_stream outside the fronts, other: "
-    "the rest).";
+    "fronts, post_shock between the fronts and the wedge, upstream_4_30 outside the band and within "
+    "30 sigma of the fronts (or their extension above the tip), far_upstream beyond 30 sigma, "
+    "other: the rest).";
 
 nlohmann::ordered_json comparison_json(const fields::Comparison& c,
                                        const std::vector<FlowPart>& parts) {
@@ -446,7 +453,7 @@ CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
   j["definitions"] = kComparisonDefinitions;
   if (w)
     j["parts"] =
-        "tip, shock_band, post_shock, free_stream around the fronts fitted on the first file "
+        "tip, shock_band, post_shock, upstream_4_30, far_upstream around the fronts fitted on the first file "
         "(see definitions)";
   j["fields"] = comparison_json(cmp, parts);
   if (!req.difference_maps.empty()) {

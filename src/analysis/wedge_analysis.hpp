@@ -32,8 +32,9 @@ fields::Region region(const md::Prism2D& w, const std::string& name, double dist
 /// order (a bin counts in the first that holds it): "tip" (within `tip_radius` of the tip),
 /// "shock_band" (within `band` sigma, perpendicular, of the straight fronts from the tip at
 /// the fitted angles `angle_left_deg` / `angle_right_deg` to the flow), "post_shock" (below
-/// the tip between the fronts and the wedge), "free_stream" (outside the fronts and above the
-/// tip), the rest (below the base) left over. Angles that are not finite give no shock parts.
+/// the tip between the fronts and the wedge), "upstream_4_30" (outside the fronts or above the
+/// tip, within 30 sigma of the fronts' lines), "far_upstream" (beyond 30 sigma), the rest (below
+/// the base) left over. Angles that are not finite give no shock parts.
 struct FlowPart {
   std::string name;
   fields::Region region;

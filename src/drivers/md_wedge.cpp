@@ -91,6 +91,7 @@ void write_wedge_checkpoint(const std::filesystem::path& path, const md::Engine&
     f.write("driver/wall_meter", wall.raw());
     f.write("driver/wall_meter_samples", wall.samples());
     f.write("driver/wall_meter_times", wall.times());
+    f.write("driver/wall_meter_vertices", wall.vertex_raw());
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
@@ -121,6 +122,17 @@ DriverState read_driver(const h5::File& f, fields::Accumulator& acc, WallFluxMet
     wall.raw() = wr;
     wall.samples() = ws;
     wall.times() = wt;
+    // the vertices' sums; a checkpoint written before they existed booked them on the faces
+    if (!f.exists("driver/wall_meter_vertices"))
+      throw IoError(fmt::format(
+          "'{}': a checkpoint of an older granshock, whose wall meter booked the vertices' "
+          "contacts on the faces; start the run afresh (--force)",
+          f.path()));
+    const auto wv = f.read_double("driver/wall_meter_vertices");
+    if (wv.size() != wall.vertex_raw().size())
+      throw IoError(fmt::format("'{}': the wall meter has {} vertex sums, the wedge needs {}",
+                                f.path(), wv.size(), wall.vertex_raw().size()));
+    wall.vertex_raw() = wv;
   }
   for (std::size_t b = 0; b < smp.size(); ++b) {
     acc.add_time(static_cast<int>(b), tim[b]);

@@ -270,8 +270,9 @@ FreeStream paper_free_stream(const fields::FieldSet& f, const json& sh, const md
       const double x = f.grid.xc(i);
       if (std::abs(x - tipx) > 56 || !std::isfinite(m->value[k])) continue;
       bool upstream = true;  // not in the tip disc nor behind or on a front
-      for (std::size_t p = 0; p + 1 < parts.size(); ++p)
-        upstream = upstream && !parts[p].region(x, y);
+      for (const auto& p : parts)
+        if (p.name == "tip" || p.name == "shock_band" || p.name == "post_shock")
+          upstream = upstream && !p.region(x, y);
       if (!upstream || !(std::abs(ux->value[k]) <= 2 * ux->stderr_[k]) ||
           !(std::abs(uy->value[k] - far) <= 2 * uy->stderr_[k]))
         continue;

@@ -210,3 +210,26 @@ TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
   EXPECT_NEAR(s["shock_angle_left_deg"].get<double>(), theory, tol);
   EXPECT_LT(s["max_overlap"].get<double>(), 1e-9);
 }
+
+// The wall meter on an elastic smooth wedge (docs/theory.md 5.3): its faces take neither energy nor
+// tangential momentum, so every term of the heat flux q = q_tr - tau u_t vanishes and C_w must be
+// zero to round-off. Grains that strike the tip vertex get an impulse along the vertex-to-centre
+// line; booked on a face, its tangential projection read as wall friction and this run measured
+// C_w = -0.42 +- 0.04. They are the vertices' own now, and the tip must have been struck.
+TEST(Wedge, ElasticSmoothWedgeTakesNoHeatAndItsVerticesAreBookedApart) {
+  const auto cfg = load("wedge_elastic.toml",
+                        {"sample.window=1.5", "run.warmup_time=0.6", "run.progress=false"});
+  const auto out = test::scratch("wedge-elastic-cw");
+  const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
+  const double cw = s["wall_heat_flux_coefficient"];
+  const double se = s["wall_heat_flux_coefficient_stderr"];
+  std::printf("elastic smooth wedge: C_w = %.3g +- %.3g, tip collisions %.0f\n", cw, se,
+              s["wall"]["vertices"]["tip"]["collisions"].get<double>());
+  EXPECT_NEAR(cw, 0.0, 1e-9);  // every face term is round-off (1e-16 per collision)
+  EXPECT_LE(std::abs(cw), 3 * se + 1e-12);
+  EXPECT_GT(s["wall"]["vertices"]["tip"]["collisions"].get<double>(), 10);
+  for (const auto& [name, f] : s["wall"]["faces"].items()) {
+    if (!f["pooled"].get<bool>()) continue;
+    EXPECT_NEAR(f["shear_stress_Pa"].get<double>(), 0.0, 1e-12) << name;
+  }
+}

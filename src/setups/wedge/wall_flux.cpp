@@ -45,6 +45,16 @@ WallFluxMeter::WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> fac
   sums_.assign(static_cast<std::size_t>(spec_.blocks) * nseg_ * per_segment(), 0.0);
   samples_.assign(spec_.blocks, 0.0);
   times_.assign(spec_.blocks, 0.0);
+  vertex_sums_.assign(nv * kVertex, 0.0);
+}
+
+int WallFluxMeter::vertex_at(double x, double y) const {
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const Edge& e = edges_[k];
+    const double tol = 1e-9 * (1.0 + std::abs(e.a.x) + std::abs(e.a.y) + e.length);
+    if (std::abs(x - e.a.x) <= tol && std::abs(y - e.a.y) <= tol) return static_cast<int>(k);
+  }
+  return -1;
 }
 
 bool WallFluxMeter::locate(double x, double y, int& face, int& segment, double& dist) const {
@@ -67,6 +77,13 @@ bool WallFluxMeter::locate(double x, double y, int& face, int& segment, double& 
 
 void WallFluxMeter::add_collision(int block, double x, double y, double energy,
                                   double translational, const Vec3& impulse) {
+  if (const int v = vertex_at(x, y); v >= 0) {
+    double* p = vertex_sums_.data() + static_cast<std::size_t>(v) * kVertex;
+    p[0] += energy;
+    p[1] += 1;
+    p[2] += translational;
+    return;
+  }
   int f = 0, s = 0;
   double d = 0;
   if (!locate(x, y, f, s, d)) return;
@@ -284,6 +301,20 @@ WallFluxResult WallFluxMeter::result() const {
       }
     r.faces.push_back(std::move(fr));
   }
+  double faces_tr = 0, vertices_tr = 0;
+  for (int s = 0; s < nseg_; ++s) faces_tr += total[static_cast<std::size_t>(s) * ps + 2];
+  for (std::size_t k = 0; k < edges_.size(); ++k) vertices_tr += vertex_sums_[k * kVertex + 2];
+  for (std::size_t k = 0; k < edges_.size(); ++k) {
+    const double* p = vertex_sums_.data() + k * kVertex;
+    WallVertexResult vr;
+    vr.name = k == 0 ? "tip" : fmt::format("vertex_{}", k);
+    vr.collisions = p[1];
+    vr.power = time > 0 ? p[0] / (time * spec_.depth) : NAN;
+    vr.power_translational = time > 0 ? p[2] / (time * spec_.depth) : NAN;
+    vr.share_translational =
+        faces_tr + vertices_tr != 0 ? p[2] / (faces_tr + vertices_tr) : NAN;
+    r.vertices.push_back(vr);
+  }
   r.C_w = time_weighted(all_b, times_, &Pooled::heat);
   r.C_w_translational = time_weighted(all_b, times_, &Pooled::tr);
   r.C_w_mechanical = time_weighted(all_b, times_, &Pooled::mech);
@@ -297,7 +328,9 @@ nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double vu, dou
       "C_w = q sqrt(m) / (n T^{3/2}): q the heat flux into the face per unit area (translational "
       "energy taken by the wall less the work tau u_t of its friction on the slipping gas), n and "
       "T "
-      "of the gas within one layer of contact; pooled over the inclined faces (docs/theory.md 5.3)";
+      "of the gas within one layer of contact; pooled over the inclined faces; contacts on a "
+      "vertex (the tip, the base corners) are the vertices' own, outside every face "
+      "(docs/theory.md 5.3)";
   j["C_w"] = r.C_w;
   j["C_w_stderr"] = r.C_w_stderr;
   j["C_w_translational"] = r.C_w_translational;  // the whole translational loss over n T^{3/2}
@@ -319,6 +352,14 @@ nlohmann::ordered_json wall_flux_summary(const WallFluxResult& r, double vu, dou
                      {"strain_rate_ratio", f.strain_ratio},
                      {"collisions", f.collisions}};
   j["faces"] = faces;
+  // the vertices' own contacts (kept out of the faces' heat and friction)
+  nlohmann::ordered_json vertices = nlohmann::ordered_json::object();
+  for (const auto& v : r.vertices)
+    vertices[v.name] = {{"collisions", v.collisions},
+                        {"mechanical_loss_per_depth_m_sigma_per_tau3", v.power},
+                        {"translational_loss_per_depth_m_sigma_per_tau3", v.power_translational},
+                        {"translational_loss_share", v.share_translational}};
+  j["vertices"] = vertices;
   return j;
 }
 

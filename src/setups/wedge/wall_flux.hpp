@@ -82,10 +82,21 @@ struct WallFaceResult {
   std::vector<WallSegmentResult> segments;
 };
 
+/// What the polygon's vertices (the prism's edges through the gap) took: contacts whose contact
+/// point is a vertex. Their impulse lies along the vertex-to-centre line, not a face normal, so
+/// its projection on a face tangent is no wall friction: they are booked here, not on a face.
+struct WallVertexResult {
+  std::string name;  ///< "tip" for the face pair's first vertex, else "vertex_K"
+  double collisions = 0;
+  double power = 0, power_translational = 0;  ///< energy taken per time and cell depth [m sigma/tau^3]
+  double share_translational = 0;  ///< its share of the whole polygon's translational loss
+};
+
 struct WallFluxResult {
   /// pooled over the faces marked `pooled`: heat (the continuum's C_w), translational, mechanical
   double C_w = 0, C_w_stderr = 0, C_w_translational = 0, C_w_mechanical = 0;
   std::vector<WallFaceResult> faces;
+  std::vector<WallVertexResult> vertices;  ///< one per polygon vertex, in vertex order
 };
 
 class WallFluxMeter {
@@ -96,7 +107,8 @@ class WallFluxMeter {
   WallFluxMeter(const md::Prism2D& prism, std::vector<WallFace> faces, const WallFluxSpec& spec);
   /// A wall collision at in-plane contact point (x, y) that dissipated `energy` of mechanical
   /// energy, `translational` of it translational kinetic energy [m sigma^2/tau^2], with `impulse`
-  /// on the particle [m sigma/tau].
+  /// on the particle [m sigma/tau]. A contact point on a vertex (within round-off) is booked as
+  /// that vertex's, never as a face's.
   void add_collision(int block, double x, double y, double energy, double translational,
                      const Vec3& impulse);
   /// A particle centre at (x, y) with velocity v, seen in a sample of `block`.
@@ -112,6 +124,11 @@ class WallFluxMeter {
   std::vector<double>& times() { return times_; }
   const std::vector<double>& samples() const { return samples_; }
   const std::vector<double>& times() const { return times_; }
+  /// The vertices' sums (per vertex: mechanical loss, collisions, translational loss), for
+  /// checkpoints.
+  static constexpr int kVertex = 3;
+  std::vector<double>& vertex_raw() { return vertex_sums_; }
+  const std::vector<double>& vertex_raw() const { return vertex_sums_; }
 
  private:
   struct Edge {
@@ -129,6 +146,8 @@ class WallFluxMeter {
   /// The face and segment nearest to (x, y), and the distance from the surface; false outside
   /// every face's strip (the vertex regions).
   bool locate(double x, double y, int& face, int& segment, double& dist) const;
+  /// The vertex at (x, y) within round-off of the polygon's coordinates, or -1.
+  int vertex_at(double x, double y) const;
   int clamp_block(int b) const { return b < 0 ? 0 : (b >= spec_.blocks ? spec_.blocks - 1 : b); }
 
   WallFluxSpec spec_;
@@ -137,6 +156,7 @@ class WallFluxMeter {
   int nseg_ = 0;
   std::vector<double> sums_;
   std::vector<double> samples_, times_;  ///< per block
+  std::vector<double> vertex_sums_;      ///< kVertex per vertex, over the whole window
 };
 
 /// The summary.json numbers (reduced and SI) and the per-segment profile as CSV text.
