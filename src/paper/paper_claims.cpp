@@ -335,12 +335,20 @@ void wall_heat_flux_row(Ctx& ctx, std::vector<Claim>& claims) {
   const double cw = num(snf, "wall_heat_flux_coefficient"),
                se = num(snf, "wall_heat_flux_coefficient_stderr");
   const double cw_tr = num(wall, "C_w_translational");
+  // the meter's zero: the elastic smooth wedge takes no energy, so its C_w must vanish
+  const json& sel = ctx.summary["md_elastic"];
+  const double cw_el = num(sel, "wall_heat_flux_coefficient"),
+               se_el = num(sel, "wall_heat_flux_coefficient_stderr");
+  const json tip = wall.value("vertices", json::object()).value("tip", json::object());
+  const double tip_share = num(tip, "translational_loss_share");
   const ClaimSpec& p = claim_spec("wall_heat_flux_coefficient");  // tolerance in standard errors
   const bool agrees = std::isfinite(cw) && std::abs(cw - p.value) <= p.tolerance * se;
   claims.push_back(row(
       p,
       std::isfinite(cw)
-          ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f})", cw, se, cw_tr)
+          ? fmt::format("{:.3f} ± {:.3f} (the whole translational loss: {:.2f}; the tip vertex, "
+                        "booked apart: {:.1f} % of it; elastic smooth wedge: {:.1e} ± {:.1e})",
+                        cw, se, cw_tr, 100 * tip_share, cw_el, se_el)
           : "not measured",
       signed_difference(cw, p.value, "{:.3f}", ""),
       Verdict{std::isfinite(cw) ? (agrees ? "agrees" : "disagrees") : "not_measured",
@@ -354,8 +362,9 @@ void wall_heat_flux_row(Ctx& ctx, std::vector<Claim>& claims) {
       "what the continuum's C_w n T^{3/2} stands for, since its slip law books that work) over n "
       "T^{3/2} of the gas "
       "within 1 sigma of contact, time-averaged; ± one block standard error; negative: the wall "
-      "heats the gas. "
-      "The continuum stages use this value (docs/theory.md 5.3). Agrees within 3 standard "
+      "heats the gas. Contacts on the wedge's vertices (the tip, the base corners) are the "
+      "vertices' own, not face friction; the elastic smooth wedge (md_elastic) is the meter's "
+      "zero. The continuum stages use this value (docs/theory.md 5.3). Agrees within 3 standard "
       "errors.",
       std::isfinite(cw) ? json(cw) : json()));
 }
