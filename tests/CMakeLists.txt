@@ -17,7 +17,7 @@ include(GoogleTest)
 granshock_test(unit_tests
   unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
   unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/closure_test.cpp unit/track_test.cpp unit/knudsen_test.cpp unit/effective_restitution_test.cpp
-  unit/kinetic_wall_test.cpp unit/thin_cell_test.cpp unit/paper_table_test.cpp unit/wedge_analysis_test.cpp)
+  unit/kinetic_wall_test.cpp unit/thin_cell_test.cpp unit/paper_table_test.cpp unit/wedge_analysis_test.cpp unit/ten_moment_test.cpp)
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp
@@ -55,6 +55,12 @@ add_test(NAME cli_box_quick
           ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/cli_box)
 
 # Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
+# A resume from the end-of-run checkpoint writes the outputs without simulating further.
+add_test(NAME cli_resume_at_end
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resume at the end OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/resume_at_end.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/resume-at-end)
+
 add_test(NAME cli_kill_and_resume
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resumed run identical" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_resume.sh $<TARGET_FILE:granshock>

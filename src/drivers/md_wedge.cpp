@@ -567,14 +567,16 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
                                   c.units.mass_kg, c.to_tau(c.trajectory_interval_s)},
                                  run.horizon(), opt.resume, d.trajectory_frames, d.trajectory_step,
                                  "output.trajectory_interval");
-  // 3. the run
+  // 3. the run; a resume from the end-of-run checkpoint (killed while writing the outputs) has
+  // simulated everything already: running on would add the next sample
+  const bool at_end = opt.resume && run.finished();
   const auto loop_start = std::chrono::steady_clock::now();
-  engine.run_until(run.end_time());
+  if (!at_end) engine.run_until(run.end_time());
   const double loop_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   run.finish_progress();
   if (traj) traj->close();  // checked
-  run.final_checkpoint(engine);
+  if (!at_end) run.final_checkpoint(engine);
   // 4. the outputs
   const fields::FinalizeParams fp = wedge_finalize_params(c);
   const fields::Accumulator& acc = run.accumulator();

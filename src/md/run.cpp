@@ -269,20 +269,26 @@ void check_hard_sphere_start(const Engine& engine, const MdConfig& cfg, const Ru
         cfg.initial.lattice == InitialParams::Lattice::listed ? "positions" : "snapshot", overlap));
 }
 
-// A finished run stays as it is (each resume advanced it by one collision and
-// rewrote every output): true when a resume finds the run complete.
-bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
-  if (!opt.resume || !fs::exists(opt.out / "summary.json")) return false;
+// The simulation has reached its end (time or collisions): true for the end-of-run checkpoint.
+bool reached_end(const Engine& engine, const MdConfig& cfg) {
   const double N = static_cast<double>(engine.count());
   const bool by_time = std::isfinite(cfg.run.end_time) && engine.time() >= cfg.run.end_time;
   const bool by_collisions = std::isfinite(cfg.run.collisions_per_particle) &&
                              static_cast<double>(engine.stats().pair_collisions) >=
                                  std::ceil(cfg.run.collisions_per_particle * N / 2.0);
-  if (by_time || by_collisions)
+  return by_time || by_collisions;
+}
+
+// A finished run stays as it is (each resume advanced it by one collision and
+// rewrote every output): true when a resume finds the run complete.
+bool already_complete(const Engine& engine, const MdConfig& cfg, const RunOptions& opt) {
+  if (!opt.resume || !fs::exists(opt.out / "summary.json")) return false;
+  const bool done = reached_end(engine, cfg);
+  if (done)
     report_complete(opt.quiet, "run", opt.out,
                     fmt::format("t = {:.6g} tau, {} collisions", engine.time(),
                                 engine.stats().pair_collisions));
-  return by_time || by_collisions;
+  return done;
 }
 
 // Stage 2: the thermo table and the audits over it (energy balance, overlaps); a resume
@@ -603,7 +609,9 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   m.events0 = total_events(engine.stats());
   m.coll0 = engine.stats().pair_collisions;
   const auto loop_start = std::chrono::steady_clock::now();
-  engine.run_until(cfg.run.end_time);
+  // a resume from the end-of-run checkpoint (killed while writing the outputs) writes them
+  // without simulating further: running on would add a collision beyond the end
+  if (!(opt.resume && reached_end(engine, cfg))) engine.run_until(cfg.run.end_time);
   m.loop_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
   progress.finish();

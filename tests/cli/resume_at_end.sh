@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# A run killed after its end-of-run checkpoint but before its outputs (fields.h5, summary.json)
+# leaves only checkpoint.h5 and config.effective.toml: a resume must write the outputs of the
+# simulation as it ended, not simulate one more sample (wedge) or collision (box). Each run A is
+# copied, outputs removed, into B; B is resumed and every dataset of B's fields.h5 / snapshot.h5
+# must equal A's, and the physics entries of summary.json too (issue 37).
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+check() {  # check NAME ARGS...: run A, copy its checkpoint into B, resume B, compare
+  local name=$1; shift
+  "$GS" md "$@" --quiet --out "$OUT/$name-A" > /dev/null
+  mkdir -p "$OUT/$name-B"
+  cp "$OUT/$name-A/checkpoint.h5" "$OUT/$name-A/config.effective.toml" "$OUT/$name-B/"
+  "$GS" md --resume "$OUT/$name-B" --quiet > /dev/null
+  [ -f "$OUT/$name-B/summary.json" ] || { echo "FAIL: $name: the resume wrote no summary.json"; exit 1; }
+  /usr/bin/python3 - "$OUT/$name-A" "$OUT/$name-B" << 'PY'
+import h5py, json, numpy as np, os, sys
+a_dir, b_dir = sys.argv[1], sys.argv[2]
+for f in ("fields.h5", "snapshot.h5"):
+    if not os.path.exists(f"{a_dir}/{f}"):
+        continue
+    a, b = h5py.File(f"{a_dir}/{f}"), h5py.File(f"{b_dir}/{f}")
+    def cmp(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            x, y = obj[()], b[name][()]
+            same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
+            assert same, f"{f}:{name} differs after a resume from the end-of-run checkpoint"
+    a.visititems(cmp)
+sa, sb = json.load(open(f"{a_dir}/summary.json")), json.load(open(f"{b_dir}/summary.json"))
+skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
+for k, v in sa.items():
+    if isinstance(v, (int, float)) and not any(s in k for s in skip):
+        assert k in sb and (v == sb[k] or (v != v and sb[k] != sb[k])), f"summary {k}: {v} vs {sb.get(k)}"
+PY
+  echo "ok: $name"
+}
+check wedge "$SRC/configs/paper/wedge_no_wall_friction.toml" --set sample.window=0.5 \
+  --set run.warmup_time=0.5 --set run.checkpoint_interval=0.25
+check box "$SRC/configs/box.toml" --set particles.count=500 --set run.collisions_per_particle=20 \
+  --set run.equilibration_collisions_per_particle=5 --set run.checkpoint_interval=5
+echo "resume at the end OK"
