@@ -155,11 +155,15 @@ TEST(WallFlux, DiluteGasAtASmoothInelasticWallGivesTheKnudsenLayerCoefficient) {
   eng.run_until(t_end);
   const auto res = m.result();
   // bookkeeping: sum over faces of q L h t is the energy the collisions dissipated
-  double E = 0, coll = 0;
+  // (the faces' and the vertices' own: a contact on a vertex is booked there, never on a face)
+  double E = 0, coll = 0, vertex_coll = 0;
   for (const auto& f : res.faces)
     E += f.q_translational * f.length * gap * t_end, coll += f.collisions;
+  for (const auto& v : res.vertices)
+    E += v.power_translational * gap * t_end, coll += v.collisions, vertex_coll += v.collisions;
   EXPECT_NEAR(E / eng.stats().dissipated, 1.0, 1e-12);
-  EXPECT_EQ(coll, prism_collisions);  // every contact point found its face (vertices included)
+  EXPECT_EQ(coll, prism_collisions);  // every contact point found its face or its vertex
+  EXPECT_LT(vertex_coll, 0.1 * coll);  // the vertices are a small share of a wall at rest
   const double theory =
       2 * ew * (1 - ew) * std::pow(3 / (2 + ew), 1.5) / std::sqrt(2 * std::numbers::pi);
   EXPECT_NEAR(theory, 0.14158, 5e-5);
