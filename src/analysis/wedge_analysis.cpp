@@ -109,7 +109,8 @@ const char* const kComparisonDefinitions =
     "squared_difference_share = "
     "the part's share of Sum (B-A)^2 (parts: tip within 20 sigma of the tip, shock_band within 4 "
     "sigma of A's fitted "
-    "fronts, post_shock between the fronts and the wedge, upstream_4_30 outside the band and within "
+    "fronts, post_shock between the fronts and the wedge, upstream_4_30 outside the band and "
+    "within "
     "30 sigma of the fronts (or their extension above the tip), far_upstream beyond 30 sigma, "
     "other: the rest).";
 
@@ -453,7 +454,8 @@ CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
   j["definitions"] = kComparisonDefinitions;
   if (w)
     j["parts"] =
-        "tip, shock_band, post_shock, upstream_4_30, far_upstream around the fronts fitted on the first file "
+        "tip, shock_band, post_shock, upstream_4_30, far_upstream around the fronts fitted on the "
+        "first file "
         "(see definitions)";
   j["fields"] = comparison_json(cmp, parts);
   if (!req.difference_maps.empty()) {

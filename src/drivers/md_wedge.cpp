@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "drivers/md_wedge.hpp"
 
-
 #include <fmt/format.h>
 
 #include <chrono>

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The wall-coefficient meter (src/setups/wedge/wall_flux.hpp, docs/theory.md 5.3): exact on a synthetic
-// stream with a known energy flux, its energy bookkeeping equal to the engine's to round-off, and
-// the collisionless (Knudsen-layer) C_w of a smooth inelastic wall in a dilute gas at rest.
+// The wall-coefficient meter (src/setups/wedge/wall_flux.hpp, docs/theory.md 5.3): exact on a
+// synthetic stream with a known energy flux, its energy bookkeeping equal to the engine's to
+// round-off, and the collisionless (Knudsen-layer) C_w of a smooth inelastic wall in a dilute gas
+// at rest.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -162,7 +163,7 @@ TEST(WallFlux, DiluteGasAtASmoothInelasticWallGivesTheKnudsenLayerCoefficient) {
   for (const auto& v : res.vertices)
     E += v.power_translational * gap * t_end, coll += v.collisions, vertex_coll += v.collisions;
   EXPECT_NEAR(E / eng.stats().dissipated, 1.0, 1e-12);
-  EXPECT_EQ(coll, prism_collisions);  // every contact point found its face or its vertex
+  EXPECT_EQ(coll, prism_collisions);   // every contact point found its face or its vertex
   EXPECT_LT(vertex_coll, 0.1 * coll);  // the vertices are a small share of a wall at rest
   const double theory =
       2 * ew * (1 - ew) * std::pow(3 / (2 + ew), 1.5) / std::sqrt(2 * std::numbers::pi);

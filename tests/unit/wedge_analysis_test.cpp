@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The wedge analysis behind `profile --cut` and `compare` (src/analysis/wedge_analysis.*), called directly
-// on synthetic fields with known answers.
+// The wedge analysis behind `profile --cut` and `compare` (src/analysis/wedge_analysis.*), called
+// directly on synthetic fields with known answers.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -311,8 +311,7 @@ WallFluxResult WallFluxMeter::result() const {
     vr.collisions = p[1];
     vr.power = time > 0 ? p[0] / (time * spec_.depth) : NAN;
     vr.power_translational = time > 0 ? p[2] / (time * spec_.depth) : NAN;
-    vr.share_translational =
-        faces_tr + vertices_tr != 0 ? p[2] / (faces_tr + vertices_tr) : NAN;
+    vr.share_translational = faces_tr + vertices_tr != 0 ? p[2] / (faces_tr + vertices_tr) : NAN;
     r.vertices.push_back(vr);
   }
   r.C_w = time_weighted(all_b, times_, &Pooled::heat);

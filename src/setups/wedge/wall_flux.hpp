@@ -88,7 +88,8 @@ struct WallFaceResult {
 struct WallVertexResult {
   std::string name;  ///< "tip" for the face pair's first vertex, else "vertex_K"
   double collisions = 0;
-  double power = 0, power_translational = 0;  ///< energy taken per time and cell depth [m sigma/tau^3]
+  double power = 0,
+         power_translational = 0;  ///< energy taken per time and cell depth [m sigma/tau^3]
   double share_translational = 0;  ///< its share of the whole polygon's translational loss
 };
 
