@@ -55,6 +55,12 @@ add_test(NAME cli_box_quick
           ${CMAKE_SOURCE_DIR}/configs/box.toml ${CMAKE_BINARY_DIR}/test-out/cli_box)
 
 # Kill a run with SIGKILL after its first checkpoint, resume it, compare with an uninterrupted run.
+# The 10-moment continuum on the paper case: the tensor written, the free stream's T_yy u_y^2 kept.
+add_test(NAME cli_ten_moment
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "ten moment OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ten_moment.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/ten-moment)
+
 # A resume from the end-of-run checkpoint writes the outputs without simulating further.
 add_test(NAME cli_resume_at_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resume at the end OK" --

@@ -292,6 +292,15 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       // under mpirun the implicit solver spans every rank; rank 0 reports
       const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true, resume);
       if (parallel::rank() != 0) return;
+      if (s.value("model", "") == "ten_moment") {
+        fmt::print(
+            "granshock continuum: ten-moment, {} after {} steps ({:.3g} s of flow), residual "
+            "{:.2e}, {} realizability cuts, {:.1f} s wall; wrote {}/fields.h5\n",
+            s["state"].get<std::string>(), s["steps"].get<std::uint64_t>(),
+            s["time_final_s"].get<double>(), s["residual"].get<double>(),
+            s["realizability_cuts"].get<std::uint64_t>(), s["wall_seconds"].get<double>(), o->out);
+        return;
+      }
       const double res = s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN;
       if (s.contains("implicit"))
         fmt::print(

@@ -1,4 +1,4 @@
-add_library(granshock_continuum closure.cpp solver.cpp implicit.cpp)
+add_library(granshock_continuum closure.cpp solver.cpp implicit.cpp ten_moment.cpp)
 target_link_libraries(granshock_continuum PUBLIC granshock_core)
 # OpenMP over rows for the second core (results do not depend on the number of threads).
 find_package(OpenMP)

@@ -29,6 +29,14 @@ namespace {
 
 // [continuum]: the discretisation and the solver
 void parse_numerics(Section cont, ContinuumConfig& c) {
+  c.model =
+      cont.get_choice("model", "navier_stokes", {"navier_stokes", "ten_moment"}) == "ten_moment"
+          ? ContinuumConfig::Model::ten_moment
+          : ContinuumConfig::Model::navier_stokes;
+  c.ten_moment_heat_flux = cont.get_bool("heat_flux", false);
+  if (c.ten_moment_heat_flux && c.model != ContinuumConfig::Model::ten_moment)
+    cont.fail("heat_flux",
+              "heat_flux only with model = \"ten_moment\" (Navier-Stokes has Fourier's)", "true");
   c.cell = cont.get_double("cell", 1.0, "sigma", 0.05);
   c.transport = cont.get_choice("transport", "A", {"A", "B"});
   const std::string g0 =

@@ -34,9 +34,14 @@ struct ContinuumConfig {
   md::UnitsParams units;
   std::string effective_toml;  ///< config.effective.toml: what a resume must match
 
-  // [continuum]: the discretisation
-  double cell = 1.0;            ///< [sigma]
-  std::string transport = "A";  ///< A (Jenkins-Richman) or B (Garzo-Dufty)
+  // [continuum]: the model and the discretisation
+  /// navier_stokes: the Jenkins-Richman granular Navier-Stokes solver (the default);
+  /// ten_moment: the anisotropic-Gaussian continuum (src/continuum/ten_moment.hpp), explicit
+  enum class Model { navier_stokes, ten_moment };
+  Model model = Model::navier_stokes;
+  bool ten_moment_heat_flux = false;  ///< continuum.heat_flux: the regularised heat flux
+  double cell = 1.0;                  ///< [sigma]
+  std::string transport = "A";        ///< A (Jenkins-Richman) or B (Garzo-Dufty)
   continuum::RadialDistribution g0 = continuum::RadialDistribution::carnahan_starling;
   bool viscous = true;
   continuum::SolverSpec::Scheme scheme = continuum::SolverSpec::Scheme::muscl_hlle;

@@ -27,6 +27,7 @@
 #include "parallel/parallel.hpp"
 #include "analysis/wedge_analysis.hpp"
 #include "drivers/continuum_config.hpp"
+#include "drivers/ten_moment_run.hpp"
 
 namespace granshock::wedge {
 
@@ -778,6 +779,23 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
                           : 0;
   // under MPI every rank solves its slab; rank 0 alone writes
   const bool writer = cs::implicit_rank(distributed) == 0;
+  if (c.model == ContinuumConfig::Model::ten_moment) {
+    // the anisotropic-Gaussian continuum: explicit, one rank, no checkpoints yet
+    if (ranks > 1)
+      throw ConfigError("continuum.model = \"ten_moment\" runs on one rank (not under mpirun)");
+    if (resume)
+      throw ConfigError(
+          "--resume: the ten-moment continuum writes no checkpoints yet; start it afresh "
+          "(--force)");
+    if (writer) {
+      std::filesystem::create_directories(out);
+      write_text_atomic(out / "config.effective.toml", c.effective_toml);
+    }
+    const Setup su = make_setup(c);
+    const auto summary =
+        run_ten_moment(c, su.spec, su.U, out, quiet, provenance("continuum", c.description));
+    return nlohmann::json::parse(summary.dump());
+  }
   // 2. a resume continues the checkpoint of exactly this config; anything else would change it
   const std::filesystem::path ck_path = out / "checkpoint.h5";
   Checkpoint ck;

@@ -13,7 +13,7 @@ struct FieldInfo {
 };
 
 /// The first kAccumulated entries are, in order, what Accumulator::finalize computes.
-inline constexpr std::array<FieldInfo, 22> kSchema{{
+inline constexpr std::array<FieldInfo, 23> kSchema{{
     {"volume_fraction", "1",
      "solid volume fraction n pi sigma^3 / 6 (three-dimensional, over the gap)"},
     {"area_fraction", "1", "area fraction of the grains' discs in the plane of the cell"},
@@ -38,6 +38,7 @@ inline constexpr std::array<FieldInfo, 22> kSchema{{
     {"kn_strain", "1", "strain Knudsen number: collision time x |grad u|"},
     {"ns_stress_ratio", "1", "Navier-Stokes deviatoric stress over pressure (transport set A)"},
     {"solid", "1", "1 inside the wedge (solid), 0 in the gas"},
+    {"T_xy", "m^2/s^2", "kinetic temperature per unit mass, xy component (ten-moment continuum)"},
 }};
 inline constexpr int kAccumulated = 16;
 
