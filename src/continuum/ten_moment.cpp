@@ -106,8 +106,16 @@ Solver::Solver(Spec spec) : spec_(std::move(spec)) {
   }
 }
 
-void Solver::set(int i, int j, const Prim& p) { U_[idx(i, j)] = to_cons(p); }
-Prim Solver::get(int i, int j) const { return to_prim(U_[idx(i, j)]); }
+void Solver::set(int i, int j, const Prim& p) {
+  U_[idx(i, j)] = to_cons(p);
+  A_[idx(i, j)] = {p.pxx, p.pxy, p.pyy, p.pzz};
+}
+Prim Solver::get(int i, int j) const {
+  Prim q = to_prim(U_[idx(i, j)]);
+  const Tensor& a = A_[idx(i, j)];
+  q.pxx = a[0], q.pxy = a[1], q.pyy = a[2], q.pzz = a[3];
+  return q;
+}
 
 double Solver::collisional_pressure(const Prim& p) const {
   if (!spec_.dense) return 0.0;
@@ -152,7 +160,7 @@ Prim Solver::collide(const Prim& p0, double dt) const {
   return p;
 }
 
-void Solver::fill_ghosts(std::vector<Cons>& U) const {
+void Solver::fill_ghosts(std::vector<Prim>& P) const {
   const int nx = spec_.nx, ny = spec_.ny;
   // x sides, then y sides (the corners take the y sides' rule over the filled x ghosts)
   for (int side = 0; side < 4; ++side) {
@@ -172,10 +180,10 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
           pj = side == 2 ? ny - 1 - g : g;
           mj = side == 2 ? g : ny - 1 - g;
         }
-        Cons& G = U[idx(gi, gj)];
+        Prim& G = P[idx(gi, gj)];
         switch (spec_.bc[side]) {
           case Bc::periodic:
-            G = U[idx(pi, pj)];
+            G = P[idx(pi, pj)];
             break;
           case Bc::outflow: {
             // the line through the last two cells continued (zero gradient where that line
@@ -185,13 +193,13 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
             const int e1i = xs ? (side == 0 ? 1 : nx - 2) : mi,
                       e1j = xs ? mj : (side == 2 ? 1 : ny - 2);
             const bool two = xs ? nx > 1 : ny > 1;
-            const Prim c0 = to_prim(U[idx(e0i, e0j)]), c1 = two ? to_prim(U[idx(e1i, e1j)]) : c0;
+            const Prim c0 = P[idx(e0i, e0j)], c1 = two ? P[idx(e1i, e1j)] : c0;
             const double w = g + 1.0;
             Prim q;
             auto line = [&](double Prim::*f) { q.*f = c0.*f + w * (c0.*f - c1.*f); };
             line(&Prim::rho), line(&Prim::u), line(&Prim::v), line(&Prim::pxx), line(&Prim::pxy),
                 line(&Prim::pyy), line(&Prim::pzz);
-            G = realizable(q) && realizable(c1) ? to_cons(q) : U[idx(e0i, e0j)];
+            G = realizable(q) && realizable(c1) ? q : c0;
             break;
           }
           case Bc::inflow: {
@@ -199,20 +207,18 @@ void Solver::fill_ghosts(std::vector<Cons>& U) const {
             // the first interior cell (second order at the inlet; the fixed state where that
             // line leaves the realizable set)
             const Prim& in = spec_.inflow[side];
-            const Prim c = to_prim(
-                U[idx(xs ? (side == 0 ? 0 : nx - 1) : mi, xs ? mj : (side == 2 ? 0 : ny - 1))]);
+            const Prim c =
+                P[idx(xs ? (side == 0 ? 0 : nx - 1) : mi, xs ? mj : (side == 2 ? 0 : ny - 1))];
             const double w = 2.0 * g + 1.0;  // the ghost's distance from the face over h/2
             Prim q;
             auto line = [&](double Prim::*f) { q.*f = in.*f + w * (in.*f - c.*f); };
             line(&Prim::rho), line(&Prim::u), line(&Prim::v), line(&Prim::pxx), line(&Prim::pxy),
                 line(&Prim::pyy), line(&Prim::pzz);
-            G = to_cons(realizable(q) && realizable(c) ? q : in);
+            G = realizable(q) && realizable(c) ? q : in;
             break;
           }
           case Bc::wall: {
-            Prim q = to_prim(U[idx(mi, mj)]);
-            q = mirror(q, xs ? 1.0 : 0.0, xs ? 0.0 : 1.0, 1.0);
-            G = to_cons(q);
+            G = mirror(P[idx(mi, mj)], xs ? 1.0 : 0.0, xs ? 0.0 : 1.0, 1.0);
             break;
           }
         }
@@ -275,7 +281,26 @@ Cons Solver::face_flux(const std::vector<Prim>& P, std::size_t aa, std::size_t a
 
 namespace {
 Solver::Tensor tensor_of(const Prim& q) { return {q.pxx, q.pxy, q.pyy, q.pzz}; }
+// density and velocity of the conservative state, the tensor carried beside it
+Prim state_of(const Cons& c, const Solver::Tensor& a) {
+  Prim q = to_prim(c);
+  q.pxx = a[0], q.pxy = a[1], q.pyy = a[2], q.pzz = a[3];
+  return q;
+}
 }  // namespace
+
+std::vector<Prim> Solver::prims(const std::vector<Cons>& U, const std::vector<Tensor>& A) const {
+  std::vector<Prim> P(U.size());
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      const std::size_t k = idx(i, j);
+      if (!solid_[k]) P[k] = state_of(U[k], A[k]);
+    }
+  fill_ghosts(P);
+  for (std::size_t k = 0; k < P.size(); ++k)
+    if (solid_[k]) P[k] = Prim{};
+  return P;
+}
 
 double Solver::divergence(const std::vector<Prim>& P, int i, int j) const {
   const std::size_t k = idx(i, j);
@@ -289,10 +314,8 @@ double Solver::divergence(const std::vector<Prim>& P, int i, int j) const {
 
 void Solver::rhs(const std::vector<Cons>& U, const std::vector<Tensor>& A, std::vector<Cons>& R,
                  std::vector<Tensor>& RA) const {
-  (void)A;
   const int nx = spec_.nx, ny = spec_.ny;
-  std::vector<Prim> P(U.size());
-  for (std::size_t k = 0; k < U.size(); ++k) P[k] = solid_[k] ? Prim{} : to_prim(U[k]);
+  const std::vector<Prim> P = prims(U, A);
   for (auto& r : R) r.fill(0.0);
   for (auto& r : RA) r.fill(0.0);
   // the face velocities (the mean of the two face states), whose differences are the velocity
@@ -360,33 +383,33 @@ void Solver::rhs(const std::vector<Cons>& U, const std::vector<Tensor>& A, std::
 }
 
 void Solver::select_tensor(std::vector<Cons>& U, std::vector<Tensor>& A) const {
-  if (!(spec_.dual_threshold > 0)) return;
-  fill_ghosts(U);
-  std::vector<Prim> P(U.size());
-  for (std::size_t k = 0; k < U.size(); ++k) P[k] = solid_[k] ? Prim{} : to_prim(U[k]);
+  // the velocities (for div u) with the conservative tensors
+  std::vector<Tensor> Ac(U.size());
+  for (std::size_t k = 0; k < U.size(); ++k) Ac[k] = tensor_of(to_prim(U[k]));
+  const std::vector<Prim> P = prims(U, Ac);
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) continue;
       const Prim& q = P[k];
       const double kin = q.rho * (q.u * q.u + q.v * q.v), th = q.tr();
-      Prim c = q;
-      c.pxx = A[k][0], c.pxy = A[k][1], c.pyy = A[k][2], c.pzz = A[k][3];
+      const Prim c = state_of(U[k], A[k]);
       const bool carried =
           th < spec_.dual_threshold * (kin + th) && divergence(P, i, j) >= 0 && realizable(c);
-      if (carried) {
-        U[k] = to_cons(c);
-      }
+      if (carried && spec_.dual_threshold > 0)
+        U[k] = to_cons(c);  // E consistent with the carried tensor, which stays the state's
+      else
+        A[k] = tensor_of(q);  // the conservative tensor decides
     }
 }
 
-double Solver::max_rate(const std::vector<Cons>& U) const {
+double Solver::max_rate(const std::vector<Cons>& U, const std::vector<Tensor>& A) const {
   double rate = 0;
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
       if (solid_[k]) continue;
-      const Prim q = to_prim(U[k]);
+      const Prim q = state_of(U[k], A[k]);
       const double pc = collisional_pressure(q);
       const double cx = std::sqrt(3 * (q.pxx + 2 * pc) / q.rho),
                    cy = std::sqrt(3 * (q.pyy + 2 * pc) / q.rho);
@@ -401,21 +424,36 @@ double Solver::max_rate(const std::vector<Cons>& U) const {
   return rate;
 }
 
-long Solver::first_unrealizable(const std::vector<Cons>& U) const {
+std::uint64_t Solver::isotropise_vacuum(std::vector<Cons>& U, std::vector<Tensor>& A) const {
+  if (!(spec_.vacuum_density > 0)) return 0;
+  std::uint64_t n = 0;
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
-      if (!solid_[k] && !realizable(to_prim(U[k]))) return static_cast<long>(k);
+      if (solid_[k] || !(U[k][0] < spec_.vacuum_density)) continue;
+      Prim q = state_of(U[k], A[k]);
+      const double p = q.tr() / 3;
+      q.pxx = q.pyy = q.pzz = p, q.pxy = 0;
+      U[k] = to_cons(q);
+      A[k] = tensor_of(q);
+      ++n;
+    }
+  return n;
+}
+
+long Solver::first_unrealizable(const std::vector<Cons>& U, const std::vector<Tensor>& A) const {
+  for (int j = 0; j < spec_.ny; ++j)
+    for (int i = 0; i < spec_.nx; ++i) {
+      const std::size_t k = idx(i, j);
+      if (!solid_[k] && !realizable(state_of(U[k], A[k]))) return static_cast<long>(k);
     }
   return -1;
 }
 
 double Solver::step(double dt_max) {
-  fill_ghosts(U_);
-  const double rate = max_rate(U_);
+  const double rate = max_rate(U_, A_);
   double dt = rate > 0 ? std::min(dt_max, spec_.cfl / rate) : dt_max;
-  std::vector<Tensor> A0(U_.size());
-  for (std::size_t k = 0; k < U_.size(); ++k) A0[k] = tensor_of(to_prim(U_[k]));
+  const std::vector<Tensor>& A0 = A_;
   for (int cut = 0;; ++cut) {
     // SSP-RK2 on the fluxes and gravity (the conservative state and the carried tensor side by
     // side, one chosen per cell after each stage), then the collisions exactly
@@ -425,11 +463,10 @@ double Solver::step(double dt_max) {
       for (int v = 0; v < 4; ++v) A1_[k][v] = A0[k][v] + dt * RA_[k][v];
     }
     select_tensor(U1_, A1_);
-    long bad = first_unrealizable(U1_);
+    std::uint64_t vac = isotropise_vacuum(U1_, A1_);
+    long bad = first_unrealizable(U1_, A1_);
     if (bad < 0) {
-      fill_ghosts(U1_);
-      std::vector<Tensor> A1s(U1_.size());
-      for (std::size_t k = 0; k < U1_.size(); ++k) A1s[k] = tensor_of(to_prim(U1_[k]));
+      const std::vector<Tensor> A1s = A1_;
       rhs(U1_, A1s, R_, RA_);
       for (std::size_t k = 0; k < U_.size(); ++k) {
         for (int v = 0; v < kVars; ++v)
@@ -437,9 +474,13 @@ double Solver::step(double dt_max) {
         for (int v = 0; v < 4; ++v) A1_[k][v] = 0.5 * A0[k][v] + 0.5 * (A1s[k][v] + dt * RA_[k][v]);
       }
       select_tensor(U1_, A1_);
-      bad = first_unrealizable(U1_);
+      vac += isotropise_vacuum(U1_, A1_);
+      bad = first_unrealizable(U1_, A1_);
     }
-    if (bad < 0) break;
+    if (bad < 0) {
+      vacuum_fixes_ += vac;
+      break;
+    }
     ++cuts_;
     ++cut_cell_[static_cast<std::size_t>(bad)];
     // first the faces around the cell first order (realizable under the CFL condition), and
@@ -452,10 +493,17 @@ double Solver::step(double dt_max) {
     if (cut + 1 >= kMaxCuts) {
       const int bi = static_cast<int>(bad % (spec_.nx + 4)) - 2,
                 bj = static_cast<int>(bad / (spec_.nx + 4)) - 2;
+      const Prim was =
+                     state_of(U_[static_cast<std::size_t>(bad)], A_[static_cast<std::size_t>(bad)]),
+                 now = state_of(U1_[static_cast<std::size_t>(bad)],
+                                A1_[static_cast<std::size_t>(bad)]);
       throw SimulationError(fmt::format(
           "ten-moment continuum: the pressure tensor of cell ({}, {}) at x = {:.4g}, y = {:.4g} "
-          "sigma stays unrealizable after {} cuts of the time step (t = {:.6g} tau)",
-          bi, bj, xc(bi), yc(bj), kMaxCuts, time_));
+          "sigma stays unrealizable after {} cuts of the time step (t = {:.6g} tau; rho {:.3g} "
+          "-> {:.3g}, P_xx {:.3g} -> {:.3g}, P_yy {:.3g} -> {:.3g}, P_xy {:.3g} -> {:.3g}, P_zz "
+          "{:.3g} -> {:.3g})",
+          bi, bj, xc(bi), yc(bj), kMaxCuts, time_, was.rho, now.rho, was.pxx, now.pxx, was.pyy,
+          now.pyy, was.pxy, now.pxy, was.pzz, now.pzz));
     }
     if (was_first) dt *= 0.5;
   }
@@ -463,7 +511,10 @@ double Solver::step(double dt_max) {
   for (int j = 0; j < spec_.ny; ++j)
     for (int i = 0; i < spec_.nx; ++i) {
       const std::size_t k = idx(i, j);
-      if (!solid_[k]) U_[k] = to_cons(collide(to_prim(U1_[k]), dt));
+      if (solid_[k]) continue;
+      const Prim q = collide(state_of(U1_[k], A1_[k]), dt);
+      U_[k] = to_cons(q);
+      A_[k] = tensor_of(q);
     }
   time_ += dt;
   return dt;

@@ -85,6 +85,10 @@ struct Spec {
   /// (non-conservative) equation instead of E - rho u u, whose truncation error at Mach ~10 is
   /// that of rho u u, far larger than P (docs/theory.md 12). 0: always conservative.
   double dual_threshold = 0.05;
+  /// Below this mass density a cell is vacuum (the wake behind the base): its tensor, stretched
+  /// towards rank one by the collisionless expansion, is made isotropic (trace kept) after each
+  /// stage, counted in `vacuum_isotropised`. 0: never.
+  double vacuum_density = 0.0;
   std::array<Bc, 4> bc{Bc::periodic, Bc::periodic, Bc::periodic, Bc::periodic};  ///< -x +x -y +y
   std::array<Prim, 4> inflow{};
   /// Immersed solid: signed distance (< 0 inside) and outward unit normal; empty: none.
@@ -111,6 +115,8 @@ class Solver {
   /// (E_xx + E_yy + E_zz) / 2.
   std::array<double, 4> totals() const;
   std::uint64_t cuts() const { return cuts_; }
+  /// Cell-stages in which a vacuum cell's tensor was made isotropic (Spec::vacuum_density).
+  std::uint64_t vacuum_isotropised() const { return vacuum_fixes_; }
   /// The cuts a cell caused (the first non-realizable cell of each cut step).
   std::uint64_t cuts_at(int i, int j) const { return cut_cell_[idx(i, j)]; }
   /// The collision terms of one cell over dt, exactly (what `step` applies after the fluxes).
@@ -127,7 +133,11 @@ class Solver {
   std::size_t idx(int i, int j) const {
     return static_cast<std::size_t>(j + 2) * (spec_.nx + 4) + (i + 2);
   }
-  void fill_ghosts(std::vector<Cons>& U) const;
+  /// The ghosts of a primitive state by the sides' conditions.
+  void fill_ghosts(std::vector<Prim>& P) const;
+  /// The primitive state of every cell: density and velocity from U, the tensor from A; ghosts
+  /// filled, solid cells a placeholder.
+  std::vector<Prim> prims(const std::vector<Cons>& U, const std::vector<Tensor>& A) const;
   void rhs(const std::vector<Cons>& U, const std::vector<Tensor>& A, std::vector<Cons>& R,
            std::vector<Tensor>& RA) const;
   /// Per cell: the conservative tensor where it is trusted (else the carried one, and E made
@@ -141,9 +151,9 @@ class Solver {
   /// into face_l / face_r when given.
   Cons face_flux(const std::vector<Prim>& P, std::size_t aa, std::size_t a, std::size_t b,
                  std::size_t bb, int dir, Prim* face_l = nullptr, Prim* face_r = nullptr) const;
-  double max_rate(const std::vector<Cons>& U) const;
+  double max_rate(const std::vector<Cons>& U, const std::vector<Tensor>& A) const;
   /// -1 if every fluid cell of U is realizable, else its index.
-  long first_unrealizable(const std::vector<Cons>& U) const;
+  long first_unrealizable(const std::vector<Cons>& U, const std::vector<Tensor>& A) const;
 
   Spec spec_;
   std::vector<Cons> U_, U1_, R_;
@@ -153,6 +163,9 @@ class Solver {
   std::vector<std::uint64_t> cut_cell_;
   double time_ = 0;
   std::uint64_t cuts_ = 0;
+  std::uint64_t vacuum_fixes_ = 0;
+  /// Vacuum cells of U/A made isotropic; returns how many.
+  std::uint64_t isotropise_vacuum(std::vector<Cons>& U, std::vector<Tensor>& A) const;
 };
 
 }  // namespace granshock::continuum::ten_moment

@@ -243,6 +243,23 @@ void read_inflow_plane(ContinuumConfig& c) {
   c.nu_in = sn / cols;
   c.U_ms = -su / sm;
   c.T_m2s2 = sT / sm;
+  // the tensor's diagonal at the plane, mass-weighted over the same columns (where written)
+  auto tensor_mean = [&](const char* name) {
+    const fields::Field* f = fs.find(name);
+    if (!f) return std::nan("");
+    const fields::PlaneValues pv_t = fields::values_at_plane(fs, *f, c.inlet, c.sample_rows);
+    double s_t = 0, m_t = 0;
+    for (int i = 0; i < fs.grid.nx; ++i) {
+      if (std::abs(fs.grid.xc(i)) > 0.35 * c.width || !std::isfinite(pv_t.value[i]) ||
+          !std::isfinite(pn.value[i]) || !(pn.value[i] > 0))
+        continue;
+      s_t += pn.count[i] * pv_t.value[i], m_t += pn.count[i];
+    }
+    return m_t > 0 ? s_t / m_t : std::nan("");
+  };
+  c.T_xx_m2s2 = tensor_mean("T_xx");
+  c.T_yy_m2s2 = tensor_mean("T_yy");
+  c.T_zz_m2s2 = tensor_mean("T_zz");
   c.inflow_source = {
       {"from_fields", c.from_fields},
       {"plane_sigma", c.inlet},
@@ -254,6 +271,7 @@ void read_inflow_plane(ContinuumConfig& c) {
       {"volume_fraction_stderr", std::sqrt(en) / cols},
       {"speed_ms_stderr", std::sqrt(eu) / sm},
       {"temperature_m2s2_stderr", std::sqrt(eT) / sm},
+      {"temperature_tensor_m2s2", {c.T_xx_m2s2, c.T_yy_m2s2, c.T_zz_m2s2}},
       {"profile", c.profile}};
 }
 

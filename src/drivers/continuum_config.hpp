@@ -8,6 +8,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -87,7 +88,10 @@ struct ContinuumConfig {
   int sample_rows = 4;
   bool profile = false;
   std::vector<PlaneColumn> md_plane;  ///< the MD's columns at the plane (from_fields only)
-  double md_dx = 0;                   ///< their bin width [sigma]
+  /// The MD's T_xx, T_yy, T_zz at the plane [m^2/s^2] (mass-weighted as T; from_fields with the
+  /// tensor's components only, else NaN): the ten-moment model's anisotropic inlet
+  double T_xx_m2s2 = NAN, T_yy_m2s2 = NAN, T_zz_m2s2 = NAN;
+  double md_dx = 0;  ///< their bin width [sigma]
   nlohmann::ordered_json inflow_source;
 
   // [initial]

@@ -64,6 +64,19 @@ tenm::Spec ten_moment_spec(const ContinuumConfig& c, const cs::SolverSpec& ns) {
     s.bc[k] = side(ns.bc[k]);
     s.inflow[k] = gaussian_of(ns.inflow[k], c.plates.on, ns.mass);
   }
+  // the MD's own tensor at the inlet plane where its fields give it (inflow.from_fields): the
+  // drifting flux-weighted stream is anisotropic (T_yy < T_xx), which one T cannot carry
+  if (std::isfinite(c.T_xx_m2s2) && std::isfinite(c.T_yy_m2s2) && std::isfinite(c.T_zz_m2s2)) {
+    const double vu2 = c.units.velocity_unit() * c.units.velocity_unit();
+    tenm::Prim& in = s.inflow[3];
+    const double n = in.rho / ns.mass;
+    in.pxx = n * ns.mass * c.T_xx_m2s2 / vu2;
+    in.pyy = n * ns.mass * c.T_yy_m2s2 / vu2;
+    in.pzz = n * ns.mass * c.T_zz_m2s2 / vu2;
+  }
+  // the wake behind the base is vacuum below a millionth of the inlet's density (its tensor
+  // made isotropic there, counted in the summary)
+  s.vacuum_density = 1e-6 * s.inflow[3].rho;
   s.solid_distance = ns.solid_distance;
   s.solid_normal = ns.solid_normal;
   return s;
@@ -173,8 +186,11 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
     } catch (const SimulationError& err) {
       write_ten_moment_fields(last_good, c, out / "fields.h5", "diverged");
       write_text_atomic(out / "residuals.csv", residuals);
+      summary["model"] = "ten_moment";
       summary["state"] = "diverged";
       summary["error"] = err.what();
+      summary["realizability_cuts"] = s.cuts();
+      summary["time_final_s"] = last_good.time() * tau;
       write_text_atomic(out / "summary.json", summary.dump(2) + "\n");
       throw;
     }
@@ -211,6 +227,8 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
   summary["collision_rate_factor"] = spec.rate_factor;
   summary["heat_flux"] = spec.heat_flux;
   summary["realizability_cuts"] = s.cuts();
+  summary["vacuum_density"] = spec.vacuum_density;
+  summary["vacuum_isotropised_cell_stages"] = s.vacuum_isotropised();
   summary["restitution"] = spec.restitution;
   const auto tot = s.totals();
   summary["totals"] = {{"mass", tot[0]},

@@ -170,7 +170,16 @@ PaperPlan paper_plan(bool quick) {
        p.cell,
        {"collision.model=effective_restitution", "collision.friction=0.15",
         "collision.tangential_restitution=0.35"},
-       "the rough grains of the MD through e_eff (Jenkins & Zhang)"}};
+       "the rough grains of the MD through e_eff (Jenkins & Zhang)"},
+      // the anisotropic-Gaussian continuum (docs/theory.md 12) with the MD's plates (their
+      // restitution cools T_zz; frictionless, as in that MD); explicit: 1 s of flow is three
+      // transits, after which its mass-flux residual stays at ~5e-4
+      {"continuum_ten_moment",
+       "md_no_wall_friction",
+       p.cell,
+       {"continuum.model=ten_moment", "plates.enabled=true", "plates.restitution=0.97",
+        "plates.friction=0", "run.max_time=1.0"},
+       "the 10-moment (anisotropic-Gaussian) model"}};
   // full mode: the grid change down to 1 sigma, with the kinetic wall (reading A, the default, has
   // no steady state at 1 sigma: its prescribed traction accelerates the face layer without bound;
   // reading B with the measured C_w runs away at 2 and 1 sigma, docs/paper.md)
@@ -225,7 +234,7 @@ StageResults run_stages(const PaperPlan& plan, const fs::path& cdir, const Paper
   for (const auto& r : plan.cont_runs) {
     const fs::path md = opt.out / r.md;
     progress_line(stage, plan,
-                  fmt::format("continuum (Jenkins-Richman) {}: {} sigma cells, inlet and gravity "
+                  fmt::format("continuum {}: {} sigma cells, inlet and gravity "
                               "from {}",
                               r.what, r.cell, md.string()));
     std::vector<std::string> sets{

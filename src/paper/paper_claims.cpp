@@ -557,6 +557,133 @@ void three_way_rows(Ctx& ctx, std::vector<Claim>& claims) {
           shares_text(ds_c, parts_nf, "T") + "." + energy_text(summary["continuum"])));
 }
 
+// The free stream from the inlet to the tip height, outer columns (50 <= |x - x_tip| <= 75
+// sigma, away from the fronts and the tip's precursor): per component T_xx, T_yy, T_zz, the rms
+// relative difference of the continuum's cells from the count-weighted mean of the MD bins whose
+// centres fall in each cell, rows from the tip's height to 4 sigma below the inlet.
+std::map<std::string, double> free_stream_path(const fields::FieldSet& md,
+                                               const fields::FieldSet& c, const md::Prism2D& w) {
+  std::map<std::string, double> out;
+  const double tipx = w.vertices[0].x, tipy = w.vertices[0].y;
+  const double top = md.grid.y0 + md.grid.ny * md.grid.dy - 4.0;
+  for (const char* n : {"T_xx", "T_yy", "T_zz"}) {
+    const fields::Field *fm = md.find(n), *fc = c.find(n);
+    if (!fm || !fc) {
+      out[n] = std::nan("");
+      continue;
+    }
+    double num2 = 0, den2 = 0;
+    for (int j = 0; j < c.grid.ny; ++j)
+      for (int i = 0; i < c.grid.nx; ++i) {
+        const double xc = c.grid.xc(i), yc = c.grid.yc(j), ax = std::abs(xc - tipx);
+        if (ax < 50 || ax > 75 || yc < tipy || yc > top) continue;
+        const double tc = fc->value[static_cast<std::size_t>(j) * c.grid.nx + i];
+        double s = 0, wsum = 0;
+        for (int jj = 0; jj < md.grid.ny; ++jj) {
+          if (std::abs(md.grid.yc(jj) - yc) > 0.5 * c.grid.dy) continue;
+          for (int ii = 0; ii < md.grid.nx; ++ii) {
+            if (std::abs(md.grid.xc(ii) - xc) > 0.5 * c.grid.dx) continue;
+            const std::size_t k = static_cast<std::size_t>(jj) * md.grid.nx + ii;
+            if (!std::isfinite(fm->value[k]) || !(md.count[k] > 0)) continue;
+            s += fm->value[k] * md.count[k], wsum += md.count[k];
+          }
+        }
+        if (!(wsum > 0) || !std::isfinite(tc)) continue;
+        const double tm = s / wsum;
+        num2 += (tc - tm) * (tc - tm), den2 += tm * tm;
+      }
+    out[n] = den2 > 0 ? std::sqrt(num2 / den2) : std::nan("");
+  }
+  return out;
+}
+
+// each field's rms over its noise floor, the largest ratio, and the text of them
+struct FloorRatios {
+  std::string detail;
+  double worst = 0;
+  bool within = true, measured = false;
+};
+FloorRatios floor_ratios(const Cmp& c, double tolerance) {
+  FloorRatios r;
+  for (const auto& n : kCompared) {
+    if (!c.rms.count(n)) continue;
+    const double ratio = c.rms.at(n) / c.floor.at(n);
+    r.measured = r.measured || std::isfinite(ratio);
+    r.within = r.within && ratio <= tolerance;
+    r.worst = std::max(r.worst, ratio);
+    r.detail += fmt::format("{}{} {:.1f} % ({:.1f} x the floor)", r.detail.empty() ? "" : ", ", n,
+                            100 * c.rms.at(n), ratio);
+  }
+  return r;
+}
+
+// the anisotropic-Gaussian (10-moment) continuum against the MD and the DSMC (docs/theory.md 12)
+void ten_moment_rows(Ctx& ctx, std::vector<Claim>& claims) {
+  auto& F = ctx.F;
+  const auto& parts = ctx.parts_nf;
+  const Cmp mb = compare_runs(F["md_no_wall_friction"], F["continuum_ten_moment"], ctx.bulk, parts);
+  const Cmp mt = compare_runs(F["md_no_wall_friction"], F["continuum_ten_moment"], ctx.tip);
+  const Cmp db =
+      compare_runs(F["dsmc_no_wall_friction"], F["continuum_ten_moment"], ctx.bulk, parts);
+  const json& st = ctx.summary["continuum_ten_moment"];
+  const std::string how = fmt::format(
+      "The 10-moment continuum (continuum.model = ten_moment: density, momentum and the pressure "
+      "tensor P_xx, P_xy, P_yy, P_zz; inelastic BGK collisions at the Enskog rate times the "
+      "slab's h/(2 sigma); T_zz cooled by the plates; the wedge a mirror of restitution e_w; no "
+      "heat flux; {} sigma cells, the MD's inlet with the in-plane T taken isotropic, {} after "
+      "{:.2f} s of flow, residual {:.1e}, {} realizability cuts). ",
+      num(st, "cell_sigma"), st.value("state", std::string("?")), num(st, "time_final_s"),
+      num(st, "residual"), st.value("realizability_cuts", 0));
+  auto floor_row = [&](const char* id, const Cmp& cmp, const char* who) {
+    const ClaimSpec& p = claim_spec(id);  // tolerance: a multiple of the floor
+    const FloorRatios fr = floor_ratios(cmp, p.tolerance);
+    return row(
+        p, fr.measured ? fr.detail : "not measured", "—",
+        Verdict{fr.measured ? (fr.within ? "agrees" : "disagrees") : "not_measured",
+                fmt::format("≤ {:g} × the {} noise floor, each field", p.tolerance, who)},
+        how +
+            fmt::format("rms relative difference over the md_vs_continuum_bulk window against "
+                        "the {} without wall friction, each field against {:g} x its noise "
+                        "floor; Navier-Stokes (reading A) beside it: {:.1f} % (largest, {}). "
+                        "Where the squared T difference lives: ",
+                        who, p.tolerance, 100 * ctx.cb.worst_rms, ctx.cb.worst_rms_field) +
+            shares_text(cmp, parts, "T") + ".",
+        fr.measured ? json(fr.worst) : json());
+  };
+  claims.push_back(floor_row("md_vs_ten_moment_bulk", mb, "MD"));
+  claims.push_back(bound_row(claim_spec("md_vs_ten_moment_tip"), mt.worst_max,
+                             fmt::format("{:.1f} % (largest max, {}; all: {}); Navier-Stokes: "
+                                         "{:.1f} %",
+                                         100 * mt.worst_max, mt.worst_max_field,
+                                         cmp_detail(mt, true), 100 * ctx.ct.worst_max),
+                             how + "as md_vs_continuum_tip, the 10-moment continuum."));
+  claims.push_back(floor_row("dsmc_vs_ten_moment_bulk", db, "DSMC"));
+  // the free stream's tensor, each continuum
+  const auto tm = free_stream_path(F["md_no_wall_friction"], F["continuum_ten_moment"], *ctx.w);
+  const auto ns = free_stream_path(F["md_no_wall_friction"], F["continuum"], *ctx.w);
+  const ClaimSpec& p = claim_spec("free_stream_path");
+  double worst = 0;
+  bool measured = true;
+  std::string d;
+  for (const char* n : {"T_xx", "T_yy", "T_zz"}) {
+    worst = std::max(worst, tm.at(n));
+    measured = measured && std::isfinite(tm.at(n));
+    d += fmt::format("{}{} {:.1f} % (Navier-Stokes {:.1f} %)", d.empty() ? "" : ", ", n,
+                     100 * tm.at(n), 100 * ns.at(n));
+  }
+  claims.push_back(row(
+      p, measured ? "10-moment: " + d : "not measured", "—",
+      Verdict{measured ? (worst <= p.tolerance ? "agrees" : "disagrees") : "not_measured",
+              fmt::format("≤ {:g} % each component (10-moment)", 100 * p.tolerance)},
+      "rms relative difference of T_xx, T_yy and T_zz from the MD without wall friction over "
+      "the free stream's outer columns (50 <= |x - x_tip| <= 75 sigma) from the tip's height to "
+      "4 sigma below the inlet, the MD's bins averaged over each continuum cell; the 10-moment "
+      "continuum and, beside it, the Navier-Stokes one (one temperature: its T_ii are its T, "
+      "or T_zz from the plates' closure). " +
+          how,
+      measured ? json(worst) : json()));
+}
+
 // the continuum differs more from the friction MD than from the frictionless MD
 void wall_friction_effect_row(Ctx& ctx, std::vector<Claim>& claims) {
   auto& F = ctx.F;
@@ -795,8 +922,8 @@ std::vector<Claim> measure_claims(PaperRuns& runs) {
   for (auto* add :
        {mach_inlet_row, mach_tip_row, free_fall_rows, wall_heat_flux_row, shock_forms_row,
         expansion_fan_row, md_vs_continuum_rows, plate_model_rows, kinetic_wall_rows,
-        three_way_rows, wall_friction_effect_row, e090_row, elastic_shock_row, matched_rows,
-        speed_normalised_row, grid_change_row, knudsen_row})
+        three_way_rows, ten_moment_rows, wall_friction_effect_row, e090_row, elastic_shock_row,
+        matched_rows, speed_normalised_row, grid_change_row, knudsen_row})
     add(ctx, claims);
   // the table (paper_table.cpp) is the list of rows and their order: a row in one but not the
   // other is a programming error, not a result

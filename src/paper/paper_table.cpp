@@ -16,6 +16,7 @@ constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
 using K = ClaimSpec::Kind;
 }  // namespace
 
+// long function: one table literal, a row per claim in the report's order (data, not logic)
 const std::vector<ClaimSpec>& claim_table() {
   // id, quantity, kind, paper column, the paper's value, tolerance, the sentence it tests
   static const std::vector<ClaimSpec> kTable = {
@@ -87,6 +88,28 @@ const std::vector<ClaimSpec>& claim_table() {
        "within 1 % (the paper's MD-continuum claim)", 0.01, 0.01,
        "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
        "equation should provide physical insight into the flow\""},
+      // the anisotropic-Gaussian continuum (docs/theory.md 12): tolerance times the noise floor
+      {"md_vs_ten_moment_bulk",
+       "MD vs the 10-moment continuum without wall friction, bulk (window)", K::none,
+       "— (not in the paper; target: within 2x the MD noise floor per field)", kNone, 2.0,
+       "beyond the paper, which says: \"As new versions of kinetic theory emerge to deal with "
+       "these issues [13], detailed experimental tests are required\""},
+      {"md_vs_ten_moment_tip", "MD vs the 10-moment continuum, near the tip", K::stated,
+       "at most 10 % (the paper's figure for its continuum)", 0.10, 0.10,
+       "beyond the paper: its own bound near the tip, applied to the next level of theory"},
+      {"dsmc_vs_ten_moment_bulk",
+       "DSMC vs the 10-moment continuum, bulk (the Gaussian closure against Boltzmann)", K::none,
+       "— (not in the paper; target: within 2x the DSMC noise floor per field)", kNone, 2.0,
+       "beyond the paper, which says: \"Monte Carlo simulations of the inelastic Boltzmann "
+       "equation should provide physical insight into the flow\""},
+      // tolerance: a fraction, each tensor component
+      {"free_stream_path",
+       "T_xx, T_yy, T_zz along the free stream from the inlet to the tip height: each continuum "
+       "vs the MD",
+       K::none, "— (not in the paper; target: each component within 3 % for the 10-moment model)",
+       kNone, 0.03,
+       "beyond the paper: the free stream is collisionless at Kn ~ 1, where its temperature is a "
+       "tensor (docs/theory.md 12.1)"},
       {"wall_friction_effect",
        "the continuum differs more from the friction MD than from the frictionless MD", K::yes_no,
        "yes", kNone, kNone,

@@ -16,7 +16,7 @@ grep -q "data:image/png;base64," "$OUT/report.html"
 # the reports with figures (the --no-figures resume below rewrites them without)
 cp "$OUT/report.md" "$OUT.first.md"; cp "$OUT/report.html" "$OUT.first.html"
 "$GS" paper --quick --quiet --resume --no-figures --out "$OUT" > "$OUT.resume.log"
-test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 12  # 5 MD runs, 1 DSMC run, 6 continuum runs
+test "$(grep -c 'reusing finished' "$OUT.resume.log")" -eq 13  # 5 MD runs, 1 DSMC run, 7 continuum runs
 /usr/bin/python3 - "$OUT" <<'PY'
 import json, sys
 rows = json.load(open(f"{sys.argv[1]}/report.json"))
@@ -25,6 +25,7 @@ want = ["mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel_n
         "wall_heat_flux_coefficient", "shock_forms",
         "expansion_fan", "md_vs_continuum_bulk", "md_vs_continuum_tip",
         "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_dsmc_bulk", "dsmc_vs_continuum_bulk",
+        "md_vs_ten_moment_bulk", "md_vs_ten_moment_tip", "dsmc_vs_ten_moment_bulk", "free_stream_path",
         "wall_friction_effect", "e090_max_ux_drop",
         "elastic_shock", "md_vs_continuum_matched_bulk", "md_vs_continuum_effective_restitution",
         "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"]
@@ -48,7 +49,8 @@ for r in rows:
 assert by["shock_forms"]["verdict"] == "agrees", by["shock_forms"]
 assert by["expansion_fan"]["verdict"] == "agrees", by["expansion_fan"]
 assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]
-for k in ("md_vs_dsmc_bulk", "dsmc_vs_continuum_bulk", "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_continuum_matched_bulk", "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"):
+for k in ("md_vs_ten_moment_bulk", "md_vs_ten_moment_tip", "dsmc_vs_ten_moment_bulk", "free_stream_path",
+          "md_vs_dsmc_bulk", "dsmc_vs_continuum_bulk", "accel_wall_friction_continuum", "md_friction_vs_continuum_drag_bulk", "md_vs_continuum_kinetic_wall_bulk", "md_vs_continuum_kinetic_wall_tip", "md_vs_continuum_matched_bulk", "md_vs_continuum_speed_normalised", "continuum_grid_change", "knudsen_tip"):
     assert isinstance(by[k]["granshock_value"], (int, float)), by[k]
 assert "4 -> 2 sigma" in by["continuum_grid_change"]["granshock"], by["continuum_grid_change"]
 # the wedge's C_w is measured from the frictionless-plate MD and the continuum stages use it

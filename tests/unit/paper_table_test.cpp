@@ -56,6 +56,6 @@ TEST(PaperTable, EveryRowIsComplete) {
         break;
     }
   }
-  EXPECT_EQ(ids.size(), 24u);
+  EXPECT_EQ(ids.size(), 28u);
   EXPECT_THROW(claim_spec("no_such_claim"), std::out_of_range);
 }
