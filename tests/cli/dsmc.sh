@@ -27,8 +27,9 @@ rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/ba
 [ "$rc" -eq 2 ] && grep -q "\[dsmc\] table" "$OUT/err.txt" || { echo "FAIL: a config without [dsmc] ran ($rc)"; exit 1; }
 # kill -9 mid-run and resume: the same fields bit for bit as an uninterrupted run; the kill must
 # have happened (no summary.json, a checkpoint); a finished run resumes as a no-op; a resume with
-# other physics is refused naming the key
-K=(--set sample.window=1 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --set output.trajectory_interval=0.05 --quiet)
+# other physics is refused naming the key (a 2 s window: the whole run takes ~2.5 s, so the kill at
+# 1.5 s lands mid-run; 1 s ran out in 1.5 s once the engine got faster)
+K=(--set sample.window=2 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --set output.trajectory_interval=0.05 --quiet)
 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
 rc=0; timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/killed" \
   > /dev/null 2>&1 || rc=$?
