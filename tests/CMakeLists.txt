@@ -61,6 +61,12 @@ add_test(NAME cli_ten_moment
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ten_moment.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/ten-moment)
 
+# Issue 37's edges: grids refused before the run, sweeps locked and not overwritten.
+add_test(NAME cli_edges
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "edges OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/edges.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/edges)
+
 # A resume from the end-of-run checkpoint writes the outputs without simulating further.
 add_test(NAME cli_resume_at_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resume at the end OK" --

@@ -12,6 +12,8 @@
 #include "options.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/run_dir.hpp"
+#include "parallel/parallel.hpp"
 #include "core/io.hpp"
 #include "fields/merge.hpp"
 #include "track/image.hpp"
@@ -246,7 +248,7 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
   struct Opts {
     std::string config, out;
     std::vector<std::string> params, sets;
-    bool resume = false, quiet = false;
+    bool resume = false, quiet = false, force = false;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand(
@@ -265,9 +267,24 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
       ->allow_extra_args(false);
   c->add_option("--out", o->out, "output directory: point-NNN/, sweep.json, sweep.csv")->required();
   c->add_flag("--resume", o->resume, "keep finished points; rerun lost and failed ones");
+  c->add_flag("--force", o->force, "replace a finished sweep in --out");
   c->add_flag("--quiet", o->quiet, "no per-point lines");
   c->callback([o, &run] {
     run = [o] {
+      // the run-directory contract (core/run_dir.hpp): one sweep at a time holds --out (rank 0
+      // takes the lock for all ranks), and a finished sweep (its sweep.json) is not overwritten
+      // without --resume or --force
+      if (parallel::rank() == 0) {
+        if (!o->resume && !o->force &&
+            std::filesystem::exists(std::filesystem::path(o->out) / "sweep.json"))
+          throw ConfigError(fmt::format(
+              "sweep: '{}' holds a finished sweep (sweep.json); --resume continues it, --force "
+              "replaces it",
+              o->out));
+        claim_run_directory(o->out, o->resume  ? RunDirMode::resume
+                                    : o->force ? RunDirMode::force
+                                               : RunDirMode::fresh);
+      }
       const auto s = wedge::run_sweep({o->config, o->sets, o->out, o->quiet, o->resume}, o->params);
       if (!s.empty())
         fmt::print(

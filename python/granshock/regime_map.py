@@ -109,6 +109,8 @@ def main():
                                       "--quiet", "--out", md_dir]
     if a.resume and os.path.exists(os.path.join(md_dir, "sweep.json")):
         sweep.append("--resume")
+    else:  # a fresh map replaces an earlier sweep in its directory (the CLI refuses that otherwise)
+        sweep.append("--force")
     rc = run(sweep, os.path.join(a.out, "sweep.log"))
     if rc != 0:  # failed points of a sweep that finished others are recorded and skipped below
         sys.exit(f"regime_map: the MD sweep failed (exit {rc}); see {a.out}/sweep.log")

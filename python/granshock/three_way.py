@@ -61,6 +61,8 @@ def sweep(a, gs, config, out, extra):
                                    "--set", "run.progress=false", "--quiet", "--out", out] + extra
     if a.resume and os.path.exists(os.path.join(out, "sweep.json")):
         cmd.append("--resume")
+    else:  # a fresh run replaces an earlier sweep in its directory (the CLI refuses that otherwise)
+        cmd.append("--force")
     return run(cmd, out + ".log")
 
 

@@ -87,6 +87,17 @@ def test_effective_restitution_smooth_limit():
     assert 0.79 < r["e_eff"] < 0.81 and r["stderr"] < 0.002  # docs/theory.md 10: 0.802 +- 0.001
 
 
+def test_effective_restitution_refuses_numbers_out_of_range():
+    """Issue 37: a NaN restitution or friction gave e_eff = 0, restitution 2 gave 1.92."""
+    import pytest
+    nan = float("nan")
+    for args, key in [((nan, 0.1, 0.3), "restitution"), ((0.9, nan, 0.3), "friction"),
+                      ((2.0, 0.1, 0.3), "restitution"), ((0.9, 0.1, 7.0), "tangential_restitution"),
+                      ((0.9, 0.1, float("inf")), "tangential_restitution")]:
+        with pytest.raises(ValueError, match=key):
+            granshock.effective_restitution(*args)
+
+
 def test_import_from_any_directory(tmp_path):
     """After `make` the package imports from anywhere (granshock.pth); skipped where the site
     directory was not writable (the build then said so)."""

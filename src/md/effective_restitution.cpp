@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "md/effective_restitution.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <vector>
 
@@ -11,6 +13,15 @@ namespace granshock::md {
 
 EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, std::uint64_t seed) {
   if (samples < 1000) throw ConfigError("effective_restitution: at least 1000 samples");
+  // every coefficient where it enters (a NaN friction gave e_eff = 0, restitution 2 gave 1.92)
+  auto need = [](const char* name, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      throw ConfigError(fmt::format("effective_restitution: {} = {}: expected a number in [{}, {}]",
+                                    name, v, lo, hi));
+  };
+  need("restitution", law.e, 0.0, 1.0);
+  need("friction", law.mu, 0.0, 1e6);
+  need("tangential_restitution", law.beta0, -1.0, 1.0);
   EffectiveRestitution out;
   out.samples = samples;
   if (law.smooth()) {  // no tangential impulse: the operator is the smooth one

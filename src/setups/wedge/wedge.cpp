@@ -78,6 +78,16 @@ void parse_inflow(Section in, WedgeConfig& c) {
 void parse_sampling(Config& cfg, WedgeConfig& c) {
   Section smp = cfg.section("sample");
   c.bin = smp.get_double("bin", 1.0, "sigma", 0.05);
+  // a grid needs 2 bins per direction (every reader interpolates): refused before the run, not
+  // after it (a one-column grid failed at the end, losing the run)
+  // (parsed after [cell]: c.width and the heights are known)
+  const double rows = (c.inlet_height + c.wedge_height + c.outlet_depth) / c.bin;
+  if (std::floor(c.width / c.bin + 1e-9) < 2 || std::floor(rows + 1e-9) < 2)
+    smp.fail("bin",
+             fmt::format("at most half the cell width ({} sigma) and half its height: 2 bins "
+                         "per direction",
+                         c.width),
+             fmt::format("{} sigma", c.bin));
   c.sample_interval_s = smp.get_double("interval", 0.001, "s", 1e-9);
   c.window_s = smp.get_double("window", 16.0, "s", 0.0);
   {
