@@ -61,6 +61,12 @@ add_test(NAME cli_ten_moment
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ten_moment.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/ten-moment)
 
+# Every CSV opens with pandas.read_csv and numpy.genfromtxt(names=True); units in a JSON sidecar.
+add_test(NAME cli_csv_readers
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "csv readers OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/csv_readers.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/csv-readers)
+
 # Issue 37's edges: grids refused before the run, sweeps locked and not overwritten.
 add_test(NAME cli_edges
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "edges OK" --

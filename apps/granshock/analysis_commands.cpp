@@ -90,7 +90,7 @@ void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
         std::tie(x0, y0) = parse_point(o->from, "--from");
         std::tie(x1, y1) = parse_point(o->to, "--to");
       }
-      write_text_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
+      write_csv_atomic(o->out, fields::profile_csv(fs, x0, y0, x1, y1, o->points));
       fmt::print("granshock profile: {} points from ({}, {}) to ({}, {}); wrote {}\n", o->points,
                  x0, y0, x1, y1, o->out);
     };
@@ -216,7 +216,7 @@ void add_streamlines_subcommand(CLI::App& app, std::function<void()>& run) {
     run = [o] {
       const std::string csv =
           fields::streamlines_csv(fields::read_fields(o->in), o->count, o->step);
-      write_text_atomic(o->out, csv);
+      write_csv_atomic(o->out, csv);
       fmt::print("granshock streamlines: {} lines; wrote {}\n", o->count, o->out);
     };
   });

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "core/io.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
@@ -59,6 +61,30 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
       throw IoError(fmt::format("error while writing '{}' (disk full?)", ap.tmp().string()));
   }
   ap.commit();
+}
+
+void write_csv_atomic(const std::filesystem::path& path, const std::string& text) {
+  std::size_t pos = 0;
+  nlohmann::ordered_json notes = nlohmann::ordered_json::array();
+  while (pos < text.size() && text[pos] == '#') {
+    const std::size_t end = text.find('\n', pos);
+    std::string line = text.substr(pos + 1, end == std::string::npos ? std::string::npos : end - pos - 1);
+    if (!line.empty() && line[0] == ' ') line.erase(0, 1);
+    notes.push_back(line);
+    pos = end == std::string::npos ? text.size() : end + 1;
+  }
+  const std::string table = text.substr(pos);
+  const std::string header = table.substr(0, table.find('\n'));
+  nlohmann::ordered_json cols = nlohmann::ordered_json::array();
+  for (std::size_t a = 0; a <= header.size();) {
+    const std::size_t b = std::min(header.find(',', a), header.size());
+    cols.push_back(header.substr(a, b - a));
+    a = b + 1;
+  }
+  const nlohmann::ordered_json side = {
+      {"table", path.filename().string()}, {"description", notes}, {"columns", cols}};
+  write_text_atomic(path, table);
+  write_text_atomic(path.string() + ".json", side.dump(2) + "\n");
 }
 
 std::string read_text(const std::filesystem::path& path) {

@@ -10,6 +10,12 @@ namespace granshock {
 /// Writes `text` to `path` atomically.
 void write_text_atomic(const std::filesystem::path& path, const std::string& text);
 
+/// Writes a CSV table that every reader opens as it is (`pandas.read_csv(path)`,
+/// `numpy.genfromtxt(path, delimiter=",", names=True)`): `text`'s leading `# ...` lines (what
+/// the table is, its units) go to a JSON sidecar `PATH.json` ({"table", "description" (those
+/// lines), "columns"}), the header row and the data to PATH, both atomically (docs/formats.md).
+void write_csv_atomic(const std::filesystem::path& path, const std::string& text);
+
 /// A temporary path next to `target`; `commit()` renames it onto the target. If the object is
 /// destroyed without commit, the temporary file is removed.
 class AtomicPath {

@@ -186,7 +186,7 @@ void write_inflow_profile(const ContinuumConfig& c, const Setup& su,
                        volume_fraction(q.n), q.u * vu, q.v * vu, q.T * vu * vu);
   }
   std::filesystem::create_directories(out);
-  write_text_atomic(out / "inflow_profile.csv", csv);
+  write_csv_atomic(out / "inflow_profile.csv", csv);
 }
 
 // the start state: the uniform inflow, then initial.from_fields where that file has gas;
@@ -425,7 +425,7 @@ struct Outputs {
     if (writer) write_text_atomic(out / "summary.json", summary.dump(2) + "\n");
   }
   void write_residuals(const std::string& text) const {
-    if (writer) write_text_atomic(out / "residuals.csv", text);
+    if (writer) write_csv_atomic(out / "residuals.csv", text);
   }
   /// A diverged run: the last finite state marked as such, the summary saying so, and the error.
   [[noreturn]] void diverged(const cs::Solver& last, const std::string& what,
@@ -482,10 +482,10 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
                            Progress& progress, Outputs& o) {
   SolveResult r;
   r.residuals =
-      "# iteration, relative scaled 2-norm of dU/dt, the paper's mass-flux criterion, "
-      "pseudo-time CFL, "
-      "GMRES iterations, cells whose update was limited, wall seconds\n"
-      "iteration,residual,mass_flux_change,cfl,linear_iterations,limited_cells,wall_s\n";
+      "# the grid's cell [sigma] (coarser grids of the sequence first), iteration, relative "
+      "scaled 2-norm of dU/dt, the paper's mass-flux criterion, pseudo-time CFL, GMRES "
+      "iterations, cells whose update was limited, wall seconds\n"
+      "cell_sigma,iteration,residual,mass_flux_change,cfl,linear_iterations,limited_cells,wall_s\n";
   cs::ImplicitOptions iopt = c.implicit_options;
   iopt.mass_flux_tol = c.steady_tolerance;
   iopt.check_time = c.check_s / c.units.time_unit();
@@ -497,11 +497,13 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
   const auto solve_start = Clock::now();
   ResidualTrend trend;
   std::string level_label;  // which grid of the sequence is being solved
+  double level_cell = 0;    // the grid being solved (residuals.csv, the checkpoint)
   iopt.on_iteration = [&](const cs::ImplicitStatus& st) {
     const double wall = seconds_since(solve_start);
     r.residuals +=
-        fmt::format("{},{:.6e},{:.6e},{:.4g},{},{},{:.3f}\n", st.iteration, st.residual,
-                    st.mass_flux_change, st.cfl, st.linear_iterations, st.limited_last, wall);
+        fmt::format("{:g},{},{:.6e},{:.6e},{:.4g},{},{},{:.3f}\n", level_cell, st.iteration,
+                    st.residual, st.mass_flux_change, st.cfl, st.linear_iterations,
+                    st.limited_last, wall);
     const double slope = trend.add(wall, st.residual);
     progress.update_eta(
         fmt::format("{}step {}, residual {:.2e} ({:+.2f} decades/s), mass-flux criterion {:.1e}, "
@@ -515,7 +517,6 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
     r.residuals = ck->residuals;
     level_log = nlohmann::json::parse(ck->levels);
   }
-  double level_cell = 0;  // the grid being solved, for the checkpoint
   iopt.checkpoint_every = c.checkpoint_every;
   iopt.on_checkpoint = [&](const cs::Solver& full, const cs::ImplicitStatus& cst) {
     write_checkpoint(ck_path, full, cst, c.effective_toml, level_cell, r.residuals, level_log);
@@ -537,8 +538,6 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
       if (ck) {
         restore_checkpoint(*ck, ck_path, *lev, iopt);
         ck = nullptr;
-      } else {
-        r.residuals += fmt::format("# grid sequencing: cells of {} sigma\n", hh);
       }
       const cs::ImplicitStatus ls = cs::solve_steady(*lev, iopt);
       iopt.resume = {};
@@ -559,8 +558,6 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
             "continuum --resume: '{}' was written on {} sigma cells, not a grid of this run",
             ck_path.string(), ck->cell));
       restore_checkpoint(*ck, ck_path, s, iopt);
-    } else {
-      r.residuals += fmt::format("# cells of {} sigma (the run's grid)\n", c.cell);
     }
     st = cs::solve_steady(s, iopt);
   } catch (const SimulationError& err) {

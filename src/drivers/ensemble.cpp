@@ -438,7 +438,7 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   j["results"] = rows;
   null_non_finite(j);
   write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
-  write_text_atomic(opt.out / "sweep.csv", sweep_csv(rows, points[0], cols));
+  write_csv_atomic(opt.out / "sweep.csv", sweep_csv(rows, points[0], cols));
   return j;
 }
 

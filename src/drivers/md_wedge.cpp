@@ -181,7 +181,7 @@ void write_wedge_profiles(const std::filesystem::path& out, const fields::FieldS
       csv += "\n";
     }
   }
-  write_text_atomic(out / "profiles.csv", csv);
+  write_csv_atomic(out / "profiles.csv", csv);
 }
 
 // What the run measured (summary.json): the fields' free stream, inlet and tip, the shock fit,
@@ -591,7 +591,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const WallFluxResult wall_result = run.wall().result();
   const double energy_flux_unit =
       c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
-  write_text_atomic(opt.out / "wall_profiles.csv",
+  write_csv_atomic(opt.out / "wall_profiles.csv",
                     wall_flux_csv(wall_result, c.vel(), energy_flux_unit));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -185,7 +185,7 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
       s.step(t_check - s.time());
     } catch (const SimulationError& err) {
       write_ten_moment_fields(last_good, c, out / "fields.h5", "diverged");
-      write_text_atomic(out / "residuals.csv", residuals);
+      write_csv_atomic(out / "residuals.csv", residuals);
       summary["model"] = "ten_moment";
       summary["state"] = "diverged";
       summary["error"] = err.what();
@@ -213,7 +213,7 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
     }
   }
   progress.finish();
-  write_text_atomic(out / "residuals.csv", residuals);
+  write_csv_atomic(out / "residuals.csv", residuals);
   write_ten_moment_fields(s, c, out / "fields.h5", steady ? "steady" : "not_steady");
   summary["model"] = "ten_moment";
   summary["solver"] = "explicit SSP-RK2 (HLL, MUSCL-minmod, exact collisions)";

@@ -572,7 +572,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
           e.compact_and_resync();
           e.audit_overlaps();  // all pairs; the next thermo row reports it
           write_checkpoint(ckpt, e, cfg, log.rows, sch);
-          write_text_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
+          write_csv_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
         },
         static_cast<std::uint64_t>(sch.checkpoint_k));
   }
@@ -621,7 +621,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   if (traj) traj->close();                                            // checked
   write_snapshot(opt.out / "snapshot.h5", engine, cfg);
   write_checkpoint(ckpt, engine, cfg, log.rows, sch);
-  write_text_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
+  write_csv_atomic(opt.out / "thermo.csv", thermo_csv(log.rows));
 
   // 5. the summary
   m.wall_seconds =

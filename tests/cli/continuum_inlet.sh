@@ -60,7 +60,7 @@ for name, w, got, sign in checks[:2]:
 # 3. the profile: per-column inflow; the mean over the middle columns is the uniform state
 sp = json.load(open(f"{out}/c-true/summary.json"))["inflow"]
 assert sp["profile"] is True
-prof = np.genfromtxt(f"{out}/c-true/inflow_profile.csv", delimiter=",", names=True, skip_header=1)
+prof = np.genfromtxt(f"{out}/c-true/inflow_profile.csv", delimiter=",", names=True)
 worst = 0.0
 for k in range(len(prof)):  # each 4 sigma column: the mean of its 4 MD columns at the plane
     inside = (x > prof["x_sigma"][k] - 2) & (x < prof["x_sigma"][k] + 2)
