@@ -61,6 +61,12 @@ add_test(NAME cli_ten_moment
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/ten_moment.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/ten-moment)
 
+# trajectory.h5 opens in MDAnalysis (python3-mdanalysis), frame by frame equal to our reader.
+add_test(NAME cli_mdanalysis
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "mdanalysis OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mdanalysis.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/mdanalysis)
+
 # Every CSV opens with pandas.read_csv and numpy.genfromtxt(names=True); units in a JSON sidecar.
 add_test(NAME cli_csv_readers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "csv readers OK" --

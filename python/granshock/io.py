@@ -96,7 +96,12 @@ def read_trajectory(path):
             if k in g:
                 out[k] = g[k + "/value"][()]
         b = g["box"]
-        out["box"] = {"edges": b["edges"][()] if "edges" in b else None,
+        edges = b.get("edges")
+        if isinstance(edges, h5py.Group):  # the time-dependent element: the box of frame 0
+            edges = np.diagonal(edges["value"][0]).copy() if edges["value"].shape[0] else None
+        elif edges is not None:  # trajectories of earlier granshock versions: a fixed dataset
+            edges = edges[()]
+        out["box"] = {"edges": edges,
                       "origin": b.attrs.get("granshock_origin"),
                       "boundary": [str(_text(x)) for x in b.attrs["boundary"]]}
         out["parameters"] = {k: _text(v) for k, v in f["parameters"].attrs.items()} if "parameters" in f else {}

@@ -68,7 +68,8 @@ void write_csv_atomic(const std::filesystem::path& path, const std::string& text
   nlohmann::ordered_json notes = nlohmann::ordered_json::array();
   while (pos < text.size() && text[pos] == '#') {
     const std::size_t end = text.find('\n', pos);
-    std::string line = text.substr(pos + 1, end == std::string::npos ? std::string::npos : end - pos - 1);
+    std::string line =
+        text.substr(pos + 1, end == std::string::npos ? std::string::npos : end - pos - 1);
     if (!line.empty() && line[0] == ' ') line.erase(0, 1);
     notes.push_back(line);
     pos = end == std::string::npos ? text.size() : end + 1;

@@ -500,10 +500,9 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
   double level_cell = 0;    // the grid being solved (residuals.csv, the checkpoint)
   iopt.on_iteration = [&](const cs::ImplicitStatus& st) {
     const double wall = seconds_since(solve_start);
-    r.residuals +=
-        fmt::format("{:g},{},{:.6e},{:.6e},{:.4g},{},{},{:.3f}\n", level_cell, st.iteration,
-                    st.residual, st.mass_flux_change, st.cfl, st.linear_iterations,
-                    st.limited_last, wall);
+    r.residuals += fmt::format("{:g},{},{:.6e},{:.6e},{:.4g},{},{},{:.3f}\n", level_cell,
+                               st.iteration, st.residual, st.mass_flux_change, st.cfl,
+                               st.linear_iterations, st.limited_last, wall);
     const double slope = trend.add(wall, st.residual);
     progress.update_eta(
         fmt::format("{}step {}, residual {:.2e} ({:+.2f} decades/s), mass-flux criterion {:.1e}, "

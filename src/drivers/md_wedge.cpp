@@ -592,7 +592,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const double energy_flux_unit =
       c.units.mass_kg / (c.tau() * c.tau() * c.tau());  // m/tau^3 in W/m^2
   write_csv_atomic(opt.out / "wall_profiles.csv",
-                    wall_flux_csv(wall_result, c.vel(), energy_flux_unit));
+                   wall_flux_csv(wall_result, c.vel(), energy_flux_unit));
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const nlohmann::ordered_json out =

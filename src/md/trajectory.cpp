@@ -50,13 +50,13 @@ void need_ok(herr_t e, const std::string& path, const std::string& what) {
 
 // fixed-length strings, as H5MD asks for its metadata
 void attr_strings(hid_t obj, const char* name, const std::vector<std::string>& v, bool scalar,
-                  const std::string& path) {
+                  const std::string& path, bool ascii = false) {
   std::size_t len = 1;
   for (const auto& s : v) len = std::max(len, s.size() + 1);
   Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(t.id, len);
   H5Tset_strpad(t.id, H5T_STR_NULLTERM);
-  H5Tset_cset(t.id, H5T_CSET_UTF8);
+  H5Tset_cset(t.id, ascii ? H5T_CSET_ASCII : H5T_CSET_UTF8);
   const hsize_t n = v.size();
   Handle s(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
   Handle a(need(H5Acreate2(obj, name, t.id, s.id, H5P_DEFAULT, H5P_DEFAULT), path,
@@ -112,7 +112,10 @@ hid_t make_series(hid_t group, const char* name, hid_t type, int rank, std::int6
   }
   const hid_t d = need(H5Dcreate2(group, name, type, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
                        path, fmt::format("create dataset {}", name));
-  if (units) attr_strings(d, "units", {units}, true, path);
+  // the reduced unit as a fixed-length ASCII string in the H5MD units grammar ("sigma tau-1"),
+  // named granshock_unit: H5MD's own `unit` is the SI units module's, and a reader that meets a
+  // `unit` it cannot translate refuses the file (MDAnalysis does, even with convert_units=False)
+  if (units) attr_strings(d, "granshock_unit", {units}, true, path, true);
   return d;
 }
 
@@ -196,6 +199,17 @@ void TrajectoryWriter::reopen(const TrajectoryMeta& meta, std::int64_t keep_fram
     fail(path_, fmt::format("holds {} frames, the checkpoint recorded {}", d.empty() ? 0 : d[0],
                             keep_frames));
   width_ = static_cast<std::int64_t>(d[1]);
+  // the box's edges, from the first frame (the box does not change during a run)
+  if (d[0] > 0) {
+    const std::array<hsize_t, 3> start{0, 0, 0}, count{1, 3, 3};
+    std::array<double, 9> box{};
+    Handle fs(H5Dget_space(edges_), H5Sclose);
+    H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+    Handle ms(H5Screate_simple(3, count.data(), nullptr), H5Sclose);
+    need_ok(H5Dread(edges_, H5T_NATIVE_DOUBLE, ms.id, fs.id, H5P_DEFAULT, box.data()), path_,
+            "read box/edges");
+    box_edges_ = {box[0], box[4], box[8]};
+  }
   frames_ = keep_frames;
   const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width_);
   const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
@@ -204,6 +218,8 @@ void TrajectoryWriter::reopen(const TrajectoryMeta& meta, std::int64_t keep_fram
   need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
   for (hid_t v : {step_, time_})
     need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
+  const std::array<hsize_t, 3> eb{f, 3, 3};
+  need_ok(H5Dset_extent(edges_, eb.data()), path_, "cut it back to the checkpoint");
   need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
 }
 
@@ -267,16 +283,9 @@ void TrajectoryWriter::write_box(hid_t all, const TrajectoryBox& sp) {
   attr_strings(box.id, "boundary", b, false, path_);
   attr_numbers<double>(box.id, "granshock_origin", H5T_NATIVE_DOUBLE, {sp.lo.x, sp.lo.y, sp.lo.z},
                        false, path_);
-  const std::vector<double> edges{sp.hi.x - sp.lo.x, sp.hi.y - sp.lo.y, sp.hi.z - sp.lo.z};
-  const hsize_t three = 3;
-  Handle s(H5Screate_simple(1, &three, nullptr), H5Sclose);
-  Handle d(need(H5Dcreate2(box.id, "edges", H5T_NATIVE_DOUBLE, s.id, H5P_DEFAULT, H5P_DEFAULT,
-                           H5P_DEFAULT),
-                path_, "create box/edges"),
-           H5Dclose);
-  need_ok(H5Dwrite(d.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, edges.data()), path_,
-          "write box/edges");
-  attr_strings(d.id, "units", {"sigma"}, true, path_);
+  // the edges are a time-dependent element (box/edges/{step,time,value}, created with the
+  // others): H5MD allows a fixed dataset too, but MDAnalysis's reader needs edges/value per frame
+  box_edges_ = {sp.hi.x - sp.lo.x, sp.hi.y - sp.lo.y, sp.hi.z - sp.lo.z};
 }
 
 // the time-dependent elements: position owns step and time, the others link to them
@@ -296,9 +305,19 @@ void TrajectoryWriter::create_elements(hid_t all, std::size_t count) {
               fmt::format("link {}/{}", name, link));
     Handle v(make_series(g.id, "value", type, rank, width_, fill, units, path_), H5Dclose);
   };
-  element("velocity", H5T_NATIVE_DOUBLE, 3, &nan, "sigma/tau");
-  element("angular_velocity", H5T_NATIVE_DOUBLE, 3, &nan, "1/tau");
+  element("velocity", H5T_NATIVE_DOUBLE, 3, &nan, "sigma tau-1");
+  element("angular_velocity", H5T_NATIVE_DOUBLE, 3, &nan, "tau-1");
   element("id", H5T_NATIVE_INT64, 2, &none, nullptr);
+  // the box edges [T][3], on the same steps and times
+  Handle box(need(H5Gopen2(all, "box", H5P_DEFAULT), path_, "open box"), H5Gclose);
+  Handle eg(make_group(box.id, "edges", path_), H5Gclose);
+  for (const char* link : {"step", "time"})
+    need_ok(H5Lcreate_hard(pos.id, link, eg.id, link, H5P_DEFAULT, H5P_DEFAULT), path_,
+            fmt::format("link box/edges/{}", link));
+  // [T][3][3], the box vectors as rows (diagonal): H5MD allows a [3] vector for a rectangular box,
+  // but MDAnalysis reads only the matrix
+  Handle ev(make_series(eg.id, "value", H5T_NATIVE_DOUBLE, 3, 3, nullptr, "sigma", path_),
+            H5Dclose);
 }
 
 void TrajectoryWriter::open_elements() {
@@ -312,6 +331,7 @@ void TrajectoryWriter::open_elements() {
   vel_ = open("velocity/value");
   spin_ = open("angular_velocity/value");
   id_ = open("id/value");
+  edges_ = open("box/edges/value");
 }
 
 void TrajectoryWriter::widen(std::int64_t width) {
@@ -363,6 +383,10 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
   for (hid_t d : {pos_, vel_, spin_}) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "extend it");
   for (hid_t d : {step_, time_}) need_ok(H5Dset_extent(d, e1.data()), path_, "extend it");
+  const std::array<hsize_t, 3> eb{f, 3, 3};
+  need_ok(H5Dset_extent(edges_, eb.data()), path_, "extend it");
+  const std::array<double, 9> box{box_edges_[0], 0, 0, 0, box_edges_[1], 0, 0, 0, box_edges_[2]};
+  write_row(edges_, H5T_NATIVE_DOUBLE, frames_, {3, 3}, box.data(), path_);
   write_row(step_, H5T_NATIVE_INT64, frames_, {}, &step, path_);
   write_row(time_, H5T_NATIVE_DOUBLE, frames_, {}, &t, path_);
   write_row(pos_, H5T_NATIVE_DOUBLE, frames_, {hw, 3}, r.data(), path_);
@@ -374,7 +398,7 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
 }
 
 void TrajectoryWriter::release() noexcept {
-  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_})
+  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_, &edges_})
     if (*d >= 0) H5Dclose(*d), *d = -1;
   if (file_ >= 0) H5Fclose(file_), file_ = -1;
 }
@@ -383,7 +407,7 @@ void TrajectoryWriter::close() {
   if (file_ < 0) return;
   const bool flushed = H5Fflush(file_, H5F_SCOPE_LOCAL) >= 0;
   bool closed = true;
-  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_}) {
+  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_, &edges_}) {
     if (*d >= 0) closed = H5Dclose(*d) >= 0 && closed;
     *d = -1;
   }

@@ -4,21 +4,26 @@
 /// OVITO, MDAnalysis and VMD read. One file per run, `trajectory.h5`:
 ///
 ///     h5md                      +-- version = [1, 1]; author (name), creator (name, version)
-///     particles/all/box         +-- dimension = 3, boundary = periodic | none per axis;
-///                               \-- edges [3] (hi - lo), +-- granshock_origin [3] (lo)
+///     particles/all/box         +-- dimension = 3, boundary = periodic | none per axis,
+///                               +-- granshock_origin [3] (lo)
+///     particles/all/box/edges   \-- step, time (links to position's), value [T][3][3] (diagonal
+///                                   hi - lo: the box vectors as rows)
 ///     particles/all/position    \-- step [T], time [T], value [T][N][3]   (sigma)
 ///     particles/all/velocity    \-- step, time (hard links to position's), value [T][N][3]
-///     (sigma/tau) particles/all/angular_velocity  the same, [T][N][3] (1/tau; granshock's own
-///     element) particles/all/id          \-- step, time, value [T][N] (int64, fill value -1)
+///     particles/all/angular_velocity  the same, [T][N][3] (granshock's own element)
+///     particles/all/id          \-- step, time, value [T][N] (int64, fill value -1)
 ///     parameters                +-- config (TOML), sigma_m, tau_s, mass_kg, time_unit
 ///
 /// Rows are the particles present at each frame, in id order; N grows when more particles are
 /// present than before (the wedge's inflow), and the rows beyond a frame's count hold the fill
 /// values (id -1, NaN vectors), as H5MD prescribes for a varying particle number. `step` is the
-/// frame's index on the grid t = step x interval (strictly increasing); `time` is in tau. Units
-/// are in granshock's `units` attribute (reduced units; the H5MD units module covers SI only, so
-/// it is not declared). The file is an append log: each frame is flushed when written, a
-/// resumed run cuts it back to the frames its checkpoint recorded and continues.
+/// frame's index on the grid t = step x interval (strictly increasing); `time` is in tau. Each
+/// value's `granshock_unit` attribute (fixed-length ASCII, the H5MD units grammar) names the
+/// reduced unit: "sigma", "tau", "sigma tau-1", "tau-1"; /parameters gives them in SI. H5MD's
+/// own `unit` is left out: it belongs to the SI units module, and a reader that cannot translate
+/// it refuses the file. MDAnalysis reads it with `convert_units=False`. The file is
+/// an append log: each frame is flushed when written, a resumed run cuts it back to the frames
+/// its checkpoint recorded and continues.
 #pragma once
 #include <hdf5.h>
 
@@ -83,7 +88,8 @@ class TrajectoryWriter {
   void release() noexcept;
 
   std::string path_;
-  hid_t file_ = -1, step_ = -1, time_ = -1, pos_ = -1, vel_ = -1, spin_ = -1, id_ = -1;
+  hid_t file_ = -1, step_ = -1, time_ = -1, pos_ = -1, vel_ = -1, spin_ = -1, id_ = -1, edges_ = -1;
+  std::array<double, 3> box_edges_{0, 0, 0};  ///< hi - lo, written with every frame
   std::int64_t frames_ = 0, width_ = 0;
 };
 

@@ -78,7 +78,7 @@ tau = ws["units"]["time_unit_s"]
 st, tm = t["particles/all/position/step"][()], t["particles/all/position/time"][()]
 assert "trajectory.h5" in ws["outputs"] and len(st) >= int(ws["time_final_s"] / 0.05), (len(st), ws["time_final_s"])
 assert np.all((tm * tau >= st * 0.05 - 1e-9) & (tm * tau < st * 0.05 + dt + 1e-9)), (st[:5], tm[:5] * tau, dt)
-edges, lo = t["particles/all/box/edges"][()], t["particles/all/box"].attrs["granshock_origin"]
+edges, lo = np.diagonal(t["particles/all/box/edges/value"][0]), t["particles/all/box"].attrs["granshock_origin"]
 ids, pos = t["particles/all/id/value"][-1], t["particles/all/position/value"][-1]
 live = ids >= 0
 assert live.sum() > 100 and len(np.unique(ids[live])) == live.sum()

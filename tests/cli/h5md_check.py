@@ -25,9 +25,25 @@ def check_h5md(path, n_frames=None):
     assert box.attrs["dimension"] == 3 and box.attrs.get_id("dimension").shape == ()
     b = [text(x) for x in box.attrs["boundary"]]
     assert len(b) == 3 and set(b) <= {"periodic", "none"}, b
-    assert box["edges"].shape == (3,) and np.all(box["edges"][()] > 0)
     pos = g["position"]
     T, N, D = pos["value"].shape
+    # the box edges as a time-dependent element on the position's steps and times (H5MD allows a
+    # fixed dataset too; MDAnalysis's reader needs box/edges/value)
+    e = box["edges"]
+    assert isinstance(e, h5py.Group) and e["value"].shape == (T, 3, 3)
+    ev = e["value"][()]
+    assert np.all(np.diagonal(ev, axis1=1, axis2=2) > 0) and np.count_nonzero(ev) == 3 * T  # diagonal
+    for link in ("step", "time"):
+        assert h5py.h5o.get_info(e[link].id).addr == h5py.h5o.get_info(pos[link].id).addr, link
+    # the reduced units: fixed-length ASCII strings in the H5MD units grammar, as granshock_unit
+    # (H5MD's `unit` is the SI units module's; readers refuse one they cannot translate)
+    for ds, unit in (("position/value", "sigma"), ("position/time", "tau"),
+                     ("velocity/value", "sigma tau-1"), ("angular_velocity/value", "tau-1"),
+                     ("box/edges/value", "sigma")):
+        tid = g[ds].attrs.get_id("granshock_unit").get_type()
+        assert tid.get_cset() == h5py.h5t.CSET_ASCII and not tid.is_variable_str(), ds
+        assert text(g[ds].attrs["granshock_unit"]) == unit, (ds, g[ds].attrs["granshock_unit"])
+        assert "unit" not in g[ds].attrs, ds
     assert D == 3 and T >= 2
     assert pos["step"].dtype.kind == "i" and pos["step"].shape == (T,)
     assert pos["time"].dtype.kind == "f" and pos["time"].shape == (T,)

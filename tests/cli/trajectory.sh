@@ -90,7 +90,7 @@ for k in range(ids.shape[0]):
 ws = json.load(open(f"{out}/w/summary.json"))
 assert ws["max_horizontal_velocity_ms"] is None and "max_horizontal_velocity_not_measured" in ws, ws["max_horizontal_velocity_ms"]
 lo = w["particles/all/box"].attrs["granshock_origin"]
-hi = lo + w["particles/all/box/edges"][()]
+hi = lo + np.diagonal(w["particles/all/box/edges/value"][0])
 assert np.all(p[present] >= lo - 1e-9) and np.all(p[present] <= hi + 1e-9)
 # render --trajectory: each camera frame is a trajectory frame (the last 5), truth = the file's particles in view
 import json, os
