@@ -7,7 +7,7 @@ PKGS=(build-essential cmake ninja-build pkg-config git
       libtiff-dev libpng-dev libopenmpi-dev openmpi-bin clang libclang-rt-14-dev clang-format clang-tidy
       petsc-dev python3-numpy python3-h5py python3-matplotlib
       pybind11-dev python3-dev python3-pybind11 python3-pytest python3-xarray python3-h5netcdf
-      python3-pandas python3-pil python3-mdanalysis)
+      python3-pandas python3-pil python3-mdanalysis paraview python3-paraview)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

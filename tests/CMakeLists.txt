@@ -67,6 +67,12 @@ add_test(NAME cli_mdanalysis
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mdanalysis.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/mdanalysis)
 
+# fields.xdmf in ParaView's default reader: cell arrays and the velocity vector (skipped without pvpython).
+add_test(NAME cli_paraview
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "paraview OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/paraview.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/paraview)
+
 # Every CSV opens with pandas.read_csv and numpy.genfromtxt(names=True); units in a JSON sidecar.
 add_test(NAME cli_csv_readers
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "csv readers OK" --

@@ -46,7 +46,10 @@ def test_fields_open_in_xarray_with_named_dimensions(tmp_path):
     ds = granshock.open_fields(path)
     f = granshock.read_fields(path)
     assert ds["ux"].dims == ("y", "x") and ds["T_stderr"].dims == ("y", "x")
-    assert all(ds[v].dims == ("y", "x") for v in ds.data_vars), [v for v in ds.data_vars if ds[v].dims != ("y", "x")]
+    assert all(ds[v].dims == ("y", "x") for v in ds.data_vars if v != "velocity"), \
+        [v for v in ds.data_vars if ds[v].dims != ("y", "x")]
+    assert ds["velocity"].dims == ("y", "x", "component")  # the vector ParaView reads, labelled
+    np.testing.assert_array_equal(ds["velocity"].sel(component=1).values, f["uy"])
     np.testing.assert_array_equal(ds["x"].values, f["x"])
     np.testing.assert_array_equal(ds["y"].values, f["y"])
     np.testing.assert_array_equal(ds["ux"].values, f["ux"])
@@ -362,12 +365,18 @@ def _check_schema(path, method):
             file, ds = item.text.strip().split(":/")
             assert file == "fields.h5" and ds in f, (method, item.text)
             dims = tuple(int(d) for d in item.get("Dimensions").split())
-            assert dims == f[ds].shape, (method, ds, dims)
+            # the grid is a slab one cell deep: [1, ny, nx] over a dataset [ny, nx]
+            assert dims == (1,) + f[ds].shape, (method, ds, dims)
             names.add(ds)
         assert names >= set(gridded) - {"solid_stderr"}, (method, set(gridded) - names)
+        # cell-centred attributes on a 3-D uniform grid of (ny + 1) x (nx + 1) x 2 nodes
+        topo = next(xd.iter("Topology"))
+        assert topo.get("TopologyType") == "3DCoRectMesh" and topo.get("Dimensions") == f"2 {ny + 1} {nx + 1}"
+        assert all(a.get("Center") == "Cell" for a in xd.iter("Attribute")), method
         vec = [a for a in xd.iter("Attribute") if a.get("Name") == "velocity"]
         assert len(vec) == 1 and vec[0].get("AttributeType") == "Vector"
-        assert vec[0].find("DataItem").get("Dimensions") == f"{ny} {nx} 3"
+        assert vec[0].find("DataItem").get("Dimensions") == f"1 {ny} {nx} 3"
+        np.testing.assert_array_equal(f["velocity"][()][..., 0], f["ux"][()])
 
 
 def test_fields_files_follow_the_schema(tmp_path):

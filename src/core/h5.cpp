@@ -212,6 +212,24 @@ void File::write(const std::string& name, const std::vector<double>& data, std::
   write_impl(id_, path_, name, data, cols, H5T_NATIVE_DOUBLE, compression_);
   if (!unit.empty()) attr(name, "units", unit);  // the CF / netCDF name, as on every field
 }
+void File::write_shaped(const std::string& name, const std::vector<double>& data,
+                        const std::vector<std::size_t>& dims, const std::string& unit) {
+  std::vector<hsize_t> d(dims.begin(), dims.end());
+  std::size_t n = 1;
+  for (std::size_t k : dims) n *= k;
+  if (dims.empty() || n != data.size())
+    throw IoError(fmt::format("'{}': dataset '{}' has {} values, its shape holds {}", path_, name,
+                              data.size(), n));
+  Handle space{H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr), H5Sclose};
+  Handle ds{H5Dcreate2(id_, name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT,
+                       H5P_DEFAULT),
+            H5Dclose};
+  if (ds.id < 0) throw IoError(fmt::format("'{}': cannot create dataset '{}'", path_, name));
+  if (n > 0 && H5Dwrite(ds.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0)
+    throw IoError(fmt::format("'{}': cannot write dataset '{}'", path_, name));
+  if (!unit.empty()) attr(name, "units", unit);
+}
+
 void File::write(const std::string& name, const std::vector<std::int64_t>& data) {
   write_impl(id_, path_, name, data, 1, H5T_NATIVE_INT64, 0);
 }

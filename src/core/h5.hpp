@@ -43,6 +43,9 @@ class File {
   /// Write a dataset of doubles of shape rows x cols (cols = 1 writes a 1-D dataset).
   void write(const std::string& name, const std::vector<double>& data, std::size_t cols = 1,
              const std::string& unit = "");
+  /// Write a dataset of doubles of any shape `dims` (slowest first; their product is data's size).
+  void write_shaped(const std::string& name, const std::vector<double>& data,
+                    const std::vector<std::size_t>& dims, const std::string& unit = "");
   void write(const std::string& name, const std::vector<std::int64_t>& data);
   void write(const std::string& name, const std::vector<std::uint64_t>& data);
   void attr(const std::string& obj, const std::string& name, const std::string& value);

@@ -229,6 +229,23 @@ void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& ex
     f.attr("solid", "long_name", long_name("solid"));
     gridded.push_back("solid");
   }
+  // the velocity as one vector dataset [iy, ix, 3] (ParaView's default XDMF reader ignores a
+  // vector joined from components)
+  const Field *fx = fs.find("ux"), *fy = fs.find("uy"), *fz = fs.find("uz");
+  if (fx && fy) {
+    std::vector<double> vel(3 * g.size());
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      vel[3 * k] = fx->value[k], vel[3 * k + 1] = fy->value[k];
+      vel[3 * k + 2] = fz ? fz->value[k] : 0.0;
+    }
+    f.write_shaped("velocity", vel,
+                   {static_cast<std::size_t>(g.ny), static_cast<std::size_t>(g.nx), 3}, fx->units);
+    f.attr("velocity", "long_name", "mean velocity (ux, uy, uz) as one vector");
+    // its third dimension labelled too (netCDF readers refuse a mix of labelled and unlabelled)
+    f.write("component", std::vector<double>{0, 1, 2}, 1, "1");
+    f.attr("component", "long_name", "vector component: 0 x, 1 y, 2 z");
+    gridded.push_back("velocity");
+  }
   // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
   // netCDF-4 tools then read named dimensions with coordinates instead of phony ones
   f.make_dimension_scale("x", "x");
@@ -236,6 +253,10 @@ void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& ex
   for (const auto& name : gridded) {
     f.attach_dimension_scale(name, "y", 0);
     f.attach_dimension_scale(name, "x", 1);
+  }
+  if (fx && fy) {
+    f.make_dimension_scale("component", "component");
+    f.attach_dimension_scale("velocity", "component", 2);
   }
 }
 
@@ -289,24 +310,29 @@ void write_raw_sums(h5::File& f, const Grid2D& g, const WriteExtras& extras) {
   if (p.weight != 1.0) f.attr("raw", "weight", p.weight);
 }
 
-// fields.xdmf: every dataset of the file on its 2-D rectilinear grid, and a velocity vector, for
-// ParaView
+// fields.xdmf, for ParaView: the bins as the cells of a uniform grid one cell deep (the thin
+// cell's slab, z from 0 to the gap), every field a cell attribute (a bin average belongs to the
+// bin), the velocity a real vector dataset. Xdmf3ReaderS, ParaView's default, lays a 2-D mesh in
+// the y-z plane (the plot came out edge-on) and drops a vector joined by an XDMF function; the
+// 3-D mesh with cell data reads whole (test cli_paraview).
 std::string xdmf_text(const std::string& h5name, const FieldSet& fs, const WriteExtras& extras) {
   const Grid2D& g = fs.grid;
+  const double depth =
+      extras.params && extras.params->gap > 0 ? extras.params->gap : std::min(g.dx, g.dy);
   std::string x = fmt::format(
       "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"fields\" "
-      "GridType=\"Uniform\">\n   <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{0} {1}\"/>\n"
-      "   <Geometry GeometryType=\"VXVY\">\n"
-      "    <DataItem Dimensions=\"{1}\" NumberType=\"Float\" Precision=\"8\" "
-      "Format=\"HDF\">{2}:/x</DataItem>\n"
-      "    <DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" "
-      "Format=\"HDF\">{2}:/y</DataItem>\n"
+      "GridType=\"Uniform\">\n   <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"2 {} {}\"/>\n"
+      "   <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+      "    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"XML\">0 {:.17g} {:.17g}</DataItem>\n"
+      "    <DataItem Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" "
+      "Format=\"XML\">{:.17g} {:.17g} {:.17g}</DataItem>\n"
       "   </Geometry>\n",
-      g.ny, g.nx, h5name);
+      g.ny + 1, g.nx + 1, g.y0, g.x0, depth, g.dy, g.dx);
   auto attr = [&](const std::string& n) {
     x += fmt::format(
-        "   <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Node\">\n    <DataItem "
-        "Dimensions=\"{1} {2}\" NumberType=\"Float\" Precision=\"8\" "
+        "   <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Cell\">\n    <DataItem "
+        "Dimensions=\"1 {1} {2}\" NumberType=\"Float\" Precision=\"8\" "
         "Format=\"HDF\">{3}:/{0}</DataItem>\n"
         "   </Attribute>\n",
         n, g.ny, g.nx, h5name);
@@ -317,22 +343,12 @@ std::string xdmf_text(const std::string& h5name, const FieldSet& fs, const Write
     if (!fl.stderr_.empty()) attr(fl.name + "_stderr");
   }
   if (extras.params && extras.params->solid && !fs.find("solid")) attr("solid");
-  if (fs.find("ux") && fs.find("uy")) {  // ParaView's glyphs and stream tracers want a vector
-    const bool uz = fs.find("uz") != nullptr;
-    auto item = [&](const char* n) {
-      return fmt::format(
-          "     <DataItem Dimensions=\"{} {}\" NumberType=\"Float\" Precision=\"8\" "
-          "Format=\"HDF\">{}:/{}"
-          "</DataItem>\n",
-          g.ny, g.nx, h5name, n);
-    };
+  if (fs.find("ux") && fs.find("uy"))  // ParaView's glyphs and stream tracers want a vector
     x += fmt::format(
-        "   <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n    <DataItem "
-        "ItemType=\"Function\" Function=\"JOIN($0, $1, {})\" Dimensions=\"{} {} 3\">\n",
-        uz ? "$2" : "0 * $0", g.ny, g.nx);
-    x += item("ux") + item("uy") + (uz ? item("uz") : std::string());
-    x += "    </DataItem>\n   </Attribute>\n";
-  }
+        "   <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Cell\">\n    "
+        "<DataItem Dimensions=\"1 {} {} 3\" NumberType=\"Float\" Precision=\"8\" "
+        "Format=\"HDF\">{}:/velocity</DataItem>\n   </Attribute>\n",
+        g.ny, g.nx, h5name);
   x += "  </Grid>\n </Domain>\n</Xdmf>\n";
   return x;
 }
