@@ -95,7 +95,10 @@ const std::vector<h5::Field<dsmc::DsmcStats>>& stats_fields() {
                                                 {"virial", &S::virial},
                                                 {"virial_time", &S::virial_time},
                                                 {"removed_energy", &S::removed_energy},
-                                                {"inserted_energy", &S::inserted_energy}};
+                                                {"inserted_energy", &S::inserted_energy},
+                                                // optional: checkpoints before it was kept (a
+                                                // resume from the end reported 0)
+                                                {"mean_per_cell", &S::mean_per_cell, true}};
   return map;
 }
 

@@ -394,7 +394,7 @@ void Dsmc::collide_cells(Rng& rng) {
       ++stats_.pair_collisions;
     }
   }
-  mean_per_cell_ = occupied > 0 ? in_occupied / occupied : 0.0;
+  stats_.mean_per_cell = occupied > 0 ? in_occupied / occupied : 0.0;
 }
 
 void Dsmc::step() {

@@ -81,6 +81,7 @@ struct DsmcStats {
   double removed_energy = 0,
          inserted_energy = 0;  ///< mechanical energy carried out / in (weight included;
                                ///< the initial particles count as inserted)
+  double mean_per_cell = 0;    ///< simulated particles per occupied collision cell, last step
 };
 
 /// Everything a step depends on, for checkpoints: restoring it continues the run bit for bit.
@@ -125,7 +126,7 @@ class Dsmc {
   /// The fraction of each collision cell outside the obstacles (1 without obstacles).
   const std::vector<double>& fluid_fraction() const { return fluid_; }
   /// Pair collision rates need at least two particles per cell: the mean over occupied cells.
-  double mean_per_cell() const { return mean_per_cell_; }
+  double mean_per_cell() const { return stats_.mean_per_cell; }
   /// Diagnostics of this process's steps (not checkpointed): the sum of the normal impulse the
   /// walls gave (weight included; the pressure on the walls is its rate per area), and the pair
   /// collisions whose position shift was skipped (a displaced particle would have left the box
@@ -155,7 +156,6 @@ class Dsmc {
   std::vector<double> fluid_, g_max_, remainder_;
   std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms
   std::vector<std::uint32_t> start_, order_, cell_, fill_;  ///< the per-step counting sort by cell
-  double mean_per_cell_ = 0;
   double wall_impulse_ = 0;
   std::uint64_t shifts_skipped_ = 0;
   DsmcStats stats_;
