@@ -65,14 +65,16 @@ def _sets(sets):
     return [str(s) for s in sets]
 
 
-def _run_md(config, out, sets=None, quiet=True, resume=False):
-    """`granshock md CONFIG --out OUT --set k=v ...` (wedge or homogeneous MD); returns summary.json as a dict."""
-    return _need_core().run_md(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume)
+def _run_md(config, out, sets=None, quiet=True, resume=False, force=False):
+    """`granshock md CONFIG --out OUT --set k=v ...` (wedge or homogeneous MD); returns summary.json as a dict.
+    As the command: a finished run in `out` is refused (ValueError) unless force=True replaces it or
+    resume=True continues it; a directory another run is writing is refused."""
+    return _need_core().run_md(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume, force)
 
 
-def _solve(config, out, sets=None, quiet=True, resume=False):
-    """`granshock continuum CONFIG --out OUT --set k=v ...`; returns summary.json as a dict."""
-    return _need_core().run_continuum(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume)
+def _solve(config, out, sets=None, quiet=True, resume=False, force=False):
+    """`granshock continuum CONFIG --out OUT --set k=v ...`; returns summary.json as a dict (force= as md.run)."""
+    return _need_core().run_continuum(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume, force)
 
 
 def _toml_value(v, key):
@@ -187,15 +189,16 @@ class Simulation:
         return f"<granshock.md.Simulation N={self.count} t={self.time:.6g} tau>"
 
 
-def _run_dsmc(config, out, sets=None, quiet=True):
-    """`granshock dsmc CONFIG --out OUT --set k=v ...` (a wedge config with [dsmc]); returns summary.json as a dict."""
-    return _need_core().run_dsmc(os.fspath(config), os.fspath(out), _sets(sets), quiet)
+def _run_dsmc(config, out, sets=None, quiet=True, force=False):
+    """`granshock dsmc CONFIG --out OUT --set k=v ...` (a wedge config with [dsmc]); returns summary.json as a dict
+    (force= as md.run)."""
+    return _need_core().run_dsmc(os.fspath(config), os.fspath(out), _sets(sets), quiet, force)
 
 
-dsmc = types.SimpleNamespace(run=_run_dsmc, __doc__="granshock.dsmc.run(config, out, sets=None, quiet=True)")
+dsmc = types.SimpleNamespace(run=_run_dsmc, __doc__="granshock.dsmc.run(config, out, sets=None, quiet=True, force=False)")
 
 md = types.SimpleNamespace(run=_run_md, Simulation=Simulation,
-                           __doc__="granshock.md.run(config, out, sets=None, quiet=True, resume=False); "
+                           __doc__="granshock.md.run(config, out, sets=None, quiet=True, resume=False, force=False); "
                                    "granshock.md.Simulation(config, sets=None)")
 continuum = types.SimpleNamespace(solve=_solve,
                                   __doc__="granshock.continuum.solve(config, out, sets=None, quiet=True, resume=False)")

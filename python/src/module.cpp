@@ -37,6 +37,7 @@
 #include "analysis/wedge_analysis.hpp"
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
+#include "core/run_dir.hpp"
 #include "drivers/md_wedge.hpp"
 #include "setups/wedge/wedge.hpp"
 
@@ -44,6 +45,12 @@ namespace py = pybind11;
 using namespace granshock;
 
 namespace {
+// the run-directory contract of the command line (core/run_dir.hpp): a finished run is replaced
+// only with force=True, a busy directory refused, the lock held for the one run
+RunDirMode run_dir_mode(bool resume, bool force) {
+  return resume ? RunDirMode::resume : force ? RunDirMode::force : RunDirMode::fresh;
+}
+
 py::object to_py(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
@@ -287,24 +294,26 @@ PYBIND11_MODULE(_granshock, m) {
   m.def(
       "run_md",
       [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
-         bool quiet, bool resume) {
+         bool quiet, bool resume, bool force) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
+          const RunDirLock lock(out, run_dir_mode(resume, force));
           s = run_md(config, out, sets, quiet, resume);
         }
         return to_py(s);
       },
       py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
-      py::arg("quiet") = true, py::arg("resume") = false,
+      py::arg("quiet") = true, py::arg("resume") = false, py::arg("force") = false,
       "`granshock md CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "run_continuum",
       [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
-         bool quiet, bool resume) {
+         bool quiet, bool resume, bool force) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
+          const RunDirLock lock(out, run_dir_mode(resume, force));
           Config cfg = Config::load(config, sets);
           if (!wedge::is_continuum_config(cfg))
             throw ConfigError(fmt::format(
@@ -314,15 +323,16 @@ PYBIND11_MODULE(_granshock, m) {
         return to_py(s);
       },
       py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
-      py::arg("quiet") = true, py::arg("resume") = false,
+      py::arg("quiet") = true, py::arg("resume") = false, py::arg("force") = false,
       "`granshock continuum CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "run_dsmc",
       [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,
-         bool quiet) {
+         bool quiet, bool force) {
         nlohmann::json s;
         {
           py::gil_scoped_release free;
+          const RunDirLock lock(out, run_dir_mode(false, force));
           Config cfg = Config::load(config, sets);
           if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
             throw ConfigError(
@@ -332,7 +342,7 @@ PYBIND11_MODULE(_granshock, m) {
         return to_py(s);
       },
       py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
-      py::arg("quiet") = true,
+      py::arg("quiet") = true, py::arg("force") = false,
       "`granshock dsmc CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "compare",

@@ -71,6 +71,28 @@ def test_md_run_returns_the_summary(tmp_path):
     assert abs(s["inflow_rate"] - s["outflow_rate"]) < err, (s["inflow_rate"], s["outflow_rate"])
 
 
+def test_a_finished_run_is_not_overwritten_without_force(tmp_path):
+    """Issue 35: granshock.md.run silently overwrote a finished run (and mixed a box run into a
+    wedge run's directory); the CLI refused it without --force. Now both refuse."""
+    box = os.path.join(CONFIGS, "box.toml")
+    small = {"particles.count": 300, "run.collisions_per_particle": 5, "run.progress": False}
+    out = tmp_path / "run"
+    granshock.md.run(box, out=out, sets=small)
+    with pytest.raises(ValueError, match="holds a finished run"):
+        granshock.md.run(box, out=out, sets=small)
+    with pytest.raises(ValueError, match="holds a finished run"):
+        granshock.md.run(os.path.join(CONFIGS, "paper", "wedge_matched.toml"), out=out,
+                         sets={"sample.window": 0.1})
+    # force=True replaces it, again and again in one session (the lock is released after a run)
+    s = granshock.md.run(box, out=out, sets=dict(small, **{"run.seed": 7}), force=True)
+    assert "seed = 7" in open(out / "config.effective.toml").read() and s["particles"] == 300
+    granshock.md.run(box, out=out, sets=small, force=True)
+    # resume=True of a finished run leaves it as it is
+    before = open(out / "summary.json").read()
+    granshock.md.run(box, out=out, sets=small, resume=True)
+    assert open(out / "summary.json").read() == before
+
+
 def test_bad_input_raises_value_error_naming_the_key(tmp_path):
     with pytest.raises(ValueError, match="continuum.cell"):
         granshock.continuum.solve(os.path.join(CONFIGS, "paper", "continuum.toml"), out=tmp_path / "bad",

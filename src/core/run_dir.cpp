@@ -9,20 +9,22 @@
 #include <cerrno>
 #include <cstring>
 #include <regex>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "core/error.hpp"
 
 namespace granshock {
 
-int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
+RunDirLock::RunDirLock(const std::filesystem::path& dir, RunDirMode mode) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw IoError(fmt::format("--out '{}' is a file, not a directory", dir.string()));
   fs::create_directories(dir);
   const fs::path lock = dir / ".granshock.lock";
-  // the descriptor stays open (and the lock held) until the process ends
+  // the descriptor stays open (and the lock held) while this object lives
   const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
     throw IoError(fmt::format("cannot create '{}': {}", lock.string(), std::strerror(errno)));
@@ -35,6 +37,20 @@ int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
         "--out",
         n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "?", dir.string()));
   }
+  fd_ = fd;
+  try {
+    claimed(dir, mode);
+  } catch (...) {
+    ::close(fd_);  // a refused directory is not left locked (a Python session goes on)
+    fd_ = -1;
+    throw;
+  }
+}
+
+void RunDirLock::claimed(const std::filesystem::path& dir, RunDirMode mode) {
+  namespace fs = std::filesystem;
+  const int fd = fd_;
+  const fs::path lock = dir / ".granshock.lock";
   const std::string pid = std::to_string(static_cast<long>(::getpid()));
   if (::ftruncate(fd, 0) != 0 ||
       ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
@@ -47,14 +63,24 @@ int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
         dir.string()));
   if (mode == RunDirMode::force) fs::remove(summary);
   // temporary files of killed runs: nobody else writes here while the lock is held
-  int removed = 0;
   static const std::regex tmp_name(R"(.*\.tmp\.[0-9]+)");
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_regular_file() && std::regex_match(e.path().filename().string(), tmp_name)) {
       fs::remove(e.path());
-      ++removed;
+      ++removed_;
     }
-  return removed;
+}
+
+RunDirLock::~RunDirLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode) {
+  // the command line's claims: held until the process ends (the kernel releases them then,
+  // kill -9 included)
+  static std::vector<std::unique_ptr<RunDirLock>> held;
+  held.push_back(std::make_unique<RunDirLock>(dir, mode));
+  return held.back()->removed();
 }
 
 void require_checkpoint(const std::filesystem::path& checkpoint, const std::string& command) {

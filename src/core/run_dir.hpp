@@ -20,8 +20,24 @@ namespace granshock {
 
 enum class RunDirMode { fresh, resume, force };
 
-/// Claims DIR for this process (creating it) as described above; ConfigError or IoError naming
-/// the directory on refusal. Returns the number of stale temporary files removed.
+/// Claims DIR (creating it) as described above for the life of this object; ConfigError or
+/// IoError naming the directory on refusal (nothing is left locked then). What a library caller
+/// (the Python module) holds around one run.
+class RunDirLock {
+ public:
+  RunDirLock(const std::filesystem::path& dir, RunDirMode mode);
+  ~RunDirLock();
+  RunDirLock(const RunDirLock&) = delete;
+  RunDirLock& operator=(const RunDirLock&) = delete;
+  int removed() const { return removed_; }  ///< stale temporary files removed
+
+ private:
+  void claimed(const std::filesystem::path& dir, RunDirMode mode);
+  int fd_ = -1, removed_ = 0;
+};
+
+/// Claims DIR for the rest of this process (the command line's runs); returns the number of
+/// stale temporary files removed.
 int claim_run_directory(const std::filesystem::path& dir, RunDirMode mode);
 
 /// The resume skeleton every driver shares (md, wedge, DSMC): the checkpoint a `--resume`
