@@ -270,7 +270,9 @@ Cons Solver::face_flux(const std::vector<Prim>& P, std::size_t aa, std::size_t a
     const double m = spec_.mass, s = spec_.diameter;
     const double T = 0.5 * (A.tr() / A.rho + B.tr() / B.rho) * m / 3;
     const double eta = 5.0 / (16 * s * s) * std::sqrt(m * std::max(T, 0.0) / kPi);
-    const double kt = 2.5 * eta / m;
+    const double rf = 0.5 * (A.rho + B.rho), rv = spec_.transport_vacuum_density;
+    const double damp = rv > 0 && rf < rv ? (rf / rv) * (rf / rv) : 1.0;
+    const double kt = 2.5 * eta / m * damp;
     F[3] -= kt * m * (B.pxx / B.rho - A.pxx / A.rho) / h;
     F[4] -= kt * m * (B.pxy / B.rho - A.pxy / A.rho) / h;
     F[5] -= kt * m * (B.pyy / B.rho - A.pyy / A.rho) / h;
@@ -416,7 +418,10 @@ double Solver::max_rate(const std::vector<Cons>& U, const std::vector<Tensor>& A
       double r = (std::abs(q.u) + cx) / spec_.dx + (std::abs(q.v) + cy) / spec_.dy;
       if (spec_.heat_flux) {
         const double T = q.tr() / (3 * q.rho / spec_.mass), s = spec_.diameter;
-        const double D = 2.5 * 5.0 / (16 * s * s) * std::sqrt(spec_.mass * T / kPi) / q.rho;
+        const double rv = spec_.transport_vacuum_density;
+        const double damp = rv > 0 && q.rho < rv ? (q.rho / rv) * (q.rho / rv) : 1.0;
+        const double D =
+            2.5 * 5.0 / (16 * s * s) * std::sqrt(spec_.mass * T / kPi) / q.rho * damp;
         r += 2 * D * (1 / (spec_.dx * spec_.dx) + 1 / (spec_.dy * spec_.dy));
       }
       rate = std::max(rate, r);

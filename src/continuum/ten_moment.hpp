@@ -76,6 +76,11 @@ struct Spec {
   bool dense = true;         ///< the collisional pressure p_c and Carnahan-Starling's g0
   double rate_factor = 1.0;  ///< on the collision rate (the thin cell: h / (2 sigma))
   bool heat_flux = false;    ///< the regularised heat flux
+  /// Below this mass density the heat flux's conductivity is scaled by (rho / it)^2: where the
+  /// mean free path exceeds the grid a diffusive flux means nothing, and its explicit limit
+  /// (diffusivity ~ 1 / rho) would stall the run in the near-vacuum wake (as the Navier-Stokes
+  /// solver's vacuum_density). 0: off.
+  double transport_vacuum_density = 0.0;
   bool second_order = true;  ///< MUSCL (else first order)
   double plate_gap = 0;      ///< > 0: plates this far apart [sigma] cool T_zz
   double plate_restitution = 1.0;

@@ -77,6 +77,9 @@ tenm::Spec ten_moment_spec(const ContinuumConfig& c, const cs::SolverSpec& ns) {
   // the wake behind the base is vacuum below a millionth of the inlet's density (its tensor
   // made isotropic there, counted in the summary)
   s.vacuum_density = 1e-6 * s.inflow[3].rho;
+  // the heat flux's limiter density, as the Navier-Stokes transport's (continuum.vacuum_fraction
+  // of the inlet's)
+  s.transport_vacuum_density = c.vacuum_fraction * s.inflow[3].rho;
   s.solid_distance = ns.solid_distance;
   s.solid_normal = ns.solid_normal;
   return s;
