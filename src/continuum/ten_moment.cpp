@@ -420,8 +420,7 @@ double Solver::max_rate(const std::vector<Cons>& U, const std::vector<Tensor>& A
         const double T = q.tr() / (3 * q.rho / spec_.mass), s = spec_.diameter;
         const double rv = spec_.transport_vacuum_density;
         const double damp = rv > 0 && q.rho < rv ? (q.rho / rv) * (q.rho / rv) : 1.0;
-        const double D =
-            2.5 * 5.0 / (16 * s * s) * std::sqrt(spec_.mass * T / kPi) / q.rho * damp;
+        const double D = 2.5 * 5.0 / (16 * s * s) * std::sqrt(spec_.mass * T / kPi) / q.rho * damp;
         r += 2 * D * (1 / (spec_.dx * spec_.dx) + 1 / (spec_.dy * spec_.dy));
       }
       rate = std::max(rate, r);
