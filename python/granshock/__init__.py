@@ -205,11 +205,26 @@ continuum = types.SimpleNamespace(solve=_solve,
 
 
 def _frame_array(frame):
+    """The frame as the detector's counts, and the factor from the frame's intensity unit to them.
+    Integer frames are counts (factor 1). A float frame is scaled onto the 16-bit range and rounded,
+    as the detector's noise estimate works in whole counts: a frame in [0, 1] (the convention of
+    skimage and ImageJ) by 65535, so that `frame / 65535` is the 16-bit frame exactly; any other
+    float frame by 65535 / its largest |value|. (Float frames used to find no features, or the wrong
+    ones, silently: issue 35.)"""
     import numpy as np
     if isinstance(frame, (str, os.PathLike)):
         raise ValueError("granshock.track.locate: give the frame as a 2-D array (read it with "
                          "imageio/tifffile/PIL, or run `granshock track` on files)")
-    return np.ascontiguousarray(frame, dtype=np.float32)
+    a = np.asarray(frame)
+    if a.dtype.kind != "f" or a.ndim != 2:  # counts, or a shape the detector refuses by name
+        return np.ascontiguousarray(a, dtype=np.float32), 1.0
+    if not np.all(np.isfinite(a)):
+        raise ValueError("granshock.track.locate: the float frame holds NaN or infinite pixels")
+    top = float(np.max(np.abs(a))) if a.size else 0.0
+    if not top > 0:
+        raise ValueError("granshock.track.locate: the float frame is all zero")
+    scale = 65535.0 if top <= 1.0 else 65535.0 / top
+    return np.ascontiguousarray(np.rint(a * scale), dtype=np.float32), scale
 
 
 def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshold=0.0, minmass=0.0,
@@ -220,9 +235,15 @@ def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshol
     [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing (0: diameter/2),
     separation (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
     import pandas as pd
-    d = _need_core().locate(_frame_array(frame), int(diameter), float(noise_size), int(smoothing), int(separation),
-                            float(threshold), float(minmass), bool(invert), str(refine))
+    counts, scale = _frame_array(frame)
+    # threshold and minmass are in the frame's own intensity unit, as the mass and signal returned
+    d = _need_core().locate(counts, int(diameter), float(noise_size), int(smoothing), int(separation),
+                            float(threshold) * scale, float(minmass) * scale, bool(invert), str(refine))
     stats = d.pop("stats")
+    if scale != 1.0:
+        for k in ("mass", "signal"):
+            d[k] = d[k] / scale
+        stats = dict(stats, intensity_scale=scale)
     if refine != "gaussian":
         d.pop("width")
     df = pd.DataFrame(d)

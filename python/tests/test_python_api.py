@@ -317,6 +317,32 @@ def _spot_frames(nf=8, seed=7):
     return frames, truth
 
 
+def test_float_frames_find_the_features_of_the_integer_frame():
+    """Issue 35: locate on a [0, 1] float frame found 0 features, on frame / 100 451 instead of the
+    true spots, silently. Both now give the integer frame's features (positions bit for bit for
+    frame / 65535; frame / 100 is rescaled onto 16 bits, which moves centroids by round-off only),
+    with mass in the frame's own unit."""
+    frames, _ = _spot_frames(nf=1)
+    f = frames[0]
+    ref = granshock.track.locate(f, diameter=11)
+    assert len(ref) == 36
+    unit = granshock.track.locate(f.astype(float) / 65535, diameter=11)
+    np.testing.assert_array_equal(unit[["x", "y"]].to_numpy(), ref[["x", "y"]].to_numpy())
+    np.testing.assert_allclose(unit["mass"].to_numpy() * 65535, ref["mass"].to_numpy(), rtol=1e-12)
+    hundred = granshock.track.locate(f / 100.0, diameter=11)
+    assert len(hundred) == 36
+    np.testing.assert_allclose(hundred[["x", "y"]].to_numpy(), ref[["x", "y"]].to_numpy(), atol=1e-3)
+    np.testing.assert_allclose(hundred["mass"].to_numpy() * 100, ref["mass"].to_numpy(), rtol=1e-3)
+    # minmass in the frame's unit: the same cut as on the integer frame
+    cut = float(np.median(ref["mass"]))
+    assert len(granshock.track.locate(f.astype(float) / 65535, diameter=11, minmass=cut / 65535)) == \
+        len(granshock.track.locate(f, diameter=11, minmass=cut))
+    with pytest.raises(ValueError, match="all zero"):
+        granshock.track.locate(np.zeros((64, 64)), diameter=11)
+    with pytest.raises(ValueError, match="NaN"):
+        granshock.track.locate(np.full((64, 64), np.nan), diameter=11)
+
+
 def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
     frames, truth = _spot_frames()
     f = granshock.track.batch(frames, diameter=11)
