@@ -22,6 +22,13 @@ double minmod(double a, double b) {
   return std::abs(a) < std::abs(b) ? a : b;
 }
 
+// a + w (a - b) in every primitive variable: the line through b and a continued past a
+Prim beyond(const Prim& a, const Prim& b, double w) {
+  auto at = [&](double Prim::*f) { return a.*f + w * (a.*f - b.*f); };
+  return {at(&Prim::rho), at(&Prim::u),   at(&Prim::v),  at(&Prim::pxx),
+          at(&Prim::pxy), at(&Prim::pyy), at(&Prim::pzz)};
+}
+
 // the x-direction flux of a state with collisional pressure pc
 Cons flux_x(const Prim& q, double pc) {
   const double r = q.rho, u = q.u, v = q.v;
@@ -195,10 +202,7 @@ void Solver::fill_ghosts(std::vector<Prim>& P) const {
             const bool two = xs ? nx > 1 : ny > 1;
             const Prim c0 = P[idx(e0i, e0j)], c1 = two ? P[idx(e1i, e1j)] : c0;
             const double w = g + 1.0;
-            Prim q;
-            auto line = [&](double Prim::*f) { q.*f = c0.*f + w * (c0.*f - c1.*f); };
-            line(&Prim::rho), line(&Prim::u), line(&Prim::v), line(&Prim::pxx), line(&Prim::pxy),
-                line(&Prim::pyy), line(&Prim::pzz);
+            const Prim q = beyond(c0, c1, w);
             G = realizable(q) && realizable(c1) ? q : c0;
             break;
           }
@@ -210,10 +214,7 @@ void Solver::fill_ghosts(std::vector<Prim>& P) const {
             const Prim c =
                 P[idx(xs ? (side == 0 ? 0 : nx - 1) : mi, xs ? mj : (side == 2 ? 0 : ny - 1))];
             const double w = 2.0 * g + 1.0;  // the ghost's distance from the face over h/2
-            Prim q;
-            auto line = [&](double Prim::*f) { q.*f = in.*f + w * (in.*f - c.*f); };
-            line(&Prim::rho), line(&Prim::u), line(&Prim::v), line(&Prim::pxx), line(&Prim::pxy),
-                line(&Prim::pyy), line(&Prim::pzz);
+            const Prim q = beyond(in, c, w);
             G = realizable(q) && realizable(c) ? q : in;
             break;
           }

@@ -579,10 +579,14 @@ std::map<std::string, double> free_stream_path(const fields::FieldSet& md,
         if (ax < 50 || ax > 75 || yc < tipy || yc > top) continue;
         const double tc = fc->value[static_cast<std::size_t>(j) * c.grid.nx + i];
         double s = 0, wsum = 0;
-        for (int jj = 0; jj < md.grid.ny; ++jj) {
-          if (std::abs(md.grid.yc(jj) - yc) > 0.5 * c.grid.dy) continue;
-          for (int ii = 0; ii < md.grid.nx; ++ii) {
-            if (std::abs(md.grid.xc(ii) - xc) > 0.5 * c.grid.dx) continue;
+        // the MD bins whose centres lie in the cell: their index ranges
+        auto first = [](double lo, double o, double h) {
+          return std::max(0, static_cast<int>(std::ceil((lo - o) / h - 0.5)));
+        };
+        const int j0 = first(yc - 0.5 * c.grid.dy, md.grid.y0, md.grid.dy),
+                  i0 = first(xc - 0.5 * c.grid.dx, md.grid.x0, md.grid.dx);
+        for (int jj = j0; jj < md.grid.ny && md.grid.yc(jj) <= yc + 0.5 * c.grid.dy; ++jj) {
+          for (int ii = i0; ii < md.grid.nx && md.grid.xc(ii) <= xc + 0.5 * c.grid.dx; ++ii) {
             const std::size_t k = static_cast<std::size_t>(jj) * md.grid.nx + ii;
             if (!std::isfinite(fm->value[k]) || !(md.count[k] > 0)) continue;
             s += fm->value[k] * md.count[k], wsum += md.count[k];

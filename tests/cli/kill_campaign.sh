@@ -33,28 +33,7 @@ campaign() {  # campaign NAME SECONDS ARGS...: the reference, then the killed-an
   [ "$kills" -eq "$KILLS" ] || { echo "FAIL: only $kills of $KILLS kills of $name hit a running process"; exit 1; }
   local left; left=$(find "$dir" -name '*.tmp.*' | wc -l)
   [ "$left" -eq 0 ] || { echo "FAIL: $left temporary files left in $name"; exit 1; }
-  /usr/bin/python3 - "$OUT/$name-ref" "$dir" << 'PY'
-import h5py, json, numpy as np, os, sys
-ref, run = sys.argv[1], sys.argv[2]
-for f in ("snapshot.h5", "fields.h5"):
-    if not os.path.exists(f"{ref}/{f}"):
-        continue
-    a, b = h5py.File(f"{ref}/{f}"), h5py.File(f"{run}/{f}")
-    def cmp(name, obj):
-        if isinstance(obj, h5py.Dataset):
-            x, y = obj[()], b[name][()]
-            same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
-            assert same, f"{f}:{name} differs after the kill campaign"
-    a.visititems(cmp)
-if os.path.exists(f"{ref}/thermo.csv"):
-    assert open(f"{ref}/thermo.csv").read() == open(f"{run}/thermo.csv").read(), "thermo.csv differs"
-sa, sb = json.load(open(f"{ref}/summary.json")), json.load(open(f"{run}/summary.json"))
-# the event counts must agree too (events_total was one short per resume)
-skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
-for k, v in sa.items():
-    if isinstance(v, (int, float)) and not any(s in k for s in skip):
-        assert k in sb and (v == sb[k] or (v != v and sb[k] != sb[k])), f"summary {k}: {v} vs {sb.get(k)}"
-PY
+  /usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/$name-ref" "$dir" "after the kill campaign"
   echo "ok: $name identical after $kills kills ($starts starts)"
 }
 # the box run lasts ~5.5 s (2.2 s per 400 tau on this engine): long enough that all 10 kills

@@ -14,25 +14,7 @@ check() {  # check NAME COMMAND ARGS...: run A, copy its checkpoint into B, resu
   cp "$OUT/$name-A/checkpoint.h5" "$OUT/$name-A/config.effective.toml" "$OUT/$name-B/"
   "$GS" "$cmd" --resume "$OUT/$name-B" --quiet > /dev/null
   [ -f "$OUT/$name-B/summary.json" ] || { echo "FAIL: $name: the resume wrote no summary.json"; exit 1; }
-  /usr/bin/python3 - "$OUT/$name-A" "$OUT/$name-B" << 'PY'
-import h5py, json, numpy as np, os, sys
-a_dir, b_dir = sys.argv[1], sys.argv[2]
-for f in ("fields.h5", "snapshot.h5"):
-    if not os.path.exists(f"{a_dir}/{f}"):
-        continue
-    a, b = h5py.File(f"{a_dir}/{f}"), h5py.File(f"{b_dir}/{f}")
-    def cmp(name, obj):
-        if isinstance(obj, h5py.Dataset):
-            x, y = obj[()], b[name][()]
-            same = np.array_equal(x, y, equal_nan=True) if x.dtype.kind == "f" else np.array_equal(x, y)
-            assert same, f"{f}:{name} differs after a resume from the end-of-run checkpoint"
-    a.visititems(cmp)
-sa, sb = json.load(open(f"{a_dir}/summary.json")), json.load(open(f"{b_dir}/summary.json"))
-skip = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
-for k, v in sa.items():
-    if isinstance(v, (int, float)) and not any(s in k for s in skip):
-        assert k in sb and (v == sb[k] or (v != v and sb[k] != sb[k])), f"summary {k}: {v} vs {sb.get(k)}"
-PY
+  /usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/$name-A" "$OUT/$name-B" "after a resume from the end-of-run checkpoint"
   echo "ok: $name"
 }
 check wedge md "$SRC/configs/paper/wedge_no_wall_friction.toml" --set sample.window=0.5 \
