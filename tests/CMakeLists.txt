@@ -7,6 +7,7 @@ function(granshock_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE granshock_paper granshock_dsmc granshock_continuum granshock_track PNG::PNG TIFF::TIFF
                         GTest::gtest GTest::gtest_main)
+  add_dependencies(${name} granshock_implicit)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
                                              GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -289,8 +289,9 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
         claim_run_directory(o->out, resume     ? RunDirMode::resume
                                     : o->force ? RunDirMode::force
                                                : RunDirMode::fresh);
-      // under mpirun the implicit solver spans every rank; rank 0 reports
-      const auto s = wedge::run_continuum(cfg, o->out, o->quiet, /*distributed=*/true, resume);
+      // under mpirun the implicit solver spans every rank; rank 0 reports. Without a launcher
+      // nothing is distributed (and an explicit solve never opens the PETSc plugin)
+      const auto s = wedge::run_continuum(cfg, o->out, o->quiet, parallel::active(), resume);
       if (parallel::rank() != 0) return;
       if (s.value("model", "") == "ten_moment") {
         fmt::print(

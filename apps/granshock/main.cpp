@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <string>
 
 #include <unistd.h>
 
@@ -28,8 +29,20 @@ int run_main(int argc, char** argv);
 // thread; idle: 8.0 s spinning, 8.8 s passive; bench/RESULTS.md). libgomp reads OMP_WAIT_POLICY
 // once, while the program loads, so the variable is set and the program executed again (same
 // pid, same arguments; under mpirun too). Not under valgrind (it would not follow the exec).
-void openmp_waits_passively(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY")) return;
+// Only the continuum solver has parallel regions, so only a command that can run it pays for the
+// second start (`--version`, md, dsmc, tracking and analysis start once: 18 ms instead of 35,
+// bench/startup.sh).
+bool may_run_the_continuum(int argc, char** argv) {
+  if (argc < 2) return false;
+  const std::string cmd = argv[1];
+  if (cmd == "continuum" || cmd == "paper" || cmd == "sweep") return true;
+  for (int i = 2; i < argc; ++i)  // replicas run any config, a continuum one too
+    if (std::strncmp(argv[i], "--replicas", 10) == 0) return true;
+  return false;
+}
+
+void openmp_waits_passively(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") || !may_run_the_continuum(argc, argv)) return;
   const char* preload = std::getenv("LD_PRELOAD");
   if (preload && std::strstr(preload, "vgpreload")) return;
   setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
@@ -37,7 +50,7 @@ void openmp_waits_passively(char** argv) {
 }
 
 int main(int argc, char** argv) {
-  openmp_waits_passively(argv);
+  openmp_waits_passively(argc, argv);
   granshock::h5::own_the_exit();
   granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
   const int rc = run_main(argc, argv);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file The implicit steady-state path (see implicit.hpp for the method and references).
 #include "continuum/implicit.hpp"
+#include "continuum/implicit_plugin.hpp"
 
 #include <fmt/format.h>
 #include <petscdmda.h>
@@ -13,6 +14,7 @@
 #include <memory>
 
 #include "core/error.hpp"
+#include "granshock/version.hpp"
 
 namespace granshock::continuum {
 
@@ -44,7 +46,7 @@ void ensure_petsc(bool distributed) {
   PetscPushErrorHandler(PetscReturnErrorHandler,
                         nullptr);  // errors come back as codes, not tracebacks
   g_petsc_ours = true;
-  std::atexit(implicit_finalize);
+  std::atexit(petsc_finalize);
 }
 
 MPI_Comm comm_of(bool distributed) { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
@@ -204,7 +206,9 @@ PetscErrorCode shell_mult(Mat A, Vec x, Vec y) {
 
 }  // namespace
 
-void implicit_finalize() {
+// The plugin's entry points (implicit_plugin.hpp); the loader (implicit_loader.cpp) reaches them
+// through granshock_implicit_plugin below.
+void petsc_finalize() {
   PetscBool up = PETSC_FALSE, down = PETSC_FALSE;
   PetscInitialized(&up);
   PetscFinalized(&down);
@@ -215,31 +219,17 @@ void implicit_finalize() {
   }
 }
 
-int vars_of(const SolverSpec& spec) { return spec.plates.on ? kVars : 4; }
-
-double residual_norm(Solver& s, const Cons& scale) {
-  s.evaluate_rates(false);
-  const int nq = vars_of(s.spec());
-  double ss = 0;
-  for (int j = 0; j < s.spec().ny; ++j)
-    for (int i = 0; i < s.spec().nx; ++i) {
-      if (s.solid(i, j)) continue;
-      for (int q = 0; q < nq; ++q) ss += std::pow(s.rate(i, j)[q] / scale[q], 2);
-    }
-  return std::sqrt(ss / (static_cast<double>(s.spec().nx) * s.spec().ny));
-}
-
-// MPI_Comm_size or MPI_Comm_rank of the world when the solve is distributed and MPI is up
-static int world_value(bool distributed, int (*query)(MPI_Comm, int*), int fallback) {
+// MPI_Comm_size or MPI_Comm_rank of the world when MPI is up
+static int world_value(int (*query)(MPI_Comm, int*), int fallback) {
   int mpi_up = 0;
   MPI_Initialized(&mpi_up);
-  if (!distributed || !mpi_up) return fallback;
+  if (!mpi_up) return fallback;
   int v = fallback;
   query(MPI_COMM_WORLD, &v);
   return v;
 }
-int implicit_ranks(bool distributed) { return world_value(distributed, MPI_Comm_size, 1); }
-int implicit_rank(bool distributed) { return world_value(distributed, MPI_Comm_rank, 0); }
+int world_ranks() { return world_value(MPI_Comm_size, 1); }
+int world_rank() { return world_value(MPI_Comm_rank, 0); }
 
 namespace {
 
@@ -702,7 +692,7 @@ struct PseudoTransient {
 
 // The numbered steps are docs/architecture.md's continuum loop (the implicit driver); grid
 // sequencing (step 1) is the caller's.
-ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
+ImplicitStatus petsc_solve_steady(Solver& s, const ImplicitOptions& opt) {
   ensure_petsc(opt.distributed);
   PseudoTransient pt(s, opt);
   ImplicitStatus st = opt.resume;
@@ -790,3 +780,20 @@ ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt) {
 }
 
 }  // namespace granshock::continuum
+
+// The one symbol the plugin exports (implicit_plugin.hpp); everything else in the module is
+// hidden (the CMake target links with --exclude-libs and default-hidden visibility).
+extern "C" __attribute__((visibility("default"))) const granshock::continuum::ImplicitPlugin*
+granshock_implicit_plugin() {
+  using namespace granshock::continuum;
+  static const ImplicitPlugin plugin = [] {
+    ImplicitPlugin p = implicit_plugin_layout();
+    p.git_describe = granshock::kGitDescribe;
+    p.solve_steady = petsc_solve_steady;
+    p.finalize = petsc_finalize;
+    p.world_ranks = world_ranks;
+    p.world_rank = world_rank;
+    return p;
+  }();
+  return &plugin;
+}

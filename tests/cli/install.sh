@@ -15,6 +15,7 @@ for f in bin/granshock share/granshock/configs/paper/wedge.toml share/granshock/
   test -e "$P/$f" || { echo "FAIL: $P/$f not installed"; exit 1; }
 done
 ls "$P"/lib/python3/dist-packages/granshock/_granshock*.so > /dev/null
+test -e "$P/lib/granshock/libgranshock_implicit.so" || { echo "FAIL: the PETSc plugin not installed"; exit 1; }
 # the installed executable runs from anywhere, its configs found beside it: a wedge run and the
 # figures drawn by the installed scripts (the source tree's python/ is not used)
 cd "$OUT"
@@ -29,6 +30,13 @@ grep -Eq "granshock figures: wrote [1-9][0-9]* figures to .*fig2_ux.png" "$OUT/f
 rc=0; "$P/bin/granshock" figures "$OUT" --out "$OUT/figs-bad" > /dev/null 2> "$OUT/figs-err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "exited with 1" "$OUT/figs-err.txt" && grep -q "has no fields.h5" "$OUT/figs-err.txt" || {
   echo "FAIL: a failing figure script was reported as:"; cat "$OUT/figs-err.txt"; exit 1; }
+# the installed executable's implicit continuum opens the installed plugin, not the build tree's
+# (the dynamic linker's record of the files it opened)
+LD_DEBUG=files LD_DEBUG_OUTPUT="$OUT/ld" "$P/bin/granshock" continuum \
+  "$P/share/granshock/configs/paper/continuum.toml" --set continuum.cell=4 --quiet --out "$OUT/cont" > /dev/null
+grep -h "file=.*libgranshock_implicit" "$OUT"/ld.* | grep -q "file=$P/bin/../lib/granshock/libgranshock_implicit.so" || {
+  echo "FAIL: the installed executable did not open the installed plugin:"; grep -h "libgranshock_implicit" "$OUT"/ld.*; exit 1; }
+rm -f "$OUT"/ld.*
 # the package from PREFIX (PYTHONPATH before the build tree's granshock.pth), its configs beside it
 PYTHONPATH="$P/lib/python3/dist-packages" /usr/bin/python3 - "$P" <<'PY'
 import os, sys
@@ -45,5 +53,12 @@ assert os.path.realpath(configs) == os.path.join(prefix, "share", "granshock", "
 sim = granshock.md.Simulation(os.path.join(granshock.CONFIGS, "haff.toml"), sets={"particles.count": 200})
 sim.run(until=1.0)
 assert sim.count == 200 and sim.time == 1.0
+# the installed module's implicit solve opens the installed plugin (PREFIX/lib/granshock)
+s = granshock.continuum.solve(os.path.join(granshock.CONFIGS, "paper", "continuum.toml"), out="py-cont",
+                              sets={"continuum.cell": 4, "run.progress": False})
+assert s["state"] == "steady", s["state"]
+with open("/proc/self/maps") as f:
+    plugins = {l.split()[-1] for l in f if "libgranshock_implicit" in l}
+assert plugins and all(os.path.realpath(p).startswith(os.path.join(prefix, "lib", "granshock")) for p in plugins), plugins
 print("install OK:", granshock.__file__)
 PY
