@@ -34,8 +34,7 @@ std::string g_load_error;
 // The folder of the object (executable or shared module) this code was linked into.
 std::filesystem::path own_dir() {
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&own_dir), &info) == 0 || info.dli_fname == nullptr)
-    return {};
+  if (dladdr(reinterpret_cast<void*>(&own_dir), &info) == 0 || info.dli_fname == nullptr) return {};
   std::error_code ec;
   std::filesystem::path p = std::filesystem::canonical(info.dli_fname, ec);
   if (ec) p = info.dli_fname;
@@ -87,8 +86,8 @@ void load() {
       tried += fmt::format("\n  {} (dlopen: {})", file.string(), e ? e : "unknown error");
       continue;
     }
-    auto entry = reinterpret_cast<granshock_implicit_plugin_fn>(
-        dlsym(h, "granshock_implicit_plugin"));
+    auto entry =
+        reinterpret_cast<granshock_implicit_plugin_fn>(dlsym(h, "granshock_implicit_plugin"));
     if (!entry) {
       tried += fmt::format("\n  {} (no granshock_implicit_plugin symbol)", file.string());
       continue;
