@@ -29,20 +29,20 @@ int run_main(int argc, char** argv);
 // thread; idle: 8.0 s spinning, 8.8 s passive; bench/RESULTS.md). libgomp reads OMP_WAIT_POLICY
 // once, while the program loads, so the variable is set and the program executed again (same
 // pid, same arguments; under mpirun too). Not under valgrind (it would not follow the exec).
-// Only the continuum solver has parallel regions, so only a command that can run it pays for the
-// second start (`--version`, md, dsmc, tracking and analysis start once: 18 ms instead of 35,
-// bench/startup.sh).
-bool may_run_the_continuum(int argc, char** argv) {
+// Only the continuum solver and the DSMC have parallel regions, so only a command that can run
+// one pays for the second start (`--version`, md, tracking and analysis start once: 18 ms
+// instead of 35, bench/startup.sh).
+bool may_use_openmp(int argc, char** argv) {
   if (argc < 2) return false;
   const std::string cmd = argv[1];
-  if (cmd == "continuum" || cmd == "paper" || cmd == "sweep") return true;
+  if (cmd == "continuum" || cmd == "dsmc" || cmd == "paper" || cmd == "sweep") return true;
   for (int i = 2; i < argc; ++i)  // replicas run any config, a continuum one too
     if (std::strncmp(argv[i], "--replicas", 10) == 0) return true;
   return false;
 }
 
 void openmp_waits_passively(int argc, char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") || !may_run_the_continuum(argc, argv)) return;
+  if (std::getenv("OMP_WAIT_POLICY") || !may_use_openmp(argc, argv)) return;
   const char* preload = std::getenv("LD_PRELOAD");
   if (preload && std::strstr(preload, "vgpreload")) return;
   setenv("OMP_WAIT_POLICY", "PASSIVE", 1);

@@ -29,12 +29,14 @@
 #include "core/json.hpp"
 #include "core/progress.hpp"
 #include "core/rng.hpp"
+#include "continuum/solver.hpp"
 #include "dsmc/dsmc.hpp"
 #include "fields/accumulator.hpp"
 #include "fields/knudsen.hpp"
 #include "granshock/version.hpp"
 #include "md/prism.hpp"
 #include "md/trajectory.hpp"
+#include "parallel/parallel.hpp"
 #include "analysis/wedge_analysis.hpp"
 #include "setups/wedge/wedge.hpp"
 
@@ -477,7 +479,12 @@ nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& r
       {"position_shifts_skipped", d.shifts_skipped()},
       {"weight", weight},
       {"cell_sigma", {cell_x, cell_y, L.z}},
-      {"dt_s", rc.dt_s}};
+      {"dt_s", rc.dt_s},
+      {"openmp_threads", dsmc::Dsmc::threads()},
+      {"steps_on_threads", d.steps_on_threads()},
+      {"parallel",
+       "flight and collisions over OpenMP threads in fixed chunks, a random stream "
+       "per cell and step: the same result on any number of threads"}};
   j["time_final_s"] = d.time() * tau;
   j["steady_state_time_s"] = dv.steady * tau;
   j["averaging_window_s"] = dv.samples * c.sample_interval_s;
@@ -529,6 +536,8 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const DsmcRunConfig rc = parse_dsmc_run_config(cfg);
   const WedgeConfig& c = rc.c;
   fs::create_directories(out);
+  // several ranks (a sweep): one OpenMP thread each unless OMP_NUM_THREADS says otherwise
+  if (parallel::active() && parallel::size() > 1) continuum::one_thread_per_rank_unless_set();
   // 2. the run's state
   WedgeDsmc run(rc, out);
   if (resume) {

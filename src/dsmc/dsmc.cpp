@@ -9,6 +9,10 @@
 #include <numbers>
 #include <variant>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "md/contact_law.hpp"
@@ -111,7 +115,9 @@ bool Dsmc::insert(const md::ParticleState& p) {
 bool Dsmc::inject(const md::ParticleState& p, double flight) {
   if (!insert(p)) return false;
   const std::size_t i = r_.size() - 1;
-  fly(i, flight);
+  Tally t;
+  fly(i, flight, t);
+  t.add_to(stats_, wall_impulse_, shifts_skipped_);
   if (gone_[i]) {  // left again at once (an upward inflow particle through the top)
     const md::SystemSpec& s = spec_.system;
     stats_.removed_energy +=
@@ -161,7 +167,7 @@ double Dsmc::mechanical_energy() const {
   return spec_.weight * e;
 }
 
-void Dsmc::fly(std::size_t i, double dt) {
+void Dsmc::fly(std::size_t i, double dt, Tally& tally) {
   const md::SystemSpec& s = spec_.system;
   Vec3& r = r_[i];
   Vec3& v = v_[i];
@@ -212,10 +218,10 @@ void Dsmc::fly(std::size_t i, double dt) {
     const double ke = 0.5 * s.mass * norm2(v - vw) + 0.5 * inertia_ * norm2(w_[i]);
     const Vec3 v_before = v;
     md::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
-    wall_impulse_ += spec_.weight * s.mass * dot(v - v_before, n);
-    stats_.dissipated +=
+    tally.impulse += spec_.weight * s.mass * dot(v - v_before, n);
+    tally.dissipated +=
         spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
-    ++stats_.wall_collisions;
+    ++tally.walls;
   }
   for (int d = 0; d < 3; ++d) {
     const double lo = s.box_lo[d], hi = s.box_hi[d], L = hi - lo;
@@ -282,124 +288,213 @@ std::size_t Dsmc::cell_of(const Vec3& r) const {
   return c;
 }
 
-void Dsmc::collide_cells(Rng& rng) {
-  const md::SystemSpec& s = spec_.system;
+void Dsmc::Tally::add_to(DsmcStats& st, double& impulse_sum, std::uint64_t& skipped_sum) const {
+  st.dissipated += dissipated;
+  st.virial += virial;
+  st.wall_collisions += walls;
+  st.candidates += candidates;
+  st.pair_collisions += pairs;
+  impulse_sum += impulse;
+  skipped_sum += shifts_skipped;
+}
+
+void Dsmc::merge_chunks(std::size_t used) {
+  for (std::size_t k = 0; k < used; ++k)  // the first error of the lowest chunk: as one thread
+    if (!chunks_[k].error.empty()) throw SimulationError(chunks_[k].error);
+  for (std::size_t k = 0; k < used; ++k) {
+    Chunk& ch = chunks_[k];
+    ch.tally.add_to(stats_, wall_impulse_, shifts_skipped_);
+    if (observer_)
+      for (const PairSeen& p : ch.seen) observer_(p.ri, p.rj, p.virial);
+  }
+}
+
+namespace {
+// Fixed chunk sizes (not the thread count) set the order of the sums.
+constexpr std::size_t kParticlesPerChunk = 2048, kCellsPerChunk = 128;
+// Below this many particles a step (about 0.1 ms at the paper's 750) is shorter than waking the
+// other threads: the loops run on the calling thread (the same result either way; the paper case
+// ran 1.4x slower on two threads without it, bench/RESULTS.md)
+constexpr std::size_t kParallelFrom = 8192;
+}  // namespace
+
+int Dsmc::threads() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+void Dsmc::fly_all() {
+  const std::size_t n = r_.size(), nch = (n + kParticlesPerChunk - 1) / kParticlesPerChunk;
+  if (chunks_.size() < nch) chunks_.resize(nch);
+  int team = 1;
+#pragma omp parallel for schedule(dynamic) if (n >= kParallelFrom)
+  for (std::size_t k = 0; k < nch; ++k) {
+#ifdef _OPENMP
+    if (k == 0) team = omp_get_num_threads();
+#endif
+    Chunk& ch = chunks_[k];
+    ch.seen.clear(), ch.error.clear();
+    Tally t;  // on this thread's stack: neighbouring chunks' tallies share cache lines
+    try {
+      for (std::size_t i = k * kParticlesPerChunk; i < std::min(n, (k + 1) * kParticlesPerChunk);
+           ++i)
+        fly(i, spec_.dt, t);
+    } catch (const std::exception& e) {  // no exception may leave the parallel region
+      ch.error = e.what();
+    }
+    ch.tally = t;
+  }
+  if (team > 1) ++steps_on_threads_;
+  merge_chunks(nch);
+}
+
+double Dsmc::sort_by_cell() {
   const std::size_t nc = fluid_.size(), n = r_.size();
-  // counting sort of the particles by cell
   start_.assign(nc + 1, 0);
   cell_.resize(n);  // workspaces kept between steps: no allocation per step
   for (std::size_t i = 0; i < n; ++i)
     ++start_[(cell_[i] = static_cast<std::uint32_t>(cell_of(r_[i]))) + 1];
-  for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
+  double occupied = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (start_[c + 1] > 0) occupied += 1;
+    start_[c + 1] += start_[c];
+  }
   order_.resize(n);
   fill_.assign(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_[i]]++] = static_cast<std::uint32_t>(i);
-  const double sigma = s.diameter, sphere = std::numbers::pi * sigma * sigma * sigma / 6.0;
-  double occupied = 0, in_occupied = 0;
-  for (std::size_t c = 0; c < nc; ++c) {
-    const std::uint32_t a = start_[c], N = start_[c + 1] - a;
-    if (N > 0) occupied += 1, in_occupied += N;
-    if (N < 2) continue;
-    const double V = cell_volume_ * fluid_[c];  // the geometric volume: nu as the fields report it
-    const double nu = std::min(0.6, N * spec_.weight * sphere / V);
-    const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
-    // between plates: the part of the cell where centres can be (the whole cell for interior
-    // cells of a slab several cells deep; z_hi - z_lo over the gap for one cell across it)
-    double V_centres = V;
-    if (slab_) {
-      const int nz = spec_.cells[2];
-      const std::size_t iz = c / (static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1]);
-      const double dz = (s.box_hi.z - s.box_lo.z) / nz;
-      const double c_lo = nz == 1 ? s.box_lo.z : s.box_lo.z + static_cast<double>(iz) * dz;
-      const double c_hi = nz == 1 ? s.box_hi.z : c_lo + dz;
-      const double inside = std::min(c_hi, z_hi_) - std::max(c_lo, z_lo_);
-      V_centres = nz == 1 ? V * (z_hi_ - z_lo_) / (s.box_hi.z - s.box_lo.z)
-                          : V * std::max(inside, 1e-3 * dz) / dz;
-    }
-    double& gmax = g_max_[c];
-    // A first estimate from a few pairs, a generous overestimate as Bird advises, raised whenever
-    // a larger |g| is drawn. A pair faster than g_max is undercounted in the step that finds it
-    // (its candidates were drawn for the lower g_max), and sparse cells (0.4 simulated particles
-    // on average in the paper's free stream) estimate from one pair: with 2x the largest sampled
-    // |g| the paper wedge's collision rate was 0.987x the MD's (0.950x at dt = 1 ms), with 6x
-    // 1.006x (0.984x), with 20x 1.002x (0.978x), the same within the +-0.8 % noise: at 6x the
-    // estimate no longer binds. It costs no measurable time (the candidate loop is cheap).
-    if (gmax == 0) {
-      for (int k = 0; k < 10; ++k) {
-        const std::uint32_t i = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
-        const std::uint32_t j = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
-        gmax = std::max(gmax, 6.0 * std::sqrt(norm2(v_[i] - v_[j])));
+  return occupied > 0 ? static_cast<double>(n) / occupied : 0.0;
+}
+
+void Dsmc::collide_cells() {
+  stats_.mean_per_cell = sort_by_cell();
+  const std::size_t nc = fluid_.size(), nch = (nc + kCellsPerChunk - 1) / kCellsPerChunk;
+  if (chunks_.size() < nch) chunks_.resize(nch);
+  // one stream per (step, cell): step * cells + cell is unique over the run
+  const std::uint64_t stream0 = stats_.steps * static_cast<std::uint64_t>(nc);
+#pragma omp parallel for schedule(dynamic) if (r_.size() >= kParallelFrom)
+  for (std::size_t k = 0; k < nch; ++k) {
+    Chunk& ch = chunks_[k];
+    ch.seen.clear(), ch.error.clear();
+    Tally t;
+    try {
+      for (std::size_t c = k * kCellsPerChunk; c < std::min(nc, (k + 1) * kCellsPerChunk); ++c) {
+        if (start_[c + 1] - start_[c] < 2) continue;
+        Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stream0 + c);
+        collide_cell(c, rng, t, ch.seen);
       }
-      if (!(gmax > 0)) gmax = 1e-12;
+    } catch (const std::exception& e) {
+      ch.error = e.what();
     }
-    // candidates at the total cross-section pi sigma^2, accepted with |g| / g_max; the contact
-    // direction of an accepted pair then drawn with density |g.k| on the hemisphere g.k < 0 (the
-    // collision kernel Theta(-g.k)(-g.k) sigma^2 of the whole sphere, in two steps: 4x fewer
-    // candidates than drawing k uniformly on the sphere first)
-    const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * std::numbers::pi * sigma *
-                              sigma * gmax * spec_.dt / V_centres +
-                          remainder_[c];
-    const auto M = static_cast<std::uint64_t>(expect);
-    remainder_[c] = expect - static_cast<double>(M);
-    stats_.candidates += M;
-    for (std::uint64_t m = 0; m < M; ++m) {
-      const std::uint32_t pi = static_cast<std::uint32_t>(rng.uniform() * N);
-      std::uint32_t pj = static_cast<std::uint32_t>(rng.uniform() * (N - 1));
-      if (pj >= pi) ++pj;
-      const std::uint32_t i = order_[a + pi], j = order_[a + pj];
-      // no repeated collision: a pair that collided last with each other cannot again until one of
-      // them met someone else (hard spheres separate after a collision; without the rule a fast
-      // pair in a small cell collides several times in one step)
-      if (last_[i] == id_[j] && last_[j] == id_[i]) continue;
-      const Vec3 g = v_[i] - v_[j];
-      const double gabs = std::sqrt(norm2(g));
-      if (gabs > gmax) gmax = gabs;
-      if (!(rng.uniform() * gmax < gabs)) continue;
-      // k = -cos(t) g/|g| + sin(t) (cos(p) e1 + sin(p) e2), cos(t) = sqrt(u): density cos(t)
-      const Vec3 gh = (1.0 / gabs) * g;
-      const Vec3 e1 = std::abs(gh.x) < 0.9 ? Vec3{0, gh.z, -gh.y} : Vec3{-gh.z, 0, gh.x};
-      const Vec3 u1 = (1.0 / std::sqrt(norm2(e1))) * e1, u2 = cross(gh, u1);
-      const double ct = std::sqrt(rng.uniform()), st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
-      const double ph = 2.0 * std::numbers::pi * rng.uniform();
-      const Vec3 k = (-ct) * gh + (st * std::cos(ph)) * u1 + (st * std::sin(ph)) * u2;
-      if (slab_) {  // the partner's centre at contact, r_i - sigma k, must lie between the plates
-        const double zj = r_[i].z - sigma * k.z;
-        if (zj < z_lo_ || zj > z_hi_) continue;
-      }
-      const double gn = dot(g, k);
-      if (!(gn < 0)) continue;  // only by round-off (ct = 0)
-      const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
-                            0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
-      const double e = s.pair_law.restitution(-gn);
-      const md::ContactResult res =
-          md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
-                           radius_, inertia_, inertia_);
-      if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or
-                                   // neither
-        const Vec3 d = (sigma * (1.0 + e) / (2.0 * e)) * k;
-        Vec3 ri, rj;
-        if (shifted(r_[i], d, ri) && shifted(r_[j], -1.0 * d, rj))
-          r_[i] = ri, r_[j] = rj;
-        else
-          ++shifts_skipped_;
-      }
-      const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
-                           0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
-      stats_.dissipated += spec_.weight * (before - after);
-      last_[i] = id_[j];
-      last_[j] = id_[i];
-      const double vir = spec_.weight * sigma * dot(k, res.impulse);
-      stats_.virial += vir;
-      if (observer_) observer_(r_[i], r_[j], vir);
-      ++stats_.pair_collisions;
-    }
+    ch.tally = t;
   }
-  stats_.mean_per_cell = occupied > 0 ? in_occupied / occupied : 0.0;
+  merge_chunks(nch);
+}
+
+void Dsmc::collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>& seen) {
+  const md::SystemSpec& s = spec_.system;
+  const double sigma = s.diameter, sphere = std::numbers::pi * sigma * sigma * sigma / 6.0;
+  const std::uint32_t a = start_[c], N = start_[c + 1] - a;
+  const double V = cell_volume_ * fluid_[c];  // the geometric volume: nu as the fields report it
+  const double nu = std::min(0.6, N * spec_.weight * sphere / V);
+  const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
+  // between plates: the part of the cell where centres can be (the whole cell for interior
+  // cells of a slab several cells deep; z_hi - z_lo over the gap for one cell across it)
+  double V_centres = V;
+  if (slab_) {
+    const int nz = spec_.cells[2];
+    const std::size_t iz = c / (static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1]);
+    const double dz = (s.box_hi.z - s.box_lo.z) / nz;
+    const double c_lo = nz == 1 ? s.box_lo.z : s.box_lo.z + static_cast<double>(iz) * dz;
+    const double c_hi = nz == 1 ? s.box_hi.z : c_lo + dz;
+    const double inside = std::min(c_hi, z_hi_) - std::max(c_lo, z_lo_);
+    V_centres = nz == 1 ? V * (z_hi_ - z_lo_) / (s.box_hi.z - s.box_lo.z)
+                        : V * std::max(inside, 1e-3 * dz) / dz;
+  }
+  double& gmax = g_max_[c];
+  // A first estimate from a few pairs, a generous overestimate as Bird advises, raised whenever
+  // a larger |g| is drawn. A pair faster than g_max is undercounted in the step that finds it
+  // (its candidates were drawn for the lower g_max), and sparse cells (0.4 simulated particles
+  // on average in the paper's free stream) estimate from one pair: with 2x the largest sampled
+  // |g| the paper wedge's collision rate was 0.987x the MD's (0.950x at dt = 1 ms), with 6x
+  // 1.006x (0.984x), with 20x 1.002x (0.978x), the same within the +-0.8 % noise: at 6x the
+  // estimate no longer binds. It costs no measurable time (the candidate loop is cheap).
+  if (gmax == 0) {
+    for (int k = 0; k < 10; ++k) {
+      const std::uint32_t i = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
+      const std::uint32_t j = order_[a + static_cast<std::uint32_t>(rng.uniform() * N)];
+      gmax = std::max(gmax, 6.0 * std::sqrt(norm2(v_[i] - v_[j])));
+    }
+    if (!(gmax > 0)) gmax = 1e-12;
+  }
+  // candidates at the total cross-section pi sigma^2, accepted with |g| / g_max; the contact
+  // direction of an accepted pair then drawn with density |g.k| on the hemisphere g.k < 0 (the
+  // collision kernel Theta(-g.k)(-g.k) sigma^2 of the whole sphere, in two steps: 4x fewer
+  // candidates than drawing k uniformly on the sphere first)
+  const double expect = 0.5 * N * (N - 1.0) * spec_.weight * chi * std::numbers::pi * sigma *
+                            sigma * gmax * spec_.dt / V_centres +
+                        remainder_[c];
+  const auto M = static_cast<std::uint64_t>(expect);
+  remainder_[c] = expect - static_cast<double>(M);
+  t.candidates += M;
+  for (std::uint64_t m = 0; m < M; ++m) {
+    const std::uint32_t pi = static_cast<std::uint32_t>(rng.uniform() * N);
+    std::uint32_t pj = static_cast<std::uint32_t>(rng.uniform() * (N - 1));
+    if (pj >= pi) ++pj;
+    const std::uint32_t i = order_[a + pi], j = order_[a + pj];
+    // no repeated collision: a pair that collided last with each other cannot again until one of
+    // them met someone else (hard spheres separate after a collision; without the rule a fast
+    // pair in a small cell collides several times in one step)
+    if (last_[i] == id_[j] && last_[j] == id_[i]) continue;
+    const Vec3 g = v_[i] - v_[j];
+    const double gabs = std::sqrt(norm2(g));
+    if (gabs > gmax) gmax = gabs;
+    if (!(rng.uniform() * gmax < gabs)) continue;
+    // k = -cos(t) g/|g| + sin(t) (cos(p) e1 + sin(p) e2), cos(t) = sqrt(u): density cos(t)
+    const Vec3 gh = (1.0 / gabs) * g;
+    const Vec3 e1 = std::abs(gh.x) < 0.9 ? Vec3{0, gh.z, -gh.y} : Vec3{-gh.z, 0, gh.x};
+    const Vec3 u1 = (1.0 / std::sqrt(norm2(e1))) * e1, u2 = cross(gh, u1);
+    const double ct = std::sqrt(rng.uniform()), st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+    const double ph = 2.0 * std::numbers::pi * rng.uniform();
+    const Vec3 k = (-ct) * gh + (st * std::cos(ph)) * u1 + (st * std::sin(ph)) * u2;
+    if (slab_) {  // the partner's centre at contact, r_i - sigma k, must lie between the plates
+      const double zj = r_[i].z - sigma * k.z;
+      if (zj < z_lo_ || zj > z_hi_) continue;
+    }
+    const double gn = dot(g, k);
+    if (!(gn < 0)) continue;  // only by round-off (ct = 0)
+    const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
+                          0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+    const double e = s.pair_law.restitution(-gn);
+    const md::ContactResult res =
+        md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
+                         radius_, inertia_, inertia_);
+    if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or
+                                 // neither
+      const Vec3 d = (sigma * (1.0 + e) / (2.0 * e)) * k;
+      Vec3 ri, rj;
+      if (shifted(r_[i], d, ri) && shifted(r_[j], -1.0 * d, rj))
+        r_[i] = ri, r_[j] = rj;
+      else
+        ++t.shifts_skipped;
+    }
+    const double after = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
+                         0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
+    t.dissipated += spec_.weight * (before - after);
+    last_[i] = id_[j];
+    last_[j] = id_[i];
+    const double vir = spec_.weight * sigma * dot(k, res.impulse);
+    t.virial += vir;
+    if (observer_) seen.push_back({r_[i], r_[j], vir});
+    ++t.pairs;
+  }
 }
 
 void Dsmc::step() {
   // 1. free flight with the walls; what crossed an open face leaves
-  for (std::size_t i = 0; i < r_.size(); ++i) fly(i, spec_.dt);
+  fly_all();
   std::size_t k = 0;
   const md::SystemSpec& s = spec_.system;
   for (std::size_t i = 0; i < r_.size(); ++i) {
@@ -415,9 +510,9 @@ void Dsmc::step() {
   }
   r_.resize(k), v_.resize(k), w_.resize(k), id_.resize(k), gone_.resize(k), last_.resize(k);
   time_ += spec_.dt;
-  // 2-3. cells and collisions, one random stream per step (the run is the same for a given seed)
-  Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stats_.steps);
-  collide_cells(rng);
+  // 2-3. cells and collisions, one random stream per cell and step (the run is the same for a
+  // given seed on any number of threads)
+  collide_cells();
   stats_.virial_time += spec_.dt;
   ++stats_.steps;
 }

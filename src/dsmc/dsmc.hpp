@@ -132,12 +132,44 @@ class Dsmc {
   /// collisions whose position shift was skipped (a displaced particle would have left the box
   /// through a closed face or entered an obstacle).
   double wall_normal_impulse() const { return wall_impulse_; }
+  /// The OpenMP threads a step would use (1 when built without OpenMP). The result does not
+  /// depend on it.
+  static int threads();
+  /// Steps of this process whose flight ran on more than one thread (a diagnostic).
+  std::uint64_t steps_on_threads() const { return steps_on_threads_; }
   std::uint64_t shifts_skipped() const { return shifts_skipped_; }
 
  private:
-  void fly(std::size_t i,
-           double dt);  // returns after the particle was moved (or marked for removal)
-  void collide_cells(Rng& rng);
+  /// What one flight or one cell's collisions add to the counters: kept per chunk of particles
+  /// or cells and summed in chunk order, so that the sums do not depend on the thread count.
+  struct Tally {
+    double dissipated = 0, impulse = 0, virial = 0;
+    std::uint64_t walls = 0, candidates = 0, pairs = 0, shifts_skipped = 0;
+    void add_to(DsmcStats& st, double& impulse_sum, std::uint64_t& skipped_sum) const;
+  };
+  /// A pair collision for the observer, replayed after the parallel loop in cell order.
+  struct PairSeen {
+    Vec3 ri, rj;
+    double virial;
+  };
+  struct Chunk {  // one chunk's tally, observer records and first error (kept between steps)
+    Tally tally;
+    std::vector<PairSeen> seen;
+    std::string error;
+  };
+  /// Move particle i through dt with its wall contacts (or mark it for removal), into `t`.
+  void fly(std::size_t i, double dt, Tally& tally);
+  /// 1. every particle's flight, over threads in fixed chunks of particles.
+  void fly_all();
+  /// The counting sort by cell; returns the mean particles per occupied cell.
+  double sort_by_cell();
+  /// 2-3. the pair collisions of each cell (its own random stream: the same draws on any number
+  /// of threads), over threads in fixed chunks of cells.
+  void collide_cells();
+  void collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>& seen);
+  /// Sum the chunks' tallies in order, replay their pair records to the observer, rethrow the
+  /// first error.
+  void merge_chunks(std::size_t used);
   /// r + d where a particle may be: periodic sides wrapped, z reflected into the slab of centres;
   /// false if it would cross a closed face or lie inside an obstacle.
   bool shifted(const Vec3& r, const Vec3& d, Vec3& out) const;
@@ -156,8 +188,9 @@ class Dsmc {
   std::vector<double> fluid_, g_max_, remainder_;
   std::vector<std::pair<md::Vec2, md::Vec2>> bounds_;  ///< in-plane bounding boxes of the prisms
   std::vector<std::uint32_t> start_, order_, cell_, fill_;  ///< the per-step counting sort by cell
+  std::vector<Chunk> chunks_;
   double wall_impulse_ = 0;
-  std::uint64_t shifts_skipped_ = 0;
+  std::uint64_t shifts_skipped_ = 0, steps_on_threads_ = 0;
   DsmcStats stats_;
   PairObserver observer_;
 };

@@ -29,15 +29,34 @@ rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/ba
 # have happened (no summary.json, a checkpoint); a finished run resumes as a no-op; a resume with
 # other physics is refused naming the key (a 2 s window: the whole run takes ~2.5 s, so the kill at
 # 1.5 s lands mid-run; 1 s ran out in 1.5 s once the engine got faster)
+# (one thread: the timing of the kill was set on one)
 K=(--set sample.window=2 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --set output.trajectory_interval=0.05 --quiet)
-"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
-rc=0; timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/killed" \
+OMP_NUM_THREADS=1 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
+# the same run on two threads is the one-thread run bit for bit (a random stream per cell, sums in
+# fixed chunks), and two runs on two threads are one run: fields, trajectory, counters. At weight
+# 0.05 (about 15 000 simulated particles: the steps run threaded from 8 192)
+T=(--set dsmc.weight=0.05 --set sample.window=0.1 --set run.warmup_time=0.4 --set output.trajectory_interval=0.1 --quiet)
+for d in one:1 two-a:2 two-b:2; do
+  OMP_NUM_THREADS=${d#*:} "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${T[@]}" --out "$OUT/${d%:*}" > /dev/null
+done
+/usr/bin/python3 - "$OUT" <<'PY' || exit 1
+import json, sys
+one, two = (json.load(open(f"{sys.argv[1]}/{d}/summary.json"))["method"] for d in ("one", "two-a"))
+# the comparison proves something only if the second run's steps did run on two threads
+assert one["openmp_threads"] == 1 and one["steps_on_threads"] == 0, one
+assert two["openmp_threads"] == 2 and two["steps_on_threads"] > 0, two
+PY
+/usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/one" "$OUT/two-a" "on two threads against one"
+/usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/two-a" "$OUT/two-b" "between two runs on two threads"
+h5diff "$OUT/one/trajectory.h5" "$OUT/two-a/trajectory.h5" /particles /particles > "$OUT/diff.txt" || {
+  echo "FAIL: the two-thread DSMC trajectory differs"; head "$OUT/diff.txt"; exit 1; }
+rc=0; OMP_NUM_THREADS=1 timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/killed" \
   > /dev/null 2>&1 || rc=$?
 [ "$rc" -eq 137 ] && [ ! -e "$OUT/killed/summary.json" ] && [ -e "$OUT/killed/checkpoint.h5" ] || {
   echo "FAIL: the DSMC run was not killed mid-run (rc $rc; the test proves nothing)"; exit 1; }
 rc=0; "$GS" dsmc --resume "$OUT/killed" --set collision.restitution=0.9 --quiet > /dev/null 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "collision.restitution" "$OUT/err.txt" || { echo "FAIL: a resume with other physics ran"; exit 1; }
-"$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
+OMP_NUM_THREADS=1 "$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
 h5diff "$OUT/whole/fields.h5" "$OUT/killed/fields.h5" > "$OUT/diff.txt" || { echo "FAIL: resumed fields differ"; head "$OUT/diff.txt"; exit 1; }
 # the trajectory (H5MD) of the killed and resumed run is the uninterrupted run's, frame for frame
 h5diff "$OUT/whole/trajectory.h5" "$OUT/killed/trajectory.h5" /particles /particles > "$OUT/diff.txt" || {

@@ -12,7 +12,7 @@ import sys
 import h5py
 import numpy as np
 
-SKIP = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed")
+SKIP = ("second", "wall", "elapsed", "per_s", "rate_events", "git", "resumed", "threads")
 
 
 def same_run(ref, run, what):
