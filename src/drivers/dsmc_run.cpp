@@ -484,7 +484,7 @@ nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& r
       {"steps_on_threads", d.steps_on_threads()},
       {"parallel",
        "flight and collisions over OpenMP threads in fixed chunks, a random stream "
-       "per cell and step: the same result on any number of threads"}};
+       "per step and chunk of cells: the same result on any number of threads"}};
   j["time_final_s"] = d.time() * tau;
   j["steady_state_time_s"] = dv.steady * tau;
   j["averaging_window_s"] = dv.samples * c.sample_interval_s;

@@ -326,15 +326,30 @@ int Dsmc::threads() {
 #endif
 }
 
-void Dsmc::fly_all() {
-  const std::size_t n = r_.size(), nch = (n + kParticlesPerChunk - 1) / kParticlesPerChunk;
-  if (chunks_.size() < nch) chunks_.resize(nch);
+// Run body(k) for every chunk k < nch, over the OpenMP threads when `threaded`; a plain loop
+// otherwise (an `if (false)` parallel region still costs a team's set-up per call). Returns the
+// threads that ran.
+template <class Body>
+static int for_chunks(std::size_t nch, bool threaded, const Body& body) {
+  if (!threaded) {
+    for (std::size_t k = 0; k < nch; ++k) body(k);
+    return 1;
+  }
   int team = 1;
-#pragma omp parallel for schedule(dynamic) if (n >= kParallelFrom)
+#pragma omp parallel for schedule(dynamic)
   for (std::size_t k = 0; k < nch; ++k) {
 #ifdef _OPENMP
     if (k == 0) team = omp_get_num_threads();
 #endif
+    body(k);
+  }
+  return team;
+}
+
+void Dsmc::fly_all() {
+  const std::size_t n = r_.size(), nch = (n + kParticlesPerChunk - 1) / kParticlesPerChunk;
+  if (chunks_.size() < nch) chunks_.resize(nch);
+  const int team = for_chunks(nch, n >= kParallelFrom, [&](std::size_t k) {
     Chunk& ch = chunks_[k];
     ch.seen.clear(), ch.error.clear();
     Tally t;  // on this thread's stack: neighbouring chunks' tallies share cache lines
@@ -346,7 +361,7 @@ void Dsmc::fly_all() {
       ch.error = e.what();
     }
     ch.tally = t;
-  }
+  });
   if (team > 1) ++steps_on_threads_;
   merge_chunks(nch);
 }
@@ -372,24 +387,21 @@ void Dsmc::collide_cells() {
   stats_.mean_per_cell = sort_by_cell();
   const std::size_t nc = fluid_.size(), nch = (nc + kCellsPerChunk - 1) / kCellsPerChunk;
   if (chunks_.size() < nch) chunks_.resize(nch);
-  // one stream per (step, cell): step * cells + cell is unique over the run
-  const std::uint64_t stream0 = stats_.steps * static_cast<std::uint64_t>(nc);
-#pragma omp parallel for schedule(dynamic) if (r_.size() >= kParallelFrom)
-  for (std::size_t k = 0; k < nch; ++k) {
+  // one stream per (step, chunk of cells): step * chunks + chunk is unique over the run
+  const std::uint64_t stream0 = stats_.steps * static_cast<std::uint64_t>(nch);
+  for_chunks(nch, r_.size() >= kParallelFrom, [&](std::size_t k) {
     Chunk& ch = chunks_[k];
     ch.seen.clear(), ch.error.clear();
     Tally t;
+    Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stream0 + k);
     try {
-      for (std::size_t c = k * kCellsPerChunk; c < std::min(nc, (k + 1) * kCellsPerChunk); ++c) {
-        if (start_[c + 1] - start_[c] < 2) continue;
-        Rng rng(RngPurpose::dsmc_collisions, spec_.seed, stream0 + c);
-        collide_cell(c, rng, t, ch.seen);
-      }
+      for (std::size_t c = k * kCellsPerChunk; c < std::min(nc, (k + 1) * kCellsPerChunk); ++c)
+        if (start_[c + 1] - start_[c] >= 2) collide_cell(c, rng, t, ch.seen);
     } catch (const std::exception& e) {
       ch.error = e.what();
     }
     ch.tally = t;
-  }
+  });
   merge_chunks(nch);
 }
 
@@ -510,8 +522,8 @@ void Dsmc::step() {
   }
   r_.resize(k), v_.resize(k), w_.resize(k), id_.resize(k), gone_.resize(k), last_.resize(k);
   time_ += spec_.dt;
-  // 2-3. cells and collisions, one random stream per cell and step (the run is the same for a
-  // given seed on any number of threads)
+  // 2-3. cells and collisions, one random stream per step and chunk of cells (the run is the
+  // same for a given seed on any number of threads)
   collide_cells();
   stats_.virial_time += spec_.dt;
   ++stats_.steps;

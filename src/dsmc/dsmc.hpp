@@ -163,8 +163,8 @@ class Dsmc {
   void fly_all();
   /// The counting sort by cell; returns the mean particles per occupied cell.
   double sort_by_cell();
-  /// 2-3. the pair collisions of each cell (its own random stream: the same draws on any number
-  /// of threads), over threads in fixed chunks of cells.
+  /// 2-3. the pair collisions of each cell, over threads in fixed chunks of cells, each chunk
+  /// with its own random stream (the same draws on any number of threads).
   void collide_cells();
   void collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>& seen);
   /// Sum the chunks' tallies in order, replay their pair records to the observer, rethrow the

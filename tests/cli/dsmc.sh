@@ -32,8 +32,8 @@ rc=0; "$GS" dsmc "$SRC/configs/paper/wedge_no_wall_friction.toml" --out "$OUT/ba
 # (one thread: the timing of the kill was set on one)
 K=(--set sample.window=2 --set dsmc.weight=0.5 --set run.checkpoint_interval=0.1 --set output.trajectory_interval=0.05 --quiet)
 OMP_NUM_THREADS=1 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" "${K[@]}" --out "$OUT/whole" > /dev/null
-# the same run on two threads is the one-thread run bit for bit (a random stream per cell, sums in
-# fixed chunks), and two runs on two threads are one run: fields, trajectory, counters. At weight
+# the same run on two threads is the one-thread run bit for bit (a random stream per chunk of cells,
+# sums in fixed chunks), and two runs on two threads are one run: fields, trajectory, counters. At weight
 # 0.05 (about 15 000 simulated particles: the steps run threaded from 8 192)
 T=(--set dsmc.weight=0.05 --set sample.window=0.1 --set run.warmup_time=0.4 --set output.trajectory_interval=0.1 --quiet)
 for d in one:1 two-a:2 two-b:2; do

@@ -619,8 +619,9 @@ TEST(Dsmc, ThinSlabCollisionRateAgainstTheMd) {
                 md_rate, ds_rate, ds_rate / md_rate, enskog3d);
     // tolerance: 3 standard errors of the ratio from the collision counts (Poisson), plus 4 % for
     // the DSMC's own discretisation (time step and 13-sigma cells): over seeds 1-8 the ratio was
-    // 0.967 +- 0.006 (one stream per step) and 0.964 +- 0.006 (one stream per cell and step), the
-    // same within the noise; the single seed 1 gave 0.978 and 0.952
+    // 0.967 +- 0.006 with one random stream per step and chunk of 128 cells (the 64 cells here are
+    // one chunk), 0.964 +- 0.006 with one per cell and step: the same within the noise; seed 1
+    // alone gave 0.978 and 0.952, hence the pooled seeds
     const double n_md = static_cast<double>(e.stats().pair_collisions - c0);
     const double tol = 0.04 + 3.0 * std::sqrt(1.0 / n_md + 1.0 / std::max(n_ds, 1.0));
     EXPECT_NEAR(ds_rate / md_rate, 1.0, tol)
