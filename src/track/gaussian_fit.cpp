@@ -18,50 +18,132 @@ struct Spot {
 // pixels (the other groups' spots already subtracted), positions in window pixels; parameters in
 // the order A, x, y, s of each spot, then B. Returns false when the normal equations are singular
 // (the caller keeps the previous fit). For one spot this is the plain five-parameter fit.
+// exp(-(x - x0)^2 / 2 s^2) for x = 0 .. n-1 into t: a spot's Gaussian is the product of its
+// column and row factors, so a window of ww x wh pixels costs ww + wh exponentials, not ww wh
+void gaussian_factors(double x0, double s, int n, double* t) {
+  const double inv = 1.0 / (2 * s * s);
+  for (int x = 0; x < n; ++x) {
+    const double d = x - x0;
+    t[x] = std::exp(-d * d * inv);
+  }
+}
+
+// The factors of every spot of `q`: ex[k ww + x], ey[k wh + y].
+void spot_factors(const std::vector<Spot>& q, int ww, int wh, std::vector<double>& ex,
+                  std::vector<double>& ey) {
+  ex.resize(q.size() * static_cast<std::size_t>(ww));
+  ey.resize(q.size() * static_cast<std::size_t>(wh));
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    gaussian_factors(q[k].x, q[k].s, ww, ex.data() + k * ww);
+    gaussian_factors(q[k].y, q[k].s, wh, ey.data() + k * wh);
+  }
+}
+
+// The Gauss-Newton normal equations of fit_spots: H (lower triangle) = sum J J^T and g = sum J r
+// over the window, J the model's derivatives by A, x, y, s of each spot and by B, r the residual.
+void normal_equations(const std::vector<float>& data, int ww, int wh, const std::vector<Spot>& sp,
+                      double B, const std::vector<double>& ex, const std::vector<double>& ey,
+                      std::vector<double>& H, std::vector<double>& g) {
+  const int K = static_cast<int>(sp.size()), P = 4 * K + 1;
+  constexpr int kP = 4 * kMaxGroup + 1;
+  // sums on the stack: no aliasing with the factors for the compiler to fear
+  double J[kP], as2[kMaxGroup], as3[kMaxGroup], gl[kP] = {}, Hl[kP * kP] = {};
+  for (int k = 0; k < K; ++k)  // A / s^2 and A / s^3 of each spot
+    as2[k] = sp[k].A / (sp[k].s * sp[k].s), as3[k] = as2[k] / sp[k].s;
+  for (int y = 0; y < wh; ++y)
+    for (int x = 0; x < ww; ++x) {
+      double m = B;
+      for (int k = 0; k < K; ++k) {
+        const Spot& s = sp[k];
+        const double dx = x - s.x, dy = y - s.y, r2 = dx * dx + dy * dy;
+        const double e =
+            ex[static_cast<std::size_t>(k) * ww + x] * ey[static_cast<std::size_t>(k) * wh + y];
+        m += s.A * e;
+        J[4 * k] = e;
+        J[4 * k + 1] = as2[k] * e * dx;
+        J[4 * k + 2] = as2[k] * e * dy;
+        J[4 * k + 3] = as3[k] * e * r2;
+      }
+      J[P - 1] = 1.0;
+      const double res = data[static_cast<std::size_t>(y) * ww + x] - m;
+      for (int a = 0; a < P; ++a) {
+        gl[a] += J[a] * res;
+        for (int b = 0; b <= a; ++b) Hl[a * P + b] += J[a] * J[b];
+      }
+    }
+  for (int a = 0; a < P; ++a) {
+    g[a] = gl[a];
+    for (int b = 0; b <= a; ++b) H[static_cast<std::size_t>(a) * P + b] = Hl[a * P + b];
+  }
+}
+
+// normal_equations for one spot, its 15 sums and 5 gradient terms in named scalars (the compiler
+// keeps them in registers; the array form spilled them to the stack at every pixel).
+void normal_equations_one(const std::vector<float>& data, int ww, int wh, const Spot& s, double B,
+                          const double* ex, const double* ey, std::vector<double>& H,
+                          std::vector<double>& g) {
+  const double as2 = s.A / (s.s * s.s), as3 = as2 / s.s;
+  double h00 = 0, h10 = 0, h11 = 0, h20 = 0, h21 = 0, h22 = 0, h30 = 0, h31 = 0, h32 = 0, h33 = 0;
+  double h40 = 0, h41 = 0, h42 = 0, h43 = 0, h44 = 0, g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0;
+  for (int y = 0; y < wh; ++y) {
+    const double dy = y - s.y, ry = ey[y];
+    for (int x = 0; x < ww; ++x) {
+      const double dx = x - s.x, e = ex[x] * ry;
+      const double j0 = e, j1 = as2 * e * dx, j2 = as2 * e * dy, j3 = as3 * e * (dx * dx + dy * dy);
+      const double res = data[static_cast<std::size_t>(y) * ww + x] - (B + s.A * e);
+      h00 += j0 * j0, h10 += j1 * j0, h11 += j1 * j1, h20 += j2 * j0, h21 += j2 * j1;
+      h22 += j2 * j2, h30 += j3 * j0, h31 += j3 * j1, h32 += j3 * j2, h33 += j3 * j3;
+      h40 += j0, h41 += j1, h42 += j2, h43 += j3, h44 += 1.0;  // J_B = 1
+      g0 += j0 * res, g1 += j1 * res, g2 += j2 * res, g3 += j3 * res, g4 += res;
+    }
+  }
+  const double lower[5][5] = {
+      {h00}, {h10, h11}, {h20, h21, h22}, {h30, h31, h32, h33}, {h40, h41, h42, h43, h44}};
+  for (int a = 0; a < 5; ++a)
+    for (int b = 0; b <= a; ++b) H[static_cast<std::size_t>(a) * 5 + b] = lower[a][b];
+  g[0] = g0, g[1] = g1, g[2] = g2, g[3] = g3, g[4] = g4;
+}
+
 bool fit_spots(const std::vector<float>& data, int ww, int wh, std::vector<Spot>& sp, double& B) {
   const int K = static_cast<int>(sp.size()), P = 4 * K + 1;
+  if (K < 1 || K > kMaxGroup) return false;  // fitting_units splits bigger groups
+  std::vector<double> ex, ey;
   auto chi2 = [&](const std::vector<Spot>& q, double b) {
+    spot_factors(q, ww, wh, ex, ey);
     double c = 0;
+    if (K == 1) {  // the common case: the row factor and amplitude hoisted
+      for (int y = 0; y < wh; ++y) {
+        const double ay = q[0].A * ey[y];
+        const float* row = data.data() + static_cast<std::size_t>(y) * ww;
+        for (int x = 0; x < ww; ++x) {
+          const double d = row[x] - (b + ay * ex[x]);
+          c += d * d;
+        }
+      }
+      return c;
+    }
     for (int y = 0; y < wh; ++y)
       for (int x = 0; x < ww; ++x) {
         double m = b;
-        for (const Spot& s : q) {
-          const double dx = x - s.x, dy = y - s.y;
-          m += s.A * std::exp(-(dx * dx + dy * dy) / (2 * s.s * s.s));
-        }
+        for (int k = 0; k < K; ++k)
+          m += q[k].A * (ex[static_cast<std::size_t>(k) * ww + x] *
+                         ey[static_cast<std::size_t>(k) * wh + y]);
         const double d = data[static_cast<std::size_t>(y) * ww + x] - m;
         c += d * d;
       }
     return c;
   };
-  std::vector<double> H(static_cast<std::size_t>(P) * P), g(P), J(P), d(P);
+  std::vector<double> H(static_cast<std::size_t>(P) * P), g(P), d(P);
   std::vector<double> M(static_cast<std::size_t>(P) * (P + 1));
   std::vector<Spot> q(sp.size());
   double lambda = 1e-3;
   double c0 = chi2(sp, B);
   for (int it = 0; it < 30; ++it) {
-    std::fill(H.begin(), H.end(), 0.0);
-    std::fill(g.begin(), g.end(), 0.0);
-    for (int y = 0; y < wh; ++y)
-      for (int x = 0; x < ww; ++x) {
-        double m = B;
-        for (int k = 0; k < K; ++k) {
-          const Spot& s = sp[k];
-          const double dx = x - s.x, dy = y - s.y, r2 = dx * dx + dy * dy;
-          const double e = std::exp(-r2 / (2 * s.s * s.s));
-          m += s.A * e;
-          J[4 * k] = e;
-          J[4 * k + 1] = s.A * e * dx / (s.s * s.s);
-          J[4 * k + 2] = s.A * e * dy / (s.s * s.s);
-          J[4 * k + 3] = s.A * e * r2 / (s.s * s.s * s.s);
-        }
-        J[P - 1] = 1.0;
-        const double res = data[static_cast<std::size_t>(y) * ww + x] - m;
-        for (int a = 0; a < P; ++a) {
-          g[a] += J[a] * res;
-          for (int b = 0; b <= a; ++b) H[static_cast<std::size_t>(a) * P + b] += J[a] * J[b];
-        }
-      }
+    spot_factors(sp, ww, wh, ex, ey);
+    if (K == 1)  // the common case
+      normal_equations_one(data, ww, wh, sp[0], B, ex.data(), ey.data(), H, g);
+    else
+      normal_equations(data, ww, wh, sp, B, ex, ey, H, g);
     for (int a = 0; a < P; ++a)
       for (int b = a + 1; b < P; ++b)
         H[static_cast<std::size_t>(a) * P + b] = H[static_cast<std::size_t>(b) * P + a];
@@ -193,6 +275,7 @@ void refine_gaussian(const std::vector<float>& raw, int w, int h, int R, int dia
   for (int k = 0; k < n; ++k) members[label[k]].push_back(k);
   const std::vector<std::vector<int>> units = fitting_units(members, st);
   std::vector<float> win;
+  std::vector<double> fx, fy;  // the column and row factors of a spot subtracted from the window
   std::vector<char> in_unit(n, 0);
   std::vector<Spot> fit;
   for (int sweep = 0; sweep < 2; ++sweep)
@@ -211,6 +294,7 @@ void refine_gaussian(const std::vector<float>& raw, int w, int h, int R, int dia
       // a copy of the raw window (indexed from its corner) minus the other units' spots
       const int ww = x1 - x0 + 1, wh = y1 - y0 + 1;
       win.resize(static_cast<std::size_t>(ww) * wh);
+      fx.resize(static_cast<std::size_t>(ww)), fy.resize(static_cast<std::size_t>(wh));
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x)
           win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] =
@@ -228,12 +312,12 @@ void refine_gaussian(const std::vector<float>& raw, int w, int h, int R, int dia
             if (q.x - maxx > reach || minx - q.x > reach || q.y - maxy > reach ||
                 miny - q.y > reach)
               continue;
+            gaussian_factors(q.x - x0, q.s, ww, fx.data());
+            gaussian_factors(q.y - y0, q.s, wh, fy.data());
             for (int y = y0; y <= y1; ++y)
-              for (int x = x0; x <= x1; ++x) {
-                const double dx = x - q.x, dy = y - q.y;
+              for (int x = x0; x <= x1; ++x)
                 win[static_cast<std::size_t>(y - y0) * ww + (x - x0)] -=
-                    static_cast<float>(q.A * std::exp(-(dx * dx + dy * dy) / (2 * q.s * q.s)));
-              }
+                    static_cast<float>(q.A * (fx[x - x0] * fy[y - y0]));
           }
       fit.clear();
       double B = 0;
