@@ -16,6 +16,7 @@
 #include "core/h5_struct.hpp"
 #include "core/io.hpp"
 #include "core/progress.hpp"
+#include "core/resources.hpp"
 #include "core/provenance.hpp"
 #include "core/run_dir.hpp"
 #include "core/spheres.hpp"
@@ -755,6 +756,24 @@ void add_results(nlohmann::ordered_json& j, const cs::Solver& s, const Continuum
 
 }  // namespace
 
+// The grid's memory before anything is allocated (issue #37: continuum.cell = 0.05 or
+// cell.width = 100000 grew past 8 GB before failing). Measured peak RSS per cell on the paper case
+// (2 and 4 sigma): 10.2 kB implicit (PETSc's Jacobian, its ILU factor, the Krylov vectors, the grid
+// sequence), 0.37 kB explicit; with margin 12 kB and 1 kB (the 10-moment model carries ten
+// variables: 2 kB).
+static void require_grid_memory(const ContinuumConfig& c) {
+  const double nx = std::round(c.width / c.cell), ny = std::round((c.inlet - c.y0()) / c.cell);
+  const double per_cell = c.model == ContinuumConfig::Model::ten_moment ? 2e3
+                          : c.implicit                                  ? 12e3
+                                                                        : 1e3;
+  require_memory(
+      per_cell * nx * ny,
+      fmt::format("continuum.cell = {} sigma on a {} x {} sigma cell ({:.0f} x {:.0f} "
+                  "cells, {} solver)",
+                  c.cell, c.width, c.inlet - c.y0(), nx, ny,
+                  c.model == ContinuumConfig::Model::ten_moment ? "10-moment" : c.solver_name));
+}
+
 // The continuum run in six stages: 1. the config, parsed and checked once; 2. a resume's
 // checkpoint; 3. the discretisation (grid, inflow, wedge, wall laws, energy bound); 4. the start
 // state; 5. to a steady state (implicit, or explicit time stepping); 6. fields, residuals and
@@ -764,6 +783,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   const auto wall_start = Clock::now();
   // 1. the config
   const ContinuumConfig c = parse_continuum_config(cfg);
+  require_grid_memory(c);
   const int ranks = cs::implicit_ranks(distributed);
   if (ranks > 1 && !c.implicit)
     cfg.section("continuum")

@@ -244,8 +244,12 @@ dsmc::DsmcSpec make_dsmc_spec(const DsmcRunConfig& rc) {
   spec.seed = c.seed;
   spec.dt = c.to_tau(rc.dt_s);
   const Vec3 L = c.spec.box_hi - c.spec.box_lo;
-  spec.cells = {std::max(1, static_cast<int>(std::round(L.x / rc.cell))),
-                std::max(1, static_cast<int>(std::round(L.y / rc.cell))), 1};
+  const double nx = std::round(L.x / rc.cell), ny = std::round(L.y / rc.cell);
+  if (!(nx * ny < 2e9))  // not even the memory check below could count them in an int
+    throw ConfigError(fmt::format(
+        "dsmc.cell = {} sigma on a {} x {} sigma cell makes {:.3g} collision cells; at most 2e9",
+        rc.cell, L.x, L.y, nx * ny));
+  spec.cells = {std::max(1, static_cast<int>(nx)), std::max(1, static_cast<int>(ny)), 1};
   return spec;
 }
 
@@ -256,12 +260,12 @@ class WedgeDsmc {
   WedgeDsmc(const DsmcRunConfig& rc, const std::filesystem::path& out)
       : rc_(rc),
         c_(rc.c),
+        acc_(wedge_accumulator(rc.c)),
         d_(make_dsmc_spec(rc), {}),
         // the inflow: the MD's sampler, arrivals at the MD's rate over the weight (simulated
         // particles per tau)
         rate_(inflow_rate(rc.c) / rc.weight),
         sampler_(inflow_sampler(rc.c)),
-        acc_(wedge_accumulator(rc.c)),
         warmup_(c_.to_tau(c_.warmup_time_s)),
         window_(c_.to_tau(c_.window_s)),
         dt_sample_(c_.to_tau(c_.sample_interval_s)),
@@ -419,11 +423,13 @@ class WedgeDsmc {
 
   const DsmcRunConfig& rc_;
   const WedgeConfig& c_;
+  // before the DSMC: its memory check refuses an impossible fields grid before the collision
+  // cells are allocated and classified (cell.width = 1e7 sat minutes in the DSMC's constructor)
+  fields::Accumulator acc_;
   dsmc::Dsmc d_;
   Driver dv_;
   const double rate_;
   const InflowSampler sampler_;
-  fields::Accumulator acc_;
   const double warmup_, window_, dt_sample_, check_dt_, ckpt_dt_, traj_dt_;
   const std::filesystem::path ckpt_;
   std::unique_ptr<md::TrajectoryWriter> traj_;

@@ -14,6 +14,7 @@
 #endif
 
 #include "core/error.hpp"
+#include "core/resources.hpp"
 #include "core/rng.hpp"
 #include "md/contact_law.hpp"
 #include "md/geometry.hpp"
@@ -46,6 +47,13 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
         "sigma (1 + e) / (2 e) grows without bound as e -> 0); found {}",
         s.pair_law.e));
   const Vec3 L = s.box_hi - s.box_lo;
+  // the per-cell arrays (fluid fraction, g_max, remainder, the counting sort's start and fill:
+  // 36 B) before any is allocated; cells[] are ints, their product may not fit one
+  const double cells = static_cast<double>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
+  require_memory(48.0 * cells,
+                 fmt::format("dsmc: {} x {} x {} collision cells (dsmc.cell and the cell's size: "
+                             "cell.width, cell.inlet_height, wedge.height)",
+                             spec_.cells[0], spec_.cells[1], spec_.cells[2]));
   const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);
   for (int d = 0; d < 3; ++d) cell_scale_[d] = spec_.cells[static_cast<std::size_t>(d)] / L[d];

@@ -15,6 +15,7 @@
 #include <iterator>
 
 #include "core/error.hpp"
+#include "core/resources.hpp"
 #include "core/io.hpp"
 
 namespace granshock::track {
@@ -31,6 +32,14 @@ void check_declared_size(const std::string& where, double w, double h, int bits,
         "{}: declares {} x {} pixels of {} bits, more than its {} bytes can hold (corrupt or "
         "truncated)",
         where, w, h, bits, file_bytes));
+}
+
+// What a frame of w x h pixels costs through decoding and detection: the samples as decoded and
+// as stored (2 + 2 B), the float copy, the blur's two passes, the boxcar's integer sums and the
+// band pass (about 10 arrays of 4 B): 48 B per pixel, checked before the decoder allocates (a
+// valid 249 kB PNG of 16000 x 16000 pixels asked for 6.3 GB and aborted under a memory cap).
+void require_frame_memory(const std::string& where, double w, double h) {
+  require_memory(48.0 * w * h, fmt::format("{} ({} x {} pixels)", where, w, h));
 }
 
 bool is_png(const std::uint8_t* d, std::size_t n) { return n >= 8 && png_sig_cmp(d, 0, 8) == 0; }
@@ -65,7 +74,8 @@ Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& 
   }
   try {
     check_declared_size(fmt::format("'{}'", name), im.width, im.height, depth, size);
-  } catch (const IoError&) {
+    require_frame_memory(fmt::format("'{}'", name), im.width, im.height);
+  } catch (const Error&) {
     png_image_free(&im);
     throw;
   }
@@ -159,6 +169,7 @@ std::vector<Image> decode_tiff(const std::uint8_t* data, std::size_t size,
     if (w == 0 || h == 0 || w > 65536 || h > 65536 || static_cast<double>(w) * h > 1.0e9)
       throw IoError(fmt::format("{}: unsupported size {} x {}", where, w, h));
     check_declared_size(where, w, h, bps, size);
+    require_frame_memory(where, w, h);
     if (TIFFIsTiled(tif))
       throw IoError(fmt::format("{}: tiled TIFFs are not supported (expected strips)", where));
     Image img;

@@ -17,6 +17,7 @@ case "$TARGET" in
   frame)
     cp "$SRC"/tests/data/fuzz/* "$OUT/corpus/"
     "$CLANG" "${FLAGS[@]}" "$SRC/tests/fuzz/frame_fuzzer.cpp" "$SRC/src/track/image.cpp" "$SRC/src/core/io.cpp" \
+      "$SRC/src/core/resources.cpp" \
       -lpng -ltiff -lfmt -o "$OUT/fuzzer"
     MAXLEN=65536 ;;
   config)
