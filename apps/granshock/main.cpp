@@ -52,6 +52,7 @@ void openmp_waits_passively(int argc, char** argv) {
 int main(int argc, char** argv) {
   openmp_waits_passively(argc, argv);
   granshock::h5::own_the_exit();
+  granshock::h5::quiet_errors();
   granshock::parallel::init(&argc, &argv);  // only under mpirun/srun
   const int rc = run_main(argc, argv);
   // An error on one rank of several: stop them all rather than leave the others waiting.

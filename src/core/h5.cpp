@@ -66,6 +66,11 @@ std::uint64_t digest_of_bytes(const std::string& path) {  // FNV-1a 64, byte by 
 struct Silence {  // HDF5 prints its own error stack by default; we report our own messages.
   Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 };
+}  // namespace
+
+void quiet_errors() { static const Silence silence_once; }
+
+namespace {
 
 struct Handle {
   hid_t id;
@@ -84,7 +89,7 @@ void own_the_exit() {
 }
 
 File::File(const std::string& path, Mode mode) : path_(path) {
-  static const Silence silence_once;
+  quiet_errors();
   if (mode == Mode::read) {
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
@@ -144,13 +149,24 @@ void File::verify_digest(const std::string& path) {
   if (!in) return;
   const bool words = head.compare(0, kDigestTag.size(), kDigestTag) == 0;
   const bool bytes = head.compare(0, kDigestTagBytes.size(), kDigestTagBytes) == 0;
-  if (!words && !bytes) return;  // no digest: nothing to check
+  if (!words && !bytes) {
+    // no digest tag: a plain HDF5 file starts with HDF5's signature. One that does not has a
+    // user block, which granshock writes only to hold the digest: its tag was damaged, and
+    // reading on would switch the integrity check off (a one-bit flip of the tag did)
+    static const char kHdf5Signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+    if (head.compare(0, 8, std::string(kHdf5Signature, 8)) == 0) return;
+    throw IoError(fmt::format(
+        "'{}': its digest tag is damaged (the file begins with a user block that does not hold "
+        "granshock's digest: {:?}); it was changed or damaged after it was written",
+        path, head.substr(0, kDigestTag.size())));
+  }
   const std::string hex = head.substr(words ? kDigestTag.size() : kDigestTagBytes.size(), 16);
   std::uint64_t stored = 0;
   try {
     std::size_t used = 0;
     stored = std::stoull(hex, &used, 16);
-    if (used != 16) throw std::invalid_argument("short");
+    // exactly as written (lower case, 16 digits): a flipped case bit reads as the same number
+    if (used != 16 || fmt::format("{:016x}", stored) != hex) throw std::invalid_argument("bad");
   } catch (const std::exception&) {
     throw IoError(fmt::format("'{}': its digest '{}' is damaged", path, hex));
   }

@@ -17,6 +17,11 @@ namespace granshock::h5 {
 /// file is closed by its owner, checked (`File::close`).
 void own_the_exit();
 
+/// Turn off HDF5's printing of its error stack (the HDF5-DIAG lines) for this process: every
+/// failing call is checked and reported as one line naming the file (idempotent; File's
+/// constructor and the trajectory writer call it, main first thing).
+void quiet_errors();
+
 class File {
  public:
   /// truncate_digest: a new file whose first 512 bytes (an HDF5 user block, which HDF5 tools

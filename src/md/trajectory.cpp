@@ -15,6 +15,7 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "core/h5.hpp"
 #include "md/engine.hpp"
 
 namespace granshock::md {
@@ -166,6 +167,7 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const Traj
                                    std::size_t count, const TrajectoryMeta& meta,
                                    std::int64_t keep_frames)
     : path_(path.string()) {
+  h5::quiet_errors();  // every call below is checked and reported in one line
   try {
     if (keep_frames >= 0)  // continue the run's own file
       reopen(meta, keep_frames);
@@ -458,6 +460,7 @@ std::unique_ptr<TrajectoryWriter> attach_trajectory(Engine& e, const std::filesy
 }
 
 std::int64_t trajectory_frames(const std::filesystem::path& path) {
+  h5::quiet_errors();
   const std::string p = path.string();
   if (H5Fis_hdf5(p.c_str()) <= 0) fail(p, "missing or not an HDF5 file");
   Handle f(need(H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), p, "open it"), H5Fclose);
@@ -471,6 +474,7 @@ std::int64_t trajectory_frames(const std::filesystem::path& path) {
 }
 
 TrajectoryFrame read_trajectory_frame(const std::filesystem::path& path, std::int64_t k) {
+  h5::quiet_errors();
   const std::string p = path.string();
   const std::int64_t n = trajectory_frames(path);
   if (k < 0 || k >= n) fail(p, fmt::format("has {} frames, frame {} asked for", n, k));

@@ -2,7 +2,8 @@
 # A damaged checkpoint never resumes silently (31 of 40 random byte corruptions of
 # checkpoint.h5 resumed, one with T = NaN). 40 single-bit flips at seeded random offsets: each
 # resume must be refused (exit 2, naming the file) or, where the flipped bit is not read (the
-# padding of the digest block), end bit for bit like the resume of the undamaged checkpoint.
+# padding of the digest block), end bit for bit like the resume of the undamaged checkpoint. Then
+# two bits of every byte of the digest's tag and value: each refused, naming the digest.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
@@ -37,5 +38,23 @@ for k in range(40):
     else:
         raise AssertionError(f"bit flip at byte {pos}: exit {r.returncode}: {r.stderr[-300:]}")
     shutil.rmtree(d)
-print(f"corrupt checkpoints OK: {refused} refused, {identical} resumed identically (flipped bits not read)")
+# the digest's own tag and value: a flip of any of their bits is damage too (a flipped tag byte was
+# read as "no digest", which switched the check off)
+head = open(f"{out}/base/checkpoint.h5", "rb").read(64)
+end = head.index(b"\n")  # the tag, 16 hex digits, newline
+assert head.startswith(b"granshock-") and end > 16, head[:40]
+for pos in range(end):
+    for bit in (0, 5):
+        d = f"{out}/t{pos}"
+        shutil.copytree(f"{out}/base", d)
+        data = bytearray(open(f"{d}/checkpoint.h5", "rb").read())
+        data[pos] ^= 1 << bit
+        open(f"{d}/checkpoint.h5", "wb").write(data)
+        r = subprocess.run([gs, "md", "--resume", d, "--set", "run.end_time=3", "--quiet"], capture_output=True,
+                           text=True, timeout=60)
+        assert r.returncode == 2 and "checkpoint.h5" in r.stderr and "digest" in r.stderr, \
+            (pos, bit, r.returncode, r.stderr[-300:])
+        shutil.rmtree(d)
+print(f"corrupt checkpoints OK: {refused} refused, {identical} resumed identically (flipped bits not read); "
+      f"{2 * end} flips of the digest's tag and value refused")
 PY

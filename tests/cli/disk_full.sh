@@ -22,4 +22,11 @@ grep -Eq "snapshot.h5.tmp.[0-9]+.: (cannot write dataset|HDF5 could not write th
 left=$(find "$OUT/run" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary files left"; exit 1; }
 /usr/bin/python3 -c "import h5py,sys; h5py.File(sys.argv[1])['particles']" "$OUT/run/snapshot.h5"
+# a trajectory that runs out of space: one line naming it, none of HDF5's own error stack (it
+# printed HDF5-DIAG lines before the error)
+rc=0
+(trap '' XFSZ; ulimit -f 200; exec "$GS" md "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=5 \
+  --set output.trajectory_interval=0.01 --quiet --out "$OUT/traj") > /dev/null 2> "$OUT/err.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "trajectory '.*trajectory.h5'" "$OUT/err.txt" && ! grep -q "HDF5-DIAG" "$OUT/err.txt" \
+  && [ "$(wc -l < "$OUT/err.txt")" -eq 1 ] || { echo "FAIL: the full trajectory exited $rc with:"; cat "$OUT/err.txt"; exit 1; }
 echo "disk full OK"
