@@ -75,12 +75,12 @@ def test_the_executable_opens_petsc_only_for_the_implicit_solve(tmp_path):
 
 
 def test_a_missing_plugin_is_a_clear_error(tmp_path):
-    """Without the plugin an implicit solve fails naming it and the folder tried (exit 1, a
-    simulation error, before any output is written); the explicit solver still runs."""
+    """Without the plugin an implicit solve fails (exit 2, as every error) naming it, the folder
+    tried and the explicit solver; the explicit solver still runs."""
     env = dict(os.environ, GRANSHOCK_PLUGIN_DIR=str(tmp_path / "nowhere"), OMP_NUM_THREADS="1")
     args = [GS, "continuum", os.path.join(CONFIGS, "paper", "continuum.toml"), "--set", "continuum.cell=4", "--quiet"]
     r = subprocess.run(args + ["--out", str(tmp_path / "c")], capture_output=True, text=True, env=env)
-    assert r.returncode != 0, (r.returncode, r.stderr)
+    assert r.returncode == 2, (r.returncode, r.stderr)
     assert "libgranshock_implicit.so" in r.stderr and str(tmp_path / "nowhere") in r.stderr, r.stderr
     assert 'continuum.solver = "explicit"' in r.stderr, r.stderr
     r = subprocess.run(args + ["--set", "continuum.solver=explicit", "--set", "run.max_time=0.01",

@@ -109,10 +109,11 @@ struct ImplicitOptions {
   int checkpoint_every = 0;
 };
 
-/// Solve to a steady state in place, starting from `s`'s state. Distributed: every rank calls it
-/// with the same solver; on return every rank's `s` holds the whole state. Throws
-/// SimulationError naming the cell if a state or rate stops being finite (the state of the last
-/// finite step is then in `s`).
+/// Solve to a steady state in place, starting from `s`'s state, in the PETSc plugin (opened on the
+/// first call; a missing or mismatched plugin is a SimulationError naming the paths tried).
+/// Distributed: every rank calls it with the same solver; on return every rank's `s` holds the
+/// whole state. Throws SimulationError naming the cell if a state or rate stops being finite (the
+/// state of the last finite step is then in `s`).
 ImplicitStatus solve_steady(Solver& s, const ImplicitOptions& opt);
 
 /// The scaled residual norm of a state, as solve_steady measures it (rates of `s`'s current
@@ -123,7 +124,8 @@ double residual_norm(Solver& s, const Cons& scale);
 /// out-of-plane energy, state.hpp) when the plates are on.
 int vars_of(const SolverSpec& spec);
 
-/// Finalise PETSc if this process initialised it (call before MPI_Finalize; idempotent).
+/// Finalise PETSc if this process initialised it (call before MPI_Finalize; idempotent). A
+/// process that never solved implicitly never loaded PETSc (implicit_plugin.hpp): a no-op then.
 void implicit_finalize();
 
 /// Ranks of the communicator the distributed solver uses (1 without MPI) and this rank.

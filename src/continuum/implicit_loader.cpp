@@ -127,8 +127,6 @@ void implicit_finalize() {
 int implicit_ranks(bool distributed) { return distributed ? plugin().world_ranks() : 1; }
 int implicit_rank(bool distributed) { return distributed ? plugin().world_rank() : 0; }
 
-bool implicit_plugin_loaded() { return g_plugin != nullptr; }
-
 int vars_of(const SolverSpec& spec) { return spec.plates.on ? kVars : 4; }
 
 double residual_norm(Solver& s, const Cons& scale) {

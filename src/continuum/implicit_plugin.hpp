@@ -2,19 +2,20 @@
 /// @file The boundary between the continuum library and its PETSc plugin.
 ///
 /// The implicit steady-state path (implicit.cpp) is the only code of granshock that needs PETSc,
-/// and PETSc brings ~100 shared libraries (its solver stack, a second HDF5, Open MPI's I/O)
-/// whose loading and relocation every process paid for: `granshock --version` peaked at 32.6 MB.
+/// and PETSc brought 59 shared libraries (its solver stack, a second HDF5, Open MPI's I/O) whose
+/// loading and relocation every process paid for: `granshock --version` peaked at 31.9 MB
+/// (bench/RESULTS.md, "A lean process").
 /// So implicit.cpp is built alone into the shared module `libgranshock_implicit.so`, with its own
 /// copy of the continuum and core code it calls, and the loader (implicit_loader.cpp) opens it on
 /// the first implicit solve. MD, DSMC, tracking, analysis and the explicit continuum never map
 /// PETSc (python/tests/test_lean_process.py reads /proc/self/maps to check it).
 ///
 /// The plugin is found in $GRANSHOCK_PLUGIN_DIR alone when that is set, else, in order, beside
-/// the object that holds the
-/// loader (the executable, the Python module), in ../lib/granshock from there (an installed bin/),
-/// in ../../../granshock (an installed lib/python3/dist-packages/granshock), and in the build
-/// tree it was configured with. Both sides are built from one tree: the plugin answers with the
-/// layout of the types that cross the boundary and its build's version, and a mismatch is refused.
+/// the object that holds the loader (the executable, the Python module), in ../lib/granshock
+/// from there (an installed bin/), in ../../../granshock (an installed
+/// lib/python3/dist-packages/granshock), and in the build tree it was configured with. Both sides
+/// are built from one tree: the plugin answers with the layout of the types that cross the boundary
+/// and its build's version, and a mismatch is refused.
 #pragma once
 #include <cstddef>
 

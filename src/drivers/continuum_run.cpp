@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -93,12 +94,19 @@ std::vector<cs::Primitive> inflow_profile(const ContinuumConfig& c, double hh) {
   return prof;
 }
 
+/// The cells across and along the cell on a grid of cells hh (doubles: a memory check may count a
+/// grid too big for an int).
+std::array<double, 2> grid_cells(const ContinuumConfig& c, double hh) {
+  return {std::round(c.width / hh), std::round((c.inlet - c.y0()) / hh)};
+}
+
 /// The spec of a grid of cells hh (the run's, or one of the sequence's).
 cs::SolverSpec spec_on(const cs::SolverSpec& base, const ContinuumConfig& c, double hh) {
   cs::SolverSpec sp = base;
   sp.dx = sp.dy = hh;
-  sp.nx = static_cast<int>(std::round(c.width / hh));
-  sp.ny = static_cast<int>(std::round((c.inlet - c.y0()) / hh));
+  const auto [nx, ny] = grid_cells(c, hh);
+  sp.nx = static_cast<int>(nx);
+  sp.ny = static_cast<int>(ny);
   sp.inflow_profile[3] = inflow_profile(c, hh);
   return sp;
 }
@@ -762,7 +770,7 @@ void add_results(nlohmann::ordered_json& j, const cs::Solver& s, const Continuum
 // sequence), 0.37 kB explicit; with margin 12 kB and 1 kB (the 10-moment model carries ten
 // variables: 2 kB).
 static void require_grid_memory(const ContinuumConfig& c) {
-  const double nx = std::round(c.width / c.cell), ny = std::round((c.inlet - c.y0()) / c.cell);
+  const auto [nx, ny] = grid_cells(c, c.cell);
   const double per_cell = c.model == ContinuumConfig::Model::ten_moment ? 2e3
                           : c.implicit                                  ? 12e3
                                                                         : 1e3;

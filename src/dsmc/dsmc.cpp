@@ -48,11 +48,12 @@ Dsmc::Dsmc(DsmcSpec spec, const std::vector<md::ParticleState>& particles, doubl
         s.pair_law.e));
   const Vec3 L = s.box_hi - s.box_lo;
   // the per-cell arrays (fluid fraction, g_max, remainder, the counting sort's start and fill:
-  // 36 B) before any is allocated; cells[] are ints, their product may not fit one
+  // 32 B; 48 with the chunks' share) before any is allocated; cells[] are ints, their product
+  // may not fit one
   const double cells = static_cast<double>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   require_memory(48.0 * cells,
                  fmt::format("dsmc: {} x {} x {} collision cells (dsmc.cell and the cell's size: "
-                             "cell.width, cell.inlet_height, wedge.height)",
+                             "cell.width, cell.inlet_height, cell.outlet_depth, wedge.height)",
                              spec_.cells[0], spec_.cells[1], spec_.cells[2]));
   const std::size_t nc = static_cast<std::size_t>(spec_.cells[0]) * spec_.cells[1] * spec_.cells[2];
   cell_volume_ = L.x * L.y * L.z / static_cast<double>(nc);

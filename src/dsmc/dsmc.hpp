@@ -157,7 +157,8 @@ class Dsmc {
     std::vector<PairSeen> seen;
     std::string error;
   };
-  /// Move particle i through dt with its wall contacts (or mark it for removal), into `t`.
+  /// Move particle i through dt with its wall contacts (or mark it for removal), counting them
+  /// into `tally`.
   void fly(std::size_t i, double dt, Tally& tally);
   /// 1. every particle's flight, over threads in fixed chunks of particles.
   void fly_all();

@@ -111,17 +111,6 @@ bool fit_spots(const std::vector<float>& data, int ww, int wh, std::vector<Spot>
   auto chi2 = [&](const std::vector<Spot>& q, double b) {
     spot_factors(q, ww, wh, ex, ey);
     double c = 0;
-    if (K == 1) {  // the common case: the row factor and amplitude hoisted
-      for (int y = 0; y < wh; ++y) {
-        const double ay = q[0].A * ey[y];
-        const float* row = data.data() + static_cast<std::size_t>(y) * ww;
-        for (int x = 0; x < ww; ++x) {
-          const double d = row[x] - (b + ay * ex[x]);
-          c += d * d;
-        }
-      }
-      return c;
-    }
     for (int y = 0; y < wh; ++y)
       for (int x = 0; x < ww; ++x) {
         double m = b;
