@@ -86,6 +86,13 @@ add_test(NAME cli_edges
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/edges.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/edges)
 
+# Issue 37's numbers: config values, CLI options refused where they enter, naming the key; --force
+# over another run kind's directory removes the old run's outputs.
+add_test(NAME cli_numbers
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "numbers OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/numbers.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/numbers)
+
 # A resume from the end-of-run checkpoint writes the outputs without simulating further.
 add_test(NAME cli_resume_at_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "resume at the end OK" --

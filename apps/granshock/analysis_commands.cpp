@@ -283,8 +283,12 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       const bool resume = resume_or_fresh("continuum", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_continuum_config(cfg))
-        throw ConfigError(
-            fmt::format("{}: a continuum config needs a [continuum] table", o->config));
+        throw ConfigError(fmt::format(
+            "{}: a continuum config needs a [continuum] table{}", o->config,
+            resume ? fmt::format(" ('{}' holds no continuum run: resume it with the command "
+                                 "that wrote it)",
+                                 o->out)
+                   : ""));
       if (parallel::rank() == 0)  // one claim for all ranks of a distributed solve
         claim_run_directory(o->out, resume     ? RunDirMode::resume
                                     : o->force ? RunDirMode::force
@@ -363,8 +367,12 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
       Config cfg = Config::load(o->config, o->sets);
       if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
         throw ConfigError(fmt::format(
-            "{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table",
-            o->config));
+            "{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table{}",
+            o->config,
+            resume ? fmt::format(" ('{}' holds no DSMC run: resume it with the command that "
+                                 "wrote it)",
+                                 o->out)
+                   : ""));
       claim_run_directory(o->out, resume     ? RunDirMode::resume
                                   : o->force ? RunDirMode::force
                                              : RunDirMode::fresh);

@@ -15,11 +15,32 @@
 #include "md/run.hpp"
 #include "parallel/parallel.hpp"
 #include "drivers/continuum_run.hpp"
+#include "drivers/dsmc_run.hpp"
 #include "drivers/ensemble.hpp"
 #include "drivers/md_wedge.hpp"
 #include "setups/wedge/wedge.hpp"
 
 namespace granshock::app {
+
+namespace {
+// the box run's one-line result, and its warnings (inelastic collapse) on stderr
+void print_box_result(const nlohmann::json& s, const std::string& out) {
+  auto num = [&](const char* k) {
+    return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
+  };
+  fmt::print(
+      "granshock md: {} particles, {} collisions, {} wall collisions, t = {:.6g} tau, "
+      "{:.3g} collisions/s; T_trans = {:.6g}, T_rot = {:.6g}, Z = {:.6g} +/- {:.2g}; "
+      "wrote {}/summary.json\n",
+      s["particles"].get<std::size_t>(), s["collisions_total"].get<std::uint64_t>(),
+      s["wall_collisions_total"].get<std::uint64_t>(), num("time_final"),
+      num("collisions_per_second"), num("temperature_translational"), num("temperature_rotational"),
+      num("compressibility_factor"), num("compressibility_factor_stderr"), out);
+  if (s.contains("warnings"))
+    for (const auto& w : s["warnings"])
+      fmt::print(stderr, "granshock: warning: {}\n", w.get<std::string>());
+}
+}  // namespace
 
 void add_md_command(CLI::App& app, std::function<void()>& run) {
   struct Opts {
@@ -93,8 +114,12 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       if (wedge::is_continuum_config(cfg))
         throw ConfigError(fmt::format(
             "{}: a continuum config (it has a [continuum] table): run it with granshock "
-            "continuum",
-            cfg_path));
+            "continuum{}",
+            cfg_path, o->resume.empty() ? "" : " --resume"));
+      if (wedge::is_dsmc_config(cfg))
+        throw ConfigError(
+            fmt::format("{}: a DSMC config (it has a [dsmc] table): run it with granshock dsmc{}",
+                        cfg_path, o->resume.empty() ? "" : " --resume"));
       if (wedge::is_wedge_config(cfg)) {
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
         claim(
@@ -121,18 +146,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       ro.resume = !o->resume.empty();
       ro.quiet = o->quiet;
       const auto s = md::run_md(mc, ro);
-      auto num = [&](const char* k) {
-        return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
-      };
-      fmt::print(
-          "granshock md: {} particles, {} collisions, {} wall collisions, t = {:.6g} tau, "
-          "{:.3g} collisions/s; T_trans = {:.6g}, T_rot = {:.6g}, Z = {:.6g} +/- {:.2g}; "
-          "wrote {}/summary.json\n",
-          s["particles"].get<std::size_t>(), s["collisions_total"].get<std::uint64_t>(),
-          s["wall_collisions_total"].get<std::uint64_t>(), num("time_final"),
-          num("collisions_per_second"), num("temperature_translational"),
-          num("temperature_rotational"), num("compressibility_factor"),
-          num("compressibility_factor_stderr"), out);
+      print_box_result(s, out);
     };
   });
 }

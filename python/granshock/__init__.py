@@ -68,8 +68,13 @@ def _sets(sets):
 def _run_md(config, out, sets=None, quiet=True, resume=False, force=False):
     """`granshock md CONFIG --out OUT --set k=v ...` (wedge or homogeneous MD); returns summary.json as a dict.
     As the command: a finished run in `out` is refused (ValueError) unless force=True replaces it or
-    resume=True continues it; a directory another run is writing is refused."""
-    return _need_core().run_md(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume, force)
+    resume=True continues it; a directory another run is writing is refused. The summary's
+    'warnings' (inelastic collapse in a box) are also issued as RuntimeWarning."""
+    import warnings
+    s = _need_core().run_md(os.fspath(config), os.fspath(out), _sets(sets), quiet, resume, force)
+    for w in s.get("warnings", []) if isinstance(s, dict) else []:
+        warnings.warn(f"granshock.md.run: {w}", RuntimeWarning, stacklevel=2)
+    return s
 
 
 def _solve(config, out, sets=None, quiet=True, resume=False, force=False):
@@ -234,7 +239,11 @@ def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshol
     for refine="gaussian"; frame when frame_no is given). The parameters are `granshock track`'s
     [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing (0: diameter/2),
     separation (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
+    import numpy as np
     import pandas as pd
+    for name, v in (("diameter", diameter), ("smoothing", smoothing), ("separation", separation)):
+        if not (isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())):
+            raise ValueError(f"granshock.track.locate: {name}: expected a whole number of pixels, found {v!r}")
     counts, scale = _frame_array(frame)
     # threshold and minmass are in the frame's own intensity unit, as the mass and signal returned
     d = _need_core().locate(counts, int(diameter), float(noise_size), int(smoothing), int(separation),
@@ -268,6 +277,9 @@ def _link(features, search_range, flow_cell=64.0, first_range=0.0, strategy="opt
     strategy "optimal" solves each subnetwork of competing features for the least sum of squared
     distances (trackpy's criterion, exactly); "greedy" takes pairs in order of distance."""
     import numpy as np
+    if not hasattr(features, "columns"):
+        raise TypeError("granshock.track.link: features must be a pandas DataFrame with frame, x, y "
+                        f"columns (as batch() returns), found {type(features).__name__}")
     for c in ("frame", "x", "y"):
         if c not in features.columns:
             raise ValueError(f"granshock.track.link: the features need a '{c}' column (batch() gives frame, x, y)")

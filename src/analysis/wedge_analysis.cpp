@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <utility>
+#include <tuple>
 #include <vector>
 
 #include "core/config.hpp"
@@ -421,6 +422,13 @@ void write_difference_maps(const fields::Comparison& cmp, const std::string& pat
 
 CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
                             const fields::FieldSet& a, const fields::FieldSet& b) {
+  // the CLI's options and the Python arguments both arrive here: checked once, named as both
+  for (const auto& [name, v, lo] : {std::tuple{"--kn-max (kn_max)", req.kn_max, 0.0},
+                                    std::tuple{"--distance (distance)", req.distance, 0.0},
+                                    std::tuple{"--tip-radius (tip_radius)", req.tip_radius, 0.0}})
+    if (!std::isfinite(v) || v < lo)
+      throw ConfigError(
+          fmt::format("compare {}: expected a finite number >= {:g}, found {:g}", name, lo, v));
   if (req.region != "all" && !w)
     throw ConfigError(
         fmt::format("compare --region {}: '{}' does not record a wedge geometry "

@@ -38,6 +38,15 @@ std::string describe(const toml::node* n) {
     case toml::node_type::table:
       os << "table";
       break;
+    case toml::node_type::date:
+      os << "date " << *n->as_date();
+      break;
+    case toml::node_type::time:
+      os << "time of day " << *n->as_time();
+      break;
+    case toml::node_type::date_time:
+      os << "date-time " << *n->as_date_time();
+      break;
     default:
       os << "value";
       break;
@@ -308,12 +317,16 @@ void Section::record(std::string_view key, toml::node&& value, std::string_view 
   if (!unit.empty()) cfg_->units_[path(key)] = std::string(unit);
 }
 
-static std::string range_text(double min, double max, std::string_view unit) {
-  std::string u = unit.empty() ? "" : fmt::format(" [{}]", unit);
-  if (std::isinf(min) && std::isinf(max)) return "a number" + u;
-  if (std::isinf(max)) return fmt::format("a number >= {}{}", fmt_num(min), u);
-  if (std::isinf(min)) return fmt::format("a number <= {}{}", fmt_num(max), u);
-  return fmt::format("a number in [{}, {}]{}", fmt_num(min), fmt_num(max), u);
+static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+static std::string range_text(double min, double max, std::string_view unit, bool finite = false) {
+  const std::string u = unit.empty() ? "" : fmt::format(" [{}]", unit);
+  // "finite" is said where a bound is open (a closed range [min, max] is finite already)
+  const char* a = finite && (std::isinf(min) || std::isinf(max)) ? "a finite number" : "a number";
+  if (std::isinf(min) && std::isinf(max)) return a + u;
+  if (std::isinf(max)) return fmt::format("{} >= {}{}", a, fmt_num(min), u);
+  if (std::isinf(min)) return fmt::format("{} <= {}{}", a, fmt_num(max), u);
+  return fmt::format("{} in [{}, {}]{}", a, fmt_num(min), fmt_num(max), u);
 }
 
 static bool as_number(const toml::node* n, double& out) {
@@ -332,8 +345,21 @@ double Section::get_double(std::string_view key, double def, std::string_view un
                            double max) {
   const toml::node* n = lookup(key);
   double v = def;
-  if (n && !as_number(n, v)) fail(key, range_text(min, max, unit), describe(n));
-  if (std::isnan(v) || v < min || v > max) fail(key, range_text(min, max, unit), fmt_num(v));
+  if (n && !as_number(n, v)) fail(key, range_text(min, max, unit, true), describe(n));
+  // Every number is finite where it enters: an infinite length, mass or temperature has no
+  // meaning here, and one that passed would surface later as a NaN far from its key.
+  if (!std::isfinite(v) || v < min || v > max)
+    fail(key, range_text(min, max, unit, true), fmt_num(v));
+  record(key, toml::value<double>(v), unit);
+  return v;
+}
+
+double Section::get_limit(std::string_view key, double def, std::string_view unit, double min) {
+  const toml::node* n = lookup(key);
+  double v = def;
+  const std::string expected = range_text(min, kInf, unit) + ", or inf for no limit";
+  if (n && !as_number(n, v)) fail(key, expected, describe(n));
+  if (std::isnan(v) || v < min) fail(key, expected, fmt_num(v));
   record(key, toml::value<double>(v), unit);
   return v;
 }
@@ -412,13 +438,13 @@ Vec3 Section::get_vec3(std::string_view key, Vec3 def, std::string_view unit) {
   const toml::node* n = lookup(key);
   Vec3 v = def;
   const std::string expected =
-      fmt::format("an array of 3 numbers{}", unit.empty() ? "" : fmt::format(" [{}]", unit));
+      fmt::format("an array of 3 finite numbers{}", unit.empty() ? "" : fmt::format(" [{}]", unit));
   if (n) {
     const toml::array* a = n->as_array();
     if (!a || a->size() != 3) fail(key, expected, describe(n));
     for (int k = 0; k < 3; ++k) {
       double x;
-      if (!as_number(a->get(k), x) || std::isnan(x)) fail(key, expected, describe(a->get(k)));
+      if (!as_number(a->get(k), x) || !std::isfinite(x)) fail(key, expected, describe(a->get(k)));
       v[k] = x;
     }
   }
@@ -447,7 +473,7 @@ std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view 
   std::vector<Vec3> out;
   if (!n) return out;
   const toml::array* a = n->as_array();
-  const std::string expected = "an array of [x, y, z] arrays";
+  const std::string expected = "an array of [x, y, z] arrays of finite numbers";
   if (!a) fail(key, expected, describe(n));
   toml::array rec;
   for (std::size_t i = 0; i < a->size(); ++i) {
@@ -456,7 +482,8 @@ std::vector<Vec3> Section::get_vec3_list(std::string_view key, std::string_view 
       fail(key, expected, fmt::format("entry {}: {}", i, describe(a->get(i))));
     Vec3 v;
     for (int k = 0; k < 3; ++k)
-      if (!as_number(e->get(k), v[k])) fail(key, expected, describe(e->get(k)));
+      if (!as_number(e->get(k), v[k]) || !std::isfinite(v[k]))
+        fail(key, expected, describe(e->get(k)));
     out.push_back(v);
     rec.push_back(toml::array{v.x, v.y, v.z});
   }

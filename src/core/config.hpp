@@ -26,9 +26,13 @@ class Config;
 /// A view on one table of the config (a `[section]` or one entry of an `[[array]]`).
 class Section {
  public:
+  /// A finite number in [min, max]: inf, -inf and NaN are refused naming the key, whatever the
+  /// bounds (use get_limit for a key where inf means "no limit").
   double get_double(std::string_view key, double def, std::string_view unit,
                     double min = -std::numeric_limits<double>::infinity(),
                     double max = std::numeric_limits<double>::infinity());
+  /// A number >= min, or inf meaning "no limit" (an end time, a collision budget).
+  double get_limit(std::string_view key, double def, std::string_view unit, double min);
   /// Required key (no default).
   double require_double(std::string_view key, std::string_view unit,
                         double min = -std::numeric_limits<double>::infinity(),

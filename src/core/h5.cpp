@@ -304,6 +304,19 @@ bool File::exists(const std::string& name) const {
   }
 }
 
+std::vector<std::size_t> File::shape(const std::string& name) const {
+  if (!exists(name)) throw IoError(fmt::format("'{}': missing dataset '{}'", path_, name));
+  Handle ds{H5Dopen2(id_, name.c_str(), H5P_DEFAULT), H5Dclose};
+  if (ds.id < 0) throw IoError(fmt::format("'{}': cannot open dataset '{}'", path_, name));
+  Handle space{H5Dget_space(ds.id), H5Sclose};
+  const int nd = H5Sget_simple_extent_ndims(space.id);
+  if (nd < 0 || nd > 32) throw IoError(fmt::format("'{}': dataset '{}' has no shape", path_, name));
+  std::vector<hsize_t> dims(static_cast<std::size_t>(nd));
+  if (nd > 0 && H5Sget_simple_extent_dims(space.id, dims.data(), nullptr) < 0)
+    throw IoError(fmt::format("'{}': dataset '{}' has no shape", path_, name));
+  return {dims.begin(), dims.end()};
+}
+
 hid_t File::open_dataset(const std::string& name, std::size_t cols, std::size_t* rows) const {
   if (!exists(name)) throw IoError(fmt::format("'{}': missing dataset '{}'", path_, name));
   hid_t ds = H5Dopen2(id_, name.c_str(), H5P_DEFAULT);

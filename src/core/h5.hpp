@@ -63,6 +63,9 @@ class File {
   void attach_dimension_scale(const std::string& to, const std::string& scale, unsigned index);
 
   bool exists(const std::string& name) const;
+  /// The declared dimensions of dataset `name` (slowest first), without reading it: what a reader
+  /// sizes its whole content by before the first allocation.
+  std::vector<std::size_t> shape(const std::string& name) const;
   /// Whether object `obj` (which must exist) has attribute `name`.
   bool has_attr(const std::string& obj, const std::string& name) const;
   /// Read a dataset; `cols` is checked against its second dimension (1 for 1-D).

@@ -6,20 +6,27 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/io.hpp"
 
 namespace granshock {
 
 RunDirLock::RunDirLock(const std::filesystem::path& dir, RunDirMode mode) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (dir.empty()) throw ConfigError("--out: expected a directory, found an empty path");
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw IoError(fmt::format("--out '{}' is a file, not a directory", dir.string()));
   fs::create_directories(dir);
@@ -61,7 +68,10 @@ void RunDirLock::claimed(const std::filesystem::path& dir, RunDirMode mode) {
         "'{}' holds a finished run (summary.json); give --force to replace it, --resume to "
         "continue it, or another --out",
         dir.string()));
-  if (mode == RunDirMode::force) fs::remove(summary);
+  if (mode == RunDirMode::force) {
+    remember_outputs(dir);
+    fs::remove(summary);
+  }
   // temporary files of killed runs: nobody else writes here while the lock is held
   static const std::regex tmp_name(R"(.*\.tmp\.[0-9]+)");
   for (const auto& e : fs::directory_iterator(dir))
@@ -69,6 +79,81 @@ void RunDirLock::claimed(const std::filesystem::path& dir, RunDirMode mode) {
       fs::remove(e.path());
       ++removed_;
     }
+}
+
+namespace {
+
+constexpr const char* kPrevious = ".granshock.previous";  // the replaced run's outputs, one a line
+
+// the outputs a summary lists that are plain names in its directory ('*' a wildcard), with a
+// CSV's .json sidecar
+std::vector<std::string> listed_outputs(const nlohmann::json& summary) {
+  std::vector<std::string> names;
+  if (!summary.is_object() || !summary.contains("outputs") || !summary["outputs"].is_array())
+    return names;
+  for (const auto& o : summary["outputs"]) {
+    if (!o.is_string()) continue;
+    const std::string n = o.get<std::string>();
+    if (n.empty() || n.find('/') != std::string::npos || n == "." || n == "..") continue;
+    names.push_back(n);
+    if (n.size() > 4 && n.substr(n.size() - 4) == ".csv") names.push_back(n + ".json");
+  }
+  return names;
+}
+
+std::regex pattern_of(const std::string& name) {
+  std::string re;
+  for (const char ch : name) {
+    if (ch == '*')
+      re += "[^/]*";
+    else if (std::strchr(".^$|()[]{}+?\\", ch))
+      re += std::string{'\\', ch};
+    else
+      re += ch;
+  }
+  return std::regex(re);
+}
+
+}  // namespace
+
+void RunDirLock::remember_outputs(const std::filesystem::path& dir) {
+  // --force: the old run's outputs are kept until the new run finishes (a rerun that fails
+  // leaves them as they were), then those the new run did not write again are removed by
+  // write_summary. The list survives a killed rerun (a later --force adds to it).
+  namespace fs = std::filesystem;
+  nlohmann::json old;
+  try {
+    std::ifstream in(dir / "summary.json");
+    old = nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    return;  // an unreadable summary lists nothing
+  }
+  std::string text = fs::exists(dir / kPrevious) ? read_text(dir / kPrevious) : std::string();
+  for (const auto& n : listed_outputs(old)) text += n + "\n";
+  write_text_atomic(dir / kPrevious, text);
+}
+
+void write_summary(const std::filesystem::path& dir, const std::string& json_text) {
+  namespace fs = std::filesystem;
+  write_text_atomic(dir / "summary.json", json_text);
+  if (!fs::exists(dir / kPrevious)) return;
+  std::vector<std::regex> now;
+  for (const auto& n : listed_outputs(nlohmann::json::parse(json_text, nullptr, false)))
+    now.push_back(pattern_of(n));
+  std::vector<std::regex> old;
+  std::istringstream in(read_text(dir / kPrevious));
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) old.push_back(pattern_of(line));
+  auto any = [](const std::vector<std::regex>& rs, const std::string& n) {
+    return std::any_of(rs.begin(), rs.end(),
+                       [&](const std::regex& r) { return std::regex_match(n, r); });
+  };
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file() && n != "summary.json" && any(old, n) && !any(now, n))
+      fs::remove(e.path());
+  }
+  fs::remove(dir / kPrevious);
 }
 
 RunDirLock::~RunDirLock() {

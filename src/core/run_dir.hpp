@@ -12,6 +12,9 @@
 ///   new config.
 /// - Clean start: temporary files (`*.tmp.<pid>`) left by killed runs are removed once the
 ///   lock is held.
+/// - `--force` keeps the old run's outputs (its summary lists them) until the new run finishes;
+///   write_summary then removes those the new run did not write again, so that a run of another
+///   kind leaves no stale file of the old one beside its own, and a rerun that fails loses nothing.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -33,8 +36,14 @@ class RunDirLock {
 
  private:
   void claimed(const std::filesystem::path& dir, RunDirMode mode);
+  void remember_outputs(const std::filesystem::path& dir);
   int fd_ = -1, removed_ = 0;
 };
+
+/// Writes DIR/summary.json (atomically), the mark of a finished run, then removes the outputs of
+/// a run that --force replaced which this run's summary does not list (plain names, '*' a
+/// wildcard, a CSV's .json sidecar).
+void write_summary(const std::filesystem::path& dir, const std::string& json_text);
 
 /// Claims DIR for the rest of this process (the command line's runs); returns the number of
 /// stale temporary files removed.

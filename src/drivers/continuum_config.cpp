@@ -123,13 +123,21 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
   // the pair collisions of grains between the plates (docs/theory.md 3.6), or the 3-D ones
   c.plates.slab_collisions = plates.get_bool("slab_collisions", true);
   const double half_base = c.half_base();
-  if (std::abs(c.apex_x) + half_base + c.cell > 0.5 * c.width)
+  if (std::abs(c.apex_x) + half_base > 0.5 * c.width)
     w.fail("half_angle_deg",
            fmt::format(
                "a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
                half_base, 0.5 * c.width),
            "a wedge wider than the cell");
   Section cont = cfg.section("continuum");
+  // at least one grid cell of gas between the wedge's base corner and the side boundary
+  if (std::abs(c.apex_x) + half_base + c.cell > 0.5 * c.width)
+    cont.fail(
+        "cell",
+        fmt::format("a cell size below the gap between the wedge's base corner and the side "
+                    "boundary (cell.width/2 - base half-width {:.2f} - |apex_x| = {:.2f} sigma)",
+                    half_base, 0.5 * c.width - half_base - std::abs(c.apex_x)),
+        fmt::format("{}", c.cell));
   if (half_base < 2 * c.cell)
     cont.fail(
         "cell",
@@ -165,7 +173,7 @@ void parse_collision(Section col, ContinuumConfig& c) {
 // measured free-stream acceleration, which already holds the kinetic pressure gradient that the
 // continuum adds itself (taking it counts that gradient twice)
 void parse_gravity(Section grav, ContinuumConfig& c) {
-  c.g_ms2 = grav.get_double("g", 9.8, "m/s^2", 0.0);
+  c.g_ms2 = md::parse_gravity_g(grav, c.units);
   const std::string from = grav.get_string("from_summary", "");
   const std::string take = grav.get_choice("take", "g", {"g", "free_stream_acceleration"});
   c.gravity_source = {{"value_ms2", c.g_ms2}, {"source", "gravity.g"}};
@@ -182,6 +190,11 @@ void parse_gravity(Section grav, ContinuumConfig& c) {
     throw IoError(fmt::format(
         "gravity.from_summary: '{}' has no number '{}' (gravity.take = \"{}\")", from, key, take));
   c.g_ms2 = s[key];
+  if (!std::isfinite(c.g_ms2) || c.g_ms2 < 0)
+    throw IoError(
+        fmt::format("gravity.from_summary: '{}': '{}' = {:g}, expected a finite number "
+                    ">= 0 [m/s^2]",
+                    from, key, c.g_ms2));
   c.gravity_source = {
       {"value_ms2", c.g_ms2},
       {"source", fmt::format("{} of {}", key, from)},

@@ -224,6 +224,14 @@ int start_state(cs::Solver& s, const ContinuumConfig& c, const Setup& su) {
       s.set(i, j, with_tz(c, {number_density(nu), u / vu, v / vu, T / (vu * vu)}));
       ++taken;
     }
+  // a file that gives no cell (T <= 0 or NaN everywhere, or a grid beside this one) is not a
+  // starting state: running from the uniform inflow instead would hide that
+  if (taken == 0)
+    throw ConfigError(fmt::format(
+        "initial.from_fields: '{}' gives no usable state on this grid: at none of its gas cells' "
+        "centres is volume_fraction > 0 with finite ux, uy and T > 0 (expected the fields of a "
+        "run of this cell)",
+        c.init_from));
   return taken;
 }
 
@@ -431,7 +439,7 @@ struct Outputs {
     if (writer) write_continuum_fields(st, c, out / "fields.h5", state);
   }
   void write_summary() const {
-    if (writer) write_text_atomic(out / "summary.json", summary.dump(2) + "\n");
+    if (writer) granshock::write_summary(out, summary.dump(2) + "\n");
   }
   void write_residuals(const std::string& text) const {
     if (writer) write_csv_atomic(out / "residuals.csv", text);

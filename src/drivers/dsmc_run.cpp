@@ -588,7 +588,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   if (run.final_checkpoint()) j["outputs"].push_back("checkpoint.h5");
   if (run.has_trajectory()) j["outputs"].push_back("trajectory.h5");
   null_non_finite(j);
-  write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  write_summary(out, j.dump(2) + "\n");
   return nlohmann::json::parse(j.dump());
 }
 

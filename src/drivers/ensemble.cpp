@@ -13,6 +13,7 @@
 #include <set>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/io.hpp"
@@ -184,11 +185,12 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   j["wall_seconds"] = seconds_since(t0);
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json", "replica-K/"};
   null_non_finite(j);
-  write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
+  write_summary(opt.out, j.dump(2) + "\n");
   return j;
 }
 
-std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params) {
+std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params,
+                                                   const std::vector<std::string>& sets) {
   if (params.empty()) throw ConfigError("sweep: give at least one --param section.key=v1,v2,...");
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;
   std::set<std::string> seen;
@@ -217,6 +219,21 @@ std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string
       if (v.empty()) throw ConfigError(fmt::format("--param '{}': an empty value", p));
     axes.emplace_back(key, vals);
   }
+  for (const auto& set : sets) {
+    const std::string key = set.substr(0, set.find('='));
+    if (seen.count(key))
+      throw ConfigError(fmt::format(
+          "--set {} and --param {}: the key is given twice (the sweep's --param value would "
+          "replace the --set one at every point); give it once",
+          set, key));
+  }
+  double count = 1;  // before any point is built: the product of the axes' lengths
+  for (const auto& a : axes) count *= static_cast<double>(a.second.size());
+  if (count > static_cast<double>(kMaxSweepPoints))
+    throw ConfigError(fmt::format(
+        "sweep: the --param lists make {:.0f} points; at most {} in one sweep (split it into "
+        "several --out directories)",
+        count, kMaxSweepPoints));
   std::vector<std::vector<std::string>> pts{{}};
   for (const auto& [key, vals] : axes) {
     std::vector<std::vector<std::string>> next;
@@ -386,7 +403,7 @@ std::string sweep_csv(const json& rows, const std::vector<std::string>& first_po
 // ranks; 3. (rank 0) sweep.json and sweep.csv from every point's status and summary.
 nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto points = sweep_points(params);
+  const auto points = sweep_points(params, opt.sets);
   const int R = parallel::rank(), S = parallel::size();
   const auto N = static_cast<std::int64_t>(points.size());
   const SweepDirs sd{opt.out};

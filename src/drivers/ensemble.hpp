@@ -5,6 +5,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -32,7 +33,10 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int replicas);
 nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params);
 
 /// The points of a sweep: each param "key=v1,v2,..." gives one axis; the product in order, the
-/// last param varying fastest. ConfigError for a malformed param.
-std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params);
+/// last param varying fastest. ConfigError for a malformed param, a key also given in `sets`
+/// (the --set would be dropped at every point), or more than kMaxSweepPoints points.
+inline constexpr std::int64_t kMaxSweepPoints = 10000;
+std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params,
+                                                   const std::vector<std::string>& sets = {});
 
 }  // namespace granshock::wedge

@@ -597,7 +597,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const nlohmann::ordered_json out =
       wedge_summary(c, engine, d, fset, wall_result, run.rate(), loop_s, wall_s, traj != nullptr);
-  write_text_atomic(opt.out / "summary.json", out.dump(2) + "\n");
+  write_summary(opt.out, out.dump(2) + "\n");
   return nlohmann::json::parse(out.dump());
 }
 

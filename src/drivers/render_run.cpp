@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/rng.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -215,7 +216,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
     j["outputs"] = {"frame_*.png",           "truth.h5", "calibration.toml",
                     "camera.effective.toml", "md/",      "summary.json"};
   }
-  write_text_atomic(opt.out / "summary.json", j.dump(2) + "\n");
+  write_summary(opt.out, j.dump(2) + "\n");
   return j;
 }
 

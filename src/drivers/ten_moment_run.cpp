@@ -13,6 +13,7 @@
 #include "core/io.hpp"
 #include "core/progress.hpp"
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/spheres.hpp"
 #include "fields/accumulator.hpp"
 #include "fields/knudsen.hpp"
@@ -194,7 +195,7 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
       summary["error"] = err.what();
       summary["realizability_cuts"] = s.cuts();
       summary["time_final_s"] = last_good.time() * tau;
-      write_text_atomic(out / "summary.json", summary.dump(2) + "\n");
+      write_summary(out, summary.dump(2) + "\n");
       throw;
     }
     ++steps;
@@ -243,7 +244,7 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   summary["outputs"] = {"summary.json", "fields.h5", "fields.xdmf", "residuals.csv",
                         "config.effective.toml"};
-  write_text_atomic(out / "summary.json", summary.dump(2) + "\n");
+  write_summary(out, summary.dump(2) + "\n");
   return summary;
 }
 

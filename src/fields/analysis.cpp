@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "core/h5.hpp"
+#include "core/resources.hpp"
 
 namespace granshock::fields {
 
@@ -27,6 +28,23 @@ FieldSet read_fields(const std::string& path, std::string* config) {
                     "expected 'granshock-fields-1')",
                     path, format));
   FieldSet fs;
+  {  // the whole set sized from the declared axes before anything is read: a crafted file may
+     // declare 2^31 bin centres in a few MB, and each field and its error hold nx x ny values
+    const auto sx = f.shape("x"), sy = f.shape("y");
+    if (sx.size() != 1 || sy.size() != 1)
+      throw IoError(fmt::format("'{}': x and y must be 1-D datasets, found ranks {} and {}", path,
+                                sx.size(), sy.size()));
+    const double values = static_cast<double>(sx[0]) * static_cast<double>(sy[0]);
+    if (sx[0] > (1u << 30) || sy[0] > (1u << 30))
+      throw IoError(fmt::format("'{}': x and y declare {} and {} bin centres; at most 2^30 each",
+                                path, sx[0], sy[0]));
+    try {
+      require_memory(8.0 * values * (2.0 * static_cast<double>(std::size(kSchema)) + 1.0),
+                     fmt::format("the fields of '{}' ({} x {} bins)", path, sy[0], sx[0]));
+    } catch (const ConfigError& e) {
+      throw IoError(e.what());
+    }
+  }
   const auto x = f.read_double("x"), y = f.read_double("y");
   if (x.size() < 2 || y.size() < 2)
     throw IoError(fmt::format("'{}': x and y need at least 2 bin centres each, found {} and {}",

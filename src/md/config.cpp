@@ -29,6 +29,18 @@ UnitsParams parse_units(Config& cfg, bool with_time) {
   return u;
 }
 
+double parse_gravity_g(Section& grav, const UnitsParams& u) {
+  const double g = grav.get_double("g", 9.8, "m/s^2", 0.0);
+  constexpr double kMaxRatio = 1e6;
+  if (g > kMaxRatio * u.g_m_s2)
+    grav.fail("g",
+              fmt::format("at most {:g} times units.g = {:g} m/s^2 (the time unit's g; set units.g "
+                          "near gravity.g)",
+                          kMaxRatio, u.g_m_s2),
+              fmt::format("{:g} m/s^2", g));
+  return g;
+}
+
 ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
   ContactLaw law;
   law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
@@ -149,8 +161,8 @@ void parse_walls(Config& cfg, SystemSpec& sp) {
 void parse_run(Section run, Config& cfg, MdConfig& c) {
   SystemSpec& sp = c.spec;
   c.run.seed = static_cast<std::uint64_t>(run.get_int("seed", 1, 0));
-  c.run.end_time = run.get_double("end_time", kNever, "tau", 0.0);
-  c.run.collisions_per_particle = run.get_double("collisions_per_particle", kNever, "-", 0.0);
+  c.run.end_time = run.get_limit("end_time", kNever, "tau", 0.0);
+  c.run.collisions_per_particle = run.get_limit("collisions_per_particle", kNever, "-", 0.0);
   if (std::isinf(c.run.end_time) && std::isinf(c.run.collisions_per_particle))
     run.fail("end_time", "a finite run.end_time or run.collisions_per_particle", "neither");
   c.run.equilibration = run.get_double("equilibration_collisions_per_particle", 0.0, "-", 0.0);

@@ -64,6 +64,9 @@ std::string parse_meta(Config& cfg);
 /// [units]: sigma [m], g [m/s^2], mass [kg] and, if `with_time`, an explicit time unit [s]
 /// (homogeneous boxes); otherwise tau = sqrt(sigma/g).
 UnitsParams parse_units(Config& cfg, bool with_time);
+/// `[gravity] g` [m/s^2], at most 1e6 times units.g (the g of the time unit): a larger ratio makes
+/// a first step of 1e6 sigma per tau^2, which no run resolves, so it is refused naming both keys.
+double parse_gravity_g(Section& grav, const UnitsParams& u);
 
 /// The Walton keys of one contact type (restitution, friction, tangential_restitution,
 /// restitution_law, bizon_v0) in `s`, with defaults from `def`.

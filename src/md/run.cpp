@@ -376,6 +376,42 @@ struct LoopMeasure {
   double loop_seconds = 0, wall_seconds = 0;
 };
 
+// Inelastic collapse in a periodic box without gravity: the clock creeps on (so the stall
+// watchdog never fires) while clusters collide ever faster with ever smaller relative speeds and
+// the collision budget runs out in a tiny time. Its mark is a run-average collision rate per
+// particle far above Enskog's at the hottest temperature the run had (the rate at the initial
+// kinetic energy per particle, or at the final T if higher): a cooling gas, clustered or not,
+// collides more slowly than that. Returns the check for the summary; `warning` is set when the
+// ratio exceeds 10 after at least 10 collisions per particle.
+ordered_json collapse_check(const Engine& engine, const MdConfig& cfg, const ThermoLog& log,
+                            double T_final, double phi, std::string& warning) {
+  const SystemSpec& sp = engine.spec();
+  const std::size_t N = log.N;
+  const double t = engine.time(), per_particle = N ? 2.0 * engine.stats().pair_collisions / N : 0;
+  if (!(sp.periodic[0] && sp.periodic[1] && sp.periodic[2]) || norm(sp.gravity) > 0 || N < 2 ||
+      !(t > 0) || !(log.E0 > 0))
+    return nullptr;  // not a homogeneous box: Enskog's rate is no reference
+  const double T_ref = std::max(T_final, 2.0 * log.E0 / (3.0 * double(N)));
+  const double rate = per_particle / t;
+  const double ref =
+      theory::enskog_rate(phi, theory::g0_hg(phi), T_ref, cfg.spec.mass, cfg.spec.diameter);
+  const double ratio = rate / ref;
+  constexpr double kCollapseRatio = 10.0;
+  const bool suspected = per_particle >= 10 && ratio > kCollapseRatio;
+  if (suspected)
+    warning = fmt::format(
+        "inelastic collapse suspected: {:.3g} collisions per particle per tau over the run, {:.3g} "
+        "times Enskog's rate at T = {:.3g} (the hottest the run was): the collision budget was "
+        "spent on ever faster, ever weaker collisions in {:.3g} tau. Switch on the TC model "
+        "(collision.tc_time > 0) or use restitution_law = \"bizon\"",
+        rate, ratio, T_ref, t);
+  return {{"collision_rate_mean", rate},
+          {"enskog_rate_at_hottest_T", ref},
+          {"ratio", ratio},
+          {"threshold", kCollapseRatio},
+          {"suspected", suspected}};
+}
+
 // Stage 5: summary.json's content.
 ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOptions& opt,
                         const ThermoLog& log, const LoopMeasure& m, const Schedule& sch,
@@ -437,6 +473,10 @@ ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOpti
         1.0 +
         cfg.spec.diameter * gamma / 6.0 * std::sqrt(std::numbers::pi * cfg.spec.mass / T.trans);
   }
+  std::string collapse;
+  if (auto c = collapse_check(engine, cfg, log, T.trans, phi, collapse); !c.is_null())
+    s["collapse"] = std::move(c);
+  s["warnings"] = collapse.empty() ? ordered_json::array() : ordered_json::array({collapse});
   s["energy_initial"] = log.E0;
   s["energy_final"] = engine.mechanical_energy();
   s["energy_dissipated"] = st.dissipated;
@@ -627,7 +667,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   m.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const ordered_json s = md_summary(engine, cfg, opt, log, m, sch, traj != nullptr);
-  write_text_atomic(opt.out / "summary.json", s.dump(2) + "\n");
+  write_summary(opt.out, s.dump(2) + "\n");
   return nlohmann::json::parse(s.dump());
 }
 

@@ -23,9 +23,14 @@ void validate(const DetectParams& p, const std::string& prefix) {
   if (!(p.noise_size > 0 && p.noise_size < p.diameter))
     throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}",
                                   prefix, p.noise_size));
-  if (p.smoothing < 0 || p.separation < 0 || p.threshold < 0 || p.min_mass < 0)
+  if (p.smoothing < 0 || p.separation < 0)
     throw ConfigError(
-        fmt::format("{}smoothing, separation, threshold, min_mass: expected values >= 0", prefix));
+        fmt::format("{}smoothing, separation: expected whole pixels >= 0, found {}, {}", prefix,
+                    p.smoothing, p.separation));
+  for (const auto& [name, v] : {std::pair{"threshold", p.threshold}, {"min_mass", p.min_mass}})
+    if (!(std::isfinite(v) && v >= 0))
+      throw ConfigError(
+          fmt::format("{}{}: expected a finite number >= 0 [counts], found {}", prefix, name, v));
 }
 
 GaussianFitStats& operator+=(GaussianFitStats& a, const GaussianFitStats& b) {

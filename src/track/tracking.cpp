@@ -14,6 +14,7 @@
 #include <numeric>
 
 #include "core/provenance.hpp"
+#include "core/run_dir.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
@@ -424,7 +425,7 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   // 5.
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::ordered_json j = track_summary(dt, t, ls, opt, eps, kink, wall);
-  write_text_atomic(out / "summary.json", j.dump(2) + "\n");
+  write_summary(out, j.dump(2) + "\n");
   return j;
 }
 
@@ -518,7 +519,7 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   j["lacks_reason"] =
       "a camera measures in-plane positions and velocities only: no v_z, no collisional stress";
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json"};
-  write_text_atomic(dir / "summary.json", j.dump(2) + "\n");
+  write_summary(dir, j.dump(2) + "\n");
   return j;
 }
 

@@ -65,7 +65,8 @@ TEST(Config, WrongTypeAndRangeAreNamed) {
   msg = error_of(kBox, {"particles.count=-3"});
   EXPECT_NE(msg.find("particles.count"), std::string::npos) << msg;
   msg = error_of(kBox, {"gravity.g=[1,2]"});
-  EXPECT_NE(msg.find("gravity.g': expected an array of 3 numbers"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("gravity.g': expected an array of 3 finite numbers"), std::string::npos)
+      << msg;
   msg = error_of(kBox, {"collision.restitution_law=bizzon"});
   EXPECT_NE(msg.find("one of \"constant\" | \"bizon\""), std::string::npos) << msg;
   msg = error_of("[particles]\ncount = 10\n");

@@ -202,7 +202,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
               fmt::format("{}", c.inlet_height));
 
   Section grav = cfg.section("gravity");
-  c.g_ms2 = grav.get_double("g", 9.8, "m/s^2", 0.0);
+  c.g_ms2 = md::parse_gravity_g(grav, c.units);
 
   parse_inflow(cfg.section("inflow"), c);
   parse_sampling(cfg, c);

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# Issue 37 item 5: every number is checked where it enters, naming the key, at once (exit 2),
+# for the campaign's reproducers: infinite lengths, masses and temperatures in a config, a TOML
+# date where a number belongs, a g the time unit cannot resolve, a continuum cell wider than the
+# gap beside the wedge (it blamed the wedge), compare's --kn-max NaN; and --force onto another
+# run kind's directory removes the old run's outputs (thermo.csv stayed beside fields.h5); a resume
+# with the wrong command names the right one; sweeps with a key twice or over 10 000 points; an
+# unusable initial.from_fields; fields files declaring more values than fit; collapse warned.
+set -euo pipefail
+GS=$1; SRC=$2; OUT=$3
+rm -rf "$OUT"; mkdir -p "$OUT"
+refused() {  # WHAT PATTERN COMMAND...: exit 2 within 5 s, stderr matching PATTERN
+  local what=$1 pat=$2; shift 2
+  local rc=0 start; start=$(date +%s)
+  "$@" > /dev/null 2> "$OUT/err.txt" || rc=$?
+  [ "$rc" -eq 2 ] && grep -Eq -- "$pat" "$OUT/err.txt" && [ $(( $(date +%s) - start )) -le 5 ] || {
+    echo "FAIL: $what exited $rc after $(( $(date +%s) - start )) s:"; cat "$OUT/err.txt"; exit 1; }
+  [ "$(wc -l < "$OUT/err.txt")" -eq 1 ] || { echo "FAIL: $what printed more than one line:"; cat "$OUT/err.txt"; exit 1; }
+}
+BOX=(md "$SRC/configs/box.toml" --quiet --out "$OUT/box")
+refused "particles.diameter=inf" "'particles.diameter': expected a finite number >= 1e-09 \[sigma\], found inf" \
+  "$GS" "${BOX[@]}" --set particles.diameter=inf
+refused "initial.temperature=inf" "'initial.temperature': expected a finite number" "$GS" "${BOX[@]}" --set initial.temperature=inf
+refused "particles.mass=inf" "'particles.mass': expected a finite number" "$GS" "${BOX[@]}" --set particles.mass=inf
+refused "initial.temperature=nan" "'initial.temperature': expected a finite number" "$GS" "${BOX[@]}" --set initial.temperature=nan
+refused "a date for a number" "'particles.mass': .* found date 1979-05-27" "$GS" "${BOX[@]}" --set particles.mass=1979-05-27
+refused "box.origin with inf" "'box.origin': expected an array of 3 finite numbers" \
+  "$GS" "${BOX[@]}" --set "box.origin=[inf,0,0]"
+C=(continuum "$SRC/configs/paper/continuum.toml" --quiet --set continuum.solver=\"explicit\")
+refused "inflow.speed=inf" "'inflow.speed': expected a finite number" "$GS" "${C[@]}" --out "$OUT/c" --set inflow.speed=inf
+refused "units.sigma=inf" "'units.sigma': expected a finite number" "$GS" "${C[@]}" --out "$OUT/c" --set units.sigma=inf
+refused "gravity.g=1e300 (continuum)" "'gravity.g': expected at most 1e\+06 times units.g" "$GS" "${C[@]}" --out "$OUT/c" --set gravity.g=1e300
+refused "gravity.g=1e300 (md wedge)" "'gravity.g': expected at most 1e\+06 times units.g" \
+  "$GS" md "$SRC/configs/paper/wedge.toml" --quiet --out "$OUT/w" --set gravity.g=1e300
+refused "continuum.cell=86" "'continuum.cell': expected a cell size below the gap between the wedge's base corner and the side boundary .* 53.21 sigma" \
+  "$GS" "${C[@]}" --out "$OUT/c" --set continuum.cell=86
+echo "ok: config numbers refused naming the key"
+# a short continuum run's fields for compare, then the same run with --force over a box run
+"$GS" "${C[@]}" --set run.max_time=0.02 --out "$OUT/c0" > /dev/null 2>&1 || true
+test -e "$OUT/c0/fields.h5" || { echo "FAIL: the short continuum run wrote no fields.h5"; exit 1; }
+refused "compare --kn-max nan" "compare --kn-max \(kn_max\): expected a finite number >= 0, found nan" \
+  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max nan --out "$OUT/cmp.json"
+"$GS" md "$SRC/configs/box.toml" --set particles.count=200 --set run.collisions_per_particle=2 --quiet --out "$OUT/run" > /dev/null
+test -e "$OUT/run/thermo.csv" || { echo "FAIL: the box run wrote no thermo.csv"; exit 1; }
+"$GS" "${C[@]}" --set run.max_time=0.02 --force --out "$OUT/run" > /dev/null 2>&1 || true
+test -e "$OUT/run/fields.h5" || { echo "FAIL: the continuum run over the box run wrote no fields.h5"; exit 1; }
+for f in thermo.csv thermo.csv.json snapshot.h5 checkpoint.h5; do
+  test ! -e "$OUT/run/$f" || { echo "FAIL: --force left the box run's $f beside the continuum's fields"; ls "$OUT/run"; exit 1; }
+done
+echo "ok: --force removed the old run's outputs"
+# a resume with the wrong command names the right one (it said "unknown key 'dsmc'")
+mkdir -p "$OUT/dsmcdir"; cp "$SRC/configs/paper/dsmc_no_wall_friction.toml" "$OUT/dsmcdir/config.effective.toml"
+refused "md --resume of a DSMC directory" "a DSMC config \(it has a \[dsmc\] table\): run it with granshock dsmc --resume" \
+  "$GS" md --resume "$OUT/dsmcdir"
+# sweeps: a key in both --set and --param (the --set was dropped silently); 20 000 points
+refused "--set and --param of one key" "--set particles.count=300 and --param particles.count: the key is given twice" \
+  "$GS" sweep "$SRC/configs/box.toml" --param particles.count=100,200 --set particles.count=300 --out "$OUT/sw"
+refused "a sweep of 20 000 points" "the --param lists make 20000 points; at most 10000" \
+  "$GS" sweep "$SRC/configs/box.toml" --param run.seed=$(seq -s, 1 200) --param particles.count=$(seq -s, 100 199) --out "$OUT/sw"
+test ! -e "$OUT/sw/sweep.json" || { echo "FAIL: a refused sweep wrote sweep.json"; exit 1; }
+echo "ok: resumes and sweeps refused naming the cause"
+# an initial.from_fields that gives no usable cell (T < 0 everywhere) is an error, not ignored
+/usr/bin/python3 - "$OUT/c0/fields.h5" "$OUT/cold.h5" <<'PY'
+import shutil, sys, h5py
+shutil.copy(sys.argv[1], sys.argv[2])
+with h5py.File(sys.argv[2], "r+") as f:
+    f["T"][...] = -1.0
+PY
+refused "initial.from_fields with T < 0 everywhere" "initial.from_fields: '.*cold.h5' gives no usable state on this grid" \
+  "$GS" "${C[@]}" --out "$OUT/c1" --set initial.from_fields=\"$OUT/cold.h5\"
+# fields files that declare more bin centres than fit: refused before reading them (2^31 x in a
+# small deflated file filled memory)
+/usr/bin/python3 - "$OUT" <<'PY'
+import sys, h5py, numpy as np
+for name, nx, ny in (("wide.h5", 2**31, 10), ("big.h5", 2**29, 8)):
+    with h5py.File(f"{sys.argv[1]}/{name}", "w") as f:
+        f.attrs["format"] = "granshock-fields-1"
+        f.create_dataset("x", shape=(nx,), dtype="f8", chunks=(1 << 20,), compression="gzip")
+        f.create_dataset("y", data=np.arange(ny, dtype="f8"))
+PY
+refused "a fields file with 2^31 x" "x and y declare 2147483648 and 10 bin centres; at most 2\^30 each" \
+  "$GS" compare "$OUT/wide.h5" "$OUT/wide.h5" --out "$OUT/cmp2.json"
+refused "a fields file of 2^29 x 8 bins" "the fields of '.*big.h5' \(8 x 536870912 bins\) needs about" \
+  "$GS" compare "$OUT/big.h5" "$OUT/big.h5" --out "$OUT/cmp2.json"
+echo "ok: unusable and oversized fields files refused"
+# inelastic collapse in a periodic box (e = 0) ends with exit 0 but warns, on stderr and in the
+# summary; e = 0.9 (a cooling gas, 0.4 x Enskog's rate at T0) does not
+"$GS" md "$SRC/configs/box.toml" --set collision.restitution=0 --set particles.count=500 \
+  --set run.collisions_per_particle=50 --quiet --out "$OUT/collapse" > /dev/null 2> "$OUT/err.txt"
+grep -q "granshock: warning: inelastic collapse suspected: .* times Enskog's rate" "$OUT/err.txt" \
+  || { echo "FAIL: no collapse warning:"; cat "$OUT/err.txt"; exit 1; }
+"$GS" md "$SRC/configs/box.toml" --set collision.restitution=0.9 --set particles.count=500 \
+  --set run.collisions_per_particle=50 --quiet --out "$OUT/cooling" > /dev/null 2> "$OUT/err.txt"
+[ ! -s "$OUT/err.txt" ] || { echo "FAIL: a cooling gas warned:"; cat "$OUT/err.txt"; exit 1; }
+/usr/bin/python3 - "$OUT" <<'PY'
+import json, sys
+c = json.load(open(f"{sys.argv[1]}/collapse/summary.json"))["collapse"]
+h = json.load(open(f"{sys.argv[1]}/cooling/summary.json"))["collapse"]
+assert c["suspected"] and c["ratio"] > 10, c
+assert not h["suspected"] and h["ratio"] < 2, h
+PY
+echo "ok: collapse warned"
+echo "numbers OK"
