@@ -695,9 +695,9 @@ struct PseudoTransient {
 ImplicitStatus petsc_solve_steady(Solver& s, const ImplicitOptions& opt) {
   ensure_petsc(opt.distributed);
   PseudoTransient pt(s, opt);
-  ImplicitStatus st = opt.resume;
+  ImplicitStatus st = opt.resume;  // a resume's counters continue (Jacobians included)
   st.converged = false;
-  st.jacobians = 0;
+  const std::uint64_t evaluations_before = st.residual_evaluations;  // this process counts from 0
   st.damp.clear();
   double cfl = st.iteration > 0 && st.cfl > 0 ? st.cfl : opt.cfl_start;
   try {
@@ -752,7 +752,7 @@ ImplicitStatus petsc_solve_steady(Solver& s, const ImplicitOptions& opt) {
       st.residual = rel;
       st.mass_flux_change = flux_change;
       st.cfl = cfl;
-      st.residual_evaluations = pt.sl.evaluations;
+      st.residual_evaluations = evaluations_before + pt.sl.evaluations;
       st.nonfinite_probes = pt.shell.nonfinite;
       if (pt.caller_stops(st)) {
         st.stop_reason = "stopped";
@@ -765,7 +765,7 @@ ImplicitStatus petsc_solve_steady(Solver& s, const ImplicitOptions& opt) {
         since_checkpoint = 0;
       }
     }
-    st.residual_evaluations = pt.sl.evaluations;
+    st.residual_evaluations = evaluations_before + pt.sl.evaluations;
     pt.gather_into(pt.U, s);
   } catch (...) {
     // every rank throws together (stop_if_nonfinite agrees on it): the state before the failing

@@ -52,7 +52,7 @@ struct ImplicitStatus {
   double cfl = 0;               ///< the pseudo-time step in units of the explicit local limit
   int linear_iterations = 0;    ///< GMRES iterations of the last solve
   long linear_iterations_total = 0;
-  int jacobians = 0;                       ///< Jacobian evaluations so far (this call)
+  int jacobians = 0;  ///< Jacobian evaluations on this grid (counted over resumes)
   std::uint64_t residual_evaluations = 0;  ///< full residual evaluations, Jacobian colours included
   std::uint64_t limited_cells = 0;         ///< cell updates shortened by max_change (total)
   std::uint64_t limited_last = 0;          ///< cell updates shortened in the last step

@@ -242,6 +242,7 @@ struct Checkpoint {
   std::vector<double> state, damp, recent;
   cs::ImplicitStatus status;
   std::string residuals, levels;
+  double wall_seconds = 0;  ///< wall time of the run up to the checkpoint, over every process
 };
 
 // the solver's status in a checkpoint: attributes of /, one table for writing and reading
@@ -254,7 +255,8 @@ const std::vector<h5::Field<cs::ImplicitStatus>>& status_fields() {
       {"residual", &S::residual},
       {"limited_cells", &S::limited_cells},
       {"linear_iterations_total", &S::linear_iterations_total},
-      {"residual_evaluations", &S::residual_evaluations}};
+      {"residual_evaluations", &S::residual_evaluations},
+      {"jacobians", &S::jacobians}};
   return map;
 }
 
@@ -265,19 +267,10 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const ContinuumCon
         "\"explicit\" found)");
   require_checkpoint(path, "continuum");
   h5::File f(path.string(), h5::File::Mode::read);
-  // the same keys and values (comment lines, such as the source path, may differ)
-  auto keys_only = [](const std::string& text) {
-    std::string o, line;
-    std::istringstream lines(text);
-    while (std::getline(lines, line))
-      if (!line.empty() && line[0] != '#') o += line + "\n";
-    return o;
-  };
-  if (keys_only(f.read_attr_string("/", "config")) != keys_only(c.effective_toml))
-    throw ConfigError(
-        fmt::format("continuum --resume: the config differs from the one in '{}'; a resume that "
-                    "would change the physics is refused",
-                    path.string()));
+  // the state so far was solved with the checkpoint's physics and numerics: only the keys that
+  // change neither may differ, and each other change is named
+  check_resume_config(f.read_attr_string("/", "config"), c.effective_toml,
+                      {"meta.*", "run.progress", "run.checkpoint_every"}, path.string());
   Checkpoint ck;
   ck.cell = f.read_attr_double("/", "cell");
   const auto ck_nx = static_cast<std::size_t>(f.read_attr_int64("/", "nx"));
@@ -287,13 +280,15 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const ContinuumCon
   h5::read_fields(f, "/", ck.status, status_fields());
   ck.residuals = f.read_attr_string("/", "residuals");
   ck.levels = f.read_attr_string("/", "levels");
+  // the wall time of the processes before this one (older checkpoints lack it: 0)
+  ck.wall_seconds = f.has_attr("/", "wall_seconds") ? f.read_attr_double("/", "wall_seconds") : 0;
   return ck;
 }
 
 void write_checkpoint(const std::filesystem::path& path, const cs::Solver& full,
                       const cs::ImplicitStatus& st, const std::string& effective_toml,
                       double level_cell, const std::string& residuals,
-                      const nlohmann::json& level_log) {
+                      const nlohmann::json& level_log, double wall_seconds) {
   const auto& fsp = full.spec();
   std::vector<double> state;
   state.reserve(static_cast<std::size_t>(fsp.nx) * fsp.ny * cs::kVars);
@@ -314,6 +309,7 @@ void write_checkpoint(const std::filesystem::path& path, const cs::Solver& full,
     h5::write_fields(f, "/", st, status_fields());
     f.attr("/", "residuals", residuals);
     f.attr("/", "levels", level_log.dump());
+    f.attr("/", "wall_seconds", wall_seconds);
     f.close();  // checked: a failed final write is an error, not a rename
   }
   ap.commit();
@@ -472,6 +468,7 @@ struct SolveResult {
   std::uint64_t evaluations = 0;  ///< residual evaluations (cell-updates / cells)
   std::string residuals;          ///< residuals.csv
   nlohmann::ordered_json implicit;
+  double wall_before = 0;  ///< wall seconds of the processes before a resume
 };
 
 /// The ETA of an implicit solve from the slope of log10 residual over the last ~20 steps.
@@ -532,10 +529,12 @@ SolveResult solve_implicit(cs::Solver& s, const ContinuumConfig& c, const Setup&
   if (ck) {
     r.residuals = ck->residuals;
     level_log = nlohmann::json::parse(ck->levels);
+    r.wall_before = ck->wall_seconds;
   }
   iopt.checkpoint_every = c.checkpoint_every;
   iopt.on_checkpoint = [&](const cs::Solver& full, const cs::ImplicitStatus& cst) {
-    write_checkpoint(ck_path, full, cst, c.effective_toml, level_cell, r.residuals, level_log);
+    write_checkpoint(ck_path, full, cst, c.effective_toml, level_cell, r.residuals, level_log,
+                     r.wall_before + seconds_since(solve_start));
   };
   cs::ImplicitStatus st;
   try {
@@ -828,8 +827,14 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
         run_ten_moment(c, su.spec, su.U, out, quiet, provenance("continuum", c.description));
     return nlohmann::json::parse(summary.dump());
   }
-  // 2. a resume continues the checkpoint of exactly this config; anything else would change it
+  // 2. a resume continues the checkpoint of exactly this config; anything else would change it.
+  // A finished run (its summary is written last) is left as it is
   const std::filesystem::path ck_path = out / "checkpoint.h5";
+  if (resume && std::filesystem::exists(out / "summary.json")) {
+    const auto done = nlohmann::json::parse(read_text(out / "summary.json"));
+    if (writer) report_complete(quiet, "continuum run", out, done.value("state", std::string()));
+    return done;
+  }
   Checkpoint ck;
   if (resume) ck = read_checkpoint(ck_path, c);
   if (writer) {
@@ -856,7 +861,8 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   // 6. the outputs
   o.write_residuals(r.residuals);
   o.write_fields(s, r.steady ? "steady" : "not_steady");
-  add_results(o.summary, s, c, su, r, seconds_since(wall_start), initial_cells);
+  // counters and wall time over every process of a resumed run (the solver's status continues)
+  add_results(o.summary, s, c, su, r, r.wall_before + seconds_since(wall_start), initial_cells);
   o.write_summary();
   return nlohmann::json::parse(o.summary.dump());
 }
