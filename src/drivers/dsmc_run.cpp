@@ -58,6 +58,7 @@ struct Driver {
                 rejected = 0;
   bool finished = false;
   std::int64_t trajectory_frames = 0, trajectory_step = -1;  ///< frames written; the next's step
+  double wall_seconds = 0, loop_seconds = 0;  ///< over every process, up to the checkpoint
 };
 
 // the driver's state in a checkpoint: attributes of /driver, one table for writing and reading
@@ -80,7 +81,10 @@ const std::vector<h5::Field<Driver>>& driver_fields() {
                                                 {"rejected", &D::rejected},
                                                 {"finished", &D::finished},
                                                 {"trajectory_frames", &D::trajectory_frames},
-                                                {"trajectory_step", &D::trajectory_step}};
+                                                {"trajectory_step", &D::trajectory_step},
+                                                // optional: older checkpoints lack them
+                                                {"wall_seconds", &D::wall_seconds, true},
+                                                {"loop_seconds", &D::loop_seconds, true}};
   return map;
 }
 
@@ -128,6 +132,9 @@ void write_checkpoint(const std::filesystem::path& path, const dsmc::Dsmc& d, co
     f.write("cells/remainder", s.remainder);
     f.create_group("stats");
     h5::write_fields(f, "stats", s.stats, stats_fields());
+    f.attr("stats", "wall_impulse", s.wall_impulse);
+    f.attr("stats", "shifts_skipped", static_cast<std::int64_t>(s.shifts_skipped));
+    f.attr("stats", "steps_on_threads", static_cast<std::int64_t>(s.steps_on_threads));
     f.create_group("driver");
     h5::write_fields(f, "driver", dv, driver_fields());
     f.write("driver/accumulator", acc.raw());
@@ -178,6 +185,12 @@ void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accum
   } else {
     h5::read_fields(f, "stats", s.stats, stats_fields());
     h5::read_fields(f, "driver", dv, driver_fields());
+    if (f.has_attr("stats", "shifts_skipped")) {  // checkpoints before they were kept lack them
+      s.wall_impulse = f.read_attr_double("stats", "wall_impulse");
+      s.shifts_skipped = static_cast<std::uint64_t>(f.read_attr_int64("stats", "shifts_skipped"));
+      s.steps_on_threads =
+          static_cast<std::uint64_t>(f.read_attr_int64("stats", "steps_on_threads"));
+    }
   }
   d.restore(s);
   const auto raw = f.read_double("driver/accumulator"), smp = f.read_double("driver/samples"),
@@ -297,6 +310,7 @@ class WedgeDsmc {
     check_resume_config(f.read_attr_string("/", "config"), c_.effective_toml,
                         {"meta.*", "run.checkpoint_interval", "run.progress"}, ckpt_.string());
     read_checkpoint(f, d_, dv_, acc_);
+    wall_before_ = dv_.wall_seconds, loop_before_ = dv_.loop_seconds;
     return dv_.finished;
   }
   /// A fresh run: the first arrival.
@@ -326,6 +340,7 @@ class WedgeDsmc {
   /// One step of the loop (dsmc_run.cpp's banner): 1. the DSMC step, 2. the inflow, the steady
   /// test, 3. the window's samples, the trajectory frame and the checkpoint when due.
   void step() {
+    if (!looping_) loop_start_ = std::chrono::steady_clock::now(), looping_ = true;
     sampling_ = dv_.steady >= 0;
     d_.step();
     inflow();
@@ -340,6 +355,7 @@ class WedgeDsmc {
     }
     if (ckpt_dt_ > 0 && d_.time() >= dv_.next_checkpoint - 1e-9) {  // between steps: all here
       dv_.next_checkpoint += ckpt_dt_;
+      stamp_times();
       write_checkpoint(ckpt_, d_, dv_, acc_, c_.effective_toml);
     }
   }
@@ -363,6 +379,7 @@ class WedgeDsmc {
   bool final_checkpoint() {
     if (!(ckpt_dt_ > 0)) return false;
     dv_.finished = true;
+    stamp_times();
     write_checkpoint(ckpt_, d_, dv_, acc_, c_.effective_toml);
     return true;
   }
@@ -432,6 +449,24 @@ class WedgeDsmc {
   const InflowSampler sampler_;
   const double warmup_, window_, dt_sample_, check_dt_, ckpt_dt_, traj_dt_;
   const std::filesystem::path ckpt_;
+  // wall and loop seconds: this process's from these, the earlier processes' from a resume
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point loop_start_;
+  bool looping_ = false;
+  double wall_before_ = 0, loop_before_ = 0;
+  void stamp_times() {
+    using D = std::chrono::duration<double>;
+    const auto now = std::chrono::steady_clock::now();
+    dv_.wall_seconds = wall_before_ + D(now - start_).count();
+    dv_.loop_seconds = loop_before_ + (looping_ ? D(now - loop_start_).count() : 0.0);
+  }
+
+ public:
+  /// The wall and loop seconds of the processes before this one (0 for a fresh run).
+  double wall_before() const { return wall_before_; }
+  double loop_before() const { return loop_before_; }
+
+ private:
   std::unique_ptr<md::TrajectoryWriter> traj_;
   bool sampling_ = false;
 };
@@ -584,7 +619,9 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
                        samples * c.sample_interval_s, samples, ex);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  nlohmann::ordered_json j = dsmc_summary(run, rc, fset, resume, wall_s, loop_s);
+  // over every process of a resumed run, as the counters
+  nlohmann::ordered_json j =
+      dsmc_summary(run, rc, fset, resume, run.wall_before() + wall_s, run.loop_before() + loop_s);
   if (run.final_checkpoint()) j["outputs"].push_back("checkpoint.h5");
   if (run.has_trajectory()) j["outputs"].push_back("trajectory.h5");
   null_non_finite(j);

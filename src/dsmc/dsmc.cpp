@@ -146,6 +146,9 @@ DsmcState Dsmc::state() const {
   s.g_max = g_max_;
   s.remainder = remainder_;
   s.stats = stats_;
+  s.wall_impulse = wall_impulse_;
+  s.shifts_skipped = shifts_skipped_;
+  s.steps_on_threads = steps_on_threads_;
   return s;
 }
 
@@ -164,6 +167,9 @@ void Dsmc::restore(const DsmcState& s) {
   g_max_ = s.g_max;
   remainder_ = s.remainder;
   stats_ = s.stats;
+  wall_impulse_ = s.wall_impulse;
+  shifts_skipped_ = s.shifts_skipped;
+  steps_on_threads_ = s.steps_on_threads;
   time_ = s.time;
 }
 

@@ -91,6 +91,9 @@ struct DsmcState {
   std::vector<std::uint64_t> last;       ///< each particle's last collision partner's id
   std::vector<double> g_max, remainder;  ///< per cell
   DsmcStats stats;
+  // the diagnostics, so that a resumed run reports the whole run's
+  double wall_impulse = 0;
+  std::uint64_t shifts_skipped = 0, steps_on_threads = 0;
 };
 
 class Dsmc {

@@ -58,6 +58,7 @@ rc=0; "$GS" dsmc --resume "$OUT/killed" --set collision.restitution=0.9 --quiet 
 [ "$rc" -eq 2 ] && grep -q "collision.restitution" "$OUT/err.txt" || { echo "FAIL: a resume with other physics ran"; exit 1; }
 OMP_NUM_THREADS=1 "$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
 h5diff "$OUT/whole/fields.h5" "$OUT/killed/fields.h5" > "$OUT/diff.txt" || { echo "FAIL: resumed fields differ"; head "$OUT/diff.txt"; exit 1; }
+/usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/whole" "$OUT/killed" "after a kill -9 and resume"
 # the trajectory (H5MD) of the killed and resumed run is the uninterrupted run's, frame for frame
 h5diff "$OUT/whole/trajectory.h5" "$OUT/killed/trajectory.h5" /particles /particles > "$OUT/diff.txt" || {
   echo "FAIL: the resumed DSMC trajectory differs"; head "$OUT/diff.txt"; exit 1; }
@@ -128,6 +129,12 @@ for k in ("volume_fraction", "ux", "uy", "T"):
     print(f"  MD vs DSMC {k}: rms {c[k]['rms_relative']:.4f}, MD noise floor {c[k]['noise_floor']:.4f}")
 w, k = json.load(open(f"{out}/whole/summary.json")), json.load(open(f"{out}/killed/summary.json"))
 assert k["resumed"] and w["collisions_total"] == k["collisions_total"], (w["collisions_total"], k["collisions_total"])
+# the diagnostic counters cover the whole run (position_shifts_skipped restarted at 0: 25 for 882),
+# and so does the wall time (it covered the resumed process only: 0.68 s for 1.70 s)
+for key, v in w["method"].items():
+    if isinstance(v, (int, float)) and "threads" not in key:
+        assert k["method"][key] == v, (key, v, k["method"][key])
+assert k["wall_seconds"] > 0.8 * w["wall_seconds"], (w["wall_seconds"], k["wall_seconds"])
 print(f"dsmc OK: collision rate {ratio:.3f} x the MD's, acceleration {s['free_stream_acceleration_ms2']:.3f} vs "
       f"{m['free_stream_acceleration_ms2']:.3f} m/s^2")
 PY
