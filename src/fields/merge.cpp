@@ -4,9 +4,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
+#include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "fields/knudsen.hpp"
@@ -76,6 +78,40 @@ RawFields read_raw(const std::string& path) {
   return r;
 }
 
+namespace {
+// The inputs' configs may differ only where the physics is the same: the seed, the length of the
+// run and its sampling window, and bookkeeping. Fields of g = 0 and g = 9.8 merged silently under
+// the first input's config. Configs that are not TOML (tracked experiments) are not compared.
+void require_same_physics(const RawFields& a, const RawFields& b) {
+  static const std::vector<std::string> kMayDiffer = {
+      "run.seed",        "meta.*",
+      "run.progress",    "run.checkpoint_interval",
+      "run.warmup_time", "sample.window",
+      "output.*",        "run.checkpoint_every",
+      "run.end_time",    "run.collisions_per_particle"};
+  std::vector<ConfigChange> changes;
+  try {
+    changes = config_changes(a.config, b.config);
+  } catch (const ConfigError&) {
+    return;
+  }
+  std::string differ;
+  for (const auto& c : changes) {
+    const bool ok = std::any_of(kMayDiffer.begin(), kMayDiffer.end(), [&](const std::string& k) {
+      return k.back() == '*' ? c.key.rfind(k.substr(0, k.size() - 1), 0) == 0 : c.key == k;
+    });
+    if (!ok)
+      differ += fmt::format("{}{} = {} in '{}', {} in '{}'", differ.empty() ? "" : "; ", c.key,
+                            c.before, a.path, c.after, b.path);
+  }
+  if (!differ.empty())
+    throw IoError(fmt::format(
+        "fields --merge: the inputs were run with other physics ({}); inputs may differ only in "
+        "the seed, the run's length and window, meta.* and output.*",
+        differ));
+}
+}  // namespace
+
 Accumulator merge_by_input(const std::vector<RawFields>& in) {
   if (in.empty()) throw IoError("fields --merge: no inputs");
   const Grid2D& g = in[0].acc.grid();
@@ -99,6 +135,7 @@ Accumulator merge_by_input(const std::vector<RawFields>& in) {
           "fields --merge: '{}' was made with other cell parameters or another solid than '{}' "
           "(gap, diameter, mass, restitution, units, DSMC weight, wedge must agree)",
           r.path, in[0].path));
+    require_same_physics(in[0], r);
     for (std::size_t j = 0; j < k; ++j)
       if (in[j].acc.raw() == r.acc.raw())
         throw IoError(fmt::format(

@@ -563,6 +563,13 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
 
   // 1. the start: checkpoint, snapshot or the config's particles; a finished run stays as it is
   Loaded L = start_state(cfg, opt, ckpt);
+  // a start after the end would "finish" with no collision at all
+  if (L.time > cfg.run.end_time && !(opt.resume && fs::exists(opt.out / "summary.json")))
+    throw ConfigError(fmt::format(
+        "run.end_time = {:g} tau is before the start state's time {:g} tau ({}): the run would "
+        "end before it began",
+        cfg.run.end_time, L.time,
+        opt.resume ? (opt.out / "checkpoint.h5").string() : cfg.initial.snapshot));
   write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
   Engine engine(cfg.spec, L.particles, L.time);
   engine.resync();  // predictions depend only on the particle states from here on

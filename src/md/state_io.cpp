@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -151,6 +152,16 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
         throw IoError(fmt::format(
             "'{}': dataset 'particles/{}', particle {}: expected finite values, found {}", path,
             name, k / 3, (*a)[k]));
+  {  // ids name particles in every output: each once, and >= 0 (they are stored unsigned)
+    std::vector<std::int64_t> sorted(id);
+    std::sort(sorted.begin(), sorted.end());
+    if (!sorted.empty() && sorted.front() < 0)
+      throw IoError(fmt::format("'{}': dataset 'particles/id': expected ids >= 0, found {}", path,
+                                sorted.front()));
+    if (const auto d = std::adjacent_find(sorted.begin(), sorted.end()); d != sorted.end())
+      throw IoError(
+          fmt::format("'{}': dataset 'particles/id': id {} appears more than once", path, *d));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     ParticleState p;
     p.r = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};

@@ -5,7 +5,8 @@
 # gap beside the wedge (it blamed the wedge), compare's --kn-max NaN; and --force onto another
 # run kind's directory removes the old run's outputs (thermo.csv stayed beside fields.h5); a resume
 # with the wrong command names the right one; sweeps with a key twice or over 10 000 points; an
-# unusable initial.from_fields; fields files declaring more values than fit; collapse warned.
+# unusable initial.from_fields; fields files declaring more values than fit; collapse warned;
+# hand-made snapshots validated; fields of other physics not merged.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
@@ -100,4 +101,37 @@ assert c["suspected"] and c["ratio"] > 10, c
 assert not h["suspected"] and h["ratio"] < 2, h
 PY
 echo "ok: collapse warned"
+# hand-made snapshots (no digest, no checksum) are validated: a time beyond run.end_time (1e300
+# "finished" with 0 collisions), duplicate ids (accepted)
+"$GS" md "$SRC/configs/box.toml" --set particles.count=108 --set run.collisions_per_particle=1 --quiet --out "$OUT/snap" > /dev/null
+/usr/bin/python3 - "$OUT" <<'PY'
+import sys, h5py, numpy as np
+src = h5py.File(f"{sys.argv[1]}/snap/snapshot.h5", "r")
+for name, time, dup in (("late.h5", 1e300, False), ("dup.h5", 0.0, True)):
+    with h5py.File(f"{sys.argv[1]}/{name}", "w") as f:
+        for k, v in src.attrs.items():
+            f.attrs[k] = v
+        f.attrs["time"] = time
+        for d in ("position", "velocity", "angular_velocity", "id"):
+            a = src[f"particles/{d}"][()]
+            if d == "id" and dup:
+                a[5] = a[3]
+            f[f"particles/{d}"] = a
+PY
+S=(md "$SRC/configs/box.toml" --set initial.lattice=\"snapshot\" --set particles.packing_fraction=0.2 --quiet --out "$OUT/from")
+refused "a snapshot at t = 1e300" "run.end_time = 100 tau is before the start state's time 1e\+300 tau" \
+  "$GS" "${S[@]}" --set initial.snapshot=\"$OUT/late.h5\" --set run.end_time=100
+refused "a snapshot with a duplicate id" "dataset 'particles/id': id [0-9]+ appears more than once" \
+  "$GS" "${S[@]}" --set initial.snapshot=\"$OUT/dup.h5\" --set run.end_time=100
+echo "ok: hand-made snapshots validated"
+# fields of other physics do not merge (g = 0 and g = 9.8 merged under the first one's config);
+# other seeds do
+W=(md "$SRC/configs/paper/wedge.toml" --set sample.window=0.05 --set run.warmup_time=0.05 --quiet)
+"$GS" "${W[@]}" --out "$OUT/g1" > /dev/null
+"$GS" "${W[@]}" --set run.seed=7 --set gravity.g=4.9 --out "$OUT/g2" > /dev/null
+"$GS" "${W[@]}" --set run.seed=7 --out "$OUT/g3" > /dev/null
+refused "a merge of g = 9.8 and 4.9" "the inputs were run with other physics \(gravity.g = 9.8 in '.*g1/fields.h5', 4.9 in" \
+  "$GS" fields --merge "$OUT/g1" "$OUT/g2" --out "$OUT/gm"
+"$GS" fields --merge "$OUT/g1" "$OUT/g3" --out "$OUT/gm" > /dev/null
+echo "ok: fields of other physics refused by the merge"
 echo "numbers OK"
