@@ -443,6 +443,7 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
   if (!(opt.bin > 0))
     throw ConfigError(fmt::format("--bin: expected > 0 sigma, found {}", opt.bin));
   double x0 = opt.x0, x1 = opt.x1, y0 = opt.y0, y1 = opt.y1;
+  const char* extent = std::isnan(x0) ? "the tracks' extent (no --extent)" : "--extent";
   if (std::isnan(x0)) {
     x0 = *std::min_element(t.x.begin(), t.x.end());
     x1 = *std::max_element(t.x.begin(), t.x.end());
@@ -453,15 +454,24 @@ nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions&
     x1 = std::ceil(x1 / opt.bin) * opt.bin;
     y1 = std::ceil(y1 / opt.bin) * opt.bin;
   }
-  if (!(x1 > x0 && y1 > y0))
-    throw ConfigError(
-        fmt::format("--extent: expected X0 < X1 and Y0 < Y1, found {},{},{},{}", x0, x1, y0, y1));
+  if (!(x1 > x0 && y1 > y0) || !std::isfinite(x1 - x0) || !std::isfinite(y1 - y0))
+    throw ConfigError(fmt::format("{}: expected finite X0 < X1 and Y0 < Y1, found {},{},{},{}",
+                                  extent, x0, x1, y0, y1));
+  // the bins per direction as a double first: an extent of 1e300 overflowed the int, and a
+  // single column ended in HDF5's "cannot attach the scale" after the whole accumulation
+  const double nxd = std::round((x1 - x0) / opt.bin), nyd = std::round((y1 - y0) / opt.bin);
+  constexpr double kMaxBins = 1 << 30;
+  if (!(nxd >= 2 && nyd >= 2 && nxd <= kMaxBins && nyd <= kMaxBins))
+    throw ConfigError(fmt::format(
+        "{} {},{},{},{} with --bin {}: {:.3g} x {:.3g} bins; expected 2 to 2^30 bins in each "
+        "direction",
+        extent, x0, x1, y0, y1, opt.bin, nxd, nyd));
   fields::Grid2D g;
   g.x0 = x0;
   g.y0 = y0;
   g.dx = g.dy = opt.bin;
-  g.nx = std::max(1, static_cast<int>(std::round((x1 - x0) / opt.bin)));
-  g.ny = std::max(1, static_cast<int>(std::round((y1 - y0) / opt.bin)));
+  g.nx = static_cast<int>(nxd);
+  g.ny = static_cast<int>(nyd);
   fields::Accumulator acc(g, opt.blocks);
   const std::int64_t nframes = *std::max_element(t.frame.begin(), t.frame.end()) + 1;
   auto block = [&](std::int64_t f) {

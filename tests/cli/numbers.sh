@@ -134,4 +134,14 @@ refused "a merge of g = 9.8 and 4.9" "the inputs were run with other physics \(g
   "$GS" fields --merge "$OUT/g1" "$OUT/g2" --out "$OUT/gm"
 "$GS" fields --merge "$OUT/g1" "$OUT/g3" --out "$OUT/gm" > /dev/null
 echo "ok: fields of other physics refused by the merge"
+# fields from tracks: an extent of 1e300 or a grid of one column (both ended after the whole
+# accumulation in HDF5's "cannot attach the scale 'x' to 'count'"); the tracks from a short
+# render of the wedge run above
+"$GS" render "$OUT/g1" --frames 3 --out "$OUT/frames" --quiet > /dev/null
+"$GS" track "$OUT/frames" --frame-interval 0.001 --config "$OUT/frames/calibration.toml" --quiet --out "$OUT/track" > /dev/null
+refused "fields --extent to 1e300" "--extent -50,1e\+300,-65,-25 with --bin 1: 1e\+300 x 40 bins; expected 2 to 2\^30" \
+  "$GS" fields "$OUT/track/tracks.h5" --extent -50,1e300,-65,-25 --out "$OUT/fx"
+refused "fields of one column" "with --bin 1000: 1 x 2 bins; expected 2 to 2\^30" \
+  "$GS" fields "$OUT/track/tracks.h5" --bin 1000 --out "$OUT/fx"
+echo "ok: fields grids from tracks checked before the accumulation"
 echo "numbers OK"
