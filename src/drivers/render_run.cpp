@@ -53,6 +53,16 @@ double frame_interval(const RenderOptions& opt, const fs::path& cfg_path, const 
     throw ConfigError(fmt::format("--frames: '{}' holds {} frames, {} asked for",
                                   traj_path.string(), traj_frames, opt.frames));
   h5::File tf(traj_path.string(), h5::File::Mode::read);
+  // the trajectory must be this run's: another run's (copied in, or a directory reused) drew
+  // blank frames, its grains outside this run's view. Only the stopping rule and meta may differ
+  if (tf.has_attr("parameters", "config"))
+    for (const ConfigChange& ch :
+         config_changes(tf.read_attr_string("parameters", "config"), read_text(cfg_path)))
+      if (ch.key.rfind("run.", 0) != 0 && ch.key.rfind("meta.", 0) != 0)
+        throw IoError(fmt::format(
+            "render --trajectory: '{}' was written by another run than '{}': {} = {} there, {} "
+            "in the run's config",
+            traj_path.string(), cfg_path.string(), ch.key, ch.before, ch.after));
   const double file_s = tf.read_attr_double("parameters", "frame_interval_tau") *
                         tf.read_attr_double("parameters", "tau_s");
   if (opt.frame_interval_s > 0 && std::abs(opt.frame_interval_s - file_s) > 1e-9 * file_s)

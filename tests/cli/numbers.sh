@@ -144,4 +144,12 @@ refused "fields --extent to 1e300" "--extent -50,1e\+300,-65,-25 with --bin 1: 1
 refused "fields of one column" "with --bin 1000: 1 x 2 bins; expected 2 to 2\^30" \
   "$GS" fields "$OUT/track/tracks.h5" --bin 1000 --out "$OUT/fx"
 echo "ok: fields grids from tracks checked before the accumulation"
+# render --trajectory with another run's trajectory (blank frames, exit 0): refused naming a key
+"$GS" "${W[@]}" --set output.trajectory_interval=0.01 --out "$OUT/t1" > /dev/null
+"$GS" "${W[@]}" --set output.trajectory_interval=0.01 --set wedge.half_angle_deg=20 --out "$OUT/t2" > /dev/null
+"$GS" render "$OUT/t1" --trajectory --frames 2 --out "$OUT/r1" --quiet > /dev/null
+cp "$OUT/t2/trajectory.h5" "$OUT/t1/trajectory.h5"
+refused "render --trajectory of another run" "was written by another run than .*: wedge.half_angle_deg = 20 there, 15 in the run's config" \
+  "$GS" render "$OUT/t1" --trajectory --frames 2 --out "$OUT/r2" --quiet
+echo "ok: another run's trajectory refused"
 echo "numbers OK"
