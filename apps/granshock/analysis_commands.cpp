@@ -433,7 +433,13 @@ void add_paper_command(CLI::App& app, std::function<void()>& run) {
       "--no-regime", [o](std::int64_t) { o->regime = false; },
       "full mode: skip the regime map (18 MD + continuum points)");
   c->add_flag("--quiet", o->quiet, "no progress lines from the runs");
-  c->callback([o, &run] { run = [o] { wedge::run_paper(*o); }; });
+  c->callback([o, &run] {
+    run = [o] {
+      // the lock only: one paper at a time in --out (its stages decide what --resume reuses)
+      claim_run_directory(o->out, RunDirMode::resume);
+      wedge::run_paper(*o);
+    };
+  });
 }
 
 }  // namespace granshock::app

@@ -31,7 +31,7 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
     std::vector<std::string> frames, sets;
     std::string config, out, origin;
     double pixel = NAN, interval = NAN, rotation = NAN, sigma = NAN;
-    bool quiet = false;
+    bool quiet = false, force = false;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand(
@@ -59,6 +59,7 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
       ->allow_extra_args(false);
   c->add_option("--out", o->out, "output directory")->required();
   c->add_flag("--quiet", o->quiet, "no progress line");
+  c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
       Config cfg = o->config.empty() ? Config::parse("", "track settings", o->sets)
@@ -90,6 +91,7 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
       cfg.check_unknown();
       opt.quiet = o->quiet;
       const auto frames = track::expand_frame_args(o->frames);
+      claim_run_directory(o->out, o->force ? RunDirMode::force : RunDirMode::fresh);
       const auto s = track::run_track(frames, opt, o->out);
       fmt::print(
           "granshock track: {} frames, {:.1f} features/frame, {} tracks (median {} frames), "
@@ -111,7 +113,7 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
     std::string out, extent, wedge_from, grid;
     double bin = 1.0, gap = 1.6;
     int blocks = 10;
-    bool merge = false;
+    bool merge = false, force = false;
   };
   auto o = std::make_shared<Opts>();
   auto* c =
@@ -133,6 +135,7 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--wedge-from", o->wedge_from,
                 "a config.effective.toml whose [wedge] is recorded (for compare regions)");
   c->add_option("--out", o->out, "output directory")->required();
+  c->add_flag("--force", o->force, "Replace finished fields in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
       // NaN, inf and non-positive sizes pass CLI11's parsing: refuse them here (a
@@ -143,6 +146,7 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
               fmt::format("fields {}: expected a positive size [sigma], found {}", name, v));
       if (o->blocks < 1)
         throw ConfigError(fmt::format("fields --blocks: expected at least 1, found {}", o->blocks));
+      claim_run_directory(o->out, o->force ? RunDirMode::force : RunDirMode::fresh);
       if (o->merge) {
         std::vector<fields::RawFields> raws;
         std::vector<std::string> sources;
@@ -222,8 +226,11 @@ void add_render_subcommand(CLI::App& app, std::function<void()>& run) {
       ->allow_extra_args(false);
   c->add_option("--out", o->out, "frame directory")->required();
   c->add_flag("--quiet", o->quiet, "no progress line");
-  c->callback([o, &run] {
-    run = [o] {
+  auto force = std::make_shared<bool>(false);
+  c->add_flag("--force", *force, "Replace finished frames in --out DIR (otherwise refused)");
+  c->callback([o, force, &run] {
+    run = [o, force] {
+      claim_run_directory(o->out, *force ? RunDirMode::force : RunDirMode::fresh);
       const auto s = wedge::run_render(*o);
       fmt::print(
           "granshock render: {} frames of {} x {} px ({:.1f} px per sigma), {:.1f} particles in "

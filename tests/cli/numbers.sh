@@ -144,6 +144,16 @@ refused "fields --extent to 1e300" "--extent -50,1e\+300,-65,-25 with --bin 1: 1
 refused "fields of one column" "with --bin 1000: 1 x 2 bins; expected 2 to 2\^30" \
   "$GS" fields "$OUT/track/tracks.h5" --bin 1000 --out "$OUT/fx"
 echo "ok: fields grids from tracks checked before the accumulation"
+# track, fields and render keep the run-directory contract: a finished directory is refused
+# without --force (they overwrote it), and --force replaces it
+"$GS" fields "$OUT/track/tracks.h5" --extent -40,40,-60,0 --out "$OUT/ftr" > /dev/null
+for cmd in "render $OUT/g1 --frames 3 --quiet --out $OUT/frames" \
+           "track $OUT/frames --frame-interval 0.001 --config $OUT/frames/calibration.toml --quiet --out $OUT/track" \
+           "fields $OUT/track/tracks.h5 --extent -40,40,-60,0 --out $OUT/ftr"; do
+  refused "${cmd%% *} into a finished directory" "holds a finished run \(summary.json\); give --force" "$GS" $cmd
+  "$GS" $cmd --force > /dev/null || { echo "FAIL: ${cmd%% *} --force exited $?"; exit 1; }
+done
+echo "ok: track, fields and render refuse a finished directory without --force"
 # render --trajectory with another run's trajectory (blank frames, exit 0): refused naming a key
 "$GS" "${W[@]}" --set output.trajectory_interval=0.01 --out "$OUT/t1" > /dev/null
 "$GS" "${W[@]}" --set output.trajectory_interval=0.01 --set wedge.half_angle_deg=20 --out "$OUT/t2" > /dev/null
