@@ -86,6 +86,13 @@ add_test(NAME cli_edges
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/edges.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/edges)
 
+# Issue 37: kills right after each of the final writes of md (wedge, box), dsmc, the implicit
+# continuum and a sweep (GRANSHOCK_KILL_AFTER), each resumed to the uninterrupted run.
+add_test(NAME cli_kill_final_writes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "kill final writes OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/kill_final_writes.sh $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/kill-final-writes)
+
 # Issue 37's numbers: config values, CLI options refused where they enter, naming the key; --force
 # over another run kind's directory removes the old run's outputs.
 add_test(NAME cli_numbers

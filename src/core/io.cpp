@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -15,6 +17,29 @@
 #include "core/error.hpp"
 
 namespace granshock {
+
+namespace {
+// Fault injection for the kill tests (tests/cli/kill_final_writes.sh): GRANSHOCK_KILL_AFTER =
+// NAME[#K] sends this process SIGKILL right after the K-th (default the first) output called NAME
+// is committed, so that a test kills a run between two of its final writes exactly. Unset (every
+// real run), this is one getenv per process.
+void kill_point(const std::filesystem::path& target) {
+  static const std::string spec = [] {
+    const char* e = std::getenv("GRANSHOCK_KILL_AFTER");
+    return std::string(e ? e : "");
+  }();
+  // GRANSHOCK_COMMIT_LOG = FILE: each committed output's name appended, one a line (the test
+  // reads a reference run's sequence of writes from it)
+  static const char* log = std::getenv("GRANSHOCK_COMMIT_LOG");
+  if (log) std::ofstream(log, std::ios::app) << target.filename().string() << "\n";
+  if (spec.empty()) return;
+  static int seen = 0;
+  const auto hash = spec.find('#');
+  const std::string name = spec.substr(0, hash);
+  const int k = hash == std::string::npos ? 1 : std::atoi(spec.c_str() + hash + 1);
+  if (target.filename() == name && ++seen == k) ::kill(::getpid(), SIGKILL);
+}
+}  // namespace
 
 AtomicPath::AtomicPath(std::filesystem::path target) : target_(std::move(target)) {
   tmp_ = target_;
@@ -47,6 +72,7 @@ void AtomicPath::commit() {
     throw IoError(fmt::format("cannot rename '{}' to '{}': {}", tmp_.string(), target_.string(),
                               ec.message()));
   done_ = true;
+  kill_point(target_);
 }
 
 void write_text_atomic(const std::filesystem::path& path, const std::string& text) {

@@ -454,8 +454,10 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   j["wall_seconds"] = seconds_since(t0);
   j["results"] = rows;
   null_non_finite(j);
-  write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
+  // sweep.json marks a finished sweep: written last (a kill between the two left a "finished"
+  // sweep without its sweep.csv)
   write_csv_atomic(opt.out / "sweep.csv", sweep_csv(rows, points[0], cols));
+  write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
   return j;
 }
 

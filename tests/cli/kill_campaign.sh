@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# kill -9 campaign: a box run and a wedge run are each killed at 10 pseudo-random
+# kill -9 campaign: a box run, a wedge run, a DSMC run and an implicit continuum run are each
+# killed at 10 pseudo-random
 # moments (a fixed seed, so the campaign is the same every time) and continued with --resume (or
 # started again where no checkpoint existed yet); every kill is proven (the process was alive
 # when SIGKILL was sent). The finished runs must equal the uninterrupted ones bit for bit (every
@@ -9,15 +10,16 @@ set -euo pipefail
 GS=$1; SRC=$2; OUT=$3; KILLS=${4:-10}
 rm -rf "$OUT"; mkdir -p "$OUT"
 RANDOM=1983
-campaign() {  # campaign NAME SECONDS ARGS...: the reference, then the killed-and-resumed run
-  local name=$1 span=$2; shift 2
-  "$GS" md "$@" --quiet --out "$OUT/$name-ref" > /dev/null
+campaign() {  # campaign NAME SECONDS [COMMAND] ARGS...: the reference, then the killed-and-resumed run
+  local name=$1 span=$2 cmd=md; shift 2
+  case $1 in md|dsmc|continuum) cmd=$1; shift ;; esac
+  "$GS" $cmd "$@" --quiet --out "$OUT/$name-ref" > /dev/null
   local dir="$OUT/$name-run" kills=0 starts=0
   while [ ! -f "$dir/summary.json" ]; do
     if [ -f "$dir/checkpoint.h5" ]; then
-      "$GS" md --resume "$dir" --quiet > /dev/null 2> "$OUT/err.txt" &
+      "$GS" $cmd --resume "$dir" --quiet > /dev/null 2> "$OUT/err.txt" &
     else
-      "$GS" md "$@" --quiet --out "$dir" > /dev/null 2> "$OUT/err.txt" &
+      "$GS" $cmd "$@" --quiet --out "$dir" > /dev/null 2> "$OUT/err.txt" &
     fi
     local pid=$!
     starts=$((starts + 1))
@@ -48,4 +50,10 @@ campaign box-from-snapshot 0.3 "$SRC/configs/box.toml" --set particles.count=200
   --set run.collisions_per_particle=inf --set run.equilibration_collisions_per_particle=0
 campaign wedge 0.5 "$SRC/configs/paper/wedge.toml" --set sample.window=4.0 --set run.warmup_time=0.5 \
   --set run.checkpoint_interval=0.25
+# the DSMC (one thread: its timing is what the spans were set on) and the implicit continuum
+export OMP_NUM_THREADS=1
+campaign dsmc 0.4 dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set sample.window=3.0 \
+  --set run.warmup_time=0.5 --set run.checkpoint_interval=0.1
+campaign continuum 0.6 continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=2 \
+  --set continuum.grid_sequence=false --set run.checkpoint_every=5
 echo "kill campaign OK"
