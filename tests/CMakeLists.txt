@@ -256,6 +256,13 @@ add_test(NAME fuzz_h5_readers
           bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/test-out/fuzz-h5 30 h5)
 set_tests_properties(fuzz_h5_readers PROPERTIES TIMEOUT 600)
+# the command line's options (tests/fuzz/cli_fuzz.py): 60 s of trials over every subcommand's
+# options and config keys with hostile values, exit 0 or 2 with one line, never a crash or a hang
+add_test(NAME fuzz_cli_options
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "cli fuzz OK" --
+          /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/cli_fuzz.py $<TARGET_FILE:granshock>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/fuzz-cli 60)
+set_tests_properties(fuzz_cli_options PROPERTIES TIMEOUT 400)
 
 # Replicas and sweeps under mpirun -n 2; needs Open MPI (scripts/install-deps.sh).
 add_test(NAME cli_mpi_ensemble

@@ -7,6 +7,8 @@
 #   h5:     the fields.h5, raw-sum (merge), tracks.h5 and snapshot/checkpoint readers, from recipes
 #           for well-formed HDF5 files with the wrong content (tests/fuzz/h5_fuzzer.cpp; corpus
 #           tests/data/fuzz-h5)
+# (the command line's options are fuzzed black-box by tests/fuzz/cli_fuzz.py, the Python module's
+# arguments by python/tests/test_argument_fuzz.py)
 set -euo pipefail
 SRC=$1; BUILD=$2; OUT=$3; SECONDS_TO_RUN=${4:-20}; TARGET=${5:-frame}
 CLANG=$(command -v clang++ || command -v clang++-14 || true)
