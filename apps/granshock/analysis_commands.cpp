@@ -119,9 +119,10 @@ void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
       "--wedge", o->wedge,
       "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
   c->add_option(
-       "--kn-max", o->kn_max,
-       "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)")
-      ->check(CLI::NonNegativeNumber);
+      "--kn-max", o->kn_max,
+      "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)");
+  // checked in compare_files (CLI and Python alike): CLI11's NonNegativeNumber printed a
+  // 309-digit upper bound
   c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
       ->required();
   c->callback([o, &run] {

@@ -41,6 +41,8 @@ echo "ok: config numbers refused naming the key"
 test -e "$OUT/c0/fields.h5" || { echo "FAIL: the short continuum run wrote no fields.h5"; exit 1; }
 refused "compare --kn-max nan" "compare --kn-max \(kn_max\): expected a finite number >= 0, found nan" \
   "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max nan --out "$OUT/cmp.json"
+refused "compare --kn-max -1" "compare --kn-max \(kn_max\): expected a finite number >= 0, found -1$" \
+  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max -1 --out "$OUT/cmp.json"
 "$GS" md "$SRC/configs/box.toml" --set particles.count=200 --set run.collisions_per_particle=2 --quiet --out "$OUT/run" > /dev/null
 test -e "$OUT/run/thermo.csv" || { echo "FAIL: the box run wrote no thermo.csv"; exit 1; }
 "$GS" "${C[@]}" --set run.max_time=0.02 --force --out "$OUT/run" > /dev/null 2>&1 || true
