@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <string>
 
 #include <unistd.h>
@@ -15,6 +16,7 @@
 #include "commands.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
+#include "core/resources.hpp"
 #include "granshock/version.hpp"
 #include "continuum/implicit.hpp"
 #include "parallel/parallel.hpp"
@@ -115,6 +117,15 @@ int run_main(int argc, char** argv) {
   } catch (const std::filesystem::filesystem_error& e) {
     // an output path that is a file, a read-only parent, a missing directory: the user's paths
     fmt::print(stderr, "granshock: error: {}\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // every large allocation is estimated first (core/resources); one that still fails is the
+    // machine's limit, named, not a crash
+    const granshock::MemoryBudget b = granshock::memory_budget();
+    fmt::print(stderr,
+               "granshock: error: out of memory: an allocation failed; {} {:.3g} GB (use a "
+               "coarser grid, fewer particles or more memory)\n",
+               b.what, b.bytes / 1e9);
     return 2;
   } catch (const std::exception& e) {
     fmt::print(stderr, "granshock: internal error: {}\n", e.what());

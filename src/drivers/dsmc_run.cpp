@@ -172,6 +172,19 @@ void read_checkpoint(const h5::File& f, dsmc::Dsmc& d, Driver& dv, fields::Accum
   const auto id = f.read_uint64("particles/id");
   if (r.size() != 3 * id.size() || v.size() != r.size() || w.size() != r.size())
     throw IoError(fmt::format("'{}': the particle arrays disagree in length", f.path()));
+  // a checkpoint made by hand carries no digest: its state is checked as granshock writes it
+  if (!std::isfinite(s.time) || s.time < 0)
+    throw IoError(
+        fmt::format("'{}': attribute 'time' is {}, expected a finite time >= 0", f.path(), s.time));
+  for (const auto* a : {&r, &v, &w})
+    if (!std::all_of(a->begin(), a->end(), [](double x) { return std::isfinite(x); }))
+      throw IoError(fmt::format("'{}': a particle's position or velocity is not finite", f.path()));
+  {
+    std::vector<std::uint64_t> sorted(id);
+    std::sort(sorted.begin(), sorted.end());
+    if (const auto dup = std::adjacent_find(sorted.begin(), sorted.end()); dup != sorted.end())
+      throw IoError(fmt::format("'{}': particle id {} appears more than once", f.path(), *dup));
+  }
   for (std::size_t i = 0; i < id.size(); ++i)
     s.particles.push_back({{r[3 * i], r[3 * i + 1], r[3 * i + 2]},
                            {v[3 * i], v[3 * i + 1], v[3 * i + 2]},

@@ -555,6 +555,18 @@ class MdProgress {
 };
 }  // namespace
 
+namespace {
+// a start after the end (a snapshot or checkpoint at t = 1e300) would "finish" with no collision
+void require_start_before_end(double t, const MdConfig& cfg, const RunOptions& opt) {
+  if (t > cfg.run.end_time && !(opt.resume && fs::exists(opt.out / "summary.json")))
+    throw ConfigError(fmt::format(
+        "run.end_time = {:g} tau is before the start state's time {:g} tau ({}): the run would "
+        "end before it began",
+        cfg.run.end_time, t,
+        opt.resume ? (opt.out / "checkpoint.h5").string() : cfg.initial.snapshot));
+}
+}  // namespace
+
 // The MD driver of box, Haff and wall runs, in numbered stages (each a function above).
 nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
@@ -563,13 +575,7 @@ nlohmann::json run_md(const MdConfig& cfg, const RunOptions& opt) {
 
   // 1. the start: checkpoint, snapshot or the config's particles; a finished run stays as it is
   Loaded L = start_state(cfg, opt, ckpt);
-  // a start after the end would "finish" with no collision at all
-  if (L.time > cfg.run.end_time && !(opt.resume && fs::exists(opt.out / "summary.json")))
-    throw ConfigError(fmt::format(
-        "run.end_time = {:g} tau is before the start state's time {:g} tau ({}): the run would "
-        "end before it began",
-        cfg.run.end_time, L.time,
-        opt.resume ? (opt.out / "checkpoint.h5").string() : cfg.initial.snapshot));
+  require_start_before_end(L.time, cfg, opt);
   write_text_atomic(opt.out / "config.effective.toml", cfg.effective_toml);
   Engine engine(cfg.spec, L.particles, L.time);
   engine.resync();  // predictions depend only on the particle states from here on

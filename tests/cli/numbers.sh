@@ -125,7 +125,31 @@ refused "a snapshot at t = 1e300" "run.end_time = 100 tau is before the start st
   "$GS" "${S[@]}" --set initial.snapshot=\"$OUT/late.h5\" --set run.end_time=100
 refused "a snapshot with a duplicate id" "dataset 'particles/id': id [0-9]+ appears more than once" \
   "$GS" "${S[@]}" --set initial.snapshot=\"$OUT/dup.h5\" --set run.end_time=100
-echo "ok: hand-made snapshots validated"
+# a DSMC checkpoint made by hand (no digest) with a duplicate id is refused at the resume
+"$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set sample.window=0.05 --set run.warmup_time=0.05 \
+  --set run.checkpoint_interval=0.02 --quiet --out "$OUT/dsmc" > /dev/null
+mkdir -p "$OUT/dsmc-hand"; cp "$OUT/dsmc/config.effective.toml" "$OUT/dsmc-hand/"
+/usr/bin/python3 - "$OUT" <<'PY'
+import sys, h5py
+src = h5py.File(f"{sys.argv[1]}/dsmc/checkpoint.h5", "r")
+with h5py.File(f"{sys.argv[1]}/dsmc-hand/checkpoint.h5", "w") as f:
+    for k, v in src.attrs.items():
+        f.attrs[k] = v
+    for k in src:
+        src.copy(src[k], f, name=k)
+    ids = f["particles/id"][()]
+    ids[1] = ids[0]
+    f["particles/id"][...] = ids
+    f["driver"].attrs["finished"] = 0
+PY
+refused "a hand-made DSMC checkpoint with a duplicate id" "checkpoint.h5': particle id [0-9]+ appears more than once" \
+  "$GS" dsmc --resume "$OUT/dsmc-hand" --quiet
+echo "ok: hand-made snapshots and checkpoints validated"
+# an allocation that fails all the same (ulimit -v 40 MB: the particles' estimate fits, the rest
+# does not) is one line and exit 2, not "internal error: std::bad_alloc" and exit 3
+refused "md under ulimit -v 40 MB" "out of memory: an allocation failed; the address-space limit \(ulimit -v\)|needs about" \
+  bash -c 'ulimit -v 40000; exec "$@"' _ "$GS" md "$SRC/configs/box.toml" --set particles.count=32000 \
+  --set run.collisions_per_particle=1 --quiet --out "$OUT/oom"
 # fields of other physics do not merge (g = 0 and g = 9.8 merged under the first one's config);
 # other seeds do
 W=(md "$SRC/configs/paper/wedge.toml" --set sample.window=0.05 --set run.warmup_time=0.05 --quiet)

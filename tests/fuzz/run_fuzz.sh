@@ -31,7 +31,7 @@ case "$TARGET" in
   h5)
     cp "$SRC"/tests/data/fuzz-h5/* "$OUT/corpus/"
     # the readers and what they depend on, instrumented (compiled in parallel)
-    files=(core/h5.cpp core/io.cpp core/resources.cpp core/config.cpp core/progress.cpp fields/accumulator.cpp
+    files=(core/h5.cpp core/io.cpp core/resources.cpp core/config.cpp core/progress.cpp core/run_dir.cpp fields/accumulator.cpp
            fields/analysis.cpp fields/merge.cpp fields/knudsen.cpp fields/shock.cpp md/state_io.cpp md/engine.cpp
            md/contact_law.cpp md/prism.cpp md/effective_restitution.cpp track/tracking.cpp track/detect.cpp
            track/gaussian_fit.cpp track/link.cpp track/image.cpp track/render.cpp continuum/closure.cpp)
