@@ -4,12 +4,16 @@
 
 #include <fmt/format.h>
 #include <pwd.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <limits>
 #include <tuple>
 
@@ -344,6 +348,31 @@ void TrajectoryWriter::widen(std::int64_t width) {
   width_ = width;
 }
 
+void TrajectoryWriter::require_room_for_frame(std::size_t width) {
+  // HDF5 cannot undo a write cut short by a full disk or a file-size limit: the file was left
+  // unreadable ("truncated file"). So a frame is written only where there is room for twice its
+  // raw size and 1 MiB of metadata; otherwise the file is closed as it stands, readable with
+  // every frame so far, and the run stops (exit 2). A --resume after freeing space continues it.
+  const double need = 2.0 * static_cast<double>(width) * (9 * sizeof(double) + 8) + 1048576.0;
+  double room = std::numeric_limits<double>::infinity();
+  struct statvfs vfs {};
+  const std::string dir = std::filesystem::path(path_).parent_path().string();
+  if (::statvfs(dir.empty() ? "." : dir.c_str(), &vfs) == 0)
+    room = static_cast<double>(vfs.f_bavail) * static_cast<double>(vfs.f_frsize);
+  struct rlimit fsize {};
+  struct stat st {};
+  if (::getrlimit(RLIMIT_FSIZE, &fsize) == 0 && fsize.rlim_cur != RLIM_INFINITY &&
+      ::stat(path_.c_str(), &st) == 0)
+    room = std::min(room, static_cast<double>(fsize.rlim_cur) - static_cast<double>(st.st_size));
+  if (room >= need) return;
+  const std::int64_t frames = frames_;
+  close();
+  fail(path_, fmt::format("no room for frame {} ({:.3g} MB needed, {:.3g} MB left on the disk or "
+                          "under the file-size limit): closed with its {} frames, readable; free "
+                          "space, then run again (or --resume from a checkpoint)",
+                          frames, need / 1e6, std::max(room, 0.0) / 1e6, frames));
+}
+
 void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
   std::vector<std::uint64_t> ids;
   std::vector<Vec3> r, v, w;
@@ -380,6 +409,7 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
     v[3 * k] = pv.x, v[3 * k + 1] = pv.y, v[3 * k + 2] = pv.z;
     sp[3 * k] = pw.x, sp[3 * k + 1] = pw.y, sp[3 * k + 2] = pw.z;
   }
+  require_room_for_frame(w);
   const hsize_t f = static_cast<hsize_t>(frames_ + 1), hw = static_cast<hsize_t>(width_);
   const std::array<hsize_t, 3> e3{f, hw, 3}, e2{f, hw}, e1{f};
   for (hid_t d : {pos_, vel_, spin_}) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");

@@ -85,6 +85,7 @@ class TrajectoryWriter {
   void create_elements(hid_t all, std::size_t count);
   void open_elements();
   void widen(std::int64_t width);
+  void require_room_for_frame(std::size_t width);
   void release() noexcept;
 
   std::string path_;

@@ -29,4 +29,14 @@ rc=0
   --set output.trajectory_interval=0.01 --quiet --out "$OUT/traj") > /dev/null 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "trajectory '.*trajectory.h5'" "$OUT/err.txt" && ! grep -q "HDF5-DIAG" "$OUT/err.txt" \
   && [ "$(wc -l < "$OUT/err.txt")" -eq 1 ] || { echo "FAIL: the full trajectory exited $rc with:"; cat "$OUT/err.txt"; exit 1; }
+# and the trajectory stays readable with the frames written before (it was left "truncated": the
+# writer now stops, and closes the file, where a frame would not fit)
+grep -q "closed with its [0-9]* frames, readable" "$OUT/err.txt" || { echo "FAIL: no 'closed ... readable':"; cat "$OUT/err.txt"; exit 1; }
+(trap '' XFSZ; ulimit -f 3000; exec "$GS" md "$SRC/configs/box.toml" --set particles.count=2000 --set run.end_time=5 \
+  --set output.trajectory_interval=0.01 --quiet --out "$OUT/traj2") > /dev/null 2> "$OUT/err.txt" && { echo "FAIL: a 3 MB limit did not stop the trajectory"; exit 1; }
+/usr/bin/python3 - "$OUT/traj2/trajectory.h5" <<'PY'
+import sys, h5py
+n = h5py.File(sys.argv[1], "r")["particles/all/position/value"].shape[0]
+assert n > 5, n  # the frames before the limit, readable
+PY
 echo "disk full OK"
