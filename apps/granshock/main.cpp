@@ -111,6 +111,12 @@ int run_main(int argc, char** argv) {
   }
   try {
     if (run) run();
+  } catch (const granshock::SimulationError& e) {
+    // the input was good but the simulation could not go on (diverged, stalled, collapsed):
+    // exit 4, apart from bad input (2) and granshock's own bugs (3), so that a batch script or a
+    // sweep can tell a physics failure from a typo
+    fmt::print(stderr, "granshock: error: {}\n", e.what());
+    return 4;
   } catch (const granshock::Error& e) {
     fmt::print(stderr, "granshock: error: {}\n", e.what());
     return 2;

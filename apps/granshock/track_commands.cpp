@@ -300,10 +300,10 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
             "{}/sweep.json, sweep.csv\n",
             s["points"].get<std::int64_t>(), s["done"].get<int>(), s["failed"].get<int>(),
             s["lost"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(), o->out);
-      // a sweep that produced nothing is a failure; partial failures are in
-      // sweep.json
+      // a sweep that produced nothing is a failure (exit 2: each point's own cause, bad input or
+      // physics, is in sweep.json); partial failures are in sweep.json
       if (!s.empty() && s["done"].get<int>() == 0 && s["points"].get<std::int64_t>() > 0)
-        throw SimulationError(fmt::format(
+        throw IoError(fmt::format(
             "sweep: none of the {} points finished ({} failed, {} lost); the errors are in "
             "{}/sweep.json",
             s["points"].get<std::int64_t>(), s["failed"].get<int>(), s["lost"].get<int>(), o->out));

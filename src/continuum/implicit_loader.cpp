@@ -109,7 +109,7 @@ void load() {
 
 const ImplicitPlugin& plugin() {
   std::call_once(g_once, load);
-  if (!g_plugin) throw SimulationError(g_load_error);
+  if (!g_plugin) throw IoError(g_load_error);  // an installation problem, not the physics
   return *g_plugin;
 }
 

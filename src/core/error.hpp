@@ -19,7 +19,8 @@ struct ConfigError : Error {
 struct IoError : Error {
   using Error::Error;
 };
-/// The simulation reached an impossible state (non-finite event time, overlap beyond tolerance).
+/// The simulation reached an impossible state (non-finite event time, overlap beyond tolerance,
+/// a diverged or stalled solve): the CLI's exit status 4 (bad input is 2, a bug 3).
 struct SimulationError : Error {
   using Error::Error;
 };

@@ -35,7 +35,7 @@ rc=0
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.solver=explicit --set continuum.cell=2 \
   --set inflow.volume_fraction=0.05 --set collision.restitution=0.83 --set wedge.slip=free --set run.max_time=0.3 \
   --quiet --out "$OUT/diverge" 2> "$OUT/err-div.txt" || rc=$?
-[ "$rc" -eq 2 ] || { echo "FAIL: a diverging run exited with $rc"; cat "$OUT/err-div.txt"; exit 1; }
+[ "$rc" -eq 4 ] || { echo "FAIL: a diverging run exited with $rc (expected 4)"; cat "$OUT/err-div.txt"; exit 1; }
 grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
 # a run that stays finite but runs away (a wall law that injects heat: a negative C_w in the
 # C_w n T^{3/2} law feeds on its own temperature) must stop the same way once a cell holds 1000 x the
@@ -43,7 +43,7 @@ grep -q "continuum diverged at t = .* in cell (" "$OUT/err-div.txt"
 rc=0
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set wedge.heat_flux_coefficient=-5 \
   --quiet --out "$OUT/runaway" 2> "$OUT/err-runaway.txt" || rc=$?
-[ "$rc" -eq 2 ] || { echo "FAIL: a run-away run exited with $rc"; cat "$OUT/err-runaway.txt"; exit 1; }
+[ "$rc" -eq 4 ] || { echo "FAIL: a run-away run exited with $rc (expected 4)"; cat "$OUT/err-runaway.txt"; exit 1; }
 grep -q "diverged at pseudo step .*: ran away: specific energy .* in cell (" "$OUT/err-runaway.txt"
 # the implicit solver on 2 ranks: the same steady state as on one (to the solver's tolerance)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1

@@ -27,11 +27,11 @@ expect 0 "" -- "$C/box.toml" --set collision.restitution=0 --set particles.count
 grep -q '"collisions_total": 100000,' "$OUT/run1/summary.json" || { echo "FAIL: e = 0 run did not do its 100000 collisions"; fail=1; }
 # H3: inelastic collapse (Haff gas at e = 0.1; a ball coming to rest on a floor without the TC
 # model) stops with the stall watchdog's message instead of freezing simulated time
-expect 2 "simulated time stopped advancing" -- "$C/haff.toml" --set collision.restitution=0.1
-expect 2 "resting contact" -- "$C/bounce.toml" --set collision.tc_time=0
+expect 4 "simulated time stopped advancing" -- "$C/haff.toml" --set collision.restitution=0.1
+expect 4 "resting contact" -- "$C/bounce.toml" --set collision.tc_time=0
 # M12: a wall with restitution 0 under gravity, TC model on: the ball comes to rest on the floor
 sed 's/^restitution = 0.9/restitution = 0.0/' "$C/bounce.toml" > "$OUT/bounce_e0.toml"
-expect 2 "came to rest on 'floor'" -- "$OUT/bounce_e0.toml"
+expect 4 "came to rest on 'floor'" -- "$OUT/bounce_e0.toml"
 # M8: a position 1e17 sigma along a periodic axis is wrapped at once (it hung in r -= L)
 expect 0 "" -- "$C/bounce.toml" --set 'initial.positions=[[1e17,2,1.5]]' --set run.end_time=1
 # M9: no collision can ever happen, or intervals that make the run endless, are refused up front

@@ -6,7 +6,8 @@ profile, streamlines, fields, track, render, sweep), then gives 1 to 3 of that s
 options (read from its --help, so a new option is fuzzed without touching this file), or a --set
 of one of its config keys, a hostile value: NaN, +-inf, -1, 0, 1e300, 2^63, an empty string, a
 string, a TOML date, a path that does not exist, a file of the wrong kind. Every trial must end
-with exit status 0 or 2, an exit 2 with one line naming what was wrong ("granshock: error: ..."
+with exit status 0, 2 (bad input) or 4 (the simulation could not go on), a non-zero one with one
+line naming what was wrong ("granshock: error: ..."
 or CLI11's own message and its hint), never a crash, HDF5's error stack or an uncaught exception;
 a trial still running after its time limit passes only if it prints progress (a long run the
 arguments asked for), never when silent (a hang).
@@ -110,16 +111,16 @@ def check(args, res, elapsed, timed_out, err):
     if timed_out:
         return "" if "[granshock]" in err else f"silent for {LIMIT:.0f} s (a hang)"
     rc = res.returncode
-    if rc not in (0, 2):
+    if rc not in (0, 2, 4):  # 4: the simulation the arguments asked for could not go on
         return f"exit {rc}"
     if "HDF5-DIAG" in err or "terminate called" in err or "Traceback" in err:
         return "an error stack on stderr"
-    if rc == 2:
+    if rc in (2, 4):
         lines = [l for l in err.splitlines() if l.strip() and not l.startswith("[granshock]")]
         if not lines:
-            return "exit 2 with no message"
+            return f"exit {rc} with no message"
         if len(lines) > 2:
-            return f"exit 2 with {len(lines)} lines"
+            return f"exit {rc} with {len(lines)} lines"
     return ""
 
 
