@@ -72,7 +72,7 @@ void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--config", o->config,
                 "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
   c->add_option("--points", o->points, "number of points (default 200)");
-  c->add_option("--out", o->out, "output CSV")->required();
+  c->add_option("-o,--out", o->out, "output CSV")->required();
   c->callback([o, &run] {
     run = [o] {
       std::string cfg_text;
@@ -123,7 +123,7 @@ void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
       "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)");
   // checked in compare_files (CLI and Python alike): CLI11's NonNegativeNumber printed a
   // 309-digit upper bound
-  c->add_option("--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
+  c->add_option("-o,--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
       ->required();
   c->callback([o, &run] {
     run = [o] {
@@ -162,7 +162,7 @@ void add_shock_subcommand(CLI::App& app, std::function<void()>& run) {
       "--wedge", o->wedge,
       "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
   c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
-  c->add_option("--out", o->out, "shock.json")->required();
+  c->add_option("-o,--out", o->out, "shock.json")->required();
   c->callback([o, &run] {
     run = [o] {
       std::string cfg;
@@ -212,7 +212,7 @@ void add_streamlines_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--count", o->count, "number of streamlines (default 24)")
       ->check(CLI::Range(1, 100000));
   c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
-  c->add_option("--out", o->out, "streamlines.csv")->required();
+  c->add_option("-o,--out", o->out, "streamlines.csv")->required();
   c->callback([o, &run] {
     run = [o] {
       const std::string csv =
@@ -274,7 +274,7 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  c->add_option("--out", o->out, "Output directory");
+  c->add_option("-o,--out", o->out, "Output directory");
   c->add_option("--resume", o->resume,
                 "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
@@ -357,7 +357,7 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  c->add_option("--out", o->out, "Output directory");
+  c->add_option("-o,--out", o->out, "Output directory");
   c->add_option("--resume", o->resume,
                 "Continue the run in DIR from DIR/checkpoint.h5 (its config.effective.toml)");
   c->add_flag("--quiet", o->quiet, "No progress line");
@@ -406,7 +406,7 @@ void add_figures_command(CLI::App& app, std::function<void()>& run) {
       "figures", "Draw the paper's figure set from run directories (Python/matplotlib)");
   c->add_option("runs", o->runs, "run directories with fields.h5 (the first is the main run)")
       ->required();
-  c->add_option("--out", o->out, "figure directory")->required();
+  c->add_option("-o,--out", o->out, "figure directory")->required();
   c->callback([o, &run] {
     run = [o] {
       const auto made = wedge::run_figures(o->runs, o->out);
@@ -421,7 +421,7 @@ void add_paper_command(CLI::App& app, std::function<void()>& run) {
   auto o = std::make_shared<wedge::PaperOptions>();
   auto* c = app.add_subcommand(
       "paper", "Reproduce Rericha et al. (2002) end to end: runs, analysis, figures, report");
-  c->add_option("--out", o->out, "output directory (default out/paper)");
+  c->add_option("-o,--out", o->out, "output directory (default out/paper)");
   c->add_flag("--quick", o->quick, "short averaging (3 s), no regime map: under 2 minutes");
   c->add_flag("--resume", o->resume,
               "reuse stages already finished with the same inputs; continue a killed MD run");

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "core/resources.hpp"
@@ -66,6 +68,33 @@ int main(int argc, char** argv) {
 }
 
 namespace {
+// "; did you mean '--out'?" for the first --option the subcommand does not have, when one of its
+// own is at most 3 edits away ("" otherwise): CLI11 says only that the argument was not expected
+std::string nearest_option(CLI::App& app, int argc, char** argv) {
+  if (argc < 3) return "";
+  CLI::App* sub = nullptr;
+  try {
+    sub = app.get_subcommand(argv[1]);
+  } catch (const CLI::OptionNotFound&) {
+    return "";
+  }
+  std::vector<std::string> names;
+  for (const CLI::Option* o : sub->get_options())
+    for (const auto& n : o->get_lnames()) names.push_back("--" + n);
+  for (int i = 2; i < argc; ++i) {
+    std::string tok = argv[i];
+    if (tok.rfind("--", 0) != 0) continue;
+    tok = tok.substr(0, tok.find('='));
+    if (std::find(names.begin(), names.end(), tok) != names.end()) continue;
+    std::string best;
+    std::size_t best_d = 4;
+    for (const auto& n : names)
+      if (const std::size_t d = granshock::edit_distance(tok, n); d < best_d) best_d = d, best = n;
+    return best.empty() ? "" : fmt::format("; did you mean '{}'?", best);
+  }
+  return "";
+}
+
 int run_main(int argc, char** argv) {
   CLI::App app{"granshock: event-driven MD, continuum and analysis of supersonic granular flows"};
   app.require_subcommand(1);
@@ -106,7 +135,8 @@ int run_main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // a usage error is a bad input like any other: one line, the granshock prefix, exit 2
-    fmt::print(stderr, "granshock: error: {} (see --help)\n", e.what());
+    fmt::print(stderr, "granshock: error: {}{} (see --help)\n", e.what(),
+               nearest_option(app, argc, argv));
     return 2;
   }
   try {

@@ -57,7 +57,7 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  md->add_option("--out", o->out, "Output directory");
+  md->add_option("-o,--out", o->out, "Output directory");
   md->add_option("--resume", o->resume, "Continue the run in DIR from DIR/checkpoint.h5");
   md->add_flag("--quiet", o->quiet, "No progress line");
   md->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");

@@ -57,7 +57,7 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  c->add_option("--out", o->out, "output directory")->required();
+  c->add_option("-o,--out", o->out, "output directory")->required();
   c->add_flag("--quiet", o->quiet, "no progress line");
   c->add_flag("--force", o->force, "Replace a finished run in --out DIR (otherwise refused)");
   c->callback([o, &run] {
@@ -134,7 +134,7 @@ void add_fields_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--blocks", o->blocks, "blocks for the standard errors (default 10)");
   c->add_option("--wedge-from", o->wedge_from,
                 "a config.effective.toml whose [wedge] is recorded (for compare regions)");
-  c->add_option("--out", o->out, "output directory")->required();
+  c->add_option("-o,--out", o->out, "output directory")->required();
   c->add_flag("--force", o->force, "Replace finished fields in --out DIR (otherwise refused)");
   c->callback([o, &run] {
     run = [o] {
@@ -224,7 +224,7 @@ void add_render_subcommand(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  c->add_option("--out", o->out, "frame directory")->required();
+  c->add_option("-o,--out", o->out, "frame directory")->required();
   c->add_flag("--quiet", o->quiet, "no progress line");
   auto force = std::make_shared<bool>(false);
   c->add_flag("--force", *force, "Replace finished frames in --out DIR (otherwise refused)");
@@ -272,7 +272,8 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
       ->expected(1)
       ->take_all()
       ->allow_extra_args(false);
-  c->add_option("--out", o->out, "output directory: point-NNN/, sweep.json, sweep.csv")->required();
+  c->add_option("-o,--out", o->out, "output directory: point-NNN/, sweep.json, sweep.csv")
+      ->required();
   c->add_flag("--resume", o->resume, "keep finished points; rerun lost and failed ones");
   c->add_flag("--force", o->force, "replace a finished sweep in --out");
   c->add_flag("--quiet", o->quiet, "no per-point lines");

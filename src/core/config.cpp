@@ -198,20 +198,6 @@ void Config::check_unknown() const {
   walk(walk, *src_, "");
   if (unknown.empty()) return;
   // one line per unknown key: where it came from, the nearest known key, the keys of its table
-  auto distance = [](const std::string& a, const std::string& b) {  // Levenshtein
-    std::vector<std::size_t> d(b.size() + 1);
-    for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-    for (std::size_t i = 1; i <= a.size(); ++i) {
-      std::size_t prev = d[0];
-      d[0] = i;
-      for (std::size_t j = 1; j <= b.size(); ++j) {
-        const std::size_t cur = d[j];
-        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-        prev = cur;
-      }
-    }
-    return d[b.size()];
-  };
   auto table_of = [](const std::string& key) {
     const auto dot = key.rfind('.');
     return dot == std::string::npos ? std::string() : key.substr(0, dot);
@@ -222,7 +208,7 @@ void Config::check_unknown() const {
     std::size_t best_d = 4;  // at most 3 edits away
     std::string siblings;
     for (const auto& k : used_) {
-      const std::size_t dk = distance(u, k);
+      const std::size_t dk = edit_distance(u, k);
       if (dk < best_d) best_d = dk, best = k;
       if (table_of(k) == table_of(u))
         siblings += (siblings.empty() ? "" : ", ") +
@@ -294,6 +280,21 @@ std::string Config::effective_toml() const {
   body << toml::toml_formatter(*eff_) << "\n";
   os << shortest_floats(body.str());
   return os.str();
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {  // Levenshtein
+  std::vector<std::size_t> d(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t prev = d[0];
+    d[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cur = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      prev = cur;
+    }
+  }
+  return d[b.size()];
 }
 
 // ---------------------------------------------------------------- Section

@@ -104,6 +104,9 @@ class Config {
   std::map<std::string, std::string> units_;
 };
 
+/// The Levenshtein distance of two strings (the nearest known key or option to a typo).
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
 /// One key whose value differs between two effective configs (flattened: "run.end_time",
 /// arrays of tables as "walls.0.restitution"); a missing side is "(absent)".
 struct ConfigChange {

@@ -2,7 +2,8 @@
 # Usage errors are bad input like any other: one line with the
 # "granshock: error:" prefix and exit status 2 — an unknown command is named with the list of
 # commands, an unknown flag is named; --set no longer swallows the config positional after it; a
-# sweep none of whose points finished exits 2. --help and --version still exit 0.
+# sweep none of whose points finished exits 2; a mistyped option names the nearest one; -o is
+# --out. --help and --version still exit 0.
 set -euo pipefail
 GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
@@ -32,4 +33,12 @@ grep -q "is a directory" "$OUT/err.txt"
 # a sweep that produced nothing
 expect2 "$GS" sweep "$SRC/configs/paper/wedge.toml" --param collision.restitution=1.5,2 --quiet --out "$OUT/sweep"
 grep -q "none of the 2 points finished" "$OUT/err.txt"
+# a mistyped option names the nearest one the command has (CLI11 said only "not expected")
+expect2 "$GS" md "$SRC/configs/box.toml" --ouput "$OUT/typo"
+grep -q "did you mean '--out'?" "$OUT/err.txt" || { echo "FAIL: no suggestion:"; cat "$OUT/err.txt"; exit 1; }
+expect2 "$GS" compare a.h5 b.h5 --kn-mx 0.1 -o "$OUT/c.json"
+grep -q "did you mean '--kn-max'?" "$OUT/err.txt" || { echo "FAIL: no suggestion:"; cat "$OUT/err.txt"; exit 1; }
+# -o is --out for every command
+"$GS" md "$SRC/configs/box.toml" --set particles.count=108 --set run.end_time=0.1 --quiet -o "$OUT/short" > /dev/null
+test -f "$OUT/short/summary.json"
 echo "usage errors OK"
