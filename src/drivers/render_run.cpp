@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <regex>
+#include <string>
 
 #include "core/provenance.hpp"
 #include "core/run_dir.hpp"
@@ -203,6 +205,15 @@ nlohmann::json run_render(const RenderOptions& opt) {
   }
   // 4.
   camera.write_truth(interval_s);
+  // frames beyond this render's count are an earlier render's (--force over a longer one): a
+  // tracker reading the directory would take them as this run's
+  static const std::regex frame_name(R"(frame_([0-9]{6})\.png)");
+  for (const auto& e : fs::directory_iterator(opt.out)) {
+    std::smatch m;
+    const std::string n = e.path().filename().string();
+    if (std::regex_match(n, m, frame_name) && std::stoi(m[1].str()) >= camera.frames())
+      fs::remove(e.path());
+  }
   nlohmann::ordered_json j = provenance("render", std::nullopt, wc.seed);
   j["md_run"] = opt.md_run.string();
   j["frames"] = camera.frames();

@@ -179,6 +179,9 @@ for cmd in "render $OUT/g1 --frames 3 --quiet --out $OUT/frames" \
   refused "${cmd%% *} into a finished directory" "holds a finished run \(summary.json\); give --force" "$GS" $cmd
   "$GS" $cmd --force > /dev/null || { echo "FAIL: ${cmd%% *} --force exited $?"; exit 1; }
 done
+# a render forced over a longer one leaves none of the longer one's frames (track would take them)
+"$GS" render "$OUT/g1" --frames 2 --quiet --force --out "$OUT/frames" > /dev/null
+[ "$(ls "$OUT/frames"/frame_*.png | wc -l)" -eq 2 ] || { echo "FAIL: stale frames left:"; ls "$OUT/frames"; exit 1; }
 echo "ok: track, fields and render refuse a finished directory without --force"
 # render --trajectory with another run's trajectory (blank frames, exit 0): refused naming a key
 "$GS" "${W[@]}" --set output.trajectory_interval=0.01 --out "$OUT/t1" > /dev/null
