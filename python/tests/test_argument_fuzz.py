@@ -64,6 +64,12 @@ def _call_all(name, fn, args, kwargs, positions, hostile=HOSTILE):
     return bad
 
 
+@pytest.fixture(autouse=True)
+def _in_tmp(tmp_path, monkeypatch):
+    """Relative hostile paths ("x", "") land in a temporary directory, not in the caller's."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="module")
 def fields_file(tmp_path_factory):
     d = tmp_path_factory.mktemp("fuzz")
