@@ -270,3 +270,8 @@ add_test(NAME cli_mpi_ensemble
           bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_ensemble.sh $<TARGET_FILE:granshock>
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/mpi)
 set_tests_properties(cli_mpi_ensemble PROPERTIES RUN_SERIAL TRUE)
+
+# docs/formats.md's "bring your own data" example, run as written: compare and shock on it
+granshock_cli_test(doc_formats_example doc_formats_example.sh doc-formats "formats example OK")
+set_tests_properties(doc_formats_example PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/python;GRANSHOCK_BUILD=${CMAKE_BINARY_DIR}")

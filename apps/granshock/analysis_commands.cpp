@@ -38,16 +38,10 @@ std::pair<double, double> parse_point(const std::string& s, const char* opt) {
 
 // The wedge: from --wedge HEIGHT,HALF_ANGLE_DEG,APEX_X when given (fields made elsewhere: a user's
 // own data), else the [wedge] table of the file's stored config.
-std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& /*path*/,
-                                      const std::string& given = "") {
-  if (given.empty()) return wedge::wedge_of_config(config);
-  const char* expected =
-      "HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; e.g. 100,15,0)";
-  const auto v = parse_numbers(given, 3, "--wedge", expected);
-  if (!(v[0] > 0) || !(v[1] > 0.5 && v[1] < 80))
-    throw ConfigError(fmt::format("--wedge: expected {}, found '{}'", expected, given));
-  return std::make_unique<md::Prism2D>(
-      md::make_wedge({v[2], 0.0}, v[0], v[1] * std::numbers::pi / 180.0, {}));
+std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::string& given = "") {
+  const auto v = given.empty() ? std::vector<double>{}
+                               : parse_numbers(given, 3, "--wedge", wedge::kWedgeExpected);
+  return wedge::wedge_given_or_recorded(v, config, "--wedge");
 }
 
 }  // namespace
@@ -81,7 +75,7 @@ void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
       if (!o->cut.empty()) {
         if (!o->from.empty() || !o->to.empty())
           throw ConfigError("profile: give --cut or --from/--to, not both");
-        const auto w = wedge_of(cfg_text, o->in);
+        const auto w = wedge_of(cfg_text);
         const wedge::Cut cut = wedge::named_cut(fs, w.get(), o->cut, o->config);
         std::tie(x0, y0, x1, y1) = std::tuple{cut.x0, cut.y0, cut.x1, cut.y1};
       } else {
@@ -130,7 +124,7 @@ void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
       std::string cfg;
       const auto a = fields::read_fields(o->a, &cfg);
       const auto b = fields::read_fields(o->b);
-      const auto w = wedge_of(cfg, o->a, o->wedge);
+      const auto w = wedge_of(cfg, o->wedge);
       std::filesystem::path h5p(o->out);
       h5p.replace_extension(".h5");
       const auto r = wedge::compare_files(
@@ -167,22 +161,9 @@ void add_shock_subcommand(CLI::App& app, std::function<void()>& run) {
     run = [o] {
       std::string cfg;
       const auto fs = fields::read_fields(o->in, &cfg);
-      const auto w = wedge_of(cfg, o->in, o->wedge);
-      if (!w)
-        throw IoError(
-            fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
-                        "HEIGHT,HALF_ANGLE_DEG,APEX_X",
-                        o->in));
-      // the fitted rows must exist (--rows 1e9 gave all-NaN fits and exit 0)
-      const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
-      if (!std::isfinite(o->y0) || !(std::max(o->y0, grid_y0) < std::min(o->y1, grid_y1)))
-        throw ConfigError(fmt::format(
-            "--rows: expected a row below {:.4g} sigma that leaves some of the grid's rows "
-            "(from {:.4g} sigma) to fit, found {}",
-            std::min(o->y1, grid_y1), grid_y0, o->y0));
-      nlohmann::ordered_json j;
-      j["fields"] = o->in;
-      j.update(wedge::analyse_shock(fs, *w, o->y0, o->y1, o->gamma));
+      const auto w = wedge_of(cfg, o->wedge);
+      const nlohmann::ordered_json j =
+          wedge::shock_report(o->in, fs, w.get(), o->y0, o->y1, o->gamma);
       auto num = [&](const char* k) {
         return j[k].is_number() ? j[k].get<double>() : std::nan("");
       };

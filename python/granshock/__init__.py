@@ -322,9 +322,29 @@ def read_trajectory(path):
     return io.read_trajectory(path)
 
 
-def compare(a, b, region="all", kn_max=0.0):
-    """`granshock compare A B --region R --kn-max K`: per-field metrics (dict, as compare.json's 'fields')."""
-    return _need_core().compare(os.fspath(a), os.fspath(b), region, float(kn_max))
+def _wedge_arg(wedge):
+    if wedge is None:
+        return []
+    try:
+        v = [float(x) for x in wedge]
+    except TypeError:
+        raise TypeError(f"wedge: expected (height, half_angle_deg, apex_x) in (sigma, deg, sigma), "
+                        f"found {wedge!r}") from None
+    return v
+
+
+def compare(a, b, region="all", kn_max=0.0, wedge=None, distance=5.0, tip_radius=5.0):
+    """`granshock compare A B --region R --kn-max K [--wedge H,ANGLE,APEX_X]`: compare.json as a dict
+    (per-field metrics under 'fields'). `wedge=(height, half_angle_deg, apex_x)` [sigma, deg, sigma]
+    for files that record none (a region other than 'all' needs one)."""
+    return _need_core().compare(os.fspath(a), os.fspath(b), region, float(kn_max), _wedge_arg(wedge),
+                                float(distance), float(tip_radius))
+
+
+def shock(path, wedge=None, rows=-70.0):
+    """`granshock shock FIELDS [--wedge H,ANGLE,APEX_X] [--rows Y0]`: shock.json as a dict (angles
+    [deg], jumps, stand-off [sigma], fans). `wedge=` as for compare."""
+    return _need_core().shock(os.fspath(path), _wedge_arg(wedge), float(rows))
 
 
 def effective_restitution(restitution, friction, tangential_restitution, samples=200000, seed=2002):

@@ -346,29 +346,41 @@ PYBIND11_MODULE(_granshock, m) {
       "`granshock dsmc CONFIG --out OUT --set ...`: returns summary.json as a dict");
   m.def(
       "compare",
-      [](const std::string& a, const std::string& b, const std::string& region, double kn_max) {
+      [](const std::string& a, const std::string& b, const std::string& region, double kn_max,
+         const std::vector<double>& wedge_given, double distance, double tip_radius) {
         nlohmann::ordered_json j;
         {
           py::gil_scoped_release free;
           std::string cfg;
           const auto fa = fields::read_fields(a, &cfg);
           const auto fb = fields::read_fields(b);
-          const auto w = wedge::wedge_of_config(cfg);
-          if (region != "all" && !w)
-            throw ConfigError(
-                fmt::format("compare: region '{}' needs a wedge; '{}' records none", region, a));
-          fields::Region r = w ? wedge::region(*w, region) : fields::Region{};
-          if (kn_max > 0) r = wedge::below_knudsen(r, fa, fb, kn_max);
-          const auto c = fields::compare(fa, fb, r);
-          const auto parts = w ? wedge::flow_parts(fa, *w) : std::vector<wedge::FlowPart>{};
-          j["region"] = region;
-          j["definitions"] = wedge::kComparisonDefinitions;
-          j["fields"] = wedge::comparison_json(c, parts);
+          const auto w = wedge::wedge_given_or_recorded(wedge_given, cfg, "wedge");
+          j = wedge::compare_files({a, b, region, distance, tip_radius, kn_max, ""}, w.get(), fa,
+                                   fb)
+                  .report;
         }
         return to_py(j);
       },
       py::arg("a"), py::arg("b"), py::arg("region") = "all", py::arg("kn_max") = 0.0,
-      "`granshock compare A B --region R [--kn-max K]`: the per-field metrics as a dict");
+      py::arg("wedge") = std::vector<double>{}, py::arg("distance") = 5.0,
+      py::arg("tip_radius") = 5.0,
+      "`granshock compare A B --region R [--kn-max K] [--wedge H,ANGLE,X]`: compare.json as a "
+      "dict");
+  m.def(
+      "shock",
+      [](const std::string& path, const std::vector<double>& wedge_given, double y0) {
+        nlohmann::ordered_json j;
+        {
+          py::gil_scoped_release free;
+          std::string cfg;
+          const auto fs = fields::read_fields(path, &cfg);
+          const auto w = wedge::wedge_given_or_recorded(wedge_given, cfg, "wedge");
+          j = wedge::shock_report(path, fs, w.get(), y0, -20, 5.0 / 3.0);
+        }
+        return to_py(j);
+      },
+      py::arg("path"), py::arg("wedge") = std::vector<double>{}, py::arg("rows") = -70.0,
+      "`granshock shock FIELDS [--wedge H,ANGLE,X] [--rows Y0]`: shock.json as a dict");
   m.def(
       "effective_restitution",
       [](double e, double mu, double beta0, int samples, std::uint64_t seed) {

@@ -3,6 +3,7 @@
 #include "analysis/wedge_analysis.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -35,6 +36,19 @@ std::unique_ptr<md::Prism2D> wedge_of_config(const std::string& config) {
   } catch (const toml::parse_error&) {
     return nullptr;
   }
+}
+
+std::unique_ptr<md::Prism2D> wedge_given_or_recorded(const std::vector<double>& v,
+                                                     const std::string& config,
+                                                     const std::string& option) {
+  if (v.empty()) return wedge_of_config(config);
+  if (v.size() != 3 ||
+      !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }) || !(v[0] > 0) ||
+      !(v[1] > 0.5 && v[1] < 80))
+    throw ConfigError(
+        fmt::format("{}: expected {}, found {}", option, kWedgeExpected, fmt::join(v, ",")));
+  return std::make_unique<md::Prism2D>(
+      md::make_wedge({v[2], 0.0}, v[0], v[1] * std::numbers::pi / 180.0, {}));
 }
 
 fields::Region region(const md::Prism2D& w, const std::string& name, double d, double r) {
@@ -256,6 +270,20 @@ nlohmann::ordered_json fan_at(const fields::FieldSet& fs, const char* mach, doub
           {"found", found}};
 }
 
+// |u| / sqrt(T) is a number only when T is in the square of u's units ("m/s" and "m^2/s^2")
+void require_velocity_squared(const fields::Field& ux, const fields::Field& uy,
+                              const fields::Field& T) {
+  const auto slash = ux.units.find('/');
+  const std::string squared = slash == std::string::npos ? ux.units + "^2"
+                                                         : ux.units.substr(0, slash) + "^2/" +
+                                                               ux.units.substr(slash + 1) + "^2";
+  if (uy.units != ux.units || T.units != squared)
+    throw IoError(fmt::format(
+        "shock analysis: a Mach number needs '{}' in the square of the velocity's units: ux is "
+        "in '{}', uy in '{}', so '{}' was expected, found '{}'",
+        T.name, ux.units, uy.units, squared, T.units));
+}
+
 }  // namespace
 
 nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs_in, const md::Prism2D& w,
@@ -264,22 +292,24 @@ nlohmann::ordered_json analyse_shock(const fields::FieldSet& fs_in, const md::Pr
     if (!fs_in.find(need))
       throw IoError(
           fmt::format("shock analysis: the fields lack '{}' (needed to locate the fronts)", need));
-  // a Mach number: the file's, or for in-plane data (tracked camera frames lack the 3-D T) the
-  // ideal-gas one from the in-plane temperature, |u| / sqrt(5/3 T_inplane), labelled as such
+  // a Mach number: the file's, or the ideal-gas one |u| / sqrt(5/3 T) from the temperature (T, or
+  // for in-plane data, whose camera frames lack the 3-D T, T_inplane), labelled as such
   fields::FieldSet derived;
   std::string mach_from;
   if (!fs_in.find("mach_ideal") && !fs_in.find("mach")) {
-    const fields::Field *ux = fs_in.find("ux"), *uy = fs_in.find("uy"),
-                        *Ti = fs_in.find("T_inplane");
-    if (!Ti)
+    const fields::Field *ux = fs_in.find("ux"), *uy = fs_in.find("uy");
+    const fields::Field* Tf = fs_in.find("T") ? fs_in.find("T") : fs_in.find("T_inplane");
+    if (!Tf)
       throw IoError(
-          "shock analysis: the fields have no Mach number and no T_inplane to make one from");
+          "shock analysis: the fields have no Mach number ('mach') and no temperature ('T' or "
+          "'T_inplane') to make one from");
+    require_velocity_squared(*ux, *uy, *Tf);
     derived = fs_in;
     fields::Field m{"mach_ideal", "1", std::vector<double>(fs_in.grid.size()), {}};
     for (std::size_t k = 0; k < m.value.size(); ++k)
-      m.value[k] = std::hypot(ux->value[k], uy->value[k]) / std::sqrt(5.0 / 3.0 * Ti->value[k]);
+      m.value[k] = std::hypot(ux->value[k], uy->value[k]) / std::sqrt(5.0 / 3.0 * Tf->value[k]);
     derived.fields.push_back(std::move(m));
-    mach_from = "mach_ideal from T_inplane (no Mach number in the file)";
+    mach_from = fmt::format("mach_ideal from {} (no Mach number in the file)", Tf->name);
   }
   const fields::FieldSet& fs = mach_from.empty() ? fs_in : derived;
   const double tipx = w.vertices[0].x, tipy = w.vertices[0].y;
@@ -419,6 +449,26 @@ void write_difference_maps(const fields::Comparison& cmp, const std::string& pat
   ap.commit();
 }
 }  // namespace
+
+nlohmann::ordered_json shock_report(const std::string& path, const fields::FieldSet& fs,
+                                    const md::Prism2D* w, double y0, double y1, double gamma) {
+  if (!w)
+    throw IoError(
+        fmt::format("'{}': no wedge geometry recorded in its 'config' attribute; give --wedge "
+                    "HEIGHT,HALF_ANGLE_DEG,APEX_X (Python: wedge=(H, angle, apex_x))",
+                    path));
+  // the fitted rows must exist (--rows 1e9 gave all-NaN fits and exit 0)
+  const double grid_y0 = fs.grid.y0, grid_y1 = fs.grid.y0 + fs.grid.ny * fs.grid.dy;
+  if (!std::isfinite(y0) || !(std::max(y0, grid_y0) < std::min(y1, grid_y1)))
+    throw ConfigError(
+        fmt::format("--rows (rows): expected a row below {:.4g} sigma that leaves some of the "
+                    "grid's rows (from {:.4g} sigma) to fit, found {}",
+                    std::min(y1, grid_y1), grid_y0, y0));
+  nlohmann::ordered_json j;
+  j["fields"] = path;
+  j.update(analyse_shock(fs, *w, y0, y1, gamma));
+  return j;
+}
 
 CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
                             const fields::FieldSet& a, const fields::FieldSet& b) {

@@ -21,6 +21,15 @@ namespace granshock::wedge {
 /// text has none or does not parse.
 std::unique_ptr<md::Prism2D> wedge_of_config(const std::string& config_toml);
 
+/// The wedge a caller gives for a file that records none (the CLI's --wedge H,ANGLE,APEX_X, the
+/// Python wedge=(H, angle, apex_x)): height > 0 [sigma], half-angle in (0.5, 80) degrees, apex x
+/// [sigma]; a ConfigError naming `option` otherwise. With `given` empty: the config's wedge.
+std::unique_ptr<md::Prism2D> wedge_given_or_recorded(const std::vector<double>& given,
+                                                     const std::string& config_toml,
+                                                     const std::string& option);
+inline constexpr const char* kWedgeExpected =
+    "HEIGHT,HALF_ANGLE_DEG,APEX_X (sigma, degrees in (0.5, 80), sigma; e.g. 100,15,0)";
+
 /// Comparison regions: "all" (empty selector), "bulk" (more than `distance` sigma from the wedge
 /// surface and more than 2 `distance` from the tip) and "tip" (within `tip_radius` of the tip,
 /// outside the solid) and "window": the bulk inside the paper's Fig. 2 window (130 x 104 sigma:
@@ -100,6 +109,12 @@ struct CompareResult {
 };
 CompareResult compare_files(const CompareRequest& req, const md::Prism2D* w,
                             const fields::FieldSet& a, const fields::FieldSet& b);
+
+/// `granshock shock` (and granshock.shock): the shock and fan analysis of the fields file `path`
+/// on the wedge `w` (the given or recorded one; a clear error when null), fitting rows y0..y1
+/// [sigma below the tip], which must overlap the grid.
+nlohmann::ordered_json shock_report(const std::string& path, const fields::FieldSet& fs,
+                                    const md::Prism2D* w, double y0, double y1, double gamma);
 
 /// Maximum |ux| along the horizontal row y (sigma below the tip, negative), over the fluid.
 double max_abs_ux_on_row(const fields::FieldSet& fs, double y, int points = 400);

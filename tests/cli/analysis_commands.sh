@@ -31,7 +31,7 @@ assert abs(w[2] - (w[0] + w[1])) < 1e-12 * w[2], w
 " "$OUT/run/fields.h5" "$OUT/run2/fields.h5" "$OUT/merged/fields.h5"
 expect2 "$GS" fields --merge "$OUT/run" "$OUT/run" --out "$OUT/merged2"; grep -q "holds exactly the samples of" "$OUT/err.txt"
 # L4: out-of-range arguments that gave all-NaN output with exit 0
-expect2 "$GS" shock "$F" --rows 1e9 --out "$OUT/sh.json"; grep -q -- "--rows: expected a row below" "$OUT/err.txt"
+expect2 "$GS" shock "$F" --rows 1e9 --out "$OUT/sh.json"; grep -q -- "--rows (rows): expected a row below" "$OUT/err.txt"
 expect2 "$GS" profile "$F" --from 1000,1000 --to 2000,2000 --out "$OUT/p.csv"; grep -q "lies outside the fields grid" "$OUT/err.txt"
 expect2 "$GS" streamlines "$F" --count -1 --out "$OUT/s.csv"; grep -q -- "--count" "$OUT/err.txt"
 expect2 "$GS" shock "$F" --wedge 100,15,0abc --out "$OUT/sh.json"; grep -q -- "--wedge: expected" "$OUT/err.txt"
