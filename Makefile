@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 # Warnings are errors for everyone, CI included.
 CMAKE_FLAGS ?= -DGRANSHOCK_WERROR=ON
 
-.PHONY: deps configure build install paper paper-quick demo test test-sanitize test-clang format format-check tidy bench clean
+.PHONY: deps configure build develop install paper paper-quick demo test test-sanitize test-clang format format-check tidy bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -16,6 +16,11 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 	@bash scripts/install-python-path.sh
+
+# `make develop`: `import granshock` gives this checkout's python/ (granshock.pth in Debian's
+# site directory), even where another checkout's build had it (a plain `make` keeps that one)
+develop: build
+	@bash scripts/install-python-path.sh --claim
 
 # `make install PREFIX=/usr/local`: the executable, configs, Python package and docs (cmake --install)
 PREFIX ?= /usr/local

@@ -60,5 +60,20 @@ assert s["state"] == "steady", s["state"]
 with open("/proc/self/maps") as f:
     plugins = {l.split()[-1] for l in f if "libgranshock_implicit" in l}
 assert plugins and all(os.path.realpath(p).startswith(os.path.join(prefix, "lib", "granshock")) for p in plugins), plugins
-print("install OK:", granshock.__file__)
+print("installed package:", granshock.__file__)
 PY
+# the install says where the interpreter will find the package; for a prefix it searches (here the
+# user site under HOME/.local, as /usr/local/lib/python3.N/dist-packages for PREFIX=/usr/local) it
+# writes granshock.pth there, and import granshock without PYTHONPATH, from another directory,
+# gives the installed package (Debian's interpreter never searched PREFIX/lib/python3/dist-packages
+# for /usr/local)
+grep -q "searches no site directory under $(realpath "$P")" "$OUT/install.log" || { cat "$OUT/install.log"; exit 1; }
+H="$OUT/home"; mkdir -p "$H"
+HOME="$H" cmake --install "$BUILD" --prefix "$H/.local" > "$OUT/install-user.log"
+grep -q "import granshock: $H/.local/lib/python3.*/site-packages/granshock.pth" "$OUT/install-user.log" || {
+  cat "$OUT/install-user.log"; exit 1; }
+mkdir -p "$OUT/elsewhere"; cd "$OUT/elsewhere"
+env -u PYTHONPATH HOME="$H" /usr/bin/python3 -c "import granshock, os, sys
+assert os.path.realpath(granshock.__file__).startswith(os.path.realpath(sys.argv[1])), granshock.__file__
+assert granshock._core is not None
+print('install OK:', granshock.__file__)" "$H/.local"
