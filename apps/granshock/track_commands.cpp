@@ -43,7 +43,9 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--pixel-size", o->pixel,
                 "pixel size [mm/px] (overrides [calibration] pixel_size); without it and without "
                 "a [calibration], positions are in pixels");
-  c->add_option("--frame-interval", o->interval, "time between frames [s]")->required();
+  c->add_option("--frame-interval", o->interval,
+                "time between frames [s] (default: the one the frames record, as granshock "
+                "render's do; required for other frames)");
   c->add_option("--origin-px", o->origin,
                 "X,Y: pixel position of the wedge tip (overrides [calibration] origin_px)");
   c->add_option("--rotation", o->rotation,

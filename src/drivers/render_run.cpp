@@ -77,13 +77,18 @@ double frame_interval(const RenderOptions& opt, const fs::path& cfg_path, const 
 /// The synthetic camera's frames and the truth table of every particle in view.
 class Camera {
  public:
-  Camera(const track::CameraParams& cam, const fs::path& out, std::uint64_t seed)
-      : cam_(cam), out_(out), rng_(RngPurpose::camera_noise, seed, 0) {}
+  Camera(const track::CameraParams& cam, const fs::path& out, std::uint64_t seed, double interval_s)
+      : cam_(cam), out_(out), rng_(RngPurpose::camera_noise, seed, 0), interval_s_(interval_s) {}
 
   /// One frame: frame_NNNNNN.png, and each particle inside it into the truth table.
   void draw(const std::vector<track::CameraParticle>& ps) {
     const auto r0 = std::chrono::steady_clock::now();
-    const track::Image img = track::render_frame(ps, cam_, rng_);
+    track::Image img = track::render_frame(ps, cam_, rng_);
+    // the time between frames travels with each frame: granshock track reads it (a wrong
+    // --frame-interval scaled every velocity silently)
+    img.text = {{"granshock:frame_interval_s", fmt::format("{:.17g}", interval_s_)},
+                {"granshock:time_s", fmt::format("{:.17g}", frame_ * interval_s_)},
+                {"Software", "granshock render"}};
     track::write_png(out_ / fmt::format("frame_{:06d}.png", frame_), img);
     for (const auto& p : ps) {
       double px, py;
@@ -135,6 +140,7 @@ class Camera {
   const track::CameraParams& cam_;
   fs::path out_;
   Rng rng_;
+  double interval_s_;
   std::vector<std::int64_t> t_frame_;
   std::vector<std::uint64_t> t_id_;
   std::vector<double> t_x_, t_y_, t_z_, t_vx_, t_vy_, t_px_, t_py_;
@@ -173,7 +179,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
       "# written by granshock render: use with granshock track --config\n" + cam.cal.toml());
   write_text_atomic(opt.out / "camera.effective.toml", cam_cfg.effective_toml());
   // 3.
-  Camera camera(cam, opt.out, wc.seed);
+  Camera camera(cam, opt.out, wc.seed, interval_s);
   const double tau = wc.tau();
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json md_summary;

@@ -48,6 +48,26 @@ bool is_tiff(const std::uint8_t* d, std::size_t n) {
                     (d[0] == 'M' && d[1] == 'M' && d[2] == 0 && d[3] == 42));
 }
 
+// The tEXt chunks ahead of the image data (keyword NUL value; the simplified API skips them). A
+// chunk length past the end stops the walk; the decoder reports the damage.
+std::vector<std::pair<std::string, std::string>> png_text_chunks(const std::uint8_t* d,
+                                                                 std::size_t n) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t at = 8; at + 12 <= n;) {
+    const std::size_t len = (std::size_t{d[at]} << 24) | (std::size_t{d[at + 1]} << 16) |
+                            (std::size_t{d[at + 2]} << 8) | d[at + 3];
+    const std::string type(reinterpret_cast<const char*>(d + at + 4), 4);
+    if (type == "IDAT" || len > n - at - 12) break;
+    if (type == "tEXt") {
+      const std::string body(reinterpret_cast<const char*>(d + at + 8), len);
+      const auto nul = body.find('\0');
+      if (nul != std::string::npos) out.emplace_back(body.substr(0, nul), body.substr(nul + 1));
+    }
+    at += 12 + len;
+  }
+  return out;
+}
+
 // ---- PNG from memory (libpng's simplified API, which reports errors without longjmp) ----------
 Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& name) {
   png_image im;
@@ -83,6 +103,7 @@ Image decode_png(const std::uint8_t* data, std::size_t size, const std::string& 
   out.width = static_cast<int>(im.width);
   out.height = static_cast<int>(im.height);
   out.bits = depth;
+  out.text = png_text_chunks(data, size);
   const std::size_t n = static_cast<std::size_t>(im.width) * im.height;
   if (depth == 16) {
     im.format = PNG_FORMAT_LINEAR_Y;  // 16-bit linear: libpng leaves the samples as stored (no
@@ -254,6 +275,13 @@ bool write_png_file(FILE* fp, const Image& img, std::string& err) {
   png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height),
                img.bits, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
+  std::vector<png_text> text(img.text.size());
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    text[i].compression = PNG_TEXT_COMPRESSION_NONE;
+    text[i].key = const_cast<char*>(img.text[i].first.c_str());
+    text[i].text = const_cast<char*>(img.text[i].second.c_str());
+  }
+  if (!text.empty()) png_set_text(png, info, text.data(), static_cast<int>(text.size()));
   png_write_info(png, info);
   const long top = img.bits == 16 ? 65535L : 255L;
   for (int y = 0; y < img.height; ++y) {

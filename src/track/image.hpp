@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace granshock::track {
@@ -16,6 +17,15 @@ struct Image {
   int width = 0, height = 0;
   int bits = 16;              ///< 8 or 16 (the stored depth)
   std::vector<float> pixels;  ///< row-major, value in counts
+  /// PNG text chunks (tEXt: keyword, value), written and read; granshock render records
+  /// "granshock:frame_interval_s" and "granshock:time_s" in each frame
+  std::vector<std::pair<std::string, std::string>> text;
+  /// The value of text chunk `key`, or "" when the frame has none.
+  std::string text_value(const std::string& key) const {
+    for (const auto& [k, v] : text)
+      if (k == key) return v;
+    return {};
+  }
   float at(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
 };
 

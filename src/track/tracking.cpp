@@ -241,8 +241,42 @@ struct Detected {
   std::vector<double> bg, noise;
   GaussianFitStats fits;  ///< the joint Gaussian fits' counts summed over the frames
   int W = -1, H = -1, bits = -1;
+  std::string recorded_interval;  ///< "granshock:frame_interval_s" of every frame ("" none)
   double detect_s = 0;
 };
+
+// The time between frames: --frame-interval, or the one the frames record (granshock render
+// writes it into each PNG); both given, they must agree to round-off.
+TrackOptions with_interval(TrackOptions opt, const Detected& dt,
+                           const std::vector<fs::path>& frames) {
+  double rec = std::nan("");
+  if (!dt.recorded_interval.empty()) {
+    std::size_t used = 0;
+    try {
+      rec = std::stod(dt.recorded_interval, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != dt.recorded_interval.size() || !(rec > 0) || !std::isfinite(rec))
+      throw IoError(
+          fmt::format("frame '{}': text 'granshock:frame_interval_s': expected a "
+                      "finite time > 0 s, found '{}'",
+                      frames.front().string(), dt.recorded_interval));
+  }
+  if (std::isnan(opt.frame_interval_s)) {
+    if (std::isnan(rec))
+      throw ConfigError(
+          "--frame-interval: required (the time between frames [s]); the frames record none "
+          "(granshock render's frames do)");
+    opt.frame_interval_s = rec;
+  } else if (!std::isnan(rec) && std::abs(opt.frame_interval_s - rec) > 1e-9 * rec) {
+    throw ConfigError(fmt::format(
+        "--frame-interval: {} s, but the frames record {} s between them ('{}'); leave it out "
+        "or give the frames' own",
+        opt.frame_interval_s, rec, frames.front().string()));
+  }
+  return opt;
+}
 
 // 1. detection, frame by frame (multi-page TIFFs page by page); every frame one size and depth
 Detected detect_frames(const std::vector<fs::path>& frames, const TrackOptions& opt) {
@@ -260,6 +294,8 @@ Detected detect_frames(const std::vector<fs::path>& frames, const TrackOptions& 
         dt.H = img.height;
         dt.bits = img.bits;
         first_name = name;
+        dt.recorded_interval = img.text_value("granshock:frame_interval_s");
+        (void)with_interval(opt, dt, frames);  // a missing or contradicted interval: now
       } else if (img.width != dt.W || img.height != dt.H) {
         throw IoError(fmt::format(
             "frame '{}': {} x {} px, but '{}' is {} x {} px (all frames must have one size)", name,
@@ -268,6 +304,11 @@ Detected detect_frames(const std::vector<fs::path>& frames, const TrackOptions& 
         throw IoError(fmt::format(
             "frame '{}': {} bits per pixel, but '{}' has {} (all frames must have one depth)", name,
             img.bits, first_name, dt.bits));
+      } else if (img.text_value("granshock:frame_interval_s") != dt.recorded_interval) {
+        throw IoError(fmt::format(
+            "frame '{}': records a frame interval of '{}' s, but '{}' records '{}' (frames of "
+            "different renders?)",
+            name, img.text_value("granshock:frame_interval_s"), first_name, dt.recorded_interval));
       }
       const auto d0 = std::chrono::steady_clock::now();
       DetectStats ds;
@@ -388,26 +429,8 @@ nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const 
   return j;
 }
 
-}  // namespace
-
-// The pipeline: 1. detection per frame; 2. linking; 3. the table of tracks; 4. velocities (kink-
-// aware) into tracks.h5; 5. summary.json.
-nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
-                         const fs::path& out) {
-#ifdef __GLIBC__
-  // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
-  // fresh mmap (and its page faults) every time.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
-  validate(opt.detect, "detect.");
-  if (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s))
-    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
-                                  opt.frame_interval_s));
-  fs::create_directories(out);
-  const auto t0 = std::chrono::steady_clock::now();
-  // 1.-3.
-  const Detected dt = detect_frames(frames, opt);
+nlohmann::json run_track_detected(const Detected& dt, const TrackOptions& opt, const fs::path& out,
+                                  std::chrono::steady_clock::time_point t0) {
   LinkStats ls;
   const auto ids = link(dt.feats, opt.link, &ls);
   Tracks t = tracks_of(dt.feats, ids, opt);
@@ -427,6 +450,30 @@ nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions
   const nlohmann::ordered_json j = track_summary(dt, t, ls, opt, eps, kink, wall);
   write_summary(out, j.dump(2) + "\n");
   return j;
+}
+
+}  // namespace
+
+// The pipeline: 1. detection per frame; 2. linking; 3. the table of tracks; 4. velocities (kink-
+// aware) into tracks.h5; 5. summary.json.
+nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
+                         const fs::path& out) {
+#ifdef __GLIBC__
+  // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
+  // fresh mmap (and its page faults) every time.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
+  validate(opt.detect, "detect.");
+  if (!std::isnan(opt.frame_interval_s) &&
+      (!(opt.frame_interval_s > 0) || !std::isfinite(opt.frame_interval_s)))
+    throw ConfigError(fmt::format("--frame-interval: expected a finite time > 0 s, found {}",
+                                  opt.frame_interval_s));
+  fs::create_directories(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  // 1.-3.
+  const Detected dt = detect_frames(frames, opt);
+  return run_track_detected(dt, with_interval(opt, dt, frames), out, t0);
 }
 
 nlohmann::json track_fields(const fs::path& tracks_h5, const TrackFieldsOptions& opt,

@@ -18,7 +18,7 @@ struct TrackOptions {
   DetectParams detect;
   LinkParams link;
   Calibration cal;
-  double frame_interval_s = 1e-3;
+  double frame_interval_s = 1e-3;  ///< [s]; NaN: the one the frames record (granshock render)
   bool quiet = false;
 };
 

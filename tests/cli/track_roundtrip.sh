@@ -13,8 +13,23 @@ PY=/usr/bin/python3
 rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --set sample.window=0.5 --quiet --out "$OUT/md" > /dev/null
 # 1
-"$GS" render "$OUT/md" --frames 40 --out "$OUT/frames" --quiet > /dev/null
-"$GS" track "$OUT/frames" --frame-interval 0.001 --config "$OUT/frames/calibration.toml" --quiet --out "$OUT/track" > "$OUT/track.log"
+# frames 0.8 ms apart, tracked without --frame-interval: the interval travels in each PNG's text
+# chunks (a wrong --frame-interval used to scale every velocity silently; eval.json's velocity
+# error below would be 25 % with a 1 ms interval)
+"$GS" render "$OUT/md" --frames 40 --frame-interval 0.0008 --out "$OUT/frames" --quiet > /dev/null
+"$GS" track "$OUT/frames" --config "$OUT/frames/calibration.toml" --quiet --out "$OUT/track" > "$OUT/track.log"
+$PY -c "import h5py, sys; v = h5py.File(sys.argv[1]).attrs['frame_interval_s']; assert v == 0.0008, v" "$OUT/track/tracks.h5"
+rc=0; "$GS" track "$OUT/frames" --frame-interval 0.001 --config "$OUT/frames/calibration.toml" --quiet \
+  --out "$OUT/track-wrong" > /dev/null 2> "$OUT/err-dt.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "0.001 s, but the frames record 0.0008 s" "$OUT/err-dt.txt" || {
+  echo "FAIL: a contradicted frame interval gave exit $rc:"; cat "$OUT/err-dt.txt"; exit 1; }
+# frames that record none (saved again by PIL, which keeps no text): --frame-interval is required
+mkdir -p "$OUT/plain"
+$PY -c "from PIL import Image; import sys; im = Image.open(sys.argv[1]); assert 'granshock:frame_interval_s' in im.info, im.info; im.save(sys.argv[2])" \
+  "$OUT/frames/frame_000000.png" "$OUT/plain/a.png"
+rc=0; "$GS" track "$OUT/plain/a.png" --pixel-size 0.1 --quiet --out "$OUT/track-plain" > /dev/null 2> "$OUT/err-dt2.txt" || rc=$?
+[ "$rc" -eq 2 ] && grep -q "frame-interval: required" "$OUT/err-dt2.txt" || {
+  echo "FAIL: frames without an interval gave exit $rc:"; cat "$OUT/err-dt2.txt"; exit 1; }
 $PY "$SRC/python/granshock/track_eval.py" "$OUT/frames/truth.h5" "$OUT/track/tracks.h5" --out "$OUT/eval.json" > /dev/null
 # 2
 "$GS" render "$OUT/md" --frames 500 --set camera.width=512 --set camera.height=512 --set "camera.center=[-30.0, -45.0, 0.0]" \
@@ -53,7 +68,7 @@ PY
 done
 # 3
 "$GS" render "$OUT/md" --frames 2 --set camera.width=256 --set camera.height=256 --out "$OUT/small" --quiet > /dev/null
-if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --frame-interval 0.001 --pixel-size 0.1 \
+if "$GS" track "$OUT/frames/frame_000000.png" "$OUT/small/frame_000000.png" --pixel-size 0.1 \
      --out "$OUT/bad" 2> "$OUT/err1.txt"; then echo "FAIL: frames of different sizes accepted"; exit 1; fi
 grep -q "all frames must have one size" "$OUT/err1.txt"
 # without --pixel-size or a [calibration], tracking works in pixels, as trackpy does: x, y are
