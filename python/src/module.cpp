@@ -91,7 +91,7 @@ class Simulation {
     std::vector<md::ParticleState> particles;
     double t0 = 0;
     if (cfg_.initial.lattice == md::InitialParams::Lattice::snapshot) {
-      const auto L = md::read_state(h5::File(cfg_.initial.snapshot, h5::File::Mode::read), false);
+      const auto L = md::load_snapshot(cfg_.initial.snapshot, cfg_.initial.allow_modified);
       particles = L.particles;
       t0 = L.time;
     } else {

@@ -90,10 +90,10 @@ void own_the_exit() {
 
 File::File(const std::string& path, Mode mode) : path_(path) {
   quiet_errors();
-  if (mode == Mode::read) {
+  if (mode == Mode::read || mode == Mode::read_unverified) {
     if (H5Fis_hdf5(path.c_str()) <= 0)
       throw IoError(fmt::format("'{}': not an HDF5 file (or missing)", path));
-    verify_digest(path);
+    if (mode == Mode::read) verify_digest(path);
     id_ = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   } else {
     // the HDF5 1.8 object format (what netCDF-4 writes): attributes over 64 KB (a long residual

@@ -27,7 +27,8 @@ class File {
   /// truncate_digest: a new file whose first 512 bytes (an HDF5 user block, which HDF5 tools
   /// skip) receive, at close(), an FNV-1a digest of the rest of the file; `verify_digest` checks
   /// it. Used for checkpoints and snapshots: a file changed or damaged after writing is refused.
-  enum class Mode { read, truncate, truncate_digest };
+  /// read_unverified: read without the digest check (a snapshot the user edited on purpose).
+  enum class Mode { read, read_unverified, truncate, truncate_digest };
   File(const std::string& path, Mode mode);
   /// IoError naming the file if it carries a digest (truncate_digest) that its bytes do not
   /// match; files without one pass.

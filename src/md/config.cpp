@@ -76,6 +76,7 @@ void parse_initial(Section init, MdConfig& c) {
   c.initial.velocities = init.get_vec3_list("velocities", "sigma/tau");
   c.initial.angular_velocities = init.get_vec3_list("angular_velocities", "1/tau");
   c.initial.snapshot = init.get_string("snapshot", "");
+  c.initial.allow_modified = init.get_bool("allow_modified", false);
 
   if (c.initial.lattice == InitialParams::Lattice::listed) {
     if (c.initial.positions.empty())

@@ -28,6 +28,9 @@ struct InitialParams {
   double rotational_temperature = 0.0;
   std::vector<Vec3> positions, velocities, angular_velocities;
   std::string snapshot;
+  /// initial.allow_modified: read a snapshot whose particle data no longer match the checksum
+  /// granshock wrote (edited on purpose, e.g. with h5py); checkpoints are never read so
+  bool allow_modified = false;
 };
 
 struct RunParams {

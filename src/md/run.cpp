@@ -248,7 +248,7 @@ Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& c
         ckpt.string());
     L = load_state(ckpt, true);
   } else if (cfg.initial.lattice == InitialParams::Lattice::snapshot) {
-    L = load_state(cfg.initial.snapshot, false);
+    static_cast<LoadedState&>(L) = load_snapshot(cfg.initial.snapshot, cfg.initial.allow_modified);
   } else {
     L.particles = initial_particles(cfg);
   }

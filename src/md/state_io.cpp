@@ -102,7 +102,27 @@ void write_engine_stats(h5::File& f, const EngineStats& s) {
           std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
 }
 
-LoadedState read_state(const h5::File& f, bool need_checkpoint) {
+LoadedState load_snapshot(const std::string& path, bool allow_modified) {
+  constexpr const char* kHint =
+      " (a snapshot edited on purpose is read with initial.allow_modified = true)";
+  bool digest_ok = true;
+  try {
+    h5::File::verify_digest(path);
+  } catch (const IoError& e) {
+    if (!allow_modified) throw IoError(std::string(e.what()) + kHint);
+    digest_ok = false;
+  }
+  LoadedState L =
+      read_state(h5::File(path, h5::File::Mode::read_unverified), false, allow_modified);
+  if (L.modified || !digest_ok)
+    fmt::print(stderr,
+               "granshock: note: '{}' was changed after granshock wrote it (it no longer matches "
+               "its digest); read as it is because initial.allow_modified = true\n",
+               path);
+  return L;
+}
+
+LoadedState read_state(const h5::File& f, bool need_checkpoint, bool allow_modified) {
   LoadedState L;
   const std::string format = f.read_attr_string("/", "format");
   const std::string path = f.path();
@@ -137,11 +157,14 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint) {
   if (has_checksum) {
     const auto cnt = f.read_uint64("particles/counter");
     const auto tl = f.read_double("particles/last_collision_time");
-    if (particles_checksum(r, v, w, id, cnt, tl) != stored)
+    if (particles_checksum(r, v, w, id, cnt, tl) != stored && !(allow_modified && !L.full))
       throw IoError(fmt::format(
           "'{}': the particle data do not match their checksum: the file was changed or damaged "
-          "after it was written",
-          path));
+          "after it was written{}",
+          path,
+          L.full ? ""
+                 : " (a snapshot edited on purpose is read with initial.allow_modified = true)"));
+    L.modified = particles_checksum(r, v, w, id, cnt, tl) != stored;
   }
   // a finite state, or nothing (a snapshot made by hand with a NaN position was
   // accepted; the digest protects only files granshock wrote)

@@ -75,6 +75,32 @@ with h5py.File(sys.argv[1], "r+") as f:
     v[...] = a
 PY
 refused "changed or damaged after it was written" -- md --resume "$OUT/corrupt"
+# a snapshot edited in place with h5py (the GSD/HOOMD habit: here every velocity doubled) is refused
+# as damaged unless the user says so; with initial.allow_modified = true it starts from the edited
+# state (its kinetic energy 4x the written one's, thermo.csv's first row) with a note (checkpoints
+# are never read so: state_io.cpp)
+"$GS" md "$SRC/configs/box.toml" --set particles.count=500 --set run.end_time=1 --quiet --out "$OUT/snap" > /dev/null
+cp "$OUT/snap/snapshot.h5" "$OUT/edited.h5"
+/usr/bin/python3 - "$OUT/edited.h5" << 'PY'
+import h5py, sys
+with h5py.File(sys.argv[1], "r+") as f:
+    f["particles/velocity"][...] = 2 * f["particles/velocity"][()]
+PY
+refused "initial.allow_modified = true" -- md "$SRC/configs/box.toml" --set initial.lattice=snapshot \
+  --set initial.snapshot="$OUT/edited.h5" --set run.end_time=2 --out "$OUT/from-edited"
+"$GS" md "$SRC/configs/box.toml" --set initial.lattice=snapshot --set initial.snapshot="$OUT/edited.h5" \
+  --set initial.allow_modified=true --set run.end_time=1.5 --quiet --out "$OUT/from-edited" > /dev/null 2> "$OUT/edited-err.txt"
+grep -q "was changed after granshock wrote it" "$OUT/edited-err.txt" || { echo "FAIL: no note for an edited snapshot"; cat "$OUT/edited-err.txt"; exit 1; }
+/usr/bin/python3 - "$OUT/snap" "$OUT/from-edited" << 'PY'
+import sys, h5py, numpy as np
+def ke(path):
+    with h5py.File(path) as f:
+        return 0.5 * np.sum(f["particles/velocity"][()] ** 2)
+rows = np.genfromtxt(f"{sys.argv[2]}/thermo.csv", delimiter=",", names=True)
+k0 = ke(f"{sys.argv[1]}/snapshot.h5")
+e0 = rows["energy_mechanical"][0]  # no gravity, no spin: all translational
+assert abs(e0 - 4 * k0) < 1e-9 * k0, (e0, 4 * k0)
+PY
 # L5: a run that ended before its equilibration collisions reports Z as null, not 0
 "$GS" md "$SRC/configs/box.toml" --set particles.count=500 --set run.collisions_per_particle=20 \
   --set run.equilibration_collisions_per_particle=50 --quiet --out "$OUT/noz" > /dev/null
