@@ -312,7 +312,7 @@ track = types.SimpleNamespace(locate=_locate, batch=_batch, link=_link,
 def read_tracks(path):
     """tracks.h5 (`granshock track`) as a pandas DataFrame: frame, particle (the track id), x_px, y_px,
     x, y [sigma], vx, vy [sigma/s], x_m, y_m [m], vx_ms, vy_ms [m/s], mass, size, signal; the file's
-    attributes (frame_interval_s, sigma_m, calibration, coordinates) and the columns' units in .attrs."""
+    attributes (frame_interval_s, sigma_m, calibration, coordinate_system) and the columns' units in .attrs."""
     return io.read_tracks(path)
 
 

@@ -371,6 +371,16 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
     np.testing.assert_array_equal(cli["x_px"].to_numpy(), tr["x"].to_numpy())
     np.testing.assert_array_equal(cli["y_px"].to_numpy(), tr["y"].to_numpy())
     np.testing.assert_array_equal(cli["particle"].to_numpy(), tr["particle"].to_numpy())
+    # tracks.h5 opens in xarray: every column a variable over the one dimension `row` (without the
+    # dimension scale xarray refused it; a root attribute named 'coordinates' turned columns into
+    # coordinates, as CF reads it)
+    import xarray as xr
+    with xr.open_dataset(tmp_path / "t" / "tracks.h5", engine="h5netcdf") as ds:
+        assert dict(ds.sizes) == {"row": len(cli)}
+        assert set(ds.coords) == {"row"}, set(ds.coords)
+        np.testing.assert_array_equal(ds["x_px"].to_numpy(), cli["x_px"].to_numpy())
+        np.testing.assert_array_equal(ds["id"].to_numpy(), cli["particle"].to_numpy())
+        assert ds["vx_ms"].attrs["units"] == "m/s"
     with pytest.raises(ValueError, match="diameter"):
         granshock.track.locate(frames[0], diameter=10)
     with pytest.raises(ValueError, match="2-D"):

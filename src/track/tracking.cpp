@@ -152,12 +152,22 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.write("mass", t.mass, 1, "counts");
     f.write("size", t.size, 1, "px");
     f.write("signal", t.signal, 1, "counts");
+    // one dimension, `row`, as an HDF5 dimension scale on every column: xarray (h5netcdf) opens
+    // the file as a Dataset of columns over `row` (without it, it refused the file)
+    std::vector<std::int64_t> row(t.size_rows());
+    for (std::size_t i = 0; i < row.size(); ++i) row[i] = static_cast<std::int64_t>(i);
+    f.write("row", row);
+    f.make_dimension_scale("row", "row");
+    for (const char* c : {"frame", "id", "x_px", "y_px", "x", "y", "vx", "vy", "x_m", "y_m",
+                          "vx_ms", "vy_ms", "mass", "size", "signal"})
+      f.attach_dimension_scale(c, "row", 0);
     f.attr("/", "format", "granshock-tracks-1");
     f.attr("/", "frame_interval_s", t.frame_interval_s);
     f.attr("/", "sigma_m", t.sigma_m);
     f.attr("/", "calibration", t.calibration_toml);
     f.attr("/", "calibrated", std::int64_t{t.in_pixels ? 0 : 1});
-    f.attr("/", "coordinates",
+    // not "coordinates": CF readers (xarray) take that attribute for a list of coordinate names
+    f.attr("/", "coordinate_system",
            std::string("x_px along image columns, y_px along rows, origin at the centre of the "
                        "first pixel; x, y in ") +
                (t.in_pixels ? "px (no pixel size given; the metre columns are NaN)" : "sigma") +
