@@ -232,29 +232,57 @@ def _frame_array(frame):
     return np.ascontiguousarray(np.rint(a * scale), dtype=np.float32), scale
 
 
-def _locate(frame, diameter, noise_size=1.0, smoothing=0, separation=0, threshold=0.0, minmass=0.0,
-            invert=False, refine="centroid", frame_no=None):
-    """Features of one frame (a 2-D array of counts, rows = y), as a pandas DataFrame with trackpy's
-    column names: x, y [px, origin at the centre of pixel (0, 0)], mass, size, signal (and width
-    for refine="gaussian"; frame when frame_no is given). The parameters are `granshock track`'s
-    [detect] keys (docs/tracking.md): diameter [px, odd], noise_size, smoothing (0: diameter/2),
-    separation (0: diameter/2 + 1), threshold (0: 5 x the noise), minmass, invert, refine."""
+def _whole(name, v, allow_none=True):
     import numpy as np
+    if v is None and allow_none:
+        return 0
+    if isinstance(v, (bool, np.bool_)) or not (isinstance(v, (int, np.integer)) or
+                                                (isinstance(v, float) and v.is_integer())):
+        raise ValueError(f"granshock.track.locate: {name}: expected a whole number of pixels, found {v!r}")
+    if not 0 <= v < 2**31:
+        raise ValueError(f"granshock.track.locate: {name}: expected a whole number in [0, 2^31), found {v!r}")
+    return int(v)
+
+
+def _locate(raw_image, diameter, minmass=None, maxsize=None, separation=None, noise_size=1,
+            smoothing_size=None, threshold=None, invert=False, percentile=0, topn=None,
+            preprocess=True, characterize=True, refine="centroid", frame_no=None):
+    """Features of one frame (a 2-D array, rows = y) as a pandas DataFrame, trackpy.locate's
+    arguments and columns: y, x [px, origin at the centre of pixel (0, 0)], mass, size (radius of
+    gyration), ecc, signal, raw_mass, ep (static error, px) (only y, x, mass with
+    characterize=False; width too with refine="gaussian"; frame when frame_no is given).
+
+    The arguments mean what trackpy's mean: diameter [px, odd]; minmass, threshold in the frame's
+    intensity unit (None: 0 and 4.5 x the band-passed noise); maxsize [px]; separation [px] (None:
+    diameter/2 + 1, where trackpy takes diameter + 1: grains that touch, 1 diameter apart, stay
+    two features); noise_size [px]; smoothing_size, the boxcar's side [px, odd] (None: diameter);
+    percentile (trackpy's default 64 floors the maxima; 0, granshock's default: the noise
+    threshold alone); topn; preprocess (False: the frame is already band-passed); invert.
+    refine: "centroid" or "gaussian" (joint Gaussian fits of overlapping spots). Float frames are
+    scaled onto 16-bit counts (see _frame_array). The same detection as `granshock track`'s
+    [detect] keys, which have these names."""
     import pandas as pd
-    for name, v in (("diameter", diameter), ("smoothing", smoothing), ("separation", separation)):
-        if not (isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())):
-            raise ValueError(f"granshock.track.locate: {name}: expected a whole number of pixels, found {v!r}")
-    counts, scale = _frame_array(frame)
+    if isinstance(refine, str) is False:
+        raise ValueError(f"granshock.track.locate: refine: expected \"centroid\" or \"gaussian\", found {refine!r}")
+    opts = dict(diameter=_whole("diameter", diameter, allow_none=False),
+                separation=_whole("separation", separation), smoothing_size=_whole("smoothing_size", smoothing_size),
+                topn=_whole("topn", topn), noise_size=float(noise_size), percentile=float(percentile),
+                maxsize=0.0 if maxsize is None else float(maxsize), preprocess=bool(preprocess), invert=bool(invert), refine=refine)
+    counts, scale = _frame_array(raw_image)
     # threshold and minmass are in the frame's own intensity unit, as the mass and signal returned
-    d = _need_core().locate(counts, int(diameter), float(noise_size), int(smoothing), int(separation),
-                            float(threshold) * scale, float(minmass) * scale, bool(invert), str(refine))
+    opts["threshold"] = (0.0 if threshold is None else float(threshold)) * scale
+    opts["minmass"] = (0.0 if minmass is None else float(minmass)) * scale
+    d = _need_core().locate(counts, opts)
     stats = d.pop("stats")
     if scale != 1.0:
-        for k in ("mass", "signal"):
+        for k in ("mass", "signal", "raw_mass"):
             d[k] = d[k] / scale
         stats = dict(stats, intensity_scale=scale)
     if refine != "gaussian":
         d.pop("width")
+    if not characterize:
+        for k in ("size", "ecc", "signal", "raw_mass", "ep", "width"):
+            d.pop(k, None)
     df = pd.DataFrame(d)
     if frame_no is not None:
         df["frame"] = int(frame_no)
@@ -266,37 +294,55 @@ def _batch(frames, diameter, **kw):
     """locate() over a sequence of frames; one DataFrame with a frame column (0, 1, ...)."""
     import pandas as pd
     parts = [_locate(f, diameter, frame_no=k, **kw) for k, f in enumerate(frames)]
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["x", "y", "mass", "size", "signal", "frame"])
+    if parts:
+        return pd.concat(parts, ignore_index=True)
+    cols = ["y", "x", "mass"] + ([] if kw.get("characterize", True) is False else
+                                 ["size", "ecc", "signal", "raw_mass", "ep"])
+    return pd.DataFrame(columns=cols + ["frame"])
 
 
-def _link(features, search_range, flow_cell=64.0, first_range=0.0, strategy="optimal"):
-    """Link features (a DataFrame with frame, x, y [px], e.g. from batch) into tracks: a copy with a
-    'particle' column (trackpy's name), by `granshock track`'s predictive linker (each feature looked
-    for within search_range px of where its own last step or the local mean flow puts it, whichever
-    has predicted its track better; first_range for the first step, 0: 3 x search_range).
-    strategy "optimal" solves each subnetwork of competing features for the least sum of squared
-    distances (trackpy's criterion, exactly); "greedy" takes pairs in order of distance."""
+def _link(f, search_range, pos_columns=None, t_column="frame", memory=0, predictor="flow",
+          flow_cell=64.0, first_range=0.0, strategy="optimal"):
+    """Link features into tracks, trackpy.link's arguments: f a DataFrame with the frame column
+    t_column and the positions pos_columns (default ["x", "y"], px); returns a copy (its index
+    kept) with a 'particle' column. memory: a track unseen for up to this many frames may take a
+    feature again (gap closing, trackpy's meaning). predictor: "flow" (granshock's: each feature
+    looked for where its own last step or the local mean flow puts it, whichever has predicted
+    its track better; first_range for the first step, 0: 3 x search_range) or "none" (trackpy's
+    default: within search_range of where it was). strategy "optimal" solves each subnetwork of
+    competing features for the least sum of squared distances (trackpy's criterion); "greedy"
+    takes pairs in order of distance. The same linker as `granshock track`'s [link] keys."""
     import numpy as np
-    if not hasattr(features, "columns"):
-        raise TypeError("granshock.track.link: features must be a pandas DataFrame with frame, x, y "
-                        f"columns (as batch() returns), found {type(features).__name__}")
-    for c in ("frame", "x", "y"):
-        if c not in features.columns:
+    if not hasattr(f, "columns"):
+        raise TypeError("granshock.track.link: f must be a pandas DataFrame with frame, x, y "
+                        f"columns (as batch() returns), found {type(f).__name__}")
+    if predictor is not None and not isinstance(predictor, str):
+        raise ValueError("granshock.track.link: predictor: expected \"flow\" or \"none\" (trackpy's "
+                         f"predictor objects are not taken), found {predictor!r}")
+    pos = list(pos_columns) if pos_columns is not None else ["x", "y"]
+    if len(pos) != 2:
+        raise ValueError(f"granshock.track.link: pos_columns: expected two columns (x, y), found {pos!r}")
+    for c in [t_column] + pos:
+        if c not in f.columns:
             raise ValueError(f"granshock.track.link: the features need a '{c}' column (batch() gives frame, x, y)")
-    df = features.sort_values("frame", kind="stable").reset_index(drop=True)
-    frames = df["frame"].to_numpy()
+    mem = _whole("memory", memory)
+    df = f.copy()
+    frames = df[t_column].to_numpy()
     if len(frames) and (np.any(frames < 0) or np.any(frames != np.round(frames))):
-        raise ValueError("granshock.track.link: 'frame' must hold whole numbers >= 0")
+        raise ValueError(f"granshock.track.link: '{t_column}' must hold whole numbers >= 0")
+    order = np.argsort(frames, kind="stable")
     first = int(frames.min()) if len(frames) else 0
     last = int(frames.max()) if len(frames) else -1
-    groups = []
-    rows = []
+    xy = df[pos].to_numpy(dtype=float).reshape(-1, 2)
+    groups, rows = [], []
+    sorted_frames = frames[order]
     for k in range(first, last + 1):  # every frame between the first and the last, empty ones too
-        idx = np.flatnonzero(frames == k)
+        lo, hi = np.searchsorted(sorted_frames, [k, k + 1])
+        idx = order[lo:hi]
         rows.append(idx)
-        groups.append(df.loc[idx, ["x", "y"]].to_numpy(dtype=float).reshape(-1, 2))
+        groups.append(xy[idx])
     ids = _need_core().link(groups, float(search_range), float(flow_cell), float(first_range),
-                            str(strategy))
+                            str(strategy), mem, "flow" if predictor is None else predictor)
     particle = np.empty(len(df), dtype=np.int64)
     for idx, got in zip(rows, ids):
         particle[idx] = got
@@ -305,8 +351,8 @@ def _link(features, search_range, flow_cell=64.0, first_range=0.0, strategy="opt
 
 
 track = types.SimpleNamespace(locate=_locate, batch=_batch, link=_link,
-                              __doc__="granshock.track.locate(frame, diameter, ...), batch(frames, diameter, ...), "
-                                      "link(features, search_range, ...): pandas DataFrames with trackpy's column names")
+                              __doc__="granshock.track.locate(raw_image, diameter, ...), batch(frames, diameter, ...), "
+                                      "link(f, search_range, memory=0, ...): trackpy's arguments and column names")
 
 
 def read_tracks(path):

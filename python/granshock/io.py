@@ -63,18 +63,26 @@ def _text(v):
 
 
 def read_tracks(path):
-    """tracks.h5 -> pandas DataFrame (frame, particle = track id, positions, velocities, mass, size,
-    signal); .attrs holds the file's attributes and 'units' per column."""
+    """tracks.h5 -> pandas DataFrame with trackpy's meanings: frame, particle (the track id), x, y
+    (pixel positions, as locate() gives them), mass, size, ecc, signal, raw_mass, ep; the
+    calibrated positions and velocities as x_sigma, y_sigma, vx_sigma_s, vy_sigma_s (or, tracked
+    without a pixel size, x_origin_px, y_origin_px, vx_px_s, vy_px_s: px from the origin, y up) and
+    x_m, y_m, vx_ms, vy_ms; .attrs holds the file's attributes and 'units' per column. (The file's
+    own datasets keep their names: x_px, y_px, and x, y for the calibrated positions.)"""
     import h5py
     import pandas as pd
     with h5py.File(path, "r") as f:
         fmt = str(_text(f.attrs.get("format", "")))
         if not fmt.startswith("granshock-tracks"):
             raise ValueError(f"{path}: not a granshock tracks file (format attribute {fmt!r})")
-        cols = ["frame", "id", "x_px", "y_px", "x", "y", "vx", "vy", "x_m", "y_m", "vx_ms", "vy_ms", "mass", "size",
-                "signal"]
-        data = {("particle" if c == "id" else c): f[c][()] for c in cols if c in f}
-        units = {("particle" if c == "id" else c): str(_text(f[c].attrs.get("units", ""))) for c in cols if c in f}
+        calibrated = int(f.attrs.get("calibrated", 1)) != 0
+        cal = (("x_sigma", "y_sigma", "vx_sigma_s", "vy_sigma_s") if calibrated else
+               ("x_origin_px", "y_origin_px", "vx_px_s", "vy_px_s"))
+        name = {"id": "particle", "x_px": "x", "y_px": "y", "x": cal[0], "y": cal[1], "vx": cal[2], "vy": cal[3]}
+        cols = ["frame", "id", "y_px", "x_px", "mass", "size", "ecc", "signal", "raw_mass", "ep", "x", "y", "vx",
+                "vy", "x_m", "y_m", "vx_ms", "vy_ms"]
+        data = {name.get(c, c): f[c][()] for c in cols if c in f}
+        units = {name.get(c, c): str(_text(f[c].attrs.get("units", ""))) for c in cols if c in f}
         df = pd.DataFrame(data)
         df.attrs = {k: _text(v) for k, v in f.attrs.items()}
         df.attrs["units"] = units

@@ -412,19 +412,23 @@ PYBIND11_MODULE(_granshock, m) {
       .def_property_readonly("effective_config", &Simulation::effective_config);
   m.def(
       "locate",
-      [](py::array_t<float, py::array::c_style | py::array::forcecast> frame, int diameter,
-         double noise_size, int smoothing, int separation, double threshold, double min_mass,
-         bool invert, const std::string& refine) {
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> frame,
+         const py::dict& opts) {
         const track::Image img = image_of(frame);
         track::DetectParams p;
-        p.diameter = diameter;
-        p.noise_size = noise_size;
-        p.smoothing = smoothing;
-        p.separation = separation;
-        p.threshold = threshold;
-        p.min_mass = min_mass;
-        p.invert = invert;
-        p.refine = track::parse_refine(refine, "granshock.track.locate: ");
+        p.diameter = opts["diameter"].cast<int>();
+        p.noise_size = opts["noise_size"].cast<double>();
+        p.smoothing_size = opts["smoothing_size"].cast<int>();
+        p.separation = opts["separation"].cast<int>();
+        p.threshold = opts["threshold"].cast<double>();
+        p.minmass = opts["minmass"].cast<double>();
+        p.maxsize = opts["maxsize"].cast<double>();
+        p.percentile = opts["percentile"].cast<double>();
+        p.topn = opts["topn"].cast<int>();
+        p.preprocess = opts["preprocess"].cast<bool>();
+        p.invert = opts["invert"].cast<bool>();
+        p.refine =
+            track::parse_refine(opts["refine"].cast<std::string>(), "granshock.track.locate: ");
         track::validate(p, "granshock.track.locate: ");
         std::vector<track::Feature> f;
         track::DetectStats st;
@@ -439,24 +443,28 @@ PYBIND11_MODULE(_granshock, m) {
           for (std::size_t k = 0; k < f.size(); ++k) w(static_cast<py::ssize_t>(k)) = f[k].*member;
           return a;
         };
-        d["x"] = col(&track::Feature::x);
+        // trackpy's column order: y, x, mass, size, ecc, signal, raw_mass, ep
         d["y"] = col(&track::Feature::y);
+        d["x"] = col(&track::Feature::x);
         d["mass"] = col(&track::Feature::mass);
         d["size"] = col(&track::Feature::size);
+        d["ecc"] = col(&track::Feature::ecc);
         d["signal"] = col(&track::Feature::signal);
+        d["raw_mass"] = col(&track::Feature::raw_mass);
+        d["ep"] = col(&track::Feature::ep);
         d["width"] = col(&track::Feature::width);
         d["stats"] = py::dict(py::arg("background") = st.background, py::arg("noise") = st.noise,
                               py::arg("threshold") = st.threshold, py::arg("maxima") = st.maxima);
         return d;
       },
-      py::arg("frame"), py::arg("diameter"), py::arg("noise_size"), py::arg("smoothing"),
-      py::arg("separation"), py::arg("threshold"), py::arg("min_mass"), py::arg("invert"),
-      py::arg("refine"),
-      "features of one frame (the detection of `granshock track`) as a dict of columns");
+      py::arg("frame"), py::arg("options"),
+      "features of one frame (the detection of `granshock track`) as a dict of columns; "
+      "options: the [detect] keys");
   m.def(
       "link",
       [](const std::vector<py::array_t<double, py::array::c_style | py::array::forcecast>>& frames,
-         double search_radius, double flow_cell, double first_radius, const std::string& strategy) {
+         double search_radius, double flow_cell, double first_radius, const std::string& strategy,
+         int memory, const std::string& predictor) {
         if (!(search_radius > 0) || !std::isfinite(search_radius) || !(flow_cell > 0) ||
             !std::isfinite(flow_cell) || !(first_radius >= 0) || !std::isfinite(first_radius))
           throw ConfigError(fmt::format(
@@ -483,6 +491,17 @@ PYBIND11_MODULE(_granshock, m) {
         p.flow_cell = flow_cell;
         p.first_radius = first_radius;
         p.strategy = track::parse_strategy(strategy, "granshock.track.link: strategy");
+        if (memory < 0)
+          throw ConfigError(fmt::format(
+              "granshock.track.link: memory: expected whole frames >= 0, found {}", memory));
+        p.memory = memory;
+        if (predictor != "flow" && predictor != "none")
+          throw ConfigError(fmt::format(
+              "granshock.track.link: predictor: expected \"flow\" (granshock's: own step or "
+              "local flow) or \"none\" (trackpy's default: where it was), found \"{}\" (trackpy's "
+              "predictor objects are not taken)",
+              predictor));
+        p.predict = predictor == "flow";
         std::vector<std::vector<std::int64_t>> ids;
         {
           py::gil_scoped_release free;
@@ -491,7 +510,7 @@ PYBIND11_MODULE(_granshock, m) {
         return ids;
       },
       py::arg("frames"), py::arg("search_radius"), py::arg("flow_cell"), py::arg("first_radius"),
-      py::arg("strategy") = "optimal",
+      py::arg("strategy") = "optimal", py::arg("memory") = 0, py::arg("predictor") = "flow",
       "track ids of every feature of every frame (the linker of `granshock track`)");
   m.def(
       "_finalize", [] { continuum::implicit_finalize(); },

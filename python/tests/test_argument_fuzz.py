@@ -98,11 +98,13 @@ def test_tracking_arguments():
     frame = np.zeros((48, 48), np.uint16)
     frame[20:23, 20:23] = 4000
     bad = _call_all("track.locate", granshock.track.locate, [frame, 7], {},
-                    [0, 1, "noise_size", "smoothing", "separation", "threshold", "minmass",
-                     "invert", "refine"])
+                    [0, 1, "noise_size", "smoothing_size", "separation", "threshold", "minmass",
+                     "maxsize", "percentile", "topn", "preprocess", "characterize", "invert",
+                     "refine"])
     feats = pd.DataFrame({"frame": [0, 1, 2], "x": [1.0, 2.0, 3.0], "y": [1.0, 1.5, 2.0]})
     bad += _call_all("track.link", granshock.track.link, [feats, 5.0], {},
-                     [0, 1, "flow_cell", "first_range", "strategy"])
+                     [0, 1, "flow_cell", "first_range", "strategy", "memory", "predictor",
+                      "pos_columns", "t_column"])
     assert not bad, "\n".join(bad)
 
 

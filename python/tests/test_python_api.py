@@ -346,8 +346,19 @@ def test_float_frames_find_the_features_of_the_integer_frame():
 def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
     frames, truth = _spot_frames()
     f = granshock.track.batch(frames, diameter=11)
-    assert list(f.columns[:5]) == ["x", "y", "mass", "size", "signal"] and "frame" in f.columns
+    # trackpy's columns in trackpy's order
+    assert list(f.columns) == ["y", "x", "mass", "size", "ecc", "signal", "raw_mass", "ep", "frame"]
     assert f.groupby("frame").size().tolist() == [36] * 8
+    # round spots: eccentricity near 0 (noise gives a few 0.01); the static error ep is of the order
+    # of the localisation error (measured rms 0.017 px below), and raw_mass exceeds the band-passed
+    # mass by the background under the mask
+    assert f["ecc"].median() < 0.1 and (f["ecc"] >= 0).all() and (f["ecc"] <= 1).all()
+    assert 0.001 < f["ep"].median() < 0.1
+    assert (f["raw_mass"] > f["mass"]).all()
+    lean = granshock.track.locate(frames[0], diameter=11, characterize=False)
+    assert list(lean.columns) == ["y", "x", "mass"]
+    assert len(granshock.track.locate(frames[0], diameter=11, topn=10)) == 10
+    assert len(granshock.track.locate(frames[0], diameter=11, maxsize=0.5)) == 0  # every spot is wider
     # accuracy: the centroid of a width-2 spot at signal/noise ~ 40 is good to a few 0.01 px
     # (measured rms 0.017 px, max 0.042); 0.1 px is the usual sub-pixel target of Crocker & Grier
     for k, t in enumerate(truth):
@@ -355,6 +366,7 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
         d = np.hypot(g[:, None, 0] - t[None, :, 0], g[:, None, 1] - t[None, :, 1])
         assert d.min(axis=1).max() < 0.1
     tr = granshock.track.link(f, search_range=6)
+    assert tr.index.equals(f.index)  # the caller's index and row order are kept, as trackpy keeps them
     assert tr["particle"].nunique() == 36  # every spot one track of 8 frames
     assert (tr.groupby("particle").size() == 8).all()
     for _, g in tr.groupby("particle"):  # a track follows one spot: steps of (3, -2) +- jitter
@@ -368,8 +380,12 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
                     "--out", str(tmp_path / "t")], check=True, stdout=subprocess.DEVNULL)
     cli = granshock.read_tracks(tmp_path / "t" / "tracks.h5")
     assert cli.attrs["format"] == "granshock-tracks-1" and cli.attrs["units"]["vx_ms"] == "m/s"
-    np.testing.assert_array_equal(cli["x_px"].to_numpy(), tr["x"].to_numpy())
-    np.testing.assert_array_equal(cli["y_px"].to_numpy(), tr["y"].to_numpy())
+    # read_tracks' x, y are locate()'s pixel positions (they were the calibrated ones, in sigma)
+    np.testing.assert_array_equal(cli["x"].to_numpy(), tr["x"].to_numpy())
+    np.testing.assert_array_equal(cli["y"].to_numpy(), tr["y"].to_numpy())
+    assert cli.attrs["units"]["x"] == "px" and cli.attrs["units"]["x_sigma"] == "sigma"
+    for c in ("ecc", "raw_mass", "ep"):  # the trackpy columns, as locate gives them
+        np.testing.assert_array_equal(cli[c].to_numpy(), f[c].to_numpy())
     np.testing.assert_array_equal(cli["particle"].to_numpy(), tr["particle"].to_numpy())
     # tracks.h5 opens in xarray: every column a variable over the one dimension `row` (without the
     # dimension scale xarray refused it; a root attribute named 'coordinates' turned columns into
@@ -378,7 +394,7 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
     with xr.open_dataset(tmp_path / "t" / "tracks.h5", engine="h5netcdf") as ds:
         assert dict(ds.sizes) == {"row": len(cli)}
         assert set(ds.coords) == {"row"}, set(ds.coords)
-        np.testing.assert_array_equal(ds["x_px"].to_numpy(), cli["x_px"].to_numpy())
+        np.testing.assert_array_equal(ds["x_px"].to_numpy(), cli["x"].to_numpy())
         np.testing.assert_array_equal(ds["id"].to_numpy(), cli["particle"].to_numpy())
         assert ds["vx_ms"].attrs["units"] == "m/s"
     with pytest.raises(ValueError, match="diameter"):
@@ -388,6 +404,25 @@ def test_locate_and_link_find_the_spots_and_their_tracks(tmp_path):
     with pytest.raises(ValueError, match="'frame' column"):
         granshock.track.link(f.drop(columns="frame"), search_range=6)
     # well separated spots: greedy and optimal linking agree; a misspelt strategy is named
+    # gap closing: every spot missing from frames 3, 4 and 5 (occluded). Without memory each track
+    # breaks in two; memory=3 closes the 3-frame gap (trackpy's meaning), memory=2 does not
+    gap = f[~f["frame"].isin([3, 4, 5])]
+    assert granshock.track.link(gap, search_range=6)["particle"].nunique() == 72
+    closed = granshock.track.link(gap, search_range=6, memory=3)
+    assert closed["particle"].nunique() == 36 and (closed.groupby("particle").size() == 5).all()
+    for _, g in closed.groupby("particle"):  # the same spot on both sides of the gap
+        s = g.sort_values("frame")[["x", "y"]].to_numpy()
+        assert np.all(np.abs(s[-1] - s[0] - 7 * np.array([3.0, -2.0])) < 2.0)
+    assert granshock.track.link(gap, search_range=6, memory=2)["particle"].nunique() == 72
+    # trackpy's pos_columns and t_column; predictor="none" (trackpy's plain linking) follows these
+    # 3.6 px steps within a 6 px search range too
+    renamed = f.rename(columns={"x": "px", "y": "py", "frame": "t"})
+    r = granshock.track.link(renamed, search_range=6, pos_columns=["px", "py"], t_column="t")
+    np.testing.assert_array_equal(r["particle"].to_numpy(), tr["particle"].to_numpy())
+    plain = granshock.track.link(f, search_range=6, predictor="none")
+    assert plain["particle"].nunique() == 36
+    with pytest.raises(ValueError, match="predictor"):
+        granshock.track.link(f, search_range=6, predictor="kalman")
     greedy = granshock.track.link(f, search_range=6, strategy="greedy")
     np.testing.assert_array_equal(greedy["particle"].to_numpy(), tr["particle"].to_numpy())
     with pytest.raises(ValueError, match="strategy.*hungarian"):

@@ -23,14 +23,24 @@ void validate(const DetectParams& p, const std::string& prefix) {
   if (!(p.noise_size > 0 && p.noise_size < p.diameter))
     throw ConfigError(fmt::format("{}noise_size: expected a width in (0, diameter) px, found {}",
                                   prefix, p.noise_size));
-  if (p.smoothing < 0 || p.separation < 0)
+  if (p.smoothing_size < 0 || (p.smoothing_size > 0 && p.smoothing_size % 2 == 0))
     throw ConfigError(
-        fmt::format("{}smoothing, separation: expected whole pixels >= 0, found {}, {}", prefix,
-                    p.smoothing, p.separation));
-  for (const auto& [name, v] : {std::pair{"threshold", p.threshold}, {"min_mass", p.min_mass}})
+        fmt::format("{}smoothing_size: expected an odd side in pixels (0: the diameter), found {}",
+                    prefix, p.smoothing_size));
+  if (p.separation < 0 || p.topn < 0)
+    throw ConfigError(fmt::format("{}separation, topn: expected whole numbers >= 0, found {}, {}",
+                                  prefix, p.separation, p.topn));
+  for (const auto& [name, v] : {std::pair{"threshold", p.threshold}, {"minmass", p.minmass}})
     if (!(std::isfinite(v) && v >= 0))
       throw ConfigError(
           fmt::format("{}{}: expected a finite number >= 0 [counts], found {}", prefix, name, v));
+  if (!(std::isfinite(p.maxsize) && p.maxsize >= 0))
+    throw ConfigError(fmt::format("{}maxsize: expected a finite size >= 0 px (0: none), found {}",
+                                  prefix, p.maxsize));
+  if (!(p.percentile >= 0 && p.percentile < 100))
+    throw ConfigError(
+        fmt::format("{}percentile: expected a percentile in [0, 100) (0: off), found {}", prefix,
+                    p.percentile));
 }
 
 GaussianFitStats& operator+=(GaussianFitStats& a, const GaussianFitStats& b) {
@@ -157,8 +167,12 @@ GRANSHOCK_CLONES void band_pass(std::vector<float>& lo, const std::vector<float>
   }
 }
 
-// Median and median absolute deviation of integer counts by histogram.
-std::pair<double, double> median_mad(const std::vector<float>& v, std::size_t stride) {
+// Background and noise of integer counts by histogram: the median, and the standard deviation
+// of the values within 3 standard deviations of it (iterated from 1.4826 x the median absolute
+// deviation, corrected for the cut tails of a Gaussian: x 1.0136). The MAD alone is the standard
+// deviation only for Gaussian noise: it read uniform noise (trackpy's test frames) 1.28-1.31 x
+// too high, and the default threshold then missed faint spots.
+std::pair<double, double> background_noise(const std::vector<float>& v, std::size_t stride) {
   thread_local std::vector<std::uint32_t> hist;
   hist.assign(65536, 0);
   std::size_t n = 0;
@@ -177,13 +191,46 @@ std::pair<double, double> median_mad(const std::vector<float>& v, std::size_t st
   dev.assign(65536, 0);
   for (std::size_t b = 0; b < hist.size(); ++b)
     if (hist[b]) dev[static_cast<std::size_t>(std::abs(static_cast<double>(b) - med))] += hist[b];
-  return {med, quantile(dev, n / 2)};
+  double sd = 1.4826 * quantile(dev, n / 2);
+  for (int it = 0; it < 5 && sd > 0; ++it) {
+    const auto lo = static_cast<std::size_t>(std::max(0.0, std::ceil(med - 3 * sd)));
+    const auto hi = static_cast<std::size_t>(std::min(65535.0, std::floor(med + 3 * sd)));
+    double c = 0, s1 = 0, s2 = 0;
+    for (std::size_t b = lo; b <= hi; ++b) {
+      const double w = hist[b], x = static_cast<double>(b) - med;
+      c += w;
+      s1 += w * x;
+      s2 += w * x * x;
+    }
+    if (c < 2) break;
+    const double next = 1.0136 * std::sqrt(std::max(s2 / c - (s1 / c) * (s1 / c), 0.0));
+    if (std::abs(next - sd) < 1e-3 * sd) {
+      sd = next;
+      break;
+    }
+    sd = next;
+  }
+  return {med, sd};
 }
 
 struct Max {
   int x, y;
   float v;
 };
+
+// The p-th percentile of the filtered image's lit (> 0) pixels: trackpy's `percentile` floor for
+// the maxima.
+double lit_percentile(const std::vector<float>& bp, double pct) {
+  std::vector<float> lit;
+  for (float v : bp)
+    if (v > 0) lit.push_back(v);
+  if (lit.empty()) return 0.0;
+  const auto k =
+      static_cast<std::size_t>(std::min(static_cast<double>(lit.size() - 1),
+                                        std::floor(pct / 100.0 * static_cast<double>(lit.size()))));
+  std::nth_element(lit.begin(), lit.begin() + static_cast<std::ptrdiff_t>(k), lit.end());
+  return lit[k];
+}
 
 // local maxima of the band-passed frame: above threshold and the largest within the separation
 // square (ties: the first in reading order)
@@ -227,54 +274,88 @@ std::vector<Max> local_maxima(const std::vector<float>& bp, int w, int h, double
   return maxima;
 }
 
-// centroid refinement on the filtered image, circular mask of radius R, recentred while the
-// offset exceeds 0.6 px (at most 10 times); features lighter than min_mass, or whose mask leaves
-// the frame, are dropped
-std::vector<Feature> centroids(const std::vector<float>& bp, int w, int h,
-                               const std::vector<Max>& maxima, int R, double min_mass) {
+// The sums over the mask (r <= R, trackpy's mask) around one pixel, on the filtered image bp and
+// the raw frame: what the centroid, size, eccentricity and raw mass are made of.
+struct MaskSums {
+  double s = 0, sx = 0, sy = 0, sr = 0, mx = 0;  ///< filtered: sum, moments, peak
+  double c2 = 0, s2 = 0, centre = 0;             ///< filtered: sum v cos 2 theta, v sin 2 theta
+  double raw = 0, x2 = 0;                        ///< raw sum; sum of dx^2 over the mask's pixels
+  int pixels = 0;
+};
+MaskSums mask_sums(const std::vector<float>& bp, const std::vector<float>& raw, int w, int h,
+                   int cx, int cy, int R) {
+  MaskSums m;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx) {
+      const int r2 = dx * dx + dy * dy;
+      if (r2 > R * R) continue;
+      const int x = cx + dx, y = cy + dy;
+      if (x < 0 || y < 0 || x >= w || y >= h) continue;
+      const std::size_t k = static_cast<std::size_t>(y) * w + x;
+      const double v = bp[k];
+      m.s += v;
+      m.sx += v * dx;
+      m.sy += v * dy;
+      m.sr += v * r2;
+      m.mx = std::max(m.mx, v);
+      if (r2 == 0) {
+        m.centre = v;
+      } else {  // cos 2t = (dx^2 - dy^2) / r^2, sin 2t = 2 dx dy / r^2
+        m.c2 += v * (dx * dx - dy * dy) / r2;
+        m.s2 += v * 2.0 * dx * dy / r2;
+      }
+      m.raw += raw[k];
+      m.x2 += dx * dx;
+      ++m.pixels;
+    }
+  return m;
+}
+
+// centroid refinement on the filtered image, circular mask r <= R (trackpy's; r <= R + 0.5, used
+// before, took in the next ring and pulled a spot toward a neighbour), recentred while the offset
+// exceeds 0.6 px (at most 10 times); features lighter than minmass, larger than maxsize, or whose
+// mask leaves the frame, are dropped. ep: the static error noise x noise_size x
+// sqrt(sum of dx^2 over the mask) / (raw mass - background x mask pixels), as trackpy defines it
+// (after Savin & Doyle, Biophys. J. 88, 623, 2005).
+std::vector<Feature> centroids(const std::vector<float>& bp, const std::vector<float>& raw, int w,
+                               int h, const std::vector<Max>& maxima, int R, const DetectParams& p,
+                               double bg, double noise) {
   std::vector<Feature> out;
   out.reserve(maxima.size());
-  const double R2 = (R + 0.5) * (R + 0.5);
-  for (const auto& m : maxima) {
-    int cx = m.x, cy = m.y;
-    double ox = 0, oy = 0, mass = 0, rg2 = 0, signal = 0;
+  for (const auto& mx : maxima) {
+    int cx = mx.x, cy = mx.y;
+    MaskSums m;
+    double ox = 0, oy = 0;
     for (int it = 0; it < 10; ++it) {
-      double s = 0, sx = 0, sy = 0, sr = 0, mx = 0;
-      for (int dy = -R; dy <= R; ++dy)
-        for (int dx = -R; dx <= R; ++dx) {
-          if (dx * dx + dy * dy > R2) continue;
-          const int x = cx + dx, y = cy + dy;
-          if (x < 0 || y < 0 || x >= w || y >= h) continue;
-          const double v = bp[static_cast<std::size_t>(y) * w + x];
-          s += v;
-          sx += v * dx;
-          sy += v * dy;
-          sr += v * (dx * dx + dy * dy);
-          mx = std::max(mx, v);
-        }
-      if (!(s > 0)) break;
-      ox = sx / s;
-      oy = sy / s;
-      mass = s;
-      rg2 = sr / s - ox * ox - oy * oy;
-      signal = mx;
+      const MaskSums here = mask_sums(bp, raw, w, h, cx, cy, R);
+      if (!(here.s > 0)) break;
+      m = here;
+      ox = m.sx / m.s;
+      oy = m.sy / m.s;
       const int shx = std::abs(ox) > 0.6 ? static_cast<int>(std::lround(ox)) : 0;
       const int shy = std::abs(oy) > 0.6 ? static_cast<int>(std::lround(oy)) : 0;
-      if ((shx == 0 && shy == 0) || cx + shx < 0 || cy + shy < 0 || cx + shx >= w || cy + shy >= h)
+      if ((shx == 0 && shy == 0) || it == 9 || cx + shx < 0 || cy + shy < 0 || cx + shx >= w ||
+          cy + shy >= h)
         break;
       cx += shx;
       cy += shy;
     }
-    if (mass < min_mass) continue;
+    if (!(m.s > 0) || m.s < p.minmass) continue;
     // a spot cut by the frame's edge has a biased centroid: only features whose mask lies
     // wholly inside the frame are kept
     if (cx + ox < R || cy + oy < R || cx + ox > w - 1 - R || cy + oy > h - 1 - R) continue;
     Feature f;
     f.x = cx + ox;
     f.y = cy + oy;
-    f.mass = mass;
-    f.size = std::sqrt(std::max(rg2, 0.0));
-    f.signal = signal;
+    f.mass = m.s;
+    f.size = std::sqrt(std::max(m.sr / m.s - ox * ox - oy * oy, 0.0));
+    if (p.maxsize > 0 && f.size > p.maxsize) continue;
+    f.signal = m.mx;
+    f.ecc = std::hypot(m.c2, m.s2) / (m.s - m.centre + 1e-6);
+    f.raw_mass = m.raw;
+    const double net = m.raw - bg * m.pixels;
+    f.ep = net > 0 ? noise * (p.preprocess ? p.noise_size : 1.0) * std::sqrt(m.x2) / net
+                   : std::nan("");
     out.push_back(f);
   }
   return out;
@@ -313,7 +394,7 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
     throw IoError(fmt::format("frame of {} x {} px is smaller than the feature diameter {} px", w,
                               h, p.diameter));
   const int R = p.diameter / 2;
-  const int smooth = p.smoothing > 0 ? p.smoothing : R;
+  const int smooth = p.smoothing_size > 0 ? p.smoothing_size / 2 : R;  // the boxcar's half-width
   const int sep = p.separation > 0 ? p.separation : R + 1;
   thread_local std::vector<float> inverted;
   if (p.invert) {
@@ -322,21 +403,42 @@ std::vector<Feature> detect(const Image& img, const DetectParams& p, DetectStats
     for (std::size_t k = 0; k < inverted.size(); ++k) inverted[k] = top - img.pixels[k];
   }
   const std::vector<float>& raw = p.invert ? inverted : img.pixels;
-  // 1. background level and noise of the raw frame, from every 7th pixel (robust: median and MAD)
-  const auto [bg, mad] = median_mad(raw, 7);
-  const double noise = std::max(1.4826 * mad, 0.5);
-  // 2. band pass: Gaussian low-pass minus boxcar background, clipped at zero
+  // 1. background level and noise of the raw frame, from every 7th pixel (robust: the median and
+  // a clipped standard deviation)
+  const auto [bg, sd] = background_noise(raw, 7);
+  const double noise = std::max(sd, 0.5);
+  // 2. band pass: Gaussian low-pass minus boxcar background, clipped at zero (or the frame as it
+  // is, already filtered: preprocess = false)
   thread_local std::vector<float> lo, box;
-  gaussian_blur(raw, lo, w, h, p.noise_size);
-  boxcar(raw, box, w, h, smooth);
-  std::vector<float>& bp = lo;
-  band_pass(bp, box);
-  // noise of the filtered image: white noise through the Gaussian (sum of squared weights)
-  const double filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
-  const double thr = p.threshold > 0 ? p.threshold : 5 * filtered_noise;
+  double filtered_noise = noise, level = 0;
+  if (p.preprocess) {
+    gaussian_blur(raw, lo, w, h, p.noise_size);
+    boxcar(raw, box, w, h, smooth);
+    band_pass(lo, box);
+    // noise of the filtered image: white noise through the Gaussian (sum of squared weights)
+    filtered_noise = noise / (2 * std::sqrt(std::numbers::pi) * p.noise_size);
+  } else {
+    lo = raw;
+    level = bg;
+  }
+  const std::vector<float>& bp = lo;
+  // the threshold: 4.5 x the filtered noise, with the clipped standard deviation: 99.7-100 % of
+  // faint small spots (d 7, SNR 5, trackpy-style and Gaussian noise) and no false feature
+  // (bench/track_faint.py; 5 x the MAD estimate, used before, found 0-2 % of the trackpy-style
+  // ones); 4 x made one false feature in the crowded frames of track_test.cpp
+  double thr = p.threshold > 0 ? p.threshold : level + 4.5 * filtered_noise;
+  if (p.percentile > 0) thr = std::max(thr, lit_percentile(bp, p.percentile));
   // 3.-4.
   const std::vector<Max> maxima = local_maxima(bp, w, h, thr, sep);
-  std::vector<Feature> kept = without_duplicates(centroids(bp, w, h, maxima, R, p.min_mass));
+  std::vector<Feature> kept = without_duplicates(centroids(bp, raw, w, h, maxima, R, p, bg, noise));
+  if (p.topn > 0 && kept.size() > static_cast<std::size_t>(p.topn)) {
+    std::stable_sort(kept.begin(), kept.end(),
+                     [](const Feature& a, const Feature& b) { return a.mass > b.mass; });
+    kept.resize(static_cast<std::size_t>(p.topn));
+    std::sort(kept.begin(), kept.end(), [](const Feature& a, const Feature& b) {
+      return a.y < b.y || (a.y == b.y && a.x < b.x);
+    });
+  }
   // 5.
   GaussianFitStats fits;
   if (p.refine == DetectParams::Refine::gaussian && !kept.empty())

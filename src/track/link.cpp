@@ -311,6 +311,76 @@ void second_chance(const std::vector<Feature>& a, const std::vector<Feature>& b,
   }
 }
 
+// per feature, the mean squared error of its track's two predictors over the track's links so
+// far (own last step, local mean flow) and their count
+struct PredictorError {
+  double track = 0, flow = 0;  ///< mean squared error [px^2]
+  int n_track = 0, n_flow = 0;
+  /// the mean flow once it has predicted this track better than the track's own step
+  bool flow_proven() const { return n_track > 0 && n_flow > 0 && flow < track; }
+};
+
+// A track that lost its feature (memory): where and when it was last seen, with its step
+struct LostTrack {
+  Feature f;
+  std::int64_t id = 0;
+  std::size_t last_frame = 0;
+  std::array<double, 2> disp{NAN, NAN};  ///< its last step per frame [px]
+  PredictorError err;
+};
+
+// Gap closing into frame k: the lost tracks unseen for at most p.memory frames take features of
+// b that are still free (ids[k][j] < 0), each near its position advanced over the gap by the local
+// mean flow (or its own last step where there is none; not at all without a predictor); then the
+// lost list is aged.
+void close_gaps(std::vector<LostTrack>& lost, std::size_t k, const std::vector<Feature>& b,
+                const FlowGrid& flow, const LinkParams& p, std::vector<std::int64_t>& ids_k,
+                std::vector<std::array<double, 2>>& disp, std::vector<PredictorError>& err_b,
+                LinkStats& st) {
+  std::vector<Feature> free_b;
+  std::vector<int> free_idx;
+  for (std::size_t j = 0; j < b.size(); ++j)
+    if (ids_k[j] < 0) free_b.push_back(b[j]), free_idx.push_back(static_cast<int>(j));
+  std::vector<std::array<double, 2>> pred;
+  std::vector<std::size_t> who;
+  for (std::size_t q = 0; q < lost.size(); ++q) {
+    const auto steps = static_cast<double>(k - lost[q].last_frame);
+    // over a gap the local mean flow first: the track's own last step carries its position
+    // noise, multiplied by the gap (a 0.3 px jitter put 1 of 36 tracks 7 px off after 4 frames)
+    double dx = 0, dy = 0;
+    if (p.predict && !flow.predict(lost[q].f.x, lost[q].f.y, dx, dy)) {
+      dx = std::isfinite(lost[q].disp[0]) ? lost[q].disp[0] : 0.0;
+      dy = std::isfinite(lost[q].disp[1]) ? lost[q].disp[1] : 0.0;
+    }
+    pred.push_back({lost[q].f.x + steps * dx, lost[q].f.y + steps * dy});
+    who.push_back(q);
+  }
+  std::vector<char> linked(lost.size(), 0);
+  if (!free_b.empty() && !pred.empty()) {
+    const Bucket fb(free_b, p.search_radius + 1);
+    const auto to =
+        assign(pred, std::vector<double>(pred.size(), p.search_radius), free_b, fb, p, st);
+    for (std::size_t q = 0; q < to.size(); ++q) {
+      if (to[q] < 0) continue;
+      const LostTrack& l = lost[who[q]];
+      const auto j = static_cast<std::size_t>(free_idx[to[q]]);
+      const auto steps = static_cast<double>(k - l.last_frame);
+      ids_k[j] = l.id;
+      disp[j] = {(b[j].x - l.f.x) / steps, (b[j].y - l.f.y) / steps};
+      err_b[j] = l.err;
+      linked[who[q]] = 1;
+      ++st.gaps_closed;
+      ++st.links;
+    }
+  }
+  // keep the unlinked that may still be found in frame k + 1: unseen for at most p.memory frames
+  std::vector<LostTrack> keep;
+  for (std::size_t q = 0; q < lost.size(); ++q)
+    if (!linked[q] && k + 1 - lost[q].last_frame - 1 <= static_cast<std::size_t>(p.memory))
+      keep.push_back(lost[q]);
+  lost = std::move(keep);
+}
+
 }  // namespace
 
 LinkParams::Strategy parse_strategy(const std::string& text, const std::string& key) {
@@ -333,16 +403,10 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
   ids[0].resize(frames[0].size());
   for (auto& v : ids[0]) v = next++;
   std::vector<std::array<double, 2>> last_disp(frames[0].size(), {NAN, NAN});
-  // per feature, the mean squared error of its track's two predictors over the track's links so
-  // far (own last step, local mean flow) and their count: a track follows the one that has
-  // predicted it better (ballistic grains their own step, diffusing particles the mean flow)
-  struct PredictorError {
-    double track = 0, flow = 0;  ///< mean squared error [px^2]
-    int n_track = 0, n_flow = 0;
-    /// the mean flow once it has predicted this track better than the track's own step
-    bool flow_proven() const { return n_track > 0 && n_flow > 0 && flow < track; }
-  };
+  // per feature, the mean squared error of its track's two predictors: a track follows the one
+  // that has predicted it better (ballistic grains their own step, diffusing particles the flow)
   std::vector<PredictorError> err(frames[0].size());
+  std::vector<LostTrack> lost;  // memory: tracks unseen for up to p.memory frames
   FlowGrid flow{p.flow_cell, {}, {0, 0, 0}};
   for (std::size_t k = 1; k < frames.size(); ++k) {
     const auto& a = frames[k - 1];
@@ -350,11 +414,15 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
     const Bucket bb(b, std::max(r_first, p.search_radius) + 1);
     // Without any flow knowledge yet (first pair): nearest neighbours within r_first build the
     // flow grid, then everything is linked again with the flow predictor.
-    if (flow.total[2] < 3) seed_flow(a, b, bb, r_first, p, flow, st);
+    if (p.predict && flow.total[2] < 3) seed_flow(a, b, bb, r_first, p, flow, st);
     std::vector<std::array<double, 2>> pred(a.size()), flow_disp(a.size(), {NAN, NAN});
     std::vector<double> rad(a.size(), p.search_radius);
     for (std::size_t i = 0; i < a.size(); ++i) {
       double dx = 0, dy = 0;
+      if (!p.predict) {  // where it was, within search_radius (trackpy's plain linking)
+        pred[i] = {a[i].x, a[i].y};
+        continue;
+      }
       const bool has_flow = flow.predict(a[i].x, a[i].y, dx, dy);
       if (has_flow) flow_disp[i] = {dx, dy};
       if (std::isfinite(last_disp[i][0]) && !(has_flow && err[i].flow_proven())) {
@@ -369,7 +437,7 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
       pred[i] = {a[i].x + dx, a[i].y + dy};
     }
     auto to = assign(pred, rad, b, bb, p, st);
-    second_chance(a, b, pred, last_disp, flow, p, r_first, to, st);
+    if (p.predict) second_chance(a, b, pred, last_disp, flow, p, r_first, to, st);
     ids[k].assign(b.size(), -1);
     std::vector<std::array<double, 2>> disp(b.size(), {NAN, NAN});
     std::vector<PredictorError> err_b(b.size());
@@ -393,6 +461,11 @@ std::vector<std::vector<std::int64_t>> link(const std::vector<std::vector<Featur
       add(err_b[j].flow, err_b[j].n_flow, flow_disp[i], disp[j]);
       flow.add(a[i].x, a[i].y, disp[j][0], disp[j][1]);
       ++st.links;
+    }
+    if (p.memory > 0) {
+      close_gaps(lost, k, b, flow, p, ids[k], disp, err_b, st);
+      for (std::size_t i = 0; i < a.size(); ++i)  // lost in frame k: may reappear later
+        if (to[i] < 0) lost.push_back({a[i], ids[k - 1][i], k - 1, last_disp[i], err[i]});
     }
     for (auto& v : ids[k])
       if (v < 0) v = next++;

@@ -30,6 +30,13 @@ struct LinkParams {
   double flow_cell = 64.0;     ///< cell of the mean-flow predictor [px]
   double first_radius = 0.0;   ///< search radius without any prediction [px]; 0: 3 x search_radius
   Strategy strategy = Strategy::optimal;
+  /// gap closing (trackpy's `memory`): a track unseen for up to this many frames may take a
+  /// feature that is still free after the frame's own links, near where the local mean flow (or
+  /// its own last step) puts it after the gap; 0: none
+  int memory = 0;
+  /// false: no predictor, each feature looked for within search_radius of where it was (trackpy's
+  /// default linking; no flow seeding, no second chance)
+  bool predict = true;
   /// subnetworks with more features than this are linked greedily (the exact solution costs
   /// O(n^3)); counted in LinkStats::oversized_subnets
   int max_subnet = 400;
@@ -44,6 +51,7 @@ struct LinkStats {
                 second_chance = 0;
   std::uint64_t subnets = 0;            ///< groups of two or more features solved jointly
   std::uint64_t oversized_subnets = 0;  ///< groups above max_subnet, linked greedily
+  std::uint64_t gaps_closed = 0;        ///< links across missing frames (memory)
 };
 
 /// ids[k][i]: the track id of feature i of frame k (ids count from 0 in order of appearance).

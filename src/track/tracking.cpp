@@ -105,23 +105,44 @@ double localisation_error_px(const Tracks& t) {
   return std::sqrt(0.5 * (sx * sx + sy * sy) / 6.0);
 }
 
+namespace {
+void renamed(Section& s, const char* old_key, const char* new_key, const char* meaning) {
+  if (s.has(old_key))
+    s.fail(old_key, fmt::format("'{}' ({}): the key was renamed", new_key, meaning),
+           "the old name");
+}
+}  // namespace
+
 TrackOptions parse_track_config(Config& cfg, double pixel_size_mm, double frame_interval_s) {
   TrackOptions o;
   o.cal = Calibration::parse(cfg.section("calibration"), pixel_size_mm);
   Section d = cfg.section("detect");
+  // trackpy's names (one set for the CLI, Python and docs); the names used before are refused
+  // naming the new one
+  renamed(d, "min_mass", "minmass", "the same meaning");
+  renamed(d, "smoothing", "smoothing_size",
+          "the boxcar's side, 2 x smoothing + 1, as trackpy's smoothing_size");
   o.detect.diameter = static_cast<int>(d.get_int("diameter", 11, 3, 101));
   o.detect.noise_size = d.get_double("noise_size", 1.0, "px", 1e-3);
-  o.detect.smoothing = static_cast<int>(d.get_int("smoothing", 0, 0, 200));
+  o.detect.smoothing_size = static_cast<int>(d.get_int("smoothing_size", 0, 0, 401));
   o.detect.separation = static_cast<int>(d.get_int("separation", 0, 0, 200));
   o.detect.threshold = d.get_double("threshold", 0.0, "counts", 0.0);
-  o.detect.min_mass = d.get_double("min_mass", 0.0, "counts", 0.0);
+  o.detect.minmass = d.get_double("minmass", 0.0, "counts", 0.0);
+  o.detect.maxsize = d.get_double("maxsize", 0.0, "px", 0.0);
+  o.detect.percentile = d.get_double("percentile", 0.0, "%", 0.0, 99.999);
+  o.detect.topn = static_cast<int>(d.get_int("topn", 0, 0, 100000000));
+  o.detect.preprocess = d.get_bool("preprocess", true);
   o.detect.invert = d.get_bool("invert", false);
   o.detect.refine = parse_refine(d.get_choice("refine", "centroid", {"centroid", "gaussian"}), "");
   validate(o.detect, "detect.");
   Section l = cfg.section("link");
-  o.link.search_radius = l.get_double("search_radius", 6.0, "px", 0.1);
+  renamed(l, "search_radius", "search_range", "the same meaning, trackpy's name");
+  renamed(l, "first_radius", "first_range", "the same meaning");
+  o.link.search_radius = l.get_double("search_range", 6.0, "px", 0.1);
   o.link.flow_cell = l.get_double("flow_cell", 64.0, "px", 1.0);
-  o.link.first_radius = l.get_double("first_radius", 0.0, "px", 0.0);
+  o.link.first_radius = l.get_double("first_range", 0.0, "px", 0.0);
+  o.link.memory = static_cast<int>(l.get_int("memory", 0, 0, 1000));
+  o.link.predict = l.get_choice("predictor", "flow", {"flow", "none"}) == "flow";
   o.link.strategy = parse_strategy(l.get_choice("strategy", "optimal", {"optimal", "greedy"}), "");
   o.frame_interval_s = frame_interval_s;
   return o;
@@ -152,6 +173,9 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.write("mass", t.mass, 1, "counts");
     f.write("size", t.size, 1, "px");
     f.write("signal", t.signal, 1, "counts");
+    f.write("ecc", t.ecc, 1, "1");
+    f.write("raw_mass", t.raw_mass, 1, "counts");
+    f.write("ep", t.ep, 1, "px");
     // one dimension, `row`, as an HDF5 dimension scale on every column: xarray (h5netcdf) opens
     // the file as a Dataset of columns over `row` (without it, it refused the file)
     std::vector<std::int64_t> row(t.size_rows());
@@ -159,7 +183,7 @@ void write_tracks(const fs::path& path, const Tracks& t) {
     f.write("row", row);
     f.make_dimension_scale("row", "row");
     for (const char* c : {"frame", "id", "x_px", "y_px", "x", "y", "vx", "vy", "x_m", "y_m",
-                          "vx_ms", "vy_ms", "mass", "size", "signal"})
+                          "vx_ms", "vy_ms", "mass", "size", "signal", "ecc", "raw_mass", "ep"})
       f.attach_dimension_scale(c, "row", 0);
     f.attr("/", "format", "granshock-tracks-1");
     f.attr("/", "frame_interval_s", t.frame_interval_s);
@@ -203,12 +227,21 @@ Tracks read_tracks(const fs::path& path) {
   t.mass = f.read_double("mass");
   t.size = f.read_double("size");
   t.signal = f.read_double("signal");
+  if (f.exists("ecc")) {  // written since the trackpy columns (older files lack them)
+    t.ecc = f.read_double("ecc");
+    t.raw_mass = f.read_double("raw_mass");
+    t.ep = f.read_double("ep");
+  } else {
+    t.ecc.assign(t.frame.size(), std::nan(""));
+    t.raw_mass = t.ep = t.ecc;
+  }
   t.frame_interval_s = f.read_attr_double("/", "frame_interval_s");
   t.sigma_m = f.read_attr_double("/", "sigma_m");
   t.calibration_toml = f.read_attr_string("/", "calibration");
   t.in_pixels = f.has_attr("/", "calibrated") && f.read_attr_int64("/", "calibrated") == 0;
   const std::size_t n = t.frame.size();
-  for (const auto* v : {&t.x_px, &t.y_px, &t.x, &t.y, &t.vx, &t.vy, &t.mass, &t.size, &t.signal})
+  for (const auto* v : {&t.x_px, &t.y_px, &t.x, &t.y, &t.vx, &t.vy, &t.mass, &t.size, &t.signal,
+                        &t.ecc, &t.raw_mass, &t.ep})
     if (v->size() != n)
       throw IoError(
           fmt::format("'{}': datasets disagree in length ({} frames rows, another has {})",
@@ -364,6 +397,9 @@ Tracks tracks_of(const std::vector<std::vector<Feature>>& feats,
       t.mass.push_back(f.mass);
       t.size.push_back(f.size);
       t.signal.push_back(f.signal);
+      t.ecc.push_back(f.ecc);
+      t.raw_mass.push_back(f.raw_mass);
+      t.ep.push_back(f.ep);
     }
   return t;
 }
@@ -408,7 +444,8 @@ nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const 
                   {"subnets_solved", ls.subnets},
                   {"subnets_linked_greedily", ls.oversized_subnets},
                   {"median_track_length_frames", lengths.empty() ? 0 : lengths[lengths.size() / 2]},
-                  {"search_radius_px", opt.link.search_radius}};
+                  {"gaps_closed", ls.gaps_closed},
+                  {"search_range_px", opt.link.search_radius}};
   j["localisation_error_px"] = std::isfinite(eps) ? nlohmann::json(eps) : nlohmann::json();
   j["localisation_error_sigma"] =
       std::isfinite(eps) ? nlohmann::json(eps / opt.cal.px_per_sigma()) : nlohmann::json();
@@ -420,10 +457,21 @@ nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const 
       "central difference over the neighbouring frames; where the two one-sided displacements "
       "differ "
       "by more than the kink threshold (a collision), the side that agrees with its own neighbour";
-  j["detect"] = {
-      {"diameter_px", opt.detect.diameter},       {"noise_size_px", opt.detect.noise_size},
-      {"refine", refine_name(opt.detect.refine)}, {"invert", opt.detect.invert},
-      {"threshold", opt.detect.threshold},        {"min_mass", opt.detect.min_mass}};
+  j["detect"] = {{"diameter_px", opt.detect.diameter},
+                 {"noise_size_px", opt.detect.noise_size},
+                 {"refine", refine_name(opt.detect.refine)},
+                 {"invert", opt.detect.invert},
+                 {"threshold", opt.detect.threshold},
+                 {"minmass", opt.detect.minmass},
+                 {"maxsize", opt.detect.maxsize},
+                 {"percentile", opt.detect.percentile},
+                 {"topn", opt.detect.topn},
+                 {"preprocess", opt.detect.preprocess},
+                 {"separation_px", opt.detect.separation},
+                 {"smoothing_size_px", opt.detect.smoothing_size}};
+  j["link"] = {{"first_range_px", opt.link.first_radius},
+               {"memory_frames", opt.link.memory},
+               {"predictor", opt.link.predict ? "flow" : "none"}};
   const auto unless_pixels = [&](double v) {
     return opt.cal.in_pixels ? nlohmann::json() : nlohmann::json(v);
   };

@@ -25,8 +25,8 @@ struct TrackOptions {
 /// One row per feature per frame, ordered by frame.
 struct Tracks {
   std::vector<std::int64_t> frame, id;
-  std::vector<double> x_px, y_px, x, y, vx, vy, mass, size,
-      signal;                                ///< x, y [sigma]; vx, vy [sigma/s]
+  std::vector<double> x_px, y_px, x, y, vx, vy, mass, size, signal, ecc, raw_mass,
+      ep;                                    ///< x, y [sigma]; vx, vy [sigma/s]; ep [px]
   double frame_interval_s = 0, sigma_m = 0;  ///< sigma_m NaN when in_pixels
   bool in_pixels = false;  ///< tracked without a pixel size: x, y [px], vx, vy [px/s], no metres
   std::string calibration_toml;

@@ -23,6 +23,14 @@ rc=0; "$GS" track "$OUT/frames" --frame-interval 0.001 --config "$OUT/frames/cal
   --out "$OUT/track-wrong" > /dev/null 2> "$OUT/err-dt.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "0.001 s, but the frames record 0.0008 s" "$OUT/err-dt.txt" || {
   echo "FAIL: a contradicted frame interval gave exit $rc:"; cat "$OUT/err-dt.txt"; exit 1; }
+# the [detect] and [link] keys carry trackpy's names; the old ones are refused naming the new
+for kv in "detect.min_mass=5:minmass" "link.search_radius=5:search_range" "detect.smoothing=5:smoothing_size" \
+          "link.first_radius=9:first_range"; do
+  rc=0; "$GS" track "$OUT/frames" --config "$OUT/frames/calibration.toml" --set "${kv%%:*}" --quiet \
+    --out "$OUT/track-old-key" > /dev/null 2> "$OUT/err-key.txt" || rc=$?
+  [ "$rc" -eq 2 ] && grep -q "'${kv##*:}'" "$OUT/err-key.txt" && grep -q "renamed" "$OUT/err-key.txt" || {
+    echo "FAIL: the old key ${kv%%:*} gave exit $rc:"; cat "$OUT/err-key.txt"; exit 1; }
+done
 # frames that record none (saved again by PIL, which keeps no text): --frame-interval is required
 mkdir -p "$OUT/plain"
 $PY -c "from PIL import Image; import sys; im = Image.open(sys.argv[1]); assert 'granshock:frame_interval_s' in im.info, im.info; im.save(sys.argv[2])" \
