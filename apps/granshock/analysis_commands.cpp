@@ -44,6 +44,18 @@ std::unique_ptr<md::Prism2D> wedge_of(const std::string& config, const std::stri
   return wedge::wedge_given_or_recorded(v, config, "--wedge");
 }
 
+// A file command's output (profile, compare, shock, streamlines): -o,--output FILE. --out, which
+// names a directory for every other command, is still taken here as the older spelling (hidden
+// from --help) so that scripts keep working.
+void add_output_file(CLI::App* c, std::string& out, const std::string& what) {
+  c->add_option("-o,--output", out, what + " (a file; required)");
+  c->add_option("--out", out, "")->group("");
+}
+void require_output(const std::string& out, const char* what) {
+  if (out.empty())
+    throw ConfigError(fmt::format("--output: required: the {} to write (a file path)", what));
+}
+
 }  // namespace
 
 namespace {
@@ -66,9 +78,10 @@ void add_profile_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--config", o->config,
                 "TOML file with a [cuts] table: name = [[x0, y0], [x1, y1]]");
   c->add_option("--points", o->points, "number of points (default 200)");
-  c->add_option("-o,--out", o->out, "output CSV")->required();
+  add_output_file(c, o->out, "the profile CSV");
   c->callback([o, &run] {
     run = [o] {
+      require_output(o->out, "profile CSV");
       std::string cfg_text;
       const auto fs = fields::read_fields(o->in, &cfg_text);
       double x0, y0, x1, y1;
@@ -117,10 +130,10 @@ void add_compare_subcommand(CLI::App& app, std::function<void()>& run) {
       "only bins where kn_gradient and kn_strain of both files are below this (0: all bins)");
   // checked in compare_files (CLI and Python alike): CLI11's NonNegativeNumber printed a
   // 309-digit upper bound
-  c->add_option("-o,--out", o->out, "compare.json (per-bin differences go to the .h5 beside it)")
-      ->required();
+  add_output_file(c, o->out, "compare.json (per-bin differences go to the .h5 beside it)");
   c->callback([o, &run] {
     run = [o] {
+      require_output(o->out, "comparison JSON");
       std::string cfg;
       const auto a = fields::read_fields(o->a, &cfg);
       const auto b = fields::read_fields(o->b);
@@ -156,9 +169,10 @@ void add_shock_subcommand(CLI::App& app, std::function<void()>& run) {
       "--wedge", o->wedge,
       "HEIGHT,HALF_ANGLE_DEG,APEX_X: the wedge, for files that record none (sigma, deg, sigma)");
   c->add_option("--rows", o->y0, "lowest row used for the fit [sigma, below the tip]");
-  c->add_option("-o,--out", o->out, "shock.json")->required();
+  add_output_file(c, o->out, "shock.json");
   c->callback([o, &run] {
     run = [o] {
+      require_output(o->out, "shock JSON");
       std::string cfg;
       const auto fs = fields::read_fields(o->in, &cfg);
       const auto w = wedge_of(cfg, o->wedge);
@@ -193,9 +207,10 @@ void add_streamlines_subcommand(CLI::App& app, std::function<void()>& run) {
   c->add_option("--count", o->count, "number of streamlines (default 24)")
       ->check(CLI::Range(1, 100000));
   c->add_option("--step", o->step, "arc-length step [sigma] (default 0.25)");
-  c->add_option("-o,--out", o->out, "streamlines.csv")->required();
+  add_output_file(c, o->out, "streamlines.csv");
   c->callback([o, &run] {
     run = [o] {
+      require_output(o->out, "streamlines CSV");
       const std::string csv =
           fields::streamlines_csv(fields::read_fields(o->in), o->count, o->step);
       write_csv_atomic(o->out, csv);

@@ -98,6 +98,9 @@ std::string nearest_option(CLI::App& app, int argc, char** argv) {
 int run_main(int argc, char** argv) {
   CLI::App app{"granshock: event-driven MD, continuum and analysis of supersonic granular flows"};
   app.require_subcommand(1);
+  // --help shows each option's default (the value its variable holds before parsing), as
+  // subcommands inherit option_defaults from the app
+  app.option_defaults()->always_capture_default();
   app.set_version_flag(
       "--version", fmt::format("granshock {} ({})", granshock::kVersion, granshock::kGitDescribe));
   std::function<void()> run;
@@ -109,6 +112,10 @@ int run_main(int argc, char** argv) {
   granshock::app::add_paper_command(app, run);
   granshock::app::add_track_commands(app, run);
   granshock::app::add_sweep_command(app, run);
+  // an option whose "not given" is NaN (taken from a config or the input) shows no default
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    for (CLI::Option* opt : sub->get_options())
+      if (opt->get_default_str() == "nan") opt->default_str("");
   // an unknown command word is named, with the commands there are (CLI11 would say only that a
   // subcommand is required)
   if (argc > 1 && argv[1][0] != '-') {

@@ -143,7 +143,7 @@ def main():
             for tag, extra in (("", []), ("_kn", ["--kn-max", str(a.kn_max)])):
                 out = os.path.join(a.out, "compare", f"{p}{tag}.json")
                 os.makedirs(os.path.dirname(out), exist_ok=True)
-                rc = run([gs, "compare", md_fields, os.path.join(cdir, "fields.h5"), "--region", "window", "--out", out] + extra,
+                rc = run([gs, "compare", md_fields, os.path.join(cdir, "fields.h5"), "--region", "window", "--output", out] + extra,
                          os.path.join(a.out, f"compare-{p}{tag}.log"))
                 if rc != 0:
                     continue

@@ -145,7 +145,7 @@ def main():
             out = os.path.join(a.out, "compare", f"{os.path.basename(md_pts[key])}-{tag}.json")
             os.makedirs(os.path.dirname(out), exist_ok=True)
             if run([gs, "compare", os.path.join(run_dir[x], "fields.h5"), os.path.join(run_dir[y], "fields.h5"),
-                    "--region", "bulk", "--out", out], out + ".log") != 0:
+                    "--region", "bulk", "--output", out], out + ".log") != 0:
                 continue
             c = load(out).get("fields", {})
             for f in FIELDS:

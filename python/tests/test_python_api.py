@@ -160,16 +160,16 @@ def test_a_fields_file_written_by_h5py_is_read(tmp_path):
         for k in f:
             f.copy(k, g)
         g.attrs["format"] = "granshock-fields-1"
-    r = subprocess.run([GS, "shock", str(bare), "--out", str(tmp_path / "s.json")], capture_output=True, text=True)
+    r = subprocess.run([GS, "shock", str(bare), "--output", str(tmp_path / "s.json")], capture_output=True, text=True)
     assert r.returncode == 2 and "--wedge" in r.stderr, r.stderr
-    r = subprocess.run([GS, "shock", str(bare), "--wedge", "100,15,0", "--out", str(tmp_path / "s.json")],
+    r = subprocess.run([GS, "shock", str(bare), "--wedge", "100,15,0", "--output", str(tmp_path / "s.json")],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     r = subprocess.run([GS, "compare", str(bare), str(src / "fields.h5"), "--region", "window", "--wedge", "100,15,0",
-                        "--out", str(tmp_path / "c.json")], capture_output=True, text=True)
+                        "--output", str(tmp_path / "c.json")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert json.load(open(tmp_path / "c.json"))["fields"]["ux"]["rms_relative"] == 0.0
-    r = subprocess.run([GS, "shock", str(bare), "--wedge", "100,nan,0", "--out", str(tmp_path / "s.json")],
+    r = subprocess.run([GS, "shock", str(bare), "--wedge", "100,nan,0", "--output", str(tmp_path / "s.json")],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "HEIGHT,HALF_ANGLE_DEG,APEX_X" in r.stderr, r.stderr
     # the same velocities in mm/s: refused naming the field and both units (was "rms 999", silently)

@@ -7,19 +7,19 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --quiet --set sample.window=0.5 \
      --set run.warmup_time=0.5 --out "$OUT/run" > /dev/null
 F="$OUT/run/fields.h5"
-"$GS" profile "$F" --from -60,-40 --to 60,-40 --points 121 --out "$OUT/profile.csv" > /dev/null
+"$GS" profile "$F" --from -60,-40 --to 60,-40 --points 121 --output "$OUT/profile.csv" > /dev/null
 test "$(grep -vc '^#' "$OUT/profile.csv")" -eq 122
-"$GS" profile "$F" --cut fan --points 50 --out "$OUT/fan.csv" > /dev/null
+"$GS" profile "$F" --cut fan --points 50 --output "$OUT/fan.csv" > /dev/null
 printf '[cuts]\nmine = [[-50.0, -30.0, 0.0], [50.0, -60.0, 0.0]]\n' > "$OUT/cuts.toml"
-"$GS" profile "$F" --cut mine --config "$OUT/cuts.toml" --points 30 --out "$OUT/mine.csv" > /dev/null
+"$GS" profile "$F" --cut mine --config "$OUT/cuts.toml" --points 30 --output "$OUT/mine.csv" > /dev/null
 test "$(grep -vc '^#' "$OUT/mine.csv")" -eq 31
 # hostile arguments: NaN points and steps are refused with exit 2 naming the
 # option (they used to reach the grid as a bin index: a crash); a summary that is not JSON is
 # named, not an internal error
 expect2() { local rc=0; "$@" > /dev/null 2> "$OUT/err.txt" || rc=$?; [ "$rc" -eq 2 ] || { echo "FAIL: exit $rc: $*"; exit 1; }; }
-expect2 "$GS" profile "$F" --from nan,0 --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
-expect2 "$GS" profile "$F" --from 1,2xyz --to 1,1 --out "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
-expect2 "$GS" streamlines "$F" --step nan --out "$OUT/s.csv"; grep -q -- "--step" "$OUT/err.txt"
+expect2 "$GS" profile "$F" --from nan,0 --to 1,1 --output "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
+expect2 "$GS" profile "$F" --from 1,2xyz --to 1,1 --output "$OUT/p.csv"; grep -q -- "--from" "$OUT/err.txt"
+expect2 "$GS" streamlines "$F" --step nan --output "$OUT/s.csv"; grep -q -- "--step" "$OUT/err.txt"
 # M5: merged windows add up; a file merged with itself is refused (its spread would be 0)
 "$GS" md "$SRC/configs/paper/wedge_no_wall_friction.toml" --quiet --set sample.window=0.2 --set run.warmup_time=0.5 \
      --set run.seed=2 --out "$OUT/run2" > /dev/null
@@ -31,20 +31,22 @@ assert abs(w[2] - (w[0] + w[1])) < 1e-12 * w[2], w
 " "$OUT/run/fields.h5" "$OUT/run2/fields.h5" "$OUT/merged/fields.h5"
 expect2 "$GS" fields --merge "$OUT/run" "$OUT/run" --out "$OUT/merged2"; grep -q "holds exactly the samples of" "$OUT/err.txt"
 # L4: out-of-range arguments that gave all-NaN output with exit 0
-expect2 "$GS" shock "$F" --rows 1e9 --out "$OUT/sh.json"; grep -q -- "--rows (rows): expected a row below" "$OUT/err.txt"
-expect2 "$GS" profile "$F" --from 1000,1000 --to 2000,2000 --out "$OUT/p.csv"; grep -q "lies outside the fields grid" "$OUT/err.txt"
-expect2 "$GS" streamlines "$F" --count -1 --out "$OUT/s.csv"; grep -q -- "--count" "$OUT/err.txt"
-expect2 "$GS" shock "$F" --wedge 100,15,0abc --out "$OUT/sh.json"; grep -q -- "--wedge: expected" "$OUT/err.txt"
+expect2 "$GS" shock "$F" --rows 1e9 --output "$OUT/sh.json"; grep -q -- "--rows (rows): expected a row below" "$OUT/err.txt"
+expect2 "$GS" profile "$F" --from 1000,1000 --to 2000,2000 --output "$OUT/p.csv"; grep -q "lies outside the fields grid" "$OUT/err.txt"
+expect2 "$GS" streamlines "$F" --count -1 --output "$OUT/s.csv"; grep -q -- "--count" "$OUT/err.txt"
+expect2 "$GS" shock "$F" --wedge 100,15,0abc --output "$OUT/sh.json"; grep -q -- "--wedge: expected" "$OUT/err.txt"
 echo "not json" > "$OUT/bad.json"
 expect2 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set gravity.from_summary="$OUT/bad.json" --out "$OUT/bg"
 grep -q "gravity.from_summary: '$OUT/bad.json' is not a JSON summary" "$OUT/err.txt"
-if "$GS" profile "$F" --cut nosuch --out "$OUT/x.csv" 2> "$OUT/err2.txt"; then echo "FAIL: unknown cut accepted"; exit 1; fi
+if "$GS" profile "$F" --cut nosuch --output "$OUT/x.csv" 2> "$OUT/err2.txt"; then echo "FAIL: unknown cut accepted"; exit 1; fi
 grep -q "no such cut" "$OUT/err2.txt"
-"$GS" compare "$F" "$F" --region bulk --out "$OUT/compare.json" > /dev/null
-"$GS" compare "$F" "$F" --region window --out "$OUT/compare-window.json" > /dev/null
-"$GS" shock "$F" --out "$OUT/shock.json" > /dev/null
-"$GS" streamlines "$F" --count 8 --out "$OUT/streamlines.csv" > /dev/null
-if "$GS" profile "$F" --from 1 --to 2,3 --out "$OUT/bad.csv" 2> "$OUT/err.txt"; then echo "FAIL: bad --from accepted"; exit 1; fi
+"$GS" compare "$F" "$F" --region bulk --output "$OUT/compare.json" > /dev/null
+"$GS" compare "$F" "$F" --region window --output "$OUT/compare-window.json" > /dev/null
+"$GS" shock "$F" --output "$OUT/shock.json" > /dev/null
+"$GS" shock "$F" --out "$OUT/shock-old-spelling.json" > /dev/null   # the older spelling still works
+diff <(grep -v '"fields"' "$OUT/shock.json") <(grep -v '"fields"' "$OUT/shock-old-spelling.json")
+"$GS" streamlines "$F" --count 8 --output "$OUT/streamlines.csv" > /dev/null
+if "$GS" profile "$F" --from 1 --to 2,3 --output "$OUT/bad.csv" 2> "$OUT/err.txt"; then echo "FAIL: bad --from accepted"; exit 1; fi
 grep -q "expected X,Y" "$OUT/err.txt"
 /usr/bin/python3 "$SRC/python/granshock/plot_wedge.py" "$OUT/run" "$OUT/wedge.png" > /dev/null
 "$GS" figures "$OUT/run" "$OUT/run" --out "$OUT/figs" > /dev/null

@@ -11,7 +11,7 @@ GS=$1; SRC=$2; OUT=$3
 rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --quiet --out "$OUT/run" > "$OUT/log.txt"
 grep -q "granshock continuum: steady" "$OUT/log.txt"
-"$GS" shock "$OUT/run/fields.h5" --out "$OUT/shock.json" > /dev/null
+"$GS" shock "$OUT/run/fields.h5" --output "$OUT/shock.json" > /dev/null
 "$GS" continuum "$SRC/configs/continuum/oblique_shock.toml" --set continuum.solver=explicit --quiet --out "$OUT/explicit" > "$OUT/log-explicit.txt"
 grep -q "granshock continuum: steady" "$OUT/log-explicit.txt"
 # the paper case (4 sigma cells): the implicit and explicit steady states agree (the explicit run's
@@ -19,7 +19,7 @@ grep -q "granshock continuum: steady" "$OUT/log-explicit.txt"
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --quiet --out "$OUT/paper-imp" > /dev/null
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set continuum.solver=explicit --quiet \
   --out "$OUT/paper-exp" > /dev/null
-"$GS" compare "$OUT/paper-exp/fields.h5" "$OUT/paper-imp/fields.h5" --out "$OUT/paper-ie.json" > /dev/null
+"$GS" compare "$OUT/paper-exp/fields.h5" "$OUT/paper-imp/fields.h5" --output "$OUT/paper-ie.json" > /dev/null
 # the same with the thin cell's plates (drag, plate collisions, T_zz: five unknowns per cell)
 for s in implicit explicit; do
   "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.cell=4 --set plates.enabled=true \

@@ -13,8 +13,8 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" continuum "$SRC/configs/paper/continuum.toml" --set continuum.model=ten_moment --set continuum.cell=4 \
   --set run.max_time=0.2 --quiet --out "$OUT/ten" > /dev/null
 "$GS" sweep "$SRC/configs/box.toml" --param particles.count=300,400 --set run.collisions_per_particle=5 --quiet --out "$OUT/sweep" > /dev/null
-"$GS" profile "$OUT/wedge/fields.h5" --from -60,-40 --to 60,-40 --out "$OUT/cut.csv" > /dev/null
-"$GS" streamlines "$OUT/wedge/fields.h5" --count 4 --out "$OUT/streamlines.csv" > /dev/null
+"$GS" profile "$OUT/wedge/fields.h5" --from -60,-40 --to 60,-40 --output "$OUT/cut.csv" > /dev/null
+"$GS" streamlines "$OUT/wedge/fields.h5" --count 4 --output "$OUT/streamlines.csv" > /dev/null
 /usr/bin/python3 - "$OUT" << 'PY'
 import glob, json, os, sys
 import numpy as np

@@ -13,8 +13,8 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set sample.window=2 --set run.warmup_time=1.5 \
   --set dsmc.weight=0.5 --quiet --out "$OUT/dsmc" > "$OUT/log.txt"
 grep -q "granshock dsmc: 2 s of flow averaged" "$OUT/log.txt"
-"$GS" compare "$OUT/md/fields.h5" "$OUT/dsmc/fields.h5" --region window --out "$OUT/cmp.json" > /dev/null
-"$GS" shock "$OUT/dsmc/fields.h5" --out "$OUT/shock.json" > /dev/null
+"$GS" compare "$OUT/md/fields.h5" "$OUT/dsmc/fields.h5" --region window --output "$OUT/cmp.json" > /dev/null
+"$GS" shock "$OUT/dsmc/fields.h5" --output "$OUT/shock.json" > /dev/null
 for bad in "dsmc.weight=0" "dsmc.cell=0.1" "dsmc.dt=-1"; do
   rc=0; "$GS" dsmc "$SRC/configs/paper/dsmc_no_wall_friction.toml" --set "$bad" --out "$OUT/bad" 2> "$OUT/err.txt" || rc=$?
   [ "$rc" -eq 2 ] || { echo "FAIL: dsmc --set $bad exited $rc"; exit 1; }

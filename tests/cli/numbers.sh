@@ -40,9 +40,9 @@ echo "ok: config numbers refused naming the key"
 "$GS" "${C[@]}" --set run.max_time=0.02 --out "$OUT/c0" > /dev/null 2>&1 || true
 test -e "$OUT/c0/fields.h5" || { echo "FAIL: the short continuum run wrote no fields.h5"; exit 1; }
 refused "compare --kn-max nan" "compare --kn-max \(kn_max\): expected a finite number >= 0, found nan" \
-  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max nan --out "$OUT/cmp.json"
+  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max nan --output "$OUT/cmp.json"
 refused "compare --kn-max -1" "compare --kn-max \(kn_max\): expected a finite number >= 0, found -1$" \
-  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max -1 --out "$OUT/cmp.json"
+  "$GS" compare "$OUT/c0/fields.h5" "$OUT/c0/fields.h5" --kn-max -1 --output "$OUT/cmp.json"
 "$GS" md "$SRC/configs/box.toml" --set particles.count=200 --set run.collisions_per_particle=2 --quiet --out "$OUT/run" > /dev/null
 test -e "$OUT/run/thermo.csv" || { echo "FAIL: the box run wrote no thermo.csv"; exit 1; }
 "$GS" "${C[@]}" --set run.max_time=0.02 --force --out "$OUT/run" > /dev/null 2>&1 || true
@@ -82,9 +82,9 @@ for name, nx, ny in (("wide.h5", 2**31, 10), ("big.h5", 2**29, 8)):
         f.create_dataset("y", data=np.arange(ny, dtype="f8"))
 PY
 refused "a fields file with 2^31 x" "x and y declare 2147483648 and 10 bin centres; at most 2\^30 each" \
-  "$GS" compare "$OUT/wide.h5" "$OUT/wide.h5" --out "$OUT/cmp2.json"
+  "$GS" compare "$OUT/wide.h5" "$OUT/wide.h5" --output "$OUT/cmp2.json"
 refused "a fields file of 2^29 x 8 bins" "the fields of '.*big.h5' \(8 x 536870912 bins\) needs about" \
-  "$GS" compare "$OUT/big.h5" "$OUT/big.h5" --out "$OUT/cmp2.json"
+  "$GS" compare "$OUT/big.h5" "$OUT/big.h5" --output "$OUT/cmp2.json"
 echo "ok: unusable and oversized fields files refused"
 # inelastic collapse in a periodic box (e = 0) ends with exit 0 but warns, on stderr and in the
 # summary; e = 0.9 (a cooling gas, 0.4 x Enskog's rate at T0) does not

@@ -44,12 +44,12 @@ $PY "$SRC/python/granshock/track_eval.py" "$OUT/frames/truth.h5" "$OUT/track/tra
   --out "$OUT/frames2" --quiet > /dev/null
 "$GS" track "$OUT/frames2" --frame-interval 0.001 --config "$OUT/frames2/calibration.toml" --quiet --out "$OUT/track2" > /dev/null
 "$GS" fields "$OUT/track2/tracks.h5" --extent -50,-10,-65,-25 --out "$OUT/fields2" > /dev/null
-"$GS" compare "$OUT/frames2/md/fields.h5" "$OUT/fields2/fields.h5" --region bulk --out "$OUT/compare2.json" > /dev/null
+"$GS" compare "$OUT/frames2/md/fields.h5" "$OUT/fields2/fields.h5" --region bulk --output "$OUT/compare2.json" > /dev/null
 # shock analysis of tracked fields, which have no Mach number (it segfaulted): the
 # in-plane ideal-gas Mach number is used and labelled; the side the camera did not see is null
 "$GS" fields "$OUT/track2/tracks.h5" --extent -50,-10,-65,-25 --wedge-from "$OUT/frames2/md/config.effective.toml" \
   --out "$OUT/fields3" > /dev/null
-"$GS" shock "$OUT/fields3/fields.h5" --out "$OUT/shock3.json" > /dev/null
+"$GS" shock "$OUT/fields3/fields.h5" --output "$OUT/shock3.json" > /dev/null
 grep -q '"mach_definition": "mach_ideal from T_inplane' "$OUT/shock3.json"
 grep -q '"angle_right_deg": null' "$OUT/shock3.json"
 # a negative gap or a NaN bin is refused (negative volume fractions were written)

@@ -38,6 +38,13 @@ expect2 "$GS" md "$SRC/configs/box.toml" --ouput "$OUT/typo"
 grep -q "did you mean '--out'?" "$OUT/err.txt" || { echo "FAIL: no suggestion:"; cat "$OUT/err.txt"; exit 1; }
 expect2 "$GS" compare a.h5 b.h5 --kn-mx 0.1 -o "$OUT/c.json"
 grep -q "did you mean '--kn-max'?" "$OUT/err.txt" || { echo "FAIL: no suggestion:"; cat "$OUT/err.txt"; exit 1; }
+# the file commands take --output FILE (--out, the older spelling, still works and is not in --help)
+"$GS" shock --help > "$OUT/help.txt"
+grep -q -- "-o,--output" "$OUT/help.txt" && ! grep -q -- "--out " "$OUT/help.txt" || {
+  echo "FAIL: shock --help:"; cat "$OUT/help.txt"; exit 1; }
+grep -q -- "--rows FLOAT=-70" "$OUT/help.txt" || { echo "FAIL: no default in shock --help"; exit 1; }
+expect2 "$GS" compare a.h5 b.h5
+grep -q -- "--output: required" "$OUT/err.txt" || { echo "FAIL: compare without --output:"; cat "$OUT/err.txt"; exit 1; }
 # -o is --out for every command
 "$GS" md "$SRC/configs/box.toml" --set particles.count=108 --set run.end_time=0.1 --quiet -o "$OUT/short" > /dev/null
 test -f "$OUT/short/summary.json"
