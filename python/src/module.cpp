@@ -236,11 +236,15 @@ class Simulation {
     fp.diameter = cfg_.spec.diameter;
     fp.mass = cfg_.spec.mass;
     fp.restitution = cfg_.spec.pair_law.e;
-    fp.velocity_unit = cfg_.units.velocity_unit();
+    // a box without [units] in reduced units (sigma, tau, the grain's mass m), labelled so;
+    // with [units], SI like every run's fields (the default sigma and tau labelled m/s before)
+    const bool si = cfg_.units.given;
     const double tau = cfg_.units.time_unit();
-    fp.pressure_unit = cfg_.units.mass_kg / (cfg_.units.sigma_m * tau * tau);
-    fp.sigma_m = cfg_.units.sigma_m;
+    fp.velocity_unit = si ? cfg_.units.velocity_unit() : 1.0;
+    fp.pressure_unit = si ? cfg_.units.mass_kg / (cfg_.units.sigma_m * tau * tau) : 1.0;
+    fp.sigma_m = si ? cfg_.units.sigma_m : 0.0;
     fields::FieldSet fs = acc.finalize(fp);
+    if (!si) fields::relabel_reduced(fs);
     std::erase_if(fs.fields,
                   [](const fields::Field& f) { return f.name == "pressure_collisional"; });
     fields::WriteExtras ex;

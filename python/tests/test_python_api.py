@@ -249,9 +249,22 @@ def test_simulation_fields_coarse_grain_the_state(tmp_path):
     # every grain in one bin, and the bins' volume fractions average to the box's (equal bins)
     assert float(ds["count"].sum()) == 500
     assert abs(float(ds["volume_fraction"].fillna(0).mean()) - 0.2) < 1e-12
+    # without [units] the box is in reduced units, and labelled so (it was labelled m/s, converted
+    # with the default sigma and another tau)
+    assert ds["ux"].attrs["units"] == "sigma/tau" and ds["T"].attrs["units"] == "sigma^2/tau^2"
+    assert ds["pressure_kinetic"].attrs["units"] == "m/(sigma tau^2)"
+    assert ds["ux"].attrs["long_name"] == "u_x" and "description" in ds["ux"].attrs
+    assert ds["x"].attrs["axis"] == "X" and ds["y"].attrs["axis"] == "Y"
     # 2 x 2 bins (the fewest a fields file has): each bin's mean velocity and temperature are
-    # those of the particles in it, in SI through one velocity unit (u = vu <v>, T_xx = vu^2 var v_x)
+    # those of the particles in it; with [units], in SI through one velocity unit (u = vu <v>,
+    # T_xx = vu^2 var v_x) and labelled m/s
+    sim = granshock.md.Simulation({"particles": {"count": 500, "packing_fraction": 0.2},
+                                   "initial": {"lattice": "random", "temperature": 1.0},
+                                   "collision": {"restitution": 0.9}, "run": {"seed": 11},
+                                   "units": {"sigma": 1.2e-3}})
+    sim.run(collisions=5)
     q = sim.fields(bin=float(np.max(hi - lo)) * 2)
+    assert q["ux"].attrs["units"] == "m/s"
     assert q.sizes["x"] == 2 and q.sizes["y"] == 2
     r, v = sim.positions, sim.velocities
     mid = 0.5 * (lo + hi)

@@ -184,6 +184,10 @@ void write_wedge_profiles(const std::filesystem::path& out, const fields::FieldS
   write_csv_atomic(out / "profiles.csv", csv);
 }
 
+constexpr const char* kMachInletDefinition =
+    "the measured free-stream Mach number (|u| / dense sound speed, from fields.h5) 2-8 sigma "
+    "below the injection plane, |x - apex| < 0.35 width; inflow.mach is the injected one";
+
 // What the run measured (summary.json): the fields' free stream, inlet and tip, the shock fit,
 // the wall coefficients, the counts and the timings.
 nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& engine,
@@ -262,6 +266,7 @@ nlohmann::ordered_json wedge_summary(const WedgeConfig& c, const md::Engine& eng
   out["sound_speed_inlet_ms"] =
       band_mean(cs, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
   out["mach_inlet"] = band_mean(mach, c.inlet_height - 8, c.inlet_height - 2, 0.35 * c.width);
+  out["mach_inlet_definition"] = kMachInletDefinition;
   // The free stream at the height of the tip (the shock starts at the tip: |x| > 5 sigma is
   // upstream).
   out["mach_tip"] = band_mean(mach, -3.0, 3.0, 0.35 * c.width, 5.0);

@@ -192,28 +192,41 @@ void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& ex
   std::vector<double> x(g.nx), y(g.ny);
   for (int i = 0; i < g.nx; ++i) x[i] = g.xc(i);
   for (int j = 0; j < g.ny; ++j) y[j] = g.yc(j);
+  // short long_names (xarray and ParaView print them on axes) with the definition in
+  // `description`; `axis` marks the coordinates for CF-aware readers
   f.write("x", x, 1, "sigma");
-  f.attr("x", "long_name", "bin centre across the cell, from the wedge tip");
+  f.attr("x", "long_name", "x");
+  f.attr("x", "description", "bin centre across the cell, from the wedge tip [sigma_m metres]");
+  f.attr("x", "axis", "X");
   f.write("y", y, 1, "sigma");
-  f.attr("y", "long_name", "bin centre along the cell (up), from the wedge tip");
-  f.write("count", fs.count, static_cast<std::size_t>(g.nx), "particle samples");
-  f.attr("count", "long_name",
+  f.attr("y", "long_name", "y");
+  f.attr("y", "description", "bin centre along the cell (up), from the wedge tip [sigma_m metres]");
+  f.attr("y", "axis", "Y");
+  f.write("count", fs.count, static_cast<std::size_t>(g.nx), "1");
+  f.attr("count", "long_name", "particle samples");
+  f.attr("count", "description",
          "particle samples in the bin over the window (continuum: 1 per fluid cell)");
   auto long_name = [&](const std::string& n) {
     const FieldInfo* info = field_info(n);
     return info ? std::string(info->long_name) : n;
+  };
+  auto description = [&](const std::string& n) {
+    const FieldInfo* info = field_info(n);
+    return info ? std::string(info->description) : n;
   };
   std::vector<std::string> gridded{"count"}, with_stderr;
   for (const auto& fl : fs.fields) {
     f.write(fl.name, fl.value, static_cast<std::size_t>(g.nx));
     f.attr(fl.name, "units", fl.units);
     f.attr(fl.name, "long_name", long_name(fl.name));
+    f.attr(fl.name, "description", description(fl.name));
     gridded.push_back(fl.name);
     if (fl.stderr_.empty()) continue;  // derived fields (the Knudsen numbers) carry no block errors
     f.write(fl.name + "_stderr", fl.stderr_, static_cast<std::size_t>(g.nx));
     f.attr(fl.name + "_stderr", "units", fl.units);
-    f.attr(fl.name + "_stderr", "long_name",
-           "standard error (block averages) of the " + long_name(fl.name));
+    f.attr(fl.name + "_stderr", "long_name", "std. error of " + long_name(fl.name));
+    f.attr(fl.name + "_stderr", "description",
+           "standard error (block averages) of the " + description(fl.name));
     gridded.push_back(fl.name + "_stderr");
     with_stderr.push_back(fl.name);
   }
@@ -227,6 +240,7 @@ void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& ex
             extras.params->solid(g.xc(i), g.yc(j)) ? 1 : 0;
     f.write("solid", solid, static_cast<std::size_t>(g.nx), "1");
     f.attr("solid", "long_name", long_name("solid"));
+    f.attr("solid", "description", description("solid"));
     gridded.push_back("solid");
   }
   // the velocity as one vector dataset [iy, ix, 3] (ParaView's default XDMF reader ignores a
@@ -240,10 +254,12 @@ void write_field_datasets(h5::File& f, const FieldSet& fs, const WriteExtras& ex
     }
     f.write_shaped("velocity", vel,
                    {static_cast<std::size_t>(g.ny), static_cast<std::size_t>(g.nx), 3}, fx->units);
-    f.attr("velocity", "long_name", "mean velocity (ux, uy, uz) as one vector");
+    f.attr("velocity", "long_name", "velocity");
+    f.attr("velocity", "description", "mean velocity (ux, uy, uz) as one vector");
     // its third dimension labelled too (netCDF readers refuse a mix of labelled and unlabelled)
     f.write("component", std::vector<double>{0, 1, 2}, 1, "1");
-    f.attr("component", "long_name", "vector component: 0 x, 1 y, 2 z");
+    f.attr("component", "long_name", "component");
+    f.attr("component", "description", "vector component: 0 x, 1 y, 2 z");
     gridded.push_back("velocity");
   }
   // x and y are the dimension scales of every [iy, ix] field: xarray (engine "h5netcdf") and
@@ -372,6 +388,19 @@ void write_fields(const std::string& h5_path, const FieldSet& fs,
   std::filesystem::path xp(h5_path);
   xp.replace_extension(".xdmf");
   write_text_atomic(xp, xdmf_text(std::filesystem::path(h5_path).filename().string(), fs, extras));
+}
+
+void relabel_reduced(FieldSet& fs) {
+  for (Field& f : fs.fields) {
+    if (f.units == "m/s")
+      f.units = "sigma/tau";
+    else if (f.units == "m^2/s^2")
+      f.units = "sigma^2/tau^2";
+    else if (f.units == "Pa")
+      f.units = "m/(sigma tau^2)";
+    else if (f.units == "s")
+      f.units = "tau";
+  }
 }
 
 }  // namespace granshock::fields

@@ -113,6 +113,11 @@ struct WriteExtras {
   std::vector<std::pair<std::string, double>>
       numbers;  ///< numeric root attributes (the wedge's geometry)
 };
+/// A FieldSet finalized with velocity_unit = pressure_unit = 1 (a system without [units])
+/// relabelled in reduced units: m/s -> sigma/tau, m^2/s^2 -> sigma^2/tau^2, Pa -> m/(sigma tau^2)
+/// (m the grain's mass), s -> tau.
+void relabel_reduced(FieldSet& fs);
+
 void write_fields(const std::string& h5_path, const FieldSet& fs,
                   const std::string& provenance_toml, const std::string& source, double window_s,
                   double samples, const WriteExtras& extras = {});

@@ -21,6 +21,7 @@ std::string parse_meta(Config& cfg) {
 
 UnitsParams parse_units(Config& cfg, bool with_time) {
   UnitsParams u;
+  u.given = cfg.has_table("units");
   Section s = cfg.section("units");
   u.sigma_m = s.get_double("sigma", u.sigma_m, "m", 1e-12);
   u.g_m_s2 = s.get_double("g", u.g_m_s2, "m/s^2", 1e-12);

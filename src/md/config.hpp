@@ -16,6 +16,7 @@ struct UnitsParams {
   double g_m_s2 = 9.8;      ///< gravitational acceleration used for the time unit [m/s^2]
   double time_s = 0.0;      ///< reduced time unit [s]; 0: sqrt(sigma/g)
   double mass_kg = 7.1e-6;  ///< particle mass [kg]
+  bool given = false;       ///< the config has a [units] table (else reduced units are reported)
   double time_unit() const;
   double velocity_unit() const { return sigma_m / time_unit(); }
 };

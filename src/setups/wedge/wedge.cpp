@@ -297,6 +297,10 @@ nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
           {"alpha", c.alpha},
           {"sound_speed_ms", cs_in},
           {"mach", c.inflow_speed_ms / cs_in},
+          {"mach_definition",
+           "the injected stream's Mach number: the injection speed over the dense sound speed of "
+           "the injected state, at the injection plane (summary's mach_inlet is the measured one "
+           "6 sigma below it, after the grains have fallen and cooled)"},
           {"plane_sigma", c.inlet_height}};
 }
 
