@@ -4,7 +4,7 @@ titles that ran into colour bars, legends over the data, 7-pt panel titles).
 `problems(fig)` draws the figure and lists, as sentences:
 
 - a title (an axes' title or the figure's suptitle) that overlaps any axes with data, or a colour
-  bar with its labels;
+  bar with its labels, or runs off the figure's edge;
 - a colour bar (with its tick labels and label) that overlaps an axes with data;
 - a legend that covers any point of a line drawn in its own axes;
 - a title, axis label or tick label smaller than 8 pt.
@@ -46,8 +46,11 @@ def problems(fig):
               for t in (ax.title, ax._left_title, ax._right_title) if t.get_text()]
     if fig._suptitle is not None and fig._suptitle.get_text():
         titles.append(("the figure's title", fig._suptitle))
+    fb = fig.bbox
     for what, t in titles:
         tb = t.get_window_extent(r)
+        if tb.x0 < fb.x0 - 1 or tb.x1 > fb.x1 + 1 or tb.y1 > fb.y1 + 1:
+            out.append(f"{what} ({t.get_text()[:40]!r}) runs off the figure's edge")
         for ax in data:
             if _overlap(tb, ax.get_window_extent(r)):
                 out.append(f"{what} ({t.get_text()[:40]!r}) overlaps the data of {_name(ax)}")

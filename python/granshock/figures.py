@@ -6,7 +6,7 @@ usage: /usr/bin/python3 python/granshock/figures.py RUN_DIR [RUN_DIR ...] --out 
   fig1_snapshot.png    particles near the tip with velocity arrows (Fig. 1 analogue, first run)
   fig2_ux.png          u_x with streamlines, one panel per run, shared colour scale, 130 x 104 sigma
   fig3_fan.png         the expansion fans below the wedge (first run), 55 sigma tall
-  fig4_profiles.png    u_x and volume fraction along the cut y = -40 sigma, runs overlaid, error bands
+  fig4_profiles.png    u_x, volume fraction and T along the cut y = -40 sigma, runs overlaid, error bands
   fig_methods_cut.png  with --methods DIR ...: u_x, volume fraction and T along y = -40 sigma for the
                        given runs (MD, DSMC, continuum of one case), error bands where they have them
   maps.png             Mach number, temperature and volume fraction of the first run
@@ -27,6 +27,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from granshock import io  # noqa: E402
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
@@ -91,6 +92,20 @@ class Run:
         return self.physics
 
 
+def suptitle(fig, text, fontsize=10):
+    """The figure's title wrapped to its width (a one-run Fig. 2 cut it off at both edges)."""
+    import textwrap
+    chars = max(30, int(fig.get_figwidth() * 72 / (0.55 * fontsize)))  # ~0.55 em per character
+    fig.suptitle("\n".join(textwrap.wrap(text, chars)), fontsize=fontsize)
+
+
+def legend_outside(ax, **kw):
+    """The legend to the right of the axes, where it covers no data (inside, it hid the continuum's
+    peaks of the cut profiles)."""
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                     fontsize=kw.pop("fontsize", 8), **kw)
+
+
 def clipped(values, lo, hi):
     """matplotlib's colour-bar `extend` for data beyond the colour range [lo, hi]."""
     v = values[np.isfinite(values)]
@@ -128,7 +143,7 @@ def fig1(run, out):
     ax.set_xlabel("x [σ]"); ax.set_ylabel("y [σ]")
     ax.set_title(f"Fig. 1 analogue: {run.label}\nparticles at t = {p['time'] * run.s['units']['time_unit_s']:.2f} s, "
                  "68 σ × 45 σ around the tip, arrows: velocity (1 σ per 0.25 m/s)", fontsize=9)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out
 
@@ -158,9 +173,10 @@ def fig2(runs, out):
     m = max(np.nanpercentile(window(r), 99.5) for r in runs)
     ncol = min(len(runs), 3)
     nrow = (len(runs) + ncol - 1) // ncol
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol + 1, 4.4 * nrow), constrained_layout=True, squeeze=False)
-    for ax in axes.flat[len(runs):]:
-        ax.set_visible(False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol + 1, 4.6 * nrow), constrained_layout=True, squeeze=False)
+    spare = list(axes.flat[len(runs):])  # an empty slot holds the colour bar (it stood empty)
+    for ax in spare:
+        ax.set_axis_off()
     for ax, run in zip(axes.flat, runs):
         im = ax.pcolormesh(run.f["x"], run.f["y"], np.ma.masked_invalid(run.f["ux"]), cmap="RdBu_r",
                            vmin=-m, vmax=m, shading="nearest")
@@ -181,14 +197,17 @@ def fig2(runs, out):
                     sub += f" (paper: 27 % below e = 0.97's, {(1 - PAPER['max_ux_drop_e090']) * ref:.3f})"
         else:
             sub = f"g = {run.s.get('gravity_ms2', float('nan')):.2f} m/s²"
-        ax.set_title(f"{run.short()}\n{sub}", fontsize=8)
+        ax.set_title(f"{run.short()}\n{sub}", fontsize=9)
     for row in axes:
         row[0].set_ylabel("y [σ]")
     everything = np.concatenate([r.f["ux"][np.isfinite(r.f["ux"])] for r in runs])
-    fig.colorbar(im, ax=axes.ravel().tolist(), label="u_x [m/s]", shrink=0.9, extend=clipped(everything, -m, m))
-    fig.suptitle("Fig. 2 analogue: horizontal velocity with streamlines (130 σ × 104 σ); dashed: the profile cut",
-                 fontsize=10)
-    fig.savefig(out, dpi=150)
+    if spare:
+        cax = spare[0].inset_axes([0.08, 0.15, 0.07, 0.7])
+        fig.colorbar(im, cax=cax, label="u_x [m/s]", extend=clipped(everything, -m, m))
+    else:
+        fig.colorbar(im, ax=axes.ravel().tolist(), label="u_x [m/s]", shrink=0.9, extend=clipped(everything, -m, m))
+    suptitle(fig, "Fig. 2 analogue: horizontal velocity with streamlines (130 σ × 104 σ); dashed: the profile cut")
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out
 
@@ -205,9 +224,9 @@ def fig3(run, out):
     ax.set_xlim(*xlim); ax.set_ylim(*ylim); ax.set_aspect("equal")
     ax.set_xlabel("x [σ]"); ax.set_ylabel("y [σ]")
     fig.colorbar(im, ax=ax, label="u_x [m/s]", extend=clipped(run.f["ux"], -m, m))
-    ax.set_title(f"Fig. 3 analogue: expansion fans at the base corners (55 σ tall), {run.short()}; "
+    ax.set_title(f"Fig. 3 analogue: expansion fans at the base corners (55 σ tall)\n{run.short()}; "
                  "white: too few particles", fontsize=9)
-    fig.savefig(out, dpi=150)
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out
 
@@ -230,22 +249,24 @@ def cut_profiles(runs, out, names, title, width, ycut=-40.0):
             if isinstance(e, np.ndarray) and np.any(np.nan_to_num(e[j]) > 0):
                 ax.fill_between(x, v - 2 * e[j], v + 2 * e[j], color=line.get_color(), alpha=0.25, lw=0)
             ax.set_ylabel(CUT_FIELDS[name])
+            if name == "T":  # the free stream's T is orders of magnitude below the shocked gas's
+                ax.set_yscale("log")
     for ax in axes:
         ax.set_xlabel("x [σ]")
-        ax.legend(fontsize=7)
-    fig.suptitle(f"{title}: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)", fontsize=10)
-    fig.savefig(out, dpi=150)
+    legend_outside(axes[-1])
+    suptitle(fig, f"{title}: profiles along y = {ycut:.0f} σ (bands: ±2 block standard errors)")
+    save_figure(fig, out, dpi=150)
     plt.close(fig)
     return out
 
 
 def fig4(runs, out):
-    return cut_profiles(runs, out, ("ux", "volume_fraction"), "Fig. 4/5 analogue", 11)
+    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "Fig. 4/5 analogue", 17)
 
 
 def fig_methods(runs, out):
     """One case by several methods (MD, DSMC, continuum): u_x, volume fraction and T."""
-    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "one case, three methods", 15)
+    return cut_profiles(runs, out, ("ux", "volume_fraction", "T"), "one case, three methods", 17)
 
 
 def maps(run, out):
@@ -262,8 +283,8 @@ def maps(run, out):
         ax.set_aspect("equal"); ax.set_xlabel("x [σ]")
         fig.colorbar(im, ax=ax, label=label, shrink=0.85, extend=clipped(run.f[name], *im.get_clim()))
     axes[0].set_ylabel("y [σ]")
-    fig.suptitle(f"{run.label} ({run.s.get('averaging_window_s', 0):.0f} s averaged)", fontsize=10)
-    fig.savefig(out, dpi=120)
+    suptitle(fig, f"{run.label} ({run.s.get('averaging_window_s', 0):.0f} s averaged)")
+    save_figure(fig, out, dpi=120)
     plt.close(fig)
     return out
 
@@ -306,7 +327,7 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
     xlabel = "height above the tip y [σ] (the flow runs left to right: inlet at the left)"
     ax.set_ylabel("Mach number (dense sound speed)")
     ax.invert_xaxis()
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     if with_c:
         # the paper's "typical sound speed ... 0.09 m/s", beside the free stream's own
         axc.axhline(PAPER["sound_speed_ms"], color="k", ls="--", lw=1,
@@ -318,11 +339,11 @@ def mach_freestream(run, out, xs=(15.0, 30.0, 45.0, 60.0)):
         axc.set_ylabel("sound speed [m/s]")
         axc.set_ylim(bottom=0)
         axc.set_xlabel(xlabel)
-        axc.legend(fontsize=8)
+        legend_outside(axc)
     else:
         ax.set_xlabel(xlabel)
     ax.set_title(f"free-stream Mach number from the inlet to the tip: {run.short()}", fontsize=9)
-    fig.savefig(out, dpi=130)
+    save_figure(fig, out, dpi=130)
     plt.close(fig)
     return out
 
@@ -368,9 +389,9 @@ def free_fall(runs, out):
     ax.set_xlabel("height above the wedge tip [mm]")
     ax.set_ylabel("free-stream ⟨u_y⟩² [m²/s²]")
     ax.invert_xaxis()
-    ax.legend(fontsize=8)
+    legend_outside(ax)
     ax.set_title("free fall of the free stream: slope −2 g_eff (the flow runs left to right)", fontsize=9)
-    fig.savefig(out, dpi=130)
+    save_figure(fig, out, dpi=130)
     plt.close(fig)
     return out
 

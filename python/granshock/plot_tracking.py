@@ -13,6 +13,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from granshock import io  # noqa: E402
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 import matplotlib  # noqa: E402
 matplotlib.use("Agg")
@@ -57,7 +58,7 @@ def main(argv=None):
         ax[3].plot(f["x"], 20 * f["area_fraction"][j], st, label=f"20 × area fraction {lab}")
     ax[3].set_xlim(*xl); ax[3].set_xlabel("x [σ]"); ax[3].legend(fontsize=7)
     ax[3].set_title(f"profiles along y = {ycut} σ", fontsize=9)
-    fig.savefig(a.out, dpi=110)
+    save_figure(fig, a.out, dpi=110)
     print(a.out)
 
 

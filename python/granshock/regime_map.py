@@ -30,6 +30,8 @@ import subprocess
 import sys
 
 import numpy as np
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
@@ -171,27 +173,45 @@ def main():
     print(f"regime_map: {len(rows)} points; wrote {a.out}/regime.csv, regime.json, regime_map.png")
 
 
-def grid_panel(fig, ax, grid, xs, nus, xlabel, title, cmap, vmin, vmax, **colorbar):
-    """One heat map of a sweep: grid[i, j] over inflow volume fraction nus[i] and xs[j]."""
-    im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=vmin, vmax=vmax, aspect="auto")
-    ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs])
-    ax.set_yticks(range(len(nus)), [f"{n:g}" for n in nus])
+def edges(values, log):
+    """Cell edges around sorted points on a real axis (midpoints, geometric on a log axis)."""
+    v = np.log(values) if log else np.asarray(values, dtype=float)
+    if len(v) == 1:
+        mid = np.array([v[0] - 0.5, v[0] + 0.5]) if not log else np.array([v[0] - 0.2, v[0] + 0.2])
+    else:
+        inner = 0.5 * (v[1:] + v[:-1])
+        mid = np.concatenate([[2 * v[0] - inner[0]], inner, [2 * v[-1] - inner[-1]]])
+    return np.exp(mid) if log else mid
+
+
+def grid_panel(ax, grid, xs, nus, xlabel, title, cmap, vmin, vmax, log_x=False):
+    """One heat map of a sweep: grid[i, j] over inflow volume fraction nus[i] and xs[j], each cell
+    at its real value (log_x for the Mach axis, a linear volume-fraction axis; the cells used to be
+    evenly spaced categories whatever the values)."""
+    im = ax.pcolormesh(edges(xs, log_x), edges(nus, False), grid, cmap=cmap, vmin=vmin, vmax=vmax)
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xticks(xs, [f"{x:g}" for x in xs])
+    ax.minorticks_off()
+    ax.set_yticks(nus, [f"{n:g}" for n in nus])
     ax.set_xlabel(xlabel)
     ax.set_ylabel("inflow volume fraction")
     ax.set_title(title, fontsize=9)
-    fig.colorbar(im, ax=ax, **colorbar)
+    return im
 
 
 def figure(rows, a, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    machs, nus, es = floats(a.mach), floats(a.nu), floats(a.e)
-    fig, axes = plt.subplots(2, len(es), figsize=(4.6 * len(es), 7.2), squeeze=False)
+    machs, nus, es = sorted(floats(a.mach)), sorted(floats(a.nu)), floats(a.e)
+    fig, axes = plt.subplots(2, len(es), figsize=(4.6 * len(es) + 1.2, 7.6), squeeze=False, constrained_layout=True)
+    im = None
     for col, e in enumerate(es):
         for rr, tag in enumerate(("", "_kn")):
             ax = axes[rr][col]
             grid = np.full((len(nus), len(machs)), np.nan)
+            labels = []
             for r in rows:
                 if r["restitution"] != e:
                     continue
@@ -205,14 +225,16 @@ def figure(rows, a, path):
                 if not txt:
                     steady = r.get("continuum_state") in ("steady", "not_steady")
                     txt = f"no bin with\nKn < {a.kn_max:g}" if tag and steady else str(r.get("continuum_state", "?"))
-                dark = np.isfinite(grid[i, j]) and grid[i, j] > 100
-                ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="w" if dark else "k")
-            grid_panel(fig, ax, grid, machs, nus, "inflow Mach number",
-                       f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {a.kn_max:g}"),
-                       "magma_r", 0, 150, label="largest rms difference [%]")
-    fig.suptitle("theory-matched MD vs Jenkins-Richman continuum: rms relative difference [%] per field", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+                labels.append((j, i, txt, np.isfinite(grid[i, j]) and grid[i, j] > 100))
+            im = grid_panel(ax, grid, machs, nus, "inflow Mach number",
+                            f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {a.kn_max:g}"),
+                            "magma_r", 0, 150, log_x=True)
+            for j, i, txt, dark in labels:
+                ax.text(machs[j], nus[i], txt, ha="center", va="center", fontsize=8, color="w" if dark else "k")
+    # one colour bar for every panel (all share the 0-150 % scale; there were four identical ones)
+    fig.colorbar(im, ax=axes.ravel().tolist(), label="largest rms difference [%]", shrink=0.8, extend="max")
+    fig.suptitle("theory-matched MD vs Jenkins-Richman continuum:\nrms relative difference [%] per field", fontsize=10)
+    save_figure(fig, path, dpi=120)
 
 
 if __name__ == "__main__":

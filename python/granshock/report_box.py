@@ -9,6 +9,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from granshock import io  # noqa: E402
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 
 def main(run_dir):
@@ -60,7 +61,7 @@ def main(run_dir):
     ax[1].legend(fontsize=8)
     fig.suptitle(f"elastic hard spheres, phi = {s['packing_fraction']:.3f}, N = {s['particles']}")
     out = os.path.join(run_dir, "box.png")
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     print(f"\nfigure: {out}")
 
 

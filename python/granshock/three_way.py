@@ -40,6 +40,8 @@ import shlex
 import sys
 
 import numpy as np
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 try:  # run as a module of the package or as a script beside regime_map.py
     from .regime_map import default_paths, floats, grid_panel, run
@@ -186,7 +188,8 @@ def figure(rows, a, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     es, nus = floats(a.e), floats(a.nu)
-    fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.2))
+    es, nus = sorted(es), sorted(nus)
+    fig, axes = plt.subplots(1, 2, figsize=(10.5, 4.6), constrained_layout=True)
     # (value, title, colour map, range, label format, whether the map is dark at its high end)
     panels = ((chaos_ratio, "molecular chaos: MD vs DSMC\nlargest rms / noise floor over the fields", "viridis", 0, 4, "{:.1f}x", False),
               (closure_rms, f"closure: DSMC vs continuum (wall '{a.wall}')\nlargest rms relative difference", "magma_r", 0, 150,
@@ -200,12 +203,12 @@ def figure(rows, a, path):
             if v is not None:
                 grid[i, j] = scale * v
             txt = fmt.format(scale * v) if v is not None else (r.get("continuum_state") if fn is closure_rms else r.get("dsmc_state"))
-            ax.text(j, i, str(txt), ha="center", va="center", fontsize=8,
+            ax.text(es[j], nus[i], str(txt), ha="center", va="center", fontsize=8,
                     color="w" if np.isfinite(grid[i, j]) and (grid[i, j] > 0.6 * hi) == dark_high else "k")
-        grid_panel(fig, ax, grid, es, nus, "restitution e", title, cmap, lo, hi, extend="max")
+        im = grid_panel(ax, grid, es, nus, "restitution e", title, cmap, lo, hi)
+        fig.colorbar(im, ax=ax, extend="max")
     fig.suptitle("the paper's frictionless wedge by MD, DSMC and the Jenkins-Richman continuum (bulk region)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,8 @@ import sys
 import numpy as np
 
 from granshock.regime_map import default_paths, floats, run
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from granshock.figure_check import save as save_figure  # noqa: E402
 
 GEOMETRY = ["cell.width=80", "cell.inlet_height=150", "wedge.height=8", "wedge.half_angle_deg=30",
             "cell.outlet_depth=6"]
@@ -173,7 +175,7 @@ def figure(curves, out):
     ax[0].legend(fontsize=7, ncol=2)
     fig.suptitle("A uniform stream between plates: MD (points) against the continuum with the "
                  "depth-averaged plates (lines); grey: the compared rows", fontsize=10)
-    fig.savefig(out, dpi=120)
+    save_figure(fig, out, dpi=120)
     plt.close(fig)
 
 

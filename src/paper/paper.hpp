@@ -37,6 +37,9 @@ struct Claim {
   /// granshock's beyond the paper
   std::string source;
   nlohmann::json paper_value, granshock_value;  ///< numbers where the claim is numeric (else null)
+  /// what a row beyond the paper is compared with when that is measured in the same run (the
+  /// MD beside the continuum), else null; such a row's paper column says the paper has none
+  nlohmann::json reference_value;
 };
 
 /// Run everything and write the report; returns report.json's content.

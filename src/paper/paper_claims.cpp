@@ -77,6 +77,14 @@ Claim numeric_row(const ClaimSpec& p, double ours, const char* unit, const char*
            fmt::format("±{:.0f} % of the {} value", 100 * p.tolerance,
                        measured_ref ? "reference's" : "paper's")},
           std::move(definition), std::isfinite(ours) ? nlohmann::json(ours) : nlohmann::json());
+  if (measured_ref) {  // the paper has no number here: the reference is this run's own
+    c.paper = "none; reference measured here: " +
+              (std::isfinite(paper) ? fmt::format(fmt::runtime(fmt_s), paper) + unit
+                                    : std::string("not measured"));
+    c.paper_value = nullptr;
+    c.reference_value = std::isfinite(paper) ? nlohmann::json(paper) : nlohmann::json();
+    return c;
+  }
   c.paper = fmt::format(fmt::runtime(fmt_s), paper) + unit;
   c.paper_value = paper;
   return c;
@@ -455,9 +463,9 @@ void plate_model_rows(Ctx& ctx, std::vector<Claim>& claims) {
                a_c = num(sp, "free_stream_acceleration_ms2");
   claims.push_back(numeric_row(
       claim_spec("accel_wall_friction_continuum"), a_c, " m/s²", "{:.2f}",
-      "The 'paper' column here is the MD with wall friction (mu = 0.15 on the plates) measured "
-      "in "
-      "this run; the continuum (2 sigma, implicit) has the depth-averaged plates of "
+      "The paper has no such model; the reference (in the paper column, marked so) is the MD "
+      "with wall friction (mu = 0.15 on the plates) measured in this run; the continuum (2 sigma, "
+      "implicit) has the depth-averaged plates of "
       "docs/theory.md 3.5 with the same coefficients and the slab's pair collisions of 3.6, and "
       "takes its inlet and g from that MD; both accelerations "
       "are the same fit of the free stream's mean vertical speed. Nothing is fitted to the "

@@ -120,6 +120,7 @@ nlohmann::ordered_json claims_json(const std::vector<Claim>& claims) {
                     {"verdict", c.verdict},
                     {"paper_value", c.paper_value},
                     {"granshock_value", c.granshock_value},
+                    {"reference_value", c.reference_value},
                     {"definition", c.definition},
                     {"paper_source", c.source}});
   return rows;

@@ -70,7 +70,7 @@ assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000, len(png)
 w, h = struct.unpack(">II", png[16:24])
 assert (w, h) == (1440, 468), (w, h)
 for name, size in [("fig1_snapshot", (1200, 810)), ("fig2_ux", (1410, 660)), ("fig3_fan", (1200, 540)),
-                   ("fig4_profiles", (1650, 570)), ("maps", (1680, 552))]:
+                   ("fig4_profiles", (2550, 570)), ("maps", (1680, 552))]:
     png = open(f"{out}/figs/{name}.png", "rb").read()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000, (name, len(png))
     wh = struct.unpack(">II", png[16:24])

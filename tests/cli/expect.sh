@@ -14,6 +14,9 @@ fi
 want=$1
 regex=$2
 shift 3
+# every figure a test draws is checked for titles, colour bars and legends over the data, and
+# for text below 8 pt (python/granshock/figure_check.py); a problem fails the figure script
+export GRANSHOCK_FIGURE_CHECK=1
 log=$(mktemp "${TMPDIR:-/tmp}/granshock-expect.XXXXXX")
 trap 'rm -f "$log"' EXIT
 "$@" 2>&1 | tee "$log"

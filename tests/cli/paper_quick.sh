@@ -68,6 +68,13 @@ for r in rows:
     pv, gv = r["paper_value"], r["granshock_value"]
     if r["paper"].startswith(("within", "at most", "yes", "—", "converged", "≪")):
         assert r["difference"] == "—", r
+    elif r["paper"].startswith("none; reference measured here"):
+        # beyond the paper, against this run's own reference (the MD with plate friction): the
+        # paper column says the paper has no number, paper_value is null (it held the MD's 8.60)
+        rv = r["reference_value"]
+        assert pv is None and isinstance(rv, (int, float)), r
+        d = float(r["difference"].split()[0].replace("+", ""))
+        assert abs(d - (gv - rv)) <= 0.006 * max(1, abs(rv)), (r["id"], d, gv - rv)
     elif r["id"] != "e090_max_ux_drop":
         d = float(r["difference"].split()[0].replace("+", ""))
         assert abs(d - (gv - pv)) <= 0.006 * max(1, abs(pv)), (r["id"], d, gv - pv)
@@ -80,6 +87,7 @@ assert "| quantity | paper | granshock | difference | tolerance | verdict |" in 
 order = [md.find(f"figures/{f}") for f in ("fig1_snapshot.png", "fig2_ux.png", "fig3_fan.png", "fig4_profiles.png")]
 assert all(o > 0 for o in order) and order == sorted(order), order
 assert "Fig. 4: u_x, volume fraction and T along the cut" in md
+assert by["accel_wall_friction_continuum"]["paper"].startswith("none; reference measured here: ")
 html = open(f"{sys.argv[1]}.first.html").read()
 assert "<figcaption>Fig. 2: the horizontal velocity" in html and 'alt="Fig. 1 (the paper' in html
 g = by["accel_no_wall_friction"]["granshock_value"]
