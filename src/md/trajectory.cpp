@@ -273,6 +273,11 @@ void TrajectoryWriter::write_parameters(const TrajectoryMeta& meta) {
   attr_numbers<double>(p.id, "tau_s", H5T_NATIVE_DOUBLE, {meta.tau_s}, true, path_);
   attr_numbers<double>(p.id, "mass_kg", H5T_NATIVE_DOUBLE, {meta.mass_kg}, true, path_);
   attr_numbers<double>(p.id, "frame_interval_tau", H5T_NATIVE_DOUBLE, {meta.interval}, true, path_);
+  // the interval as the config gave it: in tau for box runs, in seconds for wedge runs (every time
+  // of a wedge config is in seconds); the file's own times are in tau for both
+  if (meta.tau_s > 0)
+    attr_numbers<double>(p.id, "frame_interval_s", H5T_NATIVE_DOUBLE, {meta.interval * meta.tau_s},
+                         true, path_);
   attr_strings(p.id, "units",
                {"reduced: lengths in sigma (the grain diameter), times in tau, masses in m; "
                 "sigma_m, tau_s and mass_kg give them in SI (0: not set)"},

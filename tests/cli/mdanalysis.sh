@@ -21,6 +21,13 @@ out = sys.argv[1]
 for run in ("box", "wedge"):
     path = f"{out}/{run}/trajectory.h5"
     ours = io.read_trajectory(path)
+    # the interval as the config gave it (tau for the box, seconds for the wedge), and in seconds
+    import h5py
+    with h5py.File(path) as f:
+        par = f["parameters"].attrs
+        s_given = {"box": 0.5 * par["tau_s"], "wedge": 0.05}[run]
+        assert abs(par["frame_interval_s"] - s_given) <= 1e-12 * s_given, (run, par["frame_interval_s"])
+        assert abs(par["frame_interval_s"] - par["frame_interval_tau"] * par["tau_s"]) <= 1e-12 * s_given
     # the default (convert_units=True) finds no SI units and says to set convert_units=False
     try:
         H5MDReader(path)
