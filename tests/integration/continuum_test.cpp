@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "continuum/implicit.hpp"
+#include "test_util.hpp"
 #include "continuum/solver.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
@@ -127,11 +128,20 @@ TEST(Continuum, DiluteShockTubeMatchesExactRiemann) {
   EXPECT_LT(c400, 0.006) << c400;
   EXPECT_GT(c200 / c400, 1.3) << c200 << " " << c400;
   EXPECT_LE(c400, e400) << "HLLC should not be more diffusive than HLLE";
-  // the exact solver itself: the star state of Sod's problem with gamma = 5/3 (p* = 0.2930..., u* =
-  // 0.8864...)
-  const auto star = exact_riemann(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 5.0 / 3.0, 0.8);
-  EXPECT_GT(star[2], 0.28);
-  EXPECT_LT(star[2], 0.31);
+  // the exact solver itself against tests/data/riemann_reference.json (scipy's root of the same
+  // pressure function, make_riemann_reference.py): Sod's left star state for gamma = 1.4 (Toro's
+  // 0.30313, 0.92745) and 5/3 (0.29395, 0.84119), sampled just left of the contact; both solvers
+  // converge to round-off, so 1e-10. (This comment said p* = 0.2930, u* = 0.8864 for 5/3, and
+  // the test took any p* in [0.28, 0.31]: gamma = 1.4's value passed too.)
+  // the file held in a variable: a range-for over a member of the temporary dangled
+  const nlohmann::json ref_sod = granshock::test::data("riemann_reference.json");
+  for (const auto& r : ref_sod["sod"]) {
+    const double g = r["gamma"], us = r["u_star"];
+    const auto star = exact_riemann(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, g, us - 1e-9);
+    EXPECT_NEAR(star[2], r["p_star"].get<double>(), 1e-10) << g;
+    EXPECT_NEAR(star[1], us, 1e-10) << g;
+    EXPECT_NEAR(star[0], r["rho_star_left"].get<double>(), 1e-10) << g;
+  }
 }
 
 // Periodic, elastic, viscous and heat-conducting: mass, momentum and total energy are conserved
@@ -506,8 +516,19 @@ TEST(Continuum, DenseNormalShockMatchesDenseHugoniot) {
 // is within a cell.
 TEST(Continuum, DetachedBowShockBeyondDetachmentAngle) {
   const double M = 8.0, T = 1.0, U = M * std::sqrt(5.0 / 3.0 * T);
+  // the detachment angle against tests/data/riemann_reference.json (35.544 deg, scipy's maximum of
+  // theta-beta-M); 1e-6 deg (it accepted anything in (15, 50))
   const double det = granshock::fields::detachment_angle(M, 5.0 / 3.0) * 180 / std::numbers::pi;
-  EXPECT_LT(det, 50.0);
+  int matched = 0;
+  // the file held in a variable: a range-for over a member of the temporary dangled
+  const nlohmann::json ref_detachment = granshock::test::data("riemann_reference.json");
+  for (const auto& r : ref_detachment["detachment"]) {
+    if (r["mach"].get<double>() != M) continue;
+    EXPECT_NEAR(det, r["theta_deg"].get<double>(), 1e-6);
+    ++matched;
+  }
+  EXPECT_EQ(matched, 1);
+  EXPECT_LT(det, 50.0);  // so the 50 deg wedge below is beyond detachment and the 15 deg one not
   EXPECT_GT(det, 15.0);
   double standoff[2];
   int k = 0;

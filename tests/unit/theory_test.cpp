@@ -11,7 +11,9 @@ using namespace granshock;
 using namespace granshock::md::theory;
 
 TEST(Theory, EquationOfStateTables) {
-  for (const auto& r : test::data("theory_reference.json")["eos"]) {
+  // the file held in a variable: a range-for over a member of the temporary dangled
+  const nlohmann::json ref_eos = test::data("theory_reference.json");
+  for (const auto& r : ref_eos["eos"]) {
     const double phi = r["phi"];
     EXPECT_NEAR(z_hg(phi), r["Z_hg"].get<double>(), 6e-6) << phi;
     EXPECT_NEAR(z_cs(phi), r["Z_cs"].get<double>(), 6e-6) << phi;
@@ -22,7 +24,9 @@ TEST(Theory, EquationOfStateTables) {
 }
 
 TEST(Theory, HaffTimes) {
-  for (const auto& r : test::data("theory_reference.json")["haff_t0"]) {
+  // the file held in a variable: a range-for over a member of the temporary dangled
+  const nlohmann::json ref_haff_t0 = test::data("theory_reference.json");
+  for (const auto& r : ref_haff_t0["haff_t0"]) {
     const double phi = r["phi"], e = r["e"];
     const double gamma = enskog_rate(phi, g0_hg(phi), 1.0);
     EXPECT_NEAR(haff_t0(e, gamma, false), r["t0"].get<double>(), 0.006) << phi << " " << e;
@@ -31,7 +35,9 @@ TEST(Theory, HaffTimes) {
 }
 
 TEST(Theory, RoughCoolingCoefficients) {
-  for (const auto& r : test::data("theory_reference.json")["rough"]) {
+  // the file held in a variable: a range-for over a member of the temporary dangled
+  const nlohmann::json ref_rough = test::data("theory_reference.json");
+  for (const auto& r : ref_rough["rough"]) {
     const auto c = rough_cooling(r["e"], r["beta"]);
     EXPECT_NEAR(c.A, r["A"].get<double>(), 6e-6);
     EXPECT_NEAR(c.B, r["B"].get<double>(), 6e-6);

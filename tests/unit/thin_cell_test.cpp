@@ -73,9 +73,11 @@ TEST(ThinCell, WideGapIsTheThreeDimensionalGas) {
   const SlabPairRates x = slab_pair_rates(s, n, T + eps, T - 2 * eps, 1.0, g, m);
   const double rate = x.z / (0.5 * n * 2 * eps);  // d(T_zz - T)/dt / -(T_zz - T)
   EXPECT_NEAR(rate / (16.0 * std::sqrt(kPi) * n * g * std::sqrt(T / m) / 5.0), 1.0, 1e-4);
-  // the explicit step's limit takes d(rate)/dE_z at fixed T_in: an upper bound (5/3 here) is safe
-  EXPECT_GE(x.relax / rate, 1.0);
-  EXPECT_LE(x.relax / rate, 2.0);
+  // the explicit step's limit takes d(rate)/dE_z at fixed T_in, an upper bound on the exchange
+  // rate: for the isotropic 3-D gas at e = 1, relax / rate = 8 <mu^2> / (12 <mu^2 - mu^4>)
+  // = (8/3) / (12 x 2/15) = 5/3 exactly (<.> over the unit sphere); 1e-4 as for the rate above
+  // (the O(eps/T) linearisation and the quadrature; it accepted [1, 2] before)
+  EXPECT_NEAR(x.relax / rate, 5.0 / 3.0, 1e-4);
 }
 
 // The energy rates against Monte Carlo of the MD's pair operator: heights z1 uniform over the
