@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # `granshock paper --quick` end to end: the report, its JSON and HTML exist; every
-# claim has a value and a verdict; the shock and fan rows hold; the no-wall-friction free-stream
+# claim has a value and a verdict; the rows that agree today (tests/data/paper_quick_agreeing.json)
+# keep agreeing, and none is unmeasured; the shock and fan rows hold; the no-wall-friction free-stream
 # acceleration is within 2 % of the paper's 9.8 m/s^2 (the MD reproduces free fall to 0.6 %
 # at this averaging: bench/ and docs/paper.md). The fair-comparison rows are measured
 # (numbers, not null), the grid-change row on two grids. A second run with --resume reuses every stage.
 set -euo pipefail
 GS=$1; OUT=$2
+export GRANSHOCK_SRC; GRANSHOCK_SRC=$(cd "$(dirname "$0")/../.." && pwd)
 rm -rf "$OUT"
 "$GS" paper --quick --quiet --out "$OUT" > "$OUT.log"
 grep -q "granshock paper:" "$OUT.log"
@@ -46,6 +48,13 @@ quoted = {"mach_inlet", "mach_tip", "sound_speed", "accel_wall_friction", "accel
           "continuum_grid_change"}
 for r in rows:
     assert r["paper_source"].startswith("the paper: \"") == (r["id"] in quoted), (r["id"], r["paper_source"])
+# the rows that agree today keep agreeing (tests/data/paper_quick_agreeing.json: this quick run is
+# deterministic, so a row that flips was moved by a change), and every row is measured
+import os
+keep = json.load(open(os.path.join(os.environ["GRANSHOCK_SRC"], "tests/data/paper_quick_agreeing.json")))["agreeing"]
+flipped = [(k, by[k]["verdict"], by[k]["granshock"]) for k in keep if by[k]["verdict"] != "agrees"]
+assert not flipped, f"rows that agreed no longer do: {flipped}"
+assert not [r["id"] for r in rows if r["verdict"] == "not_measured"], [r["id"] for r in rows if r["verdict"] == "not_measured"]
 assert by["shock_forms"]["verdict"] == "agrees", by["shock_forms"]
 assert by["expansion_fan"]["verdict"] == "agrees", by["expansion_fan"]
 assert by["elastic_shock"]["verdict"] == "agrees", by["elastic_shock"]

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
 #include <numbers>
 
 #include "core/config.hpp"
@@ -168,7 +171,39 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
     EXPECT_LT(std::abs(box(ux, ux_se, 26, 36, -125, -110).mean),
               std::abs(box(ux, ux_se, 22, 30, -95, -85).mean));  // the fan turns the flow down
   }
-  EXPECT_TRUE(std::filesystem::exists(out / "profiles.csv"));
+  // profiles.csv: the fields' own rows every 10 sigma below the tip (y = 0, -10, ... each in the
+  // bin that holds it), ux as in fields.h5 to the CSV's 8 significant digits (it only checked that
+  // the file existed)
+  std::istringstream csv(read_text(out / "profiles.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "y,x,count,volume_fraction,ux,uy,T,T_inplane,mach");
+  std::set<long> cuts;
+  std::size_t rows = 0, compared = 0;
+  while (std::getline(csv, line)) {
+    double yc, xc, cnt, v[6];
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &yc, &xc, &cnt,
+                          &v[0], &v[1], &v[2], &v[3], &v[4], &v[5]),
+              9)
+        << line;
+    ++rows;
+    const auto j = static_cast<std::size_t>(
+        std::lround((yc - y[0]) / (y[1] - y[0])));  // the bin the row came from
+    const auto i = static_cast<std::size_t>(std::lround((xc - x[0]) / (x[1] - x[0])));
+    ASSERT_LT(j, y.size());
+    ASSERT_LT(i, nx);
+    cuts.insert(std::lround(std::floor(yc / 10.0 + 0.5) * 10));
+    const double want = ux[j * nx + i];
+    if (std::isnan(want)) {
+      EXPECT_TRUE(std::isnan(v[1])) << line;
+    } else {
+      EXPECT_NEAR(v[1], want, 1e-7 * std::abs(want) + 1e-300) << line;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(rows, cuts.size() * nx);
+  EXPECT_GE(cuts.size(), 10u);  // 0 ... -120 sigma (the cell reaches 126 sigma below the tip)
+  EXPECT_GT(compared, rows / 2);
 }
 
 // The elastic hard-sphere reference (the paper's Fig. 2d): away from the tip the shock angle
