@@ -92,15 +92,17 @@ def read_tracks(path):
 def read_trajectory(path):
     """trajectory.h5 (H5MD 1.1, written with [output] trajectory_interval) -> dict of numpy arrays:
     time [T] (tau), step [T], id [T, N] (-1 where a row is empty), position, velocity,
-    angular_velocity [T, N, 3] (sigma, sigma/tau, 1/tau; NaN where empty), box (edges, origin,
-    boundary) and parameters (config, sigma_m, tau_s, mass_kg)."""
+    angular_velocity [T, N, 3] (sigma, sigma/tau, 1/tau; NaN where empty), image [T, N, 3] (the
+    periodic images: position + image * box["edges"] is the unwrapped position; absent from files
+    written before it), box (edges, origin, boundary) and parameters (config, sigma_m, tau_s,
+    mass_kg, frame_interval_tau, frame_interval_s)."""
     import h5py
     with h5py.File(path, "r") as f:
         if "h5md" not in f or "particles/all/position/value" not in f:
             raise ValueError(f"{path}: not an H5MD trajectory with particles/all/position")
         g = f["particles/all"]
         out = {"time": g["position/time"][()], "step": g["position/step"][()], "id": g["id/value"][()]}
-        for k in ("position", "velocity", "angular_velocity"):
+        for k in ("position", "velocity", "angular_velocity", "image"):
             if k in g:
                 out[k] = g[k + "/value"][()]
         b = g["box"]

@@ -110,6 +110,7 @@ void Engine::grow(std::size_t cap) {
   body_.resize(cap);
   w_.resize(cap);
   id_.resize(cap);
+  image_.resize(cap, {0, 0, 0});
   last_coll_.resize(cap, -kNever);
   slow_walls_.resize(cap, 0);
   event_.resize(cap);
@@ -251,6 +252,7 @@ std::int32_t Engine::insert(const ParticleState& p) {
   const std::int32_t s = free_.back();
   free_.pop_back();
   Vec3 r = p.r;
+  std::array<std::int32_t, 3> image{0, 0, 0};
   const char* axis = "xyz";
   if (!isfinite(r) || !isfinite(p.v) || !isfinite(p.w)) {
     free_.push_back(s);
@@ -261,14 +263,16 @@ std::int32_t Engine::insert(const ParticleState& p) {
       // one wrap by the whole number of periods (a loop of r -= L never ends where r - L == r,
       // a position of 1e17 sigma hung the run); fmod is exact
       if (r[k] < spec_.box_lo[k])
-        r[k] += L_[k];  // the common case: one period out
+        r[k] += L_[k], image[k] = -1;  // the common case: one period out
       else if (r[k] >= spec_.box_hi[k])
-        r[k] -= L_[k];
+        r[k] -= L_[k], image[k] = 1;
       if (r[k] < spec_.box_lo[k] || r[k] >= spec_.box_hi[k]) {
         double d = std::fmod(p.r[k] - spec_.box_lo[k], L_[k]);
         if (d < 0) d += L_[k];
         r[k] = spec_.box_lo[k] + d;
         if (!(r[k] < spec_.box_hi[k])) r[k] = spec_.box_lo[k];  // d within round-off of L
+        const double periods = std::round((p.r[k] - r[k]) / L_[k]);
+        image[k] = std::abs(periods) < 2e9 ? static_cast<std::int32_t>(periods) : 0;
       }
     } else if (r[k] < spec_.box_lo[k] || r[k] > spec_.box_hi[k]) {
       free_.push_back(s);
@@ -290,6 +294,7 @@ std::int32_t Engine::insert(const ParticleState& p) {
   body_[s].t = time_;
   w_[s] = p.w;
   id_[s] = p.id;
+  image_[s] = image;
   ++body_[s].counter;  // invalidates any stale event that still names this slot's previous occupant
   last_coll_[s] = -kNever;
   slow_walls_[s] = 0;
@@ -686,6 +691,7 @@ void Engine::do_cell(std::int32_t i, int face) {
       const double shift = (c < 0) ? L_[k] : -L_[k];
       c = (c < 0) ? ncell_[k] - 1 : 0;
       b.r[k] += shift;
+      image_[i][k] += (shift > 0) ? -1 : 1;
       stats_.wrap_correction += spec_.mass * spec_.gravity[k] * shift;
     } else if (spec_.remove_on_exit[k]) {
       stats_.removed_energy += particle_energy(b.r, b.v, w_[i]);
@@ -822,16 +828,22 @@ void Engine::sync_and_wrap(std::int32_t i) {
     if (!spec_.periodic[k]) continue;
     if (b.r[k] < spec_.box_lo[k]) {
       b.r[k] += L_[k];
+      --image_[i][k];
       stats_.wrap_correction += spec_.mass * spec_.gravity[k] * L_[k];
     } else if (b.r[k] >= spec_.box_hi[k]) {
       b.r[k] -= L_[k];
+      ++image_[i][k];
       stats_.wrap_correction -= spec_.mass * spec_.gravity[k] * L_[k];
     }
   }
 }
 
 void Engine::restore(const std::vector<std::uint64_t>& counters,
-                     const std::vector<double>& last_collision, const EngineStats& stats) {
+                     const std::vector<double>& last_collision, const EngineStats& stats,
+                     const std::vector<std::array<std::int32_t, 3>>* images) {
+  if (images && !images->empty() && images->size() != counters.size())
+    throw SimulationError(
+        fmt::format("restore: {} image counts for {} particles", images->size(), counters.size()));
   if (counters.size() != active_count_ || last_collision.size() != active_count_)
     throw SimulationError(
         fmt::format("restore: {} counters and {} collision times for {} particles", counters.size(),
@@ -844,6 +856,7 @@ void Engine::restore(const std::vector<std::uint64_t>& counters,
                       s));
     body_[s].counter = static_cast<std::uint32_t>(counters[s]);
     last_coll_[s] = last_collision[s];
+    image_[s] = images && !images->empty() ? (*images)[s] : std::array<std::int32_t, 3>{0, 0, 0};
   }
   stats_ = stats;
   resync();  // counters restored: predict again exactly as after the checkpoint
@@ -893,6 +906,7 @@ void Engine::renumber_and_resync(bool by_cell) {
   permute(body_, Body{});
   permute(w_, Vec3{});
   permute(id_, std::uint64_t{0});
+  permute(image_, std::array<std::int32_t, 3>{0, 0, 0});
   permute(last_coll_, -kNever);
   permute(slow_walls_, std::uint32_t{0});
   std::fill(active_.begin(), active_.end(), 0);
@@ -908,9 +922,9 @@ void Engine::renumber_and_resync(bool by_cell) {
 
 std::size_t Engine::memory_bytes() const {
   auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return bytes(body_) + bytes(w_) + bytes(id_) + bytes(last_coll_) + bytes(event_) + bytes(cache_) +
-         bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) + bytes(free_) + bytes(head_) +
-         queue_.memory_bytes();
+  return bytes(body_) + bytes(w_) + bytes(id_) + bytes(image_) + bytes(last_coll_) + bytes(event_) +
+         bytes(cache_) + bytes(cidx_) + bytes(cell_) + bytes(prev_) + bytes(active_) +
+         bytes(free_) + bytes(head_) + queue_.memory_bytes();
 }
 
 double Engine::max_overlap() const {

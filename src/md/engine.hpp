@@ -141,8 +141,11 @@ class Engine {
   /// Continue a checkpointed run: the engine was built from the checkpoint's particles (slots
   /// 0..n-1 in its order); their collision counters and last collision times, and the running
   /// totals, are set as they were, then `resync()`. The only way to set them from outside.
+  /// `images` (the checkpoint's, in slot order; null or empty: all zero) restores the periodic
+  /// image counts too.
   void restore(const std::vector<std::uint64_t>& counters,
-               const std::vector<double>& last_collision, const EngineStats& stats);
+               const std::vector<double>& last_collision, const EngineStats& stats,
+               const std::vector<std::array<std::int32_t, 3>>* images = nullptr);
   /// Accumulate the collisional virial from the pair collision after `pair_collisions` on
   /// (0: from now on). For equilibration before measuring the pressure.
   void start_virial_after(std::uint64_t pair_collisions);
@@ -162,6 +165,9 @@ class Engine {
   Vec3 velocity_at(std::int32_t s, double t) const;
   std::uint32_t counter(std::int32_t s) const { return body_[s].counter; }
   double last_collision_time(std::int32_t s) const { return last_coll_[s]; }
+  /// How many times the particle in slot s has crossed each periodic boundary, up (+1) or down
+  /// (-1), since it entered: its unwrapped position is r + image x L (H5MD's `image`).
+  const std::array<std::int32_t, 3>& image(std::int32_t s) const { return image_[s]; }
   std::array<int, 3> cell_counts() const { return ncell_; }
   double volume() const;
   /// Mechanical energy: kinetic + rotational + potential (-m g.r) + wrap correction.
@@ -303,6 +309,7 @@ class Engine {
   std::vector<Body> body_;
   std::vector<Vec3> w_;
   std::vector<std::uint64_t> id_;
+  std::vector<std::array<std::int32_t, 3>> image_;  // periodic image counts per slot
   std::vector<double> last_coll_;
   std::vector<Event> event_;
   std::vector<Candidates> cache_;

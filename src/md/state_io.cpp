@@ -71,6 +71,13 @@ void write_particles(h5::File& f, const Engine& e) {
   scalar("particles/last_collision_time", "tau",
          [&](std::int32_t i) { return e.last_collision_time(i); });
   f.attr("particles", "fnv1a64", static_cast<std::int64_t>(h));
+  // the periodic image counts [3n] (x, y, z per particle; the trajectory's `image` continues
+  // across a resume): outside the particle checksum, which files written before them carry
+  std::vector<std::int64_t> img;
+  img.reserve(3 * slots.size());
+  for (const std::int32_t i : slots)
+    for (int k = 0; k < 3; ++k) img.push_back(e.image(i)[static_cast<std::size_t>(k)]);
+  f.write("particles/image", img);
 }
 
 void write_engine_stats(h5::File& f, const EngineStats& s) {
@@ -194,6 +201,23 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint, bool allow_modif
     L.particles.push_back(p);
   }
   if (!L.full) return L;
+  if (f.exists("particles/image")) {  // written since the trajectory's `image` (zeros before)
+    const auto img = f.read_int64("particles/image");
+    if (img.size() != 3 * n)
+      throw IoError(fmt::format("'{}': dataset 'particles/image' has {} values for {} particles",
+                                path, img.size(), n));
+    for (std::size_t i = 0; i < n; ++i) {
+      std::array<std::int32_t, 3> a{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::int64_t periods = img[3 * i + k];
+        if (periods < -2147483647 || periods > 2147483647)
+          throw IoError(fmt::format("'{}': dataset 'particles/image', particle {}: {} periods",
+                                    path, i, periods));
+        a[k] = static_cast<std::int32_t>(periods);
+      }
+      L.images.push_back(a);
+    }
+  }
   L.counters = f.read_uint64("particles/counter");
   L.last_coll = f.read_double("particles/last_collision_time");
   auto gi = [&](const char* nm) {
@@ -230,7 +254,7 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint, bool allow_modif
 }
 
 void restore_engine(Engine& e, const LoadedState& L) {
-  e.restore(L.counters, L.last_coll, L.stats);
+  e.restore(L.counters, L.last_coll, L.stats, &L.images);
 }
 
 }  // namespace granshock::md

@@ -4,6 +4,8 @@
 /// A checkpoint restored with `restore_engine` continues bitwise identically
 /// (docs/architecture.md).
 #pragma once
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/h5.hpp"
@@ -20,7 +22,8 @@ struct LoadedState {
   std::vector<double> last_coll;
   double time = 0;
   EngineStats stats;
-  bool full = false;      ///< a checkpoint (true) or a plain snapshot
+  bool full = false;                                ///< a checkpoint (true) or a plain snapshot
+  std::vector<std::array<std::int32_t, 3>> images;  ///< a checkpoint's periodic image counts
   bool modified = false;  ///< a snapshot read with allow_modified whose checksum did not match
 };
 /// Reads a snapshot or checkpoint; IoError naming the file and dataset on any mismatch.

@@ -221,6 +221,8 @@ void TrajectoryWriter::reopen(const TrajectoryMeta& meta, std::int64_t keep_fram
   const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
   for (hid_t v : {pos_, vel_, spin_})
     need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
+  if (image_ >= 0)
+    need_ok(H5Dset_extent(image_, e3.data()), path_, "cut it back to the checkpoint");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
   for (hid_t v : {step_, time_})
     need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
@@ -319,6 +321,10 @@ void TrajectoryWriter::create_elements(hid_t all, std::size_t count) {
   element("velocity", H5T_NATIVE_DOUBLE, 3, &nan, "sigma tau-1");
   element("angular_velocity", H5T_NATIVE_DOUBLE, 3, &nan, "tau-1");
   element("id", H5T_NATIVE_INT64, 2, &none, nullptr);
+  // H5MD's image [T][N][3]: the periodic images each position is wrapped from (r + image x edges
+  // unwraps it, for a mean-squared displacement); 0 for axes that are not periodic
+  const std::int32_t zero = 0;
+  element("image", H5T_NATIVE_INT32, 3, &zero, nullptr);
   // the box edges [T][3], on the same steps and times
   Handle box(need(H5Gopen2(all, "box", H5P_DEFAULT), path_, "open box"), H5Gclose);
   Handle eg(make_group(box.id, "edges", path_), H5Gclose);
@@ -343,12 +349,19 @@ void TrajectoryWriter::open_elements() {
   spin_ = open("angular_velocity/value");
   id_ = open("id/value");
   edges_ = open("box/edges/value");
+  // absent from files written before it existed: such a trajectory is continued without it
+  const std::string img = std::string(kGroup) + "/image/value";
+  image_ = H5Lexists(file_, (std::string(kGroup) + "/image").c_str(), H5P_DEFAULT) > 0 &&
+                   H5Lexists(file_, img.c_str(), H5P_DEFAULT) > 0
+               ? open("image/value")
+               : -1;
 }
 
 void TrajectoryWriter::widen(std::int64_t width) {
   const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width);
   const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w};
   for (hid_t v : {pos_, vel_, spin_}) need_ok(H5Dset_extent(v, e3.data()), path_, "widen it");
+  if (image_ >= 0) need_ok(H5Dset_extent(image_, e3.data()), path_, "widen it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "widen it");
   width_ = width;
 }
@@ -358,7 +371,9 @@ void TrajectoryWriter::require_room_for_frame(std::size_t width) {
   // unreadable ("truncated file"). So a frame is written only where there is room for twice its
   // raw size and 1 MiB of metadata; otherwise the file is closed as it stands, readable with
   // every frame so far, and the run stops (exit 2). A --resume after freeing space continues it.
-  const double need = 2.0 * static_cast<double>(width) * (9 * sizeof(double) + 8) + 1048576.0;
+  const double need =
+      2.0 * static_cast<double>(width) * (9 * sizeof(double) + 8 + 3 * sizeof(std::int32_t)) +
+      1048576.0;
   double room = std::numeric_limits<double>::infinity();
   struct statvfs vfs {};
   const std::string dir = std::filesystem::path(path_).parent_path().string();
@@ -381,6 +396,7 @@ void TrajectoryWriter::require_room_for_frame(std::size_t width) {
 void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
   std::vector<std::uint64_t> ids;
   std::vector<Vec3> r, v, w;
+  std::vector<std::array<std::int32_t, 3>> images;
   for (std::size_t s = 0; s < e.capacity(); ++s) {
     const auto i = static_cast<std::int32_t>(s);
     if (!e.active(i)) continue;
@@ -389,27 +405,32 @@ void TrajectoryWriter::append(const Engine& e, std::int64_t step) {
     r.push_back(e.position_at(i, e.time()));
     v.push_back(e.velocity_at(i, e.time()));
     w.push_back(p.w);
+    images.push_back(e.image(i));
   }
-  append(e.time(), step, ids, r, v, w);
+  append(e.time(), step, ids, r, v, w, &images);
 }
 
 void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std::uint64_t>& ids,
                               const std::vector<Vec3>& rs, const std::vector<Vec3>& vs,
-                              const std::vector<Vec3>& ws) {
+                              const std::vector<Vec3>& ws,
+                              const std::vector<std::array<std::int32_t, 3>>* images) {
   if (file_ < 0) fail(path_, "written after it was closed");
-  std::vector<std::tuple<std::int64_t, Vec3, Vec3, Vec3>> ps;
+  std::vector<std::tuple<std::int64_t, Vec3, Vec3, Vec3, std::array<std::int32_t, 3>>> ps;
   ps.reserve(ids.size());
   for (std::size_t k = 0; k < ids.size(); ++k)
-    ps.emplace_back(static_cast<std::int64_t>(ids[k]), rs[k], vs[k], ws[k]);
+    ps.emplace_back(static_cast<std::int64_t>(ids[k]), rs[k], vs[k], ws[k],
+                    images ? (*images)[k] : std::array<std::int32_t, 3>{0, 0, 0});
   std::sort(ps.begin(), ps.end(),
             [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
   if (static_cast<std::int64_t>(ps.size()) > width_) widen(static_cast<std::int64_t>(ps.size()));
   const std::size_t w = static_cast<std::size_t>(width_);
   std::vector<double> r(3 * w, kNaN), v(3 * w, kNaN), sp(3 * w, kNaN);
   std::vector<std::int64_t> id(w, -1);
+  std::vector<std::int32_t> im(3 * w, 0);
   for (std::size_t k = 0; k < ps.size(); ++k) {
-    const auto& [pid, pr, pv, pw] = ps[k];
+    const auto& [pid, pr, pv, pw, pi] = ps[k];
     id[k] = pid;
+    im[3 * k] = pi[0], im[3 * k + 1] = pi[1], im[3 * k + 2] = pi[2];
     r[3 * k] = pr.x, r[3 * k + 1] = pr.y, r[3 * k + 2] = pr.z;
     v[3 * k] = pv.x, v[3 * k + 1] = pv.y, v[3 * k + 2] = pv.z;
     sp[3 * k] = pw.x, sp[3 * k + 1] = pw.y, sp[3 * k + 2] = pw.z;
@@ -418,6 +439,7 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
   const hsize_t f = static_cast<hsize_t>(frames_ + 1), hw = static_cast<hsize_t>(width_);
   const std::array<hsize_t, 3> e3{f, hw, 3}, e2{f, hw}, e1{f};
   for (hid_t d : {pos_, vel_, spin_}) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");
+  if (image_ >= 0) need_ok(H5Dset_extent(image_, e3.data()), path_, "extend it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "extend it");
   for (hid_t d : {step_, time_}) need_ok(H5Dset_extent(d, e1.data()), path_, "extend it");
   const std::array<hsize_t, 3> eb{f, 3, 3};
@@ -430,12 +452,13 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
   write_row(vel_, H5T_NATIVE_DOUBLE, frames_, {hw, 3}, v.data(), path_);
   write_row(spin_, H5T_NATIVE_DOUBLE, frames_, {hw, 3}, sp.data(), path_);
   write_row(id_, H5T_NATIVE_INT64, frames_, {hw}, id.data(), path_);
+  if (image_ >= 0) write_row(image_, H5T_NATIVE_INT32, frames_, {hw, 3}, im.data(), path_);
   ++frames_;
   need_ok(H5Fflush(file_, H5F_SCOPE_LOCAL), path_, "flush it");
 }
 
 void TrajectoryWriter::release() noexcept {
-  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_, &edges_})
+  for (hid_t* d : {&step_, &time_, &pos_, &vel_, &spin_, &id_, &edges_, &image_})
     if (*d >= 0) H5Dclose(*d), *d = -1;
   if (file_ >= 0) H5Fclose(file_), file_ = -1;
 }

@@ -70,8 +70,10 @@ class TrajectoryWriter {
   void append(const Engine& e, std::int64_t step);
   /// One frame of the given particles (any order; written in id order) at time `t` [tau] (the
   /// DSMC's, whose state exists at its steps only), then a flush.
+  /// `images`: each particle's periodic image counts (H5MD's `image`; null: none, written 0).
   void append(double t, std::int64_t step, const std::vector<std::uint64_t>& ids,
-              const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w);
+              const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w,
+              const std::vector<std::array<std::int32_t, 3>>* images = nullptr);
   std::int64_t frames() const { return frames_; }
   /// Flush and close, checked (IoError naming the file).
   void close();
@@ -90,6 +92,7 @@ class TrajectoryWriter {
 
   std::string path_;
   hid_t file_ = -1, step_ = -1, time_ = -1, pos_ = -1, vel_ = -1, spin_ = -1, id_ = -1, edges_ = -1;
+  hid_t image_ = -1;  ///< particles/all/image/value; -1 in a file written before it existed
   std::array<double, 3> box_edges_{0, 0, 0};  ///< hi - lo, written with every frame
   std::int64_t frames_ = 0, width_ = 0;
 };

@@ -36,7 +36,7 @@ refused "output.trajectory_interval" -- md "$C" --set output.trajectory_interval
 "$GS" md "$C" "${common[@]}" --set run.end_time=2 --set output.trajectory_interval=0.5 --out "$OUT/d" > /dev/null
 rm "$OUT/d/trajectory.h5"
 refused "trajectory.h5.*missing" -- md --resume "$OUT/d" --set run.end_time=4
-PYTHONPATH="$SRC/tests/cli" /usr/bin/python3 - "$OUT" <<'PY'
+PYTHONPATH="$SRC/tests/cli:$SRC/python" /usr/bin/python3 - "$OUT" <<'PY'
 import json
 import sys
 import h5py
@@ -52,8 +52,26 @@ w = check_h5md(f"{out}/w/trajectory.h5")
 t, st = a["particles/all/position/time"][()], a["particles/all/position/step"][()]
 assert np.array_equal(st, np.arange(21)) and np.allclose(t, 0.5 * st, rtol=0, atol=1e-12), (t, st)
 # resumed twice, once from before frames already written: the same file contents bit for bit
-for k in ("position", "velocity", "angular_velocity", "id"):
+for k in ("position", "velocity", "angular_velocity", "id", "image"):
     np.testing.assert_array_equal(a[f"particles/all/{k}/value"][()], c[f"particles/all/{k}/value"][()])
+# H5MD's image: the periodic box's positions unwrap with it (r + image x edges). Between frames
+# 0.5 tau apart no grain moves half a box (Haff cooling from T = 1: speeds of a few sigma/tau,
+# the box 16 sigma): every unwrapped step is shorter than L/2, while the wrapped positions jump
+# by about L where a grain crossed; and the grains did cross (images non-zero)
+L = a["particles/all/box/edges/value"][0].diagonal()
+img = a["particles/all/image/value"][()]
+r = a["particles/all/position/value"][()]
+ids = a["particles/all/id/value"][()]
+assert (ids == ids[0]).all()  # a box keeps its grains, rows in id order
+unwrapped = r + img * L
+steps, raw = np.abs(np.diff(unwrapped, axis=0)), np.abs(np.diff(r, axis=0))
+assert np.abs(img).max() >= 1 and (raw > 0.5 * L).any(), (np.abs(img).max(), raw.max())
+assert (steps < 0.5 * L).all(), steps.max()
+assert a["particles/all/image/value"].dtype.kind == "i"
+# granshock.read_trajectory gives it, for the unwrapping
+from granshock import io as gio
+tr = gio.read_trajectory(f"{out}/a/trajectory.h5")
+np.testing.assert_array_equal(tr["image"], img)
 np.testing.assert_array_equal(t, c["particles/all/position/time"][()])
 # writing the trajectory does not change the run: the snapshot without it is the same
 sa, sb = h5py.File(f"{out}/a/snapshot.h5", "r"), h5py.File(f"{out}/b/snapshot.h5", "r")
