@@ -109,6 +109,31 @@ void write_engine_stats(h5::File& f, const EngineStats& s) {
           std::vector<std::uint64_t>(std::begin(s.removed_face), std::end(s.removed_face)));
 }
 
+namespace {
+// A checkpoint's periodic image counts (particles/image, [3n]; absent before they existed: none)
+std::vector<std::array<std::int32_t, 3>> read_images(const h5::File& f, const std::string& path,
+                                                     std::size_t n) {
+  std::vector<std::array<std::int32_t, 3>> images;
+  if (!f.exists("particles/image")) return images;
+  const auto img = f.read_int64("particles/image");
+  if (img.size() != 3 * n)
+    throw IoError(fmt::format("'{}': dataset 'particles/image' has {} values for {} particles",
+                              path, img.size(), n));
+  for (std::size_t i = 0; i < n; ++i) {
+    std::array<std::int32_t, 3> a{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::int64_t periods = img[3 * i + k];
+      if (periods < -2147483647 || periods > 2147483647)
+        throw IoError(fmt::format("'{}': dataset 'particles/image', particle {}: {} periods", path,
+                                  i, periods));
+      a[k] = static_cast<std::int32_t>(periods);
+    }
+    images.push_back(a);
+  }
+  return images;
+}
+}  // namespace
+
 LoadedState load_snapshot(const std::string& path, bool allow_modified) {
   constexpr const char* kHint =
       " (a snapshot edited on purpose is read with initial.allow_modified = true)";
@@ -201,23 +226,7 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint, bool allow_modif
     L.particles.push_back(p);
   }
   if (!L.full) return L;
-  if (f.exists("particles/image")) {  // written since the trajectory's `image` (zeros before)
-    const auto img = f.read_int64("particles/image");
-    if (img.size() != 3 * n)
-      throw IoError(fmt::format("'{}': dataset 'particles/image' has {} values for {} particles",
-                                path, img.size(), n));
-    for (std::size_t i = 0; i < n; ++i) {
-      std::array<std::int32_t, 3> a{};
-      for (std::size_t k = 0; k < 3; ++k) {
-        const std::int64_t periods = img[3 * i + k];
-        if (periods < -2147483647 || periods > 2147483647)
-          throw IoError(fmt::format("'{}': dataset 'particles/image', particle {}: {} periods",
-                                    path, i, periods));
-        a[k] = static_cast<std::int32_t>(periods);
-      }
-      L.images.push_back(a);
-    }
-  }
+  L.images = read_images(f, path, n);
   L.counters = f.read_uint64("particles/counter");
   L.last_coll = f.read_double("particles/last_collision_time");
   auto gi = [&](const char* nm) {
