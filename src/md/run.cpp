@@ -104,11 +104,17 @@ struct Loaded : LoadedState {
   Schedule sch;
 };
 
-Loaded load_state(const fs::path& path, bool need_checkpoint) {
-  h5::File f(path.string(), h5::File::Mode::read);
+// A checkpoint (need_checkpoint: a resume) or a start state: a snapshot, or a checkpoint used as
+// one, read with the snapshot rules of load_snapshot (its digest, initial.allow_modified); a
+// checkpoint's schedule and thermo rows follow in both cases.
+Loaded load_state(const fs::path& path, bool need_checkpoint, bool allow_modified = false) {
   Loaded L;
-  static_cast<LoadedState&>(L) = read_state(f, need_checkpoint);
+  static_cast<LoadedState&>(L) =
+      need_checkpoint ? read_state(h5::File(path.string(), h5::File::Mode::read), true)
+                      : load_snapshot(path.string(), allow_modified);
   if (!L.full) return L;
+  // the digest was checked above (or skipped, as the user asked)
+  const h5::File f(path.string(), h5::File::Mode::read_unverified);
   L.sch.thermo_k = f.read_attr_int64("engine", "thermo_k");
   L.sch.checkpoint_k = f.read_attr_int64("engine", "checkpoint_k");
   if (f.has_attr(
@@ -248,7 +254,7 @@ Loaded start_state(const MdConfig& cfg, const RunOptions& opt, const fs::path& c
         ckpt.string());
     L = load_state(ckpt, true);
   } else if (cfg.initial.lattice == InitialParams::Lattice::snapshot) {
-    static_cast<LoadedState&>(L) = load_snapshot(cfg.initial.snapshot, cfg.initial.allow_modified);
+    L = load_state(cfg.initial.snapshot, false, cfg.initial.allow_modified);
   } else {
     L.particles = initial_particles(cfg);
   }

@@ -110,6 +110,9 @@ void write_engine_stats(h5::File& f, const EngineStats& s) {
 }
 
 namespace {
+constexpr const char* kEditedHint =
+    " (a snapshot edited on purpose is read with initial.allow_modified = true)";
+
 // A checkpoint's periodic image counts (particles/image, [3n]; absent before they existed: none)
 std::vector<std::array<std::int32_t, 3>> read_images(const h5::File& f, const std::string& path,
                                                      std::size_t n) {
@@ -135,13 +138,11 @@ std::vector<std::array<std::int32_t, 3>> read_images(const h5::File& f, const st
 }  // namespace
 
 LoadedState load_snapshot(const std::string& path, bool allow_modified) {
-  constexpr const char* kHint =
-      " (a snapshot edited on purpose is read with initial.allow_modified = true)";
   bool digest_ok = true;
   try {
     h5::File::verify_digest(path);
   } catch (const IoError& e) {
-    if (!allow_modified) throw IoError(std::string(e.what()) + kHint);
+    if (!allow_modified) throw IoError(std::string(e.what()) + kEditedHint);
     digest_ok = false;
   }
   LoadedState L =
@@ -189,14 +190,12 @@ LoadedState read_state(const h5::File& f, bool need_checkpoint, bool allow_modif
   if (has_checksum) {
     const auto cnt = f.read_uint64("particles/counter");
     const auto tl = f.read_double("particles/last_collision_time");
-    if (particles_checksum(r, v, w, id, cnt, tl) != stored && !(allow_modified && !L.full))
+    L.modified = particles_checksum(r, v, w, id, cnt, tl) != stored;
+    if (L.modified && !(allow_modified && !L.full))
       throw IoError(fmt::format(
           "'{}': the particle data do not match their checksum: the file was changed or damaged "
           "after it was written{}",
-          path,
-          L.full ? ""
-                 : " (a snapshot edited on purpose is read with initial.allow_modified = true)"));
-    L.modified = particles_checksum(r, v, w, id, cnt, tl) != stored;
+          path, L.full ? "" : kEditedHint));
   }
   // a finite state, or nothing (a snapshot made by hand with a NaN position was
   // accepted; the digest protects only files granshock wrote)

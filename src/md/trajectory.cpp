@@ -219,10 +219,8 @@ void TrajectoryWriter::reopen(const TrajectoryMeta& meta, std::int64_t keep_fram
   frames_ = keep_frames;
   const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width_);
   const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w}, e1{f};
-  for (hid_t v : {pos_, vel_, spin_})
-    need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
-  if (image_ >= 0)
-    need_ok(H5Dset_extent(image_, e3.data()), path_, "cut it back to the checkpoint");
+  for (hid_t v : {pos_, vel_, spin_, image_})
+    if (v >= 0) need_ok(H5Dset_extent(v, e3.data()), path_, "cut it back to the checkpoint");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "cut it back to the checkpoint");
   for (hid_t v : {step_, time_})
     need_ok(H5Dset_extent(v, e1.data()), path_, "cut it back to the checkpoint");
@@ -360,8 +358,8 @@ void TrajectoryWriter::open_elements() {
 void TrajectoryWriter::widen(std::int64_t width) {
   const hsize_t f = static_cast<hsize_t>(frames_), w = static_cast<hsize_t>(width);
   const std::array<hsize_t, 3> e3{f, w, 3}, e2{f, w};
-  for (hid_t v : {pos_, vel_, spin_}) need_ok(H5Dset_extent(v, e3.data()), path_, "widen it");
-  if (image_ >= 0) need_ok(H5Dset_extent(image_, e3.data()), path_, "widen it");
+  for (hid_t v : {pos_, vel_, spin_, image_})
+    if (v >= 0) need_ok(H5Dset_extent(v, e3.data()), path_, "widen it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "widen it");
   width_ = width;
 }
@@ -438,8 +436,8 @@ void TrajectoryWriter::append(double t, std::int64_t step, const std::vector<std
   require_room_for_frame(w);
   const hsize_t f = static_cast<hsize_t>(frames_ + 1), hw = static_cast<hsize_t>(width_);
   const std::array<hsize_t, 3> e3{f, hw, 3}, e2{f, hw}, e1{f};
-  for (hid_t d : {pos_, vel_, spin_}) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");
-  if (image_ >= 0) need_ok(H5Dset_extent(image_, e3.data()), path_, "extend it");
+  for (hid_t d : {pos_, vel_, spin_, image_})  // image_: -1 in a file written before it
+    if (d >= 0) need_ok(H5Dset_extent(d, e3.data()), path_, "extend it");
   need_ok(H5Dset_extent(id_, e2.data()), path_, "extend it");
   for (hid_t d : {step_, time_}) need_ok(H5Dset_extent(d, e1.data()), path_, "extend it");
   const std::array<hsize_t, 3> eb{f, 3, 3};

@@ -274,17 +274,40 @@ std::vector<Max> local_maxima(const std::vector<float>& bp, int w, int h, double
   return maxima;
 }
 
-// The sums over the mask (r <= R, trackpy's mask) around one pixel, on the filtered image bp and
-// the raw frame: what the centroid, size, eccentricity and raw mass are made of.
+// The sums over the mask (r <= R, trackpy's mask) around one pixel of the filtered image bp that
+// the centroid iteration needs: sum, first and second moments, peak.
 struct MaskSums {
-  double s = 0, sx = 0, sy = 0, sr = 0, mx = 0;  ///< filtered: sum, moments, peak
-  double c2 = 0, s2 = 0, centre = 0;             ///< filtered: sum v cos 2 theta, v sin 2 theta
-  double raw = 0, x2 = 0;                        ///< raw sum; sum of dx^2 over the mask's pixels
+  double s = 0, sx = 0, sy = 0, sr = 0, mx = 0;
+};
+MaskSums mask_sums(const std::vector<float>& bp, int w, int h, int cx, int cy, int R) {
+  MaskSums m;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx) {
+      const int r2 = dx * dx + dy * dy;
+      if (r2 > R * R) continue;
+      const int x = cx + dx, y = cy + dy;
+      if (x < 0 || y < 0 || x >= w || y >= h) continue;
+      const double v = bp[static_cast<std::size_t>(y) * w + x];
+      m.s += v;
+      m.sx += v * dx;
+      m.sy += v * dy;
+      m.sr += v * r2;
+      m.mx = std::max(m.mx, v);
+    }
+  return m;
+}
+
+// What trackpy's characterisation adds, over the mask at the converged pixel (once per feature,
+// not per centroid iteration): the eccentricity's cos 2 theta and
+// sin 2 theta moments and the centre pixel of bp, the raw frame's sum, and sum dx^2 and the pixel
+// count of the mask (pixels outside the frame left out, as in mask_sums).
+struct Shape {
+  double c2 = 0, s2 = 0, centre = 0, raw = 0, x2 = 0;
   int pixels = 0;
 };
-MaskSums mask_sums(const std::vector<float>& bp, const std::vector<float>& raw, int w, int h,
-                   int cx, int cy, int R) {
-  MaskSums m;
+Shape mask_shape(const std::vector<float>& bp, const std::vector<float>& raw, int w, int h, int cx,
+                 int cy, int R) {
+  Shape m;
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx) {
       const int r2 = dx * dx + dy * dy;
@@ -293,11 +316,6 @@ MaskSums mask_sums(const std::vector<float>& bp, const std::vector<float>& raw, 
       if (x < 0 || y < 0 || x >= w || y >= h) continue;
       const std::size_t k = static_cast<std::size_t>(y) * w + x;
       const double v = bp[k];
-      m.s += v;
-      m.sx += v * dx;
-      m.sy += v * dy;
-      m.sr += v * r2;
-      m.mx = std::max(m.mx, v);
       if (r2 == 0) {
         m.centre = v;
       } else {  // cos 2t = (dx^2 - dy^2) / r^2, sin 2t = 2 dx dy / r^2
@@ -327,7 +345,7 @@ std::vector<Feature> centroids(const std::vector<float>& bp, const std::vector<f
     MaskSums m;
     double ox = 0, oy = 0;
     for (int it = 0; it < 10; ++it) {
-      const MaskSums here = mask_sums(bp, raw, w, h, cx, cy, R);
+      const MaskSums here = mask_sums(bp, w, h, cx, cy, R);
       if (!(here.s > 0)) break;
       m = here;
       ox = m.sx / m.s;
@@ -351,10 +369,11 @@ std::vector<Feature> centroids(const std::vector<float>& bp, const std::vector<f
     f.size = std::sqrt(std::max(m.sr / m.s - ox * ox - oy * oy, 0.0));
     if (p.maxsize > 0 && f.size > p.maxsize) continue;
     f.signal = m.mx;
-    f.ecc = std::hypot(m.c2, m.s2) / (m.s - m.centre + 1e-6);
-    f.raw_mass = m.raw;
-    const double net = m.raw - bg * m.pixels;
-    f.ep = net > 0 ? noise * (p.preprocess ? p.noise_size : 1.0) * std::sqrt(m.x2) / net
+    const Shape sh = mask_shape(bp, raw, w, h, cx, cy, R);
+    f.ecc = std::hypot(sh.c2, sh.s2) / (m.s - sh.centre + 1e-6);
+    f.raw_mass = sh.raw;
+    const double net = sh.raw - bg * sh.pixels;
+    f.ep = net > 0 ? noise * (p.preprocess ? p.noise_size : 1.0) * std::sqrt(sh.x2) / net
                    : std::nan("");
     out.push_back(f);
   }
