@@ -232,15 +232,16 @@ def _frame_array(frame):
     return np.ascontiguousarray(np.rint(a * scale), dtype=np.float32), scale
 
 
-def _whole(name, v, allow_none=True):
+def _whole(where, name, v, allow_none=True):
+    """A whole-number argument in [0, 2^31) (None: 0 where allowed), else ValueError naming it."""
     import numpy as np
     if v is None and allow_none:
         return 0
     if isinstance(v, (bool, np.bool_)) or not (isinstance(v, (int, np.integer)) or
                                                 (isinstance(v, float) and v.is_integer())):
-        raise ValueError(f"granshock.track.locate: {name}: expected a whole number of pixels, found {v!r}")
+        raise ValueError(f"granshock.track.{where}: {name}: expected a whole number, found {v!r}")
     if not 0 <= v < 2**31:
-        raise ValueError(f"granshock.track.locate: {name}: expected a whole number in [0, 2^31), found {v!r}")
+        raise ValueError(f"granshock.track.{where}: {name}: expected a whole number in [0, 2^31), found {v!r}")
     return int(v)
 
 
@@ -262,11 +263,12 @@ def _locate(raw_image, diameter, minmass=None, maxsize=None, separation=None, no
     scaled onto 16-bit counts (see _frame_array). The same detection as `granshock track`'s
     [detect] keys, which have these names."""
     import pandas as pd
-    if isinstance(refine, str) is False:
+    if not isinstance(refine, str):
         raise ValueError(f"granshock.track.locate: refine: expected \"centroid\" or \"gaussian\", found {refine!r}")
-    opts = dict(diameter=_whole("diameter", diameter, allow_none=False),
-                separation=_whole("separation", separation), smoothing_size=_whole("smoothing_size", smoothing_size),
-                topn=_whole("topn", topn), noise_size=float(noise_size), percentile=float(percentile),
+    opts = dict(diameter=_whole("locate", "diameter", diameter, allow_none=False),
+                separation=_whole("locate", "separation", separation),
+                smoothing_size=_whole("locate", "smoothing_size", smoothing_size),
+                topn=_whole("locate", "topn", topn), noise_size=float(noise_size), percentile=float(percentile),
                 maxsize=0.0 if maxsize is None else float(maxsize), preprocess=bool(preprocess), invert=bool(invert), refine=refine)
     counts, scale = _frame_array(raw_image)
     # threshold and minmass are in the frame's own intensity unit, as the mass and signal returned
@@ -325,7 +327,7 @@ def _link(f, search_range, pos_columns=None, t_column="frame", memory=0, predict
     for c in [t_column] + pos:
         if c not in f.columns:
             raise ValueError(f"granshock.track.link: the features need a '{c}' column (batch() gives frame, x, y)")
-    mem = _whole("memory", memory)
+    mem = _whole("link", "memory", memory)
     df = f.copy()
     frames = df[t_column].to_numpy()
     if len(frames) and (np.any(frames < 0) or np.any(frames != np.round(frames))):
@@ -356,9 +358,11 @@ track = types.SimpleNamespace(locate=_locate, batch=_batch, link=_link,
 
 
 def read_tracks(path):
-    """tracks.h5 (`granshock track`) as a pandas DataFrame: frame, particle (the track id), x_px, y_px,
-    x, y [sigma], vx, vy [sigma/s], x_m, y_m [m], vx_ms, vy_ms [m/s], mass, size, signal; the file's
-    attributes (frame_interval_s, sigma_m, calibration, coordinate_system) and the columns' units in .attrs."""
+    """tracks.h5 (`granshock track`) as a pandas DataFrame: frame, particle (the track id), x, y [px,
+    as locate() gives them], mass, size, ecc, signal, raw_mass, ep, x_sigma, y_sigma [sigma],
+    vx_sigma_s, vy_sigma_s [sigma/s] (x_origin_px ... vy_px_s when tracked without a pixel size),
+    x_m, y_m [m], vx_ms, vy_ms [m/s]; the file's attributes (frame_interval_s, sigma_m,
+    calibration, coordinate_system) and the columns' units in .attrs (granshock.io.read_tracks)."""
     return io.read_tracks(path)
 
 

@@ -176,8 +176,9 @@ def main():
 def edges(values, log):
     """Cell edges around sorted points on a real axis (midpoints, geometric on a log axis)."""
     v = np.log(values) if log else np.asarray(values, dtype=float)
-    if len(v) == 1:
-        mid = np.array([v[0] - 0.5, v[0] + 0.5]) if not log else np.array([v[0] - 0.2, v[0] + 0.2])
+    if len(v) == 1:  # one point: a cell of +-20 % (+-0.2 in log), not one reaching below zero
+        half = 0.2 if log else (0.2 * abs(v[0]) or 0.5)
+        mid = np.array([v[0] - half, v[0] + half])
     else:
         inner = 0.5 * (v[1:] + v[:-1])
         mid = np.concatenate([[2 * v[0] - inner[0]], inner, [2 * v[-1] - inner[-1]]])
