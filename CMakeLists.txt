@@ -60,6 +60,7 @@ install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 add_subdirectory(src/core)
+add_subdirectory(src/grains)
 add_subdirectory(src/fields)
 add_subdirectory(src/md)
 add_subdirectory(src/dsmc)

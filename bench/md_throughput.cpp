@@ -39,8 +39,8 @@ void BM_md(benchmark::State& state) {
   SystemSpec sp;
   sp.box_hi = {L, L, L};
   sp.sort_interval = static_cast<std::uint64_t>(state.range(3) * N / 2);
-  if (kind == inelastic) sp.pair_law = {0.97, 0.0, -1.0, RestitutionLaw::constant, 1.0};
-  if (kind >= rough) sp.pair_law = {0.97, 0.15, 0.35, RestitutionLaw::constant, 1.0};
+  if (kind == inelastic) sp.pair_law = {0.97, 0.0, -1.0, grains::RestitutionLaw::constant, 1.0};
+  if (kind >= rough) sp.pair_law = {0.97, 0.15, 0.35, grains::RestitutionLaw::constant, 1.0};
   if (kind == rough_gravity_walls) {
     sp.periodic = {true, true, false};
     sp.gravity = {0, 0, -0.05};

@@ -17,7 +17,7 @@ endfunction()
 include(GoogleTest)
 granshock_test(unit_tests
   unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
-  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/closure_test.cpp unit/track_test.cpp unit/knudsen_test.cpp unit/effective_restitution_test.cpp
+  unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/kinetic_theory_test.cpp unit/track_test.cpp unit/knudsen_test.cpp unit/effective_restitution_test.cpp
   unit/kinetic_wall_test.cpp unit/thin_cell_test.cpp unit/paper_table_test.cpp unit/wedge_analysis_test.cpp unit/ten_moment_test.cpp)
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
@@ -173,6 +173,19 @@ add_test(NAME docs_function_length
 add_test(NAME docs_module_boundaries
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "include check OK" --
           bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/includes.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out/includes)
+
+# Tracking's own tests linked against granshock_track alone, and the check that its dynamic
+# libraries hold no PETSc and no MPI (the plugin, which must, is the check's positive control).
+add_executable(track_tests unit/track_test.cpp)
+target_link_libraries(track_tests PRIVATE granshock_track PNG::PNG TIFF::TIFF GTest::gtest
+                      GTest::gtest_main)
+target_include_directories(track_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(track_tests PRIVATE GRANSHOCK_TEST_DATA="${GRANSHOCK_TEST_DATA}"
+                                               GRANSHOCK_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME docs_track_links_no_petsc
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.sh 0 "link check OK" --
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/links.sh $<TARGET_FILE:track_tests>
+          $<TARGET_FILE:granshock_implicit>)
 
 # Usage errors: exit 2 with the granshock prefix, named.
 add_test(NAME cli_usage_errors

@@ -26,7 +26,7 @@
 #include "core/h5.hpp"
 #include "core/resources.hpp"
 #include "fields/accumulator.hpp"
-#include "md/effective_restitution.hpp"
+#include "grains/effective_restitution.hpp"
 #include "md/engine.hpp"
 #include "md/init.hpp"
 #include "md/run.hpp"
@@ -388,7 +388,7 @@ PYBIND11_MODULE(_granshock, m) {
   m.def(
       "effective_restitution",
       [](double e, double mu, double beta0, int samples, std::uint64_t seed) {
-        const auto r = md::effective_restitution({e, mu, beta0}, samples, seed);
+        const auto r = grains::effective_restitution({e, mu, beta0}, samples, seed);
         py::dict d;
         d["e_eff"] = r.e_eff;
         d["stderr"] = r.stderr_;

@@ -1,5 +1,5 @@
-add_library(granshock_continuum closure.cpp solver.cpp ten_moment.cpp implicit_loader.cpp)
-target_link_libraries(granshock_continuum PUBLIC granshock_core PRIVATE ${CMAKE_DL_LIBS})
+add_library(granshock_continuum solver.cpp ten_moment.cpp implicit_loader.cpp)
+target_link_libraries(granshock_continuum PUBLIC granshock_core granshock_grains PRIVATE ${CMAKE_DL_LIBS})
 # where the loader looks last for the PETSc plugin (implicit_plugin.hpp lists the others)
 target_compile_definitions(granshock_continuum PRIVATE
   GRANSHOCK_PLUGIN_BUILD_DIR="${CMAKE_BINARY_DIR}")

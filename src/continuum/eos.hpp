@@ -16,7 +16,7 @@
 #include <numbers>
 #include <utility>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/state.hpp"
 #include "continuum/thin_cell.hpp"
 #include "core/spheres.hpp"
@@ -25,7 +25,7 @@ namespace granshock::continuum {
 
 struct Eos {
   double mass = 1, diameter = 1, restitution = 1;
-  RadialDistribution g0_form = RadialDistribution::carnahan_starling;
+  grains::RadialDistribution g0_form = grains::RadialDistribution::carnahan_starling;
   bool slab = false;      ///< the in-plane pressure of grains between plates (thin_cell.hpp)
   SlabGeometry geometry;  ///< the plates' gap (with `slab`)
 
@@ -33,14 +33,14 @@ struct Eos {
   double volume_fraction(double n) const { return granshock::volume_fraction(n, diameter); }
   double pressure(double n, double T) const {
     const double nu = volume_fraction(n);
-    return n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g0(g0_form, nu));
+    return n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * grains::g0(g0_form, nu));
   }
   double sound_speed(double n, double T) const { return pressure_and_sound_speed(n, T).second; }
   /// Both at once, from one evaluation of g0 and its derivative (a Riemann flux needs both on
   /// each side of every face); the same values as pressure() and sound_speed() bit for bit.
   std::pair<double, double> pressure_and_sound_speed(double n, double T) const {
     const double nu = volume_fraction(n);
-    const double g = g0(g0_form, nu), dg = dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
+    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
     const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
     const double p = n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g);
     return {p, std::sqrt(std::max(T, 0.0) / mass * (Z + nudZ + (2.0 / 3.0) * Z * Z))};
@@ -53,7 +53,7 @@ struct Eos {
   std::pair<double, double> pressure_and_sound_speed(const Primitive& q) const {
     if (!slab) return pressure_and_sound_speed(q.n, q.T);
     const double nu = volume_fraction(q.n);
-    const double g = g0(g0_form, nu), dg = dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
+    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
     const double G = k * nu * g, nudG = k * nu * (g + nu * dg);
     const double Tz = std::max(q.Tz, 0.0), Tin = std::max(0.5 * (3.0 * q.T - Tz), 0.0);
     const double ai = geometry.pressure_weight_in(), az = geometry.pressure_weight_z();

@@ -22,7 +22,7 @@
 #include <numbers>
 #include <utility>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/eos.hpp"
 #include "continuum/state.hpp"
 #include "continuum/walton_wall.hpp"
@@ -102,7 +102,7 @@ inline double slip_stress(WallSlip law, double ratio, double length, const Eos& 
       const double sig = eos.diameter;
       const double l = length > 0 ? length
                                   : 1.0 / (std::sqrt(2.0) * std::numbers::pi * q.n * sig * sig *
-                                           g0(eos.g0_form, eos.volume_fraction(q.n)));
+                                           grains::g0(eos.g0_form, eos.volume_fraction(q.n)));
       max_diff = std::max(max_diff, eta * h / (eos.mass * q.n * l));
       return eta * ut / l;
     }

@@ -213,7 +213,7 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     F[3] += (sa ? -1.0 : 1.0) * wall_heat_flux(spec_.wall_heat_coefficient, q, spec_.mass, surface);
     if (spec_.viscous && spec_.slip != SolverSpec::Slip::free && std::abs(nxs) > 0.1) {
       const double un = q.u * nxs + q.v * nys;
-      Transport t = transport_at(q);
+      grains::Transport t = transport_at(q);
       damp_in_vacuum(t, q.n, spec_.vacuum_density);
       const double tau = slip_stress(spec_.slip, spec_.slip_ratio, spec_.slip_length, eos_, q,
                                      t.shear, un, ut, spec_.solid_distance(fc.first, fc.second),
@@ -230,7 +230,7 @@ Solver::Cons Solver::face_flux(const std::vector<Primitive>& P, std::size_t aa, 
     const Primitive& pb = P[b];
     const Primitive fs{0.5 * (pa.n + pb.n), 0.5 * (pa.u + pb.u), 0.5 * (pa.v + pb.v),
                        0.5 * (pa.T + pb.T)};
-    Transport t = transport_at(fs);
+    grains::Transport t = transport_at(fs);
     damp_in_vacuum(t, fs.n, spec_.vacuum_density);
     const double hn = dir == 0 ? spec_.dx : spec_.dy;
     auto tang = [&](double Primitive::*m) {
@@ -564,15 +564,15 @@ std::pair<double, double> Solver::pair_z_rate(const Primitive& q) const {
   // where the cooling is off
   const double e = spec_.cooling ? spec_.restitution : 1.0;
   const SlabPairRates r = slab_pair_rates(eos_.geometry, q.n, in_plane(q), q.Tz, e,
-                                          g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
+                                          grains::g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
   return {r.z, r.relax};
 }
 
-Transport Solver::transport_at(const Primitive& p) const {
+grains::Transport Solver::transport_at(const Primitive& p) const {
   const double nu = eos_.volume_fraction(p.n);
-  return spec_.transport_b ? transport_b(p.n, p.T, spec_.restitution, g0(spec_.g0, nu),
-                                         dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
-                           : transport_a(p.n, p.T, spec_.restitution, g0(spec_.g0, nu), spec_.mass,
+  return spec_.transport_b ? grains::transport_b(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu),
+                                         grains::dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
+                           : grains::transport_a(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu), spec_.mass,
                                          spec_.diameter);
 }
 
@@ -581,7 +581,7 @@ double Solver::stiffness(int i, int j) const {
   const double c = sound_speed(p);
   double rate = (std::abs(p.u) + c) / spec_.dx + (std::abs(p.v) + c) / spec_.dy;
   if (spec_.viscous) {
-    Transport t = transport_at(p);
+    grains::Transport t = transport_at(p);
     damp_in_vacuum(t, p.n, spec_.vacuum_density);
     const double D = std::max(((4.0 / 3.0) * t.shear + t.bulk) / (spec_.mass * p.n),
                               t.conductivity / (1.5 * p.n));

@@ -25,7 +25,7 @@
 #include <utility>
 #include <vector>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/eos.hpp"
 #include "continuum/immersed_wall.hpp"
 #include "continuum/plates.hpp"
@@ -44,7 +44,7 @@ struct SolverSpec {
   int nx = 100, ny = 1;
   double x0 = 0, y0 = 0, dx = 1, dy = 1;  ///< lower-left corner and cell size [sigma]
   double restitution = 1.0, mass = 1.0, diameter = 1.0;
-  RadialDistribution g0 = RadialDistribution::carnahan_starling;
+  grains::RadialDistribution g0 = grains::RadialDistribution::carnahan_starling;
   bool transport_b = false;  ///< Garzo-Dufty (set B) instead of set A
   bool viscous = true;       ///< viscous and heat fluxes (false: granular Euler)
   bool cooling = true;
@@ -172,7 +172,7 @@ class Solver {
   /// `SolverSpec::energy_limit`; empty if none or no limit.
   std::string find_runaway() const;
   /// The transport coefficients at one state (set A or B of the spec).
-  Transport transport_at(const Primitive& p) const;
+  grains::Transport transport_at(const Primitive& p) const;
   /// The pair collisions' cooling power per volume: the closure's, times the slab's factor
   /// between the plates (thin_cell.hpp)
   /// (of cell k's state p: its plate cache entry is used when it holds that state)

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "core/error.hpp"
 
 namespace granshock::continuum::ten_moment {
@@ -128,13 +128,13 @@ double Solver::collisional_pressure(const Prim& p) const {
   if (!spec_.dense) return 0.0;
   const double n = p.rho / spec_.mass, T = p.tr() / (3 * n);
   const double s = spec_.diameter, nu = std::min(kPi / 6 * n * s * s * s, 0.6);
-  return 2 * (1 + spec_.restitution) * nu * g0(RadialDistribution::carnahan_starling, nu) * n * T;
+  return 2 * (1 + spec_.restitution) * nu * grains::g0_cs(nu) * n * T;
 }
 
 double Solver::collision_rate(const Prim& p) const {
   const double n = p.rho / spec_.mass, T = std::max(p.tr() / (3 * n), 0.0);
   const double s = spec_.diameter, nu = std::min(kPi / 6 * n * s * s * s, 0.6);
-  const double chi = spec_.dense ? g0(RadialDistribution::carnahan_starling, nu) : 1.0;
+  const double chi = spec_.dense ? grains::g0_cs(nu) : 1.0;
   return spec_.rate_factor * 4 * std::sqrt(kPi) * n * s * s * chi * std::sqrt(T / spec_.mass);
 }
 

@@ -17,12 +17,12 @@
 #pragma once
 #include <algorithm>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/state.hpp"
 
 namespace granshock::continuum {
 
-inline void damp_in_vacuum(Transport& t, double n, double n_vacuum) {
+inline void damp_in_vacuum(grains::Transport& t, double n, double n_vacuum) {
   if (!(n < n_vacuum)) return;
   const double r = n / n_vacuum, r2 = r * r;
   t.shear *= r2;
@@ -38,7 +38,7 @@ struct FaceGradient {
 
 /// Adds the viscous and heat flux of a face with normal dir (0: x, 1: y) to F, at face state f;
 /// returns the largest diffusivity there (momentum or heat), for the explicit step limit.
-inline double add_viscous_flux(Cons& F, int dir, const Primitive& f, const Transport& t,
+inline double add_viscous_flux(Cons& F, int dir, const Primitive& f, const grains::Transport& t,
                                const FaceGradient& g, double mass) {
   const double div = g.ux + g.vy;
   const double txx = t.shear * (2 * g.ux - (2.0 / 3.0) * div) + t.bulk * div;

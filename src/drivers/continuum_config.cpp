@@ -41,9 +41,9 @@ void parse_numerics(Section cont, ContinuumConfig& c) {
   c.transport = cont.get_choice("transport", "A", {"A", "B"});
   const std::string g0 =
       cont.get_choice("g0", "carnahan_starling", {"carnahan_starling", "bougie", "lun_savage"});
-  c.g0 = g0 == "bougie"       ? cs::RadialDistribution::bougie
-         : g0 == "lun_savage" ? cs::RadialDistribution::lun_savage
-                              : cs::RadialDistribution::carnahan_starling;
+  c.g0 = g0 == "bougie"       ? grains::RadialDistribution::bougie
+         : g0 == "lun_savage" ? grains::RadialDistribution::lun_savage
+                              : grains::RadialDistribution::carnahan_starling;
   c.viscous = cont.get_bool("viscous", true);
   const std::string scheme = cont.get_choice("scheme", "muscl_hlle", {"muscl_hlle", "paper"});
   c.scheme = scheme == "paper" ? cs::SolverSpec::Scheme::paper : cs::SolverSpec::Scheme::muscl_hlle;
@@ -148,7 +148,7 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
 }
 
 // [collision]: smooth spheres with e, or rough frictional grains through Jenkins & Zhang's e_eff
-// evaluated on the MD's collision operator (src/md/effective_restitution.hpp)
+// evaluated on the MD's collision operator (src/grains/effective_restitution.hpp)
 void parse_collision(Section col, ContinuumConfig& c) {
   c.e_grain = col.get_double("restitution", 0.97, "-", 0.0, 1.0);
   c.collision_model =
@@ -164,9 +164,9 @@ void parse_collision(Section col, ContinuumConfig& c) {
              "tangential_restitution > -1): "
              "the smooth-sphere theory would ignore the friction",
              "\"smooth\"");
-  c.e_eff = md::EffectiveRestitution{};
+  c.e_eff = grains::EffectiveRestitution{};
   c.e_eff.e_eff = c.e_grain;
-  if (!smooth) c.e_eff = md::effective_restitution({c.e_grain, c.mu_grain, c.beta0_grain});
+  if (!smooth) c.e_eff = grains::effective_restitution({c.e_grain, c.mu_grain, c.beta0_grain});
 }
 
 // [gravity]: g, or a number of an MD run's summary: the true g the MD ran with (default), or its

@@ -16,7 +16,7 @@
 #include "continuum/solver.hpp"
 #include "core/config.hpp"
 #include "md/config.hpp"
-#include "md/effective_restitution.hpp"
+#include "grains/effective_restitution.hpp"
 
 namespace granshock::wedge {
 
@@ -43,7 +43,7 @@ struct ContinuumConfig {
   bool ten_moment_heat_flux = false;  ///< continuum.heat_flux: the regularised heat flux
   double cell = 1.0;                  ///< [sigma]
   std::string transport = "A";        ///< A (Jenkins-Richman) or B (Garzo-Dufty)
-  continuum::RadialDistribution g0 = continuum::RadialDistribution::carnahan_starling;
+  grains::RadialDistribution g0 = grains::RadialDistribution::carnahan_starling;
   bool viscous = true;
   continuum::SolverSpec::Scheme scheme = continuum::SolverSpec::Scheme::muscl_hlle;
   continuum::SolverSpec::Riemann riemann = continuum::SolverSpec::Riemann::hlle;
@@ -76,7 +76,7 @@ struct ContinuumConfig {
   enum class CollisionModel { smooth, effective_restitution };
   CollisionModel collision_model = CollisionModel::smooth;
   double e_grain = 0.97, mu_grain = 0.0, beta0_grain = -1.0;
-  md::EffectiveRestitution e_eff;  ///< e_eff.e_eff: the restitution the continuum uses
+  grains::EffectiveRestitution e_eff;  ///< e_eff.e_eff: the restitution the continuum uses
 
   // [gravity]
   double g_ms2 = 9.8;

@@ -525,7 +525,7 @@ nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& r
       {"equation",
        rc.enskog ? "inelastic Enskog-Boltzmann (chi = g0_CS of the cell)" : "inelastic Boltzmann"},
       {"collision_selection", "Bird's no-time-counter, contact directions uniform on the sphere"},
-      {"collision_operator", "Walton's (md::collide_pair), the MD's coefficients"},
+      {"collision_operator", "Walton's (grains::collide_pair), the MD's coefficients"},
       {"position_shift",
        rc.position_shift ? "sigma (1 + e) / (2 e) along the contact direction after each "
                            "collision (the collisional transfer, consistent Boltzmann algorithm)"

@@ -16,9 +16,9 @@
 #include "core/error.hpp"
 #include "core/resources.hpp"
 #include "core/rng.hpp"
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 #include "md/geometry.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 
 namespace granshock::dsmc {
 
@@ -229,10 +229,10 @@ void Dsmc::fly(std::size_t i, double dt, Tally& tally) {
     last = hit;
     const double gn = dot(v - vw, n);
     if (!(gn < 0)) continue;  // grazing: not approaching along the normal
-    const md::ContactLaw& law = md::law_of(o);
+    const grains::ContactLaw& law = md::law_of(o);
     const double ke = 0.5 * s.mass * norm2(v - vw) + 0.5 * inertia_ * norm2(w_[i]);
     const Vec3 v_before = v;
-    md::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
+    grains::collide_wall(law, law.restitution(-gn), n, vw, v, w_[i], s.mass, radius_, inertia_);
     tally.impulse += spec_.weight * s.mass * dot(v - v_before, n);
     tally.dissipated +=
         spec_.weight * (ke - 0.5 * s.mass * norm2(v - vw) - 0.5 * inertia_ * norm2(w_[i]));
@@ -426,7 +426,7 @@ void Dsmc::collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>
   const std::uint32_t a = start_[c], N = start_[c + 1] - a;
   const double V = cell_volume_ * fluid_[c];  // the geometric volume: nu as the fields report it
   const double nu = std::min(0.6, N * spec_.weight * sphere / V);
-  const double chi = spec_.enskog ? md::theory::g0_cs(nu) : 1.0;
+  const double chi = spec_.enskog ? grains::g0_cs(nu) : 1.0;
   // between plates: the part of the cell where centres can be (the whole cell for interior
   // cells of a slab several cells deep; z_hi - z_lo over the gap for one cell across it)
   double V_centres = V;
@@ -495,8 +495,8 @@ void Dsmc::collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>
     const double before = 0.5 * s.mass * (norm2(v_[i]) + norm2(v_[j])) +
                           0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
     const double e = s.pair_law.restitution(-gn);
-    const md::ContactResult res =
-        md::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
+    const grains::ContactResult res =
+        grains::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
                          radius_, inertia_, inertia_);
     if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or
                                  // neither

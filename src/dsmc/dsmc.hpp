@@ -5,12 +5,12 @@
 /// Simulated particles carry 3-D position, velocity and spin; each stands for `weight` grains.
 /// A time step is (1) free flight under gravity, with every wall, plate and wedge contact inside
 /// the step resolved exactly by the MD's obstacles and Walton's wall operator (md/geometry.hpp,
-/// md/contact_law.hpp), open faces removing what crosses them; (2) the particles binned into
+/// grains/contact_law.hpp), open faces removing what crosses them; (2) the particles binned into
 /// collision cells; (3) in each cell, Bird's no-time-counter selection: M = N(N-1)/2 w chi pi
 /// sigma^2 g_max dt / V candidate pairs, each accepted with probability |g| / g_max (g = v_i -
 /// v_j), an accepted pair given a contact direction k with density |g.k| / pi on the hemisphere g.k
 /// < 0 (together the hard-sphere kernel Theta(-g.k)(-g.k) sigma^2), and then collided by the MD's
-/// own pair operator (`md::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of the
+/// own pair operator (`grains::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of the
 /// cell's volume fraction (Carnahan-Starling) is Enskog's collision factor: with it the collision
 /// rate, the cooling rate and the collisional virial are Enskog's; without (`enskog = false`) the
 /// equation is Boltzmann's. Between plates (z not periodic, walls at the z faces, as in the thin

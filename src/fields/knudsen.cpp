@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 
 namespace granshock::fields {
 
@@ -42,7 +42,7 @@ bool add_knudsen_fields(FieldSet& fs, const KnudsenParams& p) {
       const std::size_t k = static_cast<std::size_t>(j) * g.nx + i;
       const double v = std::min(nu[k], 0.6);
       const double n = 6.0 * v / pi;  // per sigma^3
-      const double g0 = continuum::g0(continuum::RadialDistribution::carnahan_starling, v);
+      const double g0 = grains::g0(grains::RadialDistribution::carnahan_starling, v);
       mfp[k] = 1.0 / (std::sqrt(2.0) * pi * n * g0);
       // omega [1/s] = 4 sqrt(pi) n sigma^2 g0 sqrt(T/m), sqrt(T/m) in m/s over sigma in m
       tc[k] = 1.0 / (4.0 * std::sqrt(pi) * n * g0 * std::sqrt(T[k]) / p.sigma_m);
@@ -57,7 +57,7 @@ bool add_knudsen_fields(FieldSet& fs, const KnudsenParams& p) {
       // Navier-Stokes stress over pressure, in units of m = 1, sigma = 1 m (the ratio is unitless:
       // lengths in metres, T in m^2/s^2)
       const double nm = n / (p.sigma_m * p.sigma_m * p.sigma_m);
-      const auto tr = continuum::transport_a(nm, T[k], p.restitution, g0, 1.0, p.sigma_m);
+      const auto tr = grains::transport_a(nm, T[k], p.restitution, g0, 1.0, p.sigma_m);
       const double div = a + d, dev = -(2.0 / 3.0) * div;
       const double txx = tr.shear * (2 * a + dev) + tr.bulk * div,
                    tyy = tr.shear * (2 * d + dev) + tr.bulk * div;

@@ -42,17 +42,17 @@ double parse_gravity_g(Section& grav, const UnitsParams& u) {
   return g;
 }
 
-ContactLaw parse_contact_law(Section& s, const ContactLaw& def) {
-  ContactLaw law;
+grains::ContactLaw parse_contact_law(Section& s, const grains::ContactLaw& def) {
+  grains::ContactLaw law;
   law.e = s.get_double("restitution", def.e, "-", 0.0, 1.0);
   law.mu = s.get_double("friction", def.mu, "-", 0.0);
   law.beta0 = s.get_double("tangential_restitution", def.beta0, "-", -1.0, 1.0);
-  const std::string def_law = def.law == RestitutionLaw::bizon ? "bizon" : "constant";
+  const std::string def_law = def.law == grains::RestitutionLaw::bizon ? "bizon" : "constant";
   law.law = s.get_choice("restitution_law", def_law, {"constant", "bizon"}) == "bizon"
-                ? RestitutionLaw::bizon
-                : RestitutionLaw::constant;
+                ? grains::RestitutionLaw::bizon
+                : grains::RestitutionLaw::constant;
   law.v0 = s.get_double("bizon_v0", def.v0, "sigma/tau", 0.0);
-  if (law.law == RestitutionLaw::bizon && !(law.v0 > 0))
+  if (law.law == grains::RestitutionLaw::bizon && !(law.v0 > 0))
     s.fail("bizon_v0", "a positive speed [sigma/tau] for restitution_law = \"bizon\"", "0");
   return law;
 }
@@ -220,7 +220,7 @@ MdConfig parse_md_config(Config& cfg) {
   parse_count(p, c);
   parse_box(cfg.section("box"), p, c);
   Section col = cfg.section("collision");
-  sp.pair_law = parse_contact_law(col, ContactLaw{});
+  sp.pair_law = parse_contact_law(col, grains::ContactLaw{});
   sp.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
   sp.gravity = cfg.section("gravity").get_vec3("g", {0, 0, 0}, "sigma/tau^2");
   parse_walls(cfg, sp);

@@ -74,7 +74,7 @@ double parse_gravity_g(Section& grav, const UnitsParams& u);
 
 /// The Walton keys of one contact type (restitution, friction, tangential_restitution,
 /// restitution_law, bizon_v0) in `s`, with defaults from `def`.
-ContactLaw parse_contact_law(Section& s, const ContactLaw& def);
+grains::ContactLaw parse_contact_law(Section& s, const grains::ContactLaw& def);
 
 /// Parse and validate; throws ConfigError naming the key. Calls cfg.check_unknown().
 MdConfig parse_md_config(Config& cfg);

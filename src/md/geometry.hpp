@@ -8,7 +8,7 @@
 #include <variant>
 #include <vector>
 
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 #include "md/predict.hpp"
 #include "md/prism.hpp"
 
@@ -20,7 +20,7 @@ struct PlaneWall {
   Vec3 normal{0, 0, 1};  ///< unit normal pointing into the gas
   double offset = 0.0;   ///< n.x of the plane at t = 0 [sigma]
   Vec3 velocity{};       ///< wall velocity [sigma/tau]
-  ContactLaw law;
+  grains::ContactLaw law;
 
   double position(double t) const { return offset + dot(normal, velocity) * t; }
   /// Time from `t` until a sphere of radius R at r with velocity v (acceleration g) touches.
@@ -38,8 +38,8 @@ using Obstacle = std::variant<PlaneWall, Prism2D>;
 /// Obstacles of finite extent are only tested by particles in cells near them.
 inline bool is_local(const Obstacle& o) { return std::holds_alternative<Prism2D>(o); }
 
-inline const ContactLaw& law_of(const Obstacle& o) {
-  return std::visit([](const auto& w) -> const ContactLaw& { return w.law; }, o);
+inline const grains::ContactLaw& law_of(const Obstacle& o) {
+  return std::visit([](const auto& w) -> const grains::ContactLaw& { return w.law; }, o);
 }
 inline const std::string& name_of(const Obstacle& o) {
   return std::visit([](const auto& w) -> const std::string& { return w.name; }, o);

@@ -197,7 +197,7 @@ std::pair<Vec2, Vec2> Prism2D::bounds() const {
   return {lo, hi};
 }
 
-Prism2D make_wedge(Vec2 tip, double height, double half_angle, const ContactLaw& law,
+Prism2D make_wedge(Vec2 tip, double height, double half_angle, const grains::ContactLaw& law,
                    std::string name) {
   const double w = height * std::tan(half_angle);
   Prism2D p;

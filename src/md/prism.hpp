@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 #include "md/predict.hpp"
 
 namespace granshock::md {
@@ -28,7 +28,7 @@ double first_downward_root(const std::array<double, 5>& c);
 struct Prism2D {
   std::string name;
   std::vector<Vec2> vertices;  ///< counter-clockwise, convex, in the (x, y) plane [sigma]
-  ContactLaw law;
+  grains::ContactLaw law;
   Vec3 velocity{};  ///< static
 
   /// Time from `t` until a sphere of radius R at r with velocity v (acceleration g) touches.
@@ -49,7 +49,7 @@ struct Prism2D {
 };
 
 /// The wedge of the paper: apex up at `tip`, total height H, half-angle theta (radians).
-Prism2D make_wedge(Vec2 tip, double height, double half_angle, const ContactLaw& law,
+Prism2D make_wedge(Vec2 tip, double height, double half_angle, const grains::ContactLaw& law,
                    std::string name = "wedge");
 
 }  // namespace granshock::md

@@ -19,7 +19,7 @@
 #include "md/engine.hpp"
 #include "md/init.hpp"
 #include "md/state_io.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "md/trajectory.hpp"
 
 namespace granshock::md {
@@ -140,7 +140,7 @@ double auto_duration(const MdConfig& cfg) {
   // Collision-limited: estimate the duration from the Enskog rate at the initial state.
   const double T = std::max(cfg.initial.temperature, 1e-300);
   const double gamma =
-      theory::enskog_rate(cfg.packing_fraction, theory::g0_cs(cfg.packing_fraction), T,
+      grains::enskog_rate(cfg.packing_fraction, grains::g0_cs(cfg.packing_fraction), T,
                           cfg.spec.mass, cfg.spec.diameter);
   const double d = cfg.run.collisions_per_particle / gamma;
   return std::isfinite(d) && d > 0 ? d : 1.0;
@@ -400,7 +400,7 @@ ordered_json collapse_check(const Engine& engine, const MdConfig& cfg, const The
   const double T_ref = std::max(T_final, 2.0 * log.E0 / (3.0 * double(N)));
   const double rate = per_particle / t;
   const double ref =
-      theory::enskog_rate(phi, theory::g0_hg(phi), T_ref, cfg.spec.mass, cfg.spec.diameter);
+      grains::enskog_rate(phi, grains::g0_hg(phi), T_ref, cfg.spec.mass, cfg.spec.diameter);
   const double ratio = rate / ref;
   constexpr double kCollapseRatio = 10.0;
   const bool suspected = per_particle >= 10 && ratio > kCollapseRatio;
@@ -491,11 +491,11 @@ ordered_json md_summary(const Engine& engine, const MdConfig& cfg, const RunOpti
   s["max_overlap"] = log.max_overlap;
   s["theory"] = {
       {"note", "homogeneous elastic hard-sphere references at this packing fraction"},
-      {"Z_carnahan_starling", theory::z_cs(phi)},
-      {"Z_hansen_goos", theory::z_hg(phi)},
-      {"Z_jenkins_richman", 1.0 + 2.0 * (1.0 + cfg.spec.pair_law.e) * phi * theory::g0_cs(phi)},
+      {"Z_carnahan_starling", grains::z_cs(phi)},
+      {"Z_hansen_goos", grains::z_hg(phi)},
+      {"Z_jenkins_richman", 1.0 + 2.0 * (1.0 + cfg.spec.pair_law.e) * phi * grains::g0_cs(phi)},
       {"enskog_collision_rate",
-       theory::enskog_rate(phi, theory::g0_hg(phi), T.trans, cfg.spec.mass, cfg.spec.diameter)}};
+       grains::enskog_rate(phi, grains::g0_hg(phi), T.trans, cfg.spec.mass, cfg.spec.diameter)}};
   const double tu = cfg.units.time_unit(), vu = cfg.units.velocity_unit();
   s["units"] = {{"sigma_m", cfg.units.sigma_m},
                 {"time_unit_s", tu},

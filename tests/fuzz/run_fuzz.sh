@@ -33,8 +33,8 @@ case "$TARGET" in
     # the readers and what they depend on, instrumented (compiled in parallel)
     files=(core/h5.cpp core/io.cpp core/resources.cpp core/config.cpp core/progress.cpp core/run_dir.cpp fields/accumulator.cpp
            fields/analysis.cpp fields/merge.cpp fields/knudsen.cpp fields/shock.cpp md/state_io.cpp md/engine.cpp
-           md/contact_law.cpp md/prism.cpp md/effective_restitution.cpp track/tracking.cpp track/detect.cpp
-           track/gaussian_fit.cpp track/link.cpp track/image.cpp track/render.cpp continuum/closure.cpp)
+           grains/contact_law.cpp md/prism.cpp grains/effective_restitution.cpp track/tracking.cpp track/detect.cpp
+           track/gaussian_fit.cpp track/link.cpp track/image.cpp track/render.cpp grains/kinetic_theory.cpp)
     mkdir -p "$OUT/obj"
     HDF=$(pkg-config --cflags hdf5-serial 2> /dev/null || echo -I/usr/include/hdf5/serial)
     HDFL="$(pkg-config --libs hdf5-serial 2> /dev/null || echo "-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5") -lhdf5_hl"

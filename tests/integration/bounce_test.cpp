@@ -10,6 +10,7 @@
 
 using namespace granshock;
 using namespace granshock::md;
+using namespace granshock::grains;
 
 namespace {
 // Centre starts h = 1 above the contact height (z = R = 0.5), at rest, g = 1 along -z.

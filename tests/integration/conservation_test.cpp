@@ -12,6 +12,7 @@
 
 using namespace granshock;
 using namespace granshock::md;
+using namespace granshock::grains;
 
 namespace {
 std::vector<ParticleState> fcc(int k, double L, double T, double Trot, std::uint64_t seed) {

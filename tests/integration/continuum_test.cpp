@@ -12,11 +12,12 @@
 #include "continuum/solver.hpp"
 #include "fields/shock.hpp"
 #include "md/prism.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 
 using namespace granshock::continuum;
+using namespace granshock::grains;
 using granshock::Vec3;
-namespace th = granshock::md::theory;
+namespace th = granshock::grains;
 
 namespace {
 // A uniform flow `in` coming down onto the immersed wedge `w` (which must outlive the spec):

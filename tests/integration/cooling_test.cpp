@@ -8,11 +8,11 @@
 #include "core/config.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
-namespace th = granshock::md::theory;
+namespace th = granshock::grains;
 
 namespace {
 nlohmann::json& last_summary() {

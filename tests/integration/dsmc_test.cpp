@@ -18,12 +18,12 @@
 #include "core/spheres.hpp"
 #include "dsmc/dsmc.hpp"
 #include "md/engine.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "test_util.hpp"
 #include "thin_slab.hpp"
 
 using namespace granshock;
-namespace th = granshock::md::theory;
+namespace th = granshock::grains;
 
 namespace {
 struct Box {
@@ -71,7 +71,7 @@ Temps temperatures(const dsmc::Dsmc& d) {
 }  // namespace
 
 // Haff's law of the Enskog-Boltzmann equation: T(t) = T0 / (1 + t/t0)^2 with 1/t0 = (1 - e^2)
-// Gamma_E (1 + 3 a2 / 16) / 6 (md/theory.hpp, Carnahan-Starling g0: the chi of the simulation).
+// Gamma_E (1 + 3 a2 / 16) / 6 (grains/kinetic_theory.hpp, Carnahan-Starling g0: the chi of the simulation).
 // N = 20 000 in 4^3 cells (the state is homogeneous, so the cell size does not bias the rate),
 // dt = 1/60 of a collision time. T is measured with a relative noise sqrt(2/(3N)) = 0.6 %; the
 // fitted t0 scatters by 0.4-0.5 % rms from seed to seed (measured on seeds 11-15: -0.5..+0.5 % at

@@ -10,7 +10,7 @@
 #include "core/config.hpp"
 #include "md/config.hpp"
 #include "md/run.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
@@ -32,7 +32,7 @@ TEST_P(Eos, VirialMatchesHansenGoosAndCarnahanStarling) {
   const double z_rate = s["compressibility_factor_from_rate"];
   ASSERT_GT(se, 0.0);
   EXPECT_LT(se / z, 0.002) << "run too short for a meaningful test";
-  const double z_hg = md::theory::z_hg(phi), z_cs = md::theory::z_cs(phi);
+  const double z_hg = grains::z_hg(phi), z_cs = grains::z_cs(phi);
   EXPECT_LE(std::abs(z / z_hg - 1), std::max(0.0015, 3 * se / z))
       << "Z = " << z << " +/- " << se << ", HG " << z_hg;
   EXPECT_LE(std::abs(z / z_cs - 1), std::max(0.003, 3 * se / z)) << "Z = " << z << ", CS " << z_cs;

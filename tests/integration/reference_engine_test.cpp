@@ -13,6 +13,7 @@
 
 using namespace granshock;
 using namespace granshock::md;
+using namespace granshock::grains;
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <numbers>
 #include <vector>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/thin_cell.hpp"
 #include "md/engine.hpp"
 #include "thin_slab.hpp"
@@ -66,7 +66,7 @@ TEST(ThinCellMd, PairCollisionRateAndOutOfPlaneExchangeMatchTheSlabModel) {
   const int N = 8000;  // 4 seeds: 2.3 s
   const double n = 6.0 * nu / std::numbers::pi;
   const cs::SlabGeometry geo{gap, 1.0};
-  const double g = cs::g0(cs::RadialDistribution::carnahan_starling, nu);
+  const double g = granshock::grains::g0_cs(nu);
   const int samples = 40;
   std::vector<SlabRun> runs;
   for (std::uint64_t seed : {3, 4, 5, 6}) runs.push_back(run_slab(nu, N, seed, 30.0, samples));

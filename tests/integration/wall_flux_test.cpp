@@ -15,6 +15,7 @@
 
 using namespace granshock;
 using namespace granshock::md;
+using namespace granshock::grains;
 using granshock::wedge::WallFace;
 using granshock::wedge::WallFluxMeter;
 using granshock::wedge::WallFluxSpec;

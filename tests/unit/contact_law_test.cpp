@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "core/rng.hpp"
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
-using namespace granshock::md;
+using namespace granshock::grains;
 
 namespace {
 Vec3 v3(const nlohmann::json& j) {

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "md/effective_restitution.hpp"
+#include "grains/effective_restitution.hpp"
 
-using namespace granshock::md;
+using namespace granshock::grains;
 
 TEST(EffectiveRestitution, SmoothSpheresKeepTheirRestitution) {
   for (double e : {0.5, 0.9, 0.97, 1.0}) {

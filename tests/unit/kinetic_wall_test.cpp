@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // The kinetic wall of the continuum (src/continuum/immersed_wall.hpp kinetic_wall,
 // docs/theory.md 5.4): its limits in closed form, and its averages against Walton's operator
-// (src/md/contact_law.hpp collide_wall) applied to grains drawn from the flux-weighted Maxwellian.
+// (src/grains/contact_law.hpp collide_wall) applied to grains drawn from the flux-weighted Maxwellian.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,10 +10,11 @@
 #include "continuum/immersed_wall.hpp"
 #include "continuum/plates.hpp"
 #include "core/rng.hpp"
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 
 using namespace granshock;
 using namespace granshock::continuum;
+using namespace granshock::grains;
 
 namespace {
 Eos eos_for(double e) {
@@ -92,7 +93,7 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
   const Primitive q{0.05, 0.0, 0.0, 0.7};
   const double theta = q.T / m, st = std::sqrt(theta);
   const double flux = contact_density(eos, q) * st / std::sqrt(2 * std::numbers::pi);
-  const md::ContactLaw law{e, mu, beta0, md::RestitutionLaw::constant, 1.0};
+  const grains::ContactLaw law{e, mu, beta0, grains::RestitutionLaw::constant, 1.0};
   for (double ut : {0.05 * st, 0.5 * st, 3.0 * st}) {
     Rng rng(RngPurpose::bootstrap, 11);
     const int M = 200000;
@@ -102,8 +103,8 @@ TEST(KineticWall, AveragesMatchWaltonsOperator) {
           st * std::sqrt(-2.0 * std::log(1.0 - rng.uniform()));  // flux-weighted normal speed
       Vec3 vel{ut, 0.0, -v}, w{};
       const double before = 0.5 * m * dot(vel, vel);
-      const md::ContactResult c =
-          md::collide_wall(law, e, {0, 0, 1}, {}, vel, w, m, R, qi * m * R * R);
+      const grains::ContactResult c =
+          grains::collide_wall(law, e, {0, 0, 1}, {}, vel, w, m, R, qi * m * R * R);
       const double jt = -c.impulse.x / m, dE = before - 0.5 * m * dot(vel, vel);
       j1 += jt, j2 += jt * jt, d1 += dE, d2 += dE * dE;
     }
@@ -182,7 +183,7 @@ TEST(Plates, SlidingDragAndEnergyInClosedForm) {
 
 // The plates' averages against Walton's operator: grains with in-plane velocity from the Maxwellian
 // of T_inplane about u and normal speed from the flux-weighted Maxwellian of T_zz (no spin) hit a
-// plate at rest (md::collide_wall); mean impulse and translational energy taken per collision
+// plate at rest (grains::collide_wall); mean impulse and translational energy taken per collision
 // equal plate_rates / (rho f) within 4 Monte Carlo standard errors (200 000 collisions), at rest
 // (friction only cools: no force), at the thermal speed and well above it.
 TEST(Plates, AveragesMatchWaltonsOperator) {
@@ -190,7 +191,7 @@ TEST(Plates, AveragesMatchWaltonsOperator) {
   p.on = true;
   p.law = {0.9, 0.2, 0.35, 0.4};
   const double m = 1.0, R = 0.5;
-  const md::ContactLaw law{0.9, 0.2, 0.35, md::RestitutionLaw::constant, 1.0};
+  const grains::ContactLaw law{0.9, 0.2, 0.35, grains::RestitutionLaw::constant, 1.0};
   for (double U : {0.0, 0.7, 3.0}) {
     const Primitive q{0.03, 0.0, -U, 0.5, 0.4};
     const double theta_z = q.Tz / m, theta_p = 0.5 * (3 * q.T - q.Tz) / m, rho = m * q.n;
@@ -202,8 +203,8 @@ TEST(Plates, AveragesMatchWaltonsOperator) {
       const double vz = std::sqrt(theta_z) * std::sqrt(-2.0 * std::log(1.0 - rng.uniform()));
       Vec3 v{std::sqrt(theta_p) * rng.normal(), q.v + std::sqrt(theta_p) * rng.normal(), -vz}, wv{};
       const double before = 0.5 * m * dot(v, v);
-      const md::ContactResult c =
-          md::collide_wall(law, law.e, {0, 0, 1}, {}, v, wv, m, R, 0.4 * m * R * R);
+      const grains::ContactResult c =
+          grains::collide_wall(law, law.e, {0, 0, 1}, {}, v, wv, m, R, 0.4 * m * R * R);
       const double dE = before - 0.5 * m * dot(v, v);
       jy += c.impulse.y, jy2 += c.impulse.y * c.impulse.y, d += dE, d2 += dE * dE;
     }

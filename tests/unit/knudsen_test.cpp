@@ -8,7 +8,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "fields/knudsen.hpp"
 
 using namespace granshock;
@@ -56,7 +56,7 @@ TEST(Knudsen, LinearShearGivesCollisionTimeTimesShearRate) {
   const auto& ns = fs.find("ns_stress_ratio")->value;
   const double nu = 0.1, n = 6 * nu / std::numbers::pi / (sigma * sigma * sigma);
   const double g0 = (1 - 0.5 * nu) / std::pow(1 - nu, 3);
-  const auto tr = continuum::transport_a(n, 0.004, e, g0, 1.0, sigma);
+  const auto tr = grains::transport_a(n, 0.004, e, g0, 1.0, sigma);
   for (std::size_t k = 0; k < ks.size(); ++k) {
     EXPECT_NEAR(ks[k], tc[k] * gamma,
                 1e-12 * tc[k] * gamma);  // one-sided at the edges: still exact

@@ -8,6 +8,7 @@
 
 using namespace granshock;
 using namespace granshock::md;
+using namespace granshock::grains;
 
 namespace {
 // First time the centre comes within R of the polygon, by fine stepping and bisection.

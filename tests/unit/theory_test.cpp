@@ -4,11 +4,11 @@
 // printed precision.
 #include <gtest/gtest.h>
 
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
-using namespace granshock::md::theory;
+using namespace granshock::grains;
 
 TEST(Theory, EquationOfStateTables) {
   // the file held in a variable: a range-for over a member of the temporary dangled

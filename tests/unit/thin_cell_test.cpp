@@ -8,14 +8,15 @@
 #include <cmath>
 #include <numbers>
 
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "continuum/eos.hpp"
 #include "continuum/thin_cell.hpp"
 #include "core/rng.hpp"
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 
 using namespace granshock;
 using namespace granshock::continuum;
+using namespace granshock::grains;
 
 namespace {
 const double kPi = std::numbers::pi;
@@ -86,7 +87,7 @@ TEST(ThinCell, WideGapIsTheThreeDimensionalGas) {
 // weighted by its approach speed; then dE/dt = (1/2) n^2 sigma^2 g0 (h / w) 4 pi <weight dE>.
 // Tolerance: 4 standard errors of the Monte Carlo mean.
 TEST(ThinCell, PairRatesMatchTheMdCollisionOperator) {
-  const md::ContactLaw law{0.8, 0.0, -1.0, md::RestitutionLaw::constant, 1.0};
+  const grains::ContactLaw law{0.8, 0.0, -1.0, grains::RestitutionLaw::constant, 1.0};
   const double n = 0.2, m = 1.0, g = 1.1;
   for (double gap : {1.6, 3.0}) {
     for (auto [Tin, Tz] : {std::pair{1.0, 0.3}, std::pair{0.5, 0.9}}) {
@@ -110,7 +111,7 @@ TEST(ThinCell, PairRatesMatchTheMdCollisionOperator) {
         const double ez0 = 0.5 * m * (vi.z * vi.z + vj.z * vj.z);
         const double e0 = 0.5 * m * (dot(vi, vi) + dot(vj, vj));
         Vec3 wi{}, wj{};
-        md::collide_pair(law, law.e, nk, vi, wi, vj, wj, m, m, 0.5, 0.5, 0.1, 0.1);
+        grains::collide_pair(law, law.e, nk, vi, wi, vj, wj, m, m, 0.5, 0.5, 0.1, 0.1);
         const double dz = -gn * (0.5 * m * (vi.z * vi.z + vj.z * vj.z) - ez0);
         const double de = -gn * (0.5 * m * (dot(vi, vi) + dot(vj, vj)) - e0);
         sz += dz, sz2 += dz * dz, se += de, se2 += de * de;

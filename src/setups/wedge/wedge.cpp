@@ -14,11 +14,12 @@
 #include "fields/accumulator.hpp"
 #include "fields/knudsen.hpp"
 #include "fields/shock.hpp"
+#include "grains/contact_law.hpp"
 #include "md/prism.hpp"
 
 namespace granshock::wedge {
 
-using md::ContactLaw;
+using grains::ContactLaw;
 using md::kNever;
 
 bool is_wedge_config(const Config& cfg) { return cfg.has_table("cell"); }
@@ -175,7 +176,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
               fmt::format("{}", c.gap));
 
   Section col = cfg.section("collision");
-  ContactLaw def{0.97, 0.15, 0.35, md::RestitutionLaw::constant, 1.0};
+  ContactLaw def{0.97, 0.15, 0.35, grains::RestitutionLaw::constant, 1.0};
   c.spec.pair_law = md::parse_contact_law(col, def);
   c.spec.tc_time = col.get_double("tc_time", 0.0, "tau", 0.0);
   Section plates = cfg.section("plates");

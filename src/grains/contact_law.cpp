@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace granshock::md {
+namespace granshock::grains {
 
 double ContactLaw::restitution(double vn_abs) const {
   if (law == RestitutionLaw::constant || vn_abs >= v0) return e;
@@ -78,4 +78,4 @@ ContactResult collide_wall(const ContactLaw& law, double e, const Vec3& n, const
   return res;
 }
 
-}  // namespace granshock::md
+}  // namespace granshock::grains

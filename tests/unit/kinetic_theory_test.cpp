@@ -6,11 +6,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "continuum/closure.hpp"
-#include "md/theory.hpp"
+#include "grains/kinetic_theory.hpp"
 
-using namespace granshock::continuum;
-namespace th = granshock::md::theory;
+using namespace granshock::grains;
+namespace th = granshock::grains;
 
 namespace {
 constexpr double kPi = std::numbers::pi;

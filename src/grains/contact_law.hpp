@@ -14,7 +14,7 @@
 #pragma once
 #include "core/vec3.hpp"
 
-namespace granshock::md {
+namespace granshock::grains {
 
 enum class RestitutionLaw { constant, bizon };
 
@@ -52,4 +52,4 @@ ContactResult collide_pair(const ContactLaw& law, double e, const Vec3& n, Vec3&
 ContactResult collide_wall(const ContactLaw& law, double e, const Vec3& n, const Vec3& vw, Vec3& v,
                            Vec3& w, double m, double R, double I);
 
-}  // namespace granshock::md
+}  // namespace granshock::grains

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-#include "continuum/closure.hpp"
+#include "grains/kinetic_theory.hpp"
 
 #include <cmath>
 #include <numbers>
 
-namespace granshock::continuum {
+namespace granshock::grains {
 
 namespace {
 constexpr double kPi = std::numbers::pi;
@@ -26,10 +26,6 @@ Transport transport_a(double n, double T, double e, double g0v, double m, double
   t.cooling =
       (12.0 / sqrt_pi()) * (1.0 - e * e) * n * (T * std::sqrt(T)) * G / (sigma * std::sqrt(m));
   return t;
-}
-
-double garzo_dufty_cstar(double a) {
-  return 32.0 * (1.0 - a) * (1.0 - 2.0 * a * a) / (81.0 - 17.0 * a + 30.0 * a * a * (1.0 - a));
 }
 
 Transport transport_b(double n, double T, double a, double chi, double dchi, double m,
@@ -76,4 +72,4 @@ Transport transport_b(double n, double T, double a, double chi, double dchi, dou
   return t;
 }
 
-}  // namespace granshock::continuum
+}  // namespace granshock::grains

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "md/effective_restitution.hpp"
+#include "grains/effective_restitution.hpp"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 
-namespace granshock::md {
+namespace granshock::grains {
 
 EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, std::uint64_t seed) {
   if (samples < 1000) throw ConfigError("effective_restitution: at least 1000 samples");
@@ -88,4 +88,4 @@ EffectiveRestitution effective_restitution(const ContactLaw& law, int samples, s
   return out;
 }
 
-}  // namespace granshock::md
+}  // namespace granshock::grains

@@ -21,9 +21,9 @@
 #pragma once
 #include <cstdint>
 
-#include "md/contact_law.hpp"
+#include "grains/contact_law.hpp"
 
-namespace granshock::md {
+namespace granshock::grains {
 
 struct EffectiveRestitution {
   double e_eff = 1.0;           ///< effective normal restitution for a smooth-sphere theory
@@ -37,4 +37,4 @@ struct EffectiveRestitution {
 EffectiveRestitution effective_restitution(const ContactLaw& law, int samples = 200000,
                                            std::uint64_t seed = 2002);
 
-}  // namespace granshock::md
+}  // namespace granshock::grains
