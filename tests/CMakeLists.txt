@@ -18,7 +18,7 @@ include(GoogleTest)
 granshock_test(unit_tests
   unit/contact_law_test.cpp unit/predict_test.cpp unit/queue_test.cpp unit/config_test.cpp
   unit/theory_test.cpp unit/prism_test.cpp unit/fields_test.cpp unit/shock_test.cpp unit/analysis_test.cpp unit/kinetic_theory_test.cpp unit/track_test.cpp unit/knudsen_test.cpp unit/effective_restitution_test.cpp
-  unit/kinetic_wall_test.cpp unit/thin_cell_test.cpp unit/paper_table_test.cpp unit/wedge_analysis_test.cpp unit/ten_moment_test.cpp)
+  unit/kinetic_wall_test.cpp unit/experiment_test.cpp unit/thin_cell_test.cpp unit/paper_table_test.cpp unit/wedge_analysis_test.cpp unit/ten_moment_test.cpp)
 granshock_test(integration_tests
   integration/reference_engine_test.cpp integration/conservation_test.cpp
   integration/eos_test.cpp integration/cooling_test.cpp integration/bounce_test.cpp

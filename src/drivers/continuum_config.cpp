@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/io.hpp"
 #include "fields/analysis.hpp"
+#include "setups/wedge/experiment.hpp"
 
 namespace granshock::wedge {
 
@@ -80,20 +81,19 @@ void parse_numerics(Section cont, ContinuumConfig& c) {
 
 // [cell], [wedge] and [plates]: the thin cell, the wedge and its wall law, the glass plates
 void parse_geometry(Config& cfg, ContinuumConfig& c) {
-  Section cell = cfg.section("cell");
-  c.width = cell.get_double("width", 160.0, "sigma", 2.0);
-  c.gap = cell.get_double("gap", 1.6, "sigma", 1.0);
-  c.inlet = cell.get_double("inlet_height", 42.0, "sigma", 2.0);
-  c.outlet = cell.get_double("outlet_depth", 30.0, "sigma", 0.0);
-  const std::string sides = cell.get_choice("sides", "periodic", {"periodic", "walls", "outflow"});
-  c.sides = sides == "periodic" ? cs::Boundary::periodic
-            : sides == "walls"  ? cs::Boundary::wall
-                                : cs::Boundary::outflow;
-
+  // [cell] and the wedge's shape: setups/wedge/experiment.hpp, shared with the MD and the DSMC
+  const CellGeometry geo = parse_cell_geometry(cfg);
+  c.width = geo.width;
+  c.gap = geo.gap;
+  c.inlet = geo.inlet_height;
+  c.outlet = geo.outlet_depth;
+  c.sides = geo.sides == CellGeometry::Sides::periodic ? cs::Boundary::periodic
+            : geo.sides == CellGeometry::Sides::walls  ? cs::Boundary::wall
+                                                       : cs::Boundary::outflow;
+  c.height = geo.wedge_height;
+  c.half_angle_deg = geo.half_angle_deg;
+  c.apex_x = geo.apex_x;
   Section w = cfg.section("wedge");
-  c.height = w.get_double("height", 100.0, "sigma", 1.0);
-  c.half_angle_deg = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
-  c.apex_x = w.get_double("apex_x", 0.0, "sigma");
   // negative: the wall heats the gas (friction work beyond its dissipation, as the MD measures on
   // a frictional wedge: docs/theory.md 5.3)
   c.heat_flux_coefficient = w.get_double("heat_flux_coefficient", 0.2, "-", -10.0, 10.0);
@@ -119,16 +119,13 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
   c.plates.law.e = plates.get_double("restitution", 0.97, "-", 0.0, 1.0);
   c.plates.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
   c.plates.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
-  c.plates.alpha = plates.get_double("alpha", 0.8, "-", 0.0, 10.0);
+  if (plates.has("alpha"))
+    plates.fail("alpha",
+                "inflow.alpha (T_zz / T_inplane of the stream, one key for every method)",
+                "plates.alpha");
   // the pair collisions of grains between the plates (docs/theory.md 3.6), or the 3-D ones
   c.plates.slab_collisions = plates.get_bool("slab_collisions", true);
   const double half_base = c.half_base();
-  if (std::abs(c.apex_x) + half_base > 0.5 * c.width)
-    w.fail("half_angle_deg",
-           fmt::format(
-               "a wedge inside the cell (base half-width {:.2f} + |apex_x| < cell.width/2 = {})",
-               half_base, 0.5 * c.width),
-           "a wedge wider than the cell");
   Section cont = cfg.section("continuum");
   // at least one grid cell of gas between the wedge's base corner and the side boundary
   if (std::abs(c.apex_x) + half_base + c.cell > 0.5 * c.width)
@@ -290,10 +287,13 @@ void read_inflow_plane(ContinuumConfig& c) {
 
 // [inflow]: a uniform state, or the MD's at the inlet plane (uniform or per column: profile)
 void parse_inflow(Section in, ContinuumConfig& c) {
-  c.nu_in = in.get_double("volume_fraction", 0.018, "-", 0.0, 0.6);
-  c.U_ms = in.get_double("speed", 0.63, "m/s", 0.0);
-  c.T_m2s2 = in.get_double("temperature", 0.0042, "m^2/s^2", 0.0);
-  c.mach = in.get_double("mach", 0.0, "-", 0.0);
+  // the stream's state: setups/wedge/experiment.hpp, shared with the MD and the DSMC
+  const InflowState st = parse_inflow_state(in, c.e_grain);
+  c.nu_in = st.volume_fraction;
+  c.U_ms = st.speed_ms;
+  c.T_m2s2 = st.temperature_3d_m2s2;
+  c.mach = st.mach;
+  c.plates.alpha = st.alpha;
   c.from_fields = in.get_string("from_fields", "");
   c.sample_rows = static_cast<int>(in.get_int("sample_rows", 4, 1, 1000));
   c.profile = in.get_bool("profile", false);
@@ -302,12 +302,6 @@ void parse_inflow(Section in, ContinuumConfig& c) {
   else if (c.profile)
     in.fail("profile", "inflow.from_fields (a profile is read from an MD fields file)",
             "true without from_fields");
-  if (!(c.nu_in > 0))
-    in.fail("volume_fraction", "a positive volume fraction", fmt::format("{}", c.nu_in));
-  if (!(c.T_m2s2 > 0))
-    in.fail("temperature", "a positive temperature [m^2/s^2]", fmt::format("{}", c.T_m2s2));
-  if (c.nu_in >= 0.64)
-    in.fail("volume_fraction", "below random close packing (0.64)", fmt::format("{}", c.nu_in));
 }
 
 // [run]: the explicit path's time limit, the steady-state criterion, progress, checkpoints

@@ -130,12 +130,6 @@ Setup make_setup(const ContinuumConfig& c) {
   sp.y0 = c.y0();
   sp = spec_on(sp, c, c.cell);
   su.U = c.U_ms / vu;
-  if (c.mach > 0) {  // the speed from the Mach number, with the inlet's dense sound speed
-    cs::SolverSpec one = sp;
-    one.nx = one.ny = 1;
-    one.inflow_profile[3].clear();
-    su.U = c.mach * cs::Solver(one).sound_speed(su.n_in, su.T_in);
-  }
   sp.bc = {c.sides, c.sides, cs::Boundary::outflow, cs::Boundary::inflow};
   su.inflow = with_tz(c, {su.n_in, 0.0, -su.U, su.T_in});
   sp.inflow[3] = su.inflow;

@@ -167,7 +167,7 @@ nlohmann::ordered_json run_ten_moment(const ContinuumConfig& c, const cs::Solver
   if (!tenm::realizable(spec.inflow[3]))
     throw ConfigError(fmt::format(
         "inflow: the inlet's pressure tensor (rho {}, P_xx {}, P_yy {}, P_zz {}) is not positive "
-        "definite (inflow.temperature and plates.alpha)",
+        "definite (inflow.temperature_inplane or temperature_3d, and inflow.alpha)",
         spec.inflow[3].rho, spec.inflow[3].pxx, spec.inflow[3].pyy, spec.inflow[3].pzz));
   tenm::Solver s(spec);
   for (int j = 0; j < spec.ny; ++j)

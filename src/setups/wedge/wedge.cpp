@@ -15,6 +15,7 @@
 #include "fields/knudsen.hpp"
 #include "fields/shock.hpp"
 #include "grains/contact_law.hpp"
+#include "setups/wedge/experiment.hpp"
 #include "md/prism.hpp"
 
 namespace granshock::wedge {
@@ -51,23 +52,14 @@ Vec3 InflowSampler::position(Rng& rng) const {
 
 namespace {
 
-// [inflow]: the injected stream (the temperature from a Mach number when given)
+// [inflow]: the injected stream (setups/wedge/experiment.hpp: the state every method shares)
 void parse_inflow(Section in, WedgeConfig& c) {
-  c.inflow_volume_fraction = in.get_double("volume_fraction", 0.018, "-", 1e-9);
-  c.inflow_speed_ms = in.get_double("speed", 0.63, "m/s", 0.0);
-  c.inflow_temperature_m2s2 = in.get_double("temperature", 0.0045, "m^2/s^2", 0.0);
-  c.alpha = in.get_double("alpha", 0.8, "-", 0.0);
+  const InflowState st = parse_inflow_state(in, c.spec.pair_law.e);
+  c.inflow_volume_fraction = st.volume_fraction;
+  c.inflow_speed_ms = st.speed_ms;
+  c.inflow_temperature_m2s2 = st.temperature_inplane_m2s2;
+  c.alpha = st.alpha;
   c.inflow_rotational_temperature = in.get_double("rotational_temperature", 0.0, "m^2/s^2", 0.0);
-  // mach > 0: the in-plane temperature that gives this Mach number with the dense sound speed of
-  // the 3-D temperature T = (2 + alpha)/3 T_inplane (docs/theory.md 4), replacing `temperature`
-  const double mach = in.get_double("mach", 0.0, "-", 0.0);
-  if (mach > 0) {
-    const double e_pair = c.spec.pair_law.e;
-    const double c_over_sqrtT =
-        fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), e_pair);
-    const double T3 = std::pow(c.inflow_speed_ms / (mach * c_over_sqrtT), 2);
-    c.inflow_temperature_m2s2 = 3.0 * T3 / (2.0 + c.alpha);
-  }
   // A dilute stream is injected one particle at a time into a thin inlet layer; beyond random
   // close packing's reach (~0.3 for sequential insertion) overlaps cannot be avoided.
   if (c.inflow_volume_fraction > 0.25)
@@ -160,20 +152,25 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   WedgeConfig c;
   c.description = md::parse_meta(cfg);
   c.units = md::parse_units(cfg, false);
+  // [cell] and the wedge's shape: setups/wedge/experiment.hpp, shared with the continuum
+  const CellGeometry geo = parse_cell_geometry(cfg);
+  c.width = geo.width;
+  c.gap = geo.gap;
+  c.inlet_height = geo.inlet_height;
+  c.outlet_depth = geo.outlet_depth;
+  c.wedge_height = geo.wedge_height;
+  c.half_angle_deg = geo.half_angle_deg;
+  c.apex_x = geo.apex_x;
   Section cell = cfg.section("cell");
-  c.width = cell.get_double("width", 160.0, "sigma", 2.0);
-  c.gap = cell.get_double("gap", 1.6, "sigma", 0.0);
-  c.inlet_height = cell.get_double("inlet_height", 42.0, "sigma", 0.0);
-  c.outlet_depth = cell.get_double("outlet_depth", 10.0, "sigma", 0.0);
+  if (geo.sides == CellGeometry::Sides::outflow)
+    cell.fail("sides",
+              "\"periodic\" or \"walls\" for md and dsmc (open sides are the continuum's)",
+              "\"outflow\"");
+  c.periodic_sides = geo.sides == CellGeometry::Sides::periodic;
   c.top_margin = cell.get_double("top_margin", 1.0, "sigma", 0.5);
-  c.periodic_sides = cell.get_choice("sides", "periodic", {"periodic", "walls"}) == "periodic";
   // In-plane edge of the neighbour-search cells. Larger than a diameter in this dilute, fast
   // stream: fewer cell-crossing events for a few more candidate pairs (bench/RESULTS.md).
   c.grid_cell = cell.get_double("grid_cell", 4.0, "sigma", 1.0);
-  if (c.gap < 1.0 + 1e-9)
-    cell.fail("gap",
-              "a gap of at least one diameter (1 sigma) so that spheres fit between the plates",
-              fmt::format("{}", c.gap));
 
   Section col = cfg.section("collision");
   ContactLaw def{0.97, 0.15, 0.35, grains::RestitutionLaw::constant, 1.0};
@@ -185,22 +182,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   const ContactLaw side_law = md::parse_contact_law(sides, c.spec.pair_law);
 
   Section w = cfg.section("wedge");
-  c.wedge_height = w.get_double("height", 100.0, "sigma", 1.0);
-  c.half_angle_deg = w.get_double("half_angle_deg", 15.0, "deg", 0.5, 80.0);
-  c.apex_x = w.get_double("apex_x", 0.0, "sigma");
   const ContactLaw wedge_law = md::parse_contact_law(w, c.spec.pair_law);
-  const double half_base = c.wedge_height * std::tan(c.half_angle_deg * std::numbers::pi / 180.0);
-  if (std::abs(c.apex_x) + half_base + 1.0 > 0.5 * c.width)
-    w.fail("half_angle_deg",
-           fmt::format(
-               "a wedge inside the cell: wedge.apex_x ({}) +/- base half-width {:.2f} (from "
-               "wedge.height and wedge.half_angle_deg) must stay 1 sigma inside cell.width/2 = {}",
-               c.apex_x, half_base, 0.5 * c.width),
-           "a wedge wider than the cell");
-  if (c.inlet_height < 2.0)
-    cell.fail("inlet_height",
-              "an inlet at least 2 sigma above the wedge tip (the wedge must not cut the inlet)",
-              fmt::format("{}", c.inlet_height));
 
   Section grav = cfg.section("gravity");
   c.g_ms2 = md::parse_gravity_g(grav, c.units);

@@ -23,7 +23,7 @@ namespace granshock::wedge {
 struct WedgeConfig {
   std::string description;
   md::UnitsParams units;
-  double width = 160, gap = 1.6, grid_cell = 4.0, inlet_height = 42, outlet_depth = 10,
+  double width = 160, gap = 1.6, grid_cell = 4.0, inlet_height = 42, outlet_depth = 30,
          top_margin = 1;
   bool periodic_sides = true;
   double wedge_height = 100, half_angle_deg = 15, apex_x = 0;
