@@ -22,6 +22,7 @@
 #include "md/prism.hpp"
 #include "parallel/parallel.hpp"
 #include "analysis/wedge_analysis.hpp"
+#include "drivers/run_kind.hpp"
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
 #include "paper/paper.hpp"
@@ -279,9 +280,10 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
     run = [o] {
       const bool resume = resume_or_fresh("continuum", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
-      if (!wedge::is_continuum_config(cfg))
+      if (wedge::classify(cfg) != wedge::RunKind::continuum)
         throw ConfigError(fmt::format(
-            "{}: a continuum config needs a [continuum] table{}", o->config,
+            "{}: {}; a continuum config needs a [continuum] table{}", o->config,
+            wedge::describe(wedge::classify(cfg)),
             resume ? fmt::format(" ('{}' holds no continuum run: resume it with the command "
                                  "that wrote it)",
                                  o->out)
@@ -362,10 +364,11 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
     run = [o] {
       const bool resume = resume_or_fresh("dsmc", o->resume, o->config, o->out);
       Config cfg = Config::load(o->config, o->sets);
-      if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
+      if (wedge::classify(cfg) != wedge::RunKind::dsmc)
         throw ConfigError(fmt::format(
-            "{}: a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] table{}",
-            o->config,
+            "{}: {}; a DSMC config is a wedge config ([cell], [wedge], ...) with a [dsmc] "
+            "table{}",
+            o->config, wedge::describe(wedge::classify(cfg)),
             resume ? fmt::format(" ('{}' holds no DSMC run: resume it with the command that "
                                  "wrote it)",
                                  o->out)

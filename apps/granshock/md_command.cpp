@@ -14,6 +14,7 @@
 #include "md/config.hpp"
 #include "md/run.hpp"
 #include "parallel/parallel.hpp"
+#include "drivers/run_kind.hpp"
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
 #include "drivers/ensemble.hpp"
@@ -111,16 +112,10 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
                                                     : RunDirMode::fresh);
       };
       Config cfg = Config::load(cfg_path, o->sets);
-      if (wedge::is_continuum_config(cfg))
-        throw ConfigError(fmt::format(
-            "{}: a continuum config (it has a [continuum] table): run it with granshock "
-            "continuum{}",
-            cfg_path, o->resume.empty() ? "" : " --resume"));
-      if (wedge::is_dsmc_config(cfg))
-        throw ConfigError(
-            fmt::format("{}: a DSMC config (it has a [dsmc] table): run it with granshock dsmc{}",
-                        cfg_path, o->resume.empty() ? "" : " --resume"));
-      if (wedge::is_wedge_config(cfg)) {
+      const wedge::RunKind kind =
+          wedge::require_kind(cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md}, cfg_path,
+                              false, o->resume.empty() ? "" : " --resume");
+      if (kind == wedge::RunKind::wedge_md) {
         const wedge::WedgeConfig wc = wedge::parse_wedge_config(cfg);
         claim(
             out);  // after the config is known to be good: a bad config leaves the directory alone

@@ -35,6 +35,7 @@
 #include "track/image.hpp"
 #include "track/link.hpp"
 #include "analysis/wedge_analysis.hpp"
+#include "drivers/run_kind.hpp"
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
 #include "core/run_dir.hpp"
@@ -58,11 +59,9 @@ py::object to_py(const nlohmann::json& j) {
 nlohmann::json run_md(const std::string& config, const std::string& out,
                       const std::vector<std::string>& sets, bool quiet, bool resume) {
   Config cfg = Config::load(config, sets);
-  if (wedge::is_continuum_config(cfg))
-    throw ConfigError(fmt::format(
-        "{}: a continuum config (it has a [continuum] table): use granshock.continuum.solve",
-        config));
-  if (wedge::is_wedge_config(cfg))
+  const wedge::RunKind kind =
+      wedge::require_kind(cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md}, config, true);
+  if (kind == wedge::RunKind::wedge_md)
     return wedge::run_wedge(wedge::parse_wedge_config(cfg), {out, quiet, resume, {}});
   const md::MdConfig mc = md::parse_md_config(cfg);
   md::RunOptions ro;
@@ -79,10 +78,10 @@ class Simulation {
   Simulation(const std::string& config, bool is_text, const std::vector<std::string>& sets) {
     Config cfg = is_text ? Config::parse(config, "<dict given to granshock.md.Simulation>", sets)
                          : Config::load(config, sets);
-    if (wedge::is_continuum_config(cfg))
-      throw ConfigError(fmt::format("{}: a continuum config; granshock.continuum.solve runs it",
-                                    is_text ? "<dict>" : config));
-    if (wedge::is_wedge_config(cfg))
+    const wedge::RunKind kind =
+        wedge::require_kind(cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md},
+                            is_text ? "<dict>" : config, true);
+    if (kind == wedge::RunKind::wedge_md)
       throw ConfigError(fmt::format(
           "{}: a wedge config; granshock.md.run(config, out) runs it (its inflow, sampling "
           "and outlet belong to the wedge driver)",
@@ -319,9 +318,7 @@ PYBIND11_MODULE(_granshock, m) {
           py::gil_scoped_release free;
           const RunDirLock lock(out, run_dir_mode(resume, force));
           Config cfg = Config::load(config, sets);
-          if (!wedge::is_continuum_config(cfg))
-            throw ConfigError(fmt::format(
-                "{}: not a continuum config (no [continuum] table): use granshock.md.run", config));
+          wedge::require_kind(cfg, {wedge::RunKind::continuum}, config, true);
           s = wedge::run_continuum(cfg, out, quiet, false, resume);
         }
         return to_py(s);
@@ -338,9 +335,7 @@ PYBIND11_MODULE(_granshock, m) {
           py::gil_scoped_release free;
           const RunDirLock lock(out, run_dir_mode(false, force));
           Config cfg = Config::load(config, sets);
-          if (!wedge::is_dsmc_config(cfg) || !wedge::is_wedge_config(cfg))
-            throw ConfigError(
-                fmt::format("{}: a DSMC config is a wedge config with a [dsmc] table", config));
+          wedge::require_kind(cfg, {wedge::RunKind::dsmc}, config, true);
           s = wedge::run_dsmc(cfg, out, quiet);
         }
         return to_py(s);

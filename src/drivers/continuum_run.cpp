@@ -35,7 +35,6 @@ namespace granshock::wedge {
 
 namespace cs = continuum;
 
-bool is_continuum_config(const Config& cfg) { return cfg.has_table("continuum"); }
 
 namespace {
 

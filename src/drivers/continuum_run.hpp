@@ -12,8 +12,6 @@
 
 namespace granshock::wedge {
 
-/// True if the config is a continuum config (it has a [continuum] table).
-bool is_continuum_config(const Config& cfg);
 /// `distributed`: the implicit solver spans all MPI ranks (the `continuum` command under mpirun;
 /// every rank calls, rank 0 writes); false: this process alone (sweep points, paper stages).
 /// `resume`: continue from out/checkpoint.h5 (written every run.checkpoint_every implicit steps;

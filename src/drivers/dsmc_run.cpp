@@ -42,7 +42,6 @@
 
 namespace granshock::wedge {
 
-bool is_dsmc_config(const Config& cfg) { return cfg.has_table("dsmc"); }
 
 namespace {
 // format 2: the driver's state and the DSMC's counters as named attributes (one mapping each,

@@ -14,8 +14,6 @@
 
 namespace granshock::wedge {
 
-/// True if the config has a [dsmc] table.
-bool is_dsmc_config(const Config& cfg);
 
 /// Run (or, with `resume`, continue from out/checkpoint.h5, bit for bit; a changed config is
 /// refused) and return the summary written to out/summary.json; fields.h5 (+ .xdmf) in the MD

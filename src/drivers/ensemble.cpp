@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file Replicas and sweeps (see ensemble.hpp).
+#include "drivers/run_kind.hpp"
 #include "drivers/ensemble.hpp"
 
 #include <fmt/format.h>
@@ -44,12 +45,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 json run_any(const std::string& config, const std::vector<std::string>& sets, const fs::path& out,
              bool quiet, bool resume) {
   Config cfg = Config::load(config, sets);
-  if (is_continuum_config(cfg))
-    return json::parse(run_continuum(cfg, out, quiet).dump());  // it has [cell] too
-  if (is_dsmc_config(cfg))                                      // a wedge config plus [dsmc]
+  const RunKind kind = classify(cfg);
+  if (kind == RunKind::continuum) return json::parse(run_continuum(cfg, out, quiet).dump());
+  if (kind == RunKind::dsmc)
     return json::parse(
         run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).dump());
-  if (is_wedge_config(cfg)) {
+  if (kind == RunKind::wedge_md) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};
     return json::parse(run_wedge(wc, wo).dump());
@@ -76,11 +77,11 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   const auto t0 = std::chrono::steady_clock::now();
   if (K < 1) throw ConfigError(fmt::format("--replicas: expected at least 1, found {}", K));
   Config probe = Config::load(opt.config, opt.sets);
-  if (!is_wedge_config(probe))
+  if (classify(probe) != RunKind::wedge_md)
     throw ConfigError(
-        fmt::format("--replicas: '{}' is not a wedge config (no [cell] table); replicas merge the "
-                    "wedge's time-averaged fields",
-                    opt.config));
+        fmt::format("--replicas: '{}' is {}; replicas merge the time-averaged fields of wedge MD "
+                    "runs",
+                    opt.config, describe(classify(probe))));
   const WedgeConfig base = parse_wedge_config(probe);
   const int R = parallel::rank(), S = parallel::size();
   if (R == 0) fs::create_directories(opt.out);

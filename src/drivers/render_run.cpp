@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file The synthetic camera over a wedge run (see render_run.hpp).
+#include "drivers/run_kind.hpp"
 #include "drivers/render_run.hpp"
 
 #include <fmt/format.h>
@@ -164,8 +165,9 @@ nlohmann::json run_render(const RenderOptions& opt) {
                                {fmt::format("sample.window={:.17g}", opt.frames * interval_s),
                                 fmt::format("sample.interval={:.17g}", interval_s),
                                 "run.checkpoint_interval=0.0", "output.trajectory_interval=0.0"});
-  if (!is_wedge_config(md_cfg))
-    throw ConfigError(fmt::format("render: '{}' is not a wedge run's config", cfg_path.string()));
+  if (classify(md_cfg) != RunKind::wedge_md)
+    throw ConfigError(fmt::format("render: '{}' is {}, not a wedge MD run's", cfg_path.string(),
+                                  describe(classify(md_cfg))));
   WedgeConfig wc = parse_wedge_config(md_cfg);
   Config cam_cfg = opt.camera_config.empty()
                        ? Config::parse("", "camera settings", opt.camera_sets)

@@ -11,6 +11,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "drivers/continuum_config.hpp"
+#include "drivers/run_kind.hpp"
 #include "setups/wedge/wedge.hpp"
 
 using namespace granshock;
@@ -94,4 +95,30 @@ TEST(Experiment, TwoMeaningKeysAreRefusedNamingTheirSuccessors) {
             std::string::npos)
       << msg;
   EXPECT_THROW(md_of(kMinimalWedge, {"cell.sides=outflow"}), ConfigError);
+}
+
+// One rule for what a config runs (drivers/run_kind.hpp), whatever the order of its tables.
+TEST(RunKind, OneRuleForEveryConfig) {
+  using wedge::RunKind;
+  auto kind = [](const std::string& text) {
+    Config cfg = Config::parse(text, "k.toml");
+    return wedge::classify(cfg);
+  };
+  EXPECT_EQ(kind("[box]\n"), RunKind::box_md);
+  EXPECT_EQ(kind("[cell]\n[wedge]\n"), RunKind::wedge_md);
+  EXPECT_EQ(kind("[dsmc]\n[cell]\n"), RunKind::dsmc);
+  EXPECT_EQ(kind("[cell]\n[dsmc]\n"), RunKind::dsmc);
+  EXPECT_EQ(kind("[cell]\n[continuum]\n"), RunKind::continuum);
+  EXPECT_EQ(kind("[continuum]\n[dsmc]\n[cell]\n"), RunKind::continuum);
+  EXPECT_THROW(kind("[dsmc]\n[box]\n"), ConfigError);  // the DSMC runs only the wedge
+  Config cfg = Config::parse("[dsmc]\n[cell]\n", "d.toml");
+  try {
+    wedge::require_kind(cfg, {RunKind::box_md, RunKind::wedge_md}, "d.toml", false, " --resume");
+    ADD_FAILURE() << "a DSMC config passed as an MD config";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("run it with granshock dsmc --resume"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(wedge::require_kind(cfg, {RunKind::dsmc}, "d.toml"));
 }

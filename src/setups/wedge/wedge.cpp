@@ -23,7 +23,6 @@ namespace granshock::wedge {
 using grains::ContactLaw;
 using md::kNever;
 
-bool is_wedge_config(const Config& cfg) { return cfg.has_table("cell"); }
 
 double inflow_flux_speed(double U, double s) {
   if (s <= 0) return U;

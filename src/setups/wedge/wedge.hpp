@@ -47,8 +47,6 @@ struct WedgeConfig {
   double to_tau(double s) const { return s / tau(); }
 };
 
-/// True if the config describes a wedge run (it has a [cell] table).
-bool is_wedge_config(const Config& cfg);
 /// Parse and validate (geometry refused before the run, with the keys named).
 WedgeConfig parse_wedge_config(Config& cfg);
 
