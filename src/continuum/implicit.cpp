@@ -32,14 +32,17 @@ void check(PetscErrorCode ierr, const char* what) {
 }
 #define GS_PETSC(call) check((call), #call)
 
-void ensure_petsc(bool distributed) {
+void ensure_petsc() {
   PetscBool done = PETSC_FALSE;
   PetscInitialized(&done);
   if (done) return;
   int mpi_up = 0;
   MPI_Initialized(&mpi_up);
-  // a sweep runs one continuum point per rank: PETSc must not span the ranks then
-  if (mpi_up && !distributed) PETSC_COMM_WORLD = MPI_COMM_SELF;
+  // PETSc's world is this process alone whenever MPI is up, so that initialising it is never a
+  // collective call (the ranks of a sweep reach their first implicit solve at different times)
+  // and no solve inherits a communicator from whichever solve came first: each names its own
+  // (comm_of, from its options)
+  if (mpi_up) PETSC_COMM_WORLD = MPI_COMM_SELF;
   // PETSC_OPTIONS (environment) still applies: e.g. -ksp_monitor, -ksp_type bcgs
   if (PetscInitializeNoArguments() != 0)
     throw SimulationError("continuum (implicit): PETSc failed to initialise");
@@ -49,7 +52,8 @@ void ensure_petsc(bool distributed) {
   std::atexit(petsc_finalize);
 }
 
-MPI_Comm comm_of(bool distributed) { return distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF; }
+// the communicator of one solve: every rank's slabs (distributed), or this process alone
+MPI_Comm comm_of(bool distributed) { return distributed ? MPI_COMM_WORLD : PETSC_COMM_SELF; }
 
 // The rank's slab: rows [j0, j0 + nyl) of the whole grid, solved by a Solver of its own whose
 // y sides are exchange rows unless they are the domain's.
@@ -693,7 +697,7 @@ struct PseudoTransient {
 // The numbered steps are docs/architecture.md's continuum loop (the implicit driver); grid
 // sequencing (step 1) is the caller's.
 ImplicitStatus petsc_solve_steady(Solver& s, const ImplicitOptions& opt) {
-  ensure_petsc(opt.distributed);
+  ensure_petsc();
   PseudoTransient pt(s, opt);
   ImplicitStatus st = opt.resume;  // a resume's counters continue (Jacobians included)
   st.converged = false;

@@ -264,8 +264,11 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   // Threads only pay on grids of some size: a parallel region costs microseconds, and with more
   // threads than free cores (ctest -j, MPI ranks) spinning threads cost far more.
   const bool par = static_cast<long>(nx) * ny >= 1024;
+#ifdef _OPENMP
+  const int nt = spec_.threads > 0 ? spec_.threads : omp_get_max_threads();
+#endif
   // 1. primitive states of every cell, ghosts included
-#pragma omp parallel for schedule(static) if (par)
+#pragma omp parallel for schedule(static) if (par) num_threads(nt)
   for (std::size_t k = 0; k < U.size(); ++k) {
     P[k] = to_prim(U[k]);
     // the explicit steps hand over positive states (positivity fallback); the implicit solver's
@@ -278,7 +281,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   cell_eos_valid_ = first_order || spec_.scheme == SolverSpec::Scheme::paper;
   if (cell_eos_valid_) {
     cell_eos_.resize(U.size());
-#pragma omp parallel for schedule(static) if (par)
+#pragma omp parallel for schedule(static) if (par) num_threads(nt)
     for (std::size_t k = 0; k < U.size(); ++k) cell_eos_[k] = eos_.pressure_and_sound_speed(P[k]);
   }
   for (auto& r : R) r = Cons{};
@@ -288,7 +291,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
   std::vector<Cons>& G = yflux_;
   G.assign(static_cast<std::size_t>(nx) * (ny + 1), Cons{});
   double ms = 0, md = 0;
-#pragma omp parallel reduction(max : ms, md) if (par)
+#pragma omp parallel reduction(max : ms, md) if (par) num_threads(nt)
   {
     double ms_t = 0, md_t = 0;
 #pragma omp for schedule(static)
@@ -338,7 +341,7 @@ void Solver::rhs(const std::vector<Cons>& U, std::vector<Cons>& R, double& max_s
     // whose primitive state is bit for bit the one of the previous evaluation reuses its terms
     // (the implicit solver's coloured Jacobian perturbs one cell in nine per evaluation)
     plate_cache_.resize(U.size());
-#pragma omp parallel for schedule(static) if (par)
+#pragma omp parallel for schedule(static) if (par) num_threads(nt)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t k = idx(i, j);
@@ -610,10 +613,9 @@ std::array<double, 4> Solver::totals() const {
   return s;
 }
 
-int one_thread_per_rank_unless_set() {
+int Solver::threads() const {
 #ifdef _OPENMP
-  if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(1);
-  return omp_get_max_threads();
+  return spec_.threads > 0 ? spec_.threads : omp_get_max_threads();
 #else
   return 1;
 #endif

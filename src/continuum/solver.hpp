@@ -46,6 +46,10 @@ struct SolverSpec {
   double restitution = 1.0, mass = 1.0, diameter = 1.0;
   grains::RadialDistribution g0 = grains::RadialDistribution::carnahan_starling;
   bool transport_b = false;  ///< Garzo-Dufty (set B) instead of set A
+  /// OpenMP threads of the row loops, chosen by the driver (0: OpenMP's default, i.e.
+  /// OMP_NUM_THREADS or the cores). The solver never changes the process's thread count, and the
+  /// result does not depend on it.
+  int threads = 0;
   bool viscous = true;       ///< viscous and heat fluxes (false: granular Euler)
   bool cooling = true;
   double gx = 0, gy = 0;  ///< gravity [sigma/tau^2]
@@ -146,6 +150,8 @@ class Solver {
   double sound_speed(const Primitive& p) const;
   /// Mass flux through each interior row (sum of rho v dx over fluid cells), for steady state.
   std::vector<double> row_mass_flux() const;
+  /// The OpenMP threads its loops use (spec().threads, or OpenMP's default for 0).
+  int threads() const;
   const SolverSpec& spec() const { return spec_; }
 
   // ---- the steady-state interface (src/continuum/implicit.*): the same discretisation as a
@@ -226,11 +232,6 @@ class Solver {
   std::vector<std::uint64_t>
       fix_cell_;  ///< per cell (ghost layout), allocated at the first fallback
 };
-
-/// Under MPI with several ranks on a node, OpenMP threads in every rank oversubscribe the cores
-/// (and libgomp's spinning waits then cost more than the threads gain): one thread per rank,
-/// unless OMP_NUM_THREADS says otherwise. Returns the thread count now in use.
-int one_thread_per_rank_unless_set();
 
 /// The state of `from` carried onto `to` (another grid of the same domain): bilinear in the
 /// primitive variables between the fluid cells of `from` around each fluid cell of `to` (solid

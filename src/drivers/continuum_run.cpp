@@ -110,7 +110,7 @@ cs::SolverSpec spec_on(const cs::SolverSpec& base, const ContinuumConfig& c, dou
   return sp;
 }
 
-Setup make_setup(const ContinuumConfig& c) {
+Setup make_setup(const ContinuumConfig& c, int threads = 0) {
   Setup su;
   const double vu = c.units.velocity_unit();
   cs::SolverSpec& sp = su.spec;
@@ -127,6 +127,7 @@ Setup make_setup(const ContinuumConfig& c) {
   sp.gy = -c.g_ms2 / c.units.g_m_s2;
   sp.x0 = -0.5 * c.width;
   sp.y0 = c.y0();
+  sp.threads = threads;
   sp = spec_on(sp, c, c.cell);
   su.U = c.U_ms / vu;
   sp.bc = {c.sides, c.sides, cs::Boundary::outflow, cs::Boundary::inflow};
@@ -797,10 +798,9 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     cfg.section("continuum")
         .fail("solver", "solver = \"implicit\" under mpirun (the explicit schemes run on one rank)",
               "\"explicit\"");
-  // several ranks (a distributed solve or a sweep): one OpenMP thread each unless told otherwise
-  const int threads = ranks > 1 || (parallel::active() && parallel::size() > 1)
-                          ? cs::one_thread_per_rank_unless_set()
-                          : 0;
+  // several ranks (a distributed solve or a sweep): one OpenMP thread each unless told otherwise;
+  // passed to the solver, the process's OpenMP state untouched
+  const int threads = parallel::openmp_threads_for(ranks);
   // under MPI every rank solves its slab; rank 0 alone writes
   const bool writer = cs::implicit_rank(distributed) == 0;
   if (c.model == ContinuumConfig::Model::ten_moment) {
@@ -815,7 +815,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
       std::filesystem::create_directories(out);
       write_text_atomic(out / "config.effective.toml", c.effective_toml);
     }
-    const Setup su = make_setup(c);
+    const Setup su = make_setup(c, threads);
     const auto summary =
         run_ten_moment(c, su.spec, su.U, out, quiet, provenance("continuum", c.description));
     return nlohmann::json::parse(summary.dump());
@@ -835,7 +835,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     write_text_atomic(out / "config.effective.toml", c.effective_toml);
   }
   // 3. the discretisation
-  const Setup su = make_setup(c);
+  const Setup su = make_setup(c, threads);
   if (c.profile && writer) write_inflow_profile(c, su, out);
   // 4. the start state
   cs::Solver s(su.spec);
@@ -844,7 +844,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   Outputs o{c, su, out, writer, provenance("continuum", c.description)};
   o.summary["solver"] = c.solver_name;
   o.summary["ranks"] = ranks;
-  if (threads > 0) o.summary["openmp_threads"] = threads;
+  if (ranks > 1 || parallel::size() > 1) o.summary["openmp_threads"] = s.threads();
   Progress progress(!quiet && c.progress && writer);
   const SolveResult r = c.implicit ? solve_implicit(s, c, su, resume ? &ck : nullptr, ck_path,
                                                     distributed, progress, o)

@@ -265,6 +265,7 @@ dsmc::DsmcSpec make_dsmc_spec(const DsmcRunConfig& rc) {
   spec.system = c.spec;
   spec.weight = rc.weight;
   spec.enskog = rc.enskog;
+  spec.threads = parallel::openmp_threads_for(1);  // one per rank of a sweep, unless told
   spec.position_shift = rc.position_shift;
   spec.seed = c.seed;
   spec.dt = c.to_tau(rc.dt_s);
@@ -533,7 +534,7 @@ nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& r
       {"weight", weight},
       {"cell_sigma", {cell_x, cell_y, L.z}},
       {"dt_s", rc.dt_s},
-      {"openmp_threads", dsmc::Dsmc::threads()},
+      {"openmp_threads", d.threads()},
       {"steps_on_threads", d.steps_on_threads()},
       {"parallel",
        "flight and collisions over OpenMP threads in fixed chunks, a random stream "
@@ -589,8 +590,6 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   const DsmcRunConfig rc = parse_dsmc_run_config(cfg);
   const WedgeConfig& c = rc.c;
   fs::create_directories(out);
-  // several ranks (a sweep): one OpenMP thread each unless OMP_NUM_THREADS says otherwise
-  if (parallel::active() && parallel::size() > 1) continuum::one_thread_per_rank_unless_set();
   // 2. the run's state
   WedgeDsmc run(rc, out);
   if (resume) {

@@ -333,9 +333,9 @@ constexpr std::size_t kParticlesPerChunk = 2048, kCellsPerChunk = 128;
 constexpr std::size_t kParallelFrom = 8192;
 }  // namespace
 
-int Dsmc::threads() {
+int Dsmc::threads() const {
 #ifdef _OPENMP
-  return omp_get_max_threads();
+  return spec_.threads > 0 ? spec_.threads : omp_get_max_threads();
 #else
   return 1;
 #endif
@@ -345,13 +345,13 @@ int Dsmc::threads() {
 // otherwise (an `if (false)` parallel region still costs a team's set-up per call). Returns the
 // threads that ran.
 template <class Body>
-static int for_chunks(std::size_t nch, bool threaded, const Body& body) {
-  if (!threaded) {
+static int for_chunks(std::size_t nch, bool threaded, int threads, const Body& body) {
+  if (!threaded || threads < 2) {
     for (std::size_t k = 0; k < nch; ++k) body(k);
     return 1;
   }
   int team = 1;
-#pragma omp parallel for schedule(dynamic)
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (std::size_t k = 0; k < nch; ++k) {
 #ifdef _OPENMP
     if (k == 0) team = omp_get_num_threads();
@@ -364,7 +364,7 @@ static int for_chunks(std::size_t nch, bool threaded, const Body& body) {
 void Dsmc::fly_all() {
   const std::size_t n = r_.size(), nch = (n + kParticlesPerChunk - 1) / kParticlesPerChunk;
   if (chunks_.size() < nch) chunks_.resize(nch);
-  const int team = for_chunks(nch, n >= kParallelFrom, [&](std::size_t k) {
+  const int team = for_chunks(nch, n >= kParallelFrom, threads(), [&](std::size_t k) {
     Chunk& ch = chunks_[k];
     ch.seen.clear(), ch.error.clear();
     Tally t;  // on this thread's stack: neighbouring chunks' tallies share cache lines
@@ -404,7 +404,7 @@ void Dsmc::collide_cells() {
   if (chunks_.size() < nch) chunks_.resize(nch);
   // one stream per (step, chunk of cells): step * chunks + chunk is unique over the run
   const std::uint64_t stream0 = stats_.steps * static_cast<std::uint64_t>(nch);
-  for_chunks(nch, r_.size() >= kParallelFrom, [&](std::size_t k) {
+  for_chunks(nch, r_.size() >= kParallelFrom, threads(), [&](std::size_t k) {
     Chunk& ch = chunks_[k];
     ch.seen.clear(), ch.error.clear();
     Tally t;

@@ -65,6 +65,9 @@ struct DsmcSpec {
   std::array<int, 3> cells{1, 1, 1};  ///< collision cells per dimension
   double dt = 0.01;                   ///< time step [tau]
   bool enskog = true;  ///< the Enskog factor chi = g0(nu); false: the Boltzmann equation
+  /// OpenMP threads of a step, chosen by the driver (0: OpenMP's default); the DSMC never
+  /// changes the process's thread count, and the result does not depend on it.
+  int threads = 0;
   /// The collisional transfer (dsmc.hpp's file comment): after each pair collision the two
   /// particles are displaced by +-a k, a = sigma (1 + e) / (2 e), so that the momentum they carry
   /// over that distance is on average the Enskog collisional virial sigma k . J. Needs e >= 0.5.
@@ -137,7 +140,7 @@ class Dsmc {
   double wall_normal_impulse() const { return wall_impulse_; }
   /// The OpenMP threads a step would use (1 when built without OpenMP). The result does not
   /// depend on it.
-  static int threads();
+  int threads() const;
   /// Steps of this process whose flight ran on more than one thread (a diagnostic).
   std::uint64_t steps_on_threads() const { return steps_on_threads_; }
   std::uint64_t shifts_skipped() const { return shifts_skipped_; }

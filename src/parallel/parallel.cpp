@@ -2,6 +2,7 @@
 /// @file MPI or serial (see parallel.hpp).
 #include "parallel/parallel.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -65,6 +66,11 @@ void abort_all(int code) {
 bool active() { return g_active; }
 int rank() { return g_rank; }
 int size() { return g_size; }
+
+int openmp_threads_for(int ranks) {
+  if (std::getenv("OMP_NUM_THREADS") != nullptr) return 0;
+  return std::max(ranks, g_size) > 1 ? 1 : 0;
+}
 
 void barrier() {
 #ifdef GRANSHOCK_HAVE_MPI

@@ -16,6 +16,12 @@ void finalize();
 bool active();
 int rank();
 int size();
+/// The OpenMP threads a solver on this rank should use, for its driver to pass explicitly: 0
+/// (OpenMP's default) when OMP_NUM_THREADS is set or this process is alone, else 1 (several
+/// ranks on a node would oversubscribe the cores, and libgomp's spinning waits then cost more
+/// than the threads gain). `ranks` counts the processes sharing the node's cores (at least
+/// size()). Nothing here changes the process's OpenMP state.
+int openmp_threads_for(int ranks);
 /// Abort every rank (MPI_Abort) or exit(code) when serial.
 [[noreturn]] void abort_all(int code);
 /// Whether this binary was built with MPI support.
