@@ -383,6 +383,23 @@ def _wedge_arg(wedge):
     return v
 
 
+def regime_map(out, mach=(2, 4, 7), nu=(0.018, 0.05, 0.1), e=(0.97, 0.90), window=2.0, cell=2.0,
+               kn_max=0.1, jobs=1, resume=False, configs=None, figure=True):
+    """The regime map in this process (what `granshock paper` runs beside its stages): the
+    theory-matched MD over inflow Mach x volume fraction x e against the Jenkins-Richman continuum,
+    rms differences in the Fig. 2 window (all bins, and Kn < kn_max). `window` [s] is the MD's
+    averaging window, `cell` [sigma] the continuum's; `jobs` points' continuum runs at a time
+    (forked processes). Writes OUT/regime.csv, regime.json and, with figure=True, regime_map.png;
+    returns regime.json as a dict."""
+    reg = _need_core().regime_map(os.fspath(configs or CONFIGS), os.fspath(out), [float(v) for v in mach],
+                                  [float(v) for v in nu], [float(v) for v in e], window=float(window),
+                                  cell=float(cell), kn_max=float(kn_max), jobs=int(jobs), resume=bool(resume))
+    if figure:
+        from .regime_map import figure as _figure
+        _figure(reg["points"], reg["axes"], os.path.join(os.fspath(out), "regime_map.png"))
+    return reg
+
+
 def compare(a, b, region="all", kn_max=0.0, wedge=None, distance=5.0, tip_radius=5.0):
     """`granshock compare A B --region R --kn-max K [--wedge H,ANGLE,APEX_X]`: compare.json as a dict
     (per-field metrics under 'fields'). `wedge=(height, half_angle_deg, apex_x)` [sigma, deg, sigma]

@@ -8,66 +8,31 @@ in the paper's Fig. 2 window, over all its bins and over the bins where both Knu
 below --kn-max.
 
 usage:
-  /usr/bin/python3 python/granshock/regime_map.py --out runs/regime [--granshock build/granshock]
+  /usr/bin/python3 python/granshock/regime_map.py --out runs/regime [--configs configs]
       [--mach 2,4,7] [--nu 0.018,0.05,0.1] [--e 0.97,0.90] [--window 2] [--cell 2] [--kn-max 0.1]
-      [--mpirun "mpirun -n 2"] [--jobs 2] [--resume]
+      [--jobs 2] [--resume]
+  /usr/bin/python3 python/granshock/regime_map.py --figure-only runs/regime
 
-steps (each a granshock command, printed as it runs):
-  1. granshock sweep configs/paper/wedge_matched.toml --param inflow.mach=... --param
-     inflow.volume_fraction=... --param collision.restitution=... --set sample.window=W  -> OUT/md
-  2. per point: granshock continuum configs/paper/continuum.toml --set continuum.cell=C
-     --set collision.restitution=e --set inflow.from_fields=... --set gravity.from_summary=...
-  3. per point: granshock compare MD CONTINUUM --region window (and --kn-max K)
-writes OUT/regime.csv, OUT/regime.json and OUT/regime_map.png.
+The map runs in this process through the granshock module (granshock.regime_map: the library
+function `granshock paper` calls too, src/paper/regime_map.hpp):
+  1. the MD sweep of configs/paper/wedge_matched.toml over inflow.mach x inflow.volume_fraction x
+     collision.restitution with sample.window = W                          -> OUT/md/point-NNN
+  2. per point, the continuum (configs/paper/continuum.toml, continuum.cell = C, the point's e,
+     inflow.from_fields and gravity.from_summary from its MD run)           -> OUT/continuum/...
+  3. per point, the comparison in the window (all bins, and Kn below --kn-max) -> OUT/compare/...
+writes OUT/regime.csv and OUT/regime.json; this script then draws OUT/regime_map.png
+(--figure-only: the figure alone, from an existing OUT/regime.json).
 """
 import argparse
-import concurrent.futures
 import json
 import os
-import shlex
-import signal
-import subprocess
 import sys
 
 import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from granshock.figure_check import save as save_figure  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 FIELDS = ["volume_fraction", "ux", "uy", "T"]
-
-
-def default_paths():
-    """The executable and the shipped configs: the checkout's (ROOT/build/granshock, ROOT/configs),
-    or, for an installed package (PREFIX/lib/python3/dist-packages/granshock), PREFIX/bin/granshock
-    and PREFIX/share/granshock/configs."""
-    exe, configs = os.path.join(ROOT, "build", "granshock"), os.path.join(ROOT, "configs")
-    if not os.path.isdir(configs):
-        prefix = os.path.abspath(os.path.join(HERE, "..", "..", "..", ".."))
-        exe, configs = os.path.join(prefix, "bin", "granshock"), os.path.join(prefix, "share", "granshock", "configs")
-    return exe, configs
-
-
-_CHILD = []  # the granshock run in progress, stopped with this script on SIGTERM
-
-
-def _stop(signum, frame):
-    # the handler may interrupt a child.wait() that holds the child's wait lock: signal the runs
-    # and leave at once (waiting for them here would deadlock; they end on SIGTERM)
-    for c in list(_CHILD):
-        c.terminate()
-    os._exit(128 + signum)
-
-
-def run(cmd, log):
-    print("+ " + " ".join(shlex.quote(c) for c in cmd), flush=True)
-    with open(log, "w") as f:
-        child = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
-        _CHILD.append(child)
-        rc = child.wait()
-        _CHILD.remove(child)
-    return rc
 
 
 def floats(s):
@@ -76,101 +41,42 @@ def floats(s):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--granshock", default=default_paths()[0])
-    ap.add_argument("--configs", default=default_paths()[1])
+    ap.add_argument("--out")
+    ap.add_argument("--figure-only", metavar="DIR", help="draw DIR/regime_map.png from DIR/regime.json")
+    ap.add_argument("--configs", default=None, help="the configs directory (default: granshock.CONFIGS)")
     ap.add_argument("--mach", default="2,4,7")
     ap.add_argument("--nu", default="0.018,0.05,0.1")
     ap.add_argument("--e", default="0.97,0.90")
     ap.add_argument("--window", type=float, default=2.0, help="MD averaging window [s]")
     ap.add_argument("--cell", type=float, default=2.0, help="continuum cell [sigma]")
     ap.add_argument("--kn-max", type=float, default=0.1)
-    ap.add_argument("--mpirun", default="", help='e.g. "mpirun -n 2" to spread the MD sweep over ranks')
     ap.add_argument("--resume", action="store_true", help="keep finished MD points and continuum runs")
     ap.add_argument("--jobs", type=int, default=1,
                     help="continuum runs and comparisons of the points at a time (default 1)")
     a = ap.parse_args()
-    signal.signal(signal.SIGTERM, _stop)
+    if a.figure_only:
+        reg = json.load(open(os.path.join(a.figure_only, "regime.json")))
+        figure(reg["points"], reg["axes"], os.path.join(a.figure_only, "regime_map.png"))
+        print(os.path.join(a.figure_only, "regime_map.png"))
+        return
+    if not a.out:
+        sys.exit("regime_map: --out DIR is required (or --figure-only DIR)")
     if a.jobs < 1:
         sys.exit(f"regime_map: --jobs expects a positive number of processes, found {a.jobs}")
-    gs = a.granshock
-    if not os.access(gs, os.X_OK):
-        sys.exit(f"regime_map: --granshock '{gs}' is not an executable")
-    for name, vals in (("--mach", a.mach), ("--nu", a.nu), ("--e", a.e)):
+    axes = {}
+    for name, key, vals in (("--mach", "mach", a.mach), ("--nu", "volume_fraction", a.nu), ("--e", "restitution", a.e)):
         try:
-            if not floats(vals):
+            axes[key] = floats(vals)
+            if not axes[key]:
                 raise ValueError
         except ValueError:
             sys.exit(f"regime_map: {name} expects comma-separated numbers, found '{vals}'")
-    os.makedirs(a.out, exist_ok=True)
-    md_dir = os.path.join(a.out, "md")
-    sweep = shlex.split(a.mpirun) + [gs, "sweep", os.path.join(a.configs, "paper", "wedge_matched.toml"),
-                                      "--param", "inflow.mach=" + a.mach, "--param", "inflow.volume_fraction=" + a.nu,
-                                      "--param", "collision.restitution=" + a.e,
-                                      "--set", f"sample.window={a.window}", "--set", "run.progress=false",
-                                      "--quiet", "--out", md_dir]
-    if a.resume and os.path.exists(os.path.join(md_dir, "sweep.json")):
-        sweep.append("--resume")
-    else:  # a fresh map replaces an earlier sweep in its directory (the CLI refuses that otherwise)
-        sweep.append("--force")
-    rc = run(sweep, os.path.join(a.out, "sweep.log"))
-    if rc != 0:  # failed points of a sweep that finished others are recorded and skipped below
-        sys.exit(f"regime_map: the MD sweep failed (exit {rc}); see {a.out}/sweep.log")
-    points = sorted(d for d in os.listdir(md_dir) if d.startswith("point-"))
-
-    def point_row(p):
-        pd = os.path.join(md_dir, p)
-        params = dict(kv.split("=", 1) for kv in json.load(open(os.path.join(pd, "point.json")))["set"])
-        st = json.load(open(os.path.join(pd, "status.json"))) if os.path.exists(os.path.join(pd, "status.json")) else {}
-        row = {"point": p, "mach": float(params["inflow.mach"]), "volume_fraction": float(params["inflow.volume_fraction"]),
-               "restitution": float(params["collision.restitution"]), "md_state": st.get("state", "unknown")}
-        md_fields = os.path.join(pd, "fields.h5")
-        if not os.path.exists(md_fields):
-            row["continuum_state"] = "no MD fields"
-            return row
-        cdir = os.path.join(a.out, "continuum", p)
-        done = a.resume and os.path.exists(os.path.join(cdir, "summary.json"))
-        if not done:
-            rc = run([gs, "continuum", os.path.join(a.configs, "paper", "continuum.toml"), "--set", f"continuum.cell={a.cell}",
-                      "--set", f"collision.restitution={row['restitution']}", "--set", f"inflow.from_fields={md_fields}",
-                      "--set", f"gravity.from_summary={os.path.join(pd, 'summary.json')}", "--set", "run.progress=false",
-                      "--quiet", "--out", cdir], os.path.join(a.out, f"continuum-{p}.log"))
-        cs = json.load(open(os.path.join(cdir, "summary.json"))) if os.path.exists(os.path.join(cdir, "summary.json")) else {}
-        row["continuum_state"] = cs.get("state", "failed")
-        row["continuum_stop"] = cs.get("implicit", {}).get("stop_reason", "")
-        md_sum = json.load(open(os.path.join(pd, "summary.json")))
-        row["mach_inlet_measured"] = md_sum.get("mach_inlet")
-        row["mach_tip_md"] = md_sum.get("mach_tip")
-        if row["continuum_state"] in ("steady", "not_steady"):
-            for tag, extra in (("", []), ("_kn", ["--kn-max", str(a.kn_max)])):
-                out = os.path.join(a.out, "compare", f"{p}{tag}.json")
-                os.makedirs(os.path.dirname(out), exist_ok=True)
-                rc = run([gs, "compare", md_fields, os.path.join(cdir, "fields.h5"), "--region", "window", "--output", out] + extra,
-                         os.path.join(a.out, f"compare-{p}{tag}.log"))
-                if rc != 0:
-                    continue
-                c = json.load(open(out))["fields"]
-                for f in FIELDS:
-                    row[f"rms_{f}{tag}"] = c.get(f, {}).get("rms_relative")
-                    row[f"noise_{f}{tag}"] = c.get(f, {}).get("noise_floor")
-                    row[f"bins{tag}"] = c.get(f, {}).get("bins")
-        return row
-
-    # the points' continuum runs and comparisons are independent: --jobs of them at a time, the
-    # rows in point order whatever the order they finish in
-    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        rows = list(pool.map(point_row, points))
-    keys = sorted({k for r in rows for k in r}, key=lambda k: (k not in ("point", "mach", "volume_fraction", "restitution"), k))
-    with open(os.path.join(a.out, "regime.csv"), "w") as f:
-        f.write(",".join(keys) + "\n")
-        for r in rows:
-            f.write(",".join("" if r.get(k) is None else str(r.get(k)) for k in keys) + "\n")
-    json.dump({"definition": "rms relative difference |C - MD|_2 / |MD|_2 in the paper's Fig. 2 window (granshock compare "
-                             "--region window); *_kn: restricted to bins where kn_gradient and kn_strain of both are "
-                             f"below {a.kn_max}; theory-matched MD, continuum on {a.cell} sigma cells, MD window {a.window} s",
-               "points": rows}, open(os.path.join(a.out, "regime.json"), "w"), indent=1)
-    figure(rows, a, os.path.join(a.out, "regime_map.png"))
-    print(f"regime_map: {len(rows)} points; wrote {a.out}/regime.csv, regime.json, regime_map.png")
+    import granshock
+    if granshock._core is None:
+        sys.exit(f"regime_map: the granshock module is not built ({granshock._core_error})")
+    reg = granshock.regime_map(a.out, axes["mach"], axes["volume_fraction"], axes["restitution"], window=a.window,
+                               cell=a.cell, kn_max=a.kn_max, jobs=a.jobs, resume=a.resume, configs=a.configs)
+    print(f"regime_map: {len(reg['points'])} points; wrote {a.out}/regime.csv, regime.json, regime_map.png")
 
 
 def edges(values, log):
@@ -201,11 +107,14 @@ def grid_panel(ax, grid, xs, nus, xlabel, title, cmap, vmin, vmax, log_x=False):
     return im
 
 
-def figure(rows, a, path):
+def figure(rows, axes, path):
+    """The map's heat maps from regime.json's rows and axes (mach, volume_fraction, restitution,
+    kn_max)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    machs, nus, es = sorted(floats(a.mach)), sorted(floats(a.nu)), floats(a.e)
+    machs, nus, es = sorted(axes["mach"]), sorted(axes["volume_fraction"]), axes["restitution"]
+    kn_max = axes["kn_max"]
     fig, axes = plt.subplots(2, len(es), figsize=(4.6 * len(es) + 1.2, 7.6), squeeze=False, constrained_layout=True)
     im = None
     for col, e in enumerate(es):
@@ -214,7 +123,7 @@ def figure(rows, a, path):
             grid = np.full((len(nus), len(machs)), np.nan)
             labels = []
             for r in rows:
-                if r["restitution"] != e:
+                if r.get("restitution") != e:
                     continue
                 i, j = nus.index(r["volume_fraction"]), machs.index(r["mach"])
                 vals = [r.get(f"rms_{f}{tag}") for f in FIELDS]
@@ -225,10 +134,10 @@ def figure(rows, a, path):
                                 for f in FIELDS if isinstance(r.get(f"rms_{f}{tag}"), (int, float)))
                 if not txt:
                     steady = r.get("continuum_state") in ("steady", "not_steady")
-                    txt = f"no bin with\nKn < {a.kn_max:g}" if tag and steady else str(r.get("continuum_state", "?"))
+                    txt = f"no bin with\nKn < {kn_max:g}" if tag and steady else str(r.get("continuum_state", "?"))
                 labels.append((j, i, txt, np.isfinite(grid[i, j]) and grid[i, j] > 100))
             im = grid_panel(ax, grid, machs, nus, "inflow Mach number",
-                            f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {a.kn_max:g}"),
+                            f"e = {e:g}, " + ("all window bins" if not tag else f"bins with Kn < {kn_max:g}"),
                             "magma_r", 0, 150, log_x=True)
             for j, i, txt, dark in labels:
                 ax.text(machs[j], nus[i], txt, ha="center", va="center", fontsize=8, color="w" if dark else "k")

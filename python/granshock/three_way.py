@@ -44,10 +44,12 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from granshock.figure_check import save as save_figure  # noqa: E402
 
 try:  # run as a module of the package or as a script beside regime_map.py
-    from .regime_map import default_paths, floats, grid_panel, run
+    from .regime_map import floats, grid_panel
+    from .sweep_runs import default_paths, run, stop_runs_on_sigterm
 except ImportError:
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from regime_map import default_paths, floats, grid_panel, run
+    from regime_map import floats, grid_panel
+    from sweep_runs import default_paths, run, stop_runs_on_sigterm
 
 FIELDS = ["volume_fraction", "ux", "uy", "T"]
 PAIRS = (("md_dsmc", "md", "dsmc"), ("dsmc_continuum", "dsmc", "continuum"), ("md_continuum", "md", "continuum"))
@@ -94,6 +96,7 @@ def main():
     ap.add_argument("--mpirun", default="", help='e.g. "mpirun -n 2" to spread the MD and DSMC sweeps over ranks')
     ap.add_argument("--resume", action="store_true", help="keep finished points and runs")
     a = ap.parse_args()
+    stop_runs_on_sigterm()
     gs = a.granshock
     if not os.access(gs, os.X_OK):
         sys.exit(f"three_way: --granshock '{gs}' is not an executable")

@@ -28,7 +28,8 @@ import sys
 
 import numpy as np
 
-from granshock.regime_map import default_paths, floats, run
+from granshock.regime_map import floats  # noqa: E402
+from granshock.sweep_runs import default_paths, run, stop_runs_on_sigterm
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 from granshock.figure_check import save as save_figure  # noqa: E402
 
@@ -85,6 +86,7 @@ def main():
                     help="take the MD runs from an earlier study's OUT (DIR/md_mu*/) instead of "
                          "running them")
     a = ap.parse_args()
+    stop_runs_on_sigterm()
     if not os.access(a.granshock, os.X_OK):
         sys.exit(f"uniform_stream: --granshock '{a.granshock}' is not an executable")
     try:

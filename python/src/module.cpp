@@ -36,6 +36,7 @@
 #include "track/link.hpp"
 #include "analysis/wedge_analysis.hpp"
 #include "drivers/run_kind.hpp"
+#include "paper/regime_map.hpp"
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
 #include "core/run_dir.hpp"
@@ -326,6 +327,24 @@ PYBIND11_MODULE(_granshock, m) {
       py::arg("config"), py::arg("out"), py::arg("sets") = std::vector<std::string>{},
       py::arg("quiet") = true, py::arg("resume") = false, py::arg("force") = false,
       "`granshock continuum CONFIG --out OUT --set ...`: returns summary.json as a dict");
+  m.def(
+      "regime_map",
+      [](const std::string& configs, const std::string& out, const std::vector<double>& mach,
+         const std::vector<double>& nu, const std::vector<double>& e, double window, double cell,
+         double kn_max, int jobs, bool resume) {
+        nlohmann::ordered_json j;
+        {
+          py::gil_scoped_release free;
+          j = wedge::run_regime_map(
+              {configs, out, mach, nu, e, window, cell, kn_max, jobs, resume});
+        }
+        return to_py(nlohmann::json::parse(j.dump()));
+      },
+      py::arg("configs"), py::arg("out"), py::arg("mach"), py::arg("nu"), py::arg("e"),
+      py::arg("window") = 2.0, py::arg("cell") = 2.0, py::arg("kn_max") = 0.1,
+      py::arg("jobs") = 1, py::arg("resume") = false,
+      "The regime map (paper/regime_map.hpp) in this process: the MD sweep, each point's "
+      "continuum run and window comparison; returns regime.json as a dict (no figure)");
   m.def(
       "run_dsmc",
       [](const std::string& config, const std::string& out, const std::vector<std::string>& sets,

@@ -29,6 +29,7 @@
 #include "drivers/continuum_run.hpp"
 #include "drivers/dsmc_run.hpp"
 #include "paper/paper_claims.hpp"
+#include "paper/regime_map.hpp"
 #include "paper/report.hpp"
 #include "drivers/md_wedge.hpp"
 #include "setups/wedge/wedge.hpp"
@@ -431,34 +432,83 @@ nlohmann::ordered_json run_paper(const PaperOptions& opt) {
   return report;
 }
 
+namespace {
+
+// Runs `argv` (no shell: any path), its output appended to `log`; returns its exit status.
+int run_program(const std::vector<std::string>& argv, const fs::path& log) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(143);
+    if (std::FILE* f = std::fopen(log.c_str(), "a")) {
+      ::dup2(::fileno(f), 1);
+      ::dup2(::fileno(f), 2);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  if (::waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// The regime map's child process: the map (a library call), then its figure (one Python call);
+// its output goes to OUT.log, and an error ends it with the message there.
+[[noreturn]] void regime_map_child(const std::string& configs, const std::string& out,
+                                   bool resume) {
+  const fs::path log = out + ".log";
+  if (std::FILE* f = std::fopen(log.c_str(), "w")) {
+    ::dup2(::fileno(f), 1);
+    ::dup2(::fileno(f), 2);
+    std::fclose(f);
+  }
+  int rc = 0;
+  try {
+    // its points' continuum runs two at a time where there are cores for them: the stages and
+    // the map then share the machine (the total work over two cores), on one core one at a time
+    RegimeMapOptions o;
+    o.configs = configs;
+    o.out = out;
+    o.jobs = ::sysconf(_SC_NPROCESSORS_ONLN) >= 2 ? 2 : 1;
+    o.resume = resume;
+    const auto reg = run_regime_map(o);
+    fmt::print("regime map: {} points; wrote {}/regime.csv, regime.json\n", reg["points"].size(),
+               out);
+    const int fig = run_program({"/usr/bin/python3",
+                                 (python_dir() / "granshock" / "regime_map.py").string(),
+                                 "--figure-only", out},
+                                log);
+    if (fig != 0) fmt::print(stderr, "regime map: the figure script exited with {}\n", fig);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "granshock: error: {}\n", e.what());
+    rc = 2;
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::_exit(rc);
+}
+
+}  // namespace
+
 RegimeMapRun::RegimeMapRun(const std::string& configs, const std::string& out, bool resume)
     : out_(out) {
-  // this very executable, through its /proc link: valid while this process runs, even when the
-  // file was rebuilt or removed meanwhile (read_symlink would then give "PATH (deleted)")
-  const fs::path self = fmt::format("/proc/{}/exe", static_cast<long>(::getpid()));
-  if (!fs::exists(self))
-    throw IoError(
-        fmt::format("paper: cannot find this executable ({}) for the regime map", self.string()));
-  for (const auto& p : {self.string(), configs, out})
-    if (p.find('\'') != std::string::npos)
-      throw ConfigError(fmt::format("regime map: unsupported path '{}'", p));
-  // its points' continuum runs two at a time where there are cores for them: the stages and the
-  // map then share the machine (the total work over two cores), on one core one at a time
-  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
-  const int jobs = cores >= 2 ? 2 : 1;
-  const std::string cmd = fmt::format(
-      "exec /usr/bin/python3 '{}/granshock/regime_map.py' --granshock '{}' --configs '{}' --out "
-      "'{}' --jobs {}{} > '{}.log' 2>&1",
-      python_dir().string(), self.string(), configs, out, jobs, resume ? " --resume" : "", out);
+  std::fflush(stdout);
+  std::fflush(stderr);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw IoError("paper: cannot start the regime map (fork failed)");
   if (pid == 0) {
-    // the child: stop with the parent (SIGTERM, which the script passes on to its own run)
+    // the child: stop with the parent (SIGTERM, which ends the map's own point processes too)
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(143);
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
+    regime_map_child(configs, out, resume);
   }
   pid_ = pid;
 }

@@ -45,8 +45,9 @@ struct Claim {
 /// Run everything and write the report; returns report.json's content.
 nlohmann::ordered_json run_paper(const PaperOptions& opt);
 
-/// The regime map into `out` (python/granshock/regime_map.py with `granshock` = this
-/// executable), run in a child process from construction on, beside whatever this process does
+/// The regime map into `out` (paper/regime_map.hpp, then its figure from
+/// python/granshock/regime_map.py --figure-only), run in a forked child process of this one (no
+/// shell, no second executable) from construction on, beside whatever this process does
 /// meanwhile (the paper's stages: the map shares none of their inputs or outputs). `wait()`
 /// returns once it has finished, IoError if it failed; a map nobody waited for (an exception
 /// unwinding the paper) is stopped by the destructor. The child also stops if this process dies.

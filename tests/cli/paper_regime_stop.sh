@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# granshock paper's regime map runs in a child process beside the stages (src/paper/paper.cpp,
-# RegimeMapRun). When a stage fails, the paper must stop the map and its runs, not leave them
+# granshock paper's regime map runs in a forked child process beside the stages (src/paper/paper.cpp,
+# RegimeMapRun; src/paper/regime_map.cpp). When a stage fails, the paper must stop the map and its runs, not leave them
 # running or hang waiting for them: a continuum config with an unknown key fails stage 7 after
 # the MD and DSMC stages (~25 s), by which time the map's MD sweep is running. Checked: exit 2
 # within the timeout, the error names the key, the map had started (its log and sweep log exist)
@@ -23,7 +23,9 @@ test -s "$OUT/p/regime.log" || { echo "FAIL: the regime map never started"; exit
 test -e "$OUT/p/regime/sweep.log" || { echo "FAIL: the regime map's sweep never started"; exit 1; }
 [ ! -e "$OUT/p/regime/regime.json" ] || { echo "FAIL: the regime map finished: nothing was stopped"; exit 1; }
 sleep 1
-if pgrep -f -- "$OUT/p/regime" > "$OUT/left.txt"; then
+# the map and its point processes are forks of the paper (no exec): any process still carrying the
+# paper's command line is one of them
+if pgrep -f -- "--out $OUT/p --no-figures" > "$OUT/left.txt"; then
   echo "FAIL: processes of the regime map are still running:"; ps -o pid,args -p "$(paste -sd, "$OUT/left.txt")"; exit 1
 fi
 echo "paper regime stop OK"
