@@ -79,9 +79,8 @@ class Simulation {
   Simulation(const std::string& config, bool is_text, const std::vector<std::string>& sets) {
     Config cfg = is_text ? Config::parse(config, "<dict given to granshock.md.Simulation>", sets)
                          : Config::load(config, sets);
-    const wedge::RunKind kind =
-        wedge::require_kind(cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md},
-                            is_text ? "<dict>" : config, true);
+    const wedge::RunKind kind = wedge::require_kind(
+        cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md}, is_text ? "<dict>" : config, true);
     if (kind == wedge::RunKind::wedge_md)
       throw ConfigError(fmt::format(
           "{}: a wedge config; granshock.md.run(config, out) runs it (its inflow, sampling "
@@ -341,8 +340,8 @@ PYBIND11_MODULE(_granshock, m) {
         return to_py(nlohmann::json::parse(j.dump()));
       },
       py::arg("configs"), py::arg("out"), py::arg("mach"), py::arg("nu"), py::arg("e"),
-      py::arg("window") = 2.0, py::arg("cell") = 2.0, py::arg("kn_max") = 0.1,
-      py::arg("jobs") = 1, py::arg("resume") = false,
+      py::arg("window") = 2.0, py::arg("cell") = 2.0, py::arg("kn_max") = 0.1, py::arg("jobs") = 1,
+      py::arg("resume") = false,
       "The regime map (paper/regime_map.hpp) in this process: the MD sweep, each point's "
       "continuum run and window comparison; returns regime.json as a dict (no figure)");
   m.def(

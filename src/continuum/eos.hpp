@@ -40,7 +40,8 @@ struct Eos {
   /// each side of every face); the same values as pressure() and sound_speed() bit for bit.
   std::pair<double, double> pressure_and_sound_speed(double n, double T) const {
     const double nu = volume_fraction(n);
-    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
+    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu),
+                 k = 2.0 * (1.0 + restitution);
     const double Z = 1.0 + k * nu * g, nudZ = k * nu * (g + nu * dg);
     const double p = n * T * (1.0 + 2.0 * (1.0 + restitution) * nu * g);
     return {p, std::sqrt(std::max(T, 0.0) / mass * (Z + nudZ + (2.0 / 3.0) * Z * Z))};
@@ -53,7 +54,8 @@ struct Eos {
   std::pair<double, double> pressure_and_sound_speed(const Primitive& q) const {
     if (!slab) return pressure_and_sound_speed(q.n, q.T);
     const double nu = volume_fraction(q.n);
-    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu), k = 2.0 * (1.0 + restitution);
+    const double g = grains::g0(g0_form, nu), dg = grains::dg0_dnu(g0_form, nu),
+                 k = 2.0 * (1.0 + restitution);
     const double G = k * nu * g, nudG = k * nu * (g + nu * dg);
     const double Tz = std::max(q.Tz, 0.0), Tin = std::max(0.5 * (3.0 * q.T - Tz), 0.0);
     const double ai = geometry.pressure_weight_in(), az = geometry.pressure_weight_z();

@@ -566,17 +566,19 @@ std::pair<double, double> Solver::pair_z_rate(const Primitive& q) const {
   // the slab's Gaussian exchange (thin_cell.hpp) with the loss's out-of-plane share; no loss
   // where the cooling is off
   const double e = spec_.cooling ? spec_.restitution : 1.0;
-  const SlabPairRates r = slab_pair_rates(eos_.geometry, q.n, in_plane(q), q.Tz, e,
-                                          grains::g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
+  const SlabPairRates r =
+      slab_pair_rates(eos_.geometry, q.n, in_plane(q), q.Tz, e,
+                      grains::g0(spec_.g0, eos_.volume_fraction(q.n)), spec_.mass);
   return {r.z, r.relax};
 }
 
 grains::Transport Solver::transport_at(const Primitive& p) const {
   const double nu = eos_.volume_fraction(p.n);
-  return spec_.transport_b ? grains::transport_b(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu),
-                                         grains::dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
-                           : grains::transport_a(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu), spec_.mass,
-                                         spec_.diameter);
+  return spec_.transport_b
+             ? grains::transport_b(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu),
+                                   grains::dg0_dnu(spec_.g0, nu), spec_.mass, spec_.diameter)
+             : grains::transport_a(p.n, p.T, spec_.restitution, grains::g0(spec_.g0, nu),
+                                   spec_.mass, spec_.diameter);
 }
 
 double Solver::stiffness(int i, int j) const {

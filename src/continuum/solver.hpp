@@ -50,7 +50,7 @@ struct SolverSpec {
   /// OMP_NUM_THREADS or the cores). The solver never changes the process's thread count, and the
   /// result does not depend on it.
   int threads = 0;
-  bool viscous = true;       ///< viscous and heat fluxes (false: granular Euler)
+  bool viscous = true;  ///< viscous and heat fluxes (false: granular Euler)
   bool cooling = true;
   double gx = 0, gy = 0;  ///< gravity [sigma/tau^2]
   double cfl = 0.4;

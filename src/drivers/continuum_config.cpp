@@ -120,8 +120,7 @@ void parse_geometry(Config& cfg, ContinuumConfig& c) {
   c.plates.law.mu = plates.get_double("friction", 0.15, "-", 0.0, 10.0);
   c.plates.law.beta0 = plates.get_double("tangential_restitution", 0.35, "-", -1.0, 1.0);
   if (plates.has("alpha"))
-    plates.fail("alpha",
-                "inflow.alpha (T_zz / T_inplane of the stream, one key for every method)",
+    plates.fail("alpha", "inflow.alpha (T_zz / T_inplane of the stream, one key for every method)",
                 "plates.alpha");
   // the pair collisions of grains between the plates (docs/theory.md 3.6), or the 3-D ones
   c.plates.slab_collisions = plates.get_bool("slab_collisions", true);

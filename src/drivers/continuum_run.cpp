@@ -35,7 +35,6 @@ namespace granshock::wedge {
 
 namespace cs = continuum;
 
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

@@ -42,7 +42,6 @@
 
 namespace granshock::wedge {
 
-
 namespace {
 // format 2: the driver's state and the DSMC's counters as named attributes (one mapping each,
 // below); format 1 kept them as positional vectors and is still read

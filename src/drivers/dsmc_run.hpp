@@ -14,7 +14,6 @@
 
 namespace granshock::wedge {
 
-
 /// Run (or, with `resume`, continue from out/checkpoint.h5, bit for bit; a changed config is
 /// refused) and return the summary written to out/summary.json; fields.h5 (+ .xdmf) in the MD
 /// schema; checkpoint.h5 every run.checkpoint_interval and at the end.

@@ -497,7 +497,7 @@ void Dsmc::collide_cell(std::size_t c, Rng& rng, Tally& t, std::vector<PairSeen>
     const double e = s.pair_law.restitution(-gn);
     const grains::ContactResult res =
         grains::collide_pair(s.pair_law, e, k, v_[i], w_[i], v_[j], w_[j], s.mass, s.mass, radius_,
-                         radius_, inertia_, inertia_);
+                             radius_, inertia_, inertia_);
     if (spec_.position_shift) {  // the collisional transfer (dsmc.hpp): i by +a k, j by -a k, or
                                  // neither
       const Vec3 d = (sigma * (1.0 + e) / (2.0 * e)) * k;

@@ -10,15 +10,15 @@
 /// sigma^2 g_max dt / V candidate pairs, each accepted with probability |g| / g_max (g = v_i -
 /// v_j), an accepted pair given a contact direction k with density |g.k| / pi on the hemisphere g.k
 /// < 0 (together the hard-sphere kernel Theta(-g.k)(-g.k) sigma^2), and then collided by the MD's
-/// own pair operator (`grains::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of the
-/// cell's volume fraction (Carnahan-Starling) is Enskog's collision factor: with it the collision
-/// rate, the cooling rate and the collisional virial are Enskog's; without (`enskog = false`) the
-/// equation is Boltzmann's. Between plates (z not periodic, walls at the z faces, as in the thin
-/// cell) the centres live in a slab of depth gap - sigma: the partner density is N w / (A (gap -
-/// sigma)) and a contact direction k is possible only if the partner's centre r_i - sigma k lies in
-/// the slab (candidates with k outside are rejected). This restriction of the collision geometry,
-/// not an empirical factor, is what lowers the thin cell's collision rate below the 3-D Enskog
-/// rate of its density (the MD measures 0.81; docs/theory.md 11). Repeated collisions are
+/// own pair operator (`grains::collide_pair`: the same e, mu, beta0 and e(v) laws). chi = g0(nu) of
+/// the cell's volume fraction (Carnahan-Starling) is Enskog's collision factor: with it the
+/// collision rate, the cooling rate and the collisional virial are Enskog's; without (`enskog =
+/// false`) the equation is Boltzmann's. Between plates (z not periodic, walls at the z faces, as in
+/// the thin cell) the centres live in a slab of depth gap - sigma: the partner density is N w / (A
+/// (gap - sigma)) and a contact direction k is possible only if the partner's centre r_i - sigma k
+/// lies in the slab (candidates with k outside are rejected). This restriction of the collision
+/// geometry, not an empirical factor, is what lowers the thin cell's collision rate below the 3-D
+/// Enskog rate of its density (the MD measures 0.81; docs/theory.md 11). Repeated collisions are
 /// prohibited: two particles whose last collision was with each other do not collide again until
 /// one of them has met another (hard spheres separate after colliding; in cells holding a few
 /// particles a fast pair would otherwise collide several times in one step, and the rate grew with

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 /// @file Kinetic theory of smooth and rough inelastic hard spheres, in one place for every method:
-/// the pair correlation at contact g0 (one definition, used by the MD's reference values, the DSMC's
-/// Enskog factor, the continuum's equation of state and the Knudsen fields), equations of state,
-/// Enskog collision rates, homogeneous cooling, and the Navier-Stokes transport coefficients of the
-/// Jenkins-Richman (set A) and Garzo-Dufty (set B) closures. Pure functions of (n or nu, T);
+/// the pair correlation at contact g0 (one definition, used by the MD's reference values, the
+/// DSMC's Enskog factor, the continuum's equation of state and the Knudsen fields), equations of
+/// state, Enskog collision rates, homogeneous cooling, and the Navier-Stokes transport coefficients
+/// of the Jenkins-Richman (set A) and Garzo-Dufty (set B) closures. Pure functions of (n or nu, T);
 /// T in energy units (k_B = 1); reduced units (sigma = m = 1 unless a mass or diameter is passed).
 ///
 /// REFERENCES
@@ -50,7 +50,6 @@ Transport transport_a(double n, double T, double e, double g0, double m = 1.0, d
 Transport transport_b(double n, double T, double e, double g0, double dg0, double m = 1.0,
                       double sigma = 1.0);
 
-
 inline double g0(RadialDistribution rd, double nu, double nu_max) {
   switch (rd) {
     case RadialDistribution::carnahan_starling: {
@@ -80,7 +79,6 @@ inline double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
   }
   return 0.0;
 }
-
 
 /// Carnahan-Starling pair correlation at contact, g0(carnahan_starling, phi).
 inline double g0_cs(double phi) { return g0(RadialDistribution::carnahan_starling, phi); }

@@ -593,8 +593,9 @@ void Engine::do_pair(std::int32_t i, std::int32_t j) {
     e = 1.0;
   const double e_before = 0.5 * spec_.mass * (norm2(bi.v) + norm2(bj.v)) +
                           0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
-  const grains::ContactResult res = grains::collide_pair(law, e, n, bi.v, w_[i], bj.v, w_[j], spec_.mass,
-                                         spec_.mass, radius_, radius_, inertia_, inertia_);
+  const grains::ContactResult res =
+      grains::collide_pair(law, e, n, bi.v, w_[i], bj.v, w_[j], spec_.mass, spec_.mass, radius_,
+                           radius_, inertia_, inertia_);
   const double e_after = 0.5 * spec_.mass * (norm2(bi.v) + norm2(bj.v)) +
                          0.5 * inertia_ * (norm2(w_[i]) + norm2(w_[j]));
   const double loss = e_before - e_after;
@@ -663,7 +664,8 @@ void Engine::do_wall(std::int32_t i, int w) {
   if (spec_.tc_time > 0.0 && time_ - last_coll_[i] < spec_.tc_time) e = 1.0;
   const Vec3 u = b.v - vw;
   const double ke_frame = 0.5 * spec_.mass * norm2(u) + 0.5 * inertia_ * norm2(w_[i]);
-  const grains::ContactResult res = grains::collide_wall(law, e, n, vw, b.v, w_[i], spec_.mass, radius_, inertia_);
+  const grains::ContactResult res =
+      grains::collide_wall(law, e, n, vw, b.v, w_[i], spec_.mass, radius_, inertia_);
   const double ke_frame_after = 0.5 * spec_.mass * norm2(b.v - vw) + 0.5 * inertia_ * norm2(w_[i]);
   const double loss = ke_frame - ke_frame_after;
   stats_.dissipated += loss;

@@ -36,7 +36,7 @@ struct SystemSpec {
   double mass = 1.0;            ///< [m]
   double inertia_factor = 0.4;  ///< I = q m R^2; 2/5 for solid spheres
   Vec3 gravity{};               ///< [sigma/tau^2]
-  grains::ContactLaw pair_law;          ///< particle-particle coefficients
+  grains::ContactLaw pair_law;  ///< particle-particle coefficients
   double tc_time = 0.0;  ///< TC model: e = 1 when a partner collided less than this ago [tau]
   std::vector<Obstacle> obstacles;
   /// Cells per dimension; 0 = as many as fit (cell edge >= diameter). 1 everywhere gives the

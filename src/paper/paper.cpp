@@ -481,10 +481,10 @@ int run_program(const std::vector<std::string>& argv, const fs::path& log) {
     const auto reg = run_regime_map(o);
     fmt::print("regime map: {} points; wrote {}/regime.csv, regime.json\n", reg["points"].size(),
                out);
-    const int fig = run_program({"/usr/bin/python3",
-                                 (python_dir() / "granshock" / "regime_map.py").string(),
-                                 "--figure-only", out},
-                                log);
+    const int fig =
+        run_program({"/usr/bin/python3", (python_dir() / "granshock" / "regime_map.py").string(),
+                     "--figure-only", out},
+                    log);
     if (fig != 0) fmt::print(stderr, "regime map: the figure script exited with {}\n", fig);
   } catch (const std::exception& e) {
     fmt::print(stderr, "granshock: error: {}\n", e.what());

@@ -48,15 +48,16 @@ json point_row(const RegimeMapOptions& o, const fs::path& pd) {
   const std::string p = pd.filename().string();
   std::map<std::string, std::string> params;
   const json point = json::parse(read_text(pd / "point.json"));  // (a range-for over a member
-  for (const auto& kv : point["set"]) {                             // of a temporary dangles)
+  for (const auto& kv : point["set"]) {                          // of a temporary dangles)
     const std::string s = kv.get<std::string>();
     params[s.substr(0, s.find('='))] = s.substr(s.find('=') + 1);
   }
-  json row = {{"point", p},
-              {"mach", std::stod(params.at("inflow.mach"))},
-              {"volume_fraction", std::stod(params.at("inflow.volume_fraction"))},
-              {"restitution", std::stod(params.at("collision.restitution"))},
-              {"md_state", read_json_or(pd / "status.json", json::object()).value("state", "unknown")}};
+  json row = {
+      {"point", p},
+      {"mach", std::stod(params.at("inflow.mach"))},
+      {"volume_fraction", std::stod(params.at("inflow.volume_fraction"))},
+      {"restitution", std::stod(params.at("collision.restitution"))},
+      {"md_state", read_json_or(pd / "status.json", json::object()).value("state", "unknown")}};
   const fs::path md_fields = pd / "fields.h5";
   if (!fs::exists(md_fields)) {
     row["continuum_state"] = "no MD fields";
@@ -71,8 +72,7 @@ json point_row(const RegimeMapOptions& o, const fs::path& pd) {
           {fmt::format("continuum.cell={}", o.cell_sigma),
            fmt::format("collision.restitution={}", params.at("collision.restitution")),
            "inflow.from_fields=" + md_fields.string(),
-           "gravity.from_summary=" + (pd / "summary.json").string(),
-           "run.progress=false"});
+           "gravity.from_summary=" + (pd / "summary.json").string(), "run.progress=false"});
       run_continuum(cfg, cdir, true);
     } catch (const std::exception& e) {
       row["continuum_error"] = e.what();
@@ -94,8 +94,8 @@ json point_row(const RegimeMapOptions& o, const fs::path& pd) {
     const fs::path cmp = o.out / "compare" / fmt::format("{}{}.json", p, tag);
     fs::create_directories(cmp.parent_path());
     try {
-      CompareRequest req{md_fields.string(), (cdir / "fields.h5").string(), "window", 5.0, 5.0, kn,
-                         ""};
+      CompareRequest req{
+          md_fields.string(), (cdir / "fields.h5").string(), "window", 5.0, 5.0, kn, ""};
       const auto r = compare_files(req, w.get(), a, b);
       write_text_atomic(cmp, r.report.dump(2) + "\n");
       for (const auto& f : r.comparison.fields)
@@ -145,7 +145,9 @@ std::vector<json> point_rows(const RegimeMapOptions& o, const std::vector<fs::pa
   fs::create_directories(rows_dir);
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0;
-  auto file_of = [&](std::size_t i) { return rows_dir / (points[i].filename().string() + ".json"); };
+  auto file_of = [&](std::size_t i) {
+    return rows_dir / (points[i].filename().string() + ".json");
+  };
   while (next < points.size() || !running.empty()) {
     while (next < points.size() && static_cast<int>(running.size()) < o.jobs) {
       fs::remove(file_of(next));
@@ -163,8 +165,8 @@ std::vector<json> point_rows(const RegimeMapOptions& o, const std::vector<fs::pa
                   ? json::parse(read_text(file_of(i)))
                   : json{{"point", points[i].filename().string()},
                          {"continuum_state", "failed"},
-                         {"continuum_error", fmt::format("the point's process ended with status {}",
-                                                         status)}};
+                         {"continuum_error",
+                          fmt::format("the point's process ended with status {}", status)}};
   }
   return rows;
 }
@@ -186,7 +188,7 @@ void write_csv(const fs::path& path, const std::vector<json>& rows) {
       if (k) text += ",";
       if (!r.contains(keys[k]) || r[keys[k]].is_null()) continue;
       const json& v = r[keys[k]];
-      std::string cell = v.is_string() ? v.get<std::string>()
+      std::string cell = v.is_string()         ? v.get<std::string>()
                          : v.is_number_float() ? fmt::format("{}", v.get<double>())
                                                : v.dump();
       std::replace(cell.begin(), cell.end(), ',', ';');
@@ -201,14 +203,13 @@ void write_csv(const fs::path& path, const std::vector<json>& rows) {
 }  // namespace
 
 ojson run_regime_map(const RegimeMapOptions& o) {
-  for (const auto& [name, v] :
-       {std::pair<const char*, const std::vector<double>*>{"mach", &o.mach},
-        {"volume_fraction", &o.volume_fraction},
-        {"restitution", &o.restitution}})
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"mach", &o.mach},
+                                {"volume_fraction", &o.volume_fraction},
+                                {"restitution", &o.restitution}})
     if (v->empty()) throw ConfigError(fmt::format("regime map: no {} values given", name));
   if (o.jobs < 1)
-    throw ConfigError(fmt::format(
-        "regime map: jobs expects a positive number of processes, found {}", o.jobs));
+    throw ConfigError(
+        fmt::format("regime map: jobs expects a positive number of processes, found {}", o.jobs));
   for (const char* f : {"wedge_matched.toml", "continuum.toml"})
     if (!fs::exists(o.configs / "paper" / f))
       throw ConfigError(fmt::format("regime map: '{}' not found (give the configs directory)",
@@ -222,11 +223,11 @@ ojson run_regime_map(const RegimeMapOptions& o) {
                                            "collision.restitution=" + list_of(o.restitution)};
   const std::vector<std::string> sets = {fmt::format("sample.window={}", o.window_s),
                                          "run.progress=false"};
-  write_text_atomic(o.out / "sweep.log",
-                    fmt::format("MD sweep of {} over {}, {}, {} with {}, {}{}\n",
-                                (o.configs / "paper" / "wedge_matched.toml").string(), params[0],
-                                params[1], params[2], sets[0], sets[1],
-                                resume_sweep ? " (resumed)" : ""));
+  write_text_atomic(
+      o.out / "sweep.log",
+      fmt::format("MD sweep of {} over {}, {}, {} with {}, {}{}\n",
+                  (o.configs / "paper" / "wedge_matched.toml").string(), params[0], params[1],
+                  params[2], sets[0], sets[1], resume_sweep ? " (resumed)" : ""));
   {
     const RunDirLock lock(md_dir, resume_sweep ? RunDirMode::resume : RunDirMode::force);
     const json s = run_sweep(

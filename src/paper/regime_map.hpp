@@ -22,7 +22,8 @@
 namespace granshock::wedge {
 
 struct RegimeMapOptions {
-  std::filesystem::path configs;  ///< the directory holding paper/wedge_matched.toml, continuum.toml
+  std::filesystem::path
+      configs;  ///< the directory holding paper/wedge_matched.toml, continuum.toml
   std::filesystem::path out;
   std::vector<double> mach{2, 4, 7}, volume_fraction{0.018, 0.05, 0.1}, restitution{0.97, 0.90};
   double window_s = 2.0;    ///< the MD's averaging window [s]

@@ -71,13 +71,13 @@ Temps temperatures(const dsmc::Dsmc& d) {
 }  // namespace
 
 // Haff's law of the Enskog-Boltzmann equation: T(t) = T0 / (1 + t/t0)^2 with 1/t0 = (1 - e^2)
-// Gamma_E (1 + 3 a2 / 16) / 6 (grains/kinetic_theory.hpp, Carnahan-Starling g0: the chi of the simulation).
-// N = 20 000 in 4^3 cells (the state is homogeneous, so the cell size does not bias the rate),
-// dt = 1/60 of a collision time. T is measured with a relative noise sqrt(2/(3N)) = 0.6 %; the
-// fitted t0 scatters by 0.4-0.5 % rms from seed to seed (measured on seeds 11-15: -0.5..+0.5 % at
-// phi 0.05, -0.3..+1.2 % at 0.2); the start from a Maxwellian instead of the Sonine state shifts
-// t0 by at most 3 |a2| / 16 = 0.3 % (e = 0.9). Tolerance on the fitted t0: 1.5 % (3 sd of the
-// scatter); on each T(t), 2 % (3 noise sigmas and the rest).
+// Gamma_E (1 + 3 a2 / 16) / 6 (grains/kinetic_theory.hpp, Carnahan-Starling g0: the chi of the
+// simulation). N = 20 000 in 4^3 cells (the state is homogeneous, so the cell size does not bias
+// the rate), dt = 1/60 of a collision time. T is measured with a relative noise sqrt(2/(3N)) = 0.6
+// %; the fitted t0 scatters by 0.4-0.5 % rms from seed to seed (measured on seeds 11-15: -0.5..+0.5
+// % at phi 0.05, -0.3..+1.2 % at 0.2); the start from a Maxwellian instead of the Sonine state
+// shifts t0 by at most 3 |a2| / 16 = 0.3 % (e = 0.9). Tolerance on the fitted t0: 1.5 % (3 sd of
+// the scatter); on each T(t), 2 % (3 noise sigmas and the rest).
 class DsmcHaff : public ::testing::TestWithParam<double> {};
 
 TEST_P(DsmcHaff, CoolsAtTheSonineCorrectedEnskogRate) {

@@ -41,7 +41,9 @@ std::string error_of(const std::string& text, const std::vector<std::string>& se
 }
 
 // equal to round-off: a few ulps of the value (the derivations multiply and divide once each)
-void expect_roundoff(double a, double b) { EXPECT_NEAR(a, b, 4e-16 * std::abs(b)) << a << " " << b; }
+void expect_roundoff(double a, double b) {
+  EXPECT_NEAR(a, b, 4e-16 * std::abs(b)) << a << " " << b;
+}
 
 }  // namespace
 
@@ -70,8 +72,8 @@ TEST(Experiment, MdAndContinuumReadTheSameDefaults) {
 TEST(Experiment, EitherTemperatureGivesTheSameState) {
   const auto m3 = md_of(kMinimalWedge, {"inflow.temperature_3d=0.0042", "inflow.alpha=0.5"});
   expect_roundoff(m3.inflow_temperature_m2s2, 3.0 * 0.0042 / 2.5);
-  const auto c = continuum_of(kMinimalContinuum, {"inflow.temperature_inplane=0.006",
-                                                  "inflow.alpha=0.5"});
+  const auto c =
+      continuum_of(kMinimalContinuum, {"inflow.temperature_inplane=0.006", "inflow.alpha=0.5"});
   expect_roundoff(c.T_m2s2, 2.5 / 3.0 * 0.006);
   EXPECT_EQ(c.plates.alpha, 0.5);
   // mach replaces the temperature in both, at the config's speed, with the same sound speed
@@ -116,8 +118,7 @@ TEST(RunKind, OneRuleForEveryConfig) {
     wedge::require_kind(cfg, {RunKind::box_md, RunKind::wedge_md}, "d.toml", false, " --resume");
     ADD_FAILURE() << "a DSMC config passed as an MD config";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("run it with granshock dsmc --resume"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("run it with granshock dsmc --resume"), std::string::npos)
         << e.what();
   }
   EXPECT_NO_THROW(wedge::require_kind(cfg, {RunKind::dsmc}, "d.toml"));

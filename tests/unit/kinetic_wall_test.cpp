@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The kinetic wall of the continuum (src/continuum/immersed_wall.hpp kinetic_wall,
 // docs/theory.md 5.4): its limits in closed form, and its averages against Walton's operator
-// (src/grains/contact_law.hpp collide_wall) applied to grains drawn from the flux-weighted Maxwellian.
+// (src/grains/contact_law.hpp collide_wall) applied to grains drawn from the flux-weighted
+// Maxwellian.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -33,11 +33,11 @@ struct CellGeometry {
 
 /// The stream at the inlet plane, in SI.
 struct InflowState {
-  double volume_fraction = 0.018;           ///< inflow.volume_fraction [-]
-  double speed_ms = 0.63;                   ///< inflow.speed: mean downward speed [m/s]
-  double alpha = 0.8;                       ///< inflow.alpha = T_zz / T_inplane [-]
-  double temperature_inplane_m2s2 = 0.0045; ///< T_xx = T_yy [m^2/s^2]
-  double temperature_3d_m2s2 = 0.0042;      ///< (2 + alpha)/3 T_inplane [m^2/s^2]
+  double volume_fraction = 0.018;            ///< inflow.volume_fraction [-]
+  double speed_ms = 0.63;                    ///< inflow.speed: mean downward speed [m/s]
+  double alpha = 0.8;                        ///< inflow.alpha = T_zz / T_inplane [-]
+  double temperature_inplane_m2s2 = 0.0045;  ///< T_xx = T_yy [m^2/s^2]
+  double temperature_3d_m2s2 = 0.0042;       ///< (2 + alpha)/3 T_inplane [m^2/s^2]
   double mach = 0.0;  ///< inflow.mach if > 0: the temperatures were set from it and the speed
 };
 
@@ -45,8 +45,9 @@ struct InflowState {
 /// 1 sigma inside the cell, the inlet 2 sigma above the tip, a gap of more than one diameter).
 CellGeometry parse_cell_geometry(Config& cfg);
 /// [inflow]'s volume_fraction, speed, alpha and one of temperature_inplane / temperature_3d;
-/// mach > 0 replaces that temperature by the one of this Mach number at the speed. `pair_restitution` is the grains' e, for the dense sound speed that `mach` uses:
-/// c = sqrt(T) f(nu, e) of the Jenkins-Richman equation of state (fields::sound_speed_factor).
+/// mach > 0 replaces that temperature by the one of this Mach number at the speed.
+/// `pair_restitution` is the grains' e, for the dense sound speed that `mach` uses: c = sqrt(T)
+/// f(nu, e) of the Jenkins-Richman equation of state (fields::sound_speed_factor).
 InflowState parse_inflow_state(Section in, double pair_restitution);
 
 }  // namespace granshock::wedge

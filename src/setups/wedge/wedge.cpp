@@ -23,7 +23,6 @@ namespace granshock::wedge {
 using grains::ContactLaw;
 using md::kNever;
 
-
 double inflow_flux_speed(double U, double s) {
   if (s <= 0) return U;
   const double x = U / s;
@@ -162,8 +161,7 @@ WedgeConfig parse_wedge_config(Config& cfg) {
   c.apex_x = geo.apex_x;
   Section cell = cfg.section("cell");
   if (geo.sides == CellGeometry::Sides::outflow)
-    cell.fail("sides",
-              "\"periodic\" or \"walls\" for md and dsmc (open sides are the continuum's)",
+    cell.fail("sides", "\"periodic\" or \"walls\" for md and dsmc (open sides are the continuum's)",
               "\"outflow\"");
   c.periodic_sides = geo.sides == CellGeometry::Sides::periodic;
   c.top_margin = cell.get_double("top_margin", 1.0, "sigma", 0.5);
