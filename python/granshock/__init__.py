@@ -383,7 +383,7 @@ def _wedge_arg(wedge):
     return v
 
 
-def regime_map(out, mach=(2, 4, 7), nu=(0.018, 0.05, 0.1), e=(0.97, 0.90), window=2.0, cell=2.0,
+def run_regime_map(out, mach=(2, 4, 7), nu=(0.018, 0.05, 0.1), e=(0.97, 0.90), window=2.0, cell=2.0,
                kn_max=0.1, jobs=1, resume=False, configs=None, figure=True):
     """The regime map in this process (what `granshock paper` runs beside its stages): the
     theory-matched MD over inflow Mach x volume fraction x e against the Jenkins-Richman continuum,

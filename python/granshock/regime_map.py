@@ -13,7 +13,7 @@ usage:
       [--jobs 2] [--resume]
   /usr/bin/python3 python/granshock/regime_map.py --figure-only runs/regime
 
-The map runs in this process through the granshock module (granshock.regime_map: the library
+The map runs in this process through the granshock module (granshock.run_regime_map: the library
 function `granshock paper` calls too, src/paper/regime_map.hpp):
   1. the MD sweep of configs/paper/wedge_matched.toml over inflow.mach x inflow.volume_fraction x
      collision.restitution with sample.window = W                          -> OUT/md/point-NNN
@@ -74,7 +74,7 @@ def main():
     import granshock
     if granshock._core is None:
         sys.exit(f"regime_map: the granshock module is not built ({granshock._core_error})")
-    reg = granshock.regime_map(a.out, axes["mach"], axes["volume_fraction"], axes["restitution"], window=a.window,
+    reg = granshock.run_regime_map(a.out, axes["mach"], axes["volume_fraction"], axes["restitution"], window=a.window,
                                cell=a.cell, kn_max=a.kn_max, jobs=a.jobs, resume=a.resume, configs=a.configs)
     print(f"regime_map: {len(reg['points'])} points; wrote {a.out}/regime.csv, regime.json, regime_map.png")
 

@@ -16,6 +16,7 @@
 #include "core/run_dir.hpp"
 #include "core/spheres.hpp"
 #include "fields/accumulator.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "fields/knudsen.hpp"
 #include "fields/schema.hpp"
 
@@ -114,7 +115,7 @@ void write_ten_moment_fields(const tenm::Solver& st, const ContinuumConfig& c,
       const double n = q.rho / sp.mass, nu = volume_fraction(n), T = q.tr() / (3 * n);
       const double txx = q.pxx / n, tyy = q.pyy / n, tzz = q.pzz / n, txy = q.pxy / n;
       const double cs_ =
-          std::sqrt(T / sp.mass) * fields::sound_speed_factor(std::min(nu, 0.6), sp.restitution);
+          std::sqrt(T / sp.mass) * grains::sound_speed_factor(std::min(nu, 0.6), sp.restitution);
       const double ci = std::sqrt(5.0 / 3.0 * T / sp.mass), speed = std::hypot(q.u, q.v);
       const double v2 = vu * vu / sp.mass;
       const double v[16] = {nu,

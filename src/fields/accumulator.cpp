@@ -13,6 +13,7 @@
 #include "core/resources.hpp"
 #include "core/h5.hpp"
 #include "core/io.hpp"
+#include "grains/kinetic_theory.hpp"
 
 namespace granshock::fields {
 
@@ -95,14 +96,6 @@ void Accumulator::add_collision(int block, double x, double y, double virial) {
   spread(x, y, [&](std::size_t b, double w) { s[b] += w * virial; });
 }
 
-double sound_speed_factor(double nu, double e) {
-  const double g0 = (1.0 - 0.5 * nu) / std::pow(1.0 - nu, 3);
-  const double dg0 = (2.5 - nu) / std::pow(1.0 - nu, 4);
-  const double Z = 1.0 + 2.0 * (1.0 + e) * nu * g0;
-  const double nudZ = 2.0 * (1.0 + e) * nu * (g0 + nu * dg0);
-  return std::sqrt(Z + nudZ + (2.0 / 3.0) * Z * Z);
-}
-
 FieldSet Accumulator::finalize(const FinalizeParams& p) const {
   const std::size_t nb = grid_.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -134,7 +127,7 @@ FieldSet Accumulator::finalize(const FinalizeParams& p) const {
       const double T3 = (txx + tyy + tzz) / 3.0;
       const double nu = nbar * sphere_v / V;
       const double c =
-          std::sqrt(T3 / p.mass) * sound_speed_factor(std::min(nu, 0.6), p.restitution);
+          std::sqrt(T3 / p.mass) * grains::sound_speed_factor(std::min(nu, 0.6), p.restitution);
       const double v[NF] = {
           nu,
           nbar * sphere_a / A,

@@ -97,10 +97,6 @@ class Accumulator {
   std::vector<double> sums_, samples_, times_;
 };
 
-/// c / sqrt(T/m) for the Jenkins-Richman equation of state p = nT[1 + 2(1+e) nu g0(nu)]
-/// with Carnahan-Starling g0 (docs/theory.md 4): c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2].
-double sound_speed_factor(double nu, double e);
-
 /// Write `fields.h5` (datasets at the root, [iy, ix], units attributes, provenance) and the
 /// XDMF description beside it for ParaView. Both are written atomically.
 /// What write_fields stores beside the fields: extra root attributes, and the accumulator's raw

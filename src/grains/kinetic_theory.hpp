@@ -83,6 +83,16 @@ inline double dg0_dnu(RadialDistribution rd, double nu, double nu_max) {
 /// Carnahan-Starling pair correlation at contact, g0(carnahan_starling, phi).
 inline double g0_cs(double phi) { return g0(RadialDistribution::carnahan_starling, phi); }
 
+/// c / sqrt(T/m) for the Jenkins-Richman equation of state p = nT[1 + 2(1+e) nu g0(nu)] with
+/// Carnahan-Starling g0 (docs/theory.md 4): c^2 = (T/m)[Z + nu dZ/dnu + (2/3) Z^2]. The sound
+/// speed of the fields' Mach numbers and of `inflow.mach`.
+inline double sound_speed_factor(double nu, double e) {
+  const double g0 = g0_cs(nu), dg0 = dg0_dnu(RadialDistribution::carnahan_starling, nu);
+  const double Z = 1.0 + 2.0 * (1.0 + e) * nu * g0;
+  const double nudZ = 2.0 * (1.0 + e) * nu * (g0 + nu * dg0);
+  return std::sqrt(Z + nudZ + (2.0 / 3.0) * Z * Z);
+}
+
 /// Carnahan-Starling compressibility factor Z = p/(nT).
 inline double z_cs(double phi) {
   return (1.0 + phi + phi * phi - phi * phi * phi) / std::pow(1.0 - phi, 3);

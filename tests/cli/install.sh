@@ -46,8 +46,8 @@ assert os.path.realpath(granshock.__file__).startswith(prefix), granshock.__file
 assert granshock._core is not None and os.path.realpath(granshock._core.__file__).startswith(prefix), granshock._core
 assert os.path.realpath(granshock.CONFIGS) == os.path.join(prefix, "share", "granshock", "configs"), granshock.CONFIGS
 # the sweep drivers default to the installed executable and configs, not to a source tree
-from granshock import regime_map
-exe, configs = regime_map.default_paths()
+from granshock import sweep_runs
+exe, configs = sweep_runs.default_paths()
 assert os.path.realpath(exe) == os.path.join(prefix, "bin", "granshock") and os.access(exe, os.X_OK), exe
 assert os.path.realpath(configs) == os.path.join(prefix, "share", "granshock", "configs"), configs
 sim = granshock.md.Simulation(os.path.join(granshock.CONFIGS, "haff.toml"), sets={"particles.count": 200})

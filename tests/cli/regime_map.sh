@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The regime-map driver (granshock.regime_map, the library function the paper calls, in this
+# The regime-map driver (granshock.run_regime_map, the library function the paper calls, in this
 # Python process) end to end on two points (Mach 4 and 7, one volume
 # fraction and e; short MD window, 4 sigma continuum): every point has an MD run, a steady
 # continuum run and measured window differences; Mach 7 at injection is Mach 7 in the MD summary;

@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "drivers/continuum_config.hpp"
 #include "drivers/run_kind.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "setups/wedge/wedge.hpp"
 
 using namespace granshock;
@@ -81,7 +82,7 @@ TEST(Experiment, EitherTemperatureGivesTheSameState) {
   const auto cm = continuum_of(kMinimalContinuum, {"inflow.mach=4"});
   EXPECT_EQ(mm.inflow_speed_ms, cm.U_ms);
   expect_roundoff(cm.T_m2s2, (2.0 + mm.alpha) / 3.0 * mm.inflow_temperature_m2s2);
-  const double f = fields::sound_speed_factor(0.018, 0.97);
+  const double f = grains::sound_speed_factor(0.018, 0.97);
   EXPECT_NEAR(cm.U_ms / (std::sqrt(cm.T_m2s2) * f), 4.0, 1e-12);
 }
 

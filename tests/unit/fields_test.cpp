@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/h5.hpp"
 #include "fields/accumulator.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "test_util.hpp"
 
 using namespace granshock;
@@ -55,7 +56,7 @@ TEST(Fields, KnownMomentsVolumeFractionAndPressure) {
   const double T3 = 11.0 / 36.0;
   EXPECT_NEAR(fs.find("sound_speed_ideal")->value[bin], 2.0 * std::sqrt(5.0 * T3 / 3.0), 1e-12);
   EXPECT_NEAR(fs.find("mach")->value[bin],
-              std::hypot(2.5, 0.5) / (std::sqrt(T3) * sound_speed_factor(nu, 1.0)), 1e-12);
+              std::hypot(2.5, 0.5) / (std::sqrt(T3) * grains::sound_speed_factor(nu, 1.0)), 1e-12);
 }
 
 // docs/theory.md section 4 table: c/sqrt(T/m) for e = 0.97 with Carnahan-Starling (and
@@ -63,9 +64,11 @@ TEST(Fields, KnownMomentsVolumeFractionAndPressure) {
 TEST(Fields, SoundSpeedFactorTable) {
   const double nu[] = {0.01, 0.018, 0.05, 0.10, 0.20, 0.30};
   const double c[] = {1.343, 1.386, 1.574, 1.923, 2.907, 4.517};
-  for (int k = 0; k < 6; ++k) EXPECT_NEAR(sound_speed_factor(nu[k], 0.97), c[k], 6e-4) << nu[k];
-  EXPECT_NEAR(sound_speed_factor(1e-12, 1.0), std::sqrt(5.0 / 3.0), 1e-9);  // ideal gas limit
-  EXPECT_NEAR(sound_speed_factor(0.05, 1.0), 1.5778, 2e-4);                 // D6, e = 1 with CS
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(grains::sound_speed_factor(nu[k], 0.97), c[k], 6e-4) << nu[k];
+  EXPECT_NEAR(grains::sound_speed_factor(1e-12, 1.0), std::sqrt(5.0 / 3.0),
+              1e-9);                                                 // ideal gas limit
+  EXPECT_NEAR(grains::sound_speed_factor(0.05, 1.0), 1.5778, 2e-4);  // D6, e = 1 with CS
 }
 
 TEST(Fields, SmoothKernelsConserveMass) {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "fields/accumulator.hpp"
+#include "grains/kinetic_theory.hpp"
 
 namespace granshock::wedge {
 
@@ -80,7 +80,7 @@ InflowState parse_inflow_state(Section in, double pair_restitution) {
   // config's speed)
   s.mach = in.get_double("mach", 0.0, "-", 0.0);
   if (s.mach > 0) {
-    const double f = fields::sound_speed_factor(std::min(s.volume_fraction, 0.6), pair_restitution);
+    const double f = grains::sound_speed_factor(std::min(s.volume_fraction, 0.6), pair_restitution);
     s.temperature_3d_m2s2 = std::pow(s.speed_ms / (s.mach * f), 2);
     s.temperature_inplane_m2s2 = 3.0 * s.temperature_3d_m2s2 / (2.0 + s.alpha);
   }

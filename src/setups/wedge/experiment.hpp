@@ -47,7 +47,7 @@ CellGeometry parse_cell_geometry(Config& cfg);
 /// [inflow]'s volume_fraction, speed, alpha and one of temperature_inplane / temperature_3d;
 /// mach > 0 replaces that temperature by the one of this Mach number at the speed.
 /// `pair_restitution` is the grains' e, for the dense sound speed that `mach` uses: c = sqrt(T)
-/// f(nu, e) of the Jenkins-Richman equation of state (fields::sound_speed_factor).
+/// f(nu, e) of the Jenkins-Richman equation of state (grains::sound_speed_factor).
 InflowState parse_inflow_state(Section in, double pair_restitution);
 
 }  // namespace granshock::wedge

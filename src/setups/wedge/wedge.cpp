@@ -15,6 +15,7 @@
 #include "fields/knudsen.hpp"
 #include "fields/shock.hpp"
 #include "grains/contact_law.hpp"
+#include "grains/kinetic_theory.hpp"
 #include "setups/wedge/experiment.hpp"
 #include "md/prism.hpp"
 
@@ -270,7 +271,7 @@ nlohmann::ordered_json inflow_summary(const WedgeConfig& c) {
   const double T3 = (2.0 + c.alpha) / 3.0 * c.inflow_temperature_m2s2;
   const double cs_in =
       std::sqrt(T3) *
-      fields::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
+      grains::sound_speed_factor(std::min(c.inflow_volume_fraction, 0.6), c.spec.pair_law.e);
   return {{"volume_fraction", c.inflow_volume_fraction},
           {"speed_ms", c.inflow_speed_ms},
           {"temperature_inplane_m2s2", c.inflow_temperature_m2s2},
