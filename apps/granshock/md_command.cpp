@@ -84,12 +84,11 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
                                                          : RunDirMode::fresh);
         const auto s = wedge::run_replicas(
             {o->config, o->sets, o->out, o->quiet, o->resume_ensemble}, o->replicas);
-        if (!s.empty())
+        if (s.root)
           fmt::print(
               "granshock md --replicas: {} replicas on {} rank(s) in {:.1f} s; merged fields in "
               "{}/fields.h5\n",
-              s["replicas"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(),
-              o->out);
+              s.replicas, s.ranks, s.wall_seconds, o->out);
         return;
       }
       std::string cfg_path = o->config;

@@ -99,11 +99,8 @@ void add_track_subcommand(CLI::App& app, std::function<void()>& run) {
           "granshock track: {} frames, {:.1f} features/frame, {} tracks (median {} frames), "
           "localisation "
           "~{:.4f} px; {:.0f} frames/s detection; wrote {}/tracks.h5\n",
-          s["frames"].get<std::size_t>(), s["features_per_frame_mean"].get<double>(),
-          s["linking"]["tracks"].get<std::uint64_t>(),
-          s["linking"]["median_track_length_frames"].get<int>(),
-          s["localisation_error_px"].is_number() ? s["localisation_error_px"].get<double>() : NAN,
-          s["detection_frames_per_second"].get<double>(), o->out);
+          s.frames, s.features_per_frame_mean, s.tracks, s.median_track_length_frames,
+          s.localisation_error_px, s.detection_frames_per_second, o->out);
     };
   });
 }
@@ -238,9 +235,8 @@ void add_render_subcommand(CLI::App& app, std::function<void()>& run) {
           "granshock render: {} frames of {} x {} px ({:.1f} px per sigma), {:.1f} particles in "
           "view; "
           "wrote {}/frame_*.png, truth.h5, calibration.toml\n",
-          s["frames"].get<int>(), s["frame_size_px"][0].get<int>(),
-          s["frame_size_px"][1].get<int>(), s["px_per_sigma"].get<double>(),
-          s["particles_in_view_per_frame"].get<double>(), o->out.string());
+          s.frames, s.width_px, s.height_px, s.px_per_sigma, s.particles_in_view_per_frame,
+          o->out.string());
     };
   });
 }
@@ -296,20 +292,19 @@ void add_sweep_command(CLI::App& app, std::function<void()>& run) {
                                                : RunDirMode::fresh);
       }
       const auto s = wedge::run_sweep({o->config, o->sets, o->out, o->quiet, o->resume}, o->params);
-      if (!s.empty())
+      if (s.root)
         fmt::print(
             "granshock sweep: {} points ({} done, {} failed, {} lost) on {} rank(s) in {:.1f} s; "
             "wrote "
             "{}/sweep.json, sweep.csv\n",
-            s["points"].get<std::int64_t>(), s["done"].get<int>(), s["failed"].get<int>(),
-            s["lost"].get<int>(), s["ranks"].get<int>(), s["wall_seconds"].get<double>(), o->out);
+            s.points, s.done, s.failed, s.lost, s.ranks, s.wall_seconds, o->out);
       // a sweep that produced nothing is a failure (exit 2: each point's own cause, bad input or
       // physics, is in sweep.json); partial failures are in sweep.json
-      if (!s.empty() && s["done"].get<int>() == 0 && s["points"].get<std::int64_t>() > 0)
+      if (s.root && s.done == 0 && s.points > 0)
         throw IoError(fmt::format(
             "sweep: none of the {} points finished ({} failed, {} lost); the errors are in "
             "{}/sweep.json",
-            s["points"].get<std::int64_t>(), s["failed"].get<int>(), s["lost"].get<int>(), o->out));
+            s.points, s.failed, s.lost, o->out));
     };
   });
 }

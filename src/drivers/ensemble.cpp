@@ -73,7 +73,7 @@ json numbers_of(const json& s) {
 
 }  // namespace
 
-nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
+ReplicasResult run_replicas(const EnsembleOptions& opt, int K) {
   const auto t0 = std::chrono::steady_clock::now();
   if (K < 1) throw ConfigError(fmt::format("--replicas: expected at least 1, found {}", K));
   Config probe = Config::load(opt.config, opt.sets);
@@ -131,6 +131,10 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   }
   parallel::reduce_sum_to_root(buf);
   if (R != 0) return {};
+  ReplicasResult res;
+  res.root = true;
+  res.replicas = K;
+  res.ranks = S;
   const auto like = fields::read_raw((opt.out / "replica-0" / "fields.h5").string());
   fields::Accumulator m(like.acc.grid(), K);
   std::copy(buf.begin(),
@@ -163,13 +167,13 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
   }
   json stats = json::object();
   for (const auto& [key, v] : vals) {
-    double m1 = 0;
-    for (double x : v) m1 += x / v.size();
+    ReplicasResult::Stat& st = res.between_replicas[key];
+    for (double x : v) st.mean += x / v.size();
     double s2 = 0;
-    for (double x : v) s2 += (x - m1) * (x - m1);
-    stats[key] = {{"mean", m1},
-                  {"stderr", v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN},
-                  {"n", v.size()}};
+    for (double x : v) s2 += (x - st.mean) * (x - st.mean);
+    st.stderr_ = v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN;
+    st.n = v.size();
+    stats[key] = {{"mean", st.mean}, {"stderr", st.stderr_}, {"n", st.n}};
   }
   json j = provenance("md --replicas");
   j["config"] = opt.config;
@@ -183,11 +187,12 @@ nlohmann::json run_replicas(const EnsembleOptions& opt, int K) {
       "fields.h5: exact sum of the replicas' raw moments (MPI_Reduce), one block per replica; "
       "*_stderr from "
       "the spread between replicas";
-  j["wall_seconds"] = seconds_since(t0);
+  res.wall_seconds = seconds_since(t0);
+  j["wall_seconds"] = res.wall_seconds;
   j["outputs"] = {"fields.h5", "fields.xdmf", "summary.json", "replica-K/"};
   null_non_finite(j);
   write_summary(opt.out, j.dump(2) + "\n");
-  return j;
+  return res;
 }
 
 std::vector<std::vector<std::string>> sweep_points(const std::vector<std::string>& params,
@@ -402,7 +407,7 @@ std::string sweep_csv(const json& rows, const std::vector<std::string>& first_po
 
 // The sweep in three stages: 1. the plan (rank 0); 2. the points, dynamically balanced over the
 // ranks; 3. (rank 0) sweep.json and sweep.csv from every point's status and summary.
-nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params) {
+SweepResult run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto points = sweep_points(params, opt.sets);
   const int R = parallel::rank(), S = parallel::size();
@@ -448,18 +453,23 @@ nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::stri
   j["params"] = params;
   j["ranks"] = S;
   j["mpi"] = parallel::active();
-  j["points"] = N;
-  j["done"] = done;
-  j["failed"] = failed;
-  j["lost"] = lost;
-  j["wall_seconds"] = seconds_since(t0);
+  SweepResult res;
+  res.root = true;
+  res.points = N;
+  res.done = done, res.failed = failed, res.lost = lost, res.ranks = S;
+  res.wall_seconds = seconds_since(t0);
+  j["points"] = res.points;
+  j["done"] = res.done;
+  j["failed"] = res.failed;
+  j["lost"] = res.lost;
+  j["wall_seconds"] = res.wall_seconds;
   j["results"] = rows;
   null_non_finite(j);
   // sweep.json marks a finished sweep: written last (a kill between the two left a "finished"
   // sweep without its sweep.csv)
   write_csv_atomic(opt.out / "sweep.csv", sweep_csv(rows, points[0], cols));
   write_text_atomic(opt.out / "sweep.json", j.dump(2) + "\n");
-  return j;
+  return res;
 }
 
 }  // namespace granshock::wedge

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,18 +20,40 @@ struct EnsembleOptions {
   bool quiet = false, resume = false;
 };
 
+/// What `md --replicas` gives back (the headline of summary.json, which also lists every
+/// replica's run). Only rank 0 holds it (`root`).
+struct ReplicasResult {
+  bool root = false;
+  int replicas = 0, ranks = 1;
+  double wall_seconds = 0;
+  /// mean and standard error between the replicas of each number of their summaries
+  struct Stat {
+    double mean = 0, stderr_ = 0;
+    std::size_t n = 0;
+  };
+  std::map<std::string, Stat> between_replicas;
+};
+/// What `sweep` gives back (the counts of sweep.json, which also lists every point's results).
+/// Only rank 0 holds it (`root`).
+struct SweepResult {
+  bool root = false;
+  std::int64_t points = 0;
+  int done = 0, failed = 0, lost = 0, ranks = 1;
+  double wall_seconds = 0;
+};
+
 /// `granshock md CONFIG --replicas K`: replica k (k = rank, rank + size, ...) runs with seed
 /// Rng::replica_seed(run.seed, k) into out/replica-k/; the per-replica raw sums, one block per
 /// replica, are reduced (MPI_Reduce, sum) to rank 0, which writes out/fields.h5 (+ .xdmf) and
-/// out/summary.json. Returns the summary on rank 0 (empty elsewhere).
-nlohmann::json run_replicas(const EnsembleOptions& opt, int replicas);
+/// out/summary.json.
+ReplicasResult run_replicas(const EnsembleOptions& opt, int replicas);
 
 /// `granshock sweep CONFIG --param key=v1,v2 ...`: the Cartesian product of the params, one
 /// directory per point (out/point-NNN/ with point.json and status.json), taken by the ranks from
 /// a shared counter as each finishes one (dynamic load balancing). A point that fails is recorded
 /// with its error and the sweep goes on; --resume skips finished points and reruns lost (started,
 /// never finished) and failed ones. Rank 0 writes out/sweep.json and out/sweep.csv.
-nlohmann::json run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params);
+SweepResult run_sweep(const EnsembleOptions& opt, const std::vector<std::string>& params);
 
 /// The points of a sweep: each param "key=v1,v2,..." gives one axis; the product in order, the
 /// last param varying fastest. ConfigError for a malformed param, a key also given in `sets`

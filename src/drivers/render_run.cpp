@@ -154,7 +154,7 @@ class Camera {
 // 1. the frames' source and interval; 2. the wedge config (a window of exactly the frames) and
 // the camera; 3. the frames, from the trajectory or from the run again; 4. truth.h5 and
 // summary.json.
-nlohmann::json run_render(const RenderOptions& opt) {
+RenderResult run_render(const RenderOptions& opt) {
   // 1.
   const fs::path cfg_path = opt.md_run / "config.effective.toml";
   const fs::path traj_path = opt.md_run / "trajectory.h5";
@@ -222,18 +222,24 @@ nlohmann::json run_render(const RenderOptions& opt) {
     if (std::regex_match(n, m, frame_name) && std::stoi(m[1].str()) >= camera.frames())
       fs::remove(e.path());
   }
+  RenderResult res;
+  res.frames = camera.frames();
+  res.width_px = cam.width, res.height_px = cam.height;
+  res.px_per_sigma = cam.cal.px_per_sigma();
+  res.particles_in_view_per_frame = camera.in_view_per_frame();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::ordered_json j = provenance("render", std::nullopt, wc.seed);
   j["md_run"] = opt.md_run.string();
-  j["frames"] = camera.frames();
+  j["frames"] = res.frames;
   j["source"] = opt.from_trajectory ? "trajectory" : "rerun";
   j["frame_interval_s"] = interval_s;
-  j["frame_size_px"] = {cam.width, cam.height};
+  j["frame_size_px"] = {res.width_px, res.height_px};
   j["bits"] = cam.bits;
   j["pixel_size_mm"] = opt.pixel_size_mm;
-  j["px_per_sigma"] = cam.cal.px_per_sigma();
-  j["particles_in_view_per_frame"] = camera.in_view_per_frame();
+  j["px_per_sigma"] = res.px_per_sigma;
+  j["particles_in_view_per_frame"] = res.particles_in_view_per_frame;
   j["render_seconds"] = camera.render_seconds();
-  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["wall_seconds"] = res.wall_seconds;
   if (opt.from_trajectory) {
     j["trajectory"] = traj_path.string();
     j["trajectory_frames"] = {traj_frames - opt.frames, traj_frames - 1};
@@ -246,7 +252,7 @@ nlohmann::json run_render(const RenderOptions& opt) {
                     "camera.effective.toml", "md/",      "summary.json"};
   }
   write_summary(opt.out, j.dump(2) + "\n");
-  return j;
+  return res;
 }
 
 }  // namespace granshock::wedge

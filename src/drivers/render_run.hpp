@@ -24,6 +24,15 @@ struct RenderOptions {
   bool quiet = false;
 };
 
-nlohmann::json run_render(const RenderOptions& opt);
+/// What `render` gives back: the headline of its summary.json.
+struct RenderResult {
+  int frames = 0;
+  int width_px = 0, height_px = 0;
+  double px_per_sigma = 0;                 ///< the camera's scale
+  double particles_in_view_per_frame = 0;  ///< mean over the frames
+  double wall_seconds = 0;
+};
+
+RenderResult run_render(const RenderOptions& opt);
 
 }  // namespace granshock::wedge

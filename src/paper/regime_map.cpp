@@ -230,10 +230,10 @@ ojson run_regime_map(const RegimeMapOptions& o) {
                   params[2], sets[0], sets[1], resume_sweep ? " (resumed)" : ""));
   {
     const RunDirLock lock(md_dir, resume_sweep ? RunDirMode::resume : RunDirMode::force);
-    const json s = run_sweep(
+    const SweepResult s = run_sweep(
         {(o.configs / "paper" / "wedge_matched.toml").string(), sets, md_dir, true, resume_sweep},
         params);
-    if (s.value("done", 0) == 0)
+    if (s.done == 0)
       throw IoError(fmt::format("regime map: the MD sweep finished none of its points; see {}",
                                 (md_dir / "sweep.json").string()));
   }

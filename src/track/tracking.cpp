@@ -487,8 +487,8 @@ nlohmann::ordered_json track_summary(const Detected& dt, const Tracks& t, const 
   return j;
 }
 
-nlohmann::json run_track_detected(const Detected& dt, const TrackOptions& opt, const fs::path& out,
-                                  std::chrono::steady_clock::time_point t0) {
+TrackResult run_track_detected(const Detected& dt, const TrackOptions& opt, const fs::path& out,
+                               std::chrono::steady_clock::time_point t0) {
   LinkStats ls;
   const auto ids = link(dt.feats, opt.link, &ls);
   Tracks t = tracks_of(dt.feats, ids, opt);
@@ -507,15 +507,24 @@ nlohmann::json run_track_detected(const Detected& dt, const TrackOptions& opt, c
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::ordered_json j = track_summary(dt, t, ls, opt, eps, kink, wall);
   write_summary(out, j.dump(2) + "\n");
-  return j;
+  TrackResult res;
+  res.frames = dt.feats.size();
+  res.features_per_frame_mean =
+      dt.feats.empty() ? 0.0 : static_cast<double>(t.size_rows()) / dt.feats.size();
+  res.tracks = ls.tracks;
+  res.median_track_length_frames = j["linking"]["median_track_length_frames"].get<int>();
+  res.localisation_error_px = eps;
+  res.detection_frames_per_second = dt.feats.size() / std::max(dt.detect_s, 1e-9);
+  res.wall_seconds = wall;
+  return res;
 }
 
 }  // namespace
 
 // The pipeline: 1. detection per frame; 2. linking; 3. the table of tracks; 4. velocities (kink-
 // aware) into tracks.h5; 5. summary.json.
-nlohmann::json run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
-                         const fs::path& out) {
+TrackResult run_track(const std::vector<fs::path>& frames, const TrackOptions& opt,
+                      const fs::path& out) {
 #ifdef __GLIBC__
   // Frames are a few MB each, allocated and freed per frame: keep them on the heap instead of a
   // fresh mmap (and its page faults) every time.

@@ -45,8 +45,19 @@ double localisation_error_px(const Tracks& t);
 /// Parse [calibration], [detect], [link] of a track config (any may be absent).
 TrackOptions parse_track_config(Config& cfg, double pixel_size_mm, double frame_interval_s);
 
-nlohmann::json run_track(const std::vector<std::filesystem::path>& frames, const TrackOptions& opt,
-                         const std::filesystem::path& out);
+/// What `track` gives back: the headline of its summary.json.
+struct TrackResult {
+  std::size_t frames = 0;
+  double features_per_frame_mean = 0;
+  std::uint64_t tracks = 0;
+  int median_track_length_frames = 0;
+  double localisation_error_px = 0;  ///< NaN when no track is long enough to measure it
+  double detection_frames_per_second = 0;
+  double wall_seconds = 0;
+};
+
+TrackResult run_track(const std::vector<std::filesystem::path>& frames, const TrackOptions& opt,
+                      const std::filesystem::path& out);
 
 void write_tracks(const std::filesystem::path& path, const Tracks& t);
 /// IoError naming the file and dataset if it is not a granshock tracks file.
