@@ -71,6 +71,38 @@ json numbers_of(const json& s) {
   return n;
 }
 
+// Each replica's run (into `reps`) and the mean and standard error between the replicas of
+// their headline numbers (into `out`, and as summary.json's between_replica_statistics).
+json replica_statistics(const fs::path& dir0, int K, json& reps,
+                        std::map<std::string, ReplicasResult::Stat>& out) {
+  std::map<std::string, std::vector<double>> vals;
+  for (int k = 0; k < K; ++k) {
+    const fs::path dir = dir0 / fmt::format("replica-{}", k);
+    const json s = json::parse(read_text(dir / "summary.json"));
+    const json rj = json::parse(read_text(dir / "replica.json"));
+    reps.push_back({{"replica", k},
+                    {"dir", dir.string()},
+                    {"seed", rj["seed"]},
+                    {"rank", rj["rank"]},
+                    {"wall_seconds", rj["wall_seconds"]}});
+    for (const char* key :
+         {"free_stream_acceleration_ms2", "mach_inlet", "mach_tip", "max_horizontal_velocity_ms",
+          "shock_angle_left_deg", "shock_angle_right_deg", "particles_in_cell_mean"})
+      if (s.contains(key) && s[key].is_number()) vals[key].push_back(s[key].get<double>());
+  }
+  json stats = json::object();
+  for (const auto& [key, v] : vals) {
+    ReplicasResult::Stat& st = out[key];
+    for (double x : v) st.mean += x / v.size();
+    double s2 = 0;
+    for (double x : v) s2 += (x - st.mean) * (x - st.mean);
+    st.stderr_ = v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN;
+    st.n = v.size();
+    stats[key] = {{"mean", st.mean}, {"stderr", st.stderr_}, {"n", st.n}};
+  }
+  return stats;
+}
+
 }  // namespace
 
 ReplicasResult run_replicas(const EnsembleOptions& opt, int K) {
@@ -150,31 +182,7 @@ ReplicasResult run_replicas(const EnsembleOptions& opt, int K) {
   fields::write_merged((opt.out / "fields.h5").string(), m, like, sources, like.window_s * K);
   // summary: per-replica numbers, their mean and the standard error between replicas
   json reps = json::array();
-  std::map<std::string, std::vector<double>> vals;
-  for (int k = 0; k < K; ++k) {
-    const fs::path dir = opt.out / fmt::format("replica-{}", k);
-    const json s = json::parse(read_text(dir / "summary.json"));
-    const json rj = json::parse(read_text(dir / "replica.json"));
-    reps.push_back({{"replica", k},
-                    {"dir", dir.string()},
-                    {"seed", rj["seed"]},
-                    {"rank", rj["rank"]},
-                    {"wall_seconds", rj["wall_seconds"]}});
-    for (const char* key :
-         {"free_stream_acceleration_ms2", "mach_inlet", "mach_tip", "max_horizontal_velocity_ms",
-          "shock_angle_left_deg", "shock_angle_right_deg", "particles_in_cell_mean"})
-      if (s.contains(key) && s[key].is_number()) vals[key].push_back(s[key].get<double>());
-  }
-  json stats = json::object();
-  for (const auto& [key, v] : vals) {
-    ReplicasResult::Stat& st = res.between_replicas[key];
-    for (double x : v) st.mean += x / v.size();
-    double s2 = 0;
-    for (double x : v) s2 += (x - st.mean) * (x - st.mean);
-    st.stderr_ = v.size() > 1 ? std::sqrt(s2 / (v.size() - 1) / v.size()) : NAN;
-    st.n = v.size();
-    stats[key] = {{"mean", st.mean}, {"stderr", st.stderr_}, {"n", st.n}};
-  }
+  const json stats = replica_statistics(opt.out, K, reps, res.between_replicas);
   json j = provenance("md --replicas");
   j["config"] = opt.config;
   j["base_seed"] = base.seed;
