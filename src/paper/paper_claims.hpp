@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,16 @@
 
 namespace granshock::wedge {
 
-/// A number of a summary, NaN where it is missing or not a number (not measured).
+/// A number of a summary: NaN where the summary is absent (a stage that did not run) or the value
+/// is not a number (null: not measured). A summary that exists but lacks the key is a renamed or
+/// misspelt quantity, not a measurement: std::logic_error naming it (paper --quick runs every
+/// claim in the tests, so a rename fails there instead of reading "not_measured").
 inline double num(const nlohmann::ordered_json& j, const char* k) {
-  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan("");
+  if (!j.is_object()) return std::nan("");
+  if (!j.contains(k))
+    throw std::logic_error(std::string("paper: a summary has no '") + k +
+                           "' (renamed? the claims read it by this name)");
+  return j[k].is_number() ? j[k].get<double>() : std::nan("");
 }
 
 /// The stage runs of one reproduction, by stage name (md_wall_friction, continuum, ...).

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "test_util.hpp"
+#include "paper/paper_claims.hpp"
 #include "paper/paper_table.hpp"
 
 using granshock::wedge::claim_spec;
@@ -58,4 +59,21 @@ TEST(PaperTable, EveryRowIsComplete) {
   }
   EXPECT_EQ(ids.size(), 28u);
   EXPECT_THROW(claim_spec("no_such_claim"), std::out_of_range);
+}
+
+// A claim reads a summary's number by name: a stage that did not run (no summary) and a value that
+// was not measured (null) read NaN, "not measured"; a summary without the name is a renamed or
+// misspelt quantity and throws, naming it, instead of reading "not measured".
+TEST(PaperTable, AMissingSummaryKeyThrowsNamingIt) {
+  using granshock::wedge::num;
+  const nlohmann::ordered_json ran = {{"mach_tip", 11.8}, {"mach_inlet", nullptr}};
+  EXPECT_EQ(num(ran, "mach_tip"), 11.8);
+  EXPECT_TRUE(std::isnan(num(ran, "mach_inlet")));
+  EXPECT_TRUE(std::isnan(num(nlohmann::ordered_json(), "mach_tip")));
+  try {
+    num(ran, "mach_tipp");
+    ADD_FAILURE() << "a misspelt key read as not measured";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'mach_tipp'"), std::string::npos) << e.what();
+  }
 }
