@@ -296,34 +296,29 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
       // nothing is distributed (and an explicit solve never opens the PETSc plugin)
       const auto s = wedge::run_continuum(cfg, o->out, o->quiet, parallel::active(), resume);
       if (parallel::rank() != 0) return;
-      if (s.value("model", "") == "ten_moment") {
+      if (s.ten_moment) {
         fmt::print(
             "granshock continuum: ten-moment, {} after {} steps ({:.3g} s of flow), residual "
             "{:.2e}, {} realizability cuts, {:.1f} s wall; wrote {}/fields.h5\n",
-            s["state"].get<std::string>(), s["steps"].get<std::uint64_t>(),
-            s["time_final_s"].get<double>(), s["residual"].get<double>(),
-            s["realizability_cuts"].get<std::uint64_t>(), s["wall_seconds"].get<double>(), o->out);
+            s.state, s.steps, s.time_final_s, s.residual, s.realizability_cuts, s.wall_seconds,
+            o->out);
         return;
       }
-      const double res = s["final_residual"].is_number() ? s["final_residual"].get<double>() : NAN;
-      if (s.contains("implicit"))
+      if (s.implicit)
         fmt::print(
             "granshock continuum: {} after {} implicit steps on {} rank(s) ({}), mass-flux "
             "criterion {:.2e}, "
             "residual drop {:.2e}, {:.1f} s wall; wrote {}/fields.h5\n",
-            s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
-            s["ranks"].get<int>(), s["implicit"]["stop_reason"].get<std::string>(), res,
-            s["implicit"]["residual_relative"].get<double>(), s["wall_seconds"].get<double>(),
-            o->out);
+            s.steady ? "steady" : "NOT steady", s.steps, s.ranks, s.stop_reason, s.residual,
+            s.residual_relative, s.wall_seconds, o->out);
       else
         fmt::print(
             "granshock continuum: {} after {} steps ({:.3g} s of flow), residual {:.2e}, {:.3g} "
             "cell-updates/s, "
             "{} positivity fallbacks; wrote {}/fields.h5\n",
-            s["steady"].get<bool>() ? "steady" : "NOT steady", s["steps"].get<std::uint64_t>(),
-            s["time_final_s"].get<double>(), res, s["cell_updates_per_second"].get<double>(),
-            s["positivity_fallbacks"].get<std::uint64_t>(), o->out);
-      if (const auto& a = s["energy_audit"]; a["created_energy"].get<bool>())
+            s.steady ? "steady" : "NOT steady", s.steps, s.time_final_s, s.residual,
+            s.cell_updates_per_second, s.positivity_fallbacks, o->out);
+      if (const auto& a = s.energy_audit; a.created_energy)
         fmt::print(stderr,
                    "granshock: warning: the continuum created energy: a cell at (x, y) = ({:.3g}, "
                    "{:.3g}) sigma holds "
@@ -333,9 +328,7 @@ void add_continuum_command(CLI::App& app, std::function<void()>& run) {
                    "injecting it (a negative "
                    "wedge.heat_flux_coefficient, or slip-law work against the slip); see "
                    "docs/theory.md 5.5\n",
-                   a["at_sigma"][0].get<double>(), a["at_sigma"][1].get<double>(),
-                   a["max_specific_energy_m2s2"].get<double>(), a["max_ratio"].get<double>(),
-                   a["supply_m2s2"].get<double>());
+                   a.x_sigma, a.y_sigma, a.max_specific_energy_m2s2, a.max_ratio, a.supply_m2s2);
     };
   });
 }
@@ -381,16 +374,11 @@ void add_dsmc_command(CLI::App& app, std::function<void()>& run) {
           "granshock dsmc: {:.3g} s of flow averaged after {:.3g} s, {:.0f} grains in the cell, "
           "{:.3g} pair "
           "collisions ({:.3g}/s), free-stream acceleration {:.3f} m/s^2; wrote {}/fields.h5\n",
-          s["averaging_window_s"].get<double>(), s["steady_state_time_s"].get<double>(),
-          s["grains_in_cell_mean"].get<double>(),
-          static_cast<double>(s["collisions_total"].get<std::uint64_t>()),
-          s["collisions_per_second"].get<double>(),
-          s["free_stream_acceleration_ms2"].is_number()
-              ? s["free_stream_acceleration_ms2"].get<double>()
-              : NAN,
-          o->out);
-      if (const std::string w = wedge::dsmc_resolution_warning(s); !w.empty())
-        fmt::print(stderr, "granshock: warning: {}\n", w);
+          s.averaging_window_s, s.steady_state_time_s, s.grains_in_cell_mean,
+          static_cast<double>(s.collisions_total), s.collisions_per_second,
+          s.free_stream_acceleration_ms2, o->out);
+      if (!s.resolution_warning.empty())
+        fmt::print(stderr, "granshock: warning: {}\n", s.resolution_warning);
     };
   });
 }

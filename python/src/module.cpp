@@ -319,7 +319,8 @@ PYBIND11_MODULE(_granshock, m) {
           const RunDirLock lock(out, run_dir_mode(resume, force));
           Config cfg = Config::load(config, sets);
           wedge::require_kind(cfg, {wedge::RunKind::continuum}, config, true);
-          s = wedge::run_continuum(cfg, out, quiet, false, resume);
+          s = nlohmann::json::parse(
+              wedge::run_continuum(cfg, out, quiet, false, resume).summary.dump());
         }
         return to_py(s);
       },
@@ -354,7 +355,7 @@ PYBIND11_MODULE(_granshock, m) {
           const RunDirLock lock(out, run_dir_mode(false, force));
           Config cfg = Config::load(config, sets);
           wedge::require_kind(cfg, {wedge::RunKind::dsmc}, config, true);
-          s = wedge::run_dsmc(cfg, out, quiet);
+          s = nlohmann::json::parse(wedge::run_dsmc(cfg, out, quiet).summary.dump());
         }
         return to_py(s);
       },

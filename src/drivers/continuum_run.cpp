@@ -16,6 +16,7 @@
 #include "core/h5.hpp"
 #include "core/h5_struct.hpp"
 #include "core/io.hpp"
+#include "core/json.hpp"
 #include "core/progress.hpp"
 #include "core/resources.hpp"
 #include "core/provenance.hpp"
@@ -786,8 +787,46 @@ static void require_grid_memory(const ContinuumConfig& c) {
 // checkpoint; 3. the discretisation (grid, inflow, wedge, wall laws, energy bound); 4. the start
 // state; 5. to a steady state (implicit, or explicit time stepping); 6. fields, residuals and
 // the summary. A diverging run writes its last finite state and stops with the error (Outputs).
-nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet,
-                             bool distributed, bool resume) {
+ContinuumResult continuum_result(nlohmann::ordered_json s) {
+  ContinuumResult r;
+  r.ten_moment = s.value("model", "") == "ten_moment";
+  r.state = value_of<std::string>(s, "state");
+  r.steps = value_of<std::uint64_t>(s, "steps");
+  r.wall_seconds = number_of(s, "wall_seconds");
+  if (r.ten_moment) {
+    r.steady = r.state == "steady";
+    r.time_final_s = number_of(s, "time_final_s");
+    r.residual = number_of(s, "residual");
+    r.realizability_cuts = value_of<std::uint64_t>(s, "realizability_cuts");
+  } else {
+    r.steady = value_of<bool>(s, "steady");
+    r.ranks = value_of<int>(s, "ranks");
+    r.residual = number_of(s, "final_residual");
+    r.implicit = s.contains("implicit");
+    if (r.implicit) {
+      r.stop_reason = value_of<std::string>(s["implicit"], "stop_reason");
+      r.residual_relative = number_of(s["implicit"], "residual_relative");
+    } else {
+      r.time_final_s = number_of(s, "time_final_s");
+      r.cell_updates_per_second = number_of(s, "cell_updates_per_second");
+      r.positivity_fallbacks = value_of<std::uint64_t>(s, "positivity_fallbacks");
+    }
+    const auto& a = s["energy_audit"];
+    auto& e = r.energy_audit;
+    e.created_energy = value_of<bool>(a, "created_energy");
+    if (e.created_energy) {
+      e.x_sigma = a["at_sigma"][0].get<double>(), e.y_sigma = a["at_sigma"][1].get<double>();
+      e.max_specific_energy_m2s2 = number_of(a, "max_specific_energy_m2s2");
+      e.max_ratio = number_of(a, "max_ratio");
+      e.supply_m2s2 = number_of(a, "supply_m2s2");
+    }
+  }
+  r.summary = std::move(s);
+  return r;
+}
+
+ContinuumResult run_continuum(Config& cfg, const std::filesystem::path& out, bool quiet,
+                              bool distributed, bool resume) {
   const auto wall_start = Clock::now();
   // 1. the config
   const ContinuumConfig c = parse_continuum_config(cfg);
@@ -817,15 +856,15 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
     const Setup su = make_setup(c, threads);
     const auto summary =
         run_ten_moment(c, su.spec, su.U, out, quiet, provenance("continuum", c.description));
-    return nlohmann::json::parse(summary.dump());
+    return continuum_result(summary);
   }
   // 2. a resume continues the checkpoint of exactly this config; anything else would change it.
   // A finished run (its summary is written last) is left as it is
   const std::filesystem::path ck_path = out / "checkpoint.h5";
   if (resume && std::filesystem::exists(out / "summary.json")) {
-    const auto done = nlohmann::json::parse(read_text(out / "summary.json"));
+    const auto done = nlohmann::ordered_json::parse(read_text(out / "summary.json"));
     if (writer) report_complete(quiet, "continuum run", out, done.value("state", std::string()));
-    return done;
+    return continuum_result(done);
   }
   Checkpoint ck;
   if (resume) ck = read_checkpoint(ck_path, c);
@@ -856,7 +895,7 @@ nlohmann::json run_continuum(Config& cfg, const std::filesystem::path& out, bool
   // counters and wall time over every process of a resumed run (the solver's status continues)
   add_results(o.summary, s, c, su, r, r.wall_before + seconds_since(wall_start), initial_cells);
   o.write_summary();
-  return nlohmann::json::parse(o.summary.dump());
+  return continuum_result(nlohmann::ordered_json::parse(o.summary.dump()));
 }
 
 }  // namespace granshock::wedge

@@ -582,7 +582,22 @@ nlohmann::ordered_json dsmc_summary(const WedgeDsmc& run, const DsmcRunConfig& r
 
 // The DSMC run in four stages: 1. the config; 2. the run's state, fresh or from the checkpoint;
 // 3. the loop (the file banner's steps); 4. fields.h5 in the MD's schema and summary.json.
-nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume) {
+namespace {
+DsmcResult dsmc_result(nlohmann::ordered_json s) {
+  DsmcResult r;
+  r.averaging_window_s = number_of(s, "averaging_window_s");
+  r.steady_state_time_s = number_of(s, "steady_state_time_s");
+  r.grains_in_cell_mean = number_of(s, "grains_in_cell_mean");
+  r.collisions_total = value_of<std::uint64_t>(s, "collisions_total");
+  r.collisions_per_second = number_of(s, "collisions_per_second");
+  r.free_stream_acceleration_ms2 = number_of(s, "free_stream_acceleration_ms2");
+  r.resolution_warning = dsmc_resolution_warning(nlohmann::json::parse(s.dump()));
+  r.summary = std::move(s);
+  return r;
+}
+}  // namespace
+
+DsmcResult run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
   // 1. the config
@@ -594,7 +609,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   if (resume) {
     if (run.resume_from_checkpoint() && fs::exists(out / "summary.json")) {
       report_complete(quiet, "DSMC run", out);
-      return nlohmann::json::parse(read_text(out / "summary.json"));
+      return dsmc_result(nlohmann::ordered_json::parse(read_text(out / "summary.json")));
     }
   } else {
     run.start();
@@ -636,7 +651,7 @@ nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quie
   if (run.has_trajectory()) j["outputs"].push_back("trajectory.h5");
   null_non_finite(j);
   write_summary(out, j.dump(2) + "\n");
-  return nlohmann::json::parse(j.dump());
+  return dsmc_result(nlohmann::ordered_json::parse(j.dump()));
 }
 
 std::string dsmc_resolution_warning(const nlohmann::json& s) {

@@ -7,6 +7,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -17,8 +18,17 @@ namespace granshock::wedge {
 /// Run (or, with `resume`, continue from out/checkpoint.h5, bit for bit; a changed config is
 /// refused) and return the summary written to out/summary.json; fields.h5 (+ .xdmf) in the MD
 /// schema; checkpoint.h5 every run.checkpoint_interval and at the end.
-nlohmann::json run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet,
-                        bool resume = false);
+/// What run_dsmc gives back: summary.json's content (`summary`) and, as typed members, what
+/// callers read of it (filled in one place: a quantity renamed in the summary fails there).
+struct DsmcResult {
+  nlohmann::ordered_json summary;
+  double averaging_window_s = 0, steady_state_time_s = 0, grains_in_cell_mean = 0;
+  std::uint64_t collisions_total = 0;
+  double collisions_per_second = 0;
+  double free_stream_acceleration_ms2 = 0;  ///< [m/s^2]; NaN if not measured
+  std::string resolution_warning;           ///< dsmc_resolution_warning of the summary
+};
+DsmcResult run_dsmc(Config& cfg, const std::filesystem::path& out, bool quiet, bool resume = false);
 
 /// The warning `granshock dsmc` prints when the run was under-resolved: more than 5 % of the mass
 /// in collision cells coarser than its mean free path (dsmc.cell), or where dsmc.dt exceeds half

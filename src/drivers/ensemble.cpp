@@ -46,10 +46,9 @@ json run_any(const std::string& config, const std::vector<std::string>& sets, co
              bool quiet, bool resume) {
   Config cfg = Config::load(config, sets);
   const RunKind kind = classify(cfg);
-  if (kind == RunKind::continuum) return json::parse(run_continuum(cfg, out, quiet).dump());
+  if (kind == RunKind::continuum) return run_continuum(cfg, out, quiet).summary;
   if (kind == RunKind::dsmc)
-    return json::parse(
-        run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).dump());
+    return run_dsmc(cfg, out, quiet, resume && fs::exists(out / "checkpoint.h5")).summary;
   if (kind == RunKind::wedge_md) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};

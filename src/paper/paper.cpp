@@ -74,9 +74,9 @@ json run_stage(const Stage& st, const fs::path& dir, Method method, const PaperO
   Config cfg = Config::load(st.config, st.sets);
   json s;
   if (method == Method::continuum) {
-    s = run_continuum(cfg, dir, opt.quiet);
+    s = run_continuum(cfg, dir, opt.quiet).summary;
   } else if (method == Method::dsmc) {
-    s = run_dsmc(cfg, dir, opt.quiet);
+    s = run_dsmc(cfg, dir, opt.quiet).summary;
   } else {
     WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo;
