@@ -119,18 +119,14 @@ void add_md_command(CLI::App& app, std::function<void()>& run) {
         claim(
             out);  // after the config is known to be good: a bad config leaves the directory alone
         const auto s = wedge::run_wedge(wc, {out, o->quiet, !o->resume.empty(), {}});
-        auto num = [&](const char* k) {
-          return s.contains(k) && s[k].is_number() ? s[k].get<double>() : std::nan("");
-        };
         fmt::print(
             "granshock md (wedge): {:.3g} s of flow averaged after {:.3g} s warm-up, {:.0f} "
             "particles in the cell; Mach {:.3g} at the inlet, {:.3g} at the tip; free-stream "
             "acceleration {:.4g} m/s^2; max |ux| {:.3g} m/s; in/out {:.4g}/{:.4g} per s; "
             "{:.3g} events/s; wrote {}/fields.h5\n",
-            num("averaging_window_s"), num("steady_state_time_s"), num("particles_in_cell_mean"),
-            num("mach_inlet"), num("mach_tip"), num("free_stream_acceleration_ms2"),
-            num("max_horizontal_velocity_ms"), num("inflow_rate"), num("outflow_rate"),
-            num("events_per_second"), out);
+            s.averaging_window_s, s.steady_state_time_s, s.particles_in_cell_mean, s.mach_inlet,
+            s.mach_tip, s.free_stream_acceleration_ms2, s.max_horizontal_velocity_ms, s.inflow_rate,
+            s.outflow_rate, s.events_per_second, out);
         return;
       }
       const md::MdConfig mc = md::parse_md_config(cfg);

@@ -63,7 +63,7 @@ nlohmann::json run_md(const std::string& config, const std::string& out,
   const wedge::RunKind kind =
       wedge::require_kind(cfg, {wedge::RunKind::box_md, wedge::RunKind::wedge_md}, config, true);
   if (kind == wedge::RunKind::wedge_md)
-    return wedge::run_wedge(wedge::parse_wedge_config(cfg), {out, quiet, resume, {}});
+    return wedge::run_wedge(wedge::parse_wedge_config(cfg), {out, quiet, resume, {}}).summary;
   const md::MdConfig mc = md::parse_md_config(cfg);
   md::RunOptions ro;
   ro.out = out;

@@ -52,7 +52,7 @@ json run_any(const std::string& config, const std::vector<std::string>& sets, co
   if (kind == RunKind::wedge_md) {
     const WedgeConfig wc = parse_wedge_config(cfg);
     WedgeRunOptions wo{out, quiet, resume && fs::exists(out / "checkpoint.h5"), {}};
-    return json::parse(run_wedge(wc, wo).dump());
+    return json::parse(run_wedge(wc, wo).summary.dump());
   }
   const md::MdConfig mc = md::parse_md_config(cfg);
   md::RunOptions ro;

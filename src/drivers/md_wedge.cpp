@@ -538,7 +538,25 @@ class WedgeRun {
 // config); 2. the engine and the driver's events (WedgeRun), fresh or from the checkpoint; 3. the
 // run (docs/architecture.md's MD loop); 4. fields.h5, snapshot, profiles, wall profiles and
 // summary.json.
-nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
+namespace {
+WedgeResult wedge_result(nlohmann::json s) {
+  WedgeResult r;
+  r.averaging_window_s = number_of(s, "averaging_window_s");
+  r.steady_state_time_s = number_of(s, "steady_state_time_s");
+  r.particles_in_cell_mean = number_of(s, "particles_in_cell_mean");
+  r.mach_inlet = number_of(s, "mach_inlet");
+  r.mach_tip = number_of(s, "mach_tip");
+  r.free_stream_acceleration_ms2 = number_of(s, "free_stream_acceleration_ms2");
+  r.max_horizontal_velocity_ms = number_of(s, "max_horizontal_velocity_ms");
+  r.inflow_rate = number_of(s, "inflow_rate");
+  r.outflow_rate = number_of(s, "outflow_rate");
+  r.events_per_second = number_of(s, "events_per_second");
+  r.summary = std::move(s);
+  return r;
+}
+}  // namespace
+
+WedgeResult run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   namespace fs = std::filesystem;
   const auto wall_start = std::chrono::steady_clock::now();
   // 1. the run directory
@@ -561,7 +579,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
     // a finished run stays as it is: a resume would rewrite its outputs
     report_complete(opt.quiet, "run", opt.out,
                     fmt::format("{:.3g} s averaged", run.driver().samples * c.sample_interval_s));
-    return nlohmann::json::parse(read_text(opt.out / "summary.json"));
+    return wedge_result(nlohmann::json::parse(read_text(opt.out / "summary.json")));
   }
   DriverState& d = run.driver();
   std::unique_ptr<md::TrajectoryWriter> traj;
@@ -603,7 +621,7 @@ nlohmann::json run_wedge(const WedgeConfig& c, const WedgeRunOptions& opt) {
   const nlohmann::ordered_json out =
       wedge_summary(c, engine, d, fset, wall_result, run.rate(), loop_s, wall_s, traj != nullptr);
   write_summary(opt.out, out.dump(2) + "\n");
-  return nlohmann::json::parse(out.dump());
+  return wedge_result(nlohmann::json::parse(out.dump()));
 }
 
 }  // namespace granshock::wedge

@@ -21,6 +21,18 @@ struct WedgeRunOptions {
   /// time since the start of the window [s]: the synthetic camera's hook.
   std::function<void(const md::Engine&, double window_time_s)> on_sample;
 };
-nlohmann::json run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
+/// What run_wedge gives back: summary.json's content (`summary`: Python's dict, a sweep point's
+/// row, the paper's stage) and, as typed members, what the command line reports of it (filled in
+/// one place: a quantity renamed in the summary fails there, naming it). NaN: not measured.
+struct WedgeResult {
+  nlohmann::json summary;
+  double averaging_window_s = 0, steady_state_time_s = 0;  ///< [s]
+  double particles_in_cell_mean = 0;
+  double mach_inlet = 0, mach_tip = 0;
+  double free_stream_acceleration_ms2 = 0, max_horizontal_velocity_ms = 0;
+  double inflow_rate = 0, outflow_rate = 0;  ///< [grains/s]
+  double events_per_second = 0;
+};
+WedgeResult run_wedge(const WedgeConfig& cfg, const WedgeRunOptions& opt);
 
 }  // namespace granshock::wedge

@@ -209,7 +209,7 @@ RenderResult run_render(const RenderOptions& opt) {
       }
       camera.draw(ps);
     };
-    md_summary = run_wedge(wc, wo);
+    md_summary = run_wedge(wc, wo).summary;
   }
   // 4.
   camera.write_truth(interval_s);

@@ -83,7 +83,7 @@ json run_stage(const Stage& st, const fs::path& dir, Method method, const PaperO
     wo.out = dir;
     wo.quiet = opt.quiet;
     wo.resume = opt.resume && same && fs::exists(dir / "checkpoint.h5");
-    s = run_wedge(wc, wo);
+    s = json::parse(run_wedge(wc, wo).summary.dump());
   }
   return json::parse(s.dump());
 }

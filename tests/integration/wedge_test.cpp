@@ -90,7 +90,7 @@ TEST(Wedge, ShortRunShockMassBalanceAndFreeFall) {
   const auto cfg = load("wedge_no_wall_friction.toml",
                         {"sample.window=2.0", "run.warmup_time=0.6", "run.progress=false"});
   const auto out = test::scratch("wedge-short");
-  const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
+  const auto s = wedge::run_wedge(cfg, {out, true, false, {}}).summary;
   const double win = s["averaging_window_s"];
   const double in = s["inflow_rate"], outr = s["outflow_rate"];
   // in - out = change of the particle count / window; Poisson noise of both counts over the window
@@ -218,7 +218,7 @@ TEST(Wedge, ElasticShockAngleMatchesObliqueShockRelation) {
   const auto cfg = load("wedge_elastic.toml",
                         {"sample.window=3.0", "run.warmup_time=0.6", "run.progress=false"});
   const auto out = test::scratch("wedge-elastic");
-  const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
+  const auto s = wedge::run_wedge(cfg, {out, true, false, {}}).summary;
   const double theory = s["shock_angle_ideal_gas_deg"];
   EXPECT_GT(s["shock_mach_upstream_ideal"].get<double>(), 5.0);
   const double n = s["shock_fit_rows"].get<double>() / 2, h = cfg.bin;  // rows per side
@@ -255,7 +255,7 @@ TEST(Wedge, ElasticSmoothWedgeTakesNoHeatAndItsVerticesAreBookedApart) {
   const auto cfg = load("wedge_elastic.toml",
                         {"sample.window=1.5", "run.warmup_time=0.6", "run.progress=false"});
   const auto out = test::scratch("wedge-elastic-cw");
-  const auto s = wedge::run_wedge(cfg, {out, true, false, {}});
+  const auto s = wedge::run_wedge(cfg, {out, true, false, {}}).summary;
   const double cw = s["wall_heat_flux_coefficient"];
   const double se = s["wall_heat_flux_coefficient_stderr"];
   std::printf("elastic smooth wedge: C_w = %.3g +- %.3g, tip collisions %.0f\n", cw, se,
