@@ -291,7 +291,6 @@ void parse_inflow(Section in, ContinuumConfig& c) {
   c.nu_in = st.volume_fraction;
   c.U_ms = st.speed_ms;
   c.T_m2s2 = st.temperature_3d_m2s2;
-  c.mach = st.mach;
   c.plates.alpha = st.alpha;
   c.from_fields = in.get_string("from_fields", "");
   c.sample_rows = static_cast<int>(in.get_int("sample_rows", 4, 1, 1000));

@@ -83,7 +83,7 @@ struct ContinuumConfig {
   nlohmann::ordered_json gravity_source;  ///< where g came from (summary.json's "gravity")
 
   // [inflow]
-  double nu_in = 0.018, U_ms = 0.63, T_m2s2 = 0.0042, mach = 0.0;
+  double nu_in = 0.018, U_ms = 0.63, T_m2s2 = 0.0042;
   std::string from_fields;
   int sample_rows = 4;
   bool profile = false;

@@ -532,27 +532,21 @@ void RegimeMapRun::wait() {
 
 std::vector<std::string> run_figures(const std::vector<std::string>& dirs, const std::string& out,
                                      const std::vector<std::string>& methods) {
-  std::string cmd =
-      std::string("/usr/bin/python3 '") + python_dir().string() + "/granshock/figures.py'";
-  auto quoted = [](const std::string& r) {
-    if (r.find('\'') != std::string::npos)
-      throw ConfigError(fmt::format("figures: unsupported path '{}'", r));
-    return " '" + r + "'";
-  };
-  for (const auto& r : dirs) cmd += quoted(r);
-  if (!methods.empty()) cmd += " --methods";
-  for (const auto& r : methods) cmd += quoted(r);
-  if (out.find('\'') != std::string::npos)
-    throw ConfigError(fmt::format("figures: unsupported path '{}'", out));
+  // no shell: any path, the script's own exit code
+  std::vector<std::string> argv = {"/usr/bin/python3",
+                                   (python_dir() / "granshock" / "figures.py").string()};
+  argv.insert(argv.end(), dirs.begin(), dirs.end());
+  if (!methods.empty()) {
+    argv.push_back("--methods");
+    argv.insert(argv.end(), methods.begin(), methods.end());
+  }
+  argv.push_back("--out");
+  argv.push_back(out);
   fs::create_directories(out);
   const fs::path log = fs::path(out) / "figures.log";
-  cmd += " --out '" + out + "' > '" + log.string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
+  fs::remove(log);
+  const int code = run_program(argv, log);
   const std::string text = fs::exists(log) ? read_text(log) : std::string();
-  // the script's own exit code (std::system returns a wait status: 256 meant exit 1)
-  const int code = status == -1        ? -1
-                   : WIFEXITED(status) ? WEXITSTATUS(status)
-                                       : 128 + WTERMSIG(status);
   if (code != 0) {
     const std::size_t tail = text.size() > 1500 ? text.size() - 1500 : 0;
     throw IoError(fmt::format(

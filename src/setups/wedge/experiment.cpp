@@ -78,10 +78,10 @@ InflowState parse_inflow_state(Section in, double pair_restitution) {
   // mach > 0 replaces the temperature given: the one that gives this Mach number at the stream's
   // speed with the dense sound speed of the 3-D temperature (a sweep over inflow.mach keeps the
   // config's speed)
-  s.mach = in.get_double("mach", 0.0, "-", 0.0);
-  if (s.mach > 0) {
+  const double mach = in.get_double("mach", 0.0, "-", 0.0);
+  if (mach > 0) {
     const double f = grains::sound_speed_factor(std::min(s.volume_fraction, 0.6), pair_restitution);
-    s.temperature_3d_m2s2 = std::pow(s.speed_ms / (s.mach * f), 2);
+    s.temperature_3d_m2s2 = std::pow(s.speed_ms / (mach * f), 2);
     s.temperature_inplane_m2s2 = 3.0 * s.temperature_3d_m2s2 / (2.0 + s.alpha);
   }
   if (!(s.temperature_inplane_m2s2 > 0))

@@ -38,7 +38,6 @@ struct InflowState {
   double alpha = 0.8;                        ///< inflow.alpha = T_zz / T_inplane [-]
   double temperature_inplane_m2s2 = 0.0045;  ///< T_xx = T_yy [m^2/s^2]
   double temperature_3d_m2s2 = 0.0042;       ///< (2 + alpha)/3 T_inplane [m^2/s^2]
-  double mach = 0.0;  ///< inflow.mach if > 0: the temperatures were set from it and the speed
 };
 
 /// [cell] and [wedge]'s height, half_angle_deg and apex_x, checked against each other (the wedge
