@@ -56,7 +56,9 @@ rc=0; OMP_NUM_THREADS=1 timeout -s KILL 1.5 "$GS" dsmc "$SRC/configs/paper/dsmc_
   echo "FAIL: the DSMC run was not killed mid-run (rc $rc; the test proves nothing)"; exit 1; }
 rc=0; "$GS" dsmc --resume "$OUT/killed" --set collision.restitution=0.9 --quiet > /dev/null 2> "$OUT/err.txt" || rc=$?
 [ "$rc" -eq 2 ] && grep -q "collision.restitution" "$OUT/err.txt" || { echo "FAIL: a resume with other physics ran"; exit 1; }
+t0=$(date +%s.%N)
 OMP_NUM_THREADS=1 "$GS" dsmc --resume "$OUT/killed" --quiet > /dev/null
+echo "$t0 $(date +%s.%N)" > "$OUT/resume_elapsed.txt"
 h5diff "$OUT/whole/fields.h5" "$OUT/killed/fields.h5" > "$OUT/diff.txt" || { echo "FAIL: resumed fields differ"; head "$OUT/diff.txt"; exit 1; }
 /usr/bin/python3 "$SRC/tests/cli/same_run.py" "$OUT/whole" "$OUT/killed" "after a kill -9 and resume"
 # the trajectory (H5MD) of the killed and resumed run is the uninterrupted run's, frame for frame
@@ -134,7 +136,11 @@ assert k["resumed"] and w["collisions_total"] == k["collisions_total"], (w["coll
 for key, v in w["method"].items():
     if isinstance(v, (int, float)) and "threads" not in key:
         assert k["method"][key] == v, (key, v, k["method"][key])
-assert k["wall_seconds"] > 0.8 * w["wall_seconds"], (w["wall_seconds"], k["wall_seconds"])
+# measured against the resumed process's own elapsed time, not against another run's (a ratio of
+# two runs' wall times failed under ctest -j2 load): the killed process ran 1.5 s, checkpointing
+# about every 0.1 s, so at least 0.5 s of it must be in the total beyond the resumed process
+a, b = (float(x) for x in open(f"{sys.argv[1]}/resume_elapsed.txt").read().split())
+assert k["wall_seconds"] > (b - a) + 0.5, (k["wall_seconds"], b - a)
 print(f"dsmc OK: collision rate {ratio:.3f} x the MD's, acceleration {s['free_stream_acceleration_ms2']:.3f} vs "
       f"{m['free_stream_acceleration_ms2']:.3f} m/s^2")
 PY
